@@ -1,0 +1,197 @@
+//! The polygon mesh: positions and faces, nothing derived. Connectivity lives in
+//! [`topology`], measured quantities in [`crate::analysis`].
+
+pub mod report;
+pub mod topology;
+
+use glam::DVec3;
+
+
+
+macro_rules! id_type {
+    ($(#[$doc:meta])* $name:ident) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+        pub struct $name(pub u32);
+
+        impl $name {
+            /// The index into the arrays this id addresses.
+            #[inline]
+            pub fn idx(self) -> usize {
+                self.0 as usize
+            }
+        }
+    };
+}
+
+id_type!(
+    /// A vertex, 0-based in file order (after welding where the format needs it).
+    VertexId
+);
+id_type!(
+    /// A face, 0-based in file order; polygons are never split.
+    FaceId
+);
+id_type!(
+    /// An undirected edge; edges are numbered in increasing `(v0, v1)` order with `v0 < v1`.
+    EdgeId
+);
+id_type!(
+    /// A half-edge: corner `h` of the face list, running from its vertex to the next one of its face.
+    HalfedgeId
+);
+
+/// A polygon mesh: vertex positions and faces as index lists, stored flat
+/// (`face_offsets[f]..face_offsets[f + 1]` indexes `face_vertices`).
+///
+/// Invariants (kept by every constructor): at least one face, every face has at least three
+/// vertices, no two cyclically consecutive vertices of a face are equal, every index is in range,
+/// and every coordinate is finite.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    positions: Vec<DVec3>,
+    face_offsets: Vec<u32>,
+    face_vertices: Vec<u32>,
+}
+
+/// Why a set of positions and faces is not a [`Mesh`]; the loaders turn this into a
+/// [`crate::io::LoadError`] with the file and line.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    #[error("the mesh has no faces")]
+    NoFaces,
+    #[error("face {face} has fewer than 3 distinct vertices")]
+    TooFewVertices { face: usize },
+    #[error("face {face} refers to vertex {index}, but there are only {count} vertices")]
+    IndexOutOfRange { face: usize, index: u32, count: usize },
+    #[error("vertex {vertex} has a coordinate that is not a finite number")]
+    NonFinite { vertex: usize },
+    #[error("the mesh has more than 4294967295 vertices or corners")]
+    TooLarge,
+}
+
+impl Mesh {
+    /// Builds a mesh from positions and flat face lists. Cyclically repeated vertices in a face
+    /// (`a a b c`) are collapsed; a face left with fewer than three vertices is an error.
+    pub fn from_flat(
+        positions: Vec<DVec3>,
+        face_offsets: &[u32],
+        face_vertices: &[u32],
+    ) -> Result<Self, MeshError> {
+        if positions.len() > u32::MAX as usize || face_vertices.len() > u32::MAX as usize {
+            return Err(MeshError::TooLarge);
+        }
+        if let Some(v) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(MeshError::NonFinite { vertex: v });
+        }
+        if face_offsets.len() < 2 {
+            return Err(MeshError::NoFaces);
+        }
+        let count = positions.len();
+        let mut offsets = Vec::with_capacity(face_offsets.len());
+        let mut verts = Vec::with_capacity(face_vertices.len());
+        offsets.push(0u32);
+        for (face, w) in face_offsets.windows(2).enumerate() {
+            let poly = &face_vertices[w[0] as usize..w[1] as usize];
+            let start = verts.len();
+            for (k, &v) in poly.iter().enumerate() {
+                if v as usize >= count {
+                    return Err(MeshError::IndexOutOfRange { face, index: v, count });
+                }
+                let prev = if k == 0 { None } else { verts.last().copied() };
+                if prev != Some(v) {
+                    verts.push(v);
+                }
+            }
+            while verts.len() > start + 1 && verts[verts.len() - 1] == verts[start] {
+                verts.pop();
+            }
+            if verts.len() - start < 3 {
+                return Err(MeshError::TooFewVertices { face });
+            }
+            offsets.push(verts.len() as u32);
+        }
+        Ok(Mesh {
+            positions,
+            face_offsets: offsets,
+            face_vertices: verts,
+        })
+    }
+
+    /// Builds a mesh from one index list per face (see [`Mesh::from_flat`]).
+    pub fn from_polygons<P: AsRef<[u32]>>(
+        positions: Vec<DVec3>,
+        faces: &[P],
+    ) -> Result<Self, MeshError> {
+        let mut offsets = Vec::with_capacity(faces.len() + 1);
+        let mut verts = Vec::new();
+        offsets.push(0u32);
+        for f in faces {
+            verts.extend_from_slice(f.as_ref());
+            if verts.len() > u32::MAX as usize {
+                return Err(MeshError::TooLarge);
+            }
+            offsets.push(verts.len() as u32);
+        }
+        Self::from_flat(positions, &offsets, &verts)
+    }
+
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn face_count(&self) -> usize {
+        self.face_offsets.len() - 1
+    }
+
+    /// Number of face corners, which is also the number of half-edges.
+    pub fn corner_count(&self) -> usize {
+        self.face_vertices.len()
+    }
+
+    pub fn positions(&self) -> &[DVec3] {
+        &self.positions
+    }
+
+    pub fn position(&self, v: VertexId) -> DVec3 {
+        self.positions[v.idx()]
+    }
+
+    /// The vertex indices of face `f`, in the file's order.
+    #[inline]
+    pub fn face(&self, f: FaceId) -> &[u32] {
+        let i = f.idx();
+        &self.face_vertices[self.face_offsets[i] as usize..self.face_offsets[i + 1] as usize]
+    }
+
+    /// The range of corners (= half-edges) of face `f` in [`Mesh::face_vertices`].
+    #[inline]
+    pub fn face_corners(&self, f: FaceId) -> std::ops::Range<usize> {
+        let i = f.idx();
+        self.face_offsets[i] as usize..self.face_offsets[i + 1] as usize
+    }
+
+    pub fn face_offsets(&self) -> &[u32] {
+        &self.face_offsets
+    }
+
+    pub fn face_vertices(&self) -> &[u32] {
+        &self.face_vertices
+    }
+
+    /// All faces in order.
+    pub fn faces(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
+        self.face_offsets
+            .windows(2)
+            .map(|w| &self.face_vertices[w[0] as usize..w[1] as usize])
+    }
+
+    /// The same mesh with every face's vertex order reversed (outward becomes inward).
+    pub fn flipped(&self) -> Mesh {
+        let mut out = self.clone();
+        for w in self.face_offsets.windows(2) {
+            out.face_vertices[w[0] as usize..w[1] as usize].reverse();
+        }
+        out
+    }
+}
