@@ -4,6 +4,8 @@
 pub mod report;
 pub mod topology;
 
+pub use topology::{EdgeKind, FanKind, Topology};
+
 use glam::DVec3;
 
 
@@ -106,7 +108,7 @@ impl Mesh {
             while verts.len() > start + 1 && verts[verts.len() - 1] == verts[start] {
                 verts.pop();
             }
-            if verts.len() - start < 3 {
+            if distinct_count(&verts[start..]) < 3 {
                 return Err(MeshError::TooFewVertices { face });
             }
             offsets.push(verts.len() as u32);
@@ -194,4 +196,20 @@ impl Mesh {
         }
         out
     }
+}
+
+/// How many different indices `poly` holds, stopping at three (all the caller needs).
+fn distinct_count(poly: &[u32]) -> usize {
+    let mut seen: [u32; 3] = [0; 3];
+    let mut n = 0;
+    for &v in poly {
+        if !seen[..n].contains(&v) {
+            seen[n] = v;
+            n += 1;
+            if n == 3 {
+                break;
+            }
+        }
+    }
+    n
 }

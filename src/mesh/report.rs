@@ -1,1 +1,119 @@
-//! The mesh report.
+//! The mesh report: counts that tell a user what kind of mesh they loaded and what of it the
+//! analysis cannot define.
+//!
+//! Input: mesh, topology, the loader's weld count, the degenerate-face count. Output:
+//! [`MeshReport`].
+
+use rayon::prelude::*;
+
+use super::{EdgeKind, EdgeId, FanKind, Mesh, Topology, VertexId};
+
+/// Counts describing a loaded mesh.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MeshReport {
+    pub vertices: usize,
+    pub faces: usize,
+    /// `(arity, faces)` pairs in increasing arity.
+    pub faces_by_arity: Vec<(usize, usize)>,
+    pub edges: usize,
+    pub boundary_edges: usize,
+    /// Edges with three or more faces.
+    pub nonmanifold_edges: usize,
+    /// Edges whose two faces traverse them in the same direction.
+    pub inconsistent_edges: usize,
+    /// Vertices whose faces form more than one fan or touch a non-manifold edge.
+    pub nonmanifold_vertices: usize,
+    pub isolated_vertices: usize,
+    pub degenerate_faces: usize,
+    pub welded_vertices: usize,
+    pub components: usize,
+    /// No edge is traversed twice in the same direction.
+    pub orientation_consistent: bool,
+    /// No boundary and no non-manifold edge.
+    pub closed: bool,
+    /// Signed volume, for closed meshes only (negative: the mesh is inside out).
+    pub signed_volume: Option<f64>,
+}
+
+impl MeshReport {
+    pub fn new(
+        mesh: &Mesh,
+        topo: &Topology,
+        welded_vertices: usize,
+        degenerate_faces: usize,
+    ) -> MeshReport {
+        let mut arity = std::collections::BTreeMap::new();
+        for f in mesh.faces() {
+            *arity.entry(f.len()).or_insert(0usize) += 1;
+        }
+        let kinds = (0..topo.edge_count())
+            .into_par_iter()
+            .fold(
+                || [0usize; 4],
+                |mut c, e| {
+                    let k = match topo.edge_kind(EdgeId(e as u32)) {
+                        EdgeKind::Boundary => 0,
+                        EdgeKind::Manifold => 1,
+                        EdgeKind::Inconsistent => 2,
+                        EdgeKind::NonManifold => 3,
+                    };
+                    c[k] += 1;
+                    c
+                },
+            )
+            .reduce(|| [0; 4], |a, b| std::array::from_fn(|i| a[i] + b[i]));
+        let (nonmanifold_vertices, isolated_vertices) = (0..mesh.vertex_count())
+            .into_par_iter()
+            .map_init(Vec::new, |fan, v| match topo.fan(VertexId(v as u32), fan) {
+                FanKind::NonManifold => (1, 0),
+                FanKind::Isolated => (0, 1),
+                _ => (0, 0),
+            })
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let closed = kinds[0] == 0 && kinds[3] == 0;
+        let orientation_consistent = kinds[2] == 0;
+        let signed_volume = (closed && orientation_consistent).then(|| signed_volume(mesh));
+        MeshReport {
+            vertices: mesh.vertex_count(),
+            faces: mesh.face_count(),
+            faces_by_arity: arity.into_iter().collect(),
+            edges: topo.edge_count(),
+            boundary_edges: kinds[0],
+            nonmanifold_edges: kinds[3],
+            inconsistent_edges: kinds[2],
+            nonmanifold_vertices,
+            isolated_vertices,
+            degenerate_faces,
+            welded_vertices,
+            components: topo.face_components().1,
+            orientation_consistent,
+            closed,
+            signed_volume,
+        }
+    }
+
+    /// `true` when the mesh is closed and encloses negative volume: convex and concave swap.
+    pub fn inside_out(&self) -> bool {
+        self.signed_volume.is_some_and(|v| v < 0.0)
+    }
+}
+
+/// The volume enclosed by a closed, consistently oriented mesh (divergence theorem over a fan
+/// triangulation of each face, taken about the first vertex to limit cancellation).
+pub fn signed_volume(mesh: &Mesh) -> f64 {
+    let pos = mesh.positions();
+    let origin = pos.first().copied().unwrap_or_default();
+    (0..mesh.face_count())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|f| {
+            let face = mesh.face(super::FaceId(f as u32));
+            let p0 = pos[face[0] as usize] - origin;
+            face.windows(2)
+                .skip(1)
+                .map(|w| p0.dot((pos[w[0] as usize] - origin).cross(pos[w[1] as usize] - origin)))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / 6.0
+}

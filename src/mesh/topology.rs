@@ -1,1 +1,444 @@
-//! Half-edge connectivity.
+//! Connectivity of a polygon mesh: half-edges, undirected edges, and vertex stars, built in
+//! linear time from the face lists alone (no geometry).
+//!
+//! Half-edge `h` is corner `h` of [`Mesh::face_vertices`]: it runs from that corner's vertex to
+//! the next corner of the same face, so `origin` and `next` need no storage. Edges group the
+//! half-edges that join the same two vertices, in either direction; an edge with one half-edge is
+//! a boundary, with three or more it is non-manifold, and with two that run the same way the two
+//! faces disagree on orientation.
+
+use rayon::prelude::*;
+
+use super::{EdgeId, FaceId, HalfedgeId, Mesh, VertexId};
+
+/// What kind of edge an [`EdgeId`] is, from how many half-edges it has and their directions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EdgeKind {
+    /// One face.
+    Boundary,
+    /// Two faces that traverse it in opposite directions.
+    Manifold,
+    /// Two faces that traverse it in the same direction (the orientation flips here).
+    Inconsistent,
+    /// Three or more faces.
+    NonManifold,
+}
+
+/// The shape of the star of faces around one vertex.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FanKind {
+    /// No faces.
+    Isolated,
+    /// One fan that closes on itself.
+    Closed,
+    /// One open fan (a boundary vertex), from one boundary edge to the other.
+    Open,
+    /// More than one fan, or an edge of the star that is not manifold.
+    NonManifold,
+}
+
+/// Half-edge connectivity of a [`Mesh`].
+#[derive(Clone, Debug)]
+pub struct Topology {
+    /// Face of each half-edge.
+    he_face: Vec<u32>,
+    /// Edge of each half-edge.
+    he_edge: Vec<u32>,
+    /// Both vertices of each edge, `v0 < v1`.
+    edge_vertices: Vec<[u32; 2]>,
+    /// CSR: the half-edges of edge `e` are `edge_he[edge_he_start[e]..edge_he_start[e + 1]]`.
+    edge_he_start: Vec<u32>,
+    edge_he: Vec<u32>,
+    /// CSR: the edges at each vertex.
+    vertex_edge_start: Vec<u32>,
+    vertex_edges: Vec<u32>,
+    /// CSR: the half-edges leaving each vertex (one per face corner at the vertex).
+    vertex_he_start: Vec<u32>,
+    vertex_he: Vec<u32>,
+    face_offsets: Vec<u32>,
+    face_vertices: Vec<u32>,
+}
+
+/// Counting sort: groups the indices `0..keys.len()` by `keys[i] < buckets`, stable.
+/// Returns the bucket starts (length `buckets + 1`) and the grouped indices.
+fn bucket_by(keys: &[u32], buckets: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; buckets + 1];
+    for &k in keys {
+        start[k as usize + 1] += 1;
+    }
+    for i in 0..buckets {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut out = vec![0u32; keys.len()];
+    for (i, &k) in keys.iter().enumerate() {
+        let slot = &mut fill[k as usize];
+        out[*slot as usize] = i as u32;
+        *slot += 1;
+    }
+    (start, out)
+}
+
+impl Topology {
+    /// Builds the connectivity of `mesh` in time linear in its corners (buckets by vertex, then a
+    /// small sort inside each vertex's bucket).
+    pub fn build(mesh: &Mesh) -> Topology {
+        let n_v = mesh.vertex_count();
+        let offsets = mesh.face_offsets();
+        let fv = mesh.face_vertices();
+        let n_h = fv.len();
+
+        let mut he_face = vec![0u32; n_h];
+        he_face
+            .par_chunks_mut(1 << 16)
+            .enumerate()
+            .for_each(|(chunk, out)| {
+                let first = chunk << 16;
+                let mut f = offsets.partition_point(|&o| o as usize <= first) - 1;
+                for (i, slot) in out.iter_mut().enumerate() {
+                    while offsets[f + 1] as usize <= first + i {
+                        f += 1;
+                    }
+                    *slot = f as u32;
+                }
+            });
+
+        let next = |h: usize| -> usize {
+            let f = he_face[h] as usize;
+            if h + 1 == offsets[f + 1] as usize {
+                offsets[f] as usize
+            } else {
+                h + 1
+            }
+        };
+        let (lo, hi): (Vec<u32>, Vec<u32>) = (0..n_h)
+            .into_par_iter()
+            .map(|h| {
+                let (a, b) = (fv[h], fv[next(h)]);
+                (a.min(b), a.max(b))
+            })
+            .unzip();
+
+        // Half-edges grouped by their lower vertex, then sorted by the upper one within each
+        // group: runs of equal (lo, hi) are the edges, already in (v0, v1) order.
+        let (lo_start, mut sorted) = bucket_by(&lo, n_v);
+        {
+            let mut groups: Vec<&mut [u32]> = Vec::with_capacity(n_v);
+            let mut rest: &mut [u32] = &mut sorted;
+            for w in lo_start.windows(2) {
+                let (g, r) = rest.split_at_mut((w[1] - w[0]) as usize);
+                groups.push(g);
+                rest = r;
+            }
+            groups
+                .par_iter_mut()
+                .with_min_len(1024)
+                .for_each(|g| g.sort_unstable_by_key(|&h| (hi[h as usize], h)));
+        }
+
+        let mut edge_he_start = Vec::with_capacity(n_h / 2 + 2);
+        let mut edge_vertices = Vec::with_capacity(n_h / 2 + 1);
+        let mut he_edge = vec![0u32; n_h];
+        for (i, &h) in sorted.iter().enumerate() {
+            let key = [lo[h as usize], hi[h as usize]];
+            if edge_vertices.last() != Some(&key) {
+                edge_vertices.push(key);
+                edge_he_start.push(i as u32);
+            }
+            he_edge[h as usize] = (edge_vertices.len() - 1) as u32;
+        }
+        edge_he_start.push(n_h as u32);
+
+        let mut ends = Vec::with_capacity(edge_vertices.len() * 2);
+        for e in &edge_vertices {
+            ends.extend_from_slice(e);
+        }
+        let (vertex_edge_start, mut vertex_edges) = bucket_by(&ends, n_v);
+        vertex_edges.par_iter_mut().for_each(|x| *x /= 2);
+
+        let (vertex_he_start, vertex_he) = bucket_by(fv, n_v);
+
+        Topology {
+            he_face,
+            he_edge,
+            edge_vertices,
+            edge_he_start,
+            edge_he: sorted,
+            vertex_edge_start,
+            vertex_edges,
+            vertex_he_start,
+            vertex_he,
+            face_offsets: offsets.to_vec(),
+            face_vertices: fv.to_vec(),
+        }
+    }
+
+    pub fn vertex_count(&self) -> usize {
+        self.vertex_he_start.len() - 1
+    }
+
+    pub fn face_count(&self) -> usize {
+        self.face_offsets.len() - 1
+    }
+
+    pub fn edge_count(&self) -> usize {
+        self.edge_vertices.len()
+    }
+
+    pub fn halfedge_count(&self) -> usize {
+        self.he_face.len()
+    }
+
+    /// Vertex the half-edge leaves.
+    #[inline]
+    pub fn origin(&self, h: HalfedgeId) -> VertexId {
+        VertexId(self.face_vertices[h.idx()])
+    }
+
+    /// Vertex the half-edge enters.
+    #[inline]
+    pub fn dest(&self, h: HalfedgeId) -> VertexId {
+        self.origin(self.next(h))
+    }
+
+    #[inline]
+    pub fn face(&self, h: HalfedgeId) -> FaceId {
+        FaceId(self.he_face[h.idx()])
+    }
+
+    #[inline]
+    pub fn edge(&self, h: HalfedgeId) -> EdgeId {
+        EdgeId(self.he_edge[h.idx()])
+    }
+
+    /// Next half-edge of the same face.
+    #[inline]
+    pub fn next(&self, h: HalfedgeId) -> HalfedgeId {
+        let f = self.he_face[h.idx()] as usize;
+        if h.0 + 1 == self.face_offsets[f + 1] {
+            HalfedgeId(self.face_offsets[f])
+        } else {
+            HalfedgeId(h.0 + 1)
+        }
+    }
+
+    /// Previous half-edge of the same face.
+    #[inline]
+    pub fn prev(&self, h: HalfedgeId) -> HalfedgeId {
+        let f = self.he_face[h.idx()] as usize;
+        if h.0 == self.face_offsets[f] {
+            HalfedgeId(self.face_offsets[f + 1] - 1)
+        } else {
+            HalfedgeId(h.0 - 1)
+        }
+    }
+
+    /// The opposite half-edge across a manifold edge; `None` on boundary, non-manifold and
+    /// inconsistently oriented edges.
+    #[inline]
+    pub fn twin(&self, h: HalfedgeId) -> Option<HalfedgeId> {
+        let hs = self.edge_halfedges(self.edge(h));
+        if hs.len() != 2 {
+            return None;
+        }
+        let other = if hs[0] == h.0 { hs[1] } else { hs[0] };
+        (self.face_vertices[other as usize] != self.face_vertices[h.idx()])
+            .then_some(HalfedgeId(other))
+    }
+
+    /// The half-edges of the face, in order.
+    #[inline]
+    pub fn face_halfedges(&self, f: FaceId) -> impl ExactSizeIterator<Item = HalfedgeId> {
+        let i = f.idx();
+        (self.face_offsets[i]..self.face_offsets[i + 1]).map(HalfedgeId)
+    }
+
+    /// The two vertices of an edge, lower index first.
+    #[inline]
+    pub fn edge_vertices(&self, e: EdgeId) -> [VertexId; 2] {
+        let [a, b] = self.edge_vertices[e.idx()];
+        [VertexId(a), VertexId(b)]
+    }
+
+    /// All half-edges on the edge (both directions), in increasing order.
+    #[inline]
+    pub fn edge_halfedges(&self, e: EdgeId) -> &[u32] {
+        let i = e.idx();
+        &self.edge_he[self.edge_he_start[i] as usize..self.edge_he_start[i + 1] as usize]
+    }
+
+    pub fn edge_kind(&self, e: EdgeId) -> EdgeKind {
+        match *self.edge_halfedges(e) {
+            [_] => EdgeKind::Boundary,
+            [a, b] if self.face_vertices[a as usize] != self.face_vertices[b as usize] => {
+                EdgeKind::Manifold
+            }
+            [_, _] => EdgeKind::Inconsistent,
+            _ => EdgeKind::NonManifold,
+        }
+    }
+
+    /// The two faces of a manifold edge, in half-edge order; `None` for any other kind.
+    #[inline]
+    pub fn edge_faces(&self, e: EdgeId) -> Option<[FaceId; 2]> {
+        match *self.edge_halfedges(e) {
+            [a, b] if self.face_vertices[a as usize] != self.face_vertices[b as usize] => Some([
+                FaceId(self.he_face[a as usize]),
+                FaceId(self.he_face[b as usize]),
+            ]),
+            _ => None,
+        }
+    }
+
+    /// The edges at a vertex.
+    #[inline]
+    pub fn vertex_edges(&self, v: VertexId) -> &[u32] {
+        let i = v.idx();
+        &self.vertex_edges
+            [self.vertex_edge_start[i] as usize..self.vertex_edge_start[i + 1] as usize]
+    }
+
+    /// The half-edges leaving a vertex, one per face corner at it, in no particular order.
+    #[inline]
+    pub fn vertex_halfedges(&self, v: VertexId) -> &[u32] {
+        let i = v.idx();
+        &self.vertex_he[self.vertex_he_start[i] as usize..self.vertex_he_start[i + 1] as usize]
+    }
+
+    /// The other vertex of edge `e` seen from `v`.
+    #[inline]
+    pub fn opposite(&self, e: EdgeId, v: VertexId) -> VertexId {
+        let [a, b] = self.edge_vertices[e.idx()];
+        VertexId(if a == v.0 { b } else { a })
+    }
+
+    /// The faces around `v` in rotational order: `fan` receives the outgoing half-edges (one
+    /// per face), for an open fan from one boundary edge to the other. Bounded by the vertex's
+    /// corner count, so a broken star cannot loop; `fan` is a buffer the caller reuses.
+    pub fn fan(&self, v: VertexId, fan: &mut Vec<HalfedgeId>) -> FanKind {
+        fan.clear();
+        let out = self.vertex_halfedges(v);
+        let Some(&first) = out.first() else {
+            return FanKind::Isolated;
+        };
+        let first = HalfedgeId(first);
+        let k = out.len();
+        // Backwards to a boundary, if there is one, so the forward walk covers an open fan whole.
+        let mut start = first;
+        let mut closed = false;
+        for _ in 0..k {
+            match self.rotate_back(start) {
+                Some(h) if h == first => {
+                    closed = true;
+                    break;
+                }
+                Some(h) => start = h,
+                None => break,
+            }
+        }
+        let mut h = start;
+        loop {
+            fan.push(h);
+            if fan.len() > k {
+                return FanKind::NonManifold;
+            }
+            match self.rotate(h) {
+                Some(n) if n == start => break,
+                Some(n) => h = n,
+                None => break,
+            }
+        }
+        if fan.len() != k {
+            return FanKind::NonManifold;
+        }
+        if closed {
+            return FanKind::Closed;
+        }
+        // An open fan must end on boundary edges; an edge that stopped the walk for any other
+        // reason (non-manifold, orientation flip) makes the star non-manifold.
+        let boundary = |h: HalfedgeId| self.edge_kind(self.edge(h)) == EdgeKind::Boundary;
+        if boundary(self.prev(fan[0])) && boundary(fan[k - 1]) {
+            FanKind::Open
+        } else {
+            FanKind::NonManifold
+        }
+    }
+
+    /// The next outgoing half-edge of `origin(h)`, turning one face across the edge before `h`.
+    #[inline]
+    fn rotate(&self, h: HalfedgeId) -> Option<HalfedgeId> {
+        self.twin(self.prev(h))
+    }
+
+    /// The inverse of [`Topology::rotate`].
+    #[inline]
+    fn rotate_back(&self, h: HalfedgeId) -> Option<HalfedgeId> {
+        self.twin(h).map(|t| self.next(t))
+    }
+
+    /// Connected components of faces joined across any shared edge, and the number of them.
+    pub fn face_components(&self) -> (Vec<u32>, usize) {
+        let mut uf = UnionFind::new(self.face_count());
+        for e in 0..self.edge_count() {
+            let hs = self.edge_halfedges(EdgeId(e as u32));
+            let f0 = self.he_face[hs[0] as usize];
+            for &h in &hs[1..] {
+                uf.union(f0, self.he_face[h as usize]);
+            }
+        }
+        uf.labels()
+    }
+}
+
+/// Disjoint sets with path halving and union by size.
+pub(crate) struct UnionFind {
+    parent: Vec<u32>,
+    size: Vec<u32>,
+}
+
+impl UnionFind {
+    pub(crate) fn new(n: usize) -> Self {
+        UnionFind {
+            parent: (0..n as u32).collect(),
+            size: vec![1; n],
+        }
+    }
+
+    pub(crate) fn find(&mut self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            let p = self.parent[x as usize];
+            self.parent[x as usize] = self.parent[p as usize];
+            x = p;
+        }
+        x
+    }
+
+    pub(crate) fn union(&mut self, a: u32, b: u32) {
+        let (mut a, mut b) = (self.find(a), self.find(b));
+        if a == b {
+            return;
+        }
+        if self.size[a as usize] < self.size[b as usize] {
+            std::mem::swap(&mut a, &mut b);
+        }
+        self.parent[b as usize] = a;
+        self.size[a as usize] += self.size[b as usize];
+    }
+
+    /// A label `0..count` for each element, numbered by first appearance, and the count.
+    pub(crate) fn labels(mut self) -> (Vec<u32>, usize) {
+        let n = self.parent.len();
+        let mut label = vec![u32::MAX; n];
+        let mut out = vec![0u32; n];
+        let mut count = 0u32;
+        for i in 0..n as u32 {
+            let r = self.find(i) as usize;
+            if label[r] == u32::MAX {
+                label[r] = count;
+                count += 1;
+            }
+            out[i as usize] = label[r];
+        }
+        (out, count as usize)
+    }
+}

@@ -1,0 +1,220 @@
+//! Edge cross curvature (method.md §4): the paper's `κ_AB = κ(M)·(nM·nE)` from the parabola
+//! through the far sides `C, M, D` of an edge's two faces, and the normal-variation variant
+//! `κ'_AB = (nD − nC)·(D − C)/|D − C|²`.
+//!
+//! Input: mesh, topology, face geometry, vertex normals. Output: per edge `κ_AB`, its factors
+//! `κ(M)` and `nM·nE`, and `κ'_AB`; undefined on boundary, non-manifold and flipped edges.
+
+use std::fmt;
+use std::str::FromStr;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::Scalars;
+use super::face::FaceGeometry;
+use super::normals::VertexNormals;
+use crate::mesh::{EdgeId, FaceId, Mesh, Topology, VertexId};
+
+/// Which edge curvature drives the face curvature and the segmentation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CurvatureMethod {
+    /// The paper's edge cross curvature `κ(M)·(nM·nE)`.
+    #[default]
+    Paper,
+    /// The normal-variation variant `(nD − nC)·(D − C)/|D − C|²`.
+    Normal,
+}
+
+impl CurvatureMethod {
+    pub const ALL: [CurvatureMethod; 2] = [CurvatureMethod::Paper, CurvatureMethod::Normal];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            CurvatureMethod::Paper => "paper",
+            CurvatureMethod::Normal => "normal",
+        }
+    }
+}
+
+impl fmt::Display for CurvatureMethod {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for CurvatureMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        CurvatureMethod::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown curvature method '{s}' (paper, normal)"))
+    }
+}
+
+/// Cosines and normal differences below this are rounding noise of unit vectors: a flat edge of
+/// a tilted plane would otherwise get a random sign.
+const ROUNDING_ZERO: f64 = 1e-12;
+
+/// The paper's quantities for one edge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrossCurvature {
+    /// `κ_AB`, convex positive.
+    pub kappa: f64,
+    /// `κ(M)`, the unsigned curvature of the parabola through `C, M, D`; `None` where the
+    /// configuration is degenerate.
+    pub kappa_m: Option<f64>,
+    /// `nM·nE`; `None` where `nE` is undefined.
+    pub cos: Option<f64>,
+}
+
+/// The paper's edge cross curvature of edge `AB` whose faces' far sides are `C` and `D`, with
+/// face normals `nf1`, `nf2` and vertex normals `na`, `nb`. `None` when `nM` vanishes.
+pub fn cross_curvature(
+    [a, b, c, d]: [DVec3; 4],
+    [nf1, nf2, na, nb]: [DVec3; 4],
+) -> Option<CrossCurvature> {
+    let m = 0.5 * (a + b);
+    let e = 0.5 * (c + d);
+    let dc = d - c;
+    let me = m - e;
+    let l = (b - a).length().max(dc.length());
+    if me.length() <= 1e-12 * l || dc.length() <= 1e-12 * l {
+        return Some(CrossCurvature {
+            kappa: 0.0,
+            kappa_m: None,
+            cos: None,
+        });
+    }
+    let nm_sum = nf1 + nf2 + na + nb;
+    let nm_len = nm_sum.length();
+    if !(nm_len > 0.0) {
+        return None;
+    }
+    let nm = nm_sum / nm_len;
+    let ne = me / me.length();
+    let kappa_m = 8.0 * (e - m).cross(dc).length() / dc.length().powi(3);
+    let mut cos = nm.dot(ne);
+    if cos.abs() <= ROUNDING_ZERO {
+        cos = 0.0;
+    }
+    Some(CrossCurvature {
+        kappa: kappa_m * cos,
+        kappa_m: Some(kappa_m),
+        cos: Some(cos),
+    })
+}
+
+/// The normal-variation cross curvature between far sides `C`, `D` with normals `nc`, `nd`.
+pub fn normal_variation(c: DVec3, d: DVec3, nc: DVec3, nd: DVec3) -> Option<f64> {
+    let dc = d - c;
+    let len2 = dc.length_squared();
+    if !(len2 > 0.0) {
+        return None;
+    }
+    let num = (nd - nc).dot(dc);
+    Some(if num.abs() <= ROUNDING_ZERO * len2.sqrt() {
+        0.0
+    } else {
+        num / len2
+    })
+}
+
+/// Per-edge curvatures of both methods.
+#[derive(Clone, Debug, Default)]
+pub struct EdgeCurvature {
+    /// The paper's `κ_AB`.
+    pub paper: Scalars,
+    /// `κ(M)`.
+    pub kappa_m: Scalars,
+    /// `nM·nE`.
+    pub cos: Scalars,
+    /// The normal-variation `κ'_AB`.
+    pub normal: Scalars,
+}
+
+impl EdgeCurvature {
+    /// The edge curvature of `method`.
+    pub fn of(&self, method: CurvatureMethod) -> &Scalars {
+        match method {
+            CurvatureMethod::Paper => &self.paper,
+            CurvatureMethod::Normal => &self.normal,
+        }
+    }
+
+    pub fn compute(
+        mesh: &Mesh,
+        topo: &Topology,
+        faces: &FaceGeometry,
+        normals: &VertexNormals,
+    ) -> EdgeCurvature {
+        const NONE: [f64; 4] = [f64::NAN; 4];
+        let per_edge: Vec<[f64; 4]> = (0..topo.edge_count())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|e| {
+                let e = EdgeId(e as u32);
+                let Some([f1, f2]) = topo.edge_faces(e) else {
+                    return NONE;
+                };
+                let [va, vb] = topo.edge_vertices(e);
+                let (c, nc) = far_side(mesh, normals, f1, va, vb);
+                let (d, nd) = far_side(mesh, normals, f2, va, vb);
+                let (a, b) = (mesh.position(va), mesh.position(vb));
+                let paper = cross_curvature(
+                    [a, b, c, d],
+                    [
+                        faces.normal_or_zero(f1),
+                        faces.normal_or_zero(f2),
+                        normals.get_or_zero(va),
+                        normals.get_or_zero(vb),
+                    ],
+                );
+                let normal = match (nc, nd) {
+                    (Some(nc), Some(nd)) => normal_variation(c, d, nc, nd),
+                    _ => None,
+                };
+                let nan = f64::NAN;
+                [
+                    paper.map_or(nan, |p| p.kappa),
+                    paper.and_then(|p| p.kappa_m).unwrap_or(nan),
+                    paper.and_then(|p| p.cos).unwrap_or(nan),
+                    normal.unwrap_or(nan),
+                ]
+            })
+            .collect();
+        let column = |k: usize| Scalars::from_raw(per_edge.par_iter().map(|x| x[k]).collect());
+        EdgeCurvature {
+            paper: column(0),
+            kappa_m: column(1),
+            cos: column(2),
+            normal: column(3),
+        }
+    }
+}
+
+/// The average of face `f`'s vertices other than `a` and `b` (for a triangle, its third vertex),
+/// and the average of their normals (`None` if one of them has none).
+fn far_side(
+    mesh: &Mesh,
+    normals: &VertexNormals,
+    f: FaceId,
+    a: VertexId,
+    b: VertexId,
+) -> (DVec3, Option<DVec3>) {
+    let mut p = DVec3::ZERO;
+    let mut n = Some(DVec3::ZERO);
+    let mut count = 0usize;
+    for &v in mesh.face(f) {
+        if v != a.0 && v != b.0 {
+            let v = VertexId(v);
+            p += mesh.position(v);
+            n = n.zip(normals.get(v)).map(|(s, x)| s + x);
+            count += 1;
+        }
+    }
+    // Every face has three distinct vertices, so count > 0.
+    let k = 1.0 / count.max(1) as f64;
+    (p * k, n.map(|n| n * k))
+}

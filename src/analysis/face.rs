@@ -1,0 +1,110 @@
+//! Face normals, centres and areas (method.md §1).
+//!
+//! Input: a [`Mesh`]. Output: per face the unit normal (triangles: `(b−a)×(c−a)`, polygons:
+//! Newell's method), the centre (average of the vertices), and the area. A face whose normal has
+//! zero length (up to rounding) is degenerate and has no normal.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::mesh::{FaceId, Mesh};
+
+/// Per-face geometry. Degenerate faces store a zero normal, which no accessor hands out.
+#[derive(Clone, Debug, Default)]
+pub struct FaceGeometry {
+    normals: Vec<DVec3>,
+    centres: Vec<DVec3>,
+    areas: Vec<f64>,
+}
+
+/// Twice the vector area of a polygon: `(b−a)×(c−a)` for a triangle, Newell's sum (taken about
+/// the first vertex, which keeps it exact for planar input far from the origin) otherwise.
+pub fn area_vector2(p: &[DVec3]) -> DVec3 {
+    match p {
+        [a, b, c] => (*b - *a).cross(*c - *a),
+        _ => {
+            let o = p[0];
+            p.windows(2)
+                .skip(1)
+                .map(|w| (w[0] - o).cross(w[1] - o))
+                .sum()
+        }
+    }
+}
+
+/// `true` if a polygon with twice-area vector `n2` and longest squared edge `l2` is degenerate:
+/// its area is at the level of the rounding error of the cross products.
+#[inline]
+pub fn is_degenerate(n2: DVec3, l2: f64) -> bool {
+    !(n2.length() > 8.0 * f64::EPSILON * l2)
+}
+
+impl FaceGeometry {
+    /// Computes every face's normal, centre and area.
+    pub fn compute(mesh: &Mesh) -> FaceGeometry {
+        let pos = mesh.positions();
+        let (normals, (centres, areas)) = (0..mesh.face_count())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map_init(Vec::new, |buf, f| {
+                buf.clear();
+                buf.extend(mesh.face(FaceId(f as u32)).iter().map(|&v| pos[v as usize]));
+                let n2 = area_vector2(buf);
+                let mut l2: f64 = 0.0;
+                let mut sum = DVec3::ZERO;
+                for (i, &p) in buf.iter().enumerate() {
+                    l2 = l2.max(p.distance_squared(buf[(i + 1) % buf.len()]));
+                    sum += p;
+                }
+                let centre = sum / buf.len() as f64;
+                let len = n2.length();
+                let normal = if is_degenerate(n2, l2) {
+                    DVec3::ZERO
+                } else {
+                    n2 / len
+                };
+                (normal, (centre, 0.5 * len))
+            })
+            .unzip();
+        FaceGeometry {
+            normals,
+            centres,
+            areas,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.normals.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.normals.is_empty()
+    }
+
+    /// The unit normal, `None` for a degenerate face.
+    #[inline]
+    pub fn normal(&self, f: FaceId) -> Option<DVec3> {
+        let n = self.normals[f.idx()];
+        (n != DVec3::ZERO).then_some(n)
+    }
+
+    /// The unit normal, or zero for a degenerate face (which then adds nothing to a sum).
+    #[inline]
+    pub fn normal_or_zero(&self, f: FaceId) -> DVec3 {
+        self.normals[f.idx()]
+    }
+
+    #[inline]
+    pub fn centre(&self, f: FaceId) -> DVec3 {
+        self.centres[f.idx()]
+    }
+
+    #[inline]
+    pub fn area(&self, f: FaceId) -> f64 {
+        self.areas[f.idx()]
+    }
+
+    pub fn degenerate_count(&self) -> usize {
+        self.normals.par_iter().filter(|n| **n == DVec3::ZERO).count()
+    }
+}

@@ -1,0 +1,247 @@
+//! Everything method.md defines, computed from a mesh and its topology in one pass of stages:
+//! face geometry → vertex normals → sectional curvature → edge curvature → face curvature, plus
+//! the HK baseline. Classification by a threshold is separate and cheap ([`Analysis::segment`]).
+
+pub mod edge_curvature;
+pub mod face;
+pub mod face_curvature;
+pub mod hk;
+pub mod normals;
+pub mod patches;
+pub mod sectional;
+pub mod segmentation;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+pub use edge_curvature::{CurvatureMethod, EdgeCurvature};
+pub use face::FaceGeometry;
+pub use hk::HkCurvature;
+pub use normals::{Fallback, NormalMethod, VertexNormals};
+pub use sectional::SectionalCurvature;
+pub use segmentation::Class;
+
+use crate::mesh::{Mesh, Topology};
+
+/// Values per element (vertex, edge or face), some of which may be undefined. Undefined is never
+/// a number: [`Scalars::get`] gives `None`, and iterators over values skip it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Scalars(Vec<f64>);
+
+impl Scalars {
+    /// Wraps raw values in which NaN means undefined; infinities become undefined too.
+    pub(crate) fn from_raw(mut v: Vec<f64>) -> Scalars {
+        for x in &mut v {
+            if !x.is_finite() {
+                *x = f64::NAN;
+            }
+        }
+        Scalars(v)
+    }
+
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    #[inline]
+    pub fn get(&self, i: usize) -> Option<f64> {
+        let x = self.0[i];
+        (!x.is_nan()).then_some(x)
+    }
+
+    /// Every element, `None` where undefined.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = Option<f64>> + '_ {
+        self.0.iter().map(|&x| (!x.is_nan()).then_some(x))
+    }
+
+    /// The defined values only.
+    pub fn defined(&self) -> impl Iterator<Item = f64> + '_ {
+        self.0.iter().copied().filter(|x| !x.is_nan())
+    }
+
+    pub fn undefined_count(&self) -> usize {
+        self.0.iter().filter(|x| x.is_nan()).count()
+    }
+}
+
+/// The choices that change what is computed (the threshold only changes the classes).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Settings {
+    pub normals: NormalMethod,
+    pub curvature: CurvatureMethod,
+}
+
+/// A stage of [`run`], for progress reports and timings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    FaceGeometry,
+    VertexNormals,
+    SectionalCurvature,
+    EdgeCurvature,
+    FaceCurvature,
+    Hk,
+}
+
+impl Stage {
+    pub const ALL: [Stage; 6] = [
+        Stage::FaceGeometry,
+        Stage::VertexNormals,
+        Stage::SectionalCurvature,
+        Stage::EdgeCurvature,
+        Stage::FaceCurvature,
+        Stage::Hk,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::FaceGeometry => "face_geometry",
+            Stage::VertexNormals => "vertex_normals",
+            Stage::SectionalCurvature => "sectional_curvature",
+            Stage::EdgeCurvature => "edge_curvature",
+            Stage::FaceCurvature => "face_curvature",
+            Stage::Hk => "hk",
+        }
+    }
+}
+
+/// Wall time per stage, in the order they ran.
+#[derive(Clone, Debug, Default)]
+pub struct Timings(pub Vec<(&'static str, Duration)>);
+
+impl Timings {
+    /// Times `f` under `name`.
+    pub fn time<T>(&mut self, name: &'static str, f: impl FnOnce() -> T) -> T {
+        let t = Instant::now();
+        let out = f();
+        self.0.push((name, t.elapsed()));
+        out
+    }
+
+    pub fn total(&self) -> Duration {
+        self.0.iter().map(|(_, d)| *d).sum()
+    }
+}
+
+/// The analysis was cancelled through its flag.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("cancelled")]
+pub struct Cancelled;
+
+/// How a caller follows and stops a long analysis: `on_stage` is told each stage as it starts,
+/// and the run stops between stages once `cancel` is set.
+#[derive(Default)]
+pub struct Control<'a> {
+    pub cancel: Option<&'a AtomicBool>,
+    pub on_stage: Option<&'a (dyn Fn(Stage) + Sync)>,
+}
+
+impl Control<'_> {
+    fn enter(&self, stage: Stage) -> Result<(), Cancelled> {
+        if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(Cancelled);
+        }
+        if let Some(f) = self.on_stage {
+            f(stage);
+        }
+        Ok(())
+    }
+}
+
+/// All per-element quantities of method.md for one mesh and one choice of [`Settings`].
+#[derive(Clone, Debug, Default)]
+pub struct Analysis {
+    pub settings: Settings,
+    pub faces: FaceGeometry,
+    pub normals: VertexNormals,
+    pub sectional: SectionalCurvature,
+    pub edges: EdgeCurvature,
+    /// Mean of the defined edge curvatures (of the chosen method) of each face.
+    pub face_curvature: Scalars,
+    pub hk: HkCurvature,
+    pub timings: Timings,
+}
+
+/// The classes for one threshold, and the patches they form.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Segmentation {
+    pub tau: f64,
+    pub classes: Vec<Class>,
+    /// Faces per class in [`Class::ALL`] order.
+    pub counts: [usize; 5],
+    pub patch_of_face: Vec<u32>,
+    pub patch_count: usize,
+}
+
+/// Runs every stage.
+pub fn run(mesh: &Mesh, topo: &Topology, settings: Settings) -> Analysis {
+    match run_with(mesh, topo, settings, &Control::default()) {
+        Ok(a) => a,
+        Err(Cancelled) => unreachable!("no cancel flag was given"),
+    }
+}
+
+/// Runs every stage under `control`.
+pub fn run_with(
+    mesh: &Mesh,
+    topo: &Topology,
+    settings: Settings,
+    control: &Control,
+) -> Result<Analysis, Cancelled> {
+    let mut t = Timings::default();
+    control.enter(Stage::FaceGeometry)?;
+    let faces = t.time(Stage::FaceGeometry.name(), || FaceGeometry::compute(mesh));
+    control.enter(Stage::VertexNormals)?;
+    let normals = t.time(Stage::VertexNormals.name(), || {
+        VertexNormals::compute(mesh, topo, &faces, settings.normals)
+    });
+    control.enter(Stage::SectionalCurvature)?;
+    let sectional = t.time(Stage::SectionalCurvature.name(), || {
+        SectionalCurvature::compute(mesh, topo, &normals)
+    });
+    control.enter(Stage::EdgeCurvature)?;
+    let edges = t.time(Stage::EdgeCurvature.name(), || {
+        EdgeCurvature::compute(mesh, topo, &faces, &normals)
+    });
+    control.enter(Stage::FaceCurvature)?;
+    let face_curvature = t.time(Stage::FaceCurvature.name(), || {
+        face_curvature::face_curvature(topo, edges.of(settings.curvature))
+    });
+    control.enter(Stage::Hk)?;
+    let hk = t.time(Stage::Hk.name(), || HkCurvature::compute(mesh, topo, &normals));
+    Ok(Analysis {
+        settings,
+        faces,
+        normals,
+        sectional,
+        edges,
+        face_curvature,
+        hk,
+        timings: t,
+    })
+}
+
+impl Analysis {
+    /// The edge curvature the settings chose.
+    pub fn edge_curvature(&self) -> &Scalars {
+        self.edges.of(self.settings.curvature)
+    }
+
+    /// Classes and patches for threshold `tau` (negative values count as 0).
+    pub fn segment(&self, topo: &Topology, tau: f64) -> Segmentation {
+        let tau = tau.max(0.0);
+        let classes = segmentation::classify(topo, self.edge_curvature(), tau);
+        let counts = segmentation::class_counts(&classes);
+        let (patch_of_face, patch_count) = patches::patches(topo, &classes);
+        Segmentation {
+            tau,
+            classes,
+            counts,
+            patch_of_face,
+            patch_count,
+        }
+    }
+}

@@ -1,0 +1,343 @@
+//! Vertex normals (method.md §2): mean value coordinates over the star's face centres (the
+//! paper's method), and the uniform, area- and angle-weighted averages it is compared with.
+//!
+//! Input: mesh, topology, face geometry, method. Output: a unit normal per vertex (none for an
+//! isolated vertex or one whose faces are all degenerate) and, for MVC, why a vertex fell back
+//! to the angle-weighted normal.
+
+use std::f64::consts::{PI, TAU};
+use std::fmt;
+use std::str::FromStr;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::face::FaceGeometry;
+use crate::mesh::{FanKind, HalfedgeId, Mesh, Topology, VertexId};
+
+/// How vertex normals are computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum NormalMethod {
+    /// Mean value coordinates of the face centres, after Kim & Kim.
+    #[default]
+    Mvc,
+    /// Plain average of the face normals (Gouraud 1971).
+    Uniform,
+    /// Face normals weighted by face area.
+    Area,
+    /// Face normals weighted by the corner angle at the vertex (Thürmer and Wüthrich 1998).
+    Angle,
+}
+
+impl NormalMethod {
+    pub const ALL: [NormalMethod; 4] = [
+        NormalMethod::Mvc,
+        NormalMethod::Uniform,
+        NormalMethod::Area,
+        NormalMethod::Angle,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            NormalMethod::Mvc => "mvc",
+            NormalMethod::Uniform => "uniform",
+            NormalMethod::Area => "area",
+            NormalMethod::Angle => "angle",
+        }
+    }
+}
+
+impl fmt::Display for NormalMethod {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for NormalMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        NormalMethod::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown normal method '{s}' (mvc, uniform, area, angle)"))
+    }
+}
+
+/// Why an MVC normal was replaced by the angle-weighted one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Fallback {
+    /// A scaled angle `α_i` reached π, where `tan(α_i/2)` blows up.
+    WideAngle,
+    /// A face centre coincides with the vertex (`r_i = 0`).
+    ZeroRadius,
+    /// More than one fan of faces, or a non-manifold or flipped edge in the star.
+    NonManifold,
+    /// The weighted sum of face normals vanished.
+    ZeroResult,
+}
+
+impl Fallback {
+    pub const ALL: [Fallback; 4] = [
+        Fallback::WideAngle,
+        Fallback::ZeroRadius,
+        Fallback::NonManifold,
+        Fallback::ZeroResult,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Fallback::WideAngle => "angle reached pi",
+            Fallback::ZeroRadius => "face centre at the vertex",
+            Fallback::NonManifold => "non-manifold star",
+            Fallback::ZeroResult => "normals cancel",
+        }
+    }
+}
+
+/// A normal per vertex, and the MVC fall-backs.
+#[derive(Clone, Debug, Default)]
+pub struct VertexNormals {
+    method: NormalMethod,
+    normals: Vec<DVec3>,
+    fallback: Vec<Option<Fallback>>,
+}
+
+impl VertexNormals {
+    pub fn method(&self) -> NormalMethod {
+        self.method
+    }
+
+    pub fn len(&self) -> usize {
+        self.normals.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.normals.is_empty()
+    }
+
+    /// The unit normal; `None` for an isolated vertex or one with only degenerate faces.
+    #[inline]
+    pub fn get(&self, v: VertexId) -> Option<DVec3> {
+        let n = self.normals[v.idx()];
+        (n != DVec3::ZERO).then_some(n)
+    }
+
+    /// The unit normal, or zero where there is none.
+    #[inline]
+    pub fn get_or_zero(&self, v: VertexId) -> DVec3 {
+        self.normals[v.idx()]
+    }
+
+    /// Why this vertex's MVC normal fell back to the angle-weighted one, if it did.
+    pub fn fallback(&self, v: VertexId) -> Option<Fallback> {
+        self.fallback[v.idx()]
+    }
+
+    /// How many vertices fell back, for each reason (in [`Fallback::ALL`] order).
+    pub fn fallback_counts(&self) -> [usize; 4] {
+        let mut c = [0; 4];
+        for f in self.fallback.iter().flatten() {
+            c[Fallback::ALL.iter().position(|x| x == f).unwrap_or(0)] += 1;
+        }
+        c
+    }
+
+    pub fn fallback_total(&self) -> usize {
+        self.fallback.iter().filter(|f| f.is_some()).count()
+    }
+
+    /// How many vertices have no normal at all.
+    pub fn missing_count(&self) -> usize {
+        self.normals.iter().filter(|n| **n == DVec3::ZERO).count()
+    }
+
+    /// Computes every vertex normal with `method`.
+    pub fn compute(
+        mesh: &Mesh,
+        topo: &Topology,
+        faces: &FaceGeometry,
+        method: NormalMethod,
+    ) -> VertexNormals {
+        let (normals, fallback) = (0..mesh.vertex_count())
+            .into_par_iter()
+            .with_min_len(2048)
+            .map_init(Vec::new, |fan, v| {
+                let v = VertexId(v as u32);
+                match method {
+                    NormalMethod::Mvc => mvc_normal(mesh, topo, faces, v, fan),
+                    _ => (weighted_normal(mesh, topo, faces, v, method), None),
+                }
+            })
+            .unzip();
+        VertexNormals {
+            method,
+            normals,
+            fallback,
+        }
+    }
+}
+
+fn normalize_or_zero(n: DVec3) -> DVec3 {
+    let len = n.length();
+    if len > 0.0 && len.is_finite() {
+        n / len
+    } else {
+        DVec3::ZERO
+    }
+}
+
+/// The interior angle at the corner where `h` leaves its vertex.
+#[inline]
+pub fn corner_angle(mesh: &Mesh, topo: &Topology, h: HalfedgeId) -> f64 {
+    let p = mesh.position(topo.origin(h));
+    let a = mesh.position(topo.dest(h)) - p;
+    let b = mesh.position(topo.origin(topo.prev(h))) - p;
+    angle_between(a, b)
+}
+
+/// The angle between two vectors in `[0, π]`, accurate also near 0 and π.
+#[inline]
+pub fn angle_between(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
+/// Uniform, area- or angle-weighted average of the normals of the faces at `v`.
+fn weighted_normal(
+    mesh: &Mesh,
+    topo: &Topology,
+    faces: &FaceGeometry,
+    v: VertexId,
+    method: NormalMethod,
+) -> DVec3 {
+    let sum: DVec3 = topo
+        .vertex_halfedges(v)
+        .iter()
+        .map(|&h| {
+            let h = HalfedgeId(h);
+            let f = topo.face(h);
+            let w = match method {
+                NormalMethod::Area => faces.area(f),
+                NormalMethod::Angle => corner_angle(mesh, topo, h),
+                NormalMethod::Uniform | NormalMethod::Mvc => 1.0,
+            };
+            w * faces.normal_or_zero(f)
+        })
+        .sum();
+    normalize_or_zero(sum)
+}
+
+/// The paper's normal, or the angle-weighted one with the reason where the paper's is undefined.
+fn mvc_normal(
+    mesh: &Mesh,
+    topo: &Topology,
+    faces: &FaceGeometry,
+    v: VertexId,
+    fan: &mut Vec<HalfedgeId>,
+) -> (DVec3, Option<Fallback>) {
+    let kind = topo.fan(v, fan);
+    let p = mesh.position(v);
+    let result = match kind {
+        FanKind::Isolated => return (DVec3::ZERO, None),
+        FanKind::NonManifold => Err(Fallback::NonManifold),
+        FanKind::Closed | FanKind::Open => {
+            let star = fan.iter().map(|&h| {
+                let f = topo.face(h);
+                (faces.centre(f) - p, faces.normal_or_zero(f))
+            });
+            mvc_weighted_sum(star, kind == FanKind::Closed)
+        }
+    };
+    match result {
+        Ok(n) => (n, None),
+        Err(reason) => (
+            weighted_normal(mesh, topo, faces, v, NormalMethod::Angle),
+            Some(reason),
+        ),
+    }
+}
+
+/// The MVC normal of a star given, in rotational order, each face's centre relative to the
+/// vertex and its unit normal (method.md §2). `closed`: the fan goes all the way round.
+pub fn mvc_weighted_sum(
+    star: impl ExactSizeIterator<Item = (DVec3, DVec3)> + Clone,
+    closed: bool,
+) -> Result<DVec3, Fallback> {
+    let m = star.len();
+    if m == 1 {
+        // A single face: its own normal (zero if degenerate, then the fall-back decides).
+        let (_, n) = star.clone().next().ok_or(Fallback::ZeroResult)?;
+        return if n == DVec3::ZERO {
+            Err(Fallback::ZeroResult)
+        } else {
+            Ok(n)
+        };
+    }
+    // Small stars are the rule; the stack buffer avoids an allocation per vertex.
+    let mut small = [(DVec3::ZERO, DVec3::ZERO, 0.0f64); 16];
+    let mut large = Vec::new();
+    let items: &mut [(DVec3, DVec3, f64)] = if m <= small.len() {
+        &mut small[..m]
+    } else {
+        large.resize(m, (DVec3::ZERO, DVec3::ZERO, 0.0));
+        &mut large
+    };
+    for (slot, (c, n)) in items.iter_mut().zip(star) {
+        *slot = (c, n, 0.0);
+    }
+    // items[i].2 := β_i, the angle between centres i and i+1 (the last one only when closed).
+    let angles = if closed { m } else { m - 1 };
+    let mut beta_sum = 0.0;
+    for i in 0..angles {
+        let b = angle_between(items[i].0, items[(i + 1) % m].0);
+        items[i].2 = b;
+        beta_sum += b;
+    }
+    let scale = if closed {
+        if !(beta_sum > 0.0) {
+            return Err(Fallback::ZeroResult);
+        }
+        TAU / beta_sum
+    } else {
+        1.0
+    };
+    let mut half_tan = [0.0f64; 16];
+    let mut half_tan_large = Vec::new();
+    let t: &mut [f64] = if m <= half_tan.len() {
+        &mut half_tan[..m]
+    } else {
+        half_tan_large.resize(m, 0.0);
+        &mut half_tan_large
+    };
+    for i in 0..angles {
+        let alpha = items[i].2 * scale;
+        if alpha >= PI - 1e-6 {
+            return Err(Fallback::WideAngle);
+        }
+        t[i] = (0.5 * alpha).tan();
+    }
+    let mut sum = DVec3::ZERO;
+    let mut weight_sum = 0.0;
+    for i in 0..m {
+        let r = items[i].0.length();
+        if !(r > 0.0) {
+            return Err(Fallback::ZeroRadius);
+        }
+        let before = if i > 0 {
+            t[i - 1]
+        } else if closed {
+            t[m - 1]
+        } else {
+            0.0
+        };
+        let after = if i < angles { t[i] } else { 0.0 };
+        let w = (before + after) / r;
+        sum += w * items[i].1;
+        weight_sum += w.abs();
+    }
+    let len = sum.length();
+    if len > 1e-12 * weight_sum && len.is_finite() {
+        Ok(sum / len)
+    } else {
+        Err(Fallback::ZeroResult)
+    }
+}

@@ -1,0 +1,21 @@
+//! Patches (method.md §6): connected components of faces of one class, joined across manifold
+//! edges.
+//!
+//! Input: topology and a class per face. Output: a patch label per face and the patch count.
+
+use super::segmentation::Class;
+use crate::mesh::topology::UnionFind;
+use crate::mesh::{EdgeId, Topology};
+
+/// A label `0..count` per face (numbered by first face), and `count`.
+pub fn patches(topo: &Topology, classes: &[Class]) -> (Vec<u32>, usize) {
+    let mut uf = UnionFind::new(classes.len());
+    for e in 0..topo.edge_count() {
+        if let Some([f1, f2]) = topo.edge_faces(EdgeId(e as u32)) {
+            if classes[f1.idx()] == classes[f2.idx()] {
+                uf.union(f1.0, f2.0);
+            }
+        }
+    }
+    uf.labels()
+}
