@@ -1,0 +1,350 @@
+//! Every closed form of method.md, on cases with answers worked out by hand.
+
+use glam::DVec3;
+use meshseg::analysis::edge_curvature::{cross_curvature, normal_variation};
+use meshseg::analysis::normals::{Fallback, mvc_weighted_sum};
+use meshseg::analysis::sectional::{classic, parabola};
+use meshseg::analysis::segmentation::Class;
+use meshseg::analysis::{self, CurvatureMethod, NormalMethod, Settings};
+use meshseg::mesh::{EdgeId, FaceId, Mesh, Topology, VertexId};
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + b.abs())
+}
+
+fn analyse(mesh: &Mesh, settings: Settings) -> (Topology, analysis::Analysis) {
+    let topo = Topology::build(mesh);
+    let a = analysis::run(mesh, &topo, settings);
+    (topo, a)
+}
+
+fn edge_between(topo: &Topology, a: u32, b: u32) -> EdgeId {
+    (0..topo.edge_count() as u32)
+        .map(EdgeId)
+        .find(|&e| topo.edge_vertices(e) == [VertexId(a.min(b)), VertexId(a.max(b))])
+        .expect("the test mesh has this edge")
+}
+
+// §3: on the unit sphere with the radial normal, a neighbour at angle θ gives 2/(1+cos θ)
+// (parabola) and exactly 1 (classic).
+#[test]
+fn sectional_curvature_on_the_unit_sphere() {
+    let p = DVec3::Z;
+    for theta in [0.01f64, 0.1, 0.5, 1.0, 2.0] {
+        let q = DVec3::new(theta.sin(), 0.0, theta.cos());
+        let k = parabola(p, q - p).expect("defined");
+        assert!(close(k, 2.0 / (1.0 + theta.cos()), 1e-12), "θ={theta}: {k}");
+        let kc = classic(p, q - p).expect("defined");
+        assert!(close(kc, 1.0, 1e-12), "θ={theta}: {kc}");
+    }
+}
+
+// §3: the parabola through p_i⁻, p, p_i has curvature |4(p⁻−2p+p_i)×(p_i−p⁻)|/|p_i−p⁻|³ at
+// t = 1/2, which eq. 2 simplifies to 2|d_n|/|d_t|². Checked on configurations by hand.
+#[test]
+fn parabola_estimate_is_the_bezier_curvature() {
+    let n = DVec3::new(1.0, 2.0, 2.0) / 3.0;
+    for d in [
+        DVec3::new(1.0, 0.0, 0.0),
+        DVec3::new(0.3, -0.7, 0.2),
+        DVec3::new(-2.0, 1.0, 0.5),
+    ] {
+        let dn = n.dot(d);
+        let mirrored = -(d - dn * n) + dn * n; // p_i⁻ − p
+        let bezier = (4.0 * (mirrored + d)).cross(d - mirrored).length()
+            / (d - mirrored).length().powi(3);
+        let k = parabola(n, d).expect("defined");
+        assert!(close(k.abs(), bezier, 1e-12), "{k} vs {bezier}");
+        // Convex positive: a neighbour below the tangent plane (d_n < 0) gives κ > 0.
+        assert_eq!(k > 0.0, dn < 0.0);
+    }
+    // A neighbour on the normal line is skipped.
+    assert_eq!(parabola(DVec3::Z, DVec3::new(0.0, 0.0, -1.0)), None);
+    assert_eq!(classic(DVec3::Z, DVec3::new(0.0, 0.0, 2.0)), None);
+}
+
+fn ridge(h: f64) -> Mesh {
+    // A=(−1,0,0) B=(1,0,0) C=(0,−1,−h) D=(0,1,−h); faces ABD and BAC, normals toward +z.
+    Mesh::from_polygons(
+        vec![
+            DVec3::new(-1.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, -1.0, -h),
+            DVec3::new(0.0, 1.0, -h),
+        ],
+        &[[0u32, 1, 3], [1, 0, 2]],
+    )
+    .expect("valid")
+}
+
+// §4: the closed form κ_AB = 2h, mirrored −2h, through the pure function.
+#[test]
+fn cross_curvature_closed_form() {
+    for h in [0.1, 0.5, 2.0] {
+        let (a, b) = (DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0));
+        let (c, d) = (DVec3::new(0.0, -1.0, -h), DVec3::new(0.0, 1.0, -h));
+        let up = DVec3::Z;
+        let x = cross_curvature([a, b, c, d], [up, up, up, up]).expect("defined");
+        assert!(close(x.kappa, 2.0 * h, 1e-12), "{x:?}");
+        assert!(close(x.kappa_m.expect("defined"), 2.0 * h, 1e-12));
+        assert!(close(x.cos.expect("defined"), 1.0, 1e-12));
+        let (c, d) = (DVec3::new(0.0, -1.0, h), DVec3::new(0.0, 1.0, h));
+        let x = cross_curvature([a, b, c, d], [up, up, up, up]).expect("defined");
+        assert!(close(x.kappa, -2.0 * h, 1e-12), "{x:?}");
+        // κ(M) is the paper's |4(C−2M+D)×(D−C)|/|D−C|³.
+        let m = 0.5 * (a + b);
+        let paper = (4.0 * (c - 2.0 * m + d)).cross(d - c).length() / (d - c).length().powi(3);
+        assert!(close(x.kappa_m.expect("defined"), paper, 1e-12));
+    }
+}
+
+// §4 through the whole pipeline: the two-triangle ridge gives 2h on its shared edge, the four
+// boundary edges are undefined, and both faces are convex; mirrored, concave.
+#[test]
+fn cross_curvature_of_a_two_triangle_ridge() {
+    for (h, class) in [(0.25, Class::Convex), (-0.25, Class::Concave)] {
+        let mesh = ridge(h);
+        let (topo, a) = analyse(&mesh, Settings::default());
+        let ab = edge_between(&topo, 0, 1);
+        let k = a.edges.paper.get(ab.idx()).expect("interior edge");
+        assert!(close(k, 2.0 * h, 1e-9), "κ_AB = {k}, expected {}", 2.0 * h);
+        assert_eq!(a.edges.paper.undefined_count(), 4);
+        let seg = a.segment(&topo, 0.0);
+        assert_eq!(seg.classes, vec![class; 2]);
+        // §5: each face has one defined edge, so its curvature is that edge's.
+        assert!(close(a.face_curvature.get(0).expect("defined"), 2.0 * h, 1e-9));
+        // §6: a threshold at or above |κ| makes the faces flat.
+        let seg = a.segment(&topo, 0.5 + 1e-9);
+        assert_eq!(seg.classes, vec![Class::Flat; 2]);
+        assert_eq!(a.segment(&topo, 0.49).classes, vec![class; 2]);
+    }
+}
+
+// §4: coplanar faces give exactly 0, also on a tilted plane where rounding would give a sign.
+#[test]
+fn coplanar_faces_have_zero_cross_curvature() {
+    let tilt = glam::DQuat::from_axis_angle(DVec3::new(0.3, -0.5, 0.8).normalize(), 0.7);
+    let mesh = ridge(0.0);
+    let rotated = Mesh::from_polygons(
+        mesh.positions().iter().map(|&p| tilt * p + DVec3::splat(3.1)).collect(),
+        &[[0u32, 1, 3], [1, 0, 2]],
+    )
+    .expect("valid");
+    for m in [mesh, rotated] {
+        let (topo, a) = analyse(&m, Settings::default());
+        let ab = edge_between(&topo, 0, 1);
+        assert_eq!(a.edges.paper.get(ab.idx()), Some(0.0));
+        assert_eq!(a.edges.normal.get(ab.idx()), Some(0.0));
+        assert_eq!(a.segment(&topo, 0.0).classes, vec![Class::Flat; 2]);
+    }
+}
+
+// §4: the normal-variation variant (nD − nC)·(D − C)/|D − C|² with normals tilted by ±s.
+#[test]
+fn normal_variation_closed_form() {
+    let (c, d) = (DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0));
+    for s in [0.1f64, 0.5, 1.0] {
+        let nc = DVec3::new(-s, 0.0, 1.0).normalize();
+        let nd = DVec3::new(s, 0.0, 1.0).normalize();
+        let k = normal_variation(c, d, nc, nd).expect("defined");
+        assert!(close(k, s / (1.0 + s * s).sqrt(), 1e-12), "{k}");
+        let k = normal_variation(c, d, nd, nc).expect("defined");
+        assert!(close(k, -s / (1.0 + s * s).sqrt(), 1e-12));
+    }
+}
+
+// §2: a closed fan whose centres are a quarter turn apart: α_i = π/2, tan(α/2) = 1, so
+// ω_i = 2/r_i and nV ∝ Σ nf_i / r_i.
+#[test]
+fn mvc_weights_on_a_closed_quarter_fan() {
+    let r = [1.0, 2.0, 0.5, 4.0];
+    let normals = [
+        DVec3::new(0.2, 0.0, 1.0).normalize(),
+        DVec3::new(0.0, 0.3, 1.0).normalize(),
+        DVec3::new(-0.1, 0.0, 1.0).normalize(),
+        DVec3::new(0.0, -0.4, 1.0).normalize(),
+    ];
+    let centres: Vec<DVec3> = (0..4)
+        .map(|i| {
+            let a = i as f64 * std::f64::consts::FRAC_PI_2;
+            r[i] * DVec3::new(a.cos(), a.sin(), 0.0)
+        })
+        .collect();
+    let star: Vec<(DVec3, DVec3)> = centres.into_iter().zip(normals).collect();
+    let n = mvc_weighted_sum(star.iter().copied(), true).expect("regular");
+    let expected: DVec3 = (0..4).map(|i| normals[i] / r[i]).sum::<DVec3>().normalize();
+    assert!(n.distance(expected) < 1e-12, "{n} vs {expected}");
+}
+
+// §2: the scaled angles sum to 2π. A cone of four faces (β = 1 each, Σβ = 4) is rescaled to
+// α = π/2 and gives the same weights as the flat quarter fan.
+#[test]
+fn mvc_rescales_the_angles_of_a_cone() {
+    let normals = [DVec3::X, DVec3::Y, DVec3::Z, DVec3::new(1.0, 1.0, 1.0).normalize()];
+    let r = [1.0, 3.0, 2.0, 1.5];
+    // Unit vectors 1 radian apart on a cone around the z-axis.
+    let half = 0.5f64;
+    let rho = half.sin() / (std::f64::consts::FRAC_PI_4).sin(); // chord/2 over sin(π/4)
+    let z = (1.0 - rho * rho).sqrt();
+    let star: Vec<(DVec3, DVec3)> = (0..4)
+        .map(|i| {
+            let a = i as f64 * std::f64::consts::FRAC_PI_2;
+            (r[i] * DVec3::new(rho * a.cos(), rho * a.sin(), -z), normals[i])
+        })
+        .collect();
+    let beta = star[0].0.angle_between(star[1].0);
+    assert!(close(beta, 1.0, 1e-12), "β = {beta}");
+    let n = mvc_weighted_sum(star.iter().copied(), true).expect("regular");
+    let expected: DVec3 = (0..4).map(|i| normals[i] / r[i]).sum::<DVec3>().normalize();
+    assert!(n.distance(expected) < 1e-12);
+}
+
+// §2 boundary rule: an open fan of two faces has one angle β, no rescaling, and
+// ω_1 = tan(β/2)/r_1, ω_2 = tan(β/2)/r_2.
+#[test]
+fn mvc_open_fan_end_terms() {
+    let (n1, n2) = (DVec3::new(0.0, 0.6, 0.8), DVec3::new(0.0, -0.6, 0.8));
+    let c1 = DVec3::new(1.0, 0.0, 0.0);
+    let c2 = 3.0 * DVec3::new(0.6f64.cos(), 0.6f64.sin(), 0.0);
+    let n = mvc_weighted_sum([(c1, n1), (c2, n2)].into_iter(), false).expect("regular");
+    let t = (0.3f64).tan();
+    let expected = (t / 1.0 * n1 + t / 3.0 * n2).normalize();
+    assert!(n.distance(expected) < 1e-12);
+    // A single face: its own normal.
+    let one = mvc_weighted_sum([(c1, n1)].into_iter(), false).expect("one face");
+    assert_eq!(one, n1);
+}
+
+// §2 fall-backs, each for its own reason.
+#[test]
+fn mvc_fallback_reasons() {
+    let up = DVec3::Z;
+    let wide = [(DVec3::X, up), (-DVec3::X, up)];
+    assert_eq!(mvc_weighted_sum(wide.into_iter(), false), Err(Fallback::WideAngle));
+    let zero_r = [(DVec3::ZERO, up), (DVec3::Y, up)];
+    assert_eq!(mvc_weighted_sum(zero_r.into_iter(), false), Err(Fallback::ZeroRadius));
+    let cancel = [(DVec3::X, up), (DVec3::Y, -up)];
+    assert_eq!(mvc_weighted_sum(cancel.into_iter(), false), Err(Fallback::ZeroResult));
+}
+
+fn tetrahedron(offset: DVec3) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+    let p = vec![
+        offset + DVec3::new(1.0, 1.0, 1.0),
+        offset + DVec3::new(1.0, -1.0, -1.0),
+        offset + DVec3::new(-1.0, 1.0, -1.0),
+        offset + DVec3::new(-1.0, -1.0, 1.0),
+    ];
+    (p, vec![[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]])
+}
+
+// §2: a vertex shared by two tetrahedra (two fans) falls back to the angle-weighted normal and
+// is counted; a regular tetrahedron's vertex normal points away from its centre.
+#[test]
+fn mvc_falls_back_on_a_non_manifold_vertex() {
+    let (p, f) = tetrahedron(DVec3::ZERO);
+    let mesh = Mesh::from_polygons(p.clone(), &f).expect("valid");
+    let (_, a) = analyse(&mesh, Settings::default());
+    assert_eq!(a.normals.fallback_total(), 0);
+    let n0 = a.normals.get(VertexId(0)).expect("normal");
+    assert!(n0.distance(DVec3::ONE.normalize()) < 1e-12);
+    // Every edge of a regular tetrahedron is convex, so every face is.
+    let topo = Topology::build(&mesh);
+    assert_eq!(a.segment(&topo, 0.0).classes, vec![Class::Convex; 4]);
+
+    // Second tetrahedron touching the first at vertex 0 only.
+    let (q, _) = tetrahedron(DVec3::new(2.0, 2.0, 2.0));
+    let mut pos = p;
+    pos.extend_from_slice(&q[1..]);
+    let mut faces = f.clone();
+    let map = |v: u32| if v == 0 { 0 } else { v + 3 };
+    // Point reflection keeps it outward after mirroring through vertex 0.
+    for t in &f {
+        faces.push([map(t[0]), map(t[2]), map(t[1])]);
+    }
+    let refl: Vec<DVec3> = pos
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| if i >= 4 { 2.0 * pos[0] - (x - DVec3::splat(2.0)) } else { x })
+        .collect();
+    let mesh = Mesh::from_polygons(refl, &faces).expect("valid");
+    let (_, a) = analyse(&mesh, Settings::default());
+    assert_eq!(a.normals.fallback(VertexId(0)), Some(Fallback::NonManifold));
+    assert_eq!(a.normals.fallback_total(), 1);
+}
+
+// §7: on a regular icosahedron every corner is π/3 and every triangle acute, so the Voronoi area
+// of a vertex is a third of its five triangles and K = (π/3)/(5√3a²/12).
+#[test]
+fn hk_gaussian_curvature_of_an_icosahedron() {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let p: Vec<DVec3> = [
+        [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
+        [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
+        [t, 0.0, -1.0], [t, 0.0, 1.0], [-t, 0.0, -1.0], [-t, 0.0, 1.0],
+    ]
+    .iter()
+    .map(|a| DVec3::from_array(*a))
+    .collect();
+    let f: [[u32; 3]; 20] = [
+        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
+        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
+        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
+        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+    ];
+    let mesh = Mesh::from_polygons(p, &f).expect("valid");
+    let (topo, a) = analyse(&mesh, Settings::default());
+    let edge = 2.0; // the edge length of this icosahedron
+    let k = std::f64::consts::FRAC_PI_3 / (5.0 * 3f64.sqrt() * edge * edge / 12.0);
+    for v in 0..12 {
+        let kv = a.hk.vertex_gaussian.get(v).expect("closed");
+        assert!(close(kv, k, 1e-12), "vertex {v}: {kv} vs {k}");
+        assert!(a.hk.vertex_mean.get(v).expect("closed") > 0.0);
+    }
+    assert_eq!(a.hk.classify(0.0, 0.0), vec![Class::Convex; 20]);
+    assert_eq!(a.segment(&topo, 0.0).counts, [20, 0, 0, 0, 0]);
+}
+
+// §6: the class table.
+#[test]
+fn class_rules() {
+    assert_eq!(Class::from_signs(3, 0), Class::Convex);
+    assert_eq!(Class::from_signs(0, 3), Class::Concave);
+    assert_eq!(Class::from_signs(2, 1), Class::SaddleConvex);
+    assert_eq!(Class::from_signs(1, 2), Class::SaddleConcave);
+    assert_eq!(Class::from_signs(2, 2), Class::SaddleConvex);
+    assert_eq!(Class::from_signs(0, 0), Class::Flat);
+}
+
+// §6 patches and §1 on a quad strip: two flat quads and a folded one.
+#[test]
+fn patches_and_quads() {
+    // Three unit quads along x; the last is folded down by 90°.
+    let p = vec![
+        DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, 1.0, 0.0),
+        DVec3::new(1.0, 0.0, 0.0), DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(2.0, 0.0, 0.0), DVec3::new(2.0, 1.0, 0.0),
+        DVec3::new(2.0, 0.0, -1.0), DVec3::new(2.0, 1.0, -1.0),
+    ];
+    let f = [[0u32, 2, 3, 1], [2, 4, 5, 3], [4, 6, 7, 5]];
+    let mesh = Mesh::from_polygons(p, &f).expect("valid");
+    let (topo, a) = analyse(&mesh, Settings::default());
+    assert_eq!(topo.edge_count(), 10);
+    assert_eq!(a.faces.normal(FaceId(0)), Some(DVec3::Z));
+    assert_eq!(a.faces.normal(FaceId(2)), Some(DVec3::X));
+    assert!(close(a.faces.area(FaceId(1)), 1.0, 1e-15));
+    // Edge (2,3) joins two coplanar quads: flat. Edge (4,5) is the 90° fold: convex.
+    assert_eq!(a.edges.paper.get(edge_between(&topo, 2, 3).idx()), Some(0.0));
+    assert!(a.edges.paper.get(edge_between(&topo, 4, 5).idx()).expect("interior") > 0.0);
+    let seg = a.segment(&topo, 0.0);
+    assert_eq!(seg.classes, vec![Class::Flat, Class::Convex, Class::Convex]);
+    assert_eq!(seg.patch_count, 2);
+    assert_eq!(seg.patch_of_face[1], seg.patch_of_face[2]);
+    // The variant sees the fold through the normals at 4 and 5, bent toward +x, so edge (2,3)
+    // turns convex: (nD − nC)·(D − C) > 0.
+    let (_, b) = analyse(
+        &mesh,
+        Settings { normals: NormalMethod::Angle, curvature: CurvatureMethod::Normal },
+    );
+    assert!(b.edges.normal.get(edge_between(&topo, 2, 3).idx()).expect("interior") > 0.0);
+    assert_eq!(b.segment(&topo, 0.0).classes, vec![Class::Convex; 3]);
+}
