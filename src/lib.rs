@@ -7,3 +7,4 @@
 
 pub mod io;
 pub mod mesh;
+pub mod shapes;
