@@ -166,7 +166,8 @@ pub struct GenerateOptions {
     /// Moves each free vertex's grid parameters by up to this many cells in each direction,
     /// then evaluates the surface exactly. Range `[0, 0.5)`, clamped to `[0, MAX_JITTER]`.
     /// Below 0.25 no triangle can fold over in the parameter plane (the worst-case signed
-    /// area of a unit triangle is `1 − 4·jitter`); above, a few may.
+    /// area of a unit triangle is `1 − 4·jitter`); above, a few do (about 0.4 % at 0.4 and
+    /// 2 % at 0.49), so tests of face normals should stay below 0.25.
     pub jitter: f64,
     /// Displaces each vertex along its exact normal by a normal deviate with standard deviation
     /// `noise` × the mean face side length, after jitter. Clamped to `[0, MAX_NOISE]`.
@@ -368,9 +369,8 @@ impl Grid {
 /// result does not depend on how rayon schedules the work.
 pub fn generate(shape: Shape, opts: &GenerateOptions) -> Mesh {
     let grid = Grid::fit(shape, opts.faces.clamp(1, MAX_FACES));
-    // `max`/`min` also map NaN to the lower bound.
-    let jitter = opts.jitter.max(0.0).min(MAX_JITTER);
-    let noise = opts.noise.max(0.0).min(MAX_NOISE);
+    let jitter = clamp_amount(opts.jitter, MAX_JITTER);
+    let noise = clamp_amount(opts.noise, MAX_NOISE);
     let (nu, nv) = (grid.nu as f64, grid.nv as f64);
 
     let mut positions = vec![DVec3::ZERO; grid.vertex_count()];
@@ -430,6 +430,11 @@ pub fn generate(shape: Shape, opts: &GenerateOptions) -> Mesh {
     let offsets: Vec<u32> = (0..=face_count).map(|f| (3 * f) as u32).collect();
     Mesh::from_flat(positions, &offsets, &corners)
         .expect("a generated grid has valid triangles, u32 indices and finite positions")
+}
+
+/// `x` clamped to `[0, max]`, with NaN read as 0 (no jitter or noise).
+fn clamp_amount(x: f64, max: f64) -> f64 {
+    if x.is_nan() { 0.0 } else { x.clamp(0.0, max) }
 }
 
 /// The exact differential geometry at a surface point.
