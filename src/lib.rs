@@ -3,8 +3,10 @@
 //!
 //! The pipeline, one module per stage: [`io`] loads a [`mesh::Mesh`], [`mesh::Topology`] adds
 //! connectivity, [`analysis`] measures normals and curvatures, and
-//! [`analysis::segmentation`] classifies faces.
+//! [`analysis::segmentation`] classifies faces. [`shapes`] makes analytic test surfaces with
+//! exact normals and curvatures, which [`validate`] scores the methods against.
 
+pub mod analysis;
 pub mod io;
 pub mod mesh;
-pub mod analysis;
+pub mod shapes;
