@@ -1,0 +1,118 @@
+//! The analysis on analytic surfaces with known normals and curvature signs.
+
+use meshseg::analysis::segmentation::Class;
+use meshseg::analysis::{self, CurvatureMethod, NormalMethod, Settings};
+use meshseg::mesh::{FaceId, Mesh, Topology, VertexId};
+use meshseg::shapes::{self, GenerateOptions, Shape};
+
+fn make(shape: Shape, faces: usize, jitter: f64) -> Mesh {
+    shapes::generate(shape, &GenerateOptions { faces, jitter, noise: 0.0, seed: 7 })
+}
+
+fn segment(mesh: &Mesh, settings: Settings) -> Vec<Class> {
+    let topo = Topology::build(mesh);
+    analysis::run(mesh, &topo, settings).segment(&topo, 0.0).classes
+}
+
+#[test]
+fn regular_sphere_is_all_convex() {
+    for faces in [200, 5000] {
+        let classes = segment(&make(Shape::Sphere, faces, 0.0), Settings::default());
+        assert!(classes.iter().all(|&c| c == Class::Convex), "{faces} faces");
+    }
+}
+
+#[test]
+fn inside_out_sphere_is_all_concave() {
+    let mesh = make(Shape::Sphere, 5000, 0.0).flipped();
+    let classes = segment(&mesh, Settings::default());
+    assert!(classes.iter().all(|&c| c == Class::Concave));
+}
+
+#[test]
+fn plane_is_all_flat() {
+    for jitter in [0.0, 0.2] {
+        for curvature in CurvatureMethod::ALL {
+            let settings = Settings { normals: NormalMethod::Mvc, curvature };
+            let classes = segment(&make(Shape::Plane, 2000, jitter), settings);
+            assert!(classes.iter().all(|&c| c == Class::Flat), "{curvature} jitter {jitter}");
+        }
+    }
+}
+
+// The outer half of a torus (K > 0) is convex; the inner half (K < 0) is saddle. Regular grids
+// follow that exactly away from the two circles where K changes sign.
+#[test]
+fn regular_torus_outer_convex_inner_saddle() {
+    let mesh = make(Shape::Torus, 20000, 0.0);
+    let topo = Topology::build(&mesh);
+    let a = analysis::run(&mesh, &topo, Settings::default());
+    let classes = a.segment(&topo, 0.0).classes;
+    let (mut outer, mut inner, mut outer_ok, mut inner_ok) = (0, 0, 0, 0);
+    for f in 0..mesh.face_count() {
+        let exact = shapes::exact_at(Shape::Torus, a.faces.centre(FaceId(f as u32)));
+        // Leave out the band around the circles where K changes sign.
+        if exact.gaussian > 0.3 {
+            outer += 1;
+            outer_ok += (classes[f] == Class::Convex) as usize;
+        } else if exact.gaussian < -0.3 {
+            inner += 1;
+            inner_ok += classes[f].is_saddle() as usize;
+        }
+    }
+    assert!(outer > 5000 && inner > 3000);
+    assert_eq!(outer_ok, outer, "outer faces not convex");
+    assert_eq!(inner_ok, inner, "inner faces not saddle");
+}
+
+// Every normal method is within a small angle of the exact normal on smooth surfaces at this
+// resolution, regular and jittered.
+#[test]
+fn normal_methods_approach_the_exact_normal() {
+    for shape in [Shape::Sphere, Shape::Ellipsoid, Shape::Torus, Shape::Saddle] {
+        for jitter in [0.0, 0.2] {
+            let mesh = make(shape, 20000, jitter);
+            let topo = Topology::build(&mesh);
+            for normals in NormalMethod::ALL {
+                let settings = Settings { normals, curvature: CurvatureMethod::Paper };
+                let a = analysis::run(&mesh, &topo, settings);
+                let mut worst: f64 = 0.0;
+                let mut sum = 0.0;
+                for v in 0..mesh.vertex_count() {
+                    let v = VertexId(v as u32);
+                    let n = a.normals.get(v).expect("every vertex has faces");
+                    let exact = shapes::exact_at(shape, mesh.position(v)).normal;
+                    let err = n.angle_between(exact).to_degrees();
+                    worst = worst.max(err);
+                    sum += err;
+                }
+                let mean = sum / mesh.vertex_count() as f64;
+                assert!(mean < 1.0, "{shape} jitter {jitter} {normals}: mean {mean}°");
+                // Jittered grids have slivers near the poles, where every method errs by degrees.
+                if jitter == 0.0 {
+                    assert!(worst < 1.0, "{shape} {normals}: worst {worst}°");
+                }
+            }
+        }
+    }
+}
+
+// The sectional curvature's vertex mean on a unit sphere is near 1 (parabola: 2/(1+cos θ) ≥ 1,
+// so slightly above); HK's K and H are near 1.
+#[test]
+fn sphere_curvatures_are_near_one() {
+    let mesh = make(Shape::Sphere, 20000, 0.0);
+    let topo = Topology::build(&mesh);
+    let a = analysis::run(&mesh, &topo, Settings::default());
+    let mean = |s: &analysis::Scalars| {
+        let v: Vec<f64> = s.defined().collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let k_paper = mean(&a.sectional.paper.mean);
+    let k_classic = mean(&a.sectional.classic.mean);
+    assert!((1.0..1.02).contains(&k_paper), "{k_paper}");
+    assert!((k_classic - 1.0).abs() < 0.02, "{k_classic}");
+    assert!((mean(&a.hk.vertex_gaussian) - 1.0).abs() < 0.05);
+    assert!((mean(&a.hk.vertex_mean) - 1.0).abs() < 0.05);
+    assert!(a.sectional.paper.min.defined().all(|k| k > 0.0));
+}
