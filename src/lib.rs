@@ -7,6 +7,10 @@
 //! exact normals and curvatures, which [`validate`] scores the methods against.
 
 pub mod analysis;
+pub mod cli;
 pub mod io;
 pub mod mesh;
+pub mod pipeline;
 pub mod shapes;
+pub mod tables;
+pub mod validate;

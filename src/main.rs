@@ -1,1 +1,105 @@
-fn main() {}
+//! The `meshseg` command line: `analyze`, `generate`, `validate`.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+use std::process::ExitCode;
+
+use clap::{CommandFactory, Parser};
+
+use meshseg::analysis::Settings;
+use meshseg::cli::{AnalyzeArgs, Cli, Command, GenerateArgs, ValidateArgs};
+use meshseg::pipeline::Document;
+use meshseg::{io, shapes, tables, validate};
+
+/// A failure to report: the message goes to stderr after `error: `, and the process exits 1.
+struct Failure(String);
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Analyze(args)) => analyze(&args),
+        Some(Command::Generate(args)) => generate(&args),
+        Some(Command::Validate(args)) => run_validate(&args),
+        None => Cli::command()
+            .print_long_help()
+            .map_err(|e| Failure(e.to_string())),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Creates `path` and runs `write` on a buffered writer to it, naming the file in any error.
+fn write_file(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<(), Failure> {
+    let fail = |e: std::io::Error| Failure(format!("{}: {e}", path.display()));
+    let mut w = BufWriter::new(File::create(path).map_err(fail)?);
+    write(&mut w).map_err(fail)?;
+    w.flush().map_err(fail)
+}
+
+fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
+    let settings = Settings {
+        normals: args.normals,
+        curvature: args.curvature,
+    };
+    let doc =
+        Document::open(&args.file, settings, args.tau).map_err(|e| Failure(e.to_string()))?;
+    if let Some(p) = &args.faces_csv {
+        write_file(p, |w| tables::write_faces_csv(&doc, w))?;
+    }
+    if let Some(p) = &args.edges_csv {
+        write_file(p, |w| tables::write_edges_csv(&doc, w))?;
+    }
+    if let Some(p) = &args.vertices_csv {
+        write_file(p, |w| tables::write_vertices_csv(&doc, w))?;
+    }
+    let out = if args.json {
+        format!("{}\n", tables::json_summary(&doc))
+    } else {
+        tables::text_report(&doc)
+    };
+    print_stdout(&out)
+}
+
+fn print_stdout(s: &str) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(s.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|e| Failure(format!("stdout: {e}")))
+}
+
+fn generate(args: &GenerateArgs) -> Result<(), Failure> {
+    let opts = shapes::GenerateOptions {
+        faces: args.faces,
+        jitter: args.jitter,
+        noise: args.noise,
+        seed: args.seed,
+    };
+    let mesh = shapes::generate(args.shape, &opts);
+    write_file(&args.out, |w| io::export::write_obj(&mesh, w))?;
+    eprintln!(
+        "wrote {} ({} vertices, {} faces)",
+        args.out.display(),
+        mesh.vertex_count(),
+        mesh.face_count()
+    );
+    Ok(())
+}
+
+fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
+    let rows = validate::table(&validate::RESOLUTIONS);
+    let out = if args.json {
+        serde_json::to_string_pretty(&rows).map_err(|e| Failure(e.to_string()))? + "\n"
+    } else {
+        validate::markdown(&rows)
+    };
+    print_stdout(&out)
+}

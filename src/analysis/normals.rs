@@ -84,6 +84,16 @@ impl Fallback {
         Fallback::ZeroResult,
     ];
 
+    /// A short identifier for CSV and JSON.
+    pub fn code(self) -> &'static str {
+        match self {
+            Fallback::WideAngle => "wide_angle",
+            Fallback::ZeroRadius => "zero_radius",
+            Fallback::NonManifold => "nonmanifold",
+            Fallback::ZeroResult => "zero_result",
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Fallback::WideAngle => "angle reached pi",

@@ -13,8 +13,8 @@ use super::{EdgeKind, EdgeId, FanKind, Mesh, Topology, VertexId};
 pub struct MeshReport {
     pub vertices: usize,
     pub faces: usize,
-    /// `(arity, faces)` pairs in increasing arity.
-    pub faces_by_arity: Vec<(usize, usize)>,
+    /// Faces per vertex count.
+    pub faces_by_arity: std::collections::BTreeMap<usize, usize>,
     pub edges: usize,
     pub boundary_edges: usize,
     /// Edges with three or more faces.
@@ -76,7 +76,7 @@ impl MeshReport {
         MeshReport {
             vertices: mesh.vertex_count(),
             faces: mesh.face_count(),
-            faces_by_arity: arity.into_iter().collect(),
+            faces_by_arity: arity,
             edges: topo.edge_count(),
             boundary_edges: kinds[0],
             nonmanifold_edges: kinds[3],

@@ -1,0 +1,124 @@
+//! The command line's grammar. `main.rs` carries the commands out.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use crate::analysis::{CurvatureMethod, NormalMethod};
+use crate::shapes::Shape;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "meshseg",
+    version,
+    about = "Convex / concave / saddle segmentation of polygon meshes (Kim & Kim)",
+    long_about = "Convex / concave / saddle segmentation of polygon meshes after Kim & Kim, \
+                  \"Mesh Segmentation Based on Local Geometric Properties\": MVC vertex normals, \
+                  parabola sectional curvature, edge cross curvature, face curvature and classes.\n\n\
+                  Reads OBJ, glTF/GLB, PLY, STL and OFF."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Load a mesh, analyse it, and report (optionally as JSON and CSV tables).
+    Analyze(AnalyzeArgs),
+    /// Write one of the analytic test surfaces as OBJ.
+    Generate(GenerateArgs),
+    /// Compute the accuracy table on the analytic surfaces.
+    Validate(ValidateArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct AnalyzeArgs {
+    /// The mesh file (.obj, .gltf, .glb, .ply, .stl, .off).
+    pub file: PathBuf,
+    /// Vertex normal method.
+    #[arg(long, default_value = "mvc", value_parser = parse_normals)]
+    pub normals: NormalMethod,
+    /// Edge curvature that drives the classes: the paper's cross curvature or the
+    /// normal-variation variant.
+    #[arg(long, default_value = "paper", value_parser = parse_curvature)]
+    pub curvature: CurvatureMethod,
+    /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_tau)]
+    pub tau: f64,
+    /// Print one JSON object instead of the readable report.
+    #[arg(long)]
+    pub json: bool,
+    /// Write `face,class,curvature` per face.
+    #[arg(long, value_name = "PATH")]
+    pub faces_csv: Option<PathBuf>,
+    /// Write `v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1` per edge.
+    #[arg(long, value_name = "PATH")]
+    pub edges_csv: Option<PathBuf>,
+    /// Write `vertex,nx,ny,nz,k_mean,k_min,k_max,fallback` per vertex.
+    #[arg(long, value_name = "PATH")]
+    pub vertices_csv: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct GenerateArgs {
+    /// sphere, ellipsoid, torus, saddle, cylinder or plane.
+    #[arg(value_parser = parse_shape)]
+    pub shape: Shape,
+    /// Where to write the OBJ.
+    #[arg(long, value_name = "PATH")]
+    pub out: PathBuf,
+    /// About how many triangles.
+    #[arg(long, default_value_t = 2000)]
+    pub faces: usize,
+    /// Move vertices along the surface by up to this many grid cells, in [0, 0.49].
+    #[arg(long, default_value_t = 0.0, value_parser = parse_unit::<49>)]
+    pub jitter: f64,
+    /// Move vertices off the surface along the normal: standard deviation in mean edge lengths.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_nonnegative)]
+    pub noise: f64,
+    /// Seed of the jitter and noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ValidateArgs {
+    /// Print JSON instead of the Markdown table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_normals(s: &str) -> Result<NormalMethod, String> {
+    s.parse()
+}
+
+fn parse_curvature(s: &str) -> Result<CurvatureMethod, String> {
+    s.parse()
+}
+
+fn parse_shape(s: &str) -> Result<Shape, String> {
+    s.parse().map_err(|_| {
+        format!("unknown shape '{s}' (sphere, ellipsoid, torus, saddle, cylinder, plane)")
+    })
+}
+
+fn parse_nonnegative(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err(format!("'{s}' is not a finite number ≥ 0")),
+    }
+}
+
+fn parse_tau(s: &str) -> Result<f64, String> {
+    parse_nonnegative(s)
+}
+
+/// A number in `[0, MAX / 100]`.
+fn parse_unit<const MAX: u32>(s: &str) -> Result<f64, String> {
+    let max = MAX as f64 / 100.0;
+    match s.parse::<f64>() {
+        Ok(x) if (0.0..=max).contains(&x) => Ok(x),
+        _ => Err(format!("'{s}' is not a number in [0, {max}]")),
+    }
+}

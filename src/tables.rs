@@ -1,0 +1,302 @@
+//! What `meshseg analyze` writes: the readable report, the JSON summary and the CSV tables.
+//! Undefined values are empty CSV fields and JSON `null`, never NaN.
+
+use std::fmt::Write as _;
+use std::io::{self, Write};
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+use crate::analysis::{Class, Fallback, Scalars};
+use crate::mesh::{EdgeId, EdgeKind, FaceId, VertexId};
+use crate::pipeline::Document;
+
+/// Defined count, min, max and mean of some values (`None` when none is defined).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Stats {
+    pub defined: usize,
+    pub undefined: usize,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub mean: Option<f64>,
+}
+
+impl Stats {
+    pub fn of(s: &Scalars) -> Stats {
+        let (mut n, mut sum, mut min, mut max) = (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for x in s.defined() {
+            n += 1;
+            sum += x;
+            min = min.min(x);
+            max = max.max(x);
+        }
+        let some = |x: f64| (n > 0).then_some(x);
+        Stats {
+            defined: n,
+            undefined: s.len() - n,
+            min: some(min),
+            max: some(max),
+            mean: some(sum / n.max(1) as f64),
+        }
+    }
+}
+
+fn class_map(counts: &[usize; 5]) -> Map<String, Value> {
+    Class::ALL
+        .iter()
+        .map(|c| (c.name().to_string(), Value::from(counts[*c as usize])))
+        .collect()
+}
+
+/// Share of the surface area in each class, in [`Class::ALL`] order.
+pub fn area_shares(doc: &Document) -> [f64; 5] {
+    let mut area = [0.0; 5];
+    for (f, c) in doc.segmentation.classes.iter().enumerate() {
+        area[*c as usize] += doc.analysis.faces.area(FaceId(f as u32));
+    }
+    let total: f64 = area.iter().sum();
+    area.map(|a| if total > 0.0 { a / total } else { 0.0 })
+}
+
+/// The JSON summary of `meshseg analyze --json`.
+pub fn json_summary(doc: &Document) -> Value {
+    let a = &doc.analysis;
+    let mut out = Map::new();
+    out.insert(
+        "file".into(),
+        Value::from(doc.path.display().to_string()),
+    );
+    out.insert("format".into(), Value::from(doc.loaded.format.name()));
+    if let Ok(Value::Object(report)) = serde_json::to_value(&doc.report) {
+        out.extend(report);
+    }
+    out.insert("inside_out".into(), Value::from(doc.report.inside_out()));
+    out.insert("normals".into(), Value::from(a.settings.normals.name()));
+    out.insert("curvature".into(), Value::from(a.settings.curvature.name()));
+    out.insert("tau".into(), Value::from(doc.segmentation.tau));
+    out.insert(
+        "normal_fallbacks".into(),
+        Value::from(a.normals.fallback_total()),
+    );
+    let reasons: Map<String, Value> = Fallback::ALL
+        .iter()
+        .zip(a.normals.fallback_counts())
+        .map(|(f, n)| (f.code().to_string(), Value::from(n)))
+        .collect();
+    out.insert("normal_fallback_reasons".into(), Value::Object(reasons));
+    out.insert(
+        "vertices_without_normal".into(),
+        Value::from(a.normals.missing_count()),
+    );
+    let kappa = a.edge_curvature();
+    out.insert(
+        "undefined_edges".into(),
+        Value::from(kappa.undefined_count()),
+    );
+    out.insert(
+        "classes".into(),
+        Value::Object(class_map(&doc.segmentation.counts)),
+    );
+    let shares: Map<String, Value> = Class::ALL
+        .iter()
+        .zip(area_shares(doc))
+        .map(|(c, s)| (c.name().to_string(), Value::from(s)))
+        .collect();
+    out.insert("class_area_shares".into(), Value::Object(shares));
+    out.insert("patches".into(), Value::from(doc.segmentation.patch_count));
+    let hk = crate::analysis::segmentation::class_counts(&a.hk.classify(0.0, 0.0));
+    out.insert("hk_classes".into(), Value::Object(class_map(&hk)));
+    let stats = |s: &Scalars| serde_json::to_value(Stats::of(s)).unwrap_or(Value::Null);
+    out.insert("edge_curvature".into(), stats(kappa));
+    out.insert("face_curvature".into(), stats(&a.face_curvature));
+    out.insert(
+        "vertex_mean_curvature".into(),
+        stats(&a.sectional.paper.mean),
+    );
+    let timings: Map<String, Value> = doc
+        .timings
+        .0
+        .iter()
+        .map(|(name, d)| (name.to_string(), Value::from(d.as_secs_f64() * 1e3)))
+        .collect();
+    out.insert("timings_ms".into(), Value::Object(timings));
+    Value::Object(out)
+}
+
+/// The readable report of `meshseg analyze`.
+pub fn text_report(doc: &Document) -> String {
+    let r = &doc.report;
+    let a = &doc.analysis;
+    let mut s = String::new();
+    let arity: Vec<String> = r
+        .faces_by_arity
+        .iter()
+        .map(|(k, n)| match k {
+            3 => format!("{n} triangles"),
+            4 => format!("{n} quads"),
+            _ => format!("{n} {k}-gons"),
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "file        {} ({})",
+        doc.path.display(),
+        doc.loaded.format.name()
+    );
+    let _ = writeln!(
+        s,
+        "vertices    {} ({} isolated, {} welded, {} non-manifold)",
+        r.vertices, r.isolated_vertices, r.welded_vertices, r.nonmanifold_vertices
+    );
+    let _ = writeln!(
+        s,
+        "faces       {} ({}; {} degenerate)",
+        r.faces,
+        arity.join(", "),
+        r.degenerate_faces
+    );
+    let _ = writeln!(
+        s,
+        "edges       {} ({} boundary, {} non-manifold, {} with flipped orientation)",
+        r.edges, r.boundary_edges, r.nonmanifold_edges, r.inconsistent_edges
+    );
+    let _ = writeln!(
+        s,
+        "components  {}; {}; orientation {}",
+        r.components,
+        if r.closed { "closed" } else { "open" },
+        if r.orientation_consistent {
+            "consistent"
+        } else {
+            "inconsistent"
+        }
+    );
+    if let Some(v) = r.signed_volume {
+        let _ = writeln!(s, "volume      {v:.6}");
+    }
+    if r.inside_out() {
+        let _ = writeln!(
+            s,
+            "warning     the mesh is inside out (negative volume): convex and concave are swapped"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "normals     {} ({} fall-backs to angle-weighted, {} vertices without a normal)",
+        a.settings.normals,
+        a.normals.fallback_total(),
+        a.normals.missing_count()
+    );
+    let kappa = a.edge_curvature();
+    let st = Stats::of(kappa);
+    let _ = writeln!(
+        s,
+        "curvature   {} edge curvature: {} defined, {} undefined, range {} .. {}",
+        a.settings.curvature,
+        st.defined,
+        st.undefined,
+        fmt_opt(st.min),
+        fmt_opt(st.max)
+    );
+    let _ = writeln!(s, "classes     (tau = {})", doc.segmentation.tau);
+    let shares = area_shares(doc);
+    for c in Class::ALL {
+        let n = doc.segmentation.counts[c as usize];
+        let _ = writeln!(
+            s,
+            "  {:<15} {:>9}  {:>5.1}% of faces  {:>5.1}% of area",
+            c.name(),
+            n,
+            100.0 * n as f64 / r.faces.max(1) as f64,
+            100.0 * shares[c as usize]
+        );
+    }
+    let _ = writeln!(s, "patches     {}", doc.segmentation.patch_count);
+    let times: Vec<String> = doc
+        .timings
+        .0
+        .iter()
+        .map(|(n, d)| format!("{n} {:.1}", d.as_secs_f64() * 1e3))
+        .collect();
+    let _ = writeln!(
+        s,
+        "timings ms  {} (total {:.1})",
+        times.join(", "),
+        doc.timings.total().as_secs_f64() * 1e3
+    );
+    s
+}
+
+fn fmt_opt(x: Option<f64>) -> String {
+    x.map_or("undefined".into(), |x| format!("{x:.6}"))
+}
+
+/// A CSV field: the shortest exact decimal, or empty where undefined.
+fn field(w: &mut impl Write, x: Option<f64>) -> io::Result<()> {
+    match x {
+        Some(x) => write!(w, "{x}"),
+        None => Ok(()),
+    }
+}
+
+/// `face,class,curvature`, faces in file order.
+pub fn write_faces_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
+    writeln!(w, "face,class,curvature")?;
+    for (f, c) in doc.segmentation.classes.iter().enumerate() {
+        write!(w, "{f},{},", c.name())?;
+        field(w, doc.analysis.face_curvature.get(f))?;
+        writeln!(w)?;
+    }
+    Ok(())
+}
+
+/// `v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1`, edges in `(v0, v1)` order. `kappa` is the chosen
+/// method's; a boundary edge has only `face0`, a non-manifold edge neither.
+pub fn write_edges_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
+    let topo = &doc.topology;
+    let a = &doc.analysis;
+    let kappa = a.edge_curvature();
+    writeln!(w, "v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1")?;
+    for e in 0..topo.edge_count() {
+        let id = EdgeId(e as u32);
+        let [v0, v1] = topo.edge_vertices(id);
+        write!(w, "{},{},", v0.0, v1.0)?;
+        field(w, kappa.get(e))?;
+        w.write_all(b",")?;
+        field(w, a.edges.kappa_m.get(e))?;
+        w.write_all(b",")?;
+        field(w, a.edges.cos.get(e))?;
+        let hs = topo.edge_halfedges(id);
+        let face = |i: usize| topo.face(crate::mesh::HalfedgeId(hs[i])).0;
+        match topo.edge_kind(id) {
+            EdgeKind::Boundary => writeln!(w, ",{},", face(0))?,
+            EdgeKind::Manifold | EdgeKind::Inconsistent => {
+                writeln!(w, ",{},{}", face(0), face(1))?
+            }
+            EdgeKind::NonManifold => writeln!(w, ",,")?,
+        }
+    }
+    Ok(())
+}
+
+/// `vertex,nx,ny,nz,k_mean,k_min,k_max,fallback`: the chosen normal, the paper's sectional
+/// curvature, and the MVC fall-back reason (empty if none).
+pub fn write_vertices_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
+    let a = &doc.analysis;
+    let k = &a.sectional.paper;
+    writeln!(w, "vertex,nx,ny,nz,k_mean,k_min,k_max,fallback")?;
+    for v in 0..a.normals.len() {
+        let id = VertexId(v as u32);
+        write!(w, "{v}")?;
+        match a.normals.get(id) {
+            Some(n) => write!(w, ",{},{},{}", n.x, n.y, n.z)?,
+            None => w.write_all(b",,,")?,
+        }
+        for s in [&k.mean, &k.min, &k.max] {
+            w.write_all(b",")?;
+            field(w, s.get(v))?;
+        }
+        writeln!(w, ",{}", a.normals.fallback(id).map_or("", |f| f.code()))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,151 @@
+//! The accuracy table: how often each method classifies the faces of analytic surfaces as the
+//! smooth surface's curvature says, and how far each normal method is from the exact normal.
+//!
+//! A face is scored where the surface is clearly curved (`|K|` at its centre at least 5% of the
+//! largest `|K|` on that mesh). Its expected class follows the exact Gaussian and mean curvature:
+//! `K > 0, H > 0` convex, `K > 0, H < 0` concave, `K < 0` saddle (either saddle class counts).
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::analysis::{self, Class, CurvatureMethod, NormalMethod, Settings};
+use crate::mesh::{FaceId, Mesh, Topology, VertexId};
+use crate::shapes::{self, GenerateOptions, Shape};
+
+/// The surfaces of the table.
+pub const SURFACES: [Shape; 4] = [Shape::Sphere, Shape::Ellipsoid, Shape::Torus, Shape::Saddle];
+/// The three resolutions, in faces.
+pub const RESOLUTIONS: [usize; 3] = [2_000, 20_000, 200_000];
+/// How far jittered vertices move, in grid cells (below 0.25 no triangle folds over).
+pub const JITTER: f64 = 0.2;
+
+/// One line of the table.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    pub surface: &'static str,
+    pub jittered: bool,
+    pub faces: usize,
+    /// Faces scored (clearly curved).
+    pub scored: usize,
+    /// Share of scored faces classified correctly, in percent, by the paper's method, the
+    /// normal-variation variant and the HK baseline (all on MVC normals).
+    pub paper_pct: f64,
+    pub normal_variation_pct: f64,
+    pub hk_pct: f64,
+    /// Mean angle to the exact normal in degrees: MVC, uniform, area, angle.
+    pub normal_error_deg: [f64; 4],
+}
+
+/// The class family the exact curvature calls for.
+fn expected(gaussian: f64, mean: f64) -> Class {
+    if gaussian < 0.0 {
+        Class::SaddleConvex
+    } else if mean >= 0.0 {
+        Class::Convex
+    } else {
+        Class::Concave
+    }
+}
+
+fn same_family(expected: Class, got: Class) -> bool {
+    expected == got || (expected.is_saddle() && got.is_saddle())
+}
+
+/// Scores one generated mesh.
+pub fn score(shape: Shape, mesh: &Mesh, jittered: bool) -> Row {
+    let topo = Topology::build(mesh);
+    let settings = Settings {
+        normals: NormalMethod::Mvc,
+        curvature: CurvatureMethod::Paper,
+    };
+    let a = analysis::run(mesh, &topo, settings);
+    let truth: Vec<(f64, f64)> = (0..mesh.face_count())
+        .into_par_iter()
+        .map(|f| {
+            let e = shapes::exact_at(shape, a.faces.centre(FaceId(f as u32)));
+            (e.gaussian, e.mean)
+        })
+        .collect();
+    let k_max = truth.iter().map(|t| t.0.abs()).fold(0.0, f64::max);
+    let scored: Vec<usize> = (0..truth.len())
+        .filter(|&f| truth[f].0.abs() >= 0.05 * k_max)
+        .collect();
+    let pct = |classes: &[Class]| {
+        let ok = scored
+            .iter()
+            .filter(|&&f| same_family(expected(truth[f].0, truth[f].1), classes[f]))
+            .count();
+        100.0 * ok as f64 / scored.len().max(1) as f64
+    };
+    let paper = analysis::segmentation::classify(&topo, &a.edges.paper, 0.0);
+    let variant = analysis::segmentation::classify(&topo, &a.edges.normal, 0.0);
+    let hk = a.hk.classify(0.0, 0.0);
+    let normal_error_deg = NormalMethod::ALL.map(|m| {
+        let normals = analysis::VertexNormals::compute(mesh, &topo, &a.faces, m);
+        let sum: f64 = (0..mesh.vertex_count())
+            .into_par_iter()
+            .filter_map(|v| {
+                let v = VertexId(v as u32);
+                let exact = shapes::exact_at(shape, mesh.position(v)).normal;
+                normals.get(v).map(|n| n.angle_between(exact).to_degrees())
+            })
+            .sum();
+        sum / mesh.vertex_count() as f64
+    });
+    Row {
+        surface: shape.name(),
+        jittered,
+        faces: mesh.face_count(),
+        scored: scored.len(),
+        paper_pct: pct(&paper),
+        normal_variation_pct: pct(&variant),
+        hk_pct: pct(&hk),
+        normal_error_deg,
+    }
+}
+
+/// The whole table: every surface, regular and jittered, at every resolution.
+pub fn table(resolutions: &[usize]) -> Vec<Row> {
+    let mut rows = Vec::new();
+    for shape in SURFACES {
+        for jittered in [false, true] {
+            for &faces in resolutions {
+                let opts = GenerateOptions {
+                    faces,
+                    jitter: if jittered { JITTER } else { 0.0 },
+                    noise: 0.0,
+                    seed: 1,
+                };
+                rows.push(score(shape, &shapes::generate(shape, &opts), jittered));
+            }
+        }
+    }
+    rows
+}
+
+/// The table as Markdown, as it stands in the README.
+pub fn markdown(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "| surface | grid | faces | scored | paper | normal-variation | HK | \
+         MVC ° | uniform ° | area ° | angle ° |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let e = r.normal_error_deg;
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {:.1}% | {:.1}% | {:.1}% | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+            r.surface,
+            if r.jittered { "jittered" } else { "regular" },
+            r.faces,
+            r.scored,
+            r.paper_pct,
+            r.normal_variation_pct,
+            r.hk_pct,
+            e[0],
+            e[1],
+            e[2],
+            e[3]
+        ));
+    }
+    s
+}
