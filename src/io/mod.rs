@@ -1,6 +1,18 @@
 //! Reading meshes from files. Every loader returns a [`Mesh`] whose vertex and face order is the
 //! file's, or a [`LoadError`] that names the file, the line or byte offset, and what was wrong.
 
+mod export;
+mod gltf;
+mod obj;
+mod off;
+mod ply;
+mod scan;
+mod stl;
+mod weld;
+
+pub use export::{write_obj, write_off};
+pub use weld::weld_exact;
+
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -82,4 +94,93 @@ pub struct Loaded {
     pub format: Format,
     /// Vertices merged because their positions coincided exactly (STL and glTF only).
     pub welded_vertices: usize,
+}
+
+/// Reads and parses the mesh file at `path`, choosing the format by its extension.
+pub fn load(path: &Path) -> Result<Loaded, LoadError> {
+    let Some(format) = Format::from_path(path) else {
+        let ext = match path.extension() {
+            Some(e) => format!("unknown extension .{}", e.to_string_lossy()),
+            None => "no file extension".to_string(),
+        };
+        return Err(error(
+            path,
+            None,
+            format!("{ext}; meshseg reads .obj, .gltf, .glb, .ply, .stl, .off"),
+        ));
+    };
+    let bytes = std::fs::read(path).map_err(|e| error(path, None, format!("cannot read: {e}")))?;
+    load_bytes(&bytes, format, path)
+}
+
+/// Parses `bytes` as `format`. `path` names the file in messages and, for glTF, is where
+/// external buffer files are looked up (relative to its folder).
+pub fn load_bytes(bytes: &[u8], format: Format, path: &Path) -> Result<Loaded, LoadError> {
+    if bytes.is_empty() {
+        return Err(error(path, None, "the file is empty"));
+    }
+    let (mesh, welded_vertices) = match format {
+        Format::Obj => (obj::parse(bytes, path)?, 0),
+        Format::Off => (off::parse(bytes, path)?, 0),
+        Format::Ply => (ply::parse(bytes, path)?, 0),
+        Format::Stl => stl::parse(bytes, path)?,
+        Format::Gltf | Format::Glb => gltf::parse(bytes, path)?,
+    };
+    Ok(Loaded {
+        mesh,
+        format,
+        welded_vertices,
+    })
+}
+
+/// The message for a file with vertices but no faces.
+pub(crate) fn point_cloud(path: &Path, location: Option<Location>, vertices: usize) -> LoadError {
+    error(
+        path,
+        location,
+        format!("no faces: this looks like a point cloud ({vertices} vertices)"),
+    )
+}
+
+/// Shorthand for building a [`LoadError`].
+pub(crate) fn error(
+    path: &Path,
+    location: Option<Location>,
+    reason: impl Into<String>,
+) -> LoadError {
+    LoadError {
+        file: path.to_path_buf(),
+        location,
+        reason: reason.into(),
+    }
+}
+
+/// Turns a [`MeshError`] into a [`LoadError`]. `face_at` and `vertex_at` give the location of a
+/// face or vertex (0-based) where the format knows it; with a location the message drops the
+/// face or vertex number, since the location already says which one.
+pub(crate) fn mesh_error(
+    path: &Path,
+    e: MeshError,
+    face_at: impl Fn(usize) -> Option<Location>,
+    vertex_at: impl Fn(usize) -> Option<Location>,
+) -> LoadError {
+    let (location, short) = match &e {
+        MeshError::TooFewVertices { face } => (
+            face_at(*face),
+            "face has fewer than 3 distinct vertices".to_string(),
+        ),
+        MeshError::IndexOutOfRange { face, index, count } => (
+            face_at(*face),
+            format!("face refers to vertex {index} (0-based), but there are only {count} vertices"),
+        ),
+        MeshError::NonFinite { vertex } => (
+            vertex_at(*vertex),
+            "vertex has a coordinate that is not a finite number".to_string(),
+        ),
+        MeshError::NoFaces | MeshError::TooLarge => (None, String::new()),
+    };
+    match location {
+        Some(_) => error(path, location, short),
+        None => error(path, None, e.to_string()),
+    }
 }

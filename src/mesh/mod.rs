@@ -6,8 +6,6 @@ pub mod topology;
 
 use glam::DVec3;
 
-
-
 macro_rules! id_type {
     ($(#[$doc:meta])* $name:ident) => {
         $(#[$doc])*
@@ -63,7 +61,11 @@ pub enum MeshError {
     #[error("face {face} has fewer than 3 distinct vertices")]
     TooFewVertices { face: usize },
     #[error("face {face} refers to vertex {index}, but there are only {count} vertices")]
-    IndexOutOfRange { face: usize, index: u32, count: usize },
+    IndexOutOfRange {
+        face: usize,
+        index: u32,
+        count: usize,
+    },
     #[error("vertex {vertex} has a coordinate that is not a finite number")]
     NonFinite { vertex: usize },
     #[error("the mesh has more than 4294967295 vertices or corners")]
@@ -96,7 +98,11 @@ impl Mesh {
             let start = verts.len();
             for (k, &v) in poly.iter().enumerate() {
                 if v as usize >= count {
-                    return Err(MeshError::IndexOutOfRange { face, index: v, count });
+                    return Err(MeshError::IndexOutOfRange {
+                        face,
+                        index: v,
+                        count,
+                    });
                 }
                 let prev = if k == 0 { None } else { verts.last().copied() };
                 if prev != Some(v) {

@@ -1,0 +1,299 @@
+//! glTF 2.0 (`.gltf` with embedded or external buffers, and `.glb`). The `gltf` crate parses
+//! and validates the document; buffers are loaded here (the crate's `import` feature would pull
+//! in image decoding) and accessors are read here with checked bounds, so that a malformed file
+//! gives an error rather than a panic. Every triangle primitive of the scene is placed by its
+//! node's world transform and the result welded, since glTF splits vertices at primitive and
+//! attribute seams.
+
+use std::path::Path;
+
+use ::gltf::accessor::{DataType, Dimensions};
+use ::gltf::buffer::Source;
+use ::gltf::mesh::{Mode, Semantic};
+use ::gltf::scene::Transform;
+use ::gltf::{Accessor, Document, Gltf, Node};
+use base64::Engine;
+use glam::{DMat4, DQuat, DVec3};
+
+use super::weld::weld_exact;
+use super::{LoadError, error, mesh_error};
+use crate::mesh::Mesh;
+
+/// Returns the mesh and the number of vertices welded.
+pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadError> {
+    let gltf =
+        Gltf::from_slice(bytes).map_err(|e| error(path, None, format!("invalid glTF: {e}")))?;
+    let buffers = load_buffers(&gltf, path)?;
+    let doc = &gltf.document;
+
+    let mut positions = Vec::new();
+    let mut triangles: Vec<u32> = Vec::new();
+    let mut visited = vec![false; doc.nodes().len()];
+    let mut stack: Vec<(Node, DMat4)> = roots(doc)
+        .into_iter()
+        .map(|n| (n, DMat4::IDENTITY))
+        .collect();
+    while let Some((node, parent)) = stack.pop() {
+        // The hierarchy must be a forest; a node seen twice would mean a cycle.
+        match visited.get_mut(node.index()) {
+            Some(seen) if !*seen => *seen = true,
+            _ => continue,
+        }
+        let world = parent * local_matrix(node.transform());
+        if let Some(mesh) = node.mesh() {
+            for primitive in mesh.primitives() {
+                let what = format!("mesh {} primitive {}", mesh.index(), primitive.index());
+                let fail = |reason: String| error(path, None, format!("{what}: {reason}"));
+                let mode = primitive.mode();
+                if !matches!(
+                    mode,
+                    Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+                ) {
+                    continue;
+                }
+                let Some(accessor) = primitive.get(&Semantic::Positions) else {
+                    return Err(fail("no POSITION attribute".into()));
+                };
+                let local = read_positions(&accessor, &buffers).map_err(fail)?;
+                let indices = match primitive.indices() {
+                    Some(a) => read_indices(&a, &buffers).map_err(fail)?,
+                    None => (0..local.len() as u32).collect(),
+                };
+                if let Some(&bad) = indices.iter().find(|&&i| i as usize >= local.len()) {
+                    return Err(fail(format!(
+                        "index {bad} is out of range: the primitive has {} vertices",
+                        local.len()
+                    )));
+                }
+                let base = u32::try_from(positions.len())
+                    .map_err(|_| fail("more than 4294967295 vertices".into()))?;
+                positions.extend(local.iter().map(|&p| world.transform_point3(p)));
+                for t in triangulate(mode, &indices) {
+                    triangles.extend(t.map(|i| base + i));
+                }
+            }
+        }
+        stack.extend(node.children().map(|c| (c, world)));
+    }
+    if triangles.is_empty() {
+        return Err(error(
+            path,
+            None,
+            "no faces: the glTF scene has no triangle primitives",
+        ));
+    }
+    let (welded, merged) = weld_exact(&positions, &mut triangles);
+    let offsets: Vec<u32> = (0..=triangles.len() as u32 / 3).map(|f| 3 * f).collect();
+    let mesh = Mesh::from_flat(welded, &offsets, &triangles)
+        .map_err(|e| mesh_error(path, e, |_| None, |_| None))?;
+    Ok((mesh, merged))
+}
+
+/// The nodes to start from: the default scene's, else scene 0's, else every node that is no
+/// other node's child.
+fn roots(doc: &Document) -> Vec<Node<'_>> {
+    if let Some(scene) = doc.default_scene().or_else(|| doc.scenes().next()) {
+        return scene.nodes().collect();
+    }
+    let mut is_child = vec![false; doc.nodes().len()];
+    for n in doc.nodes() {
+        for c in n.children() {
+            if let Some(flag) = is_child.get_mut(c.index()) {
+                *flag = true;
+            }
+        }
+    }
+    doc.nodes()
+        .filter(|n| !is_child.get(n.index()).copied().unwrap_or(false))
+        .collect()
+}
+
+/// A node's local transform in f64 (the crate's own `matrix()` composes in f32).
+fn local_matrix(t: Transform) -> DMat4 {
+    match t {
+        Transform::Matrix { matrix } => {
+            DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)))
+        }
+        Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => {
+            let q = DQuat::from_array(rotation.map(f64::from));
+            let q = if q.length_squared() > 0.0 {
+                q.normalize()
+            } else {
+                DQuat::IDENTITY
+            };
+            DMat4::from_scale_rotation_translation(
+                DVec3::from_array(scale.map(f64::from)),
+                q,
+                DVec3::from_array(translation.map(f64::from)),
+            )
+        }
+    }
+}
+
+/// Triangles of a primitive as local index triples. Strips and fans are converted (keeping the
+/// winding); their triangles with a repeated index are how strips are restarted and are dropped.
+fn triangulate(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
+    match mode {
+        Mode::TriangleStrip => (2..idx.len())
+            .map(|i| {
+                if i % 2 == 0 {
+                    [idx[i - 2], idx[i - 1], idx[i]]
+                } else {
+                    [idx[i - 1], idx[i - 2], idx[i]]
+                }
+            })
+            .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+            .collect(),
+        Mode::TriangleFan => (2..idx.len())
+            .map(|i| [idx[0], idx[i - 1], idx[i]])
+            .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+            .collect(),
+        _ => idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+    }
+}
+
+/// Every buffer's bytes: the GLB binary chunk, a `data:` URI, or a file next to the `.gltf`.
+fn load_buffers(gltf: &Gltf, path: &Path) -> Result<Vec<Vec<u8>>, LoadError> {
+    let mut out = Vec::new();
+    for buffer in gltf.buffers() {
+        let fail =
+            |reason: String| error(path, None, format!("buffer {}: {reason}", buffer.index()));
+        let data = match buffer.source() {
+            Source::Bin => gltf
+                .blob
+                .clone()
+                .ok_or_else(|| fail("refers to the GLB binary chunk, which is missing".into()))?,
+            Source::Uri(uri) if uri.starts_with("data:") => {
+                let Some((_, payload)) = uri.split_once(";base64,") else {
+                    return Err(fail("only base64 data URIs are supported".into()));
+                };
+                base64::engine::general_purpose::STANDARD
+                    .decode(payload)
+                    .map_err(|e| fail(format!("bad base64 data: {e}")))?
+            }
+            Source::Uri(uri) => {
+                let file = path
+                    .parent()
+                    .unwrap_or(Path::new(""))
+                    .join(percent_decode(uri));
+                std::fs::read(&file)
+                    .map_err(|e| fail(format!("cannot read {}: {e}", file.display())))?
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(fail(format!(
+                "has {} bytes, but the file declares {}",
+                data.len(),
+                buffer.length()
+            )));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// Undoes `%XX` escapes in a relative URI (file names with spaces are written `%20`).
+fn percent_decode(uri: &str) -> String {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = b
+            .get(i + 1..i + 3)
+            .and_then(|h| std::str::from_utf8(h).ok())
+            .and_then(|h| u8::from_str_radix(h, 16).ok());
+        match (b[i], hex) {
+            (b'%', Some(v)) => {
+                out.push(v);
+                i += 3;
+            }
+            (c, _) => {
+                out.push(c);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// The bytes of each element of a non-sparse accessor, bounds-checked against its buffer view.
+fn elements<'b>(
+    accessor: &Accessor,
+    buffers: &'b [Vec<u8>],
+    size: usize,
+) -> Result<Vec<&'b [u8]>, String> {
+    if accessor.sparse().is_some() {
+        return Err("sparse accessors are not supported".into());
+    }
+    let Some(view) = accessor.view() else {
+        return Err("accessor has no buffer view".into());
+    };
+    let buffer = buffers
+        .get(view.buffer().index())
+        .ok_or("buffer view refers to a missing buffer")?;
+    let data = view
+        .offset()
+        .checked_add(view.length())
+        .and_then(|end| buffer.get(view.offset()..end))
+        .ok_or("buffer view lies outside its buffer")?;
+    let stride = view.stride().unwrap_or(size);
+    if stride < size {
+        return Err(format!(
+            "byte stride {stride} is smaller than an element ({size} bytes)"
+        ));
+    }
+    (0..accessor.count())
+        .map(|i| {
+            i.checked_mul(stride)
+                .and_then(|o| o.checked_add(accessor.offset()))
+                .and_then(|start| data.get(start..start.checked_add(size)?))
+                .ok_or_else(|| "accessor lies outside its buffer view".to_string())
+        })
+        .collect()
+}
+
+fn read_positions(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<DVec3>, String> {
+    if accessor.dimensions() != Dimensions::Vec3 || accessor.data_type() != DataType::F32 {
+        return Err("POSITION must be float VEC3 (quantized positions are not supported)".into());
+    }
+    let positions: Vec<DVec3> = elements(accessor, buffers, 12)?
+        .into_iter()
+        .map(|e| {
+            let f = |k: usize| {
+                e.get(k..k + 4)
+                    .and_then(|b| b.try_into().ok())
+                    .map_or(f32::NAN, f32::from_le_bytes)
+            };
+            DVec3::new(f(0).into(), f(4).into(), f(8).into())
+        })
+        .collect();
+    if !positions.iter().all(|p| p.is_finite()) {
+        return Err("a position is not a finite number".into());
+    }
+    Ok(positions)
+}
+
+fn read_indices(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<u32>, String> {
+    if accessor.dimensions() != Dimensions::Scalar {
+        return Err("indices must be scalars".into());
+    }
+    let size = match accessor.data_type() {
+        DataType::U8 => 1,
+        DataType::U16 => 2,
+        DataType::U32 => 4,
+        _ => return Err("indices must be unsigned byte, short or int".into()),
+    };
+    Ok(elements(accessor, buffers, size)?
+        .into_iter()
+        .map(|e| match *e {
+            [a] => u32::from(a),
+            [a, b] => u32::from(u16::from_le_bytes([a, b])),
+            [a, b, c, d] => u32::from_le_bytes([a, b, c, d]),
+            _ => u32::MAX,
+        })
+        .collect())
+}

@@ -1,0 +1,412 @@
+//! Wavefront OBJ. Our own parser rather than `tobj`: it keeps the file's vertex order across
+//! objects and groups (one mesh, one vertex per `v` line), never splits a vertex because of
+//! texture or normal indices, and reports line numbers. Large files are cut at line boundaries
+//! and the pieces parsed in parallel; relative (negative) indices depend on the number of
+//! vertices before their line, so they are resolved after the pieces are joined.
+
+use std::path::Path;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::scan::show;
+use super::{LoadError, Location, error, mesh_error};
+use crate::mesh::{Mesh, MeshError};
+
+/// Statements that carry nothing meshseg uses (texture and normal data, materials, grouping,
+/// smoothing, lines, points, free-form geometry).
+const IGNORED: &[&[u8]] = &[
+    b"vt",
+    b"vn",
+    b"vp",
+    b"o",
+    b"g",
+    b"s",
+    b"usemtl",
+    b"mtllib",
+    b"l",
+    b"p",
+    b"mg",
+    b"cstype",
+    b"deg",
+    b"bmat",
+    b"step",
+    b"curv",
+    b"curv2",
+    b"surf",
+    b"parm",
+    b"trim",
+    b"hole",
+    b"scrv",
+    b"sp",
+    b"end",
+    b"con",
+    b"bevel",
+    b"c_interp",
+    b"d_interp",
+    b"lod",
+    b"usemap",
+    b"maplib",
+    b"shadow_obj",
+    b"trace_obj",
+    b"ctech",
+    b"stech",
+    b"call",
+    b"csh",
+];
+
+/// Below this size a file is parsed in one piece: splitting costs more than it saves.
+const MIN_PIECE: usize = 1 << 20;
+
+/// A negative index, resolved once the number of vertices before its piece is known.
+struct Relative {
+    corner: usize,
+    /// Vertices of this piece before the line.
+    before: usize,
+    /// The index as written (negative).
+    index: i64,
+    line: usize,
+}
+
+/// One piece of the file, parsed on its own.
+#[derive(Default)]
+struct Piece {
+    positions: Vec<DVec3>,
+    face_ends: Vec<u32>,
+    corners: Vec<u32>,
+    relative: Vec<Relative>,
+}
+
+/// A parse error in a piece, with the line counted from the piece's start (1-based).
+struct PieceError {
+    line: usize,
+    reason: String,
+}
+
+pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
+    let bounds = split(
+        bytes,
+        rayon::current_num_threads().min(bytes.len() / MIN_PIECE),
+    );
+    let results: Vec<Result<Piece, PieceError>> = bounds
+        .par_windows(2)
+        .map(|w| parse_piece(bytes.get(w[0]..w[1]).unwrap_or_default()))
+        .collect();
+    // Line number of each piece's first line, computed only when a message needs it.
+    let first_line = |k: usize| 1 + count_newlines(bytes.get(..bounds[k]).unwrap_or_default());
+
+    let mut pieces = Vec::with_capacity(results.len());
+    for (k, r) in results.into_iter().enumerate() {
+        match r {
+            Ok(p) => pieces.push(p),
+            Err(e) => {
+                let line = first_line(k) + e.line - 1;
+                return Err(error(path, Some(Location::Line(line)), e.reason));
+            }
+        }
+    }
+
+    let n_pos: usize = pieces.iter().map(|p| p.positions.len()).sum();
+    let n_faces: usize = pieces.iter().map(|p| p.face_ends.len()).sum();
+    let n_corners: usize = pieces.iter().map(|p| p.corners.len()).sum();
+    if n_corners > u32::MAX as usize {
+        return Err(error(
+            path,
+            None,
+            "the file has more than 4294967295 face corners",
+        ));
+    }
+    let mut positions = Vec::with_capacity(n_pos);
+    let mut offsets = Vec::with_capacity(n_faces + 1);
+    let mut corners = Vec::with_capacity(n_corners);
+    offsets.push(0u32);
+    for (k, p) in pieces.iter().enumerate() {
+        let vertex_base = positions.len() as i64;
+        let corner_base = corners.len();
+        positions.extend_from_slice(&p.positions);
+        offsets.extend(p.face_ends.iter().map(|&e| e + corner_base as u32));
+        corners.extend_from_slice(&p.corners);
+        for r in &p.relative {
+            let v = vertex_base + r.before as i64 + r.index;
+            let slot = corners.get_mut(corner_base + r.corner);
+            match (u32::try_from(v), slot) {
+                (Ok(v), Some(slot)) => *slot = v,
+                _ => {
+                    let line = first_line(k) + r.line - 1;
+                    let reason = format!(
+                        "relative vertex index {} points before the first vertex",
+                        r.index
+                    );
+                    return Err(error(path, Some(Location::Line(line)), reason));
+                }
+            }
+        }
+    }
+
+    Mesh::from_flat(positions, &offsets, &corners).map_err(|e| {
+        let face_at = |f| statement_line(bytes, b"f", f).map(Location::Line);
+        match e {
+            MeshError::IndexOutOfRange { face, index, count } => error(
+                path,
+                face_at(face),
+                format!(
+                    "vertex index {} is out of range: the file has {count} vertices",
+                    u64::from(index) + 1
+                ),
+            ),
+            e => mesh_error(path, e, face_at, |v| {
+                statement_line(bytes, b"v", v).map(Location::Line)
+            }),
+        }
+    })
+}
+
+/// Cuts `bytes` into up to `parts` pieces at line starts (never inside a `\` continuation);
+/// returns the piece boundaries, first 0 and last `bytes.len()`.
+fn split(bytes: &[u8], parts: usize) -> Vec<usize> {
+    let mut bounds = vec![0];
+    for k in 1..parts {
+        let mut p = (k * bytes.len() / parts).max(bounds.last().copied().unwrap_or(0));
+        loop {
+            match bytes
+                .get(p..)
+                .and_then(|s| s.iter().position(|&b| b == b'\n'))
+            {
+                Some(nl) => {
+                    p += nl;
+                    if !continued(bytes, p) {
+                        break;
+                    }
+                    p += 1;
+                }
+                None => {
+                    p = bytes.len();
+                    break;
+                }
+            }
+        }
+        let start = p + 1;
+        if start >= bytes.len() {
+            break;
+        }
+        if start > bounds.last().copied().unwrap_or(0) {
+            bounds.push(start);
+        }
+    }
+    bounds.push(bytes.len());
+    bounds
+}
+
+/// Whether the newline at `nl` is escaped by a `\` (line continuation).
+fn continued(bytes: &[u8], nl: usize) -> bool {
+    let mut j = nl;
+    if j > 0 && bytes.get(j - 1) == Some(&b'\r') {
+        j -= 1;
+    }
+    j > 0 && bytes.get(j - 1) == Some(&b'\\')
+}
+
+fn count_newlines(bytes: &[u8]) -> usize {
+    bytes.iter().filter(|&&b| b == b'\n').count()
+}
+
+/// Moves `i` past the end of the logical line (following `\` continuations), counting lines.
+fn skip_line(b: &[u8], mut i: usize, line: &mut usize) -> usize {
+    while i < b.len() {
+        if b[i] == b'\n' {
+            *line += 1;
+            if !continued(b, i) {
+                return i + 1;
+            }
+        }
+        i += 1;
+    }
+    i
+}
+
+/// Skips blanks within a statement (and `\` continuations); true if a token follows on the
+/// statement, false at its end (newline, comment or end of file).
+#[inline]
+fn skip_blank(b: &[u8], i: &mut usize, line: &mut usize) -> bool {
+    while *i < b.len() {
+        match b[*i] {
+            b' ' | b'\t' | b'\r' | b'\x0c' => *i += 1,
+            b'\\' => {
+                let mut j = *i + 1;
+                if b.get(j) == Some(&b'\r') {
+                    j += 1;
+                }
+                if b.get(j) == Some(&b'\n') {
+                    *line += 1;
+                    *i = j + 1;
+                } else {
+                    return true;
+                }
+            }
+            b'\n' | b'#' => return false,
+            _ => return true,
+        }
+    }
+    false
+}
+
+#[inline]
+fn token_end(b: &[u8], mut i: usize) -> usize {
+    while i < b.len() && !b[i].is_ascii_whitespace() {
+        i += 1;
+    }
+    i
+}
+
+fn fail<T>(line: usize, reason: impl Into<String>) -> Result<T, PieceError> {
+    Err(PieceError {
+        line,
+        reason: reason.into(),
+    })
+}
+
+fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
+    let mut piece = Piece::default();
+    // Rough sizes, so that the vectors rarely grow: a face line is about 20 bytes, a vertex
+    // line about 30, and meshes have about two faces per vertex.
+    piece.positions.reserve(b.len() / 90);
+    piece.face_ends.reserve(b.len() / 45);
+    piece.corners.reserve(b.len() / 15);
+    let mut i = 0;
+    let mut line = 1;
+    while i < b.len() {
+        match b[i] {
+            b'\n' => {
+                line += 1;
+                i += 1;
+                continue;
+            }
+            b' ' | b'\t' | b'\r' | b'\x0c' => {
+                i += 1;
+                continue;
+            }
+            b'#' => {
+                i = skip_line(b, i, &mut line);
+                continue;
+            }
+            _ => {}
+        }
+        let start = i;
+        i = token_end(b, i);
+        let keyword = &b[start..i];
+        let statement_line = line;
+        match keyword {
+            b"v" => {
+                let mut xyz = [0.0; 3];
+                let mut n = 0;
+                while skip_blank(b, &mut i, &mut line) {
+                    let t = i;
+                    i = token_end(b, i);
+                    let token = &b[t..i];
+                    let Some(x) = std::str::from_utf8(token)
+                        .ok()
+                        .and_then(|s| s.parse::<f64>().ok())
+                    else {
+                        return fail(line, format!("expected a number, found '{}'", show(token)));
+                    };
+                    if n < 3 {
+                        if !x.is_finite() {
+                            return fail(
+                                line,
+                                format!("coordinate '{}' is not a finite number", show(token)),
+                            );
+                        }
+                        xyz[n] = x;
+                    }
+                    n += 1;
+                }
+                if !matches!(n, 3 | 4 | 6 | 7) {
+                    return fail(
+                        statement_line,
+                        format!(
+                            "a vertex needs 3 coordinates (optionally w or r g b), found {n} numbers"
+                        ),
+                    );
+                }
+                piece.positions.push(DVec3::from_array(xyz));
+            }
+            b"f" => {
+                while skip_blank(b, &mut i, &mut line) {
+                    let t = i;
+                    i = token_end(b, i);
+                    let mut j = t;
+                    let negative = b.get(j) == Some(&b'-');
+                    if negative {
+                        j += 1;
+                    }
+                    let digits = j;
+                    let mut v: u64 = 0;
+                    while j < i && b[j].is_ascii_digit() {
+                        v = (v * 10 + u64::from(b[j] - b'0')).min(1 << 40);
+                        j += 1;
+                    }
+                    if j == digits || (j < i && b[j] != b'/') {
+                        return fail(
+                            line,
+                            format!("expected a vertex index, found '{}'", show(&b[t..i])),
+                        );
+                    }
+                    if v == 0 {
+                        return fail(line, "vertex index 0: OBJ indices start at 1");
+                    }
+                    if v > u64::from(u32::MAX) {
+                        return fail(line, format!("vertex index {v} is out of range"));
+                    }
+                    if negative {
+                        piece.relative.push(Relative {
+                            corner: piece.corners.len(),
+                            before: piece.positions.len(),
+                            index: -(v as i64),
+                            line,
+                        });
+                        piece.corners.push(0);
+                    } else {
+                        piece.corners.push(v as u32 - 1);
+                    }
+                }
+                let Ok(end) = u32::try_from(piece.corners.len()) else {
+                    return fail(line, "more than 4294967295 face corners");
+                };
+                piece.face_ends.push(end);
+            }
+            _ if IGNORED.contains(&keyword) => {
+                i = skip_line(b, i, &mut line);
+                continue;
+            }
+            _ => {
+                return fail(line, format!("'{}' is not an OBJ statement", show(keyword)));
+            }
+        }
+        // The statement is complete: only a comment may follow before the line ends.
+        i = skip_line(b, i, &mut line);
+    }
+    Ok(piece)
+}
+
+/// The line of the `k`-th (0-based) statement starting with `keyword`: a slow second pass,
+/// only for messages, so that parsing needs no per-face line table.
+fn statement_line(b: &[u8], keyword: &[u8], k: usize) -> Option<usize> {
+    let mut seen = 0;
+    let mut line = 1;
+    let mut i = 0;
+    while i < b.len() {
+        let this_line = line;
+        let mut s = i;
+        while s < b.len() && matches!(b[s], b' ' | b'\t' | b'\x0c') {
+            s += 1;
+        }
+        if b.get(s..token_end(b, s)) == Some(keyword) {
+            if seen == k {
+                return Some(this_line);
+            }
+            seen += 1;
+        }
+        i = skip_line(b, i, &mut line);
+    }
+    None
+}

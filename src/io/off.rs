@@ -1,0 +1,294 @@
+//! Object File Format (Geomview OFF and its `[ST][C][N]OFF` variants), text and `OFF BINARY`.
+//! Vertex lines may carry colours, normals or texture coordinates after the position, and face
+//! lines a colour after the indices: only positions and indices are read.
+
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::scan::{Binary, Tokens, parse_f64, parse_i64, show};
+use super::{LoadError, Location, error, mesh_error, point_cloud};
+use crate::mesh::Mesh;
+
+/// Which optional per-vertex values the header announces (they matter for binary files only:
+/// text files put a vertex per line, so extra values are simply skipped).
+#[derive(Default)]
+struct Variant {
+    texture: bool,
+    colour: bool,
+    normal: bool,
+}
+
+impl Variant {
+    /// Floats per vertex in `OFF BINARY` (colours are RGBA there).
+    fn binary_floats(&self) -> usize {
+        3 + if self.normal { 3 } else { 0 }
+            + if self.colour { 4 } else { 0 }
+            + if self.texture { 2 } else { 0 }
+    }
+}
+
+pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
+    let mut t = Tokens::new(bytes, true);
+    let at = |line: usize| Some(Location::Line(line));
+    let Some(keyword) = t.next_token() else {
+        return Err(error(
+            path,
+            None,
+            "no OFF header: the file holds only comments",
+        ));
+    };
+    let variant = header(keyword).map_err(|reason| error(path, at(t.line()), reason))?;
+
+    let mut peek = t.clone();
+    if peek.next_on_line() == Some(b"BINARY") {
+        let start = bytes
+            .get(peek.pos()..)
+            .and_then(|rest| rest.iter().position(|&b| b == b'\n'))
+            .map_or(bytes.len(), |nl| peek.pos() + nl + 1);
+        return parse_binary(bytes, start, &variant, path);
+    }
+
+    let mut count = |what: &str| -> Result<usize, LoadError> {
+        let token = t.next_token();
+        token
+            .and_then(parse_i64)
+            .and_then(|n| usize::try_from(n).ok())
+            .ok_or_else(|| {
+                let found = token.map_or("the end of the file".to_string(), |s| {
+                    format!("'{}'", show(s))
+                });
+                error(
+                    path,
+                    at(t.line()),
+                    format!("expected the {what} count in the OFF header, found {found}"),
+                )
+            })
+    };
+    let n_vertices = count("vertex")?;
+    let n_faces = count("face")?;
+    // The edge count is often left out; it is only taken when it is on the counts' line.
+    t.next_on_line();
+    t.skip_line();
+
+    // Counts come from the file: cap the reservation by what the file could hold.
+    let mut positions = Vec::with_capacity(n_vertices.min(bytes.len() / 6));
+    for k in 0..n_vertices {
+        let mut xyz = [0.0; 3];
+        for x in &mut xyz {
+            let Some(token) = t.next_token() else {
+                return Err(error(
+                    path,
+                    at(t.line()),
+                    format!("the file ends early: expected {n_vertices} vertices, found {k}"),
+                ));
+            };
+            *x = match parse_f64(token) {
+                Some(v) if v.is_finite() => v,
+                Some(_) => {
+                    return Err(error(
+                        path,
+                        at(t.line()),
+                        format!("coordinate '{}' is not a finite number", show(token)),
+                    ));
+                }
+                None => {
+                    return Err(error(
+                        path,
+                        at(t.line()),
+                        format!("expected a vertex coordinate, found '{}'", show(token)),
+                    ));
+                }
+            };
+        }
+        positions.push(DVec3::from_array(xyz));
+        t.skip_line();
+    }
+    if n_faces == 0 {
+        return Err(point_cloud(path, at(t.line()), n_vertices));
+    }
+
+    let mut offsets = Vec::with_capacity(n_faces.min(bytes.len() / 8) + 1);
+    let mut corners = Vec::with_capacity(n_faces.min(bytes.len() / 8) * 3);
+    let mut face_lines = Vec::with_capacity(offsets.capacity());
+    offsets.push(0u32);
+    for k in 0..n_faces {
+        let ends_early = |t: &Tokens| {
+            error(
+                path,
+                at(t.line()),
+                format!("the file ends early: expected {n_faces} faces, found {k}"),
+            )
+        };
+        let Some(token) = t.next_token() else {
+            return Err(ends_early(&t));
+        };
+        face_lines.push(t.line());
+        let Some(n) = parse_i64(token).filter(|&n| n >= 0) else {
+            return Err(error(
+                path,
+                at(t.line()),
+                format!("expected a face's vertex count, found '{}'", show(token)),
+            ));
+        };
+        for _ in 0..n {
+            let Some(token) = t.next_token() else {
+                return Err(ends_early(&t));
+            };
+            match parse_i64(token).map(u32::try_from) {
+                Some(Ok(v)) => corners.push(v),
+                Some(Err(_)) => {
+                    return Err(error(
+                        path,
+                        at(t.line()),
+                        format!("vertex index {} is out of range", show(token)),
+                    ));
+                }
+                None => {
+                    return Err(error(
+                        path,
+                        at(t.line()),
+                        format!("expected a vertex index, found '{}'", show(token)),
+                    ));
+                }
+            }
+        }
+        let Ok(end) = u32::try_from(corners.len()) else {
+            return Err(error(
+                path,
+                at(t.line()),
+                "more than 4294967295 face corners",
+            ));
+        };
+        offsets.push(end);
+        t.skip_line();
+    }
+    Mesh::from_flat(positions, &offsets, &corners).map_err(|e| {
+        mesh_error(
+            path,
+            e,
+            |f| face_lines.get(f).copied().and_then(at),
+            |_| None,
+        )
+    })
+}
+
+/// Reads the `[ST][C][N][4][n]OFF` keyword.
+fn header(keyword: &[u8]) -> Result<Variant, String> {
+    let mut rest = keyword;
+    let mut variant = Variant::default();
+    let flag = |prefix: &[u8], rest: &mut &[u8]| -> bool {
+        match rest.strip_prefix(prefix) {
+            Some(r) => {
+                *rest = r;
+                true
+            }
+            None => false,
+        }
+    };
+    variant.texture = flag(b"ST", &mut rest);
+    variant.colour = flag(b"C", &mut rest);
+    variant.normal = flag(b"N", &mut rest);
+    let four = flag(b"4", &mut rest);
+    let any_dimension = flag(b"n", &mut rest);
+    if rest != b"OFF" {
+        return Err(format!(
+            "expected an OFF header ([ST][C][N]OFF), found '{}'",
+            show(keyword)
+        ));
+    }
+    if four {
+        return Err("4OFF (4D vertices) is not supported: meshseg reads 3D meshes".into());
+    }
+    if any_dimension {
+        return Err(
+            "nOFF (vertices of any dimension) is not supported: meshseg reads 3D meshes".into(),
+        );
+    }
+    Ok(variant)
+}
+
+/// `OFF BINARY`: big-endian i32 counts, f32 vertex values, and faces as i32 `n`, `n` indices,
+/// i32 colour count and that many f32 colour values.
+fn parse_binary(
+    bytes: &[u8],
+    start: usize,
+    variant: &Variant,
+    path: &Path,
+) -> Result<Mesh, LoadError> {
+    let mut r = Binary::new(bytes, start, true);
+    let at = |r: &Binary| Some(Location::Byte(r.pos() as u64));
+    let ends_early =
+        |r: &Binary, what: &str| error(path, at(r), format!("the file ends early: {what}"));
+    let count = |r: &mut Binary, what: &str| -> Result<usize, LoadError> {
+        let pos = at(r);
+        match r.i32().map(usize::try_from) {
+            Some(Ok(n)) => Ok(n),
+            Some(Err(_)) => Err(error(path, pos, format!("negative {what} count"))),
+            None => Err(ends_early(r, &format!("expected the {what} count"))),
+        }
+    };
+    let n_vertices = count(&mut r, "vertex")?;
+    let n_faces = count(&mut r, "face")?;
+    count(&mut r, "edge")?;
+    let floats = variant.binary_floats();
+    let mut positions = Vec::with_capacity(n_vertices.min(bytes.len() / 12));
+    for k in 0..n_vertices {
+        let pos = at(&r);
+        let mut values = [0.0f64; 3];
+        for j in 0..floats {
+            let Some(x) = r.f32() else {
+                return Err(ends_early(
+                    &r,
+                    &format!("expected {n_vertices} vertices, found {k}"),
+                ));
+            };
+            if let Some(v) = values.get_mut(j) {
+                *v = f64::from(x);
+            }
+        }
+        if !values.iter().all(|v| v.is_finite()) {
+            return Err(error(
+                path,
+                pos,
+                "vertex has a coordinate that is not a finite number",
+            ));
+        }
+        positions.push(DVec3::from_array(values));
+    }
+    if n_faces == 0 {
+        return Err(point_cloud(path, None, n_vertices));
+    }
+    let mut offsets = vec![0u32];
+    let mut corners = Vec::new();
+    let mut face_at = Vec::new();
+    for k in 0..n_faces {
+        let early = |r: &Binary| ends_early(r, &format!("expected {n_faces} faces, found {k}"));
+        face_at.push(r.pos() as u64);
+        let n = r.i32().ok_or_else(|| early(&r))?;
+        for _ in 0..n {
+            let pos = at(&r);
+            let v = r.i32().ok_or_else(|| early(&r))?;
+            corners.push(
+                u32::try_from(v)
+                    .map_err(|_| error(path, pos, format!("vertex index {v} is out of range")))?,
+            );
+        }
+        let colours = r.i32().ok_or_else(|| early(&r))?;
+        for _ in 0..colours {
+            r.f32().ok_or_else(|| early(&r))?;
+        }
+        let Ok(end) = u32::try_from(corners.len()) else {
+            return Err(error(path, at(&r), "more than 4294967295 face corners"));
+        };
+        offsets.push(end);
+    }
+    Mesh::from_flat(positions, &offsets, &corners).map_err(|e| {
+        mesh_error(
+            path,
+            e,
+            |f| face_at.get(f).map(|&b| Location::Byte(b)),
+            |_| None,
+        )
+    })
+}

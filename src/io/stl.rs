@@ -1,0 +1,208 @@
+//! STL, binary and ASCII. STL stores three positions per triangle and no shared vertices, so
+//! coincident positions are welded. Binary files may begin with "solid" too, so the format is
+//! decided by whether the size matches the binary layout (`84 + 50 * triangles`).
+
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::scan::{Binary, Tokens, parse_f64, show};
+use super::weld::weld_exact;
+use super::{LoadError, Location, error, mesh_error};
+use crate::mesh::Mesh;
+
+/// Returns the mesh and the number of vertices welded.
+pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadError> {
+    let declared = bytes
+        .get(80..84)
+        .and_then(|c| c.try_into().ok())
+        .map(u32::from_le_bytes);
+    let binary_size = declared.map(|n| 84 + 50 * u64::from(n));
+    let looks_ascii = bytes.trim_ascii_start().starts_with(b"solid");
+    let (positions, offsets) = match binary_size {
+        Some(size) if size == bytes.len() as u64 => binary(bytes, path)?,
+        _ if looks_ascii => ascii(bytes, path)?,
+        Some(size) => {
+            let n = declared.unwrap_or(0);
+            let found = (bytes.len() - 84) / 50;
+            let reason = if (bytes.len() as u64) < size {
+                format!("the file ends early: expected {n} triangles, found {found}")
+            } else {
+                format!(
+                    "binary STL declares {n} triangles ({size} bytes) but the file has {} bytes",
+                    bytes.len()
+                )
+            };
+            let at = 84 + 50 * found.min(n as usize);
+            return Err(error(path, Some(Location::Byte(at as u64)), reason));
+        }
+        None => {
+            return Err(error(
+                path,
+                None,
+                "not an STL file: too short for binary STL and no 'solid' keyword",
+            ));
+        }
+    };
+    let mut corners: Vec<u32> = (0..positions.len() as u32).collect();
+    let (welded, merged) = weld_exact(&positions, &mut corners);
+    let mesh = Mesh::from_flat(welded, &offsets, &corners)
+        .map_err(|e| mesh_error(path, e, |_| None, |_| None))?;
+    Ok((mesh, merged))
+}
+
+fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError> {
+    let n = (bytes.len() - 84) / 50;
+    if n == 0 {
+        return Err(error(
+            path,
+            None,
+            "no faces: the binary STL declares 0 triangles",
+        ));
+    }
+    if n * 3 > u32::MAX as usize {
+        return Err(error(path, None, "more than 4294967295 face corners"));
+    }
+    let mut r = Binary::new(bytes, 84, false);
+    let mut positions = Vec::with_capacity(3 * n);
+    for _ in 0..n {
+        let at = r.pos();
+        let mut v = [0.0f32; 12];
+        for x in &mut v {
+            *x = r.f32().unwrap_or(f32::NAN);
+        }
+        r.take(2);
+        let corners = [
+            DVec3::new(v[3].into(), v[4].into(), v[5].into()),
+            DVec3::new(v[6].into(), v[7].into(), v[8].into()),
+            DVec3::new(v[9].into(), v[10].into(), v[11].into()),
+        ];
+        if !corners.iter().all(|p| p.is_finite()) {
+            return Err(error(
+                path,
+                Some(Location::Byte(at as u64)),
+                "triangle has a coordinate that is not a finite number",
+            ));
+        }
+        positions.extend_from_slice(&corners);
+    }
+    Ok((positions, (0..=n as u32).map(|f| 3 * f).collect()))
+}
+
+fn ascii(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError> {
+    let mut t = Tokens::new(bytes, false);
+    let at = |t: &Tokens| Some(Location::Line(t.line()));
+    let mut positions = Vec::new();
+    let mut offsets = vec![0u32];
+    let expect = |t: &mut Tokens, word: &str| -> Result<(), LoadError> {
+        match t.next_token() {
+            Some(w) if w.eq_ignore_ascii_case(word.as_bytes()) => Ok(()),
+            Some(w) => Err(error(
+                path,
+                at(t),
+                format!("expected '{word}', found '{}'", show(w)),
+            )),
+            None => Err(error(
+                path,
+                at(t),
+                format!("the file ends early: expected '{word}'"),
+            )),
+        }
+    };
+    let number = |t: &mut Tokens| -> Result<f64, LoadError> {
+        match t.next_token() {
+            Some(w) => match parse_f64(w) {
+                Some(v) if v.is_finite() => Ok(v),
+                Some(_) => Err(error(
+                    path,
+                    at(t),
+                    format!("coordinate '{}' is not a finite number", show(w)),
+                )),
+                None => Err(error(
+                    path,
+                    at(t),
+                    format!("expected a number, found '{}'", show(w)),
+                )),
+            },
+            None => Err(error(path, at(t), "the file ends early: expected a number")),
+        }
+    };
+    // One or more `solid ... endsolid` blocks; the name runs to the end of the line.
+    while let Some(word) = t.next_token() {
+        if !word.eq_ignore_ascii_case(b"solid") {
+            return Err(error(
+                path,
+                at(&t),
+                format!("expected 'solid', found '{}'", show(word)),
+            ));
+        }
+        t.skip_line();
+        loop {
+            match t.next_token() {
+                Some(w) if w.eq_ignore_ascii_case(b"endsolid") => {
+                    t.skip_line();
+                    break;
+                }
+                Some(w) if w.eq_ignore_ascii_case(b"facet") => {}
+                Some(w) => {
+                    return Err(error(
+                        path,
+                        at(&t),
+                        format!("expected 'facet' or 'endsolid', found '{}'", show(w)),
+                    ));
+                }
+                None => {
+                    return Err(error(
+                        path,
+                        at(&t),
+                        "the file ends early: expected 'endsolid'",
+                    ));
+                }
+            }
+            expect(&mut t, "normal")?;
+            for _ in 0..3 {
+                number(&mut t)?;
+            }
+            expect(&mut t, "outer")?;
+            expect(&mut t, "loop")?;
+            let first = positions.len();
+            loop {
+                match t.next_token() {
+                    Some(w) if w.eq_ignore_ascii_case(b"vertex") => {
+                        let x = number(&mut t)?;
+                        let y = number(&mut t)?;
+                        let z = number(&mut t)?;
+                        positions.push(DVec3::new(x, y, z));
+                    }
+                    Some(w) if w.eq_ignore_ascii_case(b"endloop") => break,
+                    Some(w) => {
+                        return Err(error(
+                            path,
+                            at(&t),
+                            format!("expected 'vertex' or 'endloop', found '{}'", show(w)),
+                        ));
+                    }
+                    None => {
+                        return Err(error(
+                            path,
+                            at(&t),
+                            "the file ends early: expected 'endloop'",
+                        ));
+                    }
+                }
+            }
+            if positions.len() - first < 3 {
+                return Err(error(path, at(&t), "a facet needs at least 3 vertices"));
+            }
+            expect(&mut t, "endfacet")?;
+            let Ok(end) = u32::try_from(positions.len()) else {
+                return Err(error(path, at(&t), "more than 4294967295 face corners"));
+            };
+            offsets.push(end);
+        }
+    }
+    if offsets.len() < 2 {
+        return Err(error(path, None, "no faces: the STL file has no facets"));
+    }
+    Ok((positions, offsets))
+}

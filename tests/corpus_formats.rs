@@ -1,0 +1,191 @@
+//! Loads the third-party meshes in `../shared/meshes` (or `$MESHSEG_CORPUS`) and checks them
+//! against their headers and against each other. Without the folder these tests say so and
+//! pass, unless `MESHSEG_REQUIRE_CORPUS=1`.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+use meshseg::io::{Format, load};
+use meshseg::mesh::Mesh;
+
+fn corpus() -> Option<PathBuf> {
+    let dir = std::env::var_os("MESHSEG_CORPUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes"));
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    if std::env::var("MESHSEG_REQUIRE_CORPUS").is_ok_and(|v| v == "1") {
+        panic!("MESHSEG_REQUIRE_CORPUS=1 but {} not found", dir.display());
+    }
+    println!("corpus tests did not run: ../shared/meshes not found");
+    None
+}
+
+fn mesh(dir: &Path, name: &str) -> Mesh {
+    match load(&dir.join(name)) {
+        Ok(l) => l.mesh,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// Vertex and face counts from an OFF or PLY header, read without the loader.
+fn header_counts(path: &Path) -> (usize, usize) {
+    let bytes = std::fs::read(path).unwrap();
+    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]).into_owned();
+    let mut lines = head.lines().map(|l| l.split('#').next().unwrap().trim());
+    if path.extension().unwrap() == "ply" {
+        let mut v = 0;
+        let mut f = 0;
+        for l in lines {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            match w.as_slice() {
+                ["element", "vertex", n] => v = n.parse().unwrap(),
+                ["element", "face", n] => f = n.parse().unwrap(),
+                ["end_header"] => break,
+                _ => {}
+            }
+        }
+        return (v, f);
+    }
+    let words: Vec<usize> = lines
+        .by_ref()
+        .filter(|l| !l.is_empty())
+        .flat_map(|l| l.split_whitespace().map(str::to_string).collect::<Vec<_>>())
+        .skip(1)
+        .take(2)
+        .map(|w| w.parse().unwrap())
+        .collect();
+    (words[0], words[1])
+}
+
+#[test]
+fn every_file_matches_its_header() {
+    let Some(dir) = corpus() else { return };
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let Some(format) = Format::from_path(&path) else {
+            continue;
+        };
+        if path.file_name().unwrap() == "b9.ply" {
+            continue;
+        }
+        let loaded = load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(loaded.format, format);
+        if matches!(format, Format::Off | Format::Ply) {
+            let (v, f) = header_counts(&path);
+            assert_eq!(loaded.mesh.vertex_count(), v, "{}", path.display());
+            assert_eq!(loaded.mesh.face_count(), f, "{}", path.display());
+        }
+        checked += 1;
+    }
+    assert!(checked >= 15, "only {checked} files");
+}
+
+#[test]
+fn cow_off_and_binary_ply_agree() {
+    let Some(dir) = corpus() else { return };
+    let off = mesh(&dir, "cow.off");
+    let ply = mesh(&dir, "cow_binary.ply");
+    assert_eq!((off.vertex_count(), off.face_count()), (2904, 5804));
+    assert_eq!(off.face_vertices(), ply.face_vertices());
+    assert_eq!(off.face_offsets(), ply.face_offsets());
+    for (a, b) in off.positions().iter().zip(ply.positions()) {
+        assert!(
+            (*a - *b).abs().max_element() <= 1e-6 * a.abs().max_element().max(1.0),
+            "{a} {b}"
+        );
+    }
+}
+
+#[test]
+fn bunny_glb_welds_to_the_off_bunny() {
+    let Some(dir) = corpus() else { return };
+    let glb = load(&dir.join("bunny.glb")).unwrap_or_else(|e| panic!("{e}"));
+    let off = mesh(&dir, "bunny00.off");
+    assert_eq!(off.vertex_count(), 37706);
+    assert_eq!(glb.mesh.vertex_count(), off.vertex_count());
+    assert_eq!(glb.mesh.face_count(), off.face_count());
+    println!("bunny.glb: {} vertices welded", glb.welded_vertices);
+}
+
+#[test]
+fn pig_stl_welds() {
+    let Some(dir) = corpus() else { return };
+    let pig = load(&dir.join("pig.stl")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(pig.mesh.face_count(), 16848);
+    assert_eq!(pig.mesh.vertex_count() + pig.welded_vertices, 3 * 16848);
+    assert!(pig.welded_vertices > 0);
+    println!(
+        "pig.stl: {} corners welded to {} vertices ({} merged)",
+        3 * 16848,
+        pig.mesh.vertex_count(),
+        pig.welded_vertices
+    );
+}
+
+#[test]
+fn point_cloud_is_a_clear_error() {
+    let Some(dir) = corpus() else { return };
+    let e = load(&dir.join("b9.ply")).unwrap_err().to_string();
+    assert!(e.contains("b9.ply"), "{e}");
+    assert!(
+        e.contains("no faces: this looks like a point cloud (22300 vertices)"),
+        "{e}"
+    );
+}
+
+#[test]
+fn polygons_are_kept() {
+    let Some(dir) = corpus() else { return };
+    let quad = mesh(&dir, "cube_quad.off");
+    assert_eq!(quad.face_count(), 6);
+    assert!(quad.faces().all(|f| f.len() == 4));
+    let cross = mesh(&dir, "cross_quad.off");
+    assert!(cross.faces().all(|f| f.len() == 4));
+    let poly = mesh(&dir, "cube_poly.off");
+    let arities: HashSet<usize> = poly.faces().map(<[u32]>::len).collect();
+    assert!(
+        arities.len() > 1 && arities.iter().any(|&n| n > 3),
+        "{arities:?}"
+    );
+    let colours = mesh(&dir, "mesh_with_colors.off");
+    assert_eq!((colours.vertex_count(), colours.face_count()), (8, 4));
+}
+
+#[test]
+fn bunny_obj_counts_and_tobj_agree() {
+    let Some(dir) = corpus() else { return };
+    let path = dir.join("bunny-lowres.obj");
+    let ours = mesh(&dir, "bunny-lowres.obj");
+    assert_eq!((ours.vertex_count(), ours.face_count()), (1839, 3674));
+    let (models, _) = tobj::load_obj(&path, &tobj::LoadOptions::default()).unwrap();
+    let faces: usize = models
+        .iter()
+        .map(|m| {
+            let m = &m.mesh;
+            if m.face_arities.is_empty() {
+                m.indices.len() / 3
+            } else {
+                m.face_arities.len()
+            }
+        })
+        .sum();
+    assert_eq!(faces, ours.face_count());
+    let theirs: HashSet<[u64; 3]> = models
+        .iter()
+        .flat_map(|m| {
+            m.mesh
+                .positions
+                .chunks(3)
+                .map(|p| [p[0], p[1], p[2]].map(f64::to_bits))
+        })
+        .collect();
+    let ours: HashSet<[u64; 3]> = ours
+        .positions()
+        .iter()
+        .map(|p| p.to_array().map(f64::to_bits))
+        .collect();
+    assert_eq!(ours, theirs);
+}
