@@ -19,8 +19,12 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
         .map(u32::from_le_bytes);
     let binary_size = declared.map(|n| 84 + 50 * u64::from(n));
     let looks_ascii = bytes.trim_ascii_start().starts_with(b"solid");
-    let (positions, offsets) = match binary_size {
-        Some(size) if size == bytes.len() as u64 => binary(bytes, path)?,
+    // Facet lines of an ASCII file, for messages; empty for a binary one.
+    let (positions, offsets, facet_lines) = match binary_size {
+        Some(size) if size == bytes.len() as u64 => {
+            let (p, o) = binary(bytes, path)?;
+            (p, o, Vec::new())
+        }
         _ if looks_ascii => ascii(bytes, path)?,
         Some(size) => {
             let n = declared.unwrap_or(0);
@@ -46,8 +50,15 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
     };
     let mut corners: Vec<u32> = (0..positions.len() as u32).collect();
     let (welded, merged) = weld_exact(&positions, &mut corners);
+    let face_at = |f: usize| {
+        Some(if facet_lines.is_empty() {
+            Location::Byte(84 + 50 * f as u64)
+        } else {
+            Location::Line(*facet_lines.get(f)?)
+        })
+    };
     let mesh = Mesh::from_flat(welded, &offsets, &corners)
-        .map_err(|e| mesh_error(path, e, |_| None, |_| None))?;
+        .map_err(|e| mesh_error(path, e, face_at, |_| None))?;
     Ok((mesh, merged))
 }
 
@@ -89,11 +100,13 @@ fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError
     Ok((positions, (0..=n as u32).map(|f| 3 * f).collect()))
 }
 
-fn ascii(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError> {
+/// Returns positions, face offsets and each facet's line.
+fn ascii(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>, Vec<usize>), LoadError> {
     let mut t = Tokens::new(bytes, false);
     let at = |t: &Tokens| Some(Location::Line(t.line()));
     let mut positions = Vec::new();
     let mut offsets = vec![0u32];
+    let mut facet_lines = Vec::new();
     let expect = |t: &mut Tokens, word: &str| -> Result<(), LoadError> {
         match t.next_token() {
             Some(w) if w.eq_ignore_ascii_case(word.as_bytes()) => Ok(()),
@@ -143,7 +156,7 @@ fn ascii(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError>
                     t.skip_line();
                     break;
                 }
-                Some(w) if w.eq_ignore_ascii_case(b"facet") => {}
+                Some(w) if w.eq_ignore_ascii_case(b"facet") => facet_lines.push(t.line()),
                 Some(w) => {
                     return Err(error(
                         path,
@@ -204,5 +217,5 @@ fn ascii(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError>
     if offsets.len() < 2 {
         return Err(error(path, None, "no faces: the STL file has no facets"));
     }
-    Ok((positions, offsets))
+    Ok((positions, offsets, facet_lines))
 }

@@ -1,0 +1,446 @@
+//! Known answers for each format on small files written by the tests themselves.
+
+mod common;
+
+use base64::Engine;
+use common::temp_file;
+use glam::DVec3;
+use meshseg::io::{Format, Loaded, load, weld_exact, write_obj, write_off};
+use meshseg::mesh::Mesh;
+
+fn ok(name: &str, bytes: &[u8]) -> Loaded {
+    let path = temp_file(name, bytes);
+    load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn faces(m: &Mesh) -> Vec<Vec<u32>> {
+    m.faces().map(<[u32]>::to_vec).collect()
+}
+
+#[test]
+fn obj_statements_forms_and_order() {
+    let text = "# a comment\r\n\
+        mtllib x.mtl\n\
+        o first\n\
+        v 0 0 0\n\
+        v 1.5 0 0 1.0\n\
+        v 0 2 0 0.1 0.2 0.3\n\
+        v 0 0 -3e2 1 0.1 0.2 0.3\n\
+        vt 0 0\n\
+        vn 0 0 1\n\
+        usemtl red\n\
+        s off\n\
+        f 1/1/1 2/1/1 3/1/1\n\
+        g second\n\
+        v 1 1 \\\n  1\n\
+        f 4//1 -1//1 \\\n -3\n\
+        f 1/1 2/2 3/3 4/4 # quad\n\
+        l 1 2\n\
+        \n";
+    let l = ok("forms.obj", text.as_bytes());
+    assert_eq!(l.format, Format::Obj);
+    assert_eq!(l.welded_vertices, 0);
+    let m = &l.mesh;
+    assert_eq!(
+        m.positions(),
+        &[
+            DVec3::ZERO,
+            DVec3::new(1.5, 0.0, 0.0),
+            DVec3::new(0.0, 2.0, 0.0),
+            DVec3::new(0.0, 0.0, -300.0),
+            DVec3::ONE,
+        ]
+    );
+    assert_eq!(
+        faces(m),
+        vec![vec![0, 1, 2], vec![3, 4, 2], vec![0, 1, 2, 3]]
+    );
+}
+
+#[test]
+fn obj_groups_become_one_mesh_with_shared_vertices() {
+    let text = "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\no b\nv 1 1 0\nf 2 4 3\ng c\nf -4 -3 -1\n";
+    let m = ok("groups.obj", text.as_bytes()).mesh;
+    assert_eq!(m.vertex_count(), 4);
+    assert_eq!(faces(&m), vec![vec![0, 1, 2], vec![1, 3, 2], vec![0, 1, 3]]);
+}
+
+#[test]
+fn obj_large_file_parsed_in_pieces_matches() {
+    // Big enough to be split and parsed in parallel, with relative indices across pieces.
+    let n = 60_000;
+    let mut text = String::new();
+    let mut expected = Vec::new();
+    for i in 0..n {
+        text.push_str(&format!("v {i} {} 0.25\n", i % 7));
+        expected.push(DVec3::new(i as f64, (i % 7) as f64, 0.25));
+        if i >= 2 {
+            text.push_str("f -3 -2 -1\n");
+            text.push_str(&format!("f {} {} {}\n", i + 1, i, i - 1));
+        }
+    }
+    assert!(text.len() > 2 << 20);
+    let m = ok("big.obj", text.as_bytes()).mesh;
+    assert_eq!(m.positions(), expected.as_slice());
+    assert_eq!(m.face_count(), 2 * (n - 2));
+    for (k, f) in m.faces().enumerate() {
+        let i = (k / 2 + 2) as u32;
+        let want = if k % 2 == 0 {
+            [i - 2, i - 1, i]
+        } else {
+            [i, i - 1, i - 2]
+        };
+        assert_eq!(f, want);
+    }
+}
+
+#[test]
+fn off_variants() {
+    let text = "# leading comment\nOFF 5 2 0 # counts on the keyword's line\n\
+        0 0 0\n1 0 0 # vertex comment\n1 1 0\n0 1 0\n0.5 0.5 1\n\
+        4 0 1 2 3 255 0 0\n3 0 1 4\n";
+    let m = ok("variants.off", text.as_bytes()).mesh;
+    assert_eq!(m.vertex_count(), 5);
+    assert_eq!(
+        m.position(meshseg::mesh::VertexId(4)),
+        DVec3::new(0.5, 0.5, 1.0)
+    );
+    assert_eq!(faces(&m), vec![vec![0, 1, 2, 3], vec![0, 1, 4]]);
+
+    let coff = "COFF\n3 1\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n0 1 0 0 0 1 1\n3 0 1 2\n";
+    let c = ok("colours.off", coff.as_bytes()).mesh;
+    assert_eq!(c.positions()[1], DVec3::X);
+    assert_eq!(c.face_count(), 1);
+
+    let noff = "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n";
+    assert_eq!(ok("normals.off", noff.as_bytes()).mesh, c);
+}
+
+#[test]
+fn off_binary() {
+    let mut b = b"OFF BINARY\n".to_vec();
+    for v in [3i32, 1, 0] {
+        b.extend_from_slice(&v.to_be_bytes());
+    }
+    for x in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        b.extend_from_slice(&x.to_be_bytes());
+    }
+    for v in [3i32, 0, 1, 2, 0] {
+        b.extend_from_slice(&v.to_be_bytes());
+    }
+    let m = ok("binary.off", &b).mesh;
+    assert_eq!(m.positions(), &[DVec3::ZERO, DVec3::X, DVec3::Y]);
+    assert_eq!(faces(&m), vec![vec![0, 1, 2]]);
+}
+
+/// A PLY with extra vertex properties (one of them a list), an extra face property, a face
+/// list of unusual types and an extra element, in the given encoding.
+fn ply(encoding: &str) -> Vec<u8> {
+    let header = format!(
+        "ply\nformat {encoding} 1.0\ncomment test\n\
+         element vertex 4\nproperty uchar red\nproperty float x\nproperty double y\n\
+         property list uchar short extra\nproperty int z\n\
+         element edge 1\nproperty int a\nproperty int b\n\
+         element face 2\nproperty int flags\nproperty list int uint vertex_indices\n\
+         end_header\n"
+    );
+    let vertices: [(u8, f32, f64, &[i16], i32); 4] = [
+        (1, 0.0, 0.0, &[], 0),
+        (2, 1.5, 0.0, &[7, 8], 0),
+        (3, 1.5, 2.25, &[9], -1),
+        (4, 0.0, 2.25, &[], 5),
+    ];
+    let faces: [(i32, &[u32]); 2] = [(0, &[0, 1, 2, 3]), (9, &[0, 2, 3])];
+    let mut out = header.into_bytes();
+    if encoding == "ascii" {
+        for (r, x, y, e, z) in vertices {
+            let extra: Vec<String> = e.iter().map(i16::to_string).collect();
+            out.extend(format!("{r} {x} {y} {} {} {z}\n", e.len(), extra.join(" ")).bytes());
+        }
+        out.extend(b"0 1\n");
+        for (flags, f) in faces {
+            let idx: Vec<String> = f.iter().map(u32::to_string).collect();
+            out.extend(format!("{flags} {} {}\n", f.len(), idx.join(" ")).bytes());
+        }
+        return out;
+    }
+    let big = encoding == "binary_big_endian";
+    macro_rules! put {
+        ($v:expr) => {
+            out.extend_from_slice(&if big {
+                $v.to_be_bytes()
+            } else {
+                $v.to_le_bytes()
+            })
+        };
+    }
+    for (r, x, y, e, z) in vertices {
+        put!(r);
+        put!(x);
+        put!(y);
+        put!(e.len() as u8);
+        for &v in e {
+            put!(v);
+        }
+        put!(z);
+    }
+    put!(0i32);
+    put!(1i32);
+    for (flags, f) in faces {
+        put!(flags);
+        put!(f.len() as i32);
+        for &v in f {
+            put!(v);
+        }
+    }
+    out
+}
+
+#[test]
+fn ply_encodings_give_the_same_mesh() {
+    let ascii = ok("a.ply", &ply("ascii")).mesh;
+    let little = ok("l.ply", &ply("binary_little_endian")).mesh;
+    let big = ok("b.ply", &ply("binary_big_endian")).mesh;
+    assert_eq!(
+        ascii.positions(),
+        &[
+            DVec3::ZERO,
+            DVec3::new(1.5, 0.0, 0.0),
+            DVec3::new(1.5, 2.25, -1.0),
+            DVec3::new(0.0, 2.25, 5.0)
+        ]
+    );
+    assert_eq!(faces(&ascii), vec![vec![0, 1, 2, 3], vec![0, 2, 3]]);
+    assert_eq!(ascii, little);
+    assert_eq!(ascii, big);
+}
+
+#[test]
+fn ply_uchar_int_lists_and_vertex_index_name() {
+    let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n\
+        property double z\nproperty double nx\nelement face 1\n\
+        property list uchar uchar vertex_index\nproperty uchar red\nend_header\n\
+        0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2 200\n";
+    let m = ok("uchar.ply", text.as_bytes()).mesh;
+    assert_eq!(m.positions(), &[DVec3::ZERO, DVec3::X, DVec3::Y]);
+    assert_eq!(faces(&m), vec![vec![0, 1, 2]]);
+}
+
+const TRIANGLES: [[[f32; 3]; 3]; 2] = [
+    [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+    [[1.0, 0.0, 0.0], [1.0, 1.0, -0.0], [0.0, 1.0, 0.0]],
+];
+
+fn stl_binary(header: &[u8]) -> Vec<u8> {
+    let mut b = header.to_vec();
+    b.resize(80, b' ');
+    b.extend_from_slice(&(TRIANGLES.len() as u32).to_le_bytes());
+    for t in TRIANGLES {
+        b.extend(std::iter::repeat_n(0u8, 12));
+        for v in t.iter().flatten() {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b.extend_from_slice(&[0, 0]);
+    }
+    b
+}
+
+#[test]
+fn stl_ascii_and_binary_agree_and_weld() {
+    let mut text = String::from("solid test\n");
+    for t in TRIANGLES {
+        text.push_str("  facet normal 0 0 1\n    outer loop\n");
+        for v in t {
+            text.push_str(&format!("      vertex {} {} {}\n", v[0], v[1], v[2]));
+        }
+        text.push_str("    endloop\n  endfacet\n");
+    }
+    text.push_str("endsolid test\n");
+    let ascii = ok("a.stl", text.as_bytes());
+    let binary = ok("b.stl", &stl_binary(b"binary"));
+    // A binary file whose header starts with "solid": told apart by its size.
+    let tricky = ok("c.stl", &stl_binary(b"solid but binary"));
+    assert_eq!(ascii.format, Format::Stl);
+    assert_eq!(ascii.welded_vertices, 2);
+    assert_eq!(binary.welded_vertices, 2);
+    assert_eq!(
+        ascii.mesh.positions(),
+        &[DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.0)]
+    );
+    assert_eq!(faces(&ascii.mesh), vec![vec![0, 1, 2], vec![1, 3, 2]]);
+    assert_eq!(ascii.mesh, binary.mesh);
+    assert_eq!(tricky.mesh, binary.mesh);
+}
+
+#[test]
+fn weld_exact_merges_signed_zero_and_keeps_order() {
+    let p = [
+        DVec3::X,
+        DVec3::new(-0.0, 0.0, 0.0),
+        DVec3::X,
+        DVec3::ZERO,
+        DVec3::Y,
+    ];
+    let mut idx = vec![0, 1, 2, 3, 4, 9];
+    let (unique, merged) = weld_exact(&p, &mut idx);
+    assert_eq!(unique, vec![DVec3::X, DVec3::ZERO, DVec3::Y]);
+    assert!(unique[1].x.is_sign_positive());
+    assert_eq!(merged, 2);
+    assert_eq!(idx, vec![0, 1, 0, 1, 2, u32::MAX]);
+}
+
+/// Positions of a unit square (two triangles, u16 indices) followed by the index bytes.
+fn square_buffer() -> (Vec<u8>, usize) {
+    let mut b = Vec::new();
+    for v in [
+        [0.0f32, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ] {
+        for x in v {
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    let positions_len = b.len();
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        b.extend_from_slice(&i.to_le_bytes());
+    }
+    (b, positions_len)
+}
+
+/// A glTF document: the square as an indexed primitive, the same positions as a non-indexed
+/// triangle and as points (skipped), under a parent node (translation) and child (scale).
+fn square_json(buffer_uri: Option<&str>, len: usize, positions_len: usize) -> String {
+    let uri = buffer_uri.map_or(String::new(), |u| format!("\"uri\": \"{u}\", "));
+    format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "scene": 0,
+  "scenes": [{{"nodes": [0]}}],
+  "nodes": [
+    {{"translation": [10, 20, 30], "children": [1]}},
+    {{"scale": [2, 3, 4], "mesh": 0}}
+  ],
+  "meshes": [{{"primitives": [
+    {{"attributes": {{"POSITION": 0}}, "indices": 1}},
+    {{"attributes": {{"POSITION": 2}}}},
+    {{"attributes": {{"POSITION": 0}}, "mode": 0}}
+  ]}}],
+  "buffers": [{{{uri}"byteLength": {len}}}],
+  "bufferViews": [
+    {{"buffer": 0, "byteOffset": 0, "byteLength": {positions_len}}},
+    {{"buffer": 0, "byteOffset": {positions_len}, "byteLength": 12}}
+  ],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+      "min": [0, 0, 0], "max": [1, 1, 0]}},
+    {{"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}},
+    {{"bufferView": 0, "byteOffset": 12, "componentType": 5126, "count": 3, "type": "VEC3",
+      "min": [0, 0, 0], "max": [1, 1, 0]}}
+  ]
+}}"#
+    )
+}
+
+fn check_square(l: &Loaded) {
+    let t = |x: f64, y: f64| DVec3::new(10.0 + 2.0 * x, 20.0 + 3.0 * y, 30.0);
+    assert_eq!(
+        l.mesh.positions(),
+        &[t(0.0, 0.0), t(1.0, 0.0), t(1.0, 1.0), t(0.0, 1.0)]
+    );
+    assert_eq!(
+        faces(&l.mesh),
+        vec![vec![0, 1, 2], vec![0, 2, 3], vec![1, 2, 3]]
+    );
+    assert_eq!(l.welded_vertices, 3);
+}
+
+#[test]
+fn gltf_with_data_uri_and_node_transforms() {
+    let (buffer, positions_len) = square_buffer();
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&buffer)
+    );
+    let json = square_json(Some(&uri), buffer.len(), positions_len);
+    let l = ok("square.gltf", json.as_bytes());
+    assert_eq!(l.format, Format::Gltf);
+    check_square(&l);
+}
+
+#[test]
+fn gltf_with_external_buffer() {
+    let (buffer, positions_len) = square_buffer();
+    let bin = temp_file("square data.bin", &buffer);
+    let name = bin
+        .file_name()
+        .unwrap()
+        .to_str()
+        .unwrap()
+        .replace(' ', "%20");
+    let json = square_json(Some(&name), buffer.len(), positions_len);
+    let gltf = bin.with_file_name("external.gltf");
+    std::fs::write(&gltf, json).unwrap();
+    check_square(&load(&gltf).unwrap_or_else(|e| panic!("{e}")));
+}
+
+/// A GLB container around `json` and `bin`, each chunk padded to 4 bytes.
+fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut j = json.as_bytes().to_vec();
+    while j.len() % 4 != 0 {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while b.len() % 4 != 0 {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + 8 + b.len();
+    let mut out = b"glTF".to_vec();
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&b);
+    out
+}
+
+#[test]
+fn glb_binary_chunk() {
+    let (buffer, positions_len) = square_buffer();
+    let json = square_json(None, buffer.len(), positions_len);
+    let l = ok("square.glb", &glb(&json, &buffer));
+    assert_eq!(l.format, Format::Glb);
+    check_square(&l);
+}
+
+fn awkward_mesh() -> Mesh {
+    let positions = vec![
+        DVec3::new(0.1, 1.0 / 3.0, -2.5e-30),
+        DVec3::new(1e20, -0.0, f64::MIN_POSITIVE),
+        DVec3::new(123456.789, 2f64.sqrt(), -1.0),
+        DVec3::new(5.0, 6.0, 7.0),
+        DVec3::new(f64::EPSILON, 1e-300, 9.999999999999999e22),
+    ];
+    Mesh::from_polygons(positions, &[vec![0, 1, 2, 3], vec![0, 2, 4], vec![3, 1, 4]]).unwrap()
+}
+
+#[test]
+fn write_obj_round_trips_exactly() {
+    let mesh = awkward_mesh();
+    let mut out = std::io::BufWriter::new(Vec::new());
+    write_obj(&mesh, &mut out).unwrap();
+    let back = ok("round.obj", &out.into_inner().unwrap()).mesh;
+    assert_eq!(back, mesh);
+}
+
+#[test]
+fn write_off_round_trips_exactly() {
+    let mesh = awkward_mesh();
+    let mut out = Vec::new();
+    write_off(&mesh, &mut out).unwrap();
+    assert_eq!(ok("round.off", &out).mesh, mesh);
+}
