@@ -91,6 +91,14 @@ impl Body<'_> {
         })
     }
 
+    /// Where the next value is: the start of a record, for messages about the whole record.
+    fn next_location(&mut self) -> Option<Location> {
+        Some(match self {
+            Body::Ascii(t) => Location::Line(t.next_line()),
+            Body::Binary(b) => Location::Byte(b.pos() as u64),
+        })
+    }
+
     /// Reads one value of type `ty` as f64 (every PLY scalar fits exactly); `None` at the end.
     fn value(&mut self, ty: Scalar) -> Result<Option<f64>, BodyError> {
         match self {
@@ -336,9 +344,13 @@ fn read_body(
             (
                 body.location(),
                 format!(
-                    "the file ends early: expected {} {}s, found {k}",
+                    "the file ends early: expected {} {}, found {k}",
                     element.count,
-                    show(&element.name)
+                    match element.name.as_slice() {
+                        b"vertex" => "vertices".to_string(),
+                        b"face" => "faces".to_string(),
+                        name => format!("'{}' elements", show(name)),
+                    }
                 ),
             )
         };
@@ -350,7 +362,7 @@ fn read_body(
                 };
                 data.positions.reserve(element.count.min(remaining / 3));
                 for k in 0..element.count {
-                    let start = body.location();
+                    let start = body.next_location();
                     let mut xyz = [0.0; 3];
                     for (i, p) in element.properties.iter().enumerate() {
                         let slot = [x, y, z].iter().position(|&j| j == i);
@@ -385,7 +397,7 @@ fn read_body(
                 data.face_at.reserve(element.count.min(remaining / 4));
                 data.offsets.push(0);
                 for k in 0..element.count {
-                    data.face_at.push(body.location());
+                    data.face_at.push(body.next_location());
                     for (i, p) in element.properties.iter().enumerate() {
                         match p.kind {
                             Kind::List { count, item } if i == list => {

@@ -95,6 +95,16 @@ impl<'a> Tokens<'a> {
         self.token_line
     }
 
+    /// The line of the next token (the last line at the end of the input): where a record
+    /// that starts there is.
+    pub(crate) fn next_line(&mut self) -> usize {
+        if self.skip_space() {
+            self.line
+        } else {
+            self.token_line
+        }
+    }
+
     /// Byte offset just past the last token.
     pub(crate) fn pos(&self) -> usize {
         self.pos

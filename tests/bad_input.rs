@@ -1,0 +1,338 @@
+//! Broken files: each must give an `Err` (never a panic) whose message names the file, the
+//! line or byte, and the reason.
+
+mod common;
+
+use std::path::Path;
+
+use common::temp_file;
+use meshseg::io::{Format, load, load_bytes};
+
+/// Loads `bytes` as a file called `name` and returns the error message, which must name it.
+fn err(name: &str, bytes: &[u8]) -> String {
+    let path = temp_file(name, bytes);
+    match load(&path) {
+        Ok(l) => panic!(
+            "{name}: loaded {} faces, expected an error",
+            l.mesh.face_count()
+        ),
+        Err(e) => {
+            let msg = e.to_string();
+            assert!(msg.starts_with(&format!("{}: ", path.display())), "{msg}");
+            msg.split_once(": ").unwrap().1.to_string()
+        }
+    }
+}
+
+#[test]
+fn empty_missing_and_unknown() {
+    for name in ["e.obj", "e.off", "e.ply", "e.stl", "e.gltf", "e.glb"] {
+        assert_eq!(err(name, b""), "the file is empty");
+    }
+    let missing = Path::new("surely/not/here.obj");
+    let e = load(missing).unwrap_err().to_string();
+    assert!(e.starts_with("surely/not/here.obj: cannot read"), "{e}");
+    assert_eq!(
+        err("mesh.xyz", b"1 2 3"),
+        "unknown extension .xyz; meshseg reads .obj, .gltf, .glb, .ply, .stl, .off"
+    );
+}
+
+#[test]
+fn garbage_text() {
+    assert_eq!(
+        err("g.obj", b"v 0 0 0\nhello world\n"),
+        "line 2: 'hello' is not an OBJ statement"
+    );
+    assert_eq!(
+        err("g2.obj", b"v 0 0 0\nv 1 x 0\n"),
+        "line 2: expected a number, found 'x'"
+    );
+    assert_eq!(
+        err("g3.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 three\n"),
+        "line 4: expected a vertex index, found 'three'"
+    );
+    assert_eq!(
+        err("g4.obj", b"v 0 0\n"),
+        "line 1: a vertex needs 3 coordinates (optionally w or r g b), found 2 numbers"
+    );
+    assert!(err("g.off", b"hello\n3 1 0\n").starts_with("line 1: expected an OFF header"));
+    assert!(err("g.ply", b"hello\n").starts_with("line 1: not a PLY file"));
+    assert!(err("g.stl", b"hello world this is not an stl").contains("not an STL file"));
+    assert!(err("g.gltf", b"{not json").starts_with("invalid glTF"));
+    let e = err(
+        "g2.stl",
+        b"solid x\n facet normal 0 0 1\n outer loop\n vertex 0 0 zero\n",
+    );
+    assert_eq!(e, "line 4: expected a number, found 'zero'");
+}
+
+#[test]
+fn binary_garbage() {
+    let junk: Vec<u8> = (0..=255u8).cycle().take(300).collect();
+    for name in ["b.obj", "b.off", "b.ply", "b.stl", "b.gltf", "b.glb"] {
+        err(name, &junk);
+    }
+    assert!(err("b2.obj", &junk[1..]).starts_with("line 1: "));
+}
+
+#[test]
+fn truncated_files() {
+    let off = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1\n";
+    assert_eq!(
+        err("t.off", off.as_bytes()),
+        "line 8: the file ends early: expected 2 faces, found 1"
+    );
+    let off = "OFF\n12 1 0\n0 0 0\n1 0 0\n";
+    assert_eq!(
+        err("t2.off", off.as_bytes()),
+        "line 4: the file ends early: expected 12 vertices, found 2"
+    );
+
+    let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+        property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n\
+        0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    assert_eq!(
+        err("t.ply", ply.as_bytes()),
+        "line 13: the file ends early: expected 2 faces, found 1"
+    );
+    let mut bin = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+        property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n\
+        end_header\n"
+        .to_vec();
+    let header = bin.len();
+    bin.extend(std::iter::repeat_n(0u8, 30));
+    assert_eq!(
+        err("t2.ply", &bin),
+        format!(
+            "byte {}: the file ends early: expected 3 vertices, found 2",
+            header + 28
+        )
+    );
+
+    let mut stl = vec![b' '; 80];
+    stl.extend_from_slice(&3u32.to_le_bytes());
+    stl.extend(std::iter::repeat_n(0u8, 120));
+    assert_eq!(
+        err("t.stl", &stl),
+        "byte 184: the file ends early: expected 3 triangles, found 2"
+    );
+    let stl = "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n";
+    assert_eq!(
+        err("t2.stl", stl.as_bytes()),
+        "line 4: the file ends early: expected 'endloop'"
+    );
+}
+
+#[test]
+fn indices_out_of_range() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 3\nf 1 2 4\n";
+    assert_eq!(
+        err("r.obj", obj.as_bytes()),
+        "line 6: vertex index 4 is out of range: the file has 3 vertices"
+    );
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n";
+    assert_eq!(
+        err("r2.obj", obj.as_bytes()),
+        "line 4: relative vertex index -4 points before the first vertex"
+    );
+    let off = "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 3\n";
+    assert_eq!(
+        err("r.off", off.as_bytes()),
+        "line 7: face refers to vertex 3 (0-based), but there are only 3 vertices"
+    );
+    let off = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n";
+    assert_eq!(
+        err("r2.off", off.as_bytes()),
+        "line 6: vertex index -1 is out of range"
+    );
+    let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+        property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n\
+        0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
+    assert_eq!(
+        err("r.ply", ply.as_bytes()),
+        "line 13: face refers to vertex 7 (0-based), but there are only 3 vertices"
+    );
+}
+
+#[test]
+fn obj_index_zero() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n";
+    assert_eq!(
+        err("z.obj", obj.as_bytes()),
+        "line 4: vertex index 0: OBJ indices start at 1"
+    );
+}
+
+#[test]
+fn faces_with_too_few_distinct_vertices() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n# comment\nf 1 1 2\n";
+    assert_eq!(
+        err("d.obj", obj.as_bytes()),
+        "line 6: face has fewer than 3 distinct vertices"
+    );
+    let off = "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 2 2 1\n";
+    assert_eq!(
+        err("d.off", off.as_bytes()),
+        "line 7: face has fewer than 3 distinct vertices"
+    );
+    let stl = "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0 0 0\nvertex 1 0 0\n\
+        endloop\nendfacet\nendsolid x\n";
+    assert_eq!(
+        err("d.stl", stl.as_bytes()),
+        "line 2: face has fewer than 3 distinct vertices"
+    );
+}
+
+#[test]
+fn non_finite_coordinates() {
+    let base = "v 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    assert_eq!(
+        err("n.obj", format!("v nan 0 0\n{base}").as_bytes()),
+        "line 1: coordinate 'nan' is not a finite number"
+    );
+    assert_eq!(
+        err("i.obj", format!("v 0 0 0\nv 1e999 0 0\n{base}").as_bytes()),
+        "line 2: coordinate '1e999' is not a finite number"
+    );
+    let off = "OFF\n3 1 0\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n";
+    assert_eq!(
+        err("i.off", off.as_bytes()),
+        "line 4: coordinate 'inf' is not a finite number"
+    );
+    let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+        property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n\
+        0 0 0\n1 0 NaN\n0 1 0\n3 0 1 2\n";
+    assert_eq!(
+        err("n.ply", ply.as_bytes()),
+        "line 11: vertex has a coordinate that is not a finite number"
+    );
+    let mut stl = vec![b' '; 80];
+    stl.extend_from_slice(&1u32.to_le_bytes());
+    stl.extend(std::iter::repeat_n(0u8, 12));
+    stl.extend_from_slice(&f32::NAN.to_le_bytes());
+    stl.extend(std::iter::repeat_n(0u8, 34));
+    assert_eq!(
+        err("n.stl", &stl),
+        "byte 84: triangle has a coordinate that is not a finite number"
+    );
+}
+
+#[test]
+fn point_clouds() {
+    let ply = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n\
+        property float z\nend_header\n0 0 0\n1 0 0\n";
+    assert_eq!(
+        err("p.ply", ply.as_bytes()),
+        "no faces: this looks like a point cloud (2 vertices)"
+    );
+    let off = "OFF\n2 0 0\n0 0 0\n1 0 0\n";
+    assert_eq!(
+        err("p.off", off.as_bytes()),
+        "line 4: no faces: this looks like a point cloud (2 vertices)"
+    );
+    assert_eq!(err("p.obj", b"v 0 0 0\nv 1 0 0\n"), "the mesh has no faces");
+}
+
+#[test]
+fn unsupported_off_variants() {
+    assert!(err("4.off", b"4OFF\n1 1 0\n0 0 0 0\n").starts_with("line 1: 4OFF"));
+    assert!(err("n.off", b"nOFF\n3\n1 1 0\n0 0 0\n").starts_with("line 1: nOFF"));
+}
+
+/// A tiny deterministic generator, so that the fuzz cases are the same on every run.
+struct XorShift(u64);
+
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+}
+
+/// Random bytes, random tokens, and valid files with random bytes overwritten: every load must
+/// return (the result does not matter).
+#[test]
+fn fuzz_never_panics() {
+    let valid: [(Format, Vec<u8>); 5] = [
+        (
+            Format::Obj,
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2//2 -1\n".to_vec(),
+        ),
+        (
+            Format::Off,
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n".to_vec(),
+        ),
+        (
+            Format::Ply,
+            b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+              property float y\nproperty float z\nelement face 1\n\
+              property list uchar int vertex_indices\nend_header\n"
+                .iter()
+                .copied()
+                .chain([0u8; 36])
+                .chain([3, 0, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0])
+                .collect(),
+        ),
+        (Format::Stl, {
+            let mut b = vec![0u8; 80];
+            b.extend_from_slice(&1u32.to_le_bytes());
+            b.extend((0..50u8).map(|i| i % 4 * 16));
+            b
+        }),
+        (
+            Format::Glb,
+            b"glTF\x02\0\0\0\x40\0\0\0\x20\0\0\0JSON{\"asset\":{\"version\":\"2.0\"}}  ".to_vec(),
+        ),
+    ];
+    let words: &[&[u8]] = &[
+        b"v",
+        b"f",
+        b"OFF",
+        b"-1",
+        b"0",
+        b"3",
+        b"1e999",
+        b"nan",
+        b"/",
+        b"\\\n",
+        b"\n",
+        b" ",
+        b"#",
+        b"solid",
+        b"facet",
+        b"vertex",
+        b"ply",
+        b"end_header",
+        b"4294967296",
+        b"-",
+    ];
+    let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
+    let path = Path::new("fuzz");
+    for (format, good) in &valid {
+        for _ in 0..300 {
+            let len = (rng.next() % 200) as usize;
+            let random: Vec<u8> = (0..len).map(|_| rng.next() as u8).collect();
+            let _ = load_bytes(&random, *format, path);
+            let tokens: Vec<u8> = (0..len / 4)
+                .flat_map(|_| {
+                    words[rng.next() as usize % words.len()]
+                        .iter()
+                        .copied()
+                        .chain([b' '])
+                })
+                .collect();
+            let _ = load_bytes(&tokens, *format, path);
+            let mut mutated = good.clone();
+            for _ in 0..1 + rng.next() % 4 {
+                let i = rng.next() as usize % mutated.len();
+                mutated[i] = rng.next() as u8;
+            }
+            let cut = rng.next() as usize % (mutated.len() + 1);
+            let _ = load_bytes(&mutated, *format, path);
+            let _ = load_bytes(&mutated[..cut], *format, path);
+        }
+    }
+}
