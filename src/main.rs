@@ -84,7 +84,7 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
         seed: args.seed,
     };
     let mesh = shapes::generate(args.shape, &opts);
-    write_file(&args.out, |w| io::export::write_obj(&mesh, w))?;
+    write_file(&args.out, |w| io::write_obj(&mesh, w))?;
     eprintln!(
         "wrote {} ({} vertices, {} faces)",
         args.out.display(),

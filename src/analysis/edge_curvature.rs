@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use super::Scalars;
 use super::face::FaceGeometry;
 use super::normals::VertexNormals;
-use crate::mesh::{EdgeId, FaceId, Mesh, Topology, VertexId};
+use crate::mesh::{EdgeId, HalfedgeId, Mesh, Topology, VertexId};
 
 /// Which edge curvature drives the face curvature and the segmentation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -158,9 +158,10 @@ impl EdgeCurvature {
                 let Some([f1, f2]) = topo.edge_faces(e) else {
                     return NONE;
                 };
+                let hs = topo.edge_halfedges(e);
                 let [va, vb] = topo.edge_vertices(e);
-                let (c, nc) = far_side(mesh, normals, f1, va, vb);
-                let (d, nd) = far_side(mesh, normals, f2, va, vb);
+                let (c, nc) = far_side(mesh, topo, normals, HalfedgeId(hs[0]));
+                let (d, nd) = far_side(mesh, topo, normals, HalfedgeId(hs[1]));
                 let (a, b) = (mesh.position(va), mesh.position(vb));
                 let paper = cross_curvature(
                     [a, b, c, d],
@@ -194,19 +195,24 @@ impl EdgeCurvature {
     }
 }
 
-/// The average of face `f`'s vertices other than `a` and `b` (for a triangle, its third vertex),
-/// and the average of their normals (`None` if one of them has none).
+/// The average of the vertices of `h`'s face other than `h`'s two (for a triangle, its third
+/// vertex), and the average of their normals (`None` if one of them has none).
 fn far_side(
     mesh: &Mesh,
+    topo: &Topology,
     normals: &VertexNormals,
-    f: FaceId,
-    a: VertexId,
-    b: VertexId,
+    h: HalfedgeId,
 ) -> (DVec3, Option<DVec3>) {
+    let (a, b) = (topo.origin(h), topo.dest(h));
+    let face = mesh.face(topo.face(h));
+    if face.len() == 3 {
+        let c = topo.origin(topo.prev(h));
+        return (mesh.position(c), normals.get(c));
+    }
     let mut p = DVec3::ZERO;
     let mut n = Some(DVec3::ZERO);
     let mut count = 0usize;
-    for &v in mesh.face(f) {
+    for &v in face {
         if v != a.0 && v != b.0 {
             let v = VertexId(v);
             p += mesh.position(v);

@@ -6,15 +6,15 @@
 //! face, undefined on boundary and non-manifold vertices and next to degenerate triangles.
 //! Polygons contribute each corner's triangle `(previous, vertex, next)`, exact for triangles.
 
-use std::f64::consts::{FRAC_PI_2, TAU};
+use std::f64::consts::TAU;
 
 use glam::DVec3;
 use rayon::prelude::*;
 
 use super::Scalars;
-use super::normals::{VertexNormals, angle_between};
+use super::normals::VertexNormals;
 use super::segmentation::Class;
-use crate::mesh::{FaceId, FanKind, Mesh, Topology, VertexId};
+use crate::mesh::{FaceId, FanKind, HalfedgeId, Mesh, Topology, VertexId};
 
 /// Gaussian and mean curvature at vertices and faces.
 #[derive(Clone, Debug, Default)]
@@ -34,15 +34,14 @@ fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<(f64, f64, DVec3)> {
         return None;
     }
     let area = 0.5 * cross;
-    let theta_p = angle_between(pq, pr);
-    let theta_q = angle_between(-pq, qr);
-    let theta_r = angle_between(-pr, -qr);
-    // cot = cos/sin with sin·|a||b| = cross for every corner of the same triangle.
-    let cot_q = (-pq).dot(qr) / cross;
-    let cot_r = (-pr).dot(-qr) / cross;
-    let mixed = if theta_p <= FRAC_PI_2 && theta_q <= FRAC_PI_2 && theta_r <= FRAC_PI_2 {
+    // Each corner's cosine, up to a positive factor: an angle is obtuse where it is negative.
+    let (dot_p, dot_q, dot_r) = (pq.dot(pr), (-pq).dot(qr), pr.dot(qr));
+    let theta_p = cross.atan2(dot_p);
+    // cot = cos/sin, and sin·|a||b| = cross at every corner of the same triangle.
+    let (cot_q, cot_r) = (dot_q / cross, dot_r / cross);
+    let mixed = if dot_p >= 0.0 && dot_q >= 0.0 && dot_r >= 0.0 {
         (pr.length_squared() * cot_q + pq.length_squared() * cot_r) / 8.0
-    } else if theta_p > FRAC_PI_2 {
+    } else if dot_p < 0.0 {
         area / 2.0
     } else {
         area / 4.0
@@ -55,18 +54,20 @@ impl HkCurvature {
         let (k, h): (Vec<f64>, Vec<f64>) = (0..mesh.vertex_count())
             .into_par_iter()
             .with_min_len(2048)
-            .map_init(Vec::new, |fan, v| {
+            .map(|v| {
                 let v = VertexId(v as u32);
                 let none = (f64::NAN, f64::NAN);
                 let Some(n) = normals.get(v) else {
                     return none;
                 };
-                if topo.fan(v, fan) != FanKind::Closed {
+                let (kind, fan) = topo.fan(v);
+                if kind != FanKind::Closed {
                     return none;
                 }
                 let p = mesh.position(v);
                 let (mut angle, mut area, mut lap) = (0.0, 0.0, DVec3::ZERO);
-                for &h in fan.iter() {
+                for &h in fan {
+                    let h = HalfedgeId(h);
                     let q = mesh.position(topo.dest(h));
                     let r = mesh.position(topo.origin(topo.prev(h)));
                     let Some((t, a, l)) = corner_terms(p, q, r) else {

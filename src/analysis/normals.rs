@@ -171,10 +171,10 @@ impl VertexNormals {
         let (normals, fallback) = (0..mesh.vertex_count())
             .into_par_iter()
             .with_min_len(2048)
-            .map_init(Vec::new, |fan, v| {
+            .map(|v| {
                 let v = VertexId(v as u32);
                 match method {
-                    NormalMethod::Mvc => mvc_normal(mesh, topo, faces, v, fan),
+                    NormalMethod::Mvc => mvc_normal(mesh, topo, faces, v),
                     _ => (weighted_normal(mesh, topo, faces, v, method), None),
                 }
             })
@@ -242,16 +242,15 @@ fn mvc_normal(
     topo: &Topology,
     faces: &FaceGeometry,
     v: VertexId,
-    fan: &mut Vec<HalfedgeId>,
 ) -> (DVec3, Option<Fallback>) {
-    let kind = topo.fan(v, fan);
+    let (kind, fan) = topo.fan(v);
     let p = mesh.position(v);
     let result = match kind {
         FanKind::Isolated => return (DVec3::ZERO, None),
         FanKind::NonManifold => Err(Fallback::NonManifold),
         FanKind::Closed | FanKind::Open => {
             let star = fan.iter().map(|&h| {
-                let f = topo.face(h);
+                let f = topo.face(HalfedgeId(h));
                 (faces.centre(f) - p, faces.normal_or_zero(f))
             });
             mvc_weighted_sum(star, kind == FanKind::Closed)

@@ -64,7 +64,7 @@ impl MeshReport {
             .reduce(|| [0; 4], |a, b| std::array::from_fn(|i| a[i] + b[i]));
         let (nonmanifold_vertices, isolated_vertices) = (0..mesh.vertex_count())
             .into_par_iter()
-            .map_init(Vec::new, |fan, v| match topo.fan(VertexId(v as u32), fan) {
+            .map(|v| match topo.fan_kind(VertexId(v as u32)) {
                 FanKind::NonManifold => (1, 0),
                 FanKind::Isolated => (0, 1),
                 _ => (0, 0),

@@ -44,6 +44,8 @@ pub struct Topology {
     he_face: Vec<u32>,
     /// Edge of each half-edge.
     he_edge: Vec<u32>,
+    /// Opposite half-edge across a manifold edge, [`NONE`] elsewhere.
+    he_twin: Vec<u32>,
     /// Both vertices of each edge, `v0 < v1`.
     edge_vertices: Vec<[u32; 2]>,
     /// CSR: the half-edges of edge `e` are `edge_he[edge_he_start[e]..edge_he_start[e + 1]]`.
@@ -52,12 +54,17 @@ pub struct Topology {
     /// CSR: the edges at each vertex.
     vertex_edge_start: Vec<u32>,
     vertex_edges: Vec<u32>,
-    /// CSR: the half-edges leaving each vertex (one per face corner at the vertex).
+    /// CSR: the half-edges leaving each vertex (one per face corner at the vertex), in
+    /// rotational order where the star is one fan.
     vertex_he_start: Vec<u32>,
     vertex_he: Vec<u32>,
+    fan_kind: Vec<FanKind>,
     face_offsets: Vec<u32>,
     face_vertices: Vec<u32>,
 }
+
+/// No half-edge.
+const NONE: u32 = u32::MAX;
 
 /// Counting sort: groups the indices `0..keys.len()` by `keys[i] < buckets`, stable.
 /// Returns the bucket starts (length `buckets + 1`) and the grouped indices.
@@ -158,9 +165,27 @@ impl Topology {
 
         let (vertex_he_start, vertex_he) = bucket_by(fv, n_v);
 
-        Topology {
+        let mut he_twin = vec![NONE; n_h];
+        he_twin
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(1 << 14)
+            .for_each(|(h, t)| {
+                let e = he_edge[h] as usize;
+                let (s0, s1) = (edge_he_start[e] as usize, edge_he_start[e + 1] as usize);
+                if s1 - s0 == 2 {
+                    let (a, b) = (sorted[s0], sorted[s0 + 1]);
+                    let other = if a as usize == h { b } else { a };
+                    if fv[other as usize] != fv[h] {
+                        *t = other;
+                    }
+                }
+            });
+
+        let mut topo = Topology {
             he_face,
             he_edge,
+            he_twin,
             edge_vertices,
             edge_he_start,
             edge_he: sorted,
@@ -168,9 +193,54 @@ impl Topology {
             vertex_edges,
             vertex_he_start,
             vertex_he,
+            fan_kind: Vec::new(),
             face_offsets: offsets.to_vec(),
             face_vertices: fv.to_vec(),
+        };
+        topo.order_fans();
+        topo
+    }
+
+    /// Puts each vertex's outgoing half-edges in rotational order and records its fan's kind.
+    fn order_fans(&mut self) {
+        const CHUNK: usize = 4096;
+        let n_v = self.vertex_count();
+        let mut slices: Vec<(usize, &mut [u32])> = Vec::with_capacity(n_v / CHUNK + 1);
+        let mut ordered = std::mem::take(&mut self.vertex_he);
+        {
+            let mut rest: &mut [u32] = &mut ordered;
+            for first in (0..n_v).step_by(CHUNK) {
+                let last = (first + CHUNK).min(n_v);
+                let len = (self.vertex_he_start[last] - self.vertex_he_start[first]) as usize;
+                let (chunk, r) = rest.split_at_mut(len);
+                slices.push((first, chunk));
+                rest = r;
+            }
         }
+        let this = &*self;
+        let kinds: Vec<Vec<FanKind>> = slices
+            .into_par_iter()
+            .map(|(first, chunk)| {
+                let base = this.vertex_he_start[first] as usize;
+                let last = (first + CHUNK).min(n_v);
+                let mut fan = Vec::new();
+                (first..last)
+                    .map(|v| {
+                        let s = this.vertex_he_start[v] as usize - base;
+                        let e = this.vertex_he_start[v + 1] as usize - base;
+                        let kind = this.walk_fan(&chunk[s..e], &mut fan);
+                        if matches!(kind, FanKind::Closed | FanKind::Open) {
+                            for (slot, h) in chunk[s..e].iter_mut().zip(&fan) {
+                                *slot = h.0;
+                            }
+                        }
+                        kind
+                    })
+                    .collect()
+            })
+            .collect();
+        self.vertex_he = ordered;
+        self.fan_kind = kinds.into_iter().flatten().collect();
     }
 
     pub fn vertex_count(&self) -> usize {
@@ -237,13 +307,8 @@ impl Topology {
     /// inconsistently oriented edges.
     #[inline]
     pub fn twin(&self, h: HalfedgeId) -> Option<HalfedgeId> {
-        let hs = self.edge_halfedges(self.edge(h));
-        if hs.len() != 2 {
-            return None;
-        }
-        let other = if hs[0] == h.0 { hs[1] } else { hs[0] };
-        (self.face_vertices[other as usize] != self.face_vertices[h.idx()])
-            .then_some(HalfedgeId(other))
+        let t = self.he_twin[h.idx()];
+        (t != NONE).then_some(HalfedgeId(t))
     }
 
     /// The half-edges of the face, in order.
@@ -298,7 +363,8 @@ impl Topology {
             [self.vertex_edge_start[i] as usize..self.vertex_edge_start[i + 1] as usize]
     }
 
-    /// The half-edges leaving a vertex, one per face corner at it, in no particular order.
+    /// The half-edges leaving a vertex, one per face corner at it; in rotational order where
+    /// [`Topology::fan_kind`] is `Closed` or `Open`.
     #[inline]
     pub fn vertex_halfedges(&self, v: VertexId) -> &[u32] {
         let i = v.idx();
@@ -312,12 +378,23 @@ impl Topology {
         VertexId(if a == v.0 { b } else { a })
     }
 
-    /// The faces around `v` in rotational order: `fan` receives the outgoing half-edges (one
-    /// per face), for an open fan from one boundary edge to the other. Bounded by the vertex's
-    /// corner count, so a broken star cannot loop; `fan` is a buffer the caller reuses.
-    pub fn fan(&self, v: VertexId, fan: &mut Vec<HalfedgeId>) -> FanKind {
+    /// The kind of the star of faces around `v`.
+    #[inline]
+    pub fn fan_kind(&self, v: VertexId) -> FanKind {
+        self.fan_kind[v.idx()]
+    }
+
+    /// The kind of the star around `v` and its outgoing half-edges, one per face, in
+    /// rotational order for a single fan (an open one from one boundary edge to the other).
+    #[inline]
+    pub fn fan(&self, v: VertexId) -> (FanKind, &[u32]) {
+        (self.fan_kind[v.idx()], self.vertex_halfedges(v))
+    }
+
+    /// Walks the faces around the vertex whose outgoing half-edges are `out`, across manifold
+    /// edges, into `fan`. Bounded by the corner count, so a broken star cannot loop.
+    fn walk_fan(&self, out: &[u32], fan: &mut Vec<HalfedgeId>) -> FanKind {
         fan.clear();
-        let out = self.vertex_halfedges(v);
         let Some(&first) = out.first() else {
             return FanKind::Isolated;
         };
