@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::temp_file;
+use common::{glb, square_buffer, square_json, temp_file};
 use meshseg::io::{Format, load, load_bytes};
 
 /// Loads `bytes` as a file called `name` and returns the error message, which must name it.
@@ -74,6 +74,8 @@ fn binary_garbage() {
         err(name, &junk);
     }
     assert!(err("b2.obj", &junk[1..]).starts_with("line 1: "));
+    let e = err("bom.obj", b"\xef\xbb\xbfv 0 0 0\nf 1 1 1\n");
+    assert_eq!(e, "line 2: face has fewer than 3 distinct vertices");
 }
 
 #[test]
@@ -256,7 +258,10 @@ impl XorShift {
 /// return (the result does not matter).
 #[test]
 fn fuzz_never_panics() {
-    let valid: [(Format, Vec<u8>); 5] = [
+    let (buffer, positions_len) = square_buffer();
+    let square = glb(&square_json(None, buffer.len(), positions_len), &buffer);
+    let valid: [(Format, Vec<u8>); 6] = [
+        (Format::Glb, square),
         (
             Format::Obj,
             b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2//2 -1\n".to_vec(),

@@ -3,7 +3,7 @@
 mod common;
 
 use base64::Engine;
-use common::temp_file;
+use common::{glb, square_buffer, square_json, temp_file};
 use glam::DVec3;
 use meshseg::io::{Format, Loaded, load, weld_exact, write_obj, write_off};
 use meshseg::mesh::Mesh;
@@ -289,60 +289,6 @@ fn weld_exact_merges_signed_zero_and_keeps_order() {
     assert_eq!(idx, vec![0, 1, 0, 1, 2, u32::MAX]);
 }
 
-/// Positions of a unit square (two triangles, u16 indices) followed by the index bytes.
-fn square_buffer() -> (Vec<u8>, usize) {
-    let mut b = Vec::new();
-    for v in [
-        [0.0f32, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [1.0, 1.0, 0.0],
-        [0.0, 1.0, 0.0],
-    ] {
-        for x in v {
-            b.extend_from_slice(&x.to_le_bytes());
-        }
-    }
-    let positions_len = b.len();
-    for i in [0u16, 1, 2, 0, 2, 3] {
-        b.extend_from_slice(&i.to_le_bytes());
-    }
-    (b, positions_len)
-}
-
-/// A glTF document: the square as an indexed primitive, the same positions as a non-indexed
-/// triangle and as points (skipped), under a parent node (translation) and child (scale).
-fn square_json(buffer_uri: Option<&str>, len: usize, positions_len: usize) -> String {
-    let uri = buffer_uri.map_or(String::new(), |u| format!("\"uri\": \"{u}\", "));
-    format!(
-        r#"{{
-  "asset": {{"version": "2.0"}},
-  "scene": 0,
-  "scenes": [{{"nodes": [0]}}],
-  "nodes": [
-    {{"translation": [10, 20, 30], "children": [1]}},
-    {{"scale": [2, 3, 4], "mesh": 0}}
-  ],
-  "meshes": [{{"primitives": [
-    {{"attributes": {{"POSITION": 0}}, "indices": 1}},
-    {{"attributes": {{"POSITION": 2}}}},
-    {{"attributes": {{"POSITION": 0}}, "mode": 0}}
-  ]}}],
-  "buffers": [{{{uri}"byteLength": {len}}}],
-  "bufferViews": [
-    {{"buffer": 0, "byteOffset": 0, "byteLength": {positions_len}}},
-    {{"buffer": 0, "byteOffset": {positions_len}, "byteLength": 12}}
-  ],
-  "accessors": [
-    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
-      "min": [0, 0, 0], "max": [1, 1, 0]}},
-    {{"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}},
-    {{"bufferView": 0, "byteOffset": 12, "componentType": 5126, "count": 3, "type": "VEC3",
-      "min": [0, 0, 0], "max": [1, 1, 0]}}
-  ]
-}}"#
-    )
-}
-
 fn check_square(l: &Loaded) {
     let t = |x: f64, y: f64| DVec3::new(10.0 + 2.0 * x, 20.0 + 3.0 * y, 30.0);
     assert_eq!(
@@ -385,29 +331,6 @@ fn gltf_with_external_buffer() {
     check_square(&load(&gltf).unwrap_or_else(|e| panic!("{e}")));
 }
 
-/// A GLB container around `json` and `bin`, each chunk padded to 4 bytes.
-fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
-    let mut j = json.as_bytes().to_vec();
-    while j.len() % 4 != 0 {
-        j.push(b' ');
-    }
-    let mut b = bin.to_vec();
-    while b.len() % 4 != 0 {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + b.len();
-    let mut out = b"glTF".to_vec();
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&j);
-    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&b);
-    out
-}
-
 #[test]
 fn glb_binary_chunk() {
     let (buffer, positions_len) = square_buffer();
@@ -423,7 +346,7 @@ fn awkward_mesh() -> Mesh {
         DVec3::new(1e20, -0.0, f64::MIN_POSITIVE),
         DVec3::new(123456.789, 2f64.sqrt(), -1.0),
         DVec3::new(5.0, 6.0, 7.0),
-        DVec3::new(f64::EPSILON, 1e-300, 9.999999999999999e22),
+        DVec3::new(f64::EPSILON, 1e-300, 1e23 - 1e7),
     ];
     Mesh::from_polygons(positions, &[vec![0, 1, 2, 3], vec![0, 2, 4], vec![3, 1, 4]]).unwrap()
 }

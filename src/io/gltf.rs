@@ -21,8 +21,7 @@ use crate::mesh::Mesh;
 
 /// Returns the mesh and the number of vertices welded.
 pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadError> {
-    let gltf =
-        Gltf::from_slice(bytes).map_err(|e| error(path, None, format!("invalid glTF: {e}")))?;
+    let gltf = read_document(bytes).map_err(|e| error(path, None, format!("invalid glTF: {e}")))?;
     let buffers = load_buffers(&gltf, path)?;
     let doc = &gltf.document;
 
@@ -82,11 +81,38 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
             "no faces: the glTF scene has no triangle primitives",
         ));
     }
+    if triangles.len() > u32::MAX as usize {
+        return Err(error(path, None, "more than 4294967295 face corners"));
+    }
     let (welded, merged) = weld_exact(&positions, &mut triangles);
     let offsets: Vec<u32> = (0..=triangles.len() as u32 / 3).map(|f| 3 * f).collect();
     let mesh = Mesh::from_flat(welded, &offsets, &triangles)
         .map_err(|e| mesh_error(path, e, |_| None, |_| None))?;
     Ok((mesh, merged))
+}
+
+/// Parses and validates the document. `gltf-json`'s validation indexes the accessor array with
+/// a primitive's POSITION index before checking it, so that index is checked here first.
+fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
+    let Gltf { document, blob } =
+        Gltf::from_slice_without_validation(bytes).map_err(|e| e.to_string())?;
+    let root = document.into_json();
+    let accessors = root.accessors.len();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if primitive
+                .attributes
+                .values()
+                .any(|a| a.value() >= accessors)
+            {
+                return Err(format!(
+                    "mesh {m} primitive {p} refers to a missing accessor"
+                ));
+            }
+        }
+    }
+    let document = Document::from_json(root).map_err(|e| e.to_string())?;
+    Ok(Gltf { document, blob })
 }
 
 /// The nodes to start from: the default scene's, else scene 0's, else every node that is no

@@ -119,9 +119,11 @@ pub fn load_bytes(bytes: &[u8], format: Format, path: &Path) -> Result<Loaded, L
     if bytes.is_empty() {
         return Err(error(path, None, "the file is empty"));
     }
+    // Editors on Windows may start text files with a UTF-8 byte order mark.
+    let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     let (mesh, welded_vertices) = match format {
-        Format::Obj => (obj::parse(bytes, path)?, 0),
-        Format::Off => (off::parse(bytes, path)?, 0),
+        Format::Obj => (obj::parse(text, path)?, 0),
+        Format::Off => (off::parse(text, path)?, 0),
         Format::Ply => (ply::parse(bytes, path)?, 0),
         Format::Stl => stl::parse(bytes, path)?,
         Format::Gltf | Format::Glb => gltf::parse(bytes, path)?,

@@ -9,7 +9,7 @@ pub(crate) struct Tokens<'a> {
     bytes: &'a [u8],
     pos: usize,
     /// 1-based line of `pos`.
-    line: usize,
+    cursor_line: usize,
     /// 1-based line of the last token returned (1 before the first).
     token_line: usize,
     comments: bool,
@@ -20,7 +20,7 @@ impl<'a> Tokens<'a> {
         Tokens {
             bytes,
             pos: 0,
-            line: 1,
+            cursor_line: 1,
             token_line: 1,
             comments,
         }
@@ -31,7 +31,7 @@ impl<'a> Tokens<'a> {
         while let Some(&b) = self.bytes.get(self.pos) {
             match b {
                 b'\n' => {
-                    self.line += 1;
+                    self.cursor_line += 1;
                     self.pos += 1;
                 }
                 b'#' if self.comments => {
@@ -55,21 +55,21 @@ impl<'a> Tokens<'a> {
         while self
             .bytes
             .get(self.pos)
-            .is_some_and(|&c| !c.is_ascii_whitespace() && !(self.comments && c == b'#'))
+            .is_some_and(|&c| !(c.is_ascii_whitespace() || self.comments && c == b'#'))
         {
             self.pos += 1;
         }
-        self.token_line = self.line;
+        self.token_line = self.cursor_line;
         self.bytes.get(start..self.pos)
     }
 
     /// The next token if it is on the line of the last one.
     pub(crate) fn next_on_line(&mut self) -> Option<&'a [u8]> {
-        let save = (self.pos, self.line, self.token_line);
+        let save = (self.pos, self.cursor_line, self.token_line);
         match self.next_token() {
-            Some(t) if self.line == save.2 => Some(t),
+            Some(t) if self.cursor_line == save.2 => Some(t),
             _ => {
-                (self.pos, self.line, self.token_line) = save;
+                (self.pos, self.cursor_line, self.token_line) = save;
                 None
             }
         }
@@ -77,13 +77,13 @@ impl<'a> Tokens<'a> {
 
     /// Skips the rest of the last token's line, so that extra values there are ignored.
     pub(crate) fn skip_line(&mut self) {
-        if self.line != self.token_line {
+        if self.cursor_line != self.token_line {
             return;
         }
         while let Some(&b) = self.bytes.get(self.pos) {
             self.pos += 1;
             if b == b'\n' {
-                self.line += 1;
+                self.cursor_line += 1;
                 return;
             }
         }
@@ -99,7 +99,7 @@ impl<'a> Tokens<'a> {
     /// that starts there is.
     pub(crate) fn next_line(&mut self) -> usize {
         if self.skip_space() {
-            self.line
+            self.cursor_line
         } else {
             self.token_line
         }

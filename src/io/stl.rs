@@ -100,8 +100,10 @@ fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError
     Ok((positions, (0..=n as u32).map(|f| 3 * f).collect()))
 }
 
-/// Returns positions, face offsets and each facet's line.
-fn ascii(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>, Vec<usize>), LoadError> {
+/// Positions, face offsets and each facet's line.
+type Facets = (Vec<DVec3>, Vec<u32>, Vec<usize>);
+
+fn ascii(bytes: &[u8], path: &Path) -> Result<Facets, LoadError> {
     let mut t = Tokens::new(bytes, false);
     let at = |t: &Tokens| Some(Location::Line(t.line()));
     let mut positions = Vec::new();

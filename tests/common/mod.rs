@@ -1,4 +1,4 @@
-//! Helpers shared by the format tests: unique temporary files.
+//! Helpers shared by the format tests: unique temporary files and a small glTF scene.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -14,4 +14,81 @@ pub fn temp_file(name: &str, bytes: &[u8]) -> PathBuf {
     let path = dir.join(format!("{n}-{name}"));
     std::fs::write(&path, bytes).unwrap();
     path
+}
+
+/// Positions of a unit square (two triangles, u16 indices) followed by the index bytes.
+pub fn square_buffer() -> (Vec<u8>, usize) {
+    let mut b = Vec::new();
+    for v in [
+        [0.0f32, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ] {
+        for x in v {
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    let positions_len = b.len();
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        b.extend_from_slice(&i.to_le_bytes());
+    }
+    (b, positions_len)
+}
+
+/// A glTF document: the square as an indexed primitive, the same positions as a non-indexed
+/// triangle and as points (skipped), under a parent node (translation) and child (scale).
+pub fn square_json(buffer_uri: Option<&str>, len: usize, positions_len: usize) -> String {
+    let uri = buffer_uri.map_or(String::new(), |u| format!("\"uri\": \"{u}\", "));
+    format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "scene": 0,
+  "scenes": [{{"nodes": [0]}}],
+  "nodes": [
+    {{"translation": [10, 20, 30], "children": [1]}},
+    {{"scale": [2, 3, 4], "mesh": 0}}
+  ],
+  "meshes": [{{"primitives": [
+    {{"attributes": {{"POSITION": 0}}, "indices": 1}},
+    {{"attributes": {{"POSITION": 2}}}},
+    {{"attributes": {{"POSITION": 0}}, "mode": 0}}
+  ]}}],
+  "buffers": [{{{uri}"byteLength": {len}}}],
+  "bufferViews": [
+    {{"buffer": 0, "byteOffset": 0, "byteLength": {positions_len}}},
+    {{"buffer": 0, "byteOffset": {positions_len}, "byteLength": 12}}
+  ],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+      "min": [0, 0, 0], "max": [1, 1, 0]}},
+    {{"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}},
+    {{"bufferView": 0, "byteOffset": 12, "componentType": 5126, "count": 3, "type": "VEC3",
+      "min": [0, 0, 0], "max": [1, 1, 0]}}
+  ]
+}}"#
+    )
+}
+
+/// A GLB container around `json` and `bin`, each chunk padded to 4 bytes.
+pub fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut j = json.as_bytes().to_vec();
+    while !j.len().is_multiple_of(4) {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while !b.len().is_multiple_of(4) {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + 8 + b.len();
+    let mut out = b"glTF".to_vec();
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&b);
+    out
 }
