@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use super::Scalars;
 use super::normals::VertexNormals;
-use crate::mesh::{EdgeId, Mesh, Topology, VertexId};
+use crate::mesh::{Mesh, Topology, VertexId};
 
 /// The paper's parabola estimate toward a neighbour at offset `d`, signed convex-positive;
 /// `None` when the neighbour lies on the normal line (`|d_t|² ≤ 1e-24 |d|²`).
@@ -53,15 +53,16 @@ impl SectionalCurvature {
         let per_vertex: Vec<([f64; 3], [f64; 3])> = (0..mesh.vertex_count())
             .into_par_iter()
             .with_min_len(4096)
-            .map(|v| {
+            .map_init(Vec::new, |nbrs, v| {
                 let v = VertexId(v as u32);
                 let Some(n) = normals.get(v) else {
                     return (NONE, NONE);
                 };
                 let p = mesh.position(v);
                 let mut acc = [Acc::default(), Acc::default()];
-                for &e in topo.vertex_edges(v) {
-                    let d = mesh.position(topo.opposite(EdgeId(e), v)) - p;
+                topo.neighbours(v, nbrs);
+                for &w in nbrs.iter() {
+                    let d = mesh.position(w) - p;
                     if let Some(k) = parabola(n, d) {
                         acc[0].add(k);
                     }

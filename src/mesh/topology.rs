@@ -40,6 +40,8 @@ pub enum FanKind {
 /// Half-edge connectivity of a [`Mesh`].
 #[derive(Clone, Debug)]
 pub struct Topology {
+    /// Every face is a triangle, so `next` and `prev` need no face lookup.
+    triangles: bool,
     /// Face of each half-edge.
     he_face: Vec<u32>,
     /// Edge of each half-edge.
@@ -51,9 +53,6 @@ pub struct Topology {
     /// CSR: the half-edges of edge `e` are `edge_he[edge_he_start[e]..edge_he_start[e + 1]]`.
     edge_he_start: Vec<u32>,
     edge_he: Vec<u32>,
-    /// CSR: the edges at each vertex.
-    vertex_edge_start: Vec<u32>,
-    vertex_edges: Vec<u32>,
     /// CSR: the half-edges leaving each vertex (one per face corner at the vertex), in
     /// rotational order where the star is one fan.
     vertex_he_start: Vec<u32>,
@@ -86,14 +85,45 @@ fn bucket_by(keys: &[u32], buckets: usize) -> (Vec<u32>, Vec<u32>) {
     (start, out)
 }
 
+/// Vertices per unit of parallel work in [`Topology::build`].
+const CHUNK: usize = 4096;
+
+/// Splits `data`, which holds the CSR groups of vertices `0..n` (`start` has `n + 1` entries),
+/// into one slice per [`CHUNK`] of vertices, with each slice's first vertex.
+fn chunks_by_vertex<'a, T>(data: &'a mut [T], start: &[u32]) -> Vec<(usize, &'a mut [T])> {
+    let n = start.len() - 1;
+    let mut out = Vec::with_capacity(n / CHUNK + 1);
+    let mut rest = data;
+    for first in (0..n).step_by(CHUNK) {
+        let last = (first + CHUNK).min(n);
+        let (chunk, r) = rest.split_at_mut((start[last] - start[first]) as usize);
+        out.push((first, chunk));
+        rest = r;
+    }
+    out
+}
+
+/// The edges found among the half-edges of one chunk of lower vertices.
+struct ChunkEdges {
+    vertices: Vec<[u32; 2]>,
+    /// Offset of each edge's first half-edge, relative to the chunk.
+    starts: Vec<u32>,
+    /// For each half-edge of the chunk (in sorted order): its edge, relative to the chunk.
+    edge_of: Vec<u32>,
+    /// For each half-edge of the chunk: its twin, or [`NONE`].
+    twin_of: Vec<u32>,
+}
+
 impl Topology {
-    /// Builds the connectivity of `mesh` in time linear in its corners (buckets by vertex, then a
-    /// small sort inside each vertex's bucket).
+    /// Builds the connectivity of `mesh` in time linear in its corners: half-edges are bucketed
+    /// by their lower vertex, sorted by the upper one inside each small bucket, and runs of equal
+    /// vertex pairs become the edges, already in `(v0, v1)` order.
     pub fn build(mesh: &Mesh) -> Topology {
         let n_v = mesh.vertex_count();
         let offsets = mesh.face_offsets();
         let fv = mesh.face_vertices();
         let n_h = fv.len();
+        let triangles = offsets.len() as u64 - 1 == n_h as u64 / 3 && n_h % 3 == 0;
 
         let mut he_face = vec![0u32; n_h];
         he_face
@@ -111,86 +141,96 @@ impl Topology {
             });
 
         let next = |h: usize| -> usize {
-            let f = he_face[h] as usize;
-            if h + 1 == offsets[f + 1] as usize {
-                offsets[f] as usize
+            if triangles {
+                if h % 3 == 2 { h - 2 } else { h + 1 }
             } else {
-                h + 1
+                let f = he_face[h] as usize;
+                if h + 1 == offsets[f + 1] as usize {
+                    offsets[f] as usize
+                } else {
+                    h + 1
+                }
             }
         };
         let (lo, hi): (Vec<u32>, Vec<u32>) = (0..n_h)
             .into_par_iter()
+            .with_min_len(1 << 14)
             .map(|h| {
                 let (a, b) = (fv[h], fv[next(h)]);
                 (a.min(b), a.max(b))
             })
             .unzip();
 
-        // Half-edges grouped by their lower vertex, then sorted by the upper one within each
-        // group: runs of equal (lo, hi) are the edges, already in (v0, v1) order.
         let (lo_start, mut sorted) = bucket_by(&lo, n_v);
-        {
-            let mut groups: Vec<&mut [u32]> = Vec::with_capacity(n_v);
-            let mut rest: &mut [u32] = &mut sorted;
-            for w in lo_start.windows(2) {
-                let (g, r) = rest.split_at_mut((w[1] - w[0]) as usize);
-                groups.push(g);
-                rest = r;
-            }
-            groups
-                .par_iter_mut()
-                .with_min_len(1024)
-                .for_each(|g| g.sort_unstable_by_key(|&h| (hi[h as usize], h)));
-        }
+        let chunks: Vec<ChunkEdges> = chunks_by_vertex(&mut sorted, &lo_start)
+            .into_par_iter()
+            .map(|(first, chunk)| {
+                let base = lo_start[first] as usize;
+                let last = (first + CHUNK).min(n_v);
+                for v in first..last {
+                    let g = &mut chunk[lo_start[v] as usize - base..lo_start[v + 1] as usize - base];
+                    g.sort_unstable_by_key(|&h| (hi[h as usize], h));
+                }
+                let mut out = ChunkEdges {
+                    vertices: Vec::with_capacity(chunk.len() / 2 + 1),
+                    starts: Vec::with_capacity(chunk.len() / 2 + 1),
+                    edge_of: Vec::with_capacity(chunk.len()),
+                    twin_of: vec![NONE; chunk.len()],
+                };
+                let mut i = 0;
+                while i < chunk.len() {
+                    let h = chunk[i] as usize;
+                    let key = [lo[h], hi[h]];
+                    let mut j = i + 1;
+                    while j < chunk.len() && [lo[chunk[j] as usize], hi[chunk[j] as usize]] == key {
+                        j += 1;
+                    }
+                    if j - i == 2 && fv[chunk[i] as usize] != fv[chunk[i + 1] as usize] {
+                        out.twin_of[i] = chunk[i + 1];
+                        out.twin_of[i + 1] = chunk[i];
+                    }
+                    let e = out.vertices.len() as u32;
+                    out.vertices.push(key);
+                    out.starts.push(i as u32);
+                    out.edge_of.extend(std::iter::repeat_n(e, j - i));
+                    i = j;
+                }
+                out
+            })
+            .collect();
+        drop((lo, hi));
 
-        let mut edge_he_start = Vec::with_capacity(n_h / 2 + 2);
-        let mut edge_vertices = Vec::with_capacity(n_h / 2 + 1);
+        let n_e: usize = chunks.iter().map(|c| c.vertices.len()).sum();
+        let mut edge_vertices = Vec::with_capacity(n_e);
+        let mut edge_he_start = Vec::with_capacity(n_e + 1);
         let mut he_edge = vec![0u32; n_h];
-        for (i, &h) in sorted.iter().enumerate() {
-            let key = [lo[h as usize], hi[h as usize]];
-            if edge_vertices.last() != Some(&key) {
-                edge_vertices.push(key);
-                edge_he_start.push(i as u32);
+        let mut he_twin = vec![NONE; n_h];
+        let (mut e_base, mut h_base) = (0u32, 0u32);
+        let mut pos = 0usize;
+        for c in &chunks {
+            edge_vertices.extend_from_slice(&c.vertices);
+            edge_he_start.extend(c.starts.iter().map(|s| s + h_base));
+            for (k, (&e, &t)) in c.edge_of.iter().zip(&c.twin_of).enumerate() {
+                let h = sorted[pos + k] as usize;
+                he_edge[h] = e + e_base;
+                he_twin[h] = t;
             }
-            he_edge[h as usize] = (edge_vertices.len() - 1) as u32;
+            pos += c.edge_of.len();
+            e_base += c.vertices.len() as u32;
+            h_base += c.edge_of.len() as u32;
         }
         edge_he_start.push(n_h as u32);
-
-        let mut ends = Vec::with_capacity(edge_vertices.len() * 2);
-        for e in &edge_vertices {
-            ends.extend_from_slice(e);
-        }
-        let (vertex_edge_start, mut vertex_edges) = bucket_by(&ends, n_v);
-        vertex_edges.par_iter_mut().for_each(|x| *x /= 2);
+        drop(chunks);
 
         let (vertex_he_start, vertex_he) = bucket_by(fv, n_v);
-
-        let mut he_twin = vec![NONE; n_h];
-        he_twin
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(1 << 14)
-            .for_each(|(h, t)| {
-                let e = he_edge[h] as usize;
-                let (s0, s1) = (edge_he_start[e] as usize, edge_he_start[e + 1] as usize);
-                if s1 - s0 == 2 {
-                    let (a, b) = (sorted[s0], sorted[s0 + 1]);
-                    let other = if a as usize == h { b } else { a };
-                    if fv[other as usize] != fv[h] {
-                        *t = other;
-                    }
-                }
-            });
-
         let mut topo = Topology {
+            triangles,
             he_face,
             he_edge,
             he_twin,
             edge_vertices,
             edge_he_start,
             edge_he: sorted,
-            vertex_edge_start,
-            vertex_edges,
             vertex_he_start,
             vertex_he,
             fan_kind: Vec::new(),
@@ -203,22 +243,10 @@ impl Topology {
 
     /// Puts each vertex's outgoing half-edges in rotational order and records its fan's kind.
     fn order_fans(&mut self) {
-        const CHUNK: usize = 4096;
         let n_v = self.vertex_count();
-        let mut slices: Vec<(usize, &mut [u32])> = Vec::with_capacity(n_v / CHUNK + 1);
         let mut ordered = std::mem::take(&mut self.vertex_he);
-        {
-            let mut rest: &mut [u32] = &mut ordered;
-            for first in (0..n_v).step_by(CHUNK) {
-                let last = (first + CHUNK).min(n_v);
-                let len = (self.vertex_he_start[last] - self.vertex_he_start[first]) as usize;
-                let (chunk, r) = rest.split_at_mut(len);
-                slices.push((first, chunk));
-                rest = r;
-            }
-        }
         let this = &*self;
-        let kinds: Vec<Vec<FanKind>> = slices
+        let kinds: Vec<Vec<FanKind>> = chunks_by_vertex(&mut ordered, &this.vertex_he_start)
             .into_par_iter()
             .map(|(first, chunk)| {
                 let base = this.vertex_he_start[first] as usize;
@@ -284,6 +312,9 @@ impl Topology {
     /// Next half-edge of the same face.
     #[inline]
     pub fn next(&self, h: HalfedgeId) -> HalfedgeId {
+        if self.triangles {
+            return HalfedgeId(if h.0 % 3 == 2 { h.0 - 2 } else { h.0 + 1 });
+        }
         let f = self.he_face[h.idx()] as usize;
         if h.0 + 1 == self.face_offsets[f + 1] {
             HalfedgeId(self.face_offsets[f])
@@ -295,6 +326,9 @@ impl Topology {
     /// Previous half-edge of the same face.
     #[inline]
     pub fn prev(&self, h: HalfedgeId) -> HalfedgeId {
+        if self.triangles {
+            return HalfedgeId(if h.0 % 3 == 0 { h.0 + 2 } else { h.0 - 1 });
+        }
         let f = self.he_face[h.idx()] as usize;
         if h.0 == self.face_offsets[f] {
             HalfedgeId(self.face_offsets[f + 1] - 1)
@@ -355,14 +389,6 @@ impl Topology {
         }
     }
 
-    /// The edges at a vertex.
-    #[inline]
-    pub fn vertex_edges(&self, v: VertexId) -> &[u32] {
-        let i = v.idx();
-        &self.vertex_edges
-            [self.vertex_edge_start[i] as usize..self.vertex_edge_start[i + 1] as usize]
-    }
-
     /// The half-edges leaving a vertex, one per face corner at it; in rotational order where
     /// [`Topology::fan_kind`] is `Closed` or `Open`.
     #[inline]
@@ -371,11 +397,26 @@ impl Topology {
         &self.vertex_he[self.vertex_he_start[i] as usize..self.vertex_he_start[i + 1] as usize]
     }
 
-    /// The other vertex of edge `e` seen from `v`.
-    #[inline]
-    pub fn opposite(&self, e: EdgeId, v: VertexId) -> VertexId {
-        let [a, b] = self.edge_vertices[e.idx()];
-        VertexId(if a == v.0 { b } else { a })
+    /// The vertices joined to `v` by an edge, each once, into `out` (a buffer the caller
+    /// reuses). Read off the ordered star where it is one fan, collected and deduplicated
+    /// otherwise.
+    pub fn neighbours(&self, v: VertexId, out: &mut Vec<VertexId>) {
+        out.clear();
+        let (kind, star) = self.fan(v);
+        out.extend(star.iter().map(|&h| self.dest(HalfedgeId(h))));
+        match kind {
+            FanKind::Closed | FanKind::Isolated => {}
+            FanKind::Open => {
+                if let Some(&last) = star.first() {
+                    out.push(self.origin(self.prev(HalfedgeId(last))));
+                }
+            }
+            FanKind::NonManifold => {
+                out.extend(star.iter().map(|&h| self.origin(self.prev(HalfedgeId(h)))));
+                out.sort_unstable();
+                out.dedup();
+            }
+        }
     }
 
     /// The kind of the star of faces around `v`.
