@@ -10,6 +10,7 @@ pub mod analysis;
 pub mod cli;
 pub mod io;
 pub mod mesh;
+pub mod numeric;
 pub mod pipeline;
 pub mod shapes;
 pub mod tables;

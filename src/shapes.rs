@@ -409,13 +409,11 @@ pub fn generate(shape: Shape, opts: &GenerateOptions) -> Mesh {
         .for_each(|(f, out)| out.copy_from_slice(&grid.face(f)));
 
     if noise > 0.0 {
-        let sides: f64 = corners
-            .par_chunks(3)
-            .map(|t| {
-                let [a, b, c] = [0, 1, 2].map(|k| positions[t[k] as usize]);
-                a.distance(b) + b.distance(c) + c.distance(a)
-            })
-            .sum();
+        // A fixed summation order keeps the mesh identical for a given seed.
+        let sides = crate::numeric::ordered_sum(face_count, |f| {
+            let [a, b, c] = [0, 1, 2].map(|k| positions[corners[3 * f + k] as usize]);
+            a.distance(b) + b.distance(c) + c.distance(a)
+        });
         let sigma = noise * sides / (3 * face_count) as f64;
         positions
             .par_iter_mut()

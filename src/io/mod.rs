@@ -179,7 +179,7 @@ pub(crate) fn mesh_error(
             vertex_at(*vertex),
             "vertex has a coordinate that is not a finite number".to_string(),
         ),
-        MeshError::NoFaces | MeshError::TooLarge => (None, String::new()),
+        MeshError::NoFaces | MeshError::TooLarge | MeshError::BadOffsets => (None, String::new()),
     };
     match location {
         Some(_) => error(path, location, short),

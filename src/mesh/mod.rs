@@ -72,6 +72,8 @@ pub enum MeshError {
     NonFinite { vertex: usize },
     #[error("the mesh has more than 4294967295 vertices or corners")]
     TooLarge,
+    #[error("face offsets must start at 0, never decrease, and end at the index count")]
+    BadOffsets,
 }
 
 impl Mesh {
@@ -90,6 +92,12 @@ impl Mesh {
         }
         if face_offsets.len() < 2 {
             return Err(MeshError::NoFaces);
+        }
+        if face_offsets[0] != 0
+            || face_offsets.windows(2).any(|w| w[0] > w[1])
+            || face_offsets.last().is_some_and(|&l| l as usize != face_vertices.len())
+        {
+            return Err(MeshError::BadOffsets);
         }
         let count = positions.len();
         let mut offsets = Vec::with_capacity(face_offsets.len());

@@ -103,17 +103,12 @@ impl MeshReport {
 pub fn signed_volume(mesh: &Mesh) -> f64 {
     let pos = mesh.positions();
     let origin = pos.first().copied().unwrap_or_default();
-    (0..mesh.face_count())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|f| {
-            let face = mesh.face(super::FaceId(f as u32));
-            let p0 = pos[face[0] as usize] - origin;
-            face.windows(2)
-                .skip(1)
-                .map(|w| p0.dot((pos[w[0] as usize] - origin).cross(pos[w[1] as usize] - origin)))
-                .sum::<f64>()
-        })
-        .sum::<f64>()
-        / 6.0
+    crate::numeric::ordered_sum(mesh.face_count(), |f| {
+        let face = mesh.face(super::FaceId(f as u32));
+        let p0 = pos[face[0] as usize] - origin;
+        face.windows(2)
+            .skip(1)
+            .map(|w| p0.dot((pos[w[0] as usize] - origin).cross(pos[w[1] as usize] - origin)))
+            .sum::<f64>()
+    }) / 6.0
 }

@@ -31,7 +31,8 @@ pub enum FanKind {
     Isolated,
     /// One fan that closes on itself.
     Closed,
-    /// One open fan (a boundary vertex), from one boundary edge to the other.
+    /// One open fan (a boundary vertex): the first outgoing half-edge and the last incoming
+    /// one are on the boundary.
     Open,
     /// More than one fan, or an edge of the star that is not manifold.
     NonManifold,
@@ -407,7 +408,7 @@ impl Topology {
         match kind {
             FanKind::Closed | FanKind::Isolated => {}
             FanKind::Open => {
-                if let Some(&last) = star.first() {
+                if let Some(&last) = star.last() {
                     out.push(self.origin(self.prev(HalfedgeId(last))));
                 }
             }
@@ -475,7 +476,7 @@ impl Topology {
         // An open fan must end on boundary edges; an edge that stopped the walk for any other
         // reason (non-manifold, orientation flip) makes the star non-manifold.
         let boundary = |h: HalfedgeId| self.edge_kind(self.edge(h)) == EdgeKind::Boundary;
-        if boundary(self.prev(fan[0])) && boundary(fan[k - 1]) {
+        if boundary(fan[0]) && boundary(self.prev(fan[k - 1])) {
             FanKind::Open
         } else {
             FanKind::NonManifold
