@@ -149,48 +149,52 @@ impl EdgeCurvature {
         faces: &FaceGeometry,
         normals: &VertexNormals,
     ) -> EdgeCurvature {
-        const NONE: [f64; 4] = [f64::NAN; 4];
-        let per_edge: Vec<[f64; 4]> = (0..topo.edge_count())
+        let n = topo.edge_count();
+        let (mut paper, mut kappa_m, mut cos, mut normal) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        (
+            paper.par_iter_mut(),
+            kappa_m.par_iter_mut(),
+            cos.par_iter_mut(),
+            normal.par_iter_mut(),
+        )
             .into_par_iter()
+            .enumerate()
             .with_min_len(4096)
-            .map(|e| {
+            .for_each(|(e, (out_k, out_m, out_c, out_n))| {
+                let nan = f64::NAN;
                 let e = EdgeId(e as u32);
-                let Some([f1, f2]) = topo.edge_faces(e) else {
-                    return NONE;
+                let Some(hs) = topo.edge_faces(e).map(|_| topo.edge_halfedges(e)) else {
+                    (*out_k, *out_m, *out_c, *out_n) = (nan, nan, nan, nan);
+                    return;
                 };
-                let hs = topo.edge_halfedges(e);
+                let (h1, h2) = (HalfedgeId(hs[0]), HalfedgeId(hs[1]));
                 let [va, vb] = topo.edge_vertices(e);
-                let (c, nc) = far_side(mesh, topo, normals, HalfedgeId(hs[0]));
-                let (d, nd) = far_side(mesh, topo, normals, HalfedgeId(hs[1]));
+                let (c, nc) = far_side(mesh, topo, normals, h1);
+                let (d, nd) = far_side(mesh, topo, normals, h2);
                 let (a, b) = (mesh.position(va), mesh.position(vb));
-                let paper = cross_curvature(
+                let x = cross_curvature(
                     [a, b, c, d],
                     [
-                        faces.normal_or_zero(f1),
-                        faces.normal_or_zero(f2),
+                        faces.normal_or_zero(topo.face(h1)),
+                        faces.normal_or_zero(topo.face(h2)),
                         normals.get_or_zero(va),
                         normals.get_or_zero(vb),
                     ],
                 );
-                let normal = match (nc, nd) {
-                    (Some(nc), Some(nd)) => normal_variation(c, d, nc, nd),
-                    _ => None,
+                *out_k = x.map_or(nan, |p| p.kappa);
+                *out_m = x.and_then(|p| p.kappa_m).unwrap_or(nan);
+                *out_c = x.and_then(|p| p.cos).unwrap_or(nan);
+                *out_n = match (nc, nd) {
+                    (Some(nc), Some(nd)) => normal_variation(c, d, nc, nd).unwrap_or(nan),
+                    _ => nan,
                 };
-                let nan = f64::NAN;
-                [
-                    paper.map_or(nan, |p| p.kappa),
-                    paper.and_then(|p| p.kappa_m).unwrap_or(nan),
-                    paper.and_then(|p| p.cos).unwrap_or(nan),
-                    normal.unwrap_or(nan),
-                ]
-            })
-            .collect();
-        let column = |k: usize| Scalars::from_raw(per_edge.par_iter().map(|x| x[k]).collect());
+            });
         EdgeCurvature {
-            paper: column(0),
-            kappa_m: column(1),
-            cos: column(2),
-            normal: column(3),
+            paper: Scalars::from_raw(paper),
+            kappa_m: Scalars::from_raw(kappa_m),
+            cos: Scalars::from_raw(cos),
+            normal: Scalars::from_raw(normal),
         }
     }
 }

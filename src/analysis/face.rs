@@ -39,6 +39,25 @@ pub fn is_degenerate(n2: DVec3, l2: f64) -> bool {
     !(n2.length() > 8.0 * f64::EPSILON * l2)
 }
 
+/// Normal (zero if degenerate), centre, and area of the polygon with corners `p`.
+#[inline]
+fn face_terms(p: &[DVec3]) -> (DVec3, (DVec3, f64)) {
+    let n2 = area_vector2(p);
+    let mut l2: f64 = 0.0;
+    let mut sum = DVec3::ZERO;
+    for (i, &q) in p.iter().enumerate() {
+        l2 = l2.max(q.distance_squared(p[(i + 1) % p.len()]));
+        sum += q;
+    }
+    let len = n2.length();
+    let normal = if is_degenerate(n2, l2) {
+        DVec3::ZERO
+    } else {
+        n2 / len
+    };
+    (normal, (sum / p.len() as f64, 0.5 * len))
+}
+
 impl FaceGeometry {
     /// Computes every face's normal, centre and area.
     pub fn compute(mesh: &Mesh) -> FaceGeometry {
@@ -46,24 +65,20 @@ impl FaceGeometry {
         let (normals, (centres, areas)) = (0..mesh.face_count())
             .into_par_iter()
             .with_min_len(4096)
-            .map_init(Vec::new, |buf, f| {
-                buf.clear();
-                buf.extend(mesh.face(FaceId(f as u32)).iter().map(|&v| pos[v as usize]));
-                let n2 = area_vector2(buf);
-                let mut l2: f64 = 0.0;
-                let mut sum = DVec3::ZERO;
-                for (i, &p) in buf.iter().enumerate() {
-                    l2 = l2.max(p.distance_squared(buf[(i + 1) % buf.len()]));
-                    sum += p;
-                }
-                let centre = sum / buf.len() as f64;
-                let len = n2.length();
-                let normal = if is_degenerate(n2, l2) {
-                    DVec3::ZERO
+            .map(|f| {
+                let face = mesh.face(FaceId(f as u32));
+                let mut buf = [DVec3::ZERO; 8];
+                let mut large = Vec::new();
+                let p: &[DVec3] = if face.len() <= buf.len() {
+                    for (slot, &v) in buf.iter_mut().zip(face) {
+                        *slot = pos[v as usize];
+                    }
+                    &buf[..face.len()]
                 } else {
-                    n2 / len
+                    large.extend(face.iter().map(|&v| pos[v as usize]));
+                    &large
                 };
-                (normal, (centre, 0.5 * len))
+                face_terms(p)
             })
             .unzip();
         FaceGeometry {

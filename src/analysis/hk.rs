@@ -25,9 +25,10 @@ pub struct HkCurvature {
     pub face_mean: Scalars,
 }
 
-/// One corner's share of the angle defect, mixed area and cotangent Laplacian.
+/// One corner's angle as the unnormalised complex number `dot + i·cross` (its argument is the
+/// angle), its share of the mixed area, and its cotangent Laplacian terms.
 #[inline]
-fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<(f64, f64, DVec3)> {
+fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<((f64, f64), f64, DVec3)> {
     let (pq, pr, qr) = (q - p, r - p, r - q);
     let cross = pq.cross(pr).length();
     if !(cross > 0.0) {
@@ -36,7 +37,7 @@ fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<(f64, f64, DVec3)> {
     let area = 0.5 * cross;
     // Each corner's cosine, up to a positive factor: an angle is obtuse where it is negative.
     let (dot_p, dot_q, dot_r) = (pq.dot(pr), (-pq).dot(qr), pr.dot(qr));
-    let theta_p = cross.atan2(dot_p);
+
     // cot = cos/sin, and sin·|a||b| = cross at every corner of the same triangle.
     let (cot_q, cot_r) = (dot_q / cross, dot_r / cross);
     let mixed = if dot_p >= 0.0 && dot_q >= 0.0 && dot_r >= 0.0 {
@@ -46,7 +47,75 @@ fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<(f64, f64, DVec3)> {
     } else {
         area / 4.0
     };
-    Some((theta_p, mixed, cot_r * (p - q) + cot_q * (p - r)))
+    Some(((dot_p, cross), mixed, cot_r * (p - q) + cot_q * (p - r)))
+}
+
+/// A sum of angles in `[0, π]` kept as a product of unit complex numbers and a count of full
+/// turns, so a vertex needs one `atan2` instead of one per corner.
+#[derive(Clone, Copy)]
+struct AngleSum {
+    re: f64,
+    im: f64,
+    turns: u32,
+}
+
+impl Default for AngleSum {
+    fn default() -> Self {
+        AngleSum {
+            re: 1.0,
+            im: 0.0,
+            turns: 0,
+        }
+    }
+}
+
+impl AngleSum {
+    /// Adds the argument of `x + i·y` with `y ≥ 0`.
+    #[inline]
+    fn add(&mut self, (x, y): (f64, f64)) {
+        let len = (x * x + y * y).sqrt();
+        let (x, y) = (x / len, y / len);
+        let (re, im) = (self.re * x - self.im * y, self.re * y + self.im * x);
+        // With the running angle in [0, 2π), adding at most π passes a full turn exactly when
+        // it goes from [π, 2π) to [0, π).
+        let was_lower = self.im < 0.0 || (self.im == 0.0 && self.re < 0.0);
+        let is_upper = im > 0.0 || (im == 0.0 && re > 0.0);
+        if was_lower && is_upper {
+            self.turns += 1;
+        }
+        (self.re, self.im) = (re, im);
+    }
+
+    fn total(self) -> f64 {
+        let a = self.im.atan2(self.re);
+        TAU * self.turns as f64 + if a < 0.0 { a + TAU } else { a }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AngleSum;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn angle_sums_count_full_turns() {
+        for angles in [
+            vec![PI / 3.0; 5],
+            vec![PI / 3.0; 6],
+            vec![PI / 3.0; 7],
+            vec![PI, PI],
+            vec![PI, PI, PI],
+            vec![0.0, PI, 0.5, PI, 2.0, 3.0, 0.1],
+            vec![],
+        ] {
+            let mut s = AngleSum::default();
+            for &a in &angles {
+                s.add((a.cos(), a.sin().max(0.0)));
+            }
+            let expected: f64 = angles.iter().sum();
+            assert!((s.total() - expected).abs() < 1e-12, "{angles:?}: {}", s.total());
+        }
+    }
 }
 
 impl HkCurvature {
@@ -65,7 +134,7 @@ impl HkCurvature {
                     return none;
                 }
                 let p = mesh.position(v);
-                let (mut angle, mut area, mut lap) = (0.0, 0.0, DVec3::ZERO);
+                let (mut angle, mut area, mut lap) = (AngleSum::default(), 0.0, DVec3::ZERO);
                 for &h in fan {
                     let h = HalfedgeId(h);
                     let q = mesh.position(topo.dest(h));
@@ -73,14 +142,14 @@ impl HkCurvature {
                     let Some((t, a, l)) = corner_terms(p, q, r) else {
                         return none;
                     };
-                    angle += t;
+                    angle.add(t);
                     area += a;
                     lap += l;
                 }
                 if !(area > 0.0) {
                     return none;
                 }
-                ((TAU - angle) / area, lap.dot(n) / (4.0 * area))
+                ((TAU - angle.total()) / area, lap.dot(n) / (4.0 * area))
             })
             .unzip();
         let (vertex_gaussian, vertex_mean) = (Scalars::from_raw(k), Scalars::from_raw(h));

@@ -12,6 +12,8 @@ pub mod sectional;
 pub mod segmentation;
 
 use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
 pub use edge_curvature::{CurvatureMethod, EdgeCurvature};
@@ -31,11 +33,11 @@ pub struct Scalars(Vec<f64>);
 impl Scalars {
     /// Wraps raw values in which NaN means undefined; infinities become undefined too.
     pub(crate) fn from_raw(mut v: Vec<f64>) -> Scalars {
-        for x in &mut v {
+        v.par_iter_mut().with_min_len(1 << 14).for_each(|x| {
             if !x.is_finite() {
                 *x = f64::NAN;
             }
-        }
+        });
         Scalars(v)
     }
 

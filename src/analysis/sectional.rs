@@ -49,52 +49,44 @@ pub struct SectionalCurvature {
 
 impl SectionalCurvature {
     pub fn compute(mesh: &Mesh, topo: &Topology, normals: &VertexNormals) -> SectionalCurvature {
-        const NONE: [f64; 3] = [f64::NAN; 3];
-        let per_vertex: Vec<([f64; 3], [f64; 3])> = (0..mesh.vertex_count())
+        let n = mesh.vertex_count();
+        let mut out: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; n]);
+        let [pm, pn, px, cm, cn, cx] = &mut out;
+        (
+            pm.par_iter_mut(),
+            pn.par_iter_mut(),
+            px.par_iter_mut(),
+            cm.par_iter_mut(),
+            cn.par_iter_mut(),
+            cx.par_iter_mut(),
+        )
             .into_par_iter()
+            .enumerate()
             .with_min_len(4096)
-            .map_init(Vec::new, |nbrs, v| {
+            .for_each_init(Vec::new, |nbrs, (v, slots)| {
                 let v = VertexId(v as u32);
-                let Some(n) = normals.get(v) else {
-                    return (NONE, NONE);
-                };
-                let p = mesh.position(v);
                 let mut acc = [Acc::default(), Acc::default()];
-                topo.neighbours(v, nbrs);
-                for &w in nbrs.iter() {
-                    let d = mesh.position(w) - p;
-                    if let Some(k) = parabola(n, d) {
-                        acc[0].add(k);
-                    }
-                    if let Some(k) = classic(n, d) {
-                        acc[1].add(k);
+                if let Some(n) = normals.get(v) {
+                    let p = mesh.position(v);
+                    topo.neighbours(v, nbrs);
+                    for &w in nbrs.iter() {
+                        let d = mesh.position(w) - p;
+                        if let Some(k) = parabola(n, d) {
+                            acc[0].add(k);
+                        }
+                        if let Some(k) = classic(n, d) {
+                            acc[1].add(k);
+                        }
                     }
                 }
-                (acc[0].finish(), acc[1].finish())
-            })
-            .collect();
-        let split = |pick: fn(&([f64; 3], [f64; 3])) -> [f64; 3]| {
-            let mut s = [
-                Vec::with_capacity(per_vertex.len()),
-                Vec::with_capacity(per_vertex.len()),
-                Vec::with_capacity(per_vertex.len()),
-            ];
-            for x in &per_vertex {
-                let v = pick(x);
-                for k in 0..3 {
-                    s[k].push(v[k]);
-                }
-            }
-            let [mean, min, max] = s;
-            VertexStats {
-                mean: Scalars::from_raw(mean),
-                min: Scalars::from_raw(min),
-                max: Scalars::from_raw(max),
-            }
-        };
+                let ([a, b, c], [d, e, f]) = (acc[0].finish(), acc[1].finish());
+                (*slots.0, *slots.1, *slots.2) = (a, b, c);
+                (*slots.3, *slots.4, *slots.5) = (d, e, f);
+            });
+        let [pm, pn, px, cm, cn, cx] = out.map(Scalars::from_raw);
         SectionalCurvature {
-            paper: split(|x| x.0),
-            classic: split(|x| x.1),
+            paper: VertexStats { mean: pm, min: pn, max: px },
+            classic: VertexStats { mean: cm, min: cn, max: cx },
         }
     }
 }

@@ -43,8 +43,12 @@ impl MeshReport {
         degenerate_faces: usize,
     ) -> MeshReport {
         let mut arity = std::collections::BTreeMap::new();
-        for f in mesh.faces() {
-            *arity.entry(f.len()).or_insert(0usize) += 1;
+        if mesh.corner_count() == 3 * mesh.face_count() {
+            arity.insert(3, mesh.face_count());
+        } else {
+            for f in mesh.faces() {
+                *arity.entry(f.len()).or_insert(0usize) += 1;
+            }
         }
         let kinds = (0..topo.edge_count())
             .into_par_iter()
