@@ -1,12 +1,14 @@
-//! Loads the third-party meshes in `../shared/meshes` (or `$MESHSEG_CORPUS`) and checks them
-//! against their headers and against each other. Without the folder these tests say so and
+//! The third-party meshes in `../shared/meshes` (or `$MESHSEG_CORPUS`): loaded and checked
+//! against their headers and each other, then analysed. Without the folder these tests say so and
 //! pass, unless `MESHSEG_REQUIRE_CORPUS=1`.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
+use meshseg::analysis::{self, Analysis, Class, Settings};
 use meshseg::io::{Format, load};
-use meshseg::mesh::Mesh;
+use meshseg::mesh::report::MeshReport;
+use meshseg::mesh::{FaceId, FanKind, Mesh, Topology, VertexId};
 
 fn corpus() -> Option<PathBuf> {
     let dir = std::env::var_os("MESHSEG_CORPUS")
@@ -188,4 +190,122 @@ fn bunny_obj_counts_and_tobj_agree() {
         .map(|p| p.to_array().map(f64::to_bits))
         .collect();
     assert_eq!(ours, theirs);
+}
+
+fn analyse(mesh: &Mesh) -> (Topology, Analysis) {
+    let topo = Topology::build(mesh);
+    let a = analysis::run(mesh, &topo, Settings::default());
+    (topo, a)
+}
+
+/// Every mesh (but the point cloud) analyses; class counts add up; undefined edges are exactly
+/// the boundary and non-manifold ones; organic shapes show every curved class.
+#[test]
+fn every_mesh_analyses() {
+    let Some(dir) = corpus() else { return };
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if Format::from_path(&path).is_none() || path.ends_with("b9.ply") {
+            continue;
+        }
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let loaded = load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let (topo, a) = analyse(&loaded.mesh);
+        let seg = a.segment(&topo, 0.0);
+        assert_eq!(seg.counts.iter().sum::<usize>(), loaded.mesh.face_count(), "{name}");
+        let report = MeshReport::new(&loaded.mesh, &topo, 0, a.faces.degenerate_count());
+        assert_eq!(
+            a.edges.paper.undefined_count(),
+            report.boundary_edges + report.nonmanifold_edges + report.inconsistent_edges,
+            "{name}"
+        );
+        assert!(a.edges.paper.defined().all(f64::is_finite));
+        if ["bunny00.off", "ChineseDragon-10kv.off", "cow.off", "elephant-with-holes.off"]
+            .contains(&name.as_str())
+        {
+            for c in [Class::Convex, Class::Concave, Class::SaddleConvex, Class::SaddleConcave] {
+                assert!(seg.counts[c as usize] > 0, "{name} has no {c} face");
+            }
+        }
+    }
+}
+
+#[test]
+fn cow_in_two_formats_gives_the_same_classes() {
+    let Some(dir) = corpus() else { return };
+    let (t1, a1) = analyse(&mesh(&dir, "cow.off"));
+    let (t2, a2) = analyse(&mesh(&dir, "cow_binary.ply"));
+    assert_eq!(a1.segment(&t1, 0.0).classes, a2.segment(&t2, 0.0).classes);
+}
+
+/// The glTF bunny stores float32 positions, the OFF one decimals: the classes agree except on
+/// faces with an edge whose curvature is within rounding of zero.
+#[test]
+fn bunny_in_two_formats_gives_the_same_classes() {
+    let Some(dir) = corpus() else { return };
+    let (t1, a1) = analyse(&mesh(&dir, "bunny00.off"));
+    let (t2, a2) = analyse(&load(&dir.join("bunny.glb")).unwrap_or_else(|e| panic!("{e}")).mesh);
+    let (c1, c2) = (a1.segment(&t1, 0.0).classes, a2.segment(&t2, 0.0).classes);
+    let scale = a1.edges.paper.defined().map(f64::abs).fold(0.0, f64::max);
+    for f in 0..c1.len() {
+        if c1[f] != c2[f] {
+            let near_zero = t1.face_halfedges(FaceId(f as u32)).any(|h| {
+                a1.edges.paper.get(t1.edge(h).idx()).is_some_and(|k| k.abs() < 1e-4 * scale)
+            });
+            assert!(near_zero, "face {f}: {} vs {}", c1[f], c2[f]);
+        }
+    }
+    let differ = c1.iter().zip(&c2).filter(|(a, b)| a != b).count();
+    assert!(differ * 1000 < c1.len(), "{differ} faces differ");
+}
+
+/// CAD part: large planar regions are flat at τ = 0 (coplanar faces give exactly zero).
+#[test]
+fn fandisk_has_flat_regions() {
+    let Some(dir) = corpus() else { return };
+    let m = mesh(&dir, "fandisk.off");
+    let (topo, a) = analyse(&m);
+    let seg = a.segment(&topo, 0.0);
+    assert!(seg.counts[Class::Flat as usize] * 5 > m.face_count(), "{:?}", seg.counts);
+}
+
+/// Quads and polygons kept as faces: a cube of quads or of mixed polygons is convex throughout.
+#[test]
+fn polygon_cubes_are_convex() {
+    let Some(dir) = corpus() else { return };
+    for name in ["cube_quad.off", "cube_poly.off"] {
+        let m = mesh(&dir, name);
+        let (topo, a) = analyse(&m);
+        let seg = a.segment(&topo, 0.0);
+        assert_eq!(seg.counts[Class::Convex as usize], m.face_count(), "{name}");
+        assert_eq!(seg.patch_count, 1);
+    }
+}
+
+/// Zero-area triangles are counted, have no normal, and do not break the analysis.
+#[test]
+fn degenerate_triangles_are_counted() {
+    let Some(dir) = corpus() else { return };
+    let m = mesh(&dir, "degtri_sliding.off");
+    let (_, a) = analyse(&m);
+    // Faces 2 to 5 have all three vertices on the x-axis (y = 0) in the file.
+    let degenerate: Vec<usize> =
+        (0..m.face_count()).filter(|&f| a.faces.normal(FaceId(f as u32)).is_none()).collect();
+    assert_eq!(degenerate, [2, 3, 4, 5]);
+    assert_eq!(a.faces.degenerate_count(), 4);
+    assert!(a.normals.fallback_total() > 0);
+}
+
+/// Boundary vertices use the open-fan rule, not the fall-back.
+#[test]
+fn elephant_holes_are_boundaries() {
+    let Some(dir) = corpus() else { return };
+    let m = mesh(&dir, "elephant-with-holes.off");
+    let (topo, a) = analyse(&m);
+    let open = (0..m.vertex_count())
+        .filter(|&v| topo.fan_kind(VertexId(v as u32)) == FanKind::Open)
+        .count();
+    assert!(open > 1000);
+    assert_eq!(a.normals.fallback_total(), 0);
+    assert!(a.hk.vertex_gaussian.undefined_count() >= open);
 }
