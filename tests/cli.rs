@@ -1,0 +1,218 @@
+//! The `meshseg` binary as scripts use it: exit codes, messages, JSON and CSV.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn meshseg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("meshseg-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name)
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn generate(shape: &str, faces: usize, name: &str) -> PathBuf {
+    let path = temp(name);
+    let out = meshseg(&[
+        "generate",
+        shape,
+        "--out",
+        path.to_str().expect("utf-8 path"),
+        "--faces",
+        &faces.to_string(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    path
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+#[test]
+fn no_arguments_prints_help() {
+    let out = meshseg(&[]);
+    assert_eq!(out.status.code(), Some(0));
+    let help = text(&out.stdout);
+    for cmd in ["analyze", "generate", "validate"] {
+        assert!(help.contains(cmd), "{help}");
+    }
+}
+
+#[test]
+fn analyze_json_has_the_documented_fields() {
+    let sphere = generate("sphere", 2000, "sphere.obj");
+    let out = meshseg(&["analyze", s(&sphere), "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(!stdout.contains("NaN") && !stdout.contains("inf"));
+    let v: serde_json::Value = serde_json::from_str(&stdout).expect("one JSON object");
+    for key in [
+        "file",
+        "vertices",
+        "faces",
+        "edges",
+        "boundary_edges",
+        "nonmanifold_edges",
+        "welded_vertices",
+        "degenerate_faces",
+        "normal_fallbacks",
+        "classes",
+        "patches",
+        "timings_ms",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    let faces = v["faces"].as_u64().expect("count");
+    assert_eq!(v["classes"]["convex"].as_u64(), Some(faces));
+    assert_eq!(v["patches"].as_u64(), Some(1));
+    assert_eq!(v["boundary_edges"].as_u64(), Some(0));
+    // Euler: V − E + F = 2 on a sphere.
+    let (nv, ne) = (v["vertices"].as_i64().unwrap_or(0), v["edges"].as_i64().unwrap_or(0));
+    assert_eq!(nv - ne + faces as i64, 2);
+    for stage in ["load", "topology", "vertex_normals", "edge_curvature", "segmentation"] {
+        assert!(v["timings_ms"][stage].as_f64().is_some(), "no timing for {stage}");
+    }
+    assert!(v["signed_volume"].as_f64().is_some_and(|x| x > 4.0 && x < 4.2));
+}
+
+#[test]
+fn csv_tables() {
+    // An open patch: its boundary edges have one face and undefined curvature.
+    let plane = generate("saddle", 200, "saddle.obj");
+    let (f, e, v) = (temp("faces.csv"), temp("edges.csv"), temp("vertices.csv"));
+    let out = meshseg(&[
+        "analyze",
+        s(&plane),
+        "--json",
+        "--faces-csv",
+        s(&f),
+        "--edges-csv",
+        s(&e),
+        "--vertices-csv",
+        s(&v),
+        "--normals",
+        "angle",
+        "--curvature",
+        "normal",
+        "--tau",
+        "0.01",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let read = |p: &Path| std::fs::read_to_string(p).expect("CSV written");
+    let faces = read(&f);
+    let mut lines = faces.lines();
+    assert_eq!(lines.next(), Some("face,class,curvature"));
+    assert_eq!(lines.count() as u64, json["faces"].as_u64().unwrap_or(0));
+    let edges = read(&e);
+    let mut lines = edges.lines();
+    assert_eq!(lines.next(), Some("v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len() as u64, json["edges"].as_u64().unwrap_or(0));
+    let mut boundary = 0;
+    for r in &rows {
+        assert_eq!(r.len(), 7);
+        let (v0, v1): (u32, u32) = (r[0].parse().expect("v0"), r[1].parse().expect("v1"));
+        assert!(v0 < v1);
+        if r[6].is_empty() {
+            boundary += 1;
+            assert!(r[2].is_empty() && r[3].is_empty() && r[4].is_empty(), "{r:?}");
+            assert!(!r[5].is_empty());
+        } else {
+            r[2].parse::<f64>().expect("kappa defined on interior edges");
+        }
+    }
+    assert_eq!(boundary, json["boundary_edges"].as_u64().unwrap_or(0));
+    let vertices = read(&v);
+    let mut lines = vertices.lines();
+    assert_eq!(lines.next(), Some("vertex,nx,ny,nz,k_mean,k_min,k_max,fallback"));
+    for (i, l) in lines.enumerate() {
+        let r: Vec<&str> = l.split(',').collect();
+        assert_eq!((r.len(), r[0]), (8, i.to_string().as_str()));
+        let n: Vec<f64> = r[1..4].iter().map(|x| x.parse().expect("normal")).collect();
+        assert!(((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() - 1.0).abs() < 1e-12);
+    }
+    assert_eq!(json["normals"], "angle");
+    assert_eq!(json["curvature"], "normal");
+    assert_eq!(json["tau"].as_f64(), Some(0.01));
+}
+
+#[test]
+fn bad_input_exits_1_naming_the_file() {
+    let missing = temp("no-such-file.obj");
+    let out = meshseg(&["analyze", s(&missing)]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.starts_with("error: ") && err.contains("no-such-file.obj"), "{err}");
+
+    let bad = temp("bad.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n").expect("write");
+    let out = meshseg(&["analyze", s(&bad), "--json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("bad.obj: line 4:"), "{err}");
+    assert!(out.stdout.is_empty());
+
+    let unknown = temp("mesh.xyz");
+    std::fs::write(&unknown, "1 2 3\n").expect("write");
+    let out = meshseg(&["analyze", s(&unknown)]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("unknown extension"));
+}
+
+#[test]
+fn bad_usage_exits_2() {
+    let sphere = generate("sphere", 100, "usage.obj");
+    for args in [
+        vec!["analyze", s(&sphere), "--tau", "-1"],
+        vec!["analyze", s(&sphere), "--tau", "nan"],
+        vec!["analyze", s(&sphere), "--normals", "magic"],
+        vec!["analyze", s(&sphere), "--curvature", "gauss"],
+        vec!["analyze"],
+        vec!["generate", "cube", "--out", "x.obj"],
+        vec!["generate", "sphere", "--out", "x.obj", "--jitter", "0.7"],
+        vec!["frobnicate"],
+    ] {
+        let out = meshseg(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stderr));
+    }
+}
+
+#[test]
+fn generate_then_analyze_a_torus() {
+    let torus = generate("torus", 5000, "torus.obj");
+    let out = meshseg(&["analyze", s(&torus)]);
+    assert_eq!(out.status.code(), Some(0));
+    let report = text(&out.stdout);
+    assert!(report.contains("closed"), "{report}");
+    assert!(report.contains("saddle_convex"));
+    // Outer half convex, inner half saddle: both are there, nothing concave.
+    let line = |name: &str| {
+        report
+            .lines()
+            .find(|l| l.trim_start().starts_with(name))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|n| n.parse::<usize>().ok())
+            .unwrap_or(0)
+    };
+    assert!(line("convex") > 1000 && line("saddle_convex") > 1000);
+    assert_eq!(line("concave"), 0);
+}
+
+#[test]
+fn validate_prints_the_table() {
+    let out = meshseg(&["validate", "--json"]);
+    assert_eq!(out.status.code(), Some(0));
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(rows.as_array().map(Vec::len), Some(24));
+}
