@@ -50,8 +50,7 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
         normals: args.normals,
         curvature: args.curvature,
     };
-    let doc =
-        Document::open(&args.file, settings, args.tau).map_err(|e| Failure(e.to_string()))?;
+    let doc = Document::open(&args.file, settings, args.tau).map_err(|e| Failure(e.to_string()))?;
     if let Some(p) = &args.faces_csv {
         write_file(p, |w| tables::write_faces_csv(&doc, w))?;
     }

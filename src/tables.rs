@@ -62,10 +62,7 @@ pub fn area_shares(doc: &Document) -> [f64; 5] {
 pub fn json_summary(doc: &Document) -> Value {
     let a = &doc.analysis;
     let mut out = Map::new();
-    out.insert(
-        "file".into(),
-        Value::from(doc.path.display().to_string()),
-    );
+    out.insert("file".into(), Value::from(doc.path.display().to_string()));
     out.insert("format".into(), Value::from(doc.loaded.format.name()));
     if let Ok(Value::Object(report)) = serde_json::to_value(&doc.report) {
         out.extend(report);
@@ -270,9 +267,7 @@ pub fn write_edges_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
         let face = |i: usize| topo.face(crate::mesh::HalfedgeId(hs[i])).0;
         match topo.edge_kind(id) {
             EdgeKind::Boundary => writeln!(w, ",{},", face(0))?,
-            EdgeKind::Manifold | EdgeKind::Inconsistent => {
-                writeln!(w, ",{},{}", face(0), face(1))?
-            }
+            EdgeKind::Manifold | EdgeKind::Inconsistent => writeln!(w, ",{},{}", face(0), face(1))?,
             EdgeKind::NonManifold => writeln!(w, ",,")?,
         }
     }

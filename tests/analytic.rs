@@ -6,12 +6,22 @@ use meshseg::mesh::{FaceId, Mesh, Topology, VertexId};
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
 fn make(shape: Shape, faces: usize, jitter: f64) -> Mesh {
-    shapes::generate(shape, &GenerateOptions { faces, jitter, noise: 0.0, seed: 7 })
+    shapes::generate(
+        shape,
+        &GenerateOptions {
+            faces,
+            jitter,
+            noise: 0.0,
+            seed: 7,
+        },
+    )
 }
 
 fn segment(mesh: &Mesh, settings: Settings) -> Vec<Class> {
     let topo = Topology::build(mesh);
-    analysis::run(mesh, &topo, settings).segment(&topo, 0.0).classes
+    analysis::run(mesh, &topo, settings)
+        .segment(&topo, 0.0)
+        .classes
 }
 
 #[test]
@@ -33,9 +43,15 @@ fn inside_out_sphere_is_all_concave() {
 fn plane_is_all_flat() {
     for jitter in [0.0, 0.2] {
         for curvature in CurvatureMethod::ALL {
-            let settings = Settings { normals: NormalMethod::Mvc, curvature };
+            let settings = Settings {
+                normals: NormalMethod::Mvc,
+                curvature,
+            };
             let classes = segment(&make(Shape::Plane, 2000, jitter), settings);
-            assert!(classes.iter().all(|&c| c == Class::Flat), "{curvature} jitter {jitter}");
+            assert!(
+                classes.iter().all(|&c| c == Class::Flat),
+                "{curvature} jitter {jitter}"
+            );
         }
     }
 }
@@ -49,15 +65,15 @@ fn regular_torus_outer_convex_inner_saddle() {
     let a = analysis::run(&mesh, &topo, Settings::default());
     let classes = a.segment(&topo, 0.0).classes;
     let (mut outer, mut inner, mut outer_ok, mut inner_ok) = (0, 0, 0, 0);
-    for f in 0..mesh.face_count() {
+    for (f, class) in classes.iter().enumerate() {
         let exact = shapes::exact_at(Shape::Torus, a.faces.centre(FaceId(f as u32)));
         // Leave out the band around the circles where K changes sign.
         if exact.gaussian > 0.3 {
             outer += 1;
-            outer_ok += (classes[f] == Class::Convex) as usize;
+            outer_ok += (*class == Class::Convex) as usize;
         } else if exact.gaussian < -0.3 {
             inner += 1;
-            inner_ok += classes[f].is_saddle() as usize;
+            inner_ok += class.is_saddle() as usize;
         }
     }
     assert!(outer > 5000 && inner > 3000);
@@ -74,7 +90,10 @@ fn normal_methods_approach_the_exact_normal() {
             let mesh = make(shape, 20000, jitter);
             let topo = Topology::build(&mesh);
             for normals in NormalMethod::ALL {
-                let settings = Settings { normals, curvature: CurvatureMethod::Paper };
+                let settings = Settings {
+                    normals,
+                    curvature: CurvatureMethod::Paper,
+                };
                 let a = analysis::run(&mesh, &topo, settings);
                 let mut worst: f64 = 0.0;
                 let mut sum = 0.0;
@@ -87,7 +106,10 @@ fn normal_methods_approach_the_exact_normal() {
                     sum += err;
                 }
                 let mean = sum / mesh.vertex_count() as f64;
-                assert!(mean < 1.0, "{shape} jitter {jitter} {normals}: mean {mean}°");
+                assert!(
+                    mean < 1.0,
+                    "{shape} jitter {jitter} {normals}: mean {mean}°"
+                );
                 // Jittered grids have slivers near the poles, where every method errs by degrees.
                 if jitter == 0.0 {
                     assert!(worst < 1.0, "{shape} {normals}: worst {worst}°");

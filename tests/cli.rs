@@ -77,12 +77,28 @@ fn analyze_json_has_the_documented_fields() {
     assert_eq!(v["patches"].as_u64(), Some(1));
     assert_eq!(v["boundary_edges"].as_u64(), Some(0));
     // Euler: V − E + F = 2 on a sphere.
-    let (nv, ne) = (v["vertices"].as_i64().unwrap_or(0), v["edges"].as_i64().unwrap_or(0));
+    let (nv, ne) = (
+        v["vertices"].as_i64().unwrap_or(0),
+        v["edges"].as_i64().unwrap_or(0),
+    );
     assert_eq!(nv - ne + faces as i64, 2);
-    for stage in ["load", "topology", "vertex_normals", "edge_curvature", "segmentation"] {
-        assert!(v["timings_ms"][stage].as_f64().is_some(), "no timing for {stage}");
+    for stage in [
+        "load",
+        "topology",
+        "vertex_normals",
+        "edge_curvature",
+        "segmentation",
+    ] {
+        assert!(
+            v["timings_ms"][stage].as_f64().is_some(),
+            "no timing for {stage}"
+        );
     }
-    assert!(v["signed_volume"].as_f64().is_some_and(|x| x > 4.0 && x < 4.2));
+    assert!(
+        v["signed_volume"]
+            .as_f64()
+            .is_some_and(|x| x > 4.0 && x < 4.2)
+    );
 }
 
 #[test]
@@ -116,7 +132,10 @@ fn csv_tables() {
     assert_eq!(lines.count() as u64, json["faces"].as_u64().unwrap_or(0));
     let edges = read(&e);
     let mut lines = edges.lines();
-    assert_eq!(lines.next(), Some("v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1"));
+    assert_eq!(
+        lines.next(),
+        Some("v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1")
+    );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len() as u64, json["edges"].as_u64().unwrap_or(0));
     let mut boundary = 0;
@@ -126,16 +145,23 @@ fn csv_tables() {
         assert!(v0 < v1);
         if r[6].is_empty() {
             boundary += 1;
-            assert!(r[2].is_empty() && r[3].is_empty() && r[4].is_empty(), "{r:?}");
+            assert!(
+                r[2].is_empty() && r[3].is_empty() && r[4].is_empty(),
+                "{r:?}"
+            );
             assert!(!r[5].is_empty());
         } else {
-            r[2].parse::<f64>().expect("kappa defined on interior edges");
+            r[2].parse::<f64>()
+                .expect("kappa defined on interior edges");
         }
     }
     assert_eq!(boundary, json["boundary_edges"].as_u64().unwrap_or(0));
     let vertices = read(&v);
     let mut lines = vertices.lines();
-    assert_eq!(lines.next(), Some("vertex,nx,ny,nz,k_mean,k_min,k_max,fallback"));
+    assert_eq!(
+        lines.next(),
+        Some("vertex,nx,ny,nz,k_mean,k_min,k_max,fallback")
+    );
     for (i, l) in lines.enumerate() {
         let r: Vec<&str> = l.split(',').collect();
         assert_eq!((r.len(), r[0]), (8, i.to_string().as_str()));
@@ -153,7 +179,10 @@ fn bad_input_exits_1_naming_the_file() {
     let out = meshseg(&["analyze", s(&missing)]);
     assert_eq!(out.status.code(), Some(1));
     let err = text(&out.stderr);
-    assert!(err.starts_with("error: ") && err.contains("no-such-file.obj"), "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("no-such-file.obj"),
+        "{err}"
+    );
 
     let bad = temp("bad.obj");
     std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n").expect("write");
@@ -184,7 +213,12 @@ fn bad_usage_exits_2() {
         vec!["frobnicate"],
     ] {
         let out = meshseg(&args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
     }
 }
 

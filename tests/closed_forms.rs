@@ -51,8 +51,8 @@ fn parabola_estimate_is_the_bezier_curvature() {
     ] {
         let dn = n.dot(d);
         let mirrored = -(d - dn * n) + dn * n; // p_i⁻ − p
-        let bezier = (4.0 * (mirrored + d)).cross(d - mirrored).length()
-            / (d - mirrored).length().powi(3);
+        let bezier =
+            (4.0 * (mirrored + d)).cross(d - mirrored).length() / (d - mirrored).length().powi(3);
         let k = parabola(n, d).expect("defined");
         assert!(close(k.abs(), bezier, 1e-12), "{k} vs {bezier}");
         // Convex positive: a neighbour below the tangent plane (d_n < 0) gives κ > 0.
@@ -112,7 +112,11 @@ fn cross_curvature_of_a_two_triangle_ridge() {
         let seg = a.segment(&topo, 0.0);
         assert_eq!(seg.classes, vec![class; 2]);
         // §5: each face has one defined edge, so its curvature is that edge's.
-        assert!(close(a.face_curvature.get(0).expect("defined"), 2.0 * h, 1e-9));
+        assert!(close(
+            a.face_curvature.get(0).expect("defined"),
+            2.0 * h,
+            1e-9
+        ));
         // §6: a threshold at or above |κ| makes the faces flat.
         let seg = a.segment(&topo, 0.5 + 1e-9);
         assert_eq!(seg.classes, vec![Class::Flat; 2]);
@@ -126,7 +130,10 @@ fn coplanar_faces_have_zero_cross_curvature() {
     let tilt = glam::DQuat::from_axis_angle(DVec3::new(0.3, -0.5, 0.8).normalize(), 0.7);
     let mesh = ridge(0.0);
     let rotated = Mesh::from_polygons(
-        mesh.positions().iter().map(|&p| tilt * p + DVec3::splat(3.1)).collect(),
+        mesh.positions()
+            .iter()
+            .map(|&p| tilt * p + DVec3::splat(3.1))
+            .collect(),
         &[[0u32, 1, 3], [1, 0, 2]],
     )
     .expect("valid");
@@ -180,7 +187,12 @@ fn mvc_weights_on_a_closed_quarter_fan() {
 // α = π/2 and gives the same weights as the flat quarter fan.
 #[test]
 fn mvc_rescales_the_angles_of_a_cone() {
-    let normals = [DVec3::X, DVec3::Y, DVec3::Z, DVec3::new(1.0, 1.0, 1.0).normalize()];
+    let normals = [
+        DVec3::X,
+        DVec3::Y,
+        DVec3::Z,
+        DVec3::new(1.0, 1.0, 1.0).normalize(),
+    ];
     let r = [1.0, 3.0, 2.0, 1.5];
     // Unit vectors 1 radian apart on a cone around the z-axis.
     let half = 0.5f64;
@@ -189,7 +201,10 @@ fn mvc_rescales_the_angles_of_a_cone() {
     let star: Vec<(DVec3, DVec3)> = (0..4)
         .map(|i| {
             let a = i as f64 * std::f64::consts::FRAC_PI_2;
-            (r[i] * DVec3::new(rho * a.cos(), rho * a.sin(), -z), normals[i])
+            (
+                r[i] * DVec3::new(rho * a.cos(), rho * a.sin(), -z),
+                normals[i],
+            )
         })
         .collect();
     let beta = star[0].0.angle_between(star[1].0);
@@ -220,11 +235,20 @@ fn mvc_open_fan_end_terms() {
 fn mvc_fallback_reasons() {
     let up = DVec3::Z;
     let wide = [(DVec3::X, up), (-DVec3::X, up)];
-    assert_eq!(mvc_weighted_sum(wide.into_iter(), false), Err(Fallback::WideAngle));
+    assert_eq!(
+        mvc_weighted_sum(wide.into_iter(), false),
+        Err(Fallback::WideAngle)
+    );
     let zero_r = [(DVec3::ZERO, up), (DVec3::Y, up)];
-    assert_eq!(mvc_weighted_sum(zero_r.into_iter(), false), Err(Fallback::ZeroRadius));
+    assert_eq!(
+        mvc_weighted_sum(zero_r.into_iter(), false),
+        Err(Fallback::ZeroRadius)
+    );
     let cancel = [(DVec3::X, up), (DVec3::Y, -up)];
-    assert_eq!(mvc_weighted_sum(cancel.into_iter(), false), Err(Fallback::ZeroResult));
+    assert_eq!(
+        mvc_weighted_sum(cancel.into_iter(), false),
+        Err(Fallback::ZeroResult)
+    );
 }
 
 fn tetrahedron(offset: DVec3) -> (Vec<DVec3>, Vec<[u32; 3]>) {
@@ -264,7 +288,13 @@ fn mvc_falls_back_on_a_non_manifold_vertex() {
     let refl: Vec<DVec3> = pos
         .iter()
         .enumerate()
-        .map(|(i, &x)| if i >= 4 { 2.0 * pos[0] - (x - DVec3::splat(2.0)) } else { x })
+        .map(|(i, &x)| {
+            if i >= 4 {
+                2.0 * pos[0] - (x - DVec3::splat(2.0))
+            } else {
+                x
+            }
+        })
         .collect();
     let mesh = Mesh::from_polygons(refl, &faces).expect("valid");
     let (_, a) = analyse(&mesh, Settings::default());
@@ -278,18 +308,43 @@ fn mvc_falls_back_on_a_non_manifold_vertex() {
 fn hk_gaussian_curvature_of_an_icosahedron() {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
     let p: Vec<DVec3> = [
-        [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
-        [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
-        [t, 0.0, -1.0], [t, 0.0, 1.0], [-t, 0.0, -1.0], [-t, 0.0, 1.0],
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
     ]
     .iter()
     .map(|a| DVec3::from_array(*a))
     .collect();
     let f: [[u32; 3]; 20] = [
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     let mesh = Mesh::from_polygons(p, &f).expect("valid");
     let (topo, a) = analyse(&mesh, Settings::default());
@@ -320,10 +375,14 @@ fn class_rules() {
 fn patches_and_quads() {
     // Three unit quads along x; the last is folded down by 90°.
     let p = vec![
-        DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, 1.0, 0.0),
-        DVec3::new(1.0, 0.0, 0.0), DVec3::new(1.0, 1.0, 0.0),
-        DVec3::new(2.0, 0.0, 0.0), DVec3::new(2.0, 1.0, 0.0),
-        DVec3::new(2.0, 0.0, -1.0), DVec3::new(2.0, 1.0, -1.0),
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(0.0, 1.0, 0.0),
+        DVec3::new(1.0, 0.0, 0.0),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(2.0, 0.0, 0.0),
+        DVec3::new(2.0, 1.0, 0.0),
+        DVec3::new(2.0, 0.0, -1.0),
+        DVec3::new(2.0, 1.0, -1.0),
     ];
     let f = [[0u32, 2, 3, 1], [2, 4, 5, 3], [4, 6, 7, 5]];
     let mesh = Mesh::from_polygons(p, &f).expect("valid");
@@ -333,8 +392,17 @@ fn patches_and_quads() {
     assert_eq!(a.faces.normal(FaceId(2)), Some(DVec3::X));
     assert!(close(a.faces.area(FaceId(1)), 1.0, 1e-15));
     // Edge (2,3) joins two coplanar quads: flat. Edge (4,5) is the 90° fold: convex.
-    assert_eq!(a.edges.paper.get(edge_between(&topo, 2, 3).idx()), Some(0.0));
-    assert!(a.edges.paper.get(edge_between(&topo, 4, 5).idx()).expect("interior") > 0.0);
+    assert_eq!(
+        a.edges.paper.get(edge_between(&topo, 2, 3).idx()),
+        Some(0.0)
+    );
+    assert!(
+        a.edges
+            .paper
+            .get(edge_between(&topo, 4, 5).idx())
+            .expect("interior")
+            > 0.0
+    );
     let seg = a.segment(&topo, 0.0);
     assert_eq!(seg.classes, vec![Class::Flat, Class::Convex, Class::Convex]);
     assert_eq!(seg.patch_count, 2);
@@ -343,8 +411,17 @@ fn patches_and_quads() {
     // turns convex: (nD − nC)·(D − C) > 0.
     let (_, b) = analyse(
         &mesh,
-        Settings { normals: NormalMethod::Angle, curvature: CurvatureMethod::Normal },
+        Settings {
+            normals: NormalMethod::Angle,
+            curvature: CurvatureMethod::Normal,
+        },
     );
-    assert!(b.edges.normal.get(edge_between(&topo, 2, 3).idx()).expect("interior") > 0.0);
+    assert!(
+        b.edges
+            .normal
+            .get(edge_between(&topo, 2, 3).idx())
+            .expect("interior")
+            > 0.0
+    );
     assert_eq!(b.segment(&topo, 0.0).classes, vec![Class::Convex; 3]);
 }

@@ -212,7 +212,11 @@ fn every_mesh_analyses() {
         let loaded = load(&path).unwrap_or_else(|e| panic!("{e}"));
         let (topo, a) = analyse(&loaded.mesh);
         let seg = a.segment(&topo, 0.0);
-        assert_eq!(seg.counts.iter().sum::<usize>(), loaded.mesh.face_count(), "{name}");
+        assert_eq!(
+            seg.counts.iter().sum::<usize>(),
+            loaded.mesh.face_count(),
+            "{name}"
+        );
         let report = MeshReport::new(&loaded.mesh, &topo, 0, a.faces.degenerate_count());
         assert_eq!(
             a.edges.paper.undefined_count(),
@@ -220,10 +224,20 @@ fn every_mesh_analyses() {
             "{name}"
         );
         assert!(a.edges.paper.defined().all(f64::is_finite));
-        if ["bunny00.off", "ChineseDragon-10kv.off", "cow.off", "elephant-with-holes.off"]
-            .contains(&name.as_str())
+        if [
+            "bunny00.off",
+            "ChineseDragon-10kv.off",
+            "cow.off",
+            "elephant-with-holes.off",
+        ]
+        .contains(&name.as_str())
         {
-            for c in [Class::Convex, Class::Concave, Class::SaddleConvex, Class::SaddleConcave] {
+            for c in [
+                Class::Convex,
+                Class::Concave,
+                Class::SaddleConvex,
+                Class::SaddleConcave,
+            ] {
                 assert!(seg.counts[c as usize] > 0, "{name} has no {c} face");
             }
         }
@@ -244,13 +258,20 @@ fn cow_in_two_formats_gives_the_same_classes() {
 fn bunny_in_two_formats_gives_the_same_classes() {
     let Some(dir) = corpus() else { return };
     let (t1, a1) = analyse(&mesh(&dir, "bunny00.off"));
-    let (t2, a2) = analyse(&load(&dir.join("bunny.glb")).unwrap_or_else(|e| panic!("{e}")).mesh);
+    let (t2, a2) = analyse(
+        &load(&dir.join("bunny.glb"))
+            .unwrap_or_else(|e| panic!("{e}"))
+            .mesh,
+    );
     let (c1, c2) = (a1.segment(&t1, 0.0).classes, a2.segment(&t2, 0.0).classes);
     let scale = a1.edges.paper.defined().map(f64::abs).fold(0.0, f64::max);
     for f in 0..c1.len() {
         if c1[f] != c2[f] {
             let near_zero = t1.face_halfedges(FaceId(f as u32)).any(|h| {
-                a1.edges.paper.get(t1.edge(h).idx()).is_some_and(|k| k.abs() < 1e-4 * scale)
+                a1.edges
+                    .paper
+                    .get(t1.edge(h).idx())
+                    .is_some_and(|k| k.abs() < 1e-4 * scale)
             });
             assert!(near_zero, "face {f}: {} vs {}", c1[f], c2[f]);
         }
@@ -266,7 +287,11 @@ fn fandisk_has_flat_regions() {
     let m = mesh(&dir, "fandisk.off");
     let (topo, a) = analyse(&m);
     let seg = a.segment(&topo, 0.0);
-    assert!(seg.counts[Class::Flat as usize] * 5 > m.face_count(), "{:?}", seg.counts);
+    assert!(
+        seg.counts[Class::Flat as usize] * 5 > m.face_count(),
+        "{:?}",
+        seg.counts
+    );
 }
 
 /// Quads and polygons kept as faces: a cube of quads or of mixed polygons is convex throughout.
@@ -289,8 +314,9 @@ fn degenerate_triangles_are_counted() {
     let m = mesh(&dir, "degtri_sliding.off");
     let (_, a) = analyse(&m);
     // Faces 2 to 5 have all three vertices on the x-axis (y = 0) in the file.
-    let degenerate: Vec<usize> =
-        (0..m.face_count()).filter(|&f| a.faces.normal(FaceId(f as u32)).is_none()).collect();
+    let degenerate: Vec<usize> = (0..m.face_count())
+        .filter(|&f| a.faces.normal(FaceId(f as u32)).is_none())
+        .collect();
     assert_eq!(degenerate, [2, 3, 4, 5]);
     assert_eq!(a.faces.degenerate_count(), 4);
     assert!(a.normals.fallback_total() > 0);

@@ -57,7 +57,10 @@ fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
             let twin = topo.twin(h);
             assert_eq!(twin.is_some(), kind == EdgeKind::Manifold);
             if let Some(t) = twin {
-                assert_eq!((topo.origin(t), topo.dest(t)), (topo.dest(h), topo.origin(h)));
+                assert_eq!(
+                    (topo.origin(t), topo.dest(t)),
+                    (topo.dest(h), topo.origin(h))
+                );
             }
         }
     }
@@ -79,7 +82,9 @@ fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
             .map(|(_, hs)| hs)
             .collect();
         let boundary = edges_at_v.iter().filter(|hs| hs.len() == 1).count();
-        let odd = edges_at_v.iter().any(|hs| hs.len() > 2 || (hs.len() == 2 && hs[0].1 == hs[1].1));
+        let odd = edges_at_v
+            .iter()
+            .any(|hs| hs.len() > 2 || (hs.len() == 2 && hs[0].1 == hs[1].1));
         match kind {
             FanKind::Isolated => assert!(edges_at_v.is_empty()),
             FanKind::Closed => assert!(boundary == 0 && !odd),
@@ -107,7 +112,10 @@ fn cube_of_quads() {
     }
     let r = MeshReport::new(&mesh, &topo, 0, 0);
     assert!(r.closed && r.orientation_consistent);
-    assert_eq!((r.boundary_edges, r.components, r.faces_by_arity[&4]), (0, 1, 6));
+    assert_eq!(
+        (r.boundary_edges, r.components, r.faces_by_arity[&4]),
+        (0, 1, 6)
+    );
     assert!((r.signed_volume.expect("closed") - 1.0).abs() < 1e-15);
     let flipped = mesh.flipped();
     let r = MeshReport::new(&flipped, &Topology::build(&flipped), 0, 0);
@@ -178,7 +186,13 @@ fn isolated_vertices_are_counted() {
 #[test]
 fn generated_meshes_match_brute_force() {
     for shape in Shape::ALL {
-        let mesh = shapes::generate(shape, &GenerateOptions { faces: 3000, ..Default::default() });
+        let mesh = shapes::generate(
+            shape,
+            &GenerateOptions {
+                faces: 3000,
+                ..Default::default()
+            },
+        );
         let topo = Topology::build(&mesh);
         check_against_brute_force(&mesh, &topo);
         let pinched = (0..mesh.vertex_count())

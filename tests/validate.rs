@@ -6,7 +6,15 @@ use meshseg::shapes::{self, GenerateOptions, Shape};
 use meshseg::validate::{self, Row};
 
 fn row(shape: Shape, faces: usize, jitter: f64) -> Row {
-    let mesh = shapes::generate(shape, &GenerateOptions { faces, jitter, noise: 0.0, seed: 1 });
+    let mesh = shapes::generate(
+        shape,
+        &GenerateOptions {
+            faces,
+            jitter,
+            noise: 0.0,
+            seed: 1,
+        },
+    );
     validate::score(shape, &mesh, jitter > 0.0)
 }
 
@@ -14,10 +22,16 @@ fn row(shape: Shape, faces: usize, jitter: f64) -> Row {
 fn regular_convex_surfaces_score_fully() {
     let r = row(Shape::Sphere, 5000, 0.0);
     assert_eq!(r.scored, r.faces);
-    assert_eq!((r.paper_pct, r.normal_variation_pct, r.hk_pct), (100.0, 100.0, 100.0));
+    assert_eq!(
+        (r.paper_pct, r.normal_variation_pct, r.hk_pct),
+        (100.0, 100.0, 100.0)
+    );
     let r = row(Shape::Torus, 5000, 0.0);
     assert_eq!(r.paper_pct, 100.0);
-    assert!(r.scored < r.faces, "faces near the K = 0 circles are skipped");
+    assert!(
+        r.scored < r.faces,
+        "faces near the K = 0 circles are skipped"
+    );
 }
 
 #[test]
@@ -44,5 +58,9 @@ fn markdown_has_a_line_per_row() {
     let rows = vec![row(Shape::Saddle, 500, 0.0)];
     let md = validate::markdown(&rows);
     assert_eq!(md.lines().count(), 3);
-    assert!(md.lines().nth(2).is_some_and(|l| l.starts_with("| saddle | regular |")));
+    assert!(
+        md.lines()
+            .nth(2)
+            .is_some_and(|l| l.starts_with("| saddle | regular |"))
+    );
 }

@@ -89,7 +89,7 @@ pub fn cross_curvature(
     }
     let nm_sum = nf1 + nf2 + na + nb;
     let nm_len = nm_sum.length();
-    if !(nm_len > 0.0) {
+    if nm_len.is_nan() || nm_len <= 0.0 {
         return None;
     }
     let nm = nm_sum / nm_len;
@@ -110,7 +110,7 @@ pub fn cross_curvature(
 pub fn normal_variation(c: DVec3, d: DVec3, nc: DVec3, nd: DVec3) -> Option<f64> {
     let dc = d - c;
     let len2 = dc.length_squared();
-    if !(len2 > 0.0) {
+    if len2.is_nan() || len2 <= 0.0 {
         return None;
     }
     let num = (nd - nc).dot(dc);

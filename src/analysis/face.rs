@@ -36,7 +36,8 @@ pub fn area_vector2(p: &[DVec3]) -> DVec3 {
 /// its area is at the level of the rounding error of the cross products.
 #[inline]
 pub fn is_degenerate(n2: DVec3, l2: f64) -> bool {
-    !(n2.length() > 8.0 * f64::EPSILON * l2)
+    let len = n2.length();
+    len.is_nan() || len <= 8.0 * f64::EPSILON * l2
 }
 
 /// Normal (zero if degenerate), centre, and area of the polygon with corners `p`.
@@ -120,6 +121,9 @@ impl FaceGeometry {
     }
 
     pub fn degenerate_count(&self) -> usize {
-        self.normals.par_iter().filter(|n| **n == DVec3::ZERO).count()
+        self.normals
+            .par_iter()
+            .filter(|n| **n == DVec3::ZERO)
+            .count()
     }
 }

@@ -31,7 +31,7 @@ pub struct HkCurvature {
 fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<((f64, f64), f64, DVec3)> {
     let (pq, pr, qr) = (q - p, r - p, r - q);
     let cross = pq.cross(pr).length();
-    if !(cross > 0.0) {
+    if cross.is_nan() || cross <= 0.0 {
         return None;
     }
     let area = 0.5 * cross;
@@ -92,32 +92,6 @@ impl AngleSum {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::AngleSum;
-    use std::f64::consts::PI;
-
-    #[test]
-    fn angle_sums_count_full_turns() {
-        for angles in [
-            vec![PI / 3.0; 5],
-            vec![PI / 3.0; 6],
-            vec![PI / 3.0; 7],
-            vec![PI, PI],
-            vec![PI, PI, PI],
-            vec![0.0, PI, 0.5, PI, 2.0, 3.0, 0.1],
-            vec![],
-        ] {
-            let mut s = AngleSum::default();
-            for &a in &angles {
-                s.add((a.cos(), a.sin().max(0.0)));
-            }
-            let expected: f64 = angles.iter().sum();
-            assert!((s.total() - expected).abs() < 1e-12, "{angles:?}: {}", s.total());
-        }
-    }
-}
-
 impl HkCurvature {
     pub fn compute(mesh: &Mesh, topo: &Topology, normals: &VertexNormals) -> HkCurvature {
         let (k, h): (Vec<f64>, Vec<f64>) = (0..mesh.vertex_count())
@@ -146,7 +120,7 @@ impl HkCurvature {
                     area += a;
                     lap += l;
                 }
-                if !(area > 0.0) {
+                if area.is_nan() || area <= 0.0 {
                     return none;
                 }
                 ((TAU - angle.total()) / area, lap.dot(n) / (4.0 * area))
@@ -168,8 +142,8 @@ impl HkCurvature {
     pub fn classify(&self, eps_k: f64, eps_h: f64) -> Vec<Class> {
         (0..self.face_gaussian.len())
             .into_par_iter()
-            .map(|f| {
-                match (self.face_gaussian.get(f), self.face_mean.get(f)) {
+            .map(
+                |f| match (self.face_gaussian.get(f), self.face_mean.get(f)) {
                     (Some(k), Some(h)) if k < -eps_k => {
                         if h >= 0.0 {
                             Class::SaddleConvex
@@ -180,8 +154,8 @@ impl HkCurvature {
                     (Some(_), Some(h)) if h > eps_h => Class::Convex,
                     (Some(_), Some(h)) if h < -eps_h => Class::Concave,
                     _ => Class::Flat,
-                }
-            })
+                },
+            )
             .collect()
     }
 }
@@ -206,3 +180,32 @@ fn face_average(mesh: &Mesh, topo: &Topology, vertex: &Scalars) -> Scalars {
     )
 }
 
+#[cfg(test)]
+mod tests {
+    use super::AngleSum;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn angle_sums_count_full_turns() {
+        for angles in [
+            vec![PI / 3.0; 5],
+            vec![PI / 3.0; 6],
+            vec![PI / 3.0; 7],
+            vec![PI, PI],
+            vec![PI, PI, PI],
+            vec![0.0, PI, 0.5, PI, 2.0, 3.0, 0.1],
+            vec![],
+        ] {
+            let mut s = AngleSum::default();
+            for &a in &angles {
+                s.add((a.cos(), a.sin().max(0.0)));
+            }
+            let expected: f64 = angles.iter().sum();
+            assert!(
+                (s.total() - expected).abs() < 1e-12,
+                "{angles:?}: {}",
+                s.total()
+            );
+        }
+    }
+}

@@ -213,7 +213,9 @@ pub fn run_with(
         face_curvature::face_curvature(topo, edges.of(settings.curvature))
     });
     control.enter(Stage::Hk)?;
-    let hk = t.time(Stage::Hk.name(), || HkCurvature::compute(mesh, topo, &normals));
+    let hk = t.time(Stage::Hk.name(), || {
+        HkCurvature::compute(mesh, topo, &normals)
+    });
     Ok(Analysis {
         settings,
         faces,

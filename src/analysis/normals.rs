@@ -302,7 +302,7 @@ pub fn mvc_weighted_sum(
         beta_sum += b;
     }
     let scale = if closed {
-        if !(beta_sum > 0.0) {
+        if beta_sum.is_nan() || beta_sum <= 0.0 {
             return Err(Fallback::ZeroResult);
         }
         TAU / beta_sum
@@ -328,7 +328,7 @@ pub fn mvc_weighted_sum(
     let mut weight_sum = 0.0;
     for i in 0..m {
         let r = items[i].0.length();
-        if !(r > 0.0) {
+        if r.is_nan() || r <= 0.0 {
             return Err(Fallback::ZeroRadius);
         }
         let before = if i > 0 {

@@ -11,10 +11,10 @@ use crate::mesh::{EdgeId, Topology};
 pub fn patches(topo: &Topology, classes: &[Class]) -> (Vec<u32>, usize) {
     let mut uf = UnionFind::new(classes.len());
     for e in 0..topo.edge_count() {
-        if let Some([f1, f2]) = topo.edge_faces(EdgeId(e as u32)) {
-            if classes[f1.idx()] == classes[f2.idx()] {
-                uf.union(f1.0, f2.0);
-            }
+        if let Some([f1, f2]) = topo.edge_faces(EdgeId(e as u32))
+            && classes[f1.idx()] == classes[f2.idx()]
+        {
+            uf.union(f1.0, f2.0);
         }
     }
     uf.labels()

@@ -85,8 +85,16 @@ impl SectionalCurvature {
             });
         let [pm, pn, px, cm, cn, cx] = out.map(Scalars::from_raw);
         SectionalCurvature {
-            paper: VertexStats { mean: pm, min: pn, max: px },
-            classic: VertexStats { mean: cm, min: cn, max: cx },
+            paper: VertexStats {
+                mean: pm,
+                min: pn,
+                max: px,
+            },
+            classic: VertexStats {
+                mean: cm,
+                min: cn,
+                max: cx,
+            },
         }
     }
 }

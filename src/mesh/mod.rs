@@ -95,7 +95,9 @@ impl Mesh {
         }
         if face_offsets[0] != 0
             || face_offsets.windows(2).any(|w| w[0] > w[1])
-            || face_offsets.last().is_some_and(|&l| l as usize != face_vertices.len())
+            || face_offsets
+                .last()
+                .is_some_and(|&l| l as usize != face_vertices.len())
         {
             return Err(MeshError::BadOffsets);
         }

@@ -6,7 +6,7 @@
 
 use rayon::prelude::*;
 
-use super::{EdgeKind, EdgeId, FanKind, Mesh, Topology, VertexId};
+use super::{EdgeId, EdgeKind, FanKind, Mesh, Topology, VertexId};
 
 /// Counts describing a loaded mesh.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]

@@ -124,7 +124,7 @@ impl Topology {
         let offsets = mesh.face_offsets();
         let fv = mesh.face_vertices();
         let n_h = fv.len();
-        let triangles = offsets.len() as u64 - 1 == n_h as u64 / 3 && n_h % 3 == 0;
+        let triangles = offsets.len() as u64 - 1 == n_h as u64 / 3 && n_h.is_multiple_of(3);
 
         let mut he_face = vec![0u32; n_h];
         he_face
@@ -169,7 +169,8 @@ impl Topology {
                 let base = lo_start[first] as usize;
                 let last = (first + CHUNK).min(n_v);
                 for v in first..last {
-                    let g = &mut chunk[lo_start[v] as usize - base..lo_start[v + 1] as usize - base];
+                    let g =
+                        &mut chunk[lo_start[v] as usize - base..lo_start[v + 1] as usize - base];
                     g.sort_unstable_by_key(|&h| (hi[h as usize], h));
                 }
                 let mut out = ChunkEdges {
@@ -328,7 +329,11 @@ impl Topology {
     #[inline]
     pub fn prev(&self, h: HalfedgeId) -> HalfedgeId {
         if self.triangles {
-            return HalfedgeId(if h.0 % 3 == 0 { h.0 + 2 } else { h.0 - 1 });
+            return HalfedgeId(if h.0.is_multiple_of(3) {
+                h.0 + 2
+            } else {
+                h.0 - 1
+            });
         }
         let f = self.he_face[h.idx()] as usize;
         if h.0 == self.face_offsets[f] {
