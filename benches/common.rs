@@ -10,7 +10,13 @@ use meshseg::shapes::{self, GenerateOptions, Shape};
 pub fn torus_obj(faces: usize) -> PathBuf {
     let path = std::env::temp_dir().join(format!("meshseg-bench-torus-{faces}.obj"));
     if !path.exists() {
-        let mesh = shapes::generate(Shape::Torus, &GenerateOptions { faces, ..Default::default() });
+        let mesh = shapes::generate(
+            Shape::Torus,
+            &GenerateOptions {
+                faces,
+                ..Default::default()
+            },
+        );
         let tmp = path.with_extension("partial");
         let file = std::fs::File::create(&tmp).expect("temp folder is writable");
         meshseg::io::write_obj(&mesh, &mut BufWriter::new(file)).expect("write OBJ");

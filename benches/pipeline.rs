@@ -38,7 +38,9 @@ static ALLOCATOR: Counting = Counting;
 
 fn pipeline(c: &mut Criterion) {
     let mut group = c.benchmark_group("load_and_analyse");
-    group.sample_size(10).measurement_time(Duration::from_secs(8));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(8));
     for faces in [100_000, 1_000_000, 3_000_000] {
         let path = common::torus_obj(faces);
         let base = IN_USE.load(Ordering::Relaxed);

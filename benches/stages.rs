@@ -31,7 +31,9 @@ fn stages(c: &mut Criterion) {
     g.bench_function("edge_curvature", |b| {
         b.iter(|| EdgeCurvature::compute(&mesh, &topo, &a.faces, &a.normals))
     });
-    g.bench_function("hk", |b| b.iter(|| HkCurvature::compute(&mesh, &topo, &a.normals)));
+    g.bench_function("hk", |b| {
+        b.iter(|| HkCurvature::compute(&mesh, &topo, &a.normals))
+    });
     g.bench_function("segment_new_tau", |b| b.iter(|| a.segment(&topo, 0.05)));
     g.finish();
 }

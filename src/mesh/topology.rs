@@ -7,6 +7,8 @@
 //! a boundary, with three or more it is non-manifold, and with two that run the same way the two
 //! faces disagree on orientation.
 
+use std::sync::atomic::{AtomicU32, Ordering};
+
 use rayon::prelude::*;
 
 use super::{EdgeId, FaceId, HalfedgeId, Mesh, VertexId};
@@ -107,18 +109,17 @@ fn chunks_by_vertex<'a, T>(data: &'a mut [T], start: &[u32]) -> Vec<(usize, &'a 
 /// The edges found among the half-edges of one chunk of lower vertices.
 struct ChunkEdges {
     vertices: Vec<[u32; 2]>,
-    /// Offset of each edge's first half-edge, relative to the chunk.
+    /// Offset of each edge's first half-edge in `halfedges`.
     starts: Vec<u32>,
-    /// For each half-edge of the chunk (in sorted order): its edge, relative to the chunk.
-    edge_of: Vec<u32>,
-    /// For each half-edge of the chunk: its twin, or [`NONE`].
-    twin_of: Vec<u32>,
+    /// The chunk's half-edges, edge by edge.
+    halfedges: Vec<u32>,
 }
 
 impl Topology {
     /// Builds the connectivity of `mesh` in time linear in its corners: half-edges are bucketed
-    /// by their lower vertex, sorted by the upper one inside each small bucket, and runs of equal
-    /// vertex pairs become the edges, already in `(v0, v1)` order.
+    /// by vertex, each vertex gathers those whose lower end it is and sorts them by the upper
+    /// end (a small sort), and runs of equal vertex pairs become the edges, already in
+    /// `(v0, v1)` order.
     pub fn build(mesh: &Mesh) -> Topology {
         let n_v = mesh.vertex_count();
         let offsets = mesh.face_offsets();
@@ -153,78 +154,124 @@ impl Topology {
                 }
             }
         };
-        let (lo, hi): (Vec<u32>, Vec<u32>) = (0..n_h)
-            .into_par_iter()
-            .with_min_len(1 << 14)
-            .map(|h| {
-                let (a, b) = (fv[h], fv[next(h)]);
-                (a.min(b), a.max(b))
-            })
-            .unzip();
-
-        let (lo_start, mut sorted) = bucket_by(&lo, n_v);
-        let chunks: Vec<ChunkEdges> = chunks_by_vertex(&mut sorted, &lo_start)
-            .into_par_iter()
-            .map(|(first, chunk)| {
-                let base = lo_start[first] as usize;
-                let last = (first + CHUNK).min(n_v);
-                for v in first..last {
-                    let g =
-                        &mut chunk[lo_start[v] as usize - base..lo_start[v + 1] as usize - base];
-                    g.sort_unstable_by_key(|&h| (hi[h as usize], h));
+        let prev = |h: usize| -> usize {
+            if triangles {
+                if h.is_multiple_of(3) { h + 2 } else { h - 1 }
+            } else {
+                let f = he_face[h] as usize;
+                if h == offsets[f] as usize {
+                    offsets[f + 1] as usize - 1
+                } else {
+                    h - 1
                 }
+            }
+        };
+
+        let (vertex_he_start, vertex_he) = bucket_by(fv, n_v);
+
+        // The half-edges whose lower vertex is v are those leaving v toward a higher vertex and
+        // those entering v from one, which are the predecessors of the ones leaving v: so each
+        // chunk of vertices finds its edges from its own stars, in parallel. Every half-edge
+        // belongs to exactly one chunk, so the per-half-edge stores never collide.
+        let he_edge: Vec<AtomicU32> = (0..n_h).map(|_| AtomicU32::new(0)).collect();
+        let he_twin: Vec<AtomicU32> = (0..n_h).map(|_| AtomicU32::new(NONE)).collect();
+        let chunks: Vec<ChunkEdges> = (0..n_v.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let (first, last) = (c * CHUNK, ((c + 1) * CHUNK).min(n_v));
+                let span = (vertex_he_start[last] - vertex_he_start[first]) as usize;
                 let mut out = ChunkEdges {
-                    vertices: Vec::with_capacity(chunk.len() / 2 + 1),
-                    starts: Vec::with_capacity(chunk.len() / 2 + 1),
-                    edge_of: Vec::with_capacity(chunk.len()),
-                    twin_of: vec![NONE; chunk.len()],
+                    vertices: Vec::with_capacity(span / 2 + 1),
+                    starts: Vec::with_capacity(span / 2 + 1),
+                    halfedges: Vec::with_capacity(span),
                 };
-                let mut i = 0;
-                while i < chunk.len() {
-                    let h = chunk[i] as usize;
-                    let key = [lo[h], hi[h]];
-                    let mut j = i + 1;
-                    while j < chunk.len() && [lo[chunk[j] as usize], hi[chunk[j] as usize]] == key {
-                        j += 1;
+                let mut group: Vec<(u32, u32)> = Vec::new();
+                for v in first..last {
+                    group.clear();
+                    let star =
+                        &vertex_he[vertex_he_start[v] as usize..vertex_he_start[v + 1] as usize];
+                    for &h in star {
+                        let (b, p) = (fv[next(h as usize)], prev(h as usize));
+                        if b as usize > v {
+                            group.push((b, h));
+                        }
+                        if fv[p] as usize > v {
+                            group.push((fv[p], p as u32));
+                        }
                     }
-                    if j - i == 2 && fv[chunk[i] as usize] != fv[chunk[i + 1] as usize] {
-                        out.twin_of[i] = chunk[i + 1];
-                        out.twin_of[i + 1] = chunk[i];
+                    group.sort_unstable();
+                    let mut i = 0;
+                    while i < group.len() {
+                        let hi = group[i].0;
+                        let mut j = i + 1;
+                        while j < group.len() && group[j].0 == hi {
+                            j += 1;
+                        }
+                        let e = out.vertices.len() as u32;
+                        out.vertices.push([v as u32, hi]);
+                        out.starts.push(out.halfedges.len() as u32);
+                        let (a, b) = (group[i].1, group[j - 1].1);
+                        if j - i == 2 && fv[a as usize] != fv[b as usize] {
+                            he_twin[a as usize].store(b, Ordering::Relaxed);
+                            he_twin[b as usize].store(a, Ordering::Relaxed);
+                        }
+                        for &(_, h) in &group[i..j] {
+                            out.halfedges.push(h);
+                            he_edge[h as usize].store(e, Ordering::Relaxed);
+                        }
+                        i = j;
                     }
-                    let e = out.vertices.len() as u32;
-                    out.vertices.push(key);
-                    out.starts.push(i as u32);
-                    out.edge_of.extend(std::iter::repeat_n(e, j - i));
-                    i = j;
                 }
                 out
             })
             .collect();
-        drop((lo, hi));
 
-        let n_e: usize = chunks.iter().map(|c| c.vertices.len()).sum();
-        let mut edge_vertices = Vec::with_capacity(n_e);
-        let mut edge_he_start = Vec::with_capacity(n_e + 1);
-        let mut he_edge = vec![0u32; n_h];
-        let mut he_twin = vec![NONE; n_h];
-        let (mut e_base, mut h_base) = (0u32, 0u32);
-        let mut pos = 0usize;
+        // Chunk-local edge numbers become global ones, and the chunks' lists are joined.
+        let mut edge_base = Vec::with_capacity(chunks.len() + 1);
+        let mut he_base = Vec::with_capacity(chunks.len() + 1);
+        let (mut e, mut h) = (0usize, 0usize);
         for c in &chunks {
-            edge_vertices.extend_from_slice(&c.vertices);
-            edge_he_start.extend(c.starts.iter().map(|s| s + h_base));
-            for (k, (&e, &t)) in c.edge_of.iter().zip(&c.twin_of).enumerate() {
-                let h = sorted[pos + k] as usize;
-                he_edge[h] = e + e_base;
-                he_twin[h] = t;
-            }
-            pos += c.edge_of.len();
-            e_base += c.vertices.len() as u32;
-            h_base += c.edge_of.len() as u32;
+            edge_base.push(e);
+            he_base.push(h);
+            e += c.vertices.len();
+            h += c.halfedges.len();
         }
-        edge_he_start.push(n_h as u32);
+        let n_e = e;
+        chunks.par_iter().zip(&edge_base).for_each(|(c, &base)| {
+            for &h in &c.halfedges {
+                he_edge[h as usize].fetch_add(base as u32, Ordering::Relaxed);
+            }
+        });
+        let mut edge_vertices = vec![[0u32; 2]; n_e];
+        let mut edge_he_start = vec![0u32; n_e + 1];
+        let mut edge_he = vec![0u32; n_h];
+        {
+            let mut ev: &mut [[u32; 2]] = &mut edge_vertices;
+            let mut es: &mut [u32] = &mut edge_he_start;
+            let mut eh: &mut [u32] = &mut edge_he;
+            let mut parts = Vec::with_capacity(chunks.len());
+            for (i, c) in chunks.iter().enumerate() {
+                let (a, r) = ev.split_at_mut(c.vertices.len());
+                ev = r;
+                let (b, r) = es.split_at_mut(c.starts.len());
+                es = r;
+                let (d, r) = eh.split_at_mut(c.halfedges.len());
+                eh = r;
+                parts.push((c, he_base[i] as u32, a, b, d));
+            }
+            es[0] = n_h as u32;
+            parts.into_par_iter().for_each(|(c, base, a, b, d)| {
+                a.copy_from_slice(&c.vertices);
+                for (slot, s) in b.iter_mut().zip(&c.starts) {
+                    *slot = s + base;
+                }
+                d.copy_from_slice(&c.halfedges);
+            });
+        }
         drop(chunks);
+        let he_edge: Vec<u32> = he_edge.into_iter().map(AtomicU32::into_inner).collect();
+        let he_twin: Vec<u32> = he_twin.into_iter().map(AtomicU32::into_inner).collect();
 
-        let (vertex_he_start, vertex_he) = bucket_by(fv, n_v);
         let mut topo = Topology {
             triangles,
             he_face,
@@ -232,7 +279,7 @@ impl Topology {
             he_twin,
             edge_vertices,
             edge_he_start,
-            edge_he: sorted,
+            edge_he,
             vertex_he_start,
             vertex_he,
             fan_kind: Vec::new(),
