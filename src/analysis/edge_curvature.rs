@@ -94,7 +94,10 @@ pub fn cross_curvature(
     }
     let nm = nm_sum / nm_len;
     let ne = me / me.length();
-    let kappa_m = 8.0 * (e - m).cross(dc).length() / dc.length().powi(3);
+    // 8|(E−M)×(D−C)|/|D−C|³, scaled by |D−C| first so that neither tiny nor huge coordinates
+    // overflow the cube.
+    let len = dc.length();
+    let kappa_m = 8.0 * ((e - m) / len).cross(dc / len).length() / len;
     let mut cos = nm.dot(ne);
     if cos.abs() <= ROUNDING_ZERO {
         cos = 0.0;

@@ -89,6 +89,14 @@ impl FaceGeometry {
         }
     }
 
+    /// Maps geometry of a copy scaled by `1/size` about `centre` back to the original.
+    pub(crate) fn rescale(&mut self, centre: DVec3, size: f64) {
+        self.centres
+            .par_iter_mut()
+            .for_each(|c| *c = *c * size + centre);
+        self.areas.par_iter_mut().for_each(|a| *a *= size * size);
+    }
+
     pub fn len(&self) -> usize {
         self.normals.len()
     }

@@ -194,6 +194,11 @@ pub fn run_with(
     control: &Control,
 ) -> Result<Analysis, Cancelled> {
     let mut t = Timings::default();
+    if let Some((unit, centre, size)) = unit_sized(mesh) {
+        let mut a = run_with(&unit, topo, settings, control)?;
+        a.rescale(centre, size);
+        return Ok(a);
+    }
     control.enter(Stage::FaceGeometry)?;
     let faces = t.time(Stage::FaceGeometry.name(), || FaceGeometry::compute(mesh));
     control.enter(Stage::VertexNormals)?;
@@ -228,7 +233,67 @@ pub fn run_with(
     })
 }
 
+/// A copy of `mesh` centred and scaled to unit size, with the centre and size, when its extent is
+/// so small or large that squared lengths would underflow or overflow f64; `None` otherwise.
+fn unit_sized(mesh: &Mesh) -> Option<(Mesh, glam::DVec3, f64)> {
+    let p = mesh.positions();
+    let (lo, hi) = p
+        .par_iter()
+        .fold(
+            || (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+            |(lo, hi), &x| (lo.min(x), hi.max(x)),
+        )
+        .reduce(
+            || (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
+    let size = (hi - lo).max_element();
+    if !(size > 0.0 && size.is_finite()) || (1e-60..=1e60).contains(&size) {
+        return None;
+    }
+    let centre = 0.5 * lo + 0.5 * hi;
+    let unit: Vec<glam::DVec3> = p.par_iter().map(|&x| (x - centre) / size).collect();
+    let faces: Vec<&[u32]> = mesh.faces().collect();
+    Mesh::from_polygons(unit, &faces)
+        .ok()
+        .map(|m| (m, centre, size))
+}
+
+impl Scalars {
+    /// Multiplies every defined value by `k`.
+    fn scale(&mut self, k: f64) {
+        self.0.par_iter_mut().for_each(|x| *x *= k);
+        let v = std::mem::take(&mut self.0);
+        *self = Scalars::from_raw(v);
+    }
+}
+
 impl Analysis {
+    /// Maps results computed on the unit-sized copy of [`unit_sized`] back to the mesh: lengths
+    /// scale by `size`, curvatures by `1/size`, Gaussian curvature by `1/size²`.
+    fn rescale(&mut self, centre: glam::DVec3, size: f64) {
+        self.faces.rescale(centre, size);
+        let k = 1.0 / size;
+        for s in [
+            &mut self.sectional.paper.mean,
+            &mut self.sectional.paper.min,
+            &mut self.sectional.paper.max,
+            &mut self.sectional.classic.mean,
+            &mut self.sectional.classic.min,
+            &mut self.sectional.classic.max,
+            &mut self.edges.paper,
+            &mut self.edges.kappa_m,
+            &mut self.edges.normal,
+            &mut self.face_curvature,
+            &mut self.hk.vertex_mean,
+            &mut self.hk.face_mean,
+        ] {
+            s.scale(k);
+        }
+        self.hk.vertex_gaussian.scale(k * k);
+        self.hk.face_gaussian.scale(k * k);
+    }
+
     /// The edge curvature the settings chose.
     pub fn edge_curvature(&self) -> &Scalars {
         self.edges.of(self.settings.curvature)

@@ -76,7 +76,9 @@ impl MeshReport {
             .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
         let closed = kinds[0] == 0 && kinds[3] == 0;
         let orientation_consistent = kinds[2] == 0;
-        let signed_volume = (closed && orientation_consistent).then(|| signed_volume(mesh));
+        let signed_volume = (closed && orientation_consistent)
+            .then(|| signed_volume(mesh))
+            .filter(|v| v.is_finite());
         MeshReport {
             vertices: mesh.vertex_count(),
             faces: mesh.face_count(),

@@ -1,0 +1,185 @@
+//! Valid but awkward meshes: analysed without a panic, with what is undefined marked undefined
+//! and counted.
+
+use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
+
+use glam::DVec3;
+use meshseg::analysis::segmentation::Class;
+use meshseg::analysis::{self, Cancelled, Control, Fallback, Settings, Stage};
+use meshseg::mesh::report::MeshReport;
+use meshseg::mesh::{Mesh, Topology, VertexId};
+use meshseg::shapes::{self, GenerateOptions, Shape};
+
+fn run(mesh: &Mesh) -> (Topology, analysis::Analysis, MeshReport) {
+    let topo = Topology::build(mesh);
+    let a = analysis::run(mesh, &topo, Settings::default());
+    let r = MeshReport::new(mesh, &topo, 0, a.faces.degenerate_count());
+    (topo, a, r)
+}
+
+/// A Möbius strip of quads: one edge where the orientation flips, undefined there.
+#[test]
+fn moebius_strip() {
+    let n = 40;
+    let mut p = Vec::new();
+    for i in 0..n {
+        let t = i as f64 / n as f64 * std::f64::consts::TAU;
+        let (c, s) = ((t / 2.0).cos(), (t / 2.0).sin());
+        let centre = DVec3::new(t.cos(), t.sin(), 0.0) * 3.0;
+        let dir = DVec3::new(t.cos() * c, t.sin() * c, s);
+        p.push(centre + 0.5 * dir);
+        p.push(centre - 0.5 * dir);
+    }
+    let mut faces: Vec<[u32; 4]> = (0..n - 1)
+        .map(|i| {
+            let (a, b) = (2 * i as u32, 2 * i as u32 + 2);
+            [a, b, b + 1, a + 1]
+        })
+        .collect();
+    // The last quad joins the end to the start with the sides swapped: the half-twist.
+    let last = 2 * (n as u32 - 1);
+    faces.push([last, 1, 0, last + 1]);
+    let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+    let (_, a, r) = run(&mesh);
+    assert!(!r.orientation_consistent);
+    assert_eq!(r.inconsistent_edges, 1);
+    assert_eq!(r.components, 1);
+    assert!(r.signed_volume.is_none());
+    assert_eq!(
+        a.edges.paper.undefined_count(),
+        r.boundary_edges + r.inconsistent_edges
+    );
+    assert!(
+        a.normals.fallback_total() >= 2,
+        "the flipped edge's ends fall back"
+    );
+}
+
+/// A face repeated: its edges get three or four faces, become non-manifold and undefined.
+#[test]
+fn duplicate_faces() {
+    let m = shapes::generate(
+        Shape::Sphere,
+        &GenerateOptions {
+            faces: 500,
+            ..Default::default()
+        },
+    );
+    let mut faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
+    faces.push(faces[100].clone());
+    let mesh = Mesh::from_polygons(m.positions().to_vec(), &faces).expect("valid");
+    let (_, a, r) = run(&mesh);
+    assert_eq!(r.nonmanifold_edges, 3);
+    assert_eq!(a.edges.paper.undefined_count(), 3);
+    let corner = VertexId(faces[100][0]);
+    assert_eq!(a.normals.fallback(corner), Some(Fallback::NonManifold));
+    assert!(!r.closed);
+}
+
+/// A cylinder closed by two 2000-gons: the huge caps are faces like any other, convex at the rim.
+#[test]
+fn huge_polygons() {
+    let n = 2000u32;
+    let mut p = Vec::new();
+    for z in [0.0, 1.0] {
+        for i in 0..n {
+            let t = i as f64 / n as f64 * std::f64::consts::TAU;
+            p.push(DVec3::new(t.cos(), t.sin(), z));
+        }
+    }
+    let mut faces: Vec<Vec<u32>> = (0..n)
+        .map(|i| vec![i, (i + 1) % n, n + (i + 1) % n, n + i])
+        .collect();
+    faces.push((0..n).rev().collect());
+    faces.push((n..2 * n).collect());
+    let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+    let (topo, a, r) = run(&mesh);
+    assert!(r.closed && r.orientation_consistent);
+    assert_eq!(r.faces_by_arity[&2000], 2);
+    let v = r.signed_volume.expect("closed");
+    assert!((v - std::f64::consts::PI).abs() < 1e-5, "{v}");
+    let seg = a.segment(&topo, 0.0);
+    assert_eq!(seg.classes[n as usize], Class::Convex);
+    assert_eq!(seg.classes[n as usize + 1], Class::Convex);
+}
+
+/// The same sphere at 1e−100, 1e100 and 1e8 away from the origin: still all convex, and every
+/// value finite or undefined.
+#[test]
+fn extreme_coordinates() {
+    let m = shapes::generate(
+        Shape::Sphere,
+        &GenerateOptions {
+            faces: 2000,
+            ..Default::default()
+        },
+    );
+    let faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
+    for (scale, offset) in [(1e-100, 0.0), (1e100, 0.0), (1.0, 1e8)] {
+        let p = m
+            .positions()
+            .iter()
+            .map(|&x| x * scale + DVec3::splat(offset))
+            .collect();
+        let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+        let (topo, a, r) = run(&mesh);
+        let seg = a.segment(&topo, 0.0);
+        assert_eq!(
+            seg.counts[Class::Convex as usize],
+            mesh.face_count(),
+            "scale {scale}"
+        );
+        assert_eq!(a.normals.fallback_total(), 0);
+        for s in [
+            &a.edges.paper,
+            &a.edges.normal,
+            &a.face_curvature,
+            &a.sectional.paper.mean,
+        ] {
+            assert!(s.defined().all(f64::is_finite));
+        }
+        assert!(r.signed_volume.is_none_or(f64::is_finite));
+        // Curvature of a sphere of radius `scale` is 1/scale, areas scale²: results come back
+        // in the mesh's own units.
+        let k: Vec<f64> = a.sectional.paper.mean.defined().collect();
+        let mean = k.iter().sum::<f64>() / k.len() as f64;
+        assert!((mean * scale - 1.0).abs() < 0.02, "scale {scale}: {mean}");
+        let area: f64 = (0..mesh.face_count())
+            .map(|f| a.faces.area(meshseg::mesh::FaceId(f as u32)))
+            .sum();
+        assert!((area / (scale * scale) / (4.0 * std::f64::consts::PI) - 1.0).abs() < 0.01);
+    }
+}
+
+/// A polygon that visits a vertex twice (`0 1 0 2`) is accepted and analysed.
+#[test]
+fn polygon_touching_itself() {
+    let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y];
+    let mesh = Mesh::from_polygons(p, &[[0u32, 1, 0, 2]]).expect("three distinct vertices");
+    let (_, a, r) = run(&mesh);
+    assert_eq!(r.faces, 1);
+    assert!(a.edges.paper.defined().all(f64::is_finite));
+}
+
+/// Progress names every stage in order, and a set cancel flag stops the run.
+#[test]
+fn progress_and_cancel() {
+    let mesh = shapes::generate(Shape::Torus, &GenerateOptions::default());
+    let topo = Topology::build(&mesh);
+    let seen = Mutex::new(Vec::new());
+    let record = |s: Stage| seen.lock().expect("not poisoned").push(s);
+    let control = Control {
+        cancel: None,
+        on_stage: Some(&record),
+    };
+    analysis::run_with(&mesh, &topo, Settings::default(), &control).expect("not cancelled");
+    assert_eq!(*seen.lock().expect("not poisoned"), Stage::ALL);
+    let cancel = AtomicBool::new(true);
+    let control = Control {
+        cancel: Some(&cancel),
+        on_stage: None,
+    };
+    let out = analysis::run_with(&mesh, &topo, Settings::default(), &control);
+    assert_eq!(out.err(), Some(Cancelled));
+}
