@@ -79,8 +79,9 @@ pub fn cross_curvature(
     let e = 0.5 * (c + d);
     let dc = d - c;
     let me = m - e;
-    let l = (b - a).length().max(dc.length());
-    if me.length() <= 1e-12 * l || dc.length() <= 1e-12 * l {
+    let (dc_len, me_len) = (dc.length(), me.length());
+    let l = (b - a).length().max(dc_len);
+    if me_len <= 1e-12 * l || dc_len <= 1e-12 * l {
         return Some(CrossCurvature {
             kappa: 0.0,
             kappa_m: None,
@@ -92,16 +93,14 @@ pub fn cross_curvature(
     if nm_len.is_nan() || nm_len <= 0.0 {
         return None;
     }
-    let nm = nm_sum / nm_len;
-    let ne = me / me.length();
-    // 8|(E−M)×(D−C)|/|D−C|³, scaled by |D−C| first so that neither tiny nor huge coordinates
-    // overflow the cube.
-    let len = dc.length();
-    let kappa_m = 8.0 * ((e - m) / len).cross(dc / len).length() / len;
-    let mut cos = nm.dot(ne);
+    // nM·nE with both normalised; analysis extents stay within 1e±60 (see `unit_sized`), so
+    // the cube below neither overflows nor underflows.
+    let mut cos = nm_sum.dot(me) / (nm_len * me_len);
     if cos.abs() <= ROUNDING_ZERO {
         cos = 0.0;
     }
+    let inv = 1.0 / dc_len;
+    let kappa_m = 8.0 * me.cross(dc).length() * (inv * inv * inv);
     Some(CrossCurvature {
         kappa: kappa_m * cos,
         kappa_m: Some(kappa_m),
