@@ -30,6 +30,52 @@ pub enum Command {
     Generate(GenerateArgs),
     /// Compute the accuracy table on the analytic surfaces.
     Validate(ValidateArgs),
+    /// Analyse a mesh and draw it into a PNG, without a display.
+    #[cfg(feature = "render")]
+    Render(RenderArgs),
+}
+
+#[cfg(feature = "render")]
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// The mesh file.
+    pub file: PathBuf,
+    /// Where to write the PNG.
+    #[arg(long, value_name = "PNG")]
+    pub out: PathBuf,
+    /// flat, gouraud or phong (per-fragment, mean value coordinates over each polygon).
+    #[arg(long, default_value = "phong", value_parser = parse_from_str::<crate::render::Shading>)]
+    pub shading: crate::render::Shading,
+    /// class, face-curvature, vertex-curvature or plain.
+    #[arg(long, default_value = "class", value_parser = parse_from_str::<crate::render::ColourMode>)]
+    pub color: crate::render::ColourMode,
+    /// Picture size.
+    #[arg(long, default_value = "1280x960", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Camera angle about the vertical axis, degrees.
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
+    pub azimuth: f32,
+    /// Camera angle above the horizontal plane, degrees (−90 to 90).
+    #[arg(long, default_value_t = 25.0, allow_negative_numbers = true, value_parser = parse_elevation)]
+    pub elevation: f32,
+    /// Draw the polygon edges.
+    #[arg(long)]
+    pub wireframe: bool,
+    /// Colour the wireframe's edges by the sign of their curvature.
+    #[arg(long)]
+    pub edge_signs: bool,
+    /// Half-range of the colour map (default: the 95th percentile of |value|).
+    #[arg(long, value_parser = parse_positive)]
+    pub range: Option<f64>,
+    /// Vertex normal method.
+    #[arg(long, default_value = "mvc", value_parser = parse_normals)]
+    pub normals: NormalMethod,
+    /// Edge curvature that drives the classes.
+    #[arg(long, default_value = "paper", value_parser = parse_curvature)]
+    pub curvature: CurvatureMethod,
+    /// Threshold τ ≥ 0.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_tau)]
+    pub tau: f64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -87,6 +133,38 @@ pub struct ValidateArgs {
     /// Print JSON instead of the Markdown table.
     #[arg(long)]
     pub json: bool,
+}
+
+#[cfg(feature = "render")]
+fn parse_from_str<T: std::str::FromStr<Err = String>>(s: &str) -> Result<T, String> {
+    s.parse()
+}
+
+#[cfg(feature = "render")]
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let err = || format!("'{s}' is not a size like 1280x960");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
+    let (w, h) = (w.parse::<u32>().map_err(|_| err())?, h.parse::<u32>().map_err(|_| err())?);
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("'{s}': width and height must be between 1 and 16384"));
+    }
+    Ok((w, h))
+}
+
+#[cfg(feature = "render")]
+fn parse_elevation(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(x) if (-90.0..=90.0).contains(&x) => Ok(x),
+        _ => Err(format!("'{s}' is not an angle between -90 and 90")),
+    }
+}
+
+#[cfg(feature = "render")]
+fn parse_positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        _ => Err(format!("'{s}' is not a finite number > 0")),
+    }
 }
 
 fn parse_normals(s: &str) -> Result<NormalMethod, String> {

@@ -12,6 +12,8 @@ pub mod io;
 pub mod mesh;
 pub mod numeric;
 pub mod pipeline;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod shapes;
 pub mod tables;
 pub mod validate;

@@ -21,6 +21,8 @@ fn main() -> ExitCode {
         Some(Command::Analyze(args)) => analyze(&args),
         Some(Command::Generate(args)) => generate(&args),
         Some(Command::Validate(args)) => run_validate(&args),
+        #[cfg(feature = "render")]
+        Some(Command::Render(args)) => render(&args),
         None => Cli::command()
             .print_long_help()
             .map_err(|e| Failure(e.to_string())),
@@ -101,4 +103,76 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
         validate::markdown(&rows)
     };
     print_stdout(&out)
+}
+
+#[cfg(feature = "render")]
+fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
+    use meshseg::render::{self, Camera, ColourMode, DrawSettings, EdgeColouring, Offscreen};
+
+    let settings = Settings {
+        normals: args.normals,
+        curvature: args.curvature,
+    };
+    let doc =
+        Document::open(&args.file, settings, args.tau).map_err(|e| Failure(e.to_string()))?;
+    let fail = |e: render::RenderError| Failure(e.to_string());
+    let gpu = render::Gpu::headless().map_err(fail)?;
+    let renderer = render::Renderer::new(
+        &gpu.device,
+        Offscreen::FORMAT,
+        gpu.msaa_samples(Offscreen::FORMAT),
+    );
+    let scene = render::Scene::new(
+        &gpu.device,
+        &renderer,
+        &doc.loaded.mesh,
+        &doc.topology,
+        &doc.analysis,
+    );
+    let a = &doc.analysis;
+    let values = match args.color {
+        ColourMode::VertexCurvature => &a.sectional.paper.mean,
+        _ => &a.face_curvature,
+    };
+    scene.set_face_values(
+        &gpu.queue,
+        &scene.face_values(args.color, &doc.segmentation.classes, &a.face_curvature),
+    );
+    let draw = DrawSettings {
+        shading: args.shading,
+        colour: args.color,
+        range: args
+            .range
+            .or_else(|| render::colormap::robust_range(values))
+            .unwrap_or(1.0),
+        wireframe: args.wireframe || args.edge_signs,
+        edge_colouring: if args.edge_signs {
+            EdgeColouring::Sign
+        } else {
+            EdgeColouring::Plain
+        },
+        ..DrawSettings::default()
+    };
+    let (w, h) = args.size;
+    let target = Offscreen::new(&gpu, w, h, renderer.sample_count()).map_err(fail)?;
+    let (lo, hi) = scene.bounds();
+    let mut camera = Camera::fit(lo, hi);
+    camera.azimuth = args.azimuth;
+    camera.elevation = args.elevation;
+    camera.frame_for_aspect(lo, hi, target.aspect());
+    let image = target
+        .render(&gpu, &renderer, &scene, &camera, &draw)
+        .map_err(fail)?;
+    image
+        .write_png(&args.out)
+        .map_err(|e| Failure(format!("{}: {e}", args.out.display())))?;
+    eprintln!(
+        "wrote {} ({w}x{h}, {} shading, {} colours, {} on {:?})",
+        args.out.display(),
+        args.shading,
+        args.color,
+        gpu.info.name,
+        gpu.info.backend
+    );
+    Ok(())
 }

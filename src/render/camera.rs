@@ -1,0 +1,223 @@
+//! A turntable orbit camera: it circles a target at a distance, with the world's +Y up.
+//! Azimuth turns about the up axis, elevation tilts toward it.
+
+use glam::{Mat4, Vec3};
+
+/// Named view directions, as CAD tools and viewers offer them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViewAngle {
+    Front,
+    Back,
+    Left,
+    Right,
+    Top,
+    Bottom,
+    /// The default three-quarter view.
+    Iso,
+}
+
+impl ViewAngle {
+    pub const ALL: [ViewAngle; 7] = [
+        ViewAngle::Front,
+        ViewAngle::Back,
+        ViewAngle::Left,
+        ViewAngle::Right,
+        ViewAngle::Top,
+        ViewAngle::Bottom,
+        ViewAngle::Iso,
+    ];
+
+    /// Azimuth and elevation in degrees.
+    pub fn angles(self) -> (f32, f32) {
+        match self {
+            ViewAngle::Front => (0.0, 0.0),
+            ViewAngle::Back => (180.0, 0.0),
+            ViewAngle::Left => (-90.0, 0.0),
+            ViewAngle::Right => (90.0, 0.0),
+            ViewAngle::Top => (0.0, 90.0),
+            ViewAngle::Bottom => (0.0, -90.0),
+            ViewAngle::Iso => (35.0, 25.0),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewAngle::Front => "front",
+            ViewAngle::Back => "back",
+            ViewAngle::Left => "left",
+            ViewAngle::Right => "right",
+            ViewAngle::Top => "top",
+            ViewAngle::Bottom => "bottom",
+            ViewAngle::Iso => "iso",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub target: Vec3,
+    pub distance: f32,
+    /// Degrees about +Y; 0 looks along −Z (from +Z toward the target).
+    pub azimuth: f32,
+    /// Degrees above the horizontal plane, clamped to ±90.
+    pub elevation: f32,
+    /// Vertical field of view in degrees.
+    pub fov_y: f32,
+    /// Radius of the scene's bounding sphere, for the clip planes.
+    pub scene_radius: f32,
+}
+
+impl Camera {
+    /// A camera that frames the bounding box `[lo, hi]` from the three-quarter view.
+    pub fn fit(lo: Vec3, hi: Vec3) -> Camera {
+        let mut c = Camera {
+            target: Vec3::ZERO,
+            distance: 1.0,
+            azimuth: 0.0,
+            elevation: 0.0,
+            fov_y: 35.0,
+            scene_radius: 1.0,
+        };
+        c.set_view(ViewAngle::Iso);
+        c.frame(lo, hi);
+        c
+    }
+
+    /// Keeps the direction and frames the box: its bounding sphere fits the narrower of the two
+    /// fields of view at the given aspect ratio (width / height) with a small margin.
+    pub fn frame(&mut self, lo: Vec3, hi: Vec3) {
+        let radius = (0.5 * (hi - lo).length()).max(1e-12);
+        self.target = 0.5 * (lo + hi);
+        self.scene_radius = radius;
+        let half = (0.5 * self.fov_y).to_radians();
+        self.distance = 1.08 * radius / half.sin();
+    }
+
+    /// Like [`Camera::frame`], for a viewport narrower than it is tall as well.
+    pub fn frame_for_aspect(&mut self, lo: Vec3, hi: Vec3, aspect: f32) {
+        self.frame(lo, hi);
+        if aspect < 1.0 {
+            let half_x = ((0.5 * self.fov_y).to_radians().tan() * aspect).atan();
+            self.distance = 1.08 * self.scene_radius / half_x.sin();
+        }
+    }
+
+    pub fn set_view(&mut self, view: ViewAngle) {
+        (self.azimuth, self.elevation) = view.angles();
+    }
+
+    /// Unit vector from the target toward the eye.
+    pub fn direction(&self) -> Vec3 {
+        let (az, el) = (self.azimuth.to_radians(), self.elevation.to_radians());
+        Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos())
+    }
+
+    pub fn eye(&self) -> Vec3 {
+        self.target + self.distance * self.direction()
+    }
+
+    /// The up vector of the view, kept well-defined when looking straight up or down.
+    fn up(&self) -> Vec3 {
+        let (az, el) = (self.azimuth.to_radians(), self.elevation.to_radians());
+        // The derivative of `direction` with respect to elevation.
+        Vec3::new(-el.sin() * az.sin(), el.cos(), -el.sin() * az.cos())
+    }
+
+    pub fn view(&self) -> Mat4 {
+        glam::camera::rh::view::look_at_mat4(self.eye(), self.target, self.up())
+    }
+
+    /// Perspective with depth in [0, 1], near and far planes around the scene's sphere.
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        let near = (self.distance - 1.5 * self.scene_radius).max(self.distance * 1e-3);
+        let far = self.distance + 1.5 * self.scene_radius;
+        // wgpu's clip space is DirectX's: y up, depth in [0, 1].
+        glam::camera::rh::proj::directx::perspective(self.fov_y.to_radians(), aspect.max(1e-6), near, far)
+    }
+
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        self.projection(aspect) * self.view()
+    }
+
+    /// Turns the camera by a drag of `(dx, dy)` degrees.
+    pub fn orbit(&mut self, dx: f32, dy: f32) {
+        self.azimuth = (self.azimuth - dx).rem_euclid(360.0);
+        self.elevation = (self.elevation + dy).clamp(-90.0, 90.0);
+    }
+
+    /// Moves the target in the view plane by a fraction of the visible height.
+    pub fn pan(&mut self, dx: f32, dy: f32) {
+        let right = self.up().cross(self.direction()).normalize_or_zero();
+        let height = 2.0 * self.distance * (0.5 * self.fov_y).to_radians().tan();
+        self.target += height * (-dx * right + dy * self.up());
+    }
+
+    /// Zooms by `factor` (< 1 closer) toward the world point `toward` (the point under the
+    /// cursor), so that point stays where it is on screen.
+    pub fn zoom(&mut self, factor: f32, toward: Option<Vec3>) {
+        let factor = factor.clamp(0.05, 20.0);
+        if let Some(p) = toward {
+            self.target = p + (self.target - p) * factor;
+        }
+        self.distance = (self.distance * factor).max(self.scene_radius * 1e-4);
+    }
+
+    /// Projects a world point to pixel coordinates (origin top left) in a `width × height` view.
+    pub fn project(&self, p: Vec3, width: u32, height: u32) -> Option<(f32, f32)> {
+        let clip = self.view_proj(width as f32 / height as f32) * p.extend(1.0);
+        if clip.w <= 0.0 {
+            return None;
+        }
+        let ndc = clip.truncate() / clip.w;
+        Some((
+            (ndc.x * 0.5 + 0.5) * width as f32,
+            (0.5 - ndc.y * 0.5) * height as f32,
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fitted_box_projects_inside_the_view() {
+        let (lo, hi) = (Vec3::new(-1.0, -2.0, -0.5), Vec3::new(3.0, 1.0, 0.5));
+        for view in ViewAngle::ALL {
+            let mut c = Camera::fit(lo, hi);
+            c.set_view(view);
+            for i in 0..8 {
+                let p = Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                );
+                let (x, y) = c.project(p, 400, 300).expect("in front");
+                assert!((0.0..400.0).contains(&x) && (0.0..300.0).contains(&y), "{view:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn front_view_looks_down_minus_z_with_y_up() {
+        let mut c = Camera::fit(Vec3::splat(-1.0), Vec3::splat(1.0));
+        c.set_view(ViewAngle::Front);
+        assert!(c.direction().distance(Vec3::Z) < 1e-6);
+        let (_, y_top) = c.project(Vec3::new(0.0, 0.9, 0.0), 100, 100).expect("visible");
+        let (x_right, _) = c.project(Vec3::new(0.9, 0.0, 0.0), 100, 100).expect("visible");
+        assert!(y_top < 50.0 && x_right > 50.0);
+        c.set_view(ViewAngle::Top);
+        assert!(c.direction().distance(Vec3::Y) < 1e-6);
+        assert!(c.view().is_finite());
+    }
+
+    #[test]
+    fn zoom_toward_a_point_keeps_it_on_screen() {
+        let mut c = Camera::fit(Vec3::splat(-1.0), Vec3::splat(1.0));
+        let p = Vec3::new(0.5, 0.3, 0.2);
+        let before = c.project(p, 200, 200).expect("visible");
+        c.zoom(0.5, Some(p));
+        let after = c.project(p, 200, 200).expect("visible");
+        assert!((before.0 - after.0).abs() < 0.01 && (before.1 - after.1).abs() < 0.01);
+    }
+}

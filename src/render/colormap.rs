@@ -1,0 +1,81 @@
+//! Colours: the class palette and the diverging map for signed values, with the range it is
+//! drawn over. The shader carries the same stops (`shaders/mesh.wgsl`, `diverging`).
+
+use crate::analysis::{Class, Scalars};
+
+/// The diverging map's stops in sRGB, from −range (red, concave) to +range (blue, convex).
+pub const DIVERGING_STOPS: [[f32; 3]; 5] = [
+    [0.70, 0.09, 0.17],
+    [0.94, 0.55, 0.40],
+    [0.95, 0.95, 0.95],
+    [0.42, 0.66, 0.82],
+    [0.13, 0.35, 0.67],
+];
+
+/// The colour of `value` on the diverging map over `[-range, range]`, in sRGB.
+pub fn diverging(value: f64, range: f64) -> [f32; 3] {
+    let t = if range > 0.0 { (value / range).clamp(-1.0, 1.0) } else { 0.0 } as f32;
+    let x = t * 2.0 + 2.0;
+    let i = (x.floor() as usize).min(3);
+    let f = x - i as f32;
+    let (a, b) = (DIVERGING_STOPS[i], DIVERGING_STOPS[i + 1]);
+    std::array::from_fn(|k| a[k] + (b[k] - a[k]) * f)
+}
+
+/// The default half-range of the map: the 95th percentile of `|value|` over the defined values,
+/// so a few extreme values do not wash the rest out. `None` if nothing is defined or all is zero.
+pub fn robust_range(values: &Scalars) -> Option<f64> {
+    let mut abs: Vec<f64> = values.defined().map(f64::abs).collect();
+    if abs.is_empty() {
+        return None;
+    }
+    let k = ((abs.len() - 1) as f64 * 0.95).round() as usize;
+    let (_, x, _) = abs.select_nth_unstable_by(k, f64::total_cmp);
+    let x = *x;
+    if x > 0.0 {
+        return Some(x);
+    }
+    let max = abs.iter().copied().fold(0.0, f64::max);
+    (max > 0.0).then_some(max)
+}
+
+/// A class's colour in sRGB, 0..1.
+pub fn class_colour(class: Class) -> [f32; 3] {
+    class.colour().map(|c| c as f32 / 255.0)
+}
+
+/// sRGB to linear, as the render target expects its inputs (the approximation the shader uses).
+pub fn to_linear(c: [f32; 3]) -> [f32; 3] {
+    c.map(|x| x.powf(2.2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn map_ends_and_middle() {
+        assert_eq!(diverging(-5.0, 1.0), DIVERGING_STOPS[0]);
+        assert_eq!(diverging(0.0, 1.0), DIVERGING_STOPS[2]);
+        assert_eq!(diverging(2.0, 2.0), DIVERGING_STOPS[4]);
+        let mid = diverging(0.25, 1.0);
+        for k in 0..3 {
+            let expected = 0.5 * (DIVERGING_STOPS[2][k] + DIVERGING_STOPS[3][k]);
+            assert!((mid[k] - expected).abs() < 1e-6);
+        }
+        // Positive (convex) is blue, negative (concave) red.
+        let (p, n) = (diverging(1.0, 1.0), diverging(-1.0, 1.0));
+        assert!(p[2] > p[0] && n[0] > n[2]);
+    }
+
+    #[test]
+    fn robust_range_ignores_outliers() {
+        let mut v: Vec<f64> = (0..100).map(|i| (i as f64 - 50.0) / 50.0).collect();
+        v.push(1e9);
+        v.push(f64::NAN);
+        let r = robust_range(&Scalars::from_raw(v)).expect("defined");
+        assert!((0.85..=1.0).contains(&r), "{r}");
+        assert_eq!(robust_range(&Scalars::from_raw(vec![f64::NAN])), None);
+        assert_eq!(robust_range(&Scalars::from_raw(vec![0.0, 0.0, 3.0])), Some(3.0));
+    }
+}

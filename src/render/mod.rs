@@ -1,0 +1,161 @@
+//! The wgpu renderer, shared by the viewer and `meshseg render`: faces in class colours or a
+//! colour map, flat / Gouraud / MVC-Phong shading, wireframe, a highlighted face, and a face-id
+//! target for picking. It knows nothing of egui: it draws into its own offscreen targets
+//! ([`Offscreen`]) or into any render pass with matching formats ([`Renderer::paint`]).
+
+pub mod camera;
+pub mod colormap;
+pub mod gpu;
+pub mod offscreen;
+pub mod renderer;
+pub mod scene;
+
+use std::fmt;
+use std::str::FromStr;
+
+pub use camera::{Camera, ViewAngle};
+pub use gpu::Gpu;
+pub use offscreen::{Image, Offscreen};
+pub use renderer::Renderer;
+pub use scene::Scene;
+
+use crate::mesh::FaceId;
+
+/// How faces are lit (method.md §8).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Shading {
+    /// One normal per face.
+    Flat,
+    /// Lighting at the vertices, interpolated.
+    Gouraud,
+    /// Per fragment, the normal interpolated with mean value coordinates over the face's own
+    /// polygon (Phong shading on triangles).
+    #[default]
+    Phong,
+}
+
+/// What colours the faces.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[repr(u32)]
+pub enum ColourMode {
+    /// The segmentation class, in the paper's colours.
+    #[default]
+    Class = 0,
+    /// Face curvature on the diverging map.
+    FaceCurvature = 1,
+    /// Vertex mean sectional curvature on the diverging map, interpolated across faces.
+    VertexCurvature = 2,
+    /// One material colour.
+    Plain = 3,
+}
+
+/// How the wireframe's edges are coloured.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum EdgeColouring {
+    /// All dark.
+    #[default]
+    Plain,
+    /// By the sign of their cross curvature: blue convex, red concave, grey flat or undefined.
+    Sign,
+}
+
+/// Blinn-Phong coefficients.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lighting {
+    pub ambient: f32,
+    pub diffuse: f32,
+    pub specular: f32,
+    pub shininess: f32,
+}
+
+impl Default for Lighting {
+    fn default() -> Self {
+        Lighting {
+            ambient: 0.25,
+            diffuse: 0.75,
+            specular: 0.25,
+            shininess: 48.0,
+        }
+    }
+}
+
+/// Everything about a frame that is not geometry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawSettings {
+    pub shading: Shading,
+    pub colour: ColourMode,
+    pub lighting: Lighting,
+    /// Half-range of the colour map, in the mesh's curvature units (values at ±range reach the
+    /// map's ends).
+    pub range: f64,
+    pub plain_colour: [f32; 3],
+    pub wireframe: bool,
+    pub edge_colouring: EdgeColouring,
+    pub highlight: Option<FaceId>,
+    /// sRGB background.
+    pub background: [f32; 3],
+}
+
+impl Default for DrawSettings {
+    fn default() -> Self {
+        DrawSettings {
+            shading: Shading::Phong,
+            colour: ColourMode::Class,
+            lighting: Lighting::default(),
+            range: 1.0,
+            plain_colour: [0.8, 0.78, 0.72],
+            wireframe: false,
+            edge_colouring: EdgeColouring::Plain,
+            highlight: None,
+            background: [0.16, 0.17, 0.19],
+        }
+    }
+}
+
+/// Why nothing could be drawn.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum RenderError {
+    #[error(
+        "no GPU adapter found ({0}); on Linux, Mesa's software renderers work: \
+         install mesa-vulkan-drivers (lavapipe) or libegl-mesa0 (llvmpipe)"
+    )]
+    NoAdapter(String),
+    #[error("the GPU device could not be created: {0}")]
+    Device(String),
+    #[error("reading the picture back from the GPU failed: {0}")]
+    Readback(String),
+    #[error("the picture size {0}x{1} is not between 1x1 and the adapter's limit {2}")]
+    Size(u32, u32, u32),
+}
+
+macro_rules! named {
+    ($t:ty, $what:literal, $($v:path => $n:literal),+) => {
+        impl $t {
+            pub fn name(self) -> &'static str {
+                match self { $($v => $n),+ }
+            }
+        }
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+        impl FromStr for $t {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                $(if s == $n { return Ok($v); })+
+                Err(format!(concat!("unknown ", $what, " '{}' ({})"), s, [$($n),+].join(", ")))
+            }
+        }
+    };
+}
+
+named!(Shading, "shading", Shading::Flat => "flat", Shading::Gouraud => "gouraud", Shading::Phong => "phong");
+named!(
+    ColourMode,
+    "colour mode",
+    ColourMode::Class => "class",
+    ColourMode::FaceCurvature => "face-curvature",
+    ColourMode::VertexCurvature => "vertex-curvature",
+    ColourMode::Plain => "plain"
+);

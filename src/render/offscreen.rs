@@ -1,0 +1,252 @@
+//! Offscreen targets: a multisampled colour target resolved into an sRGB texture, a depth
+//! buffer, and the face-id target, with read-back into memory and PNG output.
+
+use std::path::Path;
+
+use super::renderer::{DEPTH_FORMAT, ID_FORMAT};
+use super::{Camera, DrawSettings, Gpu, RenderError, Renderer, Scene};
+
+/// An 8-bit sRGB RGBA picture, rows top to bottom.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+impl Image {
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        [self.rgba[i], self.rgba[i + 1], self.rgba[i + 2], self.rgba[i + 3]]
+    }
+
+    /// Writes the picture as a PNG file.
+    pub fn write_png(&self, path: &Path) -> std::io::Result<()> {
+        let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+        let mut enc = png::Encoder::new(file, self.width, self.height);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let mut w = enc.write_header().map_err(std::io::Error::other)?;
+        w.write_image_data(&self.rgba).map_err(std::io::Error::other)?;
+        w.finish().map_err(std::io::Error::other)
+    }
+}
+
+/// Render targets of one size.
+pub struct Offscreen {
+    pub width: u32,
+    pub height: u32,
+    samples: u32,
+    msaa: Option<wgpu::TextureView>,
+    resolve: wgpu::Texture,
+    resolve_view: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    ids: wgpu::Texture,
+    ids_view: wgpu::TextureView,
+    ids_depth: wgpu::TextureView,
+}
+
+fn texture(
+    device: &wgpu::Device,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+    samples: u32,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("offscreen"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: samples,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+impl Offscreen {
+    /// The colour format of the resolved picture.
+    pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+    /// Targets of `width × height` for a renderer made with `samples` samples.
+    pub fn new(gpu: &Gpu, width: u32, height: u32, samples: u32) -> Result<Offscreen, RenderError> {
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(RenderError::Size(width, height, max));
+        }
+        let device = &gpu.device;
+        let size = (width, height);
+        let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let copy = wgpu::TextureUsages::COPY_SRC | attach;
+        let msaa = (samples > 1)
+            .then(|| texture(device, size, Self::FORMAT, samples, attach).create_view(&Default::default()));
+        let resolve = texture(device, size, Self::FORMAT, 1, copy);
+        let ids = texture(device, size, ID_FORMAT, 1, copy);
+        Ok(Offscreen {
+            width,
+            height,
+            samples,
+            msaa,
+            resolve_view: resolve.create_view(&Default::default()),
+            resolve,
+            depth: texture(device, size, DEPTH_FORMAT, samples, attach).create_view(&Default::default()),
+            ids_view: ids.create_view(&Default::default()),
+            ids,
+            ids_depth: texture(device, size, DEPTH_FORMAT, 1, attach).create_view(&Default::default()),
+        })
+    }
+
+    pub fn aspect(&self) -> f32 {
+        self.width as f32 / self.height as f32
+    }
+
+    /// Draws `scene` and reads the picture back.
+    pub fn render(
+        &self,
+        gpu: &Gpu,
+        renderer: &Renderer,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &DrawSettings,
+    ) -> Result<Image, RenderError> {
+        renderer.prepare(&gpu.queue, scene, camera, settings, self.aspect());
+        let mut enc = gpu.device.create_command_encoder(&Default::default());
+        {
+            let [r, g, b] = super::colormap::to_linear(settings.background);
+            let (view, resolve_target) = match &self.msaa {
+                Some(msaa) => (msaa, Some(&self.resolve_view)),
+                None => (&self.resolve_view, None),
+            };
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("colour"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: r as f64,
+                            g: g as f64,
+                            b: b as f64,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(depth_attachment(&self.depth)),
+                ..Default::default()
+            });
+            renderer.paint(&mut pass, scene, settings);
+        }
+        let words = self.read(gpu, enc, &self.resolve)?;
+        Ok(Image {
+            width: self.width,
+            height: self.height,
+            rgba: words,
+        })
+    }
+
+    /// Draws the face-id target and reads it back: per pixel, row by row, the face index, or
+    /// `None` where no face is.
+    pub fn render_ids(
+        &self,
+        gpu: &Gpu,
+        renderer: &Renderer,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &DrawSettings,
+    ) -> Result<Vec<Option<u32>>, RenderError> {
+        renderer.prepare(&gpu.queue, scene, camera, settings, self.aspect());
+        let mut enc = gpu.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("face ids"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.ids_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(depth_attachment(&self.ids_depth)),
+                ..Default::default()
+            });
+            renderer.paint_ids(&mut pass, scene);
+        }
+        let bytes = self.read(gpu, enc, &self.ids)?;
+        Ok(bytes
+            .chunks_exact(4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]).checked_sub(1))
+            .collect())
+    }
+
+    /// The number of samples the colour target has.
+    pub fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    /// Finishes `enc` with a copy of `tex` (4 bytes a texel) into a buffer and maps it.
+    fn read(&self, gpu: &Gpu, mut enc: wgpu::CommandEncoder, tex: &wgpu::Texture) -> Result<Vec<u8>, RenderError> {
+        let row = 4 * self.width;
+        let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("read-back"),
+            size: padded as u64 * self.height as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        enc.copy_texture_to_buffer(
+            tex.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(self.height),
+                },
+            },
+            tex.size(),
+        );
+        gpu.queue.submit([enc.finish()]);
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mut out = Vec::with_capacity((row * self.height) as usize);
+        for y in 0..self.height as usize {
+            out.extend_from_slice(&data[y * padded as usize..y * padded as usize + row as usize]);
+        }
+        drop(data);
+        buffer.unmap();
+        Ok(out)
+    }
+}
+
+fn depth_attachment(view: &wgpu::TextureView) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+    wgpu::RenderPassDepthStencilAttachment {
+        view,
+        depth_ops: Some(wgpu::Operations {
+            load: wgpu::LoadOp::Clear(1.0),
+            store: wgpu::StoreOp::Store,
+        }),
+        stencil_ops: None,
+    }
+}

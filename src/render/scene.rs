@@ -1,0 +1,285 @@
+//! A mesh on the GPU: storage buffers the shaders pull vertices from, uploaded once. A new
+//! threshold or colour mode rewrites only the per-face values (4 bytes a face).
+//!
+//! Positions are stored centred and scaled to unit size, so f32 keeps its precision for meshes
+//! far from the origin and its range for tiny or huge ones; curvature values are stored in the
+//! same units (multiplied by the size).
+
+use glam::{DVec3, Vec3};
+use wgpu::util::DeviceExt;
+
+use super::{ColourMode, Renderer};
+use crate::analysis::{Analysis, Class, Scalars};
+use crate::mesh::{EdgeId, FaceId, Mesh, Topology};
+
+/// The bit pattern the shaders read as undefined.
+pub const UNDEFINED: u32 = 0x7fc0_0000;
+
+/// f32 bits of `x` (already in scene units), [`UNDEFINED`] for `None`.
+fn bits(x: Option<f64>) -> u32 {
+    match x {
+        Some(x) if x.is_finite() => (x as f32).to_bits(),
+        _ => UNDEFINED,
+    }
+}
+
+/// A mesh's GPU buffers and the bind groups the renderer's pipelines use with them.
+pub struct Scene {
+    verts: wgpu::Buffer,
+    face_values: wgpu::Buffer,
+    edges: wgpu::Buffer,
+    highlight: wgpu::Buffer,
+    pub(super) mesh_group: wgpu::BindGroup,
+    pub(super) wire_group: wgpu::BindGroup,
+    pub(super) highlight_group: wgpu::BindGroup,
+    pub(super) triangle_count: u32,
+    pub(super) edge_count: u32,
+    pub(super) highlight_count: u32,
+    highlight_capacity: usize,
+    face_count: usize,
+    /// Scene space = (world − origin) / size.
+    origin: DVec3,
+    size: f64,
+    bounds: (Vec3, Vec3),
+    bytes: u64,
+}
+
+/// Splits every face into triangles for rasterisation only: a fan for convex polygons, ear
+/// clipping in the face's plane otherwise. Each triangle is `[v0, v1, v2, face]`.
+pub fn triangulate(mesh: &Mesh, face_normals: impl Fn(FaceId) -> DVec3) -> Vec<u32> {
+    let mut out = Vec::with_capacity(4 * (mesh.corner_count() - 2 * mesh.face_count()));
+    for (f, poly) in mesh.faces().enumerate() {
+        let face = f as u32;
+        if poly.len() == 3 {
+            out.extend_from_slice(&[poly[0], poly[1], poly[2], face]);
+            continue;
+        }
+        let n = face_normals(FaceId(face));
+        let p: Vec<DVec3> = poly.iter().map(|&v| mesh.position(crate::mesh::VertexId(v))).collect();
+        let convex = (0..p.len()).all(|i| {
+            let (a, b, c) = (p[i], p[(i + 1) % p.len()], p[(i + 2) % p.len()]);
+            (b - a).cross(c - b).dot(n) >= 0.0
+        });
+        if convex || n == DVec3::ZERO {
+            for i in 1..poly.len() - 1 {
+                out.extend_from_slice(&[poly[0], poly[i], poly[i + 1], face]);
+            }
+        } else {
+            ear_clip(poly, &p, n, face, &mut out);
+        }
+    }
+    out
+}
+
+/// Ear clipping of a simple polygon with normal `n`; falls back to a fan if no ear is found
+/// (a self-intersecting polygon).
+fn ear_clip(poly: &[u32], p: &[DVec3], n: DVec3, face: u32, out: &mut Vec<u32>) {
+    let mut idx: Vec<usize> = (0..poly.len()).collect();
+    let area = |a: DVec3, b: DVec3, c: DVec3| (b - a).cross(c - a).dot(n);
+    while idx.len() > 3 {
+        let k = idx.len();
+        let ear = (0..k).find(|&i| {
+            let (a, b, c) = (p[idx[(i + k - 1) % k]], p[idx[i]], p[idx[(i + 1) % k]]);
+            area(a, b, c) > 0.0
+                && idx.iter().all(|&j| {
+                    let q = p[j];
+                    q == a
+                        || q == b
+                        || q == c
+                        || !(area(a, b, q) >= 0.0 && area(b, c, q) >= 0.0 && area(c, a, q) >= 0.0)
+                })
+        });
+        let Some(i) = ear else { break };
+        out.extend_from_slice(&[
+            poly[idx[(i + k - 1) % k]],
+            poly[idx[i]],
+            poly[idx[(i + 1) % k]],
+            face,
+        ]);
+        idx.remove(i);
+    }
+    for i in 1..idx.len() - 1 {
+        out.extend_from_slice(&[poly[idx[0]], poly[idx[i]], poly[idx[i + 1]], face]);
+    }
+}
+
+fn storage(device: &wgpu::Device, label: &str, data: &[u32]) -> wgpu::Buffer {
+    // A binding may not be empty; one dummy word keeps tiny meshes valid.
+    let data: &[u32] = if data.is_empty() { &[0] } else { data };
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(data),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+    })
+}
+
+impl Scene {
+    /// Uploads `mesh` with the analysis' normals and values, edges coloured by `edge_curvature`.
+    pub fn new(
+        device: &wgpu::Device,
+        renderer: &Renderer,
+        mesh: &Mesh,
+        topo: &Topology,
+        analysis: &Analysis,
+    ) -> Scene {
+        let (lo, hi) = mesh.positions().iter().fold(
+            (DVec3::INFINITY, DVec3::NEG_INFINITY),
+            |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        );
+        let origin = 0.5 * lo + 0.5 * hi;
+        let extent = (hi - lo).max_element();
+        let size = if extent > 0.0 && extent.is_finite() { extent } else { 1.0 };
+        let to_scene = |p: DVec3| ((p - origin) / size).as_vec3();
+
+        let verts = vertex_words(mesh, analysis, origin, size);
+        let tris = triangulate(mesh, |f| analysis.faces.normal_or_zero(f));
+        let mut faces = Vec::with_capacity(5 * mesh.face_count());
+        for (f, w) in mesh.face_offsets().windows(2).enumerate() {
+            let n = analysis.faces.normal_or_zero(FaceId(f as u32)).as_vec3();
+            faces.extend_from_slice(&[n.x.to_bits(), n.y.to_bits(), n.z.to_bits(), w[0], w[1] - w[0]]);
+        }
+        let edges = edge_words(topo, analysis.edge_curvature(), size);
+        let max_arity = mesh.faces().map(<[u32]>::len).max().unwrap_or(3);
+
+        let verts_buf = storage(device, "verts", &verts);
+        let tris_buf = storage(device, "tris", &tris);
+        let faces_buf = storage(device, "faces", &faces);
+        let face_values = storage(device, "face values", &vec![0u32; mesh.face_count()]);
+        let corners_buf = storage(device, "corners", mesh.face_vertices());
+        let edges_buf = storage(device, "edges", &edges);
+        let highlight = storage(device, "highlight", &vec![0u32; 3 * max_arity]);
+
+        let mesh_group = renderer.mesh_bind_group(
+            device,
+            [&verts_buf, &tris_buf, &faces_buf, &face_values, &corners_buf],
+        );
+        let wire_group = renderer.lines_bind_group(device, &verts_buf, &edges_buf);
+        let highlight_group = renderer.lines_bind_group(device, &verts_buf, &highlight);
+        let bytes = [&verts_buf, &tris_buf, &faces_buf, &face_values, &corners_buf, &edges_buf, &highlight]
+            .iter()
+            .map(|b| b.size())
+            .sum();
+        let (slo, shi) = (to_scene(lo), to_scene(hi));
+        Scene {
+            verts: verts_buf,
+            face_values,
+            edges: edges_buf,
+            highlight,
+            mesh_group,
+            wire_group,
+            highlight_group,
+            triangle_count: (tris.len() / 4) as u32,
+            edge_count: topo.edge_count() as u32,
+            highlight_count: 0,
+            highlight_capacity: max_arity,
+            face_count: mesh.face_count(),
+            origin,
+            size,
+            bounds: (slo, shi),
+            bytes,
+        }
+    }
+
+    /// Rewrites the per-face colour data: class indices, or face curvatures for the colour map.
+    pub fn set_face_values(&self, queue: &wgpu::Queue, values: &[u32]) {
+        if values.len() == self.face_count {
+            queue.write_buffer(&self.face_values, 0, bytemuck::cast_slice(values));
+        }
+    }
+
+    /// The per-face words [`Scene::set_face_values`] takes for a colour mode.
+    pub fn face_values(&self, mode: ColourMode, classes: &[Class], face_curvature: &Scalars) -> Vec<u32> {
+        match mode {
+            ColourMode::Class => classes.iter().map(|&c| c as u32).collect(),
+            ColourMode::FaceCurvature => face_curvature.iter().map(|k| bits(k.map(|k| k * self.size))).collect(),
+            ColourMode::VertexCurvature | ColourMode::Plain => vec![0; self.face_count],
+        }
+    }
+
+    /// Rewrites the vertex normals and the vertex values (after a change of normal method).
+    pub fn set_vertices(&self, queue: &wgpu::Queue, mesh: &Mesh, analysis: &Analysis) {
+        let words = vertex_words(mesh, analysis, self.origin, self.size);
+        queue.write_buffer(&self.verts, 0, bytemuck::cast_slice(&words));
+    }
+
+    /// Rewrites the edges' curvature (after a change of edge-curvature method).
+    pub fn set_edge_values(&self, queue: &wgpu::Queue, topo: &Topology, kappa: &Scalars) {
+        queue.write_buffer(&self.edges, 0, bytemuck::cast_slice(&edge_words(topo, kappa, self.size)));
+    }
+
+    /// Highlights face `face` (its fill tinted, its edges coloured by sign), or nothing.
+    pub fn set_highlight(&mut self, queue: &wgpu::Queue, topo: &Topology, kappa: &Scalars, face: Option<FaceId>) {
+        self.highlight_count = 0;
+        let Some(f) = face.filter(|f| f.idx() < self.face_count) else {
+            return;
+        };
+        let mut words = Vec::new();
+        for h in topo.face_halfedges(f).take(self.highlight_capacity) {
+            let e = topo.edge(h);
+            let [a, b] = topo.edge_vertices(e);
+            words.extend_from_slice(&[a.0, b.0, bits(kappa.get(e.idx()).map(|k| k * self.size))]);
+        }
+        self.highlight_count = (words.len() / 3) as u32;
+        queue.write_buffer(&self.highlight, 0, bytemuck::cast_slice(&words));
+    }
+
+    /// The scene's bounding box in scene space (centred, unit size).
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        self.bounds
+    }
+
+    /// World coordinates of a scene-space point.
+    pub fn to_world(&self, p: Vec3) -> DVec3 {
+        p.as_dvec3() * self.size + self.origin
+    }
+
+    /// Scene-space coordinates of a world point.
+    pub fn to_scene(&self, p: DVec3) -> Vec3 {
+        ((p - self.origin) / self.size).as_vec3()
+    }
+
+    /// World units per scene unit; curvature in scene units is world curvature times this.
+    pub fn size(&self) -> f64 {
+        self.size
+    }
+
+    pub fn face_count(&self) -> usize {
+        self.face_count
+    }
+
+    /// GPU memory the mesh's buffers take, in bytes.
+    pub fn gpu_bytes(&self) -> u64 {
+        self.bytes
+    }
+}
+
+/// Position (scene space), normal and vertex mean curvature (scene units) per vertex.
+fn vertex_words(mesh: &Mesh, analysis: &Analysis, origin: DVec3, size: f64) -> Vec<u32> {
+    let mut out = Vec::with_capacity(7 * mesh.vertex_count());
+    for v in 0..mesh.vertex_count() {
+        let id = crate::mesh::VertexId(v as u32);
+        let p = ((mesh.position(id) - origin) / size).as_vec3();
+        let n = analysis.normals.get_or_zero(id).as_vec3();
+        let k = analysis.sectional.paper.mean.get(v).map(|k| k * size);
+        out.extend_from_slice(&[
+            p.x.to_bits(),
+            p.y.to_bits(),
+            p.z.to_bits(),
+            n.x.to_bits(),
+            n.y.to_bits(),
+            n.z.to_bits(),
+            bits(k),
+        ]);
+    }
+    out
+}
+
+/// `[v0, v1, κ bits]` per edge, κ in scene units.
+fn edge_words(topo: &Topology, kappa: &Scalars, size: f64) -> Vec<u32> {
+    let mut out = Vec::with_capacity(3 * topo.edge_count());
+    for e in 0..topo.edge_count() {
+        let [a, b] = topo.edge_vertices(EdgeId(e as u32));
+        out.extend_from_slice(&[a.0, b.0, bits(kappa.get(e).map(|k| k * size))]);
+    }
+    out
+}
