@@ -51,8 +51,11 @@ fn face_normal(f: u32) -> vec3<f32> {
     );
 }
 
+// The exact sRGB curve, as the CPU side uses it.
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    return pow(c, vec3<f32>(2.2));
+    let lo = c / 12.92;
+    let hi = pow((c + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
+    return select(hi, lo, c <= vec3<f32>(0.04045));
 }
 
 // A diverging map, red (negative, concave) through near-white to blue (positive, convex), so

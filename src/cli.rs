@@ -126,6 +126,9 @@ pub struct GenerateArgs {
     /// Seed of the jitter and noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Keep each grid cell as one quad instead of two triangles (the poles stay triangles).
+    #[arg(long)]
+    pub quads: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -144,9 +147,14 @@ fn parse_from_str<T: std::str::FromStr<Err = String>>(s: &str) -> Result<T, Stri
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let err = || format!("'{s}' is not a size like 1280x960");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
-    let (w, h) = (w.parse::<u32>().map_err(|_| err())?, h.parse::<u32>().map_err(|_| err())?);
+    let (w, h) = (
+        w.parse::<u32>().map_err(|_| err())?,
+        h.parse::<u32>().map_err(|_| err())?,
+    );
     if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!("'{s}': width and height must be between 1 and 16384"));
+        return Err(format!(
+            "'{s}': width and height must be between 1 and 16384"
+        ));
     }
     Ok((w, h))
 }

@@ -84,7 +84,10 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
         noise: args.noise,
         seed: args.seed,
     };
-    let mesh = shapes::generate(args.shape, &opts);
+    let mut mesh = shapes::generate(args.shape, &opts);
+    if args.quads {
+        mesh = shapes::pair_into_quads(&mesh);
+    }
     write_file(&args.out, |w| io::write_obj(&mesh, w))?;
     eprintln!(
         "wrote {} ({} vertices, {} faces)",
@@ -107,14 +110,13 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
 
 #[cfg(feature = "render")]
 fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
-    use meshseg::render::{self, Camera, ColourMode, DrawSettings, EdgeColouring, Offscreen};
+    use meshseg::render::{self, ColourMode, DrawSettings, EdgeColouring, Offscreen};
 
     let settings = Settings {
         normals: args.normals,
         curvature: args.curvature,
     };
-    let doc =
-        Document::open(&args.file, settings, args.tau).map_err(|e| Failure(e.to_string()))?;
+    let doc = Document::open(&args.file, settings, args.tau).map_err(|e| Failure(e.to_string()))?;
     let fail = |e: render::RenderError| Failure(e.to_string());
     let gpu = render::Gpu::headless().map_err(fail)?;
     let renderer = render::Renderer::new(
@@ -155,11 +157,9 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     };
     let (w, h) = args.size;
     let target = Offscreen::new(&gpu, w, h, renderer.sample_count()).map_err(fail)?;
-    let (lo, hi) = scene.bounds();
-    let mut camera = Camera::fit(lo, hi);
+    let mut camera = scene.fitted_camera(target.aspect());
     camera.azimuth = args.azimuth;
     camera.elevation = args.elevation;
-    camera.frame_for_aspect(lo, hi, target.aspect());
     let image = target
         .render(&gpu, &renderer, &scene, &camera, &draw)
         .map_err(fail)?;

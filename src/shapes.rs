@@ -430,6 +430,29 @@ pub fn generate(shape: Shape, opts: &GenerateOptions) -> Mesh {
         .expect("a generated grid has valid triangles, u32 indices and finite positions")
 }
 
+/// The same surface with each grid cell's two triangles joined back into one quad (the pole fans
+/// stay triangles): a quad-dominant test mesh. Consecutive faces `a b c` and `a c d` are joined
+/// into `a b c d`, which is how [`generate`] splits its cells.
+pub fn pair_into_quads(mesh: &Mesh) -> Mesh {
+    let tris: Vec<&[u32]> = mesh.faces().collect();
+    let mut faces: Vec<Vec<u32>> = Vec::with_capacity(tris.len() / 2 + 1);
+    let mut i = 0;
+    while i < tris.len() {
+        match (tris[i], tris.get(i + 1)) {
+            ([a, b, c], Some([a2, c2, d])) if a == a2 && c == c2 => {
+                faces.push(vec![*a, *b, *c, *d]);
+                i += 2;
+            }
+            (t, _) => {
+                faces.push(t.to_vec());
+                i += 1;
+            }
+        }
+    }
+    Mesh::from_polygons(mesh.positions().to_vec(), &faces)
+        .expect("joining two valid triangles along their diagonal gives a valid quad")
+}
+
 /// `x` clamped to `[0, max]`, with NaN read as 0 (no jitter or noise).
 fn clamp_amount(x: f64, max: f64) -> f64 {
     if x.is_nan() { 0.0 } else { x.clamp(0.0, max) }

@@ -250,3 +250,88 @@ fn validate_prints_the_table() {
     let rows: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     assert_eq!(rows.as_array().map(Vec::len), Some(24));
 }
+
+#[cfg(feature = "render")]
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).expect("PNG written");
+    assert_eq!(&bytes[1..4], b"PNG");
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    (be(16), be(20))
+}
+
+#[cfg(feature = "render")]
+#[test]
+fn render_writes_a_png() {
+    let torus = generate("torus", 2000, "render-torus.obj");
+    let out = temp("torus.png");
+    let run = meshseg(&[
+        "render",
+        s(&torus),
+        "--out",
+        s(&out),
+        "--size",
+        "320x200",
+        "--shading",
+        "flat",
+        "--color",
+        "face-curvature",
+        "--wireframe",
+        "--azimuth",
+        "-30",
+        "--elevation",
+        "60",
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    assert_eq!(png_size(&out), (320, 200));
+    // Defaults: 1280x960.
+    let out = temp("torus-default.png");
+    let run = meshseg(&["render", s(&torus), "--out", s(&out)]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    assert_eq!(png_size(&out), (1280, 960));
+}
+
+#[cfg(feature = "render")]
+#[test]
+fn render_usage_and_input_errors() {
+    let torus = generate("torus", 200, "render-usage.obj");
+    let out = temp("never.png");
+    for args in [
+        vec!["render", s(&torus), "--out", s(&out), "--size", "0x10"],
+        vec!["render", s(&torus), "--out", s(&out), "--size", "big"],
+        vec!["render", s(&torus), "--out", s(&out), "--shading", "toon"],
+        vec!["render", s(&torus), "--out", s(&out), "--color", "rainbow"],
+        vec!["render", s(&torus), "--out", s(&out), "--elevation", "120"],
+        vec!["render", s(&torus)],
+    ] {
+        let run = meshseg(&args);
+        assert_eq!(
+            run.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&run.stderr)
+        );
+    }
+    let missing = temp("missing.obj");
+    let run = meshseg(&["render", s(&missing), "--out", s(&out)]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(text(&run.stderr).contains("missing.obj"));
+}
+
+// With no adapter to be had (a backend this platform does not have), a clear error, not a panic.
+#[cfg(all(feature = "render", target_os = "linux"))]
+#[test]
+fn render_without_an_adapter_says_so() {
+    let torus = generate("torus", 200, "render-noadapter.obj");
+    let out = temp("noadapter.png");
+    let run = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(["render", s(&torus), "--out", s(&out)])
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .expect("runs");
+    assert_eq!(run.status.code(), Some(1), "{}", text(&run.stderr));
+    assert!(
+        text(&run.stderr).contains("no GPU adapter found"),
+        "{}",
+        text(&run.stderr)
+    );
+}

@@ -422,3 +422,23 @@ fn scales_to_a_million_faces() {
     assert!(mesh.face_count().abs_diff(1_000_000) <= 1000);
     assert_eq!(2 * mesh.vertex_count(), mesh.face_count());
 }
+
+#[test]
+fn quads_pair_the_grid_cells() {
+    for shape in [Shape::Torus, Shape::Sphere, Shape::Plane] {
+        let tri = generate(shape, &opts(2000, 0.0, 0.0, 1));
+        let quad = meshseg::shapes::pair_into_quads(&tri);
+        let arity: Vec<usize> = quad.faces().map(<[u32]>::len).collect();
+        let (n3, n4) = (
+            arity.iter().filter(|&&n| n == 3).count(),
+            arity.iter().filter(|&&n| n == 4).count(),
+        );
+        assert_eq!(n3 + 2 * n4, tri.face_count(), "{shape}");
+        assert_eq!(n3 + n4, arity.len());
+        // Only the pole fans stay triangles.
+        let expected_tris = if shape == Shape::Sphere { n3 } else { 0 };
+        assert_eq!(n3, expected_tris);
+        assert!(n4 * 2 > tri.face_count() * 9 / 10, "{shape}");
+        assert_eq!(quad.positions(), tri.positions());
+    }
+}

@@ -41,6 +41,11 @@ impl Scalars {
         Scalars(v)
     }
 
+    /// Values in which NaN and infinities mean undefined.
+    pub fn new(values: Vec<f64>) -> Scalars {
+        Scalars::from_raw(values)
+    }
+
     pub fn len(&self) -> usize {
         self.0.len()
     }

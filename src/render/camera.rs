@@ -68,38 +68,31 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// A camera that frames the bounding box `[lo, hi]` from the three-quarter view.
-    pub fn fit(lo: Vec3, hi: Vec3) -> Camera {
+    /// A camera that frames the sphere (`centre`, `radius`) from the three-quarter view in a
+    /// viewport of `aspect` = width / height.
+    pub fn fit(centre: Vec3, radius: f32, aspect: f32) -> Camera {
         let mut c = Camera {
-            target: Vec3::ZERO,
+            target: centre,
             distance: 1.0,
             azimuth: 0.0,
             elevation: 0.0,
-            fov_y: 35.0,
+            fov_y: 30.0,
             scene_radius: 1.0,
         };
         c.set_view(ViewAngle::Iso);
-        c.frame(lo, hi);
+        c.frame(centre, radius, aspect);
         c
     }
 
-    /// Keeps the direction and frames the box: its bounding sphere fits the narrower of the two
-    /// fields of view at the given aspect ratio (width / height) with a small margin.
-    pub fn frame(&mut self, lo: Vec3, hi: Vec3) {
-        let radius = (0.5 * (hi - lo).length()).max(1e-12);
-        self.target = 0.5 * (lo + hi);
+    /// Keeps the direction and frames the sphere: it fits the narrower of the two fields of
+    /// view with a small margin.
+    pub fn frame(&mut self, centre: Vec3, radius: f32, aspect: f32) {
+        let radius = radius.max(1e-12);
+        self.target = centre;
         self.scene_radius = radius;
-        let half = (0.5 * self.fov_y).to_radians();
-        self.distance = 1.08 * radius / half.sin();
-    }
-
-    /// Like [`Camera::frame`], for a viewport narrower than it is tall as well.
-    pub fn frame_for_aspect(&mut self, lo: Vec3, hi: Vec3, aspect: f32) {
-        self.frame(lo, hi);
-        if aspect < 1.0 {
-            let half_x = ((0.5 * self.fov_y).to_radians().tan() * aspect).atan();
-            self.distance = 1.08 * self.scene_radius / half_x.sin();
-        }
+        let half_y = (0.5 * self.fov_y).to_radians();
+        let half_x = (half_y.tan() * aspect.max(1e-6)).atan();
+        self.distance = 1.05 * radius / half_y.min(half_x).sin();
     }
 
     pub fn set_view(&mut self, view: ViewAngle) {
@@ -132,7 +125,12 @@ impl Camera {
         let near = (self.distance - 1.5 * self.scene_radius).max(self.distance * 1e-3);
         let far = self.distance + 1.5 * self.scene_radius;
         // wgpu's clip space is DirectX's: y up, depth in [0, 1].
-        glam::camera::rh::proj::directx::perspective(self.fov_y.to_radians(), aspect.max(1e-6), near, far)
+        glam::camera::rh::proj::directx::perspective(
+            self.fov_y.to_radians(),
+            aspect.max(1e-6),
+            near,
+            far,
+        )
     }
 
     pub fn view_proj(&self, aspect: f32) -> Mat4 {
@@ -184,7 +182,7 @@ mod tests {
     fn fitted_box_projects_inside_the_view() {
         let (lo, hi) = (Vec3::new(-1.0, -2.0, -0.5), Vec3::new(3.0, 1.0, 0.5));
         for view in ViewAngle::ALL {
-            let mut c = Camera::fit(lo, hi);
+            let mut c = Camera::fit(0.5 * (lo + hi), 0.5 * (hi - lo).length(), 4.0 / 3.0);
             c.set_view(view);
             for i in 0..8 {
                 let p = Vec3::new(
@@ -193,18 +191,25 @@ mod tests {
                     if i & 4 == 0 { lo.z } else { hi.z },
                 );
                 let (x, y) = c.project(p, 400, 300).expect("in front");
-                assert!((0.0..400.0).contains(&x) && (0.0..300.0).contains(&y), "{view:?}");
+                assert!(
+                    (0.0..400.0).contains(&x) && (0.0..300.0).contains(&y),
+                    "{view:?}"
+                );
             }
         }
     }
 
     #[test]
     fn front_view_looks_down_minus_z_with_y_up() {
-        let mut c = Camera::fit(Vec3::splat(-1.0), Vec3::splat(1.0));
+        let mut c = Camera::fit(Vec3::ZERO, 3f32.sqrt(), 1.0);
         c.set_view(ViewAngle::Front);
         assert!(c.direction().distance(Vec3::Z) < 1e-6);
-        let (_, y_top) = c.project(Vec3::new(0.0, 0.9, 0.0), 100, 100).expect("visible");
-        let (x_right, _) = c.project(Vec3::new(0.9, 0.0, 0.0), 100, 100).expect("visible");
+        let (_, y_top) = c
+            .project(Vec3::new(0.0, 0.9, 0.0), 100, 100)
+            .expect("visible");
+        let (x_right, _) = c
+            .project(Vec3::new(0.9, 0.0, 0.0), 100, 100)
+            .expect("visible");
         assert!(y_top < 50.0 && x_right > 50.0);
         c.set_view(ViewAngle::Top);
         assert!(c.direction().distance(Vec3::Y) < 1e-6);
@@ -213,7 +218,7 @@ mod tests {
 
     #[test]
     fn zoom_toward_a_point_keeps_it_on_screen() {
-        let mut c = Camera::fit(Vec3::splat(-1.0), Vec3::splat(1.0));
+        let mut c = Camera::fit(Vec3::ZERO, 3f32.sqrt(), 1.0);
         let p = Vec3::new(0.5, 0.3, 0.2);
         let before = c.project(p, 200, 200).expect("visible");
         c.zoom(0.5, Some(p));

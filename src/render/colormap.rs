@@ -14,7 +14,11 @@ pub const DIVERGING_STOPS: [[f32; 3]; 5] = [
 
 /// The colour of `value` on the diverging map over `[-range, range]`, in sRGB.
 pub fn diverging(value: f64, range: f64) -> [f32; 3] {
-    let t = if range > 0.0 { (value / range).clamp(-1.0, 1.0) } else { 0.0 } as f32;
+    let t = if range > 0.0 {
+        (value / range).clamp(-1.0, 1.0)
+    } else {
+        0.0
+    } as f32;
     let x = t * 2.0 + 2.0;
     let i = (x.floor() as usize).min(3);
     let f = x - i as f32;
@@ -44,9 +48,16 @@ pub fn class_colour(class: Class) -> [f32; 3] {
     class.colour().map(|c| c as f32 / 255.0)
 }
 
-/// sRGB to linear, as the render target expects its inputs (the approximation the shader uses).
+/// sRGB to linear, as the sRGB render target expects its inputs (the exact curve, so that an
+/// unlit colour comes back unchanged).
 pub fn to_linear(c: [f32; 3]) -> [f32; 3] {
-    c.map(|x| x.powf(2.2))
+    c.map(|x| {
+        if x <= 0.04045 {
+            x / 12.92
+        } else {
+            ((x + 0.055) / 1.055).powf(2.4)
+        }
+    })
 }
 
 #[cfg(test)]
@@ -76,6 +87,9 @@ mod tests {
         let r = robust_range(&Scalars::from_raw(v)).expect("defined");
         assert!((0.85..=1.0).contains(&r), "{r}");
         assert_eq!(robust_range(&Scalars::from_raw(vec![f64::NAN])), None);
-        assert_eq!(robust_range(&Scalars::from_raw(vec![0.0, 0.0, 3.0])), Some(3.0));
+        assert_eq!(
+            robust_range(&Scalars::from_raw(vec![0.0, 0.0, 3.0])),
+            Some(3.0)
+        );
     }
 }

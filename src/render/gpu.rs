@@ -15,7 +15,8 @@ impl Gpu {
     /// The first adapter any backend offers, software ones included (Mesa's lavapipe through
     /// Vulkan, llvmpipe through GL). `WGPU_BACKEND` (`vulkan`, `gl`, …) narrows the choice.
     pub fn headless() -> Result<Gpu, RenderError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,
@@ -43,7 +44,11 @@ impl Gpu {
     /// 4 where the adapter can multisample `format`, else 1.
     pub fn msaa_samples(&self, format: wgpu::TextureFormat) -> u32 {
         let flags = self.adapter.get_texture_format_features(format).flags;
-        if flags.sample_count_supported(4) { 4 } else { 1 }
+        if flags.sample_count_supported(4) {
+            4
+        } else {
+            1
+        }
     }
 }
 

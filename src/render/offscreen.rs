@@ -17,7 +17,12 @@ pub struct Image {
 impl Image {
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
         let i = 4 * (y as usize * self.width as usize + x as usize);
-        [self.rgba[i], self.rgba[i + 1], self.rgba[i + 2], self.rgba[i + 3]]
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
     }
 
     /// Writes the picture as a PNG file.
@@ -28,7 +33,8 @@ impl Image {
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
         let mut w = enc.write_header().map_err(std::io::Error::other)?;
-        w.write_image_data(&self.rgba).map_err(std::io::Error::other)?;
+        w.write_image_data(&self.rgba)
+            .map_err(std::io::Error::other)?;
         w.finish().map_err(std::io::Error::other)
     }
 }
@@ -84,8 +90,9 @@ impl Offscreen {
         let size = (width, height);
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
         let copy = wgpu::TextureUsages::COPY_SRC | attach;
-        let msaa = (samples > 1)
-            .then(|| texture(device, size, Self::FORMAT, samples, attach).create_view(&Default::default()));
+        let msaa = (samples > 1).then(|| {
+            texture(device, size, Self::FORMAT, samples, attach).create_view(&Default::default())
+        });
         let resolve = texture(device, size, Self::FORMAT, 1, copy);
         let ids = texture(device, size, ID_FORMAT, 1, copy);
         Ok(Offscreen {
@@ -95,10 +102,12 @@ impl Offscreen {
             msaa,
             resolve_view: resolve.create_view(&Default::default()),
             resolve,
-            depth: texture(device, size, DEPTH_FORMAT, samples, attach).create_view(&Default::default()),
+            depth: texture(device, size, DEPTH_FORMAT, samples, attach)
+                .create_view(&Default::default()),
             ids_view: ids.create_view(&Default::default()),
             ids,
-            ids_depth: texture(device, size, DEPTH_FORMAT, 1, attach).create_view(&Default::default()),
+            ids_depth: texture(device, size, DEPTH_FORMAT, 1, attach)
+                .create_view(&Default::default()),
         })
     }
 
@@ -115,6 +124,42 @@ impl Offscreen {
         camera: &Camera,
         settings: &DrawSettings,
     ) -> Result<Image, RenderError> {
+        let enc = self.encode(gpu, renderer, scene, camera, settings);
+        let rgba = self.read(gpu, enc, &self.resolve)?;
+        Ok(Image {
+            width: self.width,
+            height: self.height,
+            rgba,
+        })
+    }
+
+    /// Draws `scene` and waits until the GPU has finished, without reading anything back: one
+    /// frame, as the benchmark times it.
+    pub fn draw(
+        &self,
+        gpu: &Gpu,
+        renderer: &Renderer,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &DrawSettings,
+    ) -> Result<(), RenderError> {
+        let enc = self.encode(gpu, renderer, scene, camera, settings);
+        gpu.queue.submit([enc.finish()]);
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| RenderError::Readback(e.to_string()))
+    }
+
+    /// Prepares the uniforms and records the colour pass.
+    fn encode(
+        &self,
+        gpu: &Gpu,
+        renderer: &Renderer,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &DrawSettings,
+    ) -> wgpu::CommandEncoder {
         renderer.prepare(&gpu.queue, scene, camera, settings, self.aspect());
         let mut enc = gpu.device.create_command_encoder(&Default::default());
         {
@@ -144,12 +189,7 @@ impl Offscreen {
             });
             renderer.paint(&mut pass, scene, settings);
         }
-        let words = self.read(gpu, enc, &self.resolve)?;
-        Ok(Image {
-            width: self.width,
-            height: self.height,
-            rgba: words,
-        })
+        enc
     }
 
     /// Draws the face-id target and reads it back: per pixel, row by row, the face index, or
@@ -194,9 +234,15 @@ impl Offscreen {
     }
 
     /// Finishes `enc` with a copy of `tex` (4 bytes a texel) into a buffer and maps it.
-    fn read(&self, gpu: &Gpu, mut enc: wgpu::CommandEncoder, tex: &wgpu::Texture) -> Result<Vec<u8>, RenderError> {
+    fn read(
+        &self,
+        gpu: &Gpu,
+        mut enc: wgpu::CommandEncoder,
+        tex: &wgpu::Texture,
+    ) -> Result<Vec<u8>, RenderError> {
         let row = 4 * self.width;
-        let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded =
+            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("read-back"),
             size: padded as u64 * self.height as u64,

@@ -83,7 +83,11 @@ struct PipelineSpec<'a> {
     depth_bias: wgpu::DepthBiasState,
 }
 
-fn pipeline(device: &wgpu::Device, layout: &wgpu::PipelineLayout, s: PipelineSpec) -> wgpu::RenderPipeline {
+fn pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    s: PipelineSpec,
+) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(s.fs),
         layout: Some(layout),
@@ -197,8 +201,16 @@ impl Renderer {
         });
         Renderer {
             flat: pipeline(device, &mesh_pl, mesh_spec("fs_flat", format, sample_count)),
-            gouraud: pipeline(device, &mesh_pl, mesh_spec("fs_gouraud", format, sample_count)),
-            phong: pipeline(device, &mesh_pl, mesh_spec("fs_phong", format, sample_count)),
+            gouraud: pipeline(
+                device,
+                &mesh_pl,
+                mesh_spec("fs_gouraud", format, sample_count),
+            ),
+            phong: pipeline(
+                device,
+                &mesh_pl,
+                mesh_spec("fs_phong", format, sample_count),
+            ),
             pick: pipeline(device, &mesh_pl, mesh_spec("fs_pick", ID_FORMAT, 1)),
             wire: pipeline(device, &lines_pl, lines_spec("vs_wire")),
             highlight: pipeline(device, &lines_pl, lines_spec("vs_highlight")),
@@ -214,7 +226,11 @@ impl Renderer {
         self.sample_count
     }
 
-    pub(super) fn mesh_bind_group(&self, device: &wgpu::Device, buffers: [&wgpu::Buffer; 5]) -> wgpu::BindGroup {
+    pub(super) fn mesh_bind_group(
+        &self,
+        device: &wgpu::Device,
+        buffers: [&wgpu::Buffer; 5],
+    ) -> wgpu::BindGroup {
         let mut entries = vec![wgpu::BindGroupEntry {
             binding: 0,
             resource: self.uniforms.as_entire_binding(),
@@ -259,7 +275,14 @@ impl Renderer {
     }
 
     /// Writes the uniforms for one frame: camera, lighting, colour mode and range.
-    pub fn prepare(&self, queue: &wgpu::Queue, scene: &Scene, camera: &Camera, s: &DrawSettings, aspect: f32) {
+    pub fn prepare(
+        &self,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        camera: &Camera,
+        s: &DrawSettings,
+        aspect: f32,
+    ) {
         let view_proj: Mat4 = camera.view_proj(aspect);
         let rgba = |c: [f32; 3], a: f32| {
             let l = to_linear(c);
@@ -273,11 +296,25 @@ impl Renderer {
         let u = Uniforms {
             view_proj: view_proj.to_cols_array_2d(),
             eye: camera.eye().extend(1.0).to_array(),
-            light: [s.lighting.ambient, s.lighting.diffuse, s.lighting.specular, s.lighting.shininess],
+            light: [
+                s.lighting.ambient,
+                s.lighting.diffuse,
+                s.lighting.specular,
+                s.lighting.shininess,
+            ],
             plain: rgba(s.plain_colour, 1.0),
             undefined_colour: rgba([0.35, 0.35, 0.35], 1.0),
             highlight_colour: rgba([1.0, 0.55, 0.0], 0.45),
-            range: [if range > 0.0 && range.is_finite() { range } else { 1.0 }, 0.0, 0.0, 0.0],
+            range: [
+                if range > 0.0 && range.is_finite() {
+                    range
+                } else {
+                    1.0
+                },
+                0.0,
+                0.0,
+                0.0,
+            ],
             mode: [
                 s.colour as u32,
                 s.highlight.map_or(0, |f| f.0 + 1),

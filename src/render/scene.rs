@@ -10,7 +10,7 @@ use wgpu::util::DeviceExt;
 
 use super::{ColourMode, Renderer};
 use crate::analysis::{Analysis, Class, Scalars};
-use crate::mesh::{EdgeId, FaceId, Mesh, Topology};
+use crate::mesh::{EdgeId, FaceId, Mesh, Topology, VertexId};
 
 /// The bit pattern the shaders read as undefined.
 pub const UNDEFINED: u32 = 0x7fc0_0000;
@@ -41,6 +41,7 @@ pub struct Scene {
     origin: DVec3,
     size: f64,
     bounds: (Vec3, Vec3),
+    radius: f32,
     bytes: u64,
 }
 
@@ -55,7 +56,7 @@ pub fn triangulate(mesh: &Mesh, face_normals: impl Fn(FaceId) -> DVec3) -> Vec<u
             continue;
         }
         let n = face_normals(FaceId(face));
-        let p: Vec<DVec3> = poly.iter().map(|&v| mesh.position(crate::mesh::VertexId(v))).collect();
+        let p: Vec<DVec3> = poly.iter().map(|&v| mesh.position(VertexId(v))).collect();
         let convex = (0..p.len()).all(|i| {
             let (a, b, c) = (p[i], p[(i + 1) % p.len()], p[(i + 2) % p.len()]);
             (b - a).cross(c - b).dot(n) >= 0.0
@@ -122,21 +123,39 @@ impl Scene {
         topo: &Topology,
         analysis: &Analysis,
     ) -> Scene {
-        let (lo, hi) = mesh.positions().iter().fold(
-            (DVec3::INFINITY, DVec3::NEG_INFINITY),
-            |(lo, hi), &p| (lo.min(p), hi.max(p)),
-        );
+        let (lo, hi) = mesh
+            .positions()
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &p| {
+                (lo.min(p), hi.max(p))
+            });
         let origin = 0.5 * lo + 0.5 * hi;
         let extent = (hi - lo).max_element();
-        let size = if extent > 0.0 && extent.is_finite() { extent } else { 1.0 };
+        let size = if extent > 0.0 && extent.is_finite() {
+            extent
+        } else {
+            1.0
+        };
         let to_scene = |p: DVec3| ((p - origin) / size).as_vec3();
 
-        let verts = vertex_words(mesh, analysis, origin, size);
+        let verts = vertex_words(
+            mesh,
+            |v| analysis.normals.get_or_zero(v),
+            &analysis.sectional.paper.mean,
+            origin,
+            size,
+        );
         let tris = triangulate(mesh, |f| analysis.faces.normal_or_zero(f));
         let mut faces = Vec::with_capacity(5 * mesh.face_count());
         for (f, w) in mesh.face_offsets().windows(2).enumerate() {
             let n = analysis.faces.normal_or_zero(FaceId(f as u32)).as_vec3();
-            faces.extend_from_slice(&[n.x.to_bits(), n.y.to_bits(), n.z.to_bits(), w[0], w[1] - w[0]]);
+            faces.extend_from_slice(&[
+                n.x.to_bits(),
+                n.y.to_bits(),
+                n.z.to_bits(),
+                w[0],
+                w[1] - w[0],
+            ]);
         }
         let edges = edge_words(topo, analysis.edge_curvature(), size);
         let max_arity = mesh.faces().map(<[u32]>::len).max().unwrap_or(3);
@@ -151,15 +170,34 @@ impl Scene {
 
         let mesh_group = renderer.mesh_bind_group(
             device,
-            [&verts_buf, &tris_buf, &faces_buf, &face_values, &corners_buf],
+            [
+                &verts_buf,
+                &tris_buf,
+                &faces_buf,
+                &face_values,
+                &corners_buf,
+            ],
         );
         let wire_group = renderer.lines_bind_group(device, &verts_buf, &edges_buf);
         let highlight_group = renderer.lines_bind_group(device, &verts_buf, &highlight);
-        let bytes = [&verts_buf, &tris_buf, &faces_buf, &face_values, &corners_buf, &edges_buf, &highlight]
-            .iter()
-            .map(|b| b.size())
-            .sum();
+        let bytes = [
+            &verts_buf,
+            &tris_buf,
+            &faces_buf,
+            &face_values,
+            &corners_buf,
+            &edges_buf,
+            &highlight,
+        ]
+        .iter()
+        .map(|b| b.size())
+        .sum();
         let (slo, shi) = (to_scene(lo), to_scene(hi));
+        let radius = mesh
+            .positions()
+            .iter()
+            .map(|&p| to_scene(p).length())
+            .fold(0.0f32, f32::max);
         Scene {
             verts: verts_buf,
             face_values,
@@ -176,6 +214,7 @@ impl Scene {
             origin,
             size,
             bounds: (slo, shi),
+            radius,
             bytes,
         }
     }
@@ -188,27 +227,61 @@ impl Scene {
     }
 
     /// The per-face words [`Scene::set_face_values`] takes for a colour mode.
-    pub fn face_values(&self, mode: ColourMode, classes: &[Class], face_curvature: &Scalars) -> Vec<u32> {
+    pub fn face_values(
+        &self,
+        mode: ColourMode,
+        classes: &[Class],
+        face_curvature: &Scalars,
+    ) -> Vec<u32> {
         match mode {
             ColourMode::Class => classes.iter().map(|&c| c as u32).collect(),
-            ColourMode::FaceCurvature => face_curvature.iter().map(|k| bits(k.map(|k| k * self.size))).collect(),
+            ColourMode::FaceCurvature => face_curvature
+                .iter()
+                .map(|k| bits(k.map(|k| k * self.size)))
+                .collect(),
             ColourMode::VertexCurvature | ColourMode::Plain => vec![0; self.face_count],
         }
     }
 
     /// Rewrites the vertex normals and the vertex values (after a change of normal method).
     pub fn set_vertices(&self, queue: &wgpu::Queue, mesh: &Mesh, analysis: &Analysis) {
-        let words = vertex_words(mesh, analysis, self.origin, self.size);
+        self.set_normals(
+            queue,
+            mesh,
+            |v| analysis.normals.get_or_zero(v),
+            &analysis.sectional.paper.mean,
+        );
+    }
+
+    /// Rewrites the vertex normals (zero: none) and the vertex values with any others.
+    pub fn set_normals(
+        &self,
+        queue: &wgpu::Queue,
+        mesh: &Mesh,
+        normals: impl Fn(VertexId) -> DVec3,
+        values: &Scalars,
+    ) {
+        let words = vertex_words(mesh, normals, values, self.origin, self.size);
         queue.write_buffer(&self.verts, 0, bytemuck::cast_slice(&words));
     }
 
     /// Rewrites the edges' curvature (after a change of edge-curvature method).
     pub fn set_edge_values(&self, queue: &wgpu::Queue, topo: &Topology, kappa: &Scalars) {
-        queue.write_buffer(&self.edges, 0, bytemuck::cast_slice(&edge_words(topo, kappa, self.size)));
+        queue.write_buffer(
+            &self.edges,
+            0,
+            bytemuck::cast_slice(&edge_words(topo, kappa, self.size)),
+        );
     }
 
     /// Highlights face `face` (its fill tinted, its edges coloured by sign), or nothing.
-    pub fn set_highlight(&mut self, queue: &wgpu::Queue, topo: &Topology, kappa: &Scalars, face: Option<FaceId>) {
+    pub fn set_highlight(
+        &mut self,
+        queue: &wgpu::Queue,
+        topo: &Topology,
+        kappa: &Scalars,
+        face: Option<FaceId>,
+    ) {
         self.highlight_count = 0;
         let Some(f) = face.filter(|f| f.idx() < self.face_count) else {
             return;
@@ -226,6 +299,17 @@ impl Scene {
     /// The scene's bounding box in scene space (centred, unit size).
     pub fn bounds(&self) -> (Vec3, Vec3) {
         self.bounds
+    }
+
+    /// The radius of the smallest sphere about the scene-space origin (the bounding box's
+    /// centre) that holds every vertex: what a camera frames.
+    pub fn radius(&self) -> f32 {
+        self.radius
+    }
+
+    /// A camera framing the whole mesh from the three-quarter view.
+    pub fn fitted_camera(&self, aspect: f32) -> super::Camera {
+        super::Camera::fit(Vec3::ZERO, self.radius, aspect)
     }
 
     /// World coordinates of a scene-space point.
@@ -254,13 +338,19 @@ impl Scene {
 }
 
 /// Position (scene space), normal and vertex mean curvature (scene units) per vertex.
-fn vertex_words(mesh: &Mesh, analysis: &Analysis, origin: DVec3, size: f64) -> Vec<u32> {
+fn vertex_words(
+    mesh: &Mesh,
+    normals: impl Fn(VertexId) -> DVec3,
+    values: &Scalars,
+    origin: DVec3,
+    size: f64,
+) -> Vec<u32> {
     let mut out = Vec::with_capacity(7 * mesh.vertex_count());
     for v in 0..mesh.vertex_count() {
-        let id = crate::mesh::VertexId(v as u32);
+        let id = VertexId(v as u32);
         let p = ((mesh.position(id) - origin) / size).as_vec3();
-        let n = analysis.normals.get_or_zero(id).as_vec3();
-        let k = analysis.sectional.paper.mean.get(v).map(|k| k * size);
+        let n = normals(id).as_vec3();
+        let k = values.get(v).map(|k| k * size);
         out.extend_from_slice(&[
             p.x.to_bits(),
             p.y.to_bits(),

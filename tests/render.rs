@@ -1,0 +1,476 @@
+//! The renderer on whatever adapter the machine has (Mesa's lavapipe or llvmpipe on CI), checked
+//! against computed expectations: exact palette colours where lighting is off, statistics of the
+//! shading where it is on, symmetry, and picking by projected face centres.
+#![cfg(feature = "render")]
+
+use glam::{DVec3, Vec3};
+use meshseg::analysis::{self, Analysis, Class, Scalars, Settings};
+use meshseg::mesh::{FaceId, Mesh, Topology, VertexId};
+use meshseg::render::{
+    Camera, ColourMode, DrawSettings, Gpu, Image, Lighting, Offscreen, Renderer, Scene, Shading,
+    ViewAngle,
+};
+use meshseg::shapes::{self, GenerateOptions, Shape};
+
+struct Rig {
+    gpu: Gpu,
+    renderer: Renderer,
+}
+
+fn rig() -> Rig {
+    let gpu = Gpu::headless().unwrap_or_else(|e| panic!("{e}"));
+    let renderer = Renderer::new(
+        &gpu.device,
+        Offscreen::FORMAT,
+        gpu.msaa_samples(Offscreen::FORMAT),
+    );
+    Rig { gpu, renderer }
+}
+
+struct Drawn {
+    analysis: Analysis,
+    classes: Vec<Class>,
+    scene: Scene,
+}
+
+impl Rig {
+    fn upload(&self, mesh: &Mesh) -> Drawn {
+        let topo = Topology::build(mesh);
+        let analysis = analysis::run(mesh, &topo, Settings::default());
+        let classes = analysis.segment(&topo, 0.0).classes;
+        let scene = Scene::new(&self.gpu.device, &self.renderer, mesh, &topo, &analysis);
+        Drawn {
+            analysis,
+            classes,
+            scene,
+        }
+    }
+
+    fn draw(&self, d: &Drawn, camera: &Camera, s: &DrawSettings, size: u32) -> Image {
+        let values = d
+            .scene
+            .face_values(s.colour, &d.classes, &d.analysis.face_curvature);
+        d.scene.set_face_values(&self.gpu.queue, &values);
+        let target = Offscreen::new(&self.gpu, size, size, self.renderer.sample_count())
+            .unwrap_or_else(|e| panic!("{e}"));
+        target
+            .render(&self.gpu, &self.renderer, &d.scene, camera, s)
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+}
+
+fn camera(scene: &Scene, view: ViewAngle) -> Camera {
+    let mut c = scene.fitted_camera(1.0);
+    c.set_view(view);
+    c
+}
+
+/// No lighting: every covered pixel shows its albedo exactly.
+fn unlit() -> DrawSettings {
+    DrawSettings {
+        lighting: Lighting {
+            ambient: 1.0,
+            diffuse: 0.0,
+            specular: 0.0,
+            shininess: 1.0,
+        },
+        ..DrawSettings::default()
+    }
+}
+
+fn srgb8(c: [f32; 3]) -> [u8; 3] {
+    c.map(|x| (x * 255.0).round() as u8)
+}
+
+fn close(p: [u8; 4], c: [u8; 3], tol: i32) -> bool {
+    (0..3).all(|k| (p[k] as i32 - c[k] as i32).abs() <= tol)
+}
+
+fn luminance(p: [u8; 4]) -> f32 {
+    0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32
+}
+
+fn sphere(faces: usize) -> Mesh {
+    shapes::generate(
+        Shape::Sphere,
+        &GenerateOptions {
+            faces,
+            ..Default::default()
+        },
+    )
+}
+
+/// Pixels strictly inside and strictly outside a sphere's silhouette, in a front view.
+fn silhouette_test(image: &Image, d: &Drawn, cam: &Camera, inside: impl Fn([u8; 4]) -> bool) {
+    let size = image.width;
+    let (cx, cy) = cam.project(Vec3::ZERO, size, size).expect("centre visible");
+    // The silhouette of the unit-radius sphere (scene radius 0.5) seen from `distance`.
+    let r = d.scene.radius();
+    let half = (0.5 * cam.fov_y).to_radians().tan();
+    let ang = (r / cam.distance).asin().tan();
+    let rpx = ang / half * 0.5 * size as f32;
+    let background = srgb8(DrawSettings::default().background);
+    let (mut n_in, mut n_out) = (0, 0);
+    for y in 0..size {
+        for x in 0..size {
+            let dist = ((x as f32 + 0.5 - cx).powi(2) + (y as f32 + 0.5 - cy).powi(2)).sqrt();
+            let p = image.pixel(x, y);
+            if dist < 0.9 * rpx {
+                assert!(inside(p), "pixel ({x}, {y}) inside the sphere is {p:?}");
+                n_in += 1;
+            } else if dist > 1.1 * rpx {
+                assert!(close(p, background, 1), "pixel ({x}, {y}) outside is {p:?}");
+                n_out += 1;
+            }
+        }
+    }
+    assert!(n_in > 1000 && n_out > 1000);
+}
+
+#[test]
+fn sphere_in_class_colours_is_blue() {
+    let rig = rig();
+    let d = rig.upload(&sphere(2000));
+    assert!(d.classes.iter().all(|&c| c == Class::Convex));
+    let cam = camera(&d.scene, ViewAngle::Front);
+    let blue = srgb8(meshseg::render::colormap::class_colour(Class::Convex));
+    let image = rig.draw(&d, &cam, &unlit(), 256);
+    silhouette_test(&image, &d, &cam, |p| close(p, blue, 2));
+    // Lit, it is still blue everywhere on the mesh: blue dominates each pixel.
+    let image = rig.draw(&d, &cam, &DrawSettings::default(), 256);
+    silhouette_test(&image, &d, &cam, |p| p[2] > p[0] && p[2] > p[1]);
+}
+
+#[test]
+fn inside_out_sphere_is_white() {
+    let rig = rig();
+    let d = rig.upload(&sphere(2000).flipped());
+    let cam = camera(&d.scene, ViewAngle::Front);
+    let image = rig.draw(&d, &cam, &unlit(), 256);
+    silhouette_test(&image, &d, &cam, |p| close(p, [255, 255, 255], 1));
+    // Lit (two-sided, so the inward normals still catch the headlight): grey to white.
+    let image = rig.draw(&d, &cam, &DrawSettings::default(), 256);
+    silhouette_test(&image, &d, &cam, |p| {
+        (p[0] as i32 - p[2] as i32).abs() <= 2
+            && (p[0] as i32 - p[1] as i32).abs() <= 2
+            && p[0] > 60
+    });
+}
+
+/// Over the interior of the silhouette: the share of pixels where the luminance profile bends
+/// sharply (second difference along a row above `step`: the kinks at facet boundaries), and
+/// the brightest luminance.
+fn shading_stats(image: &Image, step: f32) -> (f32, f32) {
+    let background = srgb8(DrawSettings::default().background);
+    let (mut kinks, mut pixels, mut peak) = (0, 0, 0.0f32);
+    for y in 0..image.height {
+        for x in 2..image.width - 2 {
+            let row: Vec<[u8; 4]> = (x - 2..=x + 2).map(|i| image.pixel(i, y)).collect();
+            if row.iter().any(|p| close(*p, background, 8)) {
+                continue;
+            }
+            let l: Vec<f32> = row.iter().map(|p| luminance(*p)).collect();
+            pixels += 1;
+            if (l[1] - 2.0 * l[2] + l[3]).abs() > step {
+                kinks += 1;
+            }
+            peak = peak.max(l[2]);
+        }
+    }
+    (kinks as f32 / pixels.max(1) as f32, peak)
+}
+
+// Flat shading shows facets (luminance jumps at every face boundary), Gouraud and MVC-Phong are
+// smooth; on a coarse sphere Phong's specular peak is sharper than Gouraud's, which can only
+// interpolate the highlight between vertices.
+#[test]
+fn shading_modes_differ_as_expected() {
+    let rig = rig();
+    let d = rig.upload(&sphere(180));
+    let mut cam = camera(&d.scene, ViewAngle::Front);
+    // Half a face off any vertex, so no vertex sits under the headlight's peak.
+    cam.azimuth = 5.0;
+    cam.elevation = 7.0;
+    let lit = |shading| DrawSettings {
+        shading,
+        lighting: Lighting {
+            ambient: 0.1,
+            diffuse: 0.6,
+            specular: 0.5,
+            shininess: 80.0,
+        },
+        ..DrawSettings::default()
+    };
+    let flat = shading_stats(&rig.draw(&d, &cam, &lit(Shading::Flat), 320), 4.0);
+    let gouraud = shading_stats(&rig.draw(&d, &cam, &lit(Shading::Gouraud), 320), 4.0);
+    let phong = shading_stats(&rig.draw(&d, &cam, &lit(Shading::Phong), 320), 4.0);
+    assert!(
+        flat.0 > 5.0 * phong.0.max(0.001),
+        "flat {flat:?} phong {phong:?}"
+    );
+    assert!(
+        flat.0 > 5.0 * gouraud.0.max(0.001),
+        "flat {flat:?} gouraud {gouraud:?}"
+    );
+    assert!(
+        phong.1 > gouraud.1 + 10.0,
+        "peaks: phong {} gouraud {}",
+        phong.1,
+        gouraud.1
+    );
+}
+
+/// One square in the y = 0 plane, as one quad or as two triangles along the diagonal (0, 2).
+fn square(as_quad: bool) -> Mesh {
+    let p = vec![
+        DVec3::new(-1.0, 0.0, -1.0),
+        DVec3::new(1.0, 0.0, -1.0),
+        DVec3::new(1.0, 0.0, 1.0),
+        DVec3::new(-1.0, 0.0, 1.0),
+    ];
+    if as_quad {
+        Mesh::from_polygons(p, &[vec![0u32, 1, 2, 3]]).expect("valid")
+    } else {
+        Mesh::from_polygons(p, &[vec![0u32, 1, 2], vec![0, 2, 3]]).expect("valid")
+    }
+}
+
+/// Largest luminance difference between mirrored pixels over the middle of the picture.
+fn asymmetry(image: &Image, mirror: impl Fn(u32, u32) -> (u32, u32)) -> f32 {
+    let n = image.width;
+    let mut worst = 0.0f32;
+    for y in n / 5..4 * n / 5 {
+        for x in n / 5..4 * n / 5 {
+            let (mx, my) = mirror(x, y);
+            worst =
+                worst.max((luminance(image.pixel(x, y)) - luminance(image.pixel(mx, my))).abs());
+        }
+    }
+    worst
+}
+
+// Normals mirror-symmetric about the square's midline x = 0 but not affine (the two corners at
+// z = −1 tilt outward, the two at z = +1 do not). MVC over the quad keeps the mirror symmetry;
+// barycentric interpolation over the two triangles cannot, since the mirror swaps the diagonal
+// (0, 2) for (1, 3). (A mirror about a diagonal maps either triangulation to itself, so only a
+// symmetry that moves the diagonal can show the seam.)
+#[test]
+fn mvc_phong_has_no_seam_on_a_quad() {
+    let rig = rig();
+    let normals = [
+        DVec3::new(-0.9, 1.0, 0.0),
+        DVec3::new(0.9, 1.0, 0.0),
+        DVec3::new(0.0, 1.0, 0.0),
+        DVec3::new(0.0, 1.0, 0.0),
+    ]
+    .map(|n| n.normalize());
+    let settings = DrawSettings {
+        shading: Shading::Phong,
+        colour: ColourMode::Plain,
+        plain_colour: [1.0, 1.0, 1.0],
+        lighting: Lighting {
+            ambient: 0.0,
+            diffuse: 1.0,
+            specular: 0.0,
+            shininess: 1.0,
+        },
+        ..DrawSettings::default()
+    };
+    let mut asym = Vec::new();
+    for as_quad in [true, false] {
+        let mesh = square(as_quad);
+        let d = rig.upload(&mesh);
+        d.scene.set_normals(
+            &rig.gpu.queue,
+            &mesh,
+            |v: VertexId| normals[v.idx()],
+            &Scalars::new(vec![f64::NAN; 4]),
+        );
+        let cam = camera(&d.scene, ViewAngle::Top);
+        let image = rig.draw(&d, &cam, &settings, 200);
+        asym.push(asymmetry(&image, |x, y| (image.width - 1 - x, y)));
+    }
+    assert!(
+        asym[0] <= 2.0,
+        "MVC over the quad is not mirror-symmetric: {}",
+        asym[0]
+    );
+    assert!(
+        asym[1] >= 10.0,
+        "the triangulated square shows no seam: {}",
+        asym[1]
+    );
+}
+
+// The face under a pixel is the face whose projected centre is there.
+#[test]
+fn picking_finds_the_face_under_its_centre() {
+    let rig = rig();
+    let mesh = sphere(1000);
+    let d = rig.upload(&mesh);
+    let cam = camera(&d.scene, ViewAngle::Iso);
+    let size = 512;
+    let target = Offscreen::new(&rig.gpu, size, size, rig.renderer.sample_count()).expect("size");
+    let ids = target
+        .render_ids(
+            &rig.gpu,
+            &rig.renderer,
+            &d.scene,
+            &cam,
+            &DrawSettings::default(),
+        )
+        .expect("ids");
+    let (mut tried, mut hit) = (0, 0);
+    for f in 0..mesh.face_count() {
+        let f = FaceId(f as u32);
+        let centre = d.scene.to_scene(d.analysis.faces.centre(f));
+        let n = d
+            .analysis
+            .faces
+            .normal(f)
+            .expect("sphere faces have normals")
+            .as_vec3();
+        if n.dot((cam.eye() - centre).normalize()) < 0.5 {
+            continue;
+        }
+        let (x, y) = cam.project(centre, size, size).expect("in front");
+        tried += 1;
+        hit += (ids[y as usize * size as usize + x as usize] == Some(f.0)) as usize;
+    }
+    assert!(tried > 100);
+    assert_eq!(hit, tried, "{hit} of {tried} face centres pick their face");
+    // The corners of the picture are background.
+    assert_eq!(ids[0], None);
+    assert_eq!(ids[ids.len() - 1], None);
+}
+
+// Face curvature of a plane is 0 everywhere: the colour map's middle, exactly.
+#[test]
+fn colour_map_middle_on_a_plane() {
+    let rig = rig();
+    let mesh = shapes::generate(
+        Shape::Plane,
+        &GenerateOptions {
+            faces: 200,
+            ..Default::default()
+        },
+    );
+    let d = rig.upload(&mesh);
+    // The plane is z = 0: the front view looks at it face on.
+    let cam = camera(&d.scene, ViewAngle::Front);
+    let s = DrawSettings {
+        colour: ColourMode::FaceCurvature,
+        ..unlit()
+    };
+    let image = rig.draw(&d, &cam, &s, 128);
+    let mid = srgb8(meshseg::render::colormap::diverging(0.0, 1.0));
+    assert!(
+        close(image.pixel(64, 64), mid, 1),
+        "{:?}",
+        image.pixel(64, 64)
+    );
+}
+
+// The wireframe draws the polygon's own edges, not the diagonal that splits it for
+// rasterisation.
+#[test]
+fn wireframe_draws_polygon_edges_only() {
+    let rig = rig();
+    let mesh = square(true);
+    let d = rig.upload(&mesh);
+    let cam = camera(&d.scene, ViewAngle::Top);
+    let s = DrawSettings {
+        colour: ColourMode::Plain,
+        plain_colour: [1.0, 1.0, 1.0],
+        wireframe: true,
+        ..unlit()
+    };
+    let image = rig.draw(&d, &cam, &s, 200);
+    let (x0, y0) = cam
+        .project(Vec3::new(-0.5, 0.0, -0.5), 200, 200)
+        .expect("corner");
+    let (x1, y1) = cam
+        .project(Vec3::new(0.5, 0.0, 0.5), 200, 200)
+        .expect("corner");
+    // Along both diagonals, away from the corners: the face's white.
+    for t in [0.3f32, 0.5, 0.7] {
+        let x = x0 + t * (x1 - x0);
+        let y = y0 + t * (y1 - y0);
+        let xo = x1 - t * (x1 - x0);
+        assert!(close(image.pixel(x as u32, y as u32), [255, 255, 255], 1));
+        assert!(close(image.pixel(xo as u32, y as u32), [255, 255, 255], 1));
+    }
+    // Across the border: a line darker than the face.
+    let x = ((x0 + x1) / 2.0) as u32;
+    let darkest = (y0 as u32 - 2..=y0 as u32 + 2)
+        .map(|y| luminance(image.pixel(x, y)))
+        .fold(255.0, f32::min);
+    assert!(darkest < 150.0, "{darkest}");
+}
+
+// GPU memory scales at well under 100 bytes a face.
+#[test]
+fn gpu_memory_per_face() {
+    let rig = rig();
+    let mesh = shapes::generate(
+        Shape::Torus,
+        &GenerateOptions {
+            faces: 200_000,
+            ..Default::default()
+        },
+    );
+    let d = rig.upload(&mesh);
+    let per_face = d.scene.gpu_bytes() as f64 / mesh.face_count() as f64;
+    assert!(per_face < 100.0, "{per_face} bytes per face");
+}
+
+fn class_of_pixel(p: [u8; 4]) -> Option<Class> {
+    Class::ALL
+        .into_iter()
+        .find(|&c| close(p, srgb8(meshseg::render::colormap::class_colour(c)), 2))
+}
+
+// Pictures of the real meshes are not blank and show more than one class.
+#[test]
+fn corpus_pictures_show_several_classes() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes");
+    if !dir.is_dir() {
+        assert!(
+            std::env::var("MESHSEG_REQUIRE_CORPUS").map_or(true, |v| v != "1"),
+            "MESHSEG_REQUIRE_CORPUS=1 but {} is missing",
+            dir.display()
+        );
+        println!("corpus tests did not run: ../shared/meshes not found");
+        return;
+    }
+    let rig = rig();
+    for name in [
+        "bunny00.off",
+        "fandisk.off",
+        "cow.off",
+        "elephant-with-holes.off",
+        "pig.stl",
+    ] {
+        let mesh = meshseg::io::load(&dir.join(name))
+            .unwrap_or_else(|e| panic!("{e}"))
+            .mesh;
+        let d = rig.upload(&mesh);
+        let cam = camera(&d.scene, ViewAngle::Iso);
+        let image = rig.draw(&d, &cam, &unlit(), 256);
+        let mut counts = [0usize; 5];
+        for y in 0..image.height {
+            for x in 0..image.width {
+                if let Some(c) = class_of_pixel(image.pixel(x, y)) {
+                    counts[c as usize] += 1;
+                }
+            }
+        }
+        let covered: usize = counts.iter().sum();
+        assert!(
+            covered > 256 * 256 / 20,
+            "{name}: only {covered} mesh pixels"
+        );
+        let shown = counts.iter().filter(|&&n| n * 100 > covered).count();
+        assert!(shown >= 2, "{name}: classes {counts:?}");
+    }
+}
