@@ -474,3 +474,45 @@ fn corpus_pictures_show_several_classes() {
         assert!(shown >= 2, "{name}: classes {counts:?}");
     }
 }
+
+// A highlighted face is tinted and its edges drawn in their signs' colours; nothing else moves.
+#[test]
+fn highlighted_face_stands_out() {
+    let rig = rig();
+    let mesh = sphere(400);
+    let mut d = rig.upload(&mesh);
+    let cam = camera(&d.scene, ViewAngle::Front);
+    let size = 256;
+    // The face under the centre of the picture.
+    let target = Offscreen::new(&rig.gpu, size, size, rig.renderer.sample_count()).expect("size");
+    let ids = target
+        .render_ids(&rig.gpu, &rig.renderer, &d.scene, &cam, &DrawSettings::default())
+        .expect("ids");
+    let face = FaceId(ids[(size / 2 * size + size / 2) as usize].expect("the sphere is there"));
+    let plain = rig.draw(&d, &cam, &unlit(), size);
+    let topo = Topology::build(&mesh);
+    d.scene.set_highlight(&rig.gpu.queue, &topo, &d.analysis.edges.paper, Some(face));
+    let lit = DrawSettings { highlight: Some(face), ..unlit() };
+    let marked = rig.draw(&d, &cam, &lit, size);
+    let blue = srgb8(meshseg::render::colormap::class_colour(Class::Convex));
+    let (mut changed, mut changed_elsewhere) = (0, 0);
+    for y in 0..size {
+        for x in 0..size {
+            let i = (y * size + x) as usize;
+            if plain.pixel(x, y) != marked.pixel(x, y) {
+                if ids[i] == Some(face.0) {
+                    changed += 1;
+                } else {
+                    changed_elsewhere += 1;
+                }
+            }
+        }
+    }
+    let inside = ids.iter().filter(|&&i| i == Some(face.0)).count();
+    assert!(changed * 10 > inside * 9, "{changed} of {inside} face pixels tinted");
+    let centre = d.scene.to_scene(d.analysis.faces.centre(face));
+    let (cx, cy) = cam.project(centre, size, size).expect("visible");
+    assert!(!close(marked.pixel(cx as u32, cy as u32), blue, 10));
+    // Only the face's own edges, a pixel or so wide, reach outside it.
+    assert!(changed_elsewhere < inside, "{changed_elsewhere} pixels changed outside the face");
+}
