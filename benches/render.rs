@@ -47,7 +47,7 @@ fn frames(c: &mut Criterion) {
             &[(1280, 960)]
         };
         for &(w, h) in sizes {
-            let target = Offscreen::new(&gpu, w, h, renderer.sample_count())
+            let target = Offscreen::new(gpu.dq(), w, h, renderer.sample_count())
                 .unwrap_or_else(|e| panic!("{e}"));
             let camera = scene.fitted_camera(target.aspect());
             g.bench_with_input(
@@ -56,7 +56,7 @@ fn frames(c: &mut Criterion) {
                 |b, _| {
                     b.iter(|| {
                         target
-                            .draw(&gpu, &renderer, &scene, &camera, &settings)
+                            .draw(gpu.dq(), &renderer, &scene, &camera, &settings)
                             .expect("draws")
                     })
                 },

@@ -156,12 +156,12 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
         ..DrawSettings::default()
     };
     let (w, h) = args.size;
-    let target = Offscreen::new(&gpu, w, h, renderer.sample_count()).map_err(fail)?;
+    let target = Offscreen::new(gpu.dq(), w, h, renderer.sample_count()).map_err(fail)?;
     let mut camera = scene.fitted_camera(target.aspect());
     camera.azimuth = args.azimuth;
     camera.elevation = args.elevation;
     let image = target
-        .render(&gpu, &renderer, &scene, &camera, &draw)
+        .render(gpu.dq(), &renderer, &scene, &camera, &draw)
         .map_err(fail)?;
     image
         .write_png(&args.out)

@@ -2,19 +2,21 @@
 //! segmentation → report, each stage timed.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
-use crate::analysis::{self, Analysis, Segmentation, Settings, Timings};
+use crate::analysis::{self, Analysis, Cancelled, Control, Segmentation, Settings, Timings};
 use crate::io::{self, LoadError, Loaded};
 use crate::mesh::{Topology, report::MeshReport};
 
-/// A loaded, analysed and segmented mesh.
+/// A loaded, analysed and segmented mesh. The mesh and its topology are shared, so a new
+/// analysis of the same mesh (another normal method, say) costs no copy of them.
 #[derive(Clone, Debug)]
 pub struct Document {
     /// The file it came from, as the user named it.
     pub path: PathBuf,
-    pub loaded: Loaded,
-    pub topology: Topology,
+    pub loaded: Arc<Loaded>,
+    pub topology: Arc<Topology>,
     pub analysis: Analysis,
     pub segmentation: Segmentation,
     pub report: MeshReport,
@@ -35,9 +37,41 @@ impl Document {
 
     /// Runs every stage after loading.
     pub fn from_loaded(path: &Path, loaded: Loaded, settings: Settings, tau: f64) -> Document {
+        match Document::from_loaded_with(path, loaded, settings, tau, &Control::default()) {
+            Ok(doc) => doc,
+            Err(Cancelled) => unreachable!("no cancel flag was given"),
+        }
+    }
+
+    /// Runs every stage after loading under `control` (progress and cancel).
+    pub fn from_loaded_with(
+        path: &Path,
+        loaded: Loaded,
+        settings: Settings,
+        tau: f64,
+        control: &Control,
+    ) -> Result<Document, Cancelled> {
         let mut timings = Timings::default();
-        let topology = timings.time("topology", || Topology::build(&loaded.mesh));
-        let analysis = analysis::run(&loaded.mesh, &topology, settings);
+        let topology = Arc::new(timings.time("topology", || Topology::build(&loaded.mesh)));
+        let loaded = Arc::new(loaded);
+        let mut doc = Document::analyse(path, loaded, topology, settings, tau, control)?;
+        timings.0.append(&mut doc.timings.0);
+        doc.timings = timings;
+        Ok(doc)
+    }
+
+    /// Analyses an already loaded mesh and its topology (shared, not copied) with `settings`:
+    /// what a change of method reruns.
+    pub fn analyse(
+        path: &Path,
+        loaded: Arc<Loaded>,
+        topology: Arc<Topology>,
+        settings: Settings,
+        tau: f64,
+        control: &Control,
+    ) -> Result<Document, Cancelled> {
+        let mut timings = Timings::default();
+        let analysis = analysis::run_with(&loaded.mesh, &topology, settings, control)?;
         timings.0.extend(analysis.timings.0.iter().copied());
         let segmentation = timings.time("segmentation", || analysis.segment(&topology, tau));
         let report = timings.time("report", || {
@@ -48,7 +82,7 @@ impl Document {
                 analysis.faces.degenerate_count(),
             )
         });
-        Document {
+        Ok(Document {
             path: path.to_path_buf(),
             loaded,
             topology,
@@ -56,6 +90,11 @@ impl Document {
             segmentation,
             report,
             timings,
-        }
+        })
+    }
+
+    /// Reclassifies for a new threshold (the only stage τ reruns).
+    pub fn set_tau(&mut self, tau: f64) {
+        self.segmentation = self.analysis.segment(&self.topology, tau);
     }
 }

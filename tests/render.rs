@@ -51,10 +51,10 @@ impl Rig {
             .scene
             .face_values(s.colour, &d.classes, &d.analysis.face_curvature);
         d.scene.set_face_values(&self.gpu.queue, &values);
-        let target = Offscreen::new(&self.gpu, size, size, self.renderer.sample_count())
+        let target = Offscreen::new(self.gpu.dq(), size, size, self.renderer.sample_count())
             .unwrap_or_else(|e| panic!("{e}"));
         target
-            .render(&self.gpu, &self.renderer, &d.scene, camera, s)
+            .render(self.gpu.dq(), &self.renderer, &d.scene, camera, s)
             .unwrap_or_else(|e| panic!("{e}"))
     }
 }
@@ -310,10 +310,11 @@ fn picking_finds_the_face_under_its_centre() {
     let d = rig.upload(&mesh);
     let cam = camera(&d.scene, ViewAngle::Iso);
     let size = 512;
-    let target = Offscreen::new(&rig.gpu, size, size, rig.renderer.sample_count()).expect("size");
+    let target =
+        Offscreen::new(rig.gpu.dq(), size, size, rig.renderer.sample_count()).expect("size");
     let ids = target
         .render_ids(
-            &rig.gpu,
+            rig.gpu.dq(),
             &rig.renderer,
             &d.scene,
             &cam,
@@ -484,15 +485,26 @@ fn highlighted_face_stands_out() {
     let cam = camera(&d.scene, ViewAngle::Front);
     let size = 256;
     // The face under the centre of the picture.
-    let target = Offscreen::new(&rig.gpu, size, size, rig.renderer.sample_count()).expect("size");
+    let target =
+        Offscreen::new(rig.gpu.dq(), size, size, rig.renderer.sample_count()).expect("size");
     let ids = target
-        .render_ids(&rig.gpu, &rig.renderer, &d.scene, &cam, &DrawSettings::default())
+        .render_ids(
+            rig.gpu.dq(),
+            &rig.renderer,
+            &d.scene,
+            &cam,
+            &DrawSettings::default(),
+        )
         .expect("ids");
     let face = FaceId(ids[(size / 2 * size + size / 2) as usize].expect("the sphere is there"));
     let plain = rig.draw(&d, &cam, &unlit(), size);
     let topo = Topology::build(&mesh);
-    d.scene.set_highlight(&rig.gpu.queue, &topo, &d.analysis.edges.paper, Some(face));
-    let lit = DrawSettings { highlight: Some(face), ..unlit() };
+    d.scene
+        .set_highlight(&rig.gpu.queue, &topo, &d.analysis.edges.paper, Some(face));
+    let lit = DrawSettings {
+        highlight: Some(face),
+        ..unlit()
+    };
     let marked = rig.draw(&d, &cam, &lit, size);
     let blue = srgb8(meshseg::render::colormap::class_colour(Class::Convex));
     let (mut changed, mut changed_elsewhere) = (0, 0);
@@ -509,10 +521,16 @@ fn highlighted_face_stands_out() {
         }
     }
     let inside = ids.iter().filter(|&&i| i == Some(face.0)).count();
-    assert!(changed * 10 > inside * 9, "{changed} of {inside} face pixels tinted");
+    assert!(
+        changed * 10 > inside * 9,
+        "{changed} of {inside} face pixels tinted"
+    );
     let centre = d.scene.to_scene(d.analysis.faces.centre(face));
     let (cx, cy) = cam.project(centre, size, size).expect("visible");
     assert!(!close(marked.pixel(cx as u32, cy as u32), blue, 10));
     // Only the face's own edges, a pixel or so wide, reach outside it.
-    assert!(changed_elsewhere < inside, "{changed_elsewhere} pixels changed outside the face");
+    assert!(
+        changed_elsewhere < inside,
+        "{changed_elsewhere} pixels changed outside the face"
+    );
 }

@@ -187,6 +187,22 @@ impl VertexNormals {
     }
 }
 
+/// The normal of one vertex by `method` (for an inspector comparing methods at a vertex); `None`
+/// where the vertex has none.
+pub fn vertex_normal(
+    mesh: &Mesh,
+    topo: &Topology,
+    faces: &FaceGeometry,
+    v: VertexId,
+    method: NormalMethod,
+) -> Option<DVec3> {
+    let n = match method {
+        NormalMethod::Mvc => mvc_normal(mesh, topo, faces, v).0,
+        _ => weighted_normal(mesh, topo, faces, v, method),
+    };
+    (n != DVec3::ZERO).then_some(n)
+}
+
 fn normalize_or_zero(n: DVec3) -> DVec3 {
     let len = n.length();
     if len > 0.0 && len.is_finite() {

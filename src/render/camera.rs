@@ -160,6 +160,23 @@ impl Camera {
         self.distance = (self.distance * factor).max(self.scene_radius * 1e-4);
     }
 
+    /// The point under pixel `(x, y)` of a `width × height` view on the plane through the target
+    /// that faces the camera: where a zoom toward the cursor should head.
+    pub fn point_under(&self, x: f32, y: f32, width: u32, height: u32) -> Vec3 {
+        let inv = self.view_proj(width as f32 / height as f32).inverse();
+        let ndc_x = 2.0 * x / width as f32 - 1.0;
+        let ndc_y = 1.0 - 2.0 * y / height as f32;
+        let near = inv.project_point3(Vec3::new(ndc_x, ndc_y, 0.0));
+        let far = inv.project_point3(Vec3::new(ndc_x, ndc_y, 1.0));
+        let dir = (far - near).normalize_or_zero();
+        let n = self.direction();
+        let denom = dir.dot(n);
+        if denom.abs() < 1e-6 {
+            return self.target;
+        }
+        near + dir * ((self.target - near).dot(n) / denom)
+    }
+
     /// Projects a world point to pixel coordinates (origin top left) in a `width × height` view.
     pub fn project(&self, p: Vec3, width: u32, height: u32) -> Option<(f32, f32)> {
         let clip = self.view_proj(width as f32 / height as f32) * p.extend(1.0);
@@ -214,6 +231,16 @@ mod tests {
         c.set_view(ViewAngle::Top);
         assert!(c.direction().distance(Vec3::Y) < 1e-6);
         assert!(c.view().is_finite());
+    }
+
+    #[test]
+    fn point_under_inverts_project() {
+        let c = Camera::fit(Vec3::ZERO, 1.0, 1.5);
+        let (x, y) = c.project(Vec3::ZERO, 300, 200).expect("visible");
+        assert!(c.point_under(x, y, 300, 200).length() < 1e-4);
+        let p = c.point_under(40.0, 170.0, 300, 200);
+        let (px, py) = c.project(p, 300, 200).expect("visible");
+        assert!((px - 40.0).abs() < 0.01 && (py - 170.0).abs() < 0.01);
     }
 
     #[test]

@@ -40,7 +40,22 @@ impl Gpu {
     }
 }
 
+/// A device and its queue, borrowed: what drawing needs from whoever owns them (a headless
+/// [`Gpu`], or eframe's render state in the viewer).
+#[derive(Clone, Copy)]
+pub struct DeviceQueue<'a> {
+    pub device: &'a wgpu::Device,
+    pub queue: &'a wgpu::Queue,
+}
+
 impl Gpu {
+    pub fn dq(&self) -> DeviceQueue<'_> {
+        DeviceQueue {
+            device: &self.device,
+            queue: &self.queue,
+        }
+    }
+
     /// 4 where the adapter can multisample `format`, else 1.
     pub fn msaa_samples(&self, format: wgpu::TextureFormat) -> u32 {
         let flags = self.adapter.get_texture_format_features(format).flags;

@@ -3,8 +3,9 @@
 
 use std::path::Path;
 
+use super::gpu::DeviceQueue;
 use super::renderer::{DEPTH_FORMAT, ID_FORMAT};
-use super::{Camera, DrawSettings, Gpu, RenderError, Renderer, Scene};
+use super::{Camera, DrawSettings, RenderError, Renderer, Scene};
 
 /// An 8-bit sRGB RGBA picture, rows top to bottom.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -60,6 +61,12 @@ fn texture(
     samples: u32,
     usage: wgpu::TextureUsages,
 ) -> wgpu::Texture {
+    // The sRGB colour target may also be viewed as plain RGBA8 (see `Offscreen::display_view`).
+    let view_formats: &[wgpu::TextureFormat] = if format == Offscreen::FORMAT {
+        &[wgpu::TextureFormat::Rgba8Unorm]
+    } else {
+        &[]
+    };
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some("offscreen"),
         size: wgpu::Extent3d {
@@ -72,7 +79,7 @@ fn texture(
         dimension: wgpu::TextureDimension::D2,
         format,
         usage,
-        view_formats: &[],
+        view_formats,
     })
 }
 
@@ -81,7 +88,12 @@ impl Offscreen {
     pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
     /// Targets of `width × height` for a renderer made with `samples` samples.
-    pub fn new(gpu: &Gpu, width: u32, height: u32, samples: u32) -> Result<Offscreen, RenderError> {
+    pub fn new(
+        gpu: DeviceQueue<'_>,
+        width: u32,
+        height: u32,
+        samples: u32,
+    ) -> Result<Offscreen, RenderError> {
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::Size(width, height, max));
@@ -93,7 +105,13 @@ impl Offscreen {
         let msaa = (samples > 1).then(|| {
             texture(device, size, Self::FORMAT, samples, attach).create_view(&Default::default())
         });
-        let resolve = texture(device, size, Self::FORMAT, 1, copy);
+        let resolve = texture(
+            device,
+            size,
+            Self::FORMAT,
+            1,
+            copy | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
         let ids = texture(device, size, ID_FORMAT, 1, copy);
         Ok(Offscreen {
             width,
@@ -111,6 +129,29 @@ impl Offscreen {
         })
     }
 
+    /// The resolved picture viewed as plain RGBA8: its bytes are sRGB-encoded, which is what egui
+    /// expects of a texture it shows.
+    pub fn display_view(&self) -> wgpu::TextureView {
+        self.resolve.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(wgpu::TextureFormat::Rgba8Unorm),
+            ..Default::default()
+        })
+    }
+
+    /// Records the colour pass and submits it without waiting: the caller's own submission (a
+    /// window's frame) comes after it on the same queue.
+    pub fn submit(
+        &self,
+        gpu: DeviceQueue<'_>,
+        renderer: &Renderer,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &DrawSettings,
+    ) {
+        let enc = self.encode(gpu, renderer, scene, camera, settings);
+        gpu.queue.submit([enc.finish()]);
+    }
+
     pub fn aspect(&self) -> f32 {
         self.width as f32 / self.height as f32
     }
@@ -118,7 +159,7 @@ impl Offscreen {
     /// Draws `scene` and reads the picture back.
     pub fn render(
         &self,
-        gpu: &Gpu,
+        gpu: DeviceQueue<'_>,
         renderer: &Renderer,
         scene: &Scene,
         camera: &Camera,
@@ -137,7 +178,7 @@ impl Offscreen {
     /// frame, as the benchmark times it.
     pub fn draw(
         &self,
-        gpu: &Gpu,
+        gpu: DeviceQueue<'_>,
         renderer: &Renderer,
         scene: &Scene,
         camera: &Camera,
@@ -154,7 +195,7 @@ impl Offscreen {
     /// Prepares the uniforms and records the colour pass.
     fn encode(
         &self,
-        gpu: &Gpu,
+        gpu: DeviceQueue<'_>,
         renderer: &Renderer,
         scene: &Scene,
         camera: &Camera,
@@ -196,7 +237,7 @@ impl Offscreen {
     /// `None` where no face is.
     pub fn render_ids(
         &self,
-        gpu: &Gpu,
+        gpu: DeviceQueue<'_>,
         renderer: &Renderer,
         scene: &Scene,
         camera: &Camera,
@@ -236,7 +277,7 @@ impl Offscreen {
     /// Finishes `enc` with a copy of `tex` (4 bytes a texel) into a buffer and maps it.
     fn read(
         &self,
-        gpu: &Gpu,
+        gpu: DeviceQueue<'_>,
         mut enc: wgpu::CommandEncoder,
         tex: &wgpu::Texture,
     ) -> Result<Vec<u8>, RenderError> {

@@ -1,0 +1,79 @@
+//! The analysis settings (normal method, edge curvature, threshold) and what they give: class
+//! counts and area shares in their colours, and the number of patches.
+
+use eframe::egui;
+
+use super::class_colour;
+use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
+use crate::pipeline::Document;
+use crate::tables::area_shares;
+
+/// What the user changed.
+#[derive(Default)]
+pub struct Changes {
+    pub settings: bool,
+    pub tau: bool,
+}
+
+pub fn ui(ui: &mut egui::Ui, settings: &mut Settings, tau: &mut f64, doc: Option<&Document>) -> Changes {
+    let mut changes = Changes::default();
+    egui::ComboBox::from_label("Normals")
+        .selected_text(settings.normals.name())
+        .show_ui(ui, |ui| {
+            for m in NormalMethod::ALL {
+                changes.settings |= ui.selectable_value(&mut settings.normals, m, m.name()).changed();
+            }
+        });
+    egui::ComboBox::from_label("Edge curvature")
+        .selected_text(settings.curvature.name())
+        .show_ui(ui, |ui| {
+            for m in CurvatureMethod::ALL {
+                changes.settings |= ui.selectable_value(&mut settings.curvature, m, m.name()).changed();
+            }
+        });
+    let max = doc
+        .and_then(|d| {
+            d.analysis
+                .edge_curvature()
+                .defined()
+                .map(f64::abs)
+                .reduce(f64::max)
+        })
+        .filter(|m| *m > 0.0)
+        .unwrap_or(1.0);
+    ui.horizontal(|ui| {
+        changes.tau |= ui
+            .add(egui::Slider::new(tau, 0.0..=max).logarithmic(true).text("τ"))
+            .changed();
+        changes.tau |= ui
+            .add(egui::DragValue::new(tau).speed(max * 1e-3).range(0.0..=f64::MAX))
+            .on_hover_text("Threshold τ, exact")
+            .changed();
+    });
+    if let Some(doc) = doc {
+        let seg = &doc.segmentation;
+        let shares = area_shares(doc);
+        let faces = seg.classes.len().max(1) as f64;
+        egui::Grid::new("classes").num_columns(4).show(ui, |ui| {
+            ui.label("");
+            ui.label("faces");
+            ui.label("% faces");
+            ui.label("% area");
+            ui.end_row();
+            for c in Class::ALL {
+                ui.horizontal(|ui| {
+                    let (r, _) = ui.allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
+                    ui.painter().rect_filled(r, 2.0, class_colour(c));
+                    ui.label(c.name());
+                });
+                let n = seg.counts[c as usize];
+                ui.label(n.to_string());
+                ui.label(format!("{:.1}", 100.0 * n as f64 / faces));
+                ui.label(format!("{:.1}", 100.0 * shares[c as usize]));
+                ui.end_row();
+            }
+        });
+        ui.label(format!("patches: {}", seg.patch_count));
+    }
+    changes
+}

@@ -1,0 +1,25 @@
+//! The side panels: the mesh report, the analysis settings and classes, the histograms, and
+//! the inspector of the picked face.
+
+pub mod analysis;
+pub mod histograms;
+pub mod inspector;
+pub mod mesh;
+
+use eframe::egui;
+
+use crate::analysis::Class;
+
+/// A class's colour as egui's.
+pub fn class_colour(c: Class) -> egui::Color32 {
+    let [r, g, b] = c.colour();
+    egui::Color32::from_rgb(r, g, b)
+}
+
+/// A value, or "undefined" with a reason.
+pub fn value_or(x: Option<f64>, why: &str) -> String {
+    match x {
+        Some(x) => format!("{x:.6}"),
+        None => format!("undefined ({why})"),
+    }
+}

@@ -1,0 +1,274 @@
+//! The 3D view: the renderer draws into its own offscreen target, which egui shows as an image.
+//! Mouse input moves the camera; a click or hover asks the face-id target what is under the
+//! pointer (read back once per view, then looked up).
+
+use eframe::egui::{self, PointerButton, Sense};
+use eframe::egui_wgpu::RenderState;
+use eframe::wgpu;
+
+use crate::mesh::FaceId;
+use crate::pipeline::Document;
+use crate::render::gpu::DeviceQueue;
+use crate::render::{Camera, ColourMode, DrawSettings, Offscreen, Renderer, Scene, ViewAngle};
+
+/// Degrees of orbit per point of drag.
+const ORBIT_PER_POINT: f32 = 0.4;
+
+/// What the pointer did in the view this frame.
+#[derive(Default)]
+pub struct ViewEvents {
+    /// A primary click: the face under it, or `None` for the background.
+    pub clicked: Option<Option<FaceId>>,
+}
+
+pub struct Viewport {
+    renderer: Renderer,
+    scene: Option<Scene>,
+    target: Option<(Offscreen, egui::TextureId)>,
+    pub camera: Camera,
+    pub draw: DrawSettings,
+    /// The picture no longer matches the camera, settings or scene.
+    dirty: bool,
+    /// Face ids of the current picture, read back on demand.
+    ids: Option<Vec<Option<u32>>>,
+    /// The face under the pointer, when it rests over the view.
+    pub hovered: Option<FaceId>,
+}
+
+fn dq(rs: &RenderState) -> DeviceQueue<'_> {
+    DeviceQueue {
+        device: &rs.device,
+        queue: &rs.queue,
+    }
+}
+
+impl Viewport {
+    pub fn new(rs: &RenderState) -> Viewport {
+        let flags = rs.adapter.get_texture_format_features(Offscreen::FORMAT).flags;
+        let samples = if flags.sample_count_supported(4) { 4 } else { 1 };
+        Viewport {
+            renderer: Renderer::new(&rs.device, Offscreen::FORMAT, samples),
+            scene: None,
+            target: None,
+            camera: Camera::fit(glam::Vec3::ZERO, 1.0, 1.0),
+            draw: DrawSettings::default(),
+            dirty: true,
+            ids: None,
+            hovered: None,
+        }
+    }
+
+    /// Shows `doc`; `fit` frames it anew (a new file), otherwise the view stays (a new method).
+    pub fn set_document(&mut self, rs: &RenderState, doc: &Document, fit: bool) {
+        let scene = Scene::new(
+            &rs.device,
+            &self.renderer,
+            &doc.loaded.mesh,
+            &doc.topology,
+            &doc.analysis,
+        );
+        if fit {
+            let aspect = self.target.as_ref().map_or(1.0, |(t, _)| t.aspect());
+            let (az, el) = (self.camera.azimuth, self.camera.elevation);
+            self.camera = scene.fitted_camera(aspect);
+            if self.scene.is_some() {
+                (self.camera.azimuth, self.camera.elevation) = (az, el);
+            }
+        }
+        self.scene = Some(scene);
+        self.draw.highlight = None;
+        self.recolour(rs, doc);
+    }
+
+    /// Rewrites the per-face colours after a new threshold or colour mode (4 bytes a face).
+    pub fn recolour(&mut self, rs: &RenderState, doc: &Document) {
+        if let Some(scene) = &self.scene {
+            let a = &doc.analysis;
+            let values =
+                scene.face_values(self.draw.colour, &doc.segmentation.classes, &a.face_curvature);
+            scene.set_face_values(&rs.queue, &values);
+        }
+        self.dirty = true;
+    }
+
+    /// Highlights `face` (or nothing), its edges coloured by the sign of their curvature.
+    pub fn select(&mut self, rs: &RenderState, doc: &Document, face: Option<FaceId>) {
+        if let Some(scene) = &mut self.scene {
+            scene.set_highlight(&rs.queue, &doc.topology, doc.analysis.edge_curvature(), face);
+        }
+        self.draw.highlight = face;
+        self.dirty = true;
+    }
+
+    /// The colour-map range to show by default for the current colour mode.
+    pub fn default_range(&self, doc: &Document) -> f64 {
+        let values = match self.draw.colour {
+            ColourMode::VertexCurvature => &doc.analysis.sectional.paper.mean,
+            _ => &doc.analysis.face_curvature,
+        };
+        crate::render::colormap::robust_range(values).unwrap_or(1.0)
+    }
+
+    /// Marks the picture stale (after a change of draw settings).
+    pub fn invalidate(&mut self) {
+        self.dirty = true;
+    }
+
+    pub fn set_view(&mut self, view: ViewAngle) {
+        self.camera.set_view(view);
+        self.dirty = true;
+    }
+
+    /// Frames the whole mesh, keeping the direction.
+    pub fn fit(&mut self) {
+        if let (Some(scene), Some((t, _))) = (&self.scene, &self.target) {
+            self.camera.frame(glam::Vec3::ZERO, scene.radius(), t.aspect());
+            self.dirty = true;
+        }
+    }
+
+    /// Back to the three-quarter view of the whole mesh.
+    pub fn reset(&mut self) {
+        self.camera.set_view(ViewAngle::Iso);
+        self.fit();
+    }
+
+    /// Draws the view into `ui`'s remaining space and handles the pointer over it.
+    pub fn ui(&mut self, ui: &mut egui::Ui, rs: &RenderState) -> ViewEvents {
+        let mut events = ViewEvents::default();
+        let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        let ppp = ui.pixels_per_point();
+        let (w, h) = (
+            ((rect.width() * ppp).round() as u32).max(1),
+            ((rect.height() * ppp).round() as u32).max(1),
+        );
+        self.ensure_target(rs, w, h);
+        if self.scene.is_none() {
+            return events;
+        }
+
+        let shift = ui.input(|i| i.modifiers.shift);
+        let delta = response.drag_delta();
+        if response.dragged_by(PointerButton::Primary) && !shift {
+            self.camera
+                .orbit(delta.x * ORBIT_PER_POINT, delta.y * ORBIT_PER_POINT);
+            self.dirty = true;
+        } else if response.dragged_by(PointerButton::Secondary)
+            || response.dragged_by(PointerButton::Middle)
+            || (response.dragged_by(PointerButton::Primary) && shift)
+        {
+            self.camera
+                .pan(delta.x / rect.height(), delta.y / rect.height());
+            self.dirty = true;
+        }
+        if let Some(pos) = response.hover_pos() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y + 100.0 * (i.zoom_delta() - 1.0));
+            if scroll != 0.0 {
+                let local = (pos - rect.min) * ppp;
+                let toward = self.camera.point_under(local.x, local.y, w, h);
+                self.camera.zoom((-scroll * 0.002).exp(), Some(toward));
+                self.dirty = true;
+            }
+        }
+        if response.double_clicked() {
+            self.fit();
+        }
+
+        if self.dirty {
+            if let (Some(scene), Some((target, _))) = (&self.scene, &self.target) {
+                target.submit(dq(rs), &self.renderer, scene, &self.camera, &self.draw);
+            }
+            self.dirty = false;
+            self.ids = None;
+        }
+        if let Some((_, tex)) = &self.target {
+            ui.painter().image(
+                *tex,
+                rect,
+                egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                egui::Color32::WHITE,
+            );
+        }
+
+        let resting = !response.dragged() && ui.input(|i| i.smooth_scroll_delta == egui::Vec2::ZERO);
+        self.hovered = None;
+        if resting && let Some(pos) = response.hover_pos() {
+            self.hovered = self.face_at(rs, (pos - rect.min) * ppp);
+        }
+        if response.clicked_by(PointerButton::Primary)
+            && let Some(pos) = response.interact_pointer_pos()
+        {
+            events.clicked = Some(self.face_at(rs, (pos - rect.min) * ppp));
+        }
+        events
+    }
+
+    /// The face at a pixel of the picture, reading the face ids back once per picture.
+    fn face_at(&mut self, rs: &RenderState, px: egui::Vec2) -> Option<FaceId> {
+        let (target, _) = self.target.as_ref()?;
+        let scene = self.scene.as_ref()?;
+        if self.ids.is_none() {
+            self.ids = target
+                .render_ids(dq(rs), &self.renderer, scene, &self.camera, &self.draw)
+                .ok();
+        }
+        let (x, y) = (px.x.floor(), px.y.floor());
+        if x < 0.0 || y < 0.0 || x >= target.width as f32 || y >= target.height as f32 {
+            return None;
+        }
+        let i = y as usize * target.width as usize + x as usize;
+        self.ids.as_ref()?.get(i).copied().flatten().map(FaceId)
+    }
+
+    /// Offscreen targets of the view's size, registered with egui as a texture.
+    fn ensure_target(&mut self, rs: &RenderState, w: u32, h: u32) {
+        if self
+            .target
+            .as_ref()
+            .is_some_and(|(t, _)| t.width == w && t.height == h)
+        {
+            return;
+        }
+        let Ok(target) = Offscreen::new(dq(rs), w, h, self.renderer.sample_count()) else {
+            return;
+        };
+        let view = target.display_view();
+        let mut egui_renderer = rs.renderer.write();
+        let id = match &self.target {
+            Some((_, id)) => {
+                egui_renderer.update_egui_texture_from_wgpu_texture(
+                    &rs.device,
+                    &view,
+                    wgpu::FilterMode::Linear,
+                    *id,
+                );
+                *id
+            }
+            None => egui_renderer.register_native_texture(&rs.device, &view, wgpu::FilterMode::Linear),
+        };
+        self.target = Some((target, id));
+        self.dirty = true;
+    }
+
+    /// The current picture as an image (for File > Screenshot).
+    pub fn screenshot(&self, rs: &RenderState) -> Option<crate::render::Image> {
+        let (target, _) = self.target.as_ref()?;
+        let scene = self.scene.as_ref()?;
+        target
+            .render(dq(rs), &self.renderer, scene, &self.camera, &self.draw)
+            .ok()
+    }
+
+    /// Pixel position (in points, relative to the view) of a scene-space point, for tests and
+    /// overlays.
+    pub fn project(&self, p: glam::DVec3) -> Option<egui::Pos2> {
+        let (target, _) = self.target.as_ref()?;
+        let scene = self.scene.as_ref()?;
+        let (x, y) = self.camera.project(scene.to_scene(p), target.width, target.height)?;
+        Some(egui::pos2(x, y))
+    }
+
+    pub fn has_scene(&self) -> bool {
+        self.scene.is_some()
+    }
+}
