@@ -108,7 +108,7 @@ pub struct AnalyzeArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct GenerateArgs {
-    /// sphere, ellipsoid, torus, saddle, cylinder or plane.
+    /// sphere, ellipsoid, torus, saddle, cylinder, plane or showcase.
     #[arg(value_parser = parse_shape)]
     pub shape: Shape,
     /// Where to write the OBJ.
@@ -185,7 +185,7 @@ fn parse_curvature(s: &str) -> Result<CurvatureMethod, String> {
 
 fn parse_shape(s: &str) -> Result<Shape, String> {
     s.parse().map_err(|_| {
-        format!("unknown shape '{s}' (sphere, ellipsoid, torus, saddle, cylinder, plane)")
+        format!("unknown shape '{s}' (sphere, ellipsoid, torus, saddle, cylinder, plane, showcase)")
     })
 }
 

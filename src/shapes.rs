@@ -44,16 +44,55 @@ pub enum Shape {
     Cylinder,
     /// The square `[−1, 1]²` at z = 0, normal +z.
     Plane,
+    /// The open patch `z = f(x, y)` over `[−1, 1]²`, normal toward +z: [`SHOWCASE_BUMPS`] on an
+    /// exactly flat plate, so that every class of the method appears (`assets/default.obj`).
+    Showcase,
 }
 
+/// One bump (positive height) or dimple (negative) of [`Shape::Showcase`]:
+/// `height · cos²(π r / (2 · radius))` for `r < radius` and exactly 0 outside, with `r` the
+/// distance from `centre` in the xy plane. It is C¹ at the rim; the curvature jumps there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bump {
+    pub centre: [f64; 2],
+    pub radius: f64,
+    pub height: f64,
+}
+
+/// The features of [`Shape::Showcase`]: two bumps and two dimples of different sizes, with discs
+/// that neither overlap nor leave the patch, and slopes below 1.
+pub const SHOWCASE_BUMPS: [Bump; 4] = [
+    Bump {
+        centre: [-0.45, 0.45],
+        radius: 0.45,
+        height: 0.28,
+    },
+    Bump {
+        centre: [0.55, -0.5],
+        radius: 0.35,
+        height: 0.18,
+    },
+    Bump {
+        centre: [0.5, 0.5],
+        radius: 0.4,
+        height: -0.25,
+    },
+    Bump {
+        centre: [-0.5, -0.5],
+        radius: 0.3,
+        height: -0.15,
+    },
+];
+
 impl Shape {
-    pub const ALL: [Shape; 6] = [
+    pub const ALL: [Shape; 7] = [
         Shape::Sphere,
         Shape::Ellipsoid,
         Shape::Torus,
         Shape::Saddle,
         Shape::Cylinder,
         Shape::Plane,
+        Shape::Showcase,
     ];
 
     /// The lower-case name, as accepted by [`FromStr`].
@@ -65,6 +104,7 @@ impl Shape {
             Shape::Saddle => "saddle",
             Shape::Cylinder => "cylinder",
             Shape::Plane => "plane",
+            Shape::Showcase => "showcase",
         }
     }
 
@@ -74,7 +114,7 @@ impl Shape {
             Shape::Sphere | Shape::Ellipsoid => (true, Ends::Poles),
             Shape::Torus => (true, Ends::Periodic),
             Shape::Cylinder => (true, Ends::Open),
-            Shape::Saddle | Shape::Plane => (false, Ends::Open),
+            Shape::Saddle | Shape::Plane | Shape::Showcase => (false, Ends::Open),
         }
     }
 
@@ -86,7 +126,7 @@ impl Shape {
             Shape::Torus => TORUS_R / TORUS_TUBE,
             // Circumference against height 2.
             Shape::Cylinder => std::f64::consts::TAU * CYLINDER_RADIUS / 2.0,
-            Shape::Saddle | Shape::Plane => 1.0,
+            Shape::Saddle | Shape::Plane | Shape::Showcase => 1.0,
         }
     }
 
@@ -130,6 +170,11 @@ impl Shape {
                 (p, DVec3::new(-x, y, 1.0).normalize())
             }
             Shape::Plane => (DVec3::new(2.0 * s - 1.0, 2.0 * t - 1.0, 0.0), DVec3::Z),
+            Shape::Showcase => {
+                let (x, y) = (2.0 * s - 1.0, 2.0 * t - 1.0);
+                let m = Monge::showcase(x, y);
+                (DVec3::new(x, y, m.f), m.normal())
+            }
         }
     }
 }
@@ -142,7 +187,9 @@ impl fmt::Display for Shape {
 
 /// A name that is not one of [`Shape::ALL`].
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown shape `{0}` (expected sphere, ellipsoid, torus, saddle, cylinder or plane)")]
+#[error(
+    "unknown shape `{0}` (expected sphere, ellipsoid, torus, saddle, cylinder, plane or showcase)"
+)]
 pub struct UnknownShape(pub String);
 
 impl FromStr for Shape {
@@ -501,9 +548,9 @@ impl Exact {
 
 /// The exact normal and curvatures of `shape` at the surface point that `p` projects to:
 /// the nearest point for the sphere, torus, cylinder and plane; for the ellipsoid the radial
-/// projection `p / √(x²/a² + y²/b² + z²/c²)`; for the saddle the point above or below
-/// `(x, y)`. A point with no unique projection (the centre, the axis) takes an arbitrary one.
-/// The saddle and plane formulas hold beyond their patch `[−1, 1]²`.
+/// projection `p / √(x²/a² + y²/b² + z²/c²)`; for the saddle and the showcase the point above or
+/// below `(x, y)`. A point with no unique projection (the centre, the axis) takes an arbitrary
+/// one. The saddle, plane and showcase formulas hold beyond their patch `[−1, 1]²`.
 pub fn exact_at(shape: Shape, p: DVec3) -> Exact {
     match shape {
         Shape::Sphere => {
@@ -559,6 +606,69 @@ pub fn exact_at(shape: Shape, p: DVec3) -> Exact {
             Exact::from_principal(n, 1.0 / CYLINDER_RADIUS, 0.0)
         }
         Shape::Plane => Exact::from_principal(DVec3::Z, 0.0, 0.0),
+        Shape::Showcase => {
+            let m = Monge::showcase(p.x, p.y);
+            let w2 = 1.0 + m.fx * m.fx + m.fy * m.fy;
+            let gaussian = (m.fxx * m.fyy - m.fxy * m.fxy) / (w2 * w2);
+            // Convex positive: the negative of the textbook H for the +z normal, as for the saddle.
+            let textbook = ((1.0 + m.fy * m.fy) * m.fxx - 2.0 * m.fx * m.fy * m.fxy
+                + (1.0 + m.fx * m.fx) * m.fyy)
+                / (2.0 * w2 * w2.sqrt());
+            Exact::from_kh(m.normal(), gaussian, -textbook)
+        }
+    }
+}
+
+/// A height `f` and its first and second derivatives at one point of a Monge patch `z = f(x, y)`.
+#[derive(Clone, Copy, Debug, Default)]
+struct Monge {
+    f: f64,
+    fx: f64,
+    fy: f64,
+    fxx: f64,
+    fxy: f64,
+    fyy: f64,
+}
+
+impl Monge {
+    /// The sum of the [`SHOWCASE_BUMPS`]; outside every disc all terms stay exactly zero, so the
+    /// plate between them is exactly planar.
+    fn showcase(x: f64, y: f64) -> Monge {
+        let mut m = Monge::default();
+        for b in &SHOWCASE_BUMPS {
+            let (dx, dy) = (x - b.centre[0], y - b.centre[1]);
+            let r = dx.hypot(dy);
+            if r >= b.radius {
+                continue;
+            }
+            // g(r) = h cos²(kr/2) = (h/2)(1 + cos kr) with k = π/R.
+            let k = std::f64::consts::PI / b.radius;
+            let (sin, cos) = (k * r).sin_cos();
+            let half = 0.5 * b.height;
+            let g1 = -half * k * sin;
+            let g2 = -half * k * k * cos;
+            // g'/r without the 0/0 at the centre, where it tends to g''(0).
+            let g1_r = if r > 0.0 { g1 / r } else { g2 };
+            // With u = (dx, dy)/r: ∇f = g' u and ∇²f = g'/r I + (g'' − g'/r) u uᵀ.
+            let (ux, uy) = if r > 0.0 {
+                (dx / r, dy / r)
+            } else {
+                (0.0, 0.0)
+            };
+            let d = g2 - g1_r;
+            m.f += half * (1.0 + cos);
+            m.fx += g1 * ux;
+            m.fy += g1 * uy;
+            m.fxx += g1_r + d * ux * ux;
+            m.fxy += d * ux * uy;
+            m.fyy += g1_r + d * uy * uy;
+        }
+        m
+    }
+
+    /// The unit normal toward +z.
+    fn normal(&self) -> DVec3 {
+        DVec3::new(-self.fx, -self.fy, 1.0).normalize()
     }
 }
 
@@ -617,7 +727,9 @@ mod tests {
     /// Gaussian and convex-positive mean curvature from central differences of the
     /// parametrisation, with the normal `ps × pt` (so this also checks the orientation).
     fn finite_difference(shape: Shape, s: f64, t: f64) -> (DVec3, f64, f64) {
-        let h = 1e-4;
+        // The showcase's bumps have third derivatives near 10², which a step of 1e-4 would
+        // turn into normal errors above the tolerance; rounding still allows a smaller step.
+        let h = if shape == Shape::Showcase { 1e-5 } else { 1e-4 };
         let p = |ds: f64, dt: f64| shape.eval(s + ds, t + dt).0;
         let ps = (p(h, 0.0) - p(-h, 0.0)) / (2.0 * h);
         let pt = (p(0.0, h) - p(0.0, -h)) / (2.0 * h);
@@ -678,6 +790,42 @@ mod tests {
                     "{at}"
                 );
             }
+        }
+    }
+
+    // The generic points above may miss the bumps: check each one's core, inflection circle
+    // and skirt in several directions, and the plate.
+    #[test]
+    fn showcase_exact_matches_finite_differences_on_every_bump() {
+        let mut points = vec![(0.0, -0.95)];
+        for b in &SHOWCASE_BUMPS {
+            for (fraction, angle) in [
+                (0.0, 0.0f64),
+                (0.3, 0.4),
+                (0.5, 2.0),
+                (0.8, 3.5),
+                (0.9, 5.5),
+            ] {
+                let r = fraction * b.radius;
+                points.push((b.centre[0] + r * angle.cos(), b.centre[1] + r * angle.sin()));
+            }
+        }
+        for (x, y) in points {
+            let (s, t) = (0.5 * (x + 1.0), 0.5 * (y + 1.0));
+            let (p, n_eval) = Shape::Showcase.eval(s, t);
+            let (n_fd, k_fd, h_fd) = finite_difference(Shape::Showcase, s, t);
+            let e = exact_at(Shape::Showcase, p);
+            let at = format!("({x}, {y})");
+            assert!(n_eval.distance(n_fd) < 1e-7, "{at}: {n_eval} vs {n_fd}");
+            assert!(e.normal.distance(n_fd) < 1e-7, "{at}: {e:?}");
+            assert!(
+                (e.gaussian - k_fd).abs() < 1e-5 * (1.0 + e.gaussian.abs()),
+                "{at}: {e:?} K {k_fd}"
+            );
+            assert!(
+                (e.mean - h_fd).abs() < 1e-5 * (1.0 + e.mean.abs()),
+                "{at}: {e:?} H {h_fd}"
+            );
         }
     }
 

@@ -7,8 +7,8 @@ use std::f64::consts::PI;
 use glam::DVec3;
 use meshseg::mesh::Mesh;
 use meshseg::shapes::{
-    CYLINDER_RADIUS, ELLIPSOID_AXES, Exact, GenerateOptions, Shape, TORUS_R, TORUS_TUBE, exact_at,
-    generate,
+    CYLINDER_RADIUS, ELLIPSOID_AXES, Exact, GenerateOptions, SHOWCASE_BUMPS, Shape, TORUS_R,
+    TORUS_TUBE, exact_at, generate,
 };
 
 fn opts(faces: usize, jitter: f64, noise: f64, seed: u64) -> GenerateOptions {
@@ -36,7 +36,23 @@ fn residual(shape: Shape, p: DVec3) -> f64 {
         Shape::Saddle => p.z - 0.5 * (p.x * p.x - p.y * p.y),
         Shape::Cylinder => p.x * p.x + p.y * p.y - CYLINDER_RADIUS * CYLINDER_RADIUS,
         Shape::Plane => p.z,
+        Shape::Showcase => p.z - showcase_height(p.x, p.y),
     }
+}
+
+/// The showcase height, written out independently of the library's derivative code.
+fn showcase_height(x: f64, y: f64) -> f64 {
+    SHOWCASE_BUMPS
+        .iter()
+        .map(|b| {
+            let r = (x - b.centre[0]).hypot(y - b.centre[1]);
+            if r < b.radius {
+                b.height * (PI * r / (2.0 * b.radius)).cos().powi(2)
+            } else {
+                0.0
+            }
+        })
+        .sum()
 }
 
 /// Undirected edges with the number of faces on each; panics if a directed edge repeats
@@ -80,7 +96,7 @@ fn euler_characteristic(shape: Shape) -> i64 {
     match shape {
         Shape::Sphere | Shape::Ellipsoid => 2,
         Shape::Torus | Shape::Cylinder => 0,
-        Shape::Saddle | Shape::Plane => 1,
+        Shape::Saddle | Shape::Plane | Shape::Showcase => 1,
     }
 }
 
@@ -188,7 +204,9 @@ fn jittered_vertices_lie_exactly_on_the_surface() {
                 );
                 let inside = match shape {
                     Shape::Cylinder => p.z.abs() <= 1.0,
-                    Shape::Saddle | Shape::Plane => p.x.abs().max(p.y.abs()) <= 1.0,
+                    Shape::Saddle | Shape::Plane | Shape::Showcase => {
+                        p.x.abs().max(p.y.abs()) <= 1.0
+                    }
                     _ => true,
                 };
                 assert!(inside, "{shape}: {p} outside the patch");
@@ -345,6 +363,28 @@ fn exact_closed_forms() {
         0.0,
         0.0,
     );
+
+    // Showcase: at a feature's centre g = (h/2)(1 + cos kr), k = π/R, is umbilic with
+    // g'' = −h k²/2, so k1 = k2 = h k²/2 (convex positive on a bump, negative in a dimple).
+    for b in SHOWCASE_BUMPS {
+        let [x, y] = b.centre;
+        let k = 0.5 * b.height * (PI / b.radius).powi(2);
+        assert_exact(
+            exact_at(Shape::Showcase, DVec3::new(x, y, b.height)),
+            DVec3::Z,
+            k,
+            k,
+        );
+    }
+    // On the plate everything is exactly zero, also just outside a rim.
+    let b = SHOWCASE_BUMPS[0];
+    for p in [
+        DVec3::new(0.0, -0.95, 0.0),
+        DVec3::new(b.centre[0] + b.radius, b.centre[1], 0.0),
+    ] {
+        assert_eq!(showcase_height(p.x, p.y), 0.0);
+        assert_exact(exact_at(Shape::Showcase, p), DVec3::Z, 0.0, 0.0);
+    }
 }
 
 #[test]
