@@ -5,7 +5,10 @@ mod common;
 use base64::Engine;
 use common::{glb, square_buffer, square_json, temp_file};
 use glam::DVec3;
-use meshseg::io::{Format, Loaded, load, weld_exact, write_obj, write_off};
+use meshseg::analysis::Class;
+use meshseg::io::{
+    Format, Loaded, load, load_bytes, weld_exact, write_obj, write_off, write_segmented_ply,
+};
 use meshseg::mesh::Mesh;
 
 fn ok(name: &str, bytes: &[u8]) -> Loaded {
@@ -366,4 +369,91 @@ fn write_off_round_trips_exactly() {
     let mut out = Vec::new();
     write_off(&mesh, &mut out).unwrap();
     assert_eq!(ok("round.off", &out).mesh, mesh);
+}
+
+#[test]
+fn segmented_ply_round_trips_and_declares_its_properties() {
+    // The awkward mesh plus a 300-gon, whose vertex count would not fit a uchar list count.
+    let base = awkward_mesh();
+    let mut positions = base.positions().to_vec();
+    let ring: Vec<u32> = (0..300u32).map(|k| (positions.len() as u32) + k).collect();
+    positions.extend((0..300).map(|k| {
+        let a = std::f64::consts::TAU * k as f64 / 300.0;
+        DVec3::new(a.cos(), a.sin(), 0.5)
+    }));
+    let mut polygons = faces(&base);
+    polygons.push(ring);
+    let mesh = Mesh::from_polygons(positions, &polygons).unwrap();
+    let classes = [
+        Class::SaddleConcave,
+        Class::Convex,
+        Class::Flat,
+        Class::Concave,
+    ];
+    let mut bytes = Vec::new();
+    write_segmented_ply(&mesh, &classes, &mut bytes).unwrap();
+
+    let path = std::path::Path::new("segmented.ply");
+    let back = load_bytes(&bytes, Format::Ply, path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(back.mesh, mesh);
+
+    let end = b"end_header\n";
+    let body_at = bytes
+        .windows(end.len())
+        .position(|w| w == end)
+        .expect("a header")
+        + end.len();
+    let header = std::str::from_utf8(&bytes[..body_at]).unwrap();
+    let lines: Vec<&str> = header.lines().collect();
+    let face_at = lines
+        .iter()
+        .position(|l| *l == format!("element face {}", mesh.face_count()))
+        .expect("face element");
+    assert_eq!(
+        lines[face_at + 1..],
+        [
+            "property list uint uint vertex_indices",
+            "property uchar red",
+            "property uchar green",
+            "property uchar blue",
+            "property uchar class",
+            "end_header",
+        ]
+    );
+    assert!(lines.contains(&"format binary_little_endian 1.0"));
+    let vertex_at = lines
+        .iter()
+        .position(|l| *l == format!("element vertex {}", mesh.vertex_count()))
+        .expect("vertex element");
+    assert_eq!(
+        lines[vertex_at + 1..vertex_at + 4],
+        [
+            "property double x",
+            "property double y",
+            "property double z"
+        ]
+    );
+    for class in Class::ALL {
+        let comment = format!("comment class {} {}", class as u8, class.name());
+        assert!(lines.contains(&comment.as_str()), "{header}");
+    }
+
+    // Walk the face records: count, indices, colour, class.
+    let mut at = body_at + 24 * mesh.vertex_count();
+    let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
+    for (face, &class) in mesh.faces().zip(&classes) {
+        assert_eq!(u32_at(at) as usize, face.len());
+        at += 4;
+        for &v in face {
+            assert_eq!(u32_at(at), v);
+            at += 4;
+        }
+        assert_eq!(bytes[at..at + 3], class.colour());
+        assert_eq!(bytes[at + 3], class as u8);
+        at += 4;
+    }
+    assert_eq!(at, bytes.len());
+
+    let err = write_segmented_ply(&mesh, &classes[..2], &mut Vec::new()).unwrap_err();
+    assert_eq!(err.kind(), std::io::ErrorKind::InvalidInput);
 }

@@ -1,8 +1,10 @@
-//! Writing meshes back out, for inspection in other tools and for round-trip tests. Coordinates
-//! use `f64`'s `Display`, which prints the shortest text that parses back to the same value.
+//! Writing meshes back out, for inspection in other tools and for round-trip tests. Text
+//! coordinates use `f64`'s `Display`, which prints the shortest text that parses back to the same
+//! value; binary ones are the `f64` bits themselves.
 
 use std::io::{self, Write};
 
+use crate::analysis::Class;
 use crate::mesh::Mesh;
 
 /// Writes `mesh` as OBJ: `v x y z` lines, then `f a b c ...` lines (1-based), polygons kept.
@@ -33,6 +35,50 @@ pub fn write_off(mesh: &Mesh, w: &mut impl Write) -> io::Result<()> {
             write!(w, " {v}")?;
         }
         w.write_all(b"\n")?;
+    }
+    Ok(())
+}
+
+/// Writes `mesh` with its segmentation as binary little-endian PLY: vertex `x y z` as `double`,
+/// then per face `vertex_indices` (a `uint` count, so polygons of any size fit, and `uint`
+/// indices, so every vertex does), the class colour as `uchar red green blue`
+/// ([`Class::colour`]) and `uchar class` (the [`Class`] discriminant, listed in header
+/// comments). `classes` has one entry per face. Pass a `BufWriter`.
+pub fn write_segmented_ply(mesh: &Mesh, classes: &[Class], w: &mut impl Write) -> io::Result<()> {
+    if classes.len() != mesh.face_count() {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("{} classes for {} faces", classes.len(), mesh.face_count()),
+        ));
+    }
+    writeln!(w, "ply\nformat binary_little_endian 1.0")?;
+    writeln!(w, "comment meshseg segmentation; class is one of:")?;
+    for class in Class::ALL {
+        writeln!(w, "comment class {} {}", class as u8, class.name())?;
+    }
+    writeln!(w, "element vertex {}", mesh.vertex_count())?;
+    for axis in ["x", "y", "z"] {
+        writeln!(w, "property double {axis}")?;
+    }
+    writeln!(w, "element face {}", mesh.face_count())?;
+    writeln!(w, "property list uint uint vertex_indices")?;
+    for name in ["red", "green", "blue", "class"] {
+        writeln!(w, "property uchar {name}")?;
+    }
+    writeln!(w, "end_header")?;
+    for p in mesh.positions() {
+        for c in p.to_array() {
+            w.write_all(&c.to_le_bytes())?;
+        }
+    }
+    for (face, &class) in mesh.faces().zip(classes) {
+        // A mesh's corner count fits in u32, so a face's does too.
+        w.write_all(&(face.len() as u32).to_le_bytes())?;
+        for &v in face {
+            w.write_all(&v.to_le_bytes())?;
+        }
+        w.write_all(&class.colour())?;
+        w.write_all(&[class as u8])?;
     }
     Ok(())
 }

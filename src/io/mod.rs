@@ -10,7 +10,7 @@ mod scan;
 mod stl;
 mod weld;
 
-pub use export::{write_obj, write_off};
+pub use export::{write_obj, write_off, write_segmented_ply};
 pub use weld::weld_exact;
 
 use std::fmt;
