@@ -17,7 +17,10 @@ use crate::shapes::Shape;
                   parabola sectional curvature, edge cross curvature, face curvature and classes.\n\n\
                   Reads OBJ, glTF/GLB, PLY, STL and OFF."
 )]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct Cli {
+    /// Open this mesh in the viewer (without a file: the default mesh).
+    pub file: Option<PathBuf>,
     #[command(subcommand)]
     pub command: Option<Command>,
 }

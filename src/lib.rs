@@ -7,6 +7,8 @@
 //! exact normals and curvatures, which [`validate`] scores the methods against.
 
 pub mod analysis;
+#[cfg(feature = "viewer")]
+pub mod app;
 pub mod cli;
 pub mod io;
 pub mod mesh;

@@ -5,7 +5,7 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
-use clap::{CommandFactory, Parser};
+use clap::Parser;
 
 use meshseg::analysis::Settings;
 use meshseg::cli::{AnalyzeArgs, Cli, Command, GenerateArgs, ValidateArgs};
@@ -23,9 +23,7 @@ fn main() -> ExitCode {
         Some(Command::Validate(args)) => run_validate(&args),
         #[cfg(feature = "render")]
         Some(Command::Render(args)) => render(&args),
-        None => Cli::command()
-            .print_long_help()
-            .map_err(|e| Failure(e.to_string())),
+        None => viewer(cli.file),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -34,6 +32,26 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// Opens the viewer (built with the `viewer` feature), or prints the help without it.
+#[cfg(feature = "viewer")]
+fn viewer(file: Option<std::path::PathBuf>) -> Result<(), Failure> {
+    meshseg::app::run(file).map_err(|e| Failure(format!("the viewer could not start: {e}")))
+}
+
+#[cfg(not(feature = "viewer"))]
+fn viewer(file: Option<std::path::PathBuf>) -> Result<(), Failure> {
+    if let Some(f) = file {
+        return Err(Failure(format!(
+            "{}: this build has no viewer (feature `viewer`); try `meshseg analyze`",
+            f.display()
+        )));
+    }
+    use clap::CommandFactory;
+    Cli::command()
+        .print_long_help()
+        .map_err(|e| Failure(e.to_string()))
 }
 
 /// Creates `path` and runs `write` on a buffered writer to it, naming the file in any error.

@@ -116,7 +116,9 @@ impl Job {
         Job::spawn(JobKind::Reanalyse, ctx, move |progress| {
             progress.enter(2, "analysis");
             with_control(progress, |control| {
-                finish(Document::analyse(&path, loaded, topo, settings, tau, control))
+                finish(Document::analyse(
+                    &path, loaded, topo, settings, tau, control,
+                ))
             })
         })
     }
@@ -170,7 +172,6 @@ impl Progress {
     fn cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
     }
-
 }
 
 /// Runs `f` with a [`Control`] that reports each analysis stage to `progress`.
@@ -200,7 +201,9 @@ fn analyse_loaded(
     let topology = Arc::new(Topology::build(&loaded.mesh));
     let loaded = Arc::new(loaded);
     with_control(progress, |control| {
-        finish(Document::analyse(path, loaded, topology, settings, tau, control))
+        finish(Document::analyse(
+            path, loaded, topology, settings, tau, control,
+        ))
     })
 }
 

@@ -19,6 +19,8 @@ const ORBIT_PER_POINT: f32 = 0.4;
 pub struct ViewEvents {
     /// A primary click: the face under it, or `None` for the background.
     pub clicked: Option<Option<FaceId>>,
+    /// The view's response, for a tooltip.
+    pub response: Option<egui::Response>,
 }
 
 pub struct Viewport {
@@ -44,8 +46,15 @@ fn dq(rs: &RenderState) -> DeviceQueue<'_> {
 
 impl Viewport {
     pub fn new(rs: &RenderState) -> Viewport {
-        let flags = rs.adapter.get_texture_format_features(Offscreen::FORMAT).flags;
-        let samples = if flags.sample_count_supported(4) { 4 } else { 1 };
+        let flags = rs
+            .adapter
+            .get_texture_format_features(Offscreen::FORMAT)
+            .flags;
+        let samples = if flags.sample_count_supported(4) {
+            4
+        } else {
+            1
+        };
         Viewport {
             renderer: Renderer::new(&rs.device, Offscreen::FORMAT, samples),
             scene: None,
@@ -84,8 +93,11 @@ impl Viewport {
     pub fn recolour(&mut self, rs: &RenderState, doc: &Document) {
         if let Some(scene) = &self.scene {
             let a = &doc.analysis;
-            let values =
-                scene.face_values(self.draw.colour, &doc.segmentation.classes, &a.face_curvature);
+            let values = scene.face_values(
+                self.draw.colour,
+                &doc.segmentation.classes,
+                &a.face_curvature,
+            );
             scene.set_face_values(&rs.queue, &values);
         }
         self.dirty = true;
@@ -94,7 +106,12 @@ impl Viewport {
     /// Highlights `face` (or nothing), its edges coloured by the sign of their curvature.
     pub fn select(&mut self, rs: &RenderState, doc: &Document, face: Option<FaceId>) {
         if let Some(scene) = &mut self.scene {
-            scene.set_highlight(&rs.queue, &doc.topology, doc.analysis.edge_curvature(), face);
+            scene.set_highlight(
+                &rs.queue,
+                &doc.topology,
+                doc.analysis.edge_curvature(),
+                face,
+            );
         }
         self.draw.highlight = face;
         self.dirty = true;
@@ -122,7 +139,8 @@ impl Viewport {
     /// Frames the whole mesh, keeping the direction.
     pub fn fit(&mut self) {
         if let (Some(scene), Some((t, _))) = (&self.scene, &self.target) {
-            self.camera.frame(glam::Vec3::ZERO, scene.radius(), t.aspect());
+            self.camera
+                .frame(glam::Vec3::ZERO, scene.radius(), t.aspect());
             self.dirty = true;
         }
     }
@@ -190,7 +208,8 @@ impl Viewport {
             );
         }
 
-        let resting = !response.dragged() && ui.input(|i| i.smooth_scroll_delta == egui::Vec2::ZERO);
+        let resting =
+            !response.dragged() && ui.input(|i| i.smooth_scroll_delta == egui::Vec2::ZERO);
         self.hovered = None;
         if resting && let Some(pos) = response.hover_pos() {
             self.hovered = self.face_at(rs, (pos - rect.min) * ppp);
@@ -200,6 +219,7 @@ impl Viewport {
         {
             events.clicked = Some(self.face_at(rs, (pos - rect.min) * ppp));
         }
+        events.response = Some(response);
         events
     }
 
@@ -244,7 +264,9 @@ impl Viewport {
                 );
                 *id
             }
-            None => egui_renderer.register_native_texture(&rs.device, &view, wgpu::FilterMode::Linear),
+            None => {
+                egui_renderer.register_native_texture(&rs.device, &view, wgpu::FilterMode::Linear)
+            }
         };
         self.target = Some((target, id));
         self.dirty = true;
@@ -264,7 +286,9 @@ impl Viewport {
     pub fn project(&self, p: glam::DVec3) -> Option<egui::Pos2> {
         let (target, _) = self.target.as_ref()?;
         let scene = self.scene.as_ref()?;
-        let (x, y) = self.camera.project(scene.to_scene(p), target.width, target.height)?;
+        let (x, y) = self
+            .camera
+            .project(scene.to_scene(p), target.width, target.height)?;
         Some(egui::pos2(x, y))
     }
 

@@ -201,7 +201,7 @@ impl Offscreen {
         camera: &Camera,
         settings: &DrawSettings,
     ) -> wgpu::CommandEncoder {
-        renderer.prepare(&gpu.queue, scene, camera, settings, self.aspect());
+        renderer.prepare(gpu.queue, scene, camera, settings, self.aspect());
         let mut enc = gpu.device.create_command_encoder(&Default::default());
         {
             let [r, g, b] = super::colormap::to_linear(settings.background);
@@ -243,7 +243,7 @@ impl Offscreen {
         camera: &Camera,
         settings: &DrawSettings,
     ) -> Result<Vec<Option<u32>>, RenderError> {
-        renderer.prepare(&gpu.queue, scene, camera, settings, self.aspect());
+        renderer.prepare(gpu.queue, scene, camera, settings, self.aspect());
         let mut enc = gpu.device.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {

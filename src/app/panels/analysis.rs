@@ -15,20 +15,29 @@ pub struct Changes {
     pub tau: bool,
 }
 
-pub fn ui(ui: &mut egui::Ui, settings: &mut Settings, tau: &mut f64, doc: Option<&Document>) -> Changes {
+pub fn ui(
+    ui: &mut egui::Ui,
+    settings: &mut Settings,
+    tau: &mut f64,
+    doc: Option<&Document>,
+) -> Changes {
     let mut changes = Changes::default();
     egui::ComboBox::from_label("Normals")
         .selected_text(settings.normals.name())
         .show_ui(ui, |ui| {
             for m in NormalMethod::ALL {
-                changes.settings |= ui.selectable_value(&mut settings.normals, m, m.name()).changed();
+                changes.settings |= ui
+                    .selectable_value(&mut settings.normals, m, m.name())
+                    .changed();
             }
         });
     egui::ComboBox::from_label("Edge curvature")
         .selected_text(settings.curvature.name())
         .show_ui(ui, |ui| {
             for m in CurvatureMethod::ALL {
-                changes.settings |= ui.selectable_value(&mut settings.curvature, m, m.name()).changed();
+                changes.settings |= ui
+                    .selectable_value(&mut settings.curvature, m, m.name())
+                    .changed();
             }
         });
     let max = doc
@@ -43,10 +52,18 @@ pub fn ui(ui: &mut egui::Ui, settings: &mut Settings, tau: &mut f64, doc: Option
         .unwrap_or(1.0);
     ui.horizontal(|ui| {
         changes.tau |= ui
-            .add(egui::Slider::new(tau, 0.0..=max).logarithmic(true).text("τ"))
+            .add(
+                egui::Slider::new(tau, 0.0..=max)
+                    .logarithmic(true)
+                    .text("τ"),
+            )
             .changed();
         changes.tau |= ui
-            .add(egui::DragValue::new(tau).speed(max * 1e-3).range(0.0..=f64::MAX))
+            .add(
+                egui::DragValue::new(tau)
+                    .speed(max * 1e-3)
+                    .range(0.0..=f64::MAX),
+            )
             .on_hover_text("Threshold τ, exact")
             .changed();
     });
@@ -62,7 +79,8 @@ pub fn ui(ui: &mut egui::Ui, settings: &mut Settings, tau: &mut f64, doc: Option
             ui.end_row();
             for c in Class::ALL {
                 ui.horizontal(|ui| {
-                    let (r, _) = ui.allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
+                    let (r, _) =
+                        ui.allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
                     ui.painter().rect_filled(r, 2.0, class_colour(c));
                     ui.label(c.name());
                 });

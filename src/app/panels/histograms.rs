@@ -54,7 +54,13 @@ impl Histogram {
             }
             counts[(b.max(0.0) as usize).min(BINS - 1)] += 1;
         }
-        Histogram { lo, width, counts, clipped, ..empty }
+        Histogram {
+            lo,
+            width,
+            counts,
+            clipped,
+            ..empty
+        }
     }
 
     /// Total of the bins (every defined value, the clipped ones included).
@@ -64,13 +70,21 @@ impl Histogram {
 
     /// Draws the histogram with vertical lines at `±marker` (if any). Returns the new marker if
     /// the user dragged one of the lines (or clicked in the plot to place it).
-    pub fn ui(&self, ui: &mut egui::Ui, log: bool, marker: Option<(f64, egui::Color32)>) -> Option<f64> {
+    pub fn ui(
+        &self,
+        ui: &mut egui::Ui,
+        log: bool,
+        marker: Option<(f64, egui::Color32)>,
+    ) -> Option<f64> {
         ui.label(format!(
             "{} ({} values{})",
             self.title,
             self.defined,
             if self.clipped > 0 {
-                format!(", {} beyond the 0.5–99.5% range clipped into the end bins", self.clipped)
+                format!(
+                    ", {} beyond the 0.5–99.5% range clipped into the end bins",
+                    self.clipped
+                )
             } else {
                 String::new()
             }
@@ -80,7 +94,11 @@ impl Histogram {
             .iter()
             .enumerate()
             .map(|(i, &n)| {
-                let h = if log { (n as f64 + 1.0).log10() } else { n as f64 };
+                let h = if log {
+                    (n as f64 + 1.0).log10()
+                } else {
+                    n as f64
+                };
                 Bar::new(self.lo + (i as f64 + 0.5) * self.width, h).width(self.width)
             })
             .collect();

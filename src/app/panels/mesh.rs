@@ -9,35 +9,42 @@ use crate::pipeline::Document;
 pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool) -> bool {
     let r = &doc.report;
     let a = &doc.analysis;
-    egui::Grid::new("mesh report").num_columns(2).striped(true).show(ui, |ui| {
-        let mut row = |k: &str, v: String| {
-            ui.label(k);
-            ui.label(v);
-            ui.end_row();
-        };
-        row("format", doc.loaded.format.name().to_string());
-        row("vertices", r.vertices.to_string());
-        row("faces", r.faces.to_string());
-        let arity: Vec<String> = r.faces_by_arity.iter().map(|(k, n)| format!("{n}×{k}")).collect();
-        row("by arity", arity.join(", "));
-        row("edges", r.edges.to_string());
-        row("boundary edges", r.boundary_edges.to_string());
-        row("non-manifold edges", r.nonmanifold_edges.to_string());
-        row("flipped-orientation edges", r.inconsistent_edges.to_string());
-        row("non-manifold vertices", r.nonmanifold_vertices.to_string());
-        row("isolated vertices", r.isolated_vertices.to_string());
-        row("degenerate faces", r.degenerate_faces.to_string());
-        row("welded vertices", r.welded_vertices.to_string());
-        row("components", r.components.to_string());
-        row("normal fall-backs", a.normals.fallback_total().to_string());
-        row(
-            "closed",
-            if r.closed { "yes" } else { "no" }.to_string(),
-        );
-        if let Some(v) = r.signed_volume {
-            row("volume", format!("{v:.6}"));
-        }
-    });
+    egui::Grid::new("mesh report")
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            let mut row = |k: &str, v: String| {
+                ui.label(k);
+                ui.label(v);
+                ui.end_row();
+            };
+            row("format", doc.loaded.format.name().to_string());
+            row("vertices", r.vertices.to_string());
+            row("faces", r.faces.to_string());
+            let arity: Vec<String> = r
+                .faces_by_arity
+                .iter()
+                .map(|(k, n)| format!("{n}×{k}"))
+                .collect();
+            row("by arity", arity.join(", "));
+            row("edges", r.edges.to_string());
+            row("boundary edges", r.boundary_edges.to_string());
+            row("non-manifold edges", r.nonmanifold_edges.to_string());
+            row(
+                "flipped-orientation edges",
+                r.inconsistent_edges.to_string(),
+            );
+            row("non-manifold vertices", r.nonmanifold_vertices.to_string());
+            row("isolated vertices", r.isolated_vertices.to_string());
+            row("degenerate faces", r.degenerate_faces.to_string());
+            row("welded vertices", r.welded_vertices.to_string());
+            row("components", r.components.to_string());
+            row("normal fall-backs", a.normals.fallback_total().to_string());
+            row("closed", if r.closed { "yes" } else { "no" }.to_string());
+            if let Some(v) = r.signed_volume {
+                row("volume", format!("{v:.6}"));
+            }
+        });
     if r.inside_out() {
         ui.colored_label(
             egui::Color32::from_rgb(240, 160, 40),

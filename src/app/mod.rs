@@ -1,0 +1,943 @@
+//! The viewer: an eframe app on top of the renderer. It opens a file by argument, drop or dialog
+//! (loading off the UI thread, with progress and cancel), shows the segmentation, lets the user
+//! tune the threshold and methods, and reads any face's edge curvatures by clicking it.
+
+pub mod jobs;
+pub mod panels;
+pub mod viewport;
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::Receiver;
+
+use eframe::egui::{self, Key};
+use eframe::egui_wgpu::RenderState;
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
+use crate::io::{self, Format, Loaded};
+use crate::mesh::FaceId;
+use crate::pipeline::Document;
+use crate::render::{ColourMode, EdgeColouring, Lighting, Shading, ViewAngle};
+use jobs::{Job, JobKind, Outcome};
+use panels::histograms::Histograms;
+use viewport::Viewport;
+
+/// The default mesh, our own: every class of the paper's method on one surface
+/// (`meshseg generate showcase --faces 20000`).
+pub const DEFAULT_MESH: &[u8] = include_bytes!("../../assets/default.obj");
+pub const DEFAULT_NAME: &str = "default.obj";
+
+/// What persists across runs (eframe storage): the view and analysis settings, recent files.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Prefs {
+    pub recent: Vec<PathBuf>,
+    pub shading: String,
+    pub colour: String,
+    pub normals: String,
+    pub curvature: String,
+    pub tau: f64,
+    pub wireframe: bool,
+    pub edge_signs: bool,
+    pub log_counts: bool,
+    pub ambient: f32,
+    pub diffuse: f32,
+    pub specular: f32,
+    pub shininess: f32,
+}
+
+impl Default for Prefs {
+    fn default() -> Self {
+        let l = Lighting::default();
+        Prefs {
+            recent: Vec::new(),
+            shading: Shading::Phong.name().into(),
+            colour: ColourMode::Class.name().into(),
+            normals: NormalMethod::Mvc.name().into(),
+            curvature: CurvatureMethod::Paper.name().into(),
+            tau: 0.0,
+            wireframe: false,
+            edge_signs: false,
+            log_counts: false,
+            ambient: l.ambient,
+            diffuse: l.diffuse,
+            specular: l.specular,
+            shininess: l.shininess,
+        }
+    }
+}
+
+const RECENT: usize = 10;
+
+/// A save or open dialog running on its own thread.
+struct Dialog {
+    purpose: DialogPurpose,
+    rx: Receiver<Option<PathBuf>>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum DialogPurpose {
+    Open,
+    Screenshot,
+    Ply,
+    FacesCsv,
+    EdgesCsv,
+    VerticesCsv,
+}
+
+pub struct MeshsegApp {
+    pub doc: Option<Document>,
+    pub job: Option<Job>,
+    rs: Option<RenderState>,
+    pub viewport: Option<Viewport>,
+    pub settings: Settings,
+    pub tau: f64,
+    pub selected: Option<FaceId>,
+    pub error: Option<String>,
+    pub prefs: Prefs,
+    histograms: Option<Histograms>,
+    /// The colour map's half-range; `None` follows the data (robust percentile).
+    range: Option<f64>,
+    flipped: bool,
+    title: String,
+    dialog: Option<Dialog>,
+    /// A job replaces the document in place (same file) rather than opening a new one.
+    keep_view: bool,
+    show_controls: bool,
+}
+
+impl MeshsegApp {
+    /// The app on `path`, or on the default mesh.
+    pub fn new(cc: &eframe::CreationContext<'_>, path: Option<PathBuf>) -> MeshsegApp {
+        let prefs: Prefs = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
+            .unwrap_or_default();
+        let settings = Settings {
+            normals: prefs.normals.parse().unwrap_or_default(),
+            curvature: prefs.curvature.parse().unwrap_or_default(),
+        };
+        let rs = cc.wgpu_render_state.clone();
+        let mut viewport = rs.as_ref().map(Viewport::new);
+        if let Some(v) = &mut viewport {
+            v.draw.shading = prefs.shading.parse().unwrap_or_default();
+            v.draw.colour = prefs.colour.parse().unwrap_or_default();
+            v.draw.wireframe = prefs.wireframe || prefs.edge_signs;
+            v.draw.edge_colouring = if prefs.edge_signs {
+                EdgeColouring::Sign
+            } else {
+                EdgeColouring::Plain
+            };
+            v.draw.lighting = Lighting {
+                ambient: prefs.ambient,
+                diffuse: prefs.diffuse,
+                specular: prefs.specular,
+                shininess: prefs.shininess,
+            };
+        }
+        let mut app = MeshsegApp {
+            doc: None,
+            job: None,
+            rs,
+            viewport,
+            settings,
+            tau: prefs.tau.max(0.0),
+            selected: None,
+            error: None,
+            prefs,
+            histograms: None,
+            range: None,
+            flipped: false,
+            title: String::new(),
+            dialog: None,
+            keep_view: false,
+            show_controls: false,
+        };
+        let ctx = Some(cc.egui_ctx.clone());
+        match path {
+            Some(p) => app.open(p, ctx),
+            None => app.open_default(ctx),
+        }
+        app
+    }
+
+    /// Starts loading `path`; the open mesh stays until it has loaded.
+    pub fn open(&mut self, path: PathBuf, ctx: Option<egui::Context>) {
+        if let Some(job) = &self.job {
+            job.cancel();
+        }
+        self.keep_view = false;
+        self.job = Some(Job::open(path, self.settings, self.tau, ctx));
+    }
+
+    fn open_default(&mut self, ctx: Option<egui::Context>) {
+        let path = Path::new(DEFAULT_NAME);
+        match io::load_bytes(DEFAULT_MESH, Format::Obj, path) {
+            Ok(loaded) => {
+                self.keep_view = false;
+                self.job = Some(Job::analyse(
+                    path.into(),
+                    loaded,
+                    self.settings,
+                    self.tau,
+                    ctx,
+                ));
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    /// Recomputes after a change of method (in the background; the old result stays shown).
+    fn reanalyse(&mut self, ctx: &egui::Context) {
+        if let Some(doc) = &self.doc {
+            if let Some(job) = &self.job {
+                job.cancel();
+            }
+            self.keep_view = true;
+            self.job = Some(Job::reanalyse(doc, self.settings, Some(ctx.clone())));
+        }
+    }
+
+    /// Replaces the mesh by its mirror image (every face reversed) and analyses it.
+    fn flip(&mut self, ctx: &egui::Context) {
+        if let Some(doc) = &self.doc {
+            let loaded = Loaded {
+                mesh: doc.loaded.mesh.flipped(),
+                format: doc.loaded.format,
+                welded_vertices: doc.loaded.welded_vertices,
+            };
+            self.keep_view = true;
+            self.job = Some(Job::analyse(
+                doc.path.clone(),
+                loaded,
+                self.settings,
+                self.tau,
+                Some(ctx.clone()),
+            ));
+        }
+    }
+
+    /// Takes a finished job's result.
+    fn poll_job(&mut self) {
+        let Some(out) = self.job.as_ref().and_then(Job::poll) else {
+            return;
+        };
+        let kind = self.job.take().map(|j| j.kind);
+        match out {
+            Outcome::Done(doc) => {
+                let fit = !self.keep_view;
+                if let Some(JobKind::Open(p)) = &kind {
+                    self.remember(p.clone());
+                    self.flipped = false;
+                }
+                self.install(*doc, fit);
+            }
+            Outcome::Failed(msg) => self.error = Some(msg),
+            Outcome::Cancelled => {}
+        }
+    }
+
+    fn install(&mut self, doc: Document, fit: bool) {
+        if fit {
+            self.selected = None;
+        }
+        if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
+            v.set_document(rs, &doc, fit);
+            if let Some(f) = self.selected {
+                v.select(rs, &doc, Some(f));
+            }
+        }
+        self.histograms = Some(Histograms::new(&doc));
+        self.doc = Some(doc);
+    }
+
+    fn remember(&mut self, path: PathBuf) {
+        self.prefs.recent.retain(|p| p != &path);
+        self.prefs.recent.insert(0, path);
+        self.prefs.recent.truncate(RECENT);
+    }
+
+    /// A new threshold: reclassify (no curvature is recomputed) and recolour.
+    pub fn set_tau(&mut self, tau: f64) {
+        self.tau = tau.max(0.0);
+        self.prefs.tau = self.tau;
+        if let Some(doc) = &mut self.doc {
+            doc.set_tau(self.tau);
+            if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
+                v.recolour(rs, doc);
+            }
+        }
+    }
+
+    pub fn set_shading(&mut self, s: Shading) {
+        self.prefs.shading = s.name().into();
+        if let Some(v) = &mut self.viewport {
+            v.draw.shading = s;
+            v.invalidate();
+        }
+    }
+
+    pub fn set_colour(&mut self, c: ColourMode) {
+        self.prefs.colour = c.name().into();
+        if let (Some(v), Some(rs), Some(doc)) = (&mut self.viewport, &self.rs, &self.doc) {
+            v.draw.colour = c;
+            v.recolour(rs, doc);
+        }
+    }
+
+    fn toggle_wireframe(&mut self) {
+        if let Some(v) = &mut self.viewport {
+            v.draw.wireframe = !v.draw.wireframe;
+            self.prefs.wireframe = v.draw.wireframe;
+            v.invalidate();
+        }
+    }
+
+    /// Selects `face` (or nothing): highlighted in the view, shown in the inspector.
+    pub fn select(&mut self, face: Option<FaceId>) {
+        self.selected = face;
+        if let (Some(v), Some(rs), Some(doc)) = (&mut self.viewport, &self.rs, &self.doc) {
+            v.select(rs, doc, face);
+        }
+    }
+
+    pub fn shading(&self) -> Option<Shading> {
+        self.viewport.as_ref().map(|v| v.draw.shading)
+    }
+
+    fn file_name(&self) -> String {
+        self.doc.as_ref().map_or("no mesh".into(), |d| {
+            d.path
+                .file_name()
+                .map_or(d.path.display().to_string(), |n| {
+                    n.to_string_lossy().into_owned()
+                })
+        })
+    }
+
+    fn start_dialog(&mut self, purpose: DialogPurpose, ctx: &egui::Context) {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let stem = self
+            .doc
+            .as_ref()
+            .and_then(|d| d.path.file_stem())
+            .map_or("mesh".to_string(), |s| s.to_string_lossy().into_owned());
+        let ctx = ctx.clone();
+        std::thread::spawn(move || {
+            let d = rfd::FileDialog::new();
+            let path = match purpose {
+                DialogPurpose::Open => d
+                    .add_filter("meshes", &["obj", "gltf", "glb", "ply", "stl", "off"])
+                    .pick_file(),
+                DialogPurpose::Screenshot => d.set_file_name(format!("{stem}.png")).save_file(),
+                DialogPurpose::Ply => d.set_file_name(format!("{stem}-segmented.ply")).save_file(),
+                DialogPurpose::FacesCsv => d.set_file_name(format!("{stem}-faces.csv")).save_file(),
+                DialogPurpose::EdgesCsv => d.set_file_name(format!("{stem}-edges.csv")).save_file(),
+                DialogPurpose::VerticesCsv => {
+                    d.set_file_name(format!("{stem}-vertices.csv")).save_file()
+                }
+            };
+            let _ = tx.send(path);
+            ctx.request_repaint();
+        });
+        self.dialog = Some(Dialog { purpose, rx });
+    }
+
+    fn poll_dialog(&mut self, ctx: &egui::Context) {
+        let Some(d) = &self.dialog else { return };
+        let Ok(path) = d.rx.try_recv() else { return };
+        let purpose = d.purpose;
+        self.dialog = None;
+        if let Some(path) = path {
+            self.finish_dialog(purpose, path, ctx);
+        }
+    }
+
+    /// Does what a file dialog was for, once it has a path.
+    fn finish_dialog(&mut self, purpose: DialogPurpose, path: PathBuf, ctx: &egui::Context) {
+        if purpose == DialogPurpose::Open {
+            self.open(path, Some(ctx.clone()));
+            return;
+        }
+        if let Err(e) = self.export(purpose, &path) {
+            self.error = Some(format!("{}: {e}", path.display()));
+        }
+    }
+
+    fn export(&self, purpose: DialogPurpose, path: &Path) -> std::io::Result<()> {
+        let Some(doc) = &self.doc else { return Ok(()) };
+        let write = |f: &dyn Fn(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>| {
+            let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+            f(&mut w)?;
+            std::io::Write::flush(&mut w)
+        };
+        match purpose {
+            DialogPurpose::Screenshot => {
+                let image = match (&self.viewport, &self.rs) {
+                    (Some(v), Some(rs)) => v.screenshot(rs),
+                    _ => None,
+                };
+                match image {
+                    Some(i) => i.write_png(path),
+                    None => Err(std::io::Error::other("no picture to save")),
+                }
+            }
+            DialogPurpose::Ply => {
+                write(&|w| io::write_segmented_ply(&doc.loaded.mesh, &doc.segmentation.classes, w))
+            }
+            DialogPurpose::FacesCsv => write(&|w| crate::tables::write_faces_csv(doc, w)),
+            DialogPurpose::EdgesCsv => write(&|w| crate::tables::write_edges_csv(doc, w)),
+            DialogPurpose::VerticesCsv => write(&|w| crate::tables::write_vertices_csv(doc, w)),
+            DialogPurpose::Open => Ok(()),
+        }
+    }
+
+    fn keys(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let (k1, k2, k3, w, f, open) = ctx.input(|i| {
+            (
+                i.key_pressed(Key::Num1),
+                i.key_pressed(Key::Num2),
+                i.key_pressed(Key::Num3),
+                i.key_pressed(Key::W),
+                i.key_pressed(Key::F),
+                i.modifiers.command && i.key_pressed(Key::O),
+            )
+        });
+        for (pressed, s) in [
+            (k1, Shading::Flat),
+            (k2, Shading::Gouraud),
+            (k3, Shading::Phong),
+        ] {
+            if pressed {
+                self.set_shading(s);
+            }
+        }
+        if w {
+            self.toggle_wireframe();
+        }
+        if f && let Some(v) = &mut self.viewport {
+            v.fit();
+        }
+        if open {
+            self.start_dialog(DialogPurpose::Open, ctx);
+        }
+    }
+
+    fn menu(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open…").clicked() {
+                    self.start_dialog(DialogPurpose::Open, ui.ctx());
+                    ui.close();
+                }
+                ui.menu_button("Recent", |ui| {
+                    let recent = self.prefs.recent.clone();
+                    if recent.is_empty() {
+                        ui.label("none yet");
+                    }
+                    for p in recent {
+                        if ui.button(p.display().to_string()).clicked() {
+                            self.open(p, Some(ui.ctx().clone()));
+                            ui.close();
+                        }
+                    }
+                });
+                if ui.button("Default mesh").clicked() {
+                    self.open_default(Some(ui.ctx().clone()));
+                    ui.close();
+                }
+                ui.separator();
+                let has = self.doc.is_some();
+                for (label, purpose) in [
+                    ("Screenshot as PNG…", DialogPurpose::Screenshot),
+                    ("Segmented mesh as PLY…", DialogPurpose::Ply),
+                    ("Faces CSV…", DialogPurpose::FacesCsv),
+                    ("Edges CSV…", DialogPurpose::EdgesCsv),
+                    ("Vertices CSV…", DialogPurpose::VerticesCsv),
+                ] {
+                    if ui.add_enabled(has, egui::Button::new(label)).clicked() {
+                        self.start_dialog(purpose, ui.ctx());
+                        ui.close();
+                    }
+                }
+                ui.separator();
+                if ui.button("Quit").clicked() {
+                    ui.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            });
+            ui.menu_button("View", |ui| {
+                for view in ViewAngle::ALL {
+                    if ui.button(format!("{} view", view.name())).clicked() {
+                        if let Some(v) = &mut self.viewport {
+                            v.set_view(view);
+                            v.fit();
+                        }
+                        ui.close();
+                    }
+                }
+                if ui.button("Fit (F)").clicked() {
+                    if let Some(v) = &mut self.viewport {
+                        v.fit();
+                    }
+                    ui.close();
+                }
+                if ui.button("Reset view").clicked() {
+                    if let Some(v) = &mut self.viewport {
+                        v.reset();
+                    }
+                    ui.close();
+                }
+            });
+            ui.menu_button("Help", |ui| {
+                if ui.button("Mouse and keys").clicked() {
+                    self.show_controls = true;
+                    ui.close();
+                }
+            });
+        });
+    }
+
+    fn toolbar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let current = self.shading();
+            for (s, label) in [
+                (Shading::Flat, "Flat (1)"),
+                (Shading::Gouraud, "Gouraud (2)"),
+                (Shading::Phong, "MVC-Phong (3)"),
+            ] {
+                if ui.selectable_label(current == Some(s), label).clicked() {
+                    self.set_shading(s);
+                }
+            }
+            ui.separator();
+            let colour = self.viewport.as_ref().map(|v| v.draw.colour);
+            for (c, label) in [
+                (ColourMode::Class, "Classes"),
+                (ColourMode::FaceCurvature, "Face curvature"),
+                (ColourMode::VertexCurvature, "Vertex curvature"),
+                (ColourMode::Plain, "Plain"),
+            ] {
+                if ui.selectable_label(colour == Some(c), label).clicked() {
+                    self.set_colour(c);
+                }
+            }
+            ui.separator();
+            let mut wire = self.viewport.as_ref().is_some_and(|v| v.draw.wireframe);
+            if ui.checkbox(&mut wire, "Wireframe (W)").changed() {
+                self.toggle_wireframe();
+            }
+            let mut signs = self.prefs.edge_signs;
+            if ui
+                .checkbox(&mut signs, "Edge signs")
+                .on_hover_text("Colour every edge by the sign of its cross curvature")
+                .changed()
+            {
+                self.prefs.edge_signs = signs;
+                if let Some(v) = &mut self.viewport {
+                    v.draw.edge_colouring = if signs {
+                        EdgeColouring::Sign
+                    } else {
+                        EdgeColouring::Plain
+                    };
+                    v.draw.wireframe |= signs;
+                    v.invalidate();
+                }
+            }
+        });
+    }
+
+    fn lighting(&mut self, ui: &mut egui::Ui) {
+        let Some(v) = &mut self.viewport else { return };
+        let l = &mut v.draw.lighting;
+        let mut changed = false;
+        changed |= ui
+            .add(egui::Slider::new(&mut l.ambient, 0.0..=1.0).text("ambient"))
+            .changed();
+        changed |= ui
+            .add(egui::Slider::new(&mut l.diffuse, 0.0..=1.0).text("diffuse"))
+            .changed();
+        changed |= ui
+            .add(egui::Slider::new(&mut l.specular, 0.0..=1.0).text("specular"))
+            .changed();
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut l.shininess, 1.0..=256.0)
+                    .logarithmic(true)
+                    .text("shininess"),
+            )
+            .changed();
+        if changed {
+            (
+                self.prefs.ambient,
+                self.prefs.diffuse,
+                self.prefs.specular,
+                self.prefs.shininess,
+            ) = (l.ambient, l.diffuse, l.specular, l.shininess);
+            v.invalidate();
+        }
+    }
+
+    fn left_panel(&mut self, ui: &mut egui::Ui) {
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            egui::CollapsingHeader::new("Mesh")
+                .default_open(true)
+                .show(ui, |ui| {
+                    if let Some(doc) = &self.doc
+                        && panels::mesh::ui(ui, doc, self.flipped)
+                    {
+                        self.flipped = !self.flipped;
+                        self.flip(ui.ctx());
+                    }
+                });
+            egui::CollapsingHeader::new("Analysis")
+                .default_open(true)
+                .show(ui, |ui| {
+                    let mut tau = self.tau;
+                    let mut settings = self.settings;
+                    let changes =
+                        panels::analysis::ui(ui, &mut settings, &mut tau, self.doc.as_ref());
+                    if changes.tau {
+                        self.set_tau(tau);
+                    }
+                    if changes.settings {
+                        self.settings = settings;
+                        self.prefs.normals = settings.normals.name().into();
+                        self.prefs.curvature = settings.curvature.name().into();
+                        self.reanalyse(ui.ctx());
+                    }
+                });
+            egui::CollapsingHeader::new("Lighting").show(ui, |ui| self.lighting(ui));
+        });
+    }
+
+    fn right_panel(&mut self, ui: &mut egui::Ui) {
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            egui::CollapsingHeader::new("Inspector")
+                .default_open(true)
+                .show(ui, |ui| match (&self.doc, self.selected) {
+                    (Some(doc), Some(face)) => {
+                        if let Some(next) = panels::inspector::ui(ui, doc, face) {
+                            self.select(Some(next));
+                        }
+                    }
+                    _ => {
+                        ui.label("Click a face to read its edges' curvatures.");
+                    }
+                });
+            egui::CollapsingHeader::new("Histograms")
+                .default_open(true)
+                .show(ui, |ui| {
+                    ui.checkbox(&mut self.prefs.log_counts, "log counts");
+                    // Taken out while drawn, since dragging a line changes the app; τ and the
+                    // colour range leave the histograms as they are.
+                    let Some(h) = self.histograms.take() else {
+                        return;
+                    };
+                    let log = self.prefs.log_counts;
+                    let tau_colour = egui::Color32::from_rgb(250, 200, 60);
+                    if let Some(t) = h.edges.ui(ui, log, Some((self.tau, tau_colour))) {
+                        self.set_tau(t);
+                    }
+                    h.vertices.ui(ui, log, None);
+                    let range = self.current_range();
+                    let range_colour = egui::Color32::from_rgb(120, 200, 255);
+                    if let Some(r) = h.faces.ui(ui, log, Some((range, range_colour))) {
+                        self.set_range(Some(r));
+                    }
+                    ui.horizontal(|ui| {
+                        let mut r = range;
+                        if ui
+                            .add(
+                                egui::DragValue::new(&mut r)
+                                    .speed(range * 0.01)
+                                    .range(1e-12..=f64::MAX),
+                            )
+                            .on_hover_text("Half-range of the colour map")
+                            .changed()
+                        {
+                            self.set_range(Some(r));
+                        }
+                        if ui.button("auto range").clicked() {
+                            self.set_range(None);
+                        }
+                    });
+                    self.histograms = Some(h);
+                });
+        });
+    }
+
+    fn current_range(&self) -> f64 {
+        match (self.range, &self.viewport, &self.doc) {
+            (Some(r), _, _) => r,
+            (None, Some(v), Some(doc)) => v.default_range(doc),
+            _ => 1.0,
+        }
+    }
+
+    fn set_range(&mut self, range: Option<f64>) {
+        self.range = range.filter(|r| *r > 0.0 && r.is_finite());
+        let r = self.current_range();
+        if let Some(v) = &mut self.viewport {
+            v.draw.range = r;
+            v.invalidate();
+        }
+    }
+
+    fn status(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            if let Some(job) = &self.job {
+                let (fraction, stage) = job.progress();
+                let what = match &job.kind {
+                    JobKind::Open(p) => format!("opening {}", p.display()),
+                    JobKind::Reanalyse => "analysing".to_string(),
+                };
+                ui.add(
+                    egui::ProgressBar::new(fraction)
+                        .text(format!("{what}: {stage}"))
+                        .desired_width(320.0),
+                );
+                if ui.button("Cancel").clicked() {
+                    job.cancel();
+                }
+            }
+            if let Some(doc) = &self.doc {
+                ui.label(format!(
+                    "{}: {} vertices, {} faces",
+                    self.file_name(),
+                    doc.report.vertices,
+                    doc.report.faces
+                ));
+            }
+            if let (Some(doc), Some(v)) = (&self.doc, &self.viewport)
+                && let Some(f) = v.hovered
+                && f.idx() < doc.segmentation.classes.len()
+            {
+                ui.label(format!(
+                    "under the pointer: face {} ({})",
+                    f.0,
+                    doc.segmentation.classes[f.idx()].name()
+                ));
+            }
+        });
+    }
+
+    fn central(&mut self, ui: &mut egui::Ui) {
+        let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) else {
+            ui.centered_and_justified(|ui| ui.label("No GPU adapter: the 3D view is unavailable."));
+            return;
+        };
+        let events = v.ui(ui, rs);
+        let rect = ui.min_rect();
+        if let (Some(doc), Some(f), Some(response)) = (&self.doc, v.hovered, &events.response)
+            && f.idx() < doc.segmentation.classes.len()
+        {
+            let class = doc.segmentation.classes[f.idx()];
+            let k = panels::value_or(doc.analysis.face_curvature.get(f.idx()), "no defined edge");
+            response.clone().on_hover_text_at_pointer(format!(
+                "face {}: {}, curvature {k}",
+                f.0,
+                class.name()
+            ));
+        }
+        self.legend(ui, rect);
+        if let Some(clicked) = events.clicked {
+            self.select(clicked);
+        }
+        if ui.input(|i| !i.raw.hovered_files.is_empty()) {
+            let p = ui.painter();
+            p.rect_filled(rect, 0.0, egui::Color32::from_black_alpha(150));
+            p.text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "drop to open",
+                egui::FontId::proportional(28.0),
+                egui::Color32::WHITE,
+            );
+        }
+    }
+
+    /// The class colours, or the colour map with its range, in the view's corner.
+    fn legend(&self, ui: &egui::Ui, rect: egui::Rect) {
+        let Some(v) = &self.viewport else { return };
+        let p = ui.painter();
+        let origin = rect.left_bottom() + egui::vec2(10.0, -10.0);
+        let font = egui::FontId::proportional(13.0);
+        match v.draw.colour {
+            ColourMode::Class => {
+                for (i, c) in Class::ALL.iter().enumerate() {
+                    let y = origin.y - 18.0 * (Class::ALL.len() - i) as f32;
+                    let r =
+                        egui::Rect::from_min_size(egui::pos2(origin.x, y), egui::vec2(14.0, 14.0));
+                    p.rect_filled(r, 2.0, panels::class_colour(*c));
+                    p.text(
+                        r.right_center() + egui::vec2(6.0, 0.0),
+                        egui::Align2::LEFT_CENTER,
+                        c.name(),
+                        font.clone(),
+                        egui::Color32::WHITE,
+                    );
+                }
+            }
+            ColourMode::FaceCurvature | ColourMode::VertexCurvature => {
+                let (w, h) = (160.0, 12.0);
+                for i in 0..32 {
+                    let t = -1.0 + 2.0 * (i as f64 + 0.5) / 32.0;
+                    let [r, g, b] =
+                        crate::render::colormap::diverging(t, 1.0).map(|x| (x * 255.0) as u8);
+                    let x = origin.x + w * i as f32 / 32.0;
+                    p.rect_filled(
+                        egui::Rect::from_min_size(
+                            egui::pos2(x, origin.y - h),
+                            egui::vec2(w / 32.0 + 0.5, h),
+                        ),
+                        0.0,
+                        egui::Color32::from_rgb(r, g, b),
+                    );
+                }
+                let range = v.draw.range;
+                for (x, label) in [
+                    (0.0, format!("{:.3}", -range)),
+                    (w * 0.5, "0".into()),
+                    (w, format!("{range:.3}")),
+                ] {
+                    p.text(
+                        egui::pos2(origin.x + x, origin.y - h - 4.0),
+                        egui::Align2::CENTER_BOTTOM,
+                        label,
+                        font.clone(),
+                        egui::Color32::WHITE,
+                    );
+                }
+            }
+            ColourMode::Plain => {}
+        }
+    }
+
+    fn error_window(&mut self, ctx: &egui::Context) {
+        let Some(msg) = self.error.clone() else {
+            return;
+        };
+        let mut open = true;
+        let mut dismiss = false;
+        egui::Window::new("Could not open the file")
+            .collapsible(false)
+            .resizable(false)
+            .open(&mut open)
+            .anchor(egui::Align2::CENTER_TOP, egui::vec2(0.0, 60.0))
+            .show(ctx, |ui| {
+                ui.label(&msg);
+                dismiss = ui.button("OK").clicked();
+            });
+        if !open || dismiss {
+            self.error = None;
+        }
+    }
+
+    fn controls_window(&mut self, ctx: &egui::Context) {
+        let mut open = self.show_controls;
+        egui::Window::new("Mouse and keys")
+            .open(&mut open)
+            .show(ctx, |ui| {
+                for (k, what) in CONTROLS {
+                    ui.horizontal(|ui| {
+                        ui.strong(*k);
+                        ui.label(*what);
+                    });
+                }
+            });
+        self.show_controls = open;
+    }
+}
+
+/// The viewer's controls, as the Help window and the README list them.
+pub const CONTROLS: &[(&str, &str)] = &[
+    ("left drag", "orbit"),
+    ("right or middle drag, Shift + left drag", "pan"),
+    ("wheel", "zoom toward the cursor"),
+    ("double-click, F", "fit the mesh"),
+    (
+        "click",
+        "pick a face: highlight it and show it in the inspector",
+    ),
+    ("1 / 2 / 3", "flat / Gouraud / MVC-Phong shading"),
+    ("W", "wireframe"),
+    ("Ctrl+O", "open a file"),
+    ("drop a file", "open it"),
+];
+
+impl eframe::App for MeshsegApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        self.poll_job();
+        self.poll_dialog(&ctx);
+        let dropped: Vec<PathBuf> = ui.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .collect()
+        });
+        if let Some(p) = dropped.into_iter().next() {
+            self.open(p, Some(ctx.clone()));
+        }
+        self.keys(&ctx);
+        let title = format!("meshseg — {}", self.file_name());
+        if title != self.title {
+            ui.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
+
+        egui::Panel::top("menu").show(ui, |ui| {
+            self.menu(ui);
+            self.toolbar(ui);
+        });
+        egui::Panel::bottom("status").show(ui, |ui| self.status(ui));
+        egui::Panel::left("left")
+            .resizable(true)
+            .default_size(290.0)
+            .show(ui, |ui| self.left_panel(ui));
+        egui::Panel::right("right")
+            .resizable(true)
+            .default_size(360.0)
+            .show(ui, |ui| self.right_panel(ui));
+        egui::CentralPanel::no_frame().show(ui, |ui| self.central(ui));
+        self.error_window(&ctx);
+        self.controls_window(&ctx);
+        if self.job.is_some() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.prefs);
+    }
+}
+
+/// Opens the viewer window on `path` (or the default mesh) and runs until it closes.
+pub fn run(path: Option<PathBuf>) -> eframe::Result {
+    let mut options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("meshseg")
+            .with_inner_size([1400.0, 900.0])
+            .with_drag_and_drop(true),
+        ..Default::default()
+    };
+    if let eframe::egui_wgpu::WgpuSetup::CreateNew(c) = &mut options.wgpu_options.wgpu_setup {
+        c.device_descriptor =
+            std::sync::Arc::new(
+                |adapter: &eframe::wgpu::Adapter| eframe::wgpu::DeviceDescriptor {
+                    label: Some("meshseg"),
+                    required_limits: crate::render::gpu::required_limits(adapter),
+                    ..Default::default()
+                },
+            );
+    }
+    eframe::run_native(
+        "meshseg",
+        options,
+        Box::new(move |cc| Ok(Box::new(MeshsegApp::new(cc, path)))),
+    )
+}
