@@ -301,6 +301,11 @@ impl MeshsegApp {
         }
     }
 
+    /// The window title the app last asked for.
+    pub fn title(&self) -> &str {
+        &self.title
+    }
+
     pub fn shading(&self) -> Option<Shading> {
         self.viewport.as_ref().map(|v| v.draw.shading)
     }

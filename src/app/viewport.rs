@@ -35,6 +35,8 @@ pub struct Viewport {
     ids: Option<Vec<Option<u32>>>,
     /// The face under the pointer, when it rests over the view.
     pub hovered: Option<FaceId>,
+    /// Where the view was drawn last, in points.
+    pub rect: egui::Rect,
 }
 
 fn dq(rs: &RenderState) -> DeviceQueue<'_> {
@@ -64,6 +66,7 @@ impl Viewport {
             dirty: true,
             ids: None,
             hovered: None,
+            rect: egui::Rect::NOTHING,
         }
     }
 
@@ -155,6 +158,7 @@ impl Viewport {
     pub fn ui(&mut self, ui: &mut egui::Ui, rs: &RenderState) -> ViewEvents {
         let mut events = ViewEvents::default();
         let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        self.rect = rect;
         let ppp = ui.pixels_per_point();
         let (w, h) = (
             ((rect.width() * ppp).round() as u32).max(1),
@@ -281,18 +285,13 @@ impl Viewport {
             .ok()
     }
 
-    /// Pixel position (in points, relative to the view) of a scene-space point, for tests and
-    /// overlays.
-    pub fn project(&self, p: glam::DVec3) -> Option<egui::Pos2> {
+    /// Where a world point appears on screen, in points (for tests and overlays).
+    pub fn screen_pos(&self, p: glam::DVec3, pixels_per_point: f32) -> Option<egui::Pos2> {
         let (target, _) = self.target.as_ref()?;
         let scene = self.scene.as_ref()?;
         let (x, y) = self
             .camera
             .project(scene.to_scene(p), target.width, target.height)?;
-        Some(egui::pos2(x, y))
-    }
-
-    pub fn has_scene(&self) -> bool {
-        self.scene.is_some()
+        Some(self.rect.min + egui::vec2(x, y) / pixels_per_point)
     }
 }

@@ -1,0 +1,228 @@
+//! The whole viewer driven by egui_kittest on the machine's adapter (lavapipe in CI): the
+//! default mesh, opening by drop, a bad file, shading by buttons and keys, the threshold, and
+//! picking a face by clicking its pixel.
+#![cfg(feature = "viewer")]
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use eframe::egui;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use meshseg::analysis::Class;
+use meshseg::app::MeshsegApp;
+use meshseg::mesh::FaceId;
+use meshseg::render::Shading;
+
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+fn harness(path: Option<PathBuf>) -> Harness<'static, MeshsegApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1600.0, 1000.0))
+        .with_accessibility_check(false)
+        .wgpu()
+        .build_eframe(move |cc| MeshsegApp::new(cc, path))
+}
+
+/// Steps the app until `done` holds (background jobs run on their own threads).
+fn wait_for(h: &mut Harness<'static, MeshsegApp>, done: impl Fn(&MeshsegApp) -> bool) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(start.elapsed() < Duration::from_secs(60), "timed out");
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    h.step();
+    h.step();
+}
+
+fn loaded(h: &mut Harness<'static, MeshsegApp>) {
+    wait_for(h, |a| a.doc.is_some() && a.job.is_none());
+}
+
+fn temp(name: &str, contents: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("meshseg-app-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let p = dir.join(name);
+    std::fs::write(&p, contents).expect("write");
+    p
+}
+
+/// A tetrahedron: four faces, all convex.
+const TETRA: &str =
+    "v 1 1 1\nv 1 -1 -1\nv -1 1 -1\nv -1 -1 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n";
+
+#[test]
+fn starts_on_the_default_mesh_with_every_class() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    let app = h.state();
+    let doc = app.doc.as_ref().expect("loaded");
+    assert_eq!(doc.path, Path::new("default.obj"));
+    assert!(
+        doc.segmentation.counts.iter().all(|&n| n > 0),
+        "{:?}",
+        doc.segmentation.counts
+    );
+    assert_eq!(app.title(), "meshseg — default.obj");
+    assert!(h.query_by_label("saddle_concave").is_some());
+    // The picture shows the mesh: a good share of the view is in class colours.
+    let image = h.render().expect("renders");
+    let blue = Class::Convex.colour();
+    let n = image
+        .pixels()
+        .filter(|p| (0..3).all(|k| (p.0[k] as i32 - blue[k] as i32).abs() < 40))
+        .count();
+    assert!(n > 500, "{n} blue pixels");
+}
+
+#[test]
+fn a_dropped_file_opens_and_a_bad_one_keeps_the_mesh() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    let good = temp("tetra.obj", TETRA);
+    h.input_mut()
+        .dropped_files
+        .push(Arc::new(Dropped(good.clone())));
+    h.step();
+    wait_for(&mut h, |a| {
+        a.doc.as_ref().is_some_and(|d| d.path == good) && a.job.is_none()
+    });
+    assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(4));
+    assert_eq!(h.state().title(), "meshseg — tetra.obj");
+
+    let bad = temp("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+    h.input_mut().dropped_files.push(Arc::new(Dropped(bad)));
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some());
+    let err = h.state().error.clone().expect("error");
+    assert!(err.contains("bad.obj: line 4"), "{err}");
+    // The old mesh stays, and the message is on screen until dismissed.
+    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(good));
+    assert!(h.query_by_label_contains("line 4").is_some());
+    h.get_by_label("OK").click();
+    h.step();
+    h.step();
+    assert!(h.state().error.is_none());
+}
+
+#[test]
+fn shading_buttons_and_keys() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    h.get_by_label("Flat (1)").click();
+    h.step();
+    assert_eq!(h.state().shading(), Some(Shading::Flat));
+    h.key_press(egui::Key::Num2);
+    h.step();
+    assert_eq!(h.state().shading(), Some(Shading::Gouraud));
+    h.key_press(egui::Key::Num3);
+    h.step();
+    assert_eq!(h.state().shading(), Some(Shading::Phong));
+    h.get_by_label("Gouraud (2)").click();
+    h.step();
+    assert_eq!(h.state().shading(), Some(Shading::Gouraud));
+}
+
+#[test]
+fn threshold_changes_the_counts_to_the_cores() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    let tau = 0.05;
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "τ")
+        .set_value_accesskit(tau);
+    h.step();
+    h.step();
+    let app = h.state();
+    let doc = app.doc.as_ref().expect("loaded");
+    assert!((app.tau - tau).abs() < 1e-9, "τ is {}", app.tau);
+    let core = doc.analysis.segment(&doc.topology, tau);
+    assert_eq!(doc.segmentation.counts, core.counts);
+    let at_zero = doc.analysis.segment(&doc.topology, 0.0);
+    assert!(core.counts[Class::Flat as usize] > at_zero.counts[Class::Flat as usize]);
+    // The panel shows the new counts.
+    let flat = core.counts[Class::Flat as usize].to_string();
+    assert!(
+        h.get_all_by_label(&flat).next().is_some(),
+        "no label {flat}"
+    );
+}
+
+#[test]
+fn clicking_a_face_shows_its_edge_curvatures() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    // A face near the middle of a bump, facing the camera.
+    let (face, pos) = {
+        let app = h.state();
+        let doc = app.doc.as_ref().expect("loaded");
+        let v = app.viewport.as_ref().expect("wgpu");
+        let a = &doc.analysis;
+        let centre = v.rect.center();
+        (0..doc.report.faces)
+            .map(|f| FaceId(f as u32))
+            .filter(|&f| doc.segmentation.classes[f.idx()] != Class::Flat)
+            .filter_map(|f| v.screen_pos(a.faces.centre(f), 1.0).map(|p| (f, p)))
+            .filter(|(_, p)| v.rect.shrink(40.0).contains(*p))
+            .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
+            .expect("a curved face in view")
+    };
+    h.hover_at(pos);
+    h.step();
+    h.event(egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.event(egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.step();
+    h.step();
+    assert_eq!(h.state().selected, Some(face));
+    assert!(h.query_by_label(&format!("face {}", face.0)).is_some());
+    // Each edge's κ_AB, as `meshseg analyze` writes it in the edge CSV, is in the inspector.
+    let doc = h.state().doc.clone().expect("loaded");
+    let mut csv = Vec::new();
+    meshseg::tables::write_edges_csv(&doc, &mut csv).expect("CSV");
+    let csv = String::from_utf8(csv).expect("utf-8");
+    let rows: Vec<Vec<String>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    for hedge in doc.topology.face_halfedges(face) {
+        let e = doc.topology.edge(hedge);
+        let row = &rows[e.idx()];
+        let [v0, v1] = doc.topology.edge_vertices(e);
+        assert_eq!(
+            (row[0].clone(), row[1].clone()),
+            (v0.0.to_string(), v1.0.to_string())
+        );
+        let kappa: f64 = row[2].parse().expect("interior edge");
+        let shown = format!("{kappa:.6}");
+        assert!(
+            h.get_all_by_label(&shown).next().is_some(),
+            "κ {shown} of edge {}–{} not shown",
+            v0.0,
+            v1.0
+        );
+        assert!(h.query_by_label(&format!("{}–{}", v0.0, v1.0)).is_some());
+    }
+}
