@@ -11,7 +11,7 @@ use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use meshseg::analysis::Class;
-use meshseg::app::MeshsegApp;
+use meshseg::app::{Export, MeshsegApp};
 use meshseg::mesh::FaceId;
 use meshseg::render::Shading;
 
@@ -225,4 +225,32 @@ fn clicking_a_face_shows_its_edge_curvatures() {
         );
         assert!(h.query_by_label(&format!("{}–{}", v0.0, v1.0)).is_some());
     }
+}
+
+#[test]
+fn exports_write_the_files() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    let dir = std::env::temp_dir().join(format!("meshseg-app-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let app = h.state();
+    let doc = app.doc.as_ref().expect("loaded");
+    for (what, name) in [
+        (Export::Screenshot, "view.png"),
+        (Export::Ply, "segmented.ply"),
+        (Export::FacesCsv, "faces.csv"),
+        (Export::EdgesCsv, "edges.csv"),
+        (Export::VerticesCsv, "vertices.csv"),
+    ] {
+        let p = dir.join(name);
+        app.export(what, &p).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(std::fs::metadata(&p).expect("written").len() > 100, "{name}");
+    }
+    let faces = std::fs::read_to_string(dir.join("faces.csv")).expect("CSV");
+    assert_eq!(faces.lines().count(), doc.report.faces + 1);
+    let png = std::fs::read(dir.join("view.png")).expect("PNG");
+    assert_eq!(&png[1..4], b"PNG");
+    // The PLY reads back as the same mesh.
+    let back = meshseg::io::load(&dir.join("segmented.ply")).expect("PLY loads");
+    assert_eq!(back.mesh.face_count(), doc.report.faces);
 }

@@ -78,8 +78,17 @@ struct Dialog {
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum DialogPurpose {
     Open,
+    Export(Export),
+}
+
+/// What File > Export writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Export {
+    /// The view as it is, as PNG.
     Screenshot,
+    /// The mesh with per-face colour and class properties, as binary PLY.
     Ply,
+    /// The CSV tables of `meshseg analyze`.
     FacesCsv,
     EdgesCsv,
     VerticesCsv,
@@ -334,12 +343,15 @@ impl MeshsegApp {
                 DialogPurpose::Open => d
                     .add_filter("meshes", &["obj", "gltf", "glb", "ply", "stl", "off"])
                     .pick_file(),
-                DialogPurpose::Screenshot => d.set_file_name(format!("{stem}.png")).save_file(),
-                DialogPurpose::Ply => d.set_file_name(format!("{stem}-segmented.ply")).save_file(),
-                DialogPurpose::FacesCsv => d.set_file_name(format!("{stem}-faces.csv")).save_file(),
-                DialogPurpose::EdgesCsv => d.set_file_name(format!("{stem}-edges.csv")).save_file(),
-                DialogPurpose::VerticesCsv => {
-                    d.set_file_name(format!("{stem}-vertices.csv")).save_file()
+                DialogPurpose::Export(what) => {
+                    let suffix = match what {
+                        Export::Screenshot => ".png",
+                        Export::Ply => "-segmented.ply",
+                        Export::FacesCsv => "-faces.csv",
+                        Export::EdgesCsv => "-edges.csv",
+                        Export::VerticesCsv => "-vertices.csv",
+                    };
+                    d.set_file_name(format!("{stem}{suffix}")).save_file()
                 }
             };
             let _ = tx.send(path);
@@ -360,24 +372,26 @@ impl MeshsegApp {
 
     /// Does what a file dialog was for, once it has a path.
     fn finish_dialog(&mut self, purpose: DialogPurpose, path: PathBuf, ctx: &egui::Context) {
-        if purpose == DialogPurpose::Open {
-            self.open(path, Some(ctx.clone()));
-            return;
-        }
-        if let Err(e) = self.export(purpose, &path) {
-            self.error = Some(format!("{}: {e}", path.display()));
+        match purpose {
+            DialogPurpose::Open => self.open(path, Some(ctx.clone())),
+            DialogPurpose::Export(what) => {
+                if let Err(e) = self.export(what, &path) {
+                    self.error = Some(format!("{}: {e}", path.display()));
+                }
+            }
         }
     }
 
-    fn export(&self, purpose: DialogPurpose, path: &Path) -> std::io::Result<()> {
+    /// Writes the open document (or the view) to `path`.
+    pub fn export(&self, what: Export, path: &Path) -> std::io::Result<()> {
         let Some(doc) = &self.doc else { return Ok(()) };
         let write = |f: &dyn Fn(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>| {
             let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
             f(&mut w)?;
             std::io::Write::flush(&mut w)
         };
-        match purpose {
-            DialogPurpose::Screenshot => {
+        match what {
+            Export::Screenshot => {
                 let image = match (&self.viewport, &self.rs) {
                     (Some(v), Some(rs)) => v.screenshot(rs),
                     _ => None,
@@ -387,13 +401,12 @@ impl MeshsegApp {
                     None => Err(std::io::Error::other("no picture to save")),
                 }
             }
-            DialogPurpose::Ply => {
+            Export::Ply => {
                 write(&|w| io::write_segmented_ply(&doc.loaded.mesh, &doc.segmentation.classes, w))
             }
-            DialogPurpose::FacesCsv => write(&|w| crate::tables::write_faces_csv(doc, w)),
-            DialogPurpose::EdgesCsv => write(&|w| crate::tables::write_edges_csv(doc, w)),
-            DialogPurpose::VerticesCsv => write(&|w| crate::tables::write_vertices_csv(doc, w)),
-            DialogPurpose::Open => Ok(()),
+            Export::FacesCsv => write(&|w| crate::tables::write_faces_csv(doc, w)),
+            Export::EdgesCsv => write(&|w| crate::tables::write_edges_csv(doc, w)),
+            Export::VerticesCsv => write(&|w| crate::tables::write_vertices_csv(doc, w)),
         }
     }
 
@@ -457,14 +470,14 @@ impl MeshsegApp {
                 ui.separator();
                 let has = self.doc.is_some();
                 for (label, purpose) in [
-                    ("Screenshot as PNG…", DialogPurpose::Screenshot),
-                    ("Segmented mesh as PLY…", DialogPurpose::Ply),
-                    ("Faces CSV…", DialogPurpose::FacesCsv),
-                    ("Edges CSV…", DialogPurpose::EdgesCsv),
-                    ("Vertices CSV…", DialogPurpose::VerticesCsv),
+                    ("Screenshot as PNG…", Export::Screenshot),
+                    ("Segmented mesh as PLY…", Export::Ply),
+                    ("Faces CSV…", Export::FacesCsv),
+                    ("Edges CSV…", Export::EdgesCsv),
+                    ("Vertices CSV…", Export::VerticesCsv),
                 ] {
                     if ui.add_enabled(has, egui::Button::new(label)).clicked() {
-                        self.start_dialog(purpose, ui.ctx());
+                        self.start_dialog(DialogPurpose::Export(purpose), ui.ctx());
                         ui.close();
                     }
                 }
