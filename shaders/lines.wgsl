@@ -1,26 +1,11 @@
 // Polygon edges as lines: the wireframe (the faces' own edges, not the triangulation's
 // diagonals), optionally coloured by the sign of their cross curvature, and a highlighted face's
 // edges.
+// `common.wgsl` (the uniforms) is prepended by the renderer.
 
-struct Uniforms {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    light: vec4<f32>,
-    plain: vec4<f32>,
-    undefined_colour: vec4<f32>,
-    highlight_colour: vec4<f32>,
-    range: vec4<f32>,
-    mode: vec4<u32>,
-    wire: vec4<f32>,
-    palette: array<vec4<f32>, 5>,
-};
-
-@group(0) @binding(0) var<uniform> u: Uniforms;
 @group(0) @binding(1) var<storage, read> verts: array<f32>;
 // Per edge: its two vertices and the f32 bits of its cross curvature.
 @group(0) @binding(2) var<storage, read> edges: array<u32>;
-
-const UNDEFINED: u32 = 0x7fc00000u;
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,

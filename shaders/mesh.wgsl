@@ -1,24 +1,7 @@
 // The mesh pipelines: one vertex stage that pulls triangles from storage buffers, and one
 // fragment entry point per shading mode (flat, Gouraud, MVC-Phong) plus the face-id target.
+// `common.wgsl` (the uniforms) is prepended by the renderer.
 
-struct Uniforms {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    // ambient, diffuse, specular, shininess
-    light: vec4<f32>,
-    plain: vec4<f32>,
-    undefined_colour: vec4<f32>,
-    highlight_colour: vec4<f32>,
-    // x: half-range of the colour map (values at ±x reach the ends)
-    range: vec4<f32>,
-    // x: colour mode (0 class, 1 face curvature, 2 vertex curvature, 3 plain),
-    // y: highlighted face + 1 (0: none), z: edge colouring (0 plain wire, 1 by sign)
-    mode: vec4<u32>,
-    wire: vec4<f32>,
-    palette: array<vec4<f32>, 5>,
-};
-
-@group(0) @binding(0) var<uniform> u: Uniforms;
 // Per vertex: position (3), normal (3), vertex value (1).
 @group(0) @binding(1) var<storage, read> verts: array<f32>;
 // Per triangle: three vertices and the face it belongs to.
@@ -32,8 +15,6 @@ struct Uniforms {
 
 const VERT: u32 = 7u;
 const FACE: u32 = 5u;
-// The bit pattern of an undefined value (a quiet NaN the CPU writes).
-const UNDEFINED: u32 = 0x7fc00000u;
 
 fn position(v: u32) -> vec3<f32> {
     return vec3<f32>(verts[VERT * v], verts[VERT * v + 1u], verts[VERT * v + 2u]);

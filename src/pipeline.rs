@@ -20,8 +20,10 @@ pub struct Document {
     pub analysis: Analysis,
     pub segmentation: Segmentation,
     pub report: MeshReport,
-    /// Every stage from loading to the report, in order.
+    /// Every stage from loading to the report, in order (the report runs beside the analysis).
     pub timings: Timings,
+    /// Wall time from the start of loading to the end of the report.
+    pub wall: std::time::Duration,
 }
 
 impl Document {
@@ -32,6 +34,7 @@ impl Document {
         let load_time = t.elapsed();
         let mut doc = Document::from_loaded(path, loaded, settings, tau);
         doc.timings.0.insert(0, ("load", load_time));
+        doc.wall = t.elapsed();
         Ok(doc)
     }
 
@@ -56,6 +59,7 @@ impl Document {
         let loaded = Arc::new(loaded);
         let mut doc = Document::analyse(path, loaded, topology, settings, tau, control)?;
         timings.0.append(&mut doc.timings.0);
+        doc.wall += timings.0[0].1;
         doc.timings = timings;
         Ok(doc)
     }
@@ -70,18 +74,23 @@ impl Document {
         tau: f64,
         control: &Control,
     ) -> Result<Document, Cancelled> {
+        let start = Instant::now();
         let mut timings = Timings::default();
-        let analysis = analysis::run_with(&loaded.mesh, &topology, settings, control)?;
+        // The report is mostly sequential (a union-find over the edges), so it runs beside the
+        // parallel analysis stages on whatever core they leave idle.
+        let (analysis, (mut report, report_time)) = rayon::join(
+            || analysis::run_with(&loaded.mesh, &topology, settings, control),
+            || {
+                let t = Instant::now();
+                let r = MeshReport::new(&loaded.mesh, &topology, loaded.welded_vertices, 0);
+                (r, t.elapsed())
+            },
+        );
+        let analysis = analysis?;
+        report.degenerate_faces = analysis.faces.degenerate_count();
         timings.0.extend(analysis.timings.0.iter().copied());
         let segmentation = timings.time("segmentation", || analysis.segment(&topology, tau));
-        let report = timings.time("report", || {
-            MeshReport::new(
-                &loaded.mesh,
-                &topology,
-                loaded.welded_vertices,
-                analysis.faces.degenerate_count(),
-            )
-        });
+        timings.0.push(("report", report_time));
         Ok(Document {
             path: path.to_path_buf(),
             loaded,
@@ -90,6 +99,7 @@ impl Document {
             segmentation,
             report,
             timings,
+            wall: start.elapsed(),
         })
     }
 

@@ -117,6 +117,7 @@ pub fn json_summary(doc: &Document) -> Value {
         .map(|(name, d)| (name.to_string(), Value::from(d.as_secs_f64() * 1e3)))
         .collect();
     out.insert("timings_ms".into(), Value::Object(timings));
+    out.insert("wall_ms".into(), Value::from(doc.wall.as_secs_f64() * 1e3));
     Value::Object(out)
 }
 
@@ -217,9 +218,9 @@ pub fn text_report(doc: &Document) -> String {
         .collect();
     let _ = writeln!(
         s,
-        "timings ms  {} (total {:.1})",
+        "timings ms  {} (wall {:.1})",
         times.join(", "),
-        doc.timings.total().as_secs_f64() * 1e3
+        doc.wall.as_secs_f64() * 1e3
     );
     s
 }

@@ -243,8 +243,12 @@ fn exports_write_the_files() {
         (Export::VerticesCsv, "vertices.csv"),
     ] {
         let p = dir.join(name);
-        app.export(what, &p).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(std::fs::metadata(&p).expect("written").len() > 100, "{name}");
+        app.export(what, &p)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(
+            std::fs::metadata(&p).expect("written").len() > 100,
+            "{name}"
+        );
     }
     let faces = std::fs::read_to_string(dir.join("faces.csv")).expect("CSV");
     assert_eq!(faces.lines().count(), doc.report.faces + 1);

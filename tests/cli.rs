@@ -39,8 +39,8 @@ fn s(p: &Path) -> &str {
 }
 
 #[test]
-fn no_arguments_prints_help() {
-    let out = meshseg(&[]);
+fn help_lists_the_commands() {
+    let out = meshseg(&["--help"]);
     assert_eq!(out.status.code(), Some(0));
     let help = text(&out.stdout);
     for cmd in ["analyze", "generate", "validate"] {
@@ -210,7 +210,8 @@ fn bad_usage_exits_2() {
         vec!["analyze"],
         vec!["generate", "cube", "--out", "x.obj"],
         vec!["generate", "sphere", "--out", "x.obj", "--jitter", "0.7"],
-        vec!["frobnicate"],
+        vec!["analyze", s(&sphere), "--frobnicate"],
+        vec!["one.obj", "two.obj"],
     ] {
         let out = meshseg(&args);
         assert_eq!(

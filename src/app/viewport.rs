@@ -196,6 +196,7 @@ impl Viewport {
             self.fit();
         }
 
+        let redrawn = self.dirty;
         if self.dirty {
             if let (Some(scene), Some((target, _))) = (&self.scene, &self.target) {
                 target.submit(dq(rs), &self.renderer, scene, &self.camera, &self.draw);
@@ -212,8 +213,11 @@ impl Viewport {
             );
         }
 
-        let resting =
-            !response.dragged() && ui.input(|i| i.smooth_scroll_delta == egui::Vec2::ZERO);
+        // Hover picking waits for a frame in which the view did not move: while orbiting, the
+        // face-id pass would double the cost of every frame.
+        let resting = !redrawn
+            && !response.dragged()
+            && ui.input(|i| i.smooth_scroll_delta == egui::Vec2::ZERO);
         self.hovered = None;
         if resting && let Some(pos) = response.hover_pos() {
             self.hovered = self.face_at(rs, (pos - rect.min) * ppp);

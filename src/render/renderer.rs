@@ -9,7 +9,7 @@ use super::colormap::{class_colour, to_linear};
 use super::{Camera, DrawSettings, EdgeColouring, Scene, Shading};
 use crate::analysis::Class;
 
-/// The uniform block both shader files declare.
+/// The uniform block of `shaders/common.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Uniforms {
@@ -133,11 +133,23 @@ impl Renderer {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, sample_count: u32) -> Renderer {
         let mesh_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("mesh.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/mesh.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(
+                concat!(
+                    include_str!("../../shaders/common.wgsl"),
+                    include_str!("../../shaders/mesh.wgsl")
+                )
+                .into(),
+            ),
         });
         let lines_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("lines.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/lines.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(
+                concat!(
+                    include_str!("../../shaders/common.wgsl"),
+                    include_str!("../../shaders/lines.wgsl")
+                )
+                .into(),
+            ),
         });
         let mesh_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("mesh"),

@@ -1,0 +1,85 @@
+//! The viewer with a 1M-face mesh, driven by egui_kittest on the machine's adapter: time from
+//! start to the first frame with the mesh, one frame while orbiting, and a new threshold
+//! (reclassify and re-upload the per-face colours) with and without the frame after it.
+
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use eframe::egui;
+use egui_kittest::Harness;
+use meshseg::app::MeshsegApp;
+
+mod common;
+
+fn harness(path: std::path::PathBuf) -> Harness<'static, MeshsegApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1600.0, 1000.0))
+        .with_accessibility_check(false)
+        .wgpu()
+        .build_eframe(move |cc| MeshsegApp::new(cc, Some(path)))
+}
+
+fn until_loaded(h: &mut Harness<'static, MeshsegApp>) {
+    while h.state().doc.is_none() || h.state().job.is_some() {
+        h.step();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+fn viewer(c: &mut Criterion) {
+    let path = common::torus_obj(1_000_000);
+    let mut g = c.benchmark_group("viewer_1m_faces");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    g.bench_function("start_to_first_frame", |b| {
+        b.iter_custom(|n| {
+            let mut total = Duration::ZERO;
+            for _ in 0..n {
+                let t = Instant::now();
+                let mut h = harness(path.clone());
+                until_loaded(&mut h);
+                h.step();
+                h.render().expect("renders");
+                total += t.elapsed();
+            }
+            total
+        })
+    });
+    let mut h = harness(path.clone());
+    until_loaded(&mut h);
+    h.render().expect("renders");
+    let centre = h
+        .state()
+        .viewport
+        .as_ref()
+        .map_or(egui::pos2(800.0, 500.0), |v| v.rect.center());
+    let mut x = 0.0;
+    g.bench_function("orbit_frame", |b| {
+        b.iter(|| {
+            h.hover_at(centre + egui::vec2(x, 0.0));
+            h.drag_at(centre + egui::vec2(x, 0.0));
+            x = if x > 100.0 { 0.0 } else { x + 20.0 };
+            h.hover_at(centre + egui::vec2(x, 0.0));
+            h.step();
+            h.render().expect("renders")
+        })
+    });
+    let mut tau = 0.0;
+    g.bench_function("new_tau", |b| {
+        b.iter(|| {
+            tau = if tau > 0.1 { 0.0 } else { tau + 0.01 };
+            h.state_mut().set_tau(tau);
+        })
+    });
+    g.bench_function("new_tau_and_frame", |b| {
+        b.iter(|| {
+            tau = if tau > 0.1 { 0.0 } else { tau + 0.01 };
+            h.state_mut().set_tau(tau);
+            h.step();
+            h.render().expect("renders")
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, viewer);
+criterion_main!(benches);
