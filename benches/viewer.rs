@@ -52,22 +52,37 @@ fn viewer(c: &mut Criterion) {
         .viewport
         .as_ref()
         .map_or(egui::pos2(800.0, 500.0), |v| v.rect.center());
+    // Press once, then each iteration moves the pointer: one frame of orbiting.
+    h.hover_at(centre);
+    h.drag_at(centre);
+    h.step();
     let mut x = 0.0;
     g.bench_function("orbit_frame", |b| {
         b.iter(|| {
-            h.hover_at(centre + egui::vec2(x, 0.0));
-            h.drag_at(centre + egui::vec2(x, 0.0));
-            x = if x > 100.0 { 0.0 } else { x + 20.0 };
+            x = if x > 200.0 { 0.0 } else { x + 20.0 };
             h.hover_at(centre + egui::vec2(x, 0.0));
             h.step();
             h.render().expect("renders")
         })
     });
+    h.drop_at(centre + egui::vec2(x, 0.0));
+    h.step();
     let mut tau = 0.0;
+    // Only the change itself is timed; the patches it leaves to another thread are waited for
+    // between iterations, so one change does not compete with the last one's.
     g.bench_function("new_tau", |b| {
-        b.iter(|| {
-            tau = if tau > 0.1 { 0.0 } else { tau + 0.01 };
-            h.state_mut().set_tau(tau);
+        b.iter_custom(|n| {
+            let mut total = Duration::ZERO;
+            for _ in 0..n {
+                tau = if tau > 0.1 { 0.0 } else { tau + 0.01 };
+                let t = Instant::now();
+                h.state_mut().set_tau(tau);
+                total += t.elapsed();
+                while h.state().patches_pending() {
+                    h.step();
+                }
+            }
+            total
         })
     });
     g.bench_function("new_tau_and_frame", |b| {

@@ -107,4 +107,24 @@ impl Document {
     pub fn set_tau(&mut self, tau: f64) {
         self.segmentation = self.analysis.segment(&self.topology, tau);
     }
+
+    /// Reclassifies for a new threshold but leaves the patches to the returned job, which can
+    /// run on another thread (patches are a sequential union-find over the edges, the slow part
+    /// of a new τ); until its result is stored the patch data are those of the previous τ.
+    pub fn set_tau_deferring_patches(
+        &mut self,
+        tau: f64,
+    ) -> impl FnOnce() -> (Vec<u32>, usize) + Send + 'static {
+        let tau = tau.max(0.0);
+        let seg = &mut self.segmentation;
+        seg.classes = crate::analysis::segmentation::classify(
+            &self.topology,
+            self.analysis.edge_curvature(),
+            tau,
+        );
+        seg.counts = crate::analysis::segmentation::class_counts(&seg.classes);
+        seg.tau = tau;
+        let (topo, classes) = (self.topology.clone(), seg.classes.clone());
+        move || crate::analysis::patches::patches(&topo, &classes)
+    }
 }

@@ -150,14 +150,21 @@ fn threshold_changes_the_counts_to_the_cores() {
     assert!((app.tau - tau).abs() < 1e-9, "τ is {}", app.tau);
     let core = doc.analysis.segment(&doc.topology, tau);
     assert_eq!(doc.segmentation.counts, core.counts);
+    assert_eq!(doc.segmentation.classes, core.classes);
     let at_zero = doc.analysis.segment(&doc.topology, 0.0);
     assert!(core.counts[Class::Flat as usize] > at_zero.counts[Class::Flat as usize]);
-    // The panel shows the new counts.
+    // The panel shows the new counts, and the patches once they are counted.
     let flat = core.counts[Class::Flat as usize].to_string();
     assert!(
         h.get_all_by_label(&flat).next().is_some(),
         "no label {flat}"
     );
+    wait_for(&mut h, |a| !a.patches_pending());
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert_eq!(doc.segmentation.patch_count, core.patch_count);
+    assert_eq!(doc.segmentation.patch_of_face, core.patch_of_face);
+    let label = format!("patches: {}", core.patch_count);
+    assert!(h.query_by_label(&label).is_some(), "no label {label}");
 }
 
 #[test]

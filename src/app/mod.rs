@@ -110,6 +110,8 @@ pub struct MeshsegApp {
     flipped: bool,
     title: String,
     dialog: Option<Dialog>,
+    /// The patches of a new τ, counted on another thread.
+    patches: Option<Receiver<(f64, (Vec<u32>, usize))>>,
     /// A job replaces the document in place (same file) rather than opening a new one.
     keep_view: bool,
     show_controls: bool,
@@ -159,6 +161,7 @@ impl MeshsegApp {
             flipped: false,
             title: String::new(),
             dialog: None,
+            patches: None,
             keep_view: false,
             show_controls: false,
         };
@@ -271,10 +274,35 @@ impl MeshsegApp {
         self.tau = tau.max(0.0);
         self.prefs.tau = self.tau;
         if let Some(doc) = &mut self.doc {
-            doc.set_tau(self.tau);
+            let patches = doc.set_tau_deferring_patches(self.tau);
+            let (tx, rx) = std::sync::mpsc::channel();
+            let tau = self.tau;
+            std::thread::spawn(move || {
+                let _ = tx.send((tau, patches()));
+            });
+            self.patches = Some(rx);
             if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
                 v.recolour(rs, doc);
             }
+        }
+    }
+
+    /// Whether the patches of the current τ are still being counted.
+    pub fn patches_pending(&self) -> bool {
+        self.patches.is_some()
+    }
+
+    fn poll_patches(&mut self) {
+        let Some(rx) = &self.patches else { return };
+        let Ok((tau, (labels, count))) = rx.try_recv() else {
+            return;
+        };
+        self.patches = None;
+        if let Some(doc) = &mut self.doc
+            && doc.segmentation.tau == tau
+        {
+            doc.segmentation.patch_of_face = labels;
+            doc.segmentation.patch_count = count;
         }
     }
 
@@ -615,8 +643,14 @@ impl MeshsegApp {
                 .show(ui, |ui| {
                     let mut tau = self.tau;
                     let mut settings = self.settings;
-                    let changes =
-                        panels::analysis::ui(ui, &mut settings, &mut tau, self.doc.as_ref());
+                    let pending = self.patches.is_some();
+                    let changes = panels::analysis::ui(
+                        ui,
+                        &mut settings,
+                        &mut tau,
+                        self.doc.as_ref(),
+                        pending,
+                    );
                     if changes.tau {
                         self.set_tau(tau);
                     }
@@ -890,6 +924,7 @@ impl eframe::App for MeshsegApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         self.poll_job();
+        self.poll_patches();
         self.poll_dialog(&ctx);
         let dropped: Vec<PathBuf> = ui.input(|i| {
             i.raw
@@ -924,8 +959,8 @@ impl eframe::App for MeshsegApp {
         egui::CentralPanel::no_frame().show(ui, |ui| self.central(ui));
         self.error_window(&ctx);
         self.controls_window(&ctx);
-        if self.job.is_some() {
-            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        if self.job.is_some() || self.patches.is_some() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
     }
 

@@ -15,11 +15,13 @@ pub struct Changes {
     pub tau: bool,
 }
 
+/// `patches_pending`: the patch count of the current τ is still being computed.
 pub fn ui(
     ui: &mut egui::Ui,
     settings: &mut Settings,
     tau: &mut f64,
     doc: Option<&Document>,
+    patches_pending: bool,
 ) -> Changes {
     let mut changes = Changes::default();
     egui::ComboBox::from_label("Normals")
@@ -91,7 +93,11 @@ pub fn ui(
                 ui.end_row();
             }
         });
-        ui.label(format!("patches: {}", seg.patch_count));
+        if patches_pending {
+            ui.label("patches: counting…");
+        } else {
+            ui.label(format!("patches: {}", seg.patch_count));
+        }
     }
     changes
 }
