@@ -69,6 +69,9 @@ impl Default for Prefs {
 
 const RECENT: usize = 10;
 
+/// The τ some patches were counted for, with their labels per face and their count.
+type PatchesOf = (f64, (Vec<u32>, usize));
+
 /// A save or open dialog running on its own thread.
 struct Dialog {
     purpose: DialogPurpose,
@@ -111,7 +114,7 @@ pub struct MeshsegApp {
     title: String,
     dialog: Option<Dialog>,
     /// The patches of a new τ, counted on another thread.
-    patches: Option<Receiver<(f64, (Vec<u32>, usize))>>,
+    patches: Option<Receiver<PatchesOf>>,
     /// A job replaces the document in place (same file) rather than opening a new one.
     keep_view: bool,
     show_controls: bool,
