@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use super::Scalars;
 use super::normals::VertexNormals;
 use super::segmentation::Class;
-use crate::mesh::{FaceId, FanKind, HalfedgeId, Mesh, Topology, VertexId};
+use crate::mesh::{FanKind, HalfedgeId, Mesh, Topology, VertexId};
 
 /// Gaussian and mean curvature at vertices and faces.
 #[derive(Clone, Debug, Default)]
@@ -162,22 +162,9 @@ impl HkCurvature {
 
 /// The mean of a face's defined vertex values.
 fn face_average(mesh: &Mesh, topo: &Topology, vertex: &Scalars) -> Scalars {
-    Scalars::from_raw(
-        (0..topo.face_count())
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|f| {
-                let (mut sum, mut n) = (0.0, 0u32);
-                for &v in mesh.face(FaceId(f as u32)) {
-                    if let Some(x) = vertex.get(v as usize) {
-                        sum += x;
-                        n += 1;
-                    }
-                }
-                if n == 0 { f64::NAN } else { sum / n as f64 }
-            })
-            .collect(),
-    )
+    super::face_means(topo.face_count(), |f| {
+        mesh.face(f).iter().map(|&v| vertex.get(v as usize))
+    })
 }
 
 #[cfg(test)]

@@ -23,7 +23,7 @@ pub use normals::{Fallback, NormalMethod, VertexNormals};
 pub use sectional::SectionalCurvature;
 pub use segmentation::Class;
 
-use crate::mesh::{Mesh, Topology};
+use crate::mesh::{FaceId, Mesh, Topology};
 
 /// Values per element (vertex, edge or face), some of which may be undefined. Undefined is never
 /// a number: [`Scalars::get`] gives `None`, and iterators over values skip it.
@@ -73,6 +73,26 @@ impl Scalars {
     pub fn undefined_count(&self) -> usize {
         self.0.iter().filter(|x| x.is_nan()).count()
     }
+}
+
+/// Per face, the mean of the defined values among those `pick` gives for it (undefined if none
+/// is): the shape of both face curvature and HK's face values.
+pub(crate) fn face_means<I: Iterator<Item = Option<f64>>>(
+    face_count: usize,
+    pick: impl Fn(FaceId) -> I + Sync,
+) -> Scalars {
+    Scalars::from_raw(
+        (0..face_count)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|f| {
+                let (sum, n) = pick(FaceId(f as u32))
+                    .flatten()
+                    .fold((0.0, 0u32), |(s, n), x| (s + x, n + 1));
+                if n == 0 { f64::NAN } else { sum / n as f64 }
+            })
+            .collect(),
+    )
 }
 
 /// The choices that change what is computed (the threshold only changes the classes).
