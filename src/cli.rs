@@ -70,21 +70,13 @@ pub struct RenderArgs {
     /// Half-range of the colour map (default: the 95th percentile of |value|).
     #[arg(long, value_parser = parse_positive)]
     pub range: Option<f64>,
-    /// Vertex normal method.
-    #[arg(long, default_value = "mvc", value_parser = parse_normals)]
-    pub normals: NormalMethod,
-    /// Edge curvature that drives the classes.
-    #[arg(long, default_value = "paper", value_parser = parse_curvature)]
-    pub curvature: CurvatureMethod,
-    /// Threshold τ ≥ 0.
-    #[arg(long, default_value_t = 0.0, value_parser = parse_tau)]
-    pub tau: f64,
+    #[command(flatten)]
+    pub analysis: AnalysisArgs,
 }
 
+/// The choices of `analyze` and `render` that change what is computed.
 #[derive(Debug, clap::Args)]
-pub struct AnalyzeArgs {
-    /// The mesh file (.obj, .gltf, .glb, .ply, .stl, .off).
-    pub file: PathBuf,
+pub struct AnalysisArgs {
     /// Vertex normal method.
     #[arg(long, default_value = "mvc", value_parser = parse_normals)]
     pub normals: NormalMethod,
@@ -95,6 +87,23 @@ pub struct AnalyzeArgs {
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
     #[arg(long, default_value_t = 0.0, value_parser = parse_tau)]
     pub tau: f64,
+}
+
+impl AnalysisArgs {
+    pub fn settings(&self) -> crate::analysis::Settings {
+        crate::analysis::Settings {
+            normals: self.normals,
+            curvature: self.curvature,
+        }
+    }
+}
+
+#[derive(Debug, clap::Args)]
+pub struct AnalyzeArgs {
+    /// The mesh file (.obj, .gltf, .glb, .ply, .stl, .off).
+    pub file: PathBuf,
+    #[command(flatten)]
+    pub analysis: AnalysisArgs,
     /// Print one JSON object instead of the readable report.
     #[arg(long)]
     pub json: bool,

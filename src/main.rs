@@ -7,7 +7,6 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-use meshseg::analysis::Settings;
 use meshseg::cli::{AnalyzeArgs, Cli, Command, GenerateArgs, ValidateArgs};
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
@@ -66,11 +65,8 @@ fn write_file(
 }
 
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
-    let settings = Settings {
-        normals: args.normals,
-        curvature: args.curvature,
-    };
-    let doc = Document::open(&args.file, settings, args.tau).map_err(|e| Failure(e.to_string()))?;
+    let doc = Document::open(&args.file, args.analysis.settings(), args.analysis.tau)
+        .map_err(|e| Failure(e.to_string()))?;
     if let Some(p) = &args.faces_csv {
         write_file(p, |w| tables::write_faces_csv(&doc, w))?;
     }
@@ -130,11 +126,8 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
 fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     use meshseg::render::{self, ColourMode, DrawSettings, EdgeColouring, Offscreen};
 
-    let settings = Settings {
-        normals: args.normals,
-        curvature: args.curvature,
-    };
-    let doc = Document::open(&args.file, settings, args.tau).map_err(|e| Failure(e.to_string()))?;
+    let doc = Document::open(&args.file, args.analysis.settings(), args.analysis.tau)
+        .map_err(|e| Failure(e.to_string()))?;
     let fail = |e: render::RenderError| Failure(e.to_string());
     let gpu = render::Gpu::headless().map_err(fail)?;
     let renderer = render::Renderer::new(

@@ -28,6 +28,7 @@ fn rig() -> Rig {
 }
 
 struct Drawn {
+    topo: Topology,
     analysis: Analysis,
     classes: Vec<Class>,
     scene: Scene,
@@ -40,10 +41,26 @@ impl Rig {
         let classes = analysis.segment(&topo, 0.0).classes;
         let scene = Scene::new(&self.gpu.device, &self.renderer, mesh, &topo, &analysis);
         Drawn {
+            topo,
             analysis,
             classes,
             scene,
         }
+    }
+
+    /// The face-id target of a `size × size` view: the face under each pixel, row by row.
+    fn ids(&self, d: &Drawn, camera: &Camera, size: u32) -> Vec<Option<u32>> {
+        let target = Offscreen::new(self.gpu.dq(), size, size, self.renderer.sample_count())
+            .unwrap_or_else(|e| panic!("{e}"));
+        target
+            .render_ids(
+                self.gpu.dq(),
+                &self.renderer,
+                &d.scene,
+                camera,
+                &DrawSettings::default(),
+            )
+            .unwrap_or_else(|e| panic!("{e}"))
     }
 
     fn draw(&self, d: &Drawn, camera: &Camera, s: &DrawSettings, size: u32) -> Image {
@@ -310,17 +327,7 @@ fn picking_finds_the_face_under_its_centre() {
     let d = rig.upload(&mesh);
     let cam = camera(&d.scene, ViewAngle::Iso);
     let size = 512;
-    let target =
-        Offscreen::new(rig.gpu.dq(), size, size, rig.renderer.sample_count()).expect("size");
-    let ids = target
-        .render_ids(
-            rig.gpu.dq(),
-            &rig.renderer,
-            &d.scene,
-            &cam,
-            &DrawSettings::default(),
-        )
-        .expect("ids");
+    let ids = rig.ids(&d, &cam, size);
     let (mut tried, mut hit) = (0, 0);
     for f in 0..mesh.face_count() {
         let f = FaceId(f as u32);
@@ -485,22 +492,11 @@ fn highlighted_face_stands_out() {
     let cam = camera(&d.scene, ViewAngle::Front);
     let size = 256;
     // The face under the centre of the picture.
-    let target =
-        Offscreen::new(rig.gpu.dq(), size, size, rig.renderer.sample_count()).expect("size");
-    let ids = target
-        .render_ids(
-            rig.gpu.dq(),
-            &rig.renderer,
-            &d.scene,
-            &cam,
-            &DrawSettings::default(),
-        )
-        .expect("ids");
+    let ids = rig.ids(&d, &cam, size);
     let face = FaceId(ids[(size / 2 * size + size / 2) as usize].expect("the sphere is there"));
     let plain = rig.draw(&d, &cam, &unlit(), size);
-    let topo = Topology::build(&mesh);
     d.scene
-        .set_highlight(&rig.gpu.queue, &topo, &d.analysis.edges.paper, Some(face));
+        .set_highlight(&rig.gpu.queue, &d.topo, &d.analysis.edges.paper, Some(face));
     let lit = DrawSettings {
         highlight: Some(face),
         ..unlit()

@@ -147,10 +147,6 @@ impl Timings {
         self.0.push((name, t.elapsed()));
         out
     }
-
-    pub fn total(&self) -> Duration {
-        self.0.iter().map(|(_, d)| *d).sum()
-    }
 }
 
 /// The analysis was cancelled through its flag.

@@ -69,6 +69,48 @@ impl Default for Prefs {
 
 const RECENT: usize = 10;
 
+/// Figures of the open document that the panels and the view use every frame, computed when
+/// the document (or, for the area shares, τ) changes rather than once a frame.
+pub struct Figures {
+    /// The largest |edge curvature|: the τ slider's end.
+    pub max_kappa: f64,
+    /// Share of the area in each class.
+    pub area_shares: [f64; 5],
+    /// Default colour-map half-ranges (robust percentiles) for face and vertex curvature.
+    pub face_range: f64,
+    pub vertex_range: f64,
+}
+
+impl Default for Figures {
+    fn default() -> Self {
+        Figures {
+            max_kappa: 1.0,
+            area_shares: [0.0; 5],
+            face_range: 1.0,
+            vertex_range: 1.0,
+        }
+    }
+}
+
+impl Figures {
+    fn new(doc: &Document) -> Figures {
+        let a = &doc.analysis;
+        let range = |s| crate::render::colormap::robust_range(s).unwrap_or(1.0);
+        Figures {
+            max_kappa: a
+                .edge_curvature()
+                .defined()
+                .map(f64::abs)
+                .reduce(f64::max)
+                .filter(|m| *m > 0.0)
+                .unwrap_or(1.0),
+            area_shares: crate::tables::area_shares(doc),
+            face_range: range(&a.face_curvature),
+            vertex_range: range(&a.sectional.paper.mean),
+        }
+    }
+}
+
 /// The τ some patches were counted for, with their labels per face and their count.
 type PatchesOf = (f64, (Vec<u32>, usize));
 
@@ -108,6 +150,7 @@ pub struct MeshsegApp {
     pub error: Option<String>,
     pub prefs: Prefs,
     histograms: Option<Histograms>,
+    figures: Figures,
     /// The colour map's half-range; `None` follows the data (robust percentile).
     range: Option<f64>,
     flipped: bool,
@@ -160,6 +203,7 @@ impl MeshsegApp {
             error: None,
             prefs,
             histograms: None,
+            figures: Figures::default(),
             range: None,
             flipped: false,
             title: String::new(),
@@ -263,7 +307,9 @@ impl MeshsegApp {
             }
         }
         self.histograms = Some(Histograms::new(&doc));
+        self.figures = Figures::new(&doc);
         self.doc = Some(doc);
+        self.apply_range();
     }
 
     fn remember(&mut self, path: PathBuf) {
@@ -284,6 +330,7 @@ impl MeshsegApp {
                 let _ = tx.send((tau, patches()));
             });
             self.patches = Some(rx);
+            self.figures.area_shares = crate::tables::area_shares(doc);
             if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
                 v.recolour(rs, doc);
             }
@@ -323,6 +370,7 @@ impl MeshsegApp {
             v.draw.colour = c;
             v.recolour(rs, doc);
         }
+        self.apply_range();
     }
 
     fn toggle_wireframe(&mut self) {
@@ -652,6 +700,7 @@ impl MeshsegApp {
                         &mut settings,
                         &mut tau,
                         self.doc.as_ref(),
+                        &self.figures,
                         pending,
                     );
                     if changes.tau {
@@ -724,16 +773,24 @@ impl MeshsegApp {
         });
     }
 
+    /// The colour map's half-range: the user's, or the data's robust one for the colour mode.
     fn current_range(&self) -> f64 {
-        match (self.range, &self.viewport, &self.doc) {
-            (Some(r), _, _) => r,
-            (None, Some(v), Some(doc)) => v.default_range(doc),
-            _ => 1.0,
+        match (self.range, &self.viewport) {
+            (Some(r), _) => r,
+            (None, Some(v)) if v.draw.colour == ColourMode::VertexCurvature => {
+                self.figures.vertex_range
+            }
+            _ => self.figures.face_range,
         }
     }
 
     fn set_range(&mut self, range: Option<f64>) {
         self.range = range.filter(|r| *r > 0.0 && r.is_finite());
+        self.apply_range();
+    }
+
+    /// Hands the current range to the view.
+    fn apply_range(&mut self) {
         let r = self.current_range();
         if let Some(v) = &mut self.viewport {
             v.draw.range = r;

@@ -9,7 +9,7 @@ use eframe::wgpu;
 use crate::mesh::FaceId;
 use crate::pipeline::Document;
 use crate::render::gpu::DeviceQueue;
-use crate::render::{Camera, ColourMode, DrawSettings, Offscreen, Renderer, Scene, ViewAngle};
+use crate::render::{Camera, DrawSettings, Offscreen, Renderer, Scene, ViewAngle};
 
 /// Degrees of orbit per point of drag.
 const ORBIT_PER_POINT: f32 = 0.4;
@@ -118,15 +118,6 @@ impl Viewport {
         }
         self.draw.highlight = face;
         self.dirty = true;
-    }
-
-    /// The colour-map range to show by default for the current colour mode.
-    pub fn default_range(&self, doc: &Document) -> f64 {
-        let values = match self.draw.colour {
-            ColourMode::VertexCurvature => &doc.analysis.sectional.paper.mean,
-            _ => &doc.analysis.face_curvature,
-        };
-        crate::render::colormap::robust_range(values).unwrap_or(1.0)
     }
 
     /// Marks the picture stale (after a change of draw settings).

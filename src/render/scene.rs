@@ -40,7 +40,6 @@ pub struct Scene {
     /// Scene space = (world − origin) / size.
     origin: DVec3,
     size: f64,
-    bounds: (Vec3, Vec3),
     radius: f32,
     bytes: u64,
 }
@@ -192,7 +191,6 @@ impl Scene {
         .iter()
         .map(|b| b.size())
         .sum();
-        let (slo, shi) = (to_scene(lo), to_scene(hi));
         let radius = mesh
             .positions()
             .iter()
@@ -213,7 +211,6 @@ impl Scene {
             face_count: mesh.face_count(),
             origin,
             size,
-            bounds: (slo, shi),
             radius,
             bytes,
         }
@@ -294,11 +291,6 @@ impl Scene {
         }
         self.highlight_count = (words.len() / 3) as u32;
         queue.write_buffer(&self.highlight, 0, bytemuck::cast_slice(&words));
-    }
-
-    /// The scene's bounding box in scene space (centred, unit size).
-    pub fn bounds(&self) -> (Vec3, Vec3) {
-        self.bounds
     }
 
     /// The radius of the smallest sphere about the scene-space origin (the bounding box's

@@ -6,7 +6,6 @@ use eframe::egui;
 use super::class_colour;
 use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
 use crate::pipeline::Document;
-use crate::tables::area_shares;
 
 /// What the user changed.
 #[derive(Default)]
@@ -21,6 +20,7 @@ pub fn ui(
     settings: &mut Settings,
     tau: &mut f64,
     doc: Option<&Document>,
+    figures: &crate::app::Figures,
     patches_pending: bool,
 ) -> Changes {
     let mut changes = Changes::default();
@@ -42,16 +42,7 @@ pub fn ui(
                     .changed();
             }
         });
-    let max = doc
-        .and_then(|d| {
-            d.analysis
-                .edge_curvature()
-                .defined()
-                .map(f64::abs)
-                .reduce(f64::max)
-        })
-        .filter(|m| *m > 0.0)
-        .unwrap_or(1.0);
+    let max = figures.max_kappa;
     ui.horizontal(|ui| {
         changes.tau |= ui
             .add(
@@ -71,7 +62,7 @@ pub fn ui(
     });
     if let Some(doc) = doc {
         let seg = &doc.segmentation;
-        let shares = area_shares(doc);
+        let shares = figures.area_shares;
         let faces = seg.classes.len().max(1) as f64;
         egui::Grid::new("classes").num_columns(4).show(ui, |ui| {
             ui.label("");
