@@ -81,6 +81,8 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     } else {
         tables::text_report(&doc)
     };
+    // The process ends here: handing hundreds of MiB back page by page would only delay it.
+    std::mem::forget(doc);
     print_stdout(&out)
 }
 

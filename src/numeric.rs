@@ -12,3 +12,136 @@ pub fn ordered_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
         .collect();
     blocks.iter().sum()
 }
+
+/// `atan2(y, x)` for `y ≥ 0` (an angle in `[0, π]`), within two units in the last place of the
+/// library function but several times faster: the analysis needs one per face corner.
+/// Range reduction and the degree 4/5 rational approximation are Cephes' `atan`.
+#[inline]
+pub fn atan2_upper(y: f64, x: f64) -> f64 {
+    if x > 0.0 {
+        atan_nonnegative(y / x)
+    } else if x < 0.0 {
+        std::f64::consts::PI - atan_nonnegative(y / -x)
+    } else {
+        y.atan2(x)
+    }
+}
+
+/// `atan(x)` for `x ≥ 0` (NaN stays NaN).
+#[inline]
+#[allow(clippy::excessive_precision)]
+fn atan_nonnegative(x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    /// `π/2` minus its `f64` rounding, added back where the reduction used `π/2` or `π/4`.
+    const MORE_BITS: f64 = 6.123233995736765886130e-17;
+    /// `tan(3π/8)`.
+    const T3P8: f64 = 2.41421356237309504880;
+    let (x, base, extra) = if x > T3P8 {
+        (-1.0 / x, FRAC_PI_2, MORE_BITS)
+    } else if x > 0.66 {
+        ((x - 1.0) / (x + 1.0), FRAC_PI_4, 0.5 * MORE_BITS)
+    } else {
+        (x, 0.0, 0.0)
+    };
+    let z = x * x;
+    let p = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z
+        - 7.500855792314704667340e1)
+        * z
+        - 1.228866684490136173410e2)
+        * z
+        - 6.485021904942025371773e1;
+    let q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z
+        + 4.328810604912902668951e2)
+        * z
+        + 4.853903996359136964868e2)
+        * z
+        + 1.945506571482613964425e2;
+    base + (x * (z * p / q) + x + extra)
+}
+
+/// `tan(x)` for `x` in `[0, π/2)`, within two units in the last place of the library function
+/// and several times faster. Cephes' `tan`: `x` above `π/4` is reduced by `π/2` in three parts
+/// (so the reduction is exact to about 1e-32), then a degree 2/4 rational approximation.
+#[inline]
+#[allow(clippy::excessive_precision)]
+pub fn tan_first_quadrant(x: f64) -> f64 {
+    const DP1: f64 = 7.853981554508209228515625e-1;
+    const DP2: f64 = 7.94662735614792836714e-9;
+    const DP3: f64 = 3.06161699786838294307e-17;
+    let reflect = x > std::f64::consts::FRAC_PI_4;
+    let z = if reflect {
+        ((x - 2.0 * DP1) - 2.0 * DP2) - 2.0 * DP3
+    } else {
+        x
+    };
+    let zz = z * z;
+    let t = if zz > 1e-14 {
+        let p = (-1.30936939181383777646e4 * zz + 1.15351664838587416140e6) * zz
+            - 1.79565251976484877988e7;
+        let q = (((zz + 1.36812963470692954678e4) * zz - 1.32089234440210967447e6) * zz
+            + 2.50083801823357915839e7)
+            * zz
+            - 5.38695755929454629881e7;
+        z + z * (zz * p / q)
+    } else {
+        z
+    };
+    if reflect { -1.0 / t } else { t }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{atan2_upper, tan_first_quadrant};
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    /// Distance in units in the last place.
+    fn ulps(a: f64, b: f64) -> u64 {
+        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    /// A deterministic spread of values: a linear congruential generator.
+    fn samples(n: usize) -> impl Iterator<Item = f64> {
+        let mut s: u64 = 0x9e3779b97f4a7c15;
+        (0..n).map(move |_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        })
+    }
+
+    #[test]
+    fn atan2_upper_matches_the_library_within_two_ulps() {
+        let mut worst = 0;
+        for (i, u) in samples(400_000).enumerate() {
+            // Angles over the whole upper half-plane, lengths over many magnitudes.
+            let a = u * PI;
+            let r = 10f64.powi((i % 13) as i32 - 6);
+            let (y, x) = (r * a.sin(), r * a.cos());
+            worst = worst.max(ulps(atan2_upper(y, x), y.atan2(x)));
+        }
+        assert!(worst <= 2, "worst error {worst} ulps");
+        for (y, x) in [
+            (0.0, 1.0),
+            (0.0, -1.0),
+            (1.0, 0.0),
+            (0.0, 0.0),
+            (1e-300, 1.0),
+        ] {
+            assert_eq!(atan2_upper(y, x), y.atan2(x), "atan2({y}, {x})");
+        }
+        assert!(atan2_upper(f64::NAN, 1.0).is_nan());
+    }
+
+    #[test]
+    fn tan_first_quadrant_matches_the_library_within_two_ulps() {
+        let mut worst = 0;
+        for u in samples(400_000) {
+            let x = u * (FRAC_PI_2 - 1e-7);
+            worst = worst.max(ulps(tan_first_quadrant(x), x.tan()));
+        }
+        assert!(worst <= 2, "worst error {worst} ulps");
+        assert_eq!(tan_first_quadrant(0.0), 0.0);
+        assert_eq!(tan_first_quadrant(1e-9), 1e-9_f64.tan());
+    }
+}

@@ -473,7 +473,7 @@ pub fn generate(shape: Shape, opts: &GenerateOptions) -> Mesh {
     }
 
     let offsets: Vec<u32> = (0..=face_count).map(|f| (3 * f) as u32).collect();
-    Mesh::from_flat(positions, &offsets, &corners)
+    Mesh::from_flat(positions, offsets, corners)
         .expect("a generated grid has valid triangles, u32 indices and finite positions")
 }
 

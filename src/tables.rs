@@ -23,13 +23,9 @@ pub struct Stats {
 
 impl Stats {
     pub fn of(s: &Scalars) -> Stats {
-        let (mut n, mut sum, mut min, mut max) = (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY);
-        for x in s.defined() {
-            n += 1;
-            sum += x;
-            min = min.min(x);
-            max = max.max(x);
-        }
+        let n = s.len() - s.undefined_count();
+        let (min, max) = s.min_max().unwrap_or((f64::NAN, f64::NAN));
+        let sum = crate::numeric::ordered_sum(s.len(), |i| s.get(i).unwrap_or(0.0));
         let some = |x: f64| (n > 0).then_some(x);
         Stats {
             defined: n,
@@ -50,10 +46,16 @@ fn class_map(counts: &[usize; 5]) -> Map<String, Value> {
 
 /// Share of the surface area in each class, in [`Class::ALL`] order.
 pub fn area_shares(doc: &Document) -> [f64; 5] {
-    let mut area = [0.0; 5];
-    for (f, c) in doc.segmentation.classes.iter().enumerate() {
-        area[*c as usize] += doc.analysis.faces.area(FaceId(f as u32));
-    }
+    let classes = &doc.segmentation.classes;
+    let area = Class::ALL.map(|c| {
+        crate::numeric::ordered_sum(classes.len(), |f| {
+            if classes[f] == c {
+                doc.analysis.faces.area(FaceId(f as u32))
+            } else {
+                0.0
+            }
+        })
+    });
     let total: f64 = area.iter().sum();
     area.map(|a| if total > 0.0 { a / total } else { 0.0 })
 }

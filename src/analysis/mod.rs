@@ -71,7 +71,25 @@ impl Scalars {
     }
 
     pub fn undefined_count(&self) -> usize {
-        self.0.iter().filter(|x| x.is_nan()).count()
+        self.0.par_iter().filter(|x| x.is_nan()).count()
+    }
+
+    /// The smallest and largest defined value, `None` if none is defined.
+    pub fn min_max(&self) -> Option<(f64, f64)> {
+        let (lo, hi) = self
+            .0
+            .par_iter()
+            .with_min_len(1 << 14)
+            .filter(|x| !x.is_nan())
+            .fold(
+                || (f64::INFINITY, f64::NEG_INFINITY),
+                |(lo, hi), &x| (lo.min(x), hi.max(x)),
+            )
+            .reduce(
+                || (f64::INFINITY, f64::NEG_INFINITY),
+                |a, b| (a.0.min(b.0), a.1.max(b.1)),
+            );
+        (lo <= hi).then_some((lo, hi))
     }
 }
 

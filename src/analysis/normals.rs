@@ -145,20 +145,19 @@ impl VertexNormals {
 
     /// How many vertices fell back, for each reason (in [`Fallback::ALL`] order).
     pub fn fallback_counts(&self) -> [usize; 4] {
-        let mut c = [0; 4];
-        for f in self.fallback.iter().flatten() {
-            c[Fallback::ALL.iter().position(|x| x == f).unwrap_or(0)] += 1;
-        }
-        c
+        Fallback::ALL.map(|r| self.fallback.par_iter().filter(|f| **f == Some(r)).count())
     }
 
     pub fn fallback_total(&self) -> usize {
-        self.fallback.iter().filter(|f| f.is_some()).count()
+        self.fallback.par_iter().filter(|f| f.is_some()).count()
     }
 
     /// How many vertices have no normal at all.
     pub fn missing_count(&self) -> usize {
-        self.normals.iter().filter(|n| **n == DVec3::ZERO).count()
+        self.normals
+            .par_iter()
+            .filter(|n| **n == DVec3::ZERO)
+            .count()
     }
 
     /// Computes every vertex normal with `method`.
@@ -224,7 +223,7 @@ pub fn corner_angle(mesh: &Mesh, topo: &Topology, h: HalfedgeId) -> f64 {
 /// The angle between two vectors in `[0, π]`, accurate also near 0 and π.
 #[inline]
 pub fn angle_between(a: DVec3, b: DVec3) -> f64 {
-    a.cross(b).length().atan2(a.dot(b))
+    crate::numeric::atan2_upper(a.cross(b).length(), a.dot(b))
 }
 
 /// Uniform, area- or angle-weighted average of the normals of the faces at `v`.
@@ -338,7 +337,7 @@ pub fn mvc_weighted_sum(
         if alpha >= PI - 1e-6 {
             return Err(Fallback::WideAngle);
         }
-        t[i] = (0.5 * alpha).tan();
+        t[i] = crate::numeric::tan_first_quadrant(0.5 * alpha);
     }
     let mut sum = DVec3::ZERO;
     let mut weight_sum = 0.0;

@@ -86,7 +86,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
     }
     let (welded, merged) = weld_exact(&positions, &mut triangles);
     let offsets: Vec<u32> = (0..=triangles.len() as u32 / 3).map(|f| 3 * f).collect();
-    let mesh = Mesh::from_flat(welded, &offsets, &triangles)
+    let mesh = Mesh::from_flat(welded, offsets, triangles)
         .map_err(|e| mesh_error(path, e, |_| None, |_| None))?;
     Ok((mesh, merged))
 }

@@ -109,9 +109,23 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
             format!("{ext}; meshseg reads .obj, .gltf, .glb, .ply, .stl, .off"),
         ));
     };
-    let bytes = std::fs::read(path).map_err(|e| error(path, None, format!("cannot read: {e}")))?;
-    load_bytes(&bytes, format, path)
+    let cannot = |e: std::io::Error| error(path, None, format!("cannot read: {e}"));
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let len = file.metadata().map_err(cannot)?.len();
+    if len < MAP_AT_LEAST {
+        let mut bytes = Vec::with_capacity(len as usize);
+        std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(cannot)?;
+        return load_bytes(&bytes, format, path);
+    }
+    // SAFETY: the map is read-only and dropped before `load` returns. Another process that
+    // truncates the file meanwhile could make a read fault, the caveat of every mapped reader;
+    // in exchange a large file is neither copied nor faulted in page by page.
+    let map = unsafe { memmap2::Mmap::map(&file) }.map_err(cannot)?;
+    load_bytes(&map, format, path)
 }
+
+/// Files from this size on are mapped rather than read.
+const MAP_AT_LEAST: u64 = 1 << 20;
 
 /// Parses `bytes` as `format`. `path` names the file in messages and, for glTF, is where
 /// external buffer files are looked up (relative to its folder).

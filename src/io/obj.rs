@@ -109,6 +109,14 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
     let n_pos: usize = pieces.iter().map(|p| p.positions.len()).sum();
     let n_faces: usize = pieces.iter().map(|p| p.face_ends.len()).sum();
     let n_corners: usize = pieces.iter().map(|p| p.corners.len()).sum();
+    let corner_base: Vec<u32> = pieces
+        .iter()
+        .scan(0usize, |base, p| {
+            let b = *base;
+            *base += p.corners.len();
+            Some(b as u32)
+        })
+        .collect();
     if n_corners > u32::MAX as usize {
         return Err(error(
             path,
@@ -116,19 +124,30 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
             "the file has more than 4294967295 face corners",
         ));
     }
-    let mut positions = Vec::with_capacity(n_pos);
-    let mut offsets = Vec::with_capacity(n_faces + 1);
-    let mut corners = Vec::with_capacity(n_corners);
-    offsets.push(0u32);
+    // Zeroed in parallel too: DVec3 gets no zeroed allocation from `vec!`.
+    let mut positions: Vec<DVec3> = (0..n_pos).into_par_iter().map(|_| DVec3::ZERO).collect();
+    concat(
+        &mut positions,
+        pieces.iter().map(|p| &p.positions[..]),
+        |x, _| x,
+    );
+    let mut corners = vec![0u32; n_corners];
+    concat(
+        &mut corners,
+        pieces.iter().map(|p| &p.corners[..]),
+        |x, _| x,
+    );
+    let mut offsets = vec![0u32; n_faces + 1];
+    concat(
+        &mut offsets[1..],
+        pieces.iter().map(|p| &p.face_ends[..]),
+        |end, k| end + corner_base[k],
+    );
+    let mut vertex_base = 0i64;
     for (k, p) in pieces.iter().enumerate() {
-        let vertex_base = positions.len() as i64;
-        let corner_base = corners.len();
-        positions.extend_from_slice(&p.positions);
-        offsets.extend(p.face_ends.iter().map(|&e| e + corner_base as u32));
-        corners.extend_from_slice(&p.corners);
         for r in &p.relative {
             let v = vertex_base + r.before as i64 + r.index;
-            let slot = corners.get_mut(corner_base + r.corner);
+            let slot = corners.get_mut(corner_base[k] as usize + r.corner);
             match (u32::try_from(v), slot) {
                 (Ok(v), Some(slot)) => *slot = v,
                 _ => {
@@ -141,9 +160,10 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
                 }
             }
         }
+        vertex_base += p.positions.len() as i64;
     }
 
-    Mesh::from_flat(positions, &offsets, &corners).map_err(|e| {
+    Mesh::from_flat(positions, offsets, corners).map_err(|e| {
         let face_at = |f| statement_line(bytes, b"f", f).map(Location::Line);
         match e {
             MeshError::IndexOutOfRange { face, index, count } => error(
@@ -159,6 +179,27 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
             }),
         }
     })
+}
+
+/// Joins the pieces' arrays into `out` (as long as all of them), each piece copied by its own
+/// task; `map(x, k)` adjusts an element of piece `k`.
+fn concat<'a, T: Copy + Send + Sync + 'a>(
+    out: &mut [T],
+    parts: impl Iterator<Item = &'a [T]>,
+    map: impl Fn(T, usize) -> T + Sync,
+) {
+    let mut rest = out;
+    let mut jobs = Vec::new();
+    for (k, part) in parts.enumerate() {
+        let (slot, r) = rest.split_at_mut(part.len());
+        rest = r;
+        jobs.push((k, part, slot));
+    }
+    jobs.into_par_iter().for_each(|(k, part, slot)| {
+        for (o, &x) in slot.iter_mut().zip(part) {
+            *o = map(x, k);
+        }
+    });
 }
 
 /// Cuts `bytes` into up to `parts` pieces at line starts (never inside a `\` continuation);

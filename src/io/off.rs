@@ -163,7 +163,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
         offsets.push(end);
         t.skip_line();
     }
-    Mesh::from_flat(positions, &offsets, &corners).map_err(|e| {
+    Mesh::from_flat(positions, offsets, corners).map_err(|e| {
         mesh_error(
             path,
             e,
@@ -283,7 +283,7 @@ fn parse_binary(
         };
         offsets.push(end);
     }
-    Mesh::from_flat(positions, &offsets, &corners).map_err(|e| {
+    Mesh::from_flat(positions, offsets, corners).map_err(|e| {
         mesh_error(
             path,
             e,

@@ -183,7 +183,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
         corners,
         face_at,
     } = data;
-    Mesh::from_flat(positions, &offsets, &corners).map_err(|e| {
+    Mesh::from_flat(positions, offsets, corners).map_err(|e| {
         mesh_error(
             path,
             e,

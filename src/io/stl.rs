@@ -57,7 +57,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
             Location::Line(*facet_lines.get(f)?)
         })
     };
-    let mesh = Mesh::from_flat(welded, &offsets, &corners)
+    let mesh = Mesh::from_flat(welded, offsets, corners)
         .map_err(|e| mesh_error(path, e, face_at, |_| None))?;
     Ok((mesh, merged))
 }

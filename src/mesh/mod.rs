@@ -6,7 +6,10 @@ pub mod topology;
 
 pub use topology::{EdgeKind, FanKind, Topology};
 
+use std::sync::Arc;
+
 use glam::DVec3;
+use rayon::prelude::*;
 
 macro_rules! id_type {
     ($(#[$doc:meta])* $name:ident) => {
@@ -47,11 +50,13 @@ id_type!(
 /// Invariants (kept by every constructor): at least one face, every face has at least three
 /// vertices, no two cyclically consecutive vertices of a face are equal, every index is in range,
 /// and every coordinate is finite.
+///
+/// The face arrays are shared (not copied) with the [`Topology`] built from the mesh.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
     positions: Vec<DVec3>,
-    face_offsets: Vec<u32>,
-    face_vertices: Vec<u32>,
+    face_offsets: Arc<Vec<u32>>,
+    face_vertices: Arc<Vec<u32>>,
 }
 
 /// Why a set of positions and faces is not a [`Mesh`]; the loaders turn this into a
@@ -81,27 +86,41 @@ impl Mesh {
     /// (`a a b c`) are collapsed; a face left with fewer than three vertices is an error.
     pub fn from_flat(
         positions: Vec<DVec3>,
-        face_offsets: &[u32],
-        face_vertices: &[u32],
+        face_offsets: Vec<u32>,
+        face_vertices: Vec<u32>,
     ) -> Result<Self, MeshError> {
         if positions.len() > u32::MAX as usize || face_vertices.len() > u32::MAX as usize {
             return Err(MeshError::TooLarge);
         }
-        if let Some(v) = positions.iter().position(|p| !p.is_finite()) {
+        if let Some(v) = positions.par_iter().position_first(|p| !p.is_finite()) {
             return Err(MeshError::NonFinite { vertex: v });
         }
         if face_offsets.len() < 2 {
             return Err(MeshError::NoFaces);
         }
         if face_offsets[0] != 0
-            || face_offsets.windows(2).any(|w| w[0] > w[1])
+            || face_offsets.par_windows(2).any(|w| w[0] > w[1])
             || face_offsets
                 .last()
                 .is_some_and(|&l| l as usize != face_vertices.len())
         {
             return Err(MeshError::BadOffsets);
         }
+        // Nearly every file's faces are valid as they stand: one parallel check, and the arrays
+        // are kept. Only a file with a bad or repeated index takes the slow, ordered pass, which
+        // reports the first bad face.
         let count = positions.len();
+        let regular = face_offsets
+            .par_windows(2)
+            .with_min_len(4096)
+            .all(|w| is_regular(&face_vertices[w[0] as usize..w[1] as usize], count));
+        if regular {
+            return Ok(Mesh {
+                positions,
+                face_offsets: Arc::new(face_offsets),
+                face_vertices: Arc::new(face_vertices),
+            });
+        }
         let mut offsets = Vec::with_capacity(face_offsets.len());
         let mut verts = Vec::with_capacity(face_vertices.len());
         offsets.push(0u32);
@@ -131,8 +150,8 @@ impl Mesh {
         }
         Ok(Mesh {
             positions,
-            face_offsets: offsets,
-            face_vertices: verts,
+            face_offsets: Arc::new(offsets),
+            face_vertices: Arc::new(verts),
         })
     }
 
@@ -151,7 +170,7 @@ impl Mesh {
             }
             offsets.push(verts.len() as u32);
         }
-        Self::from_flat(positions, &offsets, &verts)
+        Self::from_flat(positions, offsets, verts)
     }
 
     pub fn vertex_count(&self) -> usize {
@@ -206,12 +225,34 @@ impl Mesh {
 
     /// The same mesh with every face's vertex order reversed (outward becomes inward).
     pub fn flipped(&self) -> Mesh {
-        let mut out = self.clone();
+        let mut fv = self.face_vertices.to_vec();
         for w in self.face_offsets.windows(2) {
-            out.face_vertices[w[0] as usize..w[1] as usize].reverse();
+            fv[w[0] as usize..w[1] as usize].reverse();
         }
-        out
+        Mesh {
+            positions: self.positions.clone(),
+            face_offsets: Arc::clone(&self.face_offsets),
+            face_vertices: Arc::new(fv),
+        }
     }
+
+    /// The shared face arrays (offsets, vertices), for the topology.
+    pub(crate) fn face_arrays(&self) -> (Arc<Vec<u32>>, Arc<Vec<u32>>) {
+        (
+            Arc::clone(&self.face_offsets),
+            Arc::clone(&self.face_vertices),
+        )
+    }
+}
+
+/// Whether a face can be kept as it is: every index below `count`, no two cyclically
+/// consecutive indices equal, and at least three different ones.
+#[inline]
+fn is_regular(poly: &[u32], count: usize) -> bool {
+    let n = poly.len();
+    poly.iter().all(|&v| (v as usize) < count)
+        && (0..n).all(|i| poly[i] != poly[(i + 1) % n])
+        && (n == 3 || distinct_count(poly) == 3)
 }
 
 /// How many different indices `poly` holds, stopping at three (all the caller needs).

@@ -7,6 +7,7 @@
 //! a boundary, with three or more it is non-manifold, and with two that run the same way the two
 //! faces disagree on orientation.
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use rayon::prelude::*;
@@ -45,7 +46,7 @@ pub enum FanKind {
 pub struct Topology {
     /// Every face is a triangle, so `next` and `prev` need no face lookup.
     triangles: bool,
-    /// Face of each half-edge.
+    /// Face of each half-edge; empty for a triangle mesh, where it is `h / 3`.
     he_face: Vec<u32>,
     /// Edge of each half-edge.
     he_edge: Vec<u32>,
@@ -61,8 +62,9 @@ pub struct Topology {
     vertex_he_start: Vec<u32>,
     vertex_he: Vec<u32>,
     fan_kind: Vec<FanKind>,
-    face_offsets: Vec<u32>,
-    face_vertices: Vec<u32>,
+    /// The mesh's own face arrays, shared rather than copied.
+    face_offsets: Arc<Vec<u32>>,
+    face_vertices: Arc<Vec<u32>>,
 }
 
 /// No half-edge.
@@ -70,22 +72,52 @@ const NONE: u32 = u32::MAX;
 
 /// Counting sort: groups the indices `0..keys.len()` by `keys[i] < buckets`, stable.
 /// Returns the bucket starts (length `buckets + 1`) and the grouped indices.
+///
+/// In parallel over blocks of keys, each with its own counts, so the blocks are few: their
+/// counts together take no more memory than the keys.
 fn bucket_by(keys: &[u32], buckets: usize) -> (Vec<u32>, Vec<u32>) {
+    let blocks = rayon::current_num_threads()
+        .min(keys.len() / buckets.max(1))
+        .max(1);
+    let block_len = keys.len().div_ceil(blocks).max(1);
+    let mut counts: Vec<Vec<u32>> = keys
+        .par_chunks(block_len)
+        .map(|block| {
+            let mut c = vec![0u32; buckets];
+            for &k in block {
+                c[k as usize] += 1;
+            }
+            c
+        })
+        .collect();
+    // Turn each block's counts into where its first key of each bucket goes.
     let mut start = vec![0u32; buckets + 1];
-    for &k in keys {
-        start[k as usize + 1] += 1;
+    let mut total = 0u32;
+    for k in 0..buckets {
+        start[k] = total;
+        for c in counts.iter_mut() {
+            let n = c[k];
+            c[k] = total;
+            total += n;
+        }
     }
-    for i in 0..buckets {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut out = vec![0u32; keys.len()];
-    for (i, &k) in keys.iter().enumerate() {
-        let slot = &mut fill[k as usize];
-        out[*slot as usize] = i as u32;
-        *slot += 1;
-    }
-    (start, out)
+    start[buckets] = total;
+    let out: Vec<AtomicU32> = (0..keys.len())
+        .into_par_iter()
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    keys.par_chunks(block_len)
+        .zip(counts.par_iter_mut())
+        .enumerate()
+        .for_each(|(b, (block, fill))| {
+            let first = b * block_len;
+            for (i, &k) in block.iter().enumerate() {
+                let slot = &mut fill[k as usize];
+                out[*slot as usize].store((first + i) as u32, Ordering::Relaxed);
+                *slot += 1;
+            }
+        });
+    (start, out.into_iter().map(AtomicU32::into_inner).collect())
 }
 
 /// Vertices per unit of parallel work in [`Topology::build`].
@@ -122,12 +154,16 @@ impl Topology {
     /// `(v0, v1)` order.
     pub fn build(mesh: &Mesh) -> Topology {
         let n_v = mesh.vertex_count();
-        let offsets = mesh.face_offsets();
-        let fv = mesh.face_vertices();
+        let (face_offsets, face_vertices) = mesh.face_arrays();
+        let (offsets, fv) = (&face_offsets[..], &face_vertices[..]);
         let n_h = fv.len();
         let triangles = offsets.len() as u64 - 1 == n_h as u64 / 3 && n_h.is_multiple_of(3);
 
-        let mut he_face = vec![0u32; n_h];
+        let mut he_face = if triangles {
+            Vec::new()
+        } else {
+            vec![0u32; n_h]
+        };
         he_face
             .par_chunks_mut(1 << 16)
             .enumerate()
@@ -173,8 +209,14 @@ impl Topology {
         // those entering v from one, which are the predecessors of the ones leaving v: so each
         // chunk of vertices finds its edges from its own stars, in parallel. Every half-edge
         // belongs to exactly one chunk, so the per-half-edge stores never collide.
-        let he_edge: Vec<AtomicU32> = (0..n_h).map(|_| AtomicU32::new(0)).collect();
-        let he_twin: Vec<AtomicU32> = (0..n_h).map(|_| AtomicU32::new(NONE)).collect();
+        let he_edge: Vec<AtomicU32> = (0..n_h)
+            .into_par_iter()
+            .map(|_| AtomicU32::new(0))
+            .collect();
+        let he_twin: Vec<AtomicU32> = (0..n_h)
+            .into_par_iter()
+            .map(|_| AtomicU32::new(NONE))
+            .collect();
         let chunks: Vec<ChunkEdges> = (0..n_v.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -283,8 +325,8 @@ impl Topology {
             vertex_he_start,
             vertex_he,
             fan_kind: Vec::new(),
-            face_offsets: offsets.to_vec(),
-            face_vertices: fv.to_vec(),
+            face_offsets,
+            face_vertices,
         };
         topo.order_fans();
         topo
@@ -333,7 +375,7 @@ impl Topology {
     }
 
     pub fn halfedge_count(&self) -> usize {
-        self.he_face.len()
+        self.face_vertices.len()
     }
 
     /// Vertex the half-edge leaves.
@@ -350,7 +392,11 @@ impl Topology {
 
     #[inline]
     pub fn face(&self, h: HalfedgeId) -> FaceId {
-        FaceId(self.he_face[h.idx()])
+        if self.triangles {
+            FaceId(h.0 / 3)
+        } else {
+            FaceId(self.he_face[h.idx()])
+        }
     }
 
     #[inline]
@@ -434,10 +480,9 @@ impl Topology {
     #[inline]
     pub fn edge_faces(&self, e: EdgeId) -> Option<[FaceId; 2]> {
         match *self.edge_halfedges(e) {
-            [a, b] if self.face_vertices[a as usize] != self.face_vertices[b as usize] => Some([
-                FaceId(self.he_face[a as usize]),
-                FaceId(self.he_face[b as usize]),
-            ]),
+            [a, b] if self.face_vertices[a as usize] != self.face_vertices[b as usize] => {
+                Some([self.face(HalfedgeId(a)), self.face(HalfedgeId(b))])
+            }
             _ => None,
         }
     }
@@ -549,67 +594,91 @@ impl Topology {
 
     /// Connected components of faces joined across any shared edge, and the number of them.
     pub fn face_components(&self) -> (Vec<u32>, usize) {
-        let mut uf = UnionFind::new(self.face_count());
-        for e in 0..self.edge_count() {
-            let hs = self.edge_halfedges(EdgeId(e as u32));
-            let f0 = self.he_face[hs[0] as usize];
-            for &h in &hs[1..] {
-                uf.union(f0, self.he_face[h as usize]);
-            }
-        }
+        let uf = UnionFind::new(self.face_count());
+        (0..self.edge_count())
+            .into_par_iter()
+            .with_min_len(4096)
+            .for_each(|e| {
+                let hs = self.edge_halfedges(EdgeId(e as u32));
+                let f0 = self.face(HalfedgeId(hs[0])).0;
+                for &h in &hs[1..] {
+                    uf.union(f0, self.face(HalfedgeId(h)).0);
+                }
+            });
         uf.labels()
     }
 }
 
-/// Disjoint sets with path halving and union by size.
+/// Disjoint sets that threads can join concurrently. A union links the larger root under the
+/// smaller, so each set's root is its smallest element whatever order the unions ran in, and
+/// the labels come out the same on every run.
 pub(crate) struct UnionFind {
-    parent: Vec<u32>,
-    size: Vec<u32>,
+    parent: Vec<AtomicU32>,
 }
 
 impl UnionFind {
     pub(crate) fn new(n: usize) -> Self {
         UnionFind {
-            parent: (0..n as u32).collect(),
-            size: vec![1; n],
+            parent: (0..n as u32).into_par_iter().map(AtomicU32::new).collect(),
         }
     }
 
-    pub(crate) fn find(&mut self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            let p = self.parent[x as usize];
-            self.parent[x as usize] = self.parent[p as usize];
-            x = p;
+    /// The root of `x`'s set, halving the path on the way. Parents only ever point to smaller
+    /// elements of the same set, so a halving that races another write still leaves a valid
+    /// (at worst longer) path.
+    fn find(&self, mut x: u32) -> u32 {
+        loop {
+            let p = self.parent[x as usize].load(Ordering::Relaxed);
+            if p == x {
+                return x;
+            }
+            let g = self.parent[p as usize].load(Ordering::Relaxed);
+            if g != p {
+                self.parent[x as usize].store(g, Ordering::Relaxed);
+            }
+            x = g;
         }
-        x
     }
 
-    pub(crate) fn union(&mut self, a: u32, b: u32) {
-        let (mut a, mut b) = (self.find(a), self.find(b));
-        if a == b {
-            return;
+    pub(crate) fn union(&self, a: u32, b: u32) {
+        let (mut a, mut b) = (a, b);
+        loop {
+            (a, b) = (self.find(a), self.find(b));
+            if a == b {
+                return;
+            }
+            let (lo, hi) = (a.min(b), a.max(b));
+            // Fails only when another thread linked `hi` first; then try again from its root.
+            if self.parent[hi as usize]
+                .compare_exchange(hi, lo, Ordering::Relaxed, Ordering::Relaxed)
+                .is_ok()
+            {
+                return;
+            }
         }
-        if self.size[a as usize] < self.size[b as usize] {
-            std::mem::swap(&mut a, &mut b);
-        }
-        self.parent[b as usize] = a;
-        self.size[a as usize] += self.size[b as usize];
     }
 
     /// A label `0..count` for each element, numbered by first appearance, and the count.
-    pub(crate) fn labels(mut self) -> (Vec<u32>, usize) {
-        let n = self.parent.len();
-        let mut label = vec![u32::MAX; n];
-        let mut out = vec![0u32; n];
+    /// The first element of a set is its root, so the labels number the roots in order.
+    pub(crate) fn labels(self) -> (Vec<u32>, usize) {
+        let roots: Vec<u32> = (0..self.parent.len() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| self.find(i))
+            .collect();
+        let mut rank = vec![0u32; roots.len()];
         let mut count = 0u32;
-        for i in 0..n as u32 {
-            let r = self.find(i) as usize;
-            if label[r] == u32::MAX {
-                label[r] = count;
+        for (i, &r) in roots.iter().enumerate() {
+            if r == i as u32 {
+                rank[i] = count;
                 count += 1;
             }
-            out[i as usize] = label[r];
         }
-        (out, count as usize)
+        let labels = roots
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&r| rank[r as usize])
+            .collect();
+        (labels, count as usize)
     }
 }
