@@ -68,6 +68,9 @@ impl FaceGeometry {
             .with_min_len(4096)
             .map(|f| {
                 let face = mesh.face(FaceId(f as u32));
+                if let &[a, b, c] = face {
+                    return face_terms(&[pos[a as usize], pos[b as usize], pos[c as usize]]);
+                }
                 let mut buf = [DVec3::ZERO; 8];
                 let mut large = Vec::new();
                 let p: &[DVec3] = if face.len() <= buf.len() {

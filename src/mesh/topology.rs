@@ -104,6 +104,7 @@ fn bucket_by(keys: &[u32], buckets: usize) -> (Vec<u32>, Vec<u32>) {
     start[buckets] = total;
     let out: Vec<AtomicU32> = (0..keys.len())
         .into_par_iter()
+        .with_min_len(1 << 14)
         .map(|_| AtomicU32::new(0))
         .collect();
     keys.par_chunks(block_len)
@@ -211,10 +212,12 @@ impl Topology {
         // belongs to exactly one chunk, so the per-half-edge stores never collide.
         let he_edge: Vec<AtomicU32> = (0..n_h)
             .into_par_iter()
+            .with_min_len(1 << 14)
             .map(|_| AtomicU32::new(0))
             .collect();
         let he_twin: Vec<AtomicU32> = (0..n_h)
             .into_par_iter()
+            .with_min_len(1 << 14)
             .map(|_| AtomicU32::new(NONE))
             .collect();
         let chunks: Vec<ChunkEdges> = (0..n_v.div_ceil(CHUNK))
@@ -227,7 +230,8 @@ impl Topology {
                     starts: Vec::with_capacity(span / 2 + 1),
                     halfedges: Vec::with_capacity(span),
                 };
-                let mut group: Vec<(u32, u32)> = Vec::new();
+                // (upper vertex, half-edge) packed in one integer, which sorts faster.
+                let mut group: Vec<u64> = Vec::new();
                 for v in first..last {
                     group.clear();
                     let star =
@@ -235,29 +239,31 @@ impl Topology {
                     for &h in star {
                         let (b, p) = (fv[next(h as usize)], prev(h as usize));
                         if b as usize > v {
-                            group.push((b, h));
+                            group.push(u64::from(b) << 32 | u64::from(h));
                         }
                         if fv[p] as usize > v {
-                            group.push((fv[p], p as u32));
+                            group.push(u64::from(fv[p]) << 32 | p as u64);
                         }
                     }
                     group.sort_unstable();
                     let mut i = 0;
+                    let upper = |x: u64| (x >> 32) as u32;
+                    let half = |x: u64| x as u32;
                     while i < group.len() {
-                        let hi = group[i].0;
+                        let hi = upper(group[i]);
                         let mut j = i + 1;
-                        while j < group.len() && group[j].0 == hi {
+                        while j < group.len() && upper(group[j]) == hi {
                             j += 1;
                         }
                         let e = out.vertices.len() as u32;
                         out.vertices.push([v as u32, hi]);
                         out.starts.push(out.halfedges.len() as u32);
-                        let (a, b) = (group[i].1, group[j - 1].1);
+                        let (a, b) = (half(group[i]), half(group[j - 1]));
                         if j - i == 2 && fv[a as usize] != fv[b as usize] {
                             he_twin[a as usize].store(b, Ordering::Relaxed);
                             he_twin[b as usize].store(a, Ordering::Relaxed);
                         }
-                        for &(_, h) in &group[i..j] {
+                        for h in group[i..j].iter().map(|&x| half(x)) {
                             out.halfedges.push(h);
                             he_edge[h as usize].store(e, Ordering::Relaxed);
                         }
@@ -539,36 +545,40 @@ impl Topology {
         };
         let first = HalfedgeId(first);
         let k = out.len();
-        // Backwards to a boundary, if there is one, so the forward walk covers an open fan whole.
-        let mut start = first;
-        let mut closed = false;
-        for _ in 0..k {
-            match self.rotate_back(start) {
-                Some(h) if h == first => {
-                    closed = true;
-                    break;
-                }
-                Some(h) => start = h,
-                None => break,
-            }
-        }
-        let mut h = start;
+        // Forward first: back at the start is one closed fan, the common case, in k steps.
+        let mut h = first;
         loop {
             fan.push(h);
             if fan.len() > k {
                 return FanKind::NonManifold;
             }
             match self.rotate(h) {
-                Some(n) if n == start => break,
+                Some(n) if n == first => {
+                    return if fan.len() == k {
+                        FanKind::Closed
+                    } else {
+                        FanKind::NonManifold
+                    };
+                }
                 Some(n) => h = n,
                 None => break,
             }
         }
+        // Stopped at an edge it cannot cross: the rest of the fan lies behind `first`, and the
+        // fan starts where the walk back stops.
+        let ahead = fan.len();
+        let mut h = first;
+        while let Some(b) = self.rotate_back(h) {
+            fan.push(b);
+            if fan.len() > k {
+                return FanKind::NonManifold;
+            }
+            h = b;
+        }
+        fan[ahead..].reverse();
+        fan.rotate_left(ahead);
         if fan.len() != k {
             return FanKind::NonManifold;
-        }
-        if closed {
-            return FanKind::Closed;
         }
         // An open fan must end on boundary edges; an edge that stopped the walk for any other
         // reason (non-manifold, orientation flip) makes the star non-manifold.
@@ -619,7 +629,11 @@ pub(crate) struct UnionFind {
 impl UnionFind {
     pub(crate) fn new(n: usize) -> Self {
         UnionFind {
-            parent: (0..n as u32).into_par_iter().map(AtomicU32::new).collect(),
+            parent: (0..n as u32)
+                .into_par_iter()
+                .with_min_len(1 << 14)
+                .map(AtomicU32::new)
+                .collect(),
         }
     }
 
