@@ -23,9 +23,15 @@ pub struct Stats {
 
 impl Stats {
     pub fn of(s: &Scalars) -> Stats {
-        let n = s.len() - s.undefined_count();
-        let (min, max) = s.min_max().unwrap_or((f64::NAN, f64::NAN));
-        let sum = crate::numeric::ordered_sum(s.len(), |i| s.get(i).unwrap_or(0.0));
+        let (n, sum, min, max) = crate::numeric::ordered_fold(
+            s.len(),
+            || (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY),
+            |(n, sum, min, max), i| match s.get(i) {
+                Some(x) => (n + 1, sum + x, min.min(x), max.max(x)),
+                None => (n, sum, min, max),
+            },
+            |a, b| (a.0 + b.0, a.1 + b.1, a.2.min(b.2), a.3.max(b.3)),
+        );
         let some = |x: f64| (n > 0).then_some(x);
         Stats {
             defined: n,
@@ -47,15 +53,15 @@ fn class_map(counts: &[usize; 5]) -> Map<String, Value> {
 /// Share of the surface area in each class, in [`Class::ALL`] order.
 pub fn area_shares(doc: &Document) -> [f64; 5] {
     let classes = &doc.segmentation.classes;
-    let area = Class::ALL.map(|c| {
-        crate::numeric::ordered_sum(classes.len(), |f| {
-            if classes[f] == c {
-                doc.analysis.faces.area(FaceId(f as u32))
-            } else {
-                0.0
-            }
-        })
-    });
+    let area = crate::numeric::ordered_fold(
+        classes.len(),
+        || [0.0; 5],
+        |mut a, f| {
+            a[classes[f] as usize] += doc.analysis.faces.area(FaceId(f as u32));
+            a
+        },
+        |a, b| std::array::from_fn(|k| a[k] + b[k]),
+    );
     let total: f64 = area.iter().sum();
     area.map(|a| if total > 0.0 { a / total } else { 0.0 })
 }

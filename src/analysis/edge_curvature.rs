@@ -11,9 +11,9 @@ use std::str::FromStr;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::Scalars;
 use super::face::FaceGeometry;
 use super::normals::VertexNormals;
+use super::{Scalars, finite_or_nan};
 use crate::mesh::{EdgeId, HalfedgeId, Mesh, Topology, VertexId};
 
 /// Which edge curvature drives the face curvature and the segmentation.
@@ -184,19 +184,19 @@ impl EdgeCurvature {
                         normals.get_or_zero(vb),
                     ],
                 );
-                *out_k = x.map_or(nan, |p| p.kappa);
-                *out_m = x.and_then(|p| p.kappa_m).unwrap_or(nan);
-                *out_c = x.and_then(|p| p.cos).unwrap_or(nan);
-                *out_n = match (nc, nd) {
+                *out_k = finite_or_nan(x.map_or(nan, |p| p.kappa));
+                *out_m = finite_or_nan(x.and_then(|p| p.kappa_m).unwrap_or(nan));
+                *out_c = finite_or_nan(x.and_then(|p| p.cos).unwrap_or(nan));
+                *out_n = finite_or_nan(match (nc, nd) {
                     (Some(nc), Some(nd)) => normal_variation(c, d, nc, nd).unwrap_or(nan),
                     _ => nan,
-                };
+                });
             });
         EdgeCurvature {
-            paper: Scalars::from_raw(paper),
-            kappa_m: Scalars::from_raw(kappa_m),
-            cos: Scalars::from_raw(cos),
-            normal: Scalars::from_raw(normal),
+            paper: Scalars::from_stored(paper),
+            kappa_m: Scalars::from_stored(kappa_m),
+            cos: Scalars::from_stored(cos),
+            normal: Scalars::from_stored(normal),
         }
     }
 }
@@ -209,12 +209,18 @@ fn far_side(
     normals: &VertexNormals,
     h: HalfedgeId,
 ) -> (DVec3, Option<DVec3>) {
-    let (a, b) = (topo.origin(h), topo.dest(h));
+    let third = || {
+        let c = topo.origin(topo.prev(h));
+        (mesh.position(c), normals.get(c))
+    };
+    if topo.all_triangles() {
+        return third();
+    }
     let face = mesh.face(topo.face(h));
     if face.len() == 3 {
-        let c = topo.origin(topo.prev(h));
-        return (mesh.position(c), normals.get(c));
+        return third();
     }
+    let (a, b) = (topo.origin(h), topo.dest(h));
     let mut p = DVec3::ZERO;
     let mut n = Some(DVec3::ZERO);
     let mut count = 0usize;

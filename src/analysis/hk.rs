@@ -11,9 +11,9 @@ use std::f64::consts::TAU;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::Scalars;
 use super::normals::VertexNormals;
 use super::segmentation::Class;
+use super::{Scalars, finite_or_nan};
 use crate::mesh::{FanKind, HalfedgeId, Mesh, Topology, VertexId};
 
 /// Gaussian and mean curvature at vertices and faces.
@@ -39,7 +39,8 @@ fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<((f64, f64), f64, DVec3)
     let (dot_p, dot_q, dot_r) = (pq.dot(pr), (-pq).dot(qr), pr.dot(qr));
 
     // cot = cos/sin, and sin·|a||b| = cross at every corner of the same triangle.
-    let (cot_q, cot_r) = (dot_q / cross, dot_r / cross);
+    let inv = 1.0 / cross;
+    let (cot_q, cot_r) = (dot_q * inv, dot_r * inv);
     let mixed = if dot_p >= 0.0 && dot_q >= 0.0 && dot_r >= 0.0 {
         (pr.length_squared() * cot_q + pq.length_squared() * cot_r) / 8.0
     } else if dot_p < 0.0 {
@@ -73,8 +74,8 @@ impl AngleSum {
     /// Adds the argument of `x + i·y` with `y ≥ 0`.
     #[inline]
     fn add(&mut self, (x, y): (f64, f64)) {
-        let len = (x * x + y * y).sqrt();
-        let (x, y) = (x / len, y / len);
+        let inv = 1.0 / (x * x + y * y).sqrt();
+        let (x, y) = (x * inv, y * inv);
         let (re, im) = (self.re * x - self.im * y, self.re * y + self.im * x);
         // With the running angle in [0, 2π), adding at most π passes a full turn exactly when
         // it goes from [π, 2π) to [0, π).
@@ -123,10 +124,13 @@ impl HkCurvature {
                 if area.is_nan() || area <= 0.0 {
                     return none;
                 }
-                ((TAU - angle.total()) / area, lap.dot(n) / (4.0 * area))
+                (
+                    finite_or_nan((TAU - angle.total()) / area),
+                    finite_or_nan(lap.dot(n) / (4.0 * area)),
+                )
             })
             .unzip();
-        let (vertex_gaussian, vertex_mean) = (Scalars::from_raw(k), Scalars::from_raw(h));
+        let (vertex_gaussian, vertex_mean) = (Scalars::from_stored(k), Scalars::from_stored(h));
         let face_gaussian = face_average(mesh, topo, &vertex_gaussian);
         let face_mean = face_average(mesh, topo, &vertex_mean);
         HkCurvature {

@@ -41,6 +41,13 @@ impl Scalars {
         Scalars(v)
     }
 
+    /// Wraps values that went through [`finite_or_nan`] as the stage stored them, sparing a
+    /// pass over them.
+    pub(crate) fn from_stored(v: Vec<f64>) -> Scalars {
+        debug_assert!(v.iter().all(|x| x.is_finite() || x.is_nan()));
+        Scalars(v)
+    }
+
     /// Values in which NaN and infinities mean undefined.
     pub fn new(values: Vec<f64>) -> Scalars {
         Scalars::from_raw(values)
@@ -73,24 +80,12 @@ impl Scalars {
     pub fn undefined_count(&self) -> usize {
         self.0.par_iter().filter(|x| x.is_nan()).count()
     }
+}
 
-    /// The smallest and largest defined value, `None` if none is defined.
-    pub fn min_max(&self) -> Option<(f64, f64)> {
-        let (lo, hi) = self
-            .0
-            .par_iter()
-            .with_min_len(1 << 14)
-            .filter(|x| !x.is_nan())
-            .fold(
-                || (f64::INFINITY, f64::NEG_INFINITY),
-                |(lo, hi), &x| (lo.min(x), hi.max(x)),
-            )
-            .reduce(
-                || (f64::INFINITY, f64::NEG_INFINITY),
-                |a, b| (a.0.min(b.0), a.1.max(b.1)),
-            );
-        (lo <= hi).then_some((lo, hi))
-    }
+/// `x` where it is finite, NaN (undefined) otherwise: what a stage stores.
+#[inline]
+pub(crate) fn finite_or_nan(x: f64) -> f64 {
+    if x.is_finite() { x } else { f64::NAN }
 }
 
 /// Per face, the mean of the defined values among those `pick` gives for it (undefined if none
@@ -99,7 +94,7 @@ pub(crate) fn face_means<I: Iterator<Item = Option<f64>>>(
     face_count: usize,
     pick: impl Fn(FaceId) -> I + Sync,
 ) -> Scalars {
-    Scalars::from_raw(
+    Scalars::from_stored(
         (0..face_count)
             .into_par_iter()
             .with_min_len(4096)
@@ -107,7 +102,11 @@ pub(crate) fn face_means<I: Iterator<Item = Option<f64>>>(
                 let (sum, n) = pick(FaceId(f as u32))
                     .flatten()
                     .fold((0.0, 0u32), |(s, n), x| (s + x, n + 1));
-                if n == 0 { f64::NAN } else { sum / n as f64 }
+                if n == 0 {
+                    f64::NAN
+                } else {
+                    finite_or_nan(sum / n as f64)
+                }
             })
             .collect(),
     )

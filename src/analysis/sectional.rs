@@ -7,8 +7,8 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::Scalars;
 use super::normals::VertexNormals;
+use super::{Scalars, finite_or_nan};
 use crate::mesh::{Mesh, Topology, VertexId};
 
 /// The paper's parabola estimate toward a neighbour at offset `d`, signed convex-positive;
@@ -83,7 +83,7 @@ impl SectionalCurvature {
                 (*slots.0, *slots.1, *slots.2) = (a, b, c);
                 (*slots.3, *slots.4, *slots.5) = (d, e, f);
             });
-        let [pm, pn, px, cm, cn, cx] = out.map(Scalars::from_raw);
+        let [pm, pn, px, cm, cn, cx] = out.map(Scalars::from_stored);
         SectionalCurvature {
             paper: VertexStats {
                 mean: pm,
@@ -133,7 +133,7 @@ impl Acc {
         if self.n == 0 {
             [f64::NAN; 3]
         } else {
-            [self.sum / self.n as f64, self.min, self.max]
+            [self.sum / self.n as f64, self.min, self.max].map(finite_or_nan)
         }
     }
 }

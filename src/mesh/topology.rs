@@ -380,6 +380,12 @@ impl Topology {
         self.edge_vertices.len()
     }
 
+    /// Whether every face is a triangle.
+    #[inline]
+    pub fn all_triangles(&self) -> bool {
+        self.triangles
+    }
+
     pub fn halfedge_count(&self) -> usize {
         self.face_vertices.len()
     }
