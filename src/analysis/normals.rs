@@ -217,10 +217,13 @@ pub fn corner_angle(mesh: &Mesh, topo: &Topology, h: HalfedgeId) -> f64 {
     let p = mesh.position(topo.origin(h));
     let a = mesh.position(topo.dest(h)) - p;
     let b = mesh.position(topo.origin(topo.prev(h))) - p;
-    angle_between(a, b)
+    // The library's atan2: a mesh's corners mix angles (45° and 90° on a grid), on which the
+    // branches of [`crate::numeric::atan2_upper`] predict badly, twice as slow.
+    a.cross(b).length().atan2(a.dot(b))
 }
 
-/// The angle between two vectors in `[0, π]`, accurate also near 0 and π.
+/// The angle between two vectors in `[0, π]`, accurate also near 0 and π. Fast where the
+/// angles are alike, as the angles between a star's face centres are (about 2π/m each).
 #[inline]
 pub fn angle_between(a: DVec3, b: DVec3) -> f64 {
     crate::numeric::atan2_upper(a.cross(b).length(), a.dot(b))
