@@ -22,9 +22,12 @@ fn cube() -> Mesh {
     Mesh::from_polygons(p, &f).expect("valid")
 }
 
+/// An edge's half-edges with their origins, as the reference collects them.
+type HalfedgeList = Vec<(u32, u32)>;
+
 /// Checks `topo` against sets computed the slow, obvious way.
 fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
-    let mut pairs: HashMap<(u32, u32), Vec<(u32, u32)>> = HashMap::new();
+    let mut pairs: HashMap<(u32, u32), HalfedgeList> = HashMap::new();
     let mut h = 0u32;
     for face in mesh.faces() {
         for i in 0..face.len() {
@@ -64,23 +67,23 @@ fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
             }
         }
     }
+    // Per vertex, its neighbours and the half-edge lists of its edges.
+    let mut at: HashMap<u32, Vec<(u32, &HalfedgeList)>> = HashMap::new();
+    for (&(a, b), hs) in &pairs {
+        at.entry(a).or_default().push((b, hs));
+        at.entry(b).or_default().push((a, hs));
+    }
     let mut nbrs = Vec::new();
     for v in 0..mesh.vertex_count() {
         let v = VertexId(v as u32);
         topo.neighbours(v, &mut nbrs);
         let got: BTreeSet<u32> = nbrs.iter().map(|w| w.0).collect();
         assert_eq!(got.len(), nbrs.len(), "neighbours listed once");
-        let expected: BTreeSet<u32> = pairs
-            .keys()
-            .filter_map(|&(a, b)| (a == v.0).then_some(b).or((b == v.0).then_some(a)))
-            .collect();
+        let around = at.get(&v.0).map_or(&[][..], |x| &x[..]);
+        let expected: BTreeSet<u32> = around.iter().map(|&(w, _)| w).collect();
         assert_eq!(got, expected, "neighbours of {v:?}");
         let (kind, star) = topo.fan(v);
-        let edges_at_v: Vec<&Vec<(u32, u32)>> = pairs
-            .iter()
-            .filter(|((a, b), _)| *a == v.0 || *b == v.0)
-            .map(|(_, hs)| hs)
-            .collect();
+        let edges_at_v: Vec<&HalfedgeList> = around.iter().map(|&(_, hs)| hs).collect();
         let boundary = edges_at_v.iter().filter(|hs| hs.len() == 1).count();
         let odd = edges_at_v
             .iter()
@@ -182,14 +185,18 @@ fn isolated_vertices_are_counted() {
 }
 
 // Generated surfaces, and the same with a scattered third of their faces removed (boundaries
-// and pinched vertices everywhere), match the brute-force reference.
+// and pinched vertices everywhere), match the brute-force reference. The sizes span one and
+// several of the build's parallel chunks of vertices.
 #[test]
 fn generated_meshes_match_brute_force() {
-    for shape in Shape::ALL {
+    for (shape, faces) in Shape::ALL
+        .into_iter()
+        .zip([3000, 40_000].into_iter().cycle())
+    {
         let mesh = shapes::generate(
             shape,
             &GenerateOptions {
-                faces: 3000,
+                faces,
                 ..Default::default()
             },
         );
@@ -208,4 +215,79 @@ fn generated_meshes_match_brute_force() {
         let holes = Mesh::from_polygons(mesh.positions().to_vec(), &faces).expect("valid");
         check_against_brute_force(&holes, &Topology::build(&holes));
     }
+}
+
+/// Labels numbered by first face, from a breadth-first search that crosses each edge whose
+/// faces `cross` lists as joined.
+fn search_labels(topo: &Topology, cross: impl Fn(EdgeId) -> Vec<u32>) -> (Vec<u32>, usize) {
+    let n = topo.face_count();
+    let mut next_to: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for e in 0..topo.edge_count() {
+        let faces = cross(EdgeId(e as u32));
+        for &a in &faces {
+            next_to[a as usize].extend(faces.iter().filter(|&&b| b != a));
+        }
+    }
+    let mut label = vec![u32::MAX; n];
+    let mut count = 0;
+    for start in 0..n {
+        if label[start] != u32::MAX {
+            continue;
+        }
+        label[start] = count;
+        let mut queue = std::collections::VecDeque::from([start as u32]);
+        while let Some(f) = queue.pop_front() {
+            for &g in &next_to[f as usize] {
+                if label[g as usize] == u32::MAX {
+                    label[g as usize] = count;
+                    queue.push_back(g);
+                }
+            }
+        }
+        count += 1;
+    }
+    (label, count as usize)
+}
+
+// The parallel union-find behind components and patches gives what a plain search gives, on a
+// mesh cut into bands (several components) whose noise makes thousands of small patches.
+#[test]
+fn components_and_patches_match_a_breadth_first_search() {
+    let sphere = shapes::generate(
+        Shape::Sphere,
+        &GenerateOptions {
+            faces: 60_000,
+            noise: 0.3,
+            seed: 3,
+            ..Default::default()
+        },
+    );
+    let n = sphere.face_count();
+    let faces: Vec<Vec<u32>> = sphere
+        .faces()
+        .enumerate()
+        .filter(|(i, _)| {
+            !(n / 3..n / 3 + n / 50).contains(i) && !(2 * n / 3..2 * n / 3 + n / 50).contains(i)
+        })
+        .map(|(_, f)| f.to_vec())
+        .collect();
+    let mesh = Mesh::from_polygons(sphere.positions().to_vec(), &faces).expect("valid");
+    let topo = Topology::build(&mesh);
+    let face_of = |h: u32| topo.face(HalfedgeId(h)).0;
+
+    let components = topo.face_components();
+    let expected = search_labels(&topo, |e| {
+        topo.edge_halfedges(e).iter().map(|&h| face_of(h)).collect()
+    });
+    assert_eq!(components, expected);
+    assert!(components.1 >= 3, "{} components", components.1);
+
+    let analysis = meshseg::analysis::run(&mesh, &topo, Default::default());
+    let seg = analysis.segment(&topo, 0.0);
+    let expected = search_labels(&topo, |e| match topo.edge_faces(e) {
+        Some([a, b]) if seg.classes[a.idx()] == seg.classes[b.idx()] => vec![a.0, b.0],
+        _ => Vec::new(),
+    });
+    assert_eq!((seg.patch_of_face.clone(), seg.patch_count), expected);
+    assert!(seg.patch_count > 1000, "{} patches", seg.patch_count);
 }
