@@ -5,24 +5,12 @@ use rayon::prelude::*;
 /// `Σ f(i)` for `i in 0..n`, in parallel but over fixed blocks added in order, so the result is
 /// the same bit for bit however the work is scheduled.
 pub fn ordered_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
-    ordered_fold(n, || 0.0, |s, i| s + f(i), |a, b| a + b)
-}
-
-/// Folds `0..n` with `fold` from `init()`, in parallel over fixed blocks whose results are
-/// combined in order: a result that depends on the order (a floating-point sum) is the same bit
-/// for bit however the work is scheduled.
-pub fn ordered_fold<T: Send>(
-    n: usize,
-    init: impl Fn() -> T + Sync,
-    fold: impl Fn(T, usize) -> T + Sync,
-    combine: impl Fn(T, T) -> T,
-) -> T {
     const BLOCK: usize = 1 << 14;
-    let blocks: Vec<T> = (0..n.div_ceil(BLOCK))
+    let blocks: Vec<f64> = (0..n.div_ceil(BLOCK))
         .into_par_iter()
-        .map(|b| (b * BLOCK..((b + 1) * BLOCK).min(n)).fold(init(), &fold))
+        .map(|b| (b * BLOCK..((b + 1) * BLOCK).min(n)).map(&f).sum())
         .collect();
-    blocks.into_iter().fold(init(), combine)
+    blocks.iter().sum()
 }
 
 /// `atan2(y, x)` for `y ≥ 0` (an angle in `[0, π]`), within two units in the last place of the

@@ -23,15 +23,13 @@ pub struct Stats {
 
 impl Stats {
     pub fn of(s: &Scalars) -> Stats {
-        let (n, sum, min, max) = crate::numeric::ordered_fold(
-            s.len(),
-            || (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY),
-            |(n, sum, min, max), i| match s.get(i) {
-                Some(x) => (n + 1, sum + x, min.min(x), max.max(x)),
-                None => (n, sum, min, max),
-            },
-            |a, b| (a.0 + b.0, a.1 + b.1, a.2.min(b.2), a.3.max(b.3)),
-        );
+        let (mut n, mut sum, mut min, mut max) = (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for x in s.defined() {
+            n += 1;
+            sum += x;
+            min = min.min(x);
+            max = max.max(x);
+        }
         let some = |x: f64| (n > 0).then_some(x);
         Stats {
             defined: n,
@@ -52,16 +50,10 @@ fn class_map(counts: &[usize; 5]) -> Map<String, Value> {
 
 /// Share of the surface area in each class, in [`Class::ALL`] order.
 pub fn area_shares(doc: &Document) -> [f64; 5] {
-    let classes = &doc.segmentation.classes;
-    let area = crate::numeric::ordered_fold(
-        classes.len(),
-        || [0.0; 5],
-        |mut a, f| {
-            a[classes[f] as usize] += doc.analysis.faces.area(FaceId(f as u32));
-            a
-        },
-        |a, b| std::array::from_fn(|k| a[k] + b[k]),
-    );
+    let mut area = [0.0; 5];
+    for (f, c) in doc.segmentation.classes.iter().enumerate() {
+        area[*c as usize] += doc.analysis.faces.area(FaceId(f as u32));
+    }
     let total: f64 = area.iter().sum();
     area.map(|a| if total > 0.0 { a / total } else { 0.0 })
 }

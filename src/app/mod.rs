@@ -327,7 +327,13 @@ impl MeshsegApp {
             let (tx, rx) = std::sync::mpsc::channel();
             let tau = self.tau;
             std::thread::spawn(move || {
-                let _ = tx.send((tau, patches()));
+                // On a one-thread pool of its own: the union-find's parallel loop would otherwise
+                // take the global pool's workers from the frame being drawn meanwhile.
+                let result = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+                    Ok(pool) => pool.install(patches),
+                    Err(_) => patches(),
+                };
+                let _ = tx.send((tau, result));
             });
             self.patches = Some(rx);
             self.figures.area_shares = crate::tables::area_shares(doc);
