@@ -1,7 +1,7 @@
 //! glTF 2.0 (`.gltf` with embedded or external buffers, and `.glb`). The `gltf` crate parses
 //! and validates the document; buffers are loaded here (the crate's `import` feature would pull
-//! in image decoding) and accessors are read here with checked bounds, so that a malformed file
-//! gives an error rather than a panic. Every triangle primitive of the scene is placed by its
+//! in image decoding) and accessors (sparse ones included) are read here with checked bounds,
+//! so that a malformed file gives an error rather than a panic. Every triangle primitive of the scene is placed by its
 //! node's world transform and the result welded, since glTF splits vertices at primitive and
 //! attribute seams.
 
@@ -246,40 +246,84 @@ fn percent_decode(uri: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// The bytes of each element of a non-sparse accessor, bounds-checked against its buffer view.
-fn elements<'b>(
-    accessor: &Accessor,
-    buffers: &'b [Vec<u8>],
-    size: usize,
-) -> Result<Vec<&'b [u8]>, String> {
-    if accessor.sparse().is_some() {
-        return Err("sparse accessors are not supported".into());
-    }
-    let Some(view) = accessor.view() else {
-        return Err("accessor has no buffer view".into());
+/// The accessor's elements, `size` bytes each, packed: read from its buffer view (zeros where
+/// it has none), then with a sparse accessor's substitutions applied. Every read is
+/// bounds-checked.
+fn elements(accessor: &Accessor, buffers: &[Vec<u8>], size: usize) -> Result<Vec<u8>, String> {
+    let count = accessor.count();
+    let total = count
+        .checked_mul(size)
+        .ok_or("accessor is too large to address")?;
+    let mut out = match accessor.view() {
+        Some(view) => {
+            let data = view_bytes(&view, buffers)?;
+            let stride = view.stride().unwrap_or(size);
+            if stride < size {
+                return Err(format!(
+                    "byte stride {stride} is smaller than an element ({size} bytes)"
+                ));
+            }
+            let mut out = Vec::with_capacity(total);
+            for i in 0..count {
+                let e = i
+                    .checked_mul(stride)
+                    .and_then(|o| o.checked_add(accessor.offset()))
+                    .and_then(|start| data.get(start..start.checked_add(size)?))
+                    .ok_or("accessor lies outside its buffer view")?;
+                out.extend_from_slice(e);
+            }
+            out
+        }
+        None if accessor.sparse().is_some() => vec![0; total],
+        None => return Err("accessor has neither a buffer view nor sparse values".into()),
     };
+    if let Some(sparse) = accessor.sparse() {
+        let n = sparse.count();
+        let idx = sparse.indices();
+        let width = idx.index_type().size();
+        let at = packed(view_bytes(&idx.view(), buffers)?, idx.offset(), n, width)
+            .ok_or("sparse indices lie outside their buffer view")?;
+        let values = sparse.values();
+        let with = packed(
+            view_bytes(&values.view(), buffers)?,
+            values.offset(),
+            n,
+            size,
+        )
+        .ok_or("sparse values lie outside their buffer view")?;
+        for (k, i) in at.chunks_exact(width).enumerate() {
+            let i = match *i {
+                [a] => usize::from(a),
+                [a, b] => usize::from(u16::from_le_bytes([a, b])),
+                [a, b, c, d] => u32::from_le_bytes([a, b, c, d]) as usize,
+                _ => usize::MAX,
+            };
+            let slot = i
+                .checked_mul(size)
+                .and_then(|o| out.get_mut(o..o + size))
+                .ok_or_else(|| {
+                    format!("sparse index {i} is out of range: the accessor has {count} elements")
+                })?;
+            slot.copy_from_slice(&with[k * size..(k + 1) * size]);
+        }
+    }
+    Ok(out)
+}
+
+/// The bytes of a buffer view, checked against its buffer.
+fn view_bytes<'b>(view: &::gltf::buffer::View, buffers: &'b [Vec<u8>]) -> Result<&'b [u8], String> {
     let buffer = buffers
         .get(view.buffer().index())
         .ok_or("buffer view refers to a missing buffer")?;
-    let data = view
-        .offset()
+    view.offset()
         .checked_add(view.length())
         .and_then(|end| buffer.get(view.offset()..end))
-        .ok_or("buffer view lies outside its buffer")?;
-    let stride = view.stride().unwrap_or(size);
-    if stride < size {
-        return Err(format!(
-            "byte stride {stride} is smaller than an element ({size} bytes)"
-        ));
-    }
-    (0..accessor.count())
-        .map(|i| {
-            i.checked_mul(stride)
-                .and_then(|o| o.checked_add(accessor.offset()))
-                .and_then(|start| data.get(start..start.checked_add(size)?))
-                .ok_or_else(|| "accessor lies outside its buffer view".to_string())
-        })
-        .collect()
+        .ok_or_else(|| "buffer view lies outside its buffer".to_string())
+}
+
+/// `n` tightly packed elements of `size` bytes from `offset` in `data`, if they fit.
+fn packed(data: &[u8], offset: usize, n: usize, size: usize) -> Option<&[u8]> {
+    data.get(offset..offset.checked_add(n.checked_mul(size)?)?)
 }
 
 fn read_positions(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<DVec3>, String> {
@@ -287,7 +331,7 @@ fn read_positions(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<DVec3>
         return Err("POSITION must be float VEC3 (quantized positions are not supported)".into());
     }
     let positions: Vec<DVec3> = elements(accessor, buffers, 12)?
-        .into_iter()
+        .chunks_exact(12)
         .map(|e| {
             let f = |k: usize| {
                 e.get(k..k + 4)
@@ -314,7 +358,7 @@ fn read_indices(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<u32>, St
         _ => return Err("indices must be unsigned byte, short or int".into()),
     };
     Ok(elements(accessor, buffers, size)?
-        .into_iter()
+        .chunks_exact(size)
         .map(|e| match *e {
             [a] => u32::from(a),
             [a, b] => u32::from(u16::from_le_bytes([a, b])),
