@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{glb, square_buffer, square_json, temp_file};
+use common::{glb, sparse_glb, square_buffer, square_json, temp_file};
 use meshseg::io::{Format, load, load_bytes};
 
 /// Loads `bytes` as a file called `name` and returns the error message, which must name it.
@@ -260,8 +260,9 @@ impl XorShift {
 fn fuzz_never_panics() {
     let (buffer, positions_len) = square_buffer();
     let square = glb(&square_json(None, buffer.len(), positions_len), &buffer);
-    let valid: [(Format, Vec<u8>); 6] = [
+    let valid: [(Format, Vec<u8>); 7] = [
         (Format::Glb, square),
+        (Format::Glb, sparse_glb(2)),
         (
             Format::Obj,
             b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2//2 -1\n".to_vec(),

@@ -92,3 +92,44 @@ pub fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
     out.extend_from_slice(&b);
     out
 }
+
+/// A GLB whose two triangles' positions are sparse: the first replaces vertex 2 of the
+/// square's positions (a buffer view underneath), the second has no buffer view (zeros
+/// underneath) and replaces all three of its vertices.
+pub fn sparse_glb(replaced: u8) -> Vec<u8> {
+    let mut b = Vec::new();
+    let f32s = |b: &mut Vec<u8>, v: &[f32]| v.iter().for_each(|x| b.extend(x.to_le_bytes()));
+    f32s(&mut b, &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0]); // 0..36: base
+    f32s(&mut b, &[1.0, 1.0, 5.0]); // 36..48: the replacement for vertex 2
+    f32s(&mut b, &[0.0, 0.0, 1.0, 2.0, 0.0, 1.0, 0.0, 2.0, 1.0]); // 48..84: second triangle
+    b.extend([replaced, 0, 0, 0]); // 84..88: sparse index (u8) and padding
+    b.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes())); // 88..94: sparse indices (u16)
+    let json = format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "scenes": [{{"nodes": [0]}}],
+  "nodes": [{{"mesh": 0}}],
+  "meshes": [{{"primitives": [
+    {{"attributes": {{"POSITION": 0}}}},
+    {{"attributes": {{"POSITION": 1}}}}
+  ]}}],
+  "buffers": [{{"byteLength": {}}}],
+  "bufferViews": [
+    {{"buffer": 0, "byteOffset": 0, "byteLength": 36}},
+    {{"buffer": 0, "byteOffset": 36, "byteLength": 48}},
+    {{"buffer": 0, "byteOffset": 84, "byteLength": 10}}
+  ],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+      "min": [0, 0, 0], "max": [1, 1, 5],
+      "sparse": {{"count": 1, "indices": {{"bufferView": 2, "componentType": 5121}},
+                 "values": {{"bufferView": 1}}}}}},
+    {{"componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 1], "max": [2, 2, 1],
+      "sparse": {{"count": 3, "indices": {{"bufferView": 2, "byteOffset": 4, "componentType": 5123}},
+                 "values": {{"bufferView": 1, "byteOffset": 12}}}}}}
+  ]
+}}"#,
+        b.len()
+    );
+    glb(&json, &b)
+}
