@@ -112,16 +112,18 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     let cannot = |e: std::io::Error| error(path, None, format!("cannot read: {e}"));
     let file = std::fs::File::open(path).map_err(cannot)?;
     let len = file.metadata().map_err(cannot)?.len();
-    if len < MAP_AT_LEAST {
-        let mut bytes = Vec::with_capacity(len as usize);
-        std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(cannot)?;
-        return load_bytes(&bytes, format, path);
+    if len >= MAP_AT_LEAST {
+        // SAFETY: the map is read-only and dropped before `load` returns. Another process that
+        // truncates the file meanwhile could make a read fault, the caveat of every mapped
+        // reader; in exchange a large file is neither copied nor faulted in page by page.
+        // Where the file cannot be mapped, it is read.
+        if let Ok(map) = unsafe { memmap2::Mmap::map(&file) } {
+            return load_bytes(&map, format, path);
+        }
     }
-    // SAFETY: the map is read-only and dropped before `load` returns. Another process that
-    // truncates the file meanwhile could make a read fault, the caveat of every mapped reader;
-    // in exchange a large file is neither copied nor faulted in page by page.
-    let map = unsafe { memmap2::Mmap::map(&file) }.map_err(cannot)?;
-    load_bytes(&map, format, path)
+    let mut bytes = Vec::with_capacity(usize::try_from(len).unwrap_or(0));
+    std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(cannot)?;
+    load_bytes(&bytes, format, path)
 }
 
 /// Files from this size on are mapped rather than read.
