@@ -291,3 +291,56 @@ fn components_and_patches_match_a_breadth_first_search() {
     assert_eq!((seg.patch_of_face.clone(), seg.patch_count), expected);
     assert!(seg.patch_count > 1000, "{} patches", seg.patch_count);
 }
+
+// Everything the parallel stages produce (edge order, fans, normals, curvatures, classes, patch
+// labels, the report) is the same bit for bit whatever the number of threads.
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    use meshseg::io::{Format, Loaded};
+    use meshseg::pipeline::Document;
+    use meshseg::tables;
+
+    let mesh = shapes::generate(
+        Shape::Torus,
+        &GenerateOptions {
+            faces: 50_000,
+            jitter: 0.3,
+            noise: 0.2,
+            seed: 5,
+        },
+    );
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        pool.install(|| {
+            let loaded = Loaded {
+                mesh: mesh.clone(),
+                format: Format::Obj,
+                welded_vertices: 0,
+            };
+            let doc = Document::from_loaded("t.obj".as_ref(), loaded, Default::default(), 0.01);
+            let mut out = Vec::new();
+            tables::write_edges_csv(&doc, &mut out).expect("in memory");
+            tables::write_faces_csv(&doc, &mut out).expect("in memory");
+            tables::write_vertices_csv(&doc, &mut out).expect("in memory");
+            let fans: Vec<u32> = (0..mesh.vertex_count())
+                .flat_map(|v| doc.topology.vertex_halfedges(VertexId(v as u32)).to_vec())
+                .collect();
+            (out, fans, doc.segmentation, doc.report)
+        })
+    };
+    let one = run(1);
+    assert!(one.2.patch_count > 100, "{} patches", one.2.patch_count);
+    for threads in [2, 5] {
+        let other = run(threads);
+        assert!(one.0 == other.0, "CSV tables differ with {threads} threads");
+        assert_eq!(one.1, other.1, "fans differ with {threads} threads");
+        assert_eq!(
+            one.2, other.2,
+            "segmentation differs with {threads} threads"
+        );
+        assert_eq!(one.3, other.3, "report differs with {threads} threads");
+    }
+}
