@@ -23,13 +23,7 @@ pub struct Stats {
 
 impl Stats {
     pub fn of(s: &Scalars) -> Stats {
-        let (mut n, mut sum, mut min, mut max) = (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY);
-        for x in s.defined() {
-            n += 1;
-            sum += x;
-            min = min.min(x);
-            max = max.max(x);
-        }
+        let (n, sum, min, max) = s.summary();
         let some = |x: f64| (n > 0).then_some(x);
         Stats {
             defined: n,

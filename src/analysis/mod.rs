@@ -77,6 +77,30 @@ impl Scalars {
         self.0.iter().copied().filter(|x| !x.is_nan())
     }
 
+    /// The count, sum, min and max of the defined values, over fixed blocks combined in order
+    /// (the sum is the same bit for bit however the work is scheduled).
+    pub fn summary(&self) -> (usize, f64, f64, f64) {
+        let blocks: Vec<(usize, f64, f64, f64)> = self
+            .0
+            .par_chunks(1 << 14)
+            .map(|block| {
+                let (mut n, mut sum, mut min, mut max) = (0, 0.0, f64::INFINITY, f64::NEG_INFINITY);
+                for &x in block.iter().filter(|x| !x.is_nan()) {
+                    n += 1;
+                    sum += x;
+                    min = min.min(x);
+                    max = max.max(x);
+                }
+                (n, sum, min, max)
+            })
+            .collect();
+        blocks
+            .into_iter()
+            .fold((0, 0.0, f64::INFINITY, f64::NEG_INFINITY), |a, b| {
+                (a.0 + b.0, a.1 + b.1, a.2.min(b.2), a.3.max(b.3))
+            })
+    }
+
     pub fn undefined_count(&self) -> usize {
         self.0.par_iter().filter(|x| x.is_nan()).count()
     }
