@@ -14,7 +14,7 @@ pub fn ordered_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
 }
 
 /// `atan2(y, x)` for `y ≥ 0` (an angle in `[0, π]`), within two units in the last place of the
-/// library function but several times faster: the analysis needs one per face corner.
+/// library function and faster where its branches predict well: MVC needs one per face corner.
 /// Range reduction and the degree 4/5 rational approximation are Cephes' `atan`.
 #[inline]
 pub fn atan2_upper(y: f64, x: f64) -> f64 {
@@ -60,7 +60,7 @@ fn atan_nonnegative(x: f64) -> f64 {
 }
 
 /// `tan(x)` for `x` in `[0, π/2)`, within two units in the last place of the library function
-/// and several times faster. Cephes' `tan`: `x` above `π/4` is reduced by `π/2` in three parts
+/// and faster. Cephes' `tan`: `x` above `π/4` is reduced by `π/2` in three parts
 /// (so the reduction is exact to about 1e-32), then a degree 2/4 rational approximation.
 #[inline]
 #[allow(clippy::excessive_precision)]

@@ -109,14 +109,6 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
     let n_pos: usize = pieces.iter().map(|p| p.positions.len()).sum();
     let n_faces: usize = pieces.iter().map(|p| p.face_ends.len()).sum();
     let n_corners: usize = pieces.iter().map(|p| p.corners.len()).sum();
-    let corner_base: Vec<u32> = pieces
-        .iter()
-        .scan(0usize, |base, p| {
-            let b = *base;
-            *base += p.corners.len();
-            Some(b as u32)
-        })
-        .collect();
     if n_corners > u32::MAX as usize {
         return Err(error(
             path,
@@ -124,6 +116,14 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
             "the file has more than 4294967295 face corners",
         ));
     }
+    let corner_base: Vec<u32> = pieces
+        .iter()
+        .scan(0u32, |base, p| {
+            let b = *base;
+            *base += p.corners.len() as u32;
+            Some(b)
+        })
+        .collect();
     // Zeroed in parallel too: DVec3 gets no zeroed allocation from `vec!`.
     let mut positions: Vec<DVec3> = (0..n_pos).into_par_iter().map(|_| DVec3::ZERO).collect();
     concat(
