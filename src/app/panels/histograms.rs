@@ -35,11 +35,18 @@ impl Histogram {
         if v.is_empty() {
             return empty;
         }
-        v.sort_unstable_by(f64::total_cmp);
-        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+        // Two selections rather than a sort: linear in the values, a million of them or more.
+        let mut at = |q: f64| {
+            let k = ((v.len() - 1) as f64 * q).round() as usize;
+            *v.select_nth_unstable_by(k, f64::total_cmp).1
+        };
         let (mut lo, mut hi) = (at(0.005), at(0.995));
         if hi <= lo {
-            (lo, hi) = (v[0], v[v.len() - 1]);
+            (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
         }
         if hi <= lo {
             (lo, hi) = (lo - 0.5, hi + 0.5);
@@ -148,5 +155,26 @@ impl Histograms {
             vertices: Histogram::new("vertex mean curvature", &a.sectional.paper.mean),
             faces: Histogram::new("face curvature", &a.face_curvature),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{BINS, Histogram};
+    use crate::analysis::Scalars;
+
+    #[test]
+    fn bins_span_the_inner_percentiles_and_count_the_rest_as_clipped() {
+        // 0, 1, …, 1000 shuffled, and an undefined value.
+        let mut v: Vec<f64> = (0..=1000).map(|i| ((i * 389) % 1001) as f64).collect();
+        v.push(f64::NAN);
+        let h = Histogram::new("t", &Scalars::new(v));
+        assert_eq!((h.lo, h.width), (5.0, 990.0 / BINS as f64));
+        assert_eq!(h.defined, 1001);
+        assert_eq!(h.total(), 1001);
+        // 0..5 below the first bin, 995..=1000 past the last.
+        assert_eq!(h.clipped, 11);
+        let constant = Histogram::new("c", &Scalars::new(vec![2.0; 10]));
+        assert_eq!((constant.lo, constant.width), (1.5, 1.0 / BINS as f64));
     }
 }
