@@ -2,10 +2,11 @@
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
+use rayon::prelude::*;
 
 use meshseg::cli::{AnalyzeArgs, Cli, Command, GenerateArgs, ValidateArgs};
 use meshseg::pipeline::Document;
@@ -67,15 +68,19 @@ fn write_file(
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     let doc = Document::open(&args.file, args.analysis.settings(), args.analysis.tau)
         .map_err(|e| Failure(e.to_string()))?;
-    if let Some(p) = &args.faces_csv {
-        write_file(p, |w| tables::write_faces_csv(&doc, w))?;
-    }
-    if let Some(p) = &args.edges_csv {
-        write_file(p, |w| tables::write_edges_csv(&doc, w))?;
-    }
-    if let Some(p) = &args.vertices_csv {
-        write_file(p, |w| tables::write_vertices_csv(&doc, w))?;
-    }
+    // The tables go to their files side by side: writing hundreds of MB is the kernel's work
+    // as much as the formatting is ours. The first failure, in the options' order, is reported.
+    type Table = fn(&Document, &mut BufWriter<File>) -> std::io::Result<()>;
+    let csvs: [(&Option<PathBuf>, Table); 3] = [
+        (&args.faces_csv, |d, w| tables::write_faces_csv(d, w)),
+        (&args.edges_csv, |d, w| tables::write_edges_csv(d, w)),
+        (&args.vertices_csv, |d, w| tables::write_vertices_csv(d, w)),
+    ];
+    let results: Vec<Result<(), Failure>> = csvs
+        .par_iter()
+        .filter_map(|(path, table)| path.as_ref().map(|p| write_file(p, |w| table(&doc, w))))
+        .collect();
+    results.into_iter().collect::<Result<(), Failure>>()?;
     let out = if args.json {
         format!("{}\n", tables::json_summary(&doc))
     } else {

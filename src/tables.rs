@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 use std::io::{self, Write};
 
+use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
@@ -231,15 +232,46 @@ fn field(w: &mut impl Write, x: Option<f64>) -> io::Result<()> {
     }
 }
 
+/// Writes rows `0..n`, each formatted by `row` into a buffer: blocks of rows are formatted in
+/// parallel, a bounded batch at a time, and written in order, so the output is the same as a
+/// sequential loop's (formatting the decimals is most of the work of a large table).
+fn write_rows(
+    w: &mut impl Write,
+    n: usize,
+    row: impl Fn(&mut Vec<u8>, usize) -> io::Result<()> + Sync,
+) -> io::Result<()> {
+    const BLOCK: usize = 1 << 14;
+    let batch = BLOCK * 4 * rayon::current_num_threads();
+    for first in (0..n).step_by(batch) {
+        let last = (first + batch).min(n);
+        let blocks: Vec<io::Result<Vec<u8>>> = (first..last)
+            .step_by(BLOCK)
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .map(|start| {
+                let mut buf = Vec::with_capacity(64 * BLOCK);
+                for i in start..(start + BLOCK).min(last) {
+                    row(&mut buf, i)?;
+                }
+                Ok(buf)
+            })
+            .collect();
+        for b in blocks {
+            w.write_all(&b?)?;
+        }
+    }
+    Ok(())
+}
+
 /// `face,class,curvature`, faces in file order.
 pub fn write_faces_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
     writeln!(w, "face,class,curvature")?;
-    for (f, c) in doc.segmentation.classes.iter().enumerate() {
-        write!(w, "{f},{},", c.name())?;
+    let classes = &doc.segmentation.classes;
+    write_rows(w, classes.len(), |w, f| {
+        write!(w, "{f},{},", classes[f].name())?;
         field(w, doc.analysis.face_curvature.get(f))?;
-        writeln!(w)?;
-    }
-    Ok(())
+        writeln!(w)
+    })
 }
 
 /// `v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1`, edges in `(v0, v1)` order. `kappa` is the chosen
@@ -249,7 +281,7 @@ pub fn write_edges_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
     let a = &doc.analysis;
     let kappa = a.edge_curvature();
     writeln!(w, "v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1")?;
-    for e in 0..topo.edge_count() {
+    write_rows(w, topo.edge_count(), |w, e| {
         let id = EdgeId(e as u32);
         let [v0, v1] = topo.edge_vertices(id);
         write!(w, "{},{},", v0.0, v1.0)?;
@@ -261,12 +293,11 @@ pub fn write_edges_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
         let hs = topo.edge_halfedges(id);
         let face = |i: usize| topo.face(crate::mesh::HalfedgeId(hs[i])).0;
         match topo.edge_kind(id) {
-            EdgeKind::Boundary => writeln!(w, ",{},", face(0))?,
-            EdgeKind::Manifold | EdgeKind::Inconsistent => writeln!(w, ",{},{}", face(0), face(1))?,
-            EdgeKind::NonManifold => writeln!(w, ",,")?,
+            EdgeKind::Boundary => writeln!(w, ",{},", face(0)),
+            EdgeKind::Manifold | EdgeKind::Inconsistent => writeln!(w, ",{},{}", face(0), face(1)),
+            EdgeKind::NonManifold => writeln!(w, ",,"),
         }
-    }
-    Ok(())
+    })
 }
 
 /// `vertex,nx,ny,nz,k_mean,k_min,k_max,fallback`: the chosen normal, the paper's sectional
@@ -275,7 +306,7 @@ pub fn write_vertices_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> 
     let a = &doc.analysis;
     let k = &a.sectional.paper;
     writeln!(w, "vertex,nx,ny,nz,k_mean,k_min,k_max,fallback")?;
-    for v in 0..a.normals.len() {
+    write_rows(w, a.normals.len(), |w, v| {
         let id = VertexId(v as u32);
         write!(w, "{v}")?;
         match a.normals.get(id) {
@@ -286,7 +317,6 @@ pub fn write_vertices_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> 
             w.write_all(b",")?;
             field(w, s.get(v))?;
         }
-        writeln!(w, ",{}", a.normals.fallback(id).map_or("", |f| f.code()))?;
-    }
-    Ok(())
+        writeln!(w, ",{}", a.normals.fallback(id).map_or("", |f| f.code()))
+    })
 }
