@@ -245,9 +245,8 @@ fn write_rows(
     for first in (0..n).step_by(batch) {
         let last = (first + batch).min(n);
         let blocks: Vec<io::Result<Vec<u8>>> = (first..last)
-            .step_by(BLOCK)
-            .collect::<Vec<_>>()
             .into_par_iter()
+            .step_by(BLOCK)
             .map(|start| {
                 let mut buf = Vec::with_capacity(64 * BLOCK);
                 for i in start..(start + BLOCK).min(last) {

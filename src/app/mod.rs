@@ -7,6 +7,8 @@ pub mod panels;
 pub mod viewport;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::Receiver;
 
 use eframe::egui::{self, Key};
@@ -158,6 +160,12 @@ pub struct MeshsegApp {
     dialog: Option<Dialog>,
     /// The patches of a new τ, counted on another thread.
     patches: Option<Receiver<PatchesOf>>,
+    /// Where the patches are counted: one thread of its own, so the union-find's parallel loop
+    /// takes no worker of the global pool from the frame being drawn meanwhile. `None` if the
+    /// thread could not be started; then each count gets a plain thread.
+    patch_pool: Option<rayon::ThreadPool>,
+    /// Bumped by each new τ: a queued count for an older τ is skipped.
+    patch_generation: Arc<AtomicU64>,
     /// A job replaces the document in place (same file) rather than opening a new one.
     keep_view: bool,
     show_controls: bool,
@@ -209,6 +217,12 @@ impl MeshsegApp {
             title: String::new(),
             dialog: None,
             patches: None,
+            patch_pool: rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .thread_name(|_| "meshseg-patches".into())
+                .build()
+                .ok(),
+            patch_generation: Arc::default(),
             keep_view: false,
             show_controls: false,
         };
@@ -326,15 +340,17 @@ impl MeshsegApp {
             let patches = doc.set_tau_deferring_patches(self.tau);
             let (tx, rx) = std::sync::mpsc::channel();
             let tau = self.tau;
-            std::thread::spawn(move || {
-                // On a one-thread pool of its own: the union-find's parallel loop would otherwise
-                // take the global pool's workers from the frame being drawn meanwhile.
-                let result = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
-                    Ok(pool) => pool.install(patches),
-                    Err(_) => patches(),
-                };
-                let _ = tx.send((tau, result));
-            });
+            let generation = Arc::clone(&self.patch_generation);
+            let mine = generation.fetch_add(1, Ordering::Relaxed) + 1;
+            let job = move || {
+                if generation.load(Ordering::Relaxed) == mine {
+                    let _ = tx.send((tau, patches()));
+                }
+            };
+            match &self.patch_pool {
+                Some(pool) => pool.spawn(job),
+                None => drop(std::thread::spawn(job)),
+            }
             self.patches = Some(rx);
             self.figures.area_shares = crate::tables::area_shares(doc);
             if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
