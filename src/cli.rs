@@ -61,6 +61,10 @@ pub struct RenderArgs {
     /// Camera angle above the horizontal plane, degrees (−90 to 90).
     #[arg(long, default_value_t = 25.0, allow_negative_numbers = true, value_parser = parse_elevation)]
     pub elevation: f32,
+    /// The world axis that points up in the picture: y (glTF, most scans) or z (CAD, 3D
+    /// printing, the generated shapes).
+    #[arg(long, default_value = "y", value_parser = parse_from_str::<crate::render::UpAxis>)]
+    pub up: crate::render::UpAxis,
     /// Draw the polygon edges.
     #[arg(long)]
     pub wireframe: bool,

@@ -176,6 +176,7 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     let (w, h) = args.size;
     let target = Offscreen::new(gpu.dq(), w, h, renderer.sample_count()).map_err(fail)?;
     let mut camera = scene.fitted_camera(target.aspect());
+    camera.up_axis = args.up;
     camera.azimuth = args.azimuth;
     camera.elevation = args.elevation;
     let image = target

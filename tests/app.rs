@@ -13,7 +13,7 @@ use egui_kittest::kittest::Queryable as _;
 use meshseg::analysis::Class;
 use meshseg::app::{Export, MeshsegApp};
 use meshseg::mesh::FaceId;
-use meshseg::render::Shading;
+use meshseg::render::{Shading, UpAxis};
 
 #[derive(Debug)]
 struct Dropped(PathBuf);
@@ -134,6 +134,24 @@ fn shading_buttons_and_keys() {
     h.get_by_label("Gouraud (2)").click();
     h.step();
     assert_eq!(h.state().shading(), Some(Shading::Gouraud));
+}
+
+#[test]
+fn view_menu_sets_the_up_axis() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    assert_eq!(h.state().up_axis(), Some(UpAxis::Y));
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("+Z up").click();
+    h.run();
+    assert_eq!(h.state().up_axis(), Some(UpAxis::Z));
+    assert_eq!(h.state().prefs.up, "z");
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("+Y up").click();
+    h.run();
+    assert_eq!(h.state().up_axis(), Some(UpAxis::Y));
 }
 
 #[test]

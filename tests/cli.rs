@@ -281,6 +281,8 @@ fn render_writes_a_png() {
         "-30",
         "--elevation",
         "60",
+        "--up",
+        "z",
     ]);
     assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
     assert_eq!(png_size(&out), (320, 200));
@@ -302,6 +304,7 @@ fn render_usage_and_input_errors() {
         vec!["render", s(&torus), "--out", s(&out), "--shading", "toon"],
         vec!["render", s(&torus), "--out", s(&out), "--color", "rainbow"],
         vec!["render", s(&torus), "--out", s(&out), "--elevation", "120"],
+        vec!["render", s(&torus), "--out", s(&out), "--up", "x"],
         vec!["render", s(&torus)],
     ] {
         let run = meshseg(&args);

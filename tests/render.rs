@@ -8,7 +8,7 @@ use meshseg::analysis::{self, Analysis, Class, Scalars, Settings};
 use meshseg::mesh::{FaceId, Mesh, Topology, VertexId};
 use meshseg::render::{
     Camera, ColourMode, DrawSettings, Gpu, Image, Lighting, Offscreen, Renderer, Scene, Shading,
-    ViewAngle,
+    UpAxis, ViewAngle,
 };
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
@@ -317,6 +317,33 @@ fn mvc_phong_has_no_seam_on_a_quad() {
         "the triangulated square shows no seam: {}",
         asym[1]
     );
+}
+
+// With +Z up a square on the XY plane is the ground: whole from the top, edge-on from the
+// front. With +Y up it stands facing the front view.
+#[test]
+fn up_axis_turns_the_world() {
+    let rig = rig();
+    let p = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .map(|(x, y)| DVec3::new(x, y, 0.0))
+        .to_vec();
+    let mesh = Mesh::from_polygons(p, &[vec![0u32, 1, 2], vec![0, 2, 3]]).expect("valid");
+    let d = rig.upload(&mesh);
+    let covered = |up: UpAxis, view: ViewAngle| {
+        let mut cam = camera(&d.scene, view);
+        cam.up_axis = up;
+        let ids = rig.ids(&d, &cam, 128);
+        ids.iter().filter(|i| i.is_some()).count() as f64 / ids.len() as f64
+    };
+    // Face-on, the fitted view shows the 2×2 square in about 3.1×3.1 units: 42% of it.
+    for (up, view) in [(UpAxis::Z, ViewAngle::Top), (UpAxis::Y, ViewAngle::Front)] {
+        let c = covered(up, view);
+        assert!((0.35..0.5).contains(&c), "{up:?} {view:?}: {c}");
+    }
+    for (up, view) in [(UpAxis::Z, ViewAngle::Front), (UpAxis::Y, ViewAngle::Top)] {
+        let c = covered(up, view);
+        assert!(c < 0.02, "{up:?} {view:?}: {c}");
+    }
 }
 
 // The face under a pixel is the face whose projected centre is there.

@@ -19,7 +19,7 @@ use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
 use crate::io::{self, Format, Loaded};
 use crate::mesh::FaceId;
 use crate::pipeline::Document;
-use crate::render::{ColourMode, EdgeColouring, Lighting, Shading, ViewAngle};
+use crate::render::{ColourMode, EdgeColouring, Lighting, Shading, UpAxis, ViewAngle};
 use jobs::{Job, JobKind, Outcome};
 use panels::histograms::Histograms;
 use viewport::Viewport;
@@ -42,6 +42,8 @@ pub struct Prefs {
     pub wireframe: bool,
     pub edge_signs: bool,
     pub log_counts: bool,
+    /// The world axis shown up: "y" or "z".
+    pub up: String,
     pub ambient: f32,
     pub diffuse: f32,
     pub specular: f32,
@@ -61,6 +63,7 @@ impl Default for Prefs {
             wireframe: false,
             edge_signs: false,
             log_counts: false,
+            up: UpAxis::Y.name().into(),
             ambient: l.ambient,
             diffuse: l.diffuse,
             specular: l.specular,
@@ -193,6 +196,7 @@ impl MeshsegApp {
             } else {
                 EdgeColouring::Plain
             };
+            v.set_up_axis(prefs.up.parse().unwrap_or_default());
             v.draw.lighting = Lighting {
                 ambient: prefs.ambient,
                 diffuse: prefs.diffuse,
@@ -393,6 +397,19 @@ impl MeshsegApp {
             v.recolour(rs, doc);
         }
         self.apply_range();
+    }
+
+    /// Shows `up` as the vertical axis: meshes from CAD, 3D printing and the generated shapes
+    /// are Z-up, most scans and every glTF Y-up.
+    pub fn set_up_axis(&mut self, up: UpAxis) {
+        self.prefs.up = up.name().into();
+        if let Some(v) = &mut self.viewport {
+            v.set_up_axis(up);
+        }
+    }
+
+    pub fn up_axis(&self) -> Option<UpAxis> {
+        self.viewport.as_ref().map(|v| v.camera.up_axis)
     }
 
     fn toggle_wireframe(&mut self) {
@@ -597,6 +614,16 @@ impl MeshsegApp {
                         ui.close();
                     }
                 }
+                ui.separator();
+                let up = self.up_axis();
+                for axis in UpAxis::ALL {
+                    let label = format!("+{} up", axis.name().to_uppercase());
+                    if ui.radio(up == Some(axis), label).clicked() {
+                        self.set_up_axis(axis);
+                        ui.close();
+                    }
+                }
+                ui.separator();
                 if ui.button("Fit (F)").clicked() {
                     if let Some(v) = &mut self.viewport {
                         v.fit();

@@ -9,7 +9,7 @@ use eframe::wgpu;
 use crate::mesh::FaceId;
 use crate::pipeline::Document;
 use crate::render::gpu::DeviceQueue;
-use crate::render::{Camera, DrawSettings, Offscreen, Renderer, Scene, ViewAngle};
+use crate::render::{Camera, DrawSettings, Offscreen, Renderer, Scene, UpAxis, ViewAngle};
 
 /// Degrees of orbit per point of drag.
 const ORBIT_PER_POINT: f32 = 0.4;
@@ -81,10 +81,11 @@ impl Viewport {
         );
         if fit {
             let aspect = self.target.as_ref().map_or(1.0, |(t, _)| t.aspect());
-            let (az, el) = (self.camera.azimuth, self.camera.elevation);
+            let old = self.camera;
             self.camera = scene.fitted_camera(aspect);
+            self.camera.up_axis = old.up_axis;
             if self.scene.is_some() {
-                (self.camera.azimuth, self.camera.elevation) = (az, el);
+                (self.camera.azimuth, self.camera.elevation) = (old.azimuth, old.elevation);
             }
         }
         self.scene = Some(scene);
@@ -122,6 +123,12 @@ impl Viewport {
 
     /// Marks the picture stale (after a change of draw settings).
     pub fn invalidate(&mut self) {
+        self.dirty = true;
+    }
+
+    /// Turns the world so that `up` points up; the view angles stay.
+    pub fn set_up_axis(&mut self, up: UpAxis) {
+        self.camera.up_axis = up;
         self.dirty = true;
     }
 

@@ -1,4 +1,4 @@
-//! A turntable orbit camera: it circles a target at a distance, with the world's +Y up.
+//! A turntable orbit camera: it circles a target at a distance, with the world's +Y or +Z up.
 //! Azimuth turns about the up axis, elevation tilts toward it.
 
 use glam::{Mat4, Vec3};
@@ -53,11 +53,56 @@ impl ViewAngle {
     }
 }
 
+/// The world axis that points up on screen. Files do not say which they use: glTF and most
+/// scans are Y-up, CAD, 3D printing and height fields (the generated shapes) Z-up.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum UpAxis {
+    #[default]
+    Y,
+    Z,
+}
+
+impl UpAxis {
+    pub const ALL: [UpAxis; 2] = [UpAxis::Y, UpAxis::Z];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            UpAxis::Y => "y",
+            UpAxis::Z => "z",
+        }
+    }
+
+    /// From the turntable's own frame (+Y up, front view from +Z) to the world: a rotation, so
+    /// the views stay right-handed. With +Z up the front view looks from −Y, as in CAD tools.
+    fn to_world(self, v: Vec3) -> Vec3 {
+        match self {
+            UpAxis::Y => v,
+            UpAxis::Z => Vec3::new(v.x, -v.z, v.y),
+        }
+    }
+}
+
+impl std::fmt::Display for UpAxis {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for UpAxis {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        UpAxis::ALL
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| format!("unknown up axis '{s}' (y, z)"))
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     pub target: Vec3,
     pub distance: f32,
-    /// Degrees about +Y; 0 looks along −Z (from +Z toward the target).
+    /// Degrees about the up axis; 0 is the front view (from +Z with +Y up, from −Y with +Z up).
     pub azimuth: f32,
     /// Degrees above the horizontal plane, clamped to ±90.
     pub elevation: f32,
@@ -65,6 +110,7 @@ pub struct Camera {
     pub fov_y: f32,
     /// Radius of the scene's bounding sphere, for the clip planes.
     pub scene_radius: f32,
+    pub up_axis: UpAxis,
 }
 
 impl Camera {
@@ -78,6 +124,7 @@ impl Camera {
             elevation: 0.0,
             fov_y: 30.0,
             scene_radius: 1.0,
+            up_axis: UpAxis::Y,
         };
         c.set_view(ViewAngle::Iso);
         c.frame(centre, radius, aspect);
@@ -102,7 +149,11 @@ impl Camera {
     /// Unit vector from the target toward the eye.
     pub fn direction(&self) -> Vec3 {
         let (az, el) = (self.azimuth.to_radians(), self.elevation.to_radians());
-        Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos())
+        self.up_axis.to_world(Vec3::new(
+            el.cos() * az.sin(),
+            el.sin(),
+            el.cos() * az.cos(),
+        ))
     }
 
     pub fn eye(&self) -> Vec3 {
@@ -113,7 +164,11 @@ impl Camera {
     fn up(&self) -> Vec3 {
         let (az, el) = (self.azimuth.to_radians(), self.elevation.to_radians());
         // The derivative of `direction` with respect to elevation.
-        Vec3::new(-el.sin() * az.sin(), el.cos(), -el.sin() * az.cos())
+        self.up_axis.to_world(Vec3::new(
+            -el.sin() * az.sin(),
+            el.cos(),
+            -el.sin() * az.cos(),
+        ))
     }
 
     pub fn view(&self) -> Mat4 {
@@ -231,6 +286,35 @@ mod tests {
         c.set_view(ViewAngle::Top);
         assert!(c.direction().distance(Vec3::Y) < 1e-6);
         assert!(c.view().is_finite());
+    }
+
+    #[test]
+    fn z_up_views_are_the_cad_views() {
+        let mut c = Camera::fit(Vec3::ZERO, 3f32.sqrt(), 1.0);
+        c.up_axis = UpAxis::Z;
+        // (view, eye direction, a world point that shows right of the centre)
+        for (view, eye, right) in [
+            (ViewAngle::Front, -Vec3::Y, Vec3::X),
+            (ViewAngle::Back, Vec3::Y, -Vec3::X),
+            (ViewAngle::Right, Vec3::X, Vec3::Y),
+            (ViewAngle::Left, -Vec3::X, -Vec3::Y),
+        ] {
+            c.set_view(view);
+            assert!(c.direction().distance(eye) < 1e-6, "{view:?}");
+            let (_, y_top) = c.project(0.9 * Vec3::Z, 100, 100).expect("visible");
+            let (x_right, _) = c.project(0.9 * right, 100, 100).expect("visible");
+            assert!(y_top < 50.0 && x_right > 50.0, "{view:?}");
+        }
+        c.set_view(ViewAngle::Top);
+        assert!(c.direction().distance(Vec3::Z) < 1e-6);
+        let (_, y_far) = c.project(0.9 * Vec3::Y, 100, 100).expect("visible");
+        assert!(y_far < 50.0, "from the top, +Y is up on screen");
+        assert!(c.view().is_finite());
+        // Orbiting turns about +Z: the eye stays at the same height.
+        c.set_view(ViewAngle::Iso);
+        let z = c.eye().z;
+        c.orbit(70.0, 0.0);
+        assert!((c.eye().z - z).abs() < 1e-4);
     }
 
     #[test]

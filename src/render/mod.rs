@@ -13,7 +13,7 @@ pub mod scene;
 use std::fmt;
 use std::str::FromStr;
 
-pub use camera::{Camera, ViewAngle};
+pub use camera::{Camera, UpAxis, ViewAngle};
 pub use gpu::Gpu;
 pub use offscreen::{Image, Offscreen};
 pub use renderer::Renderer;

@@ -1,6 +1,7 @@
 //! Histograms of edge cross curvature, vertex mean curvature and face curvature. Bins span the
 //! 0.5th to 99.5th percentile; values beyond are counted into the end bins and said to be
-//! clipped. The ±τ lines on the edge histogram and the ±range lines on the face histogram can be
+//! clipped. Exact zeros (coplanar faces: flat CAD surfaces, planes) are counted, not drawn: one
+//! bar of them would flatten every other. The ±τ lines on the edge histogram and the ±range lines on the face histogram can be
 //! dragged.
 
 use eframe::egui;
@@ -19,18 +20,22 @@ pub struct Histogram {
     counts: Vec<usize>,
     pub clipped: usize,
     pub defined: usize,
+    /// Defined values exactly 0, left out of the bins.
+    pub zeros: usize,
 }
 
 impl Histogram {
     pub fn new(title: &'static str, values: &Scalars) -> Histogram {
-        let mut v: Vec<f64> = values.defined().collect();
+        let defined = values.defined().count();
+        let mut v: Vec<f64> = values.defined().filter(|&x| x != 0.0).collect();
         let empty = Histogram {
             title,
             lo: 0.0,
             width: 1.0,
             counts: vec![0; BINS],
             clipped: 0,
-            defined: v.len(),
+            defined,
+            zeros: defined - v.len(),
         };
         if v.is_empty() {
             return empty;
@@ -70,7 +75,7 @@ impl Histogram {
         }
     }
 
-    /// Total of the bins (every defined value, the clipped ones included).
+    /// Total of the bins (every defined value but the zeros, the clipped ones included).
     pub fn total(&self) -> usize {
         self.counts.iter().sum()
     }
@@ -83,19 +88,17 @@ impl Histogram {
         log: bool,
         marker: Option<(f64, egui::Color32)>,
     ) -> Option<f64> {
-        ui.label(format!(
-            "{} ({} values{})",
-            self.title,
-            self.defined,
-            if self.clipped > 0 {
-                format!(
-                    ", {} beyond the 0.5–99.5% range clipped into the end bins",
-                    self.clipped
-                )
-            } else {
-                String::new()
-            }
-        ));
+        let mut label = format!("{} ({} values", self.title, self.defined);
+        if self.zeros > 0 {
+            label += &format!(", {} exactly 0 not drawn", self.zeros);
+        }
+        if self.clipped > 0 {
+            label += &format!(
+                ", {} beyond the 0.5–99.5% range clipped into the end bins",
+                self.clipped
+            );
+        }
+        ui.label(label + ")");
         let bars: Vec<Bar> = self
             .counts
             .iter()
@@ -165,16 +168,24 @@ mod tests {
 
     #[test]
     fn bins_span_the_inner_percentiles_and_count_the_rest_as_clipped() {
-        // 0, 1, …, 1000 shuffled, and an undefined value.
-        let mut v: Vec<f64> = (0..=1000).map(|i| ((i * 389) % 1001) as f64).collect();
+        // 1, 2, …, 1001 shuffled, an undefined value and a zero.
+        let mut v: Vec<f64> = (0..=1000).map(|i| ((i * 389) % 1001 + 1) as f64).collect();
         v.push(f64::NAN);
+        v.push(0.0);
         let h = Histogram::new("t", &Scalars::new(v));
-        assert_eq!((h.lo, h.width), (5.0, 990.0 / BINS as f64));
-        assert_eq!(h.defined, 1001);
+        assert_eq!((h.lo, h.width), (6.0, 990.0 / BINS as f64));
+        assert_eq!(h.defined, 1002);
+        assert_eq!(h.zeros, 1, "the value 0 is counted, not binned");
         assert_eq!(h.total(), 1001);
-        // 0..5 below the first bin, 995..=1000 past the last.
+        // 1..6 below the first bin, 996..=1001 past the last.
         assert_eq!(h.clipped, 11);
         let constant = Histogram::new("c", &Scalars::new(vec![2.0; 10]));
         assert_eq!((constant.lo, constant.width), (1.5, 1.0 / BINS as f64));
+        // A flat-dominated mesh: the zeros neither fill a bin nor pull the range to 0.
+        let mut flat = vec![0.0; 900];
+        flat.extend((1..=100).map(|i| i as f64));
+        let h = Histogram::new("f", &Scalars::new(flat));
+        assert_eq!((h.defined, h.zeros, h.total()), (1000, 900, 100));
+        assert_eq!(h.lo, 1.0);
     }
 }
