@@ -218,6 +218,32 @@ fn non_finite_coordinates() {
         err("n.stl", &stl),
         "byte 84: triangle has a coordinate that is not a finite number"
     );
+    // Among many facets (decoded in parallel), the first bad one is named: facets 5000 and
+    // 9000 have an infinite coordinate.
+    let n = 10_000u32;
+    let mut stl = vec![b' '; 80];
+    stl.extend_from_slice(&n.to_le_bytes());
+    for f in 0..n {
+        stl.extend(std::iter::repeat_n(0u8, 12));
+        for (k, c) in [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+            .iter()
+            .enumerate()
+        {
+            for (i, &x) in c.iter().enumerate() {
+                let bad = (f == 5000 || f == 9000) && k == 2 && i == 1;
+                let x: f32 = if bad { f32::INFINITY } else { x + f as f32 };
+                stl.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        stl.extend_from_slice(&[0, 0]);
+    }
+    assert_eq!(
+        err("n2.stl", &stl),
+        format!(
+            "byte {}: triangle has a coordinate that is not a finite number",
+            84 + 50 * 5000
+        )
+    );
 }
 
 #[test]

@@ -292,6 +292,69 @@ fn weld_exact_merges_signed_zero_and_keeps_order() {
     assert_eq!(idx, vec![0, 1, 0, 1, 2, u32::MAX]);
 }
 
+// Over a hundred partitions on any number of threads: the same answer as one map in file order.
+#[test]
+fn weld_exact_matches_a_sequential_weld_at_scale() {
+    // 300k corners over 40k distinct points, in a scrambled order, some written as -0.0.
+    let mut s: u64 = 0x2545f4914f6cdd1d;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        s
+    };
+    let corners: Vec<DVec3> = (0..300_000)
+        .map(|_| {
+            let k = next() % 40_000;
+            let mut c = |v: u64| {
+                if v == 0 && next() % 2 == 0 {
+                    -0.0
+                } else {
+                    v as f64 * 0.25
+                }
+            };
+            DVec3::new(c(k % 37), c(k / 37 % 41), c(k / (37 * 41)))
+        })
+        .collect();
+    let indices: Vec<u32> = (0..300_000u32).rev().chain([300_000, u32::MAX]).collect();
+    // The reference: the first occurrence of each key in order, numbered as met.
+    let mut first = std::collections::HashMap::new();
+    let mut unique = Vec::new();
+    let remap: Vec<u32> = corners
+        .iter()
+        .map(|p| {
+            let key = (*p + DVec3::ZERO).to_array().map(f64::to_bits);
+            *first.entry(key).or_insert_with(|| {
+                unique.push(*p + DVec3::ZERO);
+                unique.len() as u32 - 1
+            })
+        })
+        .collect();
+    let expected: Vec<u32> = indices
+        .iter()
+        .map(|&i| remap.get(i as usize).copied().unwrap_or(u32::MAX))
+        .collect();
+    assert!(unique.len() > 30_000 && unique.len() <= 40_000);
+    for threads in [1, 2, 5] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        let mut idx = indices.clone();
+        let (welded, merged) = pool.install(|| weld_exact(&corners, &mut idx));
+        assert_eq!(welded.len(), unique.len(), "{threads} threads");
+        assert!(
+            welded
+                .iter()
+                .zip(&unique)
+                .all(|(a, b)| a.to_array().map(f64::to_bits) == b.to_array().map(f64::to_bits)),
+            "{threads} threads: positions or their order differ"
+        );
+        assert_eq!(merged, corners.len() - unique.len());
+        assert_eq!(idx, expected, "{threads} threads");
+    }
+}
+
 fn check_square(l: &Loaded) {
     let t = |x: f64, y: f64| DVec3::new(10.0 + 2.0 * x, 20.0 + 3.0 * y, 30.0);
     assert_eq!(

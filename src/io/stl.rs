@@ -5,8 +5,9 @@
 use std::path::Path;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
-use super::scan::{Binary, Tokens, parse_f64, show};
+use super::scan::{Tokens, parse_f64, show};
 use super::weld::weld_exact;
 use super::{LoadError, Location, error, mesh_error};
 use crate::mesh::Mesh;
@@ -74,30 +75,39 @@ fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError
     if n * 3 > u32::MAX as usize {
         return Err(error(path, None, "more than 4294967295 face corners"));
     }
-    let mut r = Binary::new(bytes, 84, false);
-    let mut positions = Vec::with_capacity(3 * n);
-    for _ in 0..n {
-        let at = r.pos();
-        let mut v = [0.0f32; 12];
-        for x in &mut v {
-            *x = r.f32().unwrap_or(f32::NAN);
-        }
-        r.take(2);
-        let corners = [
-            DVec3::new(v[3].into(), v[4].into(), v[5].into()),
-            DVec3::new(v[6].into(), v[7].into(), v[8].into()),
-            DVec3::new(v[9].into(), v[10].into(), v[11].into()),
-        ];
-        if !corners.iter().all(|p| p.is_finite()) {
-            return Err(error(
-                path,
-                Some(Location::Byte(at as u64)),
-                "triangle has a coordinate that is not a finite number",
-            ));
-        }
-        positions.extend_from_slice(&corners);
+    // Records have a fixed size (the caller checked the file's), so the corners decode in
+    // parallel, each on its own: record `c / 3` holds a normal (3 f32), three corners (3 f32
+    // each) and an attribute count (u16).
+    let f32_at = |o: usize| {
+        f64::from(f32::from_le_bytes([
+            bytes[o],
+            bytes[o + 1],
+            bytes[o + 2],
+            bytes[o + 3],
+        ]))
+    };
+    let positions: Vec<DVec3> = (0..3 * n)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .map(|c| {
+            let o = 84 + 50 * (c / 3) + 12 + 12 * (c % 3);
+            DVec3::new(f32_at(o), f32_at(o + 4), f32_at(o + 8))
+        })
+        .collect();
+    if let Some(bad) = positions
+        .par_chunks(3)
+        .position_first(|c| !c.iter().all(|p| p.is_finite()))
+    {
+        return Err(error(
+            path,
+            Some(Location::Byte(84 + 50 * bad as u64)),
+            "triangle has a coordinate that is not a finite number",
+        ));
     }
-    Ok((positions, (0..=n as u32).map(|f| 3 * f).collect()))
+    Ok((
+        positions,
+        (0..=n as u32).into_par_iter().map(|f| 3 * f).collect(),
+    ))
 }
 
 /// Positions, face offsets and each facet's line.

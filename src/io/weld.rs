@@ -3,37 +3,145 @@
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::mesh::topology::bucket_by;
+
+/// Positions per hash partition: each partition's map stays within a core's cache.
+const PARTITION: usize = 4096;
 
 /// Merges vertices whose positions are bit-identical (with -0.0 taken as 0.0), keeping the
 /// first occurrence's order, and renumbers `indices` accordingly. Returns the merged positions
 /// and how many vertices were merged away. An index that is out of range for `positions`
 /// becomes `u32::MAX`, which [`crate::mesh::Mesh::from_flat`] then reports.
+///
+/// In parallel: positions are grouped by a hash of their bits into partitions (equal positions
+/// always share one), each partition finds the first occurrence of each of its positions with a
+/// map of its own, and the survivors are numbered in file order by a prefix count.
 pub fn weld_exact(positions: &[DVec3], indices: &mut [u32]) -> (Vec<DVec3>, usize) {
-    let mut first: HashMap<[u64; 3], u32, BuildHasherDefault<KeyHasher>> =
-        HashMap::with_capacity_and_hasher(positions.len(), Default::default());
-    let mut unique = Vec::with_capacity(positions.len());
-    let remap: Vec<u32> = positions
-        .iter()
-        .map(|p| {
-            // Adding 0.0 turns -0.0 into 0.0 and leaves every other value as it is.
-            let key = (*p + DVec3::ZERO).to_array().map(f64::to_bits);
-            *first.entry(key).or_insert_with(|| {
-                unique.push(*p + DVec3::ZERO);
-                (unique.len() - 1) as u32
-            })
-        })
+    let n = positions.len();
+    let parts = n.div_ceil(PARTITION).next_power_of_two();
+    let part: Vec<u32> = positions
+        .par_iter()
+        .with_min_len(1 << 14)
+        .map(|p| partition(hash(key(*p)), parts))
         .collect();
-    for i in indices.iter_mut() {
-        *i = remap.get(*i as usize).copied().unwrap_or(u32::MAX);
-    }
-    let merged = positions.len() - unique.len();
+    // Grouping is stable, so each partition lists its positions in increasing order and the
+    // first one a map sees of each key is its first occurrence in the file.
+    let (start, order) = bucket_by(&part, parts);
+    drop(part);
+    let first: Vec<AtomicU32> = (0..n)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    // The keys in partition order, gathered in one pass: the maps then read them in sequence,
+    // and the scattered reads overlap here rather than stall each insertion.
+    let grouped: Vec<[u64; 3]> = order
+        .par_iter()
+        .with_min_len(1 << 14)
+        .map(|&i| key(positions[i as usize]))
+        .collect();
+    start.par_windows(2).for_each(|w| {
+        let range = w[0] as usize..w[1] as usize;
+        let mut seen: HashMap<[u64; 3], u32, BuildHasherDefault<KeyHasher>> =
+            HashMap::with_capacity_and_hasher(range.len(), Default::default());
+        for (&i, &k) in order[range.clone()].iter().zip(&grouped[range]) {
+            let f = *seen.entry(k).or_insert(i);
+            first[i as usize].store(f, Ordering::Relaxed);
+        }
+    });
+    drop(grouped);
+    drop(order);
+    let first: Vec<u32> = first.into_iter().map(AtomicU32::into_inner).collect();
+    let new_id = number_survivors(&first);
+    let unique: Vec<DVec3> = (0..n)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .filter(|&i| first[i] == i as u32)
+        .map(|i| positions[i] + DVec3::ZERO)
+        .collect();
+    indices.par_iter_mut().with_min_len(1 << 14).for_each(|i| {
+        *i = first
+            .get(*i as usize)
+            .map_or(u32::MAX, |&f| new_id[f as usize]);
+    });
+    let merged = n - unique.len();
     (unique, merged)
 }
 
+/// For each position that is its own first occurrence, its index among those (in order); the
+/// entries of the others are not used.
+fn number_survivors(first: &[u32]) -> Vec<u32> {
+    const BLOCK: usize = 1 << 16;
+    let counts: Vec<u32> = first
+        .par_chunks(BLOCK)
+        .enumerate()
+        .map(|(b, block)| {
+            let base = b * BLOCK;
+            block
+                .iter()
+                .enumerate()
+                .filter(|&(k, &f)| f as usize == base + k)
+                .count() as u32
+        })
+        .collect();
+    let mut ids = vec![0u32; first.len()];
+    let mut next = 0u32;
+    let starts: Vec<u32> = counts
+        .iter()
+        .map(|&c| {
+            let s = next;
+            next += c;
+            s
+        })
+        .collect();
+    ids.par_chunks_mut(BLOCK)
+        .zip(first.par_chunks(BLOCK))
+        .zip(starts)
+        .enumerate()
+        .for_each(|(b, ((out, block), mut id))| {
+            let base = b * BLOCK;
+            for (k, (slot, &f)) in out.iter_mut().zip(block).enumerate() {
+                if f as usize == base + k {
+                    *slot = id;
+                    id += 1;
+                }
+            }
+        });
+    ids
+}
+
+/// The bits that decide equality: adding 0.0 turns -0.0 into 0.0 and leaves every other value
+/// as it is.
+#[inline]
+fn key(p: DVec3) -> [u64; 3] {
+    (p + DVec3::ZERO).to_array().map(f64::to_bits)
+}
+
+#[inline]
+fn hash(key: [u64; 3]) -> u64 {
+    let mut h = KeyHasher::default();
+    for x in key {
+        h.write_u64(x);
+    }
+    h.finish()
+}
+
+/// The partition of a hash, from its middle bits: the maps use the low bits to place a key and
+/// the top seven to tag it, which must still vary within a partition.
+#[inline]
+fn partition(hash: u64, parts: usize) -> u32 {
+    ((hash >> 32) as usize & (parts - 1)) as u32
+}
+
 /// A fast hasher for coordinate bits (the keys are not attacker-chosen in a way that matters:
-/// a slow weld is the worst case).
+/// a slow weld is the worst case). Each word goes through a folded multiply, which spreads
+/// every input bit over the whole hash: positions read from f32 have their low 29 mantissa bits
+/// zero, and the map places keys by the hash's low bits.
 #[derive(Default)]
 struct KeyHasher(u64);
 
@@ -51,6 +159,7 @@ impl Hasher for KeyHasher {
     }
 
     fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        let m = u128::from(self.0 ^ x) * 0x9e37_79b9_7f4a_7c15_u128;
+        self.0 = (m as u64) ^ ((m >> 64) as u64) ^ 0x51_7c_c1_b7_27_22_0a_95;
     }
 }

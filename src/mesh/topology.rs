@@ -75,7 +75,7 @@ const NONE: u32 = u32::MAX;
 ///
 /// In parallel over blocks of keys, each with its own counts, so the blocks are few: their
 /// counts together take no more memory than the keys.
-fn bucket_by(keys: &[u32], buckets: usize) -> (Vec<u32>, Vec<u32>) {
+pub(crate) fn bucket_by(keys: &[u32], buckets: usize) -> (Vec<u32>, Vec<u32>) {
     let blocks = rayon::current_num_threads()
         .min(keys.len() / buckets.max(1))
         .max(1);
