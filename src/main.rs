@@ -124,7 +124,11 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
     let out = if args.json {
         serde_json::to_string_pretty(&rows).map_err(|e| Failure(e.to_string()))? + "\n"
     } else {
-        validate::markdown(&rows)
+        format!(
+            "{}\nFaces whose class changes when the coordinates are rounded to f32:\n\n{}",
+            validate::markdown(&rows),
+            validate::precision_markdown(&rows)
+        )
     };
     print_stdout(&out)
 }

@@ -4,7 +4,12 @@
 //! A face is scored where the surface is clearly curved (`|K|` at its centre at least 5% of the
 //! largest `|K|` on that mesh). Its expected class follows the exact Gaussian and mean curvature:
 //! `K > 0, H > 0` convex, `K > 0, H < 0` concave, `K < 0` saddle (either saddle class counts).
+//!
+//! Beside it, how much the classes depend on the precision of the coordinates: the share of faces
+//! whose class changes when the same mesh's coordinates are rounded to f32, as PLY, STL and glTF
+//! files store them.
 
+use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -34,6 +39,10 @@ pub struct Row {
     pub hk_pct: f64,
     /// Mean angle to the exact normal in degrees: MVC, uniform, area, angle.
     pub normal_error_deg: [f64; 4],
+    /// Share of all faces, in percent, whose class changes when the coordinates are rounded to
+    /// f32: the paper's method and the normal-variation variant.
+    pub paper_f32_changed_pct: f64,
+    pub normal_variation_f32_changed_pct: f64,
 }
 
 /// The class family the exact curvature calls for.
@@ -79,6 +88,30 @@ pub fn score(shape: Shape, mesh: &Mesh, jittered: bool) -> Row {
     };
     let paper = analysis::segmentation::classify(&topo, &a.edges.paper, 0.0);
     let variant = analysis::segmentation::classify(&topo, &a.edges.normal, 0.0);
+    // Rounding moves no index, so the connectivity is the same; a mesh beyond f32's range has
+    // no f32 version, and no figure (NaN, null in JSON).
+    let rounded: Vec<DVec3> = mesh
+        .positions()
+        .par_iter()
+        .map(|p| p.as_vec3().as_dvec3())
+        .collect();
+    let faces: Vec<&[u32]> = mesh.faces().collect();
+    let changed = |before: &[Class], curvature: &analysis::Scalars| {
+        let after = analysis::segmentation::classify(&topo, curvature, 0.0);
+        let n = before.iter().zip(&after).filter(|(x, y)| x != y).count();
+        100.0 * n as f64 / before.len().max(1) as f64
+    };
+    let (paper_f32_changed_pct, normal_variation_f32_changed_pct) =
+        match Mesh::from_polygons(rounded, &faces) {
+            Ok(m) => {
+                let r = analysis::run(&m, &topo, settings);
+                (
+                    changed(&paper, &r.edges.paper),
+                    changed(&variant, &r.edges.normal),
+                )
+            }
+            Err(_) => (f64::NAN, f64::NAN),
+        };
     let hk = a.hk.classify(0.0, 0.0);
     let normal_error_deg = NormalMethod::ALL.map(|m| {
         let normals = analysis::VertexNormals::compute(mesh, &topo, &a.faces, m);
@@ -101,6 +134,8 @@ pub fn score(shape: Shape, mesh: &Mesh, jittered: bool) -> Row {
         normal_variation_pct: pct(&variant),
         hk_pct: pct(&hk),
         normal_error_deg,
+        paper_f32_changed_pct,
+        normal_variation_f32_changed_pct,
     }
 }
 
@@ -145,6 +180,25 @@ pub fn markdown(rows: &[Row]) -> String {
             e[1],
             e[2],
             e[3]
+        ));
+    }
+    s
+}
+
+/// The precision table as Markdown: per surface, grid and resolution, the faces whose class
+/// changes with f32 coordinates.
+pub fn precision_markdown(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "| surface | grid | faces | paper | normal-variation |\n|---|---|---:|---:|---:|\n",
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {} | {} | {:.2}% | {:.2}% |\n",
+            r.surface,
+            if r.jittered { "jittered" } else { "regular" },
+            r.faces,
+            r.paper_f32_changed_pct,
+            r.normal_variation_f32_changed_pct
         ));
     }
     s

@@ -250,6 +250,14 @@ fn validate_prints_the_table() {
     assert_eq!(out.status.code(), Some(0));
     let rows: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     assert_eq!(rows.as_array().map(Vec::len), Some(24));
+    assert!(rows[0]["paper_f32_changed_pct"].is_number());
+    let text = meshseg(&["validate"]);
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(text.contains("rounded to f32"));
+    assert_eq!(
+        text.lines().filter(|l| l.starts_with("| sphere |")).count(),
+        12
+    );
 }
 
 #[cfg(feature = "render")]

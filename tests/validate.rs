@@ -1,6 +1,7 @@
 //! The accuracy table's known answers: regular grids of convex surfaces are classified exactly;
 //! the paper's method takes the sign of the polyhedral fold where jitter makes it disagree with
-//! the surface, which HK does not.
+//! the surface, which HK does not; on regular latitude-longitude grids its sign on the diagonal
+//! edges is a third-order quantity, which f32 rounding of the coordinates decides.
 
 use meshseg::shapes::{self, GenerateOptions, Shape};
 use meshseg::validate::{self, Row};
@@ -54,6 +55,21 @@ fn normal_errors_shrink_with_resolution() {
 }
 
 #[test]
+fn f32_coordinates_flip_the_paper_method_on_regular_grids_only() {
+    // Latitude-longitude lines are lines of curvature, so at a diagonal edge `M − E` (the
+    // quad's twist, `h² X_uv` to second order) lies in the tangent plane but for a third-order
+    // term: `nM·nE` is small, and f32 rounding of the coordinates can set its sign.
+    let r = row(Shape::Sphere, 20000, 0.0);
+    assert!(r.paper_f32_changed_pct > 5.0, "{r:?}");
+    assert_eq!(r.normal_variation_f32_changed_pct, 0.0, "{r:?}");
+    let r = row(Shape::Sphere, 20000, validate::JITTER);
+    assert!(r.paper_f32_changed_pct < 1.0, "{r:?}");
+    // Coarse enough, the third-order term is far above f32's rounding.
+    let r = row(Shape::Torus, 2000, 0.0);
+    assert_eq!(r.paper_f32_changed_pct, 0.0, "{r:?}");
+}
+
+#[test]
 fn markdown_has_a_line_per_row() {
     let rows = vec![row(Shape::Saddle, 500, 0.0)];
     let md = validate::markdown(&rows);
@@ -63,4 +79,7 @@ fn markdown_has_a_line_per_row() {
             .nth(2)
             .is_some_and(|l| l.starts_with("| saddle | regular |"))
     );
+    let md = validate::precision_markdown(&rows);
+    assert_eq!(md.lines().count(), 3);
+    assert!(md.lines().nth(2).is_some_and(|l| l.ends_with("% |")));
 }
