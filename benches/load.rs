@@ -1,11 +1,12 @@
 //! Loading a generated torus: meshseg's OBJ parser against tobj's, at 100k and 1M faces, and
-//! the same torus as a binary STL (decoded and welded) at 1M faces.
+//! the same torus as binary STL (decoded and welded) and binary PLY at 1M faces.
 
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use meshseg::mesh::Mesh;
 
 mod common;
 
@@ -28,19 +29,22 @@ fn load(c: &mut Criterion) {
         });
     }
     g.finish();
-    let mut g = c.benchmark_group("load_stl");
+    let mut g = c.benchmark_group("load_binary");
     g.sample_size(10).measurement_time(Duration::from_secs(5));
     let faces = 1_000_000;
-    let path = torus_stl(faces);
-    g.bench_with_input(BenchmarkId::new("meshseg", faces), &path, |b, p| {
-        b.iter(|| meshseg::io::load(p).expect("loads"))
-    });
+    for (ext, write) in [("stl", stl as fn(&Mesh) -> Vec<u8>), ("ply", ply)] {
+        let path = torus_file(faces, ext, write);
+        g.bench_with_input(BenchmarkId::new(ext, faces), &path, |b, p| {
+            b.iter(|| meshseg::io::load(p).expect("loads"))
+        });
+    }
     g.finish();
 }
 
-/// The same torus as a binary STL (a facet per triangle, corners as f32), made once and kept.
-fn torus_stl(faces: usize) -> PathBuf {
-    let path = std::env::temp_dir().join(format!("meshseg-bench-torus-{faces}.stl"));
+/// The torus of `faces` faces written by `write` into a file with extension `ext` in the
+/// temporary folder, made once and kept.
+fn torus_file(faces: usize, ext: &str, write: fn(&Mesh) -> Vec<u8>) -> PathBuf {
+    let path = std::env::temp_dir().join(format!("meshseg-bench-torus-{faces}.{ext}"));
     if !path.exists() {
         let mesh = meshseg::shapes::generate(
             meshseg::shapes::Shape::Torus,
@@ -49,25 +53,54 @@ fn torus_stl(faces: usize) -> PathBuf {
                 ..Default::default()
             },
         );
-        let mut bytes = vec![0u8; 80];
-        bytes.extend_from_slice(&(mesh.face_count() as u32).to_le_bytes());
-        for face in mesh.faces() {
-            bytes.extend_from_slice(&[0u8; 12]);
-            for &v in face {
-                let p = mesh.positions()[v as usize];
-                for x in [p.x, p.y, p.z] {
-                    bytes.extend_from_slice(&(x as f32).to_le_bytes());
-                }
-            }
-            bytes.extend_from_slice(&[0u8; 2]);
-        }
         let tmp = path.with_extension("partial");
         std::fs::File::create(&tmp)
-            .and_then(|mut f| f.write_all(&bytes))
+            .and_then(|mut f| f.write_all(&write(&mesh)))
             .expect("temp folder is writable");
         std::fs::rename(&tmp, &path).expect("rename");
     }
     path
+}
+
+/// Binary STL: a facet per triangle, corners as f32.
+fn stl(mesh: &Mesh) -> Vec<u8> {
+    let mut bytes = vec![0u8; 80];
+    bytes.extend_from_slice(&(mesh.face_count() as u32).to_le_bytes());
+    for face in mesh.faces() {
+        bytes.extend_from_slice(&[0u8; 12]);
+        for &v in face {
+            let p = mesh.positions()[v as usize];
+            for x in [p.x, p.y, p.z] {
+                bytes.extend_from_slice(&(x as f32).to_le_bytes());
+            }
+        }
+        bytes.extend_from_slice(&[0u8; 2]);
+    }
+    bytes
+}
+
+/// Binary little-endian PLY, float coordinates and int indices, as scanners write it.
+fn ply(mesh: &Mesh) -> Vec<u8> {
+    let mut bytes = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\n\
+         property float y\nproperty float z\nelement face {}\n\
+         property list uchar int vertex_indices\nend_header\n",
+        mesh.vertex_count(),
+        mesh.face_count()
+    )
+    .into_bytes();
+    for p in mesh.positions() {
+        for x in [p.x, p.y, p.z] {
+            bytes.extend_from_slice(&(x as f32).to_le_bytes());
+        }
+    }
+    for face in mesh.faces() {
+        bytes.push(face.len() as u8);
+        for &v in face {
+            bytes.extend_from_slice(&(v as i32).to_le_bytes());
+        }
+    }
+    bytes
 }
 
 criterion_group!(benches, load);

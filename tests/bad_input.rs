@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{glb, sparse_glb, square_buffer, square_json, temp_file};
+use common::{binary_ply, glb, grid_triangles, sparse_glb, square_buffer, square_json, temp_file};
 use meshseg::io::{Format, load, load_bytes};
 
 /// Loads `bytes` as a file called `name` and returns the error message, which must name it.
@@ -367,4 +367,41 @@ fn fuzz_never_panics() {
             let _ = load_bytes(&mutated[..cut], *format, path);
         }
     }
+}
+
+// Binary PLY records decoded in parallel name the same place as the value-by-value reader:
+// the first bad value's byte, or the end.
+#[test]
+fn binary_ply_errors_at_scale() {
+    let (mut p, mut f) = grid_triangles(80);
+    let vertex = 4 * 3 + 1 + 4;
+    let face = 1 + 1 + 3 * 4 + 4;
+    f[7000][1] = -1;
+    f[9000][2] = -5;
+    let (bytes, body) = binary_ply(&p, &f, false);
+    let at = body + p.len() * vertex + 7000 * face + 2 + 4;
+    assert_eq!(
+        err("badindex.ply", &bytes),
+        format!("byte {at}: vertex index -1 is out of range")
+    );
+    f[7000][1] = 0;
+    f[9000][2] = 0;
+    p[3000][2] = f32::NAN;
+    p[4000][0] = f32::INFINITY;
+    let (bytes, body) = binary_ply(&p, &f, true);
+    assert_eq!(
+        err("nan.ply", &bytes),
+        format!(
+            "byte {}: vertex has a coordinate that is not a finite number",
+            body + 3000 * vertex
+        )
+    );
+    p[3000][2] = 0.0;
+    p[4000][0] = 0.0;
+    let (bytes, _) = binary_ply(&p, &f, false);
+    let msg = err("short.ply", &bytes[..bytes.len() - 5]);
+    assert!(
+        msg.contains("the file ends early: expected 12800 faces, found 12799"),
+        "{msg}"
+    );
 }

@@ -3,7 +3,7 @@
 mod common;
 
 use base64::Engine;
-use common::{glb, sparse_glb, square_buffer, square_json, temp_file};
+use common::{binary_ply, glb, grid_triangles, sparse_glb, square_buffer, square_json, temp_file};
 use glam::DVec3;
 use meshseg::analysis::Class;
 use meshseg::io::{
@@ -216,6 +216,29 @@ fn ply_encodings_give_the_same_mesh() {
     assert_eq!(faces(&ascii), vec![vec![0, 1, 2, 3], vec![0, 2, 3]]);
     assert_eq!(ascii, little);
     assert_eq!(ascii, big);
+}
+
+// Many records of one size are decoded in parallel, a face of another size sends the faces
+// through the value-by-value reader: the same mesh either way, in both byte orders.
+#[test]
+fn binary_ply_fixed_and_mixed_records() {
+    let (p, mut f) = grid_triangles(80);
+    let check = |name: &str, f: &[Vec<i32>], big: bool| {
+        let m = ok(name, &binary_ply(&p, f, big).0).mesh;
+        let expected: Vec<DVec3> = p.iter().map(|q| DVec3::from(q.map(f64::from))).collect();
+        assert_eq!(m.positions(), expected.as_slice(), "{name}");
+        let want: Vec<Vec<u32>> = f
+            .iter()
+            .map(|f| f.iter().map(|&i| i as u32).collect())
+            .collect();
+        assert_eq!(faces(&m), want, "{name}");
+    };
+    check("fixed-le.ply", &f, false);
+    check("fixed-be.ply", &f, true);
+    let (a, b) = (f.remove(1000), f.remove(1000));
+    f.insert(1000, vec![a[0], a[1], a[2], b[2]]);
+    check("mixed-le.ply", &f, false);
+    check("mixed-be.ply", &f, true);
 }
 
 #[test]

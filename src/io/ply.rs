@@ -1,10 +1,14 @@
 //! Stanford PLY, ASCII and binary of either byte order. Only `vertex` x/y/z and the face list
 //! `vertex_indices` (or `vertex_index`) are read; every other property and element is skipped
 //! by its declared type, lists included.
+//!
+//! Binary files whose vertices have fixed-size records, and whose faces all have the same
+//! number of corners, are decoded in parallel; anything else is read value by value.
 
 use std::path::Path;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::scan::{Binary, Tokens, parse_f64, parse_i64, show};
 use super::{LoadError, Location, error, mesh_error, point_cloud};
@@ -183,14 +187,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
         corners,
         face_at,
     } = data;
-    Mesh::from_flat(positions, offsets, corners).map_err(|e| {
-        mesh_error(
-            path,
-            e,
-            |f| shift(face_at.get(f).copied().flatten()),
-            |_| None,
-        )
-    })
+    Mesh::from_flat(positions, offsets, corners)
+        .map_err(|e| mesh_error(path, e, |f| shift(face_at.get(f)), |_| None))
 }
 
 fn element<'e>(elements: &'e [Element], name: &[u8]) -> Option<&'e Element> {
@@ -328,7 +326,183 @@ struct Data {
     offsets: Vec<u32>,
     corners: Vec<u32>,
     /// Where each face starts, for messages about it.
-    face_at: Vec<Option<Location>>,
+    face_at: FaceAt,
+}
+
+/// Where each face starts: listed as read, or every `stride` bytes from `base` for records of
+/// one size.
+enum FaceAt {
+    Each(Vec<Option<Location>>),
+    Stride { base: usize, stride: usize },
+}
+
+impl Default for FaceAt {
+    fn default() -> Self {
+        FaceAt::Each(Vec::new())
+    }
+}
+
+impl FaceAt {
+    fn get(&self, f: usize) -> Option<Location> {
+        match self {
+            FaceAt::Each(v) => v.get(f).copied().flatten(),
+            FaceAt::Stride { base, stride } => Some(Location::Byte((base + f * stride) as u64)),
+        }
+    }
+}
+
+/// One binary scalar at byte `at` as f64, NaN past the end of the data.
+#[inline]
+fn decode(bytes: &[u8], at: usize, ty: Scalar, big_endian: bool) -> f64 {
+    #[inline]
+    fn get<const N: usize>(bytes: &[u8], at: usize, big_endian: bool) -> Option<[u8; N]> {
+        let mut a: [u8; N] = bytes.get(at..at.checked_add(N)?)?.try_into().ok()?;
+        if big_endian {
+            a.reverse();
+        }
+        Some(a)
+    }
+    let (b, at, be) = (bytes, at, big_endian);
+    match ty {
+        Scalar::I8 => get::<1>(b, at, be).map(|a| f64::from(a[0] as i8)),
+        Scalar::U8 => get::<1>(b, at, be).map(|a| f64::from(a[0])),
+        Scalar::I16 => get(b, at, be).map(|a| f64::from(i16::from_le_bytes(a))),
+        Scalar::U16 => get(b, at, be).map(|a| f64::from(u16::from_le_bytes(a))),
+        Scalar::I32 => get(b, at, be).map(|a| f64::from(i32::from_le_bytes(a))),
+        Scalar::U32 => get(b, at, be).map(|a| f64::from(u32::from_le_bytes(a))),
+        Scalar::F32 => get(b, at, be).map(|a| f64::from(f32::from_le_bytes(a))),
+        Scalar::F64 => get(b, at, be).map(f64::from_le_bytes),
+    }
+    .unwrap_or(f64::NAN)
+}
+
+/// The byte offset of each property within a record and the record's size, if every property
+/// is a scalar.
+fn fixed_layout(properties: &[Property]) -> Option<(Vec<usize>, usize)> {
+    let mut offsets = Vec::with_capacity(properties.len());
+    let mut size = 0;
+    for p in properties {
+        let Kind::Scalar(ty) = p.kind else {
+            return None;
+        };
+        offsets.push(size);
+        size += ty.size();
+    }
+    Some((offsets, size))
+}
+
+/// Binary vertices of fixed-size records, decoded in parallel; `None` where the records are
+/// not of one size or the data ends early (the value-by-value reader then says where).
+fn fixed_vertices(
+    b: &mut Binary,
+    element: &Element,
+    xyz: [usize; 3],
+) -> Result<Option<Vec<DVec3>>, BodyError> {
+    let Some((offsets, stride)) = fixed_layout(&element.properties) else {
+        return Ok(None);
+    };
+    let (bytes, base, big) = (b.data(), b.pos(), b.big_endian());
+    let Some(len) = element.count.checked_mul(stride) else {
+        return Ok(None);
+    };
+    if base.checked_add(len).is_none_or(|end| end > bytes.len()) {
+        return Ok(None);
+    }
+    let field = |k: usize, i: usize| {
+        let Kind::Scalar(ty) = element.properties[xyz[i]].kind else {
+            return f64::NAN;
+        };
+        decode(bytes, base + k * stride + offsets[xyz[i]], ty, big)
+    };
+    let positions: Vec<DVec3> = (0..element.count)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .map(|k| DVec3::new(field(k, 0), field(k, 1), field(k, 2)))
+        .collect();
+    if let Some(bad) = positions.par_iter().position_first(|p| !p.is_finite()) {
+        return Err((
+            Some(Location::Byte((base + bad * stride) as u64)),
+            "vertex has a coordinate that is not a finite number".into(),
+        ));
+    }
+    b.take(len);
+    Ok(Some(positions))
+}
+
+/// Face offsets, corners, and where each face starts.
+type FixedFaces = (Vec<u32>, Vec<u32>, FaceAt);
+
+/// Binary faces whose records all have the same size (scalars besides the index list, and
+/// lists of one length), decoded in parallel: offsets, corners and where the faces start.
+/// `None` where they do not (the value-by-value reader then takes them).
+fn fixed_faces(
+    b: &mut Binary,
+    element: &Element,
+    list: usize,
+) -> Result<Option<FixedFaces>, BodyError> {
+    let Kind::List { count, item } = element.properties[list].kind else {
+        return Ok(None);
+    };
+    let (before, after) = (
+        fixed_layout(&element.properties[..list]),
+        fixed_layout(&element.properties[list + 1..]),
+    );
+    let (Some((_, before)), Some((_, after))) = (before, after) else {
+        return Ok(None);
+    };
+    let (bytes, base, big) = (b.data(), b.pos(), b.big_endian());
+    let corners_per_face = decode(bytes, base + before, count, big);
+    if !(1.0..=255.0).contains(&corners_per_face) {
+        return Ok(None);
+    }
+    let n = corners_per_face as usize;
+    let stride = before + count.size() + n * item.size() + after;
+    let fits = element
+        .count
+        .checked_mul(stride)
+        .and_then(|len| base.checked_add(len))
+        .is_some_and(|end| end <= bytes.len());
+    // Within the data, so no product below overflows.
+    let total = element.count * n;
+    if !fits || u32::try_from(total).is_err() {
+        return Ok(None);
+    }
+    let same_length = (0..element.count)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .all(|f| decode(bytes, base + f * stride + before, count, big) == corners_per_face);
+    if !same_length {
+        return Ok(None);
+    }
+    let at = |c: usize| base + (c / n) * stride + before + count.size() + (c % n) * item.size();
+    let valid = |v: f64| (0.0..=f64::from(u32::MAX)).contains(&v) && v.fract() == 0.0;
+    // Invalid values become u32::MAX (out of range for any mesh); only if one turns up is the
+    // first invalid value looked for, to name it.
+    let corners: Vec<u32> = (0..total)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .map(|c| {
+            let v = decode(bytes, at(c), item, big);
+            if valid(v) { v as u32 } else { u32::MAX }
+        })
+        .collect();
+    if corners.par_iter().any(|&c| c == u32::MAX)
+        && let Some(bad) = (0..total).find(|&c| !valid(decode(bytes, at(c), item, big)))
+    {
+        return Err((
+            Some(Location::Byte(at(bad) as u64)),
+            format!(
+                "vertex index {} is out of range",
+                decode(bytes, at(bad), item, big)
+            ),
+        ));
+    }
+    let offsets = (0..=element.count as u32)
+        .into_par_iter()
+        .map(|f| f * n as u32)
+        .collect();
+    b.take(element.count * stride);
+    Ok(Some((offsets, corners, FaceAt::Stride { base, stride })))
 }
 
 /// Reads the elements in header order; `remaining` (the body's size) caps reservations, since
@@ -360,6 +534,12 @@ fn read_body(
                 let (Some(x), Some(y), Some(z)) = (find(b"x"), find(b"y"), find(b"z")) else {
                     return Err((None, "the vertex element lacks x, y or z".into()));
                 };
+                if let Body::Binary(b) = body
+                    && let Some(positions) = fixed_vertices(b, element, [x, y, z])?
+                {
+                    data.positions = positions;
+                    continue;
+                }
                 data.positions.reserve(element.count.min(remaining / 3));
                 for k in 0..element.count {
                     let start = body.next_location();
@@ -393,11 +573,17 @@ fn read_body(
                 }) else {
                     return Err((None, "the face element has no vertex_indices list".into()));
                 };
+                if let Body::Binary(b) = body
+                    && let Some((offsets, corners, face_at)) = fixed_faces(b, element, list)?
+                {
+                    (data.offsets, data.corners, data.face_at) = (offsets, corners, face_at);
+                    continue;
+                }
                 data.offsets.reserve(element.count.min(remaining / 4) + 1);
-                data.face_at.reserve(element.count.min(remaining / 4));
+                let mut face_at = Vec::with_capacity(element.count.min(remaining / 4));
                 data.offsets.push(0);
                 for k in 0..element.count {
-                    data.face_at.push(body.next_location());
+                    face_at.push(body.next_location());
                     for (i, p) in element.properties.iter().enumerate() {
                         match p.kind {
                             Kind::List { count, item } if i == list => {
@@ -433,6 +619,7 @@ fn read_body(
                     };
                     data.offsets.push(end);
                 }
+                data.face_at = FaceAt::Each(face_at);
             }
             _ => {
                 for k in 0..element.count {
@@ -457,5 +644,57 @@ fn skip_property(body: &mut Body, kind: Kind) -> Result<bool, BodyError> {
             Some(n) => Err((body.location(), format!("negative list length {n}"))),
             None => Ok(false),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A little-endian PLY of two triangles or, with `quad`, a triangle and a quad.
+    fn file(quad: bool) -> Vec<u8> {
+        let mut b = b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n\
+            property float y\nproperty float z\nelement face 2\n\
+            property list uchar int vertex_indices\nend_header\n"
+            .to_vec();
+        for p in [
+            [0.0f32, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ] {
+            p.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()));
+        }
+        let faces: [&[i32]; 2] = if quad {
+            [&[0, 1, 2], &[0, 1, 2, 3]]
+        } else {
+            [&[0, 1, 2], &[0, 2, 3]]
+        };
+        for f in faces {
+            b.push(f.len() as u8);
+            f.iter().for_each(|i| b.extend_from_slice(&i.to_le_bytes()));
+        }
+        b
+    }
+
+    #[test]
+    fn fixed_records_take_the_parallel_path_and_others_do_not() {
+        for quad in [false, true] {
+            let bytes = file(quad);
+            let (_, elements, start, _) =
+                header(&bytes, Path::new("t.ply")).unwrap_or_else(|e| panic!("{e}"));
+            let mut b = Binary::new(&bytes, start, false);
+            let v = fixed_vertices(&mut b, &elements[0], [0, 1, 2]).expect("valid");
+            assert_eq!(v.map(|v| v.len()), Some(4));
+            let f = fixed_faces(&mut b, &elements[1], 0).expect("valid");
+            match f {
+                Some((offsets, corners, _)) => {
+                    assert!(!quad);
+                    assert_eq!((offsets, corners), (vec![0, 3, 6], vec![0, 1, 2, 0, 2, 3]));
+                    assert_eq!(b.pos(), bytes.len());
+                }
+                None => assert!(quad, "two triangles are records of one size"),
+            }
+        }
     }
 }

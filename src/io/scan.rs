@@ -151,6 +151,15 @@ impl<'a> Binary<'a> {
         self.pos
     }
 
+    /// The whole data, for readers that decode fixed-size records in parallel.
+    pub(crate) fn data(&self) -> &'a [u8] {
+        self.bytes
+    }
+
+    pub(crate) fn big_endian(&self) -> bool {
+        self.big_endian
+    }
+
     pub(crate) fn take(&mut self, n: usize) -> Option<&'a [u8]> {
         let end = self.pos.checked_add(n)?;
         let s = self.bytes.get(self.pos..end)?;

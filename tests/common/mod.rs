@@ -133,3 +133,70 @@ pub fn sparse_glb(replaced: u8) -> Vec<u8> {
     );
     glb(&json, &b)
 }
+
+/// A binary PLY of `positions` and `faces` with properties around the ones read: vertices
+/// `float x y z, uchar red, float nx` (z at `z`), faces `uchar flags, list uchar int
+/// vertex_indices, float quality`. Returns the bytes and where the body starts.
+pub fn binary_ply(
+    positions: &[[f32; 3]],
+    faces: &[Vec<i32>],
+    big_endian: bool,
+) -> (Vec<u8>, usize) {
+    let mut b = format!(
+        "ply\nformat binary_{}_endian 1.0\ncomment around the read properties\n\
+         element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+         property uchar red\nproperty float nx\nelement face {}\nproperty uchar flags\n\
+         property list uchar int vertex_indices\nproperty float quality\nend_header\n",
+        if big_endian { "big" } else { "little" },
+        positions.len(),
+        faces.len()
+    )
+    .into_bytes();
+    let body = b.len();
+    let f32s = |b: &mut Vec<u8>, x: f32| {
+        b.extend_from_slice(&if big_endian {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        })
+    };
+    for p in positions {
+        for &x in p {
+            f32s(&mut b, x);
+        }
+        b.push(7);
+        f32s(&mut b, 0.5);
+    }
+    for f in faces {
+        b.push(1);
+        b.push(f.len() as u8);
+        for &i in f {
+            b.extend_from_slice(&if big_endian {
+                i.to_be_bytes()
+            } else {
+                i.to_le_bytes()
+            });
+        }
+        f32s(&mut b, 2.0);
+    }
+    (b, body)
+}
+
+/// A grid of `n × n` quads split into triangles, as positions and faces for [`binary_ply`].
+pub fn grid_triangles(n: usize) -> (Vec<[f32; 3]>, Vec<Vec<i32>>) {
+    let p = (0..=n)
+        .flat_map(|j| (0..=n).map(move |i| [i as f32, j as f32, ((i * j) % 7) as f32 * 0.25]))
+        .collect();
+    let v = |i: usize, j: usize| (j * (n + 1) + i) as i32;
+    let f = (0..n)
+        .flat_map(|j| {
+            (0..n).flat_map(move |i| {
+                [
+                    vec![v(i, j), v(i + 1, j), v(i + 1, j + 1)],
+                    vec![v(i, j), v(i + 1, j + 1), v(i, j + 1)],
+                ]
+            })
+        })
+        .collect();
+    (p, f)
+}
