@@ -1,5 +1,6 @@
 //! Loading a generated torus: meshseg's OBJ parser against tobj's, at 100k and 1M faces, and
-//! the same torus as binary STL (decoded and welded) and binary PLY at 1M faces.
+//! the same torus as binary STL (decoded and welded), binary and ASCII PLY, and OFF at 1M
+//! faces.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -29,10 +30,20 @@ fn load(c: &mut Criterion) {
         });
     }
     g.finish();
-    let mut g = c.benchmark_group("load_binary");
+    let mut g = c.benchmark_group("load_formats");
     g.sample_size(10).measurement_time(Duration::from_secs(5));
     let faces = 1_000_000;
-    for (ext, write) in [("stl", stl as fn(&Mesh) -> Vec<u8>), ("ply", ply)] {
+    let off = |m: &Mesh| {
+        let mut bytes = Vec::new();
+        meshseg::io::write_off(m, &mut bytes).expect("in memory");
+        bytes
+    };
+    for (ext, write) in [
+        ("stl", stl as fn(&Mesh) -> Vec<u8>),
+        ("ply", ply),
+        ("ascii.ply", ascii_ply),
+        ("off", off),
+    ] {
         let path = torus_file(faces, ext, write);
         g.bench_with_input(BenchmarkId::new(ext, faces), &path, |b, p| {
             b.iter(|| meshseg::io::load(p).expect("loads"))
@@ -77,6 +88,25 @@ fn stl(mesh: &Mesh) -> Vec<u8> {
         bytes.extend_from_slice(&[0u8; 2]);
     }
     bytes
+}
+
+/// ASCII PLY, a vertex or face per line.
+fn ascii_ply(mesh: &Mesh) -> Vec<u8> {
+    let mut s = format!(
+        "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\n\
+         property float z\nelement face {}\nproperty list uchar int vertex_indices\n\
+         end_header\n",
+        mesh.vertex_count(),
+        mesh.face_count()
+    );
+    for p in mesh.positions() {
+        s.push_str(&format!("{} {} {}\n", p.x as f32, p.y as f32, p.z as f32));
+    }
+    for face in mesh.faces() {
+        let ids: Vec<String> = face.iter().map(u32::to_string).collect();
+        s.push_str(&format!("{} {}\n", face.len(), ids.join(" ")));
+    }
+    s.into_bytes()
 }
 
 /// Binary little-endian PLY, float coordinates and int indices, as scanners write it.

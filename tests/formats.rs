@@ -241,6 +241,76 @@ fn binary_ply_fixed_and_mixed_records() {
     check("mixed-be.ply", &f, true);
 }
 
+// A text file with a record per line is read in parallel; the same numbers with one record
+// over two lines go through the sequential reader: the same mesh either way.
+#[test]
+fn text_records_per_line_or_not_give_the_same_mesh() {
+    let (p, f) = grid_triangles(200);
+    let vertices: Vec<String> = p
+        .iter()
+        .map(|q| format!("{} {} {}", q[0], q[1], q[2]))
+        .collect();
+    let face_lines: Vec<String> = f
+        .iter()
+        .map(|f| {
+            let ids: Vec<String> = f.iter().map(i32::to_string).collect();
+            format!("{} {}", f.len(), ids.join(" "))
+        })
+        .collect();
+    let off = |split: bool| {
+        let mut s = format!("OFF\n# a comment\n{} {} 0\n", p.len(), f.len());
+        for v in &vertices {
+            s.push_str(&format!("{v}  # position\n\n"));
+        }
+        for (k, face) in face_lines.iter().enumerate() {
+            let face = if split && k == 30_000 {
+                face.replacen(' ', "\n", 2)
+            } else {
+                face.clone()
+            };
+            s.push_str(&format!("{face} 255 0 0\r\n"));
+        }
+        s
+    };
+    let ply = |split: bool| {
+        let mut s = format!(
+            "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\n\
+             property float z\nproperty uchar red\nelement face {}\n\
+             property list uchar int vertex_indices\nproperty float quality\nend_header\n",
+            p.len(),
+            f.len()
+        );
+        for v in &vertices {
+            s.push_str(&format!("{v} 200\n"));
+        }
+        for (k, face) in face_lines.iter().enumerate() {
+            let face = if split && k == 30_000 {
+                face.replacen(' ', "\n", 2)
+            } else {
+                face.clone()
+            };
+            s.push_str(&format!("{face} 0.5\n"));
+        }
+        s
+    };
+    let expected: Vec<DVec3> = p.iter().map(|q| DVec3::from(q.map(f64::from))).collect();
+    let want: Vec<Vec<u32>> = f
+        .iter()
+        .map(|f| f.iter().map(|&i| i as u32).collect())
+        .collect();
+    for (name, text) in [
+        ("lines.off", off(false)),
+        ("split.off", off(true)),
+        ("lines.ply", ply(false)),
+        ("split.ply", ply(true)),
+    ] {
+        assert!(text.len() > 1 << 20, "several pieces");
+        let m = ok(name, text.as_bytes()).mesh;
+        assert_eq!(m.positions(), expected.as_slice(), "{name}");
+        assert_eq!(faces(&m), want, "{name}");
+    }
+}
+
 #[test]
 fn ply_uchar_int_lists_and_vertex_index_name() {
     let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n\

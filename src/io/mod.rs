@@ -3,6 +3,7 @@
 
 mod export;
 mod gltf;
+mod lines;
 mod obj;
 mod off;
 mod ply;

@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::show;
+use super::scan::{concat, show};
 use super::{LoadError, Location, error, mesh_error};
 use crate::mesh::{Mesh, MeshError};
 
@@ -179,27 +179,6 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
             }),
         }
     })
-}
-
-/// Joins the pieces' arrays into `out` (as long as all of them), each piece copied by its own
-/// task; `map(x, k)` adjusts an element of piece `k`.
-fn concat<'a, T: Copy + Send + Sync + 'a>(
-    out: &mut [T],
-    parts: impl Iterator<Item = &'a [T]>,
-    map: impl Fn(T, usize) -> T + Sync,
-) {
-    let mut rest = out;
-    let mut jobs = Vec::new();
-    for (k, part) in parts.enumerate() {
-        let (slot, r) = rest.split_at_mut(part.len());
-        rest = r;
-        jobs.push((k, part, slot));
-    }
-    jobs.into_par_iter().for_each(|(k, part, slot)| {
-        for (o, &x) in slot.iter_mut().zip(part) {
-            *o = map(x, k);
-        }
-    });
 }
 
 /// Cuts `bytes` into up to `parts` pieces at line starts (never inside a `\` continuation);

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
+use super::lines::{self, Layout};
 use super::scan::{Binary, Tokens, parse_f64, parse_i64, show};
 use super::{LoadError, Location, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
@@ -70,6 +71,28 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
     // The edge count is often left out; it is only taken when it is on the counts' line.
     t.next_on_line();
     t.skip_line();
+
+    // A vertex or face per line, as nearly every file has them, is read in parallel; the
+    // reader below takes anything else, and finds what is wrong where the fast path gives up.
+    let layout = Layout {
+        vertex: vec![false; 3],
+        xyz: [0, 1, 2],
+        face_before: Vec::new(),
+        face_after: Vec::new(),
+        ignore_extra: true,
+        comments: true,
+    };
+    if n_faces > 0
+        && let Some((positions, offsets, corners)) = lines::parse(
+            bytes.get(t.pos()..).unwrap_or_default(),
+            n_vertices,
+            n_faces,
+            &layout,
+        )
+        && let Ok(mesh) = Mesh::from_flat(positions, offsets, corners)
+    {
+        return Ok(mesh);
+    }
 
     // Counts come from the file: cap the reservation by what the file could hold.
     let mut positions = Vec::with_capacity(n_vertices.min(bytes.len() / 6));

@@ -3,13 +3,15 @@
 //! by its declared type, lists included.
 //!
 //! Binary files whose vertices have fixed-size records, and whose faces all have the same
-//! number of corners, are decoded in parallel; anything else is read value by value.
+//! number of corners, are decoded in parallel, and so are ASCII files with a record per line;
+//! anything else is read value by value.
 
 use std::path::Path;
 
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::lines::{self, Layout};
 use super::scan::{Binary, Tokens, parse_f64, parse_i64, show};
 use super::{LoadError, Location, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
@@ -168,6 +170,14 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
         return Err(point_cloud(path, None, n_vertices));
     }
     let body_bytes = bytes.get(body_start..).unwrap_or_default();
+    if encoding == Encoding::Ascii
+        && let Some(layout) = line_layout(&elements)
+        && let Some((positions, offsets, corners)) =
+            lines::parse(body_bytes, n_vertices, n_faces, &layout)
+        && let Ok(mesh) = Mesh::from_flat(positions, offsets, corners)
+    {
+        return Ok(mesh);
+    }
     let mut body = match encoding {
         Encoding::Ascii => Body::Ascii(Tokens::new(body_bytes, false)),
         Encoding::Little => Body::Binary(Binary::new(bytes, body_start, false)),
@@ -189,6 +199,51 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
     } = data;
     Mesh::from_flat(positions, offsets, corners)
         .map_err(|e| mesh_error(path, e, |f| shift(face_at.get(f)), |_| None))
+}
+
+/// The layout of ASCII records for [`lines::parse`]: vertices then faces and no other element,
+/// scalar vertex properties with x, y and z floating-point, and faces with one integer list of
+/// indices among scalars. `None` for anything else, which the value-by-value reader takes.
+fn line_layout(elements: &[Element]) -> Option<Layout> {
+    let [vertex, face] = elements else {
+        return None;
+    };
+    if vertex.name != b"vertex" || face.name != b"face" {
+        return None;
+    }
+    let scalars = |props: &[Property]| {
+        props
+            .iter()
+            .map(|p| match p.kind {
+                Kind::Scalar(ty) => Some(ty.is_integer()),
+                Kind::List { .. } => None,
+            })
+            .collect::<Option<Vec<bool>>>()
+    };
+    let vertex_types = scalars(&vertex.properties)?;
+    let find = |n: &[u8]| vertex.properties.iter().position(|p| p.name == n);
+    let xyz = [find(b"x")?, find(b"y")?, find(b"z")?];
+    if xyz.iter().any(|&i| vertex_types[i]) {
+        return None;
+    }
+    let list = face.properties.iter().position(|p| {
+        matches!(p.kind, Kind::List { .. })
+            && (p.name == b"vertex_indices" || p.name == b"vertex_index")
+    })?;
+    let Kind::List { item, .. } = face.properties[list].kind else {
+        return None;
+    };
+    if !item.is_integer() {
+        return None;
+    }
+    Some(Layout {
+        vertex: vertex_types,
+        xyz,
+        face_before: scalars(&face.properties[..list])?,
+        face_after: scalars(&face.properties[list + 1..])?,
+        ignore_extra: false,
+        comments: false,
+    })
 }
 
 fn element<'e>(elements: &'e [Element], name: &[u8]) -> Option<&'e Element> {

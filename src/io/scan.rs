@@ -2,6 +2,8 @@
 //! (OFF, ASCII PLY, ASCII STL) and a byte reader with offsets for the binary ones, so that every
 //! message can say where it is about.
 
+use rayon::prelude::*;
+
 /// Tokens of a text file, separated by ASCII whitespace; `#` starts a comment to the end of the
 /// line where `comments` is set.
 #[derive(Clone)]
@@ -116,9 +118,51 @@ pub(crate) fn parse_f64(token: &[u8]) -> Option<f64> {
     std::str::from_utf8(token).ok()?.parse().ok()
 }
 
-/// A decimal integer, optionally signed.
+/// A decimal integer, optionally signed: what `str::parse::<i64>` accepts, without its UTF-8
+/// check and generic dispatch (indices are most of a text mesh's tokens).
 pub(crate) fn parse_i64(token: &[u8]) -> Option<i64> {
-    std::str::from_utf8(token).ok()?.parse().ok()
+    let (negative, digits) = match token {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, token),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    let mut v: u64 = 0;
+    for &d in digits {
+        let d = d.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        v = v.checked_mul(10)?.checked_add(u64::from(d))?;
+    }
+    if negative {
+        0i64.checked_sub_unsigned(v)
+    } else {
+        i64::try_from(v).ok()
+    }
+}
+
+/// Joins the pieces' arrays into `out` (as long as all of them), each piece copied by its own
+/// task; `map(x, k)` adjusts an element of piece `k`.
+pub(crate) fn concat<'a, T: Copy + Send + Sync + 'a>(
+    out: &mut [T],
+    parts: impl Iterator<Item = &'a [T]>,
+    map: impl Fn(T, usize) -> T + Sync,
+) {
+    let mut rest = out;
+    let mut jobs = Vec::new();
+    for (k, part) in parts.enumerate() {
+        let (slot, r) = rest.split_at_mut(part.len());
+        rest = r;
+        jobs.push((k, part, slot));
+    }
+    jobs.into_par_iter().for_each(|(k, part, slot)| {
+        for (o, &x) in slot.iter_mut().zip(part) {
+            *o = map(x, k);
+        }
+    });
 }
 
 /// A token for a message: lossy UTF-8, cut to a readable length.
@@ -185,5 +229,39 @@ impl<'a> Binary<'a> {
 
     pub(crate) fn f32(&mut self) -> Option<f32> {
         self.array().map(f32::from_ne_bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_i64;
+
+    #[test]
+    fn parse_i64_accepts_what_str_parse_does() {
+        for t in [
+            "",
+            "+",
+            "-",
+            "0",
+            "-0",
+            "+5",
+            "007",
+            "42",
+            "9223372036854775807",
+            "9223372036854775808",
+            "-9223372036854775808",
+            "-9223372036854775809",
+            "1.0",
+            "1e3",
+            " 1",
+            "1 ",
+            "12a",
+            "--1",
+            "+-1",
+            "٣",
+            "18446744073709551616",
+        ] {
+            assert_eq!(parse_i64(t.as_bytes()), t.parse::<i64>().ok(), "'{t}'");
+        }
     }
 }

@@ -1,0 +1,272 @@
+//! Text bodies with one record per line, parsed in parallel: OFF and ASCII PLY. Both formats let
+//! a record run over several lines, but files almost never do. Where one does, or anything else
+//! is not as expected (a bad number, too few lines), [`parse`] gives up and the format's
+//! sequential reader reads the file again, so every message stays exactly its own.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::scan::{concat, parse_f64, parse_i64};
+
+/// What a record line holds, in tokens.
+pub(crate) struct Layout {
+    /// The tokens of a vertex line (`true`: an integer), and which are x, y and z.
+    pub vertex: Vec<bool>,
+    pub xyz: [usize; 3],
+    /// The tokens of a face line before its vertex count and after its indices.
+    pub face_before: Vec<bool>,
+    pub face_after: Vec<bool>,
+    /// Tokens beyond those are ignored (OFF) rather than refused (PLY, whose records are
+    /// sequences of tokens, so that a longer line would shift the next record).
+    pub ignore_extra: bool,
+    /// `#` starts a comment (OFF).
+    pub comments: bool,
+}
+
+/// Positions, face offsets and face corners.
+pub(crate) type Records = (Vec<DVec3>, Vec<u32>, Vec<u32>);
+
+/// Bytes per piece of parallel work.
+const PIECE: usize = 1 << 18;
+
+/// Reads `n_vertices` vertex lines and then `n_faces` face lines from `body` (blank lines and
+/// comments skipped, anything after the last record ignored); `None` where the body is not
+/// one record per line as `layout` says.
+pub(crate) fn parse(
+    body: &[u8],
+    n_vertices: usize,
+    n_faces: usize,
+    layout: &Layout,
+) -> Option<Records> {
+    let bounds = split(body);
+    let pieces: Vec<&[u8]> = bounds.windows(2).map(|w| &body[w[0]..w[1]]).collect();
+    let records: Vec<usize> = pieces
+        .par_iter()
+        .map(|p| count_records(p, layout.comments))
+        .collect();
+    if records.iter().sum::<usize>() < n_vertices + n_faces {
+        return None;
+    }
+    let first: Vec<usize> = records
+        .iter()
+        .scan(0, |n, &r| {
+            let f = *n;
+            *n += r;
+            Some(f)
+        })
+        .collect();
+    let parts: Vec<Part> = pieces
+        .par_iter()
+        .zip(first)
+        .map(|(p, first)| piece(p, first, n_vertices, n_faces, layout))
+        .collect::<Option<_>>()?;
+    let n_corners: usize = parts.iter().map(|p| p.corners.len()).sum();
+    u32::try_from(n_corners).ok()?;
+    let mut positions = vec![DVec3::ZERO; n_vertices];
+    concat(
+        &mut positions,
+        parts.iter().map(|p| &p.positions[..]),
+        |x, _| x,
+    );
+    let mut corners = vec![0u32; n_corners];
+    concat(&mut corners, parts.iter().map(|p| &p.corners[..]), |x, _| x);
+    // Each piece's face ends, shifted by the corners before it.
+    let base: Vec<u32> = parts
+        .iter()
+        .scan(0u32, |b, p| {
+            let s = *b;
+            *b += p.corners.len() as u32;
+            Some(s)
+        })
+        .collect();
+    let mut offsets = vec![0u32; n_faces + 1];
+    concat(
+        &mut offsets[1..],
+        parts.iter().map(|p| &p.ends[..]),
+        |x, k| x + base[k],
+    );
+    Some((positions, offsets, corners))
+}
+
+/// One piece's records; `ends` are its faces' ends within its `corners`.
+#[derive(Default)]
+struct Part {
+    positions: Vec<DVec3>,
+    ends: Vec<u32>,
+    corners: Vec<u32>,
+}
+
+/// Cuts `body` into pieces of about [`PIECE`] bytes at line starts.
+fn split(body: &[u8]) -> Vec<usize> {
+    let mut bounds = vec![0];
+    let mut at = 0;
+    while at + PIECE < body.len() {
+        let Some(nl) = body[at + PIECE..].iter().position(|&b| b == b'\n') else {
+            break;
+        };
+        at += PIECE + nl + 1;
+        bounds.push(at);
+    }
+    bounds.push(body.len());
+    bounds
+}
+
+/// How many record lines [`lines`] finds in a piece, in one pass over its bytes.
+fn count_records(piece: &[u8], comments: bool) -> usize {
+    let (mut n, mut token, mut comment) = (0, false, false);
+    for &b in piece {
+        match b {
+            b'\n' => {
+                n += usize::from(token);
+                (token, comment) = (false, false);
+            }
+            b'#' if comments => comment = true,
+            _ if comment || b.is_ascii_whitespace() => {}
+            _ => token = true,
+        }
+    }
+    n + usize::from(token)
+}
+
+/// The record lines of a piece: lines with a token, comments cut off.
+fn lines(piece: &[u8], comments: bool) -> impl Iterator<Item = &[u8]> {
+    let mut rest = piece;
+    std::iter::from_fn(move || {
+        while !rest.is_empty() {
+            let end = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
+            let mut line = &rest[..end];
+            rest = rest.get(end + 1..).unwrap_or_default();
+            if comments && let Some(hash) = line.iter().position(|&b| b == b'#') {
+                line = &line[..hash];
+            }
+            if line.iter().any(|b| !b.is_ascii_whitespace()) {
+                return Some(line);
+            }
+        }
+        None
+    })
+}
+
+/// The tokens of a line, separated by ASCII whitespace.
+fn tokens(line: &[u8]) -> impl Iterator<Item = &[u8]> {
+    let mut i = 0;
+    std::iter::from_fn(move || {
+        while line.get(i).is_some_and(u8::is_ascii_whitespace) {
+            i += 1;
+        }
+        let start = i;
+        while line.get(i).is_some_and(|b| !b.is_ascii_whitespace()) {
+            i += 1;
+        }
+        (i > start).then(|| &line[start..i])
+    })
+}
+
+/// A token that must be a number (an integer where `integer`).
+fn number(token: &[u8], integer: bool) -> Option<f64> {
+    if integer {
+        parse_i64(token).map(|v| v as f64)
+    } else {
+        parse_f64(token)
+    }
+}
+
+/// Parses a piece whose first record line is record `first`.
+fn piece(
+    piece: &[u8],
+    first: usize,
+    n_vertices: usize,
+    n_faces: usize,
+    layout: &Layout,
+) -> Option<Part> {
+    let mut part = Part::default();
+    for (r, line) in (first..).zip(lines(piece, layout.comments)) {
+        let mut t = tokens(line);
+        if r < n_vertices {
+            let mut xyz = [0.0; 3];
+            for (k, &integer) in layout.vertex.iter().enumerate() {
+                let v = number(t.next()?, integer)?;
+                if let Some(axis) = layout.xyz.iter().position(|&a| a == k) {
+                    xyz[axis] = v;
+                }
+            }
+            if !xyz.iter().all(|v| v.is_finite()) {
+                return None;
+            }
+            part.positions.push(DVec3::from_array(xyz));
+        } else if r < n_vertices + n_faces {
+            for &integer in &layout.face_before {
+                number(t.next()?, integer)?;
+            }
+            let n = u32::try_from(parse_i64(t.next()?)?).ok()?;
+            for _ in 0..n {
+                part.corners
+                    .push(u32::try_from(parse_i64(t.next()?)?).ok()?);
+            }
+            for &integer in &layout.face_after {
+                number(t.next()?, integer)?;
+            }
+            part.ends.push(u32::try_from(part.corners.len()).ok()?);
+        } else {
+            break;
+        }
+        if !layout.ignore_extra && t.next().is_some() {
+            return None;
+        }
+    }
+    Some(part)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn off() -> Layout {
+        Layout {
+            vertex: vec![false; 3],
+            xyz: [0, 1, 2],
+            face_before: Vec::new(),
+            face_after: Vec::new(),
+            ignore_extra: true,
+            comments: true,
+        }
+    }
+
+    #[test]
+    fn records_over_pieces_and_what_gives_up() {
+        // Enough lines for several pieces, with blank lines, comments and extra values.
+        let mut body = String::new();
+        let n = 40_000;
+        for k in 0..n {
+            body.push_str(&format!("{k} {}.5 -{k}e-3 # vertex {k}\n\n", k % 7));
+        }
+        for k in 0..n - 2 {
+            body.push_str(&format!("3 {k} {} {}  255 0 0\n", k + 1, k + 2));
+        }
+        assert!(body.len() > 4 * PIECE);
+        let (p, offsets, corners) = parse(body.as_bytes(), n, n - 2, &off()).expect("one per line");
+        assert_eq!(p.len(), n);
+        assert_eq!(p[12345], DVec3::new(12345.0, 4.5, -12.345));
+        assert_eq!(offsets.len(), n - 1);
+        assert_eq!(offsets[n - 2], 3 * (n as u32 - 2));
+        assert_eq!(&corners[3 * 777..3 * 778], &[777, 778, 779]);
+        // Too few records, a record over two lines, a bad number: given up.
+        assert!(parse(body.as_bytes(), n, n, &off()).is_none());
+        let split = body.replacen("3 5 6 7", "3 5\n6 7", 1);
+        assert!(parse(split.as_bytes(), n, n - 2, &off()).is_none());
+        let bad = body.replacen("3 5 6 7", "3 5 x 7", 1);
+        assert!(parse(bad.as_bytes(), n, n - 2, &off()).is_none());
+        // PLY's exact token counts refuse the extra values.
+        let strict = Layout {
+            ignore_extra: false,
+            comments: false,
+            ..off()
+        };
+        let plain: String = body
+            .lines()
+            .map(|l| l.split('#').next().unwrap_or_default().trim_end())
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert!(parse(plain.as_bytes(), n, n - 2, &strict).is_none());
+    }
+}
