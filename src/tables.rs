@@ -66,13 +66,14 @@ pub fn json_summary(doc: &Document) -> Value {
     out.insert("normals".into(), Value::from(a.settings.normals.name()));
     out.insert("curvature".into(), Value::from(a.settings.curvature.name()));
     out.insert("tau".into(), Value::from(doc.segmentation.tau));
+    let fallbacks = a.normals.fallback_counts();
     out.insert(
         "normal_fallbacks".into(),
-        Value::from(a.normals.fallback_total()),
+        Value::from(fallbacks.iter().sum::<usize>()),
     );
     let reasons: Map<String, Value> = Fallback::ALL
         .iter()
-        .zip(a.normals.fallback_counts())
+        .zip(fallbacks)
         .map(|(f, n)| (f.code().to_string(), Value::from(n)))
         .collect();
     out.insert("normal_fallback_reasons".into(), Value::Object(reasons));

@@ -45,6 +45,13 @@ pub struct Row {
     pub normal_variation_f32_changed_pct: f64,
 }
 
+impl Row {
+    /// "regular" or "jittered".
+    pub fn grid(&self) -> &'static str {
+        if self.jittered { "jittered" } else { "regular" }
+    }
+}
+
 /// The class family the exact curvature calls for.
 fn expected(gaussian: f64, mean: f64) -> Class {
     if gaussian < 0.0 {
@@ -170,7 +177,7 @@ pub fn markdown(rows: &[Row]) -> String {
         s.push_str(&format!(
             "| {} | {} | {} | {} | {:.1}% | {:.1}% | {:.1}% | {:.3} | {:.3} | {:.3} | {:.3} |\n",
             r.surface,
-            if r.jittered { "jittered" } else { "regular" },
+            r.grid(),
             r.faces,
             r.scored,
             r.paper_pct,
@@ -195,7 +202,7 @@ pub fn precision_markdown(rows: &[Row]) -> String {
         s.push_str(&format!(
             "| {} | {} | {} | {:.2}% | {:.2}% |\n",
             r.surface,
-            if r.jittered { "jittered" } else { "regular" },
+            r.grid(),
             r.faces,
             r.paper_f32_changed_pct,
             r.normal_variation_f32_changed_pct

@@ -13,8 +13,8 @@ use rayon::prelude::*;
 
 use super::normals::VertexNormals;
 use super::segmentation::Class;
-use super::{Scalars, finite_or_nan};
-use crate::mesh::{FanKind, HalfedgeId, Mesh, Topology, VertexId};
+use super::{Scalars, finite_or_nan, mean_defined};
+use crate::mesh::{FaceId, FanKind, HalfedgeId, Mesh, Topology, VertexId};
 
 /// Gaussian and mean curvature at vertices and faces.
 #[derive(Clone, Debug, Default)]
@@ -131,8 +131,7 @@ impl HkCurvature {
             })
             .unzip();
         let (vertex_gaussian, vertex_mean) = (Scalars::from_stored(k), Scalars::from_stored(h));
-        let face_gaussian = face_average(mesh, topo, &vertex_gaussian);
-        let face_mean = face_average(mesh, topo, &vertex_mean);
+        let (face_gaussian, face_mean) = face_averages(mesh, topo, &vertex_gaussian, &vertex_mean);
         HkCurvature {
             vertex_gaussian,
             vertex_mean,
@@ -164,11 +163,18 @@ impl HkCurvature {
     }
 }
 
-/// The mean of a face's defined vertex values.
-fn face_average(mesh: &Mesh, topo: &Topology, vertex: &Scalars) -> Scalars {
-    super::face_means(topo.face_count(), |f| {
-        mesh.face(f).iter().map(|&v| vertex.get(v as usize))
-    })
+/// The means of a face's defined vertex values of K and of H, in one pass over the faces.
+fn face_averages(mesh: &Mesh, topo: &Topology, k: &Scalars, h: &Scalars) -> (Scalars, Scalars) {
+    let (fk, fh): (Vec<f64>, Vec<f64>) = (0..topo.face_count())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|f| {
+            let face = mesh.face(FaceId(f as u32));
+            let mean = |s: &Scalars| mean_defined(face.iter().map(|&v| s.get(v as usize)));
+            (mean(k), mean(h))
+        })
+        .unzip();
+    (Scalars::from_stored(fk), Scalars::from_stored(fh))
 }
 
 #[cfg(test)]

@@ -122,18 +122,22 @@ pub(crate) fn face_means<I: Iterator<Item = Option<f64>>>(
         (0..face_count)
             .into_par_iter()
             .with_min_len(4096)
-            .map(|f| {
-                let (sum, n) = pick(FaceId(f as u32))
-                    .flatten()
-                    .fold((0.0, 0u32), |(s, n), x| (s + x, n + 1));
-                if n == 0 {
-                    f64::NAN
-                } else {
-                    finite_or_nan(sum / n as f64)
-                }
-            })
+            .map(|f| mean_defined(pick(FaceId(f as u32))))
             .collect(),
     )
+}
+
+/// The mean of the defined values, NaN (undefined) if none is.
+#[inline]
+pub(crate) fn mean_defined(values: impl Iterator<Item = Option<f64>>) -> f64 {
+    let (sum, n) = values
+        .flatten()
+        .fold((0.0, 0u32), |(s, n), x| (s + x, n + 1));
+    if n == 0 {
+        f64::NAN
+    } else {
+        finite_or_nan(sum / f64::from(n))
+    }
 }
 
 /// The choices that change what is computed (the threshold only changes the classes).

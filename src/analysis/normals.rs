@@ -77,6 +77,7 @@ pub enum Fallback {
 }
 
 impl Fallback {
+    /// In declaration order, so that `reason as usize` indexes it.
     pub const ALL: [Fallback; 4] = [
         Fallback::WideAngle,
         Fallback::ZeroRadius,
@@ -143,13 +144,25 @@ impl VertexNormals {
         self.fallback[v.idx()]
     }
 
-    /// How many vertices fell back, for each reason (in [`Fallback::ALL`] order).
+    /// How many vertices fell back, for each reason (in [`Fallback::ALL`] order), in one pass.
     pub fn fallback_counts(&self) -> [usize; 4] {
-        Fallback::ALL.map(|r| self.fallback.par_iter().filter(|f| **f == Some(r)).count())
+        self.fallback
+            .par_iter()
+            .with_min_len(1 << 14)
+            .fold(
+                || [0; 4],
+                |mut counts, f| {
+                    if let Some(r) = f {
+                        counts[*r as usize] += 1;
+                    }
+                    counts
+                },
+            )
+            .reduce(|| [0; 4], |a, b| std::array::from_fn(|i| a[i] + b[i]))
     }
 
     pub fn fallback_total(&self) -> usize {
-        self.fallback.par_iter().filter(|f| f.is_some()).count()
+        self.fallback_counts().iter().sum()
     }
 
     /// How many vertices have no normal at all.
@@ -366,5 +379,17 @@ pub fn mvc_weighted_sum(
         Ok(sum / len)
     } else {
         Err(Fallback::ZeroResult)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Fallback;
+
+    #[test]
+    fn fallback_reasons_index_their_table() {
+        for (i, r) in Fallback::ALL.iter().enumerate() {
+            assert_eq!(*r as usize, i, "{r:?}");
+        }
     }
 }

@@ -6,7 +6,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{concat, parse_f64, parse_i64};
+use super::scan::{concat, parse_f64, parse_i64, starts};
 
 /// What a record line holds, in tokens.
 pub(crate) struct Layout {
@@ -21,6 +21,21 @@ pub(crate) struct Layout {
     pub ignore_extra: bool,
     /// `#` starts a comment (OFF).
     pub comments: bool,
+}
+
+impl Layout {
+    /// OFF's: x, y, z first on a vertex line and the count first on a face line, anything
+    /// after ignored, `#` comments.
+    pub fn off() -> Layout {
+        Layout {
+            vertex: vec![false; 3],
+            xyz: [0, 1, 2],
+            face_before: Vec::new(),
+            face_after: Vec::new(),
+            ignore_extra: true,
+            comments: true,
+        }
+    }
 }
 
 /// Positions, face offsets and face corners.
@@ -62,7 +77,10 @@ pub(crate) fn parse(
         .collect::<Option<_>>()?;
     let n_corners: usize = parts.iter().map(|p| p.corners.len()).sum();
     u32::try_from(n_corners).ok()?;
-    let mut positions = vec![DVec3::ZERO; n_vertices];
+    let mut positions: Vec<DVec3> = (0..n_vertices)
+        .into_par_iter()
+        .map(|_| DVec3::ZERO)
+        .collect();
     concat(
         &mut positions,
         parts.iter().map(|p| &p.positions[..]),
@@ -71,14 +89,7 @@ pub(crate) fn parse(
     let mut corners = vec![0u32; n_corners];
     concat(&mut corners, parts.iter().map(|p| &p.corners[..]), |x, _| x);
     // Each piece's face ends, shifted by the corners before it.
-    let base: Vec<u32> = parts
-        .iter()
-        .scan(0u32, |b, p| {
-            let s = *b;
-            *b += p.corners.len() as u32;
-            Some(s)
-        })
-        .collect();
+    let base = starts(parts.iter().map(|p| p.corners.len()));
     let mut offsets = vec![0u32; n_faces + 1];
     concat(
         &mut offsets[1..],
@@ -221,17 +232,6 @@ fn piece(
 mod tests {
     use super::*;
 
-    fn off() -> Layout {
-        Layout {
-            vertex: vec![false; 3],
-            xyz: [0, 1, 2],
-            face_before: Vec::new(),
-            face_after: Vec::new(),
-            ignore_extra: true,
-            comments: true,
-        }
-    }
-
     #[test]
     fn records_over_pieces_and_what_gives_up() {
         // Enough lines for several pieces, with blank lines, comments and extra values.
@@ -244,23 +244,24 @@ mod tests {
             body.push_str(&format!("3 {k} {} {}  255 0 0\n", k + 1, k + 2));
         }
         assert!(body.len() > 4 * PIECE);
-        let (p, offsets, corners) = parse(body.as_bytes(), n, n - 2, &off()).expect("one per line");
+        let (p, offsets, corners) =
+            parse(body.as_bytes(), n, n - 2, &Layout::off()).expect("one per line");
         assert_eq!(p.len(), n);
         assert_eq!(p[12345], DVec3::new(12345.0, 4.5, -12.345));
         assert_eq!(offsets.len(), n - 1);
         assert_eq!(offsets[n - 2], 3 * (n as u32 - 2));
         assert_eq!(&corners[3 * 777..3 * 778], &[777, 778, 779]);
         // Too few records, a record over two lines, a bad number: given up.
-        assert!(parse(body.as_bytes(), n, n, &off()).is_none());
+        assert!(parse(body.as_bytes(), n, n, &Layout::off()).is_none());
         let split = body.replacen("3 5 6 7", "3 5\n6 7", 1);
-        assert!(parse(split.as_bytes(), n, n - 2, &off()).is_none());
+        assert!(parse(split.as_bytes(), n, n - 2, &Layout::off()).is_none());
         let bad = body.replacen("3 5 6 7", "3 5 x 7", 1);
-        assert!(parse(bad.as_bytes(), n, n - 2, &off()).is_none());
+        assert!(parse(bad.as_bytes(), n, n - 2, &Layout::off()).is_none());
         // PLY's exact token counts refuse the extra values.
         let strict = Layout {
             ignore_extra: false,
             comments: false,
-            ..off()
+            ..Layout::off()
         };
         let plain: String = body
             .lines()

@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{concat, show};
+use super::scan::{concat, show, starts};
 use super::{LoadError, Location, error, mesh_error};
 use crate::mesh::{Mesh, MeshError};
 
@@ -116,14 +116,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
             "the file has more than 4294967295 face corners",
         ));
     }
-    let corner_base: Vec<u32> = pieces
-        .iter()
-        .scan(0u32, |base, p| {
-            let b = *base;
-            *base += p.corners.len() as u32;
-            Some(b)
-        })
-        .collect();
+    let corner_base = starts(pieces.iter().map(|p| p.corners.len()));
     // Zeroed in parallel too: DVec3 gets no zeroed allocation from `vec!`.
     let mut positions: Vec<DVec3> = (0..n_pos).into_par_iter().map(|_| DVec3::ZERO).collect();
     concat(

@@ -74,14 +74,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
 
     // A vertex or face per line, as nearly every file has them, is read in parallel; the
     // reader below takes anything else, and finds what is wrong where the fast path gives up.
-    let layout = Layout {
-        vertex: vec![false; 3],
-        xyz: [0, 1, 2],
-        face_before: Vec::new(),
-        face_after: Vec::new(),
-        ignore_extra: true,
-        comments: true,
-    };
+    let layout = Layout::off();
     if n_faces > 0
         && let Some((positions, offsets, corners)) = lines::parse(
             bytes.get(t.pos()..).unwrap_or_default(),

@@ -144,6 +144,17 @@ pub(crate) fn parse_i64(token: &[u8]) -> Option<i64> {
     }
 }
 
+/// Where each of consecutive runs of lengths `lens` starts (the caller has checked that the
+/// total fits in u32).
+pub(crate) fn starts(lens: impl Iterator<Item = usize>) -> Vec<u32> {
+    lens.scan(0u32, |next, len| {
+        let start = *next;
+        *next += len as u32;
+        Some(start)
+    })
+    .collect()
+}
+
 /// Joins the pieces' arrays into `out` (as long as all of them), each piece copied by its own
 /// task; `map(x, k)` adjusts an element of piece `k`.
 pub(crate) fn concat<'a, T: Copy + Send + Sync + 'a>(
