@@ -1,5 +1,5 @@
 //! Loading a generated torus: meshseg's OBJ parser against tobj's, at 100k and 1M faces, and
-//! the same torus as binary STL (decoded and welded), binary and ASCII PLY, and OFF at 1M
+//! the same torus as binary STL (decoded and welded), binary and ASCII PLY, OFF and GLB at 1M
 //! faces.
 
 use std::io::Write;
@@ -43,6 +43,7 @@ fn load(c: &mut Criterion) {
         ("ply", ply),
         ("ascii.ply", ascii_ply),
         ("off", off),
+        ("glb", glb),
     ] {
         let path = torus_file(faces, ext, write);
         g.bench_with_input(BenchmarkId::new(ext, faces), &path, |b, p| {
@@ -88,6 +89,47 @@ fn stl(mesh: &Mesh) -> Vec<u8> {
         bytes.extend_from_slice(&[0u8; 2]);
     }
     bytes
+}
+
+/// GLB: one indexed primitive, f32 positions and u32 indices in the binary chunk.
+fn glb(mesh: &Mesh) -> Vec<u8> {
+    let mut bin = Vec::new();
+    for p in mesh.positions() {
+        for x in [p.x, p.y, p.z] {
+            bin.extend_from_slice(&(x as f32).to_le_bytes());
+        }
+    }
+    let positions = bin.len();
+    for face in mesh.faces() {
+        for &v in face {
+            bin.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
+        "nodes":[{{"mesh":0}}],"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},
+        "indices":1}}]}}],"buffers":[{{"byteLength":{}}}],"bufferViews":[{{"buffer":0,
+        "byteLength":{positions}}},{{"buffer":0,"byteOffset":{positions},"byteLength":{}}}],
+        "accessors":[{{"bufferView":0,"componentType":5126,"count":{},"type":"VEC3",
+        "min":[-2,-2,-1],"max":[2,2,1]}},{{"bufferView":1,"componentType":5125,"count":{},
+        "type":"SCALAR"}}]}}"#,
+        bin.len(),
+        bin.len() - positions,
+        mesh.vertex_count(),
+        bin.len() / 4 - 3 * mesh.vertex_count()
+    );
+    let mut json = json.into_bytes();
+    json.resize(json.len().next_multiple_of(4), b' ');
+    let mut out = b"glTF".to_vec();
+    for word in [2, 28 + json.len() + bin.len(), json.len()] {
+        out.extend_from_slice(&(word as u32).to_le_bytes());
+    }
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
 }
 
 /// ASCII PLY, a vertex or face per line.

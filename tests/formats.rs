@@ -499,6 +499,31 @@ fn glb_binary_chunk() {
     check_square(&l);
 }
 
+// Interleaved vertices (a stride over the positions) are read element by element, packed ones
+// in one copy: the same square either way.
+#[test]
+fn gltf_strided_positions() {
+    let (packed, positions_len) = square_buffer();
+    let mut buffer = Vec::new();
+    for v in packed[..positions_len].chunks(12) {
+        buffer.extend_from_slice(v);
+        buffer.extend_from_slice(&[0xab; 4]);
+    }
+    let strided_len = buffer.len();
+    buffer.extend_from_slice(&packed[positions_len..]);
+    let json = square_json(None, buffer.len(), strided_len)
+        .replace(
+            &format!(r#""byteOffset": 0, "byteLength": {strided_len}}}"#),
+            &format!(r#""byteOffset": 0, "byteLength": {strided_len}, "byteStride": 16}}"#),
+        )
+        .replace(
+            r#""byteOffset": 12, "componentType""#,
+            r#""byteOffset": 16, "componentType""#,
+        );
+    assert!(json.contains("byteStride"));
+    check_square(&ok("strided.glb", &glb(&json, &buffer)));
+}
+
 #[test]
 fn gltf_sparse_accessors_replace_their_elements() {
     let l = ok("sparse.glb", &sparse_glb(2));

@@ -14,15 +14,18 @@ use ::gltf::scene::Transform;
 use ::gltf::{Accessor, Document, Gltf, Node};
 use base64::Engine;
 use glam::{DMat4, DQuat, DVec3};
+use rayon::prelude::*;
 
+use super::scan::first_bad;
 use super::weld::weld_exact;
 use super::{LoadError, error, mesh_error};
 use crate::mesh::Mesh;
 
 /// Returns the mesh and the number of vertices welded.
 pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadError> {
-    let gltf = read_document(bytes).map_err(|e| error(path, None, format!("invalid glTF: {e}")))?;
-    let buffers = load_buffers(&gltf, path)?;
+    let mut gltf =
+        read_document(bytes).map_err(|e| error(path, None, format!("invalid glTF: {e}")))?;
+    let buffers = load_buffers(&mut gltf, path)?;
     let doc = &gltf.document;
 
     let mut positions = Vec::new();
@@ -58,17 +61,26 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
                     Some(a) => read_indices(&a, &buffers).map_err(fail)?,
                     None => (0..local.len() as u32).collect(),
                 };
-                if let Some(&bad) = indices.iter().find(|&&i| i as usize >= local.len()) {
+                if let Some(k) = first_bad(&indices, |&i| i as usize >= local.len()) {
                     return Err(fail(format!(
-                        "index {bad} is out of range: the primitive has {} vertices",
+                        "index {} is out of range: the primitive has {} vertices",
+                        indices[k],
                         local.len()
                     )));
                 }
                 let base = u32::try_from(positions.len())
                     .map_err(|_| fail("more than 4294967295 vertices".into()))?;
-                positions.extend(local.iter().map(|&p| world.transform_point3(p)));
-                for t in triangulate(mode, &indices) {
-                    triangles.extend(t.map(|i| base + i));
+                positions.par_extend(local.par_iter().map(|&p| world.transform_point3(p)));
+                if mode == Mode::Triangles {
+                    triangles.par_extend(
+                        indices[..indices.len() / 3 * 3]
+                            .par_iter()
+                            .map(|&i| base + i),
+                    );
+                } else {
+                    for t in triangulate(mode, &indices) {
+                        triangles.extend(t.map(|i| base + i));
+                    }
                 }
             }
         }
@@ -85,7 +97,10 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
         return Err(error(path, None, "more than 4294967295 face corners"));
     }
     let (welded, merged) = weld_exact(&positions, &mut triangles);
-    let offsets: Vec<u32> = (0..=triangles.len() as u32 / 3).map(|f| 3 * f).collect();
+    let offsets: Vec<u32> = (0..=triangles.len() as u32 / 3)
+        .into_par_iter()
+        .map(|f| 3 * f)
+        .collect();
     let mesh = Mesh::from_flat(welded, offsets, triangles)
         .map_err(|e| mesh_error(path, e, |_| None, |_| None))?;
     Ok((mesh, merged))
@@ -183,16 +198,17 @@ fn triangulate(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
 }
 
 /// Every buffer's bytes: the GLB binary chunk, a `data:` URI, or a file next to the `.gltf`.
-fn load_buffers(gltf: &Gltf, path: &Path) -> Result<Vec<Vec<u8>>, LoadError> {
+/// The GLB chunk is moved out of `gltf`, not copied: a second buffer naming it is an error.
+fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Vec<Vec<u8>>, LoadError> {
     let mut out = Vec::new();
-    for buffer in gltf.buffers() {
+    let mut blob = gltf.blob.take();
+    for buffer in gltf.document.buffers() {
         let fail =
             |reason: String| error(path, None, format!("buffer {}: {reason}", buffer.index()));
         let data = match buffer.source() {
-            Source::Bin => gltf
-                .blob
-                .clone()
-                .ok_or_else(|| fail("refers to the GLB binary chunk, which is missing".into()))?,
+            Source::Bin => blob.take().ok_or_else(|| {
+                fail("refers to the GLB binary chunk, which is missing or taken".into())
+            })?,
             Source::Uri(uri) if uri.starts_with("data:") => {
                 let Some((_, payload)) = uri.split_once(";base64,") else {
                     return Err(fail("only base64 data URIs are supported".into()));
@@ -254,7 +270,7 @@ fn elements(accessor: &Accessor, buffers: &[Vec<u8>], size: usize) -> Result<Vec
     let total = count
         .checked_mul(size)
         .ok_or("accessor is too large to address")?;
-    let mut out = match accessor.view() {
+    let out = match accessor.view() {
         Some(view) => {
             let data = view_bytes(&view, buffers)?;
             let stride = view.stride().unwrap_or(size);
@@ -262,6 +278,16 @@ fn elements(accessor: &Accessor, buffers: &[Vec<u8>], size: usize) -> Result<Vec
                 return Err(format!(
                     "byte stride {stride} is smaller than an element ({size} bytes)"
                 ));
+            }
+            if stride == size {
+                // Packed: one checked copy.
+                return accessor
+                    .offset()
+                    .checked_add(total)
+                    .and_then(|end| data.get(accessor.offset()..end))
+                    .map(<[u8]>::to_vec)
+                    .ok_or_else(|| "accessor lies outside its buffer view".to_string())
+                    .and_then(|out| apply_sparse(accessor, buffers, size, out));
             }
             let mut out = Vec::with_capacity(total);
             for i in 0..count {
@@ -277,6 +303,17 @@ fn elements(accessor: &Accessor, buffers: &[Vec<u8>], size: usize) -> Result<Vec
         None if accessor.sparse().is_some() => vec![0; total],
         None => return Err("accessor has neither a buffer view nor sparse values".into()),
     };
+    apply_sparse(accessor, buffers, size, out)
+}
+
+/// `out` (the accessor's elements) with the sparse accessor's substitutions applied, if any.
+fn apply_sparse(
+    accessor: &Accessor,
+    buffers: &[Vec<u8>],
+    size: usize,
+    mut out: Vec<u8>,
+) -> Result<Vec<u8>, String> {
+    let count = accessor.count();
     if let Some(sparse) = accessor.sparse() {
         let n = sparse.count();
         let idx = sparse.indices();
@@ -331,7 +368,7 @@ fn read_positions(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<DVec3>
         return Err("POSITION must be float VEC3 (quantized positions are not supported)".into());
     }
     let positions: Vec<DVec3> = elements(accessor, buffers, 12)?
-        .chunks_exact(12)
+        .par_chunks_exact(12)
         .map(|e| {
             let f = |k: usize| {
                 e.get(k..k + 4)
@@ -341,7 +378,7 @@ fn read_positions(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<DVec3>
             DVec3::new(f(0).into(), f(4).into(), f(8).into())
         })
         .collect();
-    if !positions.iter().all(|p| p.is_finite()) {
+    if first_bad(&positions, |p| !p.is_finite()).is_some() {
         return Err("a position is not a finite number".into());
     }
     Ok(positions)
@@ -358,7 +395,7 @@ fn read_indices(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<u32>, St
         _ => return Err("indices must be unsigned byte, short or int".into()),
     };
     Ok(elements(accessor, buffers, size)?
-        .chunks_exact(size)
+        .par_chunks_exact(size)
         .map(|e| match *e {
             [a] => u32::from(a),
             [a, b] => u32::from(u16::from_le_bytes([a, b])),

@@ -12,7 +12,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::lines::{self, Layout};
-use super::scan::{Binary, Tokens, parse_f64, parse_i64, show};
+use super::scan::{Binary, Tokens, first_bad, parse_f64, parse_i64, show};
 use super::{LoadError, Location, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
 
@@ -474,7 +474,7 @@ fn fixed_vertices(
         .with_min_len(1 << 14)
         .map(|k| DVec3::new(field(k, 0), field(k, 1), field(k, 2)))
         .collect();
-    if let Some(bad) = positions.par_iter().position_first(|p| !p.is_finite()) {
+    if let Some(bad) = first_bad(&positions, |p| !p.is_finite()) {
         return Err((
             Some(Location::Byte((base + bad * stride) as u64)),
             "vertex has a coordinate that is not a finite number".into(),
@@ -541,7 +541,7 @@ fn fixed_faces(
             if valid(v) { v as u32 } else { u32::MAX }
         })
         .collect();
-    if corners.par_iter().any(|&c| c == u32::MAX)
+    if first_bad(&corners, |&c| c == u32::MAX).is_some()
         && let Some(bad) = (0..total).find(|&c| !valid(decode(bytes, at(c), item, big)))
     {
         return Err((

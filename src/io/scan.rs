@@ -144,6 +144,17 @@ pub(crate) fn parse_i64(token: &[u8]) -> Option<i64> {
     }
 }
 
+/// The index of the first item for which `bad` holds, looked for in parallel blocks: rayon's
+/// own searches check a shared flag per item, which costs more than these checks.
+pub(crate) fn first_bad<T: Sync>(items: &[T], bad: impl Fn(&T) -> bool + Sync) -> Option<usize> {
+    const BLOCK: usize = 1 << 14;
+    let block = items
+        .par_chunks(BLOCK)
+        .position_first(|c| c.iter().any(&bad))?;
+    let start = block * BLOCK;
+    items[start..].iter().position(&bad).map(|i| start + i)
+}
+
 /// Where each of consecutive runs of lengths `lens` starts (the caller has checked that the
 /// total fits in u32).
 pub(crate) fn starts(lens: impl Iterator<Item = usize>) -> Vec<u32> {

@@ -7,7 +7,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{Tokens, parse_f64, show};
+use super::scan::{Tokens, first_bad, parse_f64, show};
 use super::weld::weld_exact;
 use super::{LoadError, Location, error, mesh_error};
 use crate::mesh::Mesh;
@@ -94,10 +94,7 @@ fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError
             DVec3::new(f32_at(o), f32_at(o + 4), f32_at(o + 8))
         })
         .collect();
-    if let Some(bad) = positions
-        .par_chunks(3)
-        .position_first(|c| !c.iter().all(|p| p.is_finite()))
-    {
+    if let Some(bad) = first_bad(&positions, |p| !p.is_finite()).map(|c| c / 3) {
         return Err(error(
             path,
             Some(Location::Byte(84 + 50 * bad as u64)),
