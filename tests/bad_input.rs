@@ -286,7 +286,8 @@ impl XorShift {
 fn fuzz_never_panics() {
     let (buffer, positions_len) = square_buffer();
     let square = glb(&square_json(None, buffer.len(), positions_len), &buffer);
-    let valid: [(Format, Vec<u8>); 7] = [
+    let (grid, grid_faces) = grid_triangles(2);
+    let valid: [(Format, Vec<u8>); 9] = [
         (Format::Glb, square),
         (Format::Glb, sparse_glb(2)),
         (
@@ -318,6 +319,17 @@ fn fuzz_never_panics() {
             Format::Glb,
             b"glTF\x02\0\0\0\x40\0\0\0\x20\0\0\0JSON{\"asset\":{\"version\":\"2.0\"}}  ".to_vec(),
         ),
+        // Records of one size around the read properties: the parallel binary reader.
+        (Format::Ply, binary_ply(&grid, &grid_faces, true).0),
+        // A record per line with properties around the read ones: the parallel text reader.
+        (
+            Format::Ply,
+            b"ply\nformat ascii 1.0\nelement vertex 3\nproperty uchar a\nproperty float x\n\
+              property float y\nproperty float z\nelement face 1\nproperty char b\n\
+              property list uchar int vertex_indices\nproperty float c\nend_header\n\
+              1 0 0 0\n2 1 0 0\n3 0 1 0\n-1 3 0 1 2 0.5\n"
+                .to_vec(),
+        ),
     ];
     let words: &[&[u8]] = &[
         b"v",
@@ -343,6 +355,11 @@ fn fuzz_never_panics() {
     ];
     let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
     let path = Path::new("fuzz");
+    for (format, good) in &valid[7..] {
+        if let Err(e) = load_bytes(good, *format, path) {
+            panic!("the seed for the parallel readers does not load: {e}");
+        }
+    }
     for (format, good) in &valid {
         for _ in 0..300 {
             let len = (rng.next() % 200) as usize;
