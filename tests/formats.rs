@@ -385,9 +385,15 @@ fn weld_exact_merges_signed_zero_and_keeps_order() {
     assert_eq!(idx, vec![0, 1, 0, 1, 2, u32::MAX]);
 }
 
-// Over a hundred partitions on any number of threads: the same answer as one map in file order.
+// Over a hundred partitions on any number of threads: the same answer as one map in file order,
+// for coordinates that are f32 values (compact keys) and for others.
 #[test]
 fn weld_exact_matches_a_sequential_weld_at_scale() {
+    weld_at_scale(0.25);
+    weld_at_scale(0.1);
+}
+
+fn weld_at_scale(step: f64) {
     // 300k corners over 40k distinct points, in a scrambled order, some written as -0.0.
     let mut s: u64 = 0x2545f4914f6cdd1d;
     let mut next = || {
@@ -403,7 +409,7 @@ fn weld_exact_matches_a_sequential_weld_at_scale() {
                 if v == 0 && next() % 2 == 0 {
                     -0.0
                 } else {
-                    v as f64 * 0.25
+                    v as f64 * step
                 }
             };
             DVec3::new(c(k % 37), c(k / 37 % 41), c(k / (37 * 41)))

@@ -2,7 +2,7 @@
 //! vertices that coincide must be merged before the mesh has any connectivity.
 
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::{BuildHasherDefault, Hash, Hasher};
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use glam::DVec3;
@@ -22,6 +22,44 @@ const PARTITION: usize = 4096;
 /// always share one), each partition finds the first occurrence of each of its positions with a
 /// map of its own, and the survivors are numbered in file order by a prefix count.
 pub fn weld_exact(positions: &[DVec3], indices: &mut [u32]) -> (Vec<DVec3>, usize) {
+    // STL and glTF store f32: their positions' bits fit keys half the size, which halves the
+    // memory the partitions move.
+    let single = positions
+        .par_iter()
+        .with_min_len(1 << 14)
+        .all(|p| p.as_vec3().as_dvec3() == *p);
+    let first = if single {
+        first_occurrences(positions, |p| {
+            (p + DVec3::ZERO).as_vec3().to_array().map(f32::to_bits)
+        })
+    } else {
+        first_occurrences(positions, |p| {
+            (p + DVec3::ZERO).to_array().map(f64::to_bits)
+        })
+    };
+    let n = positions.len();
+    let new_id = number_survivors(&first);
+    let unique: Vec<DVec3> = (0..n)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .filter(|&i| first[i] == i as u32)
+        .map(|i| positions[i] + DVec3::ZERO)
+        .collect();
+    indices.par_iter_mut().with_min_len(1 << 14).for_each(|i| {
+        *i = first
+            .get(*i as usize)
+            .map_or(u32::MAX, |&f| new_id[f as usize]);
+    });
+    let merged = n - unique.len();
+    (unique, merged)
+}
+
+/// For each position, the index of the first one with the same `key` (adding 0.0 in the key
+/// turns -0.0 into 0.0 and leaves every other value as it is).
+fn first_occurrences<K>(positions: &[DVec3], key: impl Fn(DVec3) -> K + Sync) -> Vec<u32>
+where
+    K: Copy + Eq + Hash + Send + Sync,
+{
     let n = positions.len();
     let parts = n.div_ceil(PARTITION).next_power_of_two();
     let part: Vec<u32> = positions
@@ -40,37 +78,21 @@ pub fn weld_exact(positions: &[DVec3], indices: &mut [u32]) -> (Vec<DVec3>, usiz
         .collect();
     // The keys in partition order, gathered in one pass: the maps then read them in sequence,
     // and the scattered reads overlap here rather than stall each insertion.
-    let grouped: Vec<[u64; 3]> = order
+    let grouped: Vec<K> = order
         .par_iter()
         .with_min_len(1 << 14)
         .map(|&i| key(positions[i as usize]))
         .collect();
     start.par_windows(2).for_each(|w| {
         let range = w[0] as usize..w[1] as usize;
-        let mut seen: HashMap<[u64; 3], u32, BuildHasherDefault<KeyHasher>> =
+        let mut seen: HashMap<K, u32, BuildHasherDefault<KeyHasher>> =
             HashMap::with_capacity_and_hasher(range.len(), Default::default());
         for (&i, &k) in order[range.clone()].iter().zip(&grouped[range]) {
             let f = *seen.entry(k).or_insert(i);
             first[i as usize].store(f, Ordering::Relaxed);
         }
     });
-    drop(grouped);
-    drop(order);
-    let first: Vec<u32> = first.into_iter().map(AtomicU32::into_inner).collect();
-    let new_id = number_survivors(&first);
-    let unique: Vec<DVec3> = (0..n)
-        .into_par_iter()
-        .with_min_len(1 << 14)
-        .filter(|&i| first[i] == i as u32)
-        .map(|i| positions[i] + DVec3::ZERO)
-        .collect();
-    indices.par_iter_mut().with_min_len(1 << 14).for_each(|i| {
-        *i = first
-            .get(*i as usize)
-            .map_or(u32::MAX, |&f| new_id[f as usize]);
-    });
-    let merged = n - unique.len();
-    (unique, merged)
+    first.into_iter().map(AtomicU32::into_inner).collect()
 }
 
 /// For each position that is its own first occurrence, its index among those (in order); the
@@ -115,19 +137,10 @@ fn number_survivors(first: &[u32]) -> Vec<u32> {
     ids
 }
 
-/// The bits that decide equality: adding 0.0 turns -0.0 into 0.0 and leaves every other value
-/// as it is.
 #[inline]
-fn key(p: DVec3) -> [u64; 3] {
-    (p + DVec3::ZERO).to_array().map(f64::to_bits)
-}
-
-#[inline]
-fn hash(key: [u64; 3]) -> u64 {
+fn hash<K: Hash>(key: K) -> u64 {
     let mut h = KeyHasher::default();
-    for x in key {
-        h.write_u64(x);
-    }
+    key.hash(&mut h);
     h.finish()
 }
 
@@ -156,6 +169,10 @@ impl Hasher for KeyHasher {
             word[..chunk.len()].copy_from_slice(chunk);
             self.write_u64(u64::from_le_bytes(word));
         }
+    }
+
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(u64::from(x));
     }
 
     fn write_u64(&mut self, x: u64) {
