@@ -77,6 +77,12 @@ pub(crate) fn parse(
         .collect::<Option<_>>()?;
     let n_corners: usize = parts.iter().map(|p| p.corners.len()).sum();
     u32::try_from(n_corners).ok()?;
+    // The counting pass and the parsing pass see the same lines; checked all the same, since
+    // the joins below need the totals exact.
+    let total = |len: fn(&Part) -> usize| parts.iter().map(len).sum::<usize>();
+    if total(|p| p.positions.len()) != n_vertices || total(|p| p.ends.len()) != n_faces {
+        return None;
+    }
     let mut positions: Vec<DVec3> = (0..n_vertices)
         .into_par_iter()
         .map(|_| DVec3::ZERO)

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::scan::starts;
 use crate::mesh::topology::bucket_by;
 
 /// Positions per hash partition: each partition's map stays within a core's cache.
@@ -112,15 +113,7 @@ fn number_survivors(first: &[u32]) -> Vec<u32> {
         })
         .collect();
     let mut ids = vec![0u32; first.len()];
-    let mut next = 0u32;
-    let starts: Vec<u32> = counts
-        .iter()
-        .map(|&c| {
-            let s = next;
-            next += c;
-            s
-        })
-        .collect();
+    let starts = starts(counts.iter().map(|&c| c as usize));
     ids.par_chunks_mut(BLOCK)
         .zip(first.par_chunks(BLOCK))
         .zip(starts)
