@@ -155,6 +155,23 @@ fn view_menu_sets_the_up_axis() {
 }
 
 #[test]
+fn histograms_switch_to_the_log_axis() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    assert!(!h.state().prefs.log_x);
+    // The three linear histograms each say what they clipped; the log axis spans every value.
+    let clipped = |h: &Harness<'static, MeshsegApp>| {
+        h.query_all_by_label_contains("clipped into the end bins")
+            .count()
+    };
+    assert_eq!(clipped(&h), 3);
+    h.get_by_label("log x").click();
+    h.run();
+    assert!(h.state().prefs.log_x);
+    assert_eq!(clipped(&h), 0);
+}
+
+#[test]
 fn threshold_changes_the_counts_to_the_cores() {
     let mut h = harness(None);
     loaded(&mut h);

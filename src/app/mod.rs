@@ -42,6 +42,8 @@ pub struct Prefs {
     pub wireframe: bool,
     pub edge_signs: bool,
     pub log_counts: bool,
+    /// Histograms on the symmetric log axis.
+    pub log_x: bool,
     /// The world axis shown up: "y" or "z".
     pub up: String,
     pub ambient: f32,
@@ -63,6 +65,7 @@ impl Default for Prefs {
             wireframe: false,
             edge_signs: false,
             log_counts: false,
+            log_x: false,
             up: UpAxis::Y.name().into(),
             ambient: l.ambient,
             diffuse: l.diffuse,
@@ -783,21 +786,25 @@ impl MeshsegApp {
             egui::CollapsingHeader::new("Histograms")
                 .default_open(true)
                 .show(ui, |ui| {
-                    ui.checkbox(&mut self.prefs.log_counts, "log counts");
+                    ui.horizontal(|ui| {
+                        ui.checkbox(&mut self.prefs.log_counts, "log counts");
+                        ui.checkbox(&mut self.prefs.log_x, "log x")
+                            .on_hover_text("Symmetric log axis: linear near 0, log in the tails");
+                    });
                     // Taken out while drawn, since dragging a line changes the app; τ and the
                     // colour range leave the histograms as they are.
                     let Some(h) = self.histograms.take() else {
                         return;
                     };
-                    let log = self.prefs.log_counts;
+                    let (log, log_x) = (self.prefs.log_counts, self.prefs.log_x);
                     let tau_colour = egui::Color32::from_rgb(250, 200, 60);
-                    if let Some(t) = h.edges.ui(ui, log, Some((self.tau, tau_colour))) {
+                    if let Some(t) = h.edges.ui(ui, log, log_x, Some((self.tau, tau_colour))) {
                         self.set_tau(t);
                     }
-                    h.vertices.ui(ui, log, None);
+                    h.vertices.ui(ui, log, log_x, None);
                     let range = self.current_range();
                     let range_colour = egui::Color32::from_rgb(120, 200, 255);
-                    if let Some(r) = h.faces.ui(ui, log, Some((range, range_colour))) {
+                    if let Some(r) = h.faces.ui(ui, log, log_x, Some((range, range_colour))) {
                         self.set_range(Some(r));
                     }
                     ui.horizontal(|ui| {

@@ -1,8 +1,9 @@
-//! Histograms of edge cross curvature, vertex mean curvature and face curvature. Bins span the
-//! 0.5th to 99.5th percentile; values beyond are counted into the end bins and said to be
-//! clipped. Exact zeros (coplanar faces: flat CAD surfaces, planes) are counted, not drawn: one
-//! bar of them would flatten every other. The ±τ lines on the edge histogram and the ±range lines on the face histogram can be
-//! dragged.
+//! Histograms of edge cross curvature, vertex mean curvature and face curvature. On a linear
+//! axis the bins span the 0.5th to 99.5th percentile, and values beyond are counted into the
+//! end bins and said to be clipped; on the symmetric log axis they span every value. Exact zeros
+//! (coplanar faces: flat CAD surfaces, planes) are counted, not drawn: one bar of them would
+//! flatten every other. The ±τ lines on the edge histogram and the ±range lines on the face
+//! histogram can be dragged.
 
 use eframe::egui;
 use egui_plot::{Bar, BarChart, Plot, VLine};
@@ -12,107 +13,173 @@ use crate::pipeline::Document;
 
 const BINS: usize = 64;
 
-/// One histogram, computed once per analysis.
-pub struct Histogram {
-    pub title: &'static str,
+/// The symmetric log axis `t = sign(x)·ln(1 + |x|/s)`: linear near zero, logarithmic beyond
+/// `s`, the median |value|. Curvature on CAD meshes and scans is heavy-tailed (creases, noise
+/// spikes), which leaves a linear axis one bar wide.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SymLog {
+    scale: f64,
+}
+
+impl SymLog {
+    fn axis(self, x: f64) -> f64 {
+        x.signum() * (x.abs() / self.scale).ln_1p()
+    }
+
+    fn value(self, t: f64) -> f64 {
+        t.signum() * t.abs().exp_m1() * self.scale
+    }
+}
+
+/// Counts over `BINS` equal bins from `lo`, values outside counted into the end bins.
+#[derive(Clone, Debug)]
+struct Bins {
     lo: f64,
     width: f64,
     counts: Vec<usize>,
-    pub clipped: usize,
+    clipped: usize,
+}
+
+impl Bins {
+    fn empty() -> Bins {
+        Bins {
+            lo: 0.0,
+            width: 1.0,
+            counts: vec![0; BINS],
+            clipped: 0,
+        }
+    }
+
+    /// Bins over `[lo, hi]` (widened to a unit where the values are all equal).
+    fn over(values: impl Iterator<Item = f64>, lo: f64, hi: f64) -> Bins {
+        let (lo, hi) = if hi > lo {
+            (lo, hi)
+        } else {
+            (lo - 0.5, hi + 0.5)
+        };
+        let width = (hi - lo) / BINS as f64;
+        let mut counts = vec![0; BINS];
+        let mut clipped = 0;
+        for x in values {
+            let b = ((x - lo) / width).floor();
+            if b < 0.0 || b >= BINS as f64 {
+                // The maximum itself falls on the last bin's upper edge.
+                clipped += usize::from(x != hi);
+            }
+            counts[(b.max(0.0) as usize).min(BINS - 1)] += 1;
+        }
+        Bins {
+            lo,
+            width,
+            counts,
+            clipped,
+        }
+    }
+}
+
+/// One histogram, computed once per analysis, on both axes.
+pub struct Histogram {
+    pub title: &'static str,
     pub defined: usize,
     /// Defined values exactly 0, left out of the bins.
     pub zeros: usize,
+    linear: Bins,
+    symlog: Bins,
+    axis: SymLog,
 }
 
 impl Histogram {
     pub fn new(title: &'static str, values: &Scalars) -> Histogram {
         let defined = values.defined().count();
         let mut v: Vec<f64> = values.defined().filter(|&x| x != 0.0).collect();
-        let empty = Histogram {
-            title,
-            lo: 0.0,
-            width: 1.0,
-            counts: vec![0; BINS],
-            clipped: 0,
-            defined,
-            zeros: defined - v.len(),
-        };
+        let zeros = defined - v.len();
         if v.is_empty() {
-            return empty;
+            return Histogram {
+                title,
+                defined,
+                zeros,
+                linear: Bins::empty(),
+                symlog: Bins::empty(),
+                axis: SymLog { scale: 1.0 },
+            };
         }
-        // Two selections rather than a sort: linear in the values, a million of them or more.
+        // Selections rather than a sort: linear in the values, a million of them or more.
         let mut at = |q: f64| {
             let k = ((v.len() - 1) as f64 * q).round() as usize;
             *v.select_nth_unstable_by(k, f64::total_cmp).1
         };
         let (mut lo, mut hi) = (at(0.005), at(0.995));
+        let (min, max) = (at(0.0), at(1.0));
         if hi <= lo {
-            (lo, hi) = v
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                });
+            (lo, hi) = (min, max);
         }
-        if hi <= lo {
-            (lo, hi) = (lo - 0.5, hi + 0.5);
-        }
-        let width = (hi - lo) / BINS as f64;
-        let mut counts = vec![0; BINS];
-        let mut clipped = 0;
-        for x in &v {
-            let b = ((x - lo) / width).floor();
-            if b < 0.0 || b >= BINS as f64 {
-                clipped += 1;
-            }
-            counts[(b.max(0.0) as usize).min(BINS - 1)] += 1;
-        }
+        let linear = Bins::over(v.iter().copied(), lo, hi);
+        let mut magnitudes: Vec<f64> = v.iter().map(|x| x.abs()).collect();
+        let middle = magnitudes.len() / 2;
+        let scale = *magnitudes.select_nth_unstable_by(middle, f64::total_cmp).1;
+        let axis = SymLog { scale };
+        let symlog = Bins::over(
+            v.iter().map(|&x| axis.axis(x)),
+            axis.axis(min),
+            axis.axis(max),
+        );
         Histogram {
-            lo,
-            width,
-            counts,
-            clipped,
-            ..empty
+            title,
+            defined,
+            zeros,
+            linear,
+            symlog,
+            axis,
         }
     }
 
     /// Total of the bins (every defined value but the zeros, the clipped ones included).
     pub fn total(&self) -> usize {
-        self.counts.iter().sum()
+        self.linear.counts.iter().sum()
     }
 
-    /// Draws the histogram with vertical lines at `±marker` (if any). Returns the new marker if
-    /// the user dragged one of the lines (or clicked in the plot to place it).
+    /// Draws the histogram with vertical lines at `±marker` (if any), counts on a log scale
+    /// with `log_counts`, values on the symmetric log axis with `log_x`. Returns the new marker
+    /// if the user dragged one of the lines (or clicked in the plot to place it).
     pub fn ui(
         &self,
         ui: &mut egui::Ui,
-        log: bool,
+        log_counts: bool,
+        log_x: bool,
         marker: Option<(f64, egui::Color32)>,
     ) -> Option<f64> {
+        let (bins, axis) = if log_x {
+            (&self.symlog, Some(self.axis))
+        } else {
+            (&self.linear, None)
+        };
+        let to_axis = move |x: f64| axis.map_or(x, |a| a.axis(x));
+        let from_axis = move |t: f64| axis.map_or(t, |a| a.value(t));
         let mut label = format!("{} ({} values", self.title, self.defined);
         if self.zeros > 0 {
             label += &format!(", {} exactly 0 not drawn", self.zeros);
         }
-        if self.clipped > 0 {
+        if bins.clipped > 0 {
             label += &format!(
                 ", {} beyond the 0.5–99.5% range clipped into the end bins",
-                self.clipped
+                bins.clipped
             );
         }
         ui.label(label + ")");
-        let bars: Vec<Bar> = self
+        let bars: Vec<Bar> = bins
             .counts
             .iter()
             .enumerate()
             .map(|(i, &n)| {
-                let h = if log {
+                let h = if log_counts {
                     (n as f64 + 1.0).log10()
                 } else {
                     n as f64
                 };
-                Bar::new(self.lo + (i as f64 + 0.5) * self.width, h).width(self.width)
+                Bar::new(bins.lo + (i as f64 + 0.5) * bins.width, h).width(bins.width)
             })
             .collect();
-        let response = Plot::new(self.title)
+        let mut plot = Plot::new(self.title)
             .height(110.0)
             .allow_drag(false)
             .allow_zoom(false)
@@ -121,25 +188,37 @@ impl Histogram {
             .allow_double_click_reset(false)
             .include_y(0.0)
             .y_axis_formatter(move |m, _| {
-                if log {
+                if log_counts {
                     format!("{:.0}", 10f64.powf(m.value) - 1.0)
                 } else {
                     format!("{:.0}", m.value)
                 }
-            })
-            .show(ui, |p| {
-                p.bar_chart(BarChart::new(self.title, bars));
-                if let Some((m, colour)) = marker {
-                    p.vline(VLine::new("+", m).color(colour));
-                    p.vline(VLine::new("−", -m).color(colour));
-                }
-                p.pointer_coordinate()
             });
+        if log_x {
+            plot = plot.x_axis_formatter(move |m, _| short(from_axis(m.value)));
+        }
+        let response = plot.show(ui, |p| {
+            p.bar_chart(BarChart::new(self.title, bars));
+            if let Some((m, colour)) = marker {
+                p.vline(VLine::new("+", to_axis(m)).color(colour));
+                p.vline(VLine::new("−", to_axis(-m)).color(colour));
+            }
+            p.pointer_coordinate()
+        });
         let r = &response.response;
         if marker.is_some() && (r.dragged() || r.clicked()) {
-            return response.inner.map(|pt| pt.x.abs());
+            return response.inner.map(|pt| from_axis(pt.x).abs());
         }
         None
+    }
+}
+
+/// A tick label of a few significant digits.
+fn short(x: f64) -> String {
+    if x == 0.0 || (1e-2..1e4).contains(&x.abs()) {
+        format!("{}", (x * 100.0).round() / 100.0)
+    } else {
+        format!("{x:.0e}")
     }
 }
 
@@ -163,7 +242,7 @@ impl Histograms {
 
 #[cfg(test)]
 mod tests {
-    use super::{BINS, Histogram};
+    use super::{BINS, Histogram, SymLog};
     use crate::analysis::Scalars;
 
     #[test]
@@ -173,19 +252,45 @@ mod tests {
         v.push(f64::NAN);
         v.push(0.0);
         let h = Histogram::new("t", &Scalars::new(v));
-        assert_eq!((h.lo, h.width), (6.0, 990.0 / BINS as f64));
+        assert_eq!((h.linear.lo, h.linear.width), (6.0, 990.0 / BINS as f64));
         assert_eq!(h.defined, 1002);
         assert_eq!(h.zeros, 1, "the value 0 is counted, not binned");
         assert_eq!(h.total(), 1001);
-        // 1..6 below the first bin, 996..=1001 past the last.
-        assert_eq!(h.clipped, 11);
+        // 1..6 below the first bin, 997..=1001 past the last (996 is its upper edge).
+        assert_eq!(h.linear.clipped, 10);
         let constant = Histogram::new("c", &Scalars::new(vec![2.0; 10]));
-        assert_eq!((constant.lo, constant.width), (1.5, 1.0 / BINS as f64));
+        assert_eq!(
+            (constant.linear.lo, constant.linear.width),
+            (1.5, 1.0 / BINS as f64)
+        );
         // A flat-dominated mesh: the zeros neither fill a bin nor pull the range to 0.
         let mut flat = vec![0.0; 900];
         flat.extend((1..=100).map(|i| i as f64));
         let h = Histogram::new("f", &Scalars::new(flat));
         assert_eq!((h.defined, h.zeros, h.total()), (1000, 900, 100));
-        assert_eq!(h.lo, 1.0);
+        assert_eq!(h.linear.lo, 1.0);
+    }
+
+    #[test]
+    fn the_symmetric_log_axis_spreads_heavy_tails() {
+        // A bulk within ±1 and 3% of crease values up to ±3000, as on a CAD mesh: more than
+        // the 0.5% each side that the linear axis clips.
+        let sign = |i: usize| if i.is_multiple_of(2) { 1.0 } else { -1.0 };
+        let mut v: Vec<f64> = (1..=970).map(|i| i as f64 / 970.0 * sign(i)).collect();
+        v.extend((1..=30).map(|i| 100.0 * i as f64 * sign(i)));
+        let h = Histogram::new("heavy", &Scalars::new(v));
+        // Bars that hold at least 5% of the values: the bulk's.
+        let wide = |counts: &[usize]| counts.iter().filter(|&&n| n >= 50).count();
+        assert!(wide(&h.linear.counts) <= 2, "linear: {:?}", h.linear.counts);
+        assert!(wide(&h.symlog.counts) >= 6, "symlog: {:?}", h.symlog.counts);
+        assert_eq!(h.symlog.clipped, 0, "the log axis spans every value");
+        assert_eq!(h.symlog.counts.iter().sum::<usize>(), 1000);
+        // The median |value| is where the axis turns logarithmic: the 501st smallest of 1000,
+        // 501/970 of the bulk. The axis inverts exactly.
+        assert_eq!(h.axis.scale, 501.0 / 970.0);
+        let a = SymLog { scale: 0.5 };
+        for x in [-1e4, -3.0, -1e-3, 0.0, 2e-6, 0.5, 7.0, 1e5] {
+            assert!((a.value(a.axis(x)) - x).abs() <= 1e-12 * x.abs().max(1.0));
+        }
     }
 }
