@@ -198,7 +198,21 @@ impl Histogram {
             plot = plot.x_axis_formatter(move |m, _| short(from_axis(m.value)));
         }
         let response = plot.show(ui, |p| {
-            p.bar_chart(BarChart::new(self.title, bars));
+            // A bar's readout in values, not axis units: its range and its count.
+            let readout = move |bar: &Bar, _: &BarChart| {
+                let half = 0.5 * bar.bar_width;
+                let n = if log_counts {
+                    10f64.powf(bar.value) - 1.0
+                } else {
+                    bar.value
+                };
+                format!(
+                    "{} to {}: {n:.0}",
+                    short(from_axis(bar.argument - half)),
+                    short(from_axis(bar.argument + half))
+                )
+            };
+            p.bar_chart(BarChart::new(self.title, bars).element_formatter(Box::new(readout)));
             if let Some((m, colour)) = marker {
                 p.vline(VLine::new("+", to_axis(m)).color(colour));
                 p.vline(VLine::new("−", to_axis(-m)).color(colour));
