@@ -109,14 +109,21 @@ impl Histogram {
             *v.select_nth_unstable_by(k, f64::total_cmp).1
         };
         let (mut lo, mut hi) = (at(0.005), at(0.995));
-        let (min, max) = (at(0.0), at(1.0));
+        let (min, max) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
         if hi <= lo {
             (lo, hi) = (min, max);
         }
         let linear = Bins::over(v.iter().copied(), lo, hi);
-        let mut magnitudes: Vec<f64> = v.iter().map(|x| x.abs()).collect();
-        let middle = magnitudes.len() / 2;
-        let scale = *magnitudes.select_nth_unstable_by(middle, f64::total_cmp).1;
+        // The median |value|, selected in place: the bins do not depend on the order.
+        let middle = v.len() / 2;
+        let scale = v
+            .select_nth_unstable_by(middle, |a, b| a.abs().total_cmp(&b.abs()))
+            .1
+            .abs();
         let axis = SymLog { scale };
         let symlog = Bins::over(
             v.iter().map(|&x| axis.axis(x)),
