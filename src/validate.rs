@@ -111,17 +111,26 @@ pub fn score(shape: Shape, mesh: &Mesh, jittered: bool) -> Row {
     let (paper_f32_changed_pct, normal_variation_f32_changed_pct) =
         match Mesh::from_polygons(rounded, &faces) {
             Ok(m) => {
-                let r = analysis::run(&m, &topo, settings);
+                // Only what the classes depend on: face geometry, normals, edge curvature.
+                let faces = analysis::FaceGeometry::compute(&m);
+                let normals = analysis::VertexNormals::compute(&m, &topo, &faces, settings.normals);
+                let edges = analysis::EdgeCurvature::compute(&m, &topo, &faces, &normals);
                 (
-                    changed(&paper, &r.edges.paper),
-                    changed(&variant, &r.edges.normal),
+                    changed(&paper, &edges.paper),
+                    changed(&variant, &edges.normal),
                 )
             }
             Err(_) => (f64::NAN, f64::NAN),
         };
     let hk = a.hk.classify(0.0, 0.0);
     let normal_error_deg = NormalMethod::ALL.map(|m| {
-        let normals = analysis::VertexNormals::compute(mesh, &topo, &a.faces, m);
+        let computed;
+        let normals = if m == a.normals.method() {
+            &a.normals
+        } else {
+            computed = analysis::VertexNormals::compute(mesh, &topo, &a.faces, m);
+            &computed
+        };
         let sum: f64 = (0..mesh.vertex_count())
             .into_par_iter()
             .filter_map(|v| {

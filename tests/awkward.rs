@@ -183,3 +183,101 @@ fn progress_and_cancel() {
     let out = analysis::run_with(&mesh, &topo, Settings::default(), &control);
     assert_eq!(out.err(), Some(Cancelled));
 }
+
+/// Random tangles of a few vertices (coincident, collinear, coplanar, at extreme scales) joined
+/// by random polygons, repeated and reversed: every method of every stage returns unit normals
+/// or none, finite values or undefined ones, and classes and patches that cover the faces.
+#[test]
+fn random_tangles() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    let (mut fallbacks, mut undefined) = (0, 0);
+    for _ in 0..300 {
+        let n = 3 + (next() % 10) as usize;
+        let scale = [1.0, 1e-150, 1e150, 1e-8, 1e8][(next() % 5) as usize];
+        let layout = next() % 4;
+        let mut p: Vec<DVec3> = Vec::new();
+        for _ in 0..n {
+            let mut r = || (next() % 2001) as f64 / 1000.0 - 1.0;
+            let x = match layout {
+                0 => DVec3::new(r().round(), r().round(), r().round()),
+                1 => DVec3::new(r(), 0.0, 0.0),
+                2 => DVec3::new(r(), r(), 0.0),
+                _ => DVec3::new(r(), r(), r()),
+            } * scale;
+            let copy = !p.is_empty() && next() % 6 == 0;
+            p.push(if copy {
+                p[next() as usize % p.len()]
+            } else {
+                x
+            });
+        }
+        let mut faces: Vec<Vec<u32>> = (0..1 + next() % 12)
+            .map(|_| {
+                let k = [3, 3, 3, 4, 5, 6][(next() % 6) as usize].min(n);
+                let mut pool: Vec<u32> = (0..n as u32).collect();
+                (0..k)
+                    .map(|i| {
+                        let j = i + next() as usize % (n - i);
+                        pool.swap(i, j);
+                        pool[i]
+                    })
+                    .collect()
+            })
+            .collect();
+        if next() % 3 == 0 {
+            faces.push(faces[0].iter().rev().copied().collect());
+        }
+        let mesh = Mesh::from_polygons(p, &faces).expect("three distinct vertices a face");
+        let topo = Topology::build(&mesh);
+        for normals in analysis::NormalMethod::ALL {
+            for curvature in analysis::CurvatureMethod::ALL {
+                let a = analysis::run(&mesh, &topo, Settings { normals, curvature });
+                for v in 0..mesh.vertex_count() {
+                    if let Some(n) = a.normals.get(VertexId(v as u32)) {
+                        assert!((n.length() - 1.0).abs() < 1e-9, "{normals:?}: {n}");
+                    }
+                }
+                let s = &a.sectional;
+                for values in [
+                    &a.edges.paper,
+                    &a.edges.kappa_m,
+                    &a.edges.cos,
+                    &a.edges.normal,
+                    &a.face_curvature,
+                    &s.paper.mean,
+                    &s.paper.min,
+                    &s.paper.max,
+                    &s.classic.mean,
+                    &a.hk.vertex_gaussian,
+                    &a.hk.vertex_mean,
+                    &a.hk.face_gaussian,
+                    &a.hk.face_mean,
+                ] {
+                    assert!(values.defined().all(f64::is_finite), "{faces:?}");
+                    undefined += values.undefined_count();
+                }
+                fallbacks += a.normals.fallback_total();
+                for tau in [0.0, 0.1, 1e300] {
+                    let seg = a.segment(&topo, tau);
+                    assert_eq!(seg.counts.iter().sum::<usize>(), mesh.face_count());
+                    assert!((1..=mesh.face_count()).contains(&seg.patch_count));
+                    assert!(
+                        seg.patch_of_face
+                            .iter()
+                            .all(|&p| (p as usize) < seg.patch_count)
+                    );
+                }
+            }
+        }
+        let r = MeshReport::new(&mesh, &topo, 0, 0);
+        assert!(r.signed_volume.is_none_or(f64::is_finite));
+    }
+    // The tangles do reach the fall-backs and the undefined values.
+    assert!(fallbacks > 0 && undefined > 0, "{fallbacks} {undefined}");
+}

@@ -6,7 +6,7 @@
 //! histogram can be dragged.
 
 use eframe::egui;
-use egui_plot::{Bar, BarChart, Plot, VLine};
+use egui_plot::{Bar, BarChart, GridInput, GridMark, Plot, VLine};
 
 use crate::analysis::Scalars;
 use crate::pipeline::Document;
@@ -29,7 +29,61 @@ impl SymLog {
     fn value(self, t: f64) -> f64 {
         t.signum() * t.abs().exp_m1() * self.scale
     }
+
+    /// Grid marks on the axis at round values (0, then ±1, 5 and 2 times a power of ten, in
+    /// that order of preference): labelled ones at least [`LABEL_STEPS`] grid steps apart, the
+    /// rest unlabelled. egui_plot's own spacers place marks at round *axis* units, which are
+    /// no round values here, and too few of them get a label.
+    fn marks(self, input: GridInput) -> Vec<GridMark> {
+        let (lo, hi) = input.bounds;
+        let step = input.base_step_size;
+        if !(hi > lo && step > 0.0 && step.is_finite()) {
+            return Vec::new();
+        }
+        let label_gap = LABEL_STEPS * step;
+        let (vlo, vhi) = (self.value(lo), self.value(hi));
+        let top = vlo.abs().max(vhi.abs());
+        let mut candidates = vec![0.0];
+        if top > 0.0 {
+            let k_hi = top.log10().ceil() as i32;
+            let k_lo = (k_hi - 30).max((self.scale.max(f64::MIN_POSITIVE).log10() - 3.0) as i32);
+            // Largest first: the labels then reach the ends of the range.
+            for m in [1.0, 5.0, 2.0] {
+                for k in (k_lo..=k_hi).rev() {
+                    let x = m * 10f64.powi(k);
+                    candidates.extend([x, -x]);
+                }
+            }
+        }
+        let mut labelled: Vec<f64> = Vec::new();
+        let mut plain: Vec<f64> = Vec::new();
+        for x in candidates {
+            let t = self.axis(x);
+            if !(lo..=hi).contains(&t) {
+                continue;
+            }
+            if labelled.iter().all(|&u| (u - t).abs() >= label_gap) {
+                labelled.push(t);
+            } else if labelled
+                .iter()
+                .chain(&plain)
+                .all(|&u| (u - t).abs() >= 2.0 * step)
+            {
+                plain.push(t);
+            }
+        }
+        let mark = |step_size| move |value| GridMark { value, step_size };
+        labelled
+            .into_iter()
+            .map(mark(label_gap))
+            .chain(plain.into_iter().map(mark(2.0 * step)))
+            .collect()
+    }
 }
+
+/// Labelled log-axis marks are this many of egui_plot's smallest grid steps (8 points) apart,
+/// enough for it to draw their labels (it wants 60 points or more).
+const LABEL_STEPS: f64 = 10.0;
 
 /// Counts over `BINS` equal bins from `lo`, values outside counted into the end bins.
 #[derive(Clone, Debug)]
@@ -201,8 +255,10 @@ impl Histogram {
                     format!("{:.0}", m.value)
                 }
             });
-        if log_x {
-            plot = plot.x_axis_formatter(move |m, _| short(from_axis(m.value)));
+        if let Some(axis) = axis {
+            plot = plot
+                .x_grid_spacer(move |input| axis.marks(input))
+                .x_axis_formatter(move |m, _| short(axis.value(m.value)));
         }
         let response = plot.show(ui, |p| {
             // A bar's readout in values, not axis units: its range and its count.
@@ -263,7 +319,9 @@ impl Histograms {
 
 #[cfg(test)]
 mod tests {
-    use super::{BINS, Histogram, SymLog};
+    use egui_plot::GridInput;
+
+    use super::{BINS, Histogram, LABEL_STEPS, SymLog};
     use crate::analysis::Scalars;
 
     #[test]
@@ -313,5 +371,46 @@ mod tests {
         for x in [-1e4, -3.0, -1e-3, 0.0, 2e-6, 0.5, 7.0, 1e5] {
             assert!((a.value(a.axis(x)) - x).abs() <= 1e-12 * x.abs().max(1.0));
         }
+    }
+
+    #[test]
+    fn log_axis_labels_fall_on_round_values_and_do_not_crowd() {
+        let a = SymLog { scale: 0.5 };
+        let bounds = (a.axis(-3000.0), a.axis(3000.0));
+        // A plot 400 points wide, with egui_plot's 8-point smallest grid step.
+        let step = 8.0 * (bounds.1 - bounds.0) / 400.0;
+        let marks = a.marks(GridInput {
+            bounds,
+            base_step_size: step,
+        });
+        let labelled: Vec<f64> = marks
+            .iter()
+            .filter(|m| m.step_size >= LABEL_STEPS * step)
+            .map(|m| m.value)
+            .collect();
+        assert!(labelled.contains(&0.0));
+        assert!(labelled.len() >= 5, "{labelled:?}");
+        assert!(labelled.iter().any(|&t| t < 0.0) && labelled.iter().any(|&t| t > 0.0));
+        for (i, &t) in labelled.iter().enumerate() {
+            let x = a.value(t).abs();
+            if x > 0.0 {
+                let m = x / 10f64.powf(x.log10().floor());
+                let round = [1.0, 2.0, 5.0].iter().any(|r| (m - r).abs() < 1e-9);
+                assert!(round, "label at {x} is not 1, 2 or 5 times a power of ten");
+            }
+            for &u in &labelled[i + 1..] {
+                assert!((t - u).abs() >= LABEL_STEPS * step, "{t} and {u} crowd");
+            }
+        }
+        assert!(
+            marks
+                .iter()
+                .all(|m| (bounds.0..=bounds.1).contains(&m.value))
+        );
+        let none = a.marks(GridInput {
+            bounds: (1.0, 1.0),
+            base_step_size: step,
+        });
+        assert!(none.is_empty());
     }
 }
