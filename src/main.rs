@@ -68,15 +68,18 @@ fn write_file(
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     let doc = Document::open(&args.file, args.analysis.settings(), args.analysis.tau)
         .map_err(|e| Failure(e.to_string()))?;
-    // The tables go to their files side by side: writing hundreds of MB is the kernel's work
+    // The tables and the PLY go to their files side by side: writing hundreds of MB is the kernel's work
     // as much as the formatting is ours. The first failure, in the options' order, is reported.
     type Table = fn(&Document, &mut BufWriter<File>) -> std::io::Result<()>;
-    let csvs: [(&Option<PathBuf>, Table); 3] = [
+    let outputs: [(&Option<PathBuf>, Table); 4] = [
         (&args.faces_csv, |d, w| tables::write_faces_csv(d, w)),
         (&args.edges_csv, |d, w| tables::write_edges_csv(d, w)),
         (&args.vertices_csv, |d, w| tables::write_vertices_csv(d, w)),
+        (&args.segmented_ply, |d, w| {
+            io::write_segmented_ply(&d.loaded.mesh, &d.segmentation.classes, w)
+        }),
     ];
-    let results: Vec<Result<(), Failure>> = csvs
+    let results: Vec<Result<(), Failure>> = outputs
         .par_iter()
         .filter_map(|(path, table)| path.as_ref().map(|p| write_file(p, |w| table(&doc, w))))
         .collect();

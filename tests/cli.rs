@@ -3,6 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use meshseg::analysis::Class;
+
 fn meshseg(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_meshseg"))
         .args(args)
@@ -171,6 +173,58 @@ fn csv_tables() {
     assert_eq!(json["normals"], "angle");
     assert_eq!(json["curvature"], "normal");
     assert_eq!(json["tau"].as_f64(), Some(0.01));
+}
+
+/// `--segmented-ply` writes the classes the faces CSV has, face by face, as the class byte
+/// after each face's colour.
+#[test]
+fn segmented_ply_has_the_classes_of_the_faces_csv() {
+    let torus = generate("torus", 400, "torus-ply.obj");
+    let (f, ply) = (temp("ply-faces.csv"), temp("segmented.ply"));
+    let out = meshseg(&[
+        "analyze",
+        s(&torus),
+        "--faces-csv",
+        s(&f),
+        "--segmented-ply",
+        s(&ply),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(&f).expect("CSV written");
+    let expected: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).expect("class column"))
+        .collect();
+    let bytes = std::fs::read(&ply).expect("PLY written");
+    let end = b"end_header\n";
+    let body = bytes
+        .windows(end.len())
+        .position(|w| w == end)
+        .expect("a header")
+        + end.len();
+    let header = text(&bytes[..body]);
+    let count = |element: &str| -> usize {
+        header
+            .lines()
+            .find_map(|l| l.strip_prefix(&format!("element {element} ")))
+            .and_then(|n| n.parse().ok())
+            .expect("element count")
+    };
+    assert_eq!(count("face"), expected.len());
+    let mut at = body + count("vertex") * 24;
+    let mut got = Vec::new();
+    for _ in 0..count("face") {
+        let word: [u8; 4] = bytes[at..at + 4].try_into().expect("count");
+        at += 4 + 4 * u32::from_le_bytes(word) as usize;
+        let (colour, class) = (&bytes[at..at + 3], Class::ALL[bytes[at + 3] as usize]);
+        assert_eq!(colour, class.colour());
+        got.push(class.name());
+        at += 4;
+    }
+    assert_eq!(at, bytes.len());
+    assert_eq!(got, expected);
+    assert!(got.contains(&"convex") && got.contains(&"saddle_convex"));
 }
 
 #[test]
