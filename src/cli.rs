@@ -72,7 +72,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub edge_signs: bool,
     /// Half-range of the colour map (default: the 95th percentile of |value|).
-    #[arg(long, value_parser = parse_positive)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_positive)]
     pub range: Option<f64>,
     #[command(flatten)]
     pub analysis: AnalysisArgs,
@@ -89,7 +89,7 @@ pub struct AnalysisArgs {
     #[arg(long, default_value = "paper", value_parser = parse_curvature)]
     pub curvature: CurvatureMethod,
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
-    #[arg(long, default_value_t = 0.0, value_parser = parse_tau)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_tau)]
     pub tau: f64,
 }
 
@@ -138,10 +138,10 @@ pub struct GenerateArgs {
     #[arg(long, default_value_t = 2000)]
     pub faces: usize,
     /// Move vertices along the surface by up to this many grid cells, in [0, 0.49].
-    #[arg(long, default_value_t = 0.0, value_parser = parse_unit::<49>)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_unit::<49>)]
     pub jitter: f64,
     /// Move vertices off the surface along the normal: standard deviation in mean edge lengths.
-    #[arg(long, default_value_t = 0.0, value_parser = parse_nonnegative)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_nonnegative)]
     pub noise: f64,
     /// Seed of the jitter and noise.
     #[arg(long, default_value_t = 1)]

@@ -275,6 +275,21 @@ fn bad_usage_exits_2() {
             text(&out.stderr)
         );
     }
+    // A negative number reaches the option's own check, which says what the range is.
+    for (args, range) in [
+        (vec!["analyze", s(&sphere), "--tau", "-1"], "≥ 0"),
+        (
+            vec!["generate", "torus", "--out", "x.obj", "--noise", "-1"],
+            "≥ 0",
+        ),
+        (
+            vec!["generate", "torus", "--out", "x.obj", "--jitter", "-0.1"],
+            "[0, 0.49]",
+        ),
+    ] {
+        let err = text(&meshseg(&args).stderr);
+        assert!(err.contains(range), "{args:?}: {err}");
+    }
 }
 
 #[test]
