@@ -287,9 +287,10 @@ pub fn write_edges_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
         write!(w, "{},{},", v0.0, v1.0)?;
         field(w, kappa.get(e))?;
         w.write_all(b",")?;
-        field(w, a.edges.kappa_m.get(e))?;
+        let (kappa_m, cos) = a.edge_factors(&doc.loaded.mesh, topo, id);
+        field(w, kappa_m)?;
         w.write_all(b",")?;
-        field(w, a.edges.cos.get(e))?;
+        field(w, cos)?;
         let hs = topo.edge_halfedges(id);
         let face = |i: usize| topo.face(crate::mesh::HalfedgeId(hs[i])).0;
         match topo.edge_kind(id) {

@@ -8,7 +8,7 @@ use glam::DVec3;
 use meshseg::analysis::segmentation::Class;
 use meshseg::analysis::{self, Cancelled, Control, Fallback, Settings, Stage};
 use meshseg::mesh::report::MeshReport;
-use meshseg::mesh::{Mesh, Topology, VertexId};
+use meshseg::mesh::{EdgeId, Mesh, Topology, VertexId};
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
 fn run(mesh: &Mesh) -> (Topology, analysis::Analysis, MeshReport) {
@@ -140,6 +140,24 @@ fn extreme_coordinates() {
             assert!(s.defined().all(f64::is_finite));
         }
         assert!(r.signed_volume.is_none_or(f64::is_finite));
+        // The factors of κ_AB, computed on demand on the same unit-sized copy, multiply back.
+        for e in 0..topo.edge_count() {
+            let kappa = a.edges.paper.get(e).expect("a closed sphere");
+            let (kappa_m, cos) = a.edge_factors(&mesh, &topo, EdgeId(e as u32));
+            let (Some(kappa_m), Some(cos)) = (kappa_m, cos) else {
+                // Where the flat rule applies, κ_AB is 0 and its factors are undefined.
+                assert_eq!(kappa, 0.0, "scale {scale} offset {offset}");
+                continue;
+            };
+            let product = kappa_m * cos;
+            assert!(
+                (product - kappa).abs() <= 4.0 * f64::EPSILON * kappa.abs(),
+                "{scale}"
+            );
+            if scale == 1.0 {
+                assert_eq!(product, kappa, "no rescaling, no rounding");
+            }
+        }
         // Curvature of a sphere of radius `scale` is 1/scale, areas scale²: results come back
         // in the mesh's own units.
         let k: Vec<f64> = a.sectional.paper.mean.defined().collect();
@@ -246,8 +264,6 @@ fn random_tangles() {
                 let s = &a.sectional;
                 for values in [
                     &a.edges.paper,
-                    &a.edges.kappa_m,
-                    &a.edges.cos,
                     &a.edges.normal,
                     &a.face_curvature,
                     &s.paper.mean,
@@ -261,6 +277,10 @@ fn random_tangles() {
                 ] {
                     assert!(values.defined().all(f64::is_finite), "{faces:?}");
                     undefined += values.undefined_count();
+                }
+                for e in 0..topo.edge_count() {
+                    let (kappa_m, cos) = a.edge_factors(&mesh, &topo, EdgeId(e as u32));
+                    assert!(kappa_m.is_none_or(f64::is_finite) && cos.is_none_or(f64::is_finite));
                 }
                 fallbacks += a.normals.fallback_total();
                 for tau in [0.0, 0.1, 1e300] {

@@ -2,8 +2,10 @@
 //! through the far sides `C, M, D` of an edge's two faces, and the normal-variation variant
 //! `κ'_AB = (nD − nC)·(D − C)/|D − C|²`.
 //!
-//! Input: mesh, topology, face geometry, vertex normals. Output: per edge `κ_AB`, its factors
-//! `κ(M)` and `nM·nE`, and `κ'_AB`; undefined on boundary, non-manifold and flipped edges.
+//! Input: mesh, topology, face geometry, vertex normals. Output: per edge `κ_AB` and `κ'_AB`,
+//! undefined on boundary, non-manifold and flipped edges; `κ_AB`'s factors `κ(M)` and `nM·nE`
+//! one edge at a time, on demand ([`factors`]): only the edge CSV and the inspector read them,
+//! and storing them would take 16 bytes an edge.
 
 use std::fmt;
 use std::str::FromStr;
@@ -128,10 +130,6 @@ pub fn normal_variation(c: DVec3, d: DVec3, nc: DVec3, nd: DVec3) -> Option<f64>
 pub struct EdgeCurvature {
     /// The paper's `κ_AB`.
     pub paper: Scalars,
-    /// `κ(M)`.
-    pub kappa_m: Scalars,
-    /// `nM·nE`.
-    pub cos: Scalars,
     /// The normal-variation `κ'_AB`.
     pub normal: Scalars,
 }
@@ -152,71 +150,111 @@ impl EdgeCurvature {
         normals: &VertexNormals,
     ) -> EdgeCurvature {
         let n = topo.edge_count();
-        let (mut paper, mut kappa_m, mut cos, mut normal) =
-            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        (
-            paper.par_iter_mut(),
-            kappa_m.par_iter_mut(),
-            cos.par_iter_mut(),
-            normal.par_iter_mut(),
-        )
+        let (mut paper, mut normal) = (vec![0.0; n], vec![0.0; n]);
+        let position = |v| mesh.position(v);
+        (paper.par_iter_mut(), normal.par_iter_mut())
             .into_par_iter()
             .enumerate()
             .with_min_len(4096)
-            .for_each(|(e, (out_k, out_m, out_c, out_n))| {
+            .for_each(|(e, (out_k, out_n))| {
                 let nan = f64::NAN;
-                let e = EdgeId(e as u32);
-                let Some(hs) = topo.edge_faces(e).map(|_| topo.edge_halfedges(e)) else {
-                    (*out_k, *out_m, *out_c, *out_n) = (nan, nan, nan, nan);
+                let Some(edge) = EdgeFrame::new(position, topo, faces, normals, EdgeId(e as u32))
+                else {
+                    (*out_k, *out_n) = (nan, nan);
                     return;
                 };
-                let (h1, h2) = (HalfedgeId(hs[0]), HalfedgeId(hs[1]));
-                let [va, vb] = topo.edge_vertices(e);
-                let (c, nc) = far_side(mesh, topo, normals, h1);
-                let (d, nd) = far_side(mesh, topo, normals, h2);
-                let (a, b) = (mesh.position(va), mesh.position(vb));
-                let x = cross_curvature(
-                    [a, b, c, d],
-                    [
-                        faces.normal_or_zero(topo.face(h1)),
-                        faces.normal_or_zero(topo.face(h2)),
-                        normals.get_or_zero(va),
-                        normals.get_or_zero(vb),
-                    ],
-                );
+                let x = cross_curvature(edge.points, edge.normals);
                 *out_k = finite_or_nan(x.map_or(nan, |p| p.kappa));
-                *out_m = finite_or_nan(x.and_then(|p| p.kappa_m).unwrap_or(nan));
-                *out_c = finite_or_nan(x.and_then(|p| p.cos).unwrap_or(nan));
-                *out_n = finite_or_nan(match (nc, nd) {
-                    (Some(nc), Some(nd)) => normal_variation(c, d, nc, nd).unwrap_or(nan),
+                let [_, _, c, d] = edge.points;
+                *out_n = finite_or_nan(match edge.far_normals {
+                    [Some(nc), Some(nd)] => normal_variation(c, d, nc, nd).unwrap_or(nan),
                     _ => nan,
                 });
             });
         EdgeCurvature {
             paper: Scalars::from_stored(paper),
-            kappa_m: Scalars::from_stored(kappa_m),
-            cos: Scalars::from_stored(cos),
             normal: Scalars::from_stored(normal),
         }
+    }
+}
+
+/// `κ(M)` and `nM·nE` at edge `e`, the factors of its `κ_AB`, as [`EdgeCurvature::compute`]
+/// computes them: `None` each where undefined (as on every edge that is not manifold).
+/// `position` gives the vertex positions the analysis used (see `Analysis::edge_factors`).
+pub fn factors(
+    position: impl Fn(VertexId) -> DVec3,
+    topo: &Topology,
+    faces: &FaceGeometry,
+    normals: &VertexNormals,
+    e: EdgeId,
+) -> (Option<f64>, Option<f64>) {
+    let x = EdgeFrame::new(position, topo, faces, normals, e)
+        .and_then(|edge| cross_curvature(edge.points, edge.normals));
+    let defined = |v: Option<f64>| v.filter(|v| v.is_finite());
+    (
+        defined(x.and_then(|p| p.kappa_m)),
+        defined(x.and_then(|p| p.cos)),
+    )
+}
+
+/// What the curvatures of a manifold edge `AB` with far sides `C`, `D` are made of.
+struct EdgeFrame {
+    /// `A`, `B` (in index order), `C`, `D`.
+    points: [DVec3; 4],
+    /// The two faces' normals and the vertex normals at `A` and `B`.
+    normals: [DVec3; 4],
+    /// The vertex normals at `C` and `D` (averaged over a polygon's far vertices).
+    far_normals: [Option<DVec3>; 2],
+}
+
+impl EdgeFrame {
+    /// `None` unless the edge has two faces that traverse it in opposite directions.
+    #[inline]
+    fn new(
+        position: impl Fn(VertexId) -> DVec3,
+        topo: &Topology,
+        faces: &FaceGeometry,
+        normals: &VertexNormals,
+        e: EdgeId,
+    ) -> Option<EdgeFrame> {
+        topo.edge_faces(e)?;
+        let hs = topo.edge_halfedges(e);
+        let (h1, h2) = (HalfedgeId(hs[0]), HalfedgeId(hs[1]));
+        // The edge's vertices in index order, as `edge_vertices` gives them (the sum for `nM`
+        // depends on the order), from the half-edge at hand.
+        let (o, d) = (topo.origin(h1), topo.dest(h1));
+        let (va, vb) = if o.0 < d.0 { (o, d) } else { (d, o) };
+        let (c, nc) = far_side(&position, topo, normals, h1);
+        let (d, nd) = far_side(&position, topo, normals, h2);
+        Some(EdgeFrame {
+            points: [position(va), position(vb), c, d],
+            normals: [
+                faces.normal_or_zero(topo.face(h1)),
+                faces.normal_or_zero(topo.face(h2)),
+                normals.get_or_zero(va),
+                normals.get_or_zero(vb),
+            ],
+            far_normals: [nc, nd],
+        })
     }
 }
 
 /// The average of the vertices of `h`'s face other than `h`'s two (for a triangle, its third
 /// vertex), and the average of their normals (`None` if one of them has none).
 fn far_side(
-    mesh: &Mesh,
+    position: &impl Fn(VertexId) -> DVec3,
     topo: &Topology,
     normals: &VertexNormals,
     h: HalfedgeId,
 ) -> (DVec3, Option<DVec3>) {
     let third = || {
         let c = topo.origin(topo.prev(h));
-        (mesh.position(c), normals.get(c))
+        (position(c), normals.get(c))
     };
     if topo.all_triangles() {
         return third();
     }
-    let face = mesh.face(topo.face(h));
+    let face = topo.face_halfedges(topo.face(h));
     if face.len() == 3 {
         return third();
     }
@@ -224,10 +262,9 @@ fn far_side(
     let mut p = DVec3::ZERO;
     let mut n = Some(DVec3::ZERO);
     let mut count = 0usize;
-    for &v in face {
-        if v != a.0 && v != b.0 {
-            let v = VertexId(v);
-            p += mesh.position(v);
+    for v in face.map(|h| topo.origin(h)) {
+        if v != a && v != b {
+            p += position(v);
             n = n.zip(normals.get(v)).map(|(s, x)| s + x);
             count += 1;
         }

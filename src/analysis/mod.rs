@@ -231,6 +231,8 @@ pub struct Analysis {
     pub face_curvature: Scalars,
     pub hk: HkCurvature,
     pub timings: Timings,
+    /// The centre and size of the unit-sized copy the values were computed on, if they were.
+    unit: Option<(glam::DVec3, f64)>,
 }
 
 /// The classes for one threshold, and the patches they form.
@@ -296,6 +298,7 @@ pub fn run_with(
         face_curvature,
         hk,
         timings: t,
+        unit: None,
     })
 }
 
@@ -348,7 +351,6 @@ impl Analysis {
             &mut self.sectional.classic.min,
             &mut self.sectional.classic.max,
             &mut self.edges.paper,
-            &mut self.edges.kappa_m,
             &mut self.edges.normal,
             &mut self.face_curvature,
             &mut self.hk.vertex_mean,
@@ -358,6 +360,28 @@ impl Analysis {
         }
         self.hk.vertex_gaussian.scale(k * k);
         self.hk.face_gaussian.scale(k * k);
+        self.unit = Some((centre, size));
+    }
+
+    /// `κ(M)` and `nM·nE` at edge `e` of `mesh` (the mesh analysed), computed as the edge
+    /// stage computed `κ_AB`, on the same unit-sized positions where it used them: their
+    /// product is `κ_AB` exactly, or to one rounding where the values were rescaled.
+    pub fn edge_factors(
+        &self,
+        mesh: &Mesh,
+        topo: &Topology,
+        e: crate::mesh::EdgeId,
+    ) -> (Option<f64>, Option<f64>) {
+        let (faces, normals) = (&self.faces, &self.normals);
+        match self.unit {
+            None => edge_curvature::factors(|v| mesh.position(v), topo, faces, normals, e),
+            Some((centre, size)) => {
+                let unit = |v| (mesh.position(v) - centre) / size;
+                let (kappa_m, cos) = edge_curvature::factors(unit, topo, faces, normals, e);
+                let kappa_m = kappa_m.map(|k| k * (1.0 / size)).filter(|k| k.is_finite());
+                (kappa_m, cos)
+            }
+        }
     }
 
     /// The edge curvature the settings chose.

@@ -48,12 +48,9 @@ pub struct Topology {
     triangles: bool,
     /// Face of each half-edge; empty for a triangle mesh, where it is `h / 3`.
     he_face: Vec<u32>,
-    /// Edge of each half-edge.
+    /// Edge of each half-edge. An edge's vertices and a half-edge's twin follow from the edge's
+    /// half-edges, so they are not stored (24 bytes an edge at 1M faces).
     he_edge: Vec<u32>,
-    /// Opposite half-edge across a manifold edge, [`NONE`] elsewhere.
-    he_twin: Vec<u32>,
-    /// Both vertices of each edge, `v0 < v1`.
-    edge_vertices: Vec<[u32; 2]>,
     /// CSR: the half-edges of edge `e` are `edge_he[edge_he_start[e]..edge_he_start[e + 1]]`.
     edge_he_start: Vec<u32>,
     edge_he: Vec<u32>,
@@ -141,7 +138,6 @@ fn chunks_by_vertex<'a, T>(data: &'a mut [T], start: &[u32]) -> Vec<(usize, &'a 
 
 /// The edges found among the half-edges of one chunk of lower vertices.
 struct ChunkEdges {
-    vertices: Vec<[u32; 2]>,
     /// Offset of each edge's first half-edge in `halfedges`.
     starts: Vec<u32>,
     /// The chunk's half-edges, edge by edge.
@@ -226,7 +222,6 @@ impl Topology {
                 let (first, last) = (c * CHUNK, ((c + 1) * CHUNK).min(n_v));
                 let span = (vertex_he_start[last] - vertex_he_start[first]) as usize;
                 let mut out = ChunkEdges {
-                    vertices: Vec::with_capacity(span / 2 + 1),
                     starts: Vec::with_capacity(span / 2 + 1),
                     halfedges: Vec::with_capacity(span),
                 };
@@ -255,8 +250,7 @@ impl Topology {
                         while j < group.len() && upper(group[j]) == hi {
                             j += 1;
                         }
-                        let e = out.vertices.len() as u32;
-                        out.vertices.push([v as u32, hi]);
+                        let e = out.starts.len() as u32;
                         out.starts.push(out.halfedges.len() as u32);
                         let (a, b) = (half(group[i]), half(group[j - 1]));
                         if j - i == 2 && fv[a as usize] != fv[b as usize] {
@@ -281,7 +275,7 @@ impl Topology {
         for c in &chunks {
             edge_base.push(e);
             he_base.push(h);
-            e += c.vertices.len();
+            e += c.starts.len();
             h += c.halfedges.len();
         }
         let n_e = e;
@@ -290,26 +284,21 @@ impl Topology {
                 he_edge[h as usize].fetch_add(base as u32, Ordering::Relaxed);
             }
         });
-        let mut edge_vertices = vec![[0u32; 2]; n_e];
         let mut edge_he_start = vec![0u32; n_e + 1];
         let mut edge_he = vec![0u32; n_h];
         {
-            let mut ev: &mut [[u32; 2]] = &mut edge_vertices;
             let mut es: &mut [u32] = &mut edge_he_start;
             let mut eh: &mut [u32] = &mut edge_he;
             let mut parts = Vec::with_capacity(chunks.len());
             for (i, c) in chunks.iter().enumerate() {
-                let (a, r) = ev.split_at_mut(c.vertices.len());
-                ev = r;
                 let (b, r) = es.split_at_mut(c.starts.len());
                 es = r;
                 let (d, r) = eh.split_at_mut(c.halfedges.len());
                 eh = r;
-                parts.push((c, he_base[i] as u32, a, b, d));
+                parts.push((c, he_base[i] as u32, b, d));
             }
             es[0] = n_h as u32;
-            parts.into_par_iter().for_each(|(c, base, a, b, d)| {
-                a.copy_from_slice(&c.vertices);
+            parts.into_par_iter().for_each(|(c, base, b, d)| {
                 for (slot, s) in b.iter_mut().zip(&c.starts) {
                     *slot = s + base;
                 }
@@ -324,8 +313,6 @@ impl Topology {
             triangles,
             he_face,
             he_edge,
-            he_twin,
-            edge_vertices,
             edge_he_start,
             edge_he,
             vertex_he_start,
@@ -334,12 +321,13 @@ impl Topology {
             face_offsets,
             face_vertices,
         };
-        topo.order_fans();
+        topo.order_fans(&he_twin);
         topo
     }
 
     /// Puts each vertex's outgoing half-edges in rotational order and records its fan's kind.
-    fn order_fans(&mut self) {
+    /// The table of twins is needed only here, so the topology does not keep it.
+    fn order_fans(&mut self, twin: &[u32]) {
         let n_v = self.vertex_count();
         let mut ordered = std::mem::take(&mut self.vertex_he);
         let this = &*self;
@@ -353,7 +341,7 @@ impl Topology {
                     .map(|v| {
                         let s = this.vertex_he_start[v] as usize - base;
                         let e = this.vertex_he_start[v + 1] as usize - base;
-                        let kind = this.walk_fan(&chunk[s..e], &mut fan);
+                        let kind = this.walk_fan(twin, &chunk[s..e], &mut fan);
                         if matches!(kind, FanKind::Closed | FanKind::Open) {
                             for (slot, h) in chunk[s..e].iter_mut().zip(&fan) {
                                 *slot = h.0;
@@ -377,7 +365,7 @@ impl Topology {
     }
 
     pub fn edge_count(&self) -> usize {
-        self.edge_vertices.len()
+        self.edge_he_start.len() - 1
     }
 
     /// Whether every face is a triangle.
@@ -452,8 +440,12 @@ impl Topology {
     /// inconsistently oriented edges.
     #[inline]
     pub fn twin(&self, h: HalfedgeId) -> Option<HalfedgeId> {
-        let t = self.he_twin[h.idx()];
-        (t != NONE).then_some(HalfedgeId(t))
+        match *self.edge_halfedges(self.edge(h)) {
+            [a, b] if self.face_vertices[a as usize] != self.face_vertices[b as usize] => {
+                Some(HalfedgeId(if a == h.0 { b } else { a }))
+            }
+            _ => None,
+        }
     }
 
     /// The half-edges of the face, in order.
@@ -466,8 +458,9 @@ impl Topology {
     /// The two vertices of an edge, lower index first.
     #[inline]
     pub fn edge_vertices(&self, e: EdgeId) -> [VertexId; 2] {
-        let [a, b] = self.edge_vertices[e.idx()];
-        [VertexId(a), VertexId(b)]
+        let h = HalfedgeId(self.edge_he[self.edge_he_start[e.idx()] as usize]);
+        let (a, b) = (self.origin(h), self.dest(h));
+        if a.0 < b.0 { [a, b] } else { [b, a] }
     }
 
     /// All half-edges on the edge (both directions), in increasing order.
@@ -543,8 +536,9 @@ impl Topology {
     }
 
     /// Walks the faces around the vertex whose outgoing half-edges are `out`, across manifold
-    /// edges, into `fan`. Bounded by the corner count, so a broken star cannot loop.
-    fn walk_fan(&self, out: &[u32], fan: &mut Vec<HalfedgeId>) -> FanKind {
+    /// edges (`twin`: the build's table of opposite half-edges, [`NONE`] where there is none),
+    /// into `fan`. Bounded by the corner count, so a broken star cannot loop.
+    fn walk_fan(&self, twin: &[u32], out: &[u32], fan: &mut Vec<HalfedgeId>) -> FanKind {
         fan.clear();
         let Some(&first) = out.first() else {
             return FanKind::Isolated;
@@ -558,7 +552,7 @@ impl Topology {
             if fan.len() > k {
                 return FanKind::NonManifold;
             }
-            match self.rotate(h) {
+            match self.rotate(twin, h) {
                 Some(n) if n == first => {
                     return if fan.len() == k {
                         FanKind::Closed
@@ -574,7 +568,7 @@ impl Topology {
         // fan starts where the walk back stops.
         let ahead = fan.len();
         let mut h = first;
-        while let Some(b) = self.rotate_back(h) {
+        while let Some(b) = self.rotate_back(twin, h) {
             fan.push(b);
             if fan.len() > k {
                 return FanKind::NonManifold;
@@ -598,14 +592,16 @@ impl Topology {
 
     /// The next outgoing half-edge of `origin(h)`, turning one face across the edge before `h`.
     #[inline]
-    fn rotate(&self, h: HalfedgeId) -> Option<HalfedgeId> {
-        self.twin(self.prev(h))
+    fn rotate(&self, twin: &[u32], h: HalfedgeId) -> Option<HalfedgeId> {
+        let t = twin[self.prev(h).idx()];
+        (t != NONE).then_some(HalfedgeId(t))
     }
 
     /// The inverse of [`Topology::rotate`].
     #[inline]
-    fn rotate_back(&self, h: HalfedgeId) -> Option<HalfedgeId> {
-        self.twin(h).map(|t| self.next(t))
+    fn rotate_back(&self, twin: &[u32], h: HalfedgeId) -> Option<HalfedgeId> {
+        let t = twin[h.idx()];
+        (t != NONE).then(|| self.next(HalfedgeId(t)))
     }
 
     /// Connected components of faces joined across any shared edge, and the number of them.

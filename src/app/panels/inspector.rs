@@ -63,8 +63,9 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, face: FaceId) -> Option<FaceId> {
                 let k = a.edge_curvature().get(e.idx());
                 ui.label(format!("{}–{}", v0.0, v1.0));
                 ui.label(value_or(k, why(kind)));
-                ui.label(value_or(a.edges.kappa_m.get(e.idx()), why(kind)));
-                ui.label(value_or(a.edges.cos.get(e.idx()), why(kind)));
+                let (kappa_m, cos) = a.edge_factors(mesh, topo, e);
+                ui.label(value_or(kappa_m, why(kind)));
+                ui.label(value_or(cos, why(kind)));
                 let tau = doc.segmentation.tau;
                 ui.label(match k {
                     Some(k) if k > tau => "+",
