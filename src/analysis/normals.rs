@@ -312,25 +312,28 @@ pub fn mvc_weighted_sum(
             Ok(n)
         };
     }
-    // Small stars are the rule; the stack buffer avoids an allocation per vertex.
-    let mut small = [(DVec3::ZERO, DVec3::ZERO, 0.0f64); 16];
+    // t[i] := β_i, the angle between centres i and i+1 (the last one only when closed), then
+    // tan(α_i/2). Only these are buffered: the star is read again for the weights (its items
+    // are cheap to gather), and a small stack buffer is cheap to clear where one of centres
+    // and normals was not (a kilobyte per vertex).
+    let angles = if closed { m } else { m - 1 };
+    let mut small = [0.0f64; 16];
     let mut large = Vec::new();
-    let items: &mut [(DVec3, DVec3, f64)] = if m <= small.len() {
+    let t: &mut [f64] = if m <= small.len() {
         &mut small[..m]
     } else {
-        large.resize(m, (DVec3::ZERO, DVec3::ZERO, 0.0));
+        large.resize(m, 0.0);
         &mut large
     };
-    for (slot, (c, n)) in items.iter_mut().zip(star) {
-        *slot = (c, n, 0.0);
-    }
-    // items[i].2 := β_i, the angle between centres i and i+1 (the last one only when closed).
-    let angles = if closed { m } else { m - 1 };
     let mut beta_sum = 0.0;
-    for i in 0..angles {
-        let b = angle_between(items[i].0, items[(i + 1) % m].0);
-        items[i].2 = b;
+    let mut centres = star.clone().map(|(c, _)| c);
+    let first = centres.next().unwrap_or(DVec3::ZERO);
+    let mut previous = first;
+    for (i, c) in centres.chain(closed.then_some(first)).enumerate() {
+        let b = angle_between(previous, c);
+        t[i] = b;
         beta_sum += b;
+        previous = c;
     }
     let scale = if closed {
         if beta_sum.is_nan() || beta_sum <= 0.0 {
@@ -340,25 +343,17 @@ pub fn mvc_weighted_sum(
     } else {
         1.0
     };
-    let mut half_tan = [0.0f64; 16];
-    let mut half_tan_large = Vec::new();
-    let t: &mut [f64] = if m <= half_tan.len() {
-        &mut half_tan[..m]
-    } else {
-        half_tan_large.resize(m, 0.0);
-        &mut half_tan_large
-    };
-    for i in 0..angles {
-        let alpha = items[i].2 * scale;
+    for slot in &mut t[..angles] {
+        let alpha = *slot * scale;
         if alpha >= PI - 1e-6 {
             return Err(Fallback::WideAngle);
         }
-        t[i] = crate::numeric::tan_first_quadrant(0.5 * alpha);
+        *slot = crate::numeric::tan_first_quadrant(0.5 * alpha);
     }
     let mut sum = DVec3::ZERO;
     let mut weight_sum = 0.0;
-    for i in 0..m {
-        let r = items[i].0.length();
+    for (i, (c, n)) in star.enumerate() {
+        let r = c.length();
         if r.is_nan() || r <= 0.0 {
             return Err(Fallback::ZeroRadius);
         }
@@ -371,7 +366,7 @@ pub fn mvc_weighted_sum(
         };
         let after = if i < angles { t[i] } else { 0.0 };
         let w = (before + after) / r;
-        sum += w * items[i].1;
+        sum += w * n;
         weight_sum += w.abs();
     }
     let len = sum.length();

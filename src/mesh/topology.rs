@@ -250,17 +250,13 @@ impl Topology {
                         while j < group.len() && upper(group[j]) == hi {
                             j += 1;
                         }
-                        let e = out.starts.len() as u32;
                         out.starts.push(out.halfedges.len() as u32);
                         let (a, b) = (half(group[i]), half(group[j - 1]));
                         if j - i == 2 && fv[a as usize] != fv[b as usize] {
                             he_twin[a as usize].store(b, Ordering::Relaxed);
                             he_twin[b as usize].store(a, Ordering::Relaxed);
                         }
-                        for h in group[i..j].iter().map(|&x| half(x)) {
-                            out.halfedges.push(h);
-                            he_edge[h as usize].store(e, Ordering::Relaxed);
-                        }
+                        out.halfedges.extend(group[i..j].iter().map(|&x| half(x)));
                         i = j;
                     }
                 }
@@ -268,7 +264,8 @@ impl Topology {
             })
             .collect();
 
-        // Chunk-local edge numbers become global ones, and the chunks' lists are joined.
+        // The chunks' lists are joined, and each half-edge gets its edge's global number in the
+        // same pass (a plain store: an atomic add of the chunk's base would cost twice as much).
         let mut edge_base = Vec::with_capacity(chunks.len() + 1);
         let mut he_base = Vec::with_capacity(chunks.len() + 1);
         let (mut e, mut h) = (0usize, 0usize);
@@ -279,11 +276,6 @@ impl Topology {
             h += c.halfedges.len();
         }
         let n_e = e;
-        chunks.par_iter().zip(&edge_base).for_each(|(c, &base)| {
-            for &h in &c.halfedges {
-                he_edge[h as usize].fetch_add(base as u32, Ordering::Relaxed);
-            }
-        });
         let mut edge_he_start = vec![0u32; n_e + 1];
         let mut edge_he = vec![0u32; n_h];
         {
@@ -295,15 +287,24 @@ impl Topology {
                 es = r;
                 let (d, r) = eh.split_at_mut(c.halfedges.len());
                 eh = r;
-                parts.push((c, he_base[i] as u32, b, d));
+                parts.push((c, he_base[i] as u32, edge_base[i] as u32, b, d));
             }
             es[0] = n_h as u32;
-            parts.into_par_iter().for_each(|(c, base, b, d)| {
-                for (slot, s) in b.iter_mut().zip(&c.starts) {
-                    *slot = s + base;
-                }
-                d.copy_from_slice(&c.halfedges);
-            });
+            parts
+                .into_par_iter()
+                .for_each(|(c, he_base, edge_base, b, d)| {
+                    for (slot, s) in b.iter_mut().zip(&c.starts) {
+                        *slot = s + he_base;
+                    }
+                    d.copy_from_slice(&c.halfedges);
+                    let ends = c.starts[1..].iter().copied();
+                    let ends = ends.chain([c.halfedges.len() as u32]);
+                    for (e, (&start, end)) in (edge_base..).zip(c.starts.iter().zip(ends)) {
+                        for &h in &c.halfedges[start as usize..end as usize] {
+                            he_edge[h as usize].store(e, Ordering::Relaxed);
+                        }
+                    }
+                });
         }
         drop(chunks);
         let he_edge: Vec<u32> = he_edge.into_iter().map(AtomicU32::into_inner).collect();
