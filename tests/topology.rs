@@ -281,6 +281,7 @@ fn components_and_patches_match_a_breadth_first_search() {
     });
     assert_eq!(components, expected);
     assert!(components.1 >= 3, "{} components", components.1);
+    assert_eq!(topo.face_component_count(), components.1);
 
     let analysis = meshseg::analysis::run(&mesh, &topo, Default::default());
     let seg = analysis.segment(&topo, 0.0);

@@ -91,7 +91,7 @@ impl MeshReport {
             isolated_vertices,
             degenerate_faces,
             welded_vertices,
-            components: topo.face_components().1,
+            components: topo.face_component_count(),
             orientation_consistent,
             closed,
             signed_volume,

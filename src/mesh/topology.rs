@@ -607,6 +607,15 @@ impl Topology {
 
     /// Connected components of faces joined across any shared edge, and the number of them.
     pub fn face_components(&self) -> (Vec<u32>, usize) {
+        self.face_union_find().labels()
+    }
+
+    /// The number of [`Topology::face_components`], without labelling the faces.
+    pub fn face_component_count(&self) -> usize {
+        self.face_union_find().set_count()
+    }
+
+    fn face_union_find(&self) -> UnionFind {
         let uf = UnionFind::new(self.face_count());
         (0..self.edge_count())
             .into_par_iter()
@@ -618,7 +627,7 @@ impl Topology {
                     uf.union(f0, self.face(HalfedgeId(h)).0);
                 }
             });
-        uf.labels()
+        uf
     }
 }
 
@@ -673,6 +682,16 @@ impl UnionFind {
                 return;
             }
         }
+    }
+
+    /// The number of sets: once the unions are done, a root is exactly an element that is its
+    /// own parent.
+    pub(crate) fn set_count(&self) -> usize {
+        (0..self.parent.len())
+            .into_par_iter()
+            .with_min_len(1 << 14)
+            .filter(|&i| self.parent[i].load(Ordering::Relaxed) == i as u32)
+            .count()
     }
 
     /// A label `0..count` for each element, numbered by first appearance, and the count.
