@@ -106,6 +106,11 @@ pub fn json_summary(doc: &Document) -> Value {
         "vertex_mean_curvature".into(),
         stats(&a.sectional.paper.mean),
     );
+    // The classic estimate `−2 d_n / |d|²` beside the paper's, for comparison (method.md §3).
+    out.insert(
+        "vertex_classic_mean_curvature".into(),
+        stats(&a.sectional.classic.mean),
+    );
     let timings: Map<String, Value> = doc
         .timings
         .0

@@ -76,6 +76,15 @@ fn analyze_json_has_the_documented_fields() {
     }
     let faces = v["faces"].as_u64().expect("count");
     assert_eq!(v["classes"]["convex"].as_u64(), Some(faces));
+    // On the unit sphere the classic estimate is exactly 1 toward every neighbour, the paper's
+    // 2/(1 + cos θ) a little more (method.md §3).
+    let mean = |key: &str| v[key]["mean"].as_f64().unwrap_or(f64::NAN);
+    let (paper, classic) = (
+        mean("vertex_mean_curvature"),
+        mean("vertex_classic_mean_curvature"),
+    );
+    assert!((classic - 1.0).abs() < 0.02, "{classic}");
+    assert!(paper > classic && paper < 1.05, "{paper} {classic}");
     assert_eq!(v["patches"].as_u64(), Some(1));
     assert_eq!(v["boundary_edges"].as_u64(), Some(0));
     // Euler: V − E + F = 2 on a sphere.

@@ -122,13 +122,17 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, face: FaceId) -> Option<FaceId> {
                         });
                     }
                 }
-                let s = &a.sectional.paper;
-                ui.label(format!(
-                    "sectional curvature mean {} min {} max {}",
-                    value_or(s.mean.get(v.idx()), "no neighbour"),
-                    value_or(s.min.get(v.idx()), "no neighbour"),
-                    value_or(s.max.get(v.idx()), "no neighbour"),
-                ));
+                for (name, s) in [
+                    ("sectional curvature", &a.sectional.paper),
+                    ("classic estimate", &a.sectional.classic),
+                ] {
+                    ui.label(format!(
+                        "{name} mean {} min {} max {}",
+                        value_or(s.mean.get(v.idx()), "no neighbour"),
+                        value_or(s.min.get(v.idx()), "no neighbour"),
+                        value_or(s.max.get(v.idx()), "no neighbour"),
+                    ));
+                }
             },
         );
     }
