@@ -49,7 +49,7 @@ pub struct Topology {
     /// Face of each half-edge; empty for a triangle mesh, where it is `h / 3`.
     he_face: Vec<u32>,
     /// Edge of each half-edge. An edge's vertices and a half-edge's twin follow from the edge's
-    /// half-edges, so they are not stored (24 bytes an edge at 1M faces).
+    /// half-edges, so they are not stored (16 bytes an edge).
     he_edge: Vec<u32>,
     /// CSR: the half-edges of edge `e` are `edge_he[edge_he_start[e]..edge_he_start[e + 1]]`.
     edge_he_start: Vec<u32>,
