@@ -184,8 +184,8 @@ fn csv_tables() {
     assert_eq!(json["tau"].as_f64(), Some(0.01));
 }
 
-/// `--segmented-ply` writes the classes the faces CSV has, face by face, as the class byte
-/// after each face's colour.
+/// `--segmented-ply` writes the mesh with the classes the faces CSV has, as the library's PLY
+/// writer (whose layout `formats.rs` checks) writes them.
 #[test]
 fn segmented_ply_has_the_classes_of_the_faces_csv() {
     let torus = generate("torus", 400, "torus-ply.obj");
@@ -200,40 +200,22 @@ fn segmented_ply_has_the_classes_of_the_faces_csv() {
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let csv = std::fs::read_to_string(&f).expect("CSV written");
-    let expected: Vec<&str> = csv
+    let classes: Vec<Class> = csv
         .lines()
         .skip(1)
-        .map(|l| l.split(',').nth(1).expect("class column"))
+        .map(|l| {
+            let name = l.split(',').nth(1).expect("class column");
+            Class::ALL
+                .into_iter()
+                .find(|c| c.name() == name)
+                .expect("a class")
+        })
         .collect();
-    let bytes = std::fs::read(&ply).expect("PLY written");
-    let end = b"end_header\n";
-    let body = bytes
-        .windows(end.len())
-        .position(|w| w == end)
-        .expect("a header")
-        + end.len();
-    let header = text(&bytes[..body]);
-    let count = |element: &str| -> usize {
-        header
-            .lines()
-            .find_map(|l| l.strip_prefix(&format!("element {element} ")))
-            .and_then(|n| n.parse().ok())
-            .expect("element count")
-    };
-    assert_eq!(count("face"), expected.len());
-    let mut at = body + count("vertex") * 24;
-    let mut got = Vec::new();
-    for _ in 0..count("face") {
-        let word: [u8; 4] = bytes[at..at + 4].try_into().expect("count");
-        at += 4 + 4 * u32::from_le_bytes(word) as usize;
-        let (colour, class) = (&bytes[at..at + 3], Class::ALL[bytes[at + 3] as usize]);
-        assert_eq!(colour, class.colour());
-        got.push(class.name());
-        at += 4;
-    }
-    assert_eq!(at, bytes.len());
-    assert_eq!(got, expected);
-    assert!(got.contains(&"convex") && got.contains(&"saddle_convex"));
+    assert!(classes.contains(&Class::Convex) && classes.contains(&Class::SaddleConvex));
+    let mesh = meshseg::io::load(&torus).expect("the OBJ loads").mesh;
+    let mut expected = Vec::new();
+    meshseg::io::write_segmented_ply(&mesh, &classes, &mut expected).expect("in memory");
+    assert!(std::fs::read(&ply).expect("PLY written") == expected);
 }
 
 #[test]
