@@ -68,8 +68,9 @@ fn write_file(
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     let doc = Document::open(&args.file, args.analysis.settings(), args.analysis.tau)
         .map_err(|e| Failure(e.to_string()))?;
-    // The tables and the PLY go to their files side by side: writing hundreds of MB is the kernel's work
-    // as much as the formatting is ours. The first failure, in the options' order, is reported.
+    // The tables and the PLY go to their files side by side: writing hundreds of MB is the
+    // kernel's work as much as the formatting is ours. The first failure, in the options'
+    // order, is reported.
     type Table = fn(&Document, &mut BufWriter<File>) -> std::io::Result<()>;
     let outputs: [(&Option<PathBuf>, Table); 4] = [
         (&args.faces_csv, |d, w| tables::write_faces_csv(d, w)),

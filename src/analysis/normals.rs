@@ -313,9 +313,9 @@ pub fn mvc_weighted_sum(
         };
     }
     // t[i] := β_i, the angle between centres i and i+1 (the last one only when closed), then
-    // tan(α_i/2). Only these are buffered: the star is read again for the weights (its items
-    // are cheap to gather), and a small stack buffer is cheap to clear where one of centres
-    // and normals was not (a kilobyte per vertex).
+    // tan(α_i/2). Only these are buffered, in 128 bytes of stack; the star is read again for
+    // the weights (its items are cheap to gather). Buffering its centres and normals too meant
+    // clearing a kilobyte per vertex, a quarter of the stage's time.
     let angles = if closed { m } else { m - 1 };
     let mut small = [0.0f64; 16];
     let mut large = Vec::new();
