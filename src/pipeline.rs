@@ -103,6 +103,11 @@ impl Document {
         })
     }
 
+    /// The HK baseline's classes (method.md §7) with zero thresholds, as `analyze` counts them.
+    pub fn hk_classes(&self) -> Vec<analysis::Class> {
+        self.analysis.hk.classify(0.0, 0.0)
+    }
+
     /// Reclassifies for a new threshold (the only stage τ reruns).
     pub fn set_tau(&mut self, tau: f64) {
         self.segmentation = self.analysis.segment(&self.topology, tau);

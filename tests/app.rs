@@ -13,7 +13,7 @@ use egui_kittest::kittest::Queryable as _;
 use meshseg::analysis::Class;
 use meshseg::app::{Export, MeshsegApp};
 use meshseg::mesh::FaceId;
-use meshseg::render::{Shading, UpAxis};
+use meshseg::render::{ColourMode, Shading, UpAxis};
 
 #[derive(Debug)]
 struct Dropped(PathBuf);
@@ -134,6 +134,13 @@ fn shading_buttons_and_keys() {
     h.get_by_label("Gouraud (2)").click();
     h.step();
     assert_eq!(h.state().shading(), Some(Shading::Gouraud));
+    // The colour modes, the HK baseline's classes among them.
+    h.get_by_label("HK classes").click();
+    h.step();
+    assert_eq!(h.state().colour(), Some(ColourMode::HkClass));
+    h.get_by_label("Classes").click();
+    h.step();
+    assert_eq!(h.state().colour(), Some(ColourMode::Class));
 }
 
 #[test]

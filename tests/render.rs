@@ -557,3 +557,59 @@ fn highlighted_face_stands_out() {
         "{changed_elsewhere} pixels changed outside the face"
     );
 }
+
+// In HK colours every face shows its Besl–Jain class in the class palette: on a jittered torus,
+// where the paper's classes differ from HK's on most of the inner half, pixel by pixel.
+#[test]
+fn hk_classes_colour_each_face_by_its_hk_class() {
+    let rig = rig();
+    let mesh = shapes::generate(
+        Shape::Torus,
+        &GenerateOptions {
+            faces: 4000,
+            jitter: 0.3,
+            ..Default::default()
+        },
+    );
+    let d = rig.upload(&mesh);
+    let hk = d.analysis.hk.classify(0.0, 0.0);
+    let differ = hk.iter().zip(&d.classes).filter(|(a, b)| a != b).count();
+    assert!(differ * 5 > mesh.face_count(), "{differ} faces differ");
+    let cam = camera(&d.scene, ViewAngle::Iso);
+    let size = 256;
+    let ids = rig.ids(&d, &cam, size);
+    let s = DrawSettings {
+        colour: ColourMode::HkClass,
+        ..unlit()
+    };
+    d.scene.set_face_values(
+        &rig.gpu.queue,
+        &d.scene
+            .face_values(s.colour, &hk, &d.analysis.face_curvature),
+    );
+    let target = Offscreen::new(rig.gpu.dq(), size, size, rig.renderer.sample_count())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let image = target
+        .render(rig.gpu.dq(), &rig.renderer, &d.scene, &cam, &s)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let (mut checked, mut shown) = (0, [0usize; 5]);
+    for y in 1..size - 1 {
+        for x in 1..size - 1 {
+            let at = |x: u32, y: u32| ids[(y * size + x) as usize];
+            let Some(f) = at(x, y) else { continue };
+            // Away from face borders, where multisampling blends neighbours.
+            let inner = (0..3).all(|j| (0..3).all(|i| at(x + i - 1, y + j - 1) == Some(f)));
+            if !inner {
+                continue;
+            }
+            let class = hk[f as usize];
+            let p = image.pixel(x, y);
+            let expected = srgb8(meshseg::render::colormap::class_colour(class));
+            assert!(close(p, expected, 2), "face {f}: {p:?}, HK says {class:?}");
+            checked += 1;
+            shown[class as usize] += 1;
+        }
+    }
+    assert!(checked > 2000, "{checked} pixels");
+    assert!(shown[Class::Convex as usize] > 0 && shown[Class::SaddleConvex as usize] > 0);
+}

@@ -145,21 +145,24 @@ impl HkCurvature {
     pub fn classify(&self, eps_k: f64, eps_h: f64) -> Vec<Class> {
         (0..self.face_gaussian.len())
             .into_par_iter()
-            .map(
-                |f| match (self.face_gaussian.get(f), self.face_mean.get(f)) {
-                    (Some(k), Some(h)) if k < -eps_k => {
-                        if h >= 0.0 {
-                            Class::SaddleConvex
-                        } else {
-                            Class::SaddleConcave
-                        }
-                    }
-                    (Some(_), Some(h)) if h > eps_h => Class::Convex,
-                    (Some(_), Some(h)) if h < -eps_h => Class::Concave,
-                    _ => Class::Flat,
-                },
-            )
+            .map(|f| self.class_of(FaceId(f as u32), eps_k, eps_h))
             .collect()
+    }
+
+    /// The Besl–Jain class of one face (see [`HkCurvature::classify`]).
+    pub fn class_of(&self, f: FaceId, eps_k: f64, eps_h: f64) -> Class {
+        match (self.face_gaussian.get(f.idx()), self.face_mean.get(f.idx())) {
+            (Some(k), Some(h)) if k < -eps_k => {
+                if h >= 0.0 {
+                    Class::SaddleConvex
+                } else {
+                    Class::SaddleConcave
+                }
+            }
+            (Some(_), Some(h)) if h > eps_h => Class::Convex,
+            (Some(_), Some(h)) if h < -eps_h => Class::Concave,
+            _ => Class::Flat,
+        }
     }
 }
 

@@ -440,6 +440,11 @@ impl MeshsegApp {
         self.viewport.as_ref().map(|v| v.draw.shading)
     }
 
+    /// What colours the faces now (`None` before the first mesh is on screen).
+    pub fn colour(&self) -> Option<ColourMode> {
+        self.viewport.as_ref().map(|v| v.draw.colour)
+    }
+
     fn file_name(&self) -> String {
         self.doc.as_ref().map_or("no mesh".into(), |d| {
             d.path
@@ -668,8 +673,18 @@ impl MeshsegApp {
                 (ColourMode::FaceCurvature, "Face curvature"),
                 (ColourMode::VertexCurvature, "Vertex curvature"),
                 (ColourMode::Plain, "Plain"),
+                (ColourMode::HkClass, "HK classes"),
             ] {
-                if ui.selectable_label(colour == Some(c), label).clicked() {
+                let button = ui.selectable_label(colour == Some(c), label);
+                let button = if c == ColourMode::HkClass {
+                    button.on_hover_text(
+                        "The comparison baseline (Besl and Jain): classes from the signs of the \
+                         Gaussian and mean curvature, in the same colours",
+                    )
+                } else {
+                    button
+                };
+                if button.clicked() {
                     self.set_colour(c);
                 }
             }
@@ -902,13 +917,15 @@ impl MeshsegApp {
         if let (Some(doc), Some(f), Some(response)) = (&self.doc, v.hovered, &events.response)
             && f.idx() < doc.segmentation.classes.len()
         {
-            let class = doc.segmentation.classes[f.idx()];
+            let class = doc.segmentation.classes[f.idx()].name();
             let k = panels::value_or(doc.analysis.face_curvature.get(f.idx()), "no defined edge");
-            response.clone().on_hover_text_at_pointer(format!(
-                "face {}: {}, curvature {k}",
-                f.0,
-                class.name()
-            ));
+            let text = if v.draw.colour == ColourMode::HkClass {
+                let hk = doc.analysis.hk.class_of(f, 0.0, 0.0).name();
+                format!("face {}: HK {hk} (paper's method: {class})", f.0)
+            } else {
+                format!("face {}: {class}, curvature {k}", f.0)
+            };
+            response.clone().on_hover_text_at_pointer(text);
         }
         self.legend(ui, rect);
         if let Some(clicked) = events.clicked {
@@ -934,7 +951,17 @@ impl MeshsegApp {
         let origin = rect.left_bottom() + egui::vec2(10.0, -10.0);
         let font = egui::FontId::proportional(13.0);
         match v.draw.colour {
-            ColourMode::Class => {
+            ColourMode::Class | ColourMode::HkClass => {
+                if v.draw.colour == ColourMode::HkClass {
+                    let y = origin.y - 18.0 * (Class::ALL.len() + 1) as f32;
+                    p.text(
+                        egui::pos2(origin.x, y + 7.0),
+                        egui::Align2::LEFT_CENTER,
+                        "HK baseline (signs of K and H)",
+                        font.clone(),
+                        egui::Color32::WHITE,
+                    );
+                }
                 for (i, c) in Class::ALL.iter().enumerate() {
                     let y = origin.y - 18.0 * (Class::ALL.len() - i) as f32;
                     let r =

@@ -47,6 +47,19 @@ pub enum ColourMode {
     VertexCurvature = 2,
     /// One material colour.
     Plain = 3,
+    /// The HK baseline's classes (method.md §7), in the same colours: where it and the paper's
+    /// method disagree.
+    HkClass = 4,
+}
+
+impl ColourMode {
+    /// The shader's colouring: HK classes are drawn as classes are, from other face values.
+    pub fn shader_mode(self) -> u32 {
+        match self {
+            ColourMode::HkClass => ColourMode::Class as u32,
+            m => m as u32,
+        }
+    }
 }
 
 /// How the wireframe's edges are coloured.
@@ -157,5 +170,6 @@ named!(
     ColourMode::Class => "class",
     ColourMode::FaceCurvature => "face-curvature",
     ColourMode::VertexCurvature => "vertex-curvature",
-    ColourMode::Plain => "plain"
+    ColourMode::Plain => "plain",
+    ColourMode::HkClass => "hk-class"
 );

@@ -328,7 +328,7 @@ impl Renderer {
                 0.0,
             ],
             mode: [
-                s.colour as u32,
+                s.colour.shader_mode(),
                 s.highlight.map_or(0, |f| f.0 + 1),
                 (s.edge_colouring == EdgeColouring::Sign) as u32,
                 0,

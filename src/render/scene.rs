@@ -223,7 +223,8 @@ impl Scene {
         }
     }
 
-    /// The per-face words [`Scene::set_face_values`] takes for a colour mode.
+    /// The per-face words [`Scene::set_face_values`] takes for a colour mode. `classes` are the
+    /// mode's: the paper's, or HK's for [`ColourMode::HkClass`].
     pub fn face_values(
         &self,
         mode: ColourMode,
@@ -231,7 +232,7 @@ impl Scene {
         face_curvature: &Scalars,
     ) -> Vec<u32> {
         match mode {
-            ColourMode::Class => classes.iter().map(|&c| c as u32).collect(),
+            ColourMode::Class | ColourMode::HkClass => classes.iter().map(|&c| c as u32).collect(),
             ColourMode::FaceCurvature => face_curvature
                 .iter()
                 .map(|k| bits(k.map(|k| k * self.size)))
