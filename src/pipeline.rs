@@ -19,6 +19,10 @@ pub struct Document {
     pub topology: Arc<Topology>,
     pub analysis: Analysis,
     pub segmentation: Segmentation,
+    /// Faces per class of the HK baseline ([`Document::hk_classes`]), in [`Class`] order.
+    ///
+    /// [`Class`]: analysis::Class
+    pub hk_counts: [usize; 5],
     pub report: MeshReport,
     /// Every stage from loading to the report, in order (the report runs beside the analysis).
     pub timings: Timings,
@@ -89,7 +93,12 @@ impl Document {
         let analysis = analysis?;
         report.degenerate_faces = analysis.faces.degenerate_count();
         timings.0.extend(analysis.timings.0.iter().copied());
-        let segmentation = timings.time("segmentation", || analysis.segment(&topology, tau));
+        // Both methods' classes: the paper's for τ, HK's (which no τ changes) to compare.
+        let (segmentation, hk_counts) = timings.time("segmentation", || {
+            let hk = analysis.hk.classify(0.0, 0.0);
+            let counts = analysis::segmentation::class_counts(&hk);
+            (analysis.segment(&topology, tau), counts)
+        });
         timings.0.push(("report", report_time));
         Ok(Document {
             path: path.to_path_buf(),
@@ -97,6 +106,7 @@ impl Document {
             topology,
             analysis,
             segmentation,
+            hk_counts,
             report,
             timings,
             wall: start.elapsed(),

@@ -97,8 +97,10 @@ pub fn json_summary(doc: &Document) -> Value {
         .collect();
     out.insert("class_area_shares".into(), Value::Object(shares));
     out.insert("patches".into(), Value::from(doc.segmentation.patch_count));
-    let hk = crate::analysis::segmentation::class_counts(&doc.hk_classes());
-    out.insert("hk_classes".into(), Value::Object(class_map(&hk)));
+    out.insert(
+        "hk_classes".into(),
+        Value::Object(class_map(&doc.hk_counts)),
+    );
     let stats = |s: &Scalars| serde_json::to_value(Stats::of(s)).unwrap_or(Value::Null);
     out.insert("edge_curvature".into(), stats(kappa));
     out.insert("face_curvature".into(), stats(&a.face_curvature));

@@ -76,6 +76,11 @@ fn analyze_json_has_the_documented_fields() {
     }
     let faces = v["faces"].as_u64().expect("count");
     assert_eq!(v["classes"]["convex"].as_u64(), Some(faces));
+    assert_eq!(
+        v["hk_classes"]["convex"].as_u64(),
+        Some(faces),
+        "HK: all convex too"
+    );
     // On the unit sphere the classic estimate is exactly 1 toward every neighbour, the paper's
     // 2/(1 + cos θ) a little more (method.md §3).
     let mean = |key: &str| v[key]["mean"].as_f64().unwrap_or(f64::NAN);

@@ -64,11 +64,13 @@ pub fn ui(
         let seg = &doc.segmentation;
         let shares = figures.area_shares;
         let faces = seg.classes.len().max(1) as f64;
-        egui::Grid::new("classes").num_columns(4).show(ui, |ui| {
+        egui::Grid::new("classes").num_columns(5).show(ui, |ui| {
             ui.label("");
             ui.label("faces");
             ui.label("% faces");
             ui.label("% area");
+            ui.label("HK %")
+                .on_hover_text("% of faces in each class by the HK baseline (Besl and Jain)");
             ui.end_row();
             for c in Class::ALL {
                 ui.horizontal(|ui| {
@@ -81,6 +83,10 @@ pub fn ui(
                 ui.label(n.to_string());
                 ui.label(format!("{:.1}", 100.0 * n as f64 / faces));
                 ui.label(format!("{:.1}", 100.0 * shares[c as usize]));
+                ui.label(format!(
+                    "{:.1}",
+                    100.0 * doc.hk_counts[c as usize] as f64 / faces
+                ));
                 ui.end_row();
             }
         });
