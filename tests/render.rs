@@ -64,9 +64,21 @@ impl Rig {
     }
 
     fn draw(&self, d: &Drawn, camera: &Camera, s: &DrawSettings, size: u32) -> Image {
+        self.draw_classes(d, &d.classes, camera, s, size)
+    }
+
+    /// [`Rig::draw`] with other classes than the paper's (HK's).
+    fn draw_classes(
+        &self,
+        d: &Drawn,
+        classes: &[Class],
+        camera: &Camera,
+        s: &DrawSettings,
+        size: u32,
+    ) -> Image {
         let values = d
             .scene
-            .face_values(s.colour, &d.classes, &d.analysis.face_curvature);
+            .face_values(s.colour, classes, &d.analysis.face_curvature);
         d.scene.set_face_values(&self.gpu.queue, &values);
         let target = Offscreen::new(self.gpu.dq(), size, size, self.renderer.sample_count())
             .unwrap_or_else(|e| panic!("{e}"));
@@ -558,8 +570,8 @@ fn highlighted_face_stands_out() {
     );
 }
 
-// In HK colours every face shows its Besl–Jain class in the class palette: on a jittered torus,
-// where the paper's classes differ from HK's on most of the inner half, pixel by pixel.
+// In HK colours every face shows its Besl–Jain class in the class palette, pixel by pixel, on a
+// jittered torus where the paper's classes differ from HK's on a fifth of the faces or more.
 #[test]
 fn hk_classes_colour_each_face_by_its_hk_class() {
     let rig = rig();
@@ -582,16 +594,7 @@ fn hk_classes_colour_each_face_by_its_hk_class() {
         colour: ColourMode::HkClass,
         ..unlit()
     };
-    d.scene.set_face_values(
-        &rig.gpu.queue,
-        &d.scene
-            .face_values(s.colour, &hk, &d.analysis.face_curvature),
-    );
-    let target = Offscreen::new(rig.gpu.dq(), size, size, rig.renderer.sample_count())
-        .unwrap_or_else(|e| panic!("{e}"));
-    let image = target
-        .render(rig.gpu.dq(), &rig.renderer, &d.scene, &cam, &s)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let image = rig.draw_classes(&d, &hk, &cam, &s, size);
     let (mut checked, mut shown) = (0, [0usize; 5]);
     for y in 1..size - 1 {
         for x in 1..size - 1 {
