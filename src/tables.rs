@@ -199,17 +199,23 @@ pub fn text_report(doc: &Document) -> String {
         fmt_opt(st.min),
         fmt_opt(st.max)
     );
-    let _ = writeln!(s, "classes     (tau = {})", doc.segmentation.tau);
+    let _ = writeln!(
+        s,
+        "classes     (tau = {}; \"by HK\": the HK baseline's share of the faces)",
+        doc.segmentation.tau
+    );
     let shares = area_shares(doc);
+    let percent = |n: usize| 100.0 * n as f64 / r.faces.max(1) as f64;
     for c in Class::ALL {
         let n = doc.segmentation.counts[c as usize];
         let _ = writeln!(
             s,
-            "  {:<15} {:>9}  {:>5.1}% of faces  {:>5.1}% of area",
+            "  {:<15} {:>9}  {:>5.1}% of faces  {:>5.1}% of area  {:>5.1}% by HK",
             c.name(),
             n,
-            100.0 * n as f64 / r.faces.max(1) as f64,
-            100.0 * shares[c as usize]
+            percent(n),
+            100.0 * shares[c as usize],
+            percent(doc.hk_counts[c as usize])
         );
     }
     let _ = writeln!(s, "patches     {}", doc.segmentation.patch_count);

@@ -307,6 +307,20 @@ fn generate_then_analyze_a_torus() {
     };
     assert!(line("convex") > 1000 && line("saddle_convex") > 1000);
     assert_eq!(line("concave"), 0);
+    // HK's shares beside them: on the regular torus it agrees with the paper's classes exactly.
+    let json = meshseg(&["analyze", s(&torus), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).expect("JSON");
+    for class in ["convex", "saddle_convex", "concave"] {
+        let hk = v["hk_classes"][class].as_f64().unwrap_or(f64::NAN);
+        let faces = v["faces"].as_f64().unwrap_or(f64::NAN);
+        let shown = format!("{:.1}% by HK", 100.0 * hk / faces);
+        let row = report.lines().find(|l| l.trim_start().starts_with(class));
+        assert!(
+            row.is_some_and(|r| r.ends_with(&shown)),
+            "{class}: {row:?}, {shown}"
+        );
+        assert_eq!(v["hk_classes"][class], v["classes"][class], "{class}");
+    }
 }
 
 #[test]
