@@ -35,7 +35,12 @@ fn frames(c: &mut Criterion) {
         let scene = Scene::new(&gpu.device, &renderer, &mesh, &topo, &a);
         scene.set_face_values(
             &gpu.queue,
-            &scene.face_values(ColourMode::Class, &seg.classes, &a.face_curvature),
+            &scene.face_values(
+                ColourMode::Class,
+                &seg.classes,
+                &a.hk.classify(0.0, 0.0),
+                &a.face_curvature,
+            ),
         );
         println!(
             "{faces} faces: {:.1} bytes of GPU memory per face",

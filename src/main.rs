@@ -162,16 +162,14 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
         ColourMode::VertexCurvature => &a.sectional.paper.mean,
         _ => &a.face_curvature,
     };
-    let hk;
-    let classes = if args.color == ColourMode::HkClass {
-        hk = doc.hk_classes();
-        &hk
-    } else {
-        &doc.segmentation.classes
-    };
     scene.set_face_values(
         &gpu.queue,
-        &scene.face_values(args.color, classes, &a.face_curvature),
+        &scene.face_values(
+            args.color,
+            &doc.segmentation.classes,
+            &doc.hk_classes,
+            &a.face_curvature,
+        ),
     );
     let draw = DrawSettings {
         shading: args.shading,

@@ -19,9 +19,10 @@ pub struct Document {
     pub topology: Arc<Topology>,
     pub analysis: Analysis,
     pub segmentation: Segmentation,
-    /// Faces per class of the HK baseline ([`Document::hk_classes`]), in [`Class`] order.
-    ///
-    /// [`Class`]: analysis::Class
+    /// The HK baseline's classes (method.md §7) with zero thresholds: no τ changes them, so they
+    /// are classified once per analysis, for its colour mode and its counts.
+    pub hk_classes: Vec<analysis::Class>,
+    /// Faces per class of `hk_classes`, in [`analysis::Class::ALL`] order.
     pub hk_counts: [usize; 5],
     pub report: MeshReport,
     /// Every stage from loading to the report, in order (the report runs beside the analysis).
@@ -94,11 +95,13 @@ impl Document {
         report.degenerate_faces = analysis.faces.degenerate_count();
         timings.0.extend(analysis.timings.0.iter().copied());
         // Both methods' classes: the paper's for τ, HK's (which no τ changes) to compare.
-        let (segmentation, hk_counts) = timings.time("segmentation", || {
-            let hk = analysis.hk.classify(0.0, 0.0);
-            let counts = analysis::segmentation::class_counts(&hk);
-            (analysis.segment(&topology, tau), counts)
+        let (segmentation, hk_classes) = timings.time("segmentation", || {
+            (
+                analysis.segment(&topology, tau),
+                analysis.hk.classify(0.0, 0.0),
+            )
         });
+        let hk_counts = analysis::segmentation::class_counts(&hk_classes);
         timings.0.push(("report", report_time));
         Ok(Document {
             path: path.to_path_buf(),
@@ -106,16 +109,12 @@ impl Document {
             topology,
             analysis,
             segmentation,
+            hk_classes,
             hk_counts,
             report,
             timings,
             wall: start.elapsed(),
         })
-    }
-
-    /// The HK baseline's classes (method.md §7) with zero thresholds, as `analyze` counts them.
-    pub fn hk_classes(&self) -> Vec<analysis::Class> {
-        self.analysis.hk.classify(0.0, 0.0)
     }
 
     /// Reclassifies for a new threshold (the only stage τ reruns).

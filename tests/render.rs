@@ -31,6 +31,7 @@ struct Drawn {
     topo: Topology,
     analysis: Analysis,
     classes: Vec<Class>,
+    hk: Vec<Class>,
     scene: Scene,
 }
 
@@ -39,11 +40,13 @@ impl Rig {
         let topo = Topology::build(mesh);
         let analysis = analysis::run(mesh, &topo, Settings::default());
         let classes = analysis.segment(&topo, 0.0).classes;
+        let hk = analysis.hk.classify(0.0, 0.0);
         let scene = Scene::new(&self.gpu.device, &self.renderer, mesh, &topo, &analysis);
         Drawn {
             topo,
             analysis,
             classes,
+            hk,
             scene,
         }
     }
@@ -64,21 +67,9 @@ impl Rig {
     }
 
     fn draw(&self, d: &Drawn, camera: &Camera, s: &DrawSettings, size: u32) -> Image {
-        self.draw_classes(d, &d.classes, camera, s, size)
-    }
-
-    /// [`Rig::draw`] with other classes than the paper's (HK's).
-    fn draw_classes(
-        &self,
-        d: &Drawn,
-        classes: &[Class],
-        camera: &Camera,
-        s: &DrawSettings,
-        size: u32,
-    ) -> Image {
         let values = d
             .scene
-            .face_values(s.colour, classes, &d.analysis.face_curvature);
+            .face_values(s.colour, &d.classes, &d.hk, &d.analysis.face_curvature);
         d.scene.set_face_values(&self.gpu.queue, &values);
         let target = Offscreen::new(self.gpu.dq(), size, size, self.renderer.sample_count())
             .unwrap_or_else(|e| panic!("{e}"));
@@ -584,7 +575,7 @@ fn hk_classes_colour_each_face_by_its_hk_class() {
         },
     );
     let d = rig.upload(&mesh);
-    let hk = d.analysis.hk.classify(0.0, 0.0);
+    let hk = &d.hk;
     let differ = hk.iter().zip(&d.classes).filter(|(a, b)| a != b).count();
     assert!(differ * 5 > mesh.face_count(), "{differ} faces differ");
     let cam = camera(&d.scene, ViewAngle::Iso);
@@ -594,7 +585,7 @@ fn hk_classes_colour_each_face_by_its_hk_class() {
         colour: ColourMode::HkClass,
         ..unlit()
     };
-    let image = rig.draw_classes(&d, &hk, &cam, &s, size);
+    let image = rig.draw(&d, &cam, &s, size);
     let (mut checked, mut shown) = (0, [0usize; 5]);
     for y in 1..size - 1 {
         for x in 1..size - 1 {

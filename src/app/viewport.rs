@@ -9,9 +9,7 @@ use eframe::wgpu;
 use crate::mesh::FaceId;
 use crate::pipeline::Document;
 use crate::render::gpu::DeviceQueue;
-use crate::render::{
-    Camera, ColourMode, DrawSettings, Offscreen, Renderer, Scene, UpAxis, ViewAngle,
-};
+use crate::render::{Camera, DrawSettings, Offscreen, Renderer, Scene, UpAxis, ViewAngle};
 
 /// Degrees of orbit per point of drag.
 const ORBIT_PER_POINT: f32 = 0.4;
@@ -98,14 +96,12 @@ impl Viewport {
     /// Rewrites the per-face colours after a new threshold or colour mode (4 bytes a face).
     pub fn recolour(&mut self, rs: &RenderState, doc: &Document) {
         if let Some(scene) = &self.scene {
-            let hk;
-            let classes = if self.draw.colour == ColourMode::HkClass {
-                hk = doc.hk_classes();
-                &hk
-            } else {
-                &doc.segmentation.classes
-            };
-            let values = scene.face_values(self.draw.colour, classes, &doc.analysis.face_curvature);
+            let values = scene.face_values(
+                self.draw.colour,
+                &doc.segmentation.classes,
+                &doc.hk_classes,
+                &doc.analysis.face_curvature,
+            );
             scene.set_face_values(&rs.queue, &values);
         }
         self.dirty = true;

@@ -223,16 +223,19 @@ impl Scene {
         }
     }
 
-    /// The per-face words [`Scene::set_face_values`] takes for a colour mode. `classes` are the
-    /// mode's: the paper's, or HK's for [`ColourMode::HkClass`].
+    /// The per-face words [`Scene::set_face_values`] takes for a colour mode: `classes` (the
+    /// paper's), `hk_classes` or the face curvatures.
     pub fn face_values(
         &self,
         mode: ColourMode,
         classes: &[Class],
+        hk_classes: &[Class],
         face_curvature: &Scalars,
     ) -> Vec<u32> {
+        let indices = |classes: &[Class]| classes.iter().map(|&c| c as u32).collect();
         match mode {
-            ColourMode::Class | ColourMode::HkClass => classes.iter().map(|&c| c as u32).collect(),
+            ColourMode::Class => indices(classes),
+            ColourMode::HkClass => indices(hk_classes),
             ColourMode::FaceCurvature => face_curvature
                 .iter()
                 .map(|k| bits(k.map(|k| k * self.size)))
