@@ -217,9 +217,14 @@ impl EdgeFrame {
         normals: &VertexNormals,
         e: EdgeId,
     ) -> Option<EdgeFrame> {
-        topo.edge_faces(e)?;
-        let hs = topo.edge_halfedges(e);
-        let (h1, h2) = (HalfedgeId(hs[0]), HalfedgeId(hs[1]));
+        let &[h1, h2] = topo.edge_halfedges(e) else {
+            return None;
+        };
+        let (h1, h2) = (HalfedgeId(h1), HalfedgeId(h2));
+        // Both leaving the same vertex: the faces traverse the edge the same way (flipped).
+        if topo.origin(h1) == topo.origin(h2) {
+            return None;
+        }
         // The edge's vertices in index order, as `edge_vertices` gives them (the sum for `nM`
         // depends on the order), from the half-edge at hand.
         let (o, d) = (topo.origin(h1), topo.dest(h1));
