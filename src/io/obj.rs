@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{concat, show, starts};
+use super::scan::{concat, parse_f64, show, starts};
 use super::{LoadError, Location, error, mesh_error};
 use crate::mesh::{Mesh, MeshError};
 
@@ -316,10 +316,7 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                     let t = i;
                     i = token_end(b, i);
                     let token = &b[t..i];
-                    let Some(x) = std::str::from_utf8(token)
-                        .ok()
-                        .and_then(|s| s.parse::<f64>().ok())
-                    else {
+                    let Some(x) = parse_f64(token) else {
                         return fail(line, format!("expected a number, found '{}'", show(token)));
                     };
                     if n < 3 {

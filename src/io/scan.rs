@@ -115,7 +115,13 @@ impl<'a> Tokens<'a> {
 
 /// A float in Rust's syntax (which includes `nan` and `inf`; callers check finiteness).
 pub(crate) fn parse_f64(token: &[u8]) -> Option<f64> {
-    std::str::from_utf8(token).ok()?.parse().ok()
+    // The syntax is ASCII, and checking for ASCII costs a fraction of validating UTF-8 on a
+    // token this short.
+    if !token.is_ascii() {
+        return None;
+    }
+    // SAFETY: ASCII bytes are valid UTF-8.
+    unsafe { std::str::from_utf8_unchecked(token) }.parse().ok()
 }
 
 /// A decimal integer, optionally signed: what `str::parse::<i64>` accepts, without its UTF-8
