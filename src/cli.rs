@@ -91,9 +91,20 @@ pub struct AnalysisArgs {
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_tau)]
     pub tau: f64,
+    /// Leave out STL and glTF triangles with two corners at the same position (zero-area
+    /// slivers) instead of failing on them; the report counts them, and faces are numbered
+    /// without them.
+    #[arg(long)]
+    pub drop_collapsed: bool,
 }
 
 impl AnalysisArgs {
+    pub fn load_options(&self) -> crate::io::LoadOptions {
+        crate::io::LoadOptions {
+            drop_collapsed: self.drop_collapsed,
+        }
+    }
+
     pub fn settings(&self) -> crate::analysis::Settings {
         crate::analysis::Settings {
             normals: self.normals,

@@ -65,9 +65,21 @@ fn write_file(
     w.flush().map_err(fail)
 }
 
+/// Loads and analyses `file` as `args` say; a facet that dropping would get past is named
+/// with the option that does.
+fn open(file: &Path, args: &meshseg::cli::AnalysisArgs) -> Result<Document, Failure> {
+    Document::open_with(file, args.load_options(), args.settings(), args.tau).map_err(|e| {
+        let hint = if e.collapsed_facet {
+            "\nhint: --drop-collapsed leaves such facets out (the report counts them)"
+        } else {
+            ""
+        };
+        Failure(format!("{e}{hint}"))
+    })
+}
+
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
-    let doc = Document::open(&args.file, args.analysis.settings(), args.analysis.tau)
-        .map_err(|e| Failure(e.to_string()))?;
+    let doc = open(&args.file, &args.analysis)?;
     // The tables and the PLY go to their files side by side: writing hundreds of MB is the
     // kernel's work as much as the formatting is ours. The first failure, in the options'
     // order, is reported.
@@ -141,8 +153,7 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
 fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     use meshseg::render::{self, ColourMode, DrawSettings, EdgeColouring, Offscreen};
 
-    let doc = Document::open(&args.file, args.analysis.settings(), args.analysis.tau)
-        .map_err(|e| Failure(e.to_string()))?;
+    let doc = open(&args.file, &args.analysis)?;
     let fail = |e: render::RenderError| Failure(e.to_string());
     let gpu = render::Gpu::headless().map_err(fail)?;
     let renderer = render::Renderer::new(

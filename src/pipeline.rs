@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::analysis::{self, Analysis, Cancelled, Control, Segmentation, Settings, Timings};
-use crate::io::{self, LoadError, Loaded};
+use crate::io::{self, LoadError, LoadOptions, Loaded};
 use crate::mesh::{Topology, report::MeshReport};
 
 /// A loaded, analysed and segmented mesh. The mesh and its topology are shared, so a new
@@ -34,8 +34,18 @@ pub struct Document {
 impl Document {
     /// Loads `path` and runs every stage with `settings` and threshold `tau`.
     pub fn open(path: &Path, settings: Settings, tau: f64) -> Result<Document, LoadError> {
+        Document::open_with(path, LoadOptions::default(), settings, tau)
+    }
+
+    /// [`Document::open`], loading with `options`.
+    pub fn open_with(
+        path: &Path,
+        options: LoadOptions,
+        settings: Settings,
+        tau: f64,
+    ) -> Result<Document, LoadError> {
         let t = Instant::now();
-        let loaded = io::load(path)?;
+        let loaded = io::load_with(path, options)?;
         let load_time = t.elapsed();
         let mut doc = Document::from_loaded(path, loaded, settings, tau);
         doc.timings.0.insert(0, ("load", load_time));
@@ -93,6 +103,7 @@ impl Document {
         );
         let analysis = analysis?;
         report.degenerate_faces = analysis.faces.degenerate_count();
+        report.dropped_facets = loaded.dropped_facets;
         timings.0.extend(analysis.timings.0.iter().copied());
         // Both methods' classes: the paper's for τ, HK's (which no τ changes) to compare.
         let (segmentation, hk_classes) = timings.time("segmentation", || {

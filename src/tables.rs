@@ -156,6 +156,13 @@ pub fn text_report(doc: &Document) -> String {
         arity.join(", "),
         r.degenerate_faces
     );
+    if r.dropped_facets > 0 {
+        let _ = writeln!(
+            s,
+            "dropped     {} facets whose corners welded together (faces are numbered without them)",
+            r.dropped_facets
+        );
+    }
     let _ = writeln!(
         s,
         "edges       {} ({} boundary, {} non-manifold, {} with flipped orientation)",

@@ -1,6 +1,6 @@
 //! The whole viewer driven by egui_kittest on the machine's adapter (lavapipe in CI): the
-//! default mesh, opening by drop, a bad file, shading by buttons and keys, the threshold, and
-//! picking a face by clicking its pixel.
+//! default mesh, opening by drop, a bad file, a file with a sliver facet, shading by buttons and
+//! keys, the threshold, and picking a face by clicking its pixel.
 #![cfg(feature = "viewer")]
 
 use std::path::{Path, PathBuf};
@@ -112,10 +112,48 @@ fn a_dropped_file_opens_and_a_bad_one_keeps_the_mesh() {
     // The old mesh stays, and the message is on screen until dismissed.
     assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(good));
     assert!(h.query_by_label_contains("line 4").is_some());
+    assert!(h.query_by_label("Open without such facets").is_none());
     h.get_by_label("OK").click();
     h.step();
     h.step();
     assert!(h.state().error.is_none());
+}
+
+// A sliver facet (two corners at one position) fails the load with a button that opens the
+// file without such facets, which the mesh panel then counts.
+#[test]
+fn a_file_with_a_sliver_opens_without_it_on_request() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    let [a, b, c, d] = ["0 0 0", "1 0 0", "0 1 0", "0 0 1"];
+    let mut stl = String::from("solid s\n");
+    for t in [[a, c, b], [a, b, d], [b, b, c], [a, d, c], [b, c, d]] {
+        stl.push_str("facet normal 0 0 0\nouter loop\n");
+        for v in t {
+            stl.push_str(&format!("vertex {v}\n"));
+        }
+        stl.push_str("endloop\nendfacet\n");
+    }
+    stl.push_str("endsolid s\n");
+    let sliver = temp("sliver.stl", &stl);
+    h.input_mut()
+        .dropped_files
+        .push(Arc::new(Dropped(sliver.clone())));
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some());
+    assert!(
+        h.query_by_label_contains("two corners at the same position")
+            .is_some()
+    );
+    h.get_by_label("Open without such facets").click();
+    h.step();
+    wait_for(&mut h, |a| {
+        a.doc.as_ref().is_some_and(|d| d.path == sliver) && a.job.is_none()
+    });
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert_eq!((doc.report.faces, doc.report.dropped_facets), (4, 1));
+    assert!(h.state().error.is_none());
+    assert!(h.query_by_label("dropped facets (collapsed)").is_some());
 }
 
 #[test]

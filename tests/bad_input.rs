@@ -182,7 +182,8 @@ fn faces_with_too_few_distinct_vertices() {
         endloop\nendfacet\nendsolid x\n";
     assert_eq!(
         err("d.stl", stl.as_bytes()),
-        "line 2: face has fewer than 3 distinct vertices"
+        "line 2: facet has two corners at the same position (a zero-area sliver), so welding \
+         leaves it fewer than 3 distinct vertices"
     );
 }
 

@@ -249,6 +249,58 @@ fn bad_input_exits_1_naming_the_file() {
     assert!(text(&out.stderr).contains("unknown extension"));
 }
 
+// An ASCII STL tetrahedron with a sliver facet (two corners at one position): an error with
+// the option that gets past it, which drops the facet and counts it in both reports.
+#[test]
+fn collapsed_facets_are_named_and_dropped_on_request() {
+    let stl = temp("sliver.stl");
+    let mut text_stl = String::from("solid s\n");
+    for t in [
+        ["0 0 0", "0 1 0", "1 0 0"],
+        ["0 0 0", "1 0 0", "0 0 1"],
+        ["1 0 0", "1 0 0", "0 1 0"],
+        ["0 0 0", "0 0 1", "0 1 0"],
+        ["1 0 0", "0 1 0", "0 0 1"],
+    ] {
+        text_stl.push_str("facet normal 0 0 0\nouter loop\n");
+        for v in t {
+            text_stl.push_str(&format!("vertex {v}\n"));
+        }
+        text_stl.push_str("endloop\nendfacet\n");
+    }
+    text_stl.push_str("endsolid s\n");
+    std::fs::write(&stl, text_stl).expect("write");
+
+    let out = meshseg(&["analyze", s(&stl)]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.starts_with("error: ") && err.contains("sliver.stl: line 16: facet has two corners"),
+        "{err}"
+    );
+    assert!(err.contains("\nhint: --drop-collapsed"), "{err}");
+
+    let out = meshseg(&["analyze", s(&stl), "--drop-collapsed", "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["dropped_facets"], 1);
+    assert_eq!(v["faces"], 4);
+    assert_eq!(v["classes"]["convex"], 4, "{v}");
+    let out = meshseg(&["analyze", s(&stl), "--drop-collapsed"]);
+    assert!(
+        text(&out.stdout).contains("\ndropped     1 facets whose corners welded together"),
+        "{}",
+        text(&out.stdout)
+    );
+    // A file without slivers has nothing to drop, and no line says so.
+    let sphere = generate("sphere", 200, "no-slivers.obj");
+    let out = meshseg(&["analyze", s(&sphere), "--drop-collapsed", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["dropped_facets"], 0);
+    let out = meshseg(&["analyze", s(&sphere)]);
+    assert!(!text(&out.stdout).contains("dropped"));
+}
+
 #[test]
 fn bad_usage_exits_2() {
     let sphere = generate("sphere", 100, "usage.obj");

@@ -7,7 +7,8 @@ use common::{binary_ply, glb, grid_triangles, sparse_glb, square_buffer, square_
 use glam::DVec3;
 use meshseg::analysis::Class;
 use meshseg::io::{
-    Format, Loaded, load, load_bytes, weld_exact, write_obj, write_off, write_segmented_ply,
+    Format, LoadOptions, Loaded, Location, load, load_bytes, load_bytes_with, weld_exact,
+    write_obj, write_off, write_segmented_ply,
 };
 use meshseg::mesh::Mesh;
 
@@ -366,6 +367,121 @@ fn stl_ascii_and_binary_agree_and_weld() {
     assert_eq!(faces(&ascii.mesh), vec![vec![0, 1, 2], vec![1, 3, 2]]);
     assert_eq!(ascii.mesh, binary.mesh);
     assert_eq!(tricky.mesh, binary.mesh);
+}
+
+/// A glTF (data URI) of `positions` and the triangles `indices`.
+fn gltf_triangles(positions: &[[f32; 3]], indices: &[u16]) -> Vec<u8> {
+    let mut buffer: Vec<u8> = positions
+        .iter()
+        .flatten()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    let positions_len = buffer.len();
+    buffer.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    let uri = base64::engine::general_purpose::STANDARD.encode(&buffer);
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+  "nodes": [{{"mesh": 0}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
+  "buffers": [{{"uri": "data:application/octet-stream;base64,{uri}", "byteLength": {}}}],
+  "bufferViews": [{{"buffer": 0, "byteLength": {positions_len}}},
+    {{"buffer": 0, "byteOffset": {positions_len}, "byteLength": {}}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": {}, "type": "VEC3",
+      "min": [0, 0, 0], "max": [1, 1, 1]}},
+    {{"bufferView": 1, "componentType": 5123, "count": {}, "type": "SCALAR"}}]}}"#,
+        buffer.len(),
+        buffer.len() - positions_len,
+        positions.len(),
+        indices.len()
+    )
+    .into_bytes()
+}
+
+// A facet with two corners at one position (a sliver some exporters write) collapses when STL
+// and glTF are welded: an error that says so and where, unless dropping was asked for; then
+// the other facets keep their order and the count says how many went.
+#[test]
+fn collapsed_facets_fail_or_are_dropped_on_request() {
+    let path = std::path::Path::new("sliver");
+    let drop = LoadOptions {
+        drop_collapsed: true,
+    };
+    // The tetrahedron of `stl_binary`'s layout, with a sliver as the third of five facets.
+    let [a, b, c, d] = [
+        [0.0f32, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+    ];
+    let facets = [[a, c, b], [a, b, d], [b, b, c], [a, d, c], [b, c, d]];
+    let mut stl = vec![b' '; 80];
+    stl.extend_from_slice(&(facets.len() as u32).to_le_bytes());
+    for t in facets {
+        stl.extend(std::iter::repeat_n(0u8, 12));
+        stl.extend(t.iter().flatten().flat_map(|x| x.to_le_bytes()));
+        stl.extend_from_slice(&[0, 0]);
+    }
+    let e = match load_bytes(&stl, Format::Stl, path) {
+        Ok(_) => panic!("a collapsed facet loaded"),
+        Err(e) => e,
+    };
+    assert!(e.collapsed_facet, "{e}");
+    assert_eq!(e.location, Some(Location::Byte(84 + 2 * 50)));
+    assert!(e.reason.contains("two corners at the same position"), "{e}");
+    let l = load_bytes_with(&stl, Format::Stl, path, drop).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(l.dropped_facets, 1);
+    assert_eq!(l.welded_vertices, 15 - 4);
+    assert_eq!(
+        faces(&l.mesh),
+        vec![vec![0, 1, 2], vec![0, 2, 3], vec![0, 3, 1], vec![2, 1, 3]]
+    );
+    // Without a sliver, dropping changes nothing.
+    let clean: Vec<u8> = stl[..84 + 2 * 50]
+        .iter()
+        .chain(&stl[84 + 3 * 50..])
+        .copied()
+        .collect();
+    let mut clean = clean;
+    clean[80..84].copy_from_slice(&4u32.to_le_bytes());
+    let with = load_bytes_with(&clean, Format::Stl, path, drop).unwrap_or_else(|e| panic!("{e}"));
+    let without = load_bytes(&clean, Format::Stl, path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((with.mesh, with.dropped_facets), (without.mesh, 0));
+
+    // glTF: vertex 3 sits where vertex 1 does, so triangle 1 collapses once they are welded.
+    let gltf = gltf_triangles(&[a, b, c, b, d], &[0, 2, 1, 1, 3, 2, 0, 1, 4]);
+    let e = match load_bytes(&gltf, Format::Gltf, path) {
+        Ok(_) => panic!("a collapsed triangle loaded"),
+        Err(e) => e,
+    };
+    assert!(e.collapsed_facet, "{e}");
+    assert_eq!(e.location, None);
+    assert!(
+        e.reason.starts_with("triangle 1 (0-based) has two corners"),
+        "{e}"
+    );
+    let l = load_bytes_with(&gltf, Format::Gltf, path, drop).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((l.dropped_facets, l.welded_vertices), (1, 1));
+    assert_eq!(faces(&l.mesh), vec![vec![0, 2, 1], vec![0, 1, 3]]);
+
+    // Every facet collapsed: nothing is left to analyse.
+    let only = gltf_triangles(&[a, b, b], &[0, 1, 2]);
+    let e = match load_bytes_with(&only, Format::Gltf, path, drop) {
+        Ok(_) => panic!("an empty mesh loaded"),
+        Err(e) => e,
+    };
+    assert!(e.reason.contains("no faces"), "{e}");
+    // Indexed formats name a repeated vertex themselves: that stays an error, dropping or not.
+    let obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 2\n";
+    let e = match load_bytes_with(obj, Format::Obj, path, drop) {
+        Ok(_) => panic!("an OBJ face naming a vertex twice loaded"),
+        Err(e) => e,
+    };
+    assert!(!e.collapsed_facet);
+    assert_eq!(
+        e.to_string(),
+        "sliver: line 5: face has fewer than 3 distinct vertices"
+    );
 }
 
 #[test]

@@ -320,6 +320,7 @@ fn results_do_not_depend_on_the_thread_count() {
                 mesh: mesh.clone(),
                 format: Format::Obj,
                 welded_vertices: 0,
+                dropped_facets: 0,
             };
             let doc = Document::from_loaded("t.obj".as_ref(), loaded, Default::default(), 0.01);
             let mut out = Vec::new();

@@ -7,7 +7,7 @@ use std::sync::mpsc::{Receiver, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 
 use crate::analysis::{Cancelled, Control, Settings, Stage};
-use crate::io::{self, Loaded};
+use crate::io::{self, LoadOptions, Loaded};
 use crate::mesh::Topology;
 use crate::pipeline::Document;
 
@@ -24,6 +24,9 @@ pub enum JobKind {
 pub enum Outcome {
     Done(Box<Document>),
     Failed(String),
+    /// The file has a facet whose corners weld together: it opens with
+    /// [`LoadOptions::drop_collapsed`].
+    FailedOnCollapsed(String),
     Cancelled,
 }
 
@@ -69,9 +72,10 @@ impl Job {
         job
     }
 
-    /// Loads and analyses `path`.
+    /// Loads `path` with `options` and analyses it.
     pub fn open(
         path: PathBuf,
+        options: LoadOptions,
         settings: Settings,
         tau: f64,
         ctx: Option<eframe::egui::Context>,
@@ -79,8 +83,9 @@ impl Job {
         let p = path.clone();
         Job::spawn(JobKind::Open(path), ctx, move |progress| {
             progress.enter(0, "load");
-            let loaded = match io::load(&p) {
+            let loaded = match io::load_with(&p, options) {
                 Ok(l) => l,
+                Err(e) if e.collapsed_facet => return Outcome::FailedOnCollapsed(e.to_string()),
                 Err(e) => return Outcome::Failed(e.to_string()),
             };
             analyse_loaded(&p, loaded, settings, tau, progress)

@@ -16,7 +16,7 @@ use eframe::egui_wgpu::RenderState;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
-use crate::io::{self, Format, Loaded};
+use crate::io::{self, Format, LoadOptions, Loaded};
 use crate::mesh::FaceId;
 use crate::pipeline::Document;
 use crate::render::{ColourMode, EdgeColouring, Lighting, Shading, UpAxis, ViewAngle};
@@ -156,6 +156,8 @@ pub struct MeshsegApp {
     pub tau: f64,
     pub selected: Option<FaceId>,
     pub error: Option<String>,
+    /// The file behind `error` opens with its collapsed facets dropped.
+    retry_dropping: Option<PathBuf>,
     pub prefs: Prefs,
     histograms: Option<Histograms>,
     figures: Figures,
@@ -216,6 +218,7 @@ impl MeshsegApp {
             tau: prefs.tau.max(0.0),
             selected: None,
             error: None,
+            retry_dropping: None,
             prefs,
             histograms: None,
             figures: Figures::default(),
@@ -243,11 +246,15 @@ impl MeshsegApp {
 
     /// Starts loading `path`; the open mesh stays until it has loaded.
     pub fn open(&mut self, path: PathBuf, ctx: Option<egui::Context>) {
+        self.open_with(path, LoadOptions::default(), ctx);
+    }
+
+    fn open_with(&mut self, path: PathBuf, options: LoadOptions, ctx: Option<egui::Context>) {
         if let Some(job) = &self.job {
             job.cancel();
         }
         self.keep_view = false;
-        self.job = Some(Job::open(path, self.settings, self.tau, ctx));
+        self.job = Some(Job::open(path, options, self.settings, self.tau, ctx));
     }
 
     fn open_default(&mut self, ctx: Option<egui::Context>) {
@@ -263,7 +270,7 @@ impl MeshsegApp {
                     ctx,
                 ));
             }
-            Err(e) => self.error = Some(e.to_string()),
+            Err(e) => self.show_error(e.to_string(), None),
         }
     }
 
@@ -285,6 +292,7 @@ impl MeshsegApp {
                 mesh: doc.loaded.mesh.flipped(),
                 format: doc.loaded.format,
                 welded_vertices: doc.loaded.welded_vertices,
+                dropped_facets: doc.loaded.dropped_facets,
             };
             self.keep_view = true;
             self.job = Some(Job::analyse(
@@ -312,7 +320,14 @@ impl MeshsegApp {
                 }
                 self.install(*doc, fit);
             }
-            Outcome::Failed(msg) => self.error = Some(msg),
+            Outcome::Failed(msg) => self.show_error(msg, None),
+            Outcome::FailedOnCollapsed(msg) => {
+                let retry = match kind {
+                    Some(JobKind::Open(p)) => Some(p),
+                    _ => None,
+                };
+                self.show_error(msg, retry);
+            }
             Outcome::Cancelled => {}
         }
     }
@@ -502,7 +517,7 @@ impl MeshsegApp {
             DialogPurpose::Open => self.open(path, Some(ctx.clone())),
             DialogPurpose::Export(what) => {
                 if let Err(e) = self.export(what, &path) {
-                    self.error = Some(format!("{}: {e}", path.display()));
+                    self.show_error(format!("{}: {e}", path.display()), None);
                 }
             }
         }
@@ -1011,12 +1026,19 @@ impl MeshsegApp {
         }
     }
 
+    /// Shows `msg` in the error window, offering to open `retry` with its collapsed facets
+    /// dropped if given.
+    fn show_error(&mut self, msg: String, retry: Option<PathBuf>) {
+        self.error = Some(msg);
+        self.retry_dropping = retry;
+    }
+
     fn error_window(&mut self, ctx: &egui::Context) {
         let Some(msg) = self.error.clone() else {
             return;
         };
         let mut open = true;
-        let mut dismiss = false;
+        let (mut dismiss, mut retry) = (false, false);
         egui::Window::new("Could not open the file")
             .collapsible(false)
             .resizable(false)
@@ -1024,10 +1046,28 @@ impl MeshsegApp {
             .anchor(egui::Align2::CENTER_TOP, egui::vec2(0.0, 60.0))
             .show(ctx, |ui| {
                 ui.label(&msg);
-                dismiss = ui.button("OK").clicked();
+                ui.horizontal(|ui| {
+                    dismiss = ui.button("OK").clicked();
+                    if self.retry_dropping.is_some() {
+                        retry = ui
+                            .button("Open without such facets")
+                            .on_hover_text(
+                                "Leave out every facet with two corners at the same position; \
+                                 the mesh panel counts them",
+                            )
+                            .clicked();
+                    }
+                });
             });
-        if !open || dismiss {
+        if retry && let Some(p) = self.retry_dropping.take() {
+            let options = LoadOptions {
+                drop_collapsed: true,
+            };
+            self.open_with(p, options, Some(ctx.clone()));
+        }
+        if !open || dismiss || retry {
             self.error = None;
+            self.retry_dropping = None;
         }
     }
 

@@ -17,12 +17,12 @@ use glam::{DMat4, DQuat, DVec3};
 use rayon::prelude::*;
 
 use super::scan::first_bad;
-use super::weld::weld_exact;
-use super::{LoadError, error, mesh_error};
+use super::weld::{Welded, weld_facets};
+use super::{LoadError, error};
 use crate::mesh::Mesh;
 
 /// Returns the mesh and the number of vertices welded.
-pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadError> {
+pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Welded), LoadError> {
     let mut gltf =
         read_document(bytes).map_err(|e| error(path, None, format!("invalid glTF: {e}")))?;
     let buffers = load_buffers(&mut gltf, path)?;
@@ -96,14 +96,11 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
     if triangles.len() > u32::MAX as usize {
         return Err(error(path, None, "more than 4294967295 face corners"));
     }
-    let (welded, merged) = weld_exact(&positions, &mut triangles);
     let offsets: Vec<u32> = (0..=triangles.len() as u32 / 3)
         .into_par_iter()
         .map(|f| 3 * f)
         .collect();
-    let mesh = Mesh::from_flat(welded, offsets, triangles)
-        .map_err(|e| mesh_error(path, e, |_| None, |_| None))?;
-    Ok((mesh, merged))
+    weld_facets(&positions, offsets, triangles, drop, path, |_| None)
 }
 
 /// Parses and validates the document. `gltf-json`'s validation indexes the accessor array with

@@ -12,6 +12,7 @@ mod stl;
 mod weld;
 
 pub use export::{write_obj, write_off, write_segmented_ply};
+use weld::Welded;
 pub use weld::weld_exact;
 
 use std::fmt;
@@ -72,6 +73,9 @@ pub struct LoadError {
     pub file: PathBuf,
     pub location: Option<Location>,
     pub reason: String,
+    /// The error is a facet whose corners weld together (STL, glTF): the file opens with
+    /// [`LoadOptions::drop_collapsed`].
+    pub collapsed_facet: bool,
 }
 
 impl fmt::Display for LoadError {
@@ -95,10 +99,26 @@ pub struct Loaded {
     pub format: Format,
     /// Vertices merged because their positions coincided exactly (STL and glTF only).
     pub welded_vertices: usize,
+    /// Facets left out because their corners welded together ([`LoadOptions::drop_collapsed`]).
+    pub dropped_facets: usize,
+}
+
+/// How to treat what a file may contain but a mesh may not.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Leave out the STL and glTF triangles with two corners at the same position (zero-area
+    /// slivers some exporters write) instead of failing on them: welding would give them fewer
+    /// than 3 distinct vertices. The faces are then numbered without them.
+    pub drop_collapsed: bool,
 }
 
 /// Reads and parses the mesh file at `path`, choosing the format by its extension.
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
+    load_with(path, LoadOptions::default())
+}
+
+/// [`load`] with `options`.
+pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError> {
     let Some(format) = Format::from_path(path) else {
         let ext = match path.extension() {
             Some(e) => format!("unknown extension .{}", e.to_string_lossy()),
@@ -119,12 +139,12 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
         // reader; in exchange a large file is neither copied nor faulted in page by page.
         // Where the file cannot be mapped, it is read.
         if let Ok(map) = unsafe { memmap2::Mmap::map(&file) } {
-            return load_bytes(&map, format, path);
+            return load_bytes_with(&map, format, path, options);
         }
     }
     let mut bytes = Vec::with_capacity(usize::try_from(len).unwrap_or(0));
     std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(cannot)?;
-    load_bytes(&bytes, format, path)
+    load_bytes_with(&bytes, format, path, options)
 }
 
 /// Files from this size on are mapped rather than read.
@@ -133,22 +153,34 @@ const MAP_AT_LEAST: u64 = 1 << 20;
 /// Parses `bytes` as `format`. `path` names the file in messages and, for glTF, is where
 /// external buffer files are looked up (relative to its folder).
 pub fn load_bytes(bytes: &[u8], format: Format, path: &Path) -> Result<Loaded, LoadError> {
+    load_bytes_with(bytes, format, path, LoadOptions::default())
+}
+
+/// [`load_bytes`] with `options`.
+pub fn load_bytes_with(
+    bytes: &[u8],
+    format: Format,
+    path: &Path,
+    options: LoadOptions,
+) -> Result<Loaded, LoadError> {
     if bytes.is_empty() {
         return Err(error(path, None, "the file is empty"));
     }
     // Editors on Windows may start text files with a UTF-8 byte order mark.
     let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
-    let (mesh, welded_vertices) = match format {
-        Format::Obj => (obj::parse(text, path)?, 0),
-        Format::Off => (off::parse(text, path)?, 0),
-        Format::Ply => (ply::parse(bytes, path)?, 0),
-        Format::Stl => stl::parse(bytes, path)?,
-        Format::Gltf | Format::Glb => gltf::parse(bytes, path)?,
+    let drop = options.drop_collapsed;
+    let (mesh, welded) = match format {
+        Format::Obj => (obj::parse(text, path)?, Welded::default()),
+        Format::Off => (off::parse(text, path)?, Welded::default()),
+        Format::Ply => (ply::parse(bytes, path)?, Welded::default()),
+        Format::Stl => stl::parse(bytes, path, drop)?,
+        Format::Gltf | Format::Glb => gltf::parse(bytes, path, drop)?,
     };
     Ok(Loaded {
         mesh,
         format,
-        welded_vertices,
+        welded_vertices: welded.merged,
+        dropped_facets: welded.dropped,
     })
 }
 
@@ -171,6 +203,7 @@ pub(crate) fn error(
         file: path.to_path_buf(),
         location,
         reason: reason.into(),
+        collapsed_facet: false,
     }
 }
 

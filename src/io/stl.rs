@@ -8,12 +8,12 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::scan::{Tokens, first_bad, parse_f64, show};
-use super::weld::weld_exact;
-use super::{LoadError, Location, error, mesh_error};
+use super::weld::{Welded, weld_facets};
+use super::{LoadError, Location, error};
 use crate::mesh::Mesh;
 
-/// Returns the mesh and the number of vertices welded.
-pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadError> {
+/// Returns the mesh and what welding did; `drop`: leave out facets that collapse.
+pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Welded), LoadError> {
     let declared = bytes
         .get(80..84)
         .and_then(|c| c.try_into().ok())
@@ -49,8 +49,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
             ));
         }
     };
-    let mut corners: Vec<u32> = (0..positions.len() as u32).collect();
-    let (welded, merged) = weld_exact(&positions, &mut corners);
+    let corners: Vec<u32> = (0..positions.len() as u32).collect();
     let face_at = |f: usize| {
         Some(if facet_lines.is_empty() {
             Location::Byte(84 + 50 * f as u64)
@@ -58,9 +57,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<(Mesh, usize), LoadErro
             Location::Line(*facet_lines.get(f)?)
         })
     };
-    let mesh = Mesh::from_flat(welded, offsets, corners)
-        .map_err(|e| mesh_error(path, e, face_at, |_| None))?;
-    Ok((mesh, merged))
+    weld_facets(&positions, offsets, corners, drop, path, face_at)
 }
 
 fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError> {

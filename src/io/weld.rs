@@ -9,10 +9,69 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::scan::starts;
+use super::{LoadError, Location, mesh_error};
 use crate::mesh::topology::bucket_by;
+use crate::mesh::{Mesh, MeshError};
 
 /// Positions per hash partition: each partition's map stays within a core's cache.
 const PARTITION: usize = 4096;
+
+/// What welding a facet soup did: vertices merged away, and collapsed facets dropped.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Welded {
+    pub merged: usize,
+    pub dropped: usize,
+}
+
+/// The mesh of the facets `offsets`/`corners` (indices into `positions`) once coincident
+/// positions are welded. A facet left with two cyclically consecutive corners at one vertex is
+/// dropped if `drop`, and otherwise an error at `face_at` that says so (marked as one that
+/// dropping would avoid).
+pub(crate) fn weld_facets(
+    positions: &[DVec3],
+    mut offsets: Vec<u32>,
+    mut corners: Vec<u32>,
+    drop: bool,
+    path: &std::path::Path,
+    face_at: impl Fn(usize) -> Option<Location>,
+) -> Result<(Mesh, Welded), LoadError> {
+    let (welded, merged) = weld_exact(positions, &mut corners);
+    let mut dropped = 0;
+    if drop {
+        let collapsed = |f: usize| {
+            let c = &corners[offsets[f] as usize..offsets[f + 1] as usize];
+            (0..c.len()).any(|i| c[i] == c[(i + 1) % c.len()])
+        };
+        let faces = offsets.len() - 1;
+        let keep: Vec<bool> = (0..faces).into_par_iter().map(|f| !collapsed(f)).collect();
+        dropped = keep.iter().filter(|k| !**k).count();
+        if dropped > 0 {
+            let (mut kept_offsets, mut kept) = (vec![0u32], Vec::with_capacity(corners.len()));
+            for f in (0..faces).filter(|&f| keep[f]) {
+                kept.extend_from_slice(&corners[offsets[f] as usize..offsets[f + 1] as usize]);
+                kept_offsets.push(kept.len() as u32);
+            }
+            (offsets, corners) = (kept_offsets, kept);
+        }
+    }
+    let mesh = Mesh::from_flat(welded, offsets, corners).map_err(|e| match e {
+        MeshError::TooFewVertices { face } => {
+            let mut err = mesh_error(path, e, &face_at, |_| None);
+            let which = match err.location {
+                Some(_) => "facet".to_string(),
+                None => format!("triangle {face} (0-based)"),
+            };
+            err.reason = format!(
+                "{which} has two corners at the same position (a zero-area sliver), so welding \
+                 leaves it fewer than 3 distinct vertices"
+            );
+            err.collapsed_facet = true;
+            err
+        }
+        _ => mesh_error(path, e, &face_at, |_| None),
+    })?;
+    Ok((mesh, Welded { merged, dropped }))
+}
 
 /// Merges vertices whose positions are bit-identical (with -0.0 taken as 0.0), keeping the
 /// first occurrence's order, and renumbers `indices` accordingly. Returns the merged positions

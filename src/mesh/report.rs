@@ -26,6 +26,8 @@ pub struct MeshReport {
     pub isolated_vertices: usize,
     pub degenerate_faces: usize,
     pub welded_vertices: usize,
+    /// Facets the loader left out because their corners welded together (on request only).
+    pub dropped_facets: usize,
     pub components: usize,
     /// No edge is traversed twice in the same direction.
     pub orientation_consistent: bool,
@@ -91,6 +93,7 @@ impl MeshReport {
             isolated_vertices,
             degenerate_faces,
             welded_vertices,
+            dropped_facets: 0,
             components: topo.face_component_count(),
             orientation_consistent,
             closed,
