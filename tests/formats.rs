@@ -329,10 +329,15 @@ const TRIANGLES: [[[f32; 3]; 3]; 2] = [
 ];
 
 fn stl_binary(header: &[u8]) -> Vec<u8> {
+    stl_binary_of(header, &TRIANGLES)
+}
+
+/// A binary STL of `triangles` (zero normals) behind an 80-byte `header`.
+fn stl_binary_of(header: &[u8], triangles: &[[[f32; 3]; 3]]) -> Vec<u8> {
     let mut b = header.to_vec();
     b.resize(80, b' ');
-    b.extend_from_slice(&(TRIANGLES.len() as u32).to_le_bytes());
-    for t in TRIANGLES {
+    b.extend_from_slice(&(triangles.len() as u32).to_le_bytes());
+    for t in triangles {
         b.extend(std::iter::repeat_n(0u8, 12));
         for v in t.iter().flatten() {
             b.extend_from_slice(&v.to_le_bytes());
@@ -407,7 +412,7 @@ fn collapsed_facets_fail_or_are_dropped_on_request() {
     let drop = LoadOptions {
         drop_collapsed: true,
     };
-    // The tetrahedron of `stl_binary`'s layout, with a sliver as the third of five facets.
+    // A tetrahedron, with a sliver as the third of five facets.
     let [a, b, c, d] = [
         [0.0f32, 0.0, 0.0],
         [1.0, 0.0, 0.0],
@@ -415,13 +420,7 @@ fn collapsed_facets_fail_or_are_dropped_on_request() {
         [0.0, 0.0, 1.0],
     ];
     let facets = [[a, c, b], [a, b, d], [b, b, c], [a, d, c], [b, c, d]];
-    let mut stl = vec![b' '; 80];
-    stl.extend_from_slice(&(facets.len() as u32).to_le_bytes());
-    for t in facets {
-        stl.extend(std::iter::repeat_n(0u8, 12));
-        stl.extend(t.iter().flatten().flat_map(|x| x.to_le_bytes()));
-        stl.extend_from_slice(&[0, 0]);
-    }
+    let stl = stl_binary_of(b"", &facets);
     let e = match load_bytes(&stl, Format::Stl, path) {
         Ok(_) => panic!("a collapsed facet loaded"),
         Err(e) => e,
@@ -437,13 +436,7 @@ fn collapsed_facets_fail_or_are_dropped_on_request() {
         vec![vec![0, 1, 2], vec![0, 2, 3], vec![0, 3, 1], vec![2, 1, 3]]
     );
     // Without a sliver, dropping changes nothing.
-    let clean: Vec<u8> = stl[..84 + 2 * 50]
-        .iter()
-        .chain(&stl[84 + 3 * 50..])
-        .copied()
-        .collect();
-    let mut clean = clean;
-    clean[80..84].copy_from_slice(&4u32.to_le_bytes());
+    let clean = stl_binary_of(b"", &[facets[0], facets[1], facets[3], facets[4]]);
     let with = load_bytes_with(&clean, Format::Stl, path, drop).unwrap_or_else(|e| panic!("{e}"));
     let without = load_bytes(&clean, Format::Stl, path).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!((with.mesh, with.dropped_facets), (without.mesh, 0));
