@@ -9,7 +9,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::scan::starts;
-use super::{LoadError, Location, mesh_error};
+use super::{LoadError, Location, error, mesh_error};
 use crate::mesh::topology::bucket_by;
 use crate::mesh::{Mesh, MeshError};
 
@@ -56,17 +56,19 @@ pub(crate) fn weld_facets(
     }
     let mesh = Mesh::from_flat(welded, offsets, corners).map_err(|e| match e {
         MeshError::TooFewVertices { face } => {
-            let mut err = mesh_error(path, e, &face_at, |_| None);
-            let which = match err.location {
+            let location = face_at(face);
+            let which = match location {
                 Some(_) => "facet".to_string(),
                 None => format!("triangle {face} (0-based)"),
             };
-            err.reason = format!(
+            let reason = format!(
                 "{which} has two corners at the same position (a zero-area sliver), so welding \
                  leaves it fewer than 3 distinct vertices"
             );
-            err.collapsed_facet = true;
-            err
+            LoadError {
+                collapsed_facet: true,
+                ..error(path, location, reason)
+            }
         }
         _ => mesh_error(path, e, &face_at, |_| None),
     })?;
