@@ -145,8 +145,8 @@ pub struct GenerateArgs {
     /// Where to write the OBJ.
     #[arg(long, value_name = "PATH")]
     pub out: PathBuf,
-    /// About how many triangles.
-    #[arg(long, default_value_t = 2000)]
+    /// About how many triangles, at most a billion.
+    #[arg(long, default_value_t = 2000, value_parser = parse_face_count)]
     pub faces: usize,
     /// Move vertices along the surface by up to this many grid cells, in [0, 0.49].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_unit::<49>)]
@@ -224,6 +224,16 @@ fn parse_nonnegative(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
         _ => Err(format!("'{s}' is not a finite number ≥ 0")),
+    }
+}
+
+/// The mesh's indices are `u32`, and a billion triangles are three billion corners: past that a
+/// typo (`5000000000`) would run for minutes before it failed.
+fn parse_face_count(s: &str) -> Result<usize, String> {
+    const MAX: usize = 1_000_000_000;
+    match s.parse::<usize>() {
+        Ok(n) if n <= MAX => Ok(n),
+        _ => Err(format!("'{s}' is not a face count from 0 to {MAX}")),
     }
 }
 

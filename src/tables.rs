@@ -132,10 +132,13 @@ pub fn text_report(doc: &Document) -> String {
     let arity: Vec<String> = r
         .faces_by_arity
         .iter()
-        .map(|(k, n)| match k {
-            3 => format!("{n} triangles"),
-            4 => format!("{n} quads"),
-            _ => format!("{n} {k}-gons"),
+        .map(|(k, n)| {
+            let s = if *n == 1 { "" } else { "s" };
+            match k {
+                3 => format!("{n} triangle{s}"),
+                4 => format!("{n} quad{s}"),
+                _ => format!("{n} {k}-gon{s}"),
+            }
         })
         .collect();
     let _ = writeln!(
@@ -149,9 +152,13 @@ pub fn text_report(doc: &Document) -> String {
         "vertices    {} ({} isolated, {} welded, {} non-manifold)",
         r.vertices, r.isolated_vertices, r.welded_vertices, r.nonmanifold_vertices
     );
+    let collapsed = match r.collapsed_faces {
+        0 => String::new(),
+        n => format!("; {n} listing a vertex twice in a row, kept once"),
+    };
     let _ = writeln!(
         s,
-        "faces       {} ({}; {} degenerate)",
+        "faces       {} ({}; {} degenerate{collapsed})",
         r.faces,
         arity.join(", "),
         r.degenerate_faces
@@ -159,8 +166,9 @@ pub fn text_report(doc: &Document) -> String {
     if r.dropped_facets > 0 {
         let _ = writeln!(
             s,
-            "dropped     {} facets whose corners welded together (faces are numbered without them)",
-            r.dropped_facets
+            "dropped     {} facet{} whose corners welded together (faces are numbered without them)",
+            r.dropped_facets,
+            if r.dropped_facets == 1 { "" } else { "s" }
         );
     }
     let _ = writeln!(

@@ -77,6 +77,45 @@ fn duplicate_faces() {
     assert!(!r.closed);
 }
 
+/// Faces that list a vertex twice in a row (`a b b c`, or the last the same as the first) are
+/// read with it once and counted; the mesh is then the same as one written without repeats.
+#[test]
+fn faces_repeating_a_vertex_are_collapsed_and_counted() {
+    let m = shapes::generate(
+        Shape::Sphere,
+        &GenerateOptions {
+            faces: 500,
+            ..Default::default()
+        },
+    );
+    let clean: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
+    let mut faces = clean.clone();
+    let (a, b, c) = (faces[7][1], faces[40][0], faces[41][2]);
+    faces[7].insert(1, a);
+    faces[40].push(b);
+    faces[41].splice(2..2, [c, c]);
+    let mesh = Mesh::from_polygons(m.positions().to_vec(), &faces).expect("valid");
+    assert_eq!(mesh.collapsed_faces(), 3);
+    assert_eq!(m.collapsed_faces(), 0);
+    let tidy = Mesh::from_polygons(m.positions().to_vec(), &clean).expect("valid");
+    assert_eq!(
+        mesh.faces().collect::<Vec<_>>(),
+        tidy.faces().collect::<Vec<_>>()
+    );
+    let (_, a, r) = run(&mesh);
+    let (_, a_tidy, r_tidy) = run(&tidy);
+    assert_eq!(r.collapsed_faces, 3);
+    assert_eq!(r.faces_by_arity, r_tidy.faces_by_arity);
+    assert!(r.closed && r.nonmanifold_edges == 0);
+    assert_eq!(a.face_curvature, a_tidy.face_curvature);
+    // A repeat that is not in a row keeps the face as written (a quad `a b c b` has no area).
+    let mut folded = clean;
+    folded[3] = vec![folded[3][0], folded[3][1], folded[3][2], folded[3][1]];
+    let mesh = Mesh::from_polygons(m.positions().to_vec(), &folded).expect("valid");
+    assert_eq!(mesh.collapsed_faces(), 0);
+    assert_eq!(mesh.face(meshseg::mesh::FaceId(3)).len(), 4);
+}
+
 /// A cylinder closed by two 2000-gons: the huge caps are faces like any other, convex at the rim.
 #[test]
 fn huge_polygons() {

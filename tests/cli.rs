@@ -288,7 +288,7 @@ fn collapsed_facets_are_named_and_dropped_on_request() {
     assert_eq!(v["classes"]["convex"], 4, "{v}");
     let out = meshseg(&["analyze", s(&stl), "--drop-collapsed"]);
     assert!(
-        text(&out.stdout).contains("\ndropped     1 facets whose corners welded together"),
+        text(&out.stdout).contains("\ndropped     1 facet whose corners welded together"),
         "{}",
         text(&out.stdout)
     );
@@ -299,6 +299,32 @@ fn collapsed_facets_are_named_and_dropped_on_request() {
     assert_eq!(v["dropped_facets"], 0);
     let out = meshseg(&["analyze", s(&sphere)]);
     assert!(!text(&out.stdout).contains("dropped"));
+}
+
+// A quad that lists a vertex twice in a row is read as the triangle it draws, and both reports
+// say that a face was changed.
+#[test]
+fn faces_repeating_a_vertex_are_counted() {
+    let obj = temp("repeat.obj");
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 2 3\nf 2 4 3\n",
+    )
+    .expect("write");
+    let out = meshseg(&["analyze", s(&obj)]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    assert!(
+        report.contains("\nfaces       2 (2 triangles; 0 degenerate; 1 listing a vertex twice in a row, kept once)\n"),
+        "{report}"
+    );
+    let out = meshseg(&["analyze", s(&obj), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["collapsed_faces"], 1);
+    assert_eq!(v["faces_by_arity"]["3"], 2, "{v}");
+    let sphere = generate("sphere", 200, "no-repeats.obj");
+    let out = meshseg(&["analyze", s(&sphere)]);
+    assert!(!text(&out.stdout).contains("twice in a row"));
 }
 
 #[test]
@@ -333,6 +359,18 @@ fn bad_usage_exits_2() {
         (
             vec!["generate", "torus", "--out", "x.obj", "--jitter", "-0.1"],
             "[0, 0.49]",
+        ),
+        // Refused at once, where building five billion faces would run for minutes first.
+        (
+            vec![
+                "generate",
+                "torus",
+                "--out",
+                "x.obj",
+                "--faces",
+                "5000000000",
+            ],
+            "from 0 to 1000000000",
         ),
     ] {
         let err = text(&meshseg(&args).stderr);

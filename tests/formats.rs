@@ -475,6 +475,17 @@ fn collapsed_facets_fail_or_are_dropped_on_request() {
         e.to_string(),
         "sliver: line 5: face has fewer than 3 distinct vertices"
     );
+
+    // An ASCII STL quad facet with two corners at one position still has three vertices: it is
+    // the triangle it draws, with or without dropping, and counted as collapsed, not dropped.
+    let quad = "solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n\
+                vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid q\n";
+    for options in [LoadOptions::default(), drop] {
+        let l = load_bytes_with(quad.as_bytes(), Format::Stl, path, options)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(faces(&l.mesh), vec![vec![0, 1, 2]], "{options:?}");
+        assert_eq!((l.mesh.collapsed_faces(), l.dropped_facets), (1, 0));
+    }
 }
 
 #[test]

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::scan::starts;
 use super::{LoadError, Location, error, mesh_error};
 use crate::mesh::topology::bucket_by;
-use crate::mesh::{Mesh, MeshError};
+use crate::mesh::{Mesh, MeshError, distinct_count};
 
 /// Positions per hash partition: each partition's map stays within a core's cache.
 const PARTITION: usize = 4096;
@@ -24,9 +24,10 @@ pub(crate) struct Welded {
 }
 
 /// The mesh of the facets `offsets`/`corners` (indices into `positions`) once coincident
-/// positions are welded. A facet left with two cyclically consecutive corners at one vertex is
-/// dropped if `drop`, and otherwise an error at `face_at` that says so (marked as one that
-/// dropping would avoid).
+/// positions are welded. A facet left with fewer than 3 distinct vertices is dropped if `drop`,
+/// and otherwise an error at `face_at` that says so (marked as one that dropping would avoid).
+/// A polygon facet with two consecutive corners welded but three distinct vertices left is
+/// kept either way, collapsed as [`Mesh::from_flat`] collapses any face.
 pub(crate) fn weld_facets(
     positions: &[DVec3],
     mut offsets: Vec<u32>,
@@ -38,10 +39,8 @@ pub(crate) fn weld_facets(
     let (welded, merged) = weld_exact(positions, &mut corners);
     let mut dropped = 0;
     if drop {
-        let collapsed = |f: usize| {
-            let c = &corners[offsets[f] as usize..offsets[f + 1] as usize];
-            (0..c.len()).any(|i| c[i] == c[(i + 1) % c.len()])
-        };
+        let collapsed =
+            |f: usize| distinct_count(&corners[offsets[f] as usize..offsets[f + 1] as usize]) < 3;
         let faces = offsets.len() - 1;
         let keep: Vec<bool> = (0..faces).into_par_iter().map(|f| !collapsed(f)).collect();
         dropped = keep.iter().filter(|k| !**k).count();

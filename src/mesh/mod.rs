@@ -57,6 +57,8 @@ pub struct Mesh {
     positions: Vec<DVec3>,
     face_offsets: Arc<Vec<u32>>,
     face_vertices: Arc<Vec<u32>>,
+    /// Faces whose cyclically repeated vertices were collapsed (`a a b c` became `a b c`).
+    collapsed_faces: usize,
 }
 
 /// Why a set of positions and faces is not a [`Mesh`]; the loaders turn this into a
@@ -83,7 +85,8 @@ pub enum MeshError {
 
 impl Mesh {
     /// Builds a mesh from positions and flat face lists. Cyclically repeated vertices in a face
-    /// (`a a b c`) are collapsed; a face left with fewer than three vertices is an error.
+    /// (`a a b c`) are collapsed and the faces counted ([`Mesh::collapsed_faces`]); a face left
+    /// with fewer than three vertices is an error.
     pub fn from_flat(
         positions: Vec<DVec3>,
         face_offsets: Vec<u32>,
@@ -119,10 +122,12 @@ impl Mesh {
                 positions,
                 face_offsets: Arc::new(face_offsets),
                 face_vertices: Arc::new(face_vertices),
+                collapsed_faces: 0,
             });
         }
         let mut offsets = Vec::with_capacity(face_offsets.len());
         let mut verts = Vec::with_capacity(face_vertices.len());
+        let mut collapsed_faces = 0;
         offsets.push(0u32);
         for (face, w) in face_offsets.windows(2).enumerate() {
             let poly = &face_vertices[w[0] as usize..w[1] as usize];
@@ -146,12 +151,14 @@ impl Mesh {
             if distinct_count(&verts[start..]) < 3 {
                 return Err(MeshError::TooFewVertices { face });
             }
+            collapsed_faces += usize::from(verts.len() - start < poly.len());
             offsets.push(verts.len() as u32);
         }
         Ok(Mesh {
             positions,
             face_offsets: Arc::new(offsets),
             face_vertices: Arc::new(verts),
+            collapsed_faces,
         })
     }
 
@@ -179,6 +186,12 @@ impl Mesh {
 
     pub fn face_count(&self) -> usize {
         self.face_offsets.len() - 1
+    }
+
+    /// How many faces had cyclically repeated vertices, which were collapsed (a quad `a b b c`
+    /// is the triangle `a b c` here): the file's faces, changed, so the report says so.
+    pub fn collapsed_faces(&self) -> usize {
+        self.collapsed_faces
     }
 
     /// Number of face corners, which is also the number of half-edges.
@@ -233,6 +246,7 @@ impl Mesh {
             positions: self.positions.clone(),
             face_offsets: Arc::clone(&self.face_offsets),
             face_vertices: Arc::new(fv),
+            collapsed_faces: self.collapsed_faces,
         }
     }
 
@@ -255,8 +269,8 @@ fn is_regular(poly: &[u32], count: usize) -> bool {
         && (n == 3 || distinct_count(poly) == 3)
 }
 
-/// How many different indices `poly` holds, stopping at three (all the caller needs).
-fn distinct_count(poly: &[u32]) -> usize {
+/// How many different indices `poly` holds, stopping at three (all the callers need).
+pub(crate) fn distinct_count(poly: &[u32]) -> usize {
     let mut seen: [u32; 3] = [0; 3];
     let mut n = 0;
     for &v in poly {

@@ -25,6 +25,8 @@ pub struct MeshReport {
     pub nonmanifold_vertices: usize,
     pub isolated_vertices: usize,
     pub degenerate_faces: usize,
+    /// Faces whose cyclically repeated vertices were collapsed (`a b b c` read as `a b c`).
+    pub collapsed_faces: usize,
     pub welded_vertices: usize,
     /// Facets the loader left out because their corners welded together (on request only).
     pub dropped_facets: usize,
@@ -92,6 +94,7 @@ impl MeshReport {
             nonmanifold_vertices,
             isolated_vertices,
             degenerate_faces,
+            collapsed_faces: mesh.collapsed_faces(),
             welded_vertices,
             dropped_facets: 0,
             components: topo.face_component_count(),

@@ -38,6 +38,9 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool) -> bool {
             row("isolated vertices", r.isolated_vertices.to_string());
             row("degenerate faces", r.degenerate_faces.to_string());
             row("welded vertices", r.welded_vertices.to_string());
+            if r.collapsed_faces > 0 {
+                row("faces repeating a vertex", r.collapsed_faces.to_string());
+            }
             if r.dropped_facets > 0 {
                 row("dropped facets (collapsed)", r.dropped_facets.to_string());
             }
