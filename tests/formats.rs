@@ -503,6 +503,16 @@ fn weld_exact_merges_signed_zero_and_keeps_order() {
     assert!(unique[1].x.is_sign_positive());
     assert_eq!(merged, 2);
     assert_eq!(idx, vec![0, 1, 0, 1, 2, u32::MAX]);
+
+    // Binary STL welds its f32 bits as read, with the same rule.
+    let (o, x, y) = ([0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+    let stl = stl_binary_of(b"", &[[o, x, y], [[-0.0, 0.0, -0.0], y, [-1.0, 0.0, 0.0]]]);
+    let l = ok("z.stl", &stl);
+    assert_eq!(l.welded_vertices, 2);
+    assert_eq!(faces(&l.mesh), vec![vec![0, 1, 2], vec![0, 2, 3]]);
+    assert!(
+        l.mesh.positions()[0].x.is_sign_positive() && l.mesh.positions()[0].z.is_sign_positive()
+    );
 }
 
 // Over a hundred partitions on any number of threads: the same answer as one map in file order,

@@ -17,7 +17,7 @@ use glam::{DMat4, DQuat, DVec3};
 use rayon::prelude::*;
 
 use super::scan::first_bad;
-use super::weld::{Welded, weld_facets};
+use super::weld::{Welded, weld_exact, weld_facets};
 use super::{LoadError, error};
 use crate::mesh::Mesh;
 
@@ -100,7 +100,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         .into_par_iter()
         .map(|f| 3 * f)
         .collect();
-    weld_facets(&positions, offsets, triangles, drop, path, |_| None)
+    let weld = |c: &mut [u32]| weld_exact(&positions, c);
+    weld_facets(weld, offsets, triangles, drop, path, |_| None)
 }
 
 /// Parses and validates the document. `gltf-json`'s validation indexes the accessor array with

@@ -8,7 +8,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::scan::{Tokens, first_bad, parse_f64, show};
-use super::weld::{Welded, weld_facets};
+use super::weld::{F32Key, Welded, weld_exact, weld_facets, weld_keys};
 use super::{LoadError, Location, error};
 use crate::mesh::Mesh;
 
@@ -21,12 +21,15 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     let binary_size = declared.map(|n| 84 + 50 * u64::from(n));
     let looks_ascii = bytes.trim_ascii_start().starts_with(b"solid");
     // Facet lines of an ASCII file, for messages; empty for a binary one.
-    let (positions, offsets, facet_lines) = match binary_size {
+    let (soup, offsets, facet_lines) = match binary_size {
         Some(size) if size == bytes.len() as u64 => {
-            let (p, o) = binary(bytes, path)?;
-            (p, o, Vec::new())
+            let (keys, o) = binary(bytes, path)?;
+            (Soup::F32(keys), o, Vec::new())
         }
-        _ if looks_ascii => ascii(bytes, path)?,
+        _ if looks_ascii => {
+            let (p, o, lines) = ascii(bytes, path)?;
+            (Soup::F64(p), o, lines)
+        }
         Some(size) => {
             let n = declared.unwrap_or(0);
             let found = (bytes.len() - 84) / 50;
@@ -49,7 +52,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             ));
         }
     };
-    let corners: Vec<u32> = (0..positions.len() as u32).collect();
+    let corners: Vec<u32> = (0..offsets.last().copied().unwrap_or(0)).collect();
     let face_at = |f: usize| {
         Some(if facet_lines.is_empty() {
             Location::Byte(84 + 50 * f as u64)
@@ -57,10 +60,20 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             Location::Line(*facet_lines.get(f)?)
         })
     };
-    weld_facets(&positions, offsets, corners, drop, path, face_at)
+    let weld = |c: &mut [u32]| match &soup {
+        Soup::F32(keys) => weld_keys(keys, c),
+        Soup::F64(positions) => weld_exact(positions, c),
+    };
+    weld_facets(weld, offsets, corners, drop, path, face_at)
 }
 
-fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError> {
+/// A corner's position each: a binary file's f32 bits, or an ASCII file's numbers.
+enum Soup {
+    F32(Vec<F32Key>),
+    F64(Vec<DVec3>),
+}
+
+fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<F32Key>, Vec<u32>), LoadError> {
     let n = (bytes.len() - 84) / 50;
     if n == 0 {
         return Err(error(
@@ -74,24 +87,16 @@ fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError
     }
     // Records have a fixed size (the caller checked the file's), so the corners decode in
     // parallel, each on its own: record `c / 3` holds a normal (3 f32), three corners (3 f32
-    // each) and an attribute count (u16).
-    let f32_at = |o: usize| {
-        f64::from(f32::from_le_bytes([
-            bytes[o],
-            bytes[o + 1],
-            bytes[o + 2],
-            bytes[o + 3],
-        ]))
-    };
-    let positions: Vec<DVec3> = (0..3 * n)
+    // each) and an attribute count (u16). They stay f32 bits, the welding keys, until welded.
+    let keys: Vec<F32Key> = (0..3 * n)
         .into_par_iter()
         .with_min_len(1 << 14)
         .map(|c| {
             let o = 84 + 50 * (c / 3) + 12 + 12 * (c % 3);
-            DVec3::new(f32_at(o), f32_at(o + 4), f32_at(o + 8))
+            F32Key::from_le_bytes(&bytes[o..o + 12])
         })
         .collect();
-    if let Some(bad) = first_bad(&positions, |p| !p.is_finite()).map(|c| c / 3) {
+    if let Some(bad) = first_bad(&keys, |k| !k.is_finite()).map(|c| c / 3) {
         return Err(error(
             path,
             Some(Location::Byte(84 + 50 * bad as u64)),
@@ -99,7 +104,7 @@ fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<DVec3>, Vec<u32>), LoadError
         ));
     }
     Ok((
-        positions,
+        keys,
         (0..=n as u32).into_par_iter().map(|f| 3 * f).collect(),
     ))
 }

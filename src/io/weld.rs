@@ -3,14 +3,14 @@
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hash, Hasher};
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 
 use glam::DVec3;
 use rayon::prelude::*;
 
 use super::scan::starts;
 use super::{LoadError, Location, error, mesh_error};
-use crate::mesh::topology::bucket_by;
+use crate::mesh::topology::scatter_by;
 use crate::mesh::{Mesh, MeshError, distinct_count};
 
 /// Positions per hash partition: each partition's map stays within a core's cache.
@@ -23,20 +23,20 @@ pub(crate) struct Welded {
     pub dropped: usize,
 }
 
-/// The mesh of the facets `offsets`/`corners` (indices into `positions`) once coincident
-/// positions are welded. A facet left with fewer than 3 distinct vertices is dropped if `drop`,
+/// The mesh of the facets `offsets`/`corners` once `weld` (given the corners, which it renumbers,
+/// and returning the welded positions and the merge count) has welded coincident positions. A facet left with fewer than 3 distinct vertices is dropped if `drop`,
 /// and otherwise an error at `face_at` that says so (marked as one that dropping would avoid).
 /// A polygon facet with two consecutive corners welded but three distinct vertices left is
 /// kept either way, collapsed as [`Mesh::from_flat`] collapses any face.
 pub(crate) fn weld_facets(
-    positions: &[DVec3],
+    weld: impl FnOnce(&mut [u32]) -> (Vec<DVec3>, usize),
     mut offsets: Vec<u32>,
     mut corners: Vec<u32>,
     drop: bool,
     path: &std::path::Path,
     face_at: impl Fn(usize) -> Option<Location>,
 ) -> Result<(Mesh, Welded), LoadError> {
-    let (welded, merged) = weld_exact(positions, &mut corners);
+    let (welded, merged) = weld(&mut corners);
     let mut dropped = 0;
     if drop {
         let collapsed =
@@ -89,22 +89,115 @@ pub fn weld_exact(positions: &[DVec3], indices: &mut [u32]) -> (Vec<DVec3>, usiz
         .par_iter()
         .with_min_len(1 << 14)
         .all(|p| p.as_vec3().as_dvec3() == *p);
-    let first = if single {
-        first_occurrences(positions, |p| {
-            (p + DVec3::ZERO).as_vec3().to_array().map(f32::to_bits)
-        })
+    // Adding 0.0 turns -0.0 into 0.0 and leaves every other value as it is.
+    if single {
+        let keys: Vec<F32Key> = positions
+            .par_iter()
+            .with_min_len(1 << 14)
+            .map(|p| F32Key((*p + DVec3::ZERO).as_vec3().to_array().map(f32::to_bits)))
+            .collect();
+        weld_keys(&keys, indices)
     } else {
-        first_occurrences(positions, |p| {
-            (p + DVec3::ZERO).to_array().map(f64::to_bits)
-        })
-    };
-    let n = positions.len();
+        let keys: Vec<[u64; 3]> = positions
+            .par_iter()
+            .with_min_len(1 << 14)
+            .map(|p| (*p + DVec3::ZERO).to_array().map(f64::to_bits))
+            .collect();
+        weld_keys(&keys, indices)
+    }
+}
+
+/// A position's bits as a welding key, and the position back.
+pub(crate) trait WeldKey: Copy + Eq + Hash + Send + Sync {
+    /// A key and its index in atomic words, which blocks of keys fill in parallel.
+    type Slot: Send + Sync;
+    fn empty() -> Self::Slot;
+    fn store(self, index: usize, slot: &Self::Slot);
+    fn load(slot: &Self::Slot) -> (u32, Self);
+    fn position(self) -> DVec3;
+}
+
+impl WeldKey for [u64; 3] {
+    type Slot = [AtomicU64; 4];
+    fn empty() -> Self::Slot {
+        Default::default()
+    }
+    fn store(self, index: usize, slot: &Self::Slot) {
+        slot[0].store(index as u64, Ordering::Relaxed);
+        for (w, x) in slot[1..].iter().zip(self) {
+            w.store(x, Ordering::Relaxed);
+        }
+    }
+    fn load(slot: &Self::Slot) -> (u32, Self) {
+        let w = |i: usize| slot[i].load(Ordering::Relaxed);
+        (w(0) as u32, [w(1), w(2), w(3)])
+    }
+    fn position(self) -> DVec3 {
+        DVec3::from_array(self.map(f64::from_bits))
+    }
+}
+
+/// The bits of an f32 position, with -0.0 as 0.0: what STL and glTF store, half the size of
+/// an f64 key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct F32Key(pub [u32; 3]);
+
+impl Hash for F32Key {
+    // Two words, not an array's length and bytes: each key is hashed twice per weld.
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        let [x, y, z] = self.0;
+        state.write_u64(u64::from(x) | u64::from(y) << 32);
+        state.write_u32(z);
+    }
+}
+
+impl F32Key {
+    /// The key of three little-endian f32.
+    #[inline]
+    pub fn from_le_bytes(b: &[u8]) -> F32Key {
+        F32Key(std::array::from_fn(|i| {
+            let x = u32::from_le_bytes([b[4 * i], b[4 * i + 1], b[4 * i + 2], b[4 * i + 3]]);
+            // -0.0 welds with 0.0.
+            if x == 1 << 31 { 0 } else { x }
+        }))
+    }
+
+    /// No coordinate is an infinity or a NaN (an exponent of all ones).
+    pub fn is_finite(self) -> bool {
+        self.0.iter().all(|x| x & 0x7f80_0000 != 0x7f80_0000)
+    }
+}
+
+impl WeldKey for F32Key {
+    type Slot = [AtomicU32; 4];
+    fn empty() -> Self::Slot {
+        Default::default()
+    }
+    fn store(self, index: usize, slot: &Self::Slot) {
+        slot[0].store(index as u32, Ordering::Relaxed);
+        for (w, x) in slot[1..].iter().zip(self.0) {
+            w.store(x, Ordering::Relaxed);
+        }
+    }
+    fn load(slot: &Self::Slot) -> (u32, Self) {
+        let w = |i: usize| slot[i].load(Ordering::Relaxed);
+        (w(0), F32Key([w(1), w(2), w(3)]))
+    }
+    fn position(self) -> DVec3 {
+        DVec3::from_array(self.0.map(|x| f64::from(f32::from_bits(x))))
+    }
+}
+
+/// [`weld_exact`] of positions given by their keys: equal keys are one vertex.
+pub(crate) fn weld_keys<K: WeldKey>(keys: &[K], indices: &mut [u32]) -> (Vec<DVec3>, usize) {
+    let first = first_occurrences(keys);
+    let n = keys.len();
     let new_id = number_survivors(&first);
     let unique: Vec<DVec3> = (0..n)
         .into_par_iter()
         .with_min_len(1 << 14)
         .filter(|&i| first[i] == i as u32)
-        .map(|i| positions[i] + DVec3::ZERO)
+        .map(|i| keys[i].position())
         .collect();
     indices.par_iter_mut().with_min_len(1 << 14).for_each(|i| {
         *i = first
@@ -115,40 +208,32 @@ pub fn weld_exact(positions: &[DVec3], indices: &mut [u32]) -> (Vec<DVec3>, usiz
     (unique, merged)
 }
 
-/// For each position, the index of the first one with the same `key` (adding 0.0 in the key
-/// turns -0.0 into 0.0 and leaves every other value as it is).
-fn first_occurrences<K>(positions: &[DVec3], key: impl Fn(DVec3) -> K + Sync) -> Vec<u32>
-where
-    K: Copy + Eq + Hash + Send + Sync,
-{
-    let n = positions.len();
+/// For each key, the index of the first one equal to it.
+fn first_occurrences<K: WeldKey>(keys: &[K]) -> Vec<u32> {
+    let n = keys.len();
     let parts = n.div_ceil(PARTITION).next_power_of_two();
-    let part: Vec<u32> = positions
-        .par_iter()
-        .with_min_len(1 << 14)
-        .map(|p| partition(hash(key(*p)), parts))
-        .collect();
-    // Grouping is stable, so each partition lists its positions in increasing order and the
-    // first one a map sees of each key is its first occurrence in the file.
-    let (start, order) = bucket_by(&part, parts);
-    drop(part);
+    // Grouping is stable, so each partition lists its keys in increasing order and the first
+    // one a map sees of each key is its first occurrence in the file. The keys travel with
+    // their indices, so the maps read them in sequence (gathering them by index afterwards
+    // took a third of the weld).
+    let (start, grouped) = scatter_by(
+        keys,
+        parts,
+        |k| partition(hash(*k), parts) as usize,
+        K::empty,
+        |i, k, slot| k.store(i, slot),
+    );
     let first: Vec<AtomicU32> = (0..n)
         .into_par_iter()
         .with_min_len(1 << 14)
         .map(|_| AtomicU32::new(0))
         .collect();
-    // The keys in partition order, gathered in one pass: the maps then read them in sequence,
-    // and the scattered reads overlap here rather than stall each insertion.
-    let grouped: Vec<K> = order
-        .par_iter()
-        .with_min_len(1 << 14)
-        .map(|&i| key(positions[i as usize]))
-        .collect();
     start.par_windows(2).for_each(|w| {
         let range = w[0] as usize..w[1] as usize;
         let mut seen: HashMap<K, u32, BuildHasherDefault<KeyHasher>> =
             HashMap::with_capacity_and_hasher(range.len(), Default::default());
-        for (&i, &k) in order[range.clone()].iter().zip(&grouped[range]) {
+        for slot in &grouped[range] {
+            let (i, k) = K::load(slot);
             let f = *seen.entry(k).or_insert(i);
             first[i as usize].store(f, Ordering::Relaxed);
         }

@@ -263,10 +263,14 @@ impl Mesh {
 /// consecutive indices equal, and at least three different ones.
 #[inline]
 fn is_regular(poly: &[u32], count: usize) -> bool {
+    // Nearly every face is a triangle: three comparisons each way, no modulo.
+    if let &[a, b, c] = poly {
+        return (a.max(b).max(c) as usize) < count && a != b && b != c && c != a;
+    }
     let n = poly.len();
     poly.iter().all(|&v| (v as usize) < count)
         && (0..n).all(|i| poly[i] != poly[(i + 1) % n])
-        && (n == 3 || distinct_count(poly) == 3)
+        && distinct_count(poly) == 3
 }
 
 /// How many different indices `poly` holds, stopping at three (all the callers need).

@@ -69,25 +69,45 @@ const NONE: u32 = u32::MAX;
 
 /// Counting sort: groups the indices `0..keys.len()` by `keys[i] < buckets`, stable.
 /// Returns the bucket starts (length `buckets + 1`) and the grouped indices.
-///
-/// In parallel over blocks of keys, each with its own counts, so the blocks are few: their
-/// counts together take no more memory than the keys.
 pub(crate) fn bucket_by(keys: &[u32], buckets: usize) -> (Vec<u32>, Vec<u32>) {
+    let (start, out) = scatter_by(
+        keys,
+        buckets,
+        |&k| k as usize,
+        || AtomicU32::new(0),
+        |i, _, slot| slot.store(i as u32, Ordering::Relaxed),
+    );
+    (start, out.into_iter().map(AtomicU32::into_inner).collect())
+}
+
+/// Counting sort of `items` by `bucket(item) < buckets`, stable, storing what `store` writes
+/// for item `i` into its slot (atomics, which blocks of items fill in parallel). Returns the
+/// bucket starts (length `buckets + 1`) and the slots.
+///
+/// In parallel over blocks of items, each with its own counts, so the blocks are few: their
+/// counts together take no more memory than the items.
+pub(crate) fn scatter_by<T: Sync, S: Send + Sync>(
+    items: &[T],
+    buckets: usize,
+    bucket: impl Fn(&T) -> usize + Sync,
+    empty: impl Fn() -> S + Sync,
+    store: impl Fn(usize, &T, &S) + Sync,
+) -> (Vec<u32>, Vec<S>) {
     let blocks = rayon::current_num_threads()
-        .min(keys.len() / buckets.max(1))
+        .min(items.len() / buckets.max(1))
         .max(1);
-    let block_len = keys.len().div_ceil(blocks).max(1);
-    let mut counts: Vec<Vec<u32>> = keys
+    let block_len = items.len().div_ceil(blocks).max(1);
+    let mut counts: Vec<Vec<u32>> = items
         .par_chunks(block_len)
         .map(|block| {
             let mut c = vec![0u32; buckets];
-            for &k in block {
-                c[k as usize] += 1;
+            for item in block {
+                c[bucket(item)] += 1;
             }
             c
         })
         .collect();
-    // Turn each block's counts into where its first key of each bucket goes.
+    // Turn each block's counts into where its first item of each bucket goes.
     let mut start = vec![0u32; buckets + 1];
     let mut total = 0u32;
     for k in 0..buckets {
@@ -99,23 +119,24 @@ pub(crate) fn bucket_by(keys: &[u32], buckets: usize) -> (Vec<u32>, Vec<u32>) {
         }
     }
     start[buckets] = total;
-    let out: Vec<AtomicU32> = (0..keys.len())
+    let out: Vec<S> = (0..items.len())
         .into_par_iter()
         .with_min_len(1 << 14)
-        .map(|_| AtomicU32::new(0))
+        .map(|_| empty())
         .collect();
-    keys.par_chunks(block_len)
+    items
+        .par_chunks(block_len)
         .zip(counts.par_iter_mut())
         .enumerate()
         .for_each(|(b, (block, fill))| {
             let first = b * block_len;
-            for (i, &k) in block.iter().enumerate() {
-                let slot = &mut fill[k as usize];
-                out[*slot as usize].store((first + i) as u32, Ordering::Relaxed);
+            for (i, item) in block.iter().enumerate() {
+                let slot = &mut fill[bucket(item)];
+                store(first + i, item, &out[*slot as usize]);
                 *slot += 1;
             }
         });
-    (start, out.into_iter().map(AtomicU32::into_inner).collect())
+    (start, out)
 }
 
 /// Vertices per unit of parallel work in [`Topology::build`].
