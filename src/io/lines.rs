@@ -118,7 +118,7 @@ fn split(body: &[u8]) -> Vec<usize> {
     let mut bounds = vec![0];
     let mut at = 0;
     while at + PIECE < body.len() {
-        let Some(nl) = body[at + PIECE..].iter().position(|&b| b == b'\n') else {
+        let Some(nl) = memchr::memchr(b'\n', &body[at + PIECE..]) else {
             break;
         };
         at += PIECE + nl + 1;
@@ -128,40 +128,42 @@ fn split(body: &[u8]) -> Vec<usize> {
     bounds
 }
 
-/// How many record lines [`lines`] finds in a piece, in one pass over its bytes.
+/// How many record lines [`lines`] finds in a piece: a line is one where its first byte that
+/// is not whitespace exists and does not start a comment. Nearly every line's first byte
+/// decides, so the cost is finding the line ends, which memchr does many bytes at a time.
 fn count_records(piece: &[u8], comments: bool) -> usize {
-    let (mut n, mut token, mut comment) = (0, false, false);
-    for &b in piece {
-        match b {
-            b'\n' => {
-                n += usize::from(token);
-                (token, comment) = (false, false);
-            }
-            b'#' if comments => comment = true,
-            _ if comment || b.is_ascii_whitespace() => {}
-            _ => token = true,
-        }
+    let mut n = 0;
+    let mut start = 0;
+    for end in memchr::memchr_iter(b'\n', piece).chain([piece.len()]) {
+        n += usize::from(has_record(&piece[start..end], comments));
+        start = end + 1;
     }
-    n + usize::from(token)
+    n
+}
+
+/// Whether a line holds a token before any comment.
+#[inline]
+fn has_record(line: &[u8], comments: bool) -> bool {
+    line.iter()
+        .find(|b| !b.is_ascii_whitespace())
+        .is_some_and(|&b| !(comments && b == b'#'))
 }
 
 /// The record lines of a piece: lines with a token, comments cut off.
 fn lines(piece: &[u8], comments: bool) -> impl Iterator<Item = &[u8]> {
-    let mut rest = piece;
-    std::iter::from_fn(move || {
-        while !rest.is_empty() {
-            let end = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
-            let mut line = &rest[..end];
-            rest = rest.get(end + 1..).unwrap_or_default();
-            if comments && let Some(hash) = line.iter().position(|&b| b == b'#') {
+    // One search of the piece spares one per line in the usual file without comments.
+    let comments = comments && memchr::memchr(b'#', piece).is_some();
+    let mut start = 0;
+    memchr::memchr_iter(b'\n', piece)
+        .chain([piece.len()])
+        .filter_map(move |end| {
+            let mut line = &piece[start..end];
+            start = end + 1;
+            if comments && let Some(hash) = memchr::memchr(b'#', line) {
                 line = &line[..hash];
             }
-            if line.iter().any(|b| !b.is_ascii_whitespace()) {
-                return Some(line);
-            }
-        }
-        None
-    })
+            has_record(line, false).then_some(line)
+        })
 }
 
 /// The tokens of a line, separated by ASCII whitespace.
@@ -248,21 +250,33 @@ mod tests {
         }
         for k in 0..n - 2 {
             body.push_str(&format!("3 {k} {} {}  255 0 0\n", k + 1, k + 2));
+            // Now and then a comment line, a line of blanks and a CRLF ending, so that some
+            // pieces of faces have comments and others have none.
+            if k % 9000 == 0 {
+                body.push_str("   # a comment, 3 1 2 3\n \t \r\n\t3 0 1 2\r\n");
+                body.push_str(&format!("3 {} {} {}\n", k + 1, k + 2, k + 3));
+            }
         }
         assert!(body.len() > 4 * PIECE);
+        // Each of the 5 interruptions adds two faces.
+        let faces = n - 2 + 2 * 5;
         let (p, offsets, corners) =
-            parse(body.as_bytes(), n, n - 2, &Layout::off()).expect("one per line");
+            parse(body.as_bytes(), n, faces, &Layout::off()).expect("one per line");
         assert_eq!(p.len(), n);
         assert_eq!(p[12345], DVec3::new(12345.0, 4.5, -12.345));
-        assert_eq!(offsets.len(), n - 1);
-        assert_eq!(offsets[n - 2], 3 * (n as u32 - 2));
-        assert_eq!(&corners[3 * 777..3 * 778], &[777, 778, 779]);
+        assert_eq!(offsets.len(), faces + 1);
+        assert_eq!(offsets[faces], 3 * faces as u32);
+        assert_eq!(&corners[3..12], &[0, 1, 2, 1, 2, 3, 1, 2, 3]);
+        assert_eq!(
+            &corners[3 * 9002..3 * 9005],
+            &[9000, 9001, 9002, 0, 1, 2, 9001, 9002, 9003]
+        );
         // Too few records, a record over two lines, a bad number: given up.
-        assert!(parse(body.as_bytes(), n, n, &Layout::off()).is_none());
+        assert!(parse(body.as_bytes(), n, faces + 1, &Layout::off()).is_none());
         let split = body.replacen("3 5 6 7", "3 5\n6 7", 1);
-        assert!(parse(split.as_bytes(), n, n - 2, &Layout::off()).is_none());
+        assert!(parse(split.as_bytes(), n, faces, &Layout::off()).is_none());
         let bad = body.replacen("3 5 6 7", "3 5 x 7", 1);
-        assert!(parse(bad.as_bytes(), n, n - 2, &Layout::off()).is_none());
+        assert!(parse(bad.as_bytes(), n, faces, &Layout::off()).is_none());
         // PLY's exact token counts refuse the extra values.
         let strict = Layout {
             ignore_extra: false,
@@ -274,6 +288,6 @@ mod tests {
             .map(|l| l.split('#').next().unwrap_or_default().trim_end())
             .collect::<Vec<_>>()
             .join("\n");
-        assert!(parse(plain.as_bytes(), n, n - 2, &strict).is_none());
+        assert!(parse(plain.as_bytes(), n, faces, &strict).is_none());
     }
 }

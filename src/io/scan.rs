@@ -136,7 +136,17 @@ pub(crate) fn parse_i64(token: &[u8]) -> Option<i64> {
         return None;
     }
     let mut v: u64 = 0;
-    for &d in digits {
+    // Nineteen digits always fit a u64: only longer tokens (leading zeros, or out of range)
+    // need the checked steps. Indices and counts have a few digits.
+    let (fast, slow) = digits.split_at(digits.len().min(19));
+    for &d in fast {
+        let d = d.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        v = 10 * v + u64::from(d);
+    }
+    for &d in slow {
         let d = d.wrapping_sub(b'0');
         if d > 9 {
             return None;
@@ -288,6 +298,11 @@ mod tests {
             "+-1",
             "٣",
             "18446744073709551616",
+            "1844674407370955161",
+            "9999999999999999999",
+            "-9999999999999999999",
+            "00000000000000000000042",
+            "0000000000000000000000000000009223372036854775807",
         ] {
             assert_eq!(parse_i64(t.as_bytes()), t.parse::<i64>().ok(), "'{t}'");
         }
