@@ -797,3 +797,90 @@ fn segmented_ply_round_trips_and_declares_its_properties() {
     let err = write_segmented_ply(&mesh, &classes[..2], &mut Vec::new()).unwrap_err();
     assert_eq!(err.kind(), std::io::ErrorKind::InvalidInput);
 }
+
+/// An ASCII STL of `n` facets over a grid of integer points (exact in f32 too), written as
+/// exporters do, in two solids; every line is recorded, so that a test can point at one.
+fn ascii_stl_grid(n: usize) -> (Vec<String>, Vec<[[f32; 3]; 3]>) {
+    let mut lines = vec!["solid first part".to_string()];
+    let mut triangles = Vec::new();
+    for k in 0..n {
+        if k == n / 2 {
+            lines.push("endsolid first part".into());
+            lines.push("SOLID second".into());
+        }
+        let (x, y) = ((k % 300) as f32, (k / 300) as f32);
+        let t = if k % 2 == 0 {
+            [[x, y, 0.0], [x + 1.0, y, 0.0], [x, y + 1.0, 0.5]]
+        } else {
+            [
+                [x + 1.0, y, 0.0],
+                [x + 1.0, y + 1.0, 0.5],
+                [x, y + 1.0, 0.5],
+            ]
+        };
+        lines.push("  facet normal 0.000000e+00 0.000000e+00 1.000000e+00".into());
+        lines.push("    outer loop".into());
+        for v in t {
+            lines.push(format!("      vertex {:e} {:e} {:e}", v[0], v[1], v[2]));
+        }
+        lines.push("    endloop".into());
+        lines.push(
+            if k % 7 == 0 {
+                "  ENDFACET\r"
+            } else {
+                "  endfacet"
+            }
+            .into(),
+        );
+        triangles.push(t);
+    }
+    lines.push("endsolid second".into());
+    (lines, triangles)
+}
+
+// Files of several megabytes are read in pieces in parallel; the result is the binary file's,
+// and an error or a sliver deep inside names its line as the one-piece reader does.
+#[test]
+fn ascii_stl_in_pieces() {
+    let n = 40_000;
+    let (lines, triangles) = ascii_stl_grid(n);
+    let text = lines.join("\n") + "\n";
+    assert!(text.len() > 4 << 20, "several pieces");
+    let ascii = ok("pieces.stl", text.as_bytes());
+    let binary = ok("pieces-binary.stl", &stl_binary_of(b"", &triangles));
+    assert_eq!(ascii.mesh, binary.mesh);
+    assert_eq!(ascii.welded_vertices, binary.welded_vertices);
+
+    // The line of the 30 000th facet's second vertex, 1-based.
+    let second_vertex = |lines: &[String]| {
+        lines
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.trim_start().starts_with("vertex"))
+            .nth(3 * 30_000 + 1)
+            .map(|(i, _)| i + 1)
+            .expect("a vertex line")
+    };
+    let at = second_vertex(&lines);
+    let mut bad = lines.clone();
+    bad[at - 1] = "      vertex 1 x 2".into();
+    let path = temp_file("pieces-bad.stl", (bad.join("\n") + "\n").as_bytes());
+    let e = load(&path).map(|_| ()).expect_err("a bad number");
+    assert_eq!(e.location, Some(Location::Line(at)), "{e}");
+    assert!(e.reason.contains("expected a number, found 'x'"), "{e}");
+
+    // Its second vertex moved onto its first: a sliver, named by its facet's line.
+    let mut sliver = lines.clone();
+    sliver[at - 1] = sliver[at - 2].clone();
+    let path = temp_file("pieces-sliver.stl", (sliver.join("\n") + "\n").as_bytes());
+    let e = load(&path).map(|_| ()).expect_err("a sliver");
+    assert!(e.collapsed_facet, "{e}");
+    assert_eq!(e.location, Some(Location::Line(at - 3)), "{e}");
+
+    // A piece that cannot stand alone (here a solid that is never closed) falls back to the
+    // one-piece reader and its message.
+    let open = lines[..lines.len() - 1].join("\n");
+    let path = temp_file("pieces-open.stl", open.as_bytes());
+    let e = load(&path).map(|_| ()).expect_err("no endsolid");
+    assert!(e.reason.contains("expected 'endsolid'"), "{e}");
+}

@@ -6,7 +6,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{concat, parse_f64, parse_i64, starts};
+use super::scan::{concat, filled, parse_f64, parse_i64, starts};
 
 /// What a record line holds, in tokens.
 pub(crate) struct Layout {
@@ -83,10 +83,7 @@ pub(crate) fn parse(
     if total(|p| p.positions.len()) != n_vertices || total(|p| p.ends.len()) != n_faces {
         return None;
     }
-    let mut positions: Vec<DVec3> = (0..n_vertices)
-        .into_par_iter()
-        .map(|_| DVec3::ZERO)
-        .collect();
+    let mut positions = filled(n_vertices, DVec3::ZERO);
     concat(
         &mut positions,
         parts.iter().map(|p| &p.positions[..]),

@@ -28,6 +28,12 @@ impl<'a> Tokens<'a> {
         }
     }
 
+    /// The same tokens numbered from `line` on: a piece of a larger file.
+    pub(crate) fn numbered_from(mut self, line: usize) -> Self {
+        (self.cursor_line, self.token_line) = (line, line);
+        self
+    }
+
     /// Moves to the next token's first byte, counting lines; false at the end of the input.
     fn skip_space(&mut self) -> bool {
         while let Some(&b) = self.bytes.get(self.pos) {
@@ -180,6 +186,16 @@ pub(crate) fn starts(lens: impl Iterator<Item = usize>) -> Vec<u32> {
         Some(start)
     })
     .collect()
+}
+
+/// `n` copies of `x`, written in parallel: an output array's pages are first touched (and
+/// faulted in) by both cores, not one.
+pub(crate) fn filled<T: Copy + Send + Sync>(n: usize, x: T) -> Vec<T> {
+    (0..n)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .map(|_| x)
+        .collect()
 }
 
 /// Joins the pieces' arrays into `out` (as long as all of them), each piece copied by its own

@@ -7,7 +7,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{Tokens, first_bad, parse_f64, show};
+use super::scan::{Tokens, concat, filled, first_bad, parse_f64, show, starts};
 use super::weld::{F32Key, Welded, weld_exact, weld_facets, weld_keys};
 use super::{LoadError, Location, error};
 use crate::mesh::Mesh;
@@ -112,8 +112,122 @@ fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<F32Key>, Vec<u32>), LoadErro
 /// Positions, face offsets and each facet's line.
 type Facets = (Vec<DVec3>, Vec<u32>, Vec<usize>);
 
+/// Bytes per piece of the parallel ASCII reader; smaller files are read in one.
+const PIECE: usize = 1 << 20;
+
+/// An ASCII STL file: cut into pieces at facet lines and read in parallel, each piece knowing
+/// its first line's number; a piece that does not read as a run of facets (and solids) makes
+/// the whole file be read again in one run, whose error is then exact.
 fn ascii(bytes: &[u8], path: &Path) -> Result<Facets, LoadError> {
-    let mut t = Tokens::new(bytes, false);
+    let bounds = facet_bounds(bytes);
+    if bounds.len() > 2 {
+        let lines: Vec<usize> = bounds
+            .par_windows(2)
+            .map(|w| memchr::memchr_iter(b'\n', &bytes[w[0]..w[1]]).count())
+            .collect();
+        let first_lines: Vec<usize> = lines
+            .iter()
+            .scan(1, |line, &n| {
+                let first = *line;
+                *line += n;
+                Some(first)
+            })
+            .collect();
+        let last = bounds.len() - 2;
+        let runs: Result<Vec<Facets>, LoadError> = bounds
+            .par_windows(2)
+            .zip(first_lines)
+            .enumerate()
+            .map(|(k, (w, line))| {
+                let inside = if k == 0 {
+                    Solid::Outside
+                } else {
+                    Solid::Inside
+                };
+                let ends = if k == last {
+                    Solid::Outside
+                } else {
+                    Solid::Inside
+                };
+                run(&bytes[w[0]..w[1]], line, inside, ends, path)
+            })
+            .collect();
+        if let Ok(runs) = runs {
+            return join(runs, path);
+        }
+    }
+    let facets = run(bytes, 1, Solid::Outside, Solid::Outside, path)?;
+    join(vec![facets], path)
+}
+
+/// Where the pieces of an ASCII file start: its beginning, then about every [`PIECE`] bytes
+/// the next line whose first word is `facet`, and its end.
+fn facet_bounds(bytes: &[u8]) -> Vec<usize> {
+    let mut bounds = vec![0];
+    let mut at = PIECE;
+    while at < bytes.len() {
+        let mut found = None;
+        for nl in memchr::memchr_iter(b'\n', &bytes[at..]) {
+            let line = bytes[at + nl + 1..].trim_ascii_start();
+            if line.len() > 5
+                && line[..5].eq_ignore_ascii_case(b"facet")
+                && line[5].is_ascii_whitespace()
+            {
+                found = Some(at + nl + 1);
+                break;
+            }
+        }
+        let Some(start) = found else { break };
+        bounds.push(start);
+        at = start + PIECE;
+    }
+    bounds.push(bytes.len());
+    bounds
+}
+
+/// The runs one after another, their offsets shifted by the corners before them; copied in
+/// parallel into arrays made (and so first touched) in parallel.
+fn join(runs: Vec<Facets>, path: &Path) -> Result<Facets, LoadError> {
+    let total = |len: fn(&Facets) -> usize| runs.iter().map(len).sum::<usize>();
+    let (corners, facets) = (total(|r| r.0.len()), total(|r| r.2.len()));
+    if u32::try_from(corners).is_err() {
+        return Err(error(path, None, "more than 4294967295 face corners"));
+    }
+    if facets == 0 {
+        return Err(error(path, None, "no faces: the STL file has no facets"));
+    }
+    let mut positions = filled(corners, DVec3::ZERO);
+    concat(&mut positions, runs.iter().map(|r| &r.0[..]), |p, _| p);
+    let base = starts(runs.iter().map(|r| r.0.len()));
+    let mut offsets = filled(facets + 1, 0u32);
+    concat(
+        &mut offsets[1..],
+        runs.iter().map(|r| &r.1[1..]),
+        |end, k| base[k] + end,
+    );
+    let mut facet_lines = filled(facets, 0usize);
+    concat(&mut facet_lines, runs.iter().map(|r| &r.2[..]), |l, _| l);
+    Ok((positions, offsets, facet_lines))
+}
+
+/// Where a run of an ASCII file is: between solids, or inside one.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Solid {
+    Outside,
+    Inside,
+}
+
+/// Reads the facets of `bytes`, whose first line is line `first_line` of the file, starting
+/// `from` inside a solid or not and required to end as `ends`. The name of a solid runs to the
+/// end of its line.
+fn run(
+    bytes: &[u8],
+    first_line: usize,
+    from: Solid,
+    ends: Solid,
+    path: &Path,
+) -> Result<Facets, LoadError> {
+    let mut t = Tokens::new(bytes, false).numbered_from(first_line);
     let at = |t: &Tokens| Some(Location::Line(t.line()));
     let mut positions = Vec::new();
     let mut offsets = vec![0u32];
@@ -151,82 +265,195 @@ fn ascii(bytes: &[u8], path: &Path) -> Result<Facets, LoadError> {
             None => Err(error(path, at(t), "the file ends early: expected a number")),
         }
     };
-    // One or more `solid ... endsolid` blocks; the name runs to the end of the line.
-    while let Some(word) = t.next_token() {
-        if !word.eq_ignore_ascii_case(b"solid") {
-            return Err(error(
-                path,
-                at(&t),
-                format!("expected 'solid', found '{}'", show(word)),
-            ));
-        }
-        t.skip_line();
-        loop {
-            match t.next_token() {
-                Some(w) if w.eq_ignore_ascii_case(b"endsolid") => {
+    let mut state = from;
+    loop {
+        let word = t.next_token();
+        if state == Solid::Outside {
+            match word {
+                Some(w) if w.eq_ignore_ascii_case(b"solid") => {
                     t.skip_line();
-                    break;
+                    state = Solid::Inside;
+                    continue;
                 }
-                Some(w) if w.eq_ignore_ascii_case(b"facet") => facet_lines.push(t.line()),
                 Some(w) => {
                     return Err(error(
                         path,
                         at(&t),
-                        format!("expected 'facet' or 'endsolid', found '{}'", show(w)),
+                        format!("expected 'solid', found '{}'", show(w)),
+                    ));
+                }
+                None => break,
+            }
+        }
+        match word {
+            Some(w) if w.eq_ignore_ascii_case(b"endsolid") => {
+                t.skip_line();
+                state = Solid::Outside;
+                continue;
+            }
+            Some(w) if w.eq_ignore_ascii_case(b"facet") => facet_lines.push(t.line()),
+            Some(w) => {
+                return Err(error(
+                    path,
+                    at(&t),
+                    format!("expected 'facet' or 'endsolid', found '{}'", show(w)),
+                ));
+            }
+            None => break,
+        }
+        expect(&mut t, "normal")?;
+        // The normal is not used: a token that is plainly a finite number needs no parsing.
+        for _ in 0..3 {
+            let mut ahead = t.clone();
+            match ahead.next_token() {
+                Some(w) if plainly_finite(w) => t = ahead,
+                _ => {
+                    number(&mut t)?;
+                }
+            }
+        }
+        expect(&mut t, "outer")?;
+        expect(&mut t, "loop")?;
+        let first = positions.len();
+        loop {
+            match t.next_token() {
+                Some(w) if w.eq_ignore_ascii_case(b"vertex") => {
+                    let x = number(&mut t)?;
+                    let y = number(&mut t)?;
+                    let z = number(&mut t)?;
+                    positions.push(DVec3::new(x, y, z));
+                }
+                Some(w) if w.eq_ignore_ascii_case(b"endloop") => break,
+                Some(w) => {
+                    return Err(error(
+                        path,
+                        at(&t),
+                        format!("expected 'vertex' or 'endloop', found '{}'", show(w)),
                     ));
                 }
                 None => {
                     return Err(error(
                         path,
                         at(&t),
-                        "the file ends early: expected 'endsolid'",
+                        "the file ends early: expected 'endloop'",
                     ));
                 }
             }
-            expect(&mut t, "normal")?;
-            for _ in 0..3 {
-                number(&mut t)?;
-            }
-            expect(&mut t, "outer")?;
-            expect(&mut t, "loop")?;
-            let first = positions.len();
-            loop {
-                match t.next_token() {
-                    Some(w) if w.eq_ignore_ascii_case(b"vertex") => {
-                        let x = number(&mut t)?;
-                        let y = number(&mut t)?;
-                        let z = number(&mut t)?;
-                        positions.push(DVec3::new(x, y, z));
-                    }
-                    Some(w) if w.eq_ignore_ascii_case(b"endloop") => break,
-                    Some(w) => {
-                        return Err(error(
-                            path,
-                            at(&t),
-                            format!("expected 'vertex' or 'endloop', found '{}'", show(w)),
-                        ));
-                    }
-                    None => {
-                        return Err(error(
-                            path,
-                            at(&t),
-                            "the file ends early: expected 'endloop'",
-                        ));
-                    }
-                }
-            }
-            if positions.len() - first < 3 {
-                return Err(error(path, at(&t), "a facet needs at least 3 vertices"));
-            }
-            expect(&mut t, "endfacet")?;
-            let Ok(end) = u32::try_from(positions.len()) else {
-                return Err(error(path, at(&t), "more than 4294967295 face corners"));
-            };
-            offsets.push(end);
         }
+        if positions.len() - first < 3 {
+            return Err(error(path, at(&t), "a facet needs at least 3 vertices"));
+        }
+        expect(&mut t, "endfacet")?;
+        let Ok(end) = u32::try_from(positions.len()) else {
+            return Err(error(path, at(&t), "more than 4294967295 face corners"));
+        };
+        offsets.push(end);
     }
-    if offsets.len() < 2 {
-        return Err(error(path, None, "no faces: the STL file has no facets"));
+    if state != ends {
+        let reason = match ends {
+            Solid::Outside => "the file ends early: expected 'endsolid'",
+            Solid::Inside => "a piece ends outside a solid",
+        };
+        return Err(error(path, at(&t), reason));
     }
     Ok((positions, offsets, facet_lines))
+}
+
+/// Whether `token` is a decimal number that parses to a finite value, by its form alone:
+/// `[+-]digits[.digits][e[+-]dd]` with a digit in the mantissa, at most 40 bytes before the
+/// exponent and at most two exponent digits (so it cannot overflow).
+fn plainly_finite(token: &[u8]) -> bool {
+    let body = token
+        .strip_prefix(b"-")
+        .or(token.strip_prefix(b"+"))
+        .unwrap_or(token);
+    let (mantissa, exponent) = match body.iter().position(|&b| b == b'e' || b == b'E') {
+        Some(i) => (&body[..i], Some(&body[i + 1..])),
+        None => (body, None),
+    };
+    let digits = mantissa.iter().filter(|b| b.is_ascii_digit()).count();
+    let dots = mantissa.iter().filter(|&&b| b == b'.').count();
+    let mantissa_ok =
+        digits > 0 && digits + dots == mantissa.len() && dots <= 1 && mantissa.len() <= 40;
+    let exponent_ok = exponent.is_none_or(|e| {
+        let e = e.strip_prefix(b"-").or(e.strip_prefix(b"+")).unwrap_or(e);
+        (1..=2).contains(&e.len()) && e.iter().all(u8::is_ascii_digit)
+    });
+    mantissa_ok && exponent_ok
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plainly_finite_tokens_are_numbers_the_parser_takes_as_finite() {
+        for t in [
+            "0",
+            "-0",
+            "+1",
+            "1.",
+            ".5",
+            "-.5e-3",
+            "1.000000e+00",
+            "3E07",
+            "12345678901234567890",
+            "1e99",
+            "-9.9E-99",
+        ] {
+            assert!(plainly_finite(t.as_bytes()), "{t}");
+            assert!(parse_f64(t.as_bytes()).is_some_and(f64::is_finite), "{t}");
+        }
+        // Not plainly: the parser decides (some are numbers, some are not, some not finite).
+        for t in [
+            "", ".", "-", "e5", "1e", "1e+", "1e999", "1e100", "1.2.3", "nan", "inf", "1,5", "--1",
+            "1e5e5", "0x10", "1_000", "٣",
+        ] {
+            assert!(!plainly_finite(t.as_bytes()), "{t}");
+        }
+    }
+
+    // The pieces of a multi-megabyte file each read on their own (the parallel path is taken,
+    // not the fallback), and together they are the one-piece reading.
+    #[test]
+    fn pieces_read_alone_and_join_to_the_whole() {
+        let mut text = String::from("solid a\n");
+        for k in 0..30_000 {
+            if k == 20_000 {
+                text.push_str("endsolid a\nsolid b\n");
+            }
+            text.push_str(&format!(
+                " facet normal 0 0 1\n  outer loop\n   vertex {k} 0 0\n   vertex {k} 1 0\n   \
+                 vertex {k} 0 1\n  endloop\n endfacet\n"
+            ));
+        }
+        text.push_str("endsolid b\n");
+        let bytes = text.as_bytes();
+        let bounds = facet_bounds(bytes);
+        assert!(bounds.len() > 3, "{bounds:?}");
+        let path = Path::new("pieces.stl");
+        let mut line = 1;
+        let last = bounds.len() - 2;
+        for (k, w) in bounds.windows(2).enumerate() {
+            let piece = &bytes[w[0]..w[1]];
+            let from = if k == 0 {
+                Solid::Outside
+            } else {
+                Solid::Inside
+            };
+            let ends = if k == last {
+                Solid::Outside
+            } else {
+                Solid::Inside
+            };
+            let (p, _, lines) =
+                run(piece, line, from, ends, path).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(p.len(), 3 * lines.len());
+            line += piece.iter().filter(|&&b| b == b'\n').count();
+        }
+        let whole = run(bytes, 1, Solid::Outside, Solid::Outside, path).expect("one piece");
+        let joined = ascii(bytes, path).expect("pieces");
+        assert_eq!(joined, join(vec![whole], path).expect("facets"));
+        assert_eq!(joined.2[20_000], 2 + 20_000 * 7 + 2);
+    }
 }

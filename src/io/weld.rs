@@ -89,21 +89,16 @@ pub fn weld_exact(positions: &[DVec3], indices: &mut [u32]) -> (Vec<DVec3>, usiz
         .par_iter()
         .with_min_len(1 << 14)
         .all(|p| p.as_vec3().as_dvec3() == *p);
-    // Adding 0.0 turns -0.0 into 0.0 and leaves every other value as it is.
+    // Adding 0.0 turns -0.0 into 0.0 and leaves every other value as it is. The keys are
+    // made where they are needed rather than stored: an array of them cost more to fill.
     if single {
-        let keys: Vec<F32Key> = positions
-            .par_iter()
-            .with_min_len(1 << 14)
-            .map(|p| F32Key((*p + DVec3::ZERO).as_vec3().to_array().map(f32::to_bits)))
-            .collect();
-        weld_keys(&keys, indices)
+        weld_by(positions, indices, |p| {
+            F32Key((*p + DVec3::ZERO).as_vec3().to_array().map(f32::to_bits))
+        })
     } else {
-        let keys: Vec<[u64; 3]> = positions
-            .par_iter()
-            .with_min_len(1 << 14)
-            .map(|p| (*p + DVec3::ZERO).to_array().map(f64::to_bits))
-            .collect();
-        weld_keys(&keys, indices)
+        weld_by(positions, indices, |p| {
+            (*p + DVec3::ZERO).to_array().map(f64::to_bits)
+        })
     }
 }
 
@@ -190,14 +185,23 @@ impl WeldKey for F32Key {
 
 /// [`weld_exact`] of positions given by their keys: equal keys are one vertex.
 pub(crate) fn weld_keys<K: WeldKey>(keys: &[K], indices: &mut [u32]) -> (Vec<DVec3>, usize) {
-    let first = first_occurrences(keys);
-    let n = keys.len();
+    weld_by(keys, indices, |k| *k)
+}
+
+/// [`weld_exact`] of `items` whose positions have the keys `key` gives.
+fn weld_by<T: Sync, K: WeldKey>(
+    items: &[T],
+    indices: &mut [u32],
+    key: impl Fn(&T) -> K + Sync,
+) -> (Vec<DVec3>, usize) {
+    let first = first_occurrences(items, &key);
+    let n = items.len();
     let new_id = number_survivors(&first);
     let unique: Vec<DVec3> = (0..n)
         .into_par_iter()
         .with_min_len(1 << 14)
         .filter(|&i| first[i] == i as u32)
-        .map(|i| keys[i].position())
+        .map(|i| key(&items[i]).position())
         .collect();
     indices.par_iter_mut().with_min_len(1 << 14).for_each(|i| {
         *i = first
@@ -208,20 +212,20 @@ pub(crate) fn weld_keys<K: WeldKey>(keys: &[K], indices: &mut [u32]) -> (Vec<DVe
     (unique, merged)
 }
 
-/// For each key, the index of the first one equal to it.
-fn first_occurrences<K: WeldKey>(keys: &[K]) -> Vec<u32> {
-    let n = keys.len();
+/// For each item, the index of the first one with an equal key.
+fn first_occurrences<T: Sync, K: WeldKey>(items: &[T], key: impl Fn(&T) -> K + Sync) -> Vec<u32> {
+    let n = items.len();
     let parts = n.div_ceil(PARTITION).next_power_of_two();
     // Grouping is stable, so each partition lists its keys in increasing order and the first
     // one a map sees of each key is its first occurrence in the file. The keys travel with
     // their indices, so the maps read them in sequence (gathering them by index afterwards
     // took a third of the weld).
     let (start, grouped) = scatter_by(
-        keys,
+        items,
         parts,
-        |k| partition(hash(*k), parts) as usize,
+        |x| partition(hash(key(x)), parts) as usize,
         K::empty,
-        |i, k, slot| k.store(i, slot),
+        |i, x, slot| key(x).store(i, slot),
     );
     let first: Vec<AtomicU32> = (0..n)
         .into_par_iter()
