@@ -877,6 +877,17 @@ fn ascii_stl_in_pieces() {
     assert!(e.collapsed_facet, "{e}");
     assert_eq!(e.location, Some(Location::Line(at - 3)), "{e}");
 
+    // Megabytes of blank lines inside a facet, where pieces are cut: read once, not once per
+    // line in the search for a facet line.
+    let blank = format!(
+        "solid s\n{}\n{}{}\nendsolid s\n",
+        lines[1..4].join("\n"),
+        "\n \r\n".repeat(3 << 20),
+        lines[4..8].join("\n")
+    );
+    let l = ok("pieces-blank.stl", blank.as_bytes());
+    assert_eq!(l.mesh.face_count(), 1);
+
     // A piece that cannot stand alone (here a solid that is never closed) falls back to the
     // one-piece reader and its message.
     let open = lines[..lines.len() - 1].join("\n");

@@ -168,7 +168,14 @@ fn facet_bounds(bytes: &[u8]) -> Vec<usize> {
     while at < bytes.len() {
         let mut found = None;
         for nl in memchr::memchr_iter(b'\n', &bytes[at..]) {
-            let line = bytes[at + nl + 1..].trim_ascii_start();
+            // Blanks within the line only: skipping newlines too would read a run of empty
+            // lines once per line.
+            let line = &bytes[at + nl + 1..];
+            let blank = line
+                .iter()
+                .take_while(|&&b| b != b'\n' && b.is_ascii_whitespace())
+                .count();
+            let line = &line[blank..];
             if line.len() > 5
                 && line[..5].eq_ignore_ascii_case(b"facet")
                 && line[5].is_ascii_whitespace()

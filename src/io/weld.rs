@@ -23,11 +23,12 @@ pub(crate) struct Welded {
     pub dropped: usize,
 }
 
-/// The mesh of the facets `offsets`/`corners` once `weld` (given the corners, which it renumbers,
-/// and returning the welded positions and the merge count) has welded coincident positions. A facet left with fewer than 3 distinct vertices is dropped if `drop`,
-/// and otherwise an error at `face_at` that says so (marked as one that dropping would avoid).
-/// A polygon facet with two consecutive corners welded but three distinct vertices left is
-/// kept either way, collapsed as [`Mesh::from_flat`] collapses any face.
+/// The mesh of the facets `offsets`/`corners` once `weld` (given the corners, which it
+/// renumbers, and returning the welded positions and the merge count) has welded coincident
+/// positions. A facet left with fewer than 3 distinct vertices is dropped if `drop`, and
+/// otherwise an error at `face_at` that says so (marked as one that dropping would avoid). A
+/// polygon facet with two consecutive corners welded but three distinct vertices left is kept
+/// either way, collapsed as [`Mesh::from_flat`] collapses any face.
 pub(crate) fn weld_facets(
     weld: impl FnOnce(&mut [u32]) -> (Vec<DVec3>, usize),
     mut offsets: Vec<u32>,
@@ -138,7 +139,8 @@ impl WeldKey for [u64; 3] {
 pub(crate) struct F32Key(pub [u32; 3]);
 
 impl Hash for F32Key {
-    // Two words, not an array's length and bytes: each key is hashed twice per weld.
+    // Two words, not an array's length and bytes: each key is hashed three times per weld
+    // (twice for its partition, once in the partition's map).
     fn hash<H: Hasher>(&self, state: &mut H) {
         let [x, y, z] = self.0;
         state.write_u64(u64::from(x) | u64::from(y) << 32);
