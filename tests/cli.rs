@@ -302,20 +302,24 @@ fn collapsed_facets_are_named_and_dropped_on_request() {
 }
 
 // A quad that lists a vertex twice in a row is read as the triangle it draws, and both reports
-// say that a face was changed.
+// say that a face was changed; a count of one reads in the singular.
 #[test]
 fn faces_repeating_a_vertex_are_counted() {
     let obj = temp("repeat.obj");
+    let quad = "v 5 0 0\nv 6 0 0\nv 6 1 0\nv 5 1 0\nf 5 6 7 8\n";
     std::fs::write(
         &obj,
-        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 2 3\nf 2 4 3\n",
+        format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 2 3\nf 2 4 3\n{quad}"),
     )
     .expect("write");
     let out = meshseg(&["analyze", s(&obj)]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let report = text(&out.stdout);
     assert!(
-        report.contains("\nfaces       2 (2 triangles; 0 degenerate; 1 listing a vertex twice in a row, kept once)\n"),
+        report.contains(
+            "\nfaces       3 (2 triangles, 1 quad; 0 degenerate; 1 listing a vertex twice in a \
+             row, kept once)\n"
+        ),
         "{report}"
     );
     let out = meshseg(&["analyze", s(&obj), "--json"]);
