@@ -6,7 +6,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{concat, filled, parse_f64, parse_i64, starts};
+use super::scan::{concat, filled, parse_f64, parse_i64, running_starts, starts};
 
 /// What a record line holds, in tokens.
 pub(crate) struct Layout {
@@ -62,14 +62,7 @@ pub(crate) fn parse(
     if records.iter().sum::<usize>() < n_vertices + n_faces {
         return None;
     }
-    let first: Vec<usize> = records
-        .iter()
-        .scan(0, |n, &r| {
-            let f = *n;
-            *n += r;
-            Some(f)
-        })
-        .collect();
+    let first = running_starts(records.iter().copied(), 0);
     let parts: Vec<Part> = pieces
         .par_iter()
         .zip(first)

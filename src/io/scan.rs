@@ -177,12 +177,20 @@ pub(crate) fn first_bad<T: Sync>(items: &[T], bad: impl Fn(&T) -> bool + Sync) -
     items[start..].iter().position(&bad).map(|i| start + i)
 }
 
-/// Where each of consecutive runs of lengths `lens` starts (the caller has checked that the
-/// total fits in u32).
+/// Where each of consecutive runs of lengths `lens` starts, as indices (the caller has checked
+/// that the total fits in u32).
 pub(crate) fn starts(lens: impl Iterator<Item = usize>) -> Vec<u32> {
-    lens.scan(0u32, |next, len| {
+    running_starts(lens, 0)
+        .into_iter()
+        .map(|s| s as u32)
+        .collect()
+}
+
+/// Where each of consecutive runs of lengths `lens` starts, the first at `first`.
+pub(crate) fn running_starts(lens: impl Iterator<Item = usize>, first: usize) -> Vec<usize> {
+    lens.scan(first, |next, len| {
         let start = *next;
-        *next += len as u32;
+        *next += len;
         Some(start)
     })
     .collect()

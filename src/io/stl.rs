@@ -7,7 +7,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{Tokens, concat, filled, first_bad, parse_f64, show, starts};
+use super::scan::{Tokens, concat, filled, first_bad, parse_f64, running_starts, show, starts};
 use super::weld::{F32Key, Welded, weld_exact, weld_facets, weld_keys};
 use super::{LoadError, Location, error};
 use crate::mesh::Mesh;
@@ -125,31 +125,15 @@ fn ascii(bytes: &[u8], path: &Path) -> Result<Facets, LoadError> {
             .par_windows(2)
             .map(|w| memchr::memchr_iter(b'\n', &bytes[w[0]..w[1]]).count())
             .collect();
-        let first_lines: Vec<usize> = lines
-            .iter()
-            .scan(1, |line, &n| {
-                let first = *line;
-                *line += n;
-                Some(first)
-            })
-            .collect();
+        let first_lines = running_starts(lines.iter().copied(), 1);
         let last = bounds.len() - 2;
         let runs: Result<Vec<Facets>, LoadError> = bounds
             .par_windows(2)
             .zip(first_lines)
             .enumerate()
             .map(|(k, (w, line))| {
-                let inside = if k == 0 {
-                    Solid::Outside
-                } else {
-                    Solid::Inside
-                };
-                let ends = if k == last {
-                    Solid::Outside
-                } else {
-                    Solid::Inside
-                };
-                run(&bytes[w[0]..w[1]], line, inside, ends, path)
+                let (from, ends) = Solid::around_piece(k, last);
+                run(&bytes[w[0]..w[1]], line, from, ends, path)
             })
             .collect();
         if let Ok(runs) = runs {
@@ -222,6 +206,15 @@ fn join(runs: Vec<Facets>, path: &Path) -> Result<Facets, LoadError> {
 enum Solid {
     Outside,
     Inside,
+}
+
+impl Solid {
+    /// Where piece `k` of pieces `0..=last` starts and ends: the file starts and ends outside
+    /// any solid, and pieces are cut at facets, inside one.
+    fn around_piece(k: usize, last: usize) -> (Solid, Solid) {
+        let at = |edge: bool| if edge { Solid::Outside } else { Solid::Inside };
+        (at(k == 0), at(k == last))
+    }
 }
 
 /// Reads the facets of `bytes`, whose first line is line `first_line` of the file, starting
@@ -443,16 +436,7 @@ mod tests {
         let last = bounds.len() - 2;
         for (k, w) in bounds.windows(2).enumerate() {
             let piece = &bytes[w[0]..w[1]];
-            let from = if k == 0 {
-                Solid::Outside
-            } else {
-                Solid::Inside
-            };
-            let ends = if k == last {
-                Solid::Outside
-            } else {
-                Solid::Inside
-            };
+            let (from, ends) = Solid::around_piece(k, last);
             let (p, _, lines) =
                 run(piece, line, from, ends, path).unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(p.len(), 3 * lines.len());
