@@ -11,6 +11,17 @@ use meshseg::mesh::report::MeshReport;
 use meshseg::mesh::{EdgeId, Mesh, Topology, VertexId};
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
+/// The generated unit sphere of about `faces` triangles.
+fn sphere(faces: usize) -> Mesh {
+    shapes::generate(
+        Shape::Sphere,
+        &GenerateOptions {
+            faces,
+            ..Default::default()
+        },
+    )
+}
+
 fn run(mesh: &Mesh) -> (Topology, analysis::Analysis, MeshReport) {
     let topo = Topology::build(mesh);
     let a = analysis::run(mesh, &topo, Settings::default());
@@ -59,13 +70,7 @@ fn moebius_strip() {
 /// A face repeated: its edges get three or four faces, become non-manifold and undefined.
 #[test]
 fn duplicate_faces() {
-    let m = shapes::generate(
-        Shape::Sphere,
-        &GenerateOptions {
-            faces: 500,
-            ..Default::default()
-        },
-    );
+    let m = sphere(500);
     let mut faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
     faces.push(faces[100].clone());
     let mesh = Mesh::from_polygons(m.positions().to_vec(), &faces).expect("valid");
@@ -81,13 +86,7 @@ fn duplicate_faces() {
 /// read with it once and counted; the mesh is then the same as one written without repeats.
 #[test]
 fn faces_repeating_a_vertex_are_collapsed_and_counted() {
-    let m = shapes::generate(
-        Shape::Sphere,
-        &GenerateOptions {
-            faces: 500,
-            ..Default::default()
-        },
-    );
+    let m = sphere(500);
     let clean: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
     let mut faces = clean.clone();
     let (a, b, c) = (faces[7][1], faces[40][0], faces[41][2]);
@@ -147,13 +146,7 @@ fn huge_polygons() {
 /// value finite or undefined.
 #[test]
 fn extreme_coordinates() {
-    let m = shapes::generate(
-        Shape::Sphere,
-        &GenerateOptions {
-            faces: 2000,
-            ..Default::default()
-        },
-    );
+    let m = sphere(2000);
     let faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
     for (scale, offset) in [(1e-100, 0.0), (1e100, 0.0), (1.0, 1e8)] {
         let p = m

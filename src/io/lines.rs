@@ -57,7 +57,7 @@ pub(crate) fn parse(
     let pieces: Vec<&[u8]> = bounds.windows(2).map(|w| &body[w[0]..w[1]]).collect();
     let records: Vec<usize> = pieces
         .par_iter()
-        .map(|p| count_records(p, layout.comments))
+        .map(|p| lines(p, layout.comments).count())
         .collect();
     if records.iter().sum::<usize>() < n_vertices + n_faces {
         return None;
@@ -118,28 +118,15 @@ fn split(body: &[u8]) -> Vec<usize> {
     bounds
 }
 
-/// How many record lines [`lines`] finds in a piece: a line is one where its first byte that
-/// is not whitespace exists and does not start a comment. Nearly every line's first byte
-/// decides, so the cost is finding the line ends, which memchr does many bytes at a time.
-fn count_records(piece: &[u8], comments: bool) -> usize {
-    let mut n = 0;
-    let mut start = 0;
-    for end in memchr::memchr_iter(b'\n', piece).chain([piece.len()]) {
-        n += usize::from(has_record(&piece[start..end], comments));
-        start = end + 1;
-    }
-    n
-}
-
-/// Whether a line holds a token before any comment.
+/// Whether a line holds a token.
 #[inline]
-fn has_record(line: &[u8], comments: bool) -> bool {
-    line.iter()
-        .find(|b| !b.is_ascii_whitespace())
-        .is_some_and(|&b| !(comments && b == b'#'))
+fn has_token(line: &[u8]) -> bool {
+    line.iter().any(|b| !b.is_ascii_whitespace())
 }
 
-/// The record lines of a piece: lines with a token, comments cut off.
+/// The record lines of a piece: lines with a token, comments cut off. Nearly every line's
+/// first byte decides, so the cost is finding the line ends, which memchr does many bytes at a
+/// time.
 fn lines(piece: &[u8], comments: bool) -> impl Iterator<Item = &[u8]> {
     // One search of the piece spares one per line in the usual file without comments.
     let comments = comments && memchr::memchr(b'#', piece).is_some();
@@ -152,7 +139,7 @@ fn lines(piece: &[u8], comments: bool) -> impl Iterator<Item = &[u8]> {
             if comments && let Some(hash) = memchr::memchr(b'#', line) {
                 line = &line[..hash];
             }
-            has_record(line, false).then_some(line)
+            has_token(line).then_some(line)
         })
 }
 

@@ -178,7 +178,7 @@ fn facet_bounds(bytes: &[u8]) -> Vec<usize> {
 
 /// The runs one after another, their offsets shifted by the corners before them; copied in
 /// parallel into arrays made (and so first touched) in parallel.
-fn join(runs: Vec<Facets>, path: &Path) -> Result<Facets, LoadError> {
+fn join(mut runs: Vec<Facets>, path: &Path) -> Result<Facets, LoadError> {
     let total = |len: fn(&Facets) -> usize| runs.iter().map(len).sum::<usize>();
     let (corners, facets) = (total(|r| r.0.len()), total(|r| r.2.len()));
     if u32::try_from(corners).is_err() {
@@ -186,6 +186,12 @@ fn join(runs: Vec<Facets>, path: &Path) -> Result<Facets, LoadError> {
     }
     if facets == 0 {
         return Err(error(path, None, "no faces: the STL file has no facets"));
+    }
+    // A file read in one run (small, or after a piece failed) is already joined.
+    if runs.len() == 1
+        && let Some(run) = runs.pop()
+    {
+        return Ok(run);
     }
     let mut positions = filled(corners, DVec3::ZERO);
     concat(&mut positions, runs.iter().map(|r| &r.0[..]), |p, _| p);
