@@ -1,10 +1,14 @@
 //! glTF 2.0 (`.gltf` with embedded or external buffers, and `.glb`). The `gltf` crate parses
 //! and validates the document; buffers are loaded here (the crate's `import` feature would pull
 //! in image decoding) and accessors (sparse ones included) are read here with checked bounds,
-//! so that a malformed file gives an error rather than a panic. Every triangle primitive of the scene is placed by its
-//! node's world transform and the result welded, since glTF splits vertices at primitive and
-//! attribute seams.
+//! so that a malformed file gives an error rather than a panic. Every triangle primitive of the
+//! scene is placed by its node's world transform (and each instance's, with
+//! `EXT_mesh_gpu_instancing`) and the result welded, since glTF splits vertices at primitive
+//! and attribute seams. Quantized positions (`KHR_mesh_quantization`) and compressed views
+//! (`EXT_meshopt_compression`), gltfpack's defaults, are read; extensions that change only how
+//! a surface looks are ignored; any other extension the file requires is an error naming it.
 
+use std::cell::OnceCell;
 use std::path::Path;
 
 use ::gltf::accessor::{DataType, Dimensions};
@@ -16,6 +20,7 @@ use base64::Engine;
 use glam::{DMat4, DQuat, DVec3};
 use rayon::prelude::*;
 
+use super::gltf_meshopt as meshopt;
 use super::scan::first_bad;
 use super::weld::{Welded, weld_exact, weld_facets};
 use super::{LoadError, error};
@@ -23,8 +28,7 @@ use crate::mesh::Mesh;
 
 /// Returns the mesh and the number of vertices welded.
 pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Welded), LoadError> {
-    let mut gltf =
-        read_document(bytes).map_err(|e| error(path, None, format!("invalid glTF: {e}")))?;
+    let mut gltf = read_document(bytes).map_err(|e| error(path, None, e))?;
     let buffers = load_buffers(&mut gltf, path)?;
     let doc = &gltf.document;
 
@@ -43,6 +47,12 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         }
         let world = parent * local_matrix(node.transform());
         if let Some(mesh) = node.mesh() {
+            let placements = instances(&node, doc, &buffers)
+                .map_err(|e| error(path, None, format!("node {}: {e}", node.index())))?
+                .map_or_else(
+                    || vec![world],
+                    |local| local.iter().map(|m| world * *m).collect(),
+                );
             for primitive in mesh.primitives() {
                 let what = format!("mesh {} primitive {}", mesh.index(), primitive.index());
                 let fail = |reason: String| error(path, None, format!("{what}: {reason}"));
@@ -68,18 +78,21 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                         local.len()
                     )));
                 }
-                let base = u32::try_from(positions.len())
-                    .map_err(|_| fail("more than 4294967295 vertices".into()))?;
-                positions.par_extend(local.par_iter().map(|&p| world.transform_point3(p)));
-                if mode == Mode::Triangles {
-                    triangles.par_extend(
-                        indices[..indices.len() / 3 * 3]
-                            .par_iter()
-                            .map(|&i| base + i),
-                    );
-                } else {
-                    for t in triangulate(mode, &indices) {
-                        triangles.extend(t.map(|i| base + i));
+                let local_triangles = match mode {
+                    Mode::Triangles => None,
+                    _ => Some(triangulate(mode, &indices)),
+                };
+                for placement in &placements {
+                    let base = u32::try_from(positions.len())
+                        .map_err(|_| fail("more than 4294967295 vertices".into()))?;
+                    positions.par_extend(local.par_iter().map(|&p| placement.transform_point3(p)));
+                    match &local_triangles {
+                        None => triangles.par_extend(
+                            indices[..indices.len() / 3 * 3]
+                                .par_iter()
+                                .map(|&i| base + i),
+                        ),
+                        Some(ts) => triangles.extend(ts.iter().flat_map(|t| t.map(|i| base + i))),
                     }
                 }
             }
@@ -105,11 +118,20 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
 }
 
 /// Parses and validates the document. `gltf-json`'s validation indexes the accessor array with
-/// a primitive's POSITION index before checking it, so that index is checked here first.
+/// a primitive's POSITION index before checking it, so that index is checked here first; and
+/// it refuses every required extension it does not know, so those are checked here instead.
 fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
-    let Gltf { document, blob } =
-        Gltf::from_slice_without_validation(bytes).map_err(|e| e.to_string())?;
-    let root = document.into_json();
+    let invalid = |e: ::gltf::Error| match e {
+        ::gltf::Error::Validation(found) => {
+            let found: Vec<String> = found.iter().map(|(p, e)| format!("{p}: {e}")).collect();
+            format!("invalid glTF: {}", found.join("; "))
+        }
+        e => format!("invalid glTF: {e}"),
+    };
+    let Gltf { document, blob } = Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+    let mut root = document.into_json();
+    check_required(&root.extensions_required)?;
+    root.extensions_required.clear();
     let accessors = root.accessors.len();
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, primitive) in mesh.primitives.iter().enumerate() {
@@ -119,13 +141,126 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
                 .any(|a| a.value() >= accessors)
             {
                 return Err(format!(
-                    "mesh {m} primitive {p} refers to a missing accessor"
+                    "invalid glTF: mesh {m} primitive {p} refers to a missing accessor"
                 ));
+            }
+            // Draco may be used without being required where the accessors keep their data;
+            // without it, validation would only say that the data is missing.
+            let draco = primitive
+                .extensions
+                .as_ref()
+                .is_some_and(|e| e.others.contains_key("KHR_draco_mesh_compression"));
+            let no_data = |a: &::gltf::json::Index<::gltf::json::Accessor>| {
+                let a = &root.accessors[a.value()];
+                a.buffer_view.is_none() && a.sparse.is_none()
+            };
+            if draco && primitive.attributes.values().any(no_data) {
+                return Err(format!("mesh {m} primitive {p}: {DRACO}"));
             }
         }
     }
-    let document = Document::from_json(root).map_err(|e| e.to_string())?;
+    let document = Document::from_json(root).map_err(invalid)?;
     Ok(Gltf { document, blob })
+}
+
+/// Extensions this reader implements.
+const READ: [&str; 3] = [
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "EXT_mesh_gpu_instancing",
+];
+
+/// Prefixes of extensions that change only how a surface looks, not where it is.
+const LOOKS_ONLY: [&str; 7] = [
+    "KHR_materials_",
+    "KHR_texture_",
+    "EXT_texture_",
+    "MSFT_texture_",
+    "KHR_lights_",
+    "EXT_lights_",
+    "KHR_xmp",
+];
+
+const DRACO: &str = "the geometry is Draco-compressed (KHR_draco_mesh_compression), which \
+    meshseg does not decode; a glTF tool can write it without (`gltf-transform copy IN OUT`)";
+
+/// An error for a required extension this reader can neither read nor ignore.
+fn check_required(required: &[String]) -> Result<(), String> {
+    let unknown: Vec<&str> = required
+        .iter()
+        .map(String::as_str)
+        .filter(|e| !READ.contains(e) && !LOOKS_ONLY.iter().any(|p| e.starts_with(p)))
+        .collect();
+    if unknown.contains(&"KHR_draco_mesh_compression") {
+        return Err(DRACO.into());
+    }
+    match unknown.as_slice() {
+        [] => Ok(()),
+        [one] => Err(format!(
+            "the file requires the extension {one}, which meshseg does not read"
+        )),
+        _ => Err(format!(
+            "the file requires the extensions {}, which meshseg does not read",
+            unknown.join(", ")
+        )),
+    }
+}
+
+/// The instance transforms of a node with `EXT_mesh_gpu_instancing`, relative to the node:
+/// translation, rotation and scale accessors, each optional, of one count.
+fn instances(node: &Node, doc: &Document, buffers: &Buffers) -> Result<Option<Vec<DMat4>>, String> {
+    let Some(ext) = node.extension_value("EXT_mesh_gpu_instancing") else {
+        return Ok(None);
+    };
+    let fail = |name: &str, e: String| format!("EXT_mesh_gpu_instancing: {name}: {e}");
+    let accessor = |name: &str| -> Result<Option<Accessor>, String> {
+        let Some(index) = ext.get("attributes").and_then(|a| a.get(name)) else {
+            return Ok(None);
+        };
+        index
+            .as_u64()
+            .and_then(|i| doc.accessors().nth(usize::try_from(i).ok()?))
+            .map(Some)
+            .ok_or_else(|| fail(name, "no such accessor".into()))
+    };
+    let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
+    let read = |name: &str, n: usize| -> Result<Option<Vec<[f64; 4]>>, String> {
+        accessor(name)?
+            .map(|a| {
+                read_vectors(&a, buffers, "it", n, |v| {
+                    std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0))
+                })
+                .map_err(|e| fail(name, e))
+            })
+            .transpose()
+    };
+    let (t, r, s) = (
+        read("TRANSLATION", 3)?,
+        read("ROTATION", 4)?,
+        read("SCALE", 3)?,
+    );
+    let counts: Vec<usize> = [&t, &r, &s]
+        .iter()
+        .filter_map(|a| a.as_ref().map(Vec::len))
+        .collect();
+    let Some(&count) = counts.first() else {
+        return Err("EXT_mesh_gpu_instancing has no TRANSLATION, ROTATION or SCALE".into());
+    };
+    if counts.iter().any(|&c| c != count) {
+        return Err("EXT_mesh_gpu_instancing: its attributes have different counts".into());
+    }
+    Ok(Some(
+        (0..count)
+            .map(|i| {
+                let scale = s.as_ref().map_or(DVec3::ONE, |s| vec3(&s[i]));
+                let rotation = r
+                    .as_ref()
+                    .map_or(DQuat::IDENTITY, |r| DQuat::from_array(r[i]));
+                let translation = t.as_ref().map_or(DVec3::ZERO, |t| vec3(&t[i]));
+                DMat4::from_scale_rotation_translation(scale, unit(rotation), translation)
+            })
+            .collect(),
+    ))
 }
 
 /// The nodes to start from: the default scene's, else scene 0's, else every node that is no
@@ -157,19 +292,20 @@ fn local_matrix(t: Transform) -> DMat4 {
             translation,
             rotation,
             scale,
-        } => {
-            let q = DQuat::from_array(rotation.map(f64::from));
-            let q = if q.length_squared() > 0.0 {
-                q.normalize()
-            } else {
-                DQuat::IDENTITY
-            };
-            DMat4::from_scale_rotation_translation(
-                DVec3::from_array(scale.map(f64::from)),
-                q,
-                DVec3::from_array(translation.map(f64::from)),
-            )
-        }
+        } => DMat4::from_scale_rotation_translation(
+            DVec3::from_array(scale.map(f64::from)),
+            unit(DQuat::from_array(rotation.map(f64::from))),
+            DVec3::from_array(translation.map(f64::from)),
+        ),
+    }
+}
+
+/// A rotation's quaternion made unit (files round them), or none for a zero one.
+fn unit(q: DQuat) -> DQuat {
+    if q.length_squared() > 0.0 {
+        q.normalize()
+    } else {
+        DQuat::IDENTITY
     }
 }
 
@@ -197,12 +333,17 @@ fn triangulate(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
 
 /// Every buffer's bytes: the GLB binary chunk, a `data:` URI, or a file next to the `.gltf`.
 /// The GLB chunk is moved out of `gltf`, not copied: a second buffer naming it is an error.
-fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Vec<Vec<u8>>, LoadError> {
+/// `EXT_meshopt_compression`'s fallback buffer has no data: it stays empty.
+fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Buffers, LoadError> {
     let mut out = Vec::new();
     let mut blob = gltf.blob.take();
     for buffer in gltf.document.buffers() {
         let fail =
             |reason: String| error(path, None, format!("buffer {}: {reason}", buffer.index()));
+        if meshopt::is_fallback(buffer.extension_value("EXT_meshopt_compression")) {
+            out.push(Vec::new());
+            continue;
+        }
         let data = match buffer.source() {
             Source::Bin => blob.take().ok_or_else(|| {
                 fail("refers to the GLB binary chunk, which is missing or taken".into())
@@ -233,7 +374,41 @@ fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Vec<Vec<u8>>, LoadError>
         }
         out.push(data);
     }
-    Ok(out)
+    Ok(Buffers {
+        decoded: (0..gltf.document.views().len())
+            .map(|_| OnceCell::new())
+            .collect(),
+        data: out,
+    })
+}
+
+/// The file's buffers, and its compressed views, each decoded when first read.
+struct Buffers {
+    data: Vec<Vec<u8>>,
+    decoded: Vec<OnceCell<Result<Vec<u8>, String>>>,
+}
+
+impl Buffers {
+    /// The bytes of a buffer view, checked against its buffer, or decoded.
+    fn view(&self, view: &::gltf::buffer::View) -> Result<&[u8], String> {
+        if let Some(ext) = view.extension_value("EXT_meshopt_compression") {
+            return self
+                .decoded
+                .get(view.index())
+                .ok_or("buffer view is missing")?
+                .get_or_init(|| meshopt::decode(ext, &self.data))
+                .as_deref()
+                .map_err(Clone::clone);
+        }
+        let buffer = self
+            .data
+            .get(view.buffer().index())
+            .ok_or("buffer view refers to a missing buffer")?;
+        view.offset()
+            .checked_add(view.length())
+            .and_then(|end| buffer.get(view.offset()..end))
+            .ok_or_else(|| "buffer view lies outside its buffer".to_string())
+    }
 }
 
 /// Undoes `%XX` escapes in a relative URI (file names with spaces are written `%20`).
@@ -263,14 +438,14 @@ fn percent_decode(uri: &str) -> String {
 /// The accessor's elements, `size` bytes each, packed: read from its buffer view (zeros where
 /// it has none), then with a sparse accessor's substitutions applied. Every read is
 /// bounds-checked.
-fn elements(accessor: &Accessor, buffers: &[Vec<u8>], size: usize) -> Result<Vec<u8>, String> {
+fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u8>, String> {
     let count = accessor.count();
     let total = count
         .checked_mul(size)
         .ok_or("accessor is too large to address")?;
     let out = match accessor.view() {
         Some(view) => {
-            let data = view_bytes(&view, buffers)?;
+            let data = buffers.view(&view)?;
             let stride = view.stride().unwrap_or(size);
             if stride < size {
                 return Err(format!(
@@ -307,7 +482,7 @@ fn elements(accessor: &Accessor, buffers: &[Vec<u8>], size: usize) -> Result<Vec
 /// `out` (the accessor's elements) with the sparse accessor's substitutions applied, if any.
 fn apply_sparse(
     accessor: &Accessor,
-    buffers: &[Vec<u8>],
+    buffers: &Buffers,
     size: usize,
     mut out: Vec<u8>,
 ) -> Result<Vec<u8>, String> {
@@ -316,16 +491,11 @@ fn apply_sparse(
         let n = sparse.count();
         let idx = sparse.indices();
         let width = idx.index_type().size();
-        let at = packed(view_bytes(&idx.view(), buffers)?, idx.offset(), n, width)
+        let at = packed(buffers.view(&idx.view())?, idx.offset(), n, width)
             .ok_or("sparse indices lie outside their buffer view")?;
         let values = sparse.values();
-        let with = packed(
-            view_bytes(&values.view(), buffers)?,
-            values.offset(),
-            n,
-            size,
-        )
-        .ok_or("sparse values lie outside their buffer view")?;
+        let with = packed(buffers.view(&values.view())?, values.offset(), n, size)
+            .ok_or("sparse values lie outside their buffer view")?;
         for (k, i) in at.chunks_exact(width).enumerate() {
             let i = match *i {
                 [a] => usize::from(a),
@@ -345,44 +515,82 @@ fn apply_sparse(
     Ok(out)
 }
 
-/// The bytes of a buffer view, checked against its buffer.
-fn view_bytes<'b>(view: &::gltf::buffer::View, buffers: &'b [Vec<u8>]) -> Result<&'b [u8], String> {
-    let buffer = buffers
-        .get(view.buffer().index())
-        .ok_or("buffer view refers to a missing buffer")?;
-    view.offset()
-        .checked_add(view.length())
-        .and_then(|end| buffer.get(view.offset()..end))
-        .ok_or_else(|| "buffer view lies outside its buffer".to_string())
-}
-
 /// `n` tightly packed elements of `size` bytes from `offset` in `data`, if they fit.
 fn packed(data: &[u8], offset: usize, n: usize, size: usize) -> Option<&[u8]> {
     data.get(offset..offset.checked_add(n.checked_mul(size)?)?)
 }
 
-fn read_positions(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<DVec3>, String> {
-    if accessor.dimensions() != Dimensions::Vec3 || accessor.data_type() != DataType::F32 {
-        return Err("POSITION must be float VEC3 (quantized positions are not supported)".into());
-    }
-    let positions: Vec<DVec3> = elements(accessor, buffers, 12)?
-        .par_chunks_exact(12)
-        .map(|e| {
-            let f = |k: usize| {
-                e.get(k..k + 4)
-                    .and_then(|b| b.try_into().ok())
-                    .map_or(f32::NAN, f32::from_le_bytes)
-            };
-            DVec3::new(f(0).into(), f(4).into(), f(8).into())
-        })
-        .collect();
+fn read_positions(accessor: &Accessor, buffers: &Buffers) -> Result<Vec<DVec3>, String> {
+    let positions = read_vectors(accessor, buffers, "POSITION", 3, |v| {
+        DVec3::new(v[0], v[1], v[2])
+    })?;
     if first_bad(&positions, |p| !p.is_finite()).is_some() {
         return Err("a position is not a finite number".into());
     }
     Ok(positions)
 }
 
-fn read_indices(accessor: &Accessor, buffers: &[Vec<u8>]) -> Result<Vec<u32>, String> {
+/// An accessor's elements of `n` components each, made by `make` from their values: floats,
+/// or (`KHR_mesh_quantization`) signed or unsigned bytes or shorts, as integers or normalized
+/// to [0, 1] or [-1, 1].
+fn read_vectors<T: Send>(
+    accessor: &Accessor,
+    buffers: &Buffers,
+    what: &str,
+    n: usize,
+    make: impl Fn(&[f64]) -> T + Sync,
+) -> Result<Vec<T>, String> {
+    let m = accessor.dimensions().multiplicity();
+    if m != n {
+        return Err(format!("{what} has {m} components, not {n}"));
+    }
+    let data = |width: usize| elements(accessor, buffers, n * width);
+    // One loop per component type, so that each is compiled with its conversion inlined.
+    fn all<T: Send>(
+        data: &[u8],
+        n: usize,
+        width: usize,
+        value: impl Fn(&[u8]) -> f64 + Sync,
+        make: impl Fn(&[f64]) -> T + Sync,
+    ) -> Vec<T> {
+        data.par_chunks_exact(n * width)
+            .map(|e| {
+                let mut v = [0.0; 4];
+                for (x, c) in v.iter_mut().zip(e.chunks_exact(width)) {
+                    *x = value(c);
+                }
+                make(&v[..n])
+            })
+            .collect()
+    }
+    let i16 = |c: &[u8]| f64::from(i16::from_le_bytes([c[0], c[1]]));
+    let u16 = |c: &[u8]| f64::from(u16::from_le_bytes([c[0], c[1]]));
+    let f32 = |c: &[u8]| f64::from(f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
+    Ok(match (accessor.data_type(), accessor.normalized()) {
+        (DataType::F32, _) => all(&data(4)?, n, 4, f32, make),
+        (DataType::I16, false) => all(&data(2)?, n, 2, i16, make),
+        (DataType::I16, true) => all(&data(2)?, n, 2, |c| (i16(c) / 32767.0).max(-1.0), make),
+        (DataType::U16, false) => all(&data(2)?, n, 2, u16, make),
+        (DataType::U16, true) => all(&data(2)?, n, 2, |c| u16(c) / 65535.0, make),
+        (DataType::I8, false) => all(&data(1)?, n, 1, |c| f64::from(c[0] as i8), make),
+        (DataType::I8, true) => all(
+            &data(1)?,
+            n,
+            1,
+            |c| (f64::from(c[0] as i8) / 127.0).max(-1.0),
+            make,
+        ),
+        (DataType::U8, false) => all(&data(1)?, n, 1, |c| f64::from(c[0]), make),
+        (DataType::U8, true) => all(&data(1)?, n, 1, |c| f64::from(c[0]) / 255.0, make),
+        (DataType::U32, _) => {
+            return Err(format!(
+                "{what} is of unsigned ints, not floats, bytes or shorts"
+            ));
+        }
+    })
+}
+
+fn read_indices(accessor: &Accessor, buffers: &Buffers) -> Result<Vec<u32>, String> {
     if accessor.dimensions() != Dimensions::Scalar {
         return Err("indices must be scalars".into());
     }

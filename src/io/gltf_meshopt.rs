@@ -1,0 +1,184 @@
+//! glTF buffer views compressed by `EXT_meshopt_compression` (gltfpack's `-c`), decoded with
+//! meshoptimizer's reference decoder, which is safe on untrusted input. Only views that hold
+//! positions or indices are ever decoded, so of the extension's filters only the one that
+//! positions use (exponential) is read; the others belong to normals, rotations and colours.
+//!
+//! Input: the view's extension object and the file's buffers. Output: the view's bytes, `count`
+//! elements of `byteStride` each, as if it had been stored uncompressed.
+
+use serde::Deserialize;
+
+/// The extension's object on a buffer view.
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct Compressed {
+    buffer: usize,
+    #[serde(default)]
+    byte_offset: usize,
+    byte_length: usize,
+    byte_stride: usize,
+    count: usize,
+    mode: Mode,
+    /// `NONE` where absent.
+    filter: Option<String>,
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "UPPERCASE")]
+enum Mode {
+    Attributes,
+    Triangles,
+    Indices,
+}
+
+/// Whether a buffer is the extension's fallback: a placeholder of the uncompressed size, with
+/// no data of its own (every view into it is compressed).
+pub(crate) fn is_fallback(extension: Option<&serde_json::Value>) -> bool {
+    extension
+        .and_then(|e| e.get("fallback"))
+        .and_then(serde_json::Value::as_bool)
+        .unwrap_or(false)
+}
+
+/// Decodes one compressed view (`extension` is its `EXT_meshopt_compression` object).
+pub(crate) fn decode(
+    extension: &serde_json::Value,
+    buffers: &[Vec<u8>],
+) -> Result<Vec<u8>, String> {
+    let c =
+        Compressed::deserialize(extension).map_err(|e| format!("EXT_meshopt_compression: {e}"))?;
+    let source = buffers
+        .get(c.buffer)
+        .and_then(|b| b.get(c.byte_offset..c.byte_offset.checked_add(c.byte_length)?))
+        .ok_or("EXT_meshopt_compression: the compressed data lies outside its buffer")?;
+    // The decoders' codes.
+    let fail = |code: i32| {
+        let why = match code {
+            -1 => "its header is not one of a version this decoder reads".to_string(),
+            -2 => "it is truncated or corrupt".to_string(),
+            -3 => "it has bytes beyond its data".to_string(),
+            c => format!("the decoder failed with code {c}"),
+        };
+        format!("EXT_meshopt_compression: the compressed data does not decode: {why}")
+    };
+    match c.mode {
+        Mode::Attributes => {
+            // The decoder asserts these rather than checking them.
+            if c.byte_stride == 0 || c.byte_stride > 256 || c.byte_stride % 4 != 0 {
+                return Err(format!(
+                    "EXT_meshopt_compression: byte stride {} of an attribute stream is not a \
+                     multiple of 4 from 4 to 256",
+                    c.byte_stride
+                ));
+            }
+            let mut out = zeroed(c.count, c.byte_stride)?;
+            // SAFETY: `out` holds `count` elements of `byte_stride` bytes and `source` is a
+            // live slice; the decoder reads and writes within those bounds, whatever the data.
+            let code = unsafe {
+                meshopt::ffi::meshopt_decodeVertexBuffer(
+                    out.as_mut_ptr().cast(),
+                    c.count,
+                    c.byte_stride,
+                    source.as_ptr(),
+                    source.len(),
+                )
+            };
+            if code != 0 {
+                return Err(fail(code));
+            }
+            match c.filter.as_deref() {
+                None | Some("NONE") => {}
+                Some("EXPONENTIAL") => exponential(&mut out),
+                Some(f) => {
+                    return Err(format!(
+                        "EXT_meshopt_compression: the {f} filter is not one positions use"
+                    ));
+                }
+            }
+            Ok(out)
+        }
+        Mode::Triangles | Mode::Indices => {
+            if c.filter.as_deref().is_some_and(|f| f != "NONE") {
+                return Err("EXT_meshopt_compression: an index stream cannot have a filter".into());
+            }
+            if c.mode == Mode::Triangles && c.count % 3 != 0 {
+                return Err(format!(
+                    "EXT_meshopt_compression: {} triangle indices is not a multiple of 3",
+                    c.count
+                ));
+            }
+            let triangles = c.mode == Mode::Triangles;
+            let bytes = match c.byte_stride {
+                2 if triangles => le(meshopt::decode_index_buffer::<u16>(source, c.count)),
+                4 if triangles => le(meshopt::decode_index_buffer::<u32>(source, c.count)),
+                2 => le(meshopt::decode_index_sequence::<u16>(source, c.count)),
+                4 => le(meshopt::decode_index_sequence::<u32>(source, c.count)),
+                s => {
+                    return Err(format!(
+                        "EXT_meshopt_compression: index byte stride {s} is neither 2 nor 4"
+                    ));
+                }
+            };
+            bytes.map_err(|e| match e {
+                meshopt::Error::Native(code) => fail(code),
+                e => format!("EXT_meshopt_compression: {e}"),
+            })
+        }
+    }
+}
+
+/// `count · stride` zero bytes, or an error where that cannot be allocated (the counts are the
+/// file's word, not yet checked against anything).
+fn zeroed(count: usize, stride: usize) -> Result<Vec<u8>, String> {
+    let n = count
+        .checked_mul(stride)
+        .ok_or("EXT_meshopt_compression: the stream is too large to address")?;
+    let mut out = Vec::new();
+    out.try_reserve_exact(n)
+        .map_err(|_| format!("EXT_meshopt_compression: cannot allocate {n} bytes"))?;
+    out.resize(n, 0);
+    Ok(out)
+}
+
+/// Indices as the little-endian bytes glTF stores.
+fn le<T: Copy + Into<u32>>(indices: meshopt::Result<Vec<T>>) -> meshopt::Result<Vec<u8>> {
+    let width = size_of::<T>();
+    indices.map(|v| {
+        v.into_iter()
+            .flat_map(|i| i.into().to_le_bytes().into_iter().take(width))
+            .collect()
+    })
+}
+
+/// The exponential filter in place: each 32-bit word is a signed 24-bit mantissa under a
+/// signed 8-bit exponent, and becomes the f32 `m · 2^e`, computed as the reference does.
+fn exponential(data: &mut [u8]) {
+    for word in data.chunks_exact_mut(4) {
+        let v = u32::from_le_bytes([word[0], word[1], word[2], word[3]]);
+        let m = ((v << 8) as i32) >> 8;
+        let e = (v as i32) >> 24;
+        let scale = f32::from_bits(((e + 127) as u32) << 23);
+        word.copy_from_slice(&(scale * m as f32).to_bits().to_le_bytes());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::exponential;
+
+    // Mantissa and exponent by hand: 3·2^-2, -5·2^4, 1·2^0 and the largest mantissa.
+    #[test]
+    fn exponential_filter_scales_mantissas() {
+        let word = |m: i32, e: i32| (((e as u32) & 0xff) << 24) | ((m as u32) & 0x00ff_ffff);
+        let mut data: Vec<u8> = [word(3, -2), word(-5, 4), word(1, 0), word(0x7f_ffff, -23)]
+            .iter()
+            .flat_map(|w| w.to_le_bytes())
+            .collect();
+        exponential(&mut data);
+        let values: Vec<f32> = data
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect();
+        assert_eq!(values, [0.75, -80.0, 1.0, 8_388_607.0 / 8_388_608.0]);
+    }
+}

@@ -1,0 +1,547 @@
+//! The glTF extensions that gltfpack and other optimisers write: quantized positions
+//! (`KHR_mesh_quantization`), compressed buffer views (`EXT_meshopt_compression`), instances
+//! (`EXT_mesh_gpu_instancing`); and what a file's required extensions make of it. Every file
+//! is written here, so the expected positions are known exactly.
+
+// Each test crate uses its own part of the shared helpers.
+#[allow(dead_code)]
+mod common;
+
+use common::{glb, grid_triangles};
+use glam::DVec3;
+use meshseg::io::{Format, Loaded, load_bytes};
+use serde_json::{Value, json};
+
+fn load(doc: &Value, bin: &[u8]) -> Result<Loaded, String> {
+    load_bytes(&glb(&doc.to_string(), bin), Format::Glb, "x.glb".as_ref())
+        .map_err(|e| e.to_string())
+}
+
+fn ok(doc: &Value, bin: &[u8]) -> Loaded {
+    load(doc, bin).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn faces(l: &Loaded) -> Vec<Vec<u32>> {
+    l.mesh.faces().map(<[u32]>::to_vec).collect()
+}
+
+/// Whether two meshes have the same positions, bit for bit, and the same triangles in the same
+/// order, each up to a rotation of its corners (meshopt's triangle codec rotates them).
+fn same_mesh(a: &Loaded, b: &Loaded) -> bool {
+    let rotated = |l: &Loaded| -> Vec<Vec<u32>> {
+        faces(l)
+            .into_iter()
+            .map(|mut f| {
+                let first = (0..f.len()).min_by_key(|&k| f[k]).unwrap_or(0);
+                f.rotate_left(first);
+                f
+            })
+            .collect()
+    };
+    a.mesh.positions() == b.mesh.positions() && rotated(a) == rotated(b)
+}
+
+/// One node (with `node`'s fields) holding one triangle primitive over `views` and
+/// `accessors`, whose first is POSITION and second the indices.
+fn document(node: Value, buffers: Value, views: Value, accessors: Value, used: &[&str]) -> Value {
+    let mut node = node;
+    node["mesh"] = json!(0);
+    json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": used,
+        "extensionsRequired": used,
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [node],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": buffers,
+        "bufferViews": views,
+        "accessors": accessors,
+    })
+}
+
+/// A position accessor of `count` VEC3 elements of `component_type` in view 0.
+fn positions(component_type: u32, normalized: bool, count: usize) -> Value {
+    json!({"bufferView": 0, "componentType": component_type, "normalized": normalized,
+           "count": count, "type": "VEC3", "min": [-1, -1, -1], "max": [1, 1, 1]})
+}
+
+/// A u16 index accessor of `count` in view 1.
+fn indices(count: usize) -> Value {
+    json!({"bufferView": 1, "componentType": 5123, "count": count, "type": "SCALAR"})
+}
+
+// Each component type KHR_mesh_quantization allows for positions, integer and normalized, in
+// views whose stride pads each element to 4 bytes, as the extension requires: the values are
+// the spec's (`c / 255`, `max(c / 127, -1)`, ...), and the node's transform applies after.
+#[test]
+fn quantized_positions_are_dequantized() {
+    // Raw components of three vertices, and what each type makes of them.
+    let raw: [[i32; 3]; 3] = [[0, 1, 2], [-3, 100, -128], [127, -127, 64]];
+    let cases: [(u32, bool, usize, [[f64; 3]; 3]); 8] = [
+        (
+            5120,
+            false,
+            1,
+            [
+                [0.0, 1.0, 2.0],
+                [-3.0, 100.0, -128.0],
+                [127.0, -127.0, 64.0],
+            ],
+        ),
+        (
+            5120,
+            true,
+            1,
+            [
+                [0.0, 1.0 / 127.0, 2.0 / 127.0],
+                [-3.0 / 127.0, 100.0 / 127.0, -1.0],
+                [1.0, -1.0, 64.0 / 127.0],
+            ],
+        ),
+        (
+            5121,
+            false,
+            1,
+            [[0.0, 1.0, 2.0], [253.0, 100.0, 128.0], [127.0, 129.0, 64.0]],
+        ),
+        (
+            5121,
+            true,
+            1,
+            [
+                [0.0, 1.0 / 255.0, 2.0 / 255.0],
+                [253.0 / 255.0, 100.0 / 255.0, 128.0 / 255.0],
+                [127.0 / 255.0, 129.0 / 255.0, 64.0 / 255.0],
+            ],
+        ),
+        (
+            5122,
+            false,
+            2,
+            [
+                [0.0, 1.0, 2.0],
+                [-3.0, 100.0, -128.0],
+                [127.0, -127.0, 64.0],
+            ],
+        ),
+        (
+            5122,
+            true,
+            2,
+            [
+                [0.0, 1.0 / 32767.0, 2.0 / 32767.0],
+                [-3.0 / 32767.0, 100.0 / 32767.0, -128.0 / 32767.0],
+                [127.0 / 32767.0, -127.0 / 32767.0, 64.0 / 32767.0],
+            ],
+        ),
+        (
+            5123,
+            false,
+            2,
+            [
+                [0.0, 1.0, 2.0],
+                [65533.0, 100.0, 65408.0],
+                [127.0, 65409.0, 64.0],
+            ],
+        ),
+        (
+            5123,
+            true,
+            2,
+            [
+                [0.0, 1.0 / 65535.0, 2.0 / 65535.0],
+                [65533.0 / 65535.0, 100.0 / 65535.0, 65408.0 / 65535.0],
+                [127.0 / 65535.0, 65409.0 / 65535.0, 64.0 / 65535.0],
+            ],
+        ),
+    ];
+    for (component_type, normalized, width, expected) in cases {
+        let stride = (3 * width).next_multiple_of(4);
+        let mut bin = Vec::new();
+        for v in raw {
+            let start = bin.len();
+            for c in v {
+                bin.extend_from_slice(&c.to_le_bytes()[..width]);
+            }
+            bin.resize(start + stride, 0xee);
+        }
+        let positions_len = bin.len();
+        bin.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
+        let doc = document(
+            json!({"translation": [10, 20, 30], "scale": [2, 2, 2]}),
+            json!([{"byteLength": bin.len()}]),
+            json!([
+                {"buffer": 0, "byteLength": positions_len, "byteStride": stride},
+                {"buffer": 0, "byteOffset": positions_len, "byteLength": 6}
+            ]),
+            json!([positions(component_type, normalized, 3), indices(3)]),
+            &["KHR_mesh_quantization"],
+        );
+        let l = ok(&doc, &bin);
+        let placed: Vec<DVec3> = expected
+            .iter()
+            .map(|&p| DVec3::new(10.0, 20.0, 30.0) + 2.0 * DVec3::from_array(p))
+            .collect();
+        assert_eq!(
+            l.mesh.positions(),
+            &placed[..],
+            "component type {component_type}, normalized {normalized}"
+        );
+        assert_eq!(faces(&l), vec![vec![0, 1, 2]]);
+    }
+
+    let doc = document(
+        json!({}),
+        json!([{"byteLength": 48}]),
+        json!([{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12}]),
+        json!([positions(5125, false, 3), indices(3)]),
+        &[],
+    );
+    assert_eq!(
+        load(&doc, &[0; 48]).unwrap_err(),
+        "x.glb: mesh 0 primitive 0: POSITION is of unsigned ints, not floats, bytes or shorts"
+    );
+}
+
+/// The grid's positions as f32 bytes, its triangles as indices, and the mesh it makes when
+/// stored uncompressed.
+fn grid() -> (Vec<[f32; 3]>, Vec<u32>, Loaded) {
+    let (p, f) = grid_triangles(12);
+    let idx: Vec<u32> = f.iter().flatten().map(|&i| i as u32).collect();
+    let mut bin: Vec<u8> = p.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+    let positions_len = bin.len();
+    bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
+    let doc = document(
+        json!({}),
+        json!([{"byteLength": bin.len()}]),
+        json!([
+            {"buffer": 0, "byteLength": positions_len},
+            {"buffer": 0, "byteOffset": positions_len, "byteLength": idx.len() * 4}
+        ]),
+        json!([
+            positions(5126, false, p.len()),
+            {"bufferView": 1, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}
+        ]),
+        &[],
+    );
+    let plain = ok(&doc, &bin);
+    (p, idx, plain)
+}
+
+/// A document whose two views are compressed into buffer 0 (`position_data` then
+/// `index_data`, with the extension fields given) over the fallback buffer 1.
+fn compressed(
+    position_data: &[u8],
+    position_ext: Value,
+    index_data: &[u8],
+    index_ext: Value,
+    accessors: Value,
+) -> (Value, Vec<u8>) {
+    let mut bin = position_data.to_vec();
+    bin.resize(bin.len().next_multiple_of(4), 0);
+    let index_offset = bin.len();
+    bin.extend_from_slice(index_data);
+    let mut position_ext = position_ext;
+    position_ext["buffer"] = json!(0);
+    position_ext["byteLength"] = json!(position_data.len());
+    let mut index_ext = index_ext;
+    index_ext["buffer"] = json!(0);
+    index_ext["byteOffset"] = json!(index_offset);
+    index_ext["byteLength"] = json!(index_data.len());
+    let doc = document(
+        json!({}),
+        json!([
+            {"byteLength": bin.len()},
+            {"byteLength": 1 << 20, "extensions": {"EXT_meshopt_compression": {"fallback": true}}}
+        ]),
+        json!([
+            {"buffer": 1, "byteLength": 1 << 19,
+             "extensions": {"EXT_meshopt_compression": position_ext}},
+            {"buffer": 1, "byteOffset": 1 << 19, "byteLength": 1 << 19,
+             "extensions": {"EXT_meshopt_compression": index_ext}}
+        ]),
+        accessors,
+        &["EXT_meshopt_compression", "KHR_mesh_quantization"],
+    );
+    (doc, bin)
+}
+
+// The modes and the filter gltfpack writes, each decoded to the mesh the uncompressed file
+// gives: float positions with 32-bit triangle indices, positions under the exponential filter
+// with a 16-bit index sequence, and quantized 16-bit positions (the node scales them back).
+#[test]
+fn meshopt_compressed_views_decode_to_the_uncompressed_mesh() {
+    let (p, idx, plain) = grid();
+    let n = p.len();
+    let index_accessor = |component_type: u32| {
+        json!({"bufferView": 1, "componentType": component_type, "count": idx.len(),
+               "type": "SCALAR"})
+    };
+
+    let (doc, bin) = compressed(
+        &meshopt::encode_vertex_buffer(&p).unwrap(),
+        json!({"byteStride": 12, "count": n, "mode": "ATTRIBUTES"}),
+        &meshopt::encode_index_buffer(&idx, n).unwrap(),
+        json!({"byteStride": 4, "count": idx.len(), "mode": "TRIANGLES"}),
+        json!([positions(5126, false, n), index_accessor(5125)]),
+    );
+    assert!(same_mesh(&ok(&doc, &bin), &plain), "float positions");
+
+    let exp = meshopt::encode_filter_exp(&p, 24, meshopt::EncodeExpMode::Separate);
+    let (doc, bin) = compressed(
+        &meshopt::encode_vertex_buffer(&exp).unwrap(),
+        json!({"byteStride": 12, "count": n, "mode": "ATTRIBUTES", "filter": "EXPONENTIAL"}),
+        &meshopt::encode_index_sequence(&idx, n).unwrap(),
+        json!({"byteStride": 2, "count": idx.len(), "mode": "INDICES"}),
+        json!([positions(5126, false, n), index_accessor(5123)]),
+    );
+    assert!(same_mesh(&ok(&doc, &bin), &plain), "exponential filter");
+
+    // Quarter units as integers, padded to 8 bytes; the node's scale of 1/4 undoes it.
+    let quantized: Vec<[u16; 4]> = p
+        .iter()
+        .map(|v| [v[0], v[1], v[2], 0.0].map(|c| (c * 4.0) as u16))
+        .collect();
+    let (mut doc, bin) = compressed(
+        &meshopt::encode_vertex_buffer(&quantized).unwrap(),
+        json!({"byteStride": 8, "count": n, "mode": "ATTRIBUTES"}),
+        &meshopt::encode_index_buffer(&idx, n).unwrap(),
+        json!({"byteStride": 4, "count": idx.len(), "mode": "TRIANGLES"}),
+        json!([positions(5123, false, n), index_accessor(5125)]),
+    );
+    doc["bufferViews"][0]["byteStride"] = json!(8);
+    doc["nodes"][0]["scale"] = json!([0.25, 0.25, 0.25]);
+    assert!(same_mesh(&ok(&doc, &bin), &plain), "quantized positions");
+
+    // The same data in a .gltf, in a data URI, beside a fallback buffer without one.
+    let (mut doc, bin) = compressed(
+        &meshopt::encode_vertex_buffer(&p).unwrap(),
+        json!({"byteStride": 12, "count": n, "mode": "ATTRIBUTES"}),
+        &meshopt::encode_index_buffer(&idx, n).unwrap(),
+        json!({"byteStride": 4, "count": idx.len(), "mode": "TRIANGLES"}),
+        json!([positions(5126, false, n), index_accessor(5125)]),
+    );
+    use base64::Engine;
+    doc["buffers"][0]["uri"] = json!(format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    ));
+    let text = load_bytes(doc.to_string().as_bytes(), Format::Gltf, "x.gltf".as_ref())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(same_mesh(&text, &plain), "a .gltf");
+}
+
+// A compressed view that does not decode is an error that says which primitive and why, never
+// a panic or garbage: corrupt bytes, a stride the codec cannot have, a filter positions never
+// use, a triangle list that is not whole, data outside its buffer.
+#[test]
+fn meshopt_views_that_do_not_decode_are_errors() {
+    let (p, idx, _) = grid();
+    let n = p.len();
+    let vertices = meshopt::encode_vertex_buffer(&p).unwrap();
+    let triangles = meshopt::encode_index_buffer(&idx, n).unwrap();
+    let accessors = json!([positions(5126, false, n),
+        {"bufferView": 1, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}]);
+    let attributes = json!({"byteStride": 12, "count": n, "mode": "ATTRIBUTES"});
+    let tris = json!({"byteStride": 4, "count": idx.len(), "mode": "TRIANGLES"});
+    let fails = |v: &[u8], v_ext: &Value, i: &[u8], i_ext: &Value| {
+        let (doc, bin) = compressed(v, v_ext.clone(), i, i_ext.clone(), accessors.clone());
+        load(&doc, &bin).unwrap_err()
+    };
+    let at = "x.glb: mesh 0 primitive 0: ";
+
+    let mut corrupt = vertices.clone();
+    corrupt[0] = 0x7f;
+    assert_eq!(
+        fails(&corrupt, &attributes, &triangles, &tris),
+        format!(
+            "{at}EXT_meshopt_compression: the compressed data does not decode: its header is not one of a version this decoder reads"
+        )
+    );
+    assert_eq!(
+        fails(
+            &vertices[..vertices.len() / 2],
+            &attributes,
+            &triangles,
+            &tris
+        ),
+        format!(
+            "{at}EXT_meshopt_compression: the compressed data does not decode: it is truncated or corrupt"
+        )
+    );
+    let mut odd = attributes.clone();
+    odd["byteStride"] = json!(6);
+    assert_eq!(
+        fails(&vertices, &odd, &triangles, &tris),
+        format!(
+            "{at}EXT_meshopt_compression: byte stride 6 of an attribute stream is not \
+             a multiple of 4 from 4 to 256"
+        )
+    );
+    let mut octahedral = attributes.clone();
+    octahedral["filter"] = json!("OCTAHEDRAL");
+    assert_eq!(
+        fails(&vertices, &octahedral, &triangles, &tris),
+        format!("{at}EXT_meshopt_compression: the OCTAHEDRAL filter is not one positions use")
+    );
+    let mut partial = tris.clone();
+    partial["count"] = json!(idx.len() - 1);
+    assert_eq!(
+        fails(&vertices, &attributes, &triangles, &partial),
+        format!(
+            "{at}EXT_meshopt_compression: {} triangle indices is not a multiple of 3",
+            idx.len() - 1
+        )
+    );
+    let (mut doc, bin) = compressed(&vertices, attributes, &triangles, tris, accessors);
+    doc["bufferViews"][0]["extensions"]["EXT_meshopt_compression"]["byteLength"] = json!(1 << 20);
+    assert_eq!(
+        load(&doc, &bin).unwrap_err(),
+        format!("{at}EXT_meshopt_compression: the compressed data lies outside its buffer")
+    );
+}
+
+/// A triangle, uncompressed, with these required extensions.
+fn triangle_requiring(required: &[&str]) -> Result<Loaded, String> {
+    let mut bin: Vec<u8> = [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        .iter()
+        .flatten()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    bin.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
+    let doc = document(
+        json!({}),
+        json!([{"byteLength": 42}]),
+        json!([{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}]),
+        json!([positions(5126, false, 3), indices(3)]),
+        required,
+    );
+    load(&doc, &bin)
+}
+
+// Extensions that change only how a surface looks are ignored, however many a file requires;
+// any other that the reader does not implement is an error naming it, Draco with advice.
+#[test]
+fn required_extensions_are_read_ignored_or_named() {
+    let looks = [
+        "KHR_materials_unlit",
+        "KHR_materials_variants",
+        "KHR_texture_basisu",
+        "KHR_texture_transform",
+        "EXT_texture_webp",
+        "MSFT_texture_dds",
+        "KHR_lights_punctual",
+    ];
+    let l = triangle_requiring(&looks).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(faces(&l), vec![vec![0, 1, 2]]);
+    assert_eq!(
+        triangle_requiring(&["KHR_materials_unlit", "ACME_geometry"]).unwrap_err(),
+        "x.glb: the file requires the extension ACME_geometry, which meshseg does not read"
+    );
+    assert_eq!(
+        triangle_requiring(&["ACME_a", "KHR_texture_basisu", "ACME_b"]).unwrap_err(),
+        "x.glb: the file requires the extensions ACME_a, ACME_b, which meshseg does not read"
+    );
+    let draco = "the geometry is Draco-compressed (KHR_draco_mesh_compression), which meshseg \
+                 does not decode; a glTF tool can write it without (`gltf-transform copy IN OUT`)";
+    assert_eq!(
+        triangle_requiring(&["KHR_draco_mesh_compression", "ACME_a"]).unwrap_err(),
+        format!("x.glb: {draco}")
+    );
+
+    // Draco used but not required: its primitive's accessors without data say so; with data
+    // (the uncompressed fall-back the extension allows) the file reads as it is.
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_draco_mesh_compression"],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0},
+            "extensions": {"KHR_draco_mesh_compression": {"bufferView": 0, "attributes": {"POSITION": 0}}}}]}],
+        "nodes": [{"mesh": 0}],
+        "buffers": [{"byteLength": 4}],
+        "bufferViews": [{"buffer": 0, "byteLength": 4}],
+        "accessors": [{"componentType": 5126, "count": 3, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [1, 1, 1]}],
+    });
+    assert_eq!(
+        load(&doc, &[0; 4]).unwrap_err(),
+        format!("x.glb: mesh 0 primitive 0: {draco}")
+    );
+}
+
+// Each instance of a node with EXT_mesh_gpu_instancing is the mesh placed by the instance's
+// translation, rotation (here normalized shorts, as gltfpack writes them) and scale, after the
+// node's own transform; an instance's vertices follow the previous instance's.
+#[test]
+fn gpu_instancing_places_each_instance() {
+    let mut bin: Vec<u8> = [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        .iter()
+        .flatten()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+    // Two instances: in place, and turned a quarter about z, doubled and moved by (5, 0, 0).
+    let t_at = bin.len();
+    bin.extend(
+        [[0f32, 0.0, 0.0], [5.0, 0.0, 0.0]]
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes()),
+    );
+    let r_at = bin.len();
+    bin.extend(
+        [[0i16, 0, 0, 32767], [0, 0, 32767, 32767]]
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes()),
+    );
+    let s_at = bin.len();
+    bin.extend(
+        [[1f32, 1.0, 1.0], [2.0, 2.0, 2.0]]
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes()),
+    );
+    let doc = |counts: [usize; 3]| {
+        document(
+            json!({"translation": [0, 0, 10],
+                   "extensions": {"EXT_mesh_gpu_instancing": {"attributes":
+                       {"TRANSLATION": 2, "ROTATION": 3, "SCALE": 4}}}}),
+            json!([{"byteLength": bin.len()}]),
+            json!([
+                {"buffer": 0, "byteLength": 36},
+                {"buffer": 0, "byteOffset": 36, "byteLength": 8},
+                {"buffer": 0, "byteOffset": t_at, "byteLength": 24},
+                {"buffer": 0, "byteOffset": r_at, "byteLength": 16},
+                {"buffer": 0, "byteOffset": s_at, "byteLength": 24}
+            ]),
+            json!([
+                positions(5126, false, 3),
+                indices(3),
+                {"bufferView": 2, "componentType": 5126, "count": counts[0], "type": "VEC3"},
+                {"bufferView": 3, "componentType": 5122, "normalized": true, "count": counts[1],
+                 "type": "VEC4"},
+                {"bufferView": 4, "componentType": 5126, "count": counts[2], "type": "VEC3"}
+            ]),
+            &["EXT_mesh_gpu_instancing"],
+        )
+    };
+    let l = ok(&doc([2, 2, 2]), &bin);
+    let expected = [
+        DVec3::new(0.0, 0.0, 10.0),
+        DVec3::new(1.0, 0.0, 10.0),
+        DVec3::new(0.0, 1.0, 10.0),
+        DVec3::new(5.0, 0.0, 10.0),
+        DVec3::new(5.0, 2.0, 10.0),
+        DVec3::new(3.0, 0.0, 10.0),
+    ];
+    assert_eq!(l.mesh.positions().len(), expected.len());
+    for (got, want) in l.mesh.positions().iter().zip(expected) {
+        assert!((*got - want).length() < 1e-12, "{got} against {want}");
+    }
+    assert_eq!(faces(&l), vec![vec![0, 1, 2], vec![3, 4, 5]]);
+    assert_eq!(
+        load(&doc([2, 1, 2]), &bin).unwrap_err(),
+        "x.glb: node 0: EXT_mesh_gpu_instancing: its attributes have different counts"
+    );
+}
