@@ -60,6 +60,10 @@ fn garbage_text() {
     assert!(err("g.ply", b"hello\n").starts_with("line 1: not a PLY file"));
     assert!(err("g.stl", b"hello world this is not an stl").contains("not an STL file"));
     assert!(err("g.gltf", b"{not json").starts_with("invalid glTF"));
+    assert_eq!(
+        err("g.glb", b"glTF\x02\0\0\0\x08\0\0\0JSON"),
+        "invalid glTF: the GLB header declares a length of 8 bytes, less than the header's own 12"
+    );
     let e = err(
         "g2.stl",
         b"solid x\n facet normal 0 0 1\n outer loop\n vertex 0 0 zero\n",

@@ -269,7 +269,8 @@ fn compressed(
 
 // The modes and the filter gltfpack writes, each decoded to the mesh the uncompressed file
 // gives: float positions with 32-bit triangle indices, positions under the exponential filter
-// with a 16-bit index sequence, and quantized 16-bit positions (the node scales them back).
+// with a 16-bit index sequence, quantized 16-bit positions (the node scales them back), and
+// the KHR extension's newer vertex codec.
 #[test]
 fn meshopt_compressed_views_decode_to_the_uncompressed_mesh() {
     let (p, idx, plain) = grid();
@@ -314,6 +315,24 @@ fn meshopt_compressed_views_decode_to_the_uncompressed_mesh() {
     doc["nodes"][0]["scale"] = json!([0.25, 0.25, 0.25]);
     assert!(same_mesh(&ok(&doc, &bin), &plain), "quantized positions");
 
+    // Khronos's successor of the extension, with version 1 of the vertex codec it brought.
+    let v1 = meshopt::encode_vertex_buffer_level(&p, 3, Some(1)).unwrap();
+    assert_eq!(v1[0], 0xa1, "the header of version 1");
+    let (doc, bin) = compressed(
+        &v1,
+        json!({"byteStride": 12, "count": n, "mode": "ATTRIBUTES"}),
+        &meshopt::encode_index_buffer(&idx, n).unwrap(),
+        json!({"byteStride": 4, "count": idx.len(), "mode": "TRIANGLES"}),
+        json!([positions(5126, false, n), index_accessor(5125)]),
+    );
+    let khr = doc
+        .to_string()
+        .replace("EXT_meshopt_compression", "KHR_meshopt_compression");
+    assert!(
+        same_mesh(&ok(&serde_json::from_str(&khr).unwrap(), &bin), &plain),
+        "KHR"
+    );
+
     // The same data in a .gltf, in a data URI, beside a fallback buffer without one.
     let (mut doc, bin) = compressed(
         &meshopt::encode_vertex_buffer(&p).unwrap(),
@@ -356,7 +375,8 @@ fn meshopt_views_that_do_not_decode_are_errors() {
     assert_eq!(
         fails(&corrupt, &attributes, &triangles, &tris),
         format!(
-            "{at}EXT_meshopt_compression: the compressed data does not decode: its header is not one of a version this decoder reads"
+            "{at}EXT_meshopt_compression: the compressed data does not decode: its header is \
+             not one of a version this decoder reads"
         )
     );
     assert_eq!(
@@ -367,7 +387,8 @@ fn meshopt_views_that_do_not_decode_are_errors() {
             &tris
         ),
         format!(
-            "{at}EXT_meshopt_compression: the compressed data does not decode: it is truncated or corrupt"
+            "{at}EXT_meshopt_compression: the compressed data does not decode: it is truncated \
+             or corrupt"
         )
     );
     let mut odd = attributes.clone();
@@ -402,13 +423,18 @@ fn meshopt_views_that_do_not_decode_are_errors() {
     );
 }
 
-/// A triangle, uncompressed, with these required extensions.
-fn triangle_requiring(required: &[&str]) -> Result<Loaded, String> {
-    let mut bin: Vec<u8> = [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+/// The f32 positions of the triangle (0, 0, 0), (1, 0, 0), (0, 1, 0).
+fn triangle() -> Vec<u8> {
+    [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
         .iter()
         .flatten()
         .flat_map(|x| x.to_le_bytes())
-        .collect();
+        .collect()
+}
+
+/// A triangle, uncompressed, with these required extensions.
+fn triangle_requiring(required: &[&str]) -> Result<Loaded, String> {
+    let mut bin = triangle();
     bin.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
     let doc = document(
         json!({}),
@@ -452,21 +478,33 @@ fn required_extensions_are_read_ignored_or_named() {
 
     // Draco used but not required: its primitive's accessors without data say so; with data
     // (the uncompressed fall-back the extension allows) the file reads as it is.
-    let doc = json!({
-        "asset": {"version": "2.0"},
-        "extensionsUsed": ["KHR_draco_mesh_compression"],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0},
-            "extensions": {"KHR_draco_mesh_compression": {"bufferView": 0, "attributes": {"POSITION": 0}}}}]}],
-        "nodes": [{"mesh": 0}],
-        "buffers": [{"byteLength": 4}],
-        "bufferViews": [{"buffer": 0, "byteLength": 4}],
-        "accessors": [{"componentType": 5126, "count": 3, "type": "VEC3",
-                       "min": [0, 0, 0], "max": [1, 1, 1]}],
-    });
+    let draco_used = |accessor: Value| {
+        json!({
+            "asset": {"version": "2.0"},
+            "extensionsUsed": ["KHR_draco_mesh_compression"],
+            "meshes": [{"primitives": [{
+                "attributes": {"POSITION": 0},
+                "extensions": {"KHR_draco_mesh_compression":
+                    {"bufferView": 0, "attributes": {"POSITION": 0}}}
+            }]}],
+            "nodes": [{"mesh": 0}],
+            "buffers": [{"byteLength": 36}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}],
+            "accessors": [accessor],
+        })
+    };
+    let without = json!({"componentType": 5126, "count": 3, "type": "VEC3",
+                         "min": [0, 0, 0], "max": [1, 1, 1]});
+    let mut with = without.clone();
+    with["bufferView"] = json!(0);
+
     assert_eq!(
-        load(&doc, &[0; 4]).unwrap_err(),
+        load(&draco_used(without), &triangle()).unwrap_err(),
         format!("x.glb: mesh 0 primitive 0: {draco}")
     );
+    let l = load(&draco_used(with), &triangle()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(l.mesh.positions()[1], DVec3::X);
+    assert_eq!(faces(&l), vec![vec![0, 1, 2]]);
 }
 
 // Each instance of a node with EXT_mesh_gpu_instancing is the mesh placed by the instance's
@@ -474,11 +512,7 @@ fn required_extensions_are_read_ignored_or_named() {
 // node's own transform; an instance's vertices follow the previous instance's.
 #[test]
 fn gpu_instancing_places_each_instance() {
-    let mut bin: Vec<u8> = [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
-        .iter()
-        .flatten()
-        .flat_map(|x| x.to_le_bytes())
-        .collect();
+    let mut bin = triangle();
     bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
     // Two instances: in place, and turned a quarter about z, doubled and moved by (5, 0, 0).
     let t_at = bin.len();
@@ -544,4 +578,50 @@ fn gpu_instancing_places_each_instance() {
         load(&doc([2, 1, 2]), &bin).unwrap_err(),
         "x.glb: node 0: EXT_mesh_gpu_instancing: its attributes have different counts"
     );
+}
+
+// The decoders take any bytes: damaged compressed streams (which may decode to indices out of
+// range, or to positions that are not numbers) load or fail, never panic. Seeded, so every run
+// tries the same damage.
+#[test]
+fn damaged_compressed_streams_load_or_fail() {
+    let (p, idx, _) = grid();
+    let n = p.len();
+    let (doc, bin) = compressed(
+        &meshopt::encode_vertex_buffer(&meshopt::encode_filter_exp(
+            &p,
+            24,
+            meshopt::EncodeExpMode::Separate,
+        ))
+        .unwrap(),
+        json!({"byteStride": 12, "count": n, "mode": "ATTRIBUTES", "filter": "EXPONENTIAL"}),
+        &meshopt::encode_index_buffer(&idx, n).unwrap(),
+        json!({"byteStride": 4, "count": idx.len(), "mode": "TRIANGLES"}),
+        json!([positions(5126, false, n),
+            {"bufferView": 1, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}]),
+    );
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state as usize
+    };
+    let (mut loaded, mut failed) = (0, 0);
+    for _ in 0..400 {
+        let mut damaged = bin.clone();
+        for _ in 0..1 + next() % 4 {
+            let i = next() % damaged.len();
+            damaged[i] = next() as u8;
+        }
+        match load(&doc, &damaged) {
+            Ok(l) => {
+                assert!(l.mesh.positions().iter().all(|q| q.is_finite()));
+                loaded += 1;
+            }
+            Err(_) => failed += 1,
+        }
+    }
+    // Both outcomes occur, so the damage reaches the decoders and the checks after them.
+    assert!(loaded > 0 && failed > 0, "{loaded} loaded, {failed} failed");
 }

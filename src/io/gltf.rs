@@ -5,8 +5,9 @@
 //! scene is placed by its node's world transform (and each instance's, with
 //! `EXT_mesh_gpu_instancing`) and the result welded, since glTF splits vertices at primitive
 //! and attribute seams. Quantized positions (`KHR_mesh_quantization`) and compressed views
-//! (`EXT_meshopt_compression`), gltfpack's defaults, are read; extensions that change only how
-//! a surface looks are ignored; any other extension the file requires is an error naming it.
+//! (`EXT_meshopt_compression`, `KHR_meshopt_compression`), gltfpack's output, are read;
+//! extensions that change only how a surface looks are ignored; any other extension the file
+//! requires is an error naming it.
 
 use std::cell::OnceCell;
 use std::path::Path;
@@ -128,6 +129,17 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
         }
         e => format!("invalid glTF: {e}"),
     };
+    // The crate subtracts the GLB header's size from the length the header declares without
+    // a check (a panic in a build with overflow checks).
+    if let [b'g', b'l', b'T', b'F', _, _, _, _, a, b, c, d, ..] = *bytes {
+        let length = u32::from_le_bytes([a, b, c, d]);
+        if length < 12 {
+            return Err(format!(
+                "invalid glTF: the GLB header declares a length of {length} bytes, less than \
+                 the header's own 12"
+            ));
+        }
+    }
     let Gltf { document, blob } = Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
     let mut root = document.into_json();
     check_required(&root.extensions_required)?;
@@ -164,9 +176,10 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
 }
 
 /// Extensions this reader implements.
-const READ: [&str; 3] = [
+const READ: [&str; 4] = [
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
     "EXT_mesh_gpu_instancing",
 ];
 
@@ -333,14 +346,14 @@ fn triangulate(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
 
 /// Every buffer's bytes: the GLB binary chunk, a `data:` URI, or a file next to the `.gltf`.
 /// The GLB chunk is moved out of `gltf`, not copied: a second buffer naming it is an error.
-/// `EXT_meshopt_compression`'s fallback buffer has no data: it stays empty.
+/// The meshopt extension's fallback buffer is not read: it stays empty.
 fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Buffers, LoadError> {
     let mut out = Vec::new();
     let mut blob = gltf.blob.take();
     for buffer in gltf.document.buffers() {
         let fail =
             |reason: String| error(path, None, format!("buffer {}: {reason}", buffer.index()));
-        if meshopt::is_fallback(buffer.extension_value("EXT_meshopt_compression")) {
+        if meshopt::is_fallback(|n| buffer.extension_value(n)) {
             out.push(Vec::new());
             continue;
         }
@@ -391,12 +404,12 @@ struct Buffers {
 impl Buffers {
     /// The bytes of a buffer view, checked against its buffer, or decoded.
     fn view(&self, view: &::gltf::buffer::View) -> Result<&[u8], String> {
-        if let Some(ext) = view.extension_value("EXT_meshopt_compression") {
+        if let Some((name, ext)) = meshopt::find(|n| view.extension_value(n)) {
             return self
                 .decoded
                 .get(view.index())
                 .ok_or("buffer view is missing")?
-                .get_or_init(|| meshopt::decode(ext, &self.data))
+                .get_or_init(|| meshopt::decode(name, ext, &self.data))
                 .as_deref()
                 .map_err(Clone::clone);
         }

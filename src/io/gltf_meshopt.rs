@@ -1,5 +1,7 @@
-//! glTF buffer views compressed by `EXT_meshopt_compression` (gltfpack's `-c`), decoded with
-//! meshoptimizer's reference decoder, which is safe on untrusted input. Only views that hold
+//! glTF buffer views compressed by `EXT_meshopt_compression` (gltfpack's `-c`) or its Khronos
+//! successor `KHR_meshopt_compression` (the same fields; `-ce khr`), decoded with
+//! meshoptimizer's reference decoder, which is safe on untrusted input and reads both versions
+//! of the vertex codec. Only views that hold
 //! positions or indices are ever decoded, so of the extension's filters only the one that
 //! positions use (exponential) is read; the others belong to normals, rotations and colours.
 //!
@@ -7,6 +9,16 @@
 //! elements of `byteStride` each, as if it had been stored uncompressed.
 
 use serde::Deserialize;
+
+/// The extension's two names.
+const NAMES: [&str; 2] = ["EXT_meshopt_compression", "KHR_meshopt_compression"];
+
+/// The extension's name and object among a glTF object's extensions (`get` looks one up).
+pub(crate) fn find<'a>(
+    get: impl Fn(&str) -> Option<&'a serde_json::Value>,
+) -> Option<(&'static str, &'a serde_json::Value)> {
+    NAMES.into_iter().find_map(|n| get(n).map(|v| (n, v)))
+}
 
 /// The extension's object on a buffer view.
 #[derive(Deserialize)]
@@ -32,25 +44,25 @@ enum Mode {
 }
 
 /// Whether a buffer is the extension's fallback: a placeholder of the uncompressed size, with
-/// no data of its own (every view into it is compressed).
-pub(crate) fn is_fallback(extension: Option<&serde_json::Value>) -> bool {
-    extension
-        .and_then(|e| e.get("fallback"))
+/// no data of its own or data that is not needed (every view into it is compressed).
+pub(crate) fn is_fallback<'a>(get: impl Fn(&str) -> Option<&'a serde_json::Value>) -> bool {
+    find(get)
+        .and_then(|(_, e)| e.get("fallback"))
         .and_then(serde_json::Value::as_bool)
         .unwrap_or(false)
 }
 
-/// Decodes one compressed view (`extension` is its `EXT_meshopt_compression` object).
+/// Decodes one compressed view (`extension` is its object, under the extension's `name`).
 pub(crate) fn decode(
+    name: &str,
     extension: &serde_json::Value,
     buffers: &[Vec<u8>],
 ) -> Result<Vec<u8>, String> {
-    let c =
-        Compressed::deserialize(extension).map_err(|e| format!("EXT_meshopt_compression: {e}"))?;
+    let c = Compressed::deserialize(extension).map_err(|e| format!("{name}: {e}"))?;
     let source = buffers
         .get(c.buffer)
         .and_then(|b| b.get(c.byte_offset..c.byte_offset.checked_add(c.byte_length)?))
-        .ok_or("EXT_meshopt_compression: the compressed data lies outside its buffer")?;
+        .ok_or_else(|| format!("{name}: the compressed data lies outside its buffer"))?;
     // The decoders' codes.
     let fail = |code: i32| {
         let why = match code {
@@ -59,19 +71,19 @@ pub(crate) fn decode(
             -3 => "it has bytes beyond its data".to_string(),
             c => format!("the decoder failed with code {c}"),
         };
-        format!("EXT_meshopt_compression: the compressed data does not decode: {why}")
+        format!("{name}: the compressed data does not decode: {why}")
     };
     match c.mode {
         Mode::Attributes => {
             // The decoder asserts these rather than checking them.
             if c.byte_stride == 0 || c.byte_stride > 256 || c.byte_stride % 4 != 0 {
                 return Err(format!(
-                    "EXT_meshopt_compression: byte stride {} of an attribute stream is not a \
+                    "{name}: byte stride {} of an attribute stream is not a \
                      multiple of 4 from 4 to 256",
                     c.byte_stride
                 ));
             }
-            let mut out = zeroed(c.count, c.byte_stride)?;
+            let mut out = zeroed(name, c.count, c.byte_stride)?;
             // SAFETY: `out` holds `count` elements of `byte_stride` bytes and `source` is a
             // live slice; the decoder reads and writes within those bounds, whatever the data.
             let code = unsafe {
@@ -90,20 +102,18 @@ pub(crate) fn decode(
                 None | Some("NONE") => {}
                 Some("EXPONENTIAL") => exponential(&mut out),
                 Some(f) => {
-                    return Err(format!(
-                        "EXT_meshopt_compression: the {f} filter is not one positions use"
-                    ));
+                    return Err(format!("{name}: the {f} filter is not one positions use"));
                 }
             }
             Ok(out)
         }
         Mode::Triangles | Mode::Indices => {
             if c.filter.as_deref().is_some_and(|f| f != "NONE") {
-                return Err("EXT_meshopt_compression: an index stream cannot have a filter".into());
+                return Err(format!("{name}: an index stream cannot have a filter"));
             }
             if c.mode == Mode::Triangles && c.count % 3 != 0 {
                 return Err(format!(
-                    "EXT_meshopt_compression: {} triangle indices is not a multiple of 3",
+                    "{name}: {} triangle indices is not a multiple of 3",
                     c.count
                 ));
             }
@@ -114,14 +124,12 @@ pub(crate) fn decode(
                 2 => le(meshopt::decode_index_sequence::<u16>(source, c.count)),
                 4 => le(meshopt::decode_index_sequence::<u32>(source, c.count)),
                 s => {
-                    return Err(format!(
-                        "EXT_meshopt_compression: index byte stride {s} is neither 2 nor 4"
-                    ));
+                    return Err(format!("{name}: index byte stride {s} is neither 2 nor 4"));
                 }
             };
             bytes.map_err(|e| match e {
                 meshopt::Error::Native(code) => fail(code),
-                e => format!("EXT_meshopt_compression: {e}"),
+                e => format!("{name}: {e}"),
             })
         }
     }
@@ -129,13 +137,13 @@ pub(crate) fn decode(
 
 /// `count · stride` zero bytes, or an error where that cannot be allocated (the counts are the
 /// file's word, not yet checked against anything).
-fn zeroed(count: usize, stride: usize) -> Result<Vec<u8>, String> {
+fn zeroed(name: &str, count: usize, stride: usize) -> Result<Vec<u8>, String> {
     let n = count
         .checked_mul(stride)
-        .ok_or("EXT_meshopt_compression: the stream is too large to address")?;
+        .ok_or_else(|| format!("{name}: the stream is too large to address"))?;
     let mut out = Vec::new();
     out.try_reserve_exact(n)
-        .map_err(|_| format!("EXT_meshopt_compression: cannot allocate {n} bytes"))?;
+        .map_err(|_| format!("{name}: cannot allocate {n} bytes"))?;
     out.resize(n, 0);
     Ok(out)
 }
