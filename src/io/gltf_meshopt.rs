@@ -150,11 +150,13 @@ fn zeroed(name: &str, count: usize, stride: usize) -> Result<Vec<u8>, String> {
 
 /// Indices as the little-endian bytes glTF stores.
 fn le<T: Copy + Into<u32>>(indices: meshopt::Result<Vec<T>>) -> meshopt::Result<Vec<u8>> {
-    let width = size_of::<T>();
-    indices.map(|v| {
-        v.into_iter()
-            .flat_map(|i| i.into().to_le_bytes().into_iter().take(width))
-            .collect()
+    // One loop per width, over fixed-size arrays, which the compiler turns into plain stores.
+    indices.map(|v| match size_of::<T>() {
+        2 => v
+            .iter()
+            .flat_map(|&i| (i.into() as u16).to_le_bytes())
+            .collect(),
+        _ => v.iter().flat_map(|&i| i.into().to_le_bytes()).collect(),
     })
 }
 
