@@ -1,26 +1,18 @@
 //! Valid but awkward meshes: analysed without a panic, with what is undefined marked undefined
 //! and counted.
 
+mod common;
+
 use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
 
+use common::sphere;
 use glam::DVec3;
 use meshseg::analysis::segmentation::Class;
 use meshseg::analysis::{self, Cancelled, Control, Fallback, Settings, Stage};
 use meshseg::mesh::report::MeshReport;
 use meshseg::mesh::{EdgeId, Mesh, Topology, VertexId};
 use meshseg::shapes::{self, GenerateOptions, Shape};
-
-/// The generated unit sphere of about `faces` triangles.
-fn sphere(faces: usize) -> Mesh {
-    shapes::generate(
-        Shape::Sphere,
-        &GenerateOptions {
-            faces,
-            ..Default::default()
-        },
-    )
-}
 
 fn run(mesh: &Mesh) -> (Topology, analysis::Analysis, MeshReport) {
     let topo = Topology::build(mesh);

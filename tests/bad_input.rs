@@ -5,7 +5,9 @@ mod common;
 
 use std::path::Path;
 
-use common::{binary_ply, glb, grid_triangles, sparse_glb, square_buffer, square_json, temp_file};
+use common::{
+    XorShift, binary_ply, glb, grid_triangles, sparse_glb, square_buffer, square_json, temp_file,
+};
 use meshseg::io::{Format, load, load_bytes};
 
 /// Loads `bytes` as a file called `name` and returns the error message, which must name it.
@@ -271,18 +273,6 @@ fn point_clouds() {
 fn unsupported_off_variants() {
     assert!(err("4.off", b"4OFF\n1 1 0\n0 0 0 0\n").starts_with("line 1: 4OFF"));
     assert!(err("n.off", b"nOFF\n3\n1 1 0\n0 0 0\n").starts_with("line 1: nOFF"));
-}
-
-/// A tiny deterministic generator, so that the fuzz cases are the same on every run.
-struct XorShift(u64);
-
-impl XorShift {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
 }
 
 /// Random bytes, random tokens, and valid files with random bytes overwritten: every load must

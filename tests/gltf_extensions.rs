@@ -3,11 +3,9 @@
 //! (`EXT_mesh_gpu_instancing`); and what a file's required extensions make of it. Every file
 //! is written here, so the expected positions are known exactly.
 
-// Each test crate uses its own part of the shared helpers.
-#[allow(dead_code)]
 mod common;
 
-use common::{glb, grid_triangles};
+use common::{XorShift, glb, grid_triangles};
 use glam::DVec3;
 use meshseg::io::{Format, Loaded, load_bytes};
 use serde_json::{Value, json};
@@ -352,8 +350,9 @@ fn meshopt_compressed_views_decode_to_the_uncompressed_mesh() {
 }
 
 // A compressed view that does not decode is an error that says which primitive and why, never
-// a panic or garbage: corrupt bytes, a stride the codec cannot have, a filter positions never
-// use, a triangle list that is not whole, data outside its buffer.
+// a panic or garbage: corrupt bytes, a count the stream cannot hold, a stride the codec cannot
+// have, a filter positions never use, a triangle list that is not whole, data outside its
+// buffer.
 #[test]
 fn meshopt_views_that_do_not_decode_are_errors() {
     let (p, idx, _) = grid();
@@ -391,6 +390,20 @@ fn meshopt_views_that_do_not_decode_are_errors() {
              or corrupt"
         )
     );
+    // Counts far beyond what the stream holds fail at once, without taking the memory.
+    let mut huge = attributes.clone();
+    huge["count"] = json!(1u64 << 26);
+    let mut many = tris.clone();
+    many["count"] = json!(3u64 << 40);
+    for (v, i) in [(&huge, &tris), (&attributes, &many)] {
+        assert_eq!(
+            fails(&vertices, v, &triangles, i),
+            format!(
+                "{at}EXT_meshopt_compression: the compressed data does not decode: it is \
+                 truncated or corrupt"
+            )
+        );
+    }
     let mut odd = attributes.clone();
     odd["byteStride"] = json!(6);
     assert_eq!(
@@ -600,13 +613,8 @@ fn damaged_compressed_streams_load_or_fail() {
         json!([positions(5126, false, n),
             {"bufferView": 1, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}]),
     );
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state as usize
-    };
+    let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
+    let mut next = move || rng.next() as usize;
     let (mut loaded, mut failed) = (0, 0);
     for _ in 0..400 {
         let mut damaged = bin.clone();

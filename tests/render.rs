@@ -3,6 +3,9 @@
 //! shading where it is on, symmetry, and picking by projected face centres.
 #![cfg(feature = "render")]
 
+mod common;
+
+use common::sphere;
 use glam::{DVec3, Vec3};
 use meshseg::analysis::{self, Analysis, Class, Scalars, Settings};
 use meshseg::mesh::{FaceId, Mesh, Topology, VertexId};
@@ -108,16 +111,6 @@ fn close(p: [u8; 4], c: [u8; 3], tol: i32) -> bool {
 
 fn luminance(p: [u8; 4]) -> f32 {
     0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32
-}
-
-fn sphere(faces: usize) -> Mesh {
-    shapes::generate(
-        Shape::Sphere,
-        &GenerateOptions {
-            faces,
-            ..Default::default()
-        },
-    )
 }
 
 /// Pixels strictly inside and strictly outside a sphere's silhouette, in a front view.

@@ -1,9 +1,9 @@
 //! glTF buffer views compressed by `EXT_meshopt_compression` (gltfpack's `-c`) or its Khronos
 //! successor `KHR_meshopt_compression` (the same fields; `-ce khr`), decoded with
 //! meshoptimizer's reference decoder, which is safe on untrusted input and reads both versions
-//! of the vertex codec. Only views that hold
-//! positions or indices are ever decoded, so of the extension's filters only the one that
-//! positions use (exponential) is read; the others belong to normals, rotations and colours.
+//! of the vertex codec. Only views that hold positions or indices are ever decoded, so of the
+//! extension's filters only the one that positions use (exponential) is read; the others
+//! belong to normals, rotations and colours.
 //!
 //! Input: the view's extension object and the file's buffers. Output: the view's bytes, `count`
 //! elements of `byteStride` each, as if it had been stored uncompressed.
@@ -83,9 +83,19 @@ pub(crate) fn decode(
                     c.byte_stride
                 ));
             }
-            let mut out = zeroed(name, c.count, c.byte_stride)?;
-            // SAFETY: `out` holds `count` elements of `byte_stride` bytes and `source` is a
-            // live slice; the decoder reads and writes within those bounds, whatever the data.
+            // The count is the file's word, and a stream may expand a thousandfold, so the
+            // memory is reserved but not touched: a stream that claims more than it holds
+            // fails within its first blocks, having written only those.
+            let n = c
+                .count
+                .checked_mul(c.byte_stride)
+                .ok_or_else(|| format!("{name}: the stream is too large to address"))?;
+            let mut out: Vec<u8> = Vec::new();
+            out.try_reserve_exact(n)
+                .map_err(|_| format!("{name}: cannot allocate {n} bytes"))?;
+            // SAFETY: `out` has room for `count` elements of `byte_stride` bytes and `source`
+            // is a live slice; the decoder reads and writes within those bounds whatever the
+            // data, and on success it has written every element, so all `n` bytes are set.
             let code = unsafe {
                 meshopt::ffi::meshopt_decodeVertexBuffer(
                     out.as_mut_ptr().cast(),
@@ -98,6 +108,8 @@ pub(crate) fn decode(
             if code != 0 {
                 return Err(fail(code));
             }
+            // SAFETY: see above.
+            unsafe { out.set_len(n) };
             match c.filter.as_deref() {
                 None | Some("NONE") => {}
                 Some("EXPONENTIAL") => exponential(&mut out),
@@ -118,6 +130,16 @@ pub(crate) fn decode(
                 ));
             }
             let triangles = c.mode == Mode::Triangles;
+            // The decoders' own first check, made before the wrapper allocates the output: a
+            // triangle takes at least a byte, an index of a sequence too.
+            let least = if triangles {
+                17 + c.count / 3
+            } else {
+                5 + c.count
+            };
+            if source.len() < least {
+                return Err(fail(-2));
+            }
             let bytes = match c.byte_stride {
                 2 if triangles => le(meshopt::decode_index_buffer::<u16>(source, c.count)),
                 4 if triangles => le(meshopt::decode_index_buffer::<u32>(source, c.count)),
@@ -133,19 +155,6 @@ pub(crate) fn decode(
             })
         }
     }
-}
-
-/// `count · stride` zero bytes, or an error where that cannot be allocated (the counts are the
-/// file's word, not yet checked against anything).
-fn zeroed(name: &str, count: usize, stride: usize) -> Result<Vec<u8>, String> {
-    let n = count
-        .checked_mul(stride)
-        .ok_or_else(|| format!("{name}: the stream is too large to address"))?;
-    let mut out = Vec::new();
-    out.try_reserve_exact(n)
-        .map_err(|_| format!("{name}: cannot allocate {n} bytes"))?;
-    out.resize(n, 0);
-    Ok(out)
 }
 
 /// Indices as the little-endian bytes glTF stores.

@@ -1,6 +1,13 @@
-//! Helpers shared by the format tests: unique temporary files and a small glTF scene.
+//! Helpers shared by the tests: unique temporary files, small glTF scenes and PLY
+//! files, a grid, a sphere, a seeded generator.
+
+// Each test crate that includes this module uses its own part of it.
+#![allow(dead_code)]
 
 use std::path::PathBuf;
+
+use meshseg::mesh::Mesh;
+use meshseg::shapes::{self, GenerateOptions, Shape};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 static COUNTER: AtomicUsize = AtomicUsize::new(0);
@@ -199,4 +206,27 @@ pub fn grid_triangles(n: usize) -> (Vec<[f32; 3]>, Vec<Vec<i32>>) {
         })
         .collect();
     (p, f)
+}
+
+/// A tiny deterministic generator, so that the fuzz cases are the same on every run.
+pub struct XorShift(pub u64);
+
+impl XorShift {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+}
+
+/// The generated unit sphere of about `faces` triangles.
+pub fn sphere(faces: usize) -> Mesh {
+    shapes::generate(
+        Shape::Sphere,
+        &GenerateOptions {
+            faces,
+            ..Default::default()
+        },
+    )
 }
