@@ -278,14 +278,17 @@ fn meshopt_compressed_views_decode_to_the_uncompressed_mesh() {
                "type": "SCALAR"})
     };
 
-    let (doc, bin) = compressed(
+    let (floats, floats_bin) = compressed(
         &meshopt::encode_vertex_buffer(&p).unwrap(),
         json!({"byteStride": 12, "count": n, "mode": "ATTRIBUTES"}),
         &meshopt::encode_index_buffer(&idx, n).unwrap(),
         json!({"byteStride": 4, "count": idx.len(), "mode": "TRIANGLES"}),
         json!([positions(5126, false, n), index_accessor(5125)]),
     );
-    assert!(same_mesh(&ok(&doc, &bin), &plain), "float positions");
+    assert!(
+        same_mesh(&ok(&floats, &floats_bin), &plain),
+        "float positions"
+    );
 
     let exp = meshopt::encode_filter_exp(&p, 24, meshopt::EncodeExpMode::Separate);
     let (doc, bin) = compressed(
@@ -331,18 +334,13 @@ fn meshopt_compressed_views_decode_to_the_uncompressed_mesh() {
         "KHR"
     );
 
-    // The same data in a .gltf, in a data URI, beside a fallback buffer without one.
-    let (mut doc, bin) = compressed(
-        &meshopt::encode_vertex_buffer(&p).unwrap(),
-        json!({"byteStride": 12, "count": n, "mode": "ATTRIBUTES"}),
-        &meshopt::encode_index_buffer(&idx, n).unwrap(),
-        json!({"byteStride": 4, "count": idx.len(), "mode": "TRIANGLES"}),
-        json!([positions(5126, false, n), index_accessor(5125)]),
-    );
+    // The float positions' file as a .gltf, its data in a data URI, beside a fallback buffer
+    // without one.
     use base64::Engine;
+    let mut doc = floats;
     doc["buffers"][0]["uri"] = json!(format!(
         "data:application/octet-stream;base64,{}",
-        base64::engine::general_purpose::STANDARD.encode(&bin)
+        base64::engine::general_purpose::STANDARD.encode(&floats_bin)
     ));
     let text = load_bytes(doc.to_string().as_bytes(), Format::Gltf, "x.gltf".as_ref())
         .unwrap_or_else(|e| panic!("{e}"));

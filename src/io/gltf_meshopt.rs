@@ -120,16 +120,16 @@ pub(crate) fn decode(
             Ok(out)
         }
         Mode::Triangles | Mode::Indices => {
+            let triangles = c.mode == Mode::Triangles;
             if c.filter.as_deref().is_some_and(|f| f != "NONE") {
                 return Err(format!("{name}: an index stream cannot have a filter"));
             }
-            if c.mode == Mode::Triangles && c.count % 3 != 0 {
+            if triangles && c.count % 3 != 0 {
                 return Err(format!(
                     "{name}: {} triangle indices is not a multiple of 3",
                     c.count
                 ));
             }
-            let triangles = c.mode == Mode::Triangles;
             // The decoders' own first check, made before the wrapper allocates the output: a
             // triangle takes at least a byte, an index of a sequence too.
             let least = if triangles {
