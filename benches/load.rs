@@ -1,6 +1,6 @@
 //! Loading a generated torus: meshseg's OBJ parser against tobj's, at 100k and 1M faces, and
-//! the same torus as binary STL (decoded and welded), binary and ASCII PLY, OFF and GLB at 1M
-//! faces.
+//! the same torus as binary STL (decoded and welded), binary and ASCII PLY, OFF, GLB and
+//! Draco-compressed GLB at 1M faces.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -44,6 +44,7 @@ fn load(c: &mut Criterion) {
         ("ascii.ply", ascii_ply),
         ("off", off),
         ("glb", glb),
+        ("draco.glb", draco_glb),
     ] {
         let path = torus_file(faces, ext, write);
         g.bench_with_input(BenchmarkId::new(ext, faces), &path, |b, p| {
@@ -118,8 +119,68 @@ fn glb(mesh: &Mesh) -> Vec<u8> {
         mesh.vertex_count(),
         bin.len() / 4 - 3 * mesh.vertex_count()
     );
+    container(json, bin)
+}
+
+/// GLB: one primitive compressed by Draco as glTF-Transform writes it by default (EdgeBreaker
+/// at speed 5, positions quantized to 14 bits), by draco-core's encoder.
+fn draco_glb(mesh: &Mesh) -> Vec<u8> {
+    use draco_core::{
+        DataType, EncoderBuffer, EncoderOptions, FaceIndex, GeometryAttributeType, MeshEncoder,
+        PointAttribute, PointIndex,
+    };
+    let mut position = PointAttribute::new();
+    let n = mesh.vertex_count();
+    position.init(
+        GeometryAttributeType::Position,
+        3,
+        DataType::Float32,
+        false,
+        n,
+    );
+    let bytes: Vec<u8> = mesh
+        .positions()
+        .iter()
+        .flat_map(|p| p.to_array().map(|x| x as f32))
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    position.buffer_mut().write(0, &bytes);
+    let mut draco = draco_core::Mesh::new();
+    draco.add_attribute(position);
+    draco.set_num_faces(mesh.face_count());
+    for (f, face) in mesh.faces().enumerate() {
+        let corner = |k: usize| PointIndex(face[k]);
+        draco.set_face(FaceIndex(f as u32), [corner(0), corner(1), corner(2)]);
+    }
+    let mut options = EncoderOptions::new();
+    options.set_compression_level(5);
+    options.set_attribute_quantization(0, 14);
+    let mut encoder = MeshEncoder::new();
+    encoder.set_mesh(draco);
+    let mut out = EncoderBuffer::new();
+    encoder.encode(&options, &mut out).expect("encodes");
+    let bin = out.data().to_vec();
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
+        "nodes":[{{"mesh":0}}],"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},
+        "indices":1,"extensions":{{"KHR_draco_mesh_compression":{{"bufferView":0,
+        "attributes":{{"POSITION":0}}}}}}}}]}}],"buffers":[{{"byteLength":{}}}],
+        "bufferViews":[{{"buffer":0,"byteLength":{}}}],"accessors":[{{"componentType":5126,
+        "count":{n},"type":"VEC3","min":[-2,-2,-1],"max":[2,2,1]}},{{"componentType":5125,
+        "count":{},"type":"SCALAR"}}],"extensionsUsed":["KHR_draco_mesh_compression"],
+        "extensionsRequired":["KHR_draco_mesh_compression"]}}"#,
+        bin.len(),
+        bin.len(),
+        3 * mesh.face_count()
+    );
+    container(json, bin)
+}
+
+/// The GLB container of `json` and the binary chunk `bin`.
+fn container(json: String, mut bin: Vec<u8>) -> Vec<u8> {
     let mut json = json.into_bytes();
     json.resize(json.len().next_multiple_of(4), b' ');
+    bin.resize(bin.len().next_multiple_of(4), 0);
     let mut out = b"glTF".to_vec();
     for word in [2, 28 + json.len() + bin.len(), json.len()] {
         out.extend_from_slice(&(word as u32).to_le_bytes());

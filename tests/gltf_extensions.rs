@@ -1,7 +1,8 @@
 //! The glTF extensions that gltfpack and other optimisers write: quantized positions
-//! (`KHR_mesh_quantization`), compressed buffer views (`EXT_meshopt_compression`), instances
-//! (`EXT_mesh_gpu_instancing`); and what a file's required extensions make of it. Every file
-//! is written here, so the expected positions are known exactly.
+//! (`KHR_mesh_quantization`), compressed buffer views (`EXT_meshopt_compression`), compressed
+//! primitives (`KHR_draco_mesh_compression`), instances (`EXT_mesh_gpu_instancing`); and what
+//! a file's required extensions make of it. Every file but one is written here, so the expected
+//! positions are known exactly; that one is Google's Draco encoder's output.
 
 mod common;
 
@@ -458,7 +459,7 @@ fn triangle_requiring(required: &[&str]) -> Result<Loaded, String> {
 }
 
 // Extensions that change only how a surface looks are ignored, however many a file requires;
-// any other that the reader does not implement is an error naming it, Draco with advice.
+// any other that the reader does not implement is an error naming it.
 #[test]
 fn required_extensions_are_read_ignored_or_named() {
     let looks = [
@@ -480,42 +481,10 @@ fn required_extensions_are_read_ignored_or_named() {
         triangle_requiring(&["ACME_a", "KHR_texture_basisu", "ACME_b"]).unwrap_err(),
         "x.glb: the file requires the extensions ACME_a, ACME_b, which meshseg does not read"
     );
-    let draco = "the geometry is Draco-compressed (KHR_draco_mesh_compression), which meshseg \
-                 does not decode; a glTF tool can write it without (`gltf-transform copy IN OUT`)";
     assert_eq!(
         triangle_requiring(&["KHR_draco_mesh_compression", "ACME_a"]).unwrap_err(),
-        format!("x.glb: {draco}")
+        "x.glb: the file requires the extension ACME_a, which meshseg does not read"
     );
-
-    // Draco used but not required: its primitive's accessors without data say so; with data
-    // (the uncompressed fall-back the extension allows) the file reads as it is.
-    let draco_used = |accessor: Value| {
-        json!({
-            "asset": {"version": "2.0"},
-            "extensionsUsed": ["KHR_draco_mesh_compression"],
-            "meshes": [{"primitives": [{
-                "attributes": {"POSITION": 0},
-                "extensions": {"KHR_draco_mesh_compression":
-                    {"bufferView": 0, "attributes": {"POSITION": 0}}}
-            }]}],
-            "nodes": [{"mesh": 0}],
-            "buffers": [{"byteLength": 36}],
-            "bufferViews": [{"buffer": 0, "byteLength": 36}],
-            "accessors": [accessor],
-        })
-    };
-    let without = json!({"componentType": 5126, "count": 3, "type": "VEC3",
-                         "min": [0, 0, 0], "max": [1, 1, 1]});
-    let mut with = without.clone();
-    with["bufferView"] = json!(0);
-
-    assert_eq!(
-        load(&draco_used(without), &triangle()).unwrap_err(),
-        format!("x.glb: mesh 0 primitive 0: {draco}")
-    );
-    let l = load(&draco_used(with), &triangle()).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(l.mesh.positions()[1], DVec3::X);
-    assert_eq!(faces(&l), vec![vec![0, 1, 2]]);
 }
 
 // Each instance of a node with EXT_mesh_gpu_instancing is the mesh placed by the instance's
@@ -629,5 +598,371 @@ fn damaged_compressed_streams_load_or_fail() {
         }
     }
     // Both outcomes occur, so the damage reaches the decoders and the checks after them.
+    assert!(loaded > 0 && failed > 0, "{loaded} loaded, {failed} failed");
+}
+
+/// A Draco stream of the triangles `idx` over the points `p`, written by draco-core's encoder at
+/// compression `level` (0 to 10; 10 - level is Draco's speed), positions quantized to `bits`
+/// or (`None`) kept as floats, with the encoding `method` forced where given (0 sequential,
+/// 1 EdgeBreaker).
+fn draco_stream(
+    p: &[[f32; 3]],
+    idx: &[u32],
+    level: i32,
+    bits: Option<i32>,
+    method: Option<i32>,
+) -> Vec<u8> {
+    let bytes: Vec<u8> = p.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+    let f32 = draco_core::DataType::Float32;
+    draco_stream_of(f32, &bytes, p.len(), idx, level, bits, method)
+}
+
+/// [`draco_stream`] of positions stored as `n` elements of `data_type`, in `bytes`.
+fn draco_stream_of(
+    data_type: draco_core::DataType,
+    bytes: &[u8],
+    n: usize,
+    idx: &[u32],
+    level: i32,
+    bits: Option<i32>,
+    method: Option<i32>,
+) -> Vec<u8> {
+    use draco_core::{
+        EncoderBuffer, EncoderOptions, FaceIndex, GeometryAttributeType, Mesh, MeshEncoder,
+        PointAttribute, PointIndex,
+    };
+    let mut position = PointAttribute::new();
+    position.init(GeometryAttributeType::Position, 3, data_type, false, n);
+    position.buffer_mut().write(0, bytes);
+    let mut mesh = Mesh::new();
+    assert_eq!(
+        mesh.add_attribute(position),
+        0,
+        "POSITION's id in the stream"
+    );
+    mesh.set_num_faces(idx.len() / 3);
+    for (f, t) in idx.chunks_exact(3).enumerate() {
+        mesh.set_face(
+            FaceIndex(f as u32),
+            [PointIndex(t[0]), PointIndex(t[1]), PointIndex(t[2])],
+        );
+    }
+    let mut options = EncoderOptions::new();
+    options.set_compression_level(level);
+    if let Some(bits) = bits {
+        options.set_attribute_quantization(0, bits);
+    }
+    if let Some(method) = method {
+        options.set_encoding_method(method);
+    }
+    let mut encoder = MeshEncoder::new();
+    encoder.set_mesh(mesh);
+    let mut out = EncoderBuffer::new();
+    encoder.encode(&options, &mut out).unwrap();
+    out.data().to_vec()
+}
+
+/// One primitive compressed by Draco (`stream` in view 0), required, over accessors with no
+/// data: POSITION (`count` floats) and indices (`corners`).
+fn draco_document(stream: &[u8], count: usize, corners: usize) -> Value {
+    json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_draco_mesh_compression"],
+        "extensionsRequired": ["KHR_draco_mesh_compression"],
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{
+            "attributes": {"POSITION": 0}, "indices": 1, "mode": 4,
+            "extensions": {"KHR_draco_mesh_compression":
+                {"bufferView": 0, "attributes": {"POSITION": 0}}}
+        }]}],
+        "buffers": [{"byteLength": stream.len()}],
+        "bufferViews": [{"buffer": 0, "byteLength": stream.len()}],
+        "accessors": [
+            {"componentType": 5126, "count": count, "type": "VEC3",
+             "min": [-1, -1, -1], "max": [1, 1, 1]},
+            {"componentType": 5125, "count": corners, "type": "SCALAR"}
+        ],
+    })
+}
+
+/// The loaded mesh's triangles in terms of the points `p`: each position is matched to the
+/// nearest of them, which must lie within `tol`, and each triangle rotated to start at its
+/// least index; sorted. This is the mesh whatever the order of its vertices and faces, which
+/// EdgeBreaker changes.
+fn triangles_on(l: &Loaded, p: &[[f32; 3]], tol: f64) -> Vec<[u32; 3]> {
+    let p: Vec<DVec3> = p.iter().map(|v| DVec3::from(v.map(f64::from))).collect();
+    let nearest: Vec<u32> = l
+        .mesh
+        .positions()
+        .iter()
+        .map(|q| {
+            let (k, d) = p
+                .iter()
+                .map(|v| v.distance(*q))
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            assert!(d <= tol, "{q} is {d} from the nearest point, {}", p[k]);
+            k as u32
+        })
+        .collect();
+    canonical(
+        faces(l)
+            .iter()
+            .map(|f| [f[0], f[1], f[2]].map(|v| nearest[v as usize])),
+    )
+}
+
+/// Triangles each rotated to start at its least index, sorted.
+fn canonical(triangles: impl Iterator<Item = [u32; 3]>) -> Vec<[u32; 3]> {
+    let mut out: Vec<[u32; 3]> = triangles
+        .map(|mut t| {
+            let first = (0..3).min_by_key(|&k| t[k]).unwrap();
+            t.rotate_left(first);
+            t
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+// Draco streams of each kind decode to the mesh they compress: float positions exactly, by the
+// sequential and the EdgeBreaker connectivity codecs and by EdgeBreaker's valence traversal
+// (the highest compression levels, on meshes of 1000 faces or more); quantized positions to
+// within half a quantization step.
+#[test]
+fn draco_primitives_decode_to_the_mesh_they_compress() {
+    let (p, idx, plain) = grid();
+    let expected = canonical(idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
+    assert_eq!(
+        triangles_on(&plain, &p, 0.0),
+        expected,
+        "the uncompressed grid"
+    );
+    let (big_p, big_f) = grid_triangles(24);
+    let big_idx: Vec<u32> = big_f.iter().flatten().map(|&i| i as u32).collect();
+    let big_expected = canonical(big_idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
+    // The header's method (0 sequential, 1 EdgeBreaker) and EdgeBreaker's traversal (0
+    // standard, 2 valence) say which codec each stream exercises.
+    for (name, level, method, traversal, p, idx, expected) in [
+        ("sequential", 7, 0, None, &p, &idx, &expected),
+        ("EdgeBreaker", 7, 1, Some(0), &p, &idx, &expected),
+        ("valence", 10, 1, Some(2), &big_p, &big_idx, &big_expected),
+    ] {
+        let stream = draco_stream(p, idx, level, None, Some(method));
+        assert_eq!(stream[8], method as u8, "{name}: the method");
+        if let Some(traversal) = traversal {
+            assert_eq!(stream[11], traversal, "{name}: the traversal");
+        }
+        let l = ok(&draco_document(&stream, p.len(), idx.len()), &stream);
+        assert_eq!(l.mesh.vertex_count(), p.len(), "{name}");
+        assert_eq!(triangles_on(&l, p, 0.0), *expected, "{name}");
+    }
+    // 11 bits over the grid's extent of 12: a step of 12 / 2047 along each axis.
+    let stream = draco_stream(&p, &idx, 7, Some(11), None);
+    let l = ok(&draco_document(&stream, p.len(), idx.len()), &stream);
+    let half_step = 0.5 * 12.0 / 2047.0 * 3f64.sqrt();
+    assert_eq!(triangles_on(&l, &p, half_step), expected, "11 bits");
+    let unmoved = l
+        .mesh
+        .positions()
+        .iter()
+        .filter(|q| p.iter().any(|v| DVec3::from(v.map(f64::from)) == **q))
+        .count();
+    assert!(unmoved < p.len(), "quantization moves positions");
+
+    // Quantized glTF compressed by Draco: positions stored as shorts, in quarter units taken
+    // as integers (the node's scale undoes them), or as normalized shorts (x / 32767).
+    let quarters: Vec<u8> = p
+        .iter()
+        .flatten()
+        .flat_map(|&c| ((c * 4.0) as i16).to_le_bytes())
+        .collect();
+    let int16 = draco_core::DataType::Int16;
+    let stream = draco_stream_of(int16, &quarters, p.len(), &idx, 7, None, None);
+    let mut doc = draco_document(&stream, p.len(), idx.len());
+    doc["accessors"][0]["componentType"] = json!(5122);
+    doc["nodes"][0]["scale"] = json!([0.25, 0.25, 0.25]);
+    assert_eq!(
+        triangles_on(&ok(&doc, &stream), &p, 0.0),
+        expected,
+        "shorts"
+    );
+    doc["accessors"][0]["normalized"] = json!(true);
+    doc["nodes"][0]["scale"] = json!([32767.0 / 4.0, 32767.0 / 4.0, 32767.0 / 4.0]);
+    assert_eq!(
+        triangles_on(&ok(&doc, &stream), &p, 1e-12),
+        expected,
+        "normalized shorts"
+    );
+}
+
+// A file from Google's encoder (draco3d, through `gltf-transform draco`): the 200-face torus
+// of `meshseg generate torus --faces 200`, its positions quantized to 14 bits over the
+// torus's extent of 2.8, classified as the uncompressed torus is.
+#[test]
+fn a_draco_file_from_googles_encoder_decodes() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/torus-200-draco.glb"
+    );
+    let l = meshseg::io::load(path.as_ref()).unwrap_or_else(|e| panic!("{e}"));
+    let torus = meshseg::shapes::generate(
+        meshseg::shapes::Shape::Torus,
+        &meshseg::shapes::GenerateOptions {
+            faces: 200,
+            ..Default::default()
+        },
+    );
+    let p: Vec<[f32; 3]> = torus
+        .positions()
+        .iter()
+        .map(|v| v.to_array().map(|c| c as f32))
+        .collect();
+    let half_step = 0.5 * 2.8 / 16383.0 * 3f64.sqrt() + 1e-7;
+    let expected = canonical(torus.faces().map(|f| [f[0], f[1], f[2]]));
+    assert_eq!(l.mesh.vertex_count(), p.len());
+    assert_eq!(triangles_on(&l, &p, half_step), expected);
+    let classes = |mesh: &meshseg::mesh::Mesh| {
+        let topo = meshseg::mesh::Topology::build(mesh);
+        meshseg::analysis::run(mesh, &topo, Default::default())
+            .segment(&topo, 0.0)
+            .counts
+    };
+    assert_eq!(classes(&l.mesh), classes(&torus));
+}
+
+// Where the extension is used but not required, the accessors keep their own data (the
+// fall-back for readers without Draco); the stream is read, and gives the same mesh.
+#[test]
+fn a_draco_primitive_with_uncompressed_data_reads_the_stream() {
+    let (p, idx, plain) = grid();
+    let stream = draco_stream(&p, &idx, 7, None, Some(0));
+    let mut doc = draco_document(&stream, p.len(), idx.len());
+    let mut bin = stream.clone();
+    bin.resize(bin.len().next_multiple_of(4), 0);
+    let positions_at = bin.len();
+    bin.extend(p.iter().flatten().flat_map(|x| x.to_le_bytes()));
+    let indices_at = bin.len();
+    bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
+    doc["extensionsRequired"] = json!([]);
+    doc["buffers"][0]["byteLength"] = json!(bin.len());
+    doc["bufferViews"] = json!([
+        {"buffer": 0, "byteLength": stream.len()},
+        {"buffer": 0, "byteOffset": positions_at, "byteLength": indices_at - positions_at},
+        {"buffer": 0, "byteOffset": indices_at, "byteLength": bin.len() - indices_at}
+    ]);
+    doc["accessors"][0]["bufferView"] = json!(1);
+    doc["accessors"][1]["bufferView"] = json!(2);
+    let l = ok(&doc, &bin);
+    assert_eq!(triangles_on(&l, &p, 0.0), triangles_on(&plain, &p, 0.0));
+
+    // The stream is what is read: damaged, it is an error although the data beside it is whole.
+    let mut damaged = bin.clone();
+    damaged[..5].copy_from_slice(b"DRACX");
+    assert!(load(&doc, &damaged).unwrap_err().starts_with(
+        "x.glb: mesh 0 primitive 0: KHR_draco_mesh_compression: the stream does not decode: "
+    ));
+}
+
+// What can be wrong with a compressed primitive is an error that names the primitive and says
+// what: no stream, a stream that is not Draco or is a point cloud, no POSITION among the
+// compressed attributes or none with its id, a mode other than a triangle list, a missing view.
+#[test]
+fn draco_primitives_that_cannot_be_read_are_errors() {
+    let (p, idx, _) = grid();
+    let stream = draco_stream(&p, &idx, 7, None, None);
+    let doc = draco_document(&stream, p.len(), idx.len());
+    let at = "x.glb: mesh 0 primitive 0: KHR_draco_mesh_compression: ";
+    let prim = "/meshes/0/primitives/0";
+    let with = |pointer: &str, value: Value| {
+        let mut d = doc.clone();
+        *d.pointer_mut(pointer).unwrap() = value;
+        d
+    };
+    let ext = format!("{prim}/extensions/KHR_draco_mesh_compression");
+
+    let garbage = vec![7u8; stream.len()];
+    assert!(
+        load(&doc, &garbage)
+            .unwrap_err()
+            .starts_with(&format!("{at}the stream does not decode: "))
+    );
+    assert!(
+        load(&doc, &stream[..stream.len() / 2]).is_err(),
+        "truncated"
+    );
+    let mut cloud = stream.clone();
+    cloud[7] = 0;
+    assert_eq!(
+        load(&doc, &cloud).unwrap_err(),
+        format!("{at}the stream is a point cloud, not a triangle mesh")
+    );
+    assert_eq!(
+        load(
+            &with(&format!("{ext}/attributes"), json!({"NORMAL": 1})),
+            &stream
+        )
+        .unwrap_err(),
+        format!("{at}the compressed attributes have no POSITION")
+    );
+    assert_eq!(
+        load(
+            &with(&format!("{ext}/attributes/POSITION"), json!(3)),
+            &stream
+        )
+        .unwrap_err(),
+        format!("{at}the stream has no attribute with id 3 (POSITION)")
+    );
+    assert_eq!(
+        load(&with(&format!("{ext}/bufferView"), json!(4)), &stream).unwrap_err(),
+        format!("{at}refers to buffer view 4, which is missing")
+    );
+    assert!(
+        load(&with(&format!("{ext}/bufferView"), json!("zero")), &stream)
+            .unwrap_err()
+            .starts_with(at),
+        "a bufferView that is not a number"
+    );
+    assert_eq!(
+        load(&with(&format!("{prim}/mode"), json!(5)), &stream).unwrap_err(),
+        format!("{at}a compressed primitive in mode TriangleStrip; only triangle lists are read")
+    );
+    // Points are skipped, as they are uncompressed, without decoding their stream.
+    let points = load(&with(&format!("{prim}/mode"), json!(0)), &garbage).unwrap_err();
+    assert_eq!(
+        points,
+        "x.glb: no faces: the glTF scene has no triangle primitives"
+    );
+}
+
+// Damaged Draco streams load or fail, never panic, and what loads has finite positions.
+// Seeded, so every run tries the same damage.
+#[test]
+fn damaged_draco_streams_load_or_fail() {
+    let (p, idx, _) = grid();
+    let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
+    let mut next = move || rng.next() as usize;
+    let (mut loaded, mut failed) = (0, 0);
+    for (level, bits) in [(0, Some(11)), (7, Some(11)), (10, Some(14)), (7, None)] {
+        let stream = draco_stream(&p, &idx, level, bits, None);
+        let doc = draco_document(&stream, p.len(), idx.len());
+        for _ in 0..100 {
+            let mut damaged = stream.clone();
+            for _ in 0..1 + next() % 4 {
+                let i = next() % damaged.len();
+                damaged[i] = next() as u8;
+            }
+            match load(&doc, &damaged) {
+                Ok(l) => {
+                    assert!(l.mesh.positions().iter().all(|q| q.is_finite()));
+                    loaded += 1;
+                }
+                Err(_) => failed += 1,
+            }
+        }
+    }
     assert!(loaded > 0 && failed > 0, "{loaded} loaded, {failed} failed");
 }

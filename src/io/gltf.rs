@@ -4,16 +4,17 @@
 //! so that a malformed file gives an error rather than a panic. Every triangle primitive of the
 //! scene is placed by its node's world transform (and each instance's, with
 //! `EXT_mesh_gpu_instancing`) and the result welded, since glTF splits vertices at primitive
-//! and attribute seams. Quantized positions (`KHR_mesh_quantization`) and compressed views
-//! (`EXT_meshopt_compression`, `KHR_meshopt_compression`), gltfpack's output, are read;
-//! extensions that change only how a surface looks are ignored; any other extension the file
-//! requires is an error naming it.
+//! and attribute seams. Quantized positions (`KHR_mesh_quantization`), compressed views
+//! (`EXT_meshopt_compression`, `KHR_meshopt_compression`: gltfpack's output) and compressed
+//! primitives (`KHR_draco_mesh_compression`) are read; extensions that change only how a
+//! surface looks are ignored; any other extension the file requires is an error naming it.
 
 use std::cell::OnceCell;
 use std::path::Path;
 
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::buffer::Source;
+use ::gltf::json::validation::{self, Validate};
 use ::gltf::mesh::{Mode, Semantic};
 use ::gltf::scene::Transform;
 use ::gltf::{Accessor, Document, Gltf, Node};
@@ -21,6 +22,7 @@ use base64::Engine;
 use glam::{DMat4, DQuat, DVec3};
 use rayon::prelude::*;
 
+use super::gltf_draco as draco;
 use super::gltf_meshopt as meshopt;
 use super::scan::first_bad;
 use super::weld::{Welded, weld_exact, weld_facets};
@@ -67,10 +69,16 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                 let Some(accessor) = primitive.get(&Semantic::Positions) else {
                     return Err(fail("no POSITION attribute".into()));
                 };
-                let local = read_positions(&accessor, &buffers).map_err(fail)?;
-                let indices = match primitive.indices() {
-                    Some(a) => read_indices(&a, &buffers).map_err(fail)?,
-                    None => (0..local.len() as u32).collect(),
+                let (local, indices) = match primitive.extension_value(draco::NAME) {
+                    Some(ext) => read_draco(ext, mode, &accessor, doc, &buffers).map_err(fail)?,
+                    None => {
+                        let local = read_positions(&accessor, &buffers).map_err(fail)?;
+                        let indices = match primitive.indices() {
+                            Some(a) => read_indices(&a, &buffers).map_err(fail)?,
+                            None => (0..local.len() as u32).collect(),
+                        };
+                        (local, indices)
+                    }
                 };
                 if let Some(k) = first_bad(&indices, |&i| i as usize >= local.len()) {
                     return Err(fail(format!(
@@ -119,8 +127,9 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
 }
 
 /// Parses and validates the document. `gltf-json`'s validation indexes the accessor array with
-/// a primitive's POSITION index before checking it, so that index is checked here first; and
-/// it refuses every required extension it does not know, so those are checked here instead.
+/// a primitive's POSITION index before checking it, so that index is checked here first; it
+/// refuses every required extension it does not know, so those are checked here instead; and
+/// it requires data of every accessor, which a Draco primitive's accessors leave to the stream.
 fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
     let invalid = |e: ::gltf::Error| match e {
         ::gltf::Error::Validation(found) => {
@@ -145,6 +154,7 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
     check_required(&root.extensions_required)?;
     root.extensions_required.clear();
     let accessors = root.accessors.len();
+    let mut draco_accessors = Vec::new();
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, primitive) in mesh.primitives.iter().enumerate() {
             if primitive
@@ -156,31 +166,38 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
                     "invalid glTF: mesh {m} primitive {p} refers to a missing accessor"
                 ));
             }
-            // Draco may be used without being required where the accessors keep their data;
-            // without it, validation would only say that the data is missing.
-            let draco = primitive
+            if primitive
                 .extensions
                 .as_ref()
-                .is_some_and(|e| e.others.contains_key("KHR_draco_mesh_compression"));
-            let no_data = |a: &::gltf::json::Index<::gltf::json::Accessor>| {
-                let a = &root.accessors[a.value()];
-                a.buffer_view.is_none() && a.sparse.is_none()
-            };
-            if draco && primitive.attributes.values().any(no_data) {
-                return Err(format!("mesh {m} primitive {p}: {DRACO}"));
+                .is_some_and(|e| e.others.contains_key(draco::NAME))
+            {
+                let used = primitive.attributes.values().chain(&primitive.indices);
+                draco_accessors
+                    .extend(used.map(|a| format!("accessors[{}].bufferView", a.value())));
             }
         }
     }
-    let document = Document::from_json(root).map_err(invalid)?;
+    let mut found = Vec::new();
+    root.validate(&root, ::gltf::json::Path::new, &mut |path, e| {
+        found.push((path(), e))
+    });
+    found.retain(|(path, e)| {
+        !(*e == validation::Error::Missing && draco_accessors.contains(&path.0))
+    });
+    if !found.is_empty() {
+        return Err(invalid(::gltf::Error::Validation(found)));
+    }
+    let document = Document::from_json_without_validation(root);
     Ok(Gltf { document, blob })
 }
 
 /// Extensions this reader implements.
-const READ: [&str; 4] = [
+const READ: [&str; 5] = [
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
     "KHR_meshopt_compression",
     "EXT_mesh_gpu_instancing",
+    draco::NAME,
 ];
 
 /// Prefixes of extensions that change only how a surface looks, not where it is.
@@ -194,9 +211,6 @@ const LOOKS_ONLY: [&str; 7] = [
     "KHR_xmp",
 ];
 
-const DRACO: &str = "the geometry is Draco-compressed (KHR_draco_mesh_compression), which \
-    meshseg does not decode; a glTF tool can write it without (`gltf-transform copy IN OUT`)";
-
 /// An error for a required extension this reader can neither read nor ignore.
 fn check_required(required: &[String]) -> Result<(), String> {
     let unknown: Vec<&str> = required
@@ -204,9 +218,6 @@ fn check_required(required: &[String]) -> Result<(), String> {
         .map(String::as_str)
         .filter(|e| !READ.contains(e) && !LOOKS_ONLY.iter().any(|p| e.starts_with(p)))
         .collect();
-    if unknown.contains(&"KHR_draco_mesh_compression") {
-        return Err(DRACO.into());
-    }
     match unknown.as_slice() {
         [] => Ok(()),
         [one] => Err(format!(
@@ -387,21 +398,36 @@ fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Buffers, LoadError> {
         }
         out.push(data);
     }
+    let views = gltf.document.views().len();
     Ok(Buffers {
-        decoded: (0..gltf.document.views().len())
-            .map(|_| OnceCell::new())
-            .collect(),
+        decoded: (0..views).map(|_| OnceCell::new()).collect(),
+        draco: (0..views).map(|_| OnceCell::new()).collect(),
         data: out,
     })
 }
 
-/// The file's buffers, and its compressed views, each decoded when first read.
+/// The file's buffers, and its compressed views and Draco streams (by view), each decoded
+/// when first read: primitives and nodes may share them.
 struct Buffers {
     data: Vec<Vec<u8>>,
     decoded: Vec<OnceCell<Result<Vec<u8>, String>>>,
+    draco: Vec<OnceCell<Result<draco_core::Mesh, String>>>,
 }
 
 impl Buffers {
+    /// The Draco mesh in buffer view `index`.
+    fn draco(&self, doc: &Document, index: usize) -> Result<&draco_core::Mesh, String> {
+        let (Some(view), Some(cell)) = (doc.views().nth(index), self.draco.get(index)) else {
+            return Err(format!(
+                "{}: refers to buffer view {index}, which is missing",
+                draco::NAME
+            ));
+        };
+        cell.get_or_init(|| draco::decode(self.view(&view)?))
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
     /// The bytes of a buffer view, checked against its buffer, or decoded.
     fn view(&self, view: &::gltf::buffer::View) -> Result<&[u8], String> {
         if let Some((name, ext)) = meshopt::find(|n| view.extension_value(n)) {
@@ -534,13 +560,40 @@ fn packed(data: &[u8], offset: usize, n: usize, size: usize) -> Option<&[u8]> {
 }
 
 fn read_positions(accessor: &Accessor, buffers: &Buffers) -> Result<Vec<DVec3>, String> {
-    let positions = read_vectors(accessor, buffers, "POSITION", 3, |v| {
+    finite(read_vectors(accessor, buffers, "POSITION", 3, |v| {
         DVec3::new(v[0], v[1], v[2])
-    })?;
-    if first_bad(&positions, |p| !p.is_finite()).is_some() {
-        return Err("a position is not a finite number".into());
+    })?)
+}
+
+fn finite(positions: Vec<DVec3>) -> Result<Vec<DVec3>, String> {
+    match first_bad(&positions, |p| !p.is_finite()) {
+        Some(_) => Err("a position is not a finite number".into()),
+        None => Ok(positions),
     }
-    Ok(positions)
+}
+
+/// The positions and triangles of a Draco-compressed primitive (`ext` is its extension
+/// object); `accessor`, its POSITION accessor, says whether integers are normalized.
+fn read_draco(
+    ext: &serde_json::Value,
+    mode: Mode,
+    accessor: &Accessor,
+    doc: &Document,
+    buffers: &Buffers,
+) -> Result<(Vec<DVec3>, Vec<u32>), String> {
+    // A Draco mesh is a list of triangles; the extension does not say how a strip or fan
+    // would map onto it.
+    if mode != Mode::Triangles {
+        return Err(format!(
+            "{}: a compressed primitive in mode {mode:?}; only triangle lists are read",
+            draco::NAME
+        ));
+    }
+    let c = draco::Compressed::parse(ext)?;
+    let id = c.position()?;
+    let mesh = buffers.draco(doc, c.buffer_view)?;
+    let positions = finite(draco::positions(mesh, id, accessor.normalized())?)?;
+    Ok((positions, draco::triangles(mesh)))
 }
 
 /// An accessor's elements of `n` components each, made by `make` from their values: floats,

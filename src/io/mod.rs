@@ -3,6 +3,7 @@
 
 mod export;
 mod gltf;
+mod gltf_draco;
 mod gltf_meshopt;
 mod lines;
 mod obj;
