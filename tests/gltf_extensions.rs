@@ -581,15 +581,23 @@ fn damaged_compressed_streams_load_or_fail() {
             {"bufferView": 1, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}]),
     );
     let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
+    let (loaded, failed) = load_damaged(&doc, &bin, 400, &mut rng);
+    // Both outcomes occur, so the damage reaches the decoders and the checks after them.
+    assert!(loaded > 0 && failed > 0, "{loaded} loaded, {failed} failed");
+}
+
+/// Loads `doc` over `times` copies of `bin`, each with 1 to 4 random bytes replaced: how many
+/// loaded (each with finite positions) and how many failed.
+fn load_damaged(doc: &Value, bin: &[u8], times: usize, rng: &mut XorShift) -> (usize, usize) {
     let mut next = move || rng.next() as usize;
     let (mut loaded, mut failed) = (0, 0);
-    for _ in 0..400 {
-        let mut damaged = bin.clone();
+    for _ in 0..times {
+        let mut damaged = bin.to_vec();
         for _ in 0..1 + next() % 4 {
             let i = next() % damaged.len();
             damaged[i] = next() as u8;
         }
-        match load(&doc, &damaged) {
+        match load(doc, &damaged) {
             Ok(l) => {
                 assert!(l.mesh.positions().iter().all(|q| q.is_finite()));
                 loaded += 1;
@@ -597,8 +605,7 @@ fn damaged_compressed_streams_load_or_fail() {
             Err(_) => failed += 1,
         }
     }
-    // Both outcomes occur, so the damage reaches the decoders and the checks after them.
-    assert!(loaded > 0 && failed > 0, "{loaded} loaded, {failed} failed");
+    (loaded, failed)
 }
 
 /// A Draco stream of the triangles `idx` over the points `p`, written by draco-core's encoder at
@@ -944,25 +951,12 @@ fn draco_primitives_that_cannot_be_read_are_errors() {
 fn damaged_draco_streams_load_or_fail() {
     let (p, idx, _) = grid();
     let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
-    let mut next = move || rng.next() as usize;
     let (mut loaded, mut failed) = (0, 0);
     for (level, bits) in [(0, Some(11)), (7, Some(11)), (10, Some(14)), (7, None)] {
         let stream = draco_stream(&p, &idx, level, bits, None);
         let doc = draco_document(&stream, p.len(), idx.len());
-        for _ in 0..100 {
-            let mut damaged = stream.clone();
-            for _ in 0..1 + next() % 4 {
-                let i = next() % damaged.len();
-                damaged[i] = next() as u8;
-            }
-            match load(&doc, &damaged) {
-                Ok(l) => {
-                    assert!(l.mesh.positions().iter().all(|q| q.is_finite()));
-                    loaded += 1;
-                }
-                Err(_) => failed += 1,
-            }
-        }
+        let (l, f) = load_damaged(&doc, &stream, 100, &mut rng);
+        (loaded, failed) = (loaded + l, failed + f);
     }
     assert!(loaded > 0 && failed > 0, "{loaded} loaded, {failed} failed");
 }
