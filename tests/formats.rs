@@ -323,6 +323,105 @@ fn ply_uchar_int_lists_and_vertex_index_name() {
     assert_eq!(faces(&m), vec![vec![0, 1, 2]]);
 }
 
+/// A PLY of seven points in a row of squares, one face and two records of triangle strips
+/// (`tristrips`, indices with a scalar after them), the strips' element first or last.
+fn ply_strips(encoding: &str, strips_first: bool) -> Vec<u8> {
+    let face = "element face 1\nproperty list uchar int vertex_indices\n";
+    let strips =
+        "element tristrips 2\nproperty list int int vertex_indices\nproperty uchar flags\n";
+    let (a, b) = if strips_first {
+        (strips, face)
+    } else {
+        (face, strips)
+    };
+    let mut out = format!(
+        "ply\nformat {encoding} 1.0\nelement vertex 7\nproperty float x\nproperty float y\n\
+         property float z\n{a}{b}end_header\n"
+    )
+    .into_bytes();
+    let points = [[0, 0], [0, 1], [1, 0], [1, 1], [2, 0], [2, 1], [3, 0]];
+    let face: &[i32] = &[4, 6, 5];
+    // Two strips, and one whose repeated vertex joins its two triangles.
+    let records: [&[i32]; 2] = [&[0, 1, 2, 3, -1, 2, 3, 4, 5], &[0, 1, 2, 2, 3, 4]];
+    if encoding == "ascii" {
+        for [x, y] in points {
+            out.extend(format!("{x} {y} 0\n").bytes());
+        }
+        let list = |l: &[i32]| {
+            let items: Vec<String> = l.iter().map(i32::to_string).collect();
+            format!("{} {}", l.len(), items.join(" "))
+        };
+        let face = format!("{}\n", list(face));
+        let strips: String = records.iter().map(|r| format!("{} 7\n", list(r))).collect();
+        let (a, b) = if strips_first {
+            (strips, face)
+        } else {
+            (face, strips)
+        };
+        out.extend(format!("{a}{b}").bytes());
+        return out;
+    }
+    for [x, y] in points {
+        for c in [x as f32, y as f32, 0.0] {
+            out.extend(c.to_le_bytes());
+        }
+    }
+    let mut face_bytes = vec![face.len() as u8];
+    face_bytes.extend(face.iter().flat_map(|i| i.to_le_bytes()));
+    let mut strip_bytes = Vec::new();
+    for r in records {
+        strip_bytes.extend((r.len() as i32).to_le_bytes());
+        strip_bytes.extend(r.iter().flat_map(|i| i.to_le_bytes()));
+        strip_bytes.push(7);
+    }
+    let (a, b) = if strips_first {
+        (strip_bytes, face_bytes)
+    } else {
+        (face_bytes, strip_bytes)
+    };
+    out.extend(a);
+    out.extend(b);
+    out
+}
+
+// Triangle strips: each strip's triangles in order, every other one reversed so that the
+// strip keeps one orientation; `-1` starts a new strip; a triangle with a repeated vertex only
+// joins two and is left out (its turn still counts); a face element before or after the strips.
+#[test]
+fn ply_triangle_strips() {
+    let strips = [
+        vec![0, 1, 2],
+        vec![2, 1, 3],
+        vec![2, 3, 4],
+        vec![4, 3, 5],
+        vec![0, 1, 2],
+        vec![3, 2, 4],
+    ];
+    for encoding in ["ascii", "binary_little_endian"] {
+        for strips_first in [false, true] {
+            let name = format!("{encoding}-{strips_first}.ply");
+            let m = ok(&name, &ply_strips(encoding, strips_first)).mesh;
+            let mut expected = strips.to_vec();
+            match strips_first {
+                false => expected.insert(0, vec![4, 6, 5]),
+                true => expected.push(vec![4, 6, 5]),
+            }
+            assert_eq!(faces(&m), expected, "{name}");
+            assert_eq!(m.positions()[5], DVec3::new(2.0, 1.0, 0.0), "{name}");
+        }
+    }
+    // An index below -1 is named at its line: the header's 12, the 7 points, the face, then
+    // the first strip's record.
+    let bad = String::from_utf8(ply_strips("ascii", false))
+        .unwrap()
+        .replace("-1 2 3", "-2 2 3");
+    let err = load_bytes(bad.as_bytes(), Format::Ply, "s.ply".as_ref()).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "s.ply: line 21: vertex index -2 is out of range"
+    );
+}
+
 const TRIANGLES: [[[f32; 3]; 3]; 2] = [
     [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
     [[1.0, 0.0, 0.0], [1.0, 1.0, -0.0], [0.0, 1.0, 0.0]],

@@ -1,6 +1,7 @@
-//! Stanford PLY, ASCII and binary of either byte order. Only `vertex` x/y/z and the face list
-//! `vertex_indices` (or `vertex_index`) are read; every other property and element is skipped
-//! by its declared type, lists included.
+//! Stanford PLY, ASCII and binary of either byte order. Only `vertex` x/y/z, the face list
+//! `vertex_indices` (or `vertex_index`) and the same list of a `tristrips` element (triangle
+//! strips, as some scanners wrote them, `-1` ending a strip) are read; every other property
+//! and element is skipped by its declared type, lists included.
 //!
 //! Binary files whose vertices have fixed-size records, and whose faces all have the same
 //! number of corners, are decoded in parallel, and so are ASCII files with a record per line;
@@ -158,7 +159,8 @@ impl Body<'_> {
 pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
     let (encoding, elements, body_start, header_lines) = header(bytes, path)?;
     let n_vertices = element(&elements, b"vertex").map_or(0, |e| e.count);
-    let n_faces = element(&elements, b"face").map_or(0, |e| e.count);
+    let n_faces = element(&elements, b"face").map_or(0, |e| e.count)
+        + element(&elements, b"tristrips").map_or(0, |e| e.count);
     if element(&elements, b"vertex").is_none() {
         return Err(error(
             path,
@@ -397,6 +399,19 @@ impl Default for FaceAt {
     }
 }
 
+impl Data {
+    /// Where each face read so far starts, to be extended by more faces; the offsets start.
+    fn take_face_at(&mut self) -> Vec<Option<Location>> {
+        if self.offsets.is_empty() {
+            self.offsets.push(0);
+        }
+        match std::mem::take(&mut self.face_at) {
+            FaceAt::Each(v) => v,
+            stride => (0..self.offsets.len() - 1).map(|f| stride.get(f)).collect(),
+        }
+    }
+}
+
 impl FaceAt {
     fn get(&self, f: usize) -> Option<Location> {
         match self {
@@ -621,22 +636,30 @@ fn read_body(
                     data.positions.push(DVec3::from_array(xyz));
                 }
             }
-            b"face" => {
+            name @ (b"face" | b"tristrips") => {
                 let Some(list) = element.properties.iter().position(|p| {
                     matches!(p.kind, Kind::List { .. })
                         && (p.name == b"vertex_indices" || p.name == b"vertex_index")
                 }) else {
-                    return Err((None, "the face element has no vertex_indices list".into()));
+                    return Err((
+                        None,
+                        format!("the {} element has no vertex_indices list", show(name)),
+                    ));
                 };
-                if let Body::Binary(b) = body
+                if name == b"tristrips" {
+                    read_strips(element, list, body, data, |body, k| ends_early(body, k))?;
+                    continue;
+                }
+                if data.offsets.is_empty()
+                    && let Body::Binary(b) = body
                     && let Some((offsets, corners, face_at)) = fixed_faces(b, element, list)?
                 {
                     (data.offsets, data.corners, data.face_at) = (offsets, corners, face_at);
                     continue;
                 }
                 data.offsets.reserve(element.count.min(remaining / 4) + 1);
-                let mut face_at = Vec::with_capacity(element.count.min(remaining / 4));
-                data.offsets.push(0);
+                let mut face_at = data.take_face_at();
+                face_at.reserve(element.count.min(remaining / 4));
                 for k in 0..element.count {
                     face_at.push(body.next_location());
                     for (i, p) in element.properties.iter().enumerate() {
@@ -686,6 +709,77 @@ fn read_body(
                 }
             }
         }
+    }
+    Ok(())
+}
+
+/// The `tristrips` element: each record's list is strips of vertex indices separated by `-1`.
+fn read_strips(
+    element: &Element,
+    list: usize,
+    body: &mut Body,
+    data: &mut Data,
+    ends_early: impl Fn(&Body, usize) -> BodyError,
+) -> Result<(), BodyError> {
+    let mut face_at = data.take_face_at();
+    let mut strip: Vec<u32> = Vec::new();
+    for k in 0..element.count {
+        let record = body.next_location();
+        for (i, p) in element.properties.iter().enumerate() {
+            match p.kind {
+                Kind::List { count, item } if i == list => {
+                    let n = body.value(count)?.ok_or_else(|| ends_early(body, k))?;
+                    if n < 0.0 {
+                        return Err((body.location(), format!("negative list length {n}")));
+                    }
+                    for _ in 0..n as usize {
+                        let at = body.location();
+                        let v = body.value(item)?.ok_or_else(|| ends_early(body, k))?;
+                        if v == -1.0 {
+                            strip_triangles(&strip, data, &mut face_at, record)?;
+                            strip.clear();
+                        } else if (0.0..=f64::from(u32::MAX)).contains(&v) && v.fract() == 0.0 {
+                            strip.push(v as u32);
+                        } else {
+                            return Err((at, format!("vertex index {v} is out of range")));
+                        }
+                    }
+                    strip_triangles(&strip, data, &mut face_at, record)?;
+                    strip.clear();
+                }
+                kind => {
+                    if !skip_property(body, kind)? {
+                        return Err(ends_early(body, k));
+                    }
+                }
+            }
+        }
+    }
+    data.face_at = FaceAt::Each(face_at);
+    Ok(())
+}
+
+/// Appends a strip's triangles: triangle `t` is its vertices `t, t+1, t+2`, every other one
+/// reversed to keep the strip's orientation. Triangles with a repeated vertex only join strips,
+/// and are left out.
+fn strip_triangles(
+    strip: &[u32],
+    data: &mut Data,
+    face_at: &mut Vec<Option<Location>>,
+    record: Option<Location>,
+) -> Result<(), BodyError> {
+    for (t, w) in strip.windows(3).enumerate() {
+        let [a, b, c] = [w[0], w[1], w[2]];
+        if a == b || b == c || a == c {
+            continue;
+        }
+        data.corners
+            .extend(if t % 2 == 0 { [a, b, c] } else { [b, a, c] });
+        let Ok(end) = u32::try_from(data.corners.len()) else {
+            return Err((record, "more than 4294967295 face corners".into()));
+        };
+        data.offsets.push(end);
+        face_at.push(record);
     }
     Ok(())
 }
