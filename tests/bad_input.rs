@@ -118,6 +118,24 @@ fn truncated_files() {
         )
     );
 
+    // A face count whose records could not be addressed (builds with overflow checks, such as
+    // `cargo test` without `--release`, panicked on it).
+    let mut bin = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+        property float y\nproperty float z\nelement face 9000000000000000000\n\
+        property list uchar int vertex_indices\nend_header\n"
+        .to_vec();
+    let header = bin.len();
+    bin.extend(std::iter::repeat_n(0u8, 36));
+    bin.push(3);
+    bin.extend([0i32, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
+    assert_eq!(
+        err("t3.ply", &bin),
+        format!(
+            "byte {}: the file ends early: expected 9000000000000000000 faces, found 1",
+            header + 49
+        )
+    );
+
     let mut stl = vec![b' '; 80];
     stl.extend_from_slice(&3u32.to_le_bytes());
     stl.extend(std::iter::repeat_n(0u8, 120));

@@ -532,9 +532,12 @@ fn fixed_faces(
         .checked_mul(stride)
         .and_then(|len| base.checked_add(len))
         .is_some_and(|end| end <= bytes.len());
+    if !fits {
+        return Ok(None);
+    }
     // Within the data, so no product below overflows.
     let total = element.count * n;
-    if !fits || u32::try_from(total).is_err() {
+    if u32::try_from(total).is_err() {
         return Ok(None);
     }
     let same_length = (0..element.count)
