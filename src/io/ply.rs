@@ -159,6 +159,7 @@ impl Body<'_> {
 pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
     let (encoding, elements, body_start, header_lines) = header(bytes, path)?;
     let n_vertices = element(&elements, b"vertex").map_or(0, |e| e.count);
+    // Counts are at most i64::MAX, so the sum fits.
     let n_faces = element(&elements, b"face").map_or(0, |e| e.count)
         + element(&elements, b"tristrips").map_or(0, |e| e.count);
     if element(&elements, b"vertex").is_none() {
@@ -650,7 +651,7 @@ fn read_body(
                     ));
                 };
                 if name == b"tristrips" {
-                    read_strips(element, list, body, data, |body, k| ends_early(body, k))?;
+                    read_strips(element, list, body, data, ends_early)?;
                     continue;
                 }
                 if data.offsets.is_empty()
