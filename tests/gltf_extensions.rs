@@ -841,6 +841,48 @@ fn a_draco_file_from_googles_encoder_decodes() {
     assert_eq!(classes(&l.mesh), classes(&torus));
 }
 
+// A scene's streams are decoded side by side: two nodes, each with a compressed primitive of
+// its own, give both meshes where their nodes place them, and a stream that does not decode
+// is still named by its primitive.
+#[test]
+fn several_draco_primitives_decode() {
+    let (p, idx, _) = grid();
+    let stream = draco_stream(&p, &idx, 7, None, None);
+    let two = |second: &[u8]| {
+        let mut bin = stream.clone();
+        bin.resize(bin.len().next_multiple_of(4), 0);
+        let at = bin.len();
+        bin.extend_from_slice(second);
+        let mut doc = draco_document(&stream, p.len(), idx.len());
+        let mut mesh = doc["meshes"][0].clone();
+        mesh["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"] = json!(1);
+        doc["meshes"] = json!([doc["meshes"][0], mesh]);
+        doc["nodes"] = json!([{"mesh": 0}, {"mesh": 1, "translation": [100, 0, 0]}]);
+        doc["scenes"] = json!([{"nodes": [0, 1]}]);
+        doc["buffers"][0]["byteLength"] = json!(bin.len());
+        doc["bufferViews"] = json!([
+            {"buffer": 0, "byteLength": stream.len()},
+            {"buffer": 0, "byteOffset": at, "byteLength": second.len()}
+        ]);
+        load(&doc, &bin)
+    };
+    let l = two(&stream).unwrap_or_else(|e| panic!("{e}"));
+    let n = p.len() as u32;
+    let both: Vec<[f32; 3]> = p
+        .iter()
+        .copied()
+        .chain(p.iter().map(|v| [v[0] + 100.0, v[1], v[2]]))
+        .collect();
+    let expected = canonical(
+        idx.chunks_exact(3)
+            .flat_map(|t| [[t[0], t[1], t[2]], [t[0] + n, t[1] + n, t[2] + n]]),
+    );
+    assert_eq!(triangles_on(&l, &both, 0.0), expected);
+    assert!(two(&[7; 64]).unwrap_err().starts_with(
+        "x.glb: mesh 1 primitive 0: KHR_draco_mesh_compression: the stream does not decode: "
+    ));
+}
+
 // Where the extension is used but not required, the accessors keep their own data (the
 // fall-back for readers without Draco); the stream is read, and gives the same mesh.
 #[test]

@@ -9,8 +9,8 @@
 //! primitives (`KHR_draco_mesh_compression`) are read; extensions that change only how a
 //! surface looks are ignored; any other extension the file requires is an error naming it.
 
-use std::cell::OnceCell;
 use std::path::Path;
+use std::sync::OnceLock;
 
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::buffer::Source;
@@ -34,6 +34,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     let mut gltf = read_document(bytes).map_err(|e| error(path, None, e))?;
     let buffers = load_buffers(&mut gltf, path)?;
     let doc = &gltf.document;
+    decode_draco_streams(doc, &buffers);
 
     let mut positions = Vec::new();
     let mut triangles: Vec<u32> = Vec::new();
@@ -124,6 +125,28 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         .collect();
     let weld = |c: &mut [u32]| weld_exact(&positions, c);
     weld_facets(weld, offsets, triangles, drop, path, |_| None)
+}
+
+/// Decodes, side by side, the Draco streams of the triangle primitives that nodes place (a
+/// stream's format is sequential, so a scene's streams are what can run in parallel). Each
+/// result, an error included, waits in `buffers` for its primitive.
+fn decode_draco_streams(doc: &Document, buffers: &Buffers) {
+    let mut views: Vec<usize> = doc
+        .nodes()
+        .filter_map(|n| n.mesh())
+        .flat_map(|m| m.primitives())
+        .filter(|p| matches!(p.mode(), Mode::Triangles))
+        .filter_map(|p| p.extension_value(draco::NAME)?.get("bufferView")?.as_u64())
+        .filter_map(|v| usize::try_from(v).ok())
+        .collect();
+    views.sort_unstable();
+    views.dedup();
+    if views.len() > 1 {
+        views.par_iter().for_each(|&v| {
+            // Only the cache is wanted here.
+            let _ = buffers.draco(doc, v);
+        });
+    }
 }
 
 /// Parses and validates the document. `gltf-json`'s validation indexes the accessor array with
@@ -400,18 +423,19 @@ fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Buffers, LoadError> {
     }
     let views = gltf.document.views().len();
     Ok(Buffers {
-        decoded: (0..views).map(|_| OnceCell::new()).collect(),
-        draco: (0..views).map(|_| OnceCell::new()).collect(),
+        decoded: (0..views).map(|_| OnceLock::new()).collect(),
+        draco: (0..views).map(|_| OnceLock::new()).collect(),
         data: out,
     })
 }
 
 /// The file's buffers, and its compressed views and Draco streams (by view), each decoded
-/// when first read: primitives and nodes may share them.
+/// once, since primitives and nodes may share them: when first read, or (a scene's Draco
+/// streams) side by side before the scene is read.
 struct Buffers {
     data: Vec<Vec<u8>>,
-    decoded: Vec<OnceCell<Result<Vec<u8>, String>>>,
-    draco: Vec<OnceCell<Result<draco_core::Mesh, String>>>,
+    decoded: Vec<OnceLock<Result<Vec<u8>, String>>>,
+    draco: Vec<OnceLock<Result<draco_core::Mesh, String>>>,
 }
 
 impl Buffers {
