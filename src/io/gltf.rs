@@ -136,8 +136,8 @@ fn decode_draco_streams(doc: &Document, buffers: &Buffers) {
         .filter_map(|n| n.mesh())
         .flat_map(|m| m.primitives())
         .filter(|p| matches!(p.mode(), Mode::Triangles))
-        .filter_map(|p| p.extension_value(draco::NAME)?.get("bufferView")?.as_u64())
-        .filter_map(|v| usize::try_from(v).ok())
+        .filter_map(|p| draco::Compressed::parse(p.extension_value(draco::NAME)?).ok())
+        .map(|c| c.buffer_view)
         .collect();
     views.sort_unstable();
     views.dedup();

@@ -549,7 +549,6 @@ fn fixed_faces(
         return Ok(None);
     }
     let at = |c: usize| base + (c / n) * stride + before + count.size() + (c % n) * item.size();
-    let valid = |v: f64| (0.0..=f64::from(u32::MAX)).contains(&v) && v.fract() == 0.0;
     // Invalid values become u32::MAX (out of range for any mesh); only if one turns up is the
     // first invalid value looked for, to name it.
     let corners: Vec<u32> = (0..total)
@@ -557,11 +556,15 @@ fn fixed_faces(
         .with_min_len(1 << 14)
         .map(|c| {
             let v = decode(bytes, at(c), item, big);
-            if valid(v) { v as u32 } else { u32::MAX }
+            if is_vertex_index(v) {
+                v as u32
+            } else {
+                u32::MAX
+            }
         })
         .collect();
     if first_bad(&corners, |&c| c == u32::MAX).is_some()
-        && let Some(bad) = (0..total).find(|&c| !valid(decode(bytes, at(c), item, big)))
+        && let Some(bad) = (0..total).find(|&c| !is_vertex_index(decode(bytes, at(c), item, big)))
     {
         return Err((
             Some(Location::Byte(at(bad) as u64)),
@@ -679,8 +682,7 @@ fn read_body(
                                 for _ in 0..n as usize {
                                     let at = body.location();
                                     let v = body.value(item)?.ok_or_else(|| ends_early(body, k))?;
-                                    if !(0.0..=f64::from(u32::MAX)).contains(&v) || v.fract() != 0.0
-                                    {
+                                    if !is_vertex_index(v) {
                                         return Err((
                                             at,
                                             format!("vertex index {v} is out of range"),
@@ -742,7 +744,7 @@ fn read_strips(
                         if v == -1.0 {
                             strip_triangles(&strip, data, &mut face_at, record)?;
                             strip.clear();
-                        } else if (0.0..=f64::from(u32::MAX)).contains(&v) && v.fract() == 0.0 {
+                        } else if is_vertex_index(v) {
                             strip.push(v as u32);
                         } else {
                             return Err((at, format!("vertex index {v} is out of range")));
@@ -786,6 +788,11 @@ fn strip_triangles(
         face_at.push(record);
     }
     Ok(())
+}
+
+/// Whether a list value read as f64 is a vertex index (a whole number that fits a u32).
+fn is_vertex_index(v: f64) -> bool {
+    (0.0..=f64::from(u32::MAX)).contains(&v) && v.fract() == 0.0
 }
 
 /// Skips one property value (a whole list for list properties); false if the data ends.
