@@ -187,6 +187,19 @@ pub fn text_report(doc: &Document) -> String {
             "inconsistent"
         }
     );
+    let loops = r
+        .boundary_loops
+        .map_or("boundary loops undefined".into(), |b| {
+            format!("{b} boundary loop{}", if b == 1 { "" } else { "s" })
+        });
+    let genus = r
+        .genus
+        .map_or("undefined (not manifold)".into(), |g| g.to_string());
+    let _ = writeln!(
+        s,
+        "genus       {genus}; Euler characteristic {}; {loops}",
+        r.euler_characteristic
+    );
     if let Some(v) = r.signed_volume {
         let _ = writeln!(s, "volume      {v:.6}");
     }

@@ -98,6 +98,9 @@ fn analyze_json_has_the_documented_fields() {
         v["edges"].as_i64().unwrap_or(0),
     );
     assert_eq!(nv - ne + faces as i64, 2);
+    assert_eq!(v["euler_characteristic"].as_i64(), Some(2));
+    assert_eq!(v["genus"].as_u64(), Some(0));
+    assert_eq!(v["boundary_loops"].as_u64(), Some(0));
     for stage in [
         "load",
         "topology",
@@ -389,6 +392,10 @@ fn generate_then_analyze_a_torus() {
     assert_eq!(out.status.code(), Some(0));
     let report = text(&out.stdout);
     assert!(report.contains("closed"), "{report}");
+    assert!(
+        report.contains("genus       1; Euler characteristic 0; 0 boundary loops"),
+        "{report}"
+    );
     assert!(report.contains("saddle_convex"));
     // Outer half convex, inner half saddle: both are there, nothing concave.
     let line = |name: &str| {

@@ -244,6 +244,32 @@ fn every_mesh_analyses() {
     }
 }
 
+/// Genus and boundary loops. The elephant's and the dragon's were counted by a separate
+/// script too (a search over the edges with one face, each vertex on at most two of them); the
+/// welded pig has pinched vertices, so it has neither.
+#[test]
+fn genus_and_boundary_loops() {
+    let Some(dir) = corpus() else { return };
+    for (name, expected) in [
+        ("bunny00.off", Some((0, 0))),
+        ("bunny.glb", Some((0, 0))),
+        ("bunny-lowres.obj", Some((0, 0))),
+        ("cow.off", Some((0, 0))),
+        ("cow_binary.ply", Some((0, 0))),
+        ("fandisk.off", Some((0, 0))),
+        ("cube_poly.off", Some((0, 0))),
+        ("ChineseDragon-10kv.off", Some((0, 2))),
+        ("elephant-with-holes.off", Some((3, 106))),
+        ("pig.stl", None),
+    ] {
+        let loaded = load(&dir.join(name)).unwrap_or_else(|e| panic!("{e}"));
+        let r = MeshReport::new(&loaded.mesh, &Topology::build(&loaded.mesh), 0, 0);
+        let got = r.genus.zip(r.boundary_loops);
+        assert_eq!(got, expected, "{name}");
+        assert_eq!(r.genus.is_some(), r.boundary_loops.is_some(), "{name}");
+    }
+}
+
 #[test]
 fn cow_in_two_formats_gives_the_same_classes() {
     let Some(dir) = corpus() else { return };

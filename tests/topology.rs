@@ -4,7 +4,7 @@ use std::collections::{BTreeSet, HashMap};
 
 use glam::DVec3;
 use meshseg::mesh::report::MeshReport;
-use meshseg::mesh::{EdgeId, EdgeKind, FanKind, HalfedgeId, Mesh, Topology, VertexId};
+use meshseg::mesh::{EdgeId, EdgeKind, FaceId, FanKind, HalfedgeId, Mesh, Topology, VertexId};
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
 fn cube() -> Mesh {
@@ -184,6 +184,161 @@ fn isolated_vertices_are_counted() {
     assert_eq!((r.isolated_vertices, r.boundary_edges), (1, 3));
 }
 
+/// Boundary loops the slow way: the connected sets of the vertices of edges with one face.
+fn boundary_loops_by_search(mesh: &Mesh) -> usize {
+    let mut faces_of: HashMap<(u32, u32), usize> = HashMap::new();
+    for face in mesh.faces() {
+        for i in 0..face.len() {
+            let (a, b) = (face[i], face[(i + 1) % face.len()]);
+            *faces_of.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let mut next: HashMap<u32, Vec<u32>> = HashMap::new();
+    for (&(a, b), _) in faces_of.iter().filter(|(_, n)| **n == 1) {
+        next.entry(a).or_default().push(b);
+        next.entry(b).or_default().push(a);
+    }
+    let (mut seen, mut loops) = (BTreeSet::new(), 0);
+    for &start in next.keys() {
+        if !seen.insert(start) {
+            continue;
+        }
+        loops += 1;
+        let mut stack = vec![start];
+        while let Some(v) = stack.pop() {
+            stack.extend(next[&v].iter().filter(|w| seen.insert(**w)));
+        }
+    }
+    loops
+}
+
+/// The report's `(χ, boundary loops, genus)`.
+fn surface_of(mesh: &Mesh) -> (i64, Option<usize>, Option<usize>) {
+    let r = MeshReport::new(mesh, &Topology::build(mesh), 0, 0);
+    (r.euler_characteristic, r.boundary_loops, r.genus)
+}
+
+/// `parts` as one mesh, each keeping its own vertices.
+fn union_of(parts: &[Mesh]) -> Mesh {
+    let (mut positions, mut faces) = (Vec::new(), Vec::new());
+    for m in parts {
+        let base = positions.len() as u32;
+        positions.extend_from_slice(m.positions());
+        faces.extend(
+            m.faces()
+                .map(|f| f.iter().map(|v| v + base).collect::<Vec<_>>()),
+        );
+    }
+    Mesh::from_polygons(positions, &faces).expect("valid")
+}
+
+// The generated surfaces have the genus and boundary of the surfaces they sample, as
+// triangles and as quads; a disjoint union adds up; a connected sum of two tori (a triangle
+// cut from each, the holes joined by a tube of three quads) has genus 2.
+#[test]
+fn genus_and_boundary_loops_of_known_surfaces() {
+    let generated = |shape, faces| {
+        shapes::generate(
+            shape,
+            &GenerateOptions {
+                faces,
+                ..Default::default()
+            },
+        )
+    };
+    for shape in Shape::ALL {
+        let (chi, loops) = match shape {
+            Shape::Sphere | Shape::Ellipsoid => (2, 0),
+            Shape::Torus => (0, 0),
+            Shape::Cylinder => (0, 2),
+            Shape::Saddle | Shape::Plane | Shape::Showcase => (1, 1),
+        };
+        let genus = usize::from(shape == Shape::Torus);
+        let mesh = generated(shape, 2000);
+        assert_eq!(
+            surface_of(&mesh),
+            (chi, Some(loops), Some(genus)),
+            "{shape}"
+        );
+        assert_eq!(boundary_loops_by_search(&mesh), loops, "{shape}");
+        let quads = shapes::pair_into_quads(&mesh);
+        assert_eq!(
+            surface_of(&quads),
+            (chi, Some(loops), Some(genus)),
+            "{shape} quads"
+        );
+    }
+
+    // Holes that share no vertex: each is a loop, and the handle stays.
+    let torus = generated(Shape::Torus, 2000);
+    let mut cut_at = BTreeSet::new();
+    let faces: Vec<Vec<u32>> = torus
+        .faces()
+        .enumerate()
+        .filter(|(i, f)| i % 37 != 0 || !f.iter().all(|v| cut_at.insert(*v)))
+        .map(|(_, f)| f.to_vec())
+        .collect();
+    let holes = Mesh::from_polygons(torus.positions().to_vec(), &faces).expect("valid");
+    let cut = (torus.face_count() - faces.len()) as i64;
+    assert!(cut > 10, "{cut}");
+    assert_eq!(surface_of(&holes), (-cut, Some(cut as usize), Some(1)));
+
+    let torus = generated(Shape::Torus, 800);
+    let sphere = generated(Shape::Sphere, 800);
+    let union = union_of(&[torus.clone(), sphere, torus.clone()]);
+    let r = MeshReport::new(&union, &Topology::build(&union), 0, 0);
+    assert_eq!(r.components, 3);
+    assert_eq!((r.euler_characteristic, r.genus), (2, Some(2)));
+
+    let pair = union_of(&[torus.clone(), torus.clone()]);
+    let n = torus.vertex_count() as u32;
+    let [a, b, c] = [0, 1, 2].map(|i| torus.face(FaceId(0))[i]);
+    let [d, e, f] = [a + n, b + n, c + n];
+    let mut faces: Vec<Vec<u32>> = pair
+        .faces()
+        .enumerate()
+        .filter(|&(i, _)| i != 0 && i != torus.face_count())
+        .map(|(_, f)| f.to_vec())
+        .collect();
+    // Each tube quad runs along a hole's edge the other way from the face beside it.
+    faces.extend([vec![a, b, d, e], vec![b, c, f, d], vec![c, a, e, f]]);
+    let sum = Mesh::from_polygons(pair.positions().to_vec(), &faces).expect("valid");
+    let r = MeshReport::new(&sum, &Topology::build(&sum), 0, 0);
+    assert!(r.closed && r.orientation_consistent);
+    assert_eq!((r.components, r.euler_characteristic), (1, -2));
+    assert_eq!((r.boundary_loops, r.genus), (Some(0), Some(2)));
+}
+
+// A cube with two opposite faces removed is a tube: two loops. A Möbius band is not
+// orientable, so its faces disagree across one edge and it has no genus.
+#[test]
+fn tubes_and_mobius_bands() {
+    let mesh = cube();
+    let faces: Vec<Vec<u32>> = mesh.faces().skip(2).map(|f| f.to_vec()).collect();
+    let tube = Mesh::from_polygons(mesh.positions().to_vec(), &faces).expect("valid");
+    assert_eq!(surface_of(&tube), (0, Some(2), Some(0)));
+    assert_eq!(boundary_loops_by_search(&tube), 2);
+
+    let n = 8;
+    let p: Vec<DVec3> = (0..2 * n)
+        .map(|i| {
+            let t = std::f64::consts::TAU * (i % n) as f64 / n as f64;
+            DVec3::new(t.cos(), t.sin(), if i < n { 0.1 } else { -0.1 })
+        })
+        .collect();
+    // Top vertex i is `i`, bottom `n + i`; the last quad joins the ends with a half turn.
+    let mut faces: Vec<[u32; 4]> = (0..n - 1).map(|i| [i, n + i, n + i + 1, i + 1]).collect();
+    faces.push([n - 1, 2 * n - 1, 0, n]);
+    let band = Mesh::from_polygons(p, &faces).expect("valid");
+    let r = MeshReport::new(&band, &Topology::build(&band), 0, 0);
+    assert!(!r.orientation_consistent);
+    assert_eq!(
+        (r.euler_characteristic, r.boundary_loops, r.genus),
+        (0, None, None)
+    );
+    assert_eq!(boundary_loops_by_search(&band), 1);
+}
+
 // Generated surfaces, and the same with a scattered third of their faces removed (boundaries
 // and pinched vertices everywhere), match the brute-force reference. The sizes span one and
 // several of the build's parallel chunks of vertices.
@@ -213,7 +368,15 @@ fn generated_meshes_match_brute_force() {
             .map(|(_, f)| f.to_vec())
             .collect();
         let holes = Mesh::from_polygons(mesh.positions().to_vec(), &faces).expect("valid");
-        check_against_brute_force(&holes, &Topology::build(&holes));
+        let topo = Topology::build(&holes);
+        check_against_brute_force(&holes, &topo);
+        let r = MeshReport::new(&holes, &topo, 0, 0);
+        let manifold = r.nonmanifold_edges == 0 && r.nonmanifold_vertices == 0;
+        assert_eq!(r.boundary_loops.is_some(), manifold, "{shape}");
+        assert_eq!(r.genus.is_some(), manifold, "{shape}");
+        if manifold {
+            assert_eq!(r.boundary_loops, Some(boundary_loops_by_search(&holes)));
+        }
     }
 }
 

@@ -6,6 +6,7 @@
 
 use rayon::prelude::*;
 
+use super::topology::UnionFind;
 use super::{EdgeId, EdgeKind, FanKind, Mesh, Topology, VertexId};
 
 /// Counts describing a loaded mesh.
@@ -31,6 +32,16 @@ pub struct MeshReport {
     /// Facets the loader left out because their corners welded together (on request only).
     pub dropped_facets: usize,
     pub components: usize,
+    /// `V − E + F` of the surface, counting only the vertices that faces use.
+    pub euler_characteristic: i64,
+    /// Closed curves the boundary edges form (holes); `None` where the mesh is not manifold,
+    /// so that a boundary vertex need not lie on exactly one of them.
+    pub boundary_loops: Option<usize>,
+    /// The number of handles, summed over the components, from `χ = 2C − 2g − b`; `None` where
+    /// the mesh is not manifold. An edge whose faces disagree in orientation makes its vertices
+    /// non-manifold, so a non-orientable surface, which has such an edge however its faces
+    /// turn, has none either.
+    pub genus: Option<usize>,
     /// No edge is traversed twice in the same direction.
     pub orientation_consistent: bool,
     /// No boundary and no non-manifold edge.
@@ -70,19 +81,43 @@ impl MeshReport {
                 },
             )
             .reduce(|| [0; 4], |a, b| std::array::from_fn(|i| a[i] + b[i]));
-        let (nonmanifold_vertices, isolated_vertices) = (0..mesh.vertex_count())
+        let [nonmanifold_vertices, isolated_vertices, open_vertices] = (0..mesh.vertex_count())
             .into_par_iter()
-            .map(|v| match topo.fan_kind(VertexId(v as u32)) {
-                FanKind::NonManifold => (1, 0),
-                FanKind::Isolated => (0, 1),
-                _ => (0, 0),
-            })
-            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+            .with_min_len(1 << 14)
+            .fold(
+                || [0usize; 3],
+                |mut c, v| {
+                    match topo.fan_kind(VertexId(v as u32)) {
+                        FanKind::NonManifold => c[0] += 1,
+                        FanKind::Isolated => c[1] += 1,
+                        FanKind::Open => c[2] += 1,
+                        FanKind::Closed => {}
+                    }
+                    c
+                },
+            )
+            .reduce(|| [0; 3], |a, b| std::array::from_fn(|i| a[i] + b[i]));
         let closed = kinds[0] == 0 && kinds[3] == 0;
         let orientation_consistent = kinds[2] == 0;
         let signed_volume = (closed && orientation_consistent)
             .then(|| signed_volume(mesh))
             .filter(|v| v.is_finite());
+        let components = topo.face_component_count();
+        let euler_characteristic = (mesh.vertex_count() - isolated_vertices) as i64
+            - topo.edge_count() as i64
+            + mesh.face_count() as i64;
+        let manifold = kinds[3] == 0 && nonmanifold_vertices == 0;
+        let boundary_loops = manifold.then(|| match kinds[0] {
+            0 => 0,
+            _ => boundary_loops(mesh, topo, open_vertices),
+        });
+        // Twice the genus: even and not negative for every manifold mesh; the filter only
+        // keeps a value that is not a genus from being reported as one.
+        let twice_genus =
+            boundary_loops.map(|b| 2 * components as i64 - euler_characteristic - b as i64);
+        let genus = twice_genus
+            .filter(|g| *g >= 0 && g % 2 == 0)
+            .map(|g| (g / 2) as usize);
         MeshReport {
             vertices: mesh.vertex_count(),
             faces: mesh.face_count(),
@@ -97,7 +132,10 @@ impl MeshReport {
             collapsed_faces: mesh.collapsed_faces(),
             welded_vertices,
             dropped_facets: 0,
-            components: topo.face_component_count(),
+            components,
+            euler_characteristic,
+            boundary_loops,
+            genus,
             orientation_consistent,
             closed,
             signed_volume,
@@ -108,6 +146,24 @@ impl MeshReport {
     pub fn inside_out(&self) -> bool {
         self.signed_volume.is_some_and(|v| v < 0.0)
     }
+}
+
+/// The closed curves of boundary edges in a manifold mesh with `open_vertices` boundary
+/// vertices: each such vertex has two boundary edges, so the curves are the connected sets of
+/// the boundary edges' vertices, and every other vertex is a set of its own.
+fn boundary_loops(mesh: &Mesh, topo: &Topology, open_vertices: usize) -> usize {
+    let uf = UnionFind::new(mesh.vertex_count());
+    (0..topo.edge_count())
+        .into_par_iter()
+        .with_min_len(4096)
+        .for_each(|e| {
+            let e = EdgeId(e as u32);
+            if topo.edge_kind(e) == EdgeKind::Boundary {
+                let [a, b] = topo.edge_vertices(e);
+                uf.union(a.0, b.0);
+            }
+        });
+    uf.set_count() - (mesh.vertex_count() - open_vertices)
 }
 
 /// The volume enclosed by a closed, consistently oriented mesh (divergence theorem over a fan

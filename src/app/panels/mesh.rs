@@ -45,6 +45,13 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool) -> bool {
                 row("dropped facets (collapsed)", r.dropped_facets.to_string());
             }
             row("components", r.components.to_string());
+            let undefined = || "undefined".to_string();
+            row("genus", r.genus.map_or_else(undefined, |g| g.to_string()));
+            row("Euler characteristic", r.euler_characteristic.to_string());
+            row(
+                "boundary loops",
+                r.boundary_loops.map_or_else(undefined, |b| b.to_string()),
+            );
             row("normal fall-backs", a.normals.fallback_total().to_string());
             row("closed", if r.closed { "yes" } else { "no" }.to_string());
             if let Some(v) = r.signed_volume {
