@@ -131,8 +131,12 @@ pub struct AnalyzeArgs {
     /// Write `vertex,nx,ny,nz,k_mean,k_min,k_max,fallback` per vertex.
     #[arg(long, value_name = "PATH")]
     pub vertices_csv: Option<PathBuf>,
-    /// Write the mesh as binary PLY, each face coloured by its class (and the class as a
-    /// property), for other viewers.
+    /// Write `patch,class,faces,area,curvature,cx,cy,cz` per patch (connected faces of one
+    /// class).
+    #[arg(long, value_name = "PATH")]
+    pub patches_csv: Option<PathBuf>,
+    /// Write the mesh as binary PLY, each face coloured by its class (and its class and patch as
+    /// properties), for other viewers.
     #[arg(long, value_name = "PATH")]
     pub segmented_ply: Option<PathBuf>,
 }

@@ -84,12 +84,14 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     // kernel's work as much as the formatting is ours. The first failure, in the options'
     // order, is reported.
     type Table = fn(&Document, &mut BufWriter<File>) -> std::io::Result<()>;
-    let outputs: [(&Option<PathBuf>, Table); 4] = [
+    let outputs: [(&Option<PathBuf>, Table); 5] = [
         (&args.faces_csv, |d, w| tables::write_faces_csv(d, w)),
         (&args.edges_csv, |d, w| tables::write_edges_csv(d, w)),
         (&args.vertices_csv, |d, w| tables::write_vertices_csv(d, w)),
+        (&args.patches_csv, |d, w| tables::write_patches_csv(d, w)),
         (&args.segmented_ply, |d, w| {
-            io::write_segmented_ply(&d.loaded.mesh, &d.segmentation.classes, w)
+            let s = &d.segmentation;
+            io::write_segmented_ply(&d.loaded.mesh, &s.classes, &s.patch_of_face, w)
         }),
     ];
     let results: Vec<Result<(), Failure>> = outputs

@@ -315,6 +315,23 @@ pub fn write_faces_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
     })
 }
 
+/// `patch,class,faces,area,curvature,cx,cy,cz`, patches in label order (numbered by their first
+/// face): the class, face count and area, the mean of the faces' defined curvatures, and the
+/// area-weighted centroid of the face centres (empty where the area is zero).
+pub fn write_patches_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
+    writeln!(w, "patch,class,faces,area,curvature,cx,cy,cz")?;
+    let patches = doc.analysis.patch_summaries(&doc.segmentation);
+    write_rows(w, patches.len(), |w, i| {
+        let p = &patches[i];
+        write!(w, "{i},{},{},{},", p.class.name(), p.faces, p.area)?;
+        field(w, p.curvature)?;
+        match p.centroid {
+            Some(c) => writeln!(w, ",{},{},{}", c.x, c.y, c.z),
+            None => writeln!(w, ",,,"),
+        }
+    })
+}
+
 /// `v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1`, edges in `(v0, v1)` order. `kappa` is the chosen
 /// method's; a boundary edge has only `face0`, a non-manifold edge neither.
 pub fn write_edges_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {

@@ -320,14 +320,16 @@ fn exports_write_the_files() {
     loaded(&mut h);
     let dir = std::env::temp_dir().join(format!("meshseg-app-export-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let app = h.state();
-    let doc = app.doc.as_ref().expect("loaded");
+    let app = h.state_mut();
+    // A new τ counts its patches on another thread; the exports that write them wait for it.
+    app.set_tau(0.05);
     for (what, name) in [
         (Export::Screenshot, "view.png"),
         (Export::Ply, "segmented.ply"),
         (Export::FacesCsv, "faces.csv"),
         (Export::EdgesCsv, "edges.csv"),
         (Export::VerticesCsv, "vertices.csv"),
+        (Export::PatchesCsv, "patches.csv"),
     ] {
         let p = dir.join(name);
         app.export(what, &p)
@@ -337,6 +339,11 @@ fn exports_write_the_files() {
             "{name}"
         );
     }
+    let doc = app.doc.as_ref().expect("loaded");
+    let expected = doc.analysis.segment(&doc.topology, 0.05);
+    assert_eq!(doc.segmentation, expected);
+    let patches = std::fs::read_to_string(dir.join("patches.csv")).expect("CSV");
+    assert_eq!(patches.lines().count(), expected.patch_count + 1);
     let faces = std::fs::read_to_string(dir.join("faces.csv")).expect("CSV");
     assert_eq!(faces.lines().count(), doc.report.faces + 1);
     let png = std::fs::read(dir.join("view.png")).expect("PNG");

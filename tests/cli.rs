@@ -3,7 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use meshseg::analysis::Class;
+use meshseg::analysis::{self, Class, Settings};
+use meshseg::mesh::Topology;
 
 fn meshseg(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_meshseg"))
@@ -221,9 +222,68 @@ fn segmented_ply_has_the_classes_of_the_faces_csv() {
         .collect();
     assert!(classes.contains(&Class::Convex) && classes.contains(&Class::SaddleConvex));
     let mesh = meshseg::io::load(&torus).expect("the OBJ loads").mesh;
+    let topo = Topology::build(&mesh);
+    let seg = analysis::run(&mesh, &topo, Settings::default()).segment(&topo, 0.0);
+    assert_eq!(seg.classes, classes);
     let mut expected = Vec::new();
-    meshseg::io::write_segmented_ply(&mesh, &classes, &mut expected).expect("in memory");
+    meshseg::io::write_segmented_ply(&mesh, &classes, &seg.patch_of_face, &mut expected)
+        .expect("in memory");
     assert!(std::fs::read(&ply).expect("PLY written") == expected);
+}
+
+/// Two cubes apart, of sides 1 and 2: every face convex, one patch each, with the area and
+/// centre of each cube, and curvature halved on the larger one (curvature goes as 1/length).
+#[test]
+fn patches_csv_of_two_cubes() {
+    let mut obj = String::new();
+    for (side, x) in [(1.0, 0.0), (2.0, 5.0)] {
+        for i in 0..8 {
+            let c = |bit: u32| side * f64::from((i >> bit) & 1);
+            obj += &format!("v {} {} {}\n", x + c(0), c(1), c(2));
+        }
+    }
+    for base in [0, 8] {
+        for f in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
+            let f = f.map(|v| (v + base + 1).to_string());
+            obj += &format!("f {}\n", f.join(" "));
+        }
+    }
+    let (mesh, csv) = (temp("two-cubes.obj"), temp("two-cubes-patches.csv"));
+    std::fs::write(&mesh, obj).expect("write");
+    let out = meshseg(&["analyze", s(&mesh), "--json", "--patches-csv", s(&csv)]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(json["patches"].as_u64(), Some(2));
+    let table = std::fs::read_to_string(&csv).expect("CSV written");
+    let mut lines = table.lines();
+    assert_eq!(
+        lines.next(),
+        Some("patch,class,faces,area,curvature,cx,cy,cz")
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    assert_eq!(rows.len(), 2);
+    let num = |r: &[String], i: usize| -> f64 { r[i].parse().expect("a number") };
+    for (r, (id, area, centre)) in rows
+        .iter()
+        .zip([(0, 6.0, [0.5; 3]), (1, 24.0, [6.0, 1.0, 1.0])])
+    {
+        assert_eq!(r[..3], [id.to_string(), "convex".into(), "6".into()]);
+        assert!((num(r, 3) - area).abs() < 1e-12, "{r:?}");
+        for (axis, c) in centre.iter().enumerate() {
+            assert!((num(r, 5 + axis) - c).abs() < 1e-12, "{r:?}");
+        }
+    }
+    let (k1, k2) = (num(&rows[0], 4), num(&rows[1], 4));
+    assert!(k1 > 0.0 && (k1 - 2.0 * k2).abs() < 1e-12 * k1, "{k1} {k2}");
 }
 
 #[test]

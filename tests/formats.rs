@@ -829,8 +829,9 @@ fn segmented_ply_round_trips_and_declares_its_properties() {
         Class::Flat,
         Class::Concave,
     ];
+    let patches = [0, 1, 2, 1];
     let mut bytes = Vec::new();
-    write_segmented_ply(&mesh, &classes, &mut bytes).unwrap();
+    write_segmented_ply(&mesh, &classes, &patches, &mut bytes).unwrap();
 
     let path = std::path::Path::new("segmented.ply");
     let back = load_bytes(&bytes, Format::Ply, path).unwrap_or_else(|e| panic!("{e}"));
@@ -856,6 +857,7 @@ fn segmented_ply_round_trips_and_declares_its_properties() {
             "property uchar green",
             "property uchar blue",
             "property uchar class",
+            "property uint patch",
             "end_header",
         ]
     );
@@ -877,10 +879,10 @@ fn segmented_ply_round_trips_and_declares_its_properties() {
         assert!(lines.contains(&comment.as_str()), "{header}");
     }
 
-    // Walk the face records: count, indices, colour, class.
+    // Walk the face records: count, indices, colour, class, patch.
     let mut at = body_at + 24 * mesh.vertex_count();
     let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
-    for (face, &class) in mesh.faces().zip(&classes) {
+    for ((face, &class), &patch) in mesh.faces().zip(&classes).zip(&patches) {
         assert_eq!(u32_at(at) as usize, face.len());
         at += 4;
         for &v in face {
@@ -889,12 +891,15 @@ fn segmented_ply_round_trips_and_declares_its_properties() {
         }
         assert_eq!(bytes[at..at + 3], class.colour());
         assert_eq!(bytes[at + 3], class as u8);
-        at += 4;
+        assert_eq!(u32_at(at + 4), patch);
+        at += 8;
     }
     assert_eq!(at, bytes.len());
 
-    let err = write_segmented_ply(&mesh, &classes[..2], &mut Vec::new()).unwrap_err();
-    assert_eq!(err.kind(), std::io::ErrorKind::InvalidInput);
+    for (classes, patches) in [(&classes[..2], &patches[..]), (&classes[..], &patches[..3])] {
+        let err = write_segmented_ply(&mesh, classes, patches, &mut Vec::new()).unwrap_err();
+        assert_eq!(err.kind(), std::io::ErrorKind::InvalidInput);
+    }
 }
 
 /// An ASCII STL of `n` facets over a grid of integer points (exact in f32 too), written as

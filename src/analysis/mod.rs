@@ -389,6 +389,17 @@ impl Analysis {
         self.edges.of(self.settings.curvature)
     }
 
+    /// Each patch of `seg` (a segmentation of this analysis): class, size, centroid, curvature.
+    pub fn patch_summaries(&self, seg: &Segmentation) -> Vec<patches::PatchSummary> {
+        patches::summaries(
+            &seg.patch_of_face,
+            seg.patch_count,
+            &seg.classes,
+            &self.faces,
+            &self.face_curvature,
+        )
+    }
+
     /// Classes and patches for threshold `tau` (negative values count as 0).
     pub fn segment(&self, topo: &Topology, tau: f64) -> Segmentation {
         let tau = tau.max(0.0);

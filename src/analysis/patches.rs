@@ -1,13 +1,17 @@
 //! Patches (method.md §6): connected components of faces of one class, joined across manifold
 //! edges.
 //!
-//! Input: topology and a class per face. Output: a patch label per face and the patch count.
+//! Input: topology and a class per face. Output: a patch label per face and the patch count;
+//! and from those, each patch's class, size, place and curvature ([`summaries`]).
 
+use glam::DVec3;
 use rayon::prelude::*;
 
+use super::Scalars;
+use super::face::FaceGeometry;
 use super::segmentation::Class;
 use crate::mesh::topology::UnionFind;
-use crate::mesh::{EdgeId, Topology};
+use crate::mesh::{EdgeId, FaceId, Topology};
 
 /// A label `0..count` per face (numbered by first face), and `count`.
 pub fn patches(topo: &Topology, classes: &[Class]) -> (Vec<u32>, usize) {
@@ -23,4 +27,69 @@ pub fn patches(topo: &Topology, classes: &[Class]) -> (Vec<u32>, usize) {
             }
         });
     uf.labels()
+}
+
+/// One patch: what a segmentation's user lists, sorts and finds again on the mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PatchSummary {
+    pub class: Class,
+    pub faces: usize,
+    pub area: f64,
+    /// The area-weighted mean of its face centres; `None` when its area is zero.
+    pub centroid: Option<DVec3>,
+    /// The mean of its faces' defined curvatures; `None` when none is defined.
+    pub curvature: Option<f64>,
+}
+
+/// Each patch's summary, in label order, from the labels of [`patches`] (`count` of them), the
+/// faces' classes, geometry and curvature. One pass over the faces in order, so the sums are
+/// the same on every run.
+pub fn summaries(
+    labels: &[u32],
+    count: usize,
+    classes: &[Class],
+    faces: &FaceGeometry,
+    face_curvature: &Scalars,
+) -> Vec<PatchSummary> {
+    #[derive(Clone, Copy)]
+    struct Sums {
+        class: Class,
+        faces: usize,
+        area: f64,
+        moment: DVec3,
+        curvature: f64,
+        curved: usize,
+    }
+    let empty = Sums {
+        class: Class::Flat,
+        faces: 0,
+        area: 0.0,
+        moment: DVec3::ZERO,
+        curvature: 0.0,
+        curved: 0,
+    };
+    let mut sums = vec![empty; count];
+    for (f, &label) in labels.iter().enumerate() {
+        let s = &mut sums[label as usize];
+        let id = FaceId(f as u32);
+        let area = faces.area(id);
+        s.class = classes[f];
+        s.faces += 1;
+        s.area += area;
+        s.moment += area * faces.centre(id);
+        if let Some(k) = face_curvature.get(f) {
+            s.curvature += k;
+            s.curved += 1;
+        }
+    }
+    sums.into_iter()
+        .map(|s| PatchSummary {
+            class: s.class,
+            faces: s.faces,
+            area: s.area,
+            centroid: Some(s.moment / s.area).filter(|c| s.area > 0.0 && c.is_finite()),
+            curvature: Some(s.curvature / s.curved as f64)
+                .filter(|k| s.curved > 0 && k.is_finite()),
+        })
+        .collect()
 }

@@ -139,12 +139,13 @@ enum DialogPurpose {
 pub enum Export {
     /// The view as it is, as PNG.
     Screenshot,
-    /// The mesh with per-face colour and class properties, as binary PLY.
+    /// The mesh with per-face colour, class and patch properties, as binary PLY.
     Ply,
     /// The CSV tables of `meshseg analyze`.
     FacesCsv,
     EdgesCsv,
     VerticesCsv,
+    PatchesCsv,
 }
 
 pub struct MeshsegApp {
@@ -388,9 +389,20 @@ impl MeshsegApp {
 
     fn poll_patches(&mut self) {
         let Some(rx) = &self.patches else { return };
-        let Ok((tau, (labels, count))) = rx.try_recv() else {
+        let Ok(patches) = rx.try_recv() else {
             return;
         };
+        self.take_patches(patches);
+    }
+
+    /// Waits for the patches of the current τ, for an export that writes them.
+    fn wait_for_patches(&mut self) {
+        if let Some(Ok(patches)) = self.patches.as_ref().map(Receiver::recv) {
+            self.take_patches(patches);
+        }
+    }
+
+    fn take_patches(&mut self, (tau, (labels, count)): PatchesOf) {
         self.patches = None;
         if let Some(doc) = &mut self.doc
             && doc.segmentation.tau == tau
@@ -491,6 +503,7 @@ impl MeshsegApp {
                         Export::FacesCsv => "-faces.csv",
                         Export::EdgesCsv => "-edges.csv",
                         Export::VerticesCsv => "-vertices.csv",
+                        Export::PatchesCsv => "-patches.csv",
                     };
                     d.set_file_name(format!("{stem}{suffix}")).save_file()
                 }
@@ -524,7 +537,10 @@ impl MeshsegApp {
     }
 
     /// Writes the open document (or the view) to `path`.
-    pub fn export(&self, what: Export, path: &Path) -> std::io::Result<()> {
+    pub fn export(&mut self, what: Export, path: &Path) -> std::io::Result<()> {
+        if matches!(what, Export::Ply | Export::PatchesCsv) {
+            self.wait_for_patches();
+        }
         let Some(doc) = &self.doc else { return Ok(()) };
         let write = |f: &dyn Fn(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>| {
             let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
@@ -542,9 +558,11 @@ impl MeshsegApp {
                     None => Err(std::io::Error::other("no picture to save")),
                 }
             }
-            Export::Ply => {
-                write(&|w| io::write_segmented_ply(&doc.loaded.mesh, &doc.segmentation.classes, w))
-            }
+            Export::Ply => write(&|w| {
+                let s = &doc.segmentation;
+                io::write_segmented_ply(&doc.loaded.mesh, &s.classes, &s.patch_of_face, w)
+            }),
+            Export::PatchesCsv => write(&|w| crate::tables::write_patches_csv(doc, w)),
             Export::FacesCsv => write(&|w| crate::tables::write_faces_csv(doc, w)),
             Export::EdgesCsv => write(&|w| crate::tables::write_edges_csv(doc, w)),
             Export::VerticesCsv => write(&|w| crate::tables::write_vertices_csv(doc, w)),
@@ -616,6 +634,7 @@ impl MeshsegApp {
                     ("Faces CSV…", Export::FacesCsv),
                     ("Edges CSV…", Export::EdgesCsv),
                     ("Vertices CSV…", Export::VerticesCsv),
+                    ("Patches CSV…", Export::PatchesCsv),
                 ] {
                     if ui.add_enabled(has, egui::Button::new(label)).clicked() {
                         self.start_dialog(DialogPurpose::Export(purpose), ui.ctx());

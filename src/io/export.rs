@@ -42,20 +42,31 @@ pub fn write_off(mesh: &Mesh, w: &mut impl Write) -> io::Result<()> {
 /// Writes `mesh` with its segmentation as binary little-endian PLY: vertex `x y z` as `double`,
 /// then per face `vertex_indices` (a `uint` count, so polygons of any size fit, and `uint`
 /// indices, so every vertex does), the class colour as `uchar red green blue`
-/// ([`Class::colour`]) and `uchar class` (the [`Class`] discriminant, listed in header
-/// comments). `classes` has one entry per face. Pass a `BufWriter`.
-pub fn write_segmented_ply(mesh: &Mesh, classes: &[Class], w: &mut impl Write) -> io::Result<()> {
-    if classes.len() != mesh.face_count() {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("{} classes for {} faces", classes.len(), mesh.face_count()),
-        ));
+/// ([`Class::colour`]), `uchar class` (the [`Class`] discriminant, listed in header comments)
+/// and `uint patch`. `classes` and `patches` have one entry per face. Pass a `BufWriter`.
+pub fn write_segmented_ply(
+    mesh: &Mesh,
+    classes: &[Class],
+    patches: &[u32],
+    w: &mut impl Write,
+) -> io::Result<()> {
+    for (what, n) in [("classes", classes.len()), ("patch labels", patches.len())] {
+        if n != mesh.face_count() {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("{n} {what} for {} faces", mesh.face_count()),
+            ));
+        }
     }
     writeln!(w, "ply\nformat binary_little_endian 1.0")?;
     writeln!(w, "comment meshseg segmentation; class is one of:")?;
     for class in Class::ALL {
         writeln!(w, "comment class {} {}", class as u8, class.name())?;
     }
+    writeln!(
+        w,
+        "comment patch: connected faces of one class, numbered by first face"
+    )?;
     writeln!(w, "element vertex {}", mesh.vertex_count())?;
     for axis in ["x", "y", "z"] {
         writeln!(w, "property double {axis}")?;
@@ -65,13 +76,14 @@ pub fn write_segmented_ply(mesh: &Mesh, classes: &[Class], w: &mut impl Write) -
     for name in ["red", "green", "blue", "class"] {
         writeln!(w, "property uchar {name}")?;
     }
+    writeln!(w, "property uint patch")?;
     writeln!(w, "end_header")?;
     for p in mesh.positions() {
         for c in p.to_array() {
             w.write_all(&c.to_le_bytes())?;
         }
     }
-    for (face, &class) in mesh.faces().zip(classes) {
+    for ((face, &class), &patch) in mesh.faces().zip(classes).zip(patches) {
         // A mesh's corner count fits in u32, so a face's does too.
         w.write_all(&(face.len() as u32).to_le_bytes())?;
         for &v in face {
@@ -79,6 +91,7 @@ pub fn write_segmented_ply(mesh: &Mesh, classes: &[Class], w: &mut impl Write) -
         }
         w.write_all(&class.colour())?;
         w.write_all(&[class as u8])?;
+        w.write_all(&patch.to_le_bytes())?;
     }
     Ok(())
 }
