@@ -1,6 +1,6 @@
 //! The command line's grammar. `main.rs` carries the commands out.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
@@ -114,12 +114,20 @@ impl AnalysisArgs {
 }
 
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "With several files, the reports follow one another (with --json, one \
+                        line each), and every output PATH must contain {stem}, which becomes \
+                        each file's name without its extension: --faces-csv out/{stem}.csv. \
+                        A file that fails is named on stderr and the others are still \
+                        analysed; the exit status is then 1."
+)]
 pub struct AnalyzeArgs {
-    /// The mesh file (.obj, .gltf, .glb, .ply, .stl, .off).
-    pub file: PathBuf,
+    /// The mesh files (.obj, .gltf, .glb, .ply, .stl, .off), analysed one after another.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
     #[command(flatten)]
     pub analysis: AnalysisArgs,
-    /// Print one JSON object instead of the readable report.
+    /// Print one JSON object per file, a line each, instead of the readable report.
     #[arg(long)]
     pub json: bool,
     /// Write `face,class,curvature` per face.
@@ -139,6 +147,68 @@ pub struct AnalyzeArgs {
     /// properties), for other viewers.
     #[arg(long, value_name = "PATH")]
     pub segmented_ply: Option<PathBuf>,
+}
+
+/// What an output path's `{stem}` stands for.
+const STEM: &str = "{stem}";
+
+impl AnalyzeArgs {
+    /// The output paths given, each with its option's name.
+    pub fn outputs(&self) -> [(&'static str, Option<&PathBuf>); 5] {
+        [
+            ("--faces-csv", self.faces_csv.as_ref()),
+            ("--edges-csv", self.edges_csv.as_ref()),
+            ("--vertices-csv", self.vertices_csv.as_ref()),
+            ("--patches-csv", self.patches_csv.as_ref()),
+            ("--segmented-ply", self.segmented_ply.as_ref()),
+        ]
+    }
+
+    /// Checks that several files cannot write to one output: every output path then has a
+    /// `{stem}`, and no two files have the same stem.
+    pub fn check(&self) -> Result<(), String> {
+        if self.files.len() < 2 {
+            return Ok(());
+        }
+        let given: Vec<_> = self
+            .outputs()
+            .into_iter()
+            .filter_map(|(name, p)| p.map(|p| (name, p)))
+            .collect();
+        if let Some((name, p)) = given
+            .iter()
+            .find(|(_, p)| !p.to_string_lossy().contains(STEM))
+        {
+            return Err(format!(
+                "{name} {}: with several files an output path needs {STEM}, which becomes each \
+                 file's name without its extension",
+                p.display()
+            ));
+        }
+        if !given.is_empty() {
+            let mut seen = std::collections::HashMap::new();
+            for f in &self.files {
+                if let Some(other) = seen.insert(f.file_stem(), f) {
+                    return Err(format!(
+                        "{} and {} have the same stem, so their outputs would be one file",
+                        other.display(),
+                        f.display()
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `template` with each `{stem}` replaced by `file`'s name without its extension.
+pub fn output_path(template: &Path, file: &Path) -> PathBuf {
+    let t = template.to_string_lossy();
+    if !t.contains(STEM) {
+        return template.to_path_buf();
+    }
+    let stem = file.file_stem().unwrap_or_default().to_string_lossy();
+    PathBuf::from(t.replace(STEM, &stem))
 }
 
 #[derive(Debug, clap::Args)]

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::Parser;
 use rayon::prelude::*;
 
-use meshseg::cli::{AnalyzeArgs, Cli, Command, GenerateArgs, ValidateArgs};
+use meshseg::cli::{AnalyzeArgs, Cli, Command, GenerateArgs, ValidateArgs, output_path};
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
 
@@ -79,24 +79,65 @@ fn open(file: &Path, args: &meshseg::cli::AnalysisArgs) -> Result<Document, Fail
 }
 
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
-    let doc = open(&args.file, &args.analysis)?;
+    if let Err(msg) = args.check() {
+        use clap::CommandFactory;
+        let mut cli = Cli::command();
+        cli.build();
+        let kind = clap::error::ErrorKind::ArgumentConflict;
+        match cli.find_subcommand_mut("analyze") {
+            Some(analyze) => analyze.error(kind, msg).exit(),
+            None => cli.error(kind, msg).exit(),
+        }
+    }
+    let last = args.files.len() - 1;
+    let mut failed = 0;
+    for (i, file) in args.files.iter().enumerate() {
+        let separator = if i > 0 && !args.json { "\n" } else { "" };
+        match analyze_file(file, args, i == last) {
+            Ok(out) => print_stdout(&format!("{separator}{out}"))?,
+            Err(Failure(msg)) if last > 0 => {
+                eprintln!("error: {msg}");
+                failed += 1;
+            }
+            Err(f) => return Err(f),
+        }
+    }
+    match failed {
+        0 => Ok(()),
+        n => Err(Failure(format!(
+            "{n} of {} files could not be analysed",
+            args.files.len()
+        ))),
+    }
+}
+
+/// Analyses one file, writes its tables, and returns its report; `last` says the process ends
+/// after it, so its memory need not be handed back.
+fn analyze_file(file: &Path, args: &AnalyzeArgs, last: bool) -> Result<String, Failure> {
+    let doc = open(file, &args.analysis)?;
     // The tables and the PLY go to their files side by side: writing hundreds of MB is the
     // kernel's work as much as the formatting is ours. The first failure, in the options'
     // order, is reported.
     type Table = fn(&Document, &mut BufWriter<File>) -> std::io::Result<()>;
-    let outputs: [(&Option<PathBuf>, Table); 5] = [
-        (&args.faces_csv, |d, w| tables::write_faces_csv(d, w)),
-        (&args.edges_csv, |d, w| tables::write_edges_csv(d, w)),
-        (&args.vertices_csv, |d, w| tables::write_vertices_csv(d, w)),
-        (&args.patches_csv, |d, w| tables::write_patches_csv(d, w)),
-        (&args.segmented_ply, |d, w| {
+    let tables: [Table; 5] = [
+        |d, w| tables::write_faces_csv(d, w),
+        |d, w| tables::write_edges_csv(d, w),
+        |d, w| tables::write_vertices_csv(d, w),
+        |d, w| tables::write_patches_csv(d, w),
+        |d, w| {
             let s = &d.segmentation;
             io::write_segmented_ply(&d.loaded.mesh, &s.classes, &s.patch_of_face, w)
-        }),
+        },
     ];
+    let outputs: Vec<(PathBuf, Table)> = args
+        .outputs()
+        .into_iter()
+        .zip(tables)
+        .filter_map(|((_, path), table)| path.map(|p| (output_path(p, file), table)))
+        .collect();
     let results: Vec<Result<(), Failure>> = outputs
         .par_iter()
-        .filter_map(|(path, table)| path.as_ref().map(|p| write_file(p, |w| table(&doc, w))))
+        .map(|(path, table)| write_file(path, |w| table(&doc, w)))
         .collect();
     results.into_iter().collect::<Result<(), Failure>>()?;
     let out = if args.json {
@@ -104,9 +145,11 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     } else {
         tables::text_report(&doc)
     };
-    // The process ends here: handing hundreds of MiB back page by page would only delay it.
-    std::mem::forget(doc);
-    print_stdout(&out)
+    if last {
+        // The process ends soon: handing hundreds of MiB back page by page would only delay it.
+        std::mem::forget(doc);
+    }
+    Ok(out)
 }
 
 fn print_stdout(s: &str) -> Result<(), Failure> {

@@ -286,6 +286,79 @@ fn patches_csv_of_two_cubes() {
     assert!(k1 > 0.0 && (k1 - 2.0 * k2).abs() < 1e-12 * k1, "{k1} {k2}");
 }
 
+/// Several files: one report (or JSON line) each, in order; a bad one named on stderr while
+/// the others are analysed, and exit 1; outputs per file through `{stem}`.
+#[test]
+fn several_files_in_one_run() {
+    let sphere = generate("sphere", 500, "batch-sphere.obj");
+    let torus = generate("torus", 800, "batch-torus.obj");
+    let bad = temp("batch-bad.off");
+    std::fs::write(&bad, "OFF\n3 1 0\n0 0 0\n1 0 0\n").expect("write");
+    let files = [s(&sphere), s(&bad), s(&torus)];
+    let faces_csv = temp("{stem}-faces.csv");
+
+    let mut args = vec!["analyze"];
+    args.extend(files);
+    args.extend(["--json", "--faces-csv", s(&faces_csv)]);
+    let out = meshseg(&args);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("batch-bad.off: line 4"), "{err}");
+    assert!(
+        err.contains("error: 1 of 3 files could not be analysed"),
+        "{err}"
+    );
+    let lines: Vec<serde_json::Value> = text(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON object per line"))
+        .collect();
+    assert_eq!(lines.len(), 2);
+    for (v, (file, genus)) in lines.iter().zip([(&sphere, 0), (&torus, 1)]) {
+        assert_eq!(v["file"].as_str(), Some(s(file)));
+        assert_eq!(v["genus"].as_u64(), Some(genus));
+        let stem = file.file_stem().expect("a stem").to_string_lossy();
+        let csv = std::fs::read_to_string(temp(&format!("{stem}-faces.csv"))).expect("CSV");
+        assert_eq!(Some(csv.lines().count() as u64 - 1), v["faces"].as_u64());
+    }
+    assert!(!temp("batch-bad-faces.csv").exists());
+
+    let out = meshseg(&["analyze", s(&sphere), s(&torus)]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    let reports: Vec<&str> = report.split("\n\n").collect();
+    assert_eq!(reports.len(), 2, "{report}");
+    assert!(reports[0].starts_with("file        ") && reports[0].contains("batch-sphere.obj"));
+    assert!(reports[1].starts_with("file        ") && reports[1].contains("batch-torus.obj"));
+
+    // Outputs that several files would share are bad usage.
+    let elsewhere = temp("other");
+    std::fs::create_dir_all(&elsewhere).expect("dir");
+    let twin = elsewhere.join("batch-sphere.obj");
+    std::fs::copy(&sphere, &twin).expect("copy");
+    let plain = temp("all-faces.csv");
+    for (args, message) in [
+        (
+            vec!["analyze", s(&sphere), s(&torus), "--edges-csv", s(&plain)],
+            "--edges-csv",
+        ),
+        (
+            vec![
+                "analyze",
+                s(&sphere),
+                s(&twin),
+                "--faces-csv",
+                s(&faces_csv),
+            ],
+            "the same stem",
+        ),
+    ] {
+        let out = meshseg(&args);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(text(&out.stderr).contains(message), "{}", text(&out.stderr));
+    }
+    assert!(!plain.exists());
+}
+
 #[test]
 fn bad_input_exits_1_naming_the_file() {
     let missing = temp("no-such-file.obj");
