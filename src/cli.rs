@@ -40,9 +40,16 @@ pub enum Command {
 
 #[cfg(feature = "render")]
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "With several files, --out must contain {stem}, which becomes each \
+                        file's name without its extension: --out thumbs/{stem}.png. A file that \
+                        fails is named on stderr and the others are still drawn; the exit \
+                        status is then 1."
+)]
 pub struct RenderArgs {
-    /// The mesh file.
-    pub file: PathBuf,
+    /// The mesh files, drawn one after another.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
     /// Where to write the PNG.
     #[arg(long, value_name = "PNG")]
     pub out: PathBuf,
@@ -163,42 +170,44 @@ impl AnalyzeArgs {
             ("--segmented-ply", self.segmented_ply.as_ref()),
         ]
     }
+}
 
-    /// Checks that several files cannot write to one output: every output path then has a
-    /// `{stem}`, and no two files have the same stem.
-    pub fn check(&self) -> Result<(), String> {
-        if self.files.len() < 2 {
-            return Ok(());
-        }
-        let given: Vec<_> = self
-            .outputs()
-            .into_iter()
-            .filter_map(|(name, p)| p.map(|p| (name, p)))
-            .collect();
-        if let Some((name, p)) = given
-            .iter()
-            .find(|(_, p)| !p.to_string_lossy().contains(STEM))
-        {
-            return Err(format!(
-                "{name} {}: with several files an output path needs {STEM}, which becomes each \
-                 file's name without its extension",
-                p.display()
-            ));
-        }
-        if !given.is_empty() {
-            let mut seen = std::collections::HashMap::new();
-            for f in &self.files {
-                if let Some(other) = seen.insert(f.file_stem(), f) {
-                    return Err(format!(
-                        "{} and {} have the same stem, so their outputs would be one file",
-                        other.display(),
-                        f.display()
-                    ));
-                }
+/// Checks that several `files` cannot write to one output: every output path given then has a
+/// `{stem}`, and no two files have the same stem.
+pub fn check_outputs(
+    files: &[PathBuf],
+    outputs: &[(&'static str, Option<&PathBuf>)],
+) -> Result<(), String> {
+    if files.len() < 2 {
+        return Ok(());
+    }
+    let given: Vec<_> = outputs
+        .iter()
+        .filter_map(|(name, p)| p.map(|p| (name, p)))
+        .collect();
+    if let Some((name, p)) = given
+        .iter()
+        .find(|(_, p)| !p.to_string_lossy().contains(STEM))
+    {
+        return Err(format!(
+            "{name} {}: with several files an output path needs {STEM}, which becomes each \
+             file's name without its extension",
+            p.display()
+        ));
+    }
+    if !given.is_empty() {
+        let mut seen = std::collections::HashMap::new();
+        for f in files {
+            if let Some(other) = seen.insert(f.file_stem(), f) {
+                return Err(format!(
+                    "{} and {} have the same stem, so their outputs would be one file",
+                    other.display(),
+                    f.display()
+                ));
             }
         }
-        Ok(())
     }
+    Ok(())
 }
 
 /// `template` with each `{stem}` replaced by `file`'s name without its extension.

@@ -8,7 +8,9 @@ use std::process::ExitCode;
 use clap::Parser;
 use rayon::prelude::*;
 
-use meshseg::cli::{AnalyzeArgs, Cli, Command, GenerateArgs, ValidateArgs, output_path};
+use meshseg::cli::{
+    AnalyzeArgs, Cli, Command, GenerateArgs, ValidateArgs, check_outputs, output_path,
+};
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
 
@@ -78,23 +80,31 @@ fn open(file: &Path, args: &meshseg::cli::AnalysisArgs) -> Result<Document, Fail
     })
 }
 
-fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
-    if let Err(msg) = args.check() {
-        use clap::CommandFactory;
-        let mut cli = Cli::command();
-        cli.build();
-        let kind = clap::error::ErrorKind::ArgumentConflict;
-        match cli.find_subcommand_mut("analyze") {
-            Some(analyze) => analyze.error(kind, msg).exit(),
-            None => cli.error(kind, msg).exit(),
-        }
+/// Stops with a usage error (exit 2) of subcommand `name`.
+fn usage_error(name: &str, msg: String) -> ! {
+    use clap::CommandFactory;
+    let mut cli = Cli::command();
+    cli.build();
+    let kind = clap::error::ErrorKind::ArgumentConflict;
+    match cli.find_subcommand_mut(name) {
+        Some(sub) => sub.error(kind, msg).exit(),
+        None => cli.error(kind, msg).exit(),
     }
-    let last = args.files.len() - 1;
+}
+
+/// Runs `run` on each file in turn (`true` for the last) and prints what it returns. With
+/// several files, one that fails is named on stderr and the rest still run; the run then
+/// fails as a whole, counting them. A failure to print ends the run.
+fn each_file(
+    files: &[PathBuf],
+    what: &str,
+    mut run: impl FnMut(&Path, bool) -> Result<String, Failure>,
+) -> Result<(), Failure> {
+    let last = files.len().saturating_sub(1);
     let mut failed = 0;
-    for (i, file) in args.files.iter().enumerate() {
-        let separator = if i > 0 && !args.json { "\n" } else { "" };
-        match analyze_file(file, args, i == last) {
-            Ok(out) => print_stdout(&format!("{separator}{out}"))?,
+    for (i, file) in files.iter().enumerate() {
+        match run(file, i == last) {
+            Ok(out) => print_stdout(&out)?,
             Err(Failure(msg)) if last > 0 => {
                 eprintln!("error: {msg}");
                 failed += 1;
@@ -105,10 +115,25 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     match failed {
         0 => Ok(()),
         n => Err(Failure(format!(
-            "{n} of {} files could not be analysed",
-            args.files.len()
+            "{n} of {} files could not be {what}",
+            files.len()
         ))),
     }
+}
+
+fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
+    let outputs: Vec<_> = args.outputs().into_iter().collect();
+    if let Err(msg) = check_outputs(&args.files, &outputs) {
+        usage_error("analyze", msg);
+    }
+    let mut printed = false;
+    each_file(&args.files, "analysed", |file, last| {
+        let report = analyze_file(file, args, last)?;
+        // Readable reports are set apart by a blank line; JSON objects are a line each.
+        let separator = if printed && !args.json { "\n" } else { "" };
+        printed = true;
+        Ok(format!("{separator}{report}"))
+    })
 }
 
 /// Analyses one file, writes its tables, and returns its report; `last` says the process ends
@@ -196,19 +221,39 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
 
 #[cfg(feature = "render")]
 fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
-    use meshseg::render::{self, ColourMode, DrawSettings, EdgeColouring, Offscreen};
+    use meshseg::render::{self, Offscreen};
 
-    let doc = open(&args.file, &args.analysis)?;
-    let fail = |e: render::RenderError| Failure(e.to_string());
-    let gpu = render::Gpu::headless().map_err(fail)?;
+    if let Err(msg) = check_outputs(&args.files, &[("--out", Some(&args.out))]) {
+        usage_error("render", msg);
+    }
+    // One device and pipeline for every file.
+    let gpu = render::Gpu::headless().map_err(|e| Failure(e.to_string()))?;
     let renderer = render::Renderer::new(
         &gpu.device,
         Offscreen::FORMAT,
         gpu.msaa_samples(Offscreen::FORMAT),
     );
+    each_file(&args.files, "drawn", |file, _| {
+        render_file(file, args, &gpu, &renderer).map(|()| String::new())
+    })
+}
+
+/// Analyses `file` and draws it into the PNG `args.out` names for it.
+#[cfg(feature = "render")]
+fn render_file(
+    file: &Path,
+    args: &meshseg::cli::RenderArgs,
+    gpu: &meshseg::render::Gpu,
+    renderer: &meshseg::render::Renderer,
+) -> Result<(), Failure> {
+    use meshseg::render::{self, ColourMode, DrawSettings, EdgeColouring, Offscreen};
+
+    let doc = open(file, &args.analysis)?;
+    let fail = |e: render::RenderError| Failure(e.to_string());
+    let out = output_path(&args.out, file);
     let scene = render::Scene::new(
         &gpu.device,
-        &renderer,
+        renderer,
         &doc.loaded.mesh,
         &doc.topology,
         &doc.analysis,
@@ -249,14 +294,14 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     camera.azimuth = args.azimuth;
     camera.elevation = args.elevation;
     let image = target
-        .render(gpu.dq(), &renderer, &scene, &camera, &draw)
+        .render(gpu.dq(), renderer, &scene, &camera, &draw)
         .map_err(fail)?;
     image
-        .write_png(&args.out)
-        .map_err(|e| Failure(format!("{}: {e}", args.out.display())))?;
+        .write_png(&out)
+        .map_err(|e| Failure(format!("{}: {e}", out.display())))?;
     eprintln!(
         "wrote {} ({w}x{h}, {} shading, {} colours, {} on {:?})",
-        args.out.display(),
+        out.display(),
         args.shading,
         args.color,
         gpu.info.name,

@@ -614,6 +614,55 @@ fn render_writes_a_png() {
     assert_eq!(png_size(&out), (1280, 960));
 }
 
+/// Several files share one device and pipeline, and each picture is the one a run of its own
+/// draws; a bad file in between is named and the others are still drawn.
+#[cfg(feature = "render")]
+#[test]
+fn render_several_files() {
+    let sphere = generate("sphere", 500, "thumb-sphere.obj");
+    let torus = generate("torus", 800, "thumb-torus.obj");
+    let missing = temp("thumb-missing.obj");
+    let pattern = temp("{stem}-thumb.png");
+    let args = [
+        "render",
+        s(&sphere),
+        s(&missing),
+        s(&torus),
+        "--out",
+        s(&pattern),
+        "--size",
+        "96x64",
+    ];
+    let run = meshseg(&args);
+    assert_eq!(run.status.code(), Some(1));
+    let err = text(&run.stderr);
+    assert!(
+        err.contains("thumb-missing.obj") && err.contains("1 of 3 files could not be drawn"),
+        "{err}"
+    );
+    for mesh in [&sphere, &torus] {
+        let stem = mesh.file_stem().expect("a stem").to_string_lossy();
+        let batch = temp(&format!("{stem}-thumb.png"));
+        assert_eq!(png_size(&batch), (96, 64));
+        let alone = temp(&format!("{stem}-alone.png"));
+        let run = meshseg(&["render", s(mesh), "--out", s(&alone), "--size", "96x64"]);
+        assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+        assert!(
+            std::fs::read(&batch).ok() == std::fs::read(&alone).ok(),
+            "{stem}"
+        );
+    }
+    let run = meshseg(&[
+        "render",
+        s(&sphere),
+        s(&torus),
+        "--out",
+        s(&temp("one.png")),
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(text(&run.stderr).contains("--out"));
+}
+
 #[cfg(feature = "render")]
 #[test]
 fn render_usage_and_input_errors() {
