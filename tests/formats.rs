@@ -118,6 +118,28 @@ fn off_variants() {
 
     let noff = "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n";
     assert_eq!(ok("normals.off", noff.as_bytes()).mesh, c);
+
+    // ModelNet's files run the vertex count into the keyword; errors keep their lines.
+    let glued = "OFF3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    assert_eq!(ok("modelnet.off", glued.as_bytes()).mesh, c);
+    let glued = "COFF3 1\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n0 1 0 0 0 1 1\n3 0 1 2\n";
+    assert_eq!(ok("modelnet-colours.off", glued.as_bytes()).mesh, c);
+    let err = |text: &str| match load_bytes(text.as_bytes(), Format::Off, "m.off".as_ref()) {
+        Ok(_) => panic!("{text:?} loaded"),
+        Err(e) => e.to_string(),
+    };
+    assert_eq!(
+        err("OFF3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+        "m.off: line 5: face refers to vertex 7 (0-based), but there are only 3 vertices"
+    );
+    assert_eq!(
+        err("OFF3\n"),
+        "m.off: line 1: expected the face count in the OFF header, found the end of the file"
+    );
+    assert_eq!(
+        err("OFF3x 1 0\n"),
+        "m.off: line 1: expected an OFF header ([ST][C][N]OFF), found 'OFF3x'"
+    );
 }
 
 #[test]

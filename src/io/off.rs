@@ -39,10 +39,11 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
             "no OFF header: the file holds only comments",
         ));
     };
+    let (keyword, glued) = glued_count(keyword);
     let variant = header(keyword).map_err(|reason| error(path, at(t.line()), reason))?;
 
     let mut peek = t.clone();
-    if peek.next_on_line() == Some(b"BINARY") {
+    if glued.is_none() && peek.next_on_line() == Some(b"BINARY") {
         let start = bytes
             .get(peek.pos()..)
             .and_then(|rest| rest.iter().position(|&b| b == b'\n'))
@@ -50,8 +51,9 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
         return parse_binary(bytes, start, &variant, path);
     }
 
+    let mut glued = glued;
     let mut count = |what: &str| -> Result<usize, LoadError> {
-        let token = t.next_token();
+        let token = glued.take().or_else(|| t.next_token());
         token
             .and_then(parse_i64)
             .and_then(|n| usize::try_from(n).ok())
@@ -187,6 +189,17 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
             |_| None,
         )
     })
+}
+
+/// Splits a vertex count run into the keyword (`OFF490 518 0`, as many files of the ModelNet
+/// data set have it) off the keyword.
+fn glued_count(keyword: &[u8]) -> (&[u8], Option<&[u8]>) {
+    match keyword.windows(3).position(|w| w == b"OFF") {
+        Some(i) if keyword.len() > i + 3 && keyword[i + 3..].iter().all(u8::is_ascii_digit) => {
+            (&keyword[..i + 3], Some(&keyword[i + 3..]))
+        }
+        _ => (keyword, None),
+    }
 }
 
 /// Reads the `[ST][C][N][4][n]OFF` keyword.
