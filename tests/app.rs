@@ -284,8 +284,14 @@ fn clicking_a_face_shows_its_edge_curvatures() {
     h.step();
     assert_eq!(h.state().selected, Some(face));
     assert!(h.query_by_label(&format!("face {}", face.0)).is_some());
-    // Each edge's κ_AB, as `meshseg analyze` writes it in the edge CSV, is in the inspector.
+    // Its patch, as the patches CSV numbers and counts it.
     let doc = h.state().doc.clone().expect("loaded");
+    let patch = doc.segmentation.patch_of_face[face.idx()];
+    let size = doc.analysis.patch_summaries(&doc.segmentation)[patch as usize].faces;
+    let s = if size == 1 { "" } else { "s" };
+    let label = format!("patch {patch}: {size} face{s}");
+    assert!(h.query_by_label(&label).is_some(), "{label}");
+    // Each edge's κ_AB, as `meshseg analyze` writes it in the edge CSV, is in the inspector.
     let mut csv = Vec::new();
     meshseg::tables::write_edges_csv(&doc, &mut csv).expect("CSV");
     let csv = String::from_utf8(csv).expect("utf-8");

@@ -824,7 +824,8 @@ impl MeshsegApp {
                 .default_open(true)
                 .show(ui, |ui| match (&self.doc, self.selected) {
                     (Some(doc), Some(face)) => {
-                        if let Some(next) = panels::inspector::ui(ui, doc, face) {
+                        let pending = self.patches.is_some();
+                        if let Some(next) = panels::inspector::ui(ui, doc, face, pending) {
                             self.select(Some(next));
                         }
                     }

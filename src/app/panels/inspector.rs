@@ -1,5 +1,5 @@
-//! The inspector of the picked face: its class, vertices and curvature, and for each edge the
-//! paper's quantities and the face across it (a click there selects that face); then each
+//! The inspector of the picked face: its class, patch, vertices and curvature, and for each edge
+//! the paper's quantities and the face across it (a click there selects that face); then each
 //! vertex's normal, how far the other normal methods are from it, and its sectional curvature.
 
 use eframe::egui;
@@ -21,7 +21,13 @@ fn why(kind: EdgeKind) -> &'static str {
 }
 
 /// Shows the face; returns a face to select instead, if the user clicked a neighbour.
-pub fn ui(ui: &mut egui::Ui, doc: &Document, face: FaceId) -> Option<FaceId> {
+/// `patches_pending`: the patches of the current τ are still being counted.
+pub fn ui(
+    ui: &mut egui::Ui,
+    doc: &Document,
+    face: FaceId,
+    patches_pending: bool,
+) -> Option<FaceId> {
     let mut select = None;
     let mesh = &doc.loaded.mesh;
     let topo = &doc.topology;
@@ -38,6 +44,15 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, face: FaceId) -> Option<FaceId> {
         "face curvature: {}",
         value_or(a.face_curvature.get(face.idx()), "no defined edge")
     ));
+    if patches_pending {
+        ui.label("patch: being counted for the new τ");
+    } else {
+        let labels = &doc.segmentation.patch_of_face;
+        let patch = labels[face.idx()];
+        let size = labels.iter().filter(|&&p| p == patch).count();
+        let s = if size == 1 { "" } else { "s" };
+        ui.label(format!("patch {patch}: {size} face{s}"));
+    }
     ui.label(format!(
         "vertices: {}",
         mesh.face(face)
