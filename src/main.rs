@@ -122,8 +122,7 @@ fn each_file(
 }
 
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
-    let outputs: Vec<_> = args.outputs().into_iter().collect();
-    if let Err(msg) = check_outputs(&args.files, &outputs) {
+    if let Err(msg) = check_outputs(&args.files, &args.outputs()) {
         usage_error("analyze", msg);
     }
     let mut printed = false;
