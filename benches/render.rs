@@ -40,6 +40,7 @@ fn frames(c: &mut Criterion) {
                 &seg.classes,
                 &a.hk.classify(0.0, 0.0),
                 &a.face_curvature,
+                &seg.patch_of_face,
             ),
         );
         println!(

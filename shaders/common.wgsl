@@ -10,7 +10,7 @@ struct Uniforms {
     highlight_colour: vec4<f32>,
     // x: half-range of the colour map (values at ±x reach the ends)
     range: vec4<f32>,
-    // x: colour mode (0 class, 1 face curvature, 2 vertex curvature, 3 plain),
+    // x: colour mode (0 class, 1 face curvature, 2 vertex curvature, 3 plain, 5 patch),
     // y: highlighted face + 1 (0: none), z: edge colouring (0 plain wire, 1 by sign)
     mode: vec4<u32>,
     wire: vec4<f32>,

@@ -76,6 +76,12 @@ fn albedo(face: u32, vertex_value: vec2<f32>) -> vec3<f32> {
                 c = diverging(vertex_value.x / vertex_value.y / u.range.x);
             }
         }
+        case 5u: {
+            // The patch's colour, sRGB bytes packed low to high.
+            let w = face_values[face];
+            let rgb = vec3<f32>(f32(w & 0xffu), f32((w >> 8u) & 0xffu), f32((w >> 16u) & 0xffu));
+            c = srgb_to_linear(rgb / 255.0);
+        }
         default: {
             c = u.plain.rgb;
         }

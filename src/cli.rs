@@ -56,7 +56,8 @@ pub struct RenderArgs {
     /// flat, gouraud or phong (per-fragment, mean value coordinates over each polygon).
     #[arg(long, default_value = "phong", value_parser = parse_from_str::<crate::render::Shading>)]
     pub shading: crate::render::Shading,
-    /// class, face-curvature, vertex-curvature, plain or hk-class (the HK baseline's classes).
+    /// class, face-curvature, vertex-curvature, plain, hk-class (the HK baseline's classes) or
+    /// patch (each patch of connected faces of one class in a colour of its own).
     #[arg(long, default_value = "class", value_parser = parse_from_str::<crate::render::ColourMode>)]
     pub color: crate::render::ColourMode,
     /// Picture size.

@@ -269,6 +269,7 @@ fn render_file(
             &doc.segmentation.classes,
             &doc.hk_classes,
             &a.face_curvature,
+            &doc.segmentation.patch_of_face,
         ),
     );
     let draw = DrawSettings {

@@ -181,6 +181,40 @@ fn shading_buttons_and_keys() {
     assert_eq!(h.state().colour(), Some(ColourMode::Class));
 }
 
+/// In patch colours a new τ's patches, counted on another thread, recolour the view when they
+/// arrive: the picture then differs from the one of the old patches.
+#[test]
+fn patch_colours_follow_a_new_threshold() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    h.get_by_label("Patches").click();
+    h.step();
+    assert_eq!(h.state().colour(), Some(ColourMode::Patch));
+    let dir = std::env::temp_dir().join(format!("meshseg-app-patches-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let shot = |h: &mut Harness<'static, MeshsegApp>, name: &str| {
+        let p = dir.join(name);
+        h.state_mut()
+            .export(Export::Screenshot, &p)
+            .unwrap_or_else(|e| panic!("{e}"));
+        std::fs::read(&p).expect("PNG")
+    };
+    let before = shot(&mut h, "before.png");
+    let old = h
+        .state()
+        .doc
+        .as_ref()
+        .expect("loaded")
+        .segmentation
+        .patch_count;
+    h.state_mut().set_tau(0.5);
+    wait_for(&mut h, |a| !a.patches_pending());
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert_ne!(doc.segmentation.patch_count, old);
+    assert_eq!(doc.segmentation, doc.analysis.segment(&doc.topology, 0.5));
+    assert!(shot(&mut h, "after.png") != before);
+}
+
 #[test]
 fn view_menu_sets_the_up_axis() {
     let mut h = harness(None);

@@ -34,6 +34,7 @@ struct Drawn {
     topo: Topology,
     analysis: Analysis,
     classes: Vec<Class>,
+    patches: Vec<u32>,
     hk: Vec<Class>,
     scene: Scene,
 }
@@ -42,13 +43,15 @@ impl Rig {
     fn upload(&self, mesh: &Mesh) -> Drawn {
         let topo = Topology::build(mesh);
         let analysis = analysis::run(mesh, &topo, Settings::default());
-        let classes = analysis.segment(&topo, 0.0).classes;
+        let seg = analysis.segment(&topo, 0.0);
+        let (classes, patches) = (seg.classes, seg.patch_of_face);
         let hk = analysis.hk.classify(0.0, 0.0);
         let scene = Scene::new(&self.gpu.device, &self.renderer, mesh, &topo, &analysis);
         Drawn {
             topo,
             analysis,
             classes,
+            patches,
             hk,
             scene,
         }
@@ -70,9 +73,13 @@ impl Rig {
     }
 
     fn draw(&self, d: &Drawn, camera: &Camera, s: &DrawSettings, size: u32) -> Image {
-        let values = d
-            .scene
-            .face_values(s.colour, &d.classes, &d.hk, &d.analysis.face_curvature);
+        let values = d.scene.face_values(
+            s.colour,
+            &d.classes,
+            &d.hk,
+            &d.analysis.face_curvature,
+            &d.patches,
+        );
         d.scene.set_face_values(&self.gpu.queue, &values);
         let target = Offscreen::new(self.gpu.dq(), size, size, self.renderer.sample_count())
             .unwrap_or_else(|e| panic!("{e}"));
@@ -599,4 +606,62 @@ fn hk_classes_colour_each_face_by_its_hk_class() {
     }
     assert!(checked > 2000, "{checked} pixels");
     assert!(shown[Class::Convex as usize] > 0 && shown[Class::SaddleConvex as usize] > 0);
+}
+
+// In patch colours every face shows its patch's colour, pixel by pixel, on the default mesh's
+// surface (hundreds of patches: bumps, dimples and the plate around them), and the patches that
+// touch along an edge have different colours.
+#[test]
+fn patches_colour_each_face_by_its_patch() {
+    let rig = rig();
+    let mesh = shapes::generate(
+        Shape::Showcase,
+        &GenerateOptions {
+            faces: 2000,
+            ..Default::default()
+        },
+    );
+    let d = rig.upload(&mesh);
+    let colour = meshseg::render::colormap::patch_colour;
+    for e in 0..d.topo.edge_count() {
+        if let Some([f1, f2]) = d.topo.edge_faces(meshseg::mesh::EdgeId(e as u32)) {
+            let (p1, p2) = (d.patches[f1.idx()], d.patches[f2.idx()]);
+            assert!(
+                p1 == p2 || colour(p1) != colour(p2),
+                "patches {p1} and {p2}"
+            );
+        }
+    }
+    let mut cam = d.scene.fitted_camera(1.0);
+    cam.up_axis = UpAxis::Z;
+    cam.set_view(ViewAngle::Top);
+    let size = 384;
+    let ids = rig.ids(&d, &cam, size);
+    let s = DrawSettings {
+        colour: ColourMode::Patch,
+        ..unlit()
+    };
+    let image = rig.draw(&d, &cam, &s, size);
+    let mut checked = 0;
+    let mut seen = std::collections::HashSet::new();
+    for y in 1..size - 1 {
+        for x in 1..size - 1 {
+            let at = |x: u32, y: u32| ids[(y * size + x) as usize];
+            let Some(f) = at(x, y) else { continue };
+            // Away from face borders, where multisampling blends neighbours.
+            if !(0..3).all(|j| (0..3).all(|i| at(x + i - 1, y + j - 1) == Some(f))) {
+                continue;
+            }
+            let patch = d.patches[f as usize];
+            let p = image.pixel(x, y);
+            assert!(close(p, colour(patch), 2), "face {f}: {p:?}, patch {patch}");
+            checked += 1;
+            seen.insert(patch);
+        }
+    }
+    assert!(
+        checked > 2000 && seen.len() > 20,
+        "{checked} pixels, {} patches",
+        seen.len()
+    );
 }

@@ -409,6 +409,11 @@ impl MeshsegApp {
         {
             doc.segmentation.patch_of_face = labels;
             doc.segmentation.patch_count = count;
+            if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs)
+                && v.draw.colour == ColourMode::Patch
+            {
+                v.recolour(rs, doc);
+            }
         }
     }
 
@@ -708,15 +713,18 @@ impl MeshsegApp {
                 (ColourMode::VertexCurvature, "Vertex curvature"),
                 (ColourMode::Plain, "Plain"),
                 (ColourMode::HkClass, "HK classes"),
+                (ColourMode::Patch, "Patches"),
             ] {
                 let button = ui.selectable_label(colour == Some(c), label);
-                let button = if c == ColourMode::HkClass {
-                    button.on_hover_text(
+                let button = match c {
+                    ColourMode::HkClass => button.on_hover_text(
                         "The comparison baseline (Besl and Jain): classes from the signs of the \
                          Gaussian and mean curvature, in the same colours",
-                    )
-                } else {
-                    button
+                    ),
+                    ColourMode::Patch => button.on_hover_text(
+                        "Each patch (connected faces of one class) in a colour of its own",
+                    ),
+                    _ => button,
                 };
                 if button.clicked() {
                     self.set_colour(c);
@@ -954,11 +962,16 @@ impl MeshsegApp {
         {
             let class = doc.segmentation.classes[f.idx()].name();
             let k = panels::value_or(doc.analysis.face_curvature.get(f.idx()), "no defined edge");
-            let text = if v.draw.colour == ColourMode::HkClass {
-                let hk = doc.analysis.hk.class_of(f, 0.0, 0.0).name();
-                format!("face {}: HK {hk} (paper's method: {class})", f.0)
-            } else {
-                format!("face {}: {class}, curvature {k}", f.0)
+            let text = match v.draw.colour {
+                ColourMode::HkClass => {
+                    let hk = doc.analysis.hk.class_of(f, 0.0, 0.0).name();
+                    format!("face {}: HK {hk} (paper's method: {class})", f.0)
+                }
+                ColourMode::Patch if self.patches.is_none() => {
+                    let patch = doc.segmentation.patch_of_face[f.idx()];
+                    format!("face {}: patch {patch}, {class}", f.0)
+                }
+                _ => format!("face {}: {class}, curvature {k}", f.0),
             };
             response.clone().on_hover_text_at_pointer(text);
         }
@@ -1041,6 +1054,24 @@ impl MeshsegApp {
                         egui::Color32::WHITE,
                     );
                 }
+            }
+            ColourMode::Patch => {
+                let text = match (&self.doc, &self.patches) {
+                    (_, Some(_)) => "counting the patches of the new τ…".to_string(),
+                    (Some(doc), None) => {
+                        let n = doc.segmentation.patch_count;
+                        let s = if n == 1 { "" } else { "es" };
+                        format!("{n} patch{s}, each in a colour of its own")
+                    }
+                    (None, None) => String::new(),
+                };
+                p.text(
+                    origin,
+                    egui::Align2::LEFT_BOTTOM,
+                    text,
+                    font,
+                    egui::Color32::WHITE,
+                );
             }
             ColourMode::Plain => {}
         }

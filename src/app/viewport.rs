@@ -101,6 +101,7 @@ impl Viewport {
                 &doc.segmentation.classes,
                 &doc.hk_classes,
                 &doc.analysis.face_curvature,
+                &doc.segmentation.patch_of_face,
             );
             scene.set_face_values(&rs.queue, &values);
         }

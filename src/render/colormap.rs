@@ -43,6 +43,29 @@ pub fn robust_range(values: &Scalars) -> Option<f64> {
     (max > 0.0).then_some(max)
 }
 
+/// Patch `id`'s colour in sRGB bytes: hues a golden angle apart, so that patches numbered
+/// close together (neighbours, often) differ, at two alternating lightnesses.
+pub fn patch_colour(id: u32) -> [u8; 3] {
+    let hue = (f64::from(id) * 0.618_033_988_749_895).fract() * 6.0;
+    let (s, v) = if id.is_multiple_of(2) {
+        (0.55, 0.92)
+    } else {
+        (0.7, 0.72)
+    };
+    let sector = hue.floor();
+    let f = hue - sector;
+    let (p, q, t) = (v * (1.0 - s), v * (1.0 - s * f), v * (1.0 - s * (1.0 - f)));
+    let rgb = match sector as u32 {
+        0 => [v, t, p],
+        1 => [q, v, p],
+        2 => [p, v, t],
+        3 => [p, q, v],
+        4 => [t, p, v],
+        _ => [v, p, q],
+    };
+    rgb.map(|x| (x * 255.0).round() as u8)
+}
+
 /// A class's colour in sRGB, 0..1.
 pub fn class_colour(class: Class) -> [f32; 3] {
     class.colour().map(|c| c as f32 / 255.0)

@@ -50,6 +50,9 @@ pub enum ColourMode {
     /// The HK baseline's classes (method.md §7), in the same colours: where it and the paper's
     /// method disagree.
     HkClass = 4,
+    /// Each patch (connected faces of one class) in a colour of its own: how finely a
+    /// threshold cuts the surface up.
+    Patch = 5,
 }
 
 impl ColourMode {
@@ -171,5 +174,6 @@ named!(
     ColourMode::FaceCurvature => "face-curvature",
     ColourMode::VertexCurvature => "vertex-curvature",
     ColourMode::Plain => "plain",
-    ColourMode::HkClass => "hk-class"
+    ColourMode::HkClass => "hk-class",
+    ColourMode::Patch => "patch"
 );

@@ -224,18 +224,27 @@ impl Scene {
     }
 
     /// The per-face words [`Scene::set_face_values`] takes for a colour mode: `classes` (the
-    /// paper's), `hk_classes` or the face curvatures.
+    /// paper's), `hk_classes`, the face curvatures, or each face's patch colour (from the patch
+    /// labels) as packed sRGB bytes.
     pub fn face_values(
         &self,
         mode: ColourMode,
         classes: &[Class],
         hk_classes: &[Class],
         face_curvature: &Scalars,
+        patches: &[u32],
     ) -> Vec<u32> {
         let indices = |classes: &[Class]| classes.iter().map(|&c| c as u32).collect();
         match mode {
             ColourMode::Class => indices(classes),
             ColourMode::HkClass => indices(hk_classes),
+            ColourMode::Patch => patches
+                .iter()
+                .map(|&p| {
+                    let [r, g, b] = super::colormap::patch_colour(p);
+                    u32::from_le_bytes([r, g, b, 0])
+                })
+                .collect(),
             ColourMode::FaceCurvature => face_curvature
                 .iter()
                 .map(|k| bits(k.map(|k| k * self.size)))
