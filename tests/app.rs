@@ -352,6 +352,23 @@ fn clicking_a_face_shows_its_edge_curvatures() {
         );
         assert!(h.query_by_label(&format!("{}–{}", v0.0, v1.0)).is_some());
     }
+    // A new τ: the patch is being counted, then shown as the new patches number and count it.
+    h.state_mut().set_tau(0.5);
+    h.step();
+    let counting = h
+        .query_by_label("patch: being counted for the new τ")
+        .is_some();
+    wait_for(&mut h, |a| !a.patches_pending());
+    h.step();
+    let doc = h.state().doc.clone().expect("loaded");
+    let patch = doc.segmentation.patch_of_face[face.idx()];
+    let size = doc.analysis.patch_summaries(&doc.segmentation)[patch as usize].faces;
+    let s = if size == 1 { "" } else { "s" };
+    let label = format!("patch {patch}: {size} face{s}");
+    assert!(
+        h.query_by_label(&label).is_some(),
+        "{label} (counting shown: {counting})"
+    );
 }
 
 #[test]

@@ -120,6 +120,19 @@ fn luminance(p: [u8; 4]) -> f32 {
     0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32
 }
 
+/// The pixels `(x, y, face)` of a `size × size` face-id picture whose 3×3 neighbourhood is all
+/// one face: away from face borders, where multisampling blends neighbours.
+fn inner_pixels(ids: &[Option<u32>], size: u32) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
+    let at = move |x: u32, y: u32| ids[(y * size + x) as usize];
+    (1..size - 1)
+        .flat_map(move |y| (1..size - 1).map(move |x| (x, y)))
+        .filter_map(move |(x, y)| {
+            let f = at(x, y)?;
+            let inner = (0..3).all(|j| (0..3).all(|i| at(x + i - 1, y + j - 1) == Some(f)));
+            inner.then_some((x, y, f))
+        })
+}
+
 /// Pixels strictly inside and strictly outside a sphere's silhouette, in a front view.
 fn silhouette_test(image: &Image, d: &Drawn, cam: &Camera, inside: impl Fn([u8; 4]) -> bool) {
     let size = image.width;
@@ -587,22 +600,13 @@ fn hk_classes_colour_each_face_by_its_hk_class() {
     };
     let image = rig.draw(&d, &cam, &s, size);
     let (mut checked, mut shown) = (0, [0usize; 5]);
-    for y in 1..size - 1 {
-        for x in 1..size - 1 {
-            let at = |x: u32, y: u32| ids[(y * size + x) as usize];
-            let Some(f) = at(x, y) else { continue };
-            // Away from face borders, where multisampling blends neighbours.
-            let inner = (0..3).all(|j| (0..3).all(|i| at(x + i - 1, y + j - 1) == Some(f)));
-            if !inner {
-                continue;
-            }
-            let class = hk[f as usize];
-            let p = image.pixel(x, y);
-            let expected = srgb8(meshseg::render::colormap::class_colour(class));
-            assert!(close(p, expected, 2), "face {f}: {p:?}, HK says {class:?}");
-            checked += 1;
-            shown[class as usize] += 1;
-        }
+    for (x, y, f) in inner_pixels(&ids, size) {
+        let class = hk[f as usize];
+        let p = image.pixel(x, y);
+        let expected = srgb8(meshseg::render::colormap::class_colour(class));
+        assert!(close(p, expected, 2), "face {f}: {p:?}, HK says {class:?}");
+        checked += 1;
+        shown[class as usize] += 1;
     }
     assert!(checked > 2000, "{checked} pixels");
     assert!(shown[Class::Convex as usize] > 0 && shown[Class::SaddleConvex as usize] > 0);
@@ -644,20 +648,12 @@ fn patches_colour_each_face_by_its_patch() {
     let image = rig.draw(&d, &cam, &s, size);
     let mut checked = 0;
     let mut seen = std::collections::HashSet::new();
-    for y in 1..size - 1 {
-        for x in 1..size - 1 {
-            let at = |x: u32, y: u32| ids[(y * size + x) as usize];
-            let Some(f) = at(x, y) else { continue };
-            // Away from face borders, where multisampling blends neighbours.
-            if !(0..3).all(|j| (0..3).all(|i| at(x + i - 1, y + j - 1) == Some(f))) {
-                continue;
-            }
-            let patch = d.patches[f as usize];
-            let p = image.pixel(x, y);
-            assert!(close(p, colour(patch), 2), "face {f}: {p:?}, patch {patch}");
-            checked += 1;
-            seen.insert(patch);
-        }
+    for (x, y, f) in inner_pixels(&ids, size) {
+        let patch = d.patches[f as usize];
+        let p = image.pixel(x, y);
+        assert!(close(p, colour(patch), 2), "face {f}: {p:?}, patch {patch}");
+        checked += 1;
+        seen.insert(patch);
     }
     assert!(
         checked > 2000 && seen.len() > 20,

@@ -156,6 +156,9 @@ pub struct MeshsegApp {
     pub settings: Settings,
     pub tau: f64,
     pub selected: Option<FaceId>,
+    /// The selected face's patch and its face count, counted once per selection and
+    /// segmentation rather than per frame; `None` while a new τ's patches are counted.
+    selected_patch: Option<(u32, usize)>,
     pub error: Option<String>,
     /// The file behind `error` opens with its collapsed facets dropped.
     retry_dropping: Option<PathBuf>,
@@ -218,6 +221,7 @@ impl MeshsegApp {
             settings,
             tau: prefs.tau.max(0.0),
             selected: None,
+            selected_patch: None,
             error: None,
             retry_dropping: None,
             prefs,
@@ -346,7 +350,21 @@ impl MeshsegApp {
         self.histograms = Some(Histograms::new(&doc));
         self.figures = Figures::new(&doc);
         self.doc = Some(doc);
+        self.count_selected_patch();
         self.apply_range();
+    }
+
+    /// Counts the faces of the selected face's patch, unless a new τ's patches are pending.
+    fn count_selected_patch(&mut self) {
+        self.selected_patch = match (&self.doc, self.selected, &self.patches) {
+            (Some(doc), Some(face), None) => {
+                let labels = &doc.segmentation.patch_of_face;
+                labels
+                    .get(face.idx())
+                    .map(|&patch| (patch, labels.iter().filter(|&&p| p == patch).count()))
+            }
+            _ => None,
+        };
     }
 
     fn remember(&mut self, path: PathBuf) {
@@ -375,6 +393,7 @@ impl MeshsegApp {
                 None => drop(std::thread::spawn(job)),
             }
             self.patches = Some(rx);
+            self.selected_patch = None;
             self.figures.area_shares = crate::tables::area_shares(doc);
             if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
                 v.recolour(rs, doc);
@@ -415,6 +434,7 @@ impl MeshsegApp {
                 v.recolour(rs, doc);
             }
         }
+        self.count_selected_patch();
     }
 
     pub fn set_shading(&mut self, s: Shading) {
@@ -458,6 +478,7 @@ impl MeshsegApp {
     /// Selects `face` (or nothing): highlighted in the view, shown in the inspector.
     pub fn select(&mut self, face: Option<FaceId>) {
         self.selected = face;
+        self.count_selected_patch();
         if let (Some(v), Some(rs), Some(doc)) = (&mut self.viewport, &self.rs, &self.doc) {
             v.select(rs, doc, face);
         }
@@ -832,8 +853,8 @@ impl MeshsegApp {
                 .default_open(true)
                 .show(ui, |ui| match (&self.doc, self.selected) {
                     (Some(doc), Some(face)) => {
-                        let pending = self.patches.is_some();
-                        if let Some(next) = panels::inspector::ui(ui, doc, face, pending) {
+                        let patch = self.selected_patch;
+                        if let Some(next) = panels::inspector::ui(ui, doc, face, patch) {
                             self.select(Some(next));
                         }
                     }

@@ -21,12 +21,13 @@ fn why(kind: EdgeKind) -> &'static str {
 }
 
 /// Shows the face; returns a face to select instead, if the user clicked a neighbour.
-/// `patches_pending`: the patches of the current τ are still being counted.
+/// `patch`: the face's patch and its face count, `None` while the patches of a new τ are
+/// counted.
 pub fn ui(
     ui: &mut egui::Ui,
     doc: &Document,
     face: FaceId,
-    patches_pending: bool,
+    patch: Option<(u32, usize)>,
 ) -> Option<FaceId> {
     let mut select = None;
     let mesh = &doc.loaded.mesh;
@@ -44,15 +45,13 @@ pub fn ui(
         "face curvature: {}",
         value_or(a.face_curvature.get(face.idx()), "no defined edge")
     ));
-    if patches_pending {
-        ui.label("patch: being counted for the new τ");
-    } else {
-        let labels = &doc.segmentation.patch_of_face;
-        let patch = labels[face.idx()];
-        let size = labels.iter().filter(|&&p| p == patch).count();
-        let s = if size == 1 { "" } else { "s" };
-        ui.label(format!("patch {patch}: {size} face{s}"));
-    }
+    match patch {
+        Some((patch, size)) => {
+            let s = if size == 1 { "" } else { "s" };
+            ui.label(format!("patch {patch}: {size} face{s}"))
+        }
+        None => ui.label("patch: being counted for the new τ"),
+    };
     ui.label(format!(
         "vertices: {}",
         mesh.face(face)
