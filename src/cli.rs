@@ -90,20 +90,48 @@ pub struct RenderArgs {
 #[derive(Debug, clap::Args)]
 pub struct AnalysisArgs {
     /// Vertex normal method.
-    #[arg(long, default_value = "mvc", value_parser = parse_normals)]
+    #[arg(long, default_value = "mvc", value_parser = parse_from_str::<NormalMethod>)]
     pub normals: NormalMethod,
     /// Edge curvature that drives the classes: the paper's cross curvature or the
     /// normal-variation variant.
-    #[arg(long, default_value = "paper", value_parser = parse_curvature)]
+    #[arg(long, default_value = "paper", value_parser = parse_from_str::<CurvatureMethod>)]
     pub curvature: CurvatureMethod,
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_tau)]
     pub tau: f64,
+    /// The faces' orientation: as stored, flip (reverse every face), or outward (reverse them
+    /// where the mesh is closed and inside out, so that convex and concave are the right way
+    /// round).
+    #[arg(long, default_value = "as-stored", value_parser = parse_from_str::<Orient>)]
+    pub orient: Orient,
     /// Leave out STL and glTF triangles with two corners at the same position (zero-area
     /// slivers) instead of failing on them; the report counts them, and faces are numbered
     /// without them.
     #[arg(long)]
     pub drop_collapsed: bool,
+}
+
+/// How `--orient` turns the faces before the analysis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Orient {
+    #[default]
+    AsStored,
+    Flip,
+    Outward,
+}
+
+impl std::str::FromStr for Orient {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "as-stored" => Ok(Orient::AsStored),
+            "flip" => Ok(Orient::Flip),
+            "outward" => Ok(Orient::Outward),
+            _ => Err(format!(
+                "unknown orientation '{s}' (as-stored, flip, outward)"
+            )),
+        }
+    }
 }
 
 impl AnalysisArgs {
@@ -253,7 +281,6 @@ pub struct ValidateArgs {
     pub json: bool,
 }
 
-#[cfg(feature = "render")]
 fn parse_from_str<T: std::str::FromStr<Err = String>>(s: &str) -> Result<T, String> {
     s.parse()
 }
@@ -288,14 +315,6 @@ fn parse_positive(s: &str) -> Result<f64, String> {
         Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
         _ => Err(format!("'{s}' is not a finite number > 0")),
     }
-}
-
-fn parse_normals(s: &str) -> Result<NormalMethod, String> {
-    s.parse()
-}
-
-fn parse_curvature(s: &str) -> Result<CurvatureMethod, String> {
-    s.parse()
 }
 
 fn parse_shape(s: &str) -> Result<Shape, String> {

@@ -9,7 +9,7 @@ use clap::Parser;
 use rayon::prelude::*;
 
 use meshseg::cli::{
-    AnalyzeArgs, Cli, Command, GenerateArgs, ValidateArgs, check_outputs, output_path,
+    AnalyzeArgs, Cli, Command, GenerateArgs, Orient, ValidateArgs, check_outputs, output_path,
 };
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
@@ -67,17 +67,24 @@ fn write_file(
     w.flush().map_err(fail)
 }
 
-/// Loads and analyses `file` as `args` say; a facet that dropping would get past is named
-/// with the option that does.
+/// Loads and analyses `file` as `args` say, turned as `--orient` asks; a facet that dropping
+/// would get past is named with the option that does.
 fn open(file: &Path, args: &meshseg::cli::AnalysisArgs) -> Result<Document, Failure> {
-    Document::open_with(file, args.load_options(), args.settings(), args.tau).map_err(|e| {
+    let flip = args.orient == Orient::Flip;
+    let (options, settings) = (args.load_options(), args.settings());
+    let doc = Document::open_oriented(file, options, settings, args.tau, flip).map_err(|e| {
         let hint = if e.collapsed_facet {
             "\nhint: --drop-collapsed leaves such facets out (the report counts them)"
         } else {
             ""
         };
         Failure(format!("{e}{hint}"))
-    })
+    })?;
+    // Only the analysis tells whether a mesh is inside out; then it is analysed again, turned.
+    if args.orient == Orient::Outward && doc.report.inside_out() {
+        return Ok(doc.flipped());
+    }
+    Ok(doc)
 }
 
 /// Stops with a usage error (exit 2) of subcommand `name`.

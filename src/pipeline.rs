@@ -29,6 +29,8 @@ pub struct Document {
     pub timings: Timings,
     /// Wall time from the start of loading to the end of the report.
     pub wall: std::time::Duration,
+    /// Every face was reversed from the file's orientation before the analysis.
+    pub flipped: bool,
 }
 
 impl Document {
@@ -44,12 +46,27 @@ impl Document {
         settings: Settings,
         tau: f64,
     ) -> Result<Document, LoadError> {
+        Document::open_oriented(path, options, settings, tau, false)
+    }
+
+    /// [`Document::open_with`], with every face reversed as loaded when `flip`.
+    pub fn open_oriented(
+        path: &Path,
+        options: LoadOptions,
+        settings: Settings,
+        tau: f64,
+        flip: bool,
+    ) -> Result<Document, LoadError> {
         let t = Instant::now();
-        let loaded = io::load_with(path, options)?;
+        let mut loaded = io::load_with(path, options)?;
+        if flip {
+            loaded = loaded.flipped();
+        }
         let load_time = t.elapsed();
         let mut doc = Document::from_loaded(path, loaded, settings, tau);
         doc.timings.0.insert(0, ("load", load_time));
         doc.wall = t.elapsed();
+        doc.flipped = flip;
         Ok(doc)
     }
 
@@ -125,7 +142,23 @@ impl Document {
             report,
             timings,
             wall: start.elapsed(),
+            flipped: false,
         })
+    }
+
+    /// The document of the mirror orientation: every face reversed and analysed again with the
+    /// same settings and τ. Nothing is read again, so the loading's timing is kept; the wall
+    /// time adds this document's, which the analysis it replaces took too.
+    pub fn flipped(&self) -> Document {
+        let loaded = self.loaded.flipped();
+        let (settings, tau) = (self.analysis.settings, self.segmentation.tau);
+        let mut doc = Document::from_loaded(&self.path, loaded, settings, tau);
+        if let Some(&load @ ("load", _)) = self.timings.0.first() {
+            doc.timings.0.insert(0, load);
+        }
+        doc.wall += self.wall;
+        doc.flipped = !self.flipped;
+        doc
     }
 
     /// Reclassifies for a new threshold (the only stage τ reruns).

@@ -63,6 +63,7 @@ pub fn json_summary(doc: &Document) -> Value {
         out.extend(report);
     }
     out.insert("inside_out".into(), Value::from(doc.report.inside_out()));
+    out.insert("flipped".into(), Value::from(doc.flipped));
     out.insert("normals".into(), Value::from(a.settings.normals.name()));
     out.insert("curvature".into(), Value::from(a.settings.curvature.name()));
     out.insert("tau".into(), Value::from(doc.segmentation.tau));
@@ -203,10 +204,17 @@ pub fn text_report(doc: &Document) -> String {
     if let Some(v) = r.signed_volume {
         let _ = writeln!(s, "volume      {v:.6}");
     }
+    if doc.flipped {
+        let _ = writeln!(
+            s,
+            "flipped     every face reversed from the file's orientation"
+        );
+    }
     if r.inside_out() {
         let _ = writeln!(
             s,
-            "warning     the mesh is inside out (negative volume): convex and concave are swapped"
+            "warning     the mesh is inside out (negative volume): convex and concave are swapped \
+             (--orient outward turns it)"
         );
     }
     let _ = writeln!(

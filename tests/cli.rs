@@ -359,6 +359,53 @@ fn several_files_in_one_run() {
     assert!(!plain.exists());
 }
 
+/// `--orient`: an inside-out sphere is all concave as stored, all convex turned outward (and
+/// says it was flipped); `flip` turns any mesh; `outward` leaves an outward or open mesh alone.
+#[test]
+fn orient_turns_an_inside_out_mesh() {
+    let sphere = generate("sphere", 500, "orient-sphere.obj");
+    let mesh = meshseg::io::load(&sphere).expect("the OBJ loads").mesh;
+    let inside_out = temp("orient-inside-out.obj");
+    let mut bytes = Vec::new();
+    meshseg::io::write_obj(&mesh.flipped(), &mut bytes).expect("in memory");
+    std::fs::write(&inside_out, bytes).expect("write");
+    let saddle = generate("saddle", 200, "orient-saddle.obj");
+    let json = |file: &Path, orient: &str| -> serde_json::Value {
+        let out = meshseg(&["analyze", s(file), "--json", "--orient", orient]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        serde_json::from_slice(&out.stdout).expect("JSON")
+    };
+    let faces = Some(mesh.face_count() as u64);
+    for (file, orient, flipped, class) in [
+        (&inside_out, "as-stored", false, "concave"),
+        (&inside_out, "outward", true, "convex"),
+        (&inside_out, "flip", true, "convex"),
+        (&sphere, "outward", false, "convex"),
+        (&sphere, "flip", true, "concave"),
+    ] {
+        let v = json(file, orient);
+        assert_eq!(v["flipped"].as_bool(), Some(flipped), "{orient}");
+        assert_eq!(v["classes"][class].as_u64(), faces, "{orient}");
+        assert_eq!(
+            v["inside_out"].as_bool(),
+            Some(class == "concave"),
+            "{orient}"
+        );
+    }
+    let open = json(&saddle, "outward");
+    assert_eq!(open["flipped"].as_bool(), Some(false));
+    let out = meshseg(&["analyze", s(&inside_out), "--orient", "outward"]);
+    let report = text(&out.stdout);
+    assert!(
+        report.contains("flipped     every face reversed"),
+        "{report}"
+    );
+    assert!(!report.contains("inside out"), "{report}");
+    let out = meshseg(&["analyze", s(&sphere), "--orient", "sideways"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("as-stored, flip, outward"));
+}
+
 #[test]
 fn bad_input_exits_1_naming_the_file() {
     let missing = temp("no-such-file.obj");

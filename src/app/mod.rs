@@ -16,7 +16,7 @@ use eframe::egui_wgpu::RenderState;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
-use crate::io::{self, Format, LoadOptions, Loaded};
+use crate::io::{self, Format, LoadOptions};
 use crate::mesh::FaceId;
 use crate::pipeline::Document;
 use crate::render::{ColourMode, EdgeColouring, Lighting, Shading, UpAxis, ViewAngle};
@@ -293,16 +293,10 @@ impl MeshsegApp {
     /// Replaces the mesh by its mirror image (every face reversed) and analyses it.
     fn flip(&mut self, ctx: &egui::Context) {
         if let Some(doc) = &self.doc {
-            let loaded = Loaded {
-                mesh: doc.loaded.mesh.flipped(),
-                format: doc.loaded.format,
-                welded_vertices: doc.loaded.welded_vertices,
-                dropped_facets: doc.loaded.dropped_facets,
-            };
             self.keep_view = true;
             self.job = Some(Job::analyse(
                 doc.path.clone(),
-                loaded,
+                doc.loaded.flipped(),
                 self.settings,
                 self.tau,
                 Some(ctx.clone()),
@@ -337,7 +331,8 @@ impl MeshsegApp {
         }
     }
 
-    fn install(&mut self, doc: Document, fit: bool) {
+    fn install(&mut self, mut doc: Document, fit: bool) {
+        doc.flipped = self.flipped;
         if fit {
             self.selected = None;
         }

@@ -105,6 +105,17 @@ pub struct Loaded {
     pub dropped_facets: usize,
 }
 
+impl Loaded {
+    /// The same load with every face reversed: the mirror orientation, in which convex and
+    /// concave swap.
+    pub fn flipped(&self) -> Loaded {
+        Loaded {
+            mesh: self.mesh.flipped(),
+            ..*self
+        }
+    }
+}
+
 /// How to treat what a file may contain but a mesh may not.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LoadOptions {
