@@ -53,6 +53,32 @@ pub fn area_shares(doc: &Document) -> [f64; 5] {
     area.map(|a| if total > 0.0 { a / total } else { 0.0 })
 }
 
+/// The total area of the faces.
+pub fn surface_area(doc: &Document) -> f64 {
+    let faces = &doc.analysis.faces;
+    crate::numeric::ordered_sum(faces.len(), |f| faces.area(FaceId(f as u32)))
+}
+
+/// `x` to about seven significant digits, as C's `%g` writes it: fixed where that is short,
+/// with an exponent where it is not.
+fn significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let exponent = x.abs().log10().floor() as i32;
+    if (-4..7).contains(&exponent) {
+        let decimals = (6 - exponent).max(0) as usize;
+        let s = format!("{x:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{x:.6e}")
+    }
+}
+
 /// The JSON summary of `meshseg analyze --json`.
 pub fn json_summary(doc: &Document) -> Value {
     let a = &doc.analysis;
@@ -63,6 +89,7 @@ pub fn json_summary(doc: &Document) -> Value {
         out.extend(report);
     }
     out.insert("inside_out".into(), Value::from(doc.report.inside_out()));
+    out.insert("surface_area".into(), Value::from(surface_area(doc)));
     out.insert("flipped".into(), Value::from(doc.flipped));
     out.insert("normals".into(), Value::from(a.settings.normals.name()));
     out.insert("curvature".into(), Value::from(a.settings.curvature.name()));
@@ -204,6 +231,17 @@ pub fn text_report(doc: &Document) -> String {
     if let Some(v) = r.signed_volume {
         let _ = writeln!(s, "volume      {v:.6}");
     }
+    let b = &r.bounding_box;
+    let ranges: Vec<String> = (0..3)
+        .map(|i| format!("{} .. {}", significant(b.min[i]), significant(b.max[i])))
+        .collect();
+    let _ = writeln!(
+        s,
+        "size        box {}, diagonal {}; area {}",
+        ranges.join(" × "),
+        significant(b.diagonal()),
+        significant(surface_area(doc)),
+    );
     if doc.flipped {
         let _ = writeln!(
             s,
@@ -386,4 +424,27 @@ pub fn write_vertices_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> 
         }
         writeln!(w, ",{}", a.normals.fallback(id).map_or("", |f| f.code()))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::significant;
+
+    #[test]
+    fn significant_digits_as_percent_g() {
+        for (x, text) in [
+            (0.0, "0"),
+            (1.5, "1.5"),
+            (-4.958475, "-4.958475"),
+            (15.757181234, "15.75718"),
+            (1234567.0, "1234567"),
+            (12345678.0, "1.234568e7"),
+            (123456.7, "123456.7"),
+            (0.00012345678, "0.0001234568"),
+            (0.000012345678, "1.234568e-5"),
+            (100.0, "100"),
+        ] {
+            assert_eq!(significant(x), text, "{x}");
+        }
+    }
 }

@@ -261,6 +261,16 @@ fn patches_csv_of_two_cubes() {
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     assert_eq!(json["patches"].as_u64(), Some(2));
+    // Their size: 6 + 24 of area, from (0, 0, 0) to (7, 2, 2).
+    assert_eq!(json["surface_area"].as_f64(), Some(30.0));
+    assert_eq!(
+        json["bounding_box"]["min"],
+        serde_json::json!([0.0, 0.0, 0.0])
+    );
+    assert_eq!(
+        json["bounding_box"]["max"],
+        serde_json::json!([7.0, 2.0, 2.0])
+    );
     let table = std::fs::read_to_string(&csv).expect("CSV written");
     let mut lines = table.lines();
     assert_eq!(

@@ -120,6 +120,11 @@ fn cube_of_quads() {
         (0, 1, 6)
     );
     assert!((r.signed_volume.expect("closed") - 1.0).abs() < 1e-15);
+    assert_eq!(
+        (r.bounding_box.min, r.bounding_box.max),
+        ([0.0; 3], [1.0; 3])
+    );
+    assert_eq!(r.bounding_box.diagonal(), 3f64.sqrt());
     let flipped = mesh.flipped();
     let r = MeshReport::new(&flipped, &Topology::build(&flipped), 0, 0);
     assert!((r.signed_volume.expect("closed") + 1.0).abs() < 1e-15);

@@ -306,16 +306,7 @@ pub fn run_with(
 /// so small or large that squared lengths would underflow or overflow f64; `None` otherwise.
 fn unit_sized(mesh: &Mesh) -> Option<(Mesh, glam::DVec3, f64)> {
     let p = mesh.positions();
-    let (lo, hi) = p
-        .par_iter()
-        .fold(
-            || (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
-            |(lo, hi), &x| (lo.min(x), hi.max(x)),
-        )
-        .reduce(
-            || (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
-            |a, b| (a.0.min(b.0), a.1.max(b.1)),
-        );
+    let (lo, hi) = mesh.bounds();
     let size = (hi - lo).max_element();
     if !(size > 0.0 && size.is_finite()) || (1e-60..=1e60).contains(&size) {
         return None;

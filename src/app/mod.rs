@@ -84,6 +84,8 @@ pub struct Figures {
     pub max_kappa: f64,
     /// Share of the area in each class.
     pub area_shares: [f64; 5],
+    /// The faces' total area, for the Mesh panel.
+    pub surface_area: f64,
     /// Default colour-map half-ranges (robust percentiles) for face and vertex curvature.
     pub face_range: f64,
     pub vertex_range: f64,
@@ -94,6 +96,7 @@ impl Default for Figures {
         Figures {
             max_kappa: 1.0,
             area_shares: [0.0; 5],
+            surface_area: 0.0,
             face_range: 1.0,
             vertex_range: 1.0,
         }
@@ -113,6 +116,7 @@ impl Figures {
                 .filter(|m| *m > 0.0)
                 .unwrap_or(1.0),
             area_shares: crate::tables::area_shares(doc),
+            surface_area: crate::tables::surface_area(doc),
             face_range: range(&a.face_curvature),
             vertex_range: range(&a.sectional.paper.mean),
         }
@@ -808,7 +812,7 @@ impl MeshsegApp {
                 .default_open(true)
                 .show(ui, |ui| {
                     if let Some(doc) = &self.doc
-                        && panels::mesh::ui(ui, doc, self.flipped)
+                        && panels::mesh::ui(ui, doc, self.flipped, self.figures.surface_area)
                     {
                         self.flipped = !self.flipped;
                         self.flip(ui.ctx());

@@ -203,6 +203,17 @@ impl Mesh {
         &self.positions
     }
 
+    /// The lowest and highest coordinates of the vertices on each axis (infinite, the wrong
+    /// way round, for a mesh without any).
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        let none = || (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        self.positions
+            .par_iter()
+            .with_min_len(1 << 14)
+            .fold(none, |(lo, hi), &p| (lo.min(p), hi.max(p)))
+            .reduce(none, |a, b| (a.0.min(b.0), a.1.max(b.1)))
+    }
+
     pub fn position(&self, v: VertexId) -> DVec3 {
         self.positions[v.idx()]
     }

@@ -48,6 +48,24 @@ pub struct MeshReport {
     pub closed: bool,
     /// Signed volume, for closed meshes only (negative: the mesh is inside out).
     pub signed_volume: Option<f64>,
+    /// The axis-aligned box of the vertices: the mesh's scale, which curvatures (1/length)
+    /// and so a threshold τ depend on.
+    pub bounding_box: BoundingBox,
+}
+
+/// The corners of an axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct BoundingBox {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+impl BoundingBox {
+    /// The length of the box's diagonal.
+    pub fn diagonal(&self) -> f64 {
+        let d: [f64; 3] = std::array::from_fn(|i| self.max[i] - self.min[i]);
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+    }
 }
 
 impl MeshReport {
@@ -139,6 +157,7 @@ impl MeshReport {
             orientation_consistent,
             closed,
             signed_volume,
+            bounding_box: bounding_box(mesh),
         }
     }
 
@@ -164,6 +183,21 @@ fn boundary_loops(mesh: &Mesh, topo: &Topology, open_vertices: usize) -> usize {
             }
         });
     uf.set_count() - (mesh.vertex_count() - open_vertices)
+}
+
+/// The box of the mesh's vertices (all zero for a mesh without any).
+fn bounding_box(mesh: &Mesh) -> BoundingBox {
+    let (lo, hi) = mesh.bounds();
+    if mesh.vertex_count() == 0 {
+        return BoundingBox {
+            min: [0.0; 3],
+            max: [0.0; 3],
+        };
+    }
+    BoundingBox {
+        min: lo.to_array(),
+        max: hi.to_array(),
+    }
 }
 
 /// The volume enclosed by a closed, consistently oriented mesh (divergence theorem over a fan

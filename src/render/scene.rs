@@ -122,12 +122,7 @@ impl Scene {
         topo: &Topology,
         analysis: &Analysis,
     ) -> Scene {
-        let (lo, hi) = mesh
-            .positions()
-            .iter()
-            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &p| {
-                (lo.min(p), hi.max(p))
-            });
+        let (lo, hi) = mesh.bounds();
         let origin = 0.5 * lo + 0.5 * hi;
         let extent = (hi - lo).max_element();
         let size = if extent > 0.0 && extent.is_finite() {

@@ -5,8 +5,9 @@ use eframe::egui;
 
 use crate::pipeline::Document;
 
-/// Shows the report; returns `true` when the user asks to flip the orientation.
-pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool) -> bool {
+/// Shows the report (with the faces' total area, which the caller keeps); returns `true` when
+/// the user asks to flip the orientation.
+pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool, surface_area: f64) -> bool {
     let r = &doc.report;
     let a = &doc.analysis;
     egui::Grid::new("mesh report")
@@ -57,6 +58,8 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool) -> bool {
             if let Some(v) = r.signed_volume {
                 row("volume", format!("{v:.6}"));
             }
+            row("box diagonal", format!("{:.6}", r.bounding_box.diagonal()));
+            row("surface area", format!("{surface_area:.6}"));
         });
     if r.inside_out() {
         ui.colored_label(
