@@ -181,6 +181,43 @@ fn shading_buttons_and_keys() {
     assert_eq!(h.state().colour(), Some(ColourMode::Class));
 }
 
+/// The patches panel lists the largest patches by area as the patches CSV has them; a click
+/// selects the patch's first face; a new τ's patches replace the list once counted.
+#[test]
+fn patches_panel_lists_the_largest_and_selects_them() {
+    let mut h = harness(None);
+    loaded(&mut h);
+    let doc = h.state().doc.clone().expect("loaded");
+    let all = doc.analysis.patch_summaries(&doc.segmentation);
+    let largest = (0..all.len())
+        .max_by(|&a, &b| all[a].area.total_cmp(&all[b].area).then(b.cmp(&a)))
+        .expect("patches");
+    let count = format!("{} patches; the largest by area:", all.len());
+    assert!(h.query_by_label(&count).is_some(), "{count}");
+    h.get_by_label(&format!("patch {largest}")).click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().selected, Some(all[largest].first_face));
+    let face = all[largest].first_face;
+    assert_eq!(doc.segmentation.patch_of_face[face.idx()] as usize, largest);
+    assert!(
+        face.idx() == 0
+            || doc.segmentation.patch_of_face[..face.idx()]
+                .iter()
+                .all(|&p| p as usize != largest)
+    );
+
+    h.state_mut().set_tau(0.5);
+    wait_for(&mut h, |a| !a.patches_pending());
+    h.step();
+    let doc = h.state().doc.clone().expect("loaded");
+    let count = format!(
+        "{} patches; the largest by area:",
+        doc.segmentation.patch_count
+    );
+    assert!(h.query_by_label(&count).is_some(), "{count}");
+}
+
 /// In patch colours a new τ's patches, counted on another thread, recolour the view when they
 /// arrive: the picture then differs from the one of the old patches.
 #[test]

@@ -32,6 +32,8 @@ pub fn patches(topo: &Topology, classes: &[Class]) -> (Vec<u32>, usize) {
 /// One patch: what a segmentation's user lists, sorts and finds again on the mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PatchSummary {
+    /// Its lowest-numbered face, by which patches are numbered.
+    pub first_face: FaceId,
     pub class: Class,
     pub faces: usize,
     pub area: f64,
@@ -53,6 +55,7 @@ pub fn summaries(
 ) -> Vec<PatchSummary> {
     #[derive(Clone, Copy)]
     struct Sums {
+        first_face: u32,
         class: Class,
         faces: usize,
         area: f64,
@@ -61,6 +64,7 @@ pub fn summaries(
         curved: usize,
     }
     let empty = Sums {
+        first_face: u32::MAX,
         class: Class::Flat,
         faces: 0,
         area: 0.0,
@@ -73,6 +77,7 @@ pub fn summaries(
         let s = &mut sums[label as usize];
         let id = FaceId(f as u32);
         let area = faces.area(id);
+        s.first_face = s.first_face.min(id.0);
         s.class = classes[f];
         s.faces += 1;
         s.area += area;
@@ -84,6 +89,7 @@ pub fn summaries(
     }
     sums.into_iter()
         .map(|s| PatchSummary {
+            first_face: FaceId(s.first_face),
             class: s.class,
             faces: s.faces,
             area: s.area,

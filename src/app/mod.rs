@@ -163,6 +163,9 @@ pub struct MeshsegApp {
     /// The selected face's patch and its face count, counted once per selection and
     /// segmentation rather than per frame; `None` while a new τ's patches are counted.
     selected_patch: Option<(u32, usize)>,
+    /// The largest patches by area, summarised once per segmentation; `None` while a new τ's
+    /// patches are counted.
+    largest_patches: Option<Vec<(u32, crate::analysis::patches::PatchSummary)>>,
     pub error: Option<String>,
     /// The file behind `error` opens with its collapsed facets dropped.
     retry_dropping: Option<PathBuf>,
@@ -226,6 +229,7 @@ impl MeshsegApp {
             tau: prefs.tau.max(0.0),
             selected: None,
             selected_patch: None,
+            largest_patches: None,
             error: None,
             retry_dropping: None,
             prefs,
@@ -349,8 +353,20 @@ impl MeshsegApp {
         self.histograms = Some(Histograms::new(&doc));
         self.figures = Figures::new(&doc);
         self.doc = Some(doc);
-        self.count_selected_patch();
+        self.summarise_patches();
         self.apply_range();
+    }
+
+    /// Lists the largest patches and counts the selected face's, once the patches are known.
+    fn summarise_patches(&mut self) {
+        self.largest_patches = match (&self.doc, &self.patches) {
+            (Some(doc), None) => {
+                let all = doc.analysis.patch_summaries(&doc.segmentation);
+                Some(panels::patches::largest(&all, panels::patches::LISTED))
+            }
+            _ => None,
+        };
+        self.count_selected_patch();
     }
 
     /// Counts the faces of the selected face's patch, unless a new τ's patches are pending.
@@ -392,7 +408,7 @@ impl MeshsegApp {
                 None => drop(std::thread::spawn(job)),
             }
             self.patches = Some(rx);
-            self.selected_patch = None;
+            (self.selected_patch, self.largest_patches) = (None, None);
             self.figures.area_shares = crate::tables::area_shares(doc);
             if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
                 v.recolour(rs, doc);
@@ -433,7 +449,7 @@ impl MeshsegApp {
                 v.recolour(rs, doc);
             }
         }
-        self.count_selected_patch();
+        self.summarise_patches();
     }
 
     pub fn set_shading(&mut self, s: Shading) {
@@ -859,6 +875,18 @@ impl MeshsegApp {
                     }
                     _ => {
                         ui.label("Click a face to read its edges' curvatures.");
+                    }
+                });
+            egui::CollapsingHeader::new("Largest patches")
+                .default_open(true)
+                .show(ui, |ui| {
+                    if let Some(doc) = &self.doc {
+                        let count = doc.segmentation.patch_count;
+                        let largest = self.largest_patches.as_deref();
+                        let area = self.figures.surface_area;
+                        if let Some(face) = panels::patches::ui(ui, count, largest, area) {
+                            self.select(Some(face));
+                        }
                     }
                 });
             egui::CollapsingHeader::new("Histograms")

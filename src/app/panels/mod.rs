@@ -1,10 +1,11 @@
-//! The side panels: the mesh report, the analysis settings and classes, the histograms, and
-//! the inspector of the picked face.
+//! The side panels: the mesh report, the analysis settings and classes, the histograms, the
+//! inspector of the picked face, and the largest patches.
 
 pub mod analysis;
 pub mod histograms;
 pub mod inspector;
 pub mod mesh;
+pub mod patches;
 
 use eframe::egui;
 
