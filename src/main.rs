@@ -100,12 +100,14 @@ fn usage_error(name: &str, msg: String) -> ! {
 }
 
 /// Runs `run` on each file in turn (`true` for the last) and prints what it returns. With
-/// several files, one that fails is named on stderr and the rest still run; the run then
-/// fails as a whole, counting them. A failure to print ends the run.
+/// several files, one that fails is named on stderr, and on stdout with what `failed` makes of
+/// its message, if anything; the rest still run, and the run then fails as a whole, counting
+/// them. A failure to print ends the run.
 fn each_file(
     files: &[PathBuf],
     what: &str,
     mut run: impl FnMut(&Path, bool) -> Result<String, Failure>,
+    failed_line: impl Fn(&Path, &str) -> Option<String>,
 ) -> Result<(), Failure> {
     let last = files.len().saturating_sub(1);
     let mut failed = 0;
@@ -114,6 +116,9 @@ fn each_file(
             Ok(out) => print_stdout(&out)?,
             Err(Failure(msg)) if last > 0 => {
                 eprintln!("error: {msg}");
+                if let Some(line) = failed_line(file, &msg) {
+                    print_stdout(&line)?;
+                }
                 failed += 1;
             }
             Err(f) => return Err(f),
@@ -133,13 +138,19 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
         usage_error("analyze", msg);
     }
     let mut printed = false;
-    each_file(&args.files, "analysed", |file, last| {
+    // In JSON Lines every file has its line: a failed one gives its error there too.
+    let failed_line = |file: &Path, msg: &str| {
+        let line = serde_json::json!({"file": file.display().to_string(), "error": msg});
+        args.json.then(|| format!("{line}\n"))
+    };
+    let run = |file: &Path, last| {
         let report = analyze_file(file, args, last)?;
         // Readable reports are set apart by a blank line; JSON objects are a line each.
         let separator = if printed && !args.json { "\n" } else { "" };
         printed = true;
         Ok(format!("{separator}{report}"))
-    })
+    };
+    each_file(&args.files, "analysed", run, failed_line)
 }
 
 /// Analyses one file, writes its tables, and returns its report; `last` says the process ends
@@ -239,9 +250,8 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
         Offscreen::FORMAT,
         gpu.msaa_samples(Offscreen::FORMAT),
     );
-    each_file(&args.files, "drawn", |file, _| {
-        render_file(file, args, &gpu, &renderer).map(|()| String::new())
-    })
+    let run = |file: &Path, _| render_file(file, args, &gpu, &renderer).map(|()| String::new());
+    each_file(&args.files, "drawn", run, |_, _| None)
 }
 
 /// Analyses `file` and draws it into the PNG `args.out` names for it.

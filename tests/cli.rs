@@ -296,8 +296,8 @@ fn patches_csv_of_two_cubes() {
     assert!(k1 > 0.0 && (k1 - 2.0 * k2).abs() < 1e-12 * k1, "{k1} {k2}");
 }
 
-/// Several files: one report (or JSON line) each, in order; a bad one named on stderr while
-/// the others are analysed, and exit 1; outputs per file through `{stem}`.
+/// Several files: one report (or JSON line) each, in order; a bad one named on stderr (and in
+/// its JSON line) while the others are analysed, and exit 1; outputs per file through `{stem}`.
 #[test]
 fn several_files_in_one_run() {
     let sphere = generate("sphere", 500, "batch-sphere.obj");
@@ -322,8 +322,18 @@ fn several_files_in_one_run() {
         .lines()
         .map(|l| serde_json::from_str(l).expect("a JSON object per line"))
         .collect();
-    assert_eq!(lines.len(), 2);
-    for (v, (file, genus)) in lines.iter().zip([(&sphere, 0), (&torus, 1)]) {
+    assert_eq!(lines.len(), 3);
+    // The bad file has its line too, with the error stderr gives.
+    assert_eq!(lines[1]["file"].as_str(), Some(s(&bad)));
+    let error = lines[1]["error"].as_str().expect("an error");
+    assert!(
+        error.contains("batch-bad.off: line 4") && err.contains(error),
+        "{error}"
+    );
+    for (v, (file, genus)) in [&lines[0], &lines[2]]
+        .into_iter()
+        .zip([(&sphere, 0), (&torus, 1)])
+    {
         assert_eq!(v["file"].as_str(), Some(s(file)));
         assert_eq!(v["genus"].as_u64(), Some(genus));
         let stem = file.file_stem().expect("a stem").to_string_lossy();
