@@ -99,7 +99,7 @@ pub struct AnalysisArgs {
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_tau)]
     pub tau: f64,
-    /// The faces' orientation: as stored, flip (reverse every face), or outward (reverse them
+    /// The faces' orientation: as-stored, flip (reverse every face) or outward (reverse them
     /// where the mesh is closed and inside out, so that convex and concave are the right way
     /// round).
     #[arg(long, default_value = "as-stored", value_parser = parse_from_str::<Orient>)]
@@ -154,7 +154,8 @@ impl AnalysisArgs {
     after_help = "With several files, the reports follow one another (with --json, one \
                         line each), and every output PATH must contain {stem}, which becomes \
                         each file's name without its extension: --faces-csv out/{stem}.csv. \
-                        A file that fails is named on stderr and the others are still \
+                        A file that fails is named on stderr (and with --json in a line of \
+                        its own, with \"file\" and \"error\") and the others are still \
                         analysed; the exit status is then 1."
 )]
 pub struct AnalyzeArgs {
