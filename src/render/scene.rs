@@ -233,13 +233,17 @@ impl Scene {
         match mode {
             ColourMode::Class => indices(classes),
             ColourMode::HkClass => indices(hk_classes),
-            ColourMode::Patch => patches
-                .iter()
-                .map(|&p| {
-                    let [r, g, b] = super::colormap::patch_colour(p);
-                    u32::from_le_bytes([r, g, b, 0])
-                })
-                .collect(),
+            ColourMode::Patch => {
+                // A colour per patch, then a lookup per face: patches are fewer than faces.
+                let count = patches.iter().max().map_or(0, |&p| p + 1);
+                let colours: Vec<u32> = (0..count)
+                    .map(|p| {
+                        let [r, g, b] = super::colormap::patch_colour(p);
+                        u32::from_le_bytes([r, g, b, 0])
+                    })
+                    .collect();
+                patches.iter().map(|&p| colours[p as usize]).collect()
+            }
             ColourMode::FaceCurvature => face_curvature
                 .iter()
                 .map(|k| bits(k.map(|k| k * self.size)))
