@@ -612,9 +612,9 @@ fn hk_classes_colour_each_face_by_its_hk_class() {
     assert!(shown[Class::Convex as usize] > 0 && shown[Class::SaddleConvex as usize] > 0);
 }
 
-// In patch colours every face shows its patch's colour, pixel by pixel, on the default mesh's
-// surface (hundreds of patches: bumps, dimples and the plate around them), and the patches that
-// touch along an edge have different colours.
+// In patch colours every face shows its patch's colour, pixel by pixel, on the showcase surface
+// the default mesh samples (here at 2000 faces: bumps, dimples and the plate around them, in
+// dozens of patches), and the patches that touch along an edge have different colours.
 #[test]
 fn patches_colour_each_face_by_its_patch() {
     let rig = rig();

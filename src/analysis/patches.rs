@@ -64,7 +64,7 @@ pub fn summaries(
         curved: usize,
     }
     let empty = Sums {
-        first_face: u32::MAX,
+        first_face: 0,
         class: Class::Flat,
         faces: 0,
         area: 0.0,
@@ -77,8 +77,10 @@ pub fn summaries(
         let s = &mut sums[label as usize];
         let id = FaceId(f as u32);
         let area = faces.area(id);
-        s.first_face = s.first_face.min(id.0);
-        s.class = classes[f];
+        // Faces come in order, so a patch's first is the one that finds it empty.
+        if s.faces == 0 {
+            (s.first_face, s.class) = (id.0, classes[f]);
+        }
         s.faces += 1;
         s.area += area;
         s.moment += area * faces.centre(id);
