@@ -16,7 +16,7 @@ fn harness(path: std::path::PathBuf) -> Harness<'static, MeshsegApp> {
         .with_size(egui::vec2(1600.0, 1000.0))
         .with_accessibility_check(false)
         .wgpu()
-        .build_eframe(move |cc| MeshsegApp::new(cc, Some(path)))
+        .build_eframe(move |cc| MeshsegApp::new(cc, vec![path]))
 }
 
 fn until_loaded(h: &mut Harness<'static, MeshsegApp>) {

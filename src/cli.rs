@@ -19,8 +19,10 @@ use crate::shapes::Shape;
 )]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct Cli {
-    /// Open this mesh in the viewer (without a file: the default mesh).
-    pub file: Option<PathBuf>,
+    /// Open these meshes in the viewer, the first shown (the arrow keys step through them); a folder
+    /// stands for the mesh files in it (without a file: the default mesh).
+    #[arg(value_name = "FILE")]
+    pub files: Vec<PathBuf>,
     #[command(subcommand)]
     pub command: Option<Command>,
 }
@@ -28,6 +30,8 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Load a mesh, analyse it, and report (optionally as JSON and CSV tables).
+    // A misspelt command would otherwise open the viewer on a file of that name.
+    #[command(alias = "analyse")]
     Analyze(AnalyzeArgs),
     /// Write one of the analytic test surfaces as OBJ.
     Generate(GenerateArgs),
@@ -47,7 +51,7 @@ pub enum Command {
                         status is then 1."
 )]
 pub struct RenderArgs {
-    /// The mesh files, drawn one after another.
+    /// The mesh files, drawn one after another; a folder stands for the mesh files in it.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
     /// Where to write the PNG.
@@ -159,7 +163,8 @@ impl AnalysisArgs {
                         analysed; the exit status is then 1."
 )]
 pub struct AnalyzeArgs {
-    /// The mesh files (.obj, .gltf, .glb, .ply, .stl, .off), analysed one after another.
+    /// The mesh files (.obj, .gltf, .glb, .ply, .stl, .off), analysed one after another; a
+    /// folder stands for the mesh files in it, in order of name.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
     #[command(flatten)]

@@ -25,7 +25,7 @@ fn main() -> ExitCode {
         Some(Command::Validate(args)) => run_validate(&args),
         #[cfg(feature = "render")]
         Some(Command::Render(args)) => render(&args),
-        None => viewer(cli.file),
+        None => viewer(cli.files),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -38,13 +38,13 @@ fn main() -> ExitCode {
 
 /// Opens the viewer (built with the `viewer` feature), or prints the help without it.
 #[cfg(feature = "viewer")]
-fn viewer(file: Option<std::path::PathBuf>) -> Result<(), Failure> {
-    meshseg::app::run(file).map_err(|e| Failure(format!("the viewer could not start: {e}")))
+fn viewer(files: Vec<PathBuf>) -> Result<(), Failure> {
+    meshseg::app::run(files).map_err(|e| Failure(format!("the viewer could not start: {e}")))
 }
 
 #[cfg(not(feature = "viewer"))]
-fn viewer(file: Option<std::path::PathBuf>) -> Result<(), Failure> {
-    if let Some(f) = file {
+fn viewer(files: Vec<PathBuf>) -> Result<(), Failure> {
+    if let Some(f) = files.first() {
         return Err(Failure(format!(
             "{}: this build has no viewer (feature `viewer`); try `meshseg analyze`",
             f.display()
@@ -134,7 +134,8 @@ fn each_file(
 }
 
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
-    if let Err(msg) = check_outputs(&args.files, &args.outputs()) {
+    let files = io::expand_folders(&args.files).map_err(Failure)?;
+    if let Err(msg) = check_outputs(&files, &args.outputs()) {
         usage_error("analyze", msg);
     }
     let mut printed = false;
@@ -150,7 +151,7 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
         printed = true;
         Ok(format!("{separator}{report}"))
     };
-    each_file(&args.files, "analysed", run, failed_line)
+    each_file(&files, "analysed", run, failed_line)
 }
 
 /// Analyses one file, writes its tables, and returns its report; `last` says the process ends
@@ -240,7 +241,8 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
 fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     use meshseg::render::{self, Offscreen};
 
-    if let Err(msg) = check_outputs(&args.files, &[("--out", Some(&args.out))]) {
+    let files = io::expand_folders(&args.files).map_err(Failure)?;
+    if let Err(msg) = check_outputs(&files, &[("--out", Some(&args.out))]) {
         usage_error("render", msg);
     }
     // One device and pipeline for every file.
@@ -251,7 +253,7 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
         gpu.msaa_samples(Offscreen::FORMAT),
     );
     let run = |file: &Path, _| render_file(file, args, &gpu, &renderer).map(|()| String::new());
-    each_file(&args.files, "drawn", run, |_, _| None)
+    each_file(&files, "drawn", run, |_, _| None)
 }
 
 /// Analyses `file` and draws it into the PNG `args.out` names for it.

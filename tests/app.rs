@@ -1,6 +1,6 @@
 //! The whole viewer driven by egui_kittest on the machine's adapter (lavapipe in CI): the
-//! default mesh, opening by drop, a bad file, a file with a sliver facet, shading by buttons and
-//! keys, the threshold, and picking a face by clicking its pixel.
+//! default mesh, opening by drop, several files and folders, a bad file, a file with a sliver
+//! facet, shading by buttons and keys, the threshold, and picking a face by clicking its pixel.
 #![cfg(feature = "viewer")]
 
 use std::path::{Path, PathBuf};
@@ -28,12 +28,12 @@ impl egui::DroppedFile for Dropped {
     }
 }
 
-fn harness(path: Option<PathBuf>) -> Harness<'static, MeshsegApp> {
+fn harness(paths: Vec<PathBuf>) -> Harness<'static, MeshsegApp> {
     Harness::builder()
         .with_size(egui::vec2(1600.0, 1000.0))
         .with_accessibility_check(false)
         .wgpu()
-        .build_eframe(move |cc| MeshsegApp::new(cc, path))
+        .build_eframe(move |cc| MeshsegApp::new(cc, paths))
 }
 
 /// Steps the app until `done` holds (background jobs run on their own threads).
@@ -66,7 +66,7 @@ const TETRA: &str =
 
 #[test]
 fn starts_on_the_default_mesh_with_every_class() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     let app = h.state();
     let doc = app.doc.as_ref().expect("loaded");
@@ -90,7 +90,7 @@ fn starts_on_the_default_mesh_with_every_class() {
 
 #[test]
 fn a_dropped_file_opens_and_a_bad_one_keeps_the_mesh() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     let good = temp("tetra.obj", TETRA);
     h.input_mut()
@@ -123,7 +123,7 @@ fn a_dropped_file_opens_and_a_bad_one_keeps_the_mesh() {
 // file without such facets, which the mesh panel then counts.
 #[test]
 fn a_file_with_a_sliver_opens_without_it_on_request() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     let [a, b, c, d] = ["0 0 0", "1 0 0", "0 1 0", "0 0 1"];
     let mut stl = String::from("solid s\n");
@@ -158,7 +158,7 @@ fn a_file_with_a_sliver_opens_without_it_on_request() {
 
 #[test]
 fn shading_buttons_and_keys() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     h.get_by_label("Flat (1)").click();
     h.step();
@@ -185,7 +185,7 @@ fn shading_buttons_and_keys() {
 /// selects the patch's first face; a new τ's patches replace the list once counted.
 #[test]
 fn patches_panel_lists_the_largest_and_selects_them() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     let doc = h.state().doc.clone().expect("loaded");
     let all = doc.analysis.patch_summaries(&doc.segmentation);
@@ -222,7 +222,7 @@ fn patches_panel_lists_the_largest_and_selects_them() {
 /// arrive: the picture then differs from the one of the old patches.
 #[test]
 fn patch_colours_follow_a_new_threshold() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     h.get_by_label("Patches").click();
     h.step();
@@ -254,7 +254,7 @@ fn patch_colours_follow_a_new_threshold() {
 
 #[test]
 fn view_menu_sets_the_up_axis() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     assert_eq!(h.state().up_axis(), Some(UpAxis::Y));
     h.get_by_label("View").click();
@@ -272,7 +272,7 @@ fn view_menu_sets_the_up_axis() {
 
 #[test]
 fn histograms_switch_to_the_log_axis() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     assert!(!h.state().prefs.log_x);
     // The three linear histograms each say what they clipped; the log axis spans every value.
@@ -289,7 +289,7 @@ fn histograms_switch_to_the_log_axis() {
 
 #[test]
 fn threshold_changes_the_counts_to_the_cores() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     let tau = 0.05;
     h.get_by_role_and_label(egui::accesskit::Role::Slider, "τ")
@@ -320,7 +320,7 @@ fn threshold_changes_the_counts_to_the_cores() {
 
 #[test]
 fn clicking_a_face_shows_its_edge_curvatures() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     // A face near the middle of a bump, facing the camera.
     let (face, pos) = {
@@ -410,7 +410,7 @@ fn clicking_a_face_shows_its_edge_curvatures() {
 
 #[test]
 fn exports_write_the_files() {
-    let mut h = harness(None);
+    let mut h = harness(Vec::new());
     loaded(&mut h);
     let dir = std::env::temp_dir().join(format!("meshseg-app-export-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
@@ -445,4 +445,104 @@ fn exports_write_the_files() {
     // The PLY reads back as the same mesh.
     let back = meshseg::io::load(&dir.join("segmented.ply")).expect("PLY loads");
     assert_eq!(back.mesh.face_count(), doc.report.faces);
+}
+
+/// A folder opens as the list of its mesh files: ← and → step through it round its ends, a file
+/// that fails is marked in the Files panel and the mesh before it stays, a click on the panel
+/// opens a file, and a drop of several files replaces the list.
+#[test]
+fn files_opened_together_are_stepped_through() {
+    let dir = std::env::temp_dir().join(format!("meshseg-app-folder-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let octa = "OFF\n6 8 0\n1 0 0\n-1 0 0\n0 1 0\n0 -1 0\n0 0 1\n0 0 -1\n\
+                3 0 2 4\n3 2 1 4\n3 1 3 4\n3 3 0 4\n3 2 0 5\n3 1 2 5\n3 3 1 5\n3 0 3 5\n";
+    for (name, text) in [
+        ("a.obj", TETRA),
+        ("b.off", octa),
+        ("c.obj", "v 0 0 0\nf 1 2 3\n"),
+        ("notes.txt", "not a mesh"),
+    ] {
+        std::fs::write(dir.join(name), text).expect("write");
+    }
+    let shows = |h: &Harness<'static, MeshsegApp>, name: &str| {
+        h.state().doc.as_ref().map(|d| d.path.clone()) == Some(dir.join(name))
+    };
+    let mut h = harness(vec![dir.clone()]);
+    loaded(&mut h);
+    assert!(shows(&h, "a.obj"));
+    assert_eq!(h.state().files().len(), 3);
+    assert_eq!(h.state().title(), "meshseg — a.obj (1 of 3)");
+    assert!(h.query_by_label("2. b.off").is_some());
+
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    loaded(&mut h);
+    assert!(shows(&h, "b.off"));
+    assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(8));
+    assert_eq!(h.state().title(), "meshseg — b.off (2 of 3)");
+
+    // The broken file: its error is shown, the octahedron stays, the panel marks the file.
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some());
+    assert!(shows(&h, "b.off"));
+    let marked: Vec<bool> = h
+        .state()
+        .files()
+        .entries()
+        .map(|(_, e)| e.is_some())
+        .collect();
+    assert_eq!(marked, [false, false, true]);
+    h.get_by_label("OK").click();
+    h.step();
+
+    // Round the end to the first, and back round it to the last (which fails again).
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    loaded(&mut h);
+    assert!(shows(&h, "a.obj"));
+    h.key_press(egui::Key::ArrowLeft);
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
+    assert_eq!(h.state().files().current_index(), 2);
+    h.get_by_label("OK").click();
+    h.step();
+
+    h.get_by_label("2. b.off").click();
+    h.step();
+    loaded(&mut h);
+    assert!(shows(&h, "b.off"));
+
+    // A drop of two files makes them the list.
+    let other = temp("other.obj", TETRA);
+    for p in [other.clone(), dir.join("a.obj")] {
+        h.input_mut().dropped_files.push(Arc::new(Dropped(p)));
+    }
+    h.step();
+    wait_for(&mut h, |a| {
+        a.doc.as_ref().is_some_and(|d| d.path == other) && a.job.is_none()
+    });
+    assert_eq!(h.state().files().len(), 2);
+    assert_eq!(h.state().title(), "meshseg — other.obj (1 of 2)");
+}
+
+/// A folder without a mesh file is named in the error, and the default mesh stays.
+#[test]
+fn a_folder_without_meshes_says_so() {
+    let dir = std::env::temp_dir().join(format!("meshseg-app-nomesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    std::fs::write(dir.join("notes.txt"), "not a mesh").expect("write");
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    h.input_mut()
+        .dropped_files
+        .push(Arc::new(Dropped(dir.clone())));
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some());
+    let err = h.state().error.clone().expect("error");
+    assert!(err.contains("no mesh file in this folder"), "{err}");
+    assert_eq!(
+        h.state().doc.as_ref().map(|d| d.path.clone()),
+        Some(PathBuf::from("default.obj"))
+    );
 }

@@ -49,6 +49,11 @@ fn help_lists_the_commands() {
     for cmd in ["analyze", "generate", "validate"] {
         assert!(help.contains(cmd), "{help}");
     }
+    // The British spelling is the same command, not a file for the viewer.
+    let sphere = generate("sphere", 100, "spelling.obj");
+    let out = meshseg(&["analyse", s(&sphere), "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("\"faces\":100"));
 }
 
 #[test]
@@ -379,6 +384,45 @@ fn several_files_in_one_run() {
     assert!(!plain.exists());
 }
 
+/// A folder stands for the mesh files in it, in order of name; one without any is bad input
+/// named in the error.
+#[test]
+fn a_folder_is_its_mesh_files() {
+    let dir = temp("folder");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let sphere = generate("sphere", 300, "folder/b-sphere.obj");
+    let torus = generate("torus", 400, "folder/a-torus.obj");
+    std::fs::write(dir.join("readme.txt"), "not a mesh").expect("write");
+    let out = meshseg(&["analyze", s(&dir), "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let files: Vec<String> = text(&out.stdout)
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("a JSON object per line");
+            v["file"].as_str().expect("a file").to_string()
+        })
+        .collect();
+    assert_eq!(files, [s(&torus), s(&sphere)]);
+    // Two files now, so an output needs {stem}.
+    let plain = temp("folder-faces.csv");
+    let out = meshseg(&["analyze", s(&dir), "--faces-csv", s(&plain)]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+
+    let empty = temp("no-meshes");
+    std::fs::create_dir_all(&empty).expect("dir");
+    let out = meshseg(&["analyze", s(&empty)]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.starts_with(&format!(
+            "error: {}: no mesh file in this folder",
+            s(&empty)
+        )),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+}
+
 /// `--orient`: an inside-out sphere is all concave as stored, all convex turned outward (and
 /// says it was flipped); `flip` turns any mesh; `outward` leaves an outward or open mesh alone.
 #[test]
@@ -546,7 +590,6 @@ fn bad_usage_exits_2() {
         vec!["generate", "cube", "--out", "x.obj"],
         vec!["generate", "sphere", "--out", "x.obj", "--jitter", "0.7"],
         vec!["analyze", s(&sphere), "--frobnicate"],
-        vec!["one.obj", "two.obj"],
     ] {
         let out = meshseg(&args);
         assert_eq!(

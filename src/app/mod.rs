@@ -1,7 +1,9 @@
-//! The viewer: an eframe app on top of the renderer. It opens a file by argument, drop or dialog
-//! (loading off the UI thread, with progress and cancel), shows the segmentation, lets the user
-//! tune the threshold and methods, and reads any face's edge curvatures by clicking it.
+//! The viewer: an eframe app on top of the renderer. It opens files by argument, drop or dialog
+//! (loading off the UI thread, with progress and cancel; several files or a folder to step
+//! through), shows the segmentation, lets the user tune the threshold and methods, and reads any
+//! face's edge curvatures by clicking it.
 
+pub mod files;
 pub mod jobs;
 pub mod panels;
 pub mod viewport;
@@ -20,6 +22,7 @@ use crate::io::{self, Format, LoadOptions};
 use crate::mesh::FaceId;
 use crate::pipeline::Document;
 use crate::render::{ColourMode, EdgeColouring, Lighting, Shading, UpAxis, ViewAngle};
+use files::FileList;
 use jobs::{Job, JobKind, Outcome};
 use panels::histograms::Histograms;
 use viewport::Viewport;
@@ -126,15 +129,17 @@ impl Figures {
 /// The τ some patches were counted for, with their labels per face and their count.
 type PatchesOf = (f64, (Vec<u32>, usize));
 
-/// A save or open dialog running on its own thread.
+/// A save or open dialog running on its own thread; it sends the paths chosen (none if it was
+/// cancelled).
 struct Dialog {
     purpose: DialogPurpose,
-    rx: Receiver<Option<PathBuf>>,
+    rx: Receiver<Vec<PathBuf>>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum DialogPurpose {
     Open,
+    OpenFolder,
     Export(Export),
 }
 
@@ -155,6 +160,8 @@ pub enum Export {
 pub struct MeshsegApp {
     pub doc: Option<Document>,
     pub job: Option<Job>,
+    /// The files opened together, stepped through with the arrow keys.
+    files: FileList,
     rs: Option<RenderState>,
     pub viewport: Option<Viewport>,
     pub settings: Settings,
@@ -191,8 +198,9 @@ pub struct MeshsegApp {
 }
 
 impl MeshsegApp {
-    /// The app on `path`, or on the default mesh.
-    pub fn new(cc: &eframe::CreationContext<'_>, path: Option<PathBuf>) -> MeshsegApp {
+    /// The app on the first of `paths` (a folder stands for its mesh files), or on the default
+    /// mesh.
+    pub fn new(cc: &eframe::CreationContext<'_>, paths: Vec<PathBuf>) -> MeshsegApp {
         let prefs: Prefs = cc
             .storage
             .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
@@ -223,6 +231,7 @@ impl MeshsegApp {
         let mut app = MeshsegApp {
             doc: None,
             job: None,
+            files: FileList::default(),
             rs,
             viewport,
             settings,
@@ -250,16 +259,54 @@ impl MeshsegApp {
             show_controls: false,
         };
         let ctx = Some(cc.egui_ctx.clone());
-        match path {
-            Some(p) => app.open(p, ctx),
-            None => app.open_default(ctx),
+        if paths.is_empty() {
+            app.open_default(ctx);
+        } else {
+            app.open_files(paths, ctx);
         }
         app
     }
 
-    /// Starts loading `path`; the open mesh stays until it has loaded.
+    /// Starts loading `path`; the open mesh stays until it has loaded. A file of the list
+    /// opened together stays in it; any other replaces it.
     pub fn open(&mut self, path: PathBuf, ctx: Option<egui::Context>) {
-        self.open_with(path, LoadOptions::default(), ctx);
+        match self.files.position(&path) {
+            Some(i) => self.open_listed(i, ctx),
+            None => self.open_files(vec![path], ctx),
+        }
+    }
+
+    /// Makes `paths`, folders replaced by their mesh files, the list to step through, and
+    /// starts loading its first file.
+    pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
+        match io::expand_folders(&paths) {
+            Ok(files) => {
+                self.files = FileList::new(files);
+                self.open_listed(0, ctx);
+            }
+            Err(msg) => self.show_error(msg, None),
+        }
+    }
+
+    /// Starts loading file `i` of the list.
+    fn open_listed(&mut self, i: usize, ctx: Option<egui::Context>) {
+        if let Some(p) = self.files.go_to(i) {
+            let p = p.to_path_buf();
+            self.open_with(p, LoadOptions::default(), ctx);
+        }
+    }
+
+    /// Starts loading the file `by` places on in the list, round its ends.
+    pub fn step_file(&mut self, by: isize, ctx: Option<egui::Context>) {
+        if let Some(p) = self.files.step(by) {
+            let p = p.to_path_buf();
+            self.open_with(p, LoadOptions::default(), ctx);
+        }
+    }
+
+    /// The files opened together.
+    pub fn files(&self) -> &FileList {
+        &self.files
     }
 
     fn open_with(&mut self, path: PathBuf, options: LoadOptions, ctx: Option<egui::Context>) {
@@ -318,21 +365,26 @@ impl MeshsegApp {
             return;
         };
         let kind = self.job.take().map(|j| j.kind);
+        let collapsed = matches!(out, Outcome::FailedOnCollapsed(_));
         match out {
             Outcome::Done(doc) => {
                 let fit = !self.keep_view;
                 if let Some(JobKind::Open(p)) = &kind {
+                    self.files.set_error(p, None);
                     self.remember(p.clone());
                     self.flipped = false;
                 }
                 self.install(*doc, fit);
             }
-            Outcome::Failed(msg) => self.show_error(msg, None),
-            Outcome::FailedOnCollapsed(msg) => {
-                let retry = match kind {
+            Outcome::Failed(msg) | Outcome::FailedOnCollapsed(msg) => {
+                let opened = match kind {
                     Some(JobKind::Open(p)) => Some(p),
                     _ => None,
                 };
+                if let Some(p) = &opened {
+                    self.files.set_error(p, Some(msg.clone()));
+                }
+                let retry = opened.filter(|_| collapsed);
                 self.show_error(msg, retry);
             }
             Outcome::Cancelled => {}
@@ -513,6 +565,18 @@ impl MeshsegApp {
         self.viewport.as_ref().map(|v| v.draw.colour)
     }
 
+    /// The file shown's place in the list opened together, as " (2 of 5)".
+    fn place_in_list(&self) -> String {
+        match &self.doc {
+            Some(d) if self.files.len() > 1 => {
+                self.files.position(&d.path).map_or(String::new(), |i| {
+                    format!(" ({} of {})", i + 1, self.files.len())
+                })
+            }
+            _ => String::new(),
+        }
+    }
+
     fn file_name(&self) -> String {
         self.doc.as_ref().map_or("no mesh".into(), |d| {
             d.path
@@ -533,10 +597,12 @@ impl MeshsegApp {
         let ctx = ctx.clone();
         std::thread::spawn(move || {
             let d = rfd::FileDialog::new();
-            let path = match purpose {
+            let paths = match purpose {
                 DialogPurpose::Open => d
                     .add_filter("meshes", &["obj", "gltf", "glb", "ply", "stl", "off"])
-                    .pick_file(),
+                    .pick_files()
+                    .unwrap_or_default(),
+                DialogPurpose::OpenFolder => d.pick_folder().into_iter().collect(),
                 DialogPurpose::Export(what) => {
                     let suffix = match what {
                         Export::Screenshot => ".png",
@@ -546,10 +612,11 @@ impl MeshsegApp {
                         Export::VerticesCsv => "-vertices.csv",
                         Export::PatchesCsv => "-patches.csv",
                     };
-                    d.set_file_name(format!("{stem}{suffix}")).save_file()
+                    let path = d.set_file_name(format!("{stem}{suffix}")).save_file();
+                    path.into_iter().collect()
                 }
             };
-            let _ = tx.send(path);
+            let _ = tx.send(paths);
             ctx.request_repaint();
         });
         self.dialog = Some(Dialog { purpose, rx });
@@ -557,21 +624,25 @@ impl MeshsegApp {
 
     fn poll_dialog(&mut self, ctx: &egui::Context) {
         let Some(d) = &self.dialog else { return };
-        let Ok(path) = d.rx.try_recv() else { return };
+        let Ok(paths) = d.rx.try_recv() else { return };
         let purpose = d.purpose;
         self.dialog = None;
-        if let Some(path) = path {
-            self.finish_dialog(purpose, path, ctx);
+        if !paths.is_empty() {
+            self.finish_dialog(purpose, paths, ctx);
         }
     }
 
-    /// Does what a file dialog was for, once it has a path.
-    fn finish_dialog(&mut self, purpose: DialogPurpose, path: PathBuf, ctx: &egui::Context) {
+    /// Does what a file dialog was for, once it has paths.
+    fn finish_dialog(&mut self, purpose: DialogPurpose, paths: Vec<PathBuf>, ctx: &egui::Context) {
         match purpose {
-            DialogPurpose::Open => self.open(path, Some(ctx.clone())),
+            DialogPurpose::Open | DialogPurpose::OpenFolder => {
+                self.open_files(paths, Some(ctx.clone()));
+            }
             DialogPurpose::Export(what) => {
-                if let Err(e) = self.export(what, &path) {
-                    self.show_error(format!("{}: {e}", path.display()), None);
+                for path in paths {
+                    if let Err(e) = self.export(what, &path) {
+                        self.show_error(format!("{}: {e}", path.display()), None);
+                    }
                 }
             }
         }
@@ -614,7 +685,7 @@ impl MeshsegApp {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
-        let (k1, k2, k3, w, f, open) = ctx.input(|i| {
+        let (k1, k2, k3, w, f, open, left, right) = ctx.input(|i| {
             (
                 i.key_pressed(Key::Num1),
                 i.key_pressed(Key::Num2),
@@ -622,8 +693,18 @@ impl MeshsegApp {
                 i.key_pressed(Key::W),
                 i.key_pressed(Key::F),
                 i.modifiers.command && i.key_pressed(Key::O),
+                i.key_pressed(Key::ArrowLeft),
+                i.key_pressed(Key::ArrowRight),
             )
         });
+        // A focused widget (a slider) takes the arrow keys for itself.
+        if ctx.memory(|m| m.focused().is_none()) {
+            for (pressed, by) in [(left, -1), (right, 1)] {
+                if pressed {
+                    self.step_file(by, Some(ctx.clone()));
+                }
+            }
+        }
         for (pressed, s) in [
             (k1, Shading::Flat),
             (k2, Shading::Gouraud),
@@ -650,6 +731,23 @@ impl MeshsegApp {
                 if ui.button("Open…").clicked() {
                     self.start_dialog(DialogPurpose::Open, ui.ctx());
                     ui.close();
+                }
+                if ui
+                    .button("Open folder…")
+                    .on_hover_text(
+                        "Every mesh file in a folder, to step through with the arrow keys",
+                    )
+                    .clicked()
+                {
+                    self.start_dialog(DialogPurpose::OpenFolder, ui.ctx());
+                    ui.close();
+                }
+                let several = self.files.len() > 1;
+                for (label, by) in [("Next file (Right)", 1), ("Previous file (Left)", -1)] {
+                    if ui.add_enabled(several, egui::Button::new(label)).clicked() {
+                        self.step_file(by, Some(ui.ctx().clone()));
+                        ui.close();
+                    }
                 }
                 ui.menu_button("Recent", |ui| {
                     let recent = self.prefs.recent.clone();
@@ -824,6 +922,16 @@ impl MeshsegApp {
 
     fn left_panel(&mut self, ui: &mut egui::Ui) {
         egui::ScrollArea::vertical().show(ui, |ui| {
+            if self.files.len() > 1 {
+                egui::CollapsingHeader::new("Files")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        let shown = self.doc.as_ref().map(|d| d.path.as_path());
+                        if let Some(i) = panels::files::ui(ui, &self.files, shown) {
+                            self.open_listed(i, Some(ui.ctx().clone()));
+                        }
+                    });
+            }
             egui::CollapsingHeader::new("Mesh")
                 .default_open(true)
                 .show(ui, |ui| {
@@ -1198,8 +1306,12 @@ pub const CONTROLS: &[(&str, &str)] = &[
     ),
     ("1 / 2 / 3", "flat / Gouraud / MVC-Phong shading"),
     ("W", "wireframe"),
-    ("Ctrl+O", "open a file"),
-    ("drop a file", "open it"),
+    (
+        "Left / Right",
+        "previous / next file, of several opened together",
+    ),
+    ("Ctrl+O", "open files"),
+    ("drop files or a folder", "open them"),
 ];
 
 impl eframe::App for MeshsegApp {
@@ -1215,11 +1327,11 @@ impl eframe::App for MeshsegApp {
                 .map(|f| f.path().to_path_buf())
                 .collect()
         });
-        if let Some(p) = dropped.into_iter().next() {
-            self.open(p, Some(ctx.clone()));
+        if !dropped.is_empty() {
+            self.open_files(dropped, Some(ctx.clone()));
         }
         self.keys(&ctx);
-        let title = format!("meshseg — {}", self.file_name());
+        let title = format!("meshseg — {}{}", self.file_name(), self.place_in_list());
         if title != self.title {
             ui.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.title = title;
@@ -1251,8 +1363,9 @@ impl eframe::App for MeshsegApp {
     }
 }
 
-/// Opens the viewer window on `path` (or the default mesh) and runs until it closes.
-pub fn run(path: Option<PathBuf>) -> eframe::Result {
+/// Opens the viewer window on the first of `paths` (or the default mesh) and runs until it
+/// closes.
+pub fn run(paths: Vec<PathBuf>) -> eframe::Result {
     let mut options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("meshseg")
@@ -1273,6 +1386,6 @@ pub fn run(path: Option<PathBuf>) -> eframe::Result {
     eframe::run_native(
         "meshseg",
         options,
-        Box::new(move |cc| Ok(Box::new(MeshsegApp::new(cc, path)))),
+        Box::new(move |cc| Ok(Box::new(MeshsegApp::new(cc, paths)))),
     )
 }

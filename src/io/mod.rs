@@ -2,6 +2,7 @@
 //! file's, or a [`LoadError`] that names the file, the line or byte offset, and what was wrong.
 
 mod export;
+mod folder;
 mod gltf;
 mod gltf_draco;
 mod gltf_meshopt;
@@ -14,6 +15,7 @@ mod stl;
 mod weld;
 
 pub use export::{write_obj, write_off, write_segmented_ply};
+pub use folder::expand_folders;
 use weld::Welded;
 pub use weld::weld_exact;
 

@@ -1,7 +1,8 @@
-//! The side panels: the mesh report, the analysis settings and classes, the histograms, the
+//! The side panels: the files opened together, the mesh report, the analysis settings and classes, the histograms, the
 //! inspector of the picked face, and the largest patches.
 
 pub mod analysis;
+pub mod files;
 pub mod histograms;
 pub mod inspector;
 pub mod mesh;

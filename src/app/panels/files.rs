@@ -1,0 +1,46 @@
+//! The files panel: the files opened together, the one shown marked, each a link to open it;
+//! one that failed to open is drawn in the error colour and says why on hover.
+
+use std::path::Path;
+
+use eframe::egui;
+
+use crate::app::files::FileList;
+
+/// How many rows the panel shows before it scrolls.
+const ROWS: usize = 12;
+
+/// Lists `files`, `shown` marked; returns the index of a file clicked.
+pub fn ui(ui: &mut egui::Ui, files: &FileList, shown: Option<&Path>) -> Option<usize> {
+    ui.label(format!(
+        "{} files; the left and right arrow keys step through them",
+        files.len()
+    ));
+    let row = ui.text_style_height(&egui::TextStyle::Button) + ui.spacing().item_spacing.y;
+    let mut open = None;
+    let entries: Vec<_> = files.entries().collect();
+    egui::ScrollArea::vertical()
+        .id_salt("files")
+        .max_height(row * ROWS as f32)
+        .show_rows(ui, row, entries.len(), |ui, rows| {
+            for i in rows {
+                let (path, error) = entries[i];
+                let name = path
+                    .file_name()
+                    .map_or(path.display().to_string(), |n| n.to_string_lossy().into());
+                let mut text = egui::RichText::new(format!("{}. {name}", i + 1));
+                if error.is_some() {
+                    text = text.color(ui.visuals().error_fg_color);
+                }
+                let label = ui.selectable_label(shown == Some(path), text);
+                let label = match error {
+                    Some(e) => label.on_hover_text(e),
+                    None => label.on_hover_text(path.display().to_string()),
+                };
+                if label.clicked() {
+                    open = Some(i);
+                }
+            }
+        });
+    open
+}

@@ -1,0 +1,78 @@
+//! Folders as lists of mesh files, so a dataset opens or analyses as one argument.
+
+use std::path::PathBuf;
+
+use super::Format;
+
+/// `paths` with every folder replaced by the mesh files directly inside it (those whose
+/// extension meshseg reads), sorted by name. Files stay as given, whatever their extension, so
+/// that loading names what is wrong with them. Hidden files are skipped: archives made on macOS
+/// carry a `._name.obj` of metadata beside each file.
+///
+/// Errors name the folder: one that cannot be read, or one without a mesh file.
+pub fn expand_folders(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
+    let mut out = Vec::with_capacity(paths.len());
+    for path in paths {
+        if !path.is_dir() {
+            out.push(path.clone());
+            continue;
+        }
+        let fail = |e: std::io::Error| format!("{}: {e}", path.display());
+        let mut meshes = Vec::new();
+        for entry in std::fs::read_dir(path).map_err(fail)? {
+            let entry = entry.map_err(fail)?;
+            let name = entry.file_name();
+            let hidden = name.to_string_lossy().starts_with('.');
+            let p = entry.path();
+            if !hidden && Format::from_path(&p).is_some() && !p.is_dir() {
+                meshes.push(p);
+            }
+        }
+        if meshes.is_empty() {
+            return Err(format!(
+                "{}: no mesh file in this folder (.obj, .gltf, .glb, .ply, .stl, .off)",
+                path.display()
+            ));
+        }
+        meshes.sort();
+        out.extend(meshes);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::expand_folders;
+    use std::path::PathBuf;
+
+    fn dir(name: &str, files: &[&str]) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("meshseg-folder-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&d).expect("temp dir");
+        for f in files {
+            std::fs::write(d.join(f), "").expect("write");
+        }
+        d
+    }
+
+    #[test]
+    fn a_folder_becomes_its_mesh_files_in_order() {
+        let d = dir(
+            "meshes",
+            &["b.STL", "a.obj", "notes.txt", "._a.obj", "c.off"],
+        );
+        std::fs::create_dir_all(d.join("sub.obj")).expect("a folder named like a mesh");
+        let loose = PathBuf::from("loose.xyz");
+        let got = expand_folders(&[loose.clone(), d.clone()]).expect("expands");
+        let want = ["a.obj", "b.STL", "c.off"].map(|f| d.join(f));
+        assert_eq!(got[0], loose);
+        assert_eq!(got[1..], want);
+    }
+
+    #[test]
+    fn a_folder_without_meshes_is_named() {
+        let d = dir("empty", &["readme.md"]);
+        let err = expand_folders(std::slice::from_ref(&d)).expect_err("no meshes");
+        assert!(err.starts_with(&d.display().to_string()), "{err}");
+        assert!(err.contains("no mesh file"), "{err}");
+    }
+}
