@@ -493,12 +493,12 @@ fn files_opened_together_are_stepped_through() {
         .map(|(_, e)| e.is_some())
         .collect();
     assert_eq!(marked, [false, false, true]);
-    h.get_by_label("OK").click();
-    h.step();
 
-    // Round the end to the first, and back round it to the last (which fails again).
+    // Round the end to the first (which dismisses the last file's error), and back round it
+    // to the last, which fails again.
     h.key_press(egui::Key::ArrowRight);
     h.step();
+    assert!(h.state().error.is_none());
     loaded(&mut h);
     assert!(shows(&h, "a.obj"));
     h.key_press(egui::Key::ArrowLeft);

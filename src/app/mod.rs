@@ -313,6 +313,8 @@ impl MeshsegApp {
         if let Some(job) = &self.job {
             job.cancel();
         }
+        // The last file's error is about that file (the Files panel keeps it on hover).
+        (self.error, self.retry_dropping) = (None, None);
         self.keep_view = false;
         self.job = Some(Job::open(path, options, self.settings, self.tau, ctx));
     }

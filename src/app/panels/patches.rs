@@ -22,7 +22,8 @@ pub fn ui(
         ui.label("counting the patches of the new τ…");
         return None;
     };
-    ui.label(format!("{count} patches; the largest by area:"));
+    let s = if count == 1 { "" } else { "es" };
+    ui.label(format!("{count} patch{s}; the largest by area:"));
     let mut select = None;
     egui::Grid::new("patches")
         .num_columns(4)
