@@ -546,3 +546,70 @@ fn a_folder_without_meshes_says_so() {
         Some(PathBuf::from("default.obj"))
     );
 }
+
+/// The inspector's "go to" fields select a face or a vertex by number (as the CSV tables count
+/// them) and frame it: the face comes to the middle of the view, where the picking finds it.
+#[test]
+fn go_to_a_face_or_a_vertex_by_number() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let doc = h.state().doc.clone().expect("loaded");
+    let far = h.state().viewport.as_ref().expect("wgpu").camera.distance;
+    // A face of the plate, far from the middle of the first view.
+    let face = (0..doc.report.faces as u32)
+        .rev()
+        .find(|&f| doc.segmentation.classes[f as usize] == Class::Flat)
+        .expect("a flat face");
+    h.state_mut().goto_face = face;
+    h.get_by_label("go to face").click();
+    h.step();
+    h.step();
+    let (centre, distance) = {
+        let v = h.state().viewport.as_ref().expect("wgpu");
+        (v.rect.center(), v.camera.distance)
+    };
+    assert_eq!(h.state().selected, Some(FaceId(face)));
+    assert!(distance < far / 10.0, "{distance} against {far}");
+    h.hover_at(centre);
+    h.step();
+    h.step();
+    let hovered = h.state().viewport.as_ref().and_then(|v| v.hovered);
+    assert_eq!(hovered, Some(FaceId(face)));
+
+    // A vertex: one of its faces is selected and its entry in the inspector is open.
+    let vertex = doc.loaded.mesh.face(FaceId(7))[1];
+    h.state_mut().goto_vertex = vertex;
+    h.get_by_label("go to vertex").click();
+    h.step();
+    h.step();
+    let selected = h.state().selected.expect("a face");
+    assert!(doc.loaded.mesh.face(selected).contains(&vertex));
+    assert!(
+        h.query_by_label_contains("sectional curvature mean")
+            .is_some()
+    );
+
+    // F fits the whole mesh again, Shift+F frames the selection.
+    let distance = |h: &Harness<'static, MeshsegApp>| {
+        h.state().viewport.as_ref().expect("wgpu").camera.distance
+    };
+    h.key_press(egui::Key::F);
+    h.step();
+    // The whole mesh, as far as at first or a little farther (the inspector's panel may have
+    // grown with its content, narrowing the view).
+    let d = distance(&h);
+    assert!(d > 0.99 * far && d < 1.5 * far, "{d} against {far}");
+    h.key_press_modifiers(egui::Modifiers::SHIFT, egui::Key::F);
+    h.step();
+    assert!(distance(&h) < far / 10.0);
+
+    // Numbers past the end are refused with the range; nothing changes.
+    let app = h.state_mut();
+    let err = app
+        .go_to_face(doc.report.faces as u32)
+        .expect_err("past the end");
+    assert!(err.contains("numbered 0 to"), "{err}");
+    let vertices = doc.loaded.mesh.vertex_count() as u32;
+    assert!(app.go_to_vertex(vertices).is_err());
+    assert_eq!(app.selected, Some(selected));
+}

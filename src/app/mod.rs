@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
 use crate::io::{self, Format, LoadOptions};
-use crate::mesh::FaceId;
+use crate::mesh::{FaceId, HalfedgeId, VertexId};
 use crate::pipeline::Document;
 use crate::render::{ColourMode, EdgeColouring, Lighting, Shading, UpAxis, ViewAngle};
 use files::FileList;
@@ -170,6 +170,13 @@ pub struct MeshsegApp {
     /// The selected face's patch and its face count, counted once per selection and
     /// segmentation rather than per frame; `None` while a new τ's patches are counted.
     selected_patch: Option<(u32, usize)>,
+    /// The face and vertex numbers in the inspector's "go to" fields.
+    pub goto_face: u32,
+    pub goto_vertex: u32,
+    /// Why the last "go to" found nothing.
+    goto_error: Option<String>,
+    /// A vertex looked up by number: the inspector opens its entry once.
+    open_vertex: Option<VertexId>,
     /// The largest patches by area, summarised once per segmentation; `None` while a new τ's
     /// patches are counted.
     largest_patches: Option<Vec<(u32, crate::analysis::patches::PatchSummary)>>,
@@ -238,6 +245,10 @@ impl MeshsegApp {
             tau: prefs.tau.max(0.0),
             selected: None,
             selected_patch: None,
+            goto_face: 0,
+            goto_vertex: 0,
+            goto_error: None,
+            open_vertex: None,
             largest_patches: None,
             error: None,
             retry_dropping: None,
@@ -553,6 +564,53 @@ impl MeshsegApp {
         }
     }
 
+    /// Selects face `n` and frames it in the view.
+    pub fn go_to_face(&mut self, n: u32) -> Result<(), String> {
+        let faces = self.doc.as_ref().map_or(0, |d| d.report.faces);
+        if n as usize >= faces {
+            return Err(format!(
+                "no face {n}: the faces are numbered 0 to {}",
+                faces.max(1) - 1
+            ));
+        }
+        self.select(Some(FaceId(n)));
+        self.frame_selection();
+        Ok(())
+    }
+
+    /// Selects a face of vertex `n`, opens the vertex in the inspector, and frames the face.
+    pub fn go_to_vertex(&mut self, n: u32) -> Result<(), String> {
+        let Some(doc) = &self.doc else {
+            return Err("no mesh".into());
+        };
+        let vertices = doc.loaded.mesh.vertex_count();
+        if n as usize >= vertices {
+            let last = vertices.max(1) - 1;
+            return Err(format!(
+                "no vertex {n}: the vertices are numbered 0 to {last}"
+            ));
+        }
+        let (_, out) = doc.topology.fan(VertexId(n));
+        let Some(&h) = out.first() else {
+            return Err(format!("vertex {n} is in no face"));
+        };
+        let face = doc.topology.face(HalfedgeId(h));
+        self.select(Some(face));
+        self.open_vertex = Some(VertexId(n));
+        self.frame_selection();
+        Ok(())
+    }
+
+    /// Frames the selected face and its neighbours (the whole mesh if nothing is selected).
+    pub fn frame_selection(&mut self) {
+        if let Some(v) = &mut self.viewport {
+            match (&self.doc, self.selected) {
+                (Some(doc), Some(f)) => v.focus_face(doc, f),
+                _ => v.fit(),
+            }
+        }
+    }
+
     /// The window title the app last asked for.
     pub fn title(&self) -> &str {
         &self.title
@@ -719,7 +777,9 @@ impl MeshsegApp {
         if w {
             self.toggle_wireframe();
         }
-        if f && let Some(v) = &mut self.viewport {
+        if f && ctx.input(|i| i.modifiers.shift) {
+            self.frame_selection();
+        } else if f && let Some(v) = &mut self.viewport {
             v.fit();
         }
         if open {
@@ -811,6 +871,14 @@ impl MeshsegApp {
                     if let Some(v) = &mut self.viewport {
                         v.fit();
                     }
+                    ui.close();
+                }
+                let selected = self.selected.is_some();
+                if ui
+                    .add_enabled(selected, egui::Button::new("Frame the selection (Shift+F)"))
+                    .clicked()
+                {
+                    self.frame_selection();
                     ui.close();
                 }
                 if ui.button("Reset view").clicked() {
@@ -976,15 +1044,19 @@ impl MeshsegApp {
         egui::ScrollArea::vertical().show(ui, |ui| {
             egui::CollapsingHeader::new("Inspector")
                 .default_open(true)
-                .show(ui, |ui| match (&self.doc, self.selected) {
-                    (Some(doc), Some(face)) => {
-                        let patch = self.selected_patch;
-                        if let Some(next) = panels::inspector::ui(ui, doc, face, patch) {
-                            self.select(Some(next));
+                .show(ui, |ui| {
+                    self.go_to(ui);
+                    match (&self.doc, self.selected) {
+                        (Some(doc), Some(face)) => {
+                            let patch = self.selected_patch;
+                            let open = self.open_vertex.take();
+                            if let Some(next) = panels::inspector::ui(ui, doc, face, patch, open) {
+                                self.select(Some(next));
+                            }
                         }
-                    }
-                    _ => {
-                        ui.label("Click a face to read its edges' curvatures.");
+                        _ => {
+                            ui.label("Click a face to read its edges' curvatures.");
+                        }
                     }
                 });
             egui::CollapsingHeader::new("Largest patches")
@@ -1043,6 +1115,36 @@ impl MeshsegApp {
                     self.histograms = Some(h);
                 });
         });
+    }
+
+    /// The inspector's "go to" fields: a face or a vertex by number (as the CSV tables count
+    /// them), selected and framed.
+    fn go_to(&mut self, ui: &mut egui::Ui) {
+        let Some(doc) = &self.doc else { return };
+        let (faces, vertices) = (
+            doc.report.faces as u32,
+            doc.loaded.mesh.vertex_count() as u32,
+        );
+        let mut result = None;
+        ui.horizontal(|ui| {
+            let face = egui::DragValue::new(&mut self.goto_face).range(0..=faces.saturating_sub(1));
+            ui.add(face);
+            if ui.button("go to face").clicked() {
+                result = Some(self.go_to_face(self.goto_face));
+            }
+            let vertex =
+                egui::DragValue::new(&mut self.goto_vertex).range(0..=vertices.saturating_sub(1));
+            ui.add(vertex);
+            if ui.button("go to vertex").clicked() {
+                result = Some(self.go_to_vertex(self.goto_vertex));
+            }
+        });
+        if let Some(r) = result {
+            self.goto_error = r.err();
+        }
+        if let Some(e) = &self.goto_error {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+        }
     }
 
     /// The colour map's half-range: the user's, or the data's robust one for the colour mode.
@@ -1302,6 +1404,7 @@ pub const CONTROLS: &[(&str, &str)] = &[
     ("right or middle drag, Shift + left drag", "pan"),
     ("wheel", "zoom toward the cursor"),
     ("double-click, F", "fit the mesh"),
+    ("Shift+F", "frame the selected face"),
     (
         "click",
         "pick a face: highlight it and show it in the inspector",

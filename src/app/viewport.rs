@@ -6,7 +6,7 @@ use eframe::egui::{self, PointerButton, Sense};
 use eframe::egui_wgpu::RenderState;
 use eframe::wgpu;
 
-use crate::mesh::FaceId;
+use crate::mesh::{FaceId, VertexId};
 use crate::pipeline::Document;
 use crate::render::gpu::DeviceQueue;
 use crate::render::{Camera, DrawSettings, Offscreen, Renderer, Scene, UpAxis, ViewAngle};
@@ -145,6 +145,29 @@ impl Viewport {
                 .frame(glam::Vec3::ZERO, scene.radius(), t.aspect());
             self.dirty = true;
         }
+    }
+
+    /// Frames `face` and its neighbours, keeping the direction.
+    pub fn focus_face(&mut self, doc: &Document, face: FaceId) {
+        let (Some(scene), Some((t, _))) = (&self.scene, &self.target) else {
+            return;
+        };
+        let mesh = &doc.loaded.mesh;
+        if face.idx() >= mesh.face_count() {
+            return;
+        }
+        let points: Vec<glam::Vec3> = mesh
+            .face(face)
+            .iter()
+            .map(|&v| scene.to_scene(mesh.position(VertexId(v))))
+            .collect();
+        let centre = points.iter().sum::<glam::Vec3>() / points.len().max(1) as f32;
+        let radius = points
+            .iter()
+            .map(|p| p.distance(centre))
+            .fold(0.0, f32::max);
+        self.camera.focus(centre, 3.0 * radius, t.aspect());
+        self.dirty = true;
     }
 
     /// Back to the three-quarter view of the whole mesh.

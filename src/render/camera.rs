@@ -131,12 +131,19 @@ impl Camera {
         c
     }
 
-    /// Keeps the direction and frames the sphere: it fits the narrower of the two fields of
-    /// view with a small margin.
+    /// Keeps the direction and frames the scene's sphere: it fits the narrower of the two
+    /// fields of view with a small margin.
     pub fn frame(&mut self, centre: Vec3, radius: f32, aspect: f32) {
-        let radius = radius.max(1e-12);
+        self.scene_radius = radius.max(1e-12);
+        self.focus(centre, radius, aspect);
+    }
+
+    /// Keeps the direction and frames the sphere (`centre`, `radius`), a part of the scene
+    /// (a face and its neighbours): the clip planes still hold the whole scene.
+    pub fn focus(&mut self, centre: Vec3, radius: f32, aspect: f32) {
+        // As close as a zoom may come.
+        let radius = radius.max(self.scene_radius * 1e-4).max(1e-12);
         self.target = centre;
-        self.scene_radius = radius;
         let half_y = (0.5 * self.fov_y).to_radians();
         let half_x = (half_y.tan() * aspect.max(1e-6)).atan();
         self.distance = 1.05 * radius / half_y.min(half_x).sin();
@@ -335,5 +342,29 @@ mod tests {
         c.zoom(0.5, Some(p));
         let after = c.project(p, 200, 200).expect("visible");
         assert!((before.0 - after.0).abs() < 0.01 && (before.1 - after.1).abs() < 0.01);
+    }
+
+    /// Focusing on a small part keeps the whole scene between the clip planes and puts the
+    /// part in the middle of the view, filling it.
+    #[test]
+    fn focus_frames_a_part_and_clips_nothing() {
+        let mut c = Camera::fit(Vec3::ZERO, 2.0, 1.5);
+        let (part, r) = (Vec3::new(1.5, -0.5, 0.8), 0.01);
+        c.focus(part, r, 1.5);
+        assert_eq!(c.scene_radius, 2.0);
+        let (w, h) = (300, 200);
+        let (x, y) = c.project(part, w, h).expect("in front");
+        assert!(
+            (x - 150.0).abs() < 1e-2 && (y - 100.0).abs() < 1e-2,
+            "{x} {y}"
+        );
+        // A point on the part's sphere lands near the edge of the narrower field (the height).
+        let up = c.up() * r;
+        let (_, top) = c.project(part + up, w, h).expect("in front");
+        assert!((top - 100.0).abs() > 80.0 && top >= 0.0, "{top}");
+        // The scene's point farthest from the eye lies before the far plane.
+        let back = -2.0 * c.eye().normalize();
+        let clip = c.view_proj(1.5) * back.extend(1.0);
+        assert!(clip.z / clip.w <= 1.0, "{}", clip.z / clip.w);
     }
 }

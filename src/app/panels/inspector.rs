@@ -10,24 +10,38 @@ use crate::analysis::normals::vertex_normal;
 use crate::mesh::{EdgeKind, FaceId, HalfedgeId, VertexId};
 use crate::pipeline::Document;
 
-/// Why an edge's curvature is undefined, in words.
-fn why(kind: EdgeKind) -> &'static str {
-    match kind {
-        EdgeKind::Boundary => "boundary edge",
-        EdgeKind::NonManifold => "non-manifold edge",
-        EdgeKind::Inconsistent => "orientation flips here",
-        EdgeKind::Manifold => "degenerate configuration",
-    }
+/// Why an edge's values are undefined, in words, given whether its curvature is defined:
+/// `None` if nothing is.
+fn why(kind: EdgeKind, curvature: bool, factors: bool) -> Option<&'static str> {
+    Some(match kind {
+        _ if curvature && factors => return None,
+        EdgeKind::Boundary => "a boundary edge (one face): undefined",
+        EdgeKind::NonManifold => "a non-manifold edge (three or more faces): undefined",
+        EdgeKind::Inconsistent => {
+            "its faces traverse it the same way (the orientation flips): undefined"
+        }
+        EdgeKind::Manifold if curvature => {
+            "M = E or D = C (coplanar or degenerate faces): κ_AB is 0 by rule, its factors \
+             undefined"
+        }
+        EdgeKind::Manifold => "a degenerate configuration (the normals cancel): undefined",
+    })
+}
+
+/// A value, or "undefined" (the reason is listed under the table, to keep it narrow).
+fn value(x: Option<f64>) -> String {
+    x.map_or("undefined".into(), |x| format!("{x:.6}"))
 }
 
 /// Shows the face; returns a face to select instead, if the user clicked a neighbour.
 /// `patch`: the face's patch and its face count, `None` while the patches of a new τ are
-/// counted.
+/// counted. `open`: a vertex whose entry to open (one looked up by number).
 pub fn ui(
     ui: &mut egui::Ui,
     doc: &Document,
     face: FaceId,
     patch: Option<(u32, usize)>,
+    open: Option<VertexId>,
 ) -> Option<FaceId> {
     let mut select = None;
     let mesh = &doc.loaded.mesh;
@@ -62,6 +76,7 @@ pub fn ui(
     ));
     ui.separator();
     ui.label(format!("edges ({} curvature)", a.settings.curvature));
+    let mut reasons = Vec::new();
     egui::Grid::new("inspector edges")
         .num_columns(6)
         .striped(true)
@@ -75,11 +90,18 @@ pub fn ui(
                 let [v0, v1] = topo.edge_vertices(e);
                 let kind = topo.edge_kind(e);
                 let k = a.edge_curvature().get(e.idx());
-                ui.label(format!("{}–{}", v0.0, v1.0));
-                ui.label(value_or(k, why(kind)));
+                let name = format!("{}–{}", v0.0, v1.0);
                 let (kappa_m, cos) = a.edge_factors(mesh, topo, e);
-                ui.label(value_or(kappa_m, why(kind)));
-                ui.label(value_or(cos, why(kind)));
+                let why = why(kind, k.is_some(), kappa_m.is_some() && cos.is_some());
+                for text in [name.clone(), value(k), value(kappa_m), value(cos)] {
+                    let label = ui.label(text);
+                    if let Some(why) = why {
+                        label.on_hover_text(why);
+                    }
+                }
+                if let Some(why) = why {
+                    reasons.push(format!("{name}: {why}"));
+                }
                 let tau = doc.segmentation.tau;
                 ui.label(match k {
                     Some(k) if k > tau => "+",
@@ -105,50 +127,55 @@ pub fn ui(
                 ui.end_row();
             }
         });
+    for r in reasons {
+        ui.weak(r);
+    }
     ui.separator();
     ui.label("vertices");
     for &v in mesh.face(face) {
         let v = VertexId(v);
         let p = mesh.position(v);
         let n = a.normals.get(v);
-        ui.collapsing(
-            format!("vertex {} ({:.4}, {:.4}, {:.4})", v.0, p.x, p.y, p.z),
-            |ui| {
-                match n {
-                    Some(n) => ui.label(format!(
-                        "{} normal ({:.5}, {:.5}, {:.5})",
-                        a.settings.normals, n.x, n.y, n.z
-                    )),
-                    None => ui.label("no normal (isolated, or only degenerate faces)"),
-                };
-                if let Some(f) = a.normals.fallback(v) {
-                    ui.label(format!("MVC fell back to angle weights: {}", f.name()));
+        egui::CollapsingHeader::new(format!(
+            "vertex {} ({:.4}, {:.4}, {:.4})",
+            v.0, p.x, p.y, p.z
+        ))
+        .open((open == Some(v)).then_some(true))
+        .show(ui, |ui| {
+            match n {
+                Some(n) => ui.label(format!(
+                    "{} normal ({:.5}, {:.5}, {:.5})",
+                    a.settings.normals, n.x, n.y, n.z
+                )),
+                None => ui.label("no normal (isolated, or only degenerate faces)"),
+            };
+            if let Some(f) = a.normals.fallback(v) {
+                ui.label(format!("MVC fell back to angle weights: {}", f.name()));
+            }
+            if let Some(n) = n {
+                for m in NormalMethod::ALL
+                    .into_iter()
+                    .filter(|m| *m != a.settings.normals)
+                {
+                    let other = vertex_normal(mesh, topo, &a.faces, v, m);
+                    ui.label(match other {
+                        Some(o) => format!("{m}: {:.3}° away", o.angle_between(n).to_degrees()),
+                        None => format!("{m}: undefined"),
+                    });
                 }
-                if let Some(n) = n {
-                    for m in NormalMethod::ALL
-                        .into_iter()
-                        .filter(|m| *m != a.settings.normals)
-                    {
-                        let other = vertex_normal(mesh, topo, &a.faces, v, m);
-                        ui.label(match other {
-                            Some(o) => format!("{m}: {:.3}° away", o.angle_between(n).to_degrees()),
-                            None => format!("{m}: undefined"),
-                        });
-                    }
-                }
-                for (name, s) in [
-                    ("sectional curvature", &a.sectional.paper),
-                    ("classic estimate", &a.sectional.classic),
-                ] {
-                    ui.label(format!(
-                        "{name} mean {} min {} max {}",
-                        value_or(s.mean.get(v.idx()), "no neighbour"),
-                        value_or(s.min.get(v.idx()), "no neighbour"),
-                        value_or(s.max.get(v.idx()), "no neighbour"),
-                    ));
-                }
-            },
-        );
+            }
+            for (name, s) in [
+                ("sectional curvature", &a.sectional.paper),
+                ("classic estimate", &a.sectional.classic),
+            ] {
+                ui.label(format!(
+                    "{name} mean {} min {} max {}",
+                    value_or(s.mean.get(v.idx()), "no neighbour"),
+                    value_or(s.min.get(v.idx()), "no neighbour"),
+                    value_or(s.max.get(v.idx()), "no neighbour"),
+                ));
+            }
+        });
     }
     select
 }
