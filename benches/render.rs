@@ -39,7 +39,7 @@ fn frames(c: &mut Criterion) {
                 ColourMode::Class,
                 &seg.classes,
                 &a.hk.classify(0.0, 0.0),
-                &a.face_curvature,
+                &a,
                 &seg.patch_of_face,
             ),
         );

@@ -60,8 +60,9 @@ pub struct RenderArgs {
     /// flat, gouraud or phong (per-fragment, mean value coordinates over each polygon).
     #[arg(long, default_value = "phong", value_parser = parse_from_str::<crate::render::Shading>)]
     pub shading: crate::render::Shading,
-    /// class, face-curvature, vertex-curvature, plain, hk-class (the HK baseline's classes) or
-    /// patch (each patch of connected faces of one class in a colour of its own).
+    /// class, face-curvature, vertex-curvature, plain, hk-class (the HK baseline's classes),
+    /// hk-gaussian or hk-mean (its K and H per face), or patch (each patch of connected faces
+    /// of one class in a colour of its own).
     #[arg(long, default_value = "class", value_parser = parse_from_str::<crate::render::ColourMode>)]
     pub color: crate::render::ColourMode,
     /// Picture size.
@@ -83,7 +84,8 @@ pub struct RenderArgs {
     /// Colour the wireframe's edges by the sign of their curvature.
     #[arg(long)]
     pub edge_signs: bool,
-    /// Half-range of the colour map (default: the 95th percentile of |value|).
+    /// Half-range of the colour map, in the drawn quantity's unit (1/length², for
+    /// hk-gaussian; default: the 95th percentile of |value|).
     #[arg(long, allow_negative_numbers = true, value_parser = parse_positive)]
     pub range: Option<f64>,
     #[command(flatten)]

@@ -264,7 +264,7 @@ fn render_file(
     gpu: &meshseg::render::Gpu,
     renderer: &meshseg::render::Renderer,
 ) -> Result<(), Failure> {
-    use meshseg::render::{self, ColourMode, DrawSettings, EdgeColouring, Offscreen};
+    use meshseg::render::{self, DrawSettings, EdgeColouring, Offscreen};
 
     let doc = open(file, &args.analysis)?;
     let fail = |e: render::RenderError| Failure(e.to_string());
@@ -277,17 +277,13 @@ fn render_file(
         &doc.analysis,
     );
     let a = &doc.analysis;
-    let values = match args.color {
-        ColourMode::VertexCurvature => &a.sectional.paper.mean,
-        _ => &a.face_curvature,
-    };
     scene.set_face_values(
         &gpu.queue,
         &scene.face_values(
             args.color,
             &doc.segmentation.classes,
             &doc.hk_classes,
-            &a.face_curvature,
+            a,
             &doc.segmentation.patch_of_face,
         ),
     );
@@ -296,7 +292,11 @@ fn render_file(
         colour: args.color,
         range: args
             .range
-            .or_else(|| render::colormap::robust_range(values))
+            .or_else(|| {
+                args.color
+                    .values(a)
+                    .and_then(render::colormap::robust_range)
+            })
             .unwrap_or(1.0),
         wireframe: args.wireframe || args.edge_signs,
         edge_colouring: if args.edge_signs {

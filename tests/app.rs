@@ -179,6 +179,22 @@ fn shading_buttons_and_keys() {
     h.get_by_label("Classes").click();
     h.step();
     assert_eq!(h.state().colour(), Some(ColourMode::Class));
+    // HK's K and H on the colour map, each with its own robust range.
+    let doc = h.state().doc.clone().expect("loaded");
+    for (label, mode, values) in [
+        (
+            "HK K",
+            ColourMode::HkGaussian,
+            &doc.analysis.hk.face_gaussian,
+        ),
+        ("HK H", ColourMode::HkMean, &doc.analysis.hk.face_mean),
+    ] {
+        h.get_by_label(label).click();
+        h.step();
+        assert_eq!(h.state().colour(), Some(mode));
+        let range = h.state().viewport.as_ref().map(|v| v.draw.range);
+        assert_eq!(range, meshseg::render::colormap::robust_range(values));
+    }
 }
 
 /// The patches panel lists the largest patches by area as the patches CSV has them; a click

@@ -722,6 +722,22 @@ fn render_writes_a_png() {
     let run = meshseg(&["render", s(&torus), "--out", s(&out)]);
     assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
     assert_eq!(png_size(&out), (1280, 960));
+    // The HK baseline's curvatures are colour modes too.
+    for colour in ["hk-gaussian", "hk-mean"] {
+        let out = temp(&format!("torus-{colour}.png"));
+        let run = meshseg(&[
+            "render",
+            s(&torus),
+            "--out",
+            s(&out),
+            "--size",
+            "64x48",
+            "--color",
+            colour,
+        ]);
+        assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+        assert_eq!(png_size(&out), (64, 48));
+    }
 }
 
 /// Several files share one device and pipeline, and each picture is the one a run of its own

@@ -73,13 +73,9 @@ impl Rig {
     }
 
     fn draw(&self, d: &Drawn, camera: &Camera, s: &DrawSettings, size: u32) -> Image {
-        let values = d.scene.face_values(
-            s.colour,
-            &d.classes,
-            &d.hk,
-            &d.analysis.face_curvature,
-            &d.patches,
-        );
+        let values = d
+            .scene
+            .face_values(s.colour, &d.classes, &d.hk, &d.analysis, &d.patches);
         d.scene.set_face_values(&self.gpu.queue, &values);
         let target = Offscreen::new(self.gpu.dq(), size, size, self.renderer.sample_count())
             .unwrap_or_else(|e| panic!("{e}"));
@@ -660,4 +656,56 @@ fn patches_colour_each_face_by_its_patch() {
         "{checked} pixels, {} patches",
         seen.len()
     );
+}
+
+// HK's K and H colour each face by its own value on the diverging map, pixel by pixel, on a
+// torus 1e-60 times the generated size: its K, about 1e120, reaches the GPU's f32 only in scene
+// units of 1/length² (in those of 1/length it would be 1e60, past f32's range). K is positive
+// on the outer half and negative on the inner, H positive everywhere.
+#[test]
+fn hk_curvatures_colour_each_face_by_its_value() {
+    let rig = rig();
+    let torus = shapes::generate(
+        Shape::Torus,
+        &GenerateOptions {
+            faces: 4000,
+            ..Default::default()
+        },
+    );
+    let positions = torus.positions().iter().map(|p| 1e-60 * *p).collect();
+    let faces: Vec<&[u32]> = torus.faces().collect();
+    let mesh = Mesh::from_polygons(positions, &faces).expect("a mesh");
+    let d = rig.upload(&mesh);
+    let cam = camera(&d.scene, ViewAngle::Iso);
+    let size = 256;
+    let ids = rig.ids(&d, &cam, size);
+    for (mode, values) in [
+        (ColourMode::HkGaussian, &d.analysis.hk.face_gaussian),
+        (ColourMode::HkMean, &d.analysis.hk.face_mean),
+    ] {
+        let range = meshseg::render::colormap::robust_range(values).expect("a range");
+        let s = DrawSettings {
+            colour: mode,
+            range,
+            ..unlit()
+        };
+        let image = rig.draw(&d, &cam, &s, size);
+        let (mut checked, mut signs) = (0, [0usize; 2]);
+        for (x, y, f) in inner_pixels(&ids, size) {
+            let k = values.get(f as usize).expect("defined on a closed torus");
+            let p = image.pixel(x, y);
+            let expected = srgb8(meshseg::render::colormap::diverging(k, range));
+            assert!(
+                close(p, expected, 2),
+                "{mode:?} face {f}: {p:?}, {k} → {expected:?}"
+            );
+            checked += 1;
+            signs[usize::from(k < 0.0)] += 1;
+        }
+        assert!(checked > 2000, "{checked} pixels");
+        match mode {
+            ColourMode::HkGaussian => assert!(signs[0] > 500 && signs[1] > 500, "{signs:?}"),
+            _ => assert_eq!(signs[1], 0, "H is positive on a torus"),
+        }
+    }
 }

@@ -89,10 +89,18 @@ pub struct Figures {
     pub area_shares: [f64; 5],
     /// The faces' total area, for the Mesh panel.
     pub surface_area: f64,
-    /// Default colour-map half-ranges (robust percentiles) for face and vertex curvature.
-    pub face_range: f64,
-    pub vertex_range: f64,
+    /// Default colour-map half-ranges (robust percentiles) of the colour-map modes, in
+    /// [`MAP_MODES`] order.
+    pub ranges: [f64; MAP_MODES.len()],
 }
+
+/// The colour modes that draw a quantity on the diverging map.
+pub const MAP_MODES: [ColourMode; 4] = [
+    ColourMode::FaceCurvature,
+    ColourMode::VertexCurvature,
+    ColourMode::HkGaussian,
+    ColourMode::HkMean,
+];
 
 impl Default for Figures {
     fn default() -> Self {
@@ -100,8 +108,7 @@ impl Default for Figures {
             max_kappa: 1.0,
             area_shares: [0.0; 5],
             surface_area: 0.0,
-            face_range: 1.0,
-            vertex_range: 1.0,
+            ranges: [1.0; MAP_MODES.len()],
         }
     }
 }
@@ -109,7 +116,11 @@ impl Default for Figures {
 impl Figures {
     fn new(doc: &Document) -> Figures {
         let a = &doc.analysis;
-        let range = |s| crate::render::colormap::robust_range(s).unwrap_or(1.0);
+        let range = |m: ColourMode| {
+            m.values(a)
+                .and_then(crate::render::colormap::robust_range)
+                .unwrap_or(1.0)
+        };
         Figures {
             max_kappa: a
                 .edge_curvature()
@@ -120,8 +131,7 @@ impl Figures {
                 .unwrap_or(1.0),
             area_shares: crate::tables::area_shares(doc),
             surface_area: crate::tables::surface_area(doc),
-            face_range: range(&a.face_curvature),
-            vertex_range: range(&a.sectional.paper.mean),
+            ranges: MAP_MODES.map(range),
         }
     }
 }
@@ -527,6 +537,13 @@ impl MeshsegApp {
 
     pub fn set_colour(&mut self, c: ColourMode) {
         self.prefs.colour = c.name().into();
+        // A range set for curvature (1/length) means nothing for K (1/length²).
+        if self
+            .colour()
+            .is_some_and(|old| old.length_power() != c.length_power())
+        {
+            self.range = None;
+        }
         if let (Some(v), Some(rs), Some(doc)) = (&mut self.viewport, &self.rs, &self.doc) {
             v.draw.colour = c;
             v.recolour(rs, doc);
@@ -917,6 +934,8 @@ impl MeshsegApp {
                 (ColourMode::VertexCurvature, "Vertex curvature"),
                 (ColourMode::Plain, "Plain"),
                 (ColourMode::HkClass, "HK classes"),
+                (ColourMode::HkGaussian, "HK K"),
+                (ColourMode::HkMean, "HK H"),
                 (ColourMode::Patch, "Patches"),
             ] {
                 let button = ui.selectable_label(colour == Some(c), label);
@@ -927,6 +946,14 @@ impl MeshsegApp {
                     ),
                     ColourMode::Patch => button.on_hover_text(
                         "Each patch (connected faces of one class) in a colour of its own",
+                    ),
+                    ColourMode::HkGaussian => button.on_hover_text(
+                        "The HK baseline's Gaussian curvature (angle defect over the mixed \
+                         area), averaged to faces",
+                    ),
+                    ColourMode::HkMean => button.on_hover_text(
+                        "The HK baseline's mean curvature (cotangent Laplacian), averaged to \
+                         faces",
                     ),
                     _ => button,
                 };
@@ -1092,7 +1119,13 @@ impl MeshsegApp {
                     h.vertices.ui(ui, log, log_x, None);
                     let range = self.current_range();
                     let range_colour = egui::Color32::from_rgb(120, 200, 255);
-                    if let Some(r) = h.faces.ui(ui, log, log_x, Some((range, range_colour))) {
+                    // HK's K and H have no histogram; their range is not a face curvature.
+                    let hk = matches!(
+                        self.colour(),
+                        Some(ColourMode::HkGaussian | ColourMode::HkMean)
+                    );
+                    let marker = (!hk).then_some((range, range_colour));
+                    if let Some(r) = h.faces.ui(ui, log, log_x, marker) {
                         self.set_range(Some(r));
                     }
                     ui.horizontal(|ui| {
@@ -1149,13 +1182,9 @@ impl MeshsegApp {
 
     /// The colour map's half-range: the user's, or the data's robust one for the colour mode.
     fn current_range(&self) -> f64 {
-        match (self.range, &self.viewport) {
-            (Some(r), _) => r,
-            (None, Some(v)) if v.draw.colour == ColourMode::VertexCurvature => {
-                self.figures.vertex_range
-            }
-            _ => self.figures.face_range,
-        }
+        let mode = self.colour().unwrap_or(ColourMode::FaceCurvature);
+        let i = MAP_MODES.iter().position(|&m| m == mode).unwrap_or(0);
+        self.range.unwrap_or(self.figures.ranges[i])
     }
 
     fn set_range(&mut self, range: Option<f64>) {
@@ -1227,6 +1256,12 @@ impl MeshsegApp {
                     let hk = doc.analysis.hk.class_of(f, 0.0, 0.0).name();
                     format!("face {}: HK {hk} (paper's method: {class})", f.0)
                 }
+                ColourMode::HkGaussian | ColourMode::HkMean => {
+                    let hk = &doc.analysis.hk;
+                    let k = panels::value_or(hk.face_gaussian.get(f.idx()), "no interior vertex");
+                    let h = panels::value_or(hk.face_mean.get(f.idx()), "no interior vertex");
+                    format!("face {}: K {k}, H {h}", f.0)
+                }
                 ColourMode::Patch if self.patches.is_none() => {
                     let patch = doc.segmentation.patch_of_face[f.idx()];
                     format!("face {}: patch {patch}, {class}", f.0)
@@ -1284,8 +1319,24 @@ impl MeshsegApp {
                     );
                 }
             }
-            ColourMode::FaceCurvature | ColourMode::VertexCurvature => {
+            ColourMode::FaceCurvature
+            | ColourMode::VertexCurvature
+            | ColourMode::HkGaussian
+            | ColourMode::HkMean => {
                 let (w, h) = (160.0, 12.0);
+                let title = match v.draw.colour {
+                    ColourMode::FaceCurvature => "face curvature",
+                    ColourMode::VertexCurvature => "vertex mean sectional curvature",
+                    ColourMode::HkGaussian => "HK Gaussian curvature K",
+                    _ => "HK mean curvature H",
+                };
+                p.text(
+                    egui::pos2(origin.x, origin.y - h - 22.0),
+                    egui::Align2::LEFT_BOTTOM,
+                    title,
+                    font.clone(),
+                    egui::Color32::WHITE,
+                );
                 for i in 0..32 {
                     let t = -1.0 + 2.0 * (i as f64 + 0.5) / 32.0;
                     let [r, g, b] =

@@ -100,7 +100,7 @@ impl Viewport {
                 self.draw.colour,
                 &doc.segmentation.classes,
                 &doc.hk_classes,
-                &doc.analysis.face_curvature,
+                &doc.analysis,
                 &doc.segmentation.patch_of_face,
             );
             scene.set_face_values(&rs.queue, &values);

@@ -19,6 +19,7 @@ pub use offscreen::{Image, Offscreen};
 pub use renderer::Renderer;
 pub use scene::Scene;
 
+use crate::analysis::{Analysis, Scalars};
 use crate::mesh::FaceId;
 
 /// How faces are lit (method.md §8).
@@ -53,14 +54,41 @@ pub enum ColourMode {
     /// Each patch (connected faces of one class) in a colour of its own: how finely a
     /// threshold cuts the surface up.
     Patch = 5,
+    /// The HK baseline's Gaussian curvature K per face on the diverging map.
+    HkGaussian = 6,
+    /// The HK baseline's mean curvature H per face on the diverging map.
+    HkMean = 7,
 }
 
 impl ColourMode {
-    /// The shader's colouring: HK classes are drawn as classes are, from other face values.
+    /// The shader's colouring: HK classes are drawn as classes are, and HK's curvatures as
+    /// face curvature is, from other face values.
     pub fn shader_mode(self) -> u32 {
         match self {
             ColourMode::HkClass => ColourMode::Class as u32,
+            ColourMode::HkGaussian | ColourMode::HkMean => ColourMode::FaceCurvature as u32,
             m => m as u32,
+        }
+    }
+
+    /// The values a colour-map mode draws (`None` for the others).
+    pub fn values(self, analysis: &Analysis) -> Option<&Scalars> {
+        match self {
+            ColourMode::FaceCurvature => Some(&analysis.face_curvature),
+            ColourMode::VertexCurvature => Some(&analysis.sectional.paper.mean),
+            ColourMode::HkGaussian => Some(&analysis.hk.face_gaussian),
+            ColourMode::HkMean => Some(&analysis.hk.face_mean),
+            _ => None,
+        }
+    }
+
+    /// The power of a length that the drawn values' unit is the inverse of: 2 for Gaussian
+    /// curvature, 1 for every other curvature. Values and range go to the GPU in scene units
+    /// by it, which keeps them within f32's range whatever the mesh's scale.
+    pub fn length_power(self) -> i32 {
+        match self {
+            ColourMode::HkGaussian => 2,
+            _ => 1,
         }
     }
 }
@@ -175,5 +203,7 @@ named!(
     ColourMode::VertexCurvature => "vertex-curvature",
     ColourMode::Plain => "plain",
     ColourMode::HkClass => "hk-class",
-    ColourMode::Patch => "patch"
+    ColourMode::Patch => "patch",
+    ColourMode::HkGaussian => "hk-gaussian",
+    ColourMode::HkMean => "hk-mean"
 );

@@ -219,14 +219,14 @@ impl Scene {
     }
 
     /// The per-face words [`Scene::set_face_values`] takes for a colour mode: `classes` (the
-    /// paper's), `hk_classes`, the face curvatures, or each face's patch colour (from the patch
-    /// labels) as packed sRGB bytes.
+    /// paper's), `hk_classes`, a face quantity of `analysis` in scene units, or each face's
+    /// patch colour (from the patch labels) as packed sRGB bytes.
     pub fn face_values(
         &self,
         mode: ColourMode,
         classes: &[Class],
         hk_classes: &[Class],
-        face_curvature: &Scalars,
+        analysis: &Analysis,
         patches: &[u32],
     ) -> Vec<u32> {
         let indices = |classes: &[Class]| classes.iter().map(|&c| c as u32).collect();
@@ -244,10 +244,13 @@ impl Scene {
                     .collect();
                 patches.iter().map(|&p| colours[p as usize]).collect()
             }
-            ColourMode::FaceCurvature => face_curvature
-                .iter()
-                .map(|k| bits(k.map(|k| k * self.size)))
-                .collect(),
+            ColourMode::FaceCurvature | ColourMode::HkGaussian | ColourMode::HkMean => {
+                let scale = self.size.powi(mode.length_power());
+                mode.values(analysis)
+                    .map_or(vec![UNDEFINED; self.face_count], |v| {
+                        v.iter().map(|k| bits(k.map(|k| k * scale))).collect()
+                    })
+            }
             ColourMode::VertexCurvature | ColourMode::Plain => vec![0; self.face_count],
         }
     }

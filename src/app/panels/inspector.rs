@@ -59,6 +59,13 @@ pub fn ui(
         "face curvature: {}",
         value_or(a.face_curvature.get(face.idx()), "no defined edge")
     ));
+    let hk = &a.hk;
+    ui.label(format!(
+        "HK baseline: K {}, H {}, {}",
+        value_or(hk.face_gaussian.get(face.idx()), "no interior vertex"),
+        value_or(hk.face_mean.get(face.idx()), "no interior vertex"),
+        doc.hk_classes[face.idx()].name()
+    ));
     match patch {
         Some((patch, size)) => {
             let s = if size == 1 { "" } else { "s" };
