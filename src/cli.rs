@@ -103,8 +103,16 @@ pub struct AnalysisArgs {
     #[arg(long, default_value = "paper", value_parser = parse_from_str::<CurvatureMethod>)]
     pub curvature: CurvatureMethod,
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_tau)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_nonnegative)]
     pub tau: f64,
+    /// The HK baseline's threshold εK ≥ 0 on Gaussian curvature (1/length²): a face is a saddle
+    /// only where K < −εK.
+    #[arg(long, value_name = "EPS", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_nonnegative)]
+    pub hk_eps_k: f64,
+    /// The HK baseline's threshold εH ≥ 0 on mean curvature (1/length): otherwise a face is
+    /// convex where H > εH, concave where H < −εH, flat between.
+    #[arg(long, value_name = "EPS", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_nonnegative)]
+    pub hk_eps_h: f64,
     /// The faces' orientation: as-stored, flip (reverse every face) or outward (reverse them
     /// where the mesh is closed and inside out, so that convex and concave are the right way
     /// round).
@@ -346,10 +354,6 @@ fn parse_face_count(s: &str) -> Result<usize, String> {
         Ok(n) if n <= MAX => Ok(n),
         _ => Err(format!("'{s}' is not a face count from 0 to {MAX}")),
     }
-}
-
-fn parse_tau(s: &str) -> Result<f64, String> {
-    parse_nonnegative(s)
 }
 
 /// A number in `[0, MAX / 100]`.

@@ -72,14 +72,16 @@ fn write_file(
 fn open(file: &Path, args: &meshseg::cli::AnalysisArgs) -> Result<Document, Failure> {
     let flip = args.orient == Orient::Flip;
     let (options, settings) = (args.load_options(), args.settings());
-    let doc = Document::open_oriented(file, options, settings, args.tau, flip).map_err(|e| {
-        let hint = if e.collapsed_facet {
-            "\nhint: --drop-collapsed leaves such facets out (the report counts them)"
-        } else {
-            ""
-        };
-        Failure(format!("{e}{hint}"))
-    })?;
+    let mut doc =
+        Document::open_oriented(file, options, settings, args.tau, flip).map_err(|e| {
+            let hint = if e.collapsed_facet {
+                "\nhint: --drop-collapsed leaves such facets out (the report counts them)"
+            } else {
+                ""
+            };
+            Failure(format!("{e}{hint}"))
+        })?;
+    doc.set_hk_thresholds([args.hk_eps_k, args.hk_eps_h]);
     // Only the analysis tells whether a mesh is inside out; then it is analysed again, turned.
     if args.orient == Orient::Outward && doc.report.inside_out() {
         return Ok(doc.flipped());

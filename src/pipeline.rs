@@ -19,9 +19,12 @@ pub struct Document {
     pub topology: Arc<Topology>,
     pub analysis: Analysis,
     pub segmentation: Segmentation,
-    /// The HK baseline's classes (method.md §7) with zero thresholds: no τ changes them, so they
-    /// are classified once per analysis, for its colour mode and its counts.
+    /// The HK baseline's classes (method.md §7) at `hk_thresholds`: no τ changes them, so they
+    /// are classified once per analysis and thresholds, for its colour mode and its counts.
     pub hk_classes: Vec<analysis::Class>,
+    /// The HK baseline's thresholds `[εK, εH]`: a face's `K ≥ −εK` is no saddle, its
+    /// `|H| ≤ εH` is flat. Zero unless set ([`Document::set_hk_thresholds`]).
+    pub hk_thresholds: [f64; 2],
     /// Faces per class of `hk_classes`, in [`analysis::Class::ALL`] order.
     pub hk_counts: [usize; 5],
     pub report: MeshReport,
@@ -139,6 +142,7 @@ impl Document {
             segmentation,
             hk_classes,
             hk_counts,
+            hk_thresholds: [0.0; 2],
             report,
             timings,
             wall: start.elapsed(),
@@ -153,12 +157,23 @@ impl Document {
         let loaded = self.loaded.flipped();
         let (settings, tau) = (self.analysis.settings, self.segmentation.tau);
         let mut doc = Document::from_loaded(&self.path, loaded, settings, tau);
+        doc.set_hk_thresholds(self.hk_thresholds);
         if let Some(&load @ ("load", _)) = self.timings.0.first() {
             doc.timings.0.insert(0, load);
         }
         doc.wall += self.wall;
         doc.flipped = !self.flipped;
         doc
+    }
+
+    /// Reclassifies the HK baseline for thresholds `[εK, εH]` (each taken as at least 0).
+    pub fn set_hk_thresholds(&mut self, [eps_k, eps_h]: [f64; 2]) {
+        let t = [eps_k.max(0.0), eps_h.max(0.0)];
+        if t != self.hk_thresholds {
+            self.hk_thresholds = t;
+            self.hk_classes = self.analysis.hk.classify(t[0], t[1]);
+            self.hk_counts = analysis::segmentation::class_counts(&self.hk_classes);
+        }
     }
 
     /// Reclassifies for a new threshold (the only stage τ reruns).

@@ -61,7 +61,7 @@ pub fn surface_area(doc: &Document) -> f64 {
 
 /// `x` to about seven significant digits, as C's `%g` writes it: fixed where that is short,
 /// with an exponent where it is not.
-fn significant(x: f64) -> String {
+pub(crate) fn significant(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
@@ -94,6 +94,11 @@ pub fn json_summary(doc: &Document) -> Value {
     out.insert("normals".into(), Value::from(a.settings.normals.name()));
     out.insert("curvature".into(), Value::from(a.settings.curvature.name()));
     out.insert("tau".into(), Value::from(doc.segmentation.tau));
+    let [eps_k, eps_h] = doc.hk_thresholds;
+    out.insert(
+        "hk_thresholds".into(),
+        serde_json::json!({"eps_k": eps_k, "eps_h": eps_h}),
+    );
     let fallbacks = a.normals.fallback_counts();
     out.insert(
         "normal_fallbacks".into(),
@@ -275,8 +280,8 @@ pub fn text_report(doc: &Document) -> String {
     );
     let _ = writeln!(
         s,
-        "classes     (tau = {}; \"by HK\": the HK baseline's share of the faces)",
-        doc.segmentation.tau
+        "classes     (tau = {}; \"by HK\": the HK baseline's share of the faces, εK = {}, εH = {})",
+        doc.segmentation.tau, doc.hk_thresholds[0], doc.hk_thresholds[1]
     );
     let shares = area_shares(doc);
     let percent = |n: usize| 100.0 * n as f64 / r.faces.max(1) as f64;

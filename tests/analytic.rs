@@ -138,3 +138,41 @@ fn sphere_curvatures_are_near_one() {
     assert!((mean(&a.hk.vertex_mean) - 1.0).abs() < 0.05);
     assert!(a.sectional.paper.min.defined().all(|k| k > 0.0));
 }
+
+/// The HK baseline's thresholds against a torus's closed forms (R = 1, r = 0.4): K runs from
+/// −1/(r(R−r)) ≈ −4.17 on the inner equator to 1/(r(R+r)) ≈ 1.79 on the outer, H from
+/// (R−2r)/(2r(R−r)) ≈ 0.42 to (R+2r)/(2r(R+r)) ≈ 1.61. Past |K|'s largest value no face is a
+/// saddle, so with εH under H's smallest every face is convex and over H's largest every face
+/// flat; with εK = 2 the saddles are the faces whose exact K is below −2.
+#[test]
+fn hk_thresholds_follow_the_torus_closed_forms() {
+    let mesh = make(Shape::Torus, 8000, 0.0);
+    let topo = Topology::build(&mesh);
+    let a = analysis::run(&mesh, &topo, Settings::default());
+    let all = |eps_k, eps_h, class| a.hk.classify(eps_k, eps_h).iter().all(|&c| c == class);
+    assert!(all(6.0, 0.3, Class::Convex));
+    assert!(all(6.0, 2.0, Class::Flat));
+    let (r_big, r) = (shapes::TORUS_R, shapes::TORUS_TUBE);
+    let exact_k = |f: FaceId| {
+        let c = a.faces.centre(f);
+        let cos_v = ((c.x * c.x + c.y * c.y).sqrt() - r_big) / r;
+        cos_v / (r * (r_big + r * cos_v))
+    };
+    let classes = a.hk.classify(2.0, 0.0);
+    let (mut saddles, mut checked) = (0, 0);
+    for f in (0..mesh.face_count()).map(|f| FaceId(f as u32)) {
+        let k = exact_k(f);
+        // Faces near the threshold go either way at this resolution.
+        if (k + 2.0).abs() < 0.3 {
+            continue;
+        }
+        let saddle = classes[f.idx()] == Class::SaddleConvex;
+        assert_eq!(saddle, k < -2.0, "face {f:?}: exact K {k}");
+        saddles += usize::from(saddle);
+        checked += 1;
+    }
+    assert!(
+        saddles > 100 && checked > 6000,
+        "{saddles} saddles of {checked}"
+    );
+}

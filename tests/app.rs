@@ -629,3 +629,42 @@ fn go_to_a_face_or_a_vertex_by_number() {
     assert!(app.go_to_vertex(vertices).is_err());
     assert_eq!(app.selected, Some(selected));
 }
+
+/// The HK thresholds reclassify the baseline and, in HK colours, recolour the view: past every
+/// |K| and |H| the whole mesh is HK-flat and no pixel is convex blue any more.
+#[test]
+fn hk_thresholds_reclassify_and_recolour() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    h.get_by_label("HK classes").click();
+    h.step();
+    let blue = Class::Convex.colour();
+    // In the view, above its legend.
+    let blue_pixels = |h: &mut Harness<'static, MeshsegApp>| {
+        let rect = h.state().viewport.as_ref().expect("wgpu").rect;
+        let image = h.render().expect("renders");
+        image
+            .enumerate_pixels()
+            .filter(|&(x, y, _)| {
+                let (x, y) = (x as f32, y as f32);
+                x > rect.left() && x < rect.right() && y > rect.top() && y < rect.bottom() - 150.0
+            })
+            .filter(|(_, _, p)| (0..3).all(|k| (p.0[k] as i32 - blue[k] as i32).abs() < 40))
+            .count()
+    };
+    assert!(blue_pixels(&mut h) > 500);
+    let faces = h.state().doc.as_ref().map_or(0, |d| d.report.faces);
+    assert!(
+        h.state()
+            .doc
+            .as_ref()
+            .is_some_and(|d| d.hk_counts[Class::Flat as usize] < faces)
+    );
+    h.state_mut().set_hk_thresholds([1e30, 1e30]);
+    h.step();
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert_eq!(doc.hk_counts[Class::Flat as usize], faces);
+    assert_eq!(doc.hk_thresholds, [1e30, 1e30]);
+    assert_eq!(blue_pixels(&mut h), 0);
+    assert!(h.query_by_label("HK thresholds:").is_some());
+}

@@ -423,6 +423,29 @@ fn a_folder_is_its_mesh_files() {
     assert!(out.stdout.is_empty());
 }
 
+/// `--hk-eps-k` and `--hk-eps-h` set the HK baseline's thresholds: on the torus (K within
+/// ±4.2, H from 0.42 to 1.61) εK = 6 leaves no saddle and εH = 0.3 makes every face convex; the
+/// JSON and the report say which thresholds they used.
+#[test]
+fn hk_thresholds_are_options() {
+    let torus = generate("torus", 4000, "hk-torus.obj");
+    let args = ["analyze", s(&torus), "--hk-eps-k", "6", "--hk-eps-h", "0.3"];
+    let out = meshseg(&[&args[..], &["--json"]].concat());
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v["hk_classes"]["convex"], v["faces"]);
+    assert_eq!(
+        v["hk_thresholds"],
+        serde_json::json!({"eps_k": 6.0, "eps_h": 0.3})
+    );
+    let plain = meshseg(&["analyze", s(&torus), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&plain.stdout).expect("JSON");
+    assert!(v["hk_classes"]["saddle_convex"].as_u64() > Some(1000));
+    let report = text(&meshseg(&args).stdout);
+    assert!(report.contains("εK = 6, εH = 0.3)"), "{report}");
+    assert!(report.contains("100.0% by HK"), "{report}");
+}
+
 /// `--orient`: an inside-out sphere is all concave as stored, all convex turned outward (and
 /// says it was flipped); `flip` turns any mesh; `outward` leaves an outward or open mesh alone.
 #[test]
@@ -590,6 +613,8 @@ fn bad_usage_exits_2() {
         vec!["generate", "cube", "--out", "x.obj"],
         vec!["generate", "sphere", "--out", "x.obj", "--jitter", "0.7"],
         vec!["analyze", s(&sphere), "--frobnicate"],
+        vec!["analyze", s(&sphere), "--hk-eps-k", "-1"],
+        vec!["analyze", s(&sphere), "--hk-eps-h", "inf"],
     ] {
         let out = meshseg(&args);
         assert_eq!(

@@ -42,6 +42,8 @@ pub struct Prefs {
     pub normals: String,
     pub curvature: String,
     pub tau: f64,
+    /// The HK baseline's `[εK, εH]`.
+    pub hk_thresholds: [f64; 2],
     pub wireframe: bool,
     pub edge_signs: bool,
     pub log_counts: bool,
@@ -65,6 +67,7 @@ impl Default for Prefs {
             normals: NormalMethod::Mvc.name().into(),
             curvature: CurvatureMethod::Paper.name().into(),
             tau: 0.0,
+            hk_thresholds: [0.0; 2],
             wireframe: false,
             edge_signs: false,
             log_counts: false,
@@ -416,6 +419,7 @@ impl MeshsegApp {
 
     fn install(&mut self, mut doc: Document, fit: bool) {
         doc.flipped = self.flipped;
+        doc.set_hk_thresholds(self.prefs.hk_thresholds);
         if fit {
             self.selected = None;
         }
@@ -486,6 +490,19 @@ impl MeshsegApp {
             (self.selected_patch, self.largest_patches) = (None, None);
             self.figures.area_shares = crate::tables::area_shares(doc);
             if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
+                v.recolour(rs, doc);
+            }
+        }
+    }
+
+    /// New thresholds `[εK, εH]` for the HK baseline: its classes, counts and colours follow.
+    pub fn set_hk_thresholds(&mut self, thresholds: [f64; 2]) {
+        self.prefs.hk_thresholds = thresholds.map(|t| t.max(0.0));
+        if let Some(doc) = &mut self.doc {
+            doc.set_hk_thresholds(self.prefs.hk_thresholds);
+            if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs)
+                && v.draw.colour == ColourMode::HkClass
+            {
                 v.recolour(rs, doc);
             }
         }
@@ -1044,17 +1061,22 @@ impl MeshsegApp {
                 .show(ui, |ui| {
                     let mut tau = self.tau;
                     let mut settings = self.settings;
+                    let mut hk = self.prefs.hk_thresholds;
                     let pending = self.patches.is_some();
                     let changes = panels::analysis::ui(
                         ui,
                         &mut settings,
                         &mut tau,
+                        &mut hk,
                         self.doc.as_ref(),
                         &self.figures,
                         pending,
                     );
                     if changes.tau {
                         self.set_tau(tau);
+                    }
+                    if changes.hk_thresholds {
+                        self.set_hk_thresholds(hk);
                     }
                     if changes.settings {
                         self.settings = settings;

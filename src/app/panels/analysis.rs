@@ -1,5 +1,6 @@
-//! The analysis settings (normal method, edge curvature, threshold) and what they give: class
-//! counts and area shares in their colours, and the number of patches.
+//! The analysis settings (normal method, edge curvature, threshold, the HK baseline's
+//! thresholds) and what they give: class counts and area shares in their colours, and the
+//! number of patches.
 
 use eframe::egui;
 
@@ -12,13 +13,16 @@ use crate::pipeline::Document;
 pub struct Changes {
     pub settings: bool,
     pub tau: bool,
+    pub hk_thresholds: bool,
 }
 
 /// `patches_pending`: the patch count of the current τ is still being computed.
+/// `hk_thresholds`: the HK baseline's `[εK, εH]`.
 pub fn ui(
     ui: &mut egui::Ui,
     settings: &mut Settings,
     tau: &mut f64,
+    hk_thresholds: &mut [f64; 2],
     doc: Option<&Document>,
     figures: &crate::app::Figures,
     patches_pending: bool,
@@ -96,5 +100,38 @@ pub fn ui(
             ui.label(format!("patches: {}", seg.patch_count));
         }
     }
+    // Drag steps follow the mesh's own K and H (their colour-map ranges), whatever its scale.
+    let [k_range, h_range] = [figures.ranges[2], figures.ranges[3]];
+    ui.horizontal(|ui| {
+        ui.label("HK thresholds:");
+        let [eps_k, eps_h] = hk_thresholds;
+        for (eps, name, range, why) in [
+            (
+                eps_k,
+                "εK",
+                k_range,
+                "A face is an HK saddle only where K < −εK (K in 1/length²)",
+            ),
+            (
+                eps_h,
+                "εH",
+                h_range,
+                "HK flat where |H| ≤ εH, unless a saddle (H in 1/length)",
+            ),
+        ] {
+            ui.label(name);
+            changes.hk_thresholds |= ui
+                .add(
+                    egui::DragValue::new(eps)
+                        .speed(range * 5e-3)
+                        .range(0.0..=f64::MAX)
+                        // Seven significant digits, as the report writes numbers: a large
+                        // threshold typed in would otherwise widen the panel.
+                        .custom_formatter(|x, _| crate::tables::significant(x)),
+                )
+                .on_hover_text(why)
+                .changed();
+        }
+    });
     changes
 }
