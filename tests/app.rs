@@ -668,3 +668,40 @@ fn hk_thresholds_reclassify_and_recolour() {
     assert_eq!(blue_pixels(&mut h), 0);
     assert!(h.query_by_label("HK thresholds:").is_some());
 }
+
+/// Ctrl+R reads the file again, keeping the view; with watching on, a change on disk reloads
+/// it by itself; a face the new mesh lacks is no longer selected.
+#[test]
+fn reload_and_watch_the_file() {
+    let path = temp("watched.obj", TETRA);
+    let mut h = harness(vec![path.clone()]);
+    loaded(&mut h);
+    let faces = |h: &Harness<'static, MeshsegApp>| h.state().doc.as_ref().map(|d| d.report.faces);
+    assert_eq!(faces(&h), Some(4));
+    h.state_mut().select(Some(FaceId(3)));
+    let camera = |h: &Harness<'static, MeshsegApp>| h.state().viewport.as_ref().map(|v| v.camera);
+    let before = camera(&h);
+
+    // One face fewer: the selected face 3 is gone.
+    let three = "v 1 1 1\nv 1 -1 -1\nv -1 1 -1\nv -1 -1 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\n";
+    std::fs::write(&path, three).expect("write");
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::R);
+    h.step();
+    loaded(&mut h);
+    assert_eq!(faces(&h), Some(3));
+    assert_eq!(camera(&h), before, "the view stays");
+    assert_eq!(h.state().selected, None);
+
+    // Not watching: a change waits for a reload.
+    std::fs::write(&path, TETRA).expect("write");
+    for _ in 0..80 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(faces(&h), Some(3));
+    h.state_mut().set_watch(true);
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 4)
+    });
+    assert_eq!(camera(&h), before);
+}

@@ -46,6 +46,8 @@ pub struct Prefs {
     pub hk_thresholds: [f64; 2],
     pub wireframe: bool,
     pub edge_signs: bool,
+    /// Reload the file shown whenever it changes on disk.
+    pub watch: bool,
     pub log_counts: bool,
     /// Histograms on the symmetric log axis.
     pub log_x: bool,
@@ -70,6 +72,7 @@ impl Default for Prefs {
             hk_thresholds: [0.0; 2],
             wireframe: false,
             edge_signs: false,
+            watch: false,
             log_counts: false,
             log_x: false,
             up: UpAxis::Y.name().into(),
@@ -82,6 +85,17 @@ impl Default for Prefs {
 }
 
 const RECENT: usize = 10;
+
+/// How often a watched file is looked at.
+const WATCH_EVERY: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// What tells that a file changed: its modification time and length.
+type Stamp = (Option<std::time::SystemTime>, u64);
+
+fn stamp(path: &Path) -> Option<Stamp> {
+    let m = std::fs::metadata(path).ok()?;
+    Some((m.modified().ok(), m.len()))
+}
 
 /// Figures of the open document that the panels and the view use every frame, computed when
 /// the document (or, for the area shares, τ) changes rather than once a frame.
@@ -214,6 +228,11 @@ pub struct MeshsegApp {
     patch_generation: Arc<AtomicU64>,
     /// A job replaces the document in place (same file) rather than opening a new one.
     keep_view: bool,
+    /// The file last opened, with how it was loaded and its stamp then: what Reload and the
+    /// watch read again. `None` for the default mesh.
+    source: Option<(PathBuf, LoadOptions, Option<Stamp>)>,
+    /// When the watched file was last looked at.
+    watched_at: std::time::Instant,
     show_controls: bool,
 }
 
@@ -280,6 +299,8 @@ impl MeshsegApp {
                 .ok(),
             patch_generation: Arc::default(),
             keep_view: false,
+            source: None,
+            watched_at: std::time::Instant::now(),
             show_controls: false,
         };
         let ctx = Some(cc.egui_ctx.clone());
@@ -340,10 +361,42 @@ impl MeshsegApp {
         // The last file's error is about that file (the Files panel keeps it on hover).
         (self.error, self.retry_dropping) = (None, None);
         self.keep_view = false;
+        // Stamped before it is read: a change while it loads is seen next time.
+        self.source = Some((path.clone(), options, stamp(&path)));
         self.job = Some(Job::open(path, options, self.settings, self.tau, ctx));
     }
 
+    /// Reads the file last opened again, as it was loaded, keeping the view (and the
+    /// selection, if the mesh still has that face).
+    pub fn reload(&mut self, ctx: Option<egui::Context>) {
+        if let Some((path, options, _)) = self.source.clone() {
+            self.open_with(path, options, ctx);
+            self.keep_view = true;
+        }
+    }
+
+    /// Reloads the file last opened if watching is on and it changed since it was read.
+    fn watch(&mut self, ctx: &egui::Context) {
+        if !self.prefs.watch || self.job.is_some() || self.watched_at.elapsed() < WATCH_EVERY {
+            return;
+        }
+        self.watched_at = std::time::Instant::now();
+        // A file being rewritten may be missing for a moment: it is looked at again later.
+        if let Some((path, _, old)) = &self.source
+            && let Some(now) = stamp(path)
+            && Some(now) != *old
+        {
+            self.reload(Some(ctx.clone()));
+        }
+    }
+
+    /// Turns watching the file shown on or off.
+    pub fn set_watch(&mut self, on: bool) {
+        self.prefs.watch = on;
+    }
+
     fn open_default(&mut self, ctx: Option<egui::Context>) {
+        self.source = None;
         let path = Path::new(DEFAULT_NAME);
         match io::load_bytes(DEFAULT_MESH, Format::Obj, path) {
             Ok(loaded) => {
@@ -420,7 +473,8 @@ impl MeshsegApp {
     fn install(&mut self, mut doc: Document, fit: bool) {
         doc.flipped = self.flipped;
         doc.set_hk_thresholds(self.prefs.hk_thresholds);
-        if fit {
+        // A reloaded file may have fewer faces than the one it replaces.
+        if fit || self.selected.is_some_and(|f| f.idx() >= doc.report.faces) {
             self.selected = None;
         }
         if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
@@ -791,6 +845,9 @@ impl MeshsegApp {
                 i.key_pressed(Key::ArrowRight),
             )
         });
+        if ctx.input(|i| i.modifiers.command && i.key_pressed(Key::R)) {
+            self.reload(Some(ctx.clone()));
+        }
         // A focused widget (a slider) takes the arrow keys for itself.
         if ctx.memory(|m| m.focused().is_none()) {
             for (pressed, by) in [(left, -1), (right, 1)] {
@@ -837,6 +894,22 @@ impl MeshsegApp {
                 {
                     self.start_dialog(DialogPurpose::OpenFolder, ui.ctx());
                     ui.close();
+                }
+                let file = self.source.is_some();
+                if ui
+                    .add_enabled(file, egui::Button::new("Reload (Ctrl+R)"))
+                    .clicked()
+                {
+                    self.reload(Some(ui.ctx().clone()));
+                    ui.close();
+                }
+                let mut watch = self.prefs.watch;
+                if ui
+                    .checkbox(&mut watch, "Watch the file")
+                    .on_hover_text("Reload the file whenever it changes on disk, keeping the view")
+                    .changed()
+                {
+                    self.set_watch(watch);
                 }
                 let several = self.files.len() > 1;
                 for (label, by) in [("Next file (Right)", 1), ("Previous file (Left)", -1)] {
@@ -1489,6 +1562,7 @@ pub const CONTROLS: &[(&str, &str)] = &[
         "previous / next file, of several opened together",
     ),
     ("Ctrl+O", "open files"),
+    ("Ctrl+R", "reload the file"),
     ("drop files or a folder", "open them"),
 ];
 
@@ -1509,6 +1583,7 @@ impl eframe::App for MeshsegApp {
             self.open_files(dropped, Some(ctx.clone()));
         }
         self.keys(&ctx);
+        self.watch(&ctx);
         let title = format!("meshseg — {}{}", self.file_name(), self.place_in_list());
         if title != self.title {
             ui.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
@@ -1533,6 +1608,8 @@ impl eframe::App for MeshsegApp {
         self.controls_window(&ctx);
         if self.job.is_some() || self.patches.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        } else if self.prefs.watch && self.source.is_some() {
+            ctx.request_repaint_after(WATCH_EVERY);
         }
     }
 
