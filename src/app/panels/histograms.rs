@@ -309,10 +309,20 @@ pub struct Histograms {
 impl Histograms {
     pub fn new(doc: &Document) -> Histograms {
         let a = &doc.analysis;
+        // Each is a few selections and passes over its values: side by side, not in turn.
+        let (edges, (vertices, faces)) = rayon::join(
+            || Histogram::new("edge cross curvature", a.edge_curvature()),
+            || {
+                rayon::join(
+                    || Histogram::new("vertex mean curvature", &a.sectional.paper.mean),
+                    || Histogram::new("face curvature", &a.face_curvature),
+                )
+            },
+        );
         Histograms {
-            edges: Histogram::new("edge cross curvature", a.edge_curvature()),
-            vertices: Histogram::new("vertex mean curvature", &a.sectional.paper.mean),
-            faces: Histogram::new("face curvature", &a.face_curvature),
+            edges,
+            vertices,
+            faces,
         }
     }
 }
