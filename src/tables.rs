@@ -146,6 +146,9 @@ pub fn json_summary(doc: &Document) -> Value {
         "vertex_classic_mean_curvature".into(),
         stats(&a.sectional.classic.mean),
     );
+    // The HK baseline's K and H at the vertices, where they are computed (method.md §7).
+    out.insert("hk_gaussian_curvature".into(), stats(&a.hk.vertex_gaussian));
+    out.insert("hk_mean_curvature".into(), stats(&a.hk.vertex_mean));
     let timings: Map<String, Value> = doc
         .timings
         .0

@@ -96,6 +96,14 @@ fn analyze_json_has_the_documented_fields() {
     );
     assert!((classic - 1.0).abs() < 0.02, "{classic}");
     assert!(paper > classic && paper < 1.05, "{paper} {classic}");
+    // HK's K and H are 1 on the unit sphere, at every vertex.
+    for key in ["hk_gaussian_curvature", "hk_mean_curvature"] {
+        for stat in ["min", "max"] {
+            let x = v[key][stat].as_f64().unwrap_or(f64::NAN);
+            assert!((x - 1.0).abs() < 0.01, "{key} {stat} {x}");
+        }
+        assert_eq!(v[key]["undefined"].as_u64(), Some(0));
+    }
     assert_eq!(v["patches"].as_u64(), Some(1));
     assert_eq!(v["boundary_edges"].as_u64(), Some(0));
     // Euler: V − E + F = 2 on a sphere.
