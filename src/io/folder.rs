@@ -18,19 +18,26 @@ pub fn expand_folders(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
             continue;
         }
         let fail = |e: std::io::Error| format!("{}: {e}", path.display());
-        let mut meshes = Vec::new();
+        let (mut meshes, mut folders) = (Vec::new(), 0);
         for entry in std::fs::read_dir(path).map_err(fail)? {
             let entry = entry.map_err(fail)?;
             let name = entry.file_name();
             let hidden = name.to_string_lossy().starts_with('.');
             let p = entry.path();
-            if !hidden && Format::from_path(&p).is_some() && !p.is_dir() {
+            if p.is_dir() {
+                folders += usize::from(!hidden);
+            } else if !hidden && Format::from_path(&p).is_some() {
                 meshes.push(p);
             }
         }
         if meshes.is_empty() {
+            // Datasets often keep their meshes a level down (one folder per class).
+            let within = match folders {
+                0 => String::new(),
+                n => format!("; its {n} subfolders are not searched, name them instead"),
+            };
             return Err(format!(
-                "{}: no mesh file in this folder (.obj, .gltf, .glb, .ply, .stl, .off)",
+                "{}: no mesh file in this folder (.obj, .gltf, .glb, .ply, .stl, .off){within}",
                 path.display()
             ));
         }
@@ -73,6 +80,18 @@ mod tests {
         let d = dir("empty", &["readme.md"]);
         let err = expand_folders(std::slice::from_ref(&d)).expect_err("no meshes");
         assert!(err.starts_with(&d.display().to_string()), "{err}");
-        assert!(err.contains("no mesh file"), "{err}");
+        assert!(
+            err.contains("no mesh file") && !err.contains("subfolders"),
+            "{err}"
+        );
+        // One folder per class, as datasets keep them: the message says where to look.
+        for class in ["chair", "table", ".git"] {
+            std::fs::create_dir_all(d.join(class)).expect("subfolder");
+        }
+        let err = expand_folders(std::slice::from_ref(&d)).expect_err("no meshes");
+        assert!(
+            err.ends_with("its 2 subfolders are not searched, name them instead"),
+            "{err}"
+        );
     }
 }
