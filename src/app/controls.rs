@@ -1,0 +1,325 @@
+//! The menus, the toolbar, the lighting sliders and the keyboard: what the user drives the
+//! viewer with, and the list of its mouse and key controls.
+
+use eframe::egui::{self, Key};
+
+use super::MeshsegApp;
+use super::opening::{DialogPurpose, Export};
+use crate::render::{ColourMode, EdgeColouring, Shading, UpAxis, ViewAngle};
+
+/// The viewer's controls, as the Help window and the README list them.
+pub const CONTROLS: &[(&str, &str)] = &[
+    ("left drag", "orbit"),
+    ("right or middle drag, Shift + left drag", "pan"),
+    ("wheel", "zoom toward the cursor"),
+    ("double-click, F", "fit the mesh"),
+    ("Shift+F", "frame the selected face"),
+    (
+        "click",
+        "pick a face: highlight it and show it in the inspector",
+    ),
+    ("1 / 2 / 3", "flat / Gouraud / MVC-Phong shading"),
+    ("W", "wireframe"),
+    (
+        "Left / Right",
+        "previous / next file, of several opened together",
+    ),
+    ("Ctrl+O", "open files"),
+    ("Ctrl+R", "reload the file"),
+    ("drop files or a folder", "open them"),
+];
+
+impl MeshsegApp {
+    pub(super) fn keys(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let (k1, k2, k3, w, f, open, left, right) = ctx.input(|i| {
+            (
+                i.key_pressed(Key::Num1),
+                i.key_pressed(Key::Num2),
+                i.key_pressed(Key::Num3),
+                i.key_pressed(Key::W),
+                i.key_pressed(Key::F),
+                i.modifiers.command && i.key_pressed(Key::O),
+                i.key_pressed(Key::ArrowLeft),
+                i.key_pressed(Key::ArrowRight),
+            )
+        });
+        if ctx.input(|i| i.modifiers.command && i.key_pressed(Key::R)) {
+            self.reload(Some(ctx.clone()));
+        }
+        // A focused widget (a slider) takes the arrow keys for itself.
+        if ctx.memory(|m| m.focused().is_none()) {
+            for (pressed, by) in [(left, -1), (right, 1)] {
+                if pressed {
+                    self.step_file(by, Some(ctx.clone()));
+                }
+            }
+        }
+        for (pressed, s) in [
+            (k1, Shading::Flat),
+            (k2, Shading::Gouraud),
+            (k3, Shading::Phong),
+        ] {
+            if pressed {
+                self.set_shading(s);
+            }
+        }
+        if w {
+            self.toggle_wireframe();
+        }
+        if f && ctx.input(|i| i.modifiers.shift) {
+            self.frame_selection();
+        } else if f && let Some(v) = &mut self.viewport {
+            v.fit();
+        }
+        if open {
+            self.start_dialog(DialogPurpose::Open, ctx);
+        }
+    }
+
+    pub(super) fn menu(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open…").clicked() {
+                    self.start_dialog(DialogPurpose::Open, ui.ctx());
+                    ui.close();
+                }
+                if ui
+                    .button("Open folder…")
+                    .on_hover_text(
+                        "Every mesh file in a folder, to step through with the arrow keys",
+                    )
+                    .clicked()
+                {
+                    self.start_dialog(DialogPurpose::OpenFolder, ui.ctx());
+                    ui.close();
+                }
+                let file = self.source.is_some();
+                if ui
+                    .add_enabled(file, egui::Button::new("Reload (Ctrl+R)"))
+                    .clicked()
+                {
+                    self.reload(Some(ui.ctx().clone()));
+                    ui.close();
+                }
+                let mut watch = self.prefs.watch;
+                if ui
+                    .checkbox(&mut watch, "Watch the file")
+                    .on_hover_text("Reload the file whenever it changes on disk, keeping the view")
+                    .changed()
+                {
+                    self.set_watch(watch);
+                }
+                let several = self.files.len() > 1;
+                for (label, by) in [("Next file (Right)", 1), ("Previous file (Left)", -1)] {
+                    if ui.add_enabled(several, egui::Button::new(label)).clicked() {
+                        self.step_file(by, Some(ui.ctx().clone()));
+                        ui.close();
+                    }
+                }
+                ui.menu_button("Recent", |ui| {
+                    let recent = self.prefs.recent.clone();
+                    if recent.is_empty() {
+                        ui.label("none yet");
+                    }
+                    for p in recent {
+                        if ui.button(p.display().to_string()).clicked() {
+                            self.open(p, Some(ui.ctx().clone()));
+                            ui.close();
+                        }
+                    }
+                });
+                if ui.button("Default mesh").clicked() {
+                    self.open_default(Some(ui.ctx().clone()));
+                    ui.close();
+                }
+                ui.separator();
+                let has = self.doc.is_some();
+                for (label, purpose) in [
+                    ("Screenshot as PNG…", Export::Screenshot),
+                    ("Segmented mesh as PLY…", Export::Ply),
+                    ("Faces CSV…", Export::FacesCsv),
+                    ("Edges CSV…", Export::EdgesCsv),
+                    ("Vertices CSV…", Export::VerticesCsv),
+                    ("Patches CSV…", Export::PatchesCsv),
+                ] {
+                    if ui.add_enabled(has, egui::Button::new(label)).clicked() {
+                        self.start_dialog(DialogPurpose::Export(purpose), ui.ctx());
+                        ui.close();
+                    }
+                }
+                ui.separator();
+                if ui.button("Quit").clicked() {
+                    ui.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            });
+            ui.menu_button("View", |ui| {
+                for view in ViewAngle::ALL {
+                    if ui.button(format!("{} view", view.name())).clicked() {
+                        if let Some(v) = &mut self.viewport {
+                            v.set_view(view);
+                            v.fit();
+                        }
+                        ui.close();
+                    }
+                }
+                ui.separator();
+                let up = self.up_axis();
+                for axis in UpAxis::ALL {
+                    let label = format!("+{} up", axis.name().to_uppercase());
+                    if ui.radio(up == Some(axis), label).clicked() {
+                        self.set_up_axis(axis);
+                        ui.close();
+                    }
+                }
+                ui.separator();
+                if ui.button("Fit (F)").clicked() {
+                    if let Some(v) = &mut self.viewport {
+                        v.fit();
+                    }
+                    ui.close();
+                }
+                let selected = self.selected.is_some();
+                if ui
+                    .add_enabled(selected, egui::Button::new("Frame the selection (Shift+F)"))
+                    .clicked()
+                {
+                    self.frame_selection();
+                    ui.close();
+                }
+                if ui.button("Reset view").clicked() {
+                    if let Some(v) = &mut self.viewport {
+                        v.reset();
+                    }
+                    ui.close();
+                }
+            });
+            ui.menu_button("Help", |ui| {
+                if ui.button("Mouse and keys").clicked() {
+                    self.show_controls = true;
+                    ui.close();
+                }
+            });
+        });
+    }
+
+    pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let current = self.shading();
+            for (s, label) in [
+                (Shading::Flat, "Flat (1)"),
+                (Shading::Gouraud, "Gouraud (2)"),
+                (Shading::Phong, "MVC-Phong (3)"),
+            ] {
+                if ui.selectable_label(current == Some(s), label).clicked() {
+                    self.set_shading(s);
+                }
+            }
+            ui.separator();
+            let colour = self.viewport.as_ref().map(|v| v.draw.colour);
+            for (c, label) in [
+                (ColourMode::Class, "Classes"),
+                (ColourMode::FaceCurvature, "Face curvature"),
+                (ColourMode::VertexCurvature, "Vertex curvature"),
+                (ColourMode::Plain, "Plain"),
+                (ColourMode::HkClass, "HK classes"),
+                (ColourMode::HkGaussian, "HK K"),
+                (ColourMode::HkMean, "HK H"),
+                (ColourMode::Patch, "Patches"),
+            ] {
+                let button = ui.selectable_label(colour == Some(c), label);
+                let button = match c {
+                    ColourMode::HkClass => button.on_hover_text(
+                        "The comparison baseline (Besl and Jain): classes from the signs of the \
+                         Gaussian and mean curvature, in the same colours",
+                    ),
+                    ColourMode::Patch => button.on_hover_text(
+                        "Each patch (connected faces of one class) in a colour of its own",
+                    ),
+                    ColourMode::HkGaussian => button.on_hover_text(
+                        "The HK baseline's Gaussian curvature (angle defect over the mixed \
+                         area), averaged to faces",
+                    ),
+                    ColourMode::HkMean => button.on_hover_text(
+                        "The HK baseline's mean curvature (cotangent Laplacian), averaged to \
+                         faces",
+                    ),
+                    _ => button,
+                };
+                if button.clicked() {
+                    self.set_colour(c);
+                }
+            }
+            ui.separator();
+            let mut wire = self.viewport.as_ref().is_some_and(|v| v.draw.wireframe);
+            if ui.checkbox(&mut wire, "Wireframe (W)").changed() {
+                self.toggle_wireframe();
+            }
+            let mut signs = self.prefs.edge_signs;
+            if ui
+                .checkbox(&mut signs, "Edge signs")
+                .on_hover_text("Colour every edge by the sign of its cross curvature")
+                .changed()
+            {
+                self.prefs.edge_signs = signs;
+                if let Some(v) = &mut self.viewport {
+                    v.draw.edge_colouring = if signs {
+                        EdgeColouring::Sign
+                    } else {
+                        EdgeColouring::Plain
+                    };
+                    v.draw.wireframe |= signs;
+                    v.invalidate();
+                }
+            }
+        });
+    }
+
+    pub(super) fn lighting(&mut self, ui: &mut egui::Ui) {
+        let Some(v) = &mut self.viewport else { return };
+        let l = &mut v.draw.lighting;
+        let mut changed = false;
+        changed |= ui
+            .add(egui::Slider::new(&mut l.ambient, 0.0..=1.0).text("ambient"))
+            .changed();
+        changed |= ui
+            .add(egui::Slider::new(&mut l.diffuse, 0.0..=1.0).text("diffuse"))
+            .changed();
+        changed |= ui
+            .add(egui::Slider::new(&mut l.specular, 0.0..=1.0).text("specular"))
+            .changed();
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut l.shininess, 1.0..=256.0)
+                    .logarithmic(true)
+                    .text("shininess"),
+            )
+            .changed();
+        if changed {
+            (
+                self.prefs.ambient,
+                self.prefs.diffuse,
+                self.prefs.specular,
+                self.prefs.shininess,
+            ) = (l.ambient, l.diffuse, l.specular, l.shininess);
+            v.invalidate();
+        }
+    }
+
+    pub(super) fn controls_window(&mut self, ctx: &egui::Context) {
+        let mut open = self.show_controls;
+        egui::Window::new("Mouse and keys")
+            .open(&mut open)
+            .show(ctx, |ui| {
+                for (k, what) in CONTROLS {
+                    ui.horizontal(|ui| {
+                        ui.strong(*k);
+                        ui.label(*what);
+                    });
+                }
+            });
+        self.show_controls = open;
+    }
+}

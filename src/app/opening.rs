@@ -1,0 +1,312 @@
+//! Opening files: by argument, drop or dialog, the list of files opened together, reloading
+//! and watching the file shown, and the exports File > Export writes through a save dialog.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::Receiver;
+
+use eframe::egui;
+
+use super::files::FileList;
+use super::jobs::Job;
+use super::{DEFAULT_MESH, DEFAULT_NAME, MeshsegApp};
+use crate::io::{self, Format, LoadOptions};
+
+/// How many files File > Recent lists.
+const RECENT: usize = 10;
+
+/// How often a watched file is looked at.
+pub(super) const WATCH_EVERY: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// What tells that a file changed: its modification time and length.
+pub(super) type Stamp = (Option<std::time::SystemTime>, u64);
+
+fn stamp(path: &Path) -> Option<Stamp> {
+    let m = std::fs::metadata(path).ok()?;
+    Some((m.modified().ok(), m.len()))
+}
+
+/// A save or open dialog running on its own thread; it sends the paths chosen (none if it was
+/// cancelled).
+pub(super) struct Dialog {
+    purpose: DialogPurpose,
+    rx: Receiver<Vec<PathBuf>>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum DialogPurpose {
+    Open,
+    OpenFolder,
+    Export(Export),
+}
+
+/// What File > Export writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Export {
+    /// The view as it is, as PNG.
+    Screenshot,
+    /// The mesh with per-face colour, class and patch properties, as binary PLY.
+    Ply,
+    /// The CSV tables of `meshseg analyze`.
+    FacesCsv,
+    EdgesCsv,
+    VerticesCsv,
+    PatchesCsv,
+}
+
+impl MeshsegApp {
+    /// Starts loading `path`; the open mesh stays until it has loaded. A file of the list
+    /// opened together stays in it; any other replaces it.
+    pub fn open(&mut self, path: PathBuf, ctx: Option<egui::Context>) {
+        match self.files.position(&path) {
+            Some(i) => self.open_listed(i, ctx),
+            None => self.open_files(vec![path], ctx),
+        }
+    }
+
+    /// Makes `paths`, folders replaced by their mesh files, the list to step through, and
+    /// starts loading its first file.
+    pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
+        match io::expand_folders(&paths) {
+            Ok(files) => {
+                self.files = FileList::new(files);
+                self.open_listed(0, ctx);
+            }
+            Err(msg) => self.show_error(msg, None),
+        }
+    }
+
+    /// Starts loading file `i` of the list.
+    pub(super) fn open_listed(&mut self, i: usize, ctx: Option<egui::Context>) {
+        if let Some(p) = self.files.go_to(i) {
+            let p = p.to_path_buf();
+            self.open_with(p, LoadOptions::default(), ctx);
+        }
+    }
+
+    /// Starts loading the file `by` places on in the list, round its ends.
+    pub fn step_file(&mut self, by: isize, ctx: Option<egui::Context>) {
+        if let Some(p) = self.files.step(by) {
+            let p = p.to_path_buf();
+            self.open_with(p, LoadOptions::default(), ctx);
+        }
+    }
+
+    /// The files opened together.
+    pub fn files(&self) -> &FileList {
+        &self.files
+    }
+
+    pub(super) fn open_with(
+        &mut self,
+        path: PathBuf,
+        options: LoadOptions,
+        ctx: Option<egui::Context>,
+    ) {
+        if let Some(job) = &self.job {
+            job.cancel();
+        }
+        // The last file's error is about that file (the Files panel keeps it on hover).
+        (self.error, self.retry_dropping) = (None, None);
+        self.keep_view = false;
+        // Stamped before it is read: a change while it loads is seen next time.
+        self.source = Some((path.clone(), options, stamp(&path)));
+        self.job = Some(Job::open(path, options, self.settings, self.tau, ctx));
+    }
+
+    /// Reads the file last opened again, as it was loaded, keeping the view (and the
+    /// selection, if the mesh still has that face).
+    pub fn reload(&mut self, ctx: Option<egui::Context>) {
+        if let Some((path, options, _)) = self.source.clone() {
+            self.open_with(path, options, ctx);
+            self.keep_view = true;
+        }
+    }
+
+    /// Reloads the file last opened if watching is on and it changed since it was read.
+    pub(super) fn watch(&mut self, ctx: &egui::Context) {
+        if !self.prefs.watch || self.job.is_some() || self.watched_at.elapsed() < WATCH_EVERY {
+            return;
+        }
+        self.watched_at = std::time::Instant::now();
+        // A file being rewritten may be missing for a moment: it is looked at again later.
+        if let Some((path, _, old)) = &self.source
+            && let Some(now) = stamp(path)
+            && Some(now) != *old
+        {
+            self.reload(Some(ctx.clone()));
+        }
+    }
+
+    /// Turns watching the file shown on or off.
+    pub fn set_watch(&mut self, on: bool) {
+        self.prefs.watch = on;
+    }
+
+    pub(super) fn open_default(&mut self, ctx: Option<egui::Context>) {
+        self.source = None;
+        let path = Path::new(DEFAULT_NAME);
+        match io::load_bytes(DEFAULT_MESH, Format::Obj, path) {
+            Ok(loaded) => {
+                self.keep_view = false;
+                self.job = Some(Job::analyse(
+                    path.into(),
+                    loaded,
+                    self.settings,
+                    self.tau,
+                    ctx,
+                ));
+            }
+            Err(e) => self.show_error(e.to_string(), None),
+        }
+    }
+
+    pub(super) fn remember(&mut self, path: PathBuf) {
+        self.prefs.recent.retain(|p| p != &path);
+        self.prefs.recent.insert(0, path);
+        self.prefs.recent.truncate(RECENT);
+    }
+
+    pub(super) fn start_dialog(&mut self, purpose: DialogPurpose, ctx: &egui::Context) {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let stem = self
+            .doc
+            .as_ref()
+            .and_then(|d| d.path.file_stem())
+            .map_or("mesh".to_string(), |s| s.to_string_lossy().into_owned());
+        let ctx = ctx.clone();
+        std::thread::spawn(move || {
+            let d = rfd::FileDialog::new();
+            let paths = match purpose {
+                DialogPurpose::Open => d
+                    .add_filter("meshes", &["obj", "gltf", "glb", "ply", "stl", "off"])
+                    .pick_files()
+                    .unwrap_or_default(),
+                DialogPurpose::OpenFolder => d.pick_folder().into_iter().collect(),
+                DialogPurpose::Export(what) => {
+                    let suffix = match what {
+                        Export::Screenshot => ".png",
+                        Export::Ply => "-segmented.ply",
+                        Export::FacesCsv => "-faces.csv",
+                        Export::EdgesCsv => "-edges.csv",
+                        Export::VerticesCsv => "-vertices.csv",
+                        Export::PatchesCsv => "-patches.csv",
+                    };
+                    let path = d.set_file_name(format!("{stem}{suffix}")).save_file();
+                    path.into_iter().collect()
+                }
+            };
+            let _ = tx.send(paths);
+            ctx.request_repaint();
+        });
+        self.dialog = Some(Dialog { purpose, rx });
+    }
+
+    pub(super) fn poll_dialog(&mut self, ctx: &egui::Context) {
+        let Some(d) = &self.dialog else { return };
+        let Ok(paths) = d.rx.try_recv() else { return };
+        let purpose = d.purpose;
+        self.dialog = None;
+        if !paths.is_empty() {
+            self.finish_dialog(purpose, paths, ctx);
+        }
+    }
+
+    /// Does what a file dialog was for, once it has paths.
+    pub(super) fn finish_dialog(
+        &mut self,
+        purpose: DialogPurpose,
+        paths: Vec<PathBuf>,
+        ctx: &egui::Context,
+    ) {
+        match purpose {
+            DialogPurpose::Open | DialogPurpose::OpenFolder => {
+                self.open_files(paths, Some(ctx.clone()));
+            }
+            DialogPurpose::Export(what) => {
+                for path in paths {
+                    if let Err(e) = self.export(what, &path) {
+                        self.show_error(format!("{}: {e}", path.display()), None);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Writes the open document (or the view) to `path`.
+    pub fn export(&mut self, what: Export, path: &Path) -> std::io::Result<()> {
+        if matches!(what, Export::Ply | Export::PatchesCsv) {
+            self.wait_for_patches();
+        }
+        let Some(doc) = &self.doc else { return Ok(()) };
+        let write = |f: &dyn Fn(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>| {
+            let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+            f(&mut w)?;
+            std::io::Write::flush(&mut w)
+        };
+        match what {
+            Export::Screenshot => {
+                let image = match (&self.viewport, &self.rs) {
+                    (Some(v), Some(rs)) => v.screenshot(rs),
+                    _ => None,
+                };
+                match image {
+                    Some(i) => i.write_png(path),
+                    None => Err(std::io::Error::other("no picture to save")),
+                }
+            }
+            Export::Ply => write(&|w| {
+                let s = &doc.segmentation;
+                io::write_segmented_ply(&doc.loaded.mesh, &s.classes, &s.patch_of_face, w)
+            }),
+            Export::PatchesCsv => write(&|w| crate::tables::write_patches_csv(doc, w)),
+            Export::FacesCsv => write(&|w| crate::tables::write_faces_csv(doc, w)),
+            Export::EdgesCsv => write(&|w| crate::tables::write_edges_csv(doc, w)),
+            Export::VerticesCsv => write(&|w| crate::tables::write_vertices_csv(doc, w)),
+        }
+    }
+
+    /// Shows `msg` in the error window, offering to open `retry` with its collapsed facets
+    /// dropped if given.
+    pub(super) fn show_error(&mut self, msg: String, retry: Option<PathBuf>) {
+        self.error = Some(msg);
+        self.retry_dropping = retry;
+    }
+
+    pub(super) fn error_window(&mut self, ctx: &egui::Context) {
+        let Some(msg) = self.error.clone() else {
+            return;
+        };
+        let mut open = true;
+        let (mut dismiss, mut retry) = (false, false);
+        egui::Window::new("Could not open the file")
+            .collapsible(false)
+            .resizable(false)
+            .open(&mut open)
+            .anchor(egui::Align2::CENTER_TOP, egui::vec2(0.0, 60.0))
+            .show(ctx, |ui| {
+                ui.label(&msg);
+                ui.horizontal(|ui| {
+                    dismiss = ui.button("OK").clicked();
+                    if self.retry_dropping.is_some() {
+                        retry = ui
+                            .button("Open without such facets")
+                            .on_hover_text(
+                                "Leave out every facet with two corners at the same position; \
+                                 the mesh panel counts them",
+                            )
+                            .clicked();
+                    }
+                });
+            });
+        if retry && let Some(p) = self.retry_dropping.take() {
+            let options = LoadOptions {
+                drop_collapsed: true,
+            };
+            self.open_with(p, options, Some(ctx.clone()));
+        }
+        if !open || dismiss || retry {
+            self.error = None;
+            self.retry_dropping = None;
+        }
+    }
+}
