@@ -19,8 +19,8 @@ use crate::shapes::Shape;
 )]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct Cli {
-    /// Open these meshes in the viewer, the first shown (the arrow keys step through them); a folder
-    /// stands for the mesh files in it (without a file: the default mesh).
+    /// Open these meshes in the viewer, the first shown (the arrow keys step through them); a
+    /// folder stands for the mesh files in it (without a file: the default mesh).
     #[arg(value_name = "FILE")]
     pub files: Vec<PathBuf>,
     #[command(subcommand)]
@@ -103,15 +103,18 @@ pub struct AnalysisArgs {
     #[arg(long, default_value = "paper", value_parser = parse_from_str::<CurvatureMethod>)]
     pub curvature: CurvatureMethod,
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_nonnegative)]
+    #[arg(long, default_value_t = 0.0, value_parser = parse_nonnegative)]
+    #[arg(allow_negative_numbers = true)]
     pub tau: f64,
     /// The HK baseline's threshold εK ≥ 0 on Gaussian curvature (1/length²): a face is a saddle
     /// only where K < −εK.
-    #[arg(long, value_name = "EPS", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_nonnegative)]
+    #[arg(long, value_name = "EPS", default_value_t = 0.0, value_parser = parse_nonnegative)]
+    #[arg(allow_negative_numbers = true)]
     pub hk_eps_k: f64,
     /// The HK baseline's threshold εH ≥ 0 on mean curvature (1/length): otherwise a face is
     /// convex where H > εH, concave where H < −εH, flat between.
-    #[arg(long, value_name = "EPS", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_nonnegative)]
+    #[arg(long, value_name = "EPS", default_value_t = 0.0, value_parser = parse_nonnegative)]
+    #[arg(allow_negative_numbers = true)]
     pub hk_eps_h: f64,
     /// The faces' orientation: as-stored, flip (reverse every face) or outward (reverse them
     /// where the mesh is closed and inside out, so that convex and concave are the right way

@@ -1,5 +1,5 @@
-//! The side panels: the files opened together, the mesh report, the analysis settings and classes, the histograms, the
-//! inspector of the picked face, and the largest patches.
+//! The side panels: the files opened together, the mesh report, the analysis settings and
+//! classes, the histograms, the inspector of the picked face, and the largest patches.
 
 pub mod analysis;
 pub mod files;
