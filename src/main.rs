@@ -231,9 +231,12 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
         serde_json::to_string_pretty(&rows).map_err(|e| Failure(e.to_string()))? + "\n"
     } else {
         format!(
-            "{}\nFaces whose class changes when the coordinates are rounded to f32:\n\n{}",
+            "{}\nFaces whose class changes when the coordinates are rounded to f32:\n\n{}\n\
+             Error of the curvatures at the vertices (median / mean), in percent of the largest \
+             exact value:\n\n{}",
             validate::markdown(&rows),
-            validate::precision_markdown(&rows)
+            validate::precision_markdown(&rows),
+            validate::curvature_markdown(&rows)
         )
     };
     print_stdout(&out)

@@ -7,7 +7,8 @@
 //!
 //! Beside it, how much the classes depend on the precision of the coordinates: the share of faces
 //! whose class changes when the same mesh's coordinates are rounded to f32, as PLY, STL and glTF
-//! files store them.
+//! files store them; and how close the curvature values themselves come to the exact ones at
+//! the vertices: HK's K and H, and the mean of the sectional curvatures (which estimates H).
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -43,6 +44,11 @@ pub struct Row {
     /// f32: the paper's method and the normal-variation variant.
     pub paper_f32_changed_pct: f64,
     pub normal_variation_f32_changed_pct: f64,
+    /// The median and the mean error at the vertices where the value is defined, in percent of
+    /// the largest exact |value| on the mesh (a relative error would divide by the zeros of K
+    /// and H): HK's K, HK's H, and the paper's and the classic mean sectional curvature against
+    /// H. The median is a typical vertex; the mean also feels the worst ones.
+    pub curvature_error_pct: [[f64; 2]; 4],
 }
 
 impl Row {
@@ -141,6 +147,34 @@ pub fn score(shape: Shape, mesh: &Mesh, jittered: bool) -> Row {
             .sum();
         sum / mesh.vertex_count() as f64
     });
+    let exact: Vec<(f64, f64)> = (0..mesh.vertex_count())
+        .into_par_iter()
+        .map(|v| {
+            let e = shapes::exact_at(shape, mesh.position(VertexId(v as u32)));
+            (e.gaussian, e.mean)
+        })
+        .collect();
+    let error = |estimate: &analysis::Scalars, truth: fn(&(f64, f64)) -> f64| {
+        let scale = exact.iter().map(|e| truth(e).abs()).fold(0.0, f64::max);
+        let mut d: Vec<f64> = (0..exact.len())
+            .into_par_iter()
+            .filter_map(|v| estimate.get(v).map(|x| (x - truth(&exact[v])).abs()))
+            .collect();
+        if d.is_empty() {
+            return [f64::NAN; 2];
+        }
+        let mean = d.iter().sum::<f64>() / d.len() as f64;
+        let middle = d.len() / 2;
+        let median = *d.select_nth_unstable_by(middle, f64::total_cmp).1;
+        [100.0 * median / scale, 100.0 * mean / scale]
+    };
+    let (gaussian, mean) = (|e: &(f64, f64)| e.0, |e: &(f64, f64)| e.1);
+    let curvature_error_pct = [
+        error(&a.hk.vertex_gaussian, gaussian),
+        error(&a.hk.vertex_mean, mean),
+        error(&a.sectional.paper.mean, mean),
+        error(&a.sectional.classic.mean, mean),
+    ];
     Row {
         surface: shape.name(),
         jittered,
@@ -152,6 +186,7 @@ pub fn score(shape: Shape, mesh: &Mesh, jittered: bool) -> Row {
         normal_error_deg,
         paper_f32_changed_pct,
         normal_variation_f32_changed_pct,
+        curvature_error_pct,
     }
 }
 
@@ -196,6 +231,27 @@ pub fn markdown(rows: &[Row]) -> String {
             e[1],
             e[2],
             e[3]
+        ));
+    }
+    s
+}
+
+/// The curvature table as Markdown: per surface, grid and resolution, the median and the mean
+/// error of each estimate at the vertices ("median / mean"), in percent of the largest exact
+/// value.
+pub fn curvature_markdown(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "| surface | grid | faces | HK K | HK H | sectional mean (paper) | sectional mean \
+         (classic) |\n|---|---|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let cell = |[median, mean]: [f64; 2]| format!("{median:.2}% / {mean:.2}%");
+        let [k, h, paper, classic] = r.curvature_error_pct.map(cell);
+        s.push_str(&format!(
+            "| {} | {} | {} | {k} | {h} | {paper} | {classic} |\n",
+            r.surface,
+            r.grid(),
+            r.faces,
         ));
     }
     s

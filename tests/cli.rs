@@ -707,12 +707,14 @@ fn validate_prints_the_table() {
     let rows: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     assert_eq!(rows.as_array().map(Vec::len), Some(24));
     assert!(rows[0]["paper_f32_changed_pct"].is_number());
+    assert!(rows[0]["curvature_error_pct"][0][1].is_number());
     let text = meshseg(&["validate"]);
     let text = String::from_utf8_lossy(&text.stdout);
-    assert!(text.contains("rounded to f32"));
+    assert!(text.contains("rounded to f32") && text.contains("median / mean"));
+    // The sphere's rows in each of the three tables.
     assert_eq!(
         text.lines().filter(|l| l.starts_with("| sphere |")).count(),
-        12
+        18
     );
 }
 

@@ -83,3 +83,25 @@ fn markdown_has_a_line_per_row() {
     assert_eq!(md.lines().count(), 3);
     assert!(md.lines().nth(2).is_some_and(|l| l.ends_with("% |")));
 }
+
+/// HK's K and H converge to the closed forms on regular grids, and so does the mean sectional
+/// curvature on the sphere (every direction has curvature 1 there); under jitter HK stays a
+/// few percent off at every resolution, the pointwise non-convergence of these estimators on
+/// irregular meshes (Xu 2004, Hildebrandt et al. 2006).
+#[test]
+fn curvature_errors_vanish_on_regular_grids_only() {
+    let r = row(Shape::Sphere, 20000, 0.0);
+    for (i, [median, mean]) in r.curvature_error_pct.into_iter().enumerate() {
+        assert!(median < 0.1 && mean < 0.1, "estimate {i}: {median}% / {mean}%");
+    }
+    let r = row(Shape::Torus, 20000, 0.0);
+    for [median, mean] in &r.curvature_error_pct[..2] {
+        assert!(*median < 0.1 && *mean < 0.1, "{median}% / {mean}%");
+    }
+    let coarse = row(Shape::Torus, 2000, validate::JITTER).curvature_error_pct;
+    let fine = row(Shape::Torus, 20000, validate::JITTER).curvature_error_pct;
+    for i in 0..2 {
+        let (c, f) = (coarse[i][0], fine[i][0]);
+        assert!(c > 1.0 && f > 1.0 && f > 0.5 * c, "HK estimate {i}: {c}% then {f}%");
+    }
+}
