@@ -92,7 +92,10 @@ fn markdown_has_a_line_per_row() {
 fn curvature_errors_vanish_on_regular_grids_only() {
     let r = row(Shape::Sphere, 20000, 0.0);
     for (i, [median, mean]) in r.curvature_error_pct.into_iter().enumerate() {
-        assert!(median < 0.1 && mean < 0.1, "estimate {i}: {median}% / {mean}%");
+        assert!(
+            median < 0.1 && mean < 0.1,
+            "estimate {i}: {median}% / {mean}%"
+        );
     }
     let r = row(Shape::Torus, 20000, 0.0);
     for [median, mean] in &r.curvature_error_pct[..2] {
@@ -102,6 +105,9 @@ fn curvature_errors_vanish_on_regular_grids_only() {
     let fine = row(Shape::Torus, 20000, validate::JITTER).curvature_error_pct;
     for i in 0..2 {
         let (c, f) = (coarse[i][0], fine[i][0]);
-        assert!(c > 1.0 && f > 1.0 && f > 0.5 * c, "HK estimate {i}: {c}% then {f}%");
+        assert!(
+            c > 1.0 && f > 1.0 && f > 0.5 * c,
+            "HK estimate {i}: {c}% then {f}%"
+        );
     }
 }
