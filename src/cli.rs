@@ -176,8 +176,8 @@ impl AnalysisArgs {
                         analysed; the exit status is then 1."
 )]
 pub struct AnalyzeArgs {
-    /// The mesh files (.obj, .gltf, .glb, .ply, .stl, .off), analysed one after another; a
-    /// folder stands for the mesh files in it, in order of name.
+    /// The mesh files (.obj, .gltf, .glb, .ply, .stl, .off), reported in this order (small
+    /// ones are analysed side by side); a folder stands for the mesh files in it, by name.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
     #[command(flatten)]

@@ -101,31 +101,72 @@ fn usage_error(name: &str, msg: String) -> ! {
     }
 }
 
-/// Runs `run` on each file in turn (`true` for the last) and prints what it returns. With
-/// several files, one that fails is named on stderr, and on stdout with what `failed` makes of
-/// its message, if anything; the rest still run, and the run then fails as a whole, counting
-/// them. A failure to print ends the run.
+/// Files smaller than this are analysed side by side, as many at a time as there are threads:
+/// on its own a small mesh keeps two cores busy only a third more than one (20k faces: 1.33
+/// times as fast on two threads), and a batch of them is mostly such meshes.
+const SIDE_BY_SIDE_BYTES: u64 = 4 << 20;
+
+/// How `each_file` runs the files and sets their outputs apart.
+struct Batch<'a> {
+    /// "analysed", "drawn": for the message that counts failed files.
+    what: &'a str,
+    /// Small files may run side by side (their outputs still come in order).
+    side_by_side: bool,
+    /// Printed between two files' outputs.
+    separator: &'a str,
+}
+
+/// Runs `run` on each file (`true` for the last) and prints what it returns, in the files'
+/// order, `batch.separator` between them. With several files, one that fails is named on
+/// stderr, and on stdout with what `failed` makes of its message, if anything; the rest still
+/// run, and the run then fails as a whole, counting them. A failure to print ends the run.
 fn each_file(
     files: &[PathBuf],
-    what: &str,
-    mut run: impl FnMut(&Path, bool) -> Result<String, Failure>,
+    batch: Batch,
+    run: impl Fn(&Path, bool) -> Result<String, Failure> + Sync,
     failed_line: impl Fn(&Path, &str) -> Option<String>,
 ) -> Result<(), Failure> {
     let last = files.len().saturating_sub(1);
-    let mut failed = 0;
-    for (i, file) in files.iter().enumerate() {
-        match run(file, i == last) {
-            Ok(out) => print_stdout(&out)?,
-            Err(Failure(msg)) if last > 0 => {
-                eprintln!("error: {msg}");
-                if let Some(line) = failed_line(file, &msg) {
-                    print_stdout(&line)?;
-                }
-                failed += 1;
+    let small = |f: &PathBuf| {
+        batch.side_by_side && std::fs::metadata(f).is_ok_and(|m| m.len() < SIDE_BY_SIDE_BYTES)
+    };
+    let window = rayon::current_num_threads().max(1);
+    let (mut failed, mut printed, mut start) = (0, false, 0);
+    while start < files.len() {
+        // A run of small files, at most a window of them, or one file of any size.
+        let mut end = start + 1;
+        if small(&files[start]) {
+            while end < files.len() && end - start < window && small(&files[end]) {
+                end += 1;
             }
-            Err(f) => return Err(f),
         }
+        let results: Vec<Result<String, Failure>> = files[start..end]
+            .par_iter()
+            .enumerate()
+            .map(|(k, file)| run(file, start + k == last))
+            .collect();
+        for (file, result) in files[start..end].iter().zip(results) {
+            match result {
+                Ok(out) => {
+                    if printed {
+                        print_stdout(batch.separator)?;
+                    }
+                    print_stdout(&out)?;
+                    printed = true;
+                }
+                Err(Failure(msg)) if last > 0 => {
+                    eprintln!("error: {msg}");
+                    if let Some(line) = failed_line(file, &msg) {
+                        print_stdout(&line)?;
+                    }
+                    failed += 1;
+                }
+                Err(f) => return Err(f),
+            }
+        }
+        start = end;
     }
+    let what = batch.what;
     match failed {
         0 => Ok(()),
         n => Err(Failure(format!(
@@ -140,20 +181,19 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     if let Err(msg) = check_outputs(&files, &args.outputs()) {
         usage_error("analyze", msg);
     }
-    let mut printed = false;
     // In JSON Lines every file has its line: a failed one gives its error there too.
     let failed_line = |file: &Path, msg: &str| {
         let line = serde_json::json!({"file": file.display().to_string(), "error": msg});
         args.json.then(|| format!("{line}\n"))
     };
-    let run = |file: &Path, last| {
-        let report = analyze_file(file, args, last)?;
+    let batch = Batch {
+        what: "analysed",
+        side_by_side: true,
         // Readable reports are set apart by a blank line; JSON objects are a line each.
-        let separator = if printed && !args.json { "\n" } else { "" };
-        printed = true;
-        Ok(format!("{separator}{report}"))
+        separator: if args.json { "" } else { "\n" },
     };
-    each_file(&files, "analysed", run, failed_line)
+    let run = |file: &Path, last| analyze_file(file, args, last);
+    each_file(&files, batch, run, failed_line)
 }
 
 /// Analyses one file, writes its tables, and returns its report; `last` says the process ends
@@ -258,7 +298,13 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
         gpu.msaa_samples(Offscreen::FORMAT),
     );
     let run = |file: &Path, _| render_file(file, args, &gpu, &renderer).map(|()| String::new());
-    each_file(&files, "drawn", run, |_, _| None)
+    // One GPU draws the files one after another.
+    let batch = Batch {
+        what: "drawn",
+        side_by_side: false,
+        separator: "",
+    };
+    each_file(&files, batch, run, |_, _| None)
 }
 
 /// Analyses `file` and draws it into the PNG `args.out` names for it.

@@ -392,6 +392,49 @@ fn several_files_in_one_run() {
     assert!(!plain.exists());
 }
 
+/// Small files are analysed side by side (as many as there are threads), and what comes out is
+/// what one file after another gives: the same lines in the same order, timings aside.
+#[test]
+fn small_files_side_by_side_give_the_same_lines() {
+    let shapes = [
+        "sphere",
+        "torus",
+        "ellipsoid",
+        "saddle",
+        "cylinder",
+        "torus",
+    ];
+    let files: Vec<PathBuf> = shapes
+        .iter()
+        .enumerate()
+        .map(|(i, shape)| generate(shape, 500 + 100 * i, &format!("side-{i}.obj")))
+        .collect();
+    let lines = |threads: &str| {
+        let mut args = vec!["analyze", "--json"];
+        args.extend(files.iter().map(|f| s(f)));
+        let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(&args)
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .expect("the binary runs");
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        text(&out.stdout)
+            .lines()
+            .map(|l| {
+                let mut v: serde_json::Value = serde_json::from_str(l).expect("JSON");
+                let object = v.as_object_mut().expect("an object");
+                object.remove("timings_ms");
+                object.remove("wall_ms");
+                v
+            })
+            .collect::<Vec<_>>()
+    };
+    let (one, four) = (lines("1"), lines("4"));
+    assert_eq!(one, four);
+    let order: Vec<&str> = four.iter().filter_map(|v| v["file"].as_str()).collect();
+    assert_eq!(order, files.iter().map(|f| s(f)).collect::<Vec<_>>());
+}
+
 /// A folder stands for the mesh files in it, in order of name; one without any is bad input
 /// named in the error.
 #[test]
