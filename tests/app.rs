@@ -353,6 +353,7 @@ fn clicking_a_face_shows_its_edge_curvatures() {
             .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
             .expect("a curved face in view")
     };
+    let view = h.state().viewport.as_ref().expect("wgpu").rect;
     h.hover_at(pos);
     h.step();
     h.event(egui::Event::PointerButton {
@@ -371,6 +372,10 @@ fn clicking_a_face_shows_its_edge_curvatures() {
     h.step();
     assert_eq!(h.state().selected, Some(face));
     assert!(h.query_by_label(&format!("face {}", face.0)).is_some());
+    // The inspector's table fits its panel: the view keeps its size, so the face stays under
+    // the pointer.
+    let rect = h.state().viewport.as_ref().map(|v| v.rect);
+    assert_eq!(rect, Some(view), "the view changed size");
     // Its patch, as the patches CSV numbers and counts it.
     let doc = h.state().doc.clone().expect("loaded");
     let patch = doc.segmentation.patch_of_face[face.idx()];
@@ -576,10 +581,13 @@ fn go_to_a_face_or_a_vertex_by_number() {
         .rev()
         .find(|&f| doc.segmentation.classes[f as usize] == Class::Flat)
         .expect("a flat face");
+    let view = h.state().viewport.as_ref().expect("wgpu").rect;
     h.state_mut().goto_face = face;
     h.get_by_label("go to face").click();
     h.step();
     h.step();
+    // A boundary face, its values undefined and listed why: the panel keeps its width.
+    assert_eq!(h.state().viewport.as_ref().map(|v| v.rect), Some(view));
     let (centre, distance) = {
         let v = h.state().viewport.as_ref().expect("wgpu");
         (v.rect.center(), v.camera.distance)

@@ -823,9 +823,12 @@ impl eframe::App for MeshsegApp {
             .resizable(true)
             .default_size(290.0)
             .show(ui, |ui| self.left_panel(ui));
+        // Wide enough for the inspector's edge table on most meshes (it scrolls sideways on the
+        // others) rather than growing on a click.
         egui::Panel::right("right")
             .resizable(true)
             .default_size(360.0)
+            .min_size(350.0)
             .show(ui, |ui| self.right_panel(ui));
         egui::CentralPanel::no_frame().show(ui, |ui| self.central(ui));
         self.error_window(&ctx);

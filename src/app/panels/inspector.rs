@@ -28,9 +28,10 @@ fn why(kind: EdgeKind, curvature: bool, factors: bool) -> Option<&'static str> {
     })
 }
 
-/// A value, or "undefined" (the reason is listed under the table, to keep it narrow).
-fn value(x: Option<f64>) -> String {
-    x.map_or("undefined".into(), |x| format!("{x:.6}"))
+/// A value to `decimals` places, or "undefined" (the reason is listed under the table, to keep
+/// it narrow).
+fn value(x: Option<f64>, decimals: usize) -> String {
+    x.map_or("undefined".into(), |x| format!("{x:.decimals$}"))
 }
 
 /// Shows the face; returns a face to select instead, if the user clicked a neighbour.
@@ -84,55 +85,65 @@ pub fn ui(
     ui.separator();
     ui.label(format!("edges ({} curvature)", a.settings.curvature));
     let mut reasons = Vec::new();
-    egui::Grid::new("inspector edges")
-        .num_columns(6)
-        .striped(true)
+    // Scrolled sideways where wider than the panel (long vertex numbers): a panel that grew
+    // on a click would shrink the view and move the face picked from under the pointer.
+    egui::ScrollArea::horizontal()
+        .id_salt("inspector edges")
         .show(ui, |ui| {
-            for h in ["edge", "κ_AB", "κ(M)", "nM·nE", "sign", "across"] {
-                ui.strong(h);
-            }
-            ui.end_row();
-            for h in topo.face_halfedges(face) {
-                let e = topo.edge(h);
-                let [v0, v1] = topo.edge_vertices(e);
-                let kind = topo.edge_kind(e);
-                let k = a.edge_curvature().get(e.idx());
-                let name = format!("{}–{}", v0.0, v1.0);
-                let (kappa_m, cos) = a.edge_factors(mesh, topo, e);
-                let why = why(kind, k.is_some(), kappa_m.is_some() && cos.is_some());
-                for text in [name.clone(), value(k), value(kappa_m), value(cos)] {
-                    let label = ui.label(text);
-                    if let Some(why) = why {
-                        label.on_hover_text(why);
+            egui::Grid::new("inspector edges")
+                .num_columns(6)
+                .striped(true)
+                .show(ui, |ui| {
+                    for h in ["edge", "κ_AB", "κ(M)", "nM·nE", "sign", "across"] {
+                        ui.strong(h);
                     }
-                }
-                if let Some(why) = why {
-                    reasons.push(format!("{name}: {why}"));
-                }
-                let tau = doc.segmentation.tau;
-                ui.label(match k {
-                    Some(k) if k > tau => "+",
-                    Some(k) if k < -tau => "−",
-                    Some(_) => "0",
-                    None => "undefined",
-                });
-                let other = topo
-                    .edge_halfedges(e)
-                    .iter()
-                    .map(|&o| topo.face(HalfedgeId(o)))
-                    .find(|&f| f != face);
-                match (kind, other) {
-                    (EdgeKind::Manifold | EdgeKind::Inconsistent, Some(f)) => {
-                        if ui.link(format!("face {}", f.0)).clicked() {
-                            select = Some(f);
+                    ui.end_row();
+                    for h in topo.face_halfedges(face) {
+                        let e = topo.edge(h);
+                        let [v0, v1] = topo.edge_vertices(e);
+                        let kind = topo.edge_kind(e);
+                        let k = a.edge_curvature().get(e.idx());
+                        let name = format!("{}–{}", v0.0, v1.0);
+                        let (kappa_m, cos) = a.edge_factors(mesh, topo, e);
+                        let why = why(kind, k.is_some(), kappa_m.is_some() && cos.is_some());
+                        // κ_AB as the edge CSV writes it; its two factors shorter, so that the table
+                        // fits the panel rather than widen it (and shrink the view) on a click.
+                        let cells = [name.clone(), value(k, 6), value(kappa_m, 4), value(cos, 4)];
+                        for text in cells {
+                            let label = ui.label(text);
+                            if let Some(why) = why {
+                                label.on_hover_text(why);
+                            }
                         }
+                        if let Some(why) = why {
+                            reasons.push(format!("{name}: {why}"));
+                        }
+                        let tau = doc.segmentation.tau;
+                        ui.label(match k {
+                            Some(k) if k > tau => "+",
+                            Some(k) if k < -tau => "−",
+                            Some(_) => "0",
+                            // κ_AB says it is undefined, and the reason is under the table.
+                            None => "—",
+                        });
+                        let other = topo
+                            .edge_halfedges(e)
+                            .iter()
+                            .map(|&o| topo.face(HalfedgeId(o)))
+                            .find(|&f| f != face);
+                        match (kind, other) {
+                            (EdgeKind::Manifold | EdgeKind::Inconsistent, Some(f)) => {
+                                if ui.link(f.0.to_string()).clicked() {
+                                    select = Some(f);
+                                }
+                            }
+                            _ => {
+                                ui.label("—");
+                            }
+                        }
+                        ui.end_row();
                     }
-                    _ => {
-                        ui.label("—");
-                    }
-                }
-                ui.end_row();
-            }
+                });
         });
     for r in reasons {
         ui.weak(r);
