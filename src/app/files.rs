@@ -3,13 +3,16 @@
 
 use std::path::{Path, PathBuf};
 
-/// A list of files, the one last asked for, and why any of them failed to open.
+/// A list of files, the one last asked for, the one on screen, and why any of them failed to
+/// open.
 #[derive(Debug, Default)]
 pub struct FileList {
     files: Vec<PathBuf>,
     /// Why each file failed to open, once it has.
     errors: Vec<Option<String>>,
     current: usize,
+    /// The file on screen, found once when it is shown rather than every frame.
+    shown: Option<usize>,
 }
 
 impl FileList {
@@ -19,7 +22,23 @@ impl FileList {
             files,
             errors,
             current: 0,
+            shown: None,
         }
+    }
+
+    /// Notes that `path` is on screen (`None` in [`FileList::shown`] if it is not listed).
+    pub fn set_shown(&mut self, path: &Path) {
+        self.shown = self.position(path);
+    }
+
+    /// Which file is on screen.
+    pub fn shown(&self) -> Option<usize> {
+        self.shown
+    }
+
+    /// File `i` and why it failed to open, if it did.
+    pub fn entry(&self, i: usize) -> Option<(&Path, Option<&str>)> {
+        Some((self.files.get(i)?.as_path(), self.errors.get(i)?.as_deref()))
     }
 
     pub fn len(&self) -> usize {
@@ -116,6 +135,17 @@ mod tests {
         assert_eq!(errors, [None, Some("line 3: garbage")]);
         l.set_error(Path::new("b"), None);
         assert!(l.entries().all(|(_, e)| e.is_none()));
+    }
+
+    #[test]
+    fn the_file_shown_is_found_once() {
+        let mut l = list(&["a", "b"]);
+        assert_eq!(l.shown(), None);
+        l.set_shown(Path::new("b"));
+        assert_eq!(l.shown(), Some(1));
+        assert_eq!(l.entry(1), Some((Path::new("b"), None)));
+        l.set_shown(Path::new("default.obj"));
+        assert_eq!((l.shown(), l.entry(2)), (None, None));
     }
 
     #[test]

@@ -356,6 +356,7 @@ impl MeshsegApp {
             || rayon::join(|| Histograms::new(&doc), || Figures::new(&doc)),
         );
         (self.histograms, self.figures) = (Some(histograms), figures);
+        self.files.set_shown(&doc.path);
         self.doc = Some(doc);
         self.summarise_patches();
         self.apply_range();
@@ -580,12 +581,9 @@ impl MeshsegApp {
 
     /// The file shown's place in the list opened together, as " (2 of 5)".
     fn place_in_list(&self) -> String {
-        match &self.doc {
-            Some(d) if self.files.len() > 1 => {
-                self.files.position(&d.path).map_or(String::new(), |i| {
-                    format!(" ({} of {})", i + 1, self.files.len())
-                })
-            }
+        let n = self.files.len();
+        match self.files.shown() {
+            Some(i) if n > 1 => format!(" ({} of {n})", i + 1),
             _ => String::new(),
         }
     }
@@ -606,8 +604,7 @@ impl MeshsegApp {
                 egui::CollapsingHeader::new("Files")
                     .default_open(true)
                     .show(ui, |ui| {
-                        let shown = self.doc.as_ref().map(|d| d.path.as_path());
-                        if let Some(i) = panels::files::ui(ui, &self.files, shown) {
+                        if let Some(i) = panels::files::ui(ui, &self.files) {
                             self.open_listed(i, Some(ui.ctx().clone()));
                         }
                     });

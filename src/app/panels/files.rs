@@ -1,8 +1,6 @@
 //! The files panel: the files opened together, the one shown marked, each a link to open it;
 //! one that failed to open is drawn in the error colour and says why on hover.
 
-use std::path::Path;
-
 use eframe::egui;
 
 use crate::app::files::FileList;
@@ -10,21 +8,23 @@ use crate::app::files::FileList;
 /// How many rows the panel shows before it scrolls.
 const ROWS: usize = 12;
 
-/// Lists `files`, `shown` marked; returns the index of a file clicked.
-pub fn ui(ui: &mut egui::Ui, files: &FileList, shown: Option<&Path>) -> Option<usize> {
+/// Lists `files`, the one on screen marked; returns the index of a file clicked.
+pub fn ui(ui: &mut egui::Ui, files: &FileList) -> Option<usize> {
     ui.label(format!(
         "{} files; the left and right arrow keys step through them",
         files.len()
     ));
     let row = ui.text_style_height(&egui::TextStyle::Button) + ui.spacing().item_spacing.y;
     let mut open = None;
-    let entries: Vec<_> = files.entries().collect();
+    // Only the rows in view are laid out: a folder may hold thousands of files.
     egui::ScrollArea::vertical()
         .id_salt("files")
         .max_height(row * ROWS as f32)
-        .show_rows(ui, row, entries.len(), |ui, rows| {
+        .show_rows(ui, row, files.len(), |ui, rows| {
             for i in rows {
-                let (path, error) = entries[i];
+                let Some((path, error)) = files.entry(i) else {
+                    continue;
+                };
                 let name = path
                     .file_name()
                     .map_or(path.display().to_string(), |n| n.to_string_lossy().into());
@@ -32,7 +32,7 @@ pub fn ui(ui: &mut egui::Ui, files: &FileList, shown: Option<&Path>) -> Option<u
                 if error.is_some() {
                     text = text.color(ui.visuals().error_fg_color);
                 }
-                let label = ui.selectable_label(shown == Some(path), text);
+                let label = ui.selectable_label(files.shown() == Some(i), text);
                 let label = match error {
                     Some(e) => label.on_hover_text(e),
                     None => label.on_hover_text(path.display().to_string()),
