@@ -103,7 +103,8 @@ fn usage_error(name: &str, msg: String) -> ! {
 
 /// Files smaller than this are analysed side by side, as many at a time as there are threads:
 /// on its own a small mesh keeps two cores busy only a third more than one (20k faces: 1.33
-/// times as fast on two threads), and a batch of them is mostly such meshes.
+/// times as fast on two threads), and a batch of them is mostly such meshes. Not glTF, whose
+/// compressed streams put a million faces in half a megabyte.
 const SIDE_BY_SIDE_BYTES: u64 = 4 << 20;
 
 /// How `each_file` runs the files and sets their outputs apart.
@@ -128,7 +129,13 @@ fn each_file(
 ) -> Result<(), Failure> {
     let last = files.len().saturating_sub(1);
     let small = |f: &PathBuf| {
-        batch.side_by_side && std::fs::metadata(f).is_ok_and(|m| m.len() < SIDE_BY_SIDE_BYTES)
+        let gltf = matches!(
+            io::Format::from_path(f),
+            Some(io::Format::Gltf | io::Format::Glb)
+        );
+        batch.side_by_side
+            && !gltf
+            && std::fs::metadata(f).is_ok_and(|m| m.len() < SIDE_BY_SIDE_BYTES)
     };
     let window = rayon::current_num_threads().max(1);
     let (mut failed, mut printed, mut start) = (0, false, 0);
