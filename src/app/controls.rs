@@ -29,52 +29,61 @@ pub const CONTROLS: &[(&str, &str)] = &[
     ("drop files or a folder", "open them"),
 ];
 
+/// The keys pressed this frame that the viewer acts on.
+struct Keys {
+    /// 1, 2, 3: flat, Gouraud, MVC-Phong.
+    shading: [bool; 3],
+    wireframe: bool,
+    fit: bool,
+    frame_selection: bool,
+    open: bool,
+    reload: bool,
+    /// Files to step through the list: −1 for Left, 1 for Right.
+    step: isize,
+}
+
 impl MeshsegApp {
     pub(super) fn keys(&mut self, ctx: &egui::Context) {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
-        let (k1, k2, k3, w, f, open, left, right) = ctx.input(|i| {
-            (
-                i.key_pressed(Key::Num1),
-                i.key_pressed(Key::Num2),
-                i.key_pressed(Key::Num3),
-                i.key_pressed(Key::W),
-                i.key_pressed(Key::F),
-                i.modifiers.command && i.key_pressed(Key::O),
-                i.key_pressed(Key::ArrowLeft),
-                i.key_pressed(Key::ArrowRight),
-            )
+        let keys = ctx.input(|i| Keys {
+            shading: [Key::Num1, Key::Num2, Key::Num3].map(|k| i.key_pressed(k)),
+            wireframe: i.key_pressed(Key::W),
+            fit: i.key_pressed(Key::F) && !i.modifiers.shift,
+            frame_selection: i.key_pressed(Key::F) && i.modifiers.shift,
+            open: i.modifiers.command && i.key_pressed(Key::O),
+            reload: i.modifiers.command && i.key_pressed(Key::R),
+            step: [(Key::ArrowLeft, -1), (Key::ArrowRight, 1)]
+                .into_iter()
+                .filter(|(k, _)| i.key_pressed(*k))
+                .map(|(_, by)| by)
+                .sum(),
         });
-        if ctx.input(|i| i.modifiers.command && i.key_pressed(Key::R)) {
+        if keys.reload {
             self.reload(Some(ctx.clone()));
         }
         // A focused widget (a slider) takes the arrow keys for itself.
-        if ctx.memory(|m| m.focused().is_none()) {
-            for (pressed, by) in [(left, -1), (right, 1)] {
-                if pressed {
-                    self.step_file(by, Some(ctx.clone()));
-                }
-            }
+        if keys.step != 0 && ctx.memory(|m| m.focused().is_none()) {
+            self.step_file(keys.step, Some(ctx.clone()));
         }
-        for (pressed, s) in [
-            (k1, Shading::Flat),
-            (k2, Shading::Gouraud),
-            (k3, Shading::Phong),
-        ] {
+        let shadings = [Shading::Flat, Shading::Gouraud, Shading::Phong];
+        for (pressed, s) in keys.shading.into_iter().zip(shadings) {
             if pressed {
                 self.set_shading(s);
             }
         }
-        if w {
+        if keys.wireframe {
             self.toggle_wireframe();
         }
-        if f && ctx.input(|i| i.modifiers.shift) {
+        if keys.frame_selection {
             self.frame_selection();
-        } else if f && let Some(v) = &mut self.viewport {
+        } else if keys.fit
+            && let Some(v) = &mut self.viewport
+        {
             v.fit();
         }
-        if open {
+        if keys.open {
             self.start_dialog(DialogPurpose::Open, ctx);
         }
     }

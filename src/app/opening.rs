@@ -77,15 +77,21 @@ impl MeshsegApp {
 
     /// Starts loading file `i` of the list.
     pub(super) fn open_listed(&mut self, i: usize, ctx: Option<egui::Context>) {
-        if let Some(p) = self.files.go_to(i) {
-            let p = p.to_path_buf();
-            self.open_with(p, LoadOptions::default(), ctx);
+        if self.files.go_to(i).is_some() {
+            self.open_current(ctx);
         }
     }
 
     /// Starts loading the file `by` places on in the list, round its ends.
     pub fn step_file(&mut self, by: isize, ctx: Option<egui::Context>) {
-        if let Some(p) = self.files.step(by) {
+        if self.files.step(by).is_some() {
+            self.open_current(ctx);
+        }
+    }
+
+    /// Starts loading the list's current file.
+    fn open_current(&mut self, ctx: Option<egui::Context>) {
+        if let Some(p) = self.files.current() {
             let p = p.to_path_buf();
             self.open_with(p, LoadOptions::default(), ctx);
         }
@@ -96,6 +102,7 @@ impl MeshsegApp {
         &self.files
     }
 
+    /// Starts loading `path` with `options`; the open mesh stays until it has loaded.
     pub(super) fn open_with(
         &mut self,
         path: PathBuf,

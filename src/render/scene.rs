@@ -246,10 +246,12 @@ impl Scene {
             }
             ColourMode::FaceCurvature | ColourMode::HkGaussian | ColourMode::HkMean => {
                 let scale = self.size.powi(mode.length_power());
+                // Every one of these modes has values.
                 mode.values(analysis)
-                    .map_or(vec![UNDEFINED; self.face_count], |v| {
-                        v.iter().map(|k| bits(k.map(|k| k * scale))).collect()
-                    })
+                    .into_iter()
+                    .flat_map(Scalars::iter)
+                    .map(|k| bits(k.map(|k| k * scale)))
+                    .collect()
             }
             ColourMode::VertexCurvature | ColourMode::Plain => vec![0; self.face_count],
         }
