@@ -190,6 +190,33 @@ fn isolated_vertices_are_counted() {
 }
 
 /// Boundary loops the slow way: the connected sets of the vertices of edges with one face.
+/// The topology finds edges in chunks of 4096 vertices by their lower vertex. A chunk may have
+/// none: a last chunk of vertices whose neighbours are all lower (a fan of 4097 vertices round
+/// vertex 0 leaves vertex 4096 alone in the second chunk), or a run of isolated vertices.
+#[test]
+fn chunks_without_edges() {
+    let n = 4097u32;
+    let mut p = vec![DVec3::ZERO];
+    p.extend((1..n).map(|i| {
+        let a = f64::from(i) * 1e-3;
+        DVec3::new(a.cos(), a.sin(), 0.1)
+    }));
+    let fan: Vec<[u32; 3]> = (1..n - 1).map(|i| [0, i, i + 1]).collect();
+    let mesh = Mesh::from_polygons(p, &fan).expect("valid");
+    let topo = Topology::build(&mesh);
+    assert_eq!(topo.edge_count(), 2 * (n as usize - 1) - 1);
+    check_against_brute_force(&mesh, &topo);
+
+    let mut p = vec![DVec3::ZERO; 10_000];
+    p[9_998] = DVec3::X;
+    p[9_999] = DVec3::Y;
+    p[1] = DVec3::Z;
+    let mesh = Mesh::from_polygons(p, &[[0u32, 9_998, 9_999], [0, 1, 9_998]]).expect("valid");
+    let topo = Topology::build(&mesh);
+    assert_eq!(topo.edge_count(), 5);
+    check_against_brute_force(&mesh, &topo);
+}
+
 fn boundary_loops_by_search(mesh: &Mesh) -> usize {
     let mut faces_of: HashMap<(u32, u32), usize> = HashMap::new();
     for face in mesh.faces() {

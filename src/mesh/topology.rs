@@ -318,7 +318,8 @@ impl Topology {
                         *slot = s + he_base;
                     }
                     d.copy_from_slice(&c.halfedges);
-                    let ends = c.starts[1..].iter().copied();
+                    // A chunk may have no edges (its vertices' neighbours all lower): no `starts[1..]`.
+                    let ends = c.starts.iter().skip(1).copied();
                     let ends = ends.chain([c.halfedges.len() as u32]);
                     for (e, (&start, end)) in (edge_base..).zip(c.starts.iter().zip(ends)) {
                         for &h in &c.halfedges[start as usize..end as usize] {
