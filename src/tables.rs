@@ -47,7 +47,7 @@ fn class_map(counts: &[usize; 5]) -> Map<String, Value> {
 pub fn area_shares(doc: &Document) -> [f64; 5] {
     let mut area = [0.0; 5];
     for (f, c) in doc.segmentation.classes.iter().enumerate() {
-        area[*c as usize] += doc.analysis.faces.area(FaceId(f as u32));
+        area[*c as usize] += doc.analysis.faces.relative_area(FaceId(f as u32));
     }
     let total: f64 = area.iter().sum();
     area.map(|a| if total > 0.0 { a / total } else { 0.0 })
@@ -56,7 +56,8 @@ pub fn area_shares(doc: &Document) -> [f64; 5] {
 /// The total area of the faces.
 pub fn surface_area(doc: &Document) -> f64 {
     let faces = &doc.analysis.faces;
-    crate::numeric::ordered_sum(faces.len(), |f| faces.area(FaceId(f as u32)))
+    crate::numeric::ordered_sum(faces.len(), |f| faces.relative_area(FaceId(f as u32)))
+        * faces.area_scale()
 }
 
 /// `x` to about seven significant digits, as C's `%g` writes it: fixed where that is short,
@@ -237,7 +238,7 @@ pub fn text_report(doc: &Document) -> String {
         r.euler_characteristic
     );
     if let Some(v) = r.signed_volume {
-        let _ = writeln!(s, "volume      {v:.6}");
+        let _ = writeln!(s, "volume      {}", significant(v));
     }
     let b = &r.bounding_box;
     let ranges: Vec<String> = (0..3)
@@ -317,15 +318,31 @@ pub fn text_report(doc: &Document) -> String {
 }
 
 fn fmt_opt(x: Option<f64>) -> String {
-    x.map_or("undefined".into(), |x| format!("{x:.6}"))
+    x.map_or("undefined".into(), significant)
 }
 
-/// A CSV field: the shortest exact decimal, or empty where undefined.
-fn field(w: &mut impl Write, x: Option<f64>) -> io::Result<()> {
-    match x {
-        Some(x) => write!(w, "{x}"),
-        None => Ok(()),
+/// A CSV number: the shortest decimal that reads back as the same f64, with an exponent where
+/// plain digits would run long (`Display` writes 1e-300 with 300 zeros).
+fn number(w: &mut impl Write, x: f64) -> io::Result<()> {
+    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
+        write!(w, "{x}")
+    } else {
+        write!(w, "{x:e}")
     }
+}
+
+/// A CSV field: [`number`], or empty where undefined.
+fn field(w: &mut impl Write, x: Option<f64>) -> io::Result<()> {
+    x.map_or(Ok(()), |x| number(w, x))
+}
+
+/// Three CSV fields of a vector, after a comma each.
+fn vector(w: &mut impl Write, v: glam::DVec3) -> io::Result<()> {
+    for x in v.to_array() {
+        w.write_all(b",")?;
+        number(w, x)?;
+    }
+    Ok(())
 }
 
 /// Writes rows `0..n`, each formatted by `row` into a buffer: blocks of rows are formatted in
@@ -377,10 +394,15 @@ pub fn write_patches_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
     let patches = doc.analysis.patch_summaries(&doc.segmentation);
     write_rows(w, patches.len(), |w, i| {
         let p = &patches[i];
-        write!(w, "{i},{},{},{},", p.class.name(), p.faces, p.area)?;
+        write!(w, "{i},{},{},", p.class.name(), p.faces)?;
+        field(w, Some(p.area).filter(|a| a.is_finite()))?;
+        w.write_all(b",")?;
         field(w, p.curvature)?;
         match p.centroid {
-            Some(c) => writeln!(w, ",{},{},{}", c.x, c.y, c.z),
+            Some(c) => {
+                vector(w, c)?;
+                writeln!(w)
+            }
             None => writeln!(w, ",,,"),
         }
     })
@@ -423,7 +445,7 @@ pub fn write_vertices_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> 
         let id = VertexId(v as u32);
         write!(w, "{v}")?;
         match a.normals.get(id) {
-            Some(n) => write!(w, ",{},{},{}", n.x, n.y, n.z)?,
+            Some(n) => vector(w, n)?,
             None => w.write_all(b",,,")?,
         }
         for s in [&k.mean, &k.min, &k.max] {
@@ -436,7 +458,7 @@ pub fn write_vertices_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> 
 
 #[cfg(test)]
 mod tests {
-    use super::significant;
+    use super::{number, significant};
 
     #[test]
     fn significant_digits_as_percent_g() {
@@ -453,6 +475,29 @@ mod tests {
             (100.0, "100"),
         ] {
             assert_eq!(significant(x), text, "{x}");
+        }
+    }
+
+    #[test]
+    fn csv_numbers_are_short_and_exact() {
+        for (x, text) in [
+            (0.0, "0"),
+            (-0.0, "-0"),
+            (0.1, "0.1"),
+            (-2.5, "-2.5"),
+            (1e-5, "0.00001"),
+            (9.99e-6, "9.99e-6"),
+            (1234.5678, "1234.5678"),
+            (1e16, "1e16"),
+            (-3.6986015506170995e-308, "-3.6986015506170995e-308"),
+            (f64::MAX, "1.7976931348623157e308"),
+            (5e-324, "5e-324"),
+        ] {
+            let mut out = Vec::new();
+            number(&mut out, x).expect("a Vec takes it");
+            let out = String::from_utf8(out).expect("ASCII");
+            assert_eq!(out, text);
+            assert_eq!(out.parse::<f64>().expect("a number").to_bits(), x.to_bits());
         }
     }
 }

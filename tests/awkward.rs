@@ -194,6 +194,37 @@ fn extreme_coordinates() {
     }
 }
 
+/// A sphere of radius 1.5e308: its size overflows f64 (half of it does not). Every face is
+/// still convex and curvature comes back as 1/radius; the area, 4π·2.25e616, is infinite,
+/// while the relative areas that shares and centroids use stay finite.
+#[test]
+fn extent_past_f64() {
+    let m = sphere(2000);
+    let r = 1.5e308;
+    let p = m.positions().iter().map(|&x| x * r).collect();
+    let faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
+    let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+    let (topo, a, _) = run(&mesh);
+    let seg = a.segment(&topo, 0.0);
+    assert_eq!(seg.counts[Class::Convex as usize], mesh.face_count());
+    let k: Vec<f64> = a.sectional.paper.mean.defined().collect();
+    let mean = k.iter().sum::<f64>() / k.len() as f64;
+    assert!((mean * r - 1.0).abs() < 0.02, "{mean}");
+    let relative: f64 = (0..mesh.face_count())
+        .map(|f| {
+            let f = meshseg::mesh::FaceId(f as u32);
+            assert_eq!(a.faces.area(f), f64::INFINITY);
+            a.faces.relative_area(f)
+        })
+        .sum();
+    assert!(relative > 0.0 && relative.is_finite());
+    let patches = a.patch_summaries(&seg);
+    assert_eq!(patches.len(), 1);
+    let c = patches[0].centroid.expect("a centroid");
+    // Not `length`: its squares overflow.
+    assert!(c.abs().max_element() < 1e-3 * r, "{c}");
+}
+
 /// A polygon that visits a vertex twice (`0 1 0 2`) is accepted and analysed.
 #[test]
 fn polygon_touching_itself() {

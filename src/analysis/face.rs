@@ -10,11 +10,25 @@ use rayon::prelude::*;
 use crate::mesh::{FaceId, Mesh};
 
 /// Per-face geometry. Degenerate faces store a zero normal, which no accessor hands out.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct FaceGeometry {
     normals: Vec<DVec3>,
     centres: Vec<DVec3>,
+    /// Areas of the copy the geometry was computed on: `area_scale` times these are the
+    /// mesh's, which overflow f64 for a mesh over about 1e154 across, while these stay finite.
     areas: Vec<f64>,
+    area_scale: f64,
+}
+
+impl Default for FaceGeometry {
+    fn default() -> Self {
+        FaceGeometry {
+            normals: Vec::new(),
+            centres: Vec::new(),
+            areas: Vec::new(),
+            area_scale: 1.0,
+        }
+    }
 }
 
 /// Twice the vector area of a polygon: `(b−a)×(c−a)` for a triangle, Newell's sum (taken about
@@ -89,15 +103,17 @@ impl FaceGeometry {
             normals,
             centres,
             areas,
+            area_scale: 1.0,
         }
     }
 
-    /// Maps geometry of a copy scaled by `1/size` about `centre` back to the original.
-    pub(crate) fn rescale(&mut self, centre: DVec3, size: f64) {
+    /// Maps geometry of a copy scaled by `1/(2·half)` about `centre` back to the original
+    /// (half the size, so that a mesh spanning nearly all of f64 still has a finite one).
+    pub(crate) fn rescale(&mut self, centre: DVec3, half: f64) {
         self.centres
             .par_iter_mut()
-            .for_each(|c| *c = *c * size + centre);
-        self.areas.par_iter_mut().for_each(|a| *a *= size * size);
+            .for_each(|c| *c = (2.0 * *c) * half + centre);
+        self.area_scale = 4.0 * half * half;
     }
 
     pub fn len(&self) -> usize {
@@ -126,9 +142,22 @@ impl FaceGeometry {
         self.centres[f.idx()]
     }
 
+    /// The area: infinite where it overflows f64 (a mesh over about 1e154 across).
     #[inline]
     pub fn area(&self, f: FaceId) -> f64 {
+        self.areas[f.idx()] * self.area_scale
+    }
+
+    /// A value proportional to the area, the same factor for every face and always finite: for
+    /// shares and weights, whatever the mesh's scale.
+    #[inline]
+    pub fn relative_area(&self, f: FaceId) -> f64 {
         self.areas[f.idx()]
+    }
+
+    /// [`FaceGeometry::area`] over [`FaceGeometry::relative_area`].
+    pub fn area_scale(&self) -> f64 {
+        self.area_scale
     }
 
     pub fn degenerate_count(&self) -> usize {

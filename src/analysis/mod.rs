@@ -231,8 +231,8 @@ pub struct Analysis {
     pub face_curvature: Scalars,
     pub hk: HkCurvature,
     pub timings: Timings,
-    /// The centre and size of the unit-sized copy the values were computed on, if they were.
-    unit: Option<(glam::DVec3, f64)>,
+    /// The frame of the unit-sized copy the values were computed on, if they were.
+    unit: Option<UnitFrame>,
 }
 
 /// The classes for one threshold, and the patches they form.
@@ -262,9 +262,9 @@ pub fn run_with(
     control: &Control,
 ) -> Result<Analysis, Cancelled> {
     let mut t = Timings::default();
-    if let Some((unit, centre, size)) = unit_sized(mesh) {
+    if let Some((unit, frame)) = unit_sized(mesh) {
         let mut a = run_with(&unit, topo, settings, control)?;
-        a.rescale(centre, size);
+        a.rescale(frame);
         return Ok(a);
     }
     control.enter(Stage::FaceGeometry)?;
@@ -302,21 +302,54 @@ pub fn run_with(
     })
 }
 
-/// A copy of `mesh` centred and scaled to unit size, with the centre and size, when its extent is
-/// so small or large that squared lengths would underflow or overflow f64; `None` otherwise.
-fn unit_sized(mesh: &Mesh) -> Option<(Mesh, glam::DVec3, f64)> {
+/// The centre and half the size of a mesh's unit-sized copy. Half, because a mesh from −1e308
+/// to 1e308 has a finite half-size but no finite size.
+#[derive(Clone, Copy, Debug)]
+struct UnitFrame {
+    centre: glam::DVec3,
+    half: f64,
+}
+
+impl UnitFrame {
+    /// `(x − centre) / size`, by halves only where the size overflows (halving loses bits of
+    /// subnormal coordinates).
+    #[inline]
+    fn to_unit(self, x: glam::DVec3) -> glam::DVec3 {
+        let size = 2.0 * self.half;
+        if size.is_finite() {
+            (x - self.centre) / size
+        } else {
+            (0.5 * x - 0.5 * self.centre) / self.half
+        }
+    }
+
+    /// `1 / size`, what a curvature of the copy is multiplied by.
+    fn inverse_size(self) -> f64 {
+        0.5 / self.half
+    }
+}
+
+/// A copy of `mesh` centred and scaled to unit size, with its frame, when its extent is so small
+/// or large that squared lengths would underflow or overflow f64; `None` otherwise.
+fn unit_sized(mesh: &Mesh) -> Option<(Mesh, UnitFrame)> {
     let p = mesh.positions();
     let (lo, hi) = mesh.bounds();
     let size = (hi - lo).max_element();
-    if !(size > 0.0 && size.is_finite()) || (1e-60..=1e60).contains(&size) {
+    let half = if size.is_finite() {
+        0.5 * size
+    } else {
+        (0.5 * hi - 0.5 * lo).max_element()
+    };
+    if half <= 0.0 || (0.5e-60..=0.5e60).contains(&half) {
         return None;
     }
-    let centre = 0.5 * lo + 0.5 * hi;
-    let unit: Vec<glam::DVec3> = p.par_iter().map(|&x| (x - centre) / size).collect();
+    let frame = UnitFrame {
+        centre: 0.5 * lo + 0.5 * hi,
+        half,
+    };
+    let unit: Vec<glam::DVec3> = p.par_iter().map(|&x| frame.to_unit(x)).collect();
     let faces: Vec<&[u32]> = mesh.faces().collect();
-    Mesh::from_polygons(unit, &faces)
-        .ok()
-        .map(|m| (m, centre, size))
+    Mesh::from_polygons(unit, &faces).ok().map(|m| (m, frame))
 }
 
 impl Scalars {
@@ -330,10 +363,10 @@ impl Scalars {
 
 impl Analysis {
     /// Maps results computed on the unit-sized copy of [`unit_sized`] back to the mesh: lengths
-    /// scale by `size`, curvatures by `1/size`, Gaussian curvature by `1/size²`.
-    fn rescale(&mut self, centre: glam::DVec3, size: f64) {
-        self.faces.rescale(centre, size);
-        let k = 1.0 / size;
+    /// scale by the size, curvatures by its inverse, Gaussian curvature by its inverse squared.
+    fn rescale(&mut self, frame: UnitFrame) {
+        self.faces.rescale(frame.centre, frame.half);
+        let k = frame.inverse_size();
         for s in [
             &mut self.sectional.paper.mean,
             &mut self.sectional.paper.min,
@@ -351,7 +384,7 @@ impl Analysis {
         }
         self.hk.vertex_gaussian.scale(k * k);
         self.hk.face_gaussian.scale(k * k);
-        self.unit = Some((centre, size));
+        self.unit = Some(frame);
     }
 
     /// `κ(M)` and `nM·nE` at edge `e` of `mesh` (the mesh analysed), computed as the edge
@@ -366,10 +399,12 @@ impl Analysis {
         let (faces, normals) = (&self.faces, &self.normals);
         match self.unit {
             None => edge_curvature::factors(|v| mesh.position(v), topo, faces, normals, e),
-            Some((centre, size)) => {
-                let unit = |v| (mesh.position(v) - centre) / size;
+            Some(frame) => {
+                let unit = |v| frame.to_unit(mesh.position(v));
                 let (kappa_m, cos) = edge_curvature::factors(unit, topo, faces, normals, e);
-                let kappa_m = kappa_m.map(|k| k * (1.0 / size)).filter(|k| k.is_finite());
+                let kappa_m = kappa_m
+                    .map(|k| k * frame.inverse_size())
+                    .filter(|k| k.is_finite());
                 (kappa_m, cos)
             }
         }

@@ -36,6 +36,7 @@ pub struct PatchSummary {
     pub first_face: FaceId,
     pub class: Class,
     pub faces: usize,
+    /// Infinite where it overflows f64.
     pub area: f64,
     /// The area-weighted mean of its face centres; `None` when its area is zero.
     pub centroid: Option<DVec3>,
@@ -76,7 +77,7 @@ pub fn summaries(
     for (f, &label) in labels.iter().enumerate() {
         let s = &mut sums[label as usize];
         let id = FaceId(f as u32);
-        let area = faces.area(id);
+        let area = faces.relative_area(id);
         // Faces come in order, so a patch's first is the one that finds it empty.
         if s.faces == 0 {
             (s.first_face, s.class) = (id.0, classes[f]);
@@ -94,7 +95,7 @@ pub fn summaries(
             first_face: FaceId(s.first_face),
             class: s.class,
             faces: s.faces,
-            area: s.area,
+            area: s.area * faces.area_scale(),
             centroid: Some(s.moment / s.area).filter(|c| s.area > 0.0 && c.is_finite()),
             curvature: Some(s.curvature / s.curved as f64)
                 .filter(|k| s.curved > 0 && k.is_finite()),
