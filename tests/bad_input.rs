@@ -8,7 +8,9 @@ use std::path::Path;
 use common::{
     XorShift, binary_ply, glb, grid_triangles, sparse_glb, square_buffer, square_json, temp_file,
 };
-use meshseg::io::{Format, load, load_bytes};
+use meshseg::io::{Format, LoadError, Loaded, load, load_bytes};
+use meshseg::pipeline::Document;
+use meshseg::tables;
 
 /// Loads `bytes` as a file called `name` and returns the error message, which must name it.
 fn err(name: &str, bytes: &[u8]) -> String {
@@ -293,8 +295,26 @@ fn unsupported_off_variants() {
     assert!(err("n.off", b"nOFF\n3\n1 1 0\n0 0 0\n").starts_with("line 1: nOFF"));
 }
 
+/// What a damaged file loads as is analysed like any other: the report, the JSON and the four
+/// CSV tables come out with every number finite (undefined is `null` or empty).
+fn analyse_what_loads(loaded: Result<Loaded, LoadError>) {
+    let Ok(loaded) = loaded else { return };
+    let doc = Document::from_loaded(Path::new("fuzz"), loaded, Default::default(), 0.0);
+    let _ = tables::text_report(&doc);
+    let json = serde_json::to_string(&tables::json_summary(&doc)).expect("serialises");
+    let mut csv = Vec::new();
+    tables::write_faces_csv(&doc, &mut csv).expect("to memory");
+    tables::write_edges_csv(&doc, &mut csv).expect("to memory");
+    tables::write_vertices_csv(&doc, &mut csv).expect("to memory");
+    tables::write_patches_csv(&doc, &mut csv).expect("to memory");
+    let csv = String::from_utf8(csv).expect("ASCII");
+    for text in [&json, &csv] {
+        assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
+    }
+}
+
 /// Random bytes, random tokens, and valid files with random bytes overwritten: every load must
-/// return (the result does not matter).
+/// return, and what loads must analyse ([`analyse_what_loads`]).
 #[test]
 fn fuzz_never_panics() {
     let (buffer, positions_len) = square_buffer();
@@ -352,6 +372,8 @@ fn fuzz_never_panics() {
         b"0",
         b"3",
         b"1e999",
+        b"1e308",
+        b"-1e308",
         b"nan",
         b"/",
         b"\\\n",
@@ -377,7 +399,7 @@ fn fuzz_never_panics() {
         for _ in 0..300 {
             let len = (rng.next() % 200) as usize;
             let random: Vec<u8> = (0..len).map(|_| rng.next() as u8).collect();
-            let _ = load_bytes(&random, *format, path);
+            analyse_what_loads(load_bytes(&random, *format, path));
             let tokens: Vec<u8> = (0..len / 4)
                 .flat_map(|_| {
                     words[rng.next() as usize % words.len()]
@@ -386,15 +408,30 @@ fn fuzz_never_panics() {
                         .chain([b' '])
                 })
                 .collect();
-            let _ = load_bytes(&tokens, *format, path);
+            analyse_what_loads(load_bytes(&tokens, *format, path));
             let mut mutated = good.clone();
             for _ in 0..1 + rng.next() % 4 {
                 let i = rng.next() as usize % mutated.len();
                 mutated[i] = rng.next() as u8;
             }
             let cut = rng.next() as usize % (mutated.len() + 1);
-            let _ = load_bytes(&mutated, *format, path);
-            let _ = load_bytes(&mutated[..cut], *format, path);
+            analyse_what_loads(load_bytes(&mutated, *format, path));
+            analyse_what_loads(load_bytes(&mutated[..cut], *format, path));
+            // A token of a valid file replaced by a word: files that still parse, with numbers
+            // at f64's ends among them.
+            let mut swapped = good.clone();
+            for _ in 0..1 + rng.next() % 3 {
+                let i = rng.next() as usize % swapped.len();
+                let blank = |c: &u8| c.is_ascii_whitespace();
+                let start = swapped[..i].iter().rposition(blank).map_or(0, |p| p + 1);
+                let end = swapped[i..]
+                    .iter()
+                    .position(blank)
+                    .map_or(swapped.len(), |p| i + p);
+                let word = words[rng.next() as usize % words.len()];
+                swapped.splice(start..end.max(start), word.iter().copied());
+            }
+            analyse_what_loads(load_bytes(&swapped, *format, path));
         }
     }
 }
