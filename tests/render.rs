@@ -170,6 +170,42 @@ fn sphere_in_class_colours_is_blue() {
     silhouette_test(&image, &d, &cam, |p| p[2] > p[0] && p[2] > p[1]);
 }
 
+// A sphere of radius 1.5e308, whose size overflows f64, is drawn as the unit one is: in class
+// colours, and by face curvature (about 1/r = 7e-309) on the diverging map, pixel by pixel.
+#[test]
+fn sphere_past_f64_is_drawn() {
+    let rig = rig();
+    let unit = sphere(2000);
+    let positions = unit.positions().iter().map(|p| 1.5e308 * *p).collect();
+    let faces: Vec<&[u32]> = unit.faces().collect();
+    let d = rig.upload(&Mesh::from_polygons(positions, &faces).expect("a mesh"));
+    assert!(d.classes.iter().all(|&c| c == Class::Convex));
+    let cam = camera(&d.scene, ViewAngle::Front);
+    let blue = srgb8(meshseg::render::colormap::class_colour(Class::Convex));
+    let image = rig.draw(&d, &cam, &unlit(), 256);
+    silhouette_test(&image, &d, &cam, |p| close(p, blue, 2));
+
+    let values = &d.analysis.face_curvature;
+    // Twice the robust range: the faces spread over the map's positive half.
+    let range = 2.0 * meshseg::render::colormap::robust_range(values).expect("a range");
+    let s = DrawSettings {
+        colour: ColourMode::FaceCurvature,
+        range,
+        ..unlit()
+    };
+    let image = rig.draw(&d, &cam, &s, 256);
+    let ids = rig.ids(&d, &cam, 256);
+    let mut checked = 0;
+    for (x, y, f) in inner_pixels(&ids, 256) {
+        let k = values.get(f as usize).expect("defined on a closed sphere");
+        let expected = srgb8(meshseg::render::colormap::diverging(k, range));
+        let p = image.pixel(x, y);
+        assert!(close(p, expected, 2), "face {f}: {p:?}, {k} → {expected:?}");
+        checked += 1;
+    }
+    assert!(checked > 2000, "{checked} pixels");
+}
+
 #[test]
 fn inside_out_sphere_is_white() {
     let rig = rig();

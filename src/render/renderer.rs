@@ -304,7 +304,7 @@ impl Renderer {
         for c in Class::ALL {
             palette[c as usize] = rgba(class_colour(c), 1.0);
         }
-        let range = (s.range * scene.size().powi(s.colour.length_power())) as f32;
+        let range = scene.scene_units(s.range, s.colour.length_power()) as f32;
         let u = Uniforms {
             view_proj: view_proj.to_cols_array_2d(),
             eye: camera.eye().extend(1.0).to_array(),

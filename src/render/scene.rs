@@ -3,7 +3,7 @@
 //!
 //! Positions are stored centred and scaled to unit size, so f32 keeps its precision for meshes
 //! far from the origin and its range for tiny or huge ones; curvature values are stored in the
-//! same units (multiplied by the size).
+//! same units (multiplied by the size, Gaussian curvature by its square).
 
 use glam::{DVec3, Vec3};
 use wgpu::util::DeviceExt;
@@ -23,6 +23,50 @@ fn bits(x: Option<f64>) -> u32 {
     }
 }
 
+/// Scene space: world positions centred on the bounding box and divided by its size. Kept as
+/// half the size, which is finite for every mesh (a mesh from −1e308 to 1e308 has no finite
+/// size); by halves only where the size overflows.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    origin: DVec3,
+    half: f64,
+}
+
+impl Frame {
+    fn of(mesh: &Mesh) -> Frame {
+        let (lo, hi) = mesh.bounds();
+        let extent = (hi - lo).max_element();
+        let half = if extent.is_finite() {
+            0.5 * extent
+        } else {
+            (0.5 * hi - 0.5 * lo).max_element()
+        };
+        Frame {
+            origin: 0.5 * lo + 0.5 * hi,
+            // A single point has no size: unit scale.
+            half: if half > 0.0 { half } else { 0.5 },
+        }
+    }
+
+    fn to_scene(self, p: DVec3) -> Vec3 {
+        let size = 2.0 * self.half;
+        if size.is_finite() {
+            ((p - self.origin) / size).as_vec3()
+        } else {
+            ((0.5 * p - 0.5 * self.origin) / self.half).as_vec3()
+        }
+    }
+
+    fn to_world(self, p: Vec3) -> DVec3 {
+        (2.0 * p.as_dvec3()) * self.half + self.origin
+    }
+
+    /// `x` in 1/length^`power` (a curvature: 1, Gaussian curvature: 2) in scene units.
+    fn scene_units(self, x: f64, power: i32) -> f64 {
+        (0..power).fold(x, |y, _| (y * self.half) * 2.0)
+    }
+}
+
 /// A mesh's GPU buffers and the bind groups the renderer's pipelines use with them.
 pub struct Scene {
     verts: wgpu::Buffer,
@@ -37,9 +81,7 @@ pub struct Scene {
     pub(super) highlight_count: u32,
     highlight_capacity: usize,
     face_count: usize,
-    /// Scene space = (world − origin) / size.
-    origin: DVec3,
-    size: f64,
+    frame: Frame,
     radius: f32,
     bytes: u64,
 }
@@ -122,22 +164,12 @@ impl Scene {
         topo: &Topology,
         analysis: &Analysis,
     ) -> Scene {
-        let (lo, hi) = mesh.bounds();
-        let origin = 0.5 * lo + 0.5 * hi;
-        let extent = (hi - lo).max_element();
-        let size = if extent > 0.0 && extent.is_finite() {
-            extent
-        } else {
-            1.0
-        };
-        let to_scene = |p: DVec3| ((p - origin) / size).as_vec3();
-
+        let frame = Frame::of(mesh);
         let verts = vertex_words(
             mesh,
             |v| analysis.normals.get_or_zero(v),
             &analysis.sectional.paper.mean,
-            origin,
-            size,
+            frame,
         );
         let tris = triangulate(mesh, |f| analysis.faces.normal_or_zero(f));
         let mut faces = Vec::with_capacity(5 * mesh.face_count());
@@ -151,7 +183,7 @@ impl Scene {
                 w[1] - w[0],
             ]);
         }
-        let edges = edge_words(topo, analysis.edge_curvature(), size);
+        let edges = edge_words(topo, analysis.edge_curvature(), frame);
         let max_arity = mesh.faces().map(<[u32]>::len).max().unwrap_or(3);
 
         let verts_buf = storage(device, "verts", &verts);
@@ -189,7 +221,7 @@ impl Scene {
         let radius = mesh
             .positions()
             .iter()
-            .map(|&p| to_scene(p).length())
+            .map(|&p| frame.to_scene(p).length())
             .fold(0.0f32, f32::max);
         Scene {
             verts: verts_buf,
@@ -204,8 +236,7 @@ impl Scene {
             highlight_count: 0,
             highlight_capacity: max_arity,
             face_count: mesh.face_count(),
-            origin,
-            size,
+            frame,
             radius,
             bytes,
         }
@@ -245,12 +276,12 @@ impl Scene {
                 patches.iter().map(|&p| colours[p as usize]).collect()
             }
             ColourMode::FaceCurvature | ColourMode::HkGaussian | ColourMode::HkMean => {
-                let scale = self.size.powi(mode.length_power());
+                let power = mode.length_power();
                 // Every one of these modes has values.
                 mode.values(analysis)
                     .into_iter()
                     .flat_map(Scalars::iter)
-                    .map(|k| bits(k.map(|k| k * scale)))
+                    .map(|k| bits(k.map(|k| self.frame.scene_units(k, power))))
                     .collect()
             }
             ColourMode::VertexCurvature | ColourMode::Plain => vec![0; self.face_count],
@@ -275,7 +306,7 @@ impl Scene {
         normals: impl Fn(VertexId) -> DVec3,
         values: &Scalars,
     ) {
-        let words = vertex_words(mesh, normals, values, self.origin, self.size);
+        let words = vertex_words(mesh, normals, values, self.frame);
         queue.write_buffer(&self.verts, 0, bytemuck::cast_slice(&words));
     }
 
@@ -284,7 +315,7 @@ impl Scene {
         queue.write_buffer(
             &self.edges,
             0,
-            bytemuck::cast_slice(&edge_words(topo, kappa, self.size)),
+            bytemuck::cast_slice(&edge_words(topo, kappa, self.frame)),
         );
     }
 
@@ -304,7 +335,8 @@ impl Scene {
         for h in topo.face_halfedges(f).take(self.highlight_capacity) {
             let e = topo.edge(h);
             let [a, b] = topo.edge_vertices(e);
-            words.extend_from_slice(&[a.0, b.0, bits(kappa.get(e.idx()).map(|k| k * self.size))]);
+            let k = kappa.get(e.idx()).map(|k| self.frame.scene_units(k, 1));
+            words.extend_from_slice(&[a.0, b.0, bits(k)]);
         }
         self.highlight_count = (words.len() / 3) as u32;
         queue.write_buffer(&self.highlight, 0, bytemuck::cast_slice(&words));
@@ -323,17 +355,18 @@ impl Scene {
 
     /// World coordinates of a scene-space point.
     pub fn to_world(&self, p: Vec3) -> DVec3 {
-        p.as_dvec3() * self.size + self.origin
+        self.frame.to_world(p)
     }
 
     /// Scene-space coordinates of a world point.
     pub fn to_scene(&self, p: DVec3) -> Vec3 {
-        ((p - self.origin) / self.size).as_vec3()
+        self.frame.to_scene(p)
     }
 
-    /// World units per scene unit; curvature in scene units is world curvature times this.
-    pub fn size(&self) -> f64 {
-        self.size
+    /// A world value in 1/length^`length_power` (curvature: 1, Gaussian curvature: 2) in scene
+    /// units, as the GPU holds it.
+    pub fn scene_units(&self, value: f64, length_power: i32) -> f64 {
+        self.frame.scene_units(value, length_power)
     }
 
     pub fn face_count(&self) -> usize {
@@ -351,15 +384,14 @@ fn vertex_words(
     mesh: &Mesh,
     normals: impl Fn(VertexId) -> DVec3,
     values: &Scalars,
-    origin: DVec3,
-    size: f64,
+    frame: Frame,
 ) -> Vec<u32> {
     let mut out = Vec::with_capacity(7 * mesh.vertex_count());
     for v in 0..mesh.vertex_count() {
         let id = VertexId(v as u32);
-        let p = ((mesh.position(id) - origin) / size).as_vec3();
+        let p = frame.to_scene(mesh.position(id));
         let n = normals(id).as_vec3();
-        let k = values.get(v).map(|k| k * size);
+        let k = values.get(v).map(|k| frame.scene_units(k, 1));
         out.extend_from_slice(&[
             p.x.to_bits(),
             p.y.to_bits(),
@@ -374,11 +406,12 @@ fn vertex_words(
 }
 
 /// `[v0, v1, κ bits]` per edge, κ in scene units.
-fn edge_words(topo: &Topology, kappa: &Scalars, size: f64) -> Vec<u32> {
+fn edge_words(topo: &Topology, kappa: &Scalars, frame: Frame) -> Vec<u32> {
     let mut out = Vec::with_capacity(3 * topo.edge_count());
     for e in 0..topo.edge_count() {
         let [a, b] = topo.edge_vertices(EdgeId(e as u32));
-        out.extend_from_slice(&[a.0, b.0, bits(kappa.get(e).map(|k| k * size))]);
+        let k = kappa.get(e).map(|k| frame.scene_units(k, 1));
+        out.extend_from_slice(&[a.0, b.0, bits(k)]);
     }
     out
 }
