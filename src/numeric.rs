@@ -13,6 +13,34 @@ pub fn ordered_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
     blocks.iter().sum()
 }
 
+/// `x` to `digits` significant digits as C's `%g` writes it: plain where its exponent is from
+/// −4 to `digits − 1`, otherwise with an exponent (`1.234568e7`), trailing zeros dropped. For
+/// people reading values of any scale: fixed decimals show a curvature of 1e−7 (a mesh in
+/// millimetres of a large part) as 0.000000.
+pub fn significant(x: f64, digits: usize) -> String {
+    let digits = digits.max(1);
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let trim = |s: &str| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s.to_string()
+        }
+    };
+    // The exponent after rounding to `digits`, as %g decides (9.9999996 to 7 digits is 10).
+    let e = format!("{x:.prec$e}", prec = digits - 1);
+    let (mantissa, exponent) = e.split_once('e').unwrap_or((&e, "0"));
+    let exponent: i32 = exponent.parse().unwrap_or(0);
+    if (-4..digits as i32).contains(&exponent) {
+        let decimals = (digits as i32 - 1 - exponent).max(0) as usize;
+        trim(&format!("{x:.decimals$}"))
+    } else {
+        format!("{}e{exponent}", trim(mantissa))
+    }
+}
+
 /// `atan2(y, x)` for `y ≥ 0` (an angle in `[0, π]`), within two units in the last place of the
 /// library function and faster where its branches predict well: MVC needs one per face corner.
 /// Range reduction and the degree 4/5 rational approximation are Cephes' `atan`.
@@ -91,7 +119,7 @@ pub fn tan_first_quadrant(x: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{atan2_upper, tan_first_quadrant};
+    use super::{atan2_upper, significant, tan_first_quadrant};
     use std::f64::consts::{FRAC_PI_2, PI};
 
     /// Distance in units in the last place.
@@ -143,5 +171,31 @@ mod tests {
         assert!(worst <= 2, "worst error {worst} ulps");
         assert_eq!(tan_first_quadrant(0.0), 0.0);
         assert_eq!(tan_first_quadrant(1e-9), 1e-9_f64.tan());
+    }
+
+    #[test]
+    fn significant_digits_as_percent_g() {
+        for (x, digits, text) in [
+            (0.0, 7, "0"),
+            (1.5, 7, "1.5"),
+            (-4.958475, 7, "-4.958475"),
+            (15.757181234, 7, "15.75718"),
+            (1234567.0, 7, "1234567"),
+            (12345678.0, 7, "1.234568e7"),
+            (123456.7, 7, "123456.7"),
+            (0.00012345678, 7, "0.0001234568"),
+            (0.000012345678, 7, "1.234568e-5"),
+            (100.0, 7, "100"),
+            (1e10, 7, "1e10"),
+            (9.9999996, 7, "10"),
+            (-7.47548e-8, 6, "-7.47548e-8"),
+            (0.0001, 3, "0.0001"),
+            (2.5e-308, 3, "2.5e-308"),
+            (f64::INFINITY, 3, "inf"),
+            (1.0 / 3.0, 3, "0.333"),
+            (-1234.5, 3, "-1.23e3"),
+        ] {
+            assert_eq!(significant(x, digits), text, "{x} to {digits}");
+        }
     }
 }

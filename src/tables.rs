@@ -10,6 +10,7 @@ use serde_json::{Map, Value};
 
 use crate::analysis::{Class, Fallback, Scalars};
 use crate::mesh::{EdgeId, EdgeKind, FaceId, VertexId};
+use crate::numeric::significant;
 use crate::pipeline::Document;
 
 /// Defined count, min, max and mean of some values (`None` when none is defined).
@@ -58,26 +59,6 @@ pub fn surface_area(doc: &Document) -> f64 {
     let faces = &doc.analysis.faces;
     crate::numeric::ordered_sum(faces.len(), |f| faces.relative_area(FaceId(f as u32)))
         * faces.area_scale()
-}
-
-/// `x` to about seven significant digits, as C's `%g` writes it: fixed where that is short,
-/// with an exponent where it is not.
-pub(crate) fn significant(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let exponent = x.abs().log10().floor() as i32;
-    if (-4..7).contains(&exponent) {
-        let decimals = (6 - exponent).max(0) as usize;
-        let s = format!("{x:.decimals$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{x:.6e}")
-    }
 }
 
 /// The JSON summary of `meshseg analyze --json`.
@@ -238,18 +219,24 @@ pub fn text_report(doc: &Document) -> String {
         r.euler_characteristic
     );
     if let Some(v) = r.signed_volume {
-        let _ = writeln!(s, "volume      {}", significant(v));
+        let _ = writeln!(s, "volume      {}", significant(v, 7));
     }
     let b = &r.bounding_box;
     let ranges: Vec<String> = (0..3)
-        .map(|i| format!("{} .. {}", significant(b.min[i]), significant(b.max[i])))
+        .map(|i| {
+            format!(
+                "{} .. {}",
+                significant(b.min[i], 7),
+                significant(b.max[i], 7)
+            )
+        })
         .collect();
     let _ = writeln!(
         s,
         "size        box {}, diagonal {}; area {}",
         ranges.join(" × "),
-        significant(b.diagonal()),
-        significant(surface_area(doc)),
+        significant(b.diagonal(), 7),
+        significant(surface_area(doc), 7),
     );
     if doc.flipped {
         let _ = writeln!(
@@ -318,7 +305,7 @@ pub fn text_report(doc: &Document) -> String {
 }
 
 fn fmt_opt(x: Option<f64>) -> String {
-    x.map_or("undefined".into(), significant)
+    x.map_or("undefined".into(), |x| significant(x, 7))
 }
 
 /// A CSV number: the shortest decimal that reads back as the same f64, with an exponent where
@@ -458,25 +445,7 @@ pub fn write_vertices_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> 
 
 #[cfg(test)]
 mod tests {
-    use super::{number, significant};
-
-    #[test]
-    fn significant_digits_as_percent_g() {
-        for (x, text) in [
-            (0.0, "0"),
-            (1.5, "1.5"),
-            (-4.958475, "-4.958475"),
-            (15.757181234, "15.75718"),
-            (1234567.0, "1234567"),
-            (12345678.0, "1.234568e7"),
-            (123456.7, "123456.7"),
-            (0.00012345678, "0.0001234568"),
-            (0.000012345678, "1.234568e-5"),
-            (100.0, "100"),
-        ] {
-            assert_eq!(significant(x), text, "{x}");
-        }
-    }
+    use super::number;
 
     #[test]
     fn csv_numbers_are_short_and_exact() {

@@ -401,7 +401,8 @@ fn clicking_a_face_shows_its_edge_curvatures() {
             (v0.0.to_string(), v1.0.to_string())
         );
         let kappa: f64 = row[2].parse().expect("interior edge");
-        let shown = format!("{kappa:.6}");
+        // To seven significant digits, as the report writes numbers.
+        let shown = meshseg::numeric::significant(kappa, 7);
         assert!(
             h.get_all_by_label(&shown).next().is_some(),
             "κ {shown} of edge {}–{} not shown",

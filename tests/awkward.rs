@@ -204,7 +204,7 @@ fn extent_past_f64() {
     let p = m.positions().iter().map(|&x| x * r).collect();
     let faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
     let mesh = Mesh::from_polygons(p, &faces).expect("valid");
-    let (topo, a, _) = run(&mesh);
+    let (topo, a, report) = run(&mesh);
     let seg = a.segment(&topo, 0.0);
     assert_eq!(seg.counts[Class::Convex as usize], mesh.face_count());
     let k: Vec<f64> = a.sectional.paper.mean.defined().collect();
@@ -223,6 +223,15 @@ fn extent_past_f64() {
     let c = patches[0].centroid.expect("a centroid");
     // Not `length`: its squares overflow.
     assert!(c.abs().max_element() < 1e-3 * r, "{c}");
+    // The box's diagonal, 3e308·√3, is past f64; one of 2e200·√3 is not, though its sides'
+    // squares are.
+    assert_eq!(report.bounding_box.diagonal(), f64::INFINITY);
+    let b = meshseg::mesh::report::BoundingBox {
+        min: [-1e200; 3],
+        max: [1e200; 3],
+    };
+    let expected = 2e200 * 3f64.sqrt();
+    assert!((b.diagonal() - expected).abs() <= 4.0 * f64::EPSILON * expected);
 }
 
 /// A polygon that visits a vertex twice (`0 1 0 2`) is accepted and analysed.

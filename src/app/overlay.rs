@@ -6,6 +6,7 @@ use eframe::egui;
 use super::jobs::JobKind;
 use super::{MeshsegApp, panels};
 use crate::analysis::Class;
+use crate::numeric::significant;
 use crate::render::ColourMode;
 
 impl MeshsegApp {
@@ -161,9 +162,9 @@ impl MeshsegApp {
                 }
                 let range = v.draw.range;
                 for (x, label) in [
-                    (0.0, format!("{:.3}", -range)),
+                    (0.0, significant(-range, 3)),
                     (w * 0.5, "0".into()),
-                    (w, format!("{range:.3}")),
+                    (w, significant(range, 3)),
                 ] {
                     p.text(
                         egui::pos2(origin.x + x, origin.y - h - 4.0),

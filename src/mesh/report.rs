@@ -61,10 +61,16 @@ pub struct BoundingBox {
 }
 
 impl BoundingBox {
-    /// The length of the box's diagonal.
+    /// The length of the box's diagonal (infinite only where it is past f64's range: the
+    /// squares are taken of the sides over the longest, which cannot overflow).
     pub fn diagonal(&self) -> f64 {
         let d: [f64; 3] = std::array::from_fn(|i| self.max[i] - self.min[i]);
-        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        let longest = d[0].max(d[1]).max(d[2]);
+        if longest == 0.0 || !longest.is_finite() {
+            return longest;
+        }
+        let [x, y, z] = d.map(|s| s / longest);
+        longest * (x * x + y * y + z * z).sqrt()
     }
 }
 

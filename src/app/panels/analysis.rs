@@ -127,7 +127,7 @@ pub fn ui(
                         .range(0.0..=f64::MAX)
                         // Seven significant digits, as the report writes numbers: a large
                         // threshold typed in would otherwise widen the panel.
-                        .custom_formatter(|x, _| crate::tables::significant(x)),
+                        .custom_formatter(|x, _| crate::numeric::significant(x, 7)),
                 )
                 .on_hover_text(why)
                 .changed();

@@ -8,6 +8,7 @@ use super::{class_colour, value_or};
 use crate::analysis::NormalMethod;
 use crate::analysis::normals::vertex_normal;
 use crate::mesh::{EdgeKind, FaceId, HalfedgeId, VertexId};
+use crate::numeric::significant;
 use crate::pipeline::Document;
 
 /// Why an edge's values are undefined, in words, given whether its curvature is defined:
@@ -28,10 +29,10 @@ fn why(kind: EdgeKind, curvature: bool, factors: bool) -> Option<&'static str> {
     })
 }
 
-/// A value to `decimals` places, or "undefined" (the reason is listed under the table, to keep
-/// it narrow).
-fn value(x: Option<f64>, decimals: usize) -> String {
-    x.map_or("undefined".into(), |x| format!("{x:.decimals$}"))
+/// A value to `digits` significant digits, or "undefined" (the reason is listed under the
+/// table, to keep it narrow).
+fn value(x: Option<f64>, digits: usize) -> String {
+    x.map_or("undefined".into(), |x| significant(x, digits))
 }
 
 /// Shows the face; returns a face to select instead, if the user clicked a neighbour.
@@ -106,9 +107,10 @@ pub fn ui(
                         let name = format!("{}–{}", v0.0, v1.0);
                         let (kappa_m, cos) = a.edge_factors(mesh, topo, e);
                         let why = why(kind, k.is_some(), kappa_m.is_some() && cos.is_some());
-                        // κ_AB as the edge CSV writes it; its two factors shorter, so that the table
-                        // fits the panel rather than widen it (and shrink the view) on a click.
-                        let cells = [name.clone(), value(k, 6), value(kappa_m, 4), value(cos, 4)];
+                        // κ_AB to the report's seven digits; its two factors shorter, so that the
+                        // table fits the panel rather than widen it (and shrink the view) on a
+                        // click.
+                        let cells = [name.clone(), value(k, 7), value(kappa_m, 4), value(cos, 4)];
                         for text in cells {
                             let label = ui.label(text);
                             if let Some(why) = why {
@@ -155,8 +157,11 @@ pub fn ui(
         let p = mesh.position(v);
         let n = a.normals.get(v);
         egui::CollapsingHeader::new(format!(
-            "vertex {} ({:.4}, {:.4}, {:.4})",
-            v.0, p.x, p.y, p.z
+            "vertex {} ({}, {}, {})",
+            v.0,
+            significant(p.x, 7),
+            significant(p.y, 7),
+            significant(p.z, 7)
         ))
         .open((open == Some(v)).then_some(true))
         .show(ui, |ui| {

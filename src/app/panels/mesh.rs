@@ -3,6 +3,7 @@
 
 use eframe::egui;
 
+use crate::numeric::significant;
 use crate::pipeline::Document;
 
 /// Shows the report (with the faces' total area, which the caller keeps); returns `true` when
@@ -56,10 +57,10 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool, surface_area: f64) -
             row("normal fall-backs", a.normals.fallback_total().to_string());
             row("closed", if r.closed { "yes" } else { "no" }.to_string());
             if let Some(v) = r.signed_volume {
-                row("volume", format!("{v:.6}"));
+                row("volume", significant(v, 7));
             }
-            row("box diagonal", format!("{:.6}", r.bounding_box.diagonal()));
-            row("surface area", format!("{surface_area:.6}"));
+            row("box diagonal", significant(r.bounding_box.diagonal(), 7));
+            row("surface area", significant(surface_area, 7));
         });
     if r.inside_out() {
         ui.colored_label(

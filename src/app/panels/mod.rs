@@ -21,7 +21,7 @@ pub fn class_colour(c: Class) -> egui::Color32 {
 /// A value, or "undefined" with a reason.
 pub fn value_or(x: Option<f64>, why: &str) -> String {
     match x {
-        Some(x) => format!("{x:.6}"),
+        Some(x) => crate::numeric::significant(x, 7),
         None => format!("undefined ({why})"),
     }
 }
