@@ -334,6 +334,54 @@ fn threshold_changes_the_counts_to_the_cores() {
     assert!(h.query_by_label(&label).is_some(), "no label {label}");
 }
 
+/// Values read at any scale: on a tetrahedron 1e5 across, whose curvatures are near 1e-5, the
+/// inspector, the Mesh panel and the legend give significant digits (fixed decimals showed
+/// 0.000000 and 0.000).
+#[test]
+fn values_of_a_large_mesh_show_their_digits() {
+    let big = TETRA
+        .lines()
+        .map(|l| match l.strip_prefix("v ") {
+            Some(v) => {
+                let scaled: Vec<String> = v
+                    .split(' ')
+                    .map(|x| format!("{}", 1e5 * x.parse::<f64>().expect("a number")))
+                    .collect();
+                format!("v {}\n", scaled.join(" "))
+            }
+            None => format!("{l}\n"),
+        })
+        .collect::<String>();
+    let mut h = harness(vec![temp("big-tetra.obj", &big)]);
+    loaded(&mut h);
+    h.state_mut().select(Some(FaceId(0)));
+    h.get_by_label("Face curvature").click();
+    h.run();
+    let doc = h.state().doc.clone().expect("loaded");
+    let sig = meshseg::numeric::significant;
+    let e = doc
+        .topology
+        .edge(doc.topology.face_halfedges(FaceId(0)).next().expect("3"));
+    let kappa = doc.analysis.edge_curvature().get(e.idx()).expect("closed");
+    assert!(kappa > 0.0 && kappa < 1e-4, "{kappa}");
+    let face = doc.analysis.face_curvature.get(0).expect("closed");
+    let area = meshseg::tables::surface_area(&doc);
+    let range =
+        meshseg::render::colormap::robust_range(&doc.analysis.face_curvature).expect("a range");
+    for text in [
+        sig(kappa, 7),
+        format!("face curvature: {}", sig(face, 7)),
+        sig(area, 7),
+        sig(range, 3),
+    ] {
+        assert!(!text.contains("0.000"), "{text}");
+        assert!(
+            h.query_all_by_label_contains(&text).next().is_some(),
+            "{text} not shown"
+        );
+    }
+}
+
 #[test]
 fn clicking_a_face_shows_its_edge_curvatures() {
     let mut h = harness(Vec::new());

@@ -719,7 +719,10 @@ impl MeshsegApp {
                             .add(
                                 egui::DragValue::new(&mut r)
                                     .speed(range * 0.01)
-                                    .range(1e-12..=f64::MAX),
+                                    // Any positive half-range: HK's K of a mesh a million
+                                    // units across is about 1e-12.
+                                    .range(f64::MIN_POSITIVE..=f64::MAX)
+                                    .custom_formatter(|x, _| crate::numeric::significant(x, 4)),
                             )
                             .on_hover_text("Half-range of the colour map")
                             .changed()

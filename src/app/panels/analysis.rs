@@ -6,6 +6,7 @@ use eframe::egui;
 
 use super::class_colour;
 use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
+use crate::numeric::significant;
 use crate::pipeline::Document;
 
 /// What the user changed.
@@ -52,6 +53,10 @@ pub fn ui(
             .add(
                 egui::Slider::new(tau, 0.0..=max)
                     .logarithmic(true)
+                    // egui's default low end, 1e-6, is above every κ of a mesh a million
+                    // units across: seven decades below the largest, at any scale.
+                    .smallest_positive(max * 1e-7)
+                    .custom_formatter(|x, _| significant(x, 4))
                     .text("τ"),
             )
             .changed();
@@ -59,7 +64,8 @@ pub fn ui(
             .add(
                 egui::DragValue::new(tau)
                     .speed(max * 1e-3)
-                    .range(0.0..=f64::MAX),
+                    .range(0.0..=f64::MAX)
+                    .custom_formatter(|x, _| significant(x, 7)),
             )
             .on_hover_text("Threshold τ, exact")
             .changed();
@@ -127,7 +133,7 @@ pub fn ui(
                         .range(0.0..=f64::MAX)
                         // Seven significant digits, as the report writes numbers: a large
                         // threshold typed in would otherwise widen the panel.
-                        .custom_formatter(|x, _| crate::numeric::significant(x, 7)),
+                        .custom_formatter(|x, _| significant(x, 7)),
                 )
                 .on_hover_text(why)
                 .changed();
