@@ -195,6 +195,21 @@ fn shading_buttons_and_keys() {
         let range = h.state().viewport.as_ref().map(|v| v.draw.range);
         assert_eq!(range, meshseg::render::colormap::robust_range(values));
     }
+    // A range set is kept for its unit: H's (1/length) while K (1/length²) is shown with its
+    // own, and back.
+    h.state_mut().set_range(Some(0.125));
+    h.get_by_label("HK K").click();
+    h.step();
+    let k = meshseg::render::colormap::robust_range(&doc.analysis.hk.face_gaussian);
+    assert_eq!(Some(h.state().current_range()), k);
+    h.state_mut().set_range(Some(7.0));
+    for (label, range) in [("Face curvature", 0.125), ("HK K", 7.0), ("HK H", 0.125)] {
+        h.get_by_label(label).click();
+        h.step();
+        assert_eq!(h.state().current_range(), range, "{label}");
+        let drawn = h.state().viewport.as_ref().map(|v| v.draw.range);
+        assert_eq!(drawn, Some(range), "{label}");
+    }
 }
 
 /// The patches panel lists the largest patches by area as the patches CSV has them; a click

@@ -178,8 +178,10 @@ pub struct MeshsegApp {
     pub prefs: Prefs,
     histograms: Option<Histograms>,
     figures: Figures,
-    /// The colour map's half-range; `None` follows the data (robust percentile).
-    range: Option<f64>,
+    /// The colour map's half-ranges the user set, one per unit: curvature's (1/length) and
+    /// Gaussian curvature's (1/length²), so that each is kept while the other is shown. `None`
+    /// follows the data (robust percentile).
+    ranges: [Option<f64>; 2],
     flipped: bool,
     title: String,
     dialog: Option<Dialog>,
@@ -252,7 +254,7 @@ impl MeshsegApp {
             prefs,
             histograms: None,
             figures: Figures::default(),
-            range: None,
+            ranges: [None; 2],
             flipped: false,
             title: String::new(),
             dialog: None,
@@ -474,13 +476,6 @@ impl MeshsegApp {
 
     pub fn set_colour(&mut self, c: ColourMode) {
         self.prefs.colour = c.name().into();
-        // A range set for curvature (1/length) means nothing for K (1/length²).
-        if self
-            .colour()
-            .is_some_and(|old| old.length_power() != c.length_power())
-        {
-            self.range = None;
-        }
         if let (Some(v), Some(rs), Some(doc)) = (&mut self.viewport, &self.rs, &self.doc) {
             v.draw.colour = c;
             v.recolour(rs, doc);
@@ -769,14 +764,21 @@ impl MeshsegApp {
     }
 
     /// The colour map's half-range: the user's, or the data's robust one for the colour mode.
-    fn current_range(&self) -> f64 {
+    pub fn current_range(&self) -> f64 {
         let mode = self.colour().unwrap_or(ColourMode::FaceCurvature);
         let i = MAP_MODES.iter().position(|&m| m == mode).unwrap_or(0);
-        self.range.unwrap_or(self.figures.ranges[i])
+        self.ranges[Self::unit(mode)].unwrap_or(self.figures.ranges[i])
     }
 
-    fn set_range(&mut self, range: Option<f64>) {
-        self.range = range.filter(|r| *r > 0.0 && r.is_finite());
+    /// Which of `ranges` a colour mode's values are in.
+    fn unit(mode: ColourMode) -> usize {
+        usize::from(mode.length_power() == 2)
+    }
+
+    /// Sets the colour map's half-range for the current mode's unit (`None`: the data's).
+    pub fn set_range(&mut self, range: Option<f64>) {
+        let mode = self.colour().unwrap_or(ColourMode::FaceCurvature);
+        self.ranges[Self::unit(mode)] = range.filter(|r| *r > 0.0 && r.is_finite());
         self.apply_range();
     }
 
