@@ -195,6 +195,22 @@ fn shading_buttons_and_keys() {
         let range = h.state().viewport.as_ref().map(|v| v.draw.range);
         assert_eq!(range, meshseg::render::colormap::robust_range(values));
     }
+    // K and H each have a histogram, shown while it is the one drawn.
+    let shown = |h: &Harness<'static, MeshsegApp>, title: &str| {
+        h.query_all_by_label_contains(&format!("{title} ("))
+            .next()
+            .is_some()
+    };
+    assert!(shown(&h, "HK mean curvature H"));
+    assert!(!shown(&h, "HK Gaussian curvature K"));
+    h.get_by_label("HK K").click();
+    h.run();
+    assert!(shown(&h, "HK Gaussian curvature K"));
+    h.get_by_label("Classes").click();
+    h.run();
+    assert!(!shown(&h, "HK Gaussian curvature K") && !shown(&h, "HK mean curvature H"));
+    h.get_by_label("HK H").click();
+    h.run();
     // A range set is kept for its unit: H's (1/length) while K (1/length²) is shown with its
     // own, and back.
     h.state_mut().set_range(Some(0.125));

@@ -696,16 +696,29 @@ impl MeshsegApp {
                     if let Some(t) = h.edges.ui(ui, log, log_x, Some((self.tau, tau_colour))) {
                         self.set_tau(t);
                     }
-                    h.vertices.ui(ui, log, log_x, None);
+                    // The colour map's range is marked, and set, on the histogram of the
+                    // quantity it draws: face curvature's unless another is drawn.
                     let range = self.current_range();
-                    let range_colour = egui::Color32::from_rgb(120, 200, 255);
-                    // HK's K and H have no histogram; their range is not a face curvature.
-                    let hk = matches!(
-                        self.colour(),
-                        Some(ColourMode::HkGaussian | ColourMode::HkMean)
-                    );
-                    let marker = (!hk).then_some((range, range_colour));
-                    if let Some(r) = h.faces.ui(ui, log, log_x, marker) {
+                    let marker = Some((range, egui::Color32::from_rgb(120, 200, 255)));
+                    let mode = self.colour();
+                    let drawn = |m: ColourMode| if mode == Some(m) { marker } else { None };
+                    let vertex_map = drawn(ColourMode::VertexCurvature);
+                    let hk_map = match mode {
+                        Some(m @ (ColourMode::HkGaussian | ColourMode::HkMean)) => self
+                            .doc
+                            .as_ref()
+                            .map(|d| h.hk(d, m == ColourMode::HkGaussian)),
+                        _ => None,
+                    };
+                    let face_map = (vertex_map.is_none() && hk_map.is_none())
+                        .then_some(marker)
+                        .flatten();
+                    let mut set = h.vertices.ui(ui, log, log_x, vertex_map);
+                    set = set.or(h.faces.ui(ui, log, log_x, face_map));
+                    if let Some(hk) = hk_map {
+                        set = set.or(hk.ui(ui, log, log_x, marker));
+                    }
+                    if let Some(r) = set {
                         self.set_range(Some(r));
                     }
                     ui.horizontal(|ui| {

@@ -299,11 +299,13 @@ fn short(x: f64) -> String {
     }
 }
 
-/// The three histograms of a document.
+/// The histograms of a document: the three quantities of the paper's method, and HK's K and H
+/// at the faces, made the first time their colour mode asks (most sessions never do).
 pub struct Histograms {
     pub edges: Histogram,
     pub vertices: Histogram,
     pub faces: Histogram,
+    hk: [std::cell::OnceCell<Histogram>; 2],
 }
 
 impl Histograms {
@@ -323,7 +325,21 @@ impl Histograms {
             edges,
             vertices,
             faces,
+            hk: Default::default(),
         }
+    }
+
+    /// The histogram of HK's K (`gaussian`) or H at the faces of `doc` (the document these
+    /// histograms are of).
+    pub fn hk(&self, doc: &Document, gaussian: bool) -> &Histogram {
+        let hk = &doc.analysis.hk;
+        self.hk[usize::from(!gaussian)].get_or_init(|| {
+            if gaussian {
+                Histogram::new("HK Gaussian curvature K", &hk.face_gaussian)
+            } else {
+                Histogram::new("HK mean curvature H", &hk.face_mean)
+            }
+        })
     }
 }
 
