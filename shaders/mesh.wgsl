@@ -192,11 +192,16 @@ fn mvc_normal(face: u32, x: vec3<f32>) -> vec3<f32> {
     return sum;
 }
 
+// Mean value coordinates cost a pass over the polygon per fragment: past this many corners
+// (a 20000-gon took minutes a frame on a software adapter) the normal is interpolated over
+// the rasterised triangles instead, Phong's way.
+const MVC_MAX_CORNERS: u32 = 256u;
+
 @fragment
 fn fs_phong(in: VsOut) -> @location(0) vec4<f32> {
     var n: vec3<f32>;
     let count = faces[FACE * in.face + 4u];
-    if count == 3u {
+    if count == 3u || count > MVC_MAX_CORNERS {
         // On a triangle the mean value coordinates are the barycentric ones.
         n = in.normal;
     } else {

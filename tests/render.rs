@@ -427,6 +427,88 @@ fn picking_finds_the_face_under_its_centre() {
     assert_eq!(ids[ids.len() - 1], None);
 }
 
+/// A "C": a thick ring with a gap, one polygon of `n` corners on each arc (a concave face of
+/// `2n` corners in the z = 0 plane, counter-clockwise about +Z), and its area.
+fn c_polygon(n: usize) -> (Mesh, f64) {
+    let (outer, inner, gap) = (1.0, 0.6, 0.5f64);
+    let arc = |r: f64, i: usize| {
+        let t = gap / 2.0 + (std::f64::consts::TAU - gap) * i as f64 / (n - 1) as f64;
+        DVec3::new(r * t.cos(), r * t.sin(), 0.0)
+    };
+    let mut p: Vec<DVec3> = (0..n).map(|i| arc(outer, i)).collect();
+    p.extend((0..n).rev().map(|i| arc(inner, i)));
+    let face: Vec<u32> = (0..2 * n as u32).collect();
+    let area = (0..p.len())
+        .map(|i| p[i].cross(p[(i + 1) % p.len()]).z / 2.0)
+        .sum();
+    (Mesh::from_polygons(p, &[face]).expect("a polygon"), area)
+}
+
+// A concave polygon of 20000 corners is cut into 19998 triangles, each turning as the polygon
+// does, whose areas add up to the polygon's: they tile it without overlap. (Plain ear clipping
+// took minutes over such a polygon.)
+// So is the same polygon 3e308 across, whose corners' differences overflow f64 (its
+// triangles are measured on the unit one's corners).
+#[test]
+fn a_large_concave_polygon_is_triangulated_exactly() {
+    let (mesh, area) = c_polygon(10_000);
+    let huge = Mesh::from_polygons(
+        mesh.positions().iter().map(|&q| 1.5e308 * q).collect(),
+        &[mesh.face(FaceId(0))],
+    )
+    .expect("a polygon");
+    for drawn in [&mesh, &huge] {
+        let tris = meshseg::render::scene::triangulate(drawn, |_| DVec3::Z);
+        assert_eq!(tris.len(), 4 * 19_998);
+        let p = |v: u32| mesh.position(VertexId(v));
+        let mut sum = 0.0;
+        for t in tris.chunks_exact(4) {
+            let a = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).z / 2.0;
+            assert!(a >= 0.0, "a triangle turns the other way: {a}");
+            assert_eq!(t[3], 0);
+            sum += a;
+        }
+        assert!((sum - area).abs() < 1e-9 * area, "{sum} against {area}");
+    }
+}
+
+// Drawn in MVC-Phong (whose per-fragment pass over a face's corners stops at 256 corners, so
+// the picture takes no longer than a triangle mesh's), the C covers its ring and leaves its
+// hole and its gap empty.
+#[test]
+fn a_large_concave_polygon_is_drawn_with_its_hole() {
+    let rig = rig();
+    let (mesh, _) = c_polygon(10_000);
+    let d = rig.upload(&mesh);
+    let mut cam = camera(&d.scene, ViewAngle::Top);
+    cam.up_axis = UpAxis::Z;
+    cam.set_view(ViewAngle::Top);
+    let size = 256;
+    let image = rig.draw(&d, &cam, &DrawSettings::default(), size);
+    let ids = rig.ids(&d, &cam, size);
+    let at = |q: DVec3| {
+        let (x, y) = cam
+            .project(d.scene.to_scene(q), size, size)
+            .expect("in view");
+        ids[y as usize * size as usize + x as usize]
+    };
+    for (q, covered) in [
+        (DVec3::new(0.0, 0.8, 0.0), true),
+        (DVec3::new(-0.8, 0.0, 0.0), true),
+        (DVec3::new(0.0, -0.8, 0.0), true),
+        (DVec3::ZERO, false),
+        (DVec3::new(0.3, 0.0, 0.0), false),
+        (DVec3::new(0.8, 0.0, 0.0), false),
+    ] {
+        assert_eq!(at(q), covered.then_some(0), "at {q}");
+    }
+    let background = srgb8(DrawSettings::default().background);
+    let (x, y) = cam
+        .project(d.scene.to_scene(DVec3::new(0.0, 0.8, 0.0)), size, size)
+        .expect("in view");
+    assert!(!close(image.pixel(x as u32, y as u32), background, 8));
+}
+
 // Face curvature of a plane is 0 everywhere: the colour map's middle, exactly.
 #[test]
 fn colour_map_middle_on_a_plane() {

@@ -86,10 +86,11 @@ pub struct Scene {
     bytes: u64,
 }
 
-/// Splits every face into triangles for rasterisation only: a fan for convex polygons, ear
-/// clipping in the face's plane otherwise. Each triangle is `[v0, v1, v2, face]`.
+/// Splits every face into triangles for rasterisation only: a fan for convex polygons, earcut
+/// in the face's plane otherwise. Each triangle is `[v0, v1, v2, face]`.
 pub fn triangulate(mesh: &Mesh, face_normals: impl Fn(FaceId) -> DVec3) -> Vec<u32> {
     let mut out = Vec::with_capacity(4 * (mesh.corner_count() - 2 * mesh.face_count()));
+    let mut clipper = Clipper::default();
     for (f, poly) in mesh.faces().enumerate() {
         let face = f as u32;
         if poly.len() == 3 {
@@ -102,46 +103,73 @@ pub fn triangulate(mesh: &Mesh, face_normals: impl Fn(FaceId) -> DVec3) -> Vec<u
             let (a, b, c) = (p[i], p[(i + 1) % p.len()], p[(i + 2) % p.len()]);
             (b - a).cross(c - b).dot(n) >= 0.0
         });
-        if convex || n == DVec3::ZERO {
+        if convex || n == DVec3::ZERO || !clipper.clip(poly, &p, n, face, &mut out) {
             for i in 1..poly.len() - 1 {
                 out.extend_from_slice(&[poly[0], poly[i], poly[i + 1], face]);
             }
-        } else {
-            ear_clip(poly, &p, n, face, &mut out);
         }
     }
     out
 }
 
-/// Ear clipping of a simple polygon with normal `n`; falls back to a fan if no ear is found
-/// (a self-intersecting polygon).
-fn ear_clip(poly: &[u32], p: &[DVec3], n: DVec3, face: u32, out: &mut Vec<u32>) {
-    let mut idx: Vec<usize> = (0..poly.len()).collect();
-    let area = |a: DVec3, b: DVec3, c: DVec3| (b - a).cross(c - a).dot(n);
-    while idx.len() > 3 {
-        let k = idx.len();
-        let ear = (0..k).find(|&i| {
-            let (a, b, c) = (p[idx[(i + k - 1) % k]], p[idx[i]], p[idx[(i + 1) % k]]);
-            area(a, b, c) > 0.0
-                && idx.iter().all(|&j| {
-                    let q = p[j];
-                    q == a
-                        || q == b
-                        || q == c
-                        || !(area(a, b, q) >= 0.0 && area(b, c, q) >= 0.0 && area(c, a, q) >= 0.0)
-                })
-        });
-        let Some(i) = ear else { break };
-        out.extend_from_slice(&[
-            poly[idx[(i + k - 1) % k]],
-            poly[idx[i]],
-            poly[idx[(i + 1) % k]],
-            face,
-        ]);
-        idx.remove(i);
-    }
-    for i in 1..idx.len() - 1 {
-        out.extend_from_slice(&[poly[idx[0]], poly[idx[i]], poly[idx[i + 1]], face]);
+/// Earcut's buffers, kept from one polygon to the next.
+#[derive(Default)]
+struct Clipper {
+    earcut: earcut::Earcut<f64>,
+    plane: Vec<[f64; 2]>,
+    triangles: Vec<u32>,
+}
+
+impl Clipper {
+    /// Earcut's node storage is addressed by u32 byte offsets: far past any real polygon.
+    const MAX_CORNERS: usize = 1 << 24;
+
+    /// Triangulates the polygon `poly` at positions `p` with unit normal `n` in its plane,
+    /// each triangle wound as the polygon is; `false` (and nothing written) where earcut finds
+    /// no triangle (a polygon that crosses itself everywhere), for the caller's fan.
+    fn clip(&mut self, poly: &[u32], p: &[DVec3], n: DVec3, face: u32, out: &mut Vec<u32>) -> bool {
+        if poly.len() > Self::MAX_CORNERS {
+            return false;
+        }
+        let (u, v) = n.any_orthonormal_pair();
+        let mut project = |scale: f64| {
+            let o = scale * p[0];
+            self.plane.clear();
+            self.plane.extend(p.iter().map(|&q| {
+                let d = scale * q - o;
+                [d.dot(u), d.dot(v)]
+            }));
+            self.plane.iter().flatten().all(|x| x.is_finite())
+        };
+        // A quarter where differences overflow (a polygon across most of f64), and then unit
+        // size, since earcut multiplies coordinates (its products overflow past 1e154, and
+        // underflow below 1e-154); its result does not otherwise depend on the scale.
+        if !project(1.0) && !project(0.25) {
+            return false;
+        }
+        let size = self.plane.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+        if size > 0.0 {
+            self.plane.iter_mut().flatten().for_each(|x| *x /= size);
+        }
+        self.earcut
+            .earcut_slice(&self.plane, &[] as &[u32], &mut self.triangles);
+        if self.triangles.is_empty() {
+            return false;
+        }
+        let xy = |i: u32| self.plane[i as usize];
+        for t in self.triangles.chunks_exact(3) {
+            let (a, b, c) = (xy(t[0]), xy(t[1]), xy(t[2]));
+            let ccw = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) >= 0.0;
+            // (u, v, n) is right-handed: counter-clockwise in the plane is the polygon's turn.
+            let (t1, t2) = if ccw { (t[1], t[2]) } else { (t[2], t[1]) };
+            out.extend_from_slice(&[
+                poly[t[0] as usize],
+                poly[t1 as usize],
+                poly[t2 as usize],
+                face,
+            ]);
+        }
+        true
     }
 }
 
