@@ -413,6 +413,54 @@ fn values_of_a_large_mesh_show_their_digits() {
     }
 }
 
+/// A 200-gon's inspector lists 64 edges and vertices and says how many more there are (a
+/// 20000-gon's rows were laid out every frame), with a vertex looked up by number listed too.
+#[test]
+fn a_large_polygon_is_inspected_in_part() {
+    let n = 200;
+    let mut obj = String::new();
+    for i in 0..n {
+        let t = std::f64::consts::TAU * f64::from(i) / f64::from(n);
+        obj += &format!("v {} {} 0\n", t.cos(), t.sin());
+    }
+    obj += "f";
+    for i in 1..=n {
+        obj += &format!(" {i}");
+    }
+    obj += "\n";
+    let mut h = harness(vec![temp("200-gon.obj", &obj)]);
+    loaded(&mut h);
+    h.state_mut()
+        .go_to_vertex(150)
+        .expect("a vertex of the mesh");
+    h.run();
+    assert_eq!(h.state().selected, Some(FaceId(0)));
+    assert!(
+        h.query_by_label("and 136 more edges, not listed (the edge CSV has them all)")
+            .is_some()
+    );
+    assert!(
+        h.query_all_by_label_contains("63, … (200 in all)")
+            .next()
+            .is_some()
+    );
+    assert!(
+        h.query_all_by_label_contains("vertex 63 (")
+            .next()
+            .is_some()
+    );
+    assert!(
+        h.query_all_by_label_contains("vertex 64 (")
+            .next()
+            .is_none()
+    );
+    assert!(
+        h.query_all_by_label_contains("vertex 150 (")
+            .next()
+            .is_some()
+    );
+}
+
 #[test]
 fn clicking_a_face_shows_its_edge_curvatures() {
     let mut h = harness(Vec::new());

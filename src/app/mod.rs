@@ -167,8 +167,9 @@ pub struct MeshsegApp {
     pub goto_vertex: u32,
     /// Why the last "go to" found nothing.
     goto_error: Option<String>,
-    /// A vertex looked up by number: the inspector opens its entry once.
-    open_vertex: Option<VertexId>,
+    /// A vertex looked up by number, listed in the inspector while its face is selected, and
+    /// whether its entry is still to be opened (once).
+    looked_up: Option<(VertexId, bool)>,
     /// The largest patches by area, summarised once per segmentation; `None` while a new τ's
     /// patches are counted.
     largest_patches: Option<Vec<(u32, crate::analysis::patches::PatchSummary)>>,
@@ -247,7 +248,7 @@ impl MeshsegApp {
             goto_face: 0,
             goto_vertex: 0,
             goto_error: None,
-            open_vertex: None,
+            looked_up: None,
             largest_patches: None,
             error: None,
             retry_dropping: None,
@@ -506,6 +507,9 @@ impl MeshsegApp {
 
     /// Selects `face` (or nothing): highlighted in the view, shown in the inspector.
     pub fn select(&mut self, face: Option<FaceId>) {
+        if face != self.selected {
+            self.looked_up = None;
+        }
         self.selected = face;
         self.count_selected_patch();
         if let (Some(v), Some(rs), Some(doc)) = (&mut self.viewport, &self.rs, &self.doc) {
@@ -545,7 +549,7 @@ impl MeshsegApp {
         };
         let face = doc.topology.face(HalfedgeId(h));
         self.select(Some(face));
-        self.open_vertex = Some(VertexId(n));
+        self.looked_up = Some((VertexId(n), true));
         self.frame_selection();
         Ok(())
     }
@@ -656,8 +660,13 @@ impl MeshsegApp {
                     match (&self.doc, self.selected) {
                         (Some(doc), Some(face)) => {
                             let patch = self.selected_patch;
-                            let open = self.open_vertex.take();
-                            if let Some(next) = panels::inspector::ui(ui, doc, face, patch, open) {
+                            let looked_up = self.looked_up;
+                            if let Some((_, open)) = &mut self.looked_up {
+                                *open = false;
+                            }
+                            if let Some(next) =
+                                panels::inspector::ui(ui, doc, face, patch, looked_up)
+                            {
                                 self.select(Some(next));
                             }
                         }

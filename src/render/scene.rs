@@ -147,7 +147,11 @@ impl Clipper {
         if !project(1.0) && !project(0.25) {
             return false;
         }
-        let size = self.plane.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+        let size = self
+            .plane
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
         if size > 0.0 {
             self.plane.iter_mut().flatten().for_each(|x| *x /= size);
         }

@@ -29,6 +29,9 @@ fn why(kind: EdgeKind, curvature: bool, factors: bool) -> Option<&'static str> {
     })
 }
 
+/// Rows of edges and vertices listed for a face: a 20000-gon's would be laid out every frame.
+const ROWS: usize = 64;
+
 /// A value to `digits` significant digits, or "undefined" (the reason is listed under the
 /// table, to keep it narrow).
 fn value(x: Option<f64>, digits: usize) -> String {
@@ -37,13 +40,14 @@ fn value(x: Option<f64>, digits: usize) -> String {
 
 /// Shows the face; returns a face to select instead, if the user clicked a neighbour.
 /// `patch`: the face's patch and its face count, `None` while the patches of a new τ are
-/// counted. `open`: a vertex whose entry to open (one looked up by number).
+/// counted. `looked_up`: a vertex of the face looked up by number, listed wherever it is in the
+/// face, and whether to open its entry now.
 pub fn ui(
     ui: &mut egui::Ui,
     doc: &Document,
     face: FaceId,
     patch: Option<(u32, usize)>,
-    open: Option<VertexId>,
+    looked_up: Option<(VertexId, bool)>,
 ) -> Option<FaceId> {
     let mut select = None;
     let mesh = &doc.loaded.mesh;
@@ -75,14 +79,12 @@ pub fn ui(
         }
         None => ui.label("patch: being counted for the new τ"),
     };
-    ui.label(format!(
-        "vertices: {}",
-        mesh.face(face)
-            .iter()
-            .map(u32::to_string)
-            .collect::<Vec<_>>()
-            .join(", ")
-    ));
+    let corners = mesh.face(face);
+    let mut listed: Vec<String> = corners.iter().take(ROWS).map(u32::to_string).collect();
+    if corners.len() > ROWS {
+        listed.push(format!("… ({} in all)", corners.len()));
+    }
+    ui.label(format!("vertices: {}", listed.join(", ")));
     ui.separator();
     ui.label(format!("edges ({} curvature)", a.settings.curvature));
     let mut reasons = Vec::new();
@@ -99,7 +101,7 @@ pub fn ui(
                         ui.strong(h);
                     }
                     ui.end_row();
-                    for h in topo.face_halfedges(face) {
+                    for h in topo.face_halfedges(face).take(ROWS) {
                         let e = topo.edge(h);
                         let [v0, v1] = topo.edge_vertices(e);
                         let kind = topo.edge_kind(e);
@@ -147,13 +149,28 @@ pub fn ui(
                     }
                 });
         });
+    let more = corners.len().saturating_sub(ROWS);
+    if more > 0 {
+        ui.weak(format!(
+            "and {more} more edges, not listed (the edge CSV has them all)"
+        ));
+    }
     for r in reasons {
         ui.weak(r);
     }
     ui.separator();
     ui.label("vertices");
-    for &v in mesh.face(face) {
-        let v = VertexId(v);
+    // The first rows, and the vertex looked up by number wherever it is in the face.
+    let open = looked_up.and_then(|(v, now)| now.then_some(v));
+    let looked_up = looked_up
+        .map(|(v, _)| v)
+        .filter(|v| corners[ROWS.min(corners.len())..].contains(&v.0));
+    for v in corners
+        .iter()
+        .take(ROWS)
+        .map(|&v| VertexId(v))
+        .chain(looked_up)
+    {
         let p = mesh.position(v);
         let n = a.normals.get(v);
         egui::CollapsingHeader::new(format!(
