@@ -6,11 +6,11 @@ mod common;
 use std::path::Path;
 
 use common::{
-    XorShift, binary_ply, glb, grid_triangles, sparse_glb, square_buffer, square_json, temp_file,
+    XorShift, binary_ply, glb, grid_triangles, outputs_are_finite, sparse_glb, square_buffer,
+    square_json, temp_file,
 };
 use meshseg::io::{Format, LoadError, Loaded, load, load_bytes};
 use meshseg::pipeline::Document;
-use meshseg::tables;
 
 /// Loads `bytes` as a file called `name` and returns the error message, which must name it.
 fn err(name: &str, bytes: &[u8]) -> String {
@@ -300,17 +300,7 @@ fn unsupported_off_variants() {
 fn analyse_what_loads(loaded: Result<Loaded, LoadError>) {
     let Ok(loaded) = loaded else { return };
     let doc = Document::from_loaded(Path::new("fuzz"), loaded, Default::default(), 0.0);
-    let _ = tables::text_report(&doc);
-    let json = serde_json::to_string(&tables::json_summary(&doc)).expect("serialises");
-    let mut csv = Vec::new();
-    tables::write_faces_csv(&doc, &mut csv).expect("to memory");
-    tables::write_edges_csv(&doc, &mut csv).expect("to memory");
-    tables::write_vertices_csv(&doc, &mut csv).expect("to memory");
-    tables::write_patches_csv(&doc, &mut csv).expect("to memory");
-    let csv = String::from_utf8(csv).expect("ASCII");
-    for text in [&json, &csv] {
-        assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
-    }
+    outputs_are_finite(&doc);
 }
 
 /// Random bytes, random tokens, and valid files with random bytes overwritten: every load must

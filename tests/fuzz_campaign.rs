@@ -18,7 +18,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use common::XorShift;
+use common::{XorShift, outputs_are_finite};
 use glam::DVec3;
 use meshseg::analysis::{CurvatureMethod, NormalMethod, Settings};
 use meshseg::io::{
@@ -27,7 +27,6 @@ use meshseg::io::{
 use meshseg::mesh::{FaceId, Mesh};
 use meshseg::pipeline::Document;
 use meshseg::shapes::{self, GenerateOptions, Shape};
-use meshseg::tables;
 
 fn below(rng: &mut XorShift, n: usize) -> usize {
     (rng.next() % n.max(1) as u64) as usize
@@ -217,22 +216,7 @@ fn damage_mesh(rng: &mut XorShift, mesh: &Mesh) -> Option<Mesh> {
 
 /// Every stage and output of what loaded; panics on a NaN or infinity in an output.
 fn exercise(mut doc: Document, rng: &mut XorShift) {
-    let _ = tables::text_report(&doc);
-    let json = serde_json::to_string(&tables::json_summary(&doc)).expect("serialises");
-    let mut csv = Vec::new();
-    tables::write_faces_csv(&doc, &mut csv).expect("to memory");
-    tables::write_edges_csv(&doc, &mut csv).expect("to memory");
-    tables::write_vertices_csv(&doc, &mut csv).expect("to memory");
-    tables::write_patches_csv(&doc, &mut csv).expect("to memory");
-    let csv = String::from_utf8(csv).expect("ASCII");
-    for text in [&json, &csv] {
-        if let Some(l) = text
-            .lines()
-            .find(|l| l.contains("NaN") || l.contains("inf"))
-        {
-            panic!("a number that is not finite: {l}");
-        }
-    }
+    outputs_are_finite(&doc);
     let taus = [0.0, 1e-300, 0.5, 1.0, 1e300, f64::MAX];
     doc.set_tau(taus[below(rng, taus.len())]);
     doc.set_hk_thresholds([taus[below(rng, taus.len())], taus[below(rng, taus.len())]]);

@@ -7,7 +7,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::mesh::{FaceId, Mesh};
+use crate::mesh::{FaceId, Mesh, UnitFrame};
 
 /// Per-face geometry. Degenerate faces store a zero normal, which no accessor hands out.
 #[derive(Clone, Debug)]
@@ -107,13 +107,12 @@ impl FaceGeometry {
         }
     }
 
-    /// Maps geometry of a copy scaled by `1/(2·half)` about `centre` back to the original
-    /// (half the size, so that a mesh spanning nearly all of f64 still has a finite one).
-    pub(crate) fn rescale(&mut self, centre: DVec3, half: f64) {
+    /// Maps geometry of the unit-sized copy in `frame` back to the original.
+    pub(crate) fn rescale(&mut self, frame: UnitFrame) {
         self.centres
             .par_iter_mut()
-            .for_each(|c| *c = (2.0 * *c) * half + centre);
-        self.area_scale = 4.0 * half * half;
+            .for_each(|c| *c = frame.to_world(*c));
+        self.area_scale = 4.0 * frame.half * frame.half;
     }
 
     pub fn len(&self) -> usize {

@@ -23,7 +23,7 @@ pub use normals::{Fallback, NormalMethod, VertexNormals};
 pub use sectional::SectionalCurvature;
 pub use segmentation::Class;
 
-use crate::mesh::{FaceId, Mesh, Topology};
+use crate::mesh::{FaceId, Mesh, Topology, UnitFrame};
 
 /// Values per element (vertex, edge or face), some of which may be undefined. Undefined is never
 /// a number: [`Scalars::get`] gives `None`, and iterators over values skip it.
@@ -302,51 +302,14 @@ pub fn run_with(
     })
 }
 
-/// The centre and half the size of a mesh's unit-sized copy. Half, because a mesh from −1e308
-/// to 1e308 has a finite half-size but no finite size.
-#[derive(Clone, Copy, Debug)]
-struct UnitFrame {
-    centre: glam::DVec3,
-    half: f64,
-}
-
-impl UnitFrame {
-    /// `(x − centre) / size`, by halves only where the size overflows (halving loses bits of
-    /// subnormal coordinates).
-    #[inline]
-    fn to_unit(self, x: glam::DVec3) -> glam::DVec3 {
-        let size = 2.0 * self.half;
-        if size.is_finite() {
-            (x - self.centre) / size
-        } else {
-            (0.5 * x - 0.5 * self.centre) / self.half
-        }
-    }
-
-    /// `1 / size`, what a curvature of the copy is multiplied by.
-    fn inverse_size(self) -> f64 {
-        0.5 / self.half
-    }
-}
-
 /// A copy of `mesh` centred and scaled to unit size, with its frame, when its extent is so small
 /// or large that squared lengths would underflow or overflow f64; `None` otherwise.
 fn unit_sized(mesh: &Mesh) -> Option<(Mesh, UnitFrame)> {
     let p = mesh.positions();
-    let (lo, hi) = mesh.bounds();
-    let size = (hi - lo).max_element();
-    let half = if size.is_finite() {
-        0.5 * size
-    } else {
-        (0.5 * hi - 0.5 * lo).max_element()
-    };
-    if half <= 0.0 || (0.5e-60..=0.5e60).contains(&half) {
+    let frame = UnitFrame::of(mesh);
+    if frame.half <= 0.0 || (0.5e-60..=0.5e60).contains(&frame.half) {
         return None;
     }
-    let frame = UnitFrame {
-        centre: 0.5 * lo + 0.5 * hi,
-        half,
-    };
     let unit: Vec<glam::DVec3> = p.par_iter().map(|&x| frame.to_unit(x)).collect();
     let faces: Vec<&[u32]> = mesh.faces().collect();
     Mesh::from_polygons(unit, &faces).ok().map(|m| (m, frame))
@@ -365,7 +328,7 @@ impl Analysis {
     /// Maps results computed on the unit-sized copy of [`unit_sized`] back to the mesh: lengths
     /// scale by the size, curvatures by its inverse, Gaussian curvature by its inverse squared.
     fn rescale(&mut self, frame: UnitFrame) {
-        self.faces.rescale(frame.centre, frame.half);
+        self.faces.rescale(frame);
         let k = frame.inverse_size();
         for s in [
             &mut self.sectional.paper.mean,

@@ -83,6 +83,60 @@ pub enum MeshError {
     BadOffsets,
 }
 
+/// A mesh's bounding-box centre and half its largest side: the frame of a unit-sized copy,
+/// whose coordinates lie within ±1/2. Half, because a mesh from −1e308 to 1e308 has a finite
+/// half-size but no finite size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitFrame {
+    pub centre: DVec3,
+    /// Zero for a mesh whose vertices all coincide.
+    pub half: f64,
+}
+
+impl UnitFrame {
+    pub fn of(mesh: &Mesh) -> UnitFrame {
+        let (lo, hi) = mesh.bounds();
+        let size = (hi - lo).max_element();
+        let half = if size.is_finite() {
+            0.5 * size
+        } else {
+            (0.5 * hi - 0.5 * lo).max_element()
+        };
+        UnitFrame {
+            centre: 0.5 * lo + 0.5 * hi,
+            half,
+        }
+    }
+
+    /// `(x − centre) / size`, by halves only where the size overflows (halving loses bits of
+    /// subnormal coordinates).
+    #[inline]
+    pub fn to_unit(self, x: DVec3) -> DVec3 {
+        let size = 2.0 * self.half;
+        if size.is_finite() {
+            (x - self.centre) / size
+        } else {
+            (0.5 * x - 0.5 * self.centre) / self.half
+        }
+    }
+
+    /// The world point of a unit-frame one.
+    #[inline]
+    pub fn to_world(self, u: DVec3) -> DVec3 {
+        (2.0 * u) * self.half + self.centre
+    }
+
+    /// `1 / size`: what a curvature of the unit-sized copy is multiplied by to be the mesh's.
+    pub fn inverse_size(self) -> f64 {
+        0.5 / self.half
+    }
+
+    /// `x` in 1/length^`power` (a curvature: 1, Gaussian curvature: 2) in the frame's units.
+    pub fn to_unit_values(self, x: f64, power: i32) -> f64 {
+        (0..power).fold(x, |y, _| (y * self.half) * 2.0)
+    }
+}
+
 impl Mesh {
     /// Builds a mesh from positions and flat face lists. Cyclically repeated vertices in a face
     /// (`a a b c`) are collapsed and the faces counted ([`Mesh::collapsed_faces`]); a face left

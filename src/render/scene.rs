@@ -10,7 +10,7 @@ use wgpu::util::DeviceExt;
 
 use super::{ColourMode, Renderer};
 use crate::analysis::{Analysis, Class, Scalars};
-use crate::mesh::{EdgeId, FaceId, Mesh, Topology, VertexId};
+use crate::mesh::{EdgeId, FaceId, Mesh, Topology, UnitFrame, VertexId};
 
 /// The bit pattern the shaders read as undefined.
 pub const UNDEFINED: u32 = 0x7fc0_0000;
@@ -20,50 +20,6 @@ fn bits(x: Option<f64>) -> u32 {
     match x {
         Some(x) if x.is_finite() => (x as f32).to_bits(),
         _ => UNDEFINED,
-    }
-}
-
-/// Scene space: world positions centred on the bounding box and divided by its size. Kept as
-/// half the size, which is finite for every mesh (a mesh from −1e308 to 1e308 has no finite
-/// size); by halves only where the size overflows.
-#[derive(Clone, Copy, Debug)]
-struct Frame {
-    origin: DVec3,
-    half: f64,
-}
-
-impl Frame {
-    fn of(mesh: &Mesh) -> Frame {
-        let (lo, hi) = mesh.bounds();
-        let extent = (hi - lo).max_element();
-        let half = if extent.is_finite() {
-            0.5 * extent
-        } else {
-            (0.5 * hi - 0.5 * lo).max_element()
-        };
-        Frame {
-            origin: 0.5 * lo + 0.5 * hi,
-            // A single point has no size: unit scale.
-            half: if half > 0.0 { half } else { 0.5 },
-        }
-    }
-
-    fn to_scene(self, p: DVec3) -> Vec3 {
-        let size = 2.0 * self.half;
-        if size.is_finite() {
-            ((p - self.origin) / size).as_vec3()
-        } else {
-            ((0.5 * p - 0.5 * self.origin) / self.half).as_vec3()
-        }
-    }
-
-    fn to_world(self, p: Vec3) -> DVec3 {
-        (2.0 * p.as_dvec3()) * self.half + self.origin
-    }
-
-    /// `x` in 1/length^`power` (a curvature: 1, Gaussian curvature: 2) in scene units.
-    fn scene_units(self, x: f64, power: i32) -> f64 {
-        (0..power).fold(x, |y, _| (y * self.half) * 2.0)
     }
 }
 
@@ -81,7 +37,8 @@ pub struct Scene {
     pub(super) highlight_count: u32,
     highlight_capacity: usize,
     face_count: usize,
-    frame: Frame,
+    /// Scene space: the unit-sized copy's (a single point: unit scale about it).
+    frame: UnitFrame,
     radius: f32,
     bytes: u64,
 }
@@ -196,7 +153,10 @@ impl Scene {
         topo: &Topology,
         analysis: &Analysis,
     ) -> Scene {
-        let frame = Frame::of(mesh);
+        let mut frame = UnitFrame::of(mesh);
+        if frame.half == 0.0 {
+            frame.half = 0.5;
+        }
         let verts = vertex_words(
             mesh,
             |v| analysis.normals.get_or_zero(v),
@@ -253,7 +213,7 @@ impl Scene {
         let radius = mesh
             .positions()
             .iter()
-            .map(|&p| frame.to_scene(p).length())
+            .map(|&p| frame.to_unit(p).as_vec3().length())
             .fold(0.0f32, f32::max);
         Scene {
             verts: verts_buf,
@@ -313,7 +273,7 @@ impl Scene {
                 mode.values(analysis)
                     .into_iter()
                     .flat_map(Scalars::iter)
-                    .map(|k| bits(k.map(|k| self.frame.scene_units(k, power))))
+                    .map(|k| bits(k.map(|k| self.frame.to_unit_values(k, power))))
                     .collect()
             }
             ColourMode::VertexCurvature | ColourMode::Plain => vec![0; self.face_count],
@@ -367,7 +327,7 @@ impl Scene {
         for h in topo.face_halfedges(f).take(self.highlight_capacity) {
             let e = topo.edge(h);
             let [a, b] = topo.edge_vertices(e);
-            let k = kappa.get(e.idx()).map(|k| self.frame.scene_units(k, 1));
+            let k = kappa.get(e.idx()).map(|k| self.frame.to_unit_values(k, 1));
             words.extend_from_slice(&[a.0, b.0, bits(k)]);
         }
         self.highlight_count = (words.len() / 3) as u32;
@@ -387,18 +347,18 @@ impl Scene {
 
     /// World coordinates of a scene-space point.
     pub fn to_world(&self, p: Vec3) -> DVec3 {
-        self.frame.to_world(p)
+        self.frame.to_world(p.as_dvec3())
     }
 
     /// Scene-space coordinates of a world point.
     pub fn to_scene(&self, p: DVec3) -> Vec3 {
-        self.frame.to_scene(p)
+        self.frame.to_unit(p).as_vec3()
     }
 
     /// A world value in 1/length^`length_power` (curvature: 1, Gaussian curvature: 2) in scene
     /// units, as the GPU holds it.
     pub fn scene_units(&self, value: f64, length_power: i32) -> f64 {
-        self.frame.scene_units(value, length_power)
+        self.frame.to_unit_values(value, length_power)
     }
 
     pub fn face_count(&self) -> usize {
@@ -416,14 +376,14 @@ fn vertex_words(
     mesh: &Mesh,
     normals: impl Fn(VertexId) -> DVec3,
     values: &Scalars,
-    frame: Frame,
+    frame: UnitFrame,
 ) -> Vec<u32> {
     let mut out = Vec::with_capacity(7 * mesh.vertex_count());
     for v in 0..mesh.vertex_count() {
         let id = VertexId(v as u32);
-        let p = frame.to_scene(mesh.position(id));
+        let p = frame.to_unit(mesh.position(id)).as_vec3();
         let n = normals(id).as_vec3();
-        let k = values.get(v).map(|k| frame.scene_units(k, 1));
+        let k = values.get(v).map(|k| frame.to_unit_values(k, 1));
         out.extend_from_slice(&[
             p.x.to_bits(),
             p.y.to_bits(),
@@ -438,11 +398,11 @@ fn vertex_words(
 }
 
 /// `[v0, v1, κ bits]` per edge, κ in scene units.
-fn edge_words(topo: &Topology, kappa: &Scalars, frame: Frame) -> Vec<u32> {
+fn edge_words(topo: &Topology, kappa: &Scalars, frame: UnitFrame) -> Vec<u32> {
     let mut out = Vec::with_capacity(3 * topo.edge_count());
     for e in 0..topo.edge_count() {
         let [a, b] = topo.edge_vertices(EdgeId(e as u32));
-        let k = kappa.get(e).map(|k| frame.scene_units(k, 1));
+        let k = kappa.get(e).map(|k| frame.to_unit_values(k, 1));
         out.extend_from_slice(&[a.0, b.0, bits(k)]);
     }
     out

@@ -230,3 +230,25 @@ pub fn sphere(faces: usize) -> Mesh {
         },
     )
 }
+
+/// Writes `doc`'s report, JSON and four CSV tables, and panics on a number in them that is not
+/// finite (undefined is `null` or empty), naming the line.
+pub fn outputs_are_finite(doc: &meshseg::pipeline::Document) {
+    use meshseg::tables;
+    let _ = tables::text_report(doc);
+    let json = serde_json::to_string(&tables::json_summary(doc)).expect("serialises");
+    let mut csv = Vec::new();
+    tables::write_faces_csv(doc, &mut csv).expect("to memory");
+    tables::write_edges_csv(doc, &mut csv).expect("to memory");
+    tables::write_vertices_csv(doc, &mut csv).expect("to memory");
+    tables::write_patches_csv(doc, &mut csv).expect("to memory");
+    let csv = String::from_utf8(csv).expect("ASCII");
+    for text in [&json, &csv] {
+        if let Some(l) = text
+            .lines()
+            .find(|l| l.contains("NaN") || l.contains("inf"))
+        {
+            panic!("a number that is not finite: {l}");
+        }
+    }
+}
