@@ -722,12 +722,10 @@ impl MeshsegApp {
                     let face_map = (vertex_map.is_none() && hk_map.is_none())
                         .then_some(marker)
                         .flatten();
-                    let mut set = h.vertices.ui(ui, log, log_x, vertex_map);
-                    set = set.or(h.faces.ui(ui, log, log_x, face_map));
-                    if let Some(hk) = hk_map {
-                        set = set.or(hk.ui(ui, log, log_x, marker));
-                    }
-                    if let Some(r) = set {
+                    let vertex = h.vertices.ui(ui, log, log_x, vertex_map);
+                    let face = h.faces.ui(ui, log, log_x, face_map);
+                    let hk = hk_map.and_then(|hk| hk.ui(ui, log, log_x, marker));
+                    if let Some(r) = vertex.or(face).or(hk) {
                         self.set_range(Some(r));
                     }
                     ui.horizontal(|ui| {
@@ -789,18 +787,18 @@ impl MeshsegApp {
     pub fn current_range(&self) -> f64 {
         let mode = self.colour().unwrap_or(ColourMode::FaceCurvature);
         let i = MAP_MODES.iter().position(|&m| m == mode).unwrap_or(0);
-        self.ranges[Self::unit(mode)].unwrap_or(self.figures.ranges[i])
+        self.ranges[Self::range_unit(mode)].unwrap_or(self.figures.ranges[i])
     }
 
     /// Which of `ranges` a colour mode's values are in.
-    fn unit(mode: ColourMode) -> usize {
+    fn range_unit(mode: ColourMode) -> usize {
         usize::from(mode.length_power() == 2)
     }
 
     /// Sets the colour map's half-range for the current mode's unit (`None`: the data's).
     pub fn set_range(&mut self, range: Option<f64>) {
         let mode = self.colour().unwrap_or(ColourMode::FaceCurvature);
-        self.ranges[Self::unit(mode)] = range.filter(|r| *r > 0.0 && r.is_finite());
+        self.ranges[Self::range_unit(mode)] = range.filter(|r| *r > 0.0 && r.is_finite());
         self.apply_range();
     }
 
