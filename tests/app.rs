@@ -365,25 +365,54 @@ fn threshold_changes_the_counts_to_the_cores() {
     assert!(h.query_by_label(&label).is_some(), "no label {label}");
 }
 
-/// Values read at any scale: on a tetrahedron 1e5 across, whose curvatures are near 1e-5, the
-/// inspector, the Mesh panel and the legend give significant digits (fixed decimals showed
-/// 0.000000 and 0.000).
-#[test]
-fn values_of_a_large_mesh_show_their_digits() {
-    let big = TETRA
+/// [`TETRA`] scaled by `s`.
+fn scaled_tetra(s: f64) -> String {
+    TETRA
         .lines()
         .map(|l| match l.strip_prefix("v ") {
             Some(v) => {
                 let scaled: Vec<String> = v
                     .split(' ')
-                    .map(|x| format!("{}", 1e5 * x.parse::<f64>().expect("a number")))
+                    .map(|x| format!("{}", s * x.parse::<f64>().expect("a number")))
                     .collect();
                 format!("v {}\n", scaled.join(" "))
             }
             None => format!("{l}\n"),
         })
-        .collect::<String>();
-    let mut h = harness(vec![temp("big-tetra.obj", &big)]);
+        .collect()
+}
+
+/// A colour range set on one mesh carries to the next of about its size (a folder of scans in
+/// one unit), but not to one a thousand times larger, whose curvatures are a thousandth.
+#[test]
+fn a_set_range_carries_to_meshes_of_the_same_size() {
+    let mut h = harness(vec![temp("tetra-1.obj", &scaled_tetra(1.0))]);
+    loaded(&mut h);
+    h.get_by_label("Face curvature").click();
+    h.run();
+    h.state_mut().set_range(Some(0.5));
+    for (s, kept) in [(2.0, true), (2000.0, false)] {
+        let path = temp(&format!("tetra-{s}.obj"), &scaled_tetra(s));
+        h.input_mut()
+            .dropped_files
+            .push(Arc::new(Dropped(path.clone())));
+        h.step();
+        wait_for(&mut h, |a| {
+            a.doc.as_ref().is_some_and(|d| d.path == path) && a.job.is_none()
+        });
+        let doc = h.state().doc.clone().expect("loaded");
+        let robust = meshseg::render::colormap::robust_range(&doc.analysis.face_curvature);
+        let expected = if kept { 0.5 } else { robust.expect("a range") };
+        assert_eq!(h.state().current_range(), expected, "scale {s}");
+    }
+}
+
+/// Values read at any scale: on a tetrahedron 1e5 across, whose curvatures are near 1e-5, the
+/// inspector, the Mesh panel and the legend give significant digits (fixed decimals showed
+/// 0.000000 and 0.000).
+#[test]
+fn values_of_a_large_mesh_show_their_digits() {
+    let mut h = harness(vec![temp("big-tetra.obj", &scaled_tetra(1e5))]);
     loaded(&mut h);
     h.state_mut().select(Some(FaceId(0)));
     h.get_by_label("Face curvature").click();

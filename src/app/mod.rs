@@ -344,6 +344,15 @@ impl MeshsegApp {
         if fit || self.selected.is_some_and(|f| f.idx() >= doc.report.faces) {
             self.selected = None;
         }
+        // A range set on one mesh carries to the next (a folder of scans in one unit), but not
+        // to a mesh of another size, where curvatures scale by its inverse.
+        let size = |d: &Document| d.report.bounding_box.diagonal();
+        if let Some(old) = &self.doc {
+            let ratio = size(&doc) / size(old);
+            if !(0.1..=10.0).contains(&ratio) {
+                self.ranges = [None; 2];
+            }
+        }
         // The GPU buffers on this thread, the panels' figures on the pool meanwhile: at 1M
         // faces, 130 ms where one after the other took 230.
         let (viewport, rs, selected) = (&mut self.viewport, &self.rs, self.selected);
