@@ -73,6 +73,41 @@ fn binary_stl(mesh: &Mesh) -> Vec<u8> {
     b
 }
 
+/// `mesh`'s triangles as GLB: f32 positions and u32 indices under one node with a rotation.
+fn glb(mesh: &Mesh) -> Vec<u8> {
+    let mut bin = Vec::new();
+    for p in mesh.positions() {
+        for x in p.to_array() {
+            bin.extend_from_slice(&(x as f32).to_le_bytes());
+        }
+    }
+    let positions = bin.len();
+    let tris: Vec<&[u32]> = mesh.faces().filter(|f| f.len() == 3).collect();
+    for &v in tris.iter().copied().flatten() {
+        bin.extend_from_slice(&v.to_le_bytes());
+    }
+    let (lo, hi) = mesh.bounds();
+    let (lo, hi) = (lo.as_vec3().to_array(), hi.as_vec3().to_array());
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "rotation": [0.0, 0.382_683_4, 0.0, 0.923_879_5]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": positions},
+            {"buffer": 0, "byteOffset": positions, "byteLength": bin.len() - positions}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": mesh.vertex_count(),
+             "type": "VEC3", "min": lo, "max": hi},
+            {"bufferView": 1, "componentType": 5125, "count": 3 * tris.len(), "type": "SCALAR"}
+        ]
+    });
+    common::glb(&json.to_string(), &bin)
+}
+
 fn ascii_stl(mesh: &Mesh) -> Vec<u8> {
     let mut s = String::from("solid fuzz\n");
     for t in mesh.faces().filter(|f| f.len() == 3) {
@@ -87,8 +122,8 @@ fn ascii_stl(mesh: &Mesh) -> Vec<u8> {
     s.into_bytes()
 }
 
-/// Generated seeds in every format but glTF (whose damage `gltf_extensions.rs` covers), and the
-/// corpus where present.
+/// Generated seeds in every format (the compressed glTF streams' damage is
+/// `gltf_extensions.rs`'s), and the corpus where present.
 fn seeds() -> Vec<(String, Format, Vec<u8>)> {
     let mut out = Vec::new();
     for (shape, faces) in [
@@ -116,6 +151,7 @@ fn seeds() -> Vec<(String, Format, Vec<u8>)> {
         out.push((format!("{name}.ply"), Format::Ply, ply));
         out.push((format!("{name}.stl"), Format::Stl, binary_stl(&mesh)));
         out.push((format!("{name}-ascii.stl"), Format::Stl, ascii_stl(&mesh)));
+        out.push((format!("{name}.glb"), Format::Glb, glb(&mesh)));
     }
     let corpus = std::env::var_os("MESHSEG_CORPUS")
         .map(PathBuf::from)
@@ -254,6 +290,13 @@ fn fuzz_campaign() {
                 .map(|l| l.mesh)
         })
         .collect();
+    for ((name, _, _), mesh) in seeds.iter().zip(&meshes) {
+        let generated = !name.contains(std::path::MAIN_SEPARATOR);
+        assert!(
+            !generated || mesh.is_some(),
+            "the seed {name} does not load"
+        );
+    }
     let mut rng = XorShift(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
     let start = Instant::now();
     let (mut cases, mut loaded, mut failures) = (0u64, 0u64, Vec::new());
@@ -274,7 +317,8 @@ fn fuzz_campaign() {
                 (Format::Obj, obj, format!("{name}.obj"))
             }
             None => {
-                let text = !matches!(format, Format::Stl) || good.starts_with(b"solid");
+                let binary = matches!(format, Format::Stl | Format::Glb);
+                let text = !binary || good.starts_with(b"solid");
                 (*format, damage_bytes(&mut rng, good, text), name.clone())
             }
         };
