@@ -52,6 +52,11 @@ fn loaded(h: &mut Harness<'static, MeshsegApp>) {
     wait_for(h, |a| a.doc.is_some() && a.job.is_none());
 }
 
+/// Some label on screen contains `text`.
+fn shows(h: &Harness<'static, MeshsegApp>, text: &str) -> bool {
+    h.query_all_by_label_contains(text).next().is_some()
+}
+
 fn temp(name: &str, contents: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("meshseg-app-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
@@ -196,11 +201,7 @@ fn shading_buttons_and_keys() {
         assert_eq!(range, meshseg::render::colormap::robust_range(values));
     }
     // K and H each have a histogram, shown while it is the one drawn.
-    let shown = |h: &Harness<'static, MeshsegApp>, title: &str| {
-        h.query_all_by_label_contains(&format!("{title} ("))
-            .next()
-            .is_some()
-    };
+    let shown = |h: &Harness<'static, MeshsegApp>, title: &str| shows(h, &format!("{title} ("));
     assert!(shown(&h, "HK mean curvature H"));
     assert!(!shown(&h, "HK Gaussian curvature K"));
     h.get_by_label("HK K").click();
@@ -435,10 +436,7 @@ fn values_of_a_large_mesh_show_their_digits() {
         sig(range, 3),
     ] {
         assert!(!text.contains("0.000"), "{text}");
-        assert!(
-            h.query_all_by_label_contains(&text).next().is_some(),
-            "{text} not shown"
-        );
+        assert!(shows(&h, &text), "{text} not shown");
     }
 }
 
@@ -468,26 +466,9 @@ fn a_large_polygon_is_inspected_in_part() {
         h.query_by_label("and 136 more edges, not listed (the edge CSV has them all)")
             .is_some()
     );
-    assert!(
-        h.query_all_by_label_contains("63, … (200 in all)")
-            .next()
-            .is_some()
-    );
-    assert!(
-        h.query_all_by_label_contains("vertex 63 (")
-            .next()
-            .is_some()
-    );
-    assert!(
-        h.query_all_by_label_contains("vertex 64 (")
-            .next()
-            .is_none()
-    );
-    assert!(
-        h.query_all_by_label_contains("vertex 150 (")
-            .next()
-            .is_some()
-    );
+    assert!(shows(&h, "63, … (200 in all)"));
+    assert!(shows(&h, "vertex 63 (") && !shows(&h, "vertex 64 ("));
+    assert!(shows(&h, "vertex 150 ("));
 }
 
 #[test]

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use common::{
     XorShift, binary_ply, glb, grid_triangles, outputs_are_finite, sparse_glb, square_buffer,
-    square_json, temp_file,
+    square_json, swap_token, temp_file,
 };
 use meshseg::io::{Format, LoadError, Loaded, load, load_bytes};
 use meshseg::pipeline::Document;
@@ -412,14 +412,7 @@ fn fuzz_never_panics() {
             let mut swapped = good.clone();
             for _ in 0..1 + rng.next() % 3 {
                 let i = rng.next() as usize % swapped.len();
-                let blank = |c: &u8| c.is_ascii_whitespace();
-                let start = swapped[..i].iter().rposition(blank).map_or(0, |p| p + 1);
-                let end = swapped[i..]
-                    .iter()
-                    .position(blank)
-                    .map_or(swapped.len(), |p| i + p);
-                let word = words[rng.next() as usize % words.len()];
-                swapped.splice(start..end.max(start), word.iter().copied());
+                swap_token(&mut swapped, i, words[rng.next() as usize % words.len()]);
             }
             analyse_what_loads(load_bytes(&swapped, *format, path));
         }

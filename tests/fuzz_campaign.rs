@@ -18,7 +18,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use common::{XorShift, outputs_are_finite};
+use common::{XorShift, outputs_are_finite, swap_token};
 use glam::DVec3;
 use meshseg::analysis::{CurvatureMethod, NormalMethod, Settings};
 use meshseg::io::{
@@ -184,13 +184,7 @@ fn damage_bytes(rng: &mut XorShift, good: &[u8], text: bool) -> Vec<u8> {
                 let piece = m[j..j + n].to_vec();
                 m.splice(i..i, piece);
             }
-            _ => {
-                let blank = |c: &u8| c.is_ascii_whitespace();
-                let start = m[..i].iter().rposition(blank).map_or(0, |p| p + 1);
-                let end = m[i..].iter().position(blank).map_or(m.len(), |p| i + p);
-                let word = WORDS[below(rng, WORDS.len())].bytes();
-                m.splice(start..end.max(start), word);
-            }
+            _ => swap_token(&mut m, i, WORDS[below(rng, WORDS.len())].as_bytes()),
         }
     }
     if below(rng, 8) == 0 {

@@ -486,11 +486,15 @@ fn a_large_concave_polygon_is_drawn_with_its_hole() {
     let size = 256;
     let image = rig.draw(&d, &cam, &DrawSettings::default(), size);
     let ids = rig.ids(&d, &cam, size);
-    let at = |q: DVec3| {
+    let pixel = |q: DVec3| {
         let (x, y) = cam
             .project(d.scene.to_scene(q), size, size)
             .expect("in view");
-        ids[y as usize * size as usize + x as usize]
+        (x as u32, y as u32)
+    };
+    let at = |q: DVec3| {
+        let (x, y) = pixel(q);
+        ids[(y * size + x) as usize]
     };
     for (q, covered) in [
         (DVec3::new(0.0, 0.8, 0.0), true),
@@ -503,10 +507,8 @@ fn a_large_concave_polygon_is_drawn_with_its_hole() {
         assert_eq!(at(q), covered.then_some(0), "at {q}");
     }
     let background = srgb8(DrawSettings::default().background);
-    let (x, y) = cam
-        .project(d.scene.to_scene(DVec3::new(0.0, 0.8, 0.0)), size, size)
-        .expect("in view");
-    assert!(!close(image.pixel(x as u32, y as u32), background, 8));
+    let (x, y) = pixel(DVec3::new(0.0, 0.8, 0.0));
+    assert!(!close(image.pixel(x, y), background, 8));
 }
 
 // Face curvature of a plane is 0 everywhere: the colour map's middle, exactly.

@@ -252,3 +252,14 @@ pub fn outputs_are_finite(doc: &meshseg::pipeline::Document) {
         }
     }
 }
+
+/// Replaces the whitespace-delimited token of `bytes` around byte `at` by `word`.
+pub fn swap_token(bytes: &mut Vec<u8>, at: usize, word: &[u8]) {
+    let blank = |c: &u8| c.is_ascii_whitespace();
+    let start = bytes[..at].iter().rposition(blank).map_or(0, |p| p + 1);
+    let end = bytes[at..]
+        .iter()
+        .position(blank)
+        .map_or(bytes.len(), |p| at + p);
+    bytes.splice(start..end.max(start), word.iter().copied());
+}
