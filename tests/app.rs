@@ -440,6 +440,45 @@ fn values_of_a_large_mesh_show_their_digits() {
     }
 }
 
+/// The colour scale's labels, `-range` and `range` at its ends, lie inside the view: centred on
+/// the bar's ends, the left one's minus sign was cut off by the view's left edge.
+#[test]
+fn the_colour_scale_is_labelled_inside_the_view() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    h.get_by_label("Face curvature").click();
+    h.run();
+    // Five characters at the left end, as "-88.4" on fandisk's HK K.
+    h.state_mut().set_range(Some(12.5));
+    h.run();
+    let view = h.state().viewport.as_ref().expect("wgpu").rect;
+    let range = h.state().current_range();
+    let sig = meshseg::numeric::significant;
+    let ends = [sig(-range, 3), sig(range, 3)];
+    let mut found = Vec::new();
+    let mut stack: Vec<egui::Shape> = h.output().shapes.iter().map(|c| c.shape.clone()).collect();
+    while let Some(shape) = stack.pop() {
+        match shape {
+            egui::Shape::Vec(inner) => stack.extend(inner),
+            // Those on the view (the range's number field in the side panel is not).
+            egui::Shape::Text(t)
+                if ends.iter().any(|e| e.as_str() == t.galley.text())
+                    && view.intersects(t.visual_bounding_rect()) =>
+            {
+                found.push((t.galley.text().to_string(), t.visual_bounding_rect()));
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(found.len(), 2, "{found:?} for {ends:?}");
+    for (text, rect) in found {
+        assert!(
+            view.contains_rect(rect),
+            "{text} at {rect:?}, outside {view:?}"
+        );
+    }
+}
+
 /// A 200-gon's inspector lists 64 edges and vertices and says how many more there are (a
 /// 20000-gon's rows were laid out every frame), with a vertex looked up by number listed too.
 #[test]
@@ -850,4 +889,32 @@ fn reload_and_watch_the_file() {
         a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 4)
     });
     assert_eq!(camera(&h), before);
+}
+
+/// A watched file caught half written is not read until it has stayed the same from one look
+/// to the next (every half second): no error shows, and the whole file is read.
+#[test]
+fn a_watched_file_is_read_once_written() {
+    let path = temp("being-written.obj", TETRA);
+    let mut h = harness(vec![path.clone()]);
+    loaded(&mut h);
+    h.state_mut().set_watch(true);
+    let look = |h: &mut Harness<'static, MeshsegApp>| {
+        std::thread::sleep(Duration::from_millis(550));
+        h.step();
+    };
+    look(&mut h);
+    let three = "v 1 1 1\nv 1 -1 -1\nv -1 1 -1\nv -1 -1 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\n";
+    // Cut in its last face, which would have two corners.
+    std::fs::write(&path, &three[..three.len() - 2]).expect("write");
+    look(&mut h);
+    wait_for(&mut h, |a| a.job.is_none());
+    assert_eq!(h.state().error, None);
+    std::fs::write(&path, three).expect("write");
+    look(&mut h);
+    look(&mut h);
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 3)
+    });
+    assert_eq!(h.state().error, None);
 }

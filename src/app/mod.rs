@@ -201,6 +201,9 @@ pub struct MeshsegApp {
     source: Option<(PathBuf, LoadOptions, Option<Stamp>)>,
     /// When the watched file was last looked at.
     watched_at: std::time::Instant,
+    /// The stamp the watch saw last, where it differs from `source`'s: the file is reloaded
+    /// once it keeps a new stamp from one look to the next.
+    settling: Option<Stamp>,
     show_controls: bool,
 }
 
@@ -269,6 +272,7 @@ impl MeshsegApp {
             keep_view: false,
             source: None,
             watched_at: std::time::Instant::now(),
+            settling: None,
             show_controls: false,
         };
         let ctx = Some(cc.egui_ctx.clone());

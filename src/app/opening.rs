@@ -113,7 +113,7 @@ impl MeshsegApp {
             job.cancel();
         }
         // The last file's error is about that file (the Files panel keeps it on hover).
-        (self.error, self.retry_dropping) = (None, None);
+        (self.error, self.retry_dropping, self.settling) = (None, None, None);
         self.keep_view = false;
         // Stamped before it is read: a change while it loads is seen next time.
         self.source = Some((path.clone(), options, stamp(&path)));
@@ -129,18 +129,24 @@ impl MeshsegApp {
         }
     }
 
-    /// Reloads the file last opened if watching is on and it changed since it was read.
+    /// Reloads the file last opened if watching is on and it changed since it was read, once
+    /// its time and length have stayed the same from one look to the next: an exporter still
+    /// writing it would otherwise be caught half way, and its error shown.
     pub(super) fn watch(&mut self, ctx: &egui::Context) {
         if !self.prefs.watch || self.job.is_some() || self.watched_at.elapsed() < WATCH_EVERY {
             return;
         }
         self.watched_at = std::time::Instant::now();
         // A file being rewritten may be missing for a moment: it is looked at again later.
-        if let Some((path, _, old)) = &self.source
-            && let Some(now) = stamp(path)
-            && Some(now) != *old
-        {
+        let Some((path, _, old)) = &self.source else {
+            return;
+        };
+        let now = stamp(path).filter(|now| Some(*now) != *old);
+        if now.is_some() && now == self.settling {
+            self.settling = None;
             self.reload(Some(ctx.clone()));
+        } else {
+            self.settling = now;
         }
     }
 

@@ -161,14 +161,16 @@ impl MeshsegApp {
                     );
                 }
                 let range = v.draw.range;
-                for (x, label) in [
-                    (0.0, significant(-range, 3)),
-                    (w * 0.5, "0".into()),
-                    (w, significant(range, 3)),
+                // The ends' labels stand over the bar, not centred on its ends: centred, the
+                // minus sign of the left one fell outside the view.
+                for (x, align, label) in [
+                    (0.0, egui::Align2::LEFT_BOTTOM, significant(-range, 3)),
+                    (w * 0.5, egui::Align2::CENTER_BOTTOM, "0".into()),
+                    (w, egui::Align2::RIGHT_BOTTOM, significant(range, 3)),
                 ] {
                     p.text(
                         egui::pos2(origin.x + x, origin.y - h - 4.0),
-                        egui::Align2::CENTER_BOTTOM,
+                        align,
                         label,
                         font.clone(),
                         egui::Color32::WHITE,
