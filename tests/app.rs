@@ -918,3 +918,28 @@ fn a_watched_file_is_read_once_written() {
     });
     assert_eq!(h.state().error, None);
 }
+
+/// Help > About meshseg names the version and the paper, and gives each class's rule beside
+/// its colour.
+#[test]
+fn about_names_the_paper_and_the_class_rules() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    assert!(!shows(
+        &h,
+        "Mesh Segmentation Based on Local Geometric Properties"
+    ));
+    h.get_by_label("Help").click();
+    h.run();
+    h.get_by_label("About meshseg").click();
+    h.run();
+    for text in [
+        format!("meshseg {}", env!("CARGO_PKG_VERSION")),
+        "Mesh Segmentation Based on Local Geometric Properties".into(),
+        "p > 0, n > 0, p ≥ n".into(),
+        "p > 0, n > 0, p < n".into(),
+        "License: MIT OR Apache-2.0".into(),
+    ] {
+        assert!(shows(&h, &text), "{text} not shown");
+    }
+}

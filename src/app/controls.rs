@@ -1,10 +1,11 @@
 //! The menus, the toolbar, the lighting sliders and the keyboard: what the user drives the
-//! viewer with, and the list of its mouse and key controls.
+//! viewer with, the list of its mouse and key controls, and the About window.
 
 use eframe::egui::{self, Key};
 
 use super::MeshsegApp;
 use super::opening::{DialogPurpose, Export};
+use crate::analysis::Class;
 use crate::render::{ColourMode, EdgeColouring, Shading, UpAxis, ViewAngle};
 
 /// The viewer's controls, as the Help window and the README list them.
@@ -210,6 +211,10 @@ impl MeshsegApp {
                     self.show_controls = true;
                     ui.close();
                 }
+                if ui.button("About meshseg").clicked() {
+                    self.show_about = true;
+                    ui.close();
+                }
             });
         });
     }
@@ -331,4 +336,47 @@ impl MeshsegApp {
             });
         self.show_controls = open;
     }
+
+    /// What the tool is, the paper it implements, and the rule its class colours follow.
+    pub(super) fn about_window(&mut self, ctx: &egui::Context) {
+        let mut open = self.show_about;
+        egui::Window::new("About meshseg")
+            .open(&mut open)
+            .default_width(440.0)
+            .show(ctx, |ui| {
+                ui.strong(format!("meshseg {}", env!("CARGO_PKG_VERSION")));
+                ui.label(
+                    "Kim & Kim, \"Mesh Segmentation Based on Local Geometric Properties\": \
+                     vertex normals by mean value coordinates, the parabola sectional \
+                     curvature, the edge cross curvature κ_AB, and faces classed by the signs \
+                     of their edges (an edge is + where κ_AB > τ, − where κ_AB < −τ):",
+                );
+                egui::Grid::new("class rules").show(ui, |ui| {
+                    for (c, rule) in CLASS_RULES {
+                        let (rect, _) =
+                            ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
+                        ui.painter()
+                            .rect_filled(rect, 2.0, super::panels::class_colour(c));
+                        ui.label(c.name());
+                        ui.label(rule);
+                        ui.end_row();
+                    }
+                });
+                ui.label(
+                    "The HK baseline (Besl and Jain) classes faces by the signs of the \
+                     Gaussian and mean curvature instead.",
+                );
+                ui.label(format!("License: {}", env!("CARGO_PKG_LICENSE")));
+            });
+        self.show_about = open;
+    }
 }
+
+/// method.md §6, for `p` plus and `n` minus edges.
+const CLASS_RULES: [(Class, &str); 5] = [
+    (Class::Convex, "p > 0, n = 0"),
+    (Class::Concave, "n > 0, p = 0"),
+    (Class::SaddleConvex, "p > 0, n > 0, p ≥ n"),
+    (Class::SaddleConcave, "p > 0, n > 0, p < n"),
+    (Class::Flat, "p = 0, n = 0"),
+];

@@ -205,6 +205,7 @@ pub struct MeshsegApp {
     /// once it keeps a new stamp from one look to the next.
     settling: Option<Stamp>,
     show_controls: bool,
+    show_about: bool,
 }
 
 impl MeshsegApp {
@@ -274,6 +275,7 @@ impl MeshsegApp {
             watched_at: std::time::Instant::now(),
             settling: None,
             show_controls: false,
+            show_about: false,
         };
         let ctx = Some(cc.egui_ctx.clone());
         if paths.is_empty() {
@@ -868,6 +870,7 @@ impl eframe::App for MeshsegApp {
         egui::CentralPanel::no_frame().show(ui, |ui| self.central(ui));
         self.error_window(&ctx);
         self.controls_window(&ctx);
+        self.about_window(&ctx);
         if self.job.is_some() || self.patches.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         } else if self.prefs.watch && self.source.is_some() {
