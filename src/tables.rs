@@ -54,11 +54,22 @@ pub fn area_shares(doc: &Document) -> [f64; 5] {
     area.map(|a| if total > 0.0 { a / total } else { 0.0 })
 }
 
+/// A size (area, diagonal) as the report and the Mesh panel give it, to 7 digits: one past
+/// f64 (infinite, `null` in the JSON) says so.
+pub fn size_text(x: f64) -> String {
+    if x.is_finite() {
+        significant(x, 7)
+    } else {
+        "past f64's range".into()
+    }
+}
+
 /// The total area of the faces.
 pub fn surface_area(doc: &Document) -> f64 {
     let faces = &doc.analysis.faces;
-    crate::numeric::ordered_sum(faces.len(), |f| faces.relative_area(FaceId(f as u32)))
-        * faces.area_scale()
+    faces.scaled_area(crate::numeric::ordered_sum(faces.len(), |f| {
+        faces.relative_area(FaceId(f as u32))
+    }))
 }
 
 /// The JSON summary of `meshseg analyze --json`.
@@ -235,8 +246,8 @@ pub fn text_report(doc: &Document) -> String {
         s,
         "size        box {}, diagonal {}; area {}",
         ranges.join(" × "),
-        significant(b.diagonal(), 7),
-        significant(surface_area(doc), 7),
+        size_text(b.diagonal()),
+        size_text(surface_area(doc)),
     );
     if doc.flipped {
         let _ = writeln!(

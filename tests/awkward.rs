@@ -234,14 +234,50 @@ fn extent_past_f64() {
     assert!((b.diagonal() - expected).abs() <= 4.0 * f64::EPSILON * expected);
 }
 
-/// A polygon that visits a vertex twice (`0 1 0 2`) is accepted and analysed.
+/// A strip 1e150 wide and 4e155 long has an area of 4e305, within f64: the unit-sized copy's
+/// areas are scaled back by half the box's side twice, where one factor, `4·half²`, overflowed
+/// and made it infinite. One 1 wide and 1e308 long is too thin for its copy (its width's square
+/// underflows): its faces are degenerate, of area 0, where `0 × ∞` made the area NaN.
+#[test]
+fn a_long_thin_strip_has_its_area() {
+    let strip = |w: f64, l: f64| {
+        let p = vec![
+            DVec3::ZERO,
+            DVec3::new(w, 0.0, 0.0),
+            DVec3::new(w, l, 0.0),
+            DVec3::new(0.0, l, 0.0),
+        ];
+        let mesh = Mesh::from_polygons(p, &[[0u32, 1, 2], [0, 2, 3]]).expect("valid");
+        let (topo, a, _) = run(&mesh);
+        let areas: Vec<f64> = (0..2)
+            .map(|f| a.faces.area(meshseg::mesh::FaceId(f)))
+            .collect();
+        let patches = a.patch_summaries(&a.segment(&topo, 0.0));
+        assert_eq!(patches.len(), 1);
+        (areas, patches[0].area, a.faces.degenerate_count())
+    };
+    let (areas, total, degenerate) = strip(1e150, 4e155);
+    let close = |x: f64, want: f64| (x - want).abs() <= 1e-12 * want;
+    assert!(areas.iter().all(|&x| close(x, 2e305)), "{areas:?}");
+    assert!(close(total, 4e305), "{total}");
+    assert_eq!(degenerate, 0);
+    assert_eq!(strip(1.0, 1e308), (vec![0.0; 2], 0.0, 2));
+}
+
+/// A polygon that visits a vertex twice (`0 1 0 2`) is accepted and analysed: its Newell area
+/// is zero, so it is degenerate and without a normal; each of its two edges has the face on
+/// both sides, with `M = E`, so its curvature is 0 by rule; the face is flat.
 #[test]
 fn polygon_touching_itself() {
     let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y];
     let mesh = Mesh::from_polygons(p, &[[0u32, 1, 0, 2]]).expect("three distinct vertices");
-    let (_, a, r) = run(&mesh);
+    let (topo, a, r) = run(&mesh);
     assert_eq!(r.faces, 1);
-    assert!(a.edges.paper.defined().all(f64::is_finite));
+    assert_eq!(r.degenerate_faces, 1);
+    assert_eq!(a.faces.normal(meshseg::mesh::FaceId(0)), None);
+    assert_eq!(topo.edge_count(), 2);
+    assert_eq!(a.edges.paper.defined().collect::<Vec<_>>(), vec![0.0; 2]);
+    assert_eq!(a.segment(&topo, 0.0).classes, vec![Class::Flat]);
 }
 
 /// Progress names every stage in order, and a set cancel flag stops the run.

@@ -296,15 +296,18 @@ fn unsupported_off_variants() {
 }
 
 /// What a damaged file loads as is analysed like any other: the report, the JSON and the four
-/// CSV tables come out with every number finite (undefined is `null` or empty).
-fn analyse_what_loads(loaded: Result<Loaded, LoadError>) {
-    let Ok(loaded) = loaded else { return };
+/// CSV tables come out with every number finite (undefined is `null` or empty). Returns
+/// whether it loaded.
+fn analyse_what_loads(loaded: Result<Loaded, LoadError>) -> bool {
+    let Ok(loaded) = loaded else { return false };
     let doc = Document::from_loaded(Path::new("fuzz"), loaded, Default::default(), 0.0);
     outputs_are_finite(&doc);
+    true
 }
 
 /// Random bytes, random tokens, and valid files with random bytes overwritten: every load must
-/// return, and what loads must analyse ([`analyse_what_loads`]).
+/// return, and what loads must analyse ([`analyse_what_loads`]); of each kind of damaged valid
+/// file, some must load, or the analysis half would check nothing.
 #[test]
 fn fuzz_never_panics() {
     let (buffer, positions_len) = square_buffer();
@@ -385,6 +388,9 @@ fn fuzz_never_panics() {
             panic!("the seed for the parallel readers does not load: {e}");
         }
     }
+    // Of the mutated and the swapped files, how many loaded (a cut one hardly ever does: the
+    // seeds are of a face or a few, and lose them).
+    let mut loaded = [0usize; 2];
     for (format, good) in &valid {
         for _ in 0..300 {
             let len = (rng.next() % 200) as usize;
@@ -405,7 +411,7 @@ fn fuzz_never_panics() {
                 mutated[i] = rng.next() as u8;
             }
             let cut = rng.next() as usize % (mutated.len() + 1);
-            analyse_what_loads(load_bytes(&mutated, *format, path));
+            loaded[0] += analyse_what_loads(load_bytes(&mutated, *format, path)) as usize;
             analyse_what_loads(load_bytes(&mutated[..cut], *format, path));
             // A token of a valid file replaced by a word: files that still parse, with numbers
             // at f64's ends among them.
@@ -414,9 +420,10 @@ fn fuzz_never_panics() {
                 let i = rng.next() as usize % swapped.len();
                 swap_token(&mut swapped, i, words[rng.next() as usize % words.len()]);
             }
-            analyse_what_loads(load_bytes(&swapped, *format, path));
+            loaded[1] += analyse_what_loads(load_bytes(&swapped, *format, path)) as usize;
         }
     }
+    assert!(loaded.iter().all(|&n| n >= 20), "{loaded:?} of 2700 loaded");
 }
 
 // Binary PLY records decoded in parallel name the same place as the value-by-value reader:

@@ -14,10 +14,12 @@ use crate::mesh::{FaceId, Mesh, UnitFrame};
 pub struct FaceGeometry {
     normals: Vec<DVec3>,
     centres: Vec<DVec3>,
-    /// Areas of the copy the geometry was computed on: `area_scale` times these are the
-    /// mesh's, which overflow f64 for a mesh over about 1e154 across, while these stay finite.
+    /// Areas of the copy the geometry was computed on, which stay finite: the mesh's, which
+    /// overflow f64 for a mesh over about 1e154 across, are these scaled by `half`.
     areas: Vec<f64>,
-    area_scale: f64,
+    /// Half the largest side of the mesh's box, for which the copy's is 1/2 (the
+    /// [`UnitFrame`]'s): 1/2 where the geometry is the mesh's own.
+    half: f64,
 }
 
 impl Default for FaceGeometry {
@@ -26,7 +28,7 @@ impl Default for FaceGeometry {
             normals: Vec::new(),
             centres: Vec::new(),
             areas: Vec::new(),
-            area_scale: 1.0,
+            half: 0.5,
         }
     }
 }
@@ -103,7 +105,7 @@ impl FaceGeometry {
             normals,
             centres,
             areas,
-            area_scale: 1.0,
+            half: 0.5,
         }
     }
 
@@ -112,7 +114,7 @@ impl FaceGeometry {
         self.centres
             .par_iter_mut()
             .for_each(|c| *c = frame.to_world(*c));
-        self.area_scale = 4.0 * frame.half * frame.half;
+        self.half = frame.half;
     }
 
     pub fn len(&self) -> usize {
@@ -144,7 +146,7 @@ impl FaceGeometry {
     /// The area: infinite where it overflows f64 (a mesh over about 1e154 across).
     #[inline]
     pub fn area(&self, f: FaceId) -> f64 {
-        self.areas[f.idx()] * self.area_scale
+        self.scaled_area(self.areas[f.idx()])
     }
 
     /// A value proportional to the area, the same factor for every face and always finite: for
@@ -154,9 +156,10 @@ impl FaceGeometry {
         self.areas[f.idx()]
     }
 
-    /// [`FaceGeometry::area`] over [`FaceGeometry::relative_area`].
-    pub fn area_scale(&self) -> f64 {
-        self.area_scale
+    /// The mesh's area of a sum of relative areas: infinite only where it is past f64's range
+    /// (a single factor `4·half²` would overflow for a mesh 1e154 long, however thin).
+    pub fn scaled_area(&self, relative: f64) -> f64 {
+        ((relative * self.half) * 2.0 * self.half) * 2.0
     }
 
     pub fn degenerate_count(&self) -> usize {

@@ -95,7 +95,7 @@ pub fn summaries(
             first_face: FaceId(s.first_face),
             class: s.class,
             faces: s.faces,
-            area: s.area * faces.area_scale(),
+            area: faces.scaled_area(s.area),
             centroid: Some(s.moment / s.area).filter(|c| s.area > 0.0 && c.is_finite()),
             curvature: Some(s.curvature / s.curved as f64)
                 .filter(|k| s.curved > 0 && k.is_finite()),

@@ -232,11 +232,46 @@ pub fn sphere(faces: usize) -> Mesh {
 }
 
 /// Writes `doc`'s report, JSON and four CSV tables, and panics on a number in them that is not
-/// finite (undefined is `null` or empty), naming the line.
+/// finite (undefined is `null` or empty), naming the line. The JSON writes a NaN as `null`, so
+/// there a `null` must be one of what may be undefined: a statistic of no defined value, or a
+/// report field that is `None` or past f64's range by its nature.
 pub fn outputs_are_finite(doc: &meshseg::pipeline::Document) {
     use meshseg::tables;
-    let _ = tables::text_report(doc);
-    let json = serde_json::to_string(&tables::json_summary(doc)).expect("serialises");
+    let report = tables::text_report(doc);
+    let not_finite = |t: &str| ["NaN", "inf", "-inf"].contains(&t);
+    if let Some(l) = report.lines().find(|l| {
+        l.split(|c: char| c.is_whitespace() || ",;()".contains(c))
+            .any(not_finite)
+    }) {
+        panic!("a number that is not finite in the report: {l}");
+    }
+    let summary = tables::json_summary(doc);
+    let serde_json::Value::Object(fields) = &summary else {
+        panic!("the JSON summary is an object");
+    };
+    const MAY_BE_NULL: [&str; 4] = ["signed_volume", "genus", "boundary_loops", "surface_area"];
+    for (key, value) in fields {
+        match value {
+            serde_json::Value::Null => {
+                assert!(MAY_BE_NULL.contains(&key.as_str()), "{key} is null");
+            }
+            serde_json::Value::Object(stats) if stats.contains_key("defined") => {
+                let none_defined = stats["defined"] == 0;
+                for k in ["min", "max", "mean"] {
+                    assert_eq!(stats[k].is_null(), none_defined, "{key}.{k}: {value}");
+                }
+            }
+            _ => {}
+        }
+    }
+    for end in ["min", "max"] {
+        let corner = &summary["bounding_box"][end];
+        assert!(
+            (0..3).all(|i| corner[i].is_number()),
+            "bounding_box.{end}: {corner}"
+        );
+    }
+    let json = serde_json::to_string(&summary).expect("serialises");
     let mut csv = Vec::new();
     tables::write_faces_csv(doc, &mut csv).expect("to memory");
     tables::write_edges_csv(doc, &mut csv).expect("to memory");

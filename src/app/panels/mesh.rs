@@ -5,6 +5,7 @@ use eframe::egui;
 
 use crate::numeric::significant;
 use crate::pipeline::Document;
+use crate::tables::size_text;
 
 /// Shows the report (with the faces' total area, which the caller keeps); returns `true` when
 /// the user asks to flip the orientation.
@@ -59,8 +60,8 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool, surface_area: f64) -
             if let Some(v) = r.signed_volume {
                 row("volume", significant(v, 7));
             }
-            row("box diagonal", significant(r.bounding_box.diagonal(), 7));
-            row("surface area", significant(surface_area, 7));
+            row("box diagonal", size_text(r.bounding_box.diagonal()));
+            row("surface area", size_text(surface_area));
         });
     if r.inside_out() {
         ui.colored_label(
