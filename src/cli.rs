@@ -69,7 +69,7 @@ pub struct RenderArgs {
     #[arg(long, default_value = "1280x960", value_parser = parse_size)]
     pub size: (u32, u32),
     /// Camera angle about the vertical axis, degrees.
-    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true, value_parser = parse_azimuth)]
     pub azimuth: f32,
     /// Camera angle above the horizontal plane, degrees (−90 to 90).
     #[arg(long, default_value_t = 25.0, allow_negative_numbers = true, value_parser = parse_elevation)]
@@ -155,6 +155,7 @@ impl AnalysisArgs {
     pub fn load_options(&self) -> crate::io::LoadOptions {
         crate::io::LoadOptions {
             drop_collapsed: self.drop_collapsed,
+            ..Default::default()
         }
     }
 
@@ -318,6 +319,14 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
         ));
     }
     Ok((w, h))
+}
+
+#[cfg(feature = "render")]
+fn parse_azimuth(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(format!("'{s}' is not a finite angle")),
+    }
 }
 
 #[cfg(feature = "render")]

@@ -462,3 +462,101 @@ fn binary_ply_errors_at_scale() {
         "{msg}"
     );
 }
+
+/// A GLB of one triangle's positions (view 0, 48 bytes: a stride of 16) and the sparse
+/// indices 0, 1, 2 (view 1) under `accessors`, the first the POSITION of a mesh the scene's `nodes` nodes place,
+/// each with `node`'s fields.
+fn placed_glb(accessors: serde_json::Value, node: serde_json::Value, nodes: usize) -> Vec<u8> {
+    let mut b: Vec<u8> = [0f32, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]
+        .iter()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    b.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+    let mut node = node;
+    node["mesh"] = serde_json::json!(0);
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["EXT_mesh_gpu_instancing"],
+        "scenes": [{"nodes": (0..nodes).collect::<Vec<_>>()}],
+        "nodes": vec![node; nodes],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "buffers": [{"byteLength": b.len()}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48, "byteStride": 16},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 8}
+        ],
+        "accessors": accessors,
+    });
+    glb(&json.to_string(), &b)
+}
+
+/// Counts the file states but its data cannot hold are errors, found before the memory is
+/// taken: 5000 nodes placing a million vertices each (5e9 vertices, built until the memory ran
+/// out), a sparse accessor of 1e12 elements (it asked for 12 TB of zeros), as a primitive's
+/// positions and as an instance's translations, and a strided one of 2^60 elements in a
+/// 48-byte view (its reservation overflowed), as positions and as translations.
+#[test]
+fn gltf_counts_past_the_data() {
+    let sparse = |count: u64| {
+        serde_json::json!({"componentType": 5126, "count": count, "type": "VEC3",
+            "min": [0, 0, 0], "max": [1, 1, 0],
+            "sparse": {"count": 3, "indices": {"bufferView": 1, "componentType": 5123},
+                       "values": {"bufferView": 0}}})
+    };
+    let plain = serde_json::json!({});
+    let too_many = "the scene places more than 4294967295 vertices or face corners";
+    let glb = placed_glb(serde_json::json!([sparse(999_999)]), plain.clone(), 5000);
+    assert_eq!(err("nodes.glb", &glb), too_many);
+    let huge = sparse(1_000_000_000_000);
+    let glb = placed_glb(serde_json::json!([huge]), plain.clone(), 1);
+    assert_eq!(err("zeros.glb", &glb), too_many);
+    let instanced = serde_json::json!({"extensions": {"EXT_mesh_gpu_instancing":
+        {"attributes": {"TRANSLATION": 1}}}});
+    let triangle = |count: u64| {
+        serde_json::json!({"bufferView": 0, "componentType": 5126, "count": count,
+            "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]})
+    };
+    let glb = placed_glb(serde_json::json!([triangle(3), huge]), instanced.clone(), 1);
+    assert_eq!(
+        err("instances.glb", &glb),
+        "node 0: EXT_mesh_gpu_instancing: TRANSLATION: accessor of 1000000000000 elements is \
+         more than 4294967295 (with no data)"
+    );
+    let strided = triangle(1 << 60);
+    let glb = placed_glb(serde_json::json!([strided.clone()]), plain.clone(), 1);
+    assert_eq!(err("strided.glb", &glb), too_many);
+    let glb = placed_glb(serde_json::json!([triangle(3), strided]), instanced, 1);
+    assert_eq!(
+        err("strided-instances.glb", &glb),
+        "node 0: EXT_mesh_gpu_instancing: TRANSLATION: accessor lies outside its buffer view"
+    );
+    // The triangle itself loads, placed by two nodes (at one place: two faces, welded).
+    let glb = placed_glb(serde_json::json!([triangle(3)]), plain, 2);
+    let l = load_bytes(&glb, Format::Glb, "two.glb".as_ref()).expect("loads");
+    assert_eq!((l.mesh.vertex_count(), l.mesh.face_count()), (3, 2));
+}
+
+/// A glTF buffer is a file beside it: a URI of another scheme, an absolute path (a device that
+/// never ends, `/dev/zero`) and a folder are errors, and a file longer than the buffer is read
+/// no further.
+#[test]
+fn gltf_buffers_are_files_beside_it() {
+    let (buffer, positions_len) = square_buffer();
+    let gltf = |uri: &str| square_json(Some(uri), buffer.len(), positions_len);
+    for uri in ["/dev/zero", "http://example.invalid/square.bin"] {
+        assert_eq!(
+            err("elsewhere.gltf", gltf(uri).as_bytes()),
+            format!("buffer 0: {uri} is neither a data: URI nor a path relative to the file")
+        );
+    }
+    let folder = temp_file("folder.gltf", gltf(".").as_bytes());
+    let msg = load(&folder).expect_err("a folder").to_string();
+    assert!(msg.ends_with("is not a regular file"), "{msg}");
+    let mut longer = buffer.clone();
+    longer.extend([0xee; 4096]);
+    let bin = temp_file("longer.bin", &longer);
+    let name = bin.file_name().and_then(|n| n.to_str()).expect("a name");
+    let path = bin.with_file_name("longer.gltf");
+    std::fs::write(&path, gltf(name)).expect("write");
+    assert_eq!(load(&path).expect("loads").mesh.face_count(), 3);
+}

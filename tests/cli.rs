@@ -878,6 +878,8 @@ fn render_usage_and_input_errors() {
         vec!["render", s(&torus), "--out", s(&out), "--shading", "toon"],
         vec!["render", s(&torus), "--out", s(&out), "--color", "rainbow"],
         vec!["render", s(&torus), "--out", s(&out), "--elevation", "120"],
+        vec!["render", s(&torus), "--out", s(&out), "--azimuth", "nan"],
+        vec!["render", s(&torus), "--out", s(&out), "--azimuth", "inf"],
         vec!["render", s(&torus), "--out", s(&out), "--up", "x"],
         vec!["render", s(&torus)],
     ] {

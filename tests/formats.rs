@@ -331,6 +331,14 @@ fn text_records_per_line_or_not_give_the_same_mesh() {
         let m = ok(name, text.as_bytes()).mesh;
         assert_eq!(m.positions(), expected.as_slice(), "{name}");
         assert_eq!(faces(&m), want, "{name}");
+        // Over a mebibyte, the file was mapped; the viewer's copy reads the same mesh.
+        let copy = LoadOptions {
+            copy: true,
+            ..Default::default()
+        };
+        let path = temp_file(name, text.as_bytes());
+        let copied = meshseg::io::load_with(&path, copy).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(copied.mesh, m, "{name}");
     }
 }
 
@@ -343,6 +351,36 @@ fn ply_uchar_int_lists_and_vertex_index_name() {
     let m = ok("uchar.ply", text.as_bytes()).mesh;
     assert_eq!(m.positions(), &[DVec3::ZERO, DVec3::X, DVec3::Y]);
     assert_eq!(faces(&m), vec![vec![0, 1, 2]]);
+}
+
+/// An element with no properties takes no bytes: one whose header counts 2^63 - 1 of them,
+/// between the vertices and the faces, is passed over, in text and in binary. (Its records
+/// are no longer looped over one by one: that loop read nothing and so ended at once only
+/// where the optimiser removed it, as in this release build.)
+#[test]
+fn ply_elements_without_properties() {
+    let header = |format: &str| {
+        format!(
+            "ply\nformat {format} 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+             property float z\nelement nothing 9223372036854775807\nelement face 1\n\
+             property list uchar int vertex_indices\nend_header\n"
+        )
+    };
+    let ascii = header("ascii") + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    let mut binary = header("binary_little_endian").into_bytes();
+    for p in [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+        binary.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    binary.push(3);
+    binary.extend([0i32, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
+    for (name, bytes) in [
+        ("none.ply", ascii.into_bytes()),
+        ("none-binary.ply", binary),
+    ] {
+        let m = ok(name, &bytes).mesh;
+        assert_eq!(m.positions(), &[DVec3::ZERO, DVec3::X, DVec3::Y], "{name}");
+        assert_eq!(faces(&m), vec![vec![0, 1, 2]], "{name}");
+    }
 }
 
 /// A PLY of seven points in a row of squares, one face and two records of triangle strips
@@ -532,6 +570,7 @@ fn collapsed_facets_fail_or_are_dropped_on_request() {
     let path = std::path::Path::new("sliver");
     let drop = LoadOptions {
         drop_collapsed: true,
+        ..Default::default()
     };
     // A tetrahedron, with a sliver as the third of five facets.
     let [a, b, c, d] = [

@@ -319,6 +319,7 @@ fn fuzz_campaign() {
         let state = rng.next();
         let options = LoadOptions {
             drop_collapsed: state.is_multiple_of(2),
+            ..Default::default()
         };
         let path = Path::new(&name);
         let run = catch_unwind(AssertUnwindSafe(|| {

@@ -394,7 +394,13 @@ fn meshopt_views_that_do_not_decode_are_errors() {
     huge["count"] = json!(1u64 << 26);
     let mut many = tris.clone();
     many["count"] = json!(3u64 << 40);
-    for (v, i) in [(&huge, &tris), (&attributes, &many)] {
+    // An index sequence of 2^64 - 1, whose least size the decoder's first check adds 5 to.
+    let endless = json!({"byteStride": 4, "count": u64::MAX, "mode": "INDICES"});
+    for (v, i) in [
+        (&huge, &tris),
+        (&attributes, &many),
+        (&attributes, &endless),
+    ] {
         assert_eq!(
             fails(&vertices, v, &triangles, i),
             format!(

@@ -83,7 +83,11 @@ impl Job {
         let p = path.clone();
         Job::spawn(JobKind::Open(path), ctx, move |progress| {
             progress.enter(0, "load");
-            let loaded = match io::load_with(&p, options) {
+            let copied = LoadOptions {
+                copy: true,
+                ..options
+            };
+            let loaded = match io::load_with(&p, copied) {
                 Ok(l) => l,
                 Err(e) if e.collapsed_facet => return Outcome::FailedOnCollapsed(e.to_string()),
                 Err(e) => return Outcome::Failed(e.to_string()),

@@ -314,6 +314,7 @@ impl MeshsegApp {
         if retry && let Some(p) = self.retry_dropping.take() {
             let options = LoadOptions {
                 drop_collapsed: true,
+                ..Default::default()
             };
             self.open_with(p, options, Some(ctx.clone()));
         }

@@ -9,6 +9,7 @@
 //! primitives (`KHR_draco_mesh_compression`) are read; extensions that change only how a
 //! surface looks are ignored; any other extension the file requires is an error naming it.
 
+use std::io::Read as _;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -36,8 +37,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     let doc = &gltf.document;
     decode_draco_streams(doc, &buffers);
 
-    let mut positions = Vec::new();
-    let mut triangles: Vec<u32> = Vec::new();
+    // Each mesh the scene places, with its nodes' transforms times their instances'.
+    let mut placed: Vec<(::gltf::Mesh, Vec<DMat4>)> = Vec::new();
     let mut visited = vec![false; doc.nodes().len()];
     let mut stack: Vec<(Node, DMat4)> = roots(doc)
         .into_iter()
@@ -57,57 +58,85 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                     || vec![world],
                     |local| local.iter().map(|m| world * *m).collect(),
                 );
-            for primitive in mesh.primitives() {
-                let what = format!("mesh {} primitive {}", mesh.index(), primitive.index());
-                let fail = |reason: String| error(path, None, format!("{what}: {reason}"));
-                let mode = primitive.mode();
-                if !matches!(
-                    mode,
-                    Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-                ) {
-                    continue;
+            placed.push((mesh, placements));
+        }
+        stack.extend(node.children().map(|c| (c, world)));
+    }
+    // Counted before anything is placed: nodes and instances multiply a primitive (10 000 nodes
+    // of a 1M-vertex one are 1e10 vertices from a 12 MB file), and every vertex and corner
+    // must be numbered by a u32.
+    let (vertices, corners) = placed
+        .iter()
+        .flat_map(|(mesh, placements)| mesh.primitives().map(move |p| (p, placements.len())))
+        .try_fold((0usize, 0usize), |(v, c), (primitive, copies)| {
+            let (pv, pc) = primitive_size(&primitive, doc, &buffers);
+            let add = |sum: usize, n: usize| n.checked_mul(copies)?.checked_add(sum);
+            Some((add(v, pv)?, add(c, pc)?))
+        })
+        .filter(|&(v, c)| v <= u32::MAX as usize && c <= u32::MAX as usize)
+        .ok_or_else(|| {
+            error(
+                path,
+                None,
+                "the scene places more than 4294967295 vertices or face corners",
+            )
+        })?;
+    let mut positions = Vec::new();
+    let mut triangles: Vec<u32> = Vec::new();
+    positions
+        .try_reserve_exact(vertices)
+        .and_then(|()| triangles.try_reserve_exact(corners))
+        .map_err(|_| {
+            let what = format!("cannot allocate {vertices} vertices and {corners} corners");
+            error(path, None, what)
+        })?;
+    for (mesh, placements) in &placed {
+        for primitive in mesh.primitives() {
+            let what = format!("mesh {} primitive {}", mesh.index(), primitive.index());
+            let fail = |reason: String| error(path, None, format!("{what}: {reason}"));
+            let mode = primitive.mode();
+            if !is_read(mode) {
+                continue;
+            }
+            let Some(accessor) = primitive.get(&Semantic::Positions) else {
+                return Err(fail("no POSITION attribute".into()));
+            };
+            let (local, indices) = match primitive.extension_value(draco::NAME) {
+                Some(ext) => read_draco(ext, mode, &accessor, doc, &buffers).map_err(fail)?,
+                None => {
+                    let local = read_positions(&accessor, &buffers).map_err(fail)?;
+                    let indices = match primitive.indices() {
+                        Some(a) => read_indices(&a, &buffers).map_err(fail)?,
+                        None => (0..local.len() as u32).collect(),
+                    };
+                    (local, indices)
                 }
-                let Some(accessor) = primitive.get(&Semantic::Positions) else {
-                    return Err(fail("no POSITION attribute".into()));
-                };
-                let (local, indices) = match primitive.extension_value(draco::NAME) {
-                    Some(ext) => read_draco(ext, mode, &accessor, doc, &buffers).map_err(fail)?,
-                    None => {
-                        let local = read_positions(&accessor, &buffers).map_err(fail)?;
-                        let indices = match primitive.indices() {
-                            Some(a) => read_indices(&a, &buffers).map_err(fail)?,
-                            None => (0..local.len() as u32).collect(),
-                        };
-                        (local, indices)
-                    }
-                };
-                if let Some(k) = first_bad(&indices, |&i| i as usize >= local.len()) {
-                    return Err(fail(format!(
-                        "index {} is out of range: the primitive has {} vertices",
-                        indices[k],
-                        local.len()
-                    )));
-                }
-                let local_triangles = match mode {
-                    Mode::Triangles => None,
-                    _ => Some(triangulate(mode, &indices)),
-                };
-                for placement in &placements {
-                    let base = u32::try_from(positions.len())
-                        .map_err(|_| fail("more than 4294967295 vertices".into()))?;
-                    positions.par_extend(local.par_iter().map(|&p| placement.transform_point3(p)));
-                    match &local_triangles {
-                        None => triangles.par_extend(
-                            indices[..indices.len() / 3 * 3]
-                                .par_iter()
-                                .map(|&i| base + i),
-                        ),
-                        Some(ts) => triangles.extend(ts.iter().flat_map(|t| t.map(|i| base + i))),
-                    }
+            };
+            if let Some(k) = first_bad(&indices, |&i| i as usize >= local.len()) {
+                return Err(fail(format!(
+                    "index {} is out of range: the primitive has {} vertices",
+                    indices[k],
+                    local.len()
+                )));
+            }
+            let local_triangles = match mode {
+                Mode::Triangles => None,
+                _ => Some(triangulate(mode, &indices)),
+            };
+            for placement in placements {
+                // Within u32: the sizes read are those counted above.
+                let base = positions.len() as u32;
+                positions.par_extend(local.par_iter().map(|&p| placement.transform_point3(p)));
+                match &local_triangles {
+                    None => triangles.par_extend(
+                        indices[..indices.len() / 3 * 3]
+                            .par_iter()
+                            .map(|&i| base + i),
+                    ),
+                    Some(ts) => triangles.extend(ts.iter().flat_map(|t| t.map(|i| base + i))),
                 }
             }
         }
-        stack.extend(node.children().map(|c| (c, world)));
     }
     if triangles.is_empty() {
         return Err(error(
@@ -116,15 +145,51 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             "no faces: the glTF scene has no triangle primitives",
         ));
     }
-    if triangles.len() > u32::MAX as usize {
-        return Err(error(path, None, "more than 4294967295 face corners"));
-    }
     let offsets: Vec<u32> = (0..=triangles.len() as u32 / 3)
         .into_par_iter()
         .map(|f| 3 * f)
         .collect();
     let weld = |c: &mut [u32]| weld_exact(&positions, c);
     weld_facets(weld, offsets, triangles, drop, path, |_| None)
+}
+
+/// Whether primitives of `mode` are read: triangles, strips and fans (points and lines have no
+/// faces).
+fn is_read(mode: Mode) -> bool {
+    matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    )
+}
+
+/// The vertices and face corners a primitive adds each time it is placed, as its accessors
+/// say (or its Draco stream, decoded by then): what reading it gives, or `(0, 0)` for one
+/// that is not read or does not read (the reading names what is wrong).
+fn primitive_size(
+    primitive: &::gltf::Primitive,
+    doc: &Document,
+    buffers: &Buffers,
+) -> (usize, usize) {
+    let mode = primitive.mode();
+    if !is_read(mode) {
+        return (0, 0);
+    }
+    if let Some(ext) = primitive.extension_value(draco::NAME) {
+        return draco::Compressed::parse(ext)
+            .and_then(|c| buffers.draco(doc, c.buffer_view))
+            .map_or((0, 0), |m| {
+                (m.num_points(), m.num_faces().saturating_mul(3))
+            });
+    }
+    let Some(vertices) = primitive.get(&Semantic::Positions).map(|a| a.count()) else {
+        return (0, 0);
+    };
+    let n = primitive.indices().map_or(vertices, |a| a.count());
+    let corners = match mode {
+        Mode::Triangles => n / 3 * 3,
+        _ => n.saturating_sub(2).saturating_mul(3),
+    };
+    (vertices, corners)
 }
 
 /// Decodes, side by side, the Draco streams of the triangle primitives that nodes place (a
@@ -404,12 +469,27 @@ fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Buffers, LoadError> {
                     .map_err(|e| fail(format!("bad base64 data: {e}")))?
             }
             Source::Uri(uri) => {
-                let file = path
-                    .parent()
-                    .unwrap_or(Path::new(""))
-                    .join(percent_decode(uri));
-                std::fs::read(&file)
-                    .map_err(|e| fail(format!("cannot read {}: {e}", file.display())))?
+                // A file beside the glTF, as the spec has it: not a URI of another scheme nor
+                // an absolute path, and a regular file (a device or pipe never ends), read no
+                // further than the buffer's length.
+                let relative = percent_decode(uri);
+                let scheme = uri.split('/').next().is_some_and(|s| s.contains(':'));
+                if scheme || Path::new(&relative).is_absolute() {
+                    return Err(fail(format!(
+                        "{uri} is neither a data: URI nor a path relative to the file"
+                    )));
+                }
+                let file = path.parent().unwrap_or(Path::new("")).join(relative);
+                let cannot =
+                    |e: std::io::Error| fail(format!("cannot read {}: {e}", file.display()));
+                if !std::fs::metadata(&file).map_err(cannot)?.is_file() {
+                    return Err(fail(format!("{} is not a regular file", file.display())));
+                }
+                let mut data = Vec::new();
+                std::fs::File::open(&file)
+                    .and_then(|f| f.take(buffer.length() as u64).read_to_end(&mut data))
+                    .map_err(cannot)?;
+                data
             }
         };
         if data.len() < buffer.length() {
@@ -525,7 +605,8 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
                     .ok_or_else(|| "accessor lies outside its buffer view".to_string())
                     .and_then(|out| apply_sparse(accessor, buffers, size, out));
             }
-            let mut out = Vec::with_capacity(total);
+            // No more than the view holds: the count is the file's word.
+            let mut out = Vec::with_capacity(total.min(data.len()));
             for i in 0..count {
                 let e = i
                     .checked_mul(stride)
@@ -536,7 +617,20 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
             }
             out
         }
-        None if accessor.sparse().is_some() => vec![0; total],
+        // Zeros under the substitutions, as many as the file says: a vertex index is a u32,
+        // and the memory must be there.
+        None if accessor.sparse().is_some() => {
+            if count > u32::MAX as usize {
+                return Err(format!(
+                    "accessor of {count} elements is more than 4294967295 (with no data)"
+                ));
+            }
+            let mut out = Vec::new();
+            out.try_reserve_exact(total)
+                .map_err(|_| format!("cannot allocate {total} bytes for {count} elements"))?;
+            out.resize(total, 0);
+            out
+        }
         None => return Err("accessor has neither a buffer view nor sparse values".into()),
     };
     apply_sparse(accessor, buffers, size, out)

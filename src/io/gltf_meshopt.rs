@@ -132,10 +132,11 @@ pub(crate) fn decode(
             }
             // The decoders' own first check, made before the wrapper allocates the output: a
             // triangle takes at least a byte, an index of a sequence too.
+            // (Saturating: the count is the file's word, up to 2^64 - 1.)
             let least = if triangles {
                 17 + c.count / 3
             } else {
-                5 + c.count
+                c.count.saturating_add(5)
             };
             if source.len() < least {
                 return Err(fail(-2));

@@ -125,6 +125,11 @@ pub struct LoadOptions {
     /// slivers some exporters write) instead of failing on them: welding would give them fewer
     /// than 3 distinct vertices. The faces are then numbered without them.
     pub drop_collapsed: bool,
+    /// Read the file into memory even where it is large enough to be mapped: the viewer's
+    /// way, since a mapped file that another process truncates meanwhile (an exporter saving
+    /// it again, what the viewer's watch waits for) kills the process on the next read past
+    /// its new end, where a copy only reads short and fails with a message.
+    pub copy: bool,
 }
 
 /// Reads and parses the mesh file at `path`, choosing the format by its extension.
@@ -148,7 +153,7 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
     let cannot = |e: std::io::Error| error(path, None, format!("cannot read: {e}"));
     let file = std::fs::File::open(path).map_err(cannot)?;
     let len = file.metadata().map_err(cannot)?.len();
-    if len >= MAP_AT_LEAST {
+    if len >= MAP_AT_LEAST && !options.copy {
         // SAFETY: the map is read-only and dropped before `load` returns. Another process that
         // truncates the file meanwhile could make a read fault, the caveat of every mapped
         // reader; in exchange a large file is neither copied nor faulted in page by page.

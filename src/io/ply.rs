@@ -705,6 +705,8 @@ fn read_body(
                 }
                 data.face_at = FaceAt::Each(face_at);
             }
+            // Records of no properties take no bytes, however many the header says.
+            _ if element.properties.is_empty() => {}
             _ => {
                 for k in 0..element.count {
                     for p in &element.properties {
