@@ -587,12 +587,10 @@ fn clicking_a_face_shows_its_edge_curvatures() {
         );
         assert!(h.query_by_label(&format!("{}–{}", v0.0, v1.0)).is_some());
     }
-    // A new τ: the patch is being counted, then shown as the new patches number and count it.
+    // A new τ: once its patches are counted (on another thread, so whether "being counted"
+    // shows first depends on the machine), the face's patch is the new one, as they number it.
     h.state_mut().set_tau(0.5);
     h.step();
-    let counting = h
-        .query_by_label("patch: being counted for the new τ")
-        .is_some();
     wait_for(&mut h, |a| !a.patches_pending());
     h.step();
     let doc = h.state().doc.clone().expect("loaded");
@@ -600,10 +598,7 @@ fn clicking_a_face_shows_its_edge_curvatures() {
     let size = doc.analysis.patch_summaries(&doc.segmentation)[patch as usize].faces;
     let s = if size == 1 { "" } else { "s" };
     let label = format!("patch {patch}: {size} face{s}");
-    assert!(
-        h.query_by_label(&label).is_some(),
-        "{label} (counting shown: {counting})"
-    );
+    assert!(h.query_by_label(&label).is_some(), "{label}");
 }
 
 #[test]
@@ -636,13 +631,27 @@ fn exports_write_the_files() {
     assert_eq!(doc.segmentation, expected);
     let patches = std::fs::read_to_string(dir.join("patches.csv")).expect("CSV");
     assert_eq!(patches.lines().count(), expected.patch_count + 1);
-    let faces = std::fs::read_to_string(dir.join("faces.csv")).expect("CSV");
-    assert_eq!(faces.lines().count(), doc.report.faces + 1);
+    let rows = |name: &str| {
+        let text = std::fs::read_to_string(dir.join(name)).expect("CSV");
+        text.lines().count() - 1
+    };
+    assert_eq!(rows("faces.csv"), doc.report.faces);
+    assert_eq!(rows("edges.csv"), doc.report.edges);
+    assert_eq!(rows("vertices.csv"), doc.report.vertices);
     let png = std::fs::read(dir.join("view.png")).expect("PNG");
     assert_eq!(&png[1..4], b"PNG");
-    // The PLY reads back as the same mesh.
+    // The PLY reads back as the same mesh: the same faces, and the positions to the f32s it
+    // stores.
     let back = meshseg::io::load(&dir.join("segmented.ply")).expect("PLY loads");
-    assert_eq!(back.mesh.face_count(), doc.report.faces);
+    assert_eq!(back.mesh.face_vertices(), doc.loaded.mesh.face_vertices());
+    assert_eq!(back.mesh.face_offsets(), doc.loaded.mesh.face_offsets());
+    let f32s = |p: &meshseg::mesh::Mesh| -> Vec<[f32; 3]> {
+        p.positions()
+            .iter()
+            .map(|q| q.to_array().map(|x| x as f32))
+            .collect()
+    };
+    assert_eq!(f32s(&back.mesh), f32s(&doc.loaded.mesh));
 }
 
 /// A folder opens as the list of its mesh files: ← and → step through it round its ends, a file

@@ -163,7 +163,12 @@ fn extreme_coordinates() {
         ] {
             assert!(s.defined().all(f64::is_finite));
         }
-        assert!(r.signed_volume.is_none_or(f64::is_finite));
+        // The inscribed polyhedron's volume, a little under the sphere's.
+        let v = r.signed_volume.expect("a closed sphere") / scale.powi(3);
+        assert!(
+            (v / (4.0 / 3.0 * std::f64::consts::PI) - 0.995).abs() < 0.005,
+            "{v}"
+        );
         // The factors of κ_AB, computed on demand on the same unit-sized copy, multiply back.
         for e in 0..topo.edge_count() {
             let kappa = a.edges.paper.get(e).expect("a closed sphere");
@@ -385,7 +390,7 @@ fn random_tangles() {
                 fallbacks += a.normals.fallback_total();
                 for tau in [0.0, 0.1, 1e300] {
                     let seg = a.segment(&topo, tau);
-                    assert_eq!(seg.counts.iter().sum::<usize>(), mesh.face_count());
+                    common::classes_follow_edge_signs(&topo, a.edge_curvature(), &seg);
                     assert!((1..=mesh.face_count()).contains(&seg.patch_count));
                     assert!(
                         seg.patch_of_face

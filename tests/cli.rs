@@ -162,7 +162,12 @@ fn csv_tables() {
     let faces = read(&f);
     let mut lines = faces.lines();
     assert_eq!(lines.next(), Some("face,class,curvature"));
-    assert_eq!(lines.count() as u64, json["faces"].as_u64().unwrap_or(0));
+    let count = |key: &str| {
+        json[key]
+            .as_u64()
+            .unwrap_or_else(|| panic!("{key} in the JSON"))
+    };
+    assert_eq!(lines.count() as u64, count("faces"));
     let edges = read(&e);
     let mut lines = edges.lines();
     assert_eq!(
@@ -170,7 +175,7 @@ fn csv_tables() {
         Some("v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1")
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len() as u64, json["edges"].as_u64().unwrap_or(0));
+    assert_eq!(rows.len() as u64, count("edges"));
     let mut boundary = 0;
     for r in &rows {
         assert_eq!(r.len(), 7);
@@ -188,14 +193,17 @@ fn csv_tables() {
                 .expect("kappa defined on interior edges");
         }
     }
-    assert_eq!(boundary, json["boundary_edges"].as_u64().unwrap_or(0));
+    assert!(boundary > 0, "an open patch");
+    assert_eq!(boundary, count("boundary_edges"));
     let vertices = read(&v);
     let mut lines = vertices.lines();
     assert_eq!(
         lines.next(),
         Some("vertex,nx,ny,nz,k_mean,k_min,k_max,fallback")
     );
-    for (i, l) in lines.enumerate() {
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len() as u64, count("vertices"));
+    for (i, l) in rows.iter().enumerate() {
         let r: Vec<&str> = l.split(',').collect();
         assert_eq!((r.len(), r[0]), (8, i.to_string().as_str()));
         let n: Vec<f64> = r[1..4].iter().map(|x| x.parse().expect("normal")).collect();
@@ -723,7 +731,7 @@ fn generate_then_analyze_a_torus() {
             .find(|l| l.trim_start().starts_with(name))
             .and_then(|l| l.split_whitespace().nth(1))
             .and_then(|n| n.parse::<usize>().ok())
-            .unwrap_or(0)
+            .unwrap_or_else(|| panic!("no count of {name} in {report}"))
     };
     assert!(line("convex") > 1000 && line("saddle_convex") > 1000);
     assert_eq!(line("concave"), 0);
@@ -769,53 +777,70 @@ fn png_size(path: &Path) -> (u32, u32) {
     (be(16), be(20))
 }
 
+/// The pixels of a PNG `meshseg render` wrote, as RGBA (its colour type), and its size.
+#[cfg(feature = "render")]
+fn png_pixels(path: &Path) -> (Vec<[u8; 4]>, (u32, u32)) {
+    let bytes = std::fs::read(path).expect("PNG written");
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .expect("a PNG");
+    let mut buf = vec![0; reader.output_buffer_size().expect("a size")];
+    let info = reader.next_frame(&mut buf).expect("a frame");
+    assert_eq!(info.color_type, png::ColorType::Rgba);
+    let pixels = buf[..info.buffer_size()]
+        .chunks_exact(4)
+        .map(|p| [p[0], p[1], p[2], p[3]])
+        .collect();
+    (pixels, (info.width, info.height))
+}
+
+/// `meshseg render` draws what its options say: each of shading, colour, wireframe and camera
+/// changes the picture from the one without it, the mesh covers a good part of it, and the
+/// sizes are the ones asked for (1280x960 by default).
 #[cfg(feature = "render")]
 #[test]
 fn render_writes_a_png() {
     let torus = generate("torus", 2000, "render-torus.obj");
-    let out = temp("torus.png");
-    let run = meshseg(&[
-        "render",
-        s(&torus),
-        "--out",
-        s(&out),
-        "--size",
-        "320x200",
-        "--shading",
-        "flat",
-        "--color",
-        "face-curvature",
-        "--wireframe",
-        "--azimuth",
-        "-30",
-        "--elevation",
-        "60",
-        "--up",
-        "z",
-    ]);
-    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
-    assert_eq!(png_size(&out), (320, 200));
-    // Defaults: 1280x960.
-    let out = temp("torus-default.png");
+    let draw = |name: &str, extra: &[&str]| {
+        let out = temp(name);
+        let mut args = vec!["render", s(&torus), "--out", s(&out), "--size", "160x100"];
+        args.extend(extra);
+        let run = meshseg(&args);
+        assert_eq!(
+            run.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            text(&run.stderr)
+        );
+        png_pixels(&out)
+    };
+    let (base, size) = draw("torus-base.png", &[]);
+    assert_eq!(size, (160, 100));
+    // The background is the corner's colour; the torus covers a fifth of the picture or more.
+    let covered = base.iter().filter(|p| **p != base[0]).count();
+    assert!(covered * 5 > base.len(), "{covered} of {}", base.len());
+    for (name, extra) in [
+        ("torus-flat.png", vec!["--shading", "flat"]),
+        ("torus-curvature.png", vec!["--color", "face-curvature"]),
+        ("torus-hk-k.png", vec!["--color", "hk-gaussian"]),
+        ("torus-hk-h.png", vec!["--color", "hk-mean"]),
+        ("torus-wireframe.png", vec!["--wireframe"]),
+        ("torus-azimuth.png", vec!["--azimuth", "-30"]),
+        ("torus-elevation.png", vec!["--elevation", "60"]),
+        ("torus-up.png", vec!["--up", "z"]),
+    ] {
+        let (pixels, size) = draw(name, &extra);
+        assert_eq!(size, (160, 100), "{extra:?}");
+        let changed = pixels.iter().zip(&base).filter(|(a, b)| a != b).count();
+        assert!(
+            changed * 50 > base.len(),
+            "{extra:?}: {changed} pixels changed"
+        );
+    }
+    let out = temp("torus-no-size.png");
     let run = meshseg(&["render", s(&torus), "--out", s(&out)]);
     assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
     assert_eq!(png_size(&out), (1280, 960));
-    // The HK baseline's curvatures are colour modes too.
-    for colour in ["hk-gaussian", "hk-mean"] {
-        let out = temp(&format!("torus-{colour}.png"));
-        let run = meshseg(&[
-            "render",
-            s(&torus),
-            "--out",
-            s(&out),
-            "--size",
-            "64x48",
-            "--color",
-            colour,
-        ]);
-        assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
-        assert_eq!(png_size(&out), (64, 48));
-    }
 }
 
 /// Several files share one device and pipeline, and each picture is the one a run of its own

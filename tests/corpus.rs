@@ -2,6 +2,8 @@
 //! against their headers and each other, then analysed. Without the folder these tests say so and
 //! pass, unless `MESHSEG_REQUIRE_CORPUS=1`.
 
+mod common;
+
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
@@ -101,6 +103,8 @@ fn cow_off_and_binary_ply_agree() {
     }
 }
 
+/// The GLB bunny, welded, is the OFF bunny: the same faces on the same positions (up to f32
+/// rounding), vertex for vertex once each is matched to the OFF's at its position.
 #[test]
 fn bunny_glb_welds_to_the_off_bunny() {
     let Some(dir) = corpus() else { return };
@@ -109,22 +113,85 @@ fn bunny_glb_welds_to_the_off_bunny() {
     assert_eq!(off.vertex_count(), 37706);
     assert_eq!(glb.mesh.vertex_count(), off.vertex_count());
     assert_eq!(glb.mesh.face_count(), off.face_count());
-    println!("bunny.glb: {} vertices welded", glb.welded_vertices);
+    // The OFF's vertex at each f32-rounded position (the bunny has no two at one place).
+    let key = |p: glam::DVec3| p.to_array().map(|x| (x as f32).to_bits());
+    let at: std::collections::HashMap<[u32; 3], u32> = off
+        .positions()
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (key(p), i as u32))
+        .collect();
+    assert_eq!(at.len(), off.vertex_count());
+    let to_off: Vec<u32> = glb
+        .mesh
+        .positions()
+        .iter()
+        .map(|&p| {
+            *at.get(&key(p))
+                .unwrap_or_else(|| panic!("{p} is not an OFF vertex"))
+        })
+        .collect();
+    let canonical = |faces: Vec<Vec<u32>>| {
+        let mut f: Vec<Vec<u32>> = faces
+            .into_iter()
+            .map(|mut f| {
+                let first = (0..f.len()).min_by_key(|&k| f[k]).unwrap_or(0);
+                f.rotate_left(first);
+                f
+            })
+            .collect();
+        f.sort();
+        f
+    };
+    let glb_faces = glb
+        .mesh
+        .faces()
+        .map(|f| f.iter().map(|&v| to_off[v as usize]).collect())
+        .collect();
+    let off_faces = off.faces().map(<[u32]>::to_vec).collect();
+    assert!(canonical(glb_faces) == canonical(off_faces));
+    // Every GLB corner but the first at each position was welded.
+    assert_eq!(
+        glb.welded_vertices + glb.mesh.vertex_count(),
+        glb_corner_positions(&dir.join("bunny.glb"))
+    );
 }
 
+/// How many positions the GLB's POSITION accessors hold (what welding starts from), read
+/// from its JSON chunk.
+fn glb_corner_positions(path: &Path) -> usize {
+    let bytes = std::fs::read(path).expect("read");
+    let len = u32::from_le_bytes(bytes[12..16].try_into().expect("4 bytes")) as usize;
+    let json: serde_json::Value = serde_json::from_slice(&bytes[20..20 + len]).expect("JSON");
+    json["meshes"]
+        .as_array()
+        .expect("meshes")
+        .iter()
+        .flat_map(|m| m["primitives"].as_array().expect("primitives").iter())
+        .map(|p| {
+            let a = p["attributes"]["POSITION"].as_u64().expect("POSITION") as usize;
+            json["accessors"][a]["count"].as_u64().expect("count") as usize
+        })
+        .sum()
+}
+
+/// The pig's facets weld to the positions its file holds, bit for bit: as many vertices as
+/// distinct f32 triples among its corners, read here from the file's records.
 #[test]
 fn pig_stl_welds() {
     let Some(dir) = corpus() else { return };
-    let pig = load(&dir.join("pig.stl")).unwrap_or_else(|e| panic!("{e}"));
+    let path = dir.join("pig.stl");
+    let pig = load(&path).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(pig.mesh.face_count(), 16848);
-    assert_eq!(pig.mesh.vertex_count() + pig.welded_vertices, 3 * 16848);
-    assert!(pig.welded_vertices > 0);
-    println!(
-        "pig.stl: {} corners welded to {} vertices ({} merged)",
-        3 * 16848,
-        pig.mesh.vertex_count(),
-        pig.welded_vertices
-    );
+    let bytes = std::fs::read(&path).expect("read");
+    assert_eq!(bytes.len(), 84 + 50 * 16848, "a binary STL");
+    let distinct: HashSet<[u8; 12]> = bytes[84..]
+        .chunks_exact(50)
+        .flat_map(|facet| (0..3).map(move |k| facet[12 + 12 * k..24 + 12 * k].try_into()))
+        .map(|corner| corner.expect("12 bytes"))
+        .collect();
+    assert_eq!(pig.mesh.vertex_count(), distinct.len());
+    assert_eq!(pig.welded_vertices, 3 * 16848 - distinct.len());
 }
 
 #[test]
@@ -198,8 +265,10 @@ fn analyse(mesh: &Mesh) -> (Topology, Analysis) {
     (topo, a)
 }
 
-/// Every mesh (but the point cloud) analyses; class counts add up; undefined edges are exactly
-/// the boundary and non-manifold ones; organic shapes show every curved class.
+/// Every mesh (but the point cloud) analyses; each face's class is the one method.md §6's table
+/// gives its edges' signs (counted here from the edge curvatures, and the counts from the
+/// classes); undefined edges are exactly the boundary and non-manifold ones; organic shapes
+/// show every curved class.
 #[test]
 fn every_mesh_analyses() {
     let Some(dir) = corpus() else { return };
@@ -212,11 +281,8 @@ fn every_mesh_analyses() {
         let loaded = load(&path).unwrap_or_else(|e| panic!("{e}"));
         let (topo, a) = analyse(&loaded.mesh);
         let seg = a.segment(&topo, 0.0);
-        assert_eq!(
-            seg.counts.iter().sum::<usize>(),
-            loaded.mesh.face_count(),
-            "{name}"
-        );
+        println!("{name}");
+        common::classes_follow_edge_signs(&topo, a.edge_curvature(), &seg);
         let report = MeshReport::new(&loaded.mesh, &topo, 0, a.faces.degenerate_count());
         assert_eq!(
             a.edges.paper.undefined_count(),

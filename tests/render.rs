@@ -511,7 +511,8 @@ fn a_large_concave_polygon_is_drawn_with_its_hole() {
     assert!(!close(image.pixel(x, y), background, 8));
 }
 
-// Face curvature of a plane is 0 everywhere: the colour map's middle, exactly.
+// Face curvature of a plane is 0 everywhere: the colour map's middle, exactly, at every pixel
+// inside a face.
 #[test]
 fn colour_map_middle_on_a_plane() {
     let rig = rig();
@@ -529,13 +530,17 @@ fn colour_map_middle_on_a_plane() {
         colour: ColourMode::FaceCurvature,
         ..unlit()
     };
+    assert!(d.analysis.face_curvature.defined().all(|k| k == 0.0));
     let image = rig.draw(&d, &cam, &s, 128);
     let mid = srgb8(meshseg::render::colormap::diverging(0.0, 1.0));
-    assert!(
-        close(image.pixel(64, 64), mid, 1),
-        "{:?}",
-        image.pixel(64, 64)
-    );
+    let ids = rig.ids(&d, &cam, 128);
+    let mut checked = 0;
+    for (x, y, _) in inner_pixels(&ids, 128) {
+        let p = image.pixel(x, y);
+        assert!(close(p, mid, 1), "({x}, {y}): {p:?}");
+        checked += 1;
+    }
+    assert!(checked > 1000, "{checked} pixels");
 }
 
 // The wireframe draws the polygon's own edges, not the diagonal that splits it for

@@ -474,10 +474,27 @@ fn quads_pair_the_grid_cells() {
             arity.iter().filter(|&&n| n == 4).count(),
         );
         assert_eq!(n3 + 2 * n4, tri.face_count(), "{shape}");
-        assert_eq!(n3 + n4, arity.len());
-        // Only the pole fans stay triangles.
-        let expected_tris = if shape == Shape::Sphere { n3 } else { 0 };
-        assert_eq!(n3, expected_tris);
+        assert!(arity.iter().all(|&n| n == 3 || n == 4), "{shape}");
+        // Only the pole fans stay triangles: those of the triangle mesh with a vertex on the
+        // z axis, each kept whole.
+        let at_pole = |m: &meshseg::mesh::Mesh, f: &[u32]| {
+            f.iter().any(|&v| {
+                let p = m.positions()[v as usize];
+                p.x.abs() < 1e-12 && p.y.abs() < 1e-12
+            })
+        };
+        let pole_fans: Vec<Vec<u32>> = tri
+            .faces()
+            .filter(|f| at_pole(&tri, f))
+            .map(<[u32]>::to_vec)
+            .collect();
+        let kept: Vec<Vec<u32>> = quad
+            .faces()
+            .filter(|f| f.len() == 3)
+            .map(<[u32]>::to_vec)
+            .collect();
+        assert_eq!(kept, pole_fans, "{shape}");
+        assert_eq!(pole_fans.is_empty(), shape != Shape::Sphere, "{shape}");
         assert!(n4 * 2 > tri.face_count() * 9 / 10, "{shape}");
         assert_eq!(quad.positions(), tri.positions());
     }

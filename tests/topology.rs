@@ -189,7 +189,6 @@ fn isolated_vertices_are_counted() {
     assert_eq!((r.isolated_vertices, r.boundary_edges), (1, 3));
 }
 
-/// Boundary loops the slow way: the connected sets of the vertices of edges with one face.
 /// The topology finds edges in chunks of 4096 vertices by their lower vertex. A chunk may have
 /// none: a last chunk of vertices whose neighbours are all lower (a fan of 4097 vertices round
 /// vertex 0 leaves vertex 4096 alone in the second chunk), or a run of isolated vertices.
@@ -217,6 +216,7 @@ fn chunks_without_edges() {
     check_against_brute_force(&mesh, &topo);
 }
 
+/// Boundary loops the slow way: the connected sets of the vertices of edges with one face.
 fn boundary_loops_by_search(mesh: &Mesh) -> usize {
     let mut faces_of: HashMap<(u32, u32), usize> = HashMap::new();
     for face in mesh.faces() {

@@ -298,3 +298,35 @@ pub fn swap_token(bytes: &mut Vec<u8>, at: usize, word: &[u8]) {
         .map_or(bytes.len(), |p| at + p);
     bytes.splice(start..end.max(start), word.iter().copied());
 }
+
+/// Panics unless each face's class is the one method.md §6's table gives the signs of its
+/// edges' curvature `kappa` at `seg`'s threshold (counted here, not by the library's rule),
+/// and the class counts are those of the classes.
+pub fn classes_follow_edge_signs(
+    topo: &meshseg::mesh::Topology,
+    kappa: &meshseg::analysis::Scalars,
+    seg: &meshseg::analysis::Segmentation,
+) {
+    use meshseg::analysis::Class;
+    let mut counts = [0usize; 5];
+    for (f, &got) in seg.classes.iter().enumerate() {
+        let (mut plus, mut minus) = (0, 0);
+        for h in topo.face_halfedges(meshseg::mesh::FaceId(f as u32)) {
+            match kappa.get(topo.edge(h).idx()) {
+                Some(k) if k > seg.tau => plus += 1,
+                Some(k) if k < -seg.tau => minus += 1,
+                _ => {}
+            }
+        }
+        let class = match (plus, minus) {
+            (0, 0) => Class::Flat,
+            (_, 0) => Class::Convex,
+            (0, _) => Class::Concave,
+            (p, n) if p >= n => Class::SaddleConvex,
+            _ => Class::SaddleConcave,
+        };
+        assert_eq!(got, class, "face {f}: {plus}+ {minus}- at τ = {}", seg.tau);
+        counts[class as usize] += 1;
+    }
+    assert_eq!(seg.counts, counts);
+}
