@@ -121,9 +121,10 @@ pub struct AnalysisArgs {
     /// round).
     #[arg(long, default_value = "as-stored", value_parser = parse_from_str::<Orient>)]
     pub orient: Orient,
-    /// Leave out STL and glTF triangles with two corners at the same position (zero-area
-    /// slivers) instead of failing on them; the report counts them, and faces are numbered
-    /// without them.
+    /// Leave out faces with fewer than 3 distinct vertices instead of failing on them: STL and
+    /// glTF triangles with two corners at the same position (zero-area slivers), and faces
+    /// that list a vertex twice (`f 1 2 2`, `3 5 5 7`) in OBJ, OFF and PLY; the report counts
+    /// them, and faces are numbered without them.
     #[arg(long)]
     pub drop_collapsed: bool,
 }

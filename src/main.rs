@@ -75,7 +75,7 @@ fn open(file: &Path, args: &meshseg::cli::AnalysisArgs) -> Result<Document, Fail
     let mut doc =
         Document::open_oriented(file, options, settings, args.tau, flip).map_err(|e| {
             let hint = if e.collapsed_facet {
-                "\nhint: --drop-collapsed leaves such facets out (the report counts them)"
+                "\nhint: --drop-collapsed leaves such faces out (the report counts them)"
             } else {
                 ""
             };

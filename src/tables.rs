@@ -195,7 +195,7 @@ pub fn text_report(doc: &Document) -> String {
     if r.dropped_facets > 0 {
         let _ = writeln!(
             s,
-            "dropped     {} facet{} whose corners welded together (faces are numbered without them)",
+            "dropped     {} face{} with fewer than 3 distinct vertices (faces are numbered without them)",
             r.dropped_facets,
             if r.dropped_facets == 1 { "" } else { "s" }
         );

@@ -117,7 +117,7 @@ fn a_dropped_file_opens_and_a_bad_one_keeps_the_mesh() {
     // The old mesh stays, and the message is on screen until dismissed.
     assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(good));
     assert!(h.query_by_label_contains("line 4").is_some());
-    assert!(h.query_by_label("Open without such facets").is_none());
+    assert!(h.query_by_label("Open without such faces").is_none());
     h.get_by_label("OK").click();
     h.step();
     h.step();
@@ -150,7 +150,7 @@ fn a_file_with_a_sliver_opens_without_it_on_request() {
         h.query_by_label_contains("two corners at the same position")
             .is_some()
     );
-    h.get_by_label("Open without such facets").click();
+    h.get_by_label("Open without such faces").click();
     h.step();
     wait_for(&mut h, |a| {
         a.doc.as_ref().is_some_and(|d| d.path == sliver) && a.job.is_none()
@@ -158,7 +158,7 @@ fn a_file_with_a_sliver_opens_without_it_on_request() {
     let doc = h.state().doc.as_ref().expect("loaded");
     assert_eq!((doc.report.faces, doc.report.dropped_facets), (4, 1));
     assert!(h.state().error.is_none());
-    assert!(h.query_by_label("dropped facets (collapsed)").is_some());
+    assert!(h.query_by_label("dropped faces (collapsed)").is_some());
 }
 
 #[test]

@@ -617,7 +617,7 @@ fn collapsed_facets_are_named_and_dropped_on_request() {
     assert_eq!(v["classes"]["convex"], 4, "{v}");
     let out = meshseg(&["analyze", s(&stl), "--drop-collapsed"]);
     assert!(
-        text(&out.stdout).contains("\ndropped     1 facet whose corners welded together"),
+        text(&out.stdout).contains("\ndropped     1 face with fewer than 3 distinct vertices"),
         "{}",
         text(&out.stdout)
     );

@@ -40,6 +40,11 @@ fn obj_statements_forms_and_order() {
         f 4//1 -1//1 \\\n -3\n\
         f 1/1 2/2 3/3 4/4 # quad\n\
         l 1 2\n\
+        # exported from D:\\models\\\n\
+        v 2 2 2\n\
+        f 1 2 6#triangle\n\
+        f 1 2 \\\n  5 # from C:\\\n\
+        f 2 5\\\n 6\n\
         \n";
     let l = ok("forms.obj", text.as_bytes());
     assert_eq!(l.format, Format::Obj);
@@ -53,11 +58,19 @@ fn obj_statements_forms_and_order() {
             DVec3::new(0.0, 2.0, 0.0),
             DVec3::new(0.0, 0.0, -300.0),
             DVec3::ONE,
+            DVec3::splat(2.0),
         ]
     );
     assert_eq!(
         faces(m),
-        vec![vec![0, 1, 2], vec![3, 4, 2], vec![0, 1, 2, 3]]
+        vec![
+            vec![0, 1, 2],
+            vec![3, 4, 2],
+            vec![0, 1, 2, 3],
+            vec![0, 1, 5],
+            vec![0, 1, 4],
+            vec![1, 4, 5]
+        ]
     );
 }
 
@@ -351,6 +364,9 @@ fn ply_uchar_int_lists_and_vertex_index_name() {
     let m = ok("uchar.ply", text.as_bytes()).mesh;
     assert_eq!(m.positions(), &[DVec3::ZERO, DVec3::X, DVec3::Y]);
     assert_eq!(faces(&m), vec![vec![0, 1, 2]]);
+    // Behind a byte order mark, as an editor on Windows saves it.
+    let bom = [&b"\xef\xbb\xbf"[..], text.as_bytes()].concat();
+    assert_eq!(ok("bom.ply", &bom).mesh, m);
 }
 
 /// An element with no properties takes no bytes: one whose header counts 2^63 - 1 of them,
@@ -470,6 +486,23 @@ fn ply_triangle_strips() {
             assert_eq!(m.positions()[5], DVec3::new(2.0, 1.0, 0.0), "{name}");
         }
     }
+    // Indices of type uint: the -1 between strips is 2^32 - 1 there.
+    let unsigned: Vec<u8> = {
+        let b = ply_strips("binary_little_endian", false);
+        let from = b"property list int int vertex_indices";
+        let at = b
+            .windows(from.len())
+            .position(|w| w == from)
+            .expect("the strips' list");
+        [
+            &b[..at],
+            b"property list int uint vertex_indices",
+            &b[at + from.len()..],
+        ]
+        .concat()
+    };
+    let signed = ok("signed.ply", &ply_strips("binary_little_endian", false)).mesh;
+    assert_eq!(ok("unsigned.ply", &unsigned).mesh, signed);
     // An index below -1 is named at its line: the header's 12, the 7 points, the face, then
     // the first strip's record.
     let bad = String::from_utf8(ply_strips("ascii", false))
@@ -531,6 +564,52 @@ fn stl_ascii_and_binary_agree_and_weld() {
     assert_eq!(faces(&ascii.mesh), vec![vec![0, 1, 2], vec![1, 3, 2]]);
     assert_eq!(ascii.mesh, binary.mesh);
     assert_eq!(tricky.mesh, binary.mesh);
+}
+
+/// What exporters write beside the plain forms reads as the same mesh: a binary count of 0
+/// (written before the triangles were counted), bytes after the last record (behind a "solid"
+/// header too), "SOLID" and "FACET NORMAL" in capitals, normals that are NaN (`nan`, MSVC's
+/// `-1.#IND00e+000`), which are not used, and a byte order mark before the text.
+#[test]
+fn stl_as_exporters_write_it() {
+    let binary = ok("plain.stl", &stl_binary(b"binary")).mesh;
+    let mut zero = stl_binary(b"streamed");
+    zero[80..84].copy_from_slice(&0u32.to_le_bytes());
+    let mut trailing = stl_binary(b"binary");
+    trailing.extend([0u8; 17]);
+    let mut solid_trailing = stl_binary(b"solid but binary");
+    solid_trailing.extend(b"\nextra");
+    let mut caps = String::from("SOLID PART1\n");
+    for (t, normal) in TRIANGLES
+        .iter()
+        .zip(["nan nan nan", "-1.#IND00e+000 -1.#IND00e+000 1.#QNAN"])
+    {
+        caps.push_str(&format!("  FACET NORMAL {normal}\n    OUTER LOOP\n"));
+        for v in t {
+            caps.push_str(&format!("      VERTEX {} {} {}\n", v[0], v[1], v[2]));
+        }
+        caps.push_str("    ENDLOOP\n  ENDFACET\n");
+    }
+    caps.push_str("ENDSOLID PART1\n");
+    let bom = [&b"\xef\xbb\xbf"[..], caps.as_bytes()].concat();
+    for (name, bytes) in [
+        ("zero.stl", zero),
+        ("trailing.stl", trailing),
+        ("solid-trailing.stl", solid_trailing),
+        ("caps.stl", caps.into_bytes()),
+        ("bom.stl", bom),
+    ] {
+        assert_eq!(ok(name, &bytes).mesh, binary, "{name}");
+    }
+    // A count of 0 over bytes that are not whole records is still an error.
+    let mut ragged = stl_binary(b"binary");
+    ragged[80..84].copy_from_slice(&0u32.to_le_bytes());
+    ragged.pop();
+    let e = load_bytes(&ragged, Format::Stl, "r.stl".as_ref()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "r.stl: byte 84: binary STL declares 0 triangles (84 bytes) but the file has 183 bytes"
+    );
 }
 
 /// A glTF (data URI) of `positions` and the triangles `indices`.
@@ -624,17 +703,59 @@ fn collapsed_facets_fail_or_are_dropped_on_request() {
         Err(e) => e,
     };
     assert!(e.reason.contains("no faces"), "{e}");
-    // Indexed formats name a repeated vertex themselves: that stays an error, dropping or not.
-    let obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 2\n";
-    let e = match load_bytes_with(obj, Format::Obj, path, drop) {
-        Ok(_) => panic!("an OBJ face naming a vertex twice loaded"),
-        Err(e) => e,
-    };
-    assert!(!e.collapsed_facet);
-    assert_eq!(
-        e.to_string(),
-        "sliver: line 5: face has fewer than 3 distinct vertices"
-    );
+    // Indexed formats' faces that list a vertex twice, left with two distinct ones: an error
+    // that dropping gets past, and on request left out and counted, the rest in order.
+    let obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 1 2\nf 1 2 4\n".to_vec();
+    let off = b"OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 0 1\n3 0 1 3\n".to_vec();
+    // Faces in two lines each: the value-by-value reader, not the line-per-record one.
+    let off_split =
+        b"OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1\n2\n3 0 0\n1\n3 0\n1 3\n".to_vec();
+    let mut off_binary = b"OFF BINARY\n".to_vec();
+    let be = |v: &mut Vec<u8>, x: i32| v.extend(x.to_be_bytes());
+    for x in [4, 3, 0] {
+        be(&mut off_binary, x);
+    }
+    for p in [
+        [0f32, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+    ] {
+        off_binary.extend(p.iter().flat_map(|x| x.to_be_bytes()));
+    }
+    for f in [[0, 1, 2], [0, 0, 1], [0, 1, 3]] {
+        be(&mut off_binary, 3);
+        f.iter().for_each(|&i| be(&mut off_binary, i));
+        be(&mut off_binary, 0);
+    }
+    let ply = b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+        property float z\nelement face 3\nproperty list uchar int vertex_indices\nend_header\n\
+        0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 0 1\n3 0 1 3\n"
+        .to_vec();
+    for (format, bytes, at) in [
+        (Format::Obj, obj, "line 6"),
+        (Format::Off, off, "line 8"),
+        (Format::Off, off_split, "line 9"),
+        (Format::Off, off_binary, "byte 91"),
+        (Format::Ply, ply, "line 15"),
+    ] {
+        let e = match load_bytes_with(&bytes, format, path, LoadOptions::default()) {
+            Ok(_) => panic!("{format:?}: a face naming a vertex twice loaded"),
+            Err(e) => e,
+        };
+        assert!(e.collapsed_facet, "{format:?}");
+        assert_eq!(
+            e.to_string(),
+            format!("sliver: {at}: face has fewer than 3 distinct vertices")
+        );
+        let l = load_bytes_with(&bytes, format, path, drop).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            faces(&l.mesh),
+            vec![vec![0, 1, 2], vec![0, 1, 3]],
+            "{format:?}"
+        );
+        assert_eq!((l.dropped_facets, l.welded_vertices), (1, 0), "{format:?}");
+    }
 
     // An ASCII STL quad facet with two corners at one position still has three vertices: it is
     // the triangle it draws, with or without dropping, and counted as collapsed, not dropped.

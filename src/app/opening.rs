@@ -278,7 +278,7 @@ impl MeshsegApp {
         }
     }
 
-    /// Shows `msg` in the error window, offering to open `retry` with its collapsed facets
+    /// Shows `msg` in the error window, offering to open `retry` with its collapsed faces
     /// dropped if given.
     pub(super) fn show_error(&mut self, msg: String, retry: Option<PathBuf>) {
         self.error = Some(msg);
@@ -302,10 +302,11 @@ impl MeshsegApp {
                     dismiss = ui.button("OK").clicked();
                     if self.retry_dropping.is_some() {
                         retry = ui
-                            .button("Open without such facets")
+                            .button("Open without such faces")
                             .on_hover_text(
-                                "Leave out every facet with two corners at the same position; \
-                                 the mesh panel counts them",
+                                "Leave out every face with fewer than 3 distinct vertices (a \
+                                 facet with two corners at one position, a face listing a \
+                                 vertex twice); the mesh panel counts them",
                             )
                             .clicked();
                     }

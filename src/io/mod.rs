@@ -121,9 +121,11 @@ impl Loaded {
 /// How to treat what a file may contain but a mesh may not.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LoadOptions {
-    /// Leave out the STL and glTF triangles with two corners at the same position (zero-area
-    /// slivers some exporters write) instead of failing on them: welding would give them fewer
-    /// than 3 distinct vertices. The faces are then numbered without them.
+    /// Leave out the faces with fewer than 3 distinct vertices instead of failing on them: STL
+    /// and glTF triangles with two corners at the same position (zero-area slivers some
+    /// exporters write), which welding leaves so, and OBJ, OFF and PLY faces that list a vertex
+    /// twice (`f 1 2 2`, as marching cubes and some scanners write). The faces are then
+    /// numbered without them.
     pub drop_collapsed: bool,
     /// Read the file into memory even where it is large enough to be mapped: the viewer's
     /// way, since a mapped file that another process truncates meanwhile (an exporter saving
@@ -190,9 +192,10 @@ pub fn load_bytes_with(
     let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     let drop = options.drop_collapsed;
     let (mesh, welded) = match format {
-        Format::Obj => (obj::parse(text, path)?, Welded::default()),
-        Format::Off => (off::parse(text, path)?, Welded::default()),
-        Format::Ply => (ply::parse(bytes, path)?, Welded::default()),
+        Format::Obj => unwelded(obj::parse(text, path, drop)?),
+        Format::Off => unwelded(off::parse(text, path, drop)?),
+        // A byte order mark can only come before a text header.
+        Format::Ply => unwelded(ply::parse(text, path, drop)?),
         Format::Stl => stl::parse(bytes, path, drop)?,
         Format::Gltf | Format::Glb => gltf::parse(bytes, path, drop)?,
     };
@@ -251,8 +254,19 @@ pub(crate) fn mesh_error(
         ),
         MeshError::NoFaces | MeshError::TooLarge | MeshError::BadOffsets => (None, String::new()),
     };
-    match location {
+    // Loading again with `drop_collapsed` would leave such a face out.
+    let collapsed_facet = matches!(e, MeshError::TooFewVertices { .. });
+    let e = match location {
         Some(_) => error(path, location, short),
         None => error(path, None, e.to_string()),
+    };
+    LoadError {
+        collapsed_facet,
+        ..e
     }
+}
+
+/// A mesh of a format without welding, and how many faces were left out.
+fn unwelded((mesh, dropped): (Mesh, usize)) -> (Mesh, Welded) {
+    (mesh, Welded { merged: 0, dropped })
 }

@@ -83,7 +83,9 @@ struct PieceError {
     reason: String,
 }
 
-pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
+/// The mesh, and how many faces were left out for having fewer than 3 distinct vertices
+/// (only where `drop`: otherwise each is an error).
+pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usize), LoadError> {
     let bounds = split(
         bytes,
         rayon::current_num_threads().min(bytes.len() / MIN_PIECE),
@@ -156,7 +158,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
         vertex_base += p.positions.len() as i64;
     }
 
-    Mesh::from_flat(positions, offsets, corners).map_err(|e| {
+    Mesh::from_flat_dropping(positions, offsets, corners, drop).map_err(|e| {
         let face_at = |f| statement_line(bytes, b"f", f).map(Location::Line);
         match e {
             MeshError::IndexOutOfRange { face, index, count } => error(
@@ -237,6 +239,16 @@ fn skip_line(b: &[u8], mut i: usize, line: &mut usize) -> usize {
     i
 }
 
+/// The newline that ends the comment at `i` (or the end): a comment ends there, `\` or not,
+/// since one naming a Windows folder (`# exported from D:\models\`) would otherwise take the
+/// next statement with it.
+fn comment_end(b: &[u8], i: usize) -> usize {
+    b[i..]
+        .iter()
+        .position(|&c| c == b'\n')
+        .map_or(b.len(), |n| i + n)
+}
+
 /// Skips blanks within a statement (and `\` continuations); true if a token follows on the
 /// statement, false at its end (newline, comment or end of file).
 #[inline]
@@ -263,9 +275,14 @@ fn skip_blank(b: &[u8], i: &mut usize, line: &mut usize) -> bool {
     false
 }
 
+/// The end of the token at `i`: a blank, or a comment or line continuation written against it
+/// (`f 1 2 3#quad`, `v 0 0 1\` at a line's end).
 #[inline]
 fn token_end(b: &[u8], mut i: usize) -> usize {
-    while i < b.len() && !b[i].is_ascii_whitespace() {
+    while i < b.len() && !b[i].is_ascii_whitespace() && b[i] != b'#' {
+        if b[i] == b'\\' && matches!(b.get(i + 1), Some(b'\n' | b'\r')) {
+            break;
+        }
         i += 1;
     }
     i
@@ -299,7 +316,7 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                 continue;
             }
             b'#' => {
-                i = skip_line(b, i, &mut line);
+                i = comment_end(b, i);
                 continue;
             }
             _ => {}
@@ -393,7 +410,10 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
             }
         }
         // The statement is complete: only a comment may follow before the line ends.
-        i = skip_line(b, i, &mut line);
+        i = match b.get(i) {
+            Some(b'#') => comment_end(b, i),
+            _ => skip_line(b, i, &mut line),
+        };
     }
     Ok(piece)
 }

@@ -29,7 +29,9 @@ impl Variant {
     }
 }
 
-pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
+/// The mesh, and how many faces were left out for having fewer than 3 distinct vertices
+/// (only where `drop`: otherwise each is an error).
+pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usize), LoadError> {
     let mut t = Tokens::new(bytes, true);
     let at = |line: usize| Some(Location::Line(line));
     let Some(keyword) = t.next_token() else {
@@ -48,7 +50,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
             .get(peek.pos()..)
             .and_then(|rest| rest.iter().position(|&b| b == b'\n'))
             .map_or(bytes.len(), |nl| peek.pos() + nl + 1);
-        return parse_binary(bytes, start, &variant, path);
+        return parse_binary(bytes, start, &variant, path, drop);
     }
 
     let mut glued = glued;
@@ -84,7 +86,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
             n_faces,
             &layout,
         )
-        && let Ok(mesh) = Mesh::from_flat(positions, offsets, corners)
+        && let Ok(mesh) = Mesh::from_flat_dropping(positions, offsets, corners, drop)
     {
         return Ok(mesh);
     }
@@ -181,7 +183,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
         offsets.push(end);
         t.skip_line();
     }
-    Mesh::from_flat(positions, offsets, corners).map_err(|e| {
+    Mesh::from_flat_dropping(positions, offsets, corners, drop).map_err(|e| {
         mesh_error(
             path,
             e,
@@ -244,7 +246,8 @@ fn parse_binary(
     start: usize,
     variant: &Variant,
     path: &Path,
-) -> Result<Mesh, LoadError> {
+    drop: bool,
+) -> Result<(Mesh, usize), LoadError> {
     let mut r = Binary::new(bytes, start, true);
     let at = |r: &Binary| Some(Location::Byte(r.pos() as u64));
     let ends_early =
@@ -312,7 +315,7 @@ fn parse_binary(
         };
         offsets.push(end);
     }
-    Mesh::from_flat(positions, offsets, corners).map_err(|e| {
+    Mesh::from_flat_dropping(positions, offsets, corners, drop).map_err(|e| {
         mesh_error(
             path,
             e,

@@ -156,7 +156,9 @@ impl Body<'_> {
     }
 }
 
-pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
+/// The mesh, and how many faces were left out for having fewer than 3 distinct vertices
+/// (only where `drop`: otherwise each is an error).
+pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usize), LoadError> {
     let (encoding, elements, body_start, header_lines) = header(bytes, path)?;
     let n_vertices = element(&elements, b"vertex").map_or(0, |e| e.count);
     // Counts are at most i64::MAX, so the sum fits.
@@ -177,7 +179,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
         && let Some(layout) = line_layout(&elements)
         && let Some((positions, offsets, corners)) =
             lines::parse(body_bytes, n_vertices, n_faces, &layout)
-        && let Ok(mesh) = Mesh::from_flat(positions, offsets, corners)
+        && let Ok(mesh) = Mesh::from_flat_dropping(positions, offsets, corners, drop)
     {
         return Ok(mesh);
     }
@@ -200,7 +202,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<Mesh, LoadError> {
         corners,
         face_at,
     } = data;
-    Mesh::from_flat(positions, offsets, corners)
+    Mesh::from_flat_dropping(positions, offsets, corners, drop)
         .map_err(|e| mesh_error(path, e, |f| shift(face_at.get(f)), |_| None))
 }
 
@@ -743,7 +745,8 @@ fn read_strips(
                     for _ in 0..n as usize {
                         let at = body.location();
                         let v = body.value(item)?.ok_or_else(|| ends_early(body, k))?;
-                        if v == -1.0 {
+                        // The separator is -1, which a list of uint stores as 2^32 - 1.
+                        if v == -1.0 || (item == Scalar::U32 && v == f64::from(u32::MAX)) {
                             strip_triangles(&strip, data, &mut face_at, record)?;
                             strip.clear();
                         } else if is_vertex_index(v) {

@@ -1,6 +1,7 @@
 //! STL, binary and ASCII. STL stores three positions per triangle and no shared vertices, so
 //! coincident positions are welded. Binary files may begin with "solid" too, so the format is
-//! decided by whether the size matches the binary layout (`84 + 50 * triangles`).
+//! decided by whether the size matches the binary layout (`84 + 50 * triangles`), and otherwise
+//! by whether the file is text that begins with "solid".
 
 use std::path::Path;
 
@@ -18,19 +19,40 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         .get(80..84)
         .and_then(|c| c.try_into().ok())
         .map(u32::from_le_bytes);
+    let len = bytes.len() as u64;
     let binary_size = declared.map(|n| 84 + 50 * u64::from(n));
-    let looks_ascii = bytes.trim_ascii_start().starts_with(b"solid");
+    // A binary file's records nearly always hold a zero byte (an attribute count, a coordinate
+    // 0, padding in the header); text has none. Some exporters write "SOLID".
+    let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    let head = &bytes[..bytes.len().min(4096)];
+    let looks_ascii = text
+        .trim_ascii_start()
+        .get(..5)
+        .is_some_and(|w| w.eq_ignore_ascii_case(b"solid"))
+        && !head.contains(&0);
+    // The records a binary file holds: as declared, or where exporters that stream their
+    // output left the count 0, as many as fit; bytes after the last are left, as other
+    // readers leave them.
+    let records = match (declared, binary_size) {
+        (Some(n), Some(size)) if size == len => Some(n as usize),
+        _ if looks_ascii => None,
+        (Some(0), _) if len > 84 && (len - 84).is_multiple_of(50) => {
+            Some(((len - 84) / 50) as usize)
+        }
+        (Some(n), Some(size)) if n > 0 && size < len => Some(n as usize),
+        _ => None,
+    };
     // Facet lines of an ASCII file, for messages; empty for a binary one.
-    let (soup, offsets, facet_lines) = match binary_size {
-        Some(size) if size == bytes.len() as u64 => {
-            let (keys, o) = binary(bytes, path)?;
+    let (soup, offsets, facet_lines) = match (records, binary_size) {
+        (Some(n), _) => {
+            let (keys, o) = binary(bytes, n, path)?;
             (Soup::F32(keys), o, Vec::new())
         }
         _ if looks_ascii => {
-            let (p, o, lines) = ascii(bytes, path)?;
+            let (p, o, lines) = ascii(text, path)?;
             (Soup::F64(p), o, lines)
         }
-        Some(size) => {
+        (None, Some(size)) => {
             let n = declared.unwrap_or(0);
             let found = (bytes.len() - 84) / 50;
             let reason = if (bytes.len() as u64) < size {
@@ -44,7 +66,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             let at = 84 + 50 * found.min(n as usize);
             return Err(error(path, Some(Location::Byte(at as u64)), reason));
         }
-        None => {
+        (None, None) => {
             return Err(error(
                 path,
                 None,
@@ -73,8 +95,8 @@ enum Soup {
     F64(Vec<DVec3>),
 }
 
-fn binary(bytes: &[u8], path: &Path) -> Result<(Vec<F32Key>, Vec<u32>), LoadError> {
-    let n = (bytes.len() - 84) / 50;
+/// The `n` records of a binary file (which holds them).
+fn binary(bytes: &[u8], n: usize, path: &Path) -> Result<(Vec<F32Key>, Vec<u32>), LoadError> {
     if n == 0 {
         return Err(error(
             path,
@@ -308,11 +330,15 @@ fn run(
             None => break,
         }
         expect(&mut t, "normal")?;
-        // The normal is not used: a token that is plainly a finite number needs no parsing.
+        // The normal is not used: any number will do, NaN and infinity included (which some
+        // exporters write for degenerate facets, MSVC's runtime as `-1.#IND00e+000`), and a
+        // token that is plainly a finite number needs no parsing.
         for _ in 0..3 {
             let mut ahead = t.clone();
             match ahead.next_token() {
-                Some(w) if plainly_finite(w) => t = ahead,
+                Some(w) if plainly_finite(w) || parse_f64(w).is_some() || msvc_special(w) => {
+                    t = ahead;
+                }
                 _ => {
                     number(&mut t)?;
                 }
@@ -368,6 +394,18 @@ fn run(
 /// Whether `token` is a decimal number that parses to a finite value, by its form alone:
 /// `[+-]digits[.digits][e[+-]dd]` with a digit in the mantissa, at most 40 bytes before the
 /// exponent and at most two exponent digits (so it cannot overflow).
+/// Whether `token` is how MSVC's C runtime prints a NaN or an infinity: `1.#INF`, `-1.#IND`,
+/// `1.#QNAN`, `1.#SNAN`, with digits and an exponent after it as `%e` adds them.
+fn msvc_special(token: &[u8]) -> bool {
+    token.iter().position(|&b| b == b'#').is_some_and(|i| {
+        let rest = &token[i + 1..];
+        [&b"INF"[..], b"IND", b"QNAN", b"SNAN"].iter().any(|w| {
+            rest.get(..w.len())
+                .is_some_and(|r| r.eq_ignore_ascii_case(w))
+        })
+    })
+}
+
 fn plainly_finite(token: &[u8]) -> bool {
     let body = token
         .strip_prefix(b"-")

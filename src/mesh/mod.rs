@@ -146,6 +146,18 @@ impl Mesh {
         face_offsets: Vec<u32>,
         face_vertices: Vec<u32>,
     ) -> Result<Self, MeshError> {
+        Self::from_flat_dropping(positions, face_offsets, face_vertices, false).map(|(m, _)| m)
+    }
+
+    /// [`Mesh::from_flat`], where `drop` leaves out a face with fewer than three distinct
+    /// vertices instead of failing on it (`f 1 2 2`, which some exporters and scanners write);
+    /// returns the mesh and how many faces were left out, the rest numbered without them.
+    pub fn from_flat_dropping(
+        positions: Vec<DVec3>,
+        face_offsets: Vec<u32>,
+        face_vertices: Vec<u32>,
+        drop: bool,
+    ) -> Result<(Self, usize), MeshError> {
         if positions.len() > u32::MAX as usize || face_vertices.len() > u32::MAX as usize {
             return Err(MeshError::TooLarge);
         }
@@ -172,16 +184,17 @@ impl Mesh {
             .with_min_len(4096)
             .all(|w| is_regular(&face_vertices[w[0] as usize..w[1] as usize], count));
         if regular {
-            return Ok(Mesh {
+            let mesh = Mesh {
                 positions,
                 face_offsets: Arc::new(face_offsets),
                 face_vertices: Arc::new(face_vertices),
                 collapsed_faces: 0,
-            });
+            };
+            return Ok((mesh, 0));
         }
         let mut offsets = Vec::with_capacity(face_offsets.len());
         let mut verts = Vec::with_capacity(face_vertices.len());
-        let mut collapsed_faces = 0;
+        let (mut collapsed_faces, mut dropped) = (0, 0);
         offsets.push(0u32);
         for (face, w) in face_offsets.windows(2).enumerate() {
             let poly = &face_vertices[w[0] as usize..w[1] as usize];
@@ -203,17 +216,26 @@ impl Mesh {
                 verts.pop();
             }
             if distinct_count(&verts[start..]) < 3 {
-                return Err(MeshError::TooFewVertices { face });
+                if !drop {
+                    return Err(MeshError::TooFewVertices { face });
+                }
+                verts.truncate(start);
+                dropped += 1;
+                continue;
             }
             collapsed_faces += usize::from(verts.len() - start < poly.len());
             offsets.push(verts.len() as u32);
         }
-        Ok(Mesh {
+        if offsets.len() < 2 {
+            return Err(MeshError::NoFaces);
+        }
+        let mesh = Mesh {
             positions,
             face_offsets: Arc::new(offsets),
             face_vertices: Arc::new(verts),
             collapsed_faces,
-        })
+        };
+        Ok((mesh, dropped))
     }
 
     /// Builds a mesh from one index list per face (see [`Mesh::from_flat`]).

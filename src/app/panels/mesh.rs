@@ -45,7 +45,7 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool, surface_area: f64) -
                 row("faces repeating a vertex", r.collapsed_faces.to_string());
             }
             if r.dropped_facets > 0 {
-                row("dropped facets (collapsed)", r.dropped_facets.to_string());
+                row("dropped faces (collapsed)", r.dropped_facets.to_string());
             }
             row("components", r.components.to_string());
             let undefined = || "undefined".to_string();
