@@ -137,6 +137,9 @@ fn off_variants() {
     assert_eq!(ok("modelnet.off", glued.as_bytes()).mesh, c);
     let glued = "COFF3 1\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n0 1 0 0 0 1 1\n3 0 1 2\n";
     assert_eq!(ok("modelnet-colours.off", glued.as_bytes()).mesh, c);
+    // Geomview's keyword is optional: the counts may come first.
+    let bare = "# no keyword\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    assert_eq!(ok("bare.off", bare.as_bytes()).mesh, c);
     let err = |text: &str| match load_bytes(text.as_bytes(), Format::Off, "m.off".as_ref()) {
         Ok(_) => panic!("{text:?} loaded"),
         Err(e) => e.to_string(),

@@ -41,8 +41,14 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
             "no OFF header: the file holds only comments",
         ));
     };
-    let (keyword, glued) = glued_count(keyword);
-    let variant = header(keyword).map_err(|reason| error(path, at(t.line()), reason))?;
+    // The keyword is optional in Geomview's format: a file may begin with its counts.
+    let (variant, glued) = if keyword.iter().all(u8::is_ascii_digit) {
+        (Variant::default(), Some(keyword))
+    } else {
+        let (keyword, glued) = glued_count(keyword);
+        let variant = header(keyword).map_err(|reason| error(path, at(t.line()), reason))?;
+        (variant, glued)
+    };
 
     let mut peek = t.clone();
     if glued.is_none() && peek.next_on_line() == Some(b"BINARY") {
