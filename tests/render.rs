@@ -10,8 +10,8 @@ use glam::{DVec3, Vec3};
 use meshseg::analysis::{self, Analysis, Class, Scalars, Settings};
 use meshseg::mesh::{FaceId, Mesh, Topology, VertexId};
 use meshseg::render::{
-    Camera, ColourMode, DrawSettings, Gpu, Image, Lighting, Offscreen, Renderer, Scene, Shading,
-    UpAxis, ViewAngle,
+    Camera, ColourMode, DrawSettings, EdgeColouring, Gpu, Image, Lighting, Offscreen, Renderer,
+    Scene, Shading, UpAxis, ViewAngle,
 };
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
@@ -647,7 +647,8 @@ fn corpus_pictures_show_several_classes() {
     }
 }
 
-// A highlighted face is tinted and its edges drawn in their signs' colours; nothing else moves.
+// A highlighted face is tinted (its centre no longer the class blue) and nothing else changes
+// beyond a pixel or so round it (its edges; their colours by sign are checked on a fold below).
 #[test]
 fn highlighted_face_stands_out() {
     let rig = rig();
@@ -693,6 +694,77 @@ fn highlighted_face_stands_out() {
         changed_elsewhere < inside,
         "{changed_elsewhere} pixels changed outside the face"
     );
+}
+
+// The wireframe by sign: on a W-shaped fold of four quads seen face on, the two ridges are
+// convex and drawn blue, the valley between them concave and drawn red (the boundary's
+// curvature is undefined); the plain wireframe tints none of them.
+#[test]
+fn edge_signs_colour_the_wireframe() {
+    let rig = rig();
+    let h = 0.2;
+    let xs = [-2.0, -1.0, 0.0, 1.0, 2.0];
+    let z = |x: f64| if (x as i32) % 2 == 0 { 0.0 } else { h };
+    let mut p = Vec::new();
+    for &x in &xs {
+        p.push(DVec3::new(x, -1.0, z(x)));
+        p.push(DVec3::new(x, 1.0, z(x)));
+    }
+    let quads: Vec<[u32; 4]> = (0..4u32)
+        .map(|i| [2 * i, 2 * i + 2, 2 * i + 3, 2 * i + 1])
+        .collect();
+    let d = rig.upload(&Mesh::from_polygons(p, &quads).expect("a fold"));
+    let kappa = |x: f64| {
+        (0..d.topo.edge_count())
+            .find(|&e| {
+                let [a, b] = d.topo.edge_vertices(meshseg::mesh::EdgeId(e as u32));
+                a.0 / 2 == b.0 / 2 && xs[(a.0 / 2) as usize] == x
+            })
+            .map(|e| d.analysis.edges.paper.get(e))
+            .expect("an edge across the strip")
+    };
+    assert!(kappa(-1.0).is_some_and(|k| k > 0.0) && kappa(1.0).is_some_and(|k| k > 0.0));
+    assert!(kappa(0.0).is_some_and(|k| k < 0.0));
+    assert_eq!(kappa(-2.0), None);
+    let cam = camera(&d.scene, ViewAngle::Front);
+    let size = 256;
+    let draw = |edge_colouring| {
+        let s = DrawSettings {
+            colour: ColourMode::Plain,
+            wireframe: true,
+            edge_colouring,
+            ..unlit()
+        };
+        rig.draw(&d, &cam, &s, size)
+    };
+    let (by_sign, plain) = (draw(EdgeColouring::Sign), draw(EdgeColouring::Plain));
+    // The faces' plain colour, and the pixel within two of the edge's middle that differs
+    // from it most, as blue minus red over the face's (a line a pixel wide blends with the face
+    // under multisampling, so its colour shows as a tint).
+    let face = srgb8(DrawSettings::default().plain_colour).map(i32::from);
+    let blueness = |image: &Image, x: f64| {
+        let mid = d.scene.to_scene(DVec3::new(x, 0.0, z(x)));
+        let (px, py) = cam.project(mid, size, size).expect("in view");
+        let pixels = (-2..=2).flat_map(|dy: i32| {
+            (-2..=2).map(move |dx: i32| {
+                let p = image.pixel((px as i32 + dx) as u32, (py as i32 + dy) as u32);
+                p.map(i32::from)
+            })
+        });
+        let off = |p: &[i32; 4]| (0..3).map(|k| (p[k] - face[k]).abs()).sum::<i32>();
+        let p = pixels.max_by_key(off).expect("pixels");
+        (p[2] - face[2]) - (p[0] - face[0])
+    };
+    for x in [-1.0, 1.0] {
+        let b = blueness(&by_sign, x);
+        assert!(b > 60, "the ridge at x = {x} is not drawn blue: {b}");
+    }
+    let b = blueness(&by_sign, 0.0);
+    assert!(b < -40, "the valley is not drawn red: {b}");
+    for x in [-1.0, 0.0, 1.0] {
+        let b = blueness(&plain, x);
+        assert!(b.abs() < 40, "the plain wire at x = {x} is tinted: {b}");
+    }
 }
 
 // In HK colours every face shows its Besl–Jain class in the class palette, pixel by pixel, on a
