@@ -239,6 +239,65 @@ fn extent_past_f64() {
     assert!((b.diagonal() - expected).abs() <= 4.0 * f64::EPSILON * expected);
 }
 
+/// A tilted plane far from the origin, with short edges, is flat by both edge curvatures: the
+/// rounding of its points (`ε·1000` at 1000 from the origin) gives its normals cosines of up to
+/// 1e-9 over edges of 0.01, which a fixed cut-off of 1e-12 gave random signs (most of its faces
+/// were convex or concave). A sphere of radius 1 there, with edges of 0.05, stays all convex.
+#[test]
+fn a_tilted_plane_far_away_is_flat() {
+    let plane = shapes::generate(
+        Shape::Plane,
+        &GenerateOptions {
+            faces: 3000,
+            jitter: 0.3,
+            ..Default::default()
+        },
+    );
+    let faces: Vec<Vec<u32>> = plane.faces().map(|f| f.to_vec()).collect();
+    let tilt = glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+    // The plane spans ±1 in 38 cells: edges of about 0.05 times the scale.
+    for (offset, scale) in [
+        (1.0, 0.2),
+        (100.0, 2.0),
+        (100.0, 0.2),
+        (1000.0, 0.2),
+        (1e6, 20.0),
+    ] {
+        let p = plane
+            .positions()
+            .iter()
+            .map(|&x| tilt * (x * scale) + DVec3::new(offset, -0.7 * offset, 0.3 * offset))
+            .collect();
+        let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+        let topo = Topology::build(&mesh);
+        for curvature in analysis::CurvatureMethod::ALL {
+            let settings = Settings {
+                curvature,
+                ..Settings::default()
+            };
+            let a = analysis::run(&mesh, &topo, settings);
+            let seg = a.segment(&topo, 0.0);
+            assert_eq!(
+                seg.counts[Class::Flat as usize],
+                mesh.face_count(),
+                "{curvature:?} at {offset}, scaled by {scale}: {:?}",
+                seg.counts
+            );
+        }
+    }
+    let m = sphere(5000);
+    let faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
+    let p = m
+        .positions()
+        .iter()
+        .map(|&x| x + DVec3::splat(1000.0))
+        .collect();
+    let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+    let (topo, a, _) = run(&mesh);
+    let seg = a.segment(&topo, 0.0);
+    assert_eq!(seg.counts[Class::Convex as usize], mesh.face_count());
+}
+
 /// A strip 1e150 wide and 4e155 long has an area of 4e305, within f64: the unit-sized copy's
 /// areas are scaled back by half the box's side twice, where one factor, `4·half²`, overflowed
 /// and made it infinite. One 1 wide and 1e308 long is too thin for its copy (its width's square

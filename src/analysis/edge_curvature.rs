@@ -59,6 +59,23 @@ impl FromStr for CurvatureMethod {
 /// a tilted plane would otherwise get a random sign.
 const ROUNDING_ZERO: f64 = 1e-12;
 
+/// The rounding noise of a unit normal (or direction) computed from points within `reach` of
+/// the origin (in each coordinate) over lengths of `shortest`: the points' own rounding,
+/// `ε·reach`, over the length. A tilted plane 1000 from the origin with edges of 0.01 has
+/// cosines of 1e-9 from it alone (measured: 64 ε covers the worst of 3000 random edges at
+/// every scale tried), and at least [`ROUNDING_ZERO`].
+fn rounding_zero(reach: f64, shortest: f64) -> f64 {
+    ROUNDING_ZERO.max(64.0 * f64::EPSILON * reach / shortest)
+}
+
+/// The largest coordinate, in magnitude, of `points`.
+fn reach(points: &[DVec3]) -> f64 {
+    points
+        .iter()
+        .map(|p| p.abs().max_element())
+        .fold(0.0, f64::max)
+}
+
 /// The paper's quantities for one edge.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CrossCurvature {
@@ -98,7 +115,8 @@ pub fn cross_curvature(
     // nM·nE with both normalised; analysis extents stay within 1e±60 (see `unit_sized`), so
     // the cube below neither overflows nor underflows.
     let mut cos = nm_sum.dot(me) / (nm_len * me_len);
-    if cos.abs() <= ROUNDING_ZERO {
+    let shortest = (b - a).length().min(dc_len).min(me_len);
+    if cos.abs() <= rounding_zero(reach(&[a, b, c, d]), shortest) {
         cos = 0.0;
     }
     let inv = 1.0 / dc_len;
@@ -118,7 +136,8 @@ pub fn normal_variation(c: DVec3, d: DVec3, nc: DVec3, nd: DVec3) -> Option<f64>
         return None;
     }
     let num = (nd - nc).dot(dc);
-    Some(if num.abs() <= ROUNDING_ZERO * len2.sqrt() {
+    let len = len2.sqrt();
+    Some(if num.abs() <= rounding_zero(reach(&[c, d]), len) * len {
         0.0
     } else {
         num / len2
