@@ -61,9 +61,9 @@ const ROUNDING_ZERO: f64 = 1e-12;
 
 /// The rounding noise of a unit normal (or direction) computed from points within `reach` of
 /// the origin (in each coordinate) over lengths of `shortest`: the points' own rounding,
-/// `ε·reach`, over the length. A tilted plane 1000 from the origin with edges of 0.01 has
-/// cosines of 1e-9 from it alone (measured: 64 ε covers the worst of 3000 random edges at
-/// every scale tried), and at least [`ROUNDING_ZERO`].
+/// `ε·reach`, over the length, and at least [`ROUNDING_ZERO`]. A tilted plane 1000 from the
+/// origin with edges of 0.01 has cosines of 1e-9 from it alone; 64 ε covers every edge of the
+/// jittered planes `tests/awkward.rs` tilts and moves from 1 to 1e6 away.
 fn rounding_zero(reach: f64, shortest: f64) -> f64 {
     ROUNDING_ZERO.max(64.0 * f64::EPSILON * reach / shortest)
 }
