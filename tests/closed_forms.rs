@@ -25,6 +25,35 @@ fn edge_between(topo: &Topology, a: u32, b: u32) -> EdgeId {
         .expect("the test mesh has this edge")
 }
 
+// §2's angle weights: at the reflex corner (1, 1) of an L-shaped hexagon in z = 0 the face's
+// angle is 270°, not the 90° between its edges; with a face of normal +x and a corner of 90°
+// beside it, the angle-weighted normal is (90°·x + 270°·z) normalised, 18.4° from z (with 90°
+// for the L, it was 45°).
+#[test]
+fn angle_weights_of_a_reflex_corner() {
+    let p = vec![
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(2.0, 0.0, 0.0),
+        DVec3::new(2.0, 1.0, 0.0),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(1.0, 2.0, 0.0),
+        DVec3::new(0.0, 2.0, 0.0),
+        DVec3::new(1.0, 1.0, -1.0),
+    ];
+    let faces: [&[u32]; 2] = [&[0, 1, 2, 3, 4, 5], &[3, 6, 4]];
+    let mesh = Mesh::from_polygons(p, &faces).expect("an L and a triangle");
+    let settings = Settings {
+        normals: NormalMethod::Angle,
+        ..Settings::default()
+    };
+    let (_, a) = analyse(&mesh, settings);
+    let n = a.normals.get(VertexId(3)).expect("a normal");
+    let expected = DVec3::new(1.0, 0.0, 3.0).normalize();
+    assert!((n - expected).length() < 1e-12, "{n} against {expected}");
+    // At a convex corner of the L, (0, 0), the weight is the plain 90°: the L's normal alone.
+    assert!((a.normals.get(VertexId(0)).expect("a normal") - DVec3::Z).length() < 1e-12);
+}
+
 // §3: on the unit sphere with the radial normal, a neighbour at angle θ gives 2/(1+cos θ)
 // (parabola) and exactly 1 (classic).
 #[test]

@@ -224,15 +224,22 @@ fn normalize_or_zero(n: DVec3) -> DVec3 {
     }
 }
 
-/// The interior angle at the corner where `h` leaves its vertex.
+/// The interior angle at the corner where `h` leaves its vertex, in a face of unit normal
+/// `normal`: above π at a reflex corner of a concave polygon, which turns against it.
 #[inline]
-pub fn corner_angle(mesh: &Mesh, topo: &Topology, h: HalfedgeId) -> f64 {
+pub fn corner_angle(mesh: &Mesh, topo: &Topology, h: HalfedgeId, normal: DVec3) -> f64 {
     let p = mesh.position(topo.origin(h));
     let a = mesh.position(topo.dest(h)) - p;
     let b = mesh.position(topo.origin(topo.prev(h))) - p;
+    let c = a.cross(b);
     // The library's atan2: a mesh's corners mix angles (45° and 90° on a grid), on which the
     // branches of [`crate::numeric::atan2_upper`] predict badly, twice as slow.
-    a.cross(b).length().atan2(a.dot(b))
+    let angle = c.length().atan2(a.dot(b));
+    if c.dot(normal) < 0.0 {
+        std::f64::consts::TAU - angle
+    } else {
+        angle
+    }
 }
 
 /// The angle between two vectors in `[0, π]`, accurate also near 0 and π. Fast where the
@@ -256,12 +263,13 @@ fn weighted_normal(
         .map(|&h| {
             let h = HalfedgeId(h);
             let f = topo.face(h);
+            let n = faces.normal_or_zero(f);
             let w = match method {
                 NormalMethod::Area => faces.area(f),
-                NormalMethod::Angle => corner_angle(mesh, topo, h),
+                NormalMethod::Angle => corner_angle(mesh, topo, h, n),
                 NormalMethod::Uniform | NormalMethod::Mvc => 1.0,
             };
-            w * faces.normal_or_zero(f)
+            w * n
         })
         .sum();
     normalize_or_zero(sum)
