@@ -44,7 +44,7 @@ fn moebius_strip() {
     let last = 2 * (n as u32 - 1);
     faces.push([last, 1, 0, last + 1]);
     let mesh = Mesh::from_polygons(p, &faces).expect("valid");
-    let (_, a, r) = run(&mesh);
+    let (topo, a, r) = run(&mesh);
     assert!(!r.orientation_consistent);
     assert_eq!(r.inconsistent_edges, 1);
     assert_eq!(r.components, 1);
@@ -56,6 +56,25 @@ fn moebius_strip() {
     assert!(
         a.normals.fallback_total() >= 2,
         "the flipped edge's ends fall back"
+    );
+    // The two faces at the flipped edge still meet there: as in every patch, faces of one
+    // class on its two sides are one patch (the first and last quads, both flat or both not).
+    let seg = a.segment(&topo, 0.0);
+    let (first, last) = (0, mesh.face_count() - 1);
+    assert_eq!(
+        seg.classes[first] == seg.classes[last],
+        seg.patch_of_face[first] == seg.patch_of_face[last]
+    );
+    // Two triangles on one edge in the same direction: every edge undefined, both flat, and
+    // one patch, joined across the edge where they meet.
+    let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(0.5, -1.0, 0.5)];
+    let mesh = Mesh::from_polygons(p, &[[0u32, 1, 2], [0, 1, 3]]).expect("valid");
+    let (topo, a, _) = run(&mesh);
+    let seg = a.segment(&topo, 0.0);
+    assert_eq!(seg.classes, vec![Class::Flat; 2]);
+    assert_eq!(
+        (seg.patch_count, seg.patch_of_face.clone()),
+        (1, vec![0, 0])
     );
 }
 

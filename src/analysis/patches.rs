@@ -1,5 +1,6 @@
 //! Patches (method.md §6): connected components of faces of one class, joined across manifold
-//! edges.
+//! edges: those of two faces, whichever way each runs along it (an edge where the orientation
+//! flips has no curvature, but its two faces still meet there).
 //!
 //! Input: topology and a class per face. Output: a patch label per face and the patch count;
 //! and from those, each patch's class, size, place and curvature ([`summaries`]).
@@ -11,7 +12,7 @@ use super::Scalars;
 use super::face::FaceGeometry;
 use super::segmentation::Class;
 use crate::mesh::topology::UnionFind;
-use crate::mesh::{EdgeId, FaceId, Topology};
+use crate::mesh::{EdgeId, FaceId, HalfedgeId, Topology};
 
 /// A label `0..count` per face (numbered by first face), and `count`.
 pub fn patches(topo: &Topology, classes: &[Class]) -> (Vec<u32>, usize) {
@@ -20,10 +21,11 @@ pub fn patches(topo: &Topology, classes: &[Class]) -> (Vec<u32>, usize) {
         .into_par_iter()
         .with_min_len(4096)
         .for_each(|e| {
-            if let Some([f1, f2]) = topo.edge_faces(EdgeId(e as u32))
-                && classes[f1.idx()] == classes[f2.idx()]
-            {
-                uf.union(f1.0, f2.0);
+            if let [a, b] = *topo.edge_halfedges(EdgeId(e as u32)) {
+                let (f1, f2) = (topo.face(HalfedgeId(a)), topo.face(HalfedgeId(b)));
+                if classes[f1.idx()] == classes[f2.idx()] {
+                    uf.union(f1.0, f2.0);
+                }
             }
         });
     uf.labels()
