@@ -273,6 +273,18 @@ fn mvc_fallback_reasons() {
         mvc_weighted_sum(zero_r.into_iter(), false),
         Err(Fallback::ZeroRadius)
     );
+    // A centre at the vertex (a face (V, p, -p)) within the star is named for it, whatever
+    // angle the zero vector's signs would give it: with -0.0 components, π, which was taken
+    // for a wide angle.
+    let zero_within = [
+        (DVec3::X, up),
+        (DVec3::new(-0.0, -0.0, -0.0), DVec3::ZERO),
+        (DVec3::Y, up),
+    ];
+    assert_eq!(
+        mvc_weighted_sum(zero_within.into_iter(), false),
+        Err(Fallback::ZeroRadius)
+    );
     let cancel = [(DVec3::X, up), (DVec3::Y, -up)];
     assert_eq!(
         mvc_weighted_sum(cancel.into_iter(), false),

@@ -338,6 +338,11 @@ pub fn mvc_weighted_sum(
     let first = centres.next().unwrap_or(DVec3::ZERO);
     let mut previous = first;
     for (i, c) in centres.chain(closed.then_some(first)).enumerate() {
+        // A centre at the vertex has no angle: named here, before its arbitrary angle (0 or π,
+        // by the signs of zeros) could be taken for a wide one.
+        if c == DVec3::ZERO || previous == DVec3::ZERO {
+            return Err(Fallback::ZeroRadius);
+        }
         let b = angle_between(previous, c);
         t[i] = b;
         beta_sum += b;
@@ -377,6 +382,8 @@ pub fn mvc_weighted_sum(
         sum += w * n;
         weight_sum += w.abs();
     }
+    // "Zero" up to the rounding of the sum: weighted normals that cancel to within 1e-12 of
+    // their weights leave a direction that is noise.
     let len = sum.length();
     if len > 1e-12 * weight_sum && len.is_finite() {
         Ok(sum / len)
