@@ -258,7 +258,8 @@ fn extent_past_f64() {
     assert!((b.diagonal() - expected).abs() <= 4.0 * f64::EPSILON * expected);
 }
 
-/// A tilted plane far from the origin, with short edges, is flat by both edge curvatures: the
+/// A tilted plane far from the origin, with short edges, is flat by both edge curvatures and by
+/// HK (whose K and H there were rounding noise of random sign at any distance): the
 /// rounding of its points (`ε·1000` at 1000 from the origin) gives its normals cosines of up to
 /// 1e-9 over edges of 0.01, which a fixed cut-off of 1e-12 gave random signs (most of its faces
 /// were convex or concave). A sphere of radius 1 there, with edges of 0.05, stays all convex.
@@ -302,6 +303,17 @@ fn a_tilted_plane_far_away_is_flat() {
                 "{curvature:?} at {offset}, scaled by {scale}: {:?}",
                 seg.counts
             );
+            // HK's K and H are 0 there too (the interior vertices'; the boundary's are
+            // undefined), so the baseline at εK = εH = 0 is all flat as well.
+            let hk = &a.hk;
+            assert!(
+                hk.vertex_gaussian.defined().all(|k| k == 0.0),
+                "K at {offset}"
+            );
+            assert!(hk.vertex_mean.defined().all(|h| h == 0.0), "H at {offset}");
+            assert!(hk.vertex_mean.defined().count() > 1000);
+            let classes = hk.classify(0.0, 0.0);
+            assert!(classes.iter().all(|&c| c == Class::Flat), "HK at {offset}");
         }
     }
     let m = sphere(5000);

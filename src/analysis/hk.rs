@@ -26,9 +26,10 @@ pub struct HkCurvature {
 }
 
 /// One corner's angle as the unnormalised complex number `dot + i·cross` (its argument is the
-/// angle), its share of the mixed area, and its cotangent Laplacian terms.
+/// angle), its share of the mixed area, its cotangent Laplacian terms, and the sum of the sizes
+/// of its two cotangents (for the rounding noise of the Laplacian).
 #[inline]
-fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<((f64, f64), f64, DVec3)> {
+fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<((f64, f64), f64, DVec3, f64)> {
     let (pq, pr, qr) = (q - p, r - p, r - q);
     let cross = pq.cross(pr).length();
     if cross.is_nan() || cross <= 0.0 {
@@ -48,7 +49,22 @@ fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<((f64, f64), f64, DVec3)
     } else {
         area / 4.0
     };
-    Some(((dot_p, cross), mixed, cot_r * (p - q) + cot_q * (p - r)))
+    let cots = cot_q.abs() + cot_r.abs();
+    Some((
+        (dot_p, cross),
+        mixed,
+        cot_r * (p - q) + cot_q * (p - r),
+        cots,
+    ))
+}
+
+/// How far rounding moves a quantity summed from points within `reach` of the origin (in each
+/// coordinate) over edges from `shortest` to `longest`, relative to its size: their own
+/// rounding, `ε·reach`, over the shortest length (and the longest over the shortest for the
+/// Laplacian's lengths), as for the edge curvature's cut-off. A tilted plane's K and H are this
+/// noise alone, which with εK = εH = 0 made it half convex and half concave.
+fn rounding(reach: f64, shortest: f64) -> f64 {
+    64.0 * f64::EPSILON * reach / shortest
 }
 
 /// A sum of angles in `[0, π]` kept as a product of unit complex numbers and a count of full
@@ -110,23 +126,44 @@ impl HkCurvature {
                 }
                 let p = mesh.position(v);
                 let (mut angle, mut area, mut lap) = (AngleSum::default(), 0.0, DVec3::ZERO);
+                let (mut cots, mut reach) = (0.0, p.abs().max_element());
+                let (mut shortest2, mut longest2) = (f64::INFINITY, 0.0f64);
                 for &h in fan {
                     let h = HalfedgeId(h);
                     let q = mesh.position(topo.dest(h));
                     let r = mesh.position(topo.origin(topo.prev(h)));
-                    let Some((t, a, l)) = corner_terms(p, q, r) else {
+                    let Some((t, a, l, c)) = corner_terms(p, q, r) else {
                         return none;
                     };
                     angle.add(t);
                     area += a;
                     lap += l;
+                    cots += c;
+                    reach = reach.max(q.abs().max_element());
+                    let d2 = q.distance_squared(p);
+                    (shortest2, longest2) = (shortest2.min(d2), longest2.max(d2));
                 }
                 if area.is_nan() || area <= 0.0 {
                     return none;
                 }
+                let (shortest, longest) = (shortest2.sqrt(), longest2.sqrt());
+                let noise = rounding(reach, shortest);
+                let total = angle.total();
+                let defect = TAU - total;
+                let defect = if defect.abs() <= noise * total {
+                    0.0
+                } else {
+                    defect
+                };
+                let normal_lap = lap.dot(n);
+                let normal_lap = if normal_lap.abs() <= noise * cots * longest {
+                    0.0
+                } else {
+                    normal_lap
+                };
                 (
-                    finite_or_nan((TAU - angle.total()) / area),
-                    finite_or_nan(lap.dot(n) / (4.0 * area)),
+                    finite_or_nan(defect / area),
+                    finite_or_nan(normal_lap / (4.0 * area)),
                 )
             })
             .unzip();
