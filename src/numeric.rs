@@ -41,6 +41,16 @@ pub fn significant(x: f64, digits: usize) -> String {
     }
 }
 
+/// The rounding noise, relative to its size, of a unit direction (a normal, an angle) computed
+/// from points within `reach` of the origin in each coordinate over lengths of `length`: their
+/// own rounding, `ε·reach`, over the length, with room for the few operations after it. A
+/// tilted plane 1000 from the origin with edges of 0.01 has cosines of 1e-9 from it alone; 64 ε
+/// covers every edge and vertex of the jittered planes `tests/awkward.rs` tilts and moves from
+/// 1 to 1e6 away.
+pub fn rounding_noise(reach: f64, length: f64) -> f64 {
+    64.0 * f64::EPSILON * reach / length
+}
+
 /// `atan2(y, x)` for `y ≥ 0` (an angle in `[0, π]`), within two units in the last place of the
 /// library function and faster where its branches predict well: MVC needs one per face corner.
 /// Range reduction and the degree 4/5 rational approximation are Cephes' `atan`.

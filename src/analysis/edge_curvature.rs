@@ -59,13 +59,10 @@ impl FromStr for CurvatureMethod {
 /// a tilted plane would otherwise get a random sign.
 const ROUNDING_ZERO: f64 = 1e-12;
 
-/// The rounding noise of a unit normal (or direction) computed from points within `reach` of
-/// the origin (in each coordinate) over lengths of `shortest`: the points' own rounding,
-/// `ε·reach`, over the length, and at least [`ROUNDING_ZERO`]. A tilted plane 1000 from the
-/// origin with edges of 0.01 has cosines of 1e-9 from it alone; 64 ε covers every edge of the
-/// jittered planes `tests/awkward.rs` tilts and moves from 1 to 1e6 away.
+/// Where a cosine of unit vectors from points within `reach` of the origin over lengths of
+/// `shortest` is rounding: [`crate::numeric::rounding_noise`], and at least [`ROUNDING_ZERO`].
 fn rounding_zero(reach: f64, shortest: f64) -> f64 {
-    ROUNDING_ZERO.max(64.0 * f64::EPSILON * reach / shortest)
+    ROUNDING_ZERO.max(crate::numeric::rounding_noise(reach, shortest))
 }
 
 /// The largest coordinate, in magnitude, of `points`.

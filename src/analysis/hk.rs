@@ -58,15 +58,6 @@ fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<((f64, f64), f64, DVec3,
     ))
 }
 
-/// How far rounding moves a quantity summed from points within `reach` of the origin (in each
-/// coordinate) over edges from `shortest` to `longest`, relative to its size: their own
-/// rounding, `ε·reach`, over the shortest length (and the longest over the shortest for the
-/// Laplacian's lengths), as for the edge curvature's cut-off. A tilted plane's K and H are this
-/// noise alone, which with εK = εH = 0 made it half convex and half concave.
-fn rounding(reach: f64, shortest: f64) -> f64 {
-    64.0 * f64::EPSILON * reach / shortest
-}
-
 /// A sum of angles in `[0, π]` kept as a product of unit complex numbers and a count of full
 /// turns, so a vertex needs one `atan2` instead of one per corner.
 #[derive(Clone, Copy)]
@@ -147,7 +138,10 @@ impl HkCurvature {
                     return none;
                 }
                 let (shortest, longest) = (shortest2.sqrt(), longest2.sqrt());
-                let noise = rounding(reach, shortest);
+                // Below their points' rounding (relative to the angle sum, and to the sizes of
+                // the Laplacian's terms) K and H are 0: a tilted plane's are that noise alone,
+                // which with εK = εH = 0 made it half convex and half concave.
+                let noise = crate::numeric::rounding_noise(reach, shortest);
                 let total = angle.total();
                 let defect = TAU - total;
                 let defect = if defect.abs() <= noise * total {
