@@ -275,17 +275,22 @@ fn skip_blank(b: &[u8], i: &mut usize, line: &mut usize) -> bool {
     false
 }
 
-/// The end of the token at `i`: a blank, or a comment or line continuation written against it
-/// (`f 1 2 3#quad`, `v 0 0 1\` at a line's end).
 #[inline]
 fn token_end(b: &[u8], mut i: usize) -> usize {
-    while i < b.len() && !b[i].is_ascii_whitespace() && b[i] != b'#' {
-        if b[i] == b'\\' && matches!(b.get(i + 1), Some(b'\n' | b'\r')) {
-            break;
-        }
+    while i < b.len() && !b[i].is_ascii_whitespace() {
         i += 1;
     }
     i
+}
+
+/// Where a comment or a line continuation written against a token (`1#top`, `3\` at a line's
+/// end) starts in it, if one does. Looked for only in a token that does not read, so that the
+/// hot path scans for blanks alone.
+fn attached(token: &[u8]) -> Option<usize> {
+    match token.iter().position(|&c| c == b'#') {
+        Some(k) => Some(k),
+        None => token.ends_with(b"\\").then(|| token.len() - 1),
+    }
 }
 
 fn fail<T>(line: usize, reason: impl Into<String>) -> Result<T, PieceError> {
@@ -332,9 +337,22 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                 while skip_blank(b, &mut i, &mut line) {
                     let t = i;
                     i = token_end(b, i);
-                    let token = &b[t..i];
-                    let Some(x) = parse_f64(token) else {
-                        return fail(line, format!("expected a number, found '{}'", show(token)));
+                    let mut token = &b[t..i];
+                    let x = match parse_f64(token) {
+                        Some(x) => x,
+                        None => match attached(token)
+                            .and_then(|k| Some((k, parse_f64(&token[..k])?)))
+                        {
+                            // The statement goes on from the comment or continuation.
+                            Some((k, x)) => {
+                                (token, i) = (&token[..k], t + k);
+                                x
+                            }
+                            None => {
+                                let found = show(token);
+                                return fail(line, format!("expected a number, found '{found}'"));
+                            }
+                        },
                     };
                     if n < 3 {
                         if !x.is_finite() {
@@ -371,6 +389,10 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                     while j < i && b[j].is_ascii_digit() {
                         v = (v * 10 + u64::from(b[j] - b'0')).min(1 << 40);
                         j += 1;
+                    }
+                    // A comment or continuation written against the index ends it.
+                    if j > digits && j < i && attached(&b[j..i]) == Some(0) {
+                        i = j;
                     }
                     if j == digits || (j < i && b[j] != b'/') {
                         return fail(
