@@ -1,5 +1,6 @@
 //! Small numeric helpers shared by the stages.
 
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// `Σ f(i)` for `i in 0..n`, in parallel but over fixed blocks added in order, so the result is
@@ -49,6 +50,15 @@ pub fn significant(x: f64, digits: usize) -> String {
 /// 1 to 1e6 away.
 pub fn rounding_noise(reach: f64, length: f64) -> f64 {
     64.0 * f64::EPSILON * reach / length
+}
+
+/// The largest coordinate, in magnitude, of `points`: the `reach` of [`rounding_noise`].
+#[inline]
+pub fn reach(points: &[DVec3]) -> f64 {
+    points
+        .iter()
+        .map(|p| p.abs().max_element())
+        .fold(0.0, f64::max)
 }
 
 /// `atan2(y, x)` for `y ≥ 0` (an angle in `[0, π]`), within two units in the last place of the

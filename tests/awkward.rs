@@ -329,6 +329,52 @@ fn a_tilted_plane_far_away_is_flat() {
     assert_eq!(seg.counts[Class::Convex as usize], mesh.face_count());
 }
 
+/// The rounding noise is each element's own, not the mesh's: a unit sphere at the origin, with
+/// edges of 0.05 and angle defects of about 2e-3, stays convex by HK beside a plane 1e10 away,
+/// whose points' rounding (1e-6) over those edges would be ten times the defects. The plane,
+/// with edges of 1e4 there, is flat by both methods and by HK.
+#[test]
+fn a_far_part_leaves_a_near_one_curved() {
+    let ball = sphere(5000);
+    let plane = shapes::generate(
+        Shape::Plane,
+        &GenerateOptions {
+            faces: 3000,
+            jitter: 0.3,
+            ..Default::default()
+        },
+    );
+    let tilt = glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+    let far = DVec3::new(1e10, -0.7e10, 0.3e10);
+    let mut p = ball.positions().to_vec();
+    p.extend(plane.positions().iter().map(|&x| tilt * (x * 2e5) + far));
+    let first = ball.vertex_count() as u32;
+    let mut faces: Vec<Vec<u32>> = ball.faces().map(|f| f.to_vec()).collect();
+    faces.extend(
+        plane
+            .faces()
+            .map(|f| f.iter().map(|&v| v + first).collect()),
+    );
+    let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+    let topo = Topology::build(&mesh);
+    let balls = ball.face_count();
+    for curvature in analysis::CurvatureMethod::ALL {
+        let settings = Settings {
+            curvature,
+            ..Settings::default()
+        };
+        let a = analysis::run(&mesh, &topo, settings);
+        let seg = a.segment(&topo, 0.0);
+        let (near, away) = seg.classes.split_at(balls);
+        assert!(near.iter().all(|&c| c == Class::Convex), "{curvature:?}");
+        assert!(away.iter().all(|&c| c == Class::Flat), "{curvature:?}");
+        let hk = a.hk.classify(0.0, 0.0);
+        let (near, away) = hk.split_at(balls);
+        assert!(near.iter().all(|&c| c == Class::Convex), "HK near");
+        assert!(away.iter().all(|&c| c == Class::Flat), "HK away");
+    }
+}
+
 /// A strip 1e150 wide and 4e155 long has an area of 4e305, within f64: the unit-sized copy's
 /// areas are scaled back by half the box's side twice, where one factor, `4·half²`, overflowed
 /// and made it infinite. One 1 wide and 1e308 long is too thin for its copy (its width's square

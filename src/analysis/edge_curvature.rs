@@ -65,12 +65,14 @@ fn rounding_zero(reach: f64, shortest: f64) -> f64 {
     ROUNDING_ZERO.max(crate::numeric::rounding_noise(reach, shortest))
 }
 
-/// The largest coordinate, in magnitude, of `points`.
-fn reach(points: &[DVec3]) -> f64 {
-    points
-        .iter()
-        .map(|p| p.abs().max_element())
-        .fold(0.0, f64::max)
+/// Whether `x ≥ 0` is rounding of a cosine times `scale` for `points` over lengths of
+/// `shortest`. `bound`, the mesh's reach or more, settles most edges without their own reach
+/// (the noise grows with the reach, so above the bound's it is above theirs): taking every
+/// edge's had cost 10% of the stage's instructions.
+#[inline]
+fn is_rounding(x: f64, scale: f64, points: &[DVec3], bound: f64, shortest: f64) -> bool {
+    let zero = |reach| rounding_zero(reach, shortest) * scale;
+    x <= zero(bound) && x <= zero(crate::numeric::reach(points))
 }
 
 /// The paper's quantities for one edge.
@@ -87,9 +89,16 @@ pub struct CrossCurvature {
 
 /// The paper's edge cross curvature of edge `AB` whose faces' far sides are `C` and `D`, with
 /// face normals `nf1`, `nf2` and vertex normals `na`, `nb`. `None` when `nM` vanishes.
-pub fn cross_curvature(
+pub fn cross_curvature(points: [DVec3; 4], normals: [DVec3; 4]) -> Option<CrossCurvature> {
+    cross_curvature_within(points, normals, f64::INFINITY)
+}
+
+/// [`cross_curvature`] of points within `bound` of the origin (see [`is_rounding`]).
+#[inline]
+fn cross_curvature_within(
     [a, b, c, d]: [DVec3; 4],
     [nf1, nf2, na, nb]: [DVec3; 4],
+    bound: f64,
 ) -> Option<CrossCurvature> {
     let m = 0.5 * (a + b);
     let e = 0.5 * (c + d);
@@ -113,7 +122,7 @@ pub fn cross_curvature(
     // the cube below neither overflows nor underflows.
     let mut cos = nm_sum.dot(me) / (nm_len * me_len);
     let shortest = (b - a).length().min(dc_len).min(me_len);
-    if cos.abs() <= rounding_zero(reach(&[a, b, c, d]), shortest) {
+    if is_rounding(cos.abs(), 1.0, &[a, b, c, d], bound, shortest) {
         cos = 0.0;
     }
     let inv = 1.0 / dc_len;
@@ -127,6 +136,12 @@ pub fn cross_curvature(
 
 /// The normal-variation cross curvature between far sides `C`, `D` with normals `nc`, `nd`.
 pub fn normal_variation(c: DVec3, d: DVec3, nc: DVec3, nd: DVec3) -> Option<f64> {
+    normal_variation_within(c, d, nc, nd, f64::INFINITY)
+}
+
+/// [`normal_variation`] of points within `bound` of the origin (see [`is_rounding`]).
+#[inline]
+fn normal_variation_within(c: DVec3, d: DVec3, nc: DVec3, nd: DVec3, bound: f64) -> Option<f64> {
     let dc = d - c;
     let len2 = dc.length_squared();
     if len2.is_nan() || len2 <= 0.0 {
@@ -134,7 +149,7 @@ pub fn normal_variation(c: DVec3, d: DVec3, nc: DVec3, nd: DVec3) -> Option<f64>
     }
     let num = (nd - nc).dot(dc);
     let len = len2.sqrt();
-    Some(if num.abs() <= rounding_zero(reach(&[c, d]), len) * len {
+    Some(if is_rounding(num.abs(), len, &[c, d], bound, len) {
         0.0
     } else {
         num / len2
@@ -168,6 +183,7 @@ impl EdgeCurvature {
         let n = topo.edge_count();
         let (mut paper, mut normal) = (vec![0.0; n], vec![0.0; n]);
         let position = |v| mesh.position(v);
+        let bound = mesh.reach();
         (paper.par_iter_mut(), normal.par_iter_mut())
             .into_par_iter()
             .enumerate()
@@ -179,11 +195,13 @@ impl EdgeCurvature {
                     (*out_k, *out_n) = (nan, nan);
                     return;
                 };
-                let x = cross_curvature(edge.points, edge.normals);
+                let x = cross_curvature_within(edge.points, edge.normals, bound);
                 *out_k = finite_or_nan(x.map_or(nan, |p| p.kappa));
                 let [_, _, c, d] = edge.points;
                 *out_n = finite_or_nan(match edge.far_normals {
-                    [Some(nc), Some(nd)] => normal_variation(c, d, nc, nd).unwrap_or(nan),
+                    [Some(nc), Some(nd)] => {
+                        normal_variation_within(c, d, nc, nd, bound).unwrap_or(nan)
+                    }
                     _ => nan,
                 });
             });

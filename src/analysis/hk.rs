@@ -102,6 +102,7 @@ impl AngleSum {
 
 impl HkCurvature {
     pub fn compute(mesh: &Mesh, topo: &Topology, normals: &VertexNormals) -> HkCurvature {
+        let bound = mesh.reach();
         let (k, h): (Vec<f64>, Vec<f64>) = (0..mesh.vertex_count())
             .into_par_iter()
             .with_min_len(2048)
@@ -117,7 +118,7 @@ impl HkCurvature {
                 }
                 let p = mesh.position(v);
                 let (mut angle, mut area, mut lap) = (AngleSum::default(), 0.0, DVec3::ZERO);
-                let (mut cots, mut reach) = (0.0, p.abs().max_element());
+                let mut cots = 0.0;
                 let (mut shortest2, mut longest2) = (f64::INFINITY, 0.0f64);
                 for &h in fan {
                     let h = HalfedgeId(h);
@@ -130,9 +131,10 @@ impl HkCurvature {
                     area += a;
                     lap += l;
                     cots += c;
-                    reach = reach.max(q.abs().max_element());
+                    // Not NaN (the corner's area was not), so a comparison does for `min`.
                     let d2 = q.distance_squared(p);
-                    (shortest2, longest2) = (shortest2.min(d2), longest2.max(d2));
+                    shortest2 = if d2 < shortest2 { d2 } else { shortest2 };
+                    longest2 = if d2 > longest2 { d2 } else { longest2 };
                 }
                 if area.is_nan() || area <= 0.0 {
                     return none;
@@ -141,23 +143,36 @@ impl HkCurvature {
                 // Below their points' rounding (relative to the angle sum, and to the sizes of
                 // the Laplacian's terms) K and H are 0: a tilted plane's are that noise alone,
                 // which with εK = εH = 0 made it half convex and half concave.
-                let noise = crate::numeric::rounding_noise(reach, shortest);
                 let total = angle.total();
-                let defect = TAU - total;
-                let defect = if defect.abs() <= noise * total {
-                    0.0
-                } else {
-                    defect
+                let (defect, normal_lap) = (TAU - total, lap.dot(n));
+                let below = |reach| {
+                    let noise = crate::numeric::rounding_noise(reach, shortest);
+                    (
+                        defect.abs() <= noise * total,
+                        normal_lap.abs() <= noise * cots * longest,
+                    )
                 };
-                let normal_lap = lap.dot(n);
-                let normal_lap = if normal_lap.abs() <= noise * cots * longest {
-                    0.0
-                } else {
-                    normal_lap
-                };
+                // The noise grows with the reach, so the mesh's settles most vertices without
+                // their own: taking every vertex's had cost a tenth of the stage's instructions.
+                let (mut flat_k, mut flat_h) = below(bound);
+                if flat_k || flat_h {
+                    let ring = fan.iter().map(|&h| mesh.position(topo.dest(HalfedgeId(h))));
+                    let reach = ring.fold(crate::numeric::reach(&[p]), |r, q| {
+                        r.max(crate::numeric::reach(&[q]))
+                    });
+                    (flat_k, flat_h) = below(reach);
+                }
                 (
-                    finite_or_nan(defect / area),
-                    finite_or_nan(normal_lap / (4.0 * area)),
+                    if flat_k {
+                        0.0
+                    } else {
+                        finite_or_nan(defect / area)
+                    },
+                    if flat_h {
+                        0.0
+                    } else {
+                        finite_or_nan(normal_lap / (4.0 * area))
+                    },
                 )
             })
             .unzip();

@@ -290,6 +290,13 @@ impl Mesh {
             .reduce(none, |a, b| (a.0.min(b.0), a.1.max(b.1)))
     }
 
+    /// The largest coordinate of any vertex, in magnitude: a bound on the `reach` of
+    /// [`crate::numeric::rounding_noise`] for any of its elements (infinite when it has none).
+    pub fn reach(&self) -> f64 {
+        let (lo, hi) = self.bounds();
+        lo.abs().max(hi.abs()).max_element()
+    }
+
     pub fn position(&self, v: VertexId) -> DVec3 {
         self.positions[v.idx()]
     }
