@@ -159,6 +159,12 @@ fn indices_out_of_range() {
         err("r.obj", obj.as_bytes()),
         "line 6: vertex index 4 is out of range: the file has 3 vertices"
     );
+    // The line is counted past a statement tobj ignores whose comment ends in `\`.
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a # C:\\\nf 1 2 3\nf 1 2 4\n";
+    assert_eq!(
+        err("r1.obj", obj.as_bytes()),
+        "line 6: vertex index 4 is out of range: the file has 3 vertices"
+    );
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n";
     assert_eq!(
         err("r2.obj", obj.as_bytes()),
@@ -306,8 +312,9 @@ fn analyse_what_loads(loaded: Result<Loaded, LoadError>) -> bool {
 }
 
 /// Random bytes, random tokens, and valid files with random bytes overwritten: every load must
-/// return, and what loads must analyse ([`analyse_what_loads`]); of each kind of damaged valid
-/// file, some must load, or the analysis half would check nothing.
+/// return, and what loads must analyse ([`analyse_what_loads`]); some damaged copies of each
+/// valid file, and many of each kind of damage, must load, or the analysis half would check
+/// nothing.
 #[test]
 fn fuzz_never_panics() {
     let (buffer, positions_len) = square_buffer();
@@ -390,8 +397,8 @@ fn fuzz_never_panics() {
     }
     // Of the mutated and the swapped files, how many loaded (a cut one hardly ever does: the
     // seeds are of a face or a few, and lose them).
-    let mut loaded = [0usize; 2];
-    for (format, good) in &valid {
+    let mut loaded = [[0usize; 2]; 9];
+    for ((format, good), loaded) in valid.iter().zip(&mut loaded) {
         for _ in 0..300 {
             let len = (rng.next() % 200) as usize;
             let random: Vec<u8> = (0..len).map(|_| rng.next() as u8).collect();
@@ -423,7 +430,13 @@ fn fuzz_never_panics() {
             loaded[1] += analyse_what_loads(load_bytes(&swapped, *format, path)) as usize;
         }
     }
-    assert!(loaded.iter().all(|&n| n >= 20), "{loaded:?} of 2700 loaded");
+    // Each seed's damaged copies load at times, and of all of them, many.
+    assert!(
+        loaded.iter().all(|n| n[0] + n[1] > 0),
+        "{loaded:?} of 300 each"
+    );
+    let total = |k: usize| loaded.iter().map(|n| n[k]).sum::<usize>();
+    assert!(total(0) >= 20 && total(1) >= 20, "{loaded:?} of 300 each");
 }
 
 // Binary PLY records decoded in parallel name the same place as the value-by-value reader:
@@ -493,8 +506,10 @@ fn placed_glb(accessors: serde_json::Value, node: serde_json::Value, nodes: usiz
 /// Counts the file states but its data cannot hold are errors, found before the memory is
 /// taken: 5000 nodes placing a million vertices each (5e9 vertices, built until the memory ran
 /// out), a sparse accessor of 1e12 elements (it asked for 12 TB of zeros), as a primitive's
-/// positions and as an instance's translations, and a strided one of 2^60 elements in a
-/// 48-byte view (its reservation overflowed), as positions and as translations.
+/// positions and as an instance's translations, one of 2^32 − 1 translations (within an
+/// accessor's limit, but 51 GB of zeros read before the instances were counted), and a strided
+/// one of 2^60 elements in a 48-byte view (its reservation overflowed), as positions and as
+/// translations. Five translations in that view are past its end.
 #[test]
 fn gltf_counts_past_the_data() {
     let sparse = |count: u64| {
@@ -516,16 +531,18 @@ fn gltf_counts_past_the_data() {
         serde_json::json!({"bufferView": 0, "componentType": 5126, "count": count,
             "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]})
     };
-    let glb = placed_glb(serde_json::json!([triangle(3), huge]), instanced.clone(), 1);
-    assert_eq!(
-        err("instances.glb", &glb),
-        "node 0: EXT_mesh_gpu_instancing: TRANSLATION: accessor of 1000000000000 elements is \
-         more than 4294967295 (with no data)"
-    );
+    for translations in [huge, sparse(u64::from(u32::MAX)), triangle(1 << 60)] {
+        let glb = placed_glb(
+            serde_json::json!([triangle(3), translations]),
+            instanced.clone(),
+            1,
+        );
+        assert_eq!(err("instances.glb", &glb), too_many);
+    }
     let strided = triangle(1 << 60);
-    let glb = placed_glb(serde_json::json!([strided.clone()]), plain.clone(), 1);
+    let glb = placed_glb(serde_json::json!([strided]), plain.clone(), 1);
     assert_eq!(err("strided.glb", &glb), too_many);
-    let glb = placed_glb(serde_json::json!([triangle(3), strided]), instanced, 1);
+    let glb = placed_glb(serde_json::json!([triangle(3), triangle(5)]), instanced, 1);
     assert_eq!(
         err("strided-instances.glb", &glb),
         "node 0: EXT_mesh_gpu_instancing: TRANSLATION: accessor lies outside its buffer view"
@@ -538,7 +555,7 @@ fn gltf_counts_past_the_data() {
 
 /// A glTF buffer is a file beside it: a URI of another scheme, an absolute path (a device that
 /// never ends, `/dev/zero`) and a folder are errors, and a file longer than the buffer is read
-/// no further.
+/// no further: 64 GiB more (a sparse file, no disk taken) would not fit in memory.
 #[test]
 fn gltf_buffers_are_files_beside_it() {
     let (buffer, positions_len) = square_buffer();
@@ -552,11 +569,17 @@ fn gltf_buffers_are_files_beside_it() {
     let folder = temp_file("folder.gltf", gltf(".").as_bytes());
     let msg = load(&folder).expect_err("a folder").to_string();
     assert!(msg.ends_with("is not a regular file"), "{msg}");
-    let mut longer = buffer.clone();
-    longer.extend([0xee; 4096]);
-    let bin = temp_file("longer.bin", &longer);
+    let bin = temp_file("longer.bin", &buffer);
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(&bin)
+        .expect("open");
+    file.set_len(buffer.len() as u64 + (1 << 36))
+        .expect("a sparse file");
     let name = bin.file_name().and_then(|n| n.to_str()).expect("a name");
-    let path = bin.with_file_name("longer.gltf");
-    std::fs::write(&path, gltf(name)).expect("write");
-    assert_eq!(load(&path).expect("loads").mesh.face_count(), 3);
+    let path = temp_file("longer.gltf", gltf(name).as_bytes());
+    assert_eq!(path.parent(), bin.parent());
+    let loaded = load(&path).map(|l| l.mesh.face_count());
+    std::fs::remove_file(&bin).expect("remove");
+    assert_eq!(loaded.expect("loads"), 3);
 }

@@ -45,6 +45,8 @@ fn obj_statements_forms_and_order() {
         f 1 2 6#triangle\n\
         f 1 2 \\\n  5 # from C:\\\n\
         f 2 5\\\n 6\n\
+        usemtl wood # D:\\models\\\n\
+        f 6 5 4\n\
         \n";
     let l = ok("forms.obj", text.as_bytes());
     assert_eq!(l.format, Format::Obj);
@@ -69,7 +71,8 @@ fn obj_statements_forms_and_order() {
             vec![0, 1, 2, 3],
             vec![0, 1, 5],
             vec![0, 1, 4],
-            vec![1, 4, 5]
+            vec![1, 4, 5],
+            vec![5, 4, 3]
         ]
     );
 }
@@ -374,8 +377,8 @@ fn ply_uchar_int_lists_and_vertex_index_name() {
 
 /// An element with no properties takes no bytes: one whose header counts 2^63 - 1 of them,
 /// between the vertices and the faces, is passed over, in text and in binary. (Its records
-/// are no longer looped over one by one: that loop read nothing and so ended at once only
-/// where the optimiser removed it, as in this release build.)
+/// are no longer looped over one by one: that loop read nothing, so the optimiser removed it
+/// in a release build, but a debug build ran it for ever.)
 #[test]
 fn ply_elements_without_properties() {
     let header = |format: &str| {

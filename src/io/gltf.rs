@@ -37,8 +37,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     let doc = &gltf.document;
     decode_draco_streams(doc, &buffers);
 
-    // Each mesh the scene places, with its nodes' transforms times their instances'.
-    let mut placed: Vec<(::gltf::Mesh, Vec<DMat4>)> = Vec::new();
+    // Each mesh the scene places, with its node's transform and instancing.
+    let mut placed: Vec<(::gltf::Mesh, usize, DMat4, Option<Instancing>)> = Vec::new();
     let mut visited = vec![false; doc.nodes().len()];
     let mut stack: Vec<(Node, DMat4)> = roots(doc)
         .into_iter()
@@ -52,22 +52,21 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         }
         let world = parent * local_matrix(node.transform());
         if let Some(mesh) = node.mesh() {
-            let placements = instances(&node, doc, &buffers)
-                .map_err(|e| error(path, None, format!("node {}: {e}", node.index())))?
-                .map_or_else(
-                    || vec![world],
-                    |local| local.iter().map(|m| world * *m).collect(),
-                );
-            placed.push((mesh, placements));
+            let instancing = Instancing::of(&node, doc)
+                .map_err(|e| error(path, None, format!("node {}: {e}", node.index())))?;
+            placed.push((mesh, node.index(), world, instancing));
         }
         stack.extend(node.children().map(|c| (c, world)));
     }
-    // Counted before anything is placed: nodes and instances multiply a primitive (10 000 nodes
-    // of a 1M-vertex one are 1e10 vertices from a 12 MB file), and every vertex and corner
-    // must be numbered by a u32.
+    // Counted before anything is placed, or any instance read: nodes and instances multiply a
+    // primitive (10 000 nodes of a 1M-vertex one are 1e10 vertices from a 12 MB file), and
+    // every vertex and corner must be numbered by a u32.
     let (vertices, corners) = placed
         .iter()
-        .flat_map(|(mesh, placements)| mesh.primitives().map(move |p| (p, placements.len())))
+        .flat_map(|(mesh, _, _, instancing)| {
+            let copies = instancing.as_ref().map_or(1, |i| i.count);
+            mesh.primitives().map(move |p| (p, copies))
+        })
         .try_fold((0usize, 0usize), |(v, c), (primitive, copies)| {
             let (pv, pc) = primitive_size(&primitive, doc, &buffers);
             let add = |sum: usize, n: usize| n.checked_mul(copies)?.checked_add(sum);
@@ -90,7 +89,20 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             let what = format!("cannot allocate {vertices} vertices and {corners} corners");
             error(path, None, what)
         })?;
-    for (mesh, placements) in &placed {
+    for (mesh, node, world, instancing) in &placed {
+        // A mesh that adds nothing (no triangles) has its instances left unread.
+        let sizes = mesh
+            .primitives()
+            .map(|p| primitive_size(&p, doc, &buffers).0);
+        let placements = match instancing {
+            Some(i) if sizes.sum::<usize>() > 0 => i
+                .matrices(&buffers)
+                .map_err(|e| error(path, None, format!("node {node}: {e}")))?
+                .iter()
+                .map(|m| *world * *m)
+                .collect(),
+            _ => vec![*world],
+        };
         for primitive in mesh.primitives() {
             let what = format!("mesh {} primitive {}", mesh.index(), primitive.index());
             let fail = |reason: String| error(path, None, format!("{what}: {reason}"));
@@ -123,7 +135,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                 Mode::Triangles => None,
                 _ => Some(triangulate(mode, &indices)),
             };
-            for placement in placements {
+            for placement in &placements {
                 // Within u32: the sizes read are those counted above.
                 let base = positions.len() as u32;
                 positions.par_extend(local.par_iter().map(|&p| placement.transform_point3(p)));
@@ -175,6 +187,10 @@ fn primitive_size(
         return (0, 0);
     }
     if let Some(ext) = primitive.extension_value(draco::NAME) {
+        // Only a triangle list's stream is read (another mode is an error then): not decoded.
+        if mode != Mode::Triangles {
+            return (0, 0);
+        }
         return draco::Compressed::parse(ext)
             .and_then(|c| buffers.draco(doc, c.buffer_view))
             .map_or((0, 0), |m| {
@@ -318,51 +334,64 @@ fn check_required(required: &[String]) -> Result<(), String> {
     }
 }
 
-/// The instance transforms of a node with `EXT_mesh_gpu_instancing`, relative to the node:
-/// translation, rotation and scale accessors, each optional, of one count.
-fn instances(node: &Node, doc: &Document, buffers: &Buffers) -> Result<Option<Vec<DMat4>>, String> {
-    let Some(ext) = node.extension_value("EXT_mesh_gpu_instancing") else {
-        return Ok(None);
-    };
-    let fail = |name: &str, e: String| format!("EXT_mesh_gpu_instancing: {name}: {e}");
-    let accessor = |name: &str| -> Result<Option<Accessor>, String> {
-        let Some(index) = ext.get("attributes").and_then(|a| a.get(name)) else {
+/// The attributes of `EXT_mesh_gpu_instancing` that place instances, in [`Instancing`]'s order.
+const INSTANCING: [&str; 3] = ["TRANSLATION", "ROTATION", "SCALE"];
+
+/// A node's `EXT_mesh_gpu_instancing`: translation, rotation and scale accessors, each
+/// optional, of one count, which the document gives without reading them.
+struct Instancing<'a> {
+    count: usize,
+    /// Translation, rotation, scale.
+    attributes: [Option<Accessor<'a>>; 3],
+}
+
+impl<'a> Instancing<'a> {
+    /// `None` for a node without the extension.
+    fn of(node: &Node, doc: &'a Document) -> Result<Option<Instancing<'a>>, String> {
+        let Some(ext) = node.extension_value("EXT_mesh_gpu_instancing") else {
             return Ok(None);
         };
-        index
-            .as_u64()
-            .and_then(|i| doc.accessors().nth(usize::try_from(i).ok()?))
-            .map(Some)
-            .ok_or_else(|| fail(name, "no such accessor".into()))
-    };
-    let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
-    let read = |name: &str, n: usize| -> Result<Option<Vec<[f64; 4]>>, String> {
-        accessor(name)?
-            .map(|a| {
-                read_vectors(&a, buffers, "it", n, |v| {
-                    std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0))
-                })
-                .map_err(|e| fail(name, e))
-            })
-            .transpose()
-    };
-    let (t, r, s) = (
-        read("TRANSLATION", 3)?,
-        read("ROTATION", 4)?,
-        read("SCALE", 3)?,
-    );
-    let counts: Vec<usize> = [&t, &r, &s]
-        .iter()
-        .filter_map(|a| a.as_ref().map(Vec::len))
-        .collect();
-    let Some(&count) = counts.first() else {
-        return Err("EXT_mesh_gpu_instancing has no TRANSLATION, ROTATION or SCALE".into());
-    };
-    if counts.iter().any(|&c| c != count) {
-        return Err("EXT_mesh_gpu_instancing: its attributes have different counts".into());
+        let accessor = |name: &str| -> Result<Option<Accessor<'a>>, String> {
+            let Some(index) = ext.get("attributes").and_then(|a| a.get(name)) else {
+                return Ok(None);
+            };
+            index
+                .as_u64()
+                .and_then(|i| doc.accessors().nth(usize::try_from(i).ok()?))
+                .map(Some)
+                .ok_or_else(|| format!("EXT_mesh_gpu_instancing: {name}: no such accessor"))
+        };
+        let [t, r, s] = INSTANCING;
+        let attributes = [accessor(t)?, accessor(r)?, accessor(s)?];
+        let counts: Vec<usize> = attributes.iter().flatten().map(Accessor::count).collect();
+        let Some(&count) = counts.first() else {
+            return Err("EXT_mesh_gpu_instancing has no TRANSLATION, ROTATION or SCALE".into());
+        };
+        if counts.iter().any(|&c| c != count) {
+            return Err("EXT_mesh_gpu_instancing: its attributes have different counts".into());
+        }
+        Ok(Some(Instancing { count, attributes }))
     }
-    Ok(Some(
-        (0..count)
+
+    /// The instances' transforms, relative to the node.
+    fn matrices(&self, buffers: &Buffers) -> Result<Vec<DMat4>, String> {
+        let read = |k: usize, n: usize| -> Result<Option<Vec<[f64; 4]>>, String> {
+            let Some(a) = &self.attributes[k] else {
+                return Ok(None);
+            };
+            let v = read_vectors(a, buffers, "it", n, |v| {
+                std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0))
+            });
+            match v {
+                Ok(v) if v.len() == self.count => Ok(Some(v)),
+                Ok(_) => Err("its attributes have different counts".into()),
+                Err(e) => Err(e),
+            }
+            .map_err(|e| format!("EXT_mesh_gpu_instancing: {}: {e}", INSTANCING[k]))
+        };
+        let (t, r, s) = (read(0, 3)?, read(1, 4)?, read(2, 3)?);
+        let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
+        Ok((0..self.count)
             .map(|i| {
                 let scale = s.as_ref().map_or(DVec3::ONE, |s| vec3(&s[i]));
                 let rotation = r
@@ -371,8 +400,8 @@ fn instances(node: &Node, doc: &Document, buffers: &Buffers) -> Result<Option<Ve
                 let translation = t.as_ref().map_or(DVec3::ZERO, |t| vec3(&t[i]));
                 DMat4::from_scale_rotation_translation(scale, unit(rotation), translation)
             })
-            .collect(),
-    ))
+            .collect())
+    }
 }
 
 /// The nodes to start from: the default scene's, else scene 0's, else every node that is no

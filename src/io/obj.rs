@@ -225,14 +225,23 @@ fn count_newlines(bytes: &[u8]) -> usize {
     bytes.iter().filter(|&&b| b == b'\n').count()
 }
 
-/// Moves `i` past the end of the logical line (following `\` continuations), counting lines.
+/// Moves `i` past the end of the logical line (following `\` continuations, but none from a
+/// comment: see [`comment_end`]), counting lines.
 fn skip_line(b: &[u8], mut i: usize, line: &mut usize) -> usize {
     while i < b.len() {
-        if b[i] == b'\n' {
-            *line += 1;
-            if !continued(b, i) {
-                return i + 1;
+        let comment = b[i] == b'#';
+        if comment {
+            i = comment_end(b, i);
+            if i == b.len() {
+                break;
             }
+        } else if b[i] != b'\n' {
+            i += 1;
+            continue;
+        }
+        *line += 1;
+        if comment || !continued(b, i) {
+            return i + 1;
         }
         i += 1;
     }
@@ -432,10 +441,7 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
             }
         }
         // The statement is complete: only a comment may follow before the line ends.
-        i = match b.get(i) {
-            Some(b'#') => comment_end(b, i),
-            _ => skip_line(b, i, &mut line),
-        };
+        i = skip_line(b, i, &mut line);
     }
     Ok(piece)
 }
