@@ -57,19 +57,18 @@ fn moebius_strip() {
         a.normals.fallback_total() >= 2,
         "the flipped edge's ends fall back"
     );
-    // The two faces at the flipped edge still meet there: as in every patch, faces of one
-    // class on its two sides are one patch (the first and last quads, both flat or both not).
-    let seg = a.segment(&topo, 0.0);
-    let (first, last) = (0, mesh.face_count() - 1);
-    assert_eq!(
-        seg.classes[first] == seg.classes[last],
-        seg.patch_of_face[first] == seg.patch_of_face[last]
-    );
+    // The two faces at the flipped edge (the first and last quads) still meet there: of one
+    // class, with every other face of another, they are one patch, joined there alone.
+    let mut classes = vec![Class::Convex; mesh.face_count()];
+    (classes[0], classes[mesh.face_count() - 1]) = (Class::Flat, Class::Flat);
+    let (labels, count) = meshseg::analysis::patches::patches(&topo, &classes);
+    assert_eq!((count, labels[0], labels[mesh.face_count() - 1]), (2, 0, 0));
     // Two triangles on one edge in the same direction: every edge undefined, both flat, and
     // one patch, joined across the edge where they meet.
     let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(0.5, -1.0, 0.5)];
     let mesh = Mesh::from_polygons(p, &[[0u32, 1, 2], [0, 1, 3]]).expect("valid");
     let (topo, a, _) = run(&mesh);
+    assert_eq!(a.edges.paper.defined().count(), 0);
     let seg = a.segment(&topo, 0.0);
     assert_eq!(seg.classes, vec![Class::Flat; 2]);
     assert_eq!(
@@ -258,13 +257,9 @@ fn extent_past_f64() {
     assert!((b.diagonal() - expected).abs() <= 4.0 * f64::EPSILON * expected);
 }
 
-/// A tilted plane far from the origin, with short edges, is flat by both edge curvatures and by
-/// HK (whose K and H there were rounding noise of random sign at any distance): the
-/// rounding of its points (`ε·1000` at 1000 from the origin) gives its normals cosines of up to
-/// 1e-9 over edges of 0.01, which a fixed cut-off of 1e-12 gave random signs (most of its faces
-/// were convex or concave). A sphere of radius 1 there, with edges of 0.05, stays all convex.
-#[test]
-fn a_tilted_plane_far_away_is_flat() {
+/// A jittered plane of 3000 faces, spanning ±1 in 38 cells (edges of about 0.05), scaled by
+/// `scale`, tilted off every axis and moved by `offset`.
+fn tilted_plane(scale: f64, offset: DVec3) -> Mesh {
     let plane = shapes::generate(
         Shape::Plane,
         &GenerateOptions {
@@ -273,9 +268,23 @@ fn a_tilted_plane_far_away_is_flat() {
             ..Default::default()
         },
     );
-    let faces: Vec<Vec<u32>> = plane.faces().map(|f| f.to_vec()).collect();
+    let faces: Vec<&[u32]> = plane.faces().collect();
     let tilt = glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
-    // The plane spans ±1 in 38 cells: edges of about 0.05 times the scale.
+    let p = plane
+        .positions()
+        .iter()
+        .map(|&x| tilt * (x * scale) + offset)
+        .collect();
+    Mesh::from_polygons(p, &faces).expect("valid")
+}
+
+/// A tilted plane far from the origin, with short edges, is flat by both edge curvatures and by
+/// HK (whose K and H there were rounding noise of random sign at any distance): the
+/// rounding of its points (`ε·1000` at 1000 from the origin) gives its normals cosines of up to
+/// 1e-9 over edges of 0.01, which a fixed cut-off of 1e-12 gave random signs (most of its faces
+/// were convex or concave). A sphere of radius 1 there, with edges of 0.05, stays all convex.
+#[test]
+fn a_tilted_plane_far_away_is_flat() {
     for (offset, scale) in [
         (1.0, 0.2),
         (100.0, 2.0),
@@ -283,12 +292,7 @@ fn a_tilted_plane_far_away_is_flat() {
         (1000.0, 0.2),
         (1e6, 20.0),
     ] {
-        let p = plane
-            .positions()
-            .iter()
-            .map(|&x| tilt * (x * scale) + DVec3::new(offset, -0.7 * offset, 0.3 * offset))
-            .collect();
-        let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+        let mesh = tilted_plane(scale, DVec3::new(offset, -0.7 * offset, 0.3 * offset));
         let topo = Topology::build(&mesh);
         for curvature in analysis::CurvatureMethod::ALL {
             let settings = Settings {
@@ -336,18 +340,9 @@ fn a_tilted_plane_far_away_is_flat() {
 #[test]
 fn a_far_part_leaves_a_near_one_curved() {
     let ball = sphere(5000);
-    let plane = shapes::generate(
-        Shape::Plane,
-        &GenerateOptions {
-            faces: 3000,
-            jitter: 0.3,
-            ..Default::default()
-        },
-    );
-    let tilt = glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
-    let far = DVec3::new(1e10, -0.7e10, 0.3e10);
+    let plane = tilted_plane(2e5, DVec3::new(1e10, -0.7e10, 0.3e10));
     let mut p = ball.positions().to_vec();
-    p.extend(plane.positions().iter().map(|&x| tilt * (x * 2e5) + far));
+    p.extend_from_slice(plane.positions());
     let first = ball.vertex_count() as u32;
     let mut faces: Vec<Vec<u32>> = ball.faces().map(|f| f.to_vec()).collect();
     faces.extend(
@@ -378,7 +373,8 @@ fn a_far_part_leaves_a_near_one_curved() {
 /// A strip 1e150 wide and 4e155 long has an area of 4e305, within f64: the unit-sized copy's
 /// areas are scaled back by half the box's side twice, where one factor, `4·half²`, overflowed
 /// and made it infinite. One 1 wide and 1e308 long is too thin for its copy (its width's square
-/// underflows): its faces are degenerate, of area 0, where `0 × ∞` made the area NaN.
+/// underflows): its faces come out degenerate, of area 0, a known limit (the true area, 1e308,
+/// is within f64), where `0 × ∞` had made the area NaN.
 #[test]
 fn a_long_thin_strip_has_its_area() {
     let strip = |w: f64, l: f64| {

@@ -50,8 +50,11 @@ fn angle_weights_of_a_reflex_corner() {
     let n = a.normals.get(VertexId(3)).expect("a normal");
     let expected = DVec3::new(1.0, 0.0, 3.0).normalize();
     assert!((n - expected).length() < 1e-12, "{n} against {expected}");
-    // At a convex corner of the L, (0, 0), the weight is the plain 90°: the L's normal alone.
-    assert!((a.normals.get(VertexId(0)).expect("a normal") - DVec3::Z).length() < 1e-12);
+    // At the convex corner (1, 2), which the triangle shares at 45°, the L's weight is the
+    // plain 90°: (90°·z + 45°·x) normalised.
+    let n = a.normals.get(VertexId(4)).expect("a normal");
+    let expected = DVec3::new(1.0, 0.0, 2.0).normalize();
+    assert!((n - expected).length() < 1e-12, "{n} against {expected}");
 }
 
 // §3: on the unit sphere with the radial normal, a neighbour at angle θ gives 2/(1+cos θ)
@@ -409,6 +412,27 @@ fn class_rules() {
     assert_eq!(Class::from_signs(1, 2), Class::SaddleConcave);
     assert_eq!(Class::from_signs(2, 2), Class::SaddleConvex);
     assert_eq!(Class::from_signs(0, 0), Class::Flat);
+    // The rules the viewer shows hold of exactly the counts their class is given for.
+    let holds = |rule: &str, p: u32, n: u32| {
+        rule.split(", ").all(|c| match c {
+            "p > 0" => p > 0,
+            "n > 0" => n > 0,
+            "p = 0" => p == 0,
+            "n = 0" => n == 0,
+            "p ≥ n" => p >= n,
+            "p < n" => p < n,
+            _ => panic!("a rule reads '{c}'"),
+        })
+    };
+    for (p, n) in (0..4).flat_map(|p| (0..4).map(move |n| (p, n))) {
+        for c in Class::ALL {
+            assert_eq!(
+                holds(c.rule(), p, n),
+                Class::from_signs(p, n) == c,
+                "{c} at {p}, {n}"
+            );
+        }
+    }
 }
 
 // §6 patches and §1 on a quad strip: two flat quads and a folded one.

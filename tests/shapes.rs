@@ -475,17 +475,17 @@ fn quads_pair_the_grid_cells() {
         );
         assert_eq!(n3 + 2 * n4, tri.face_count(), "{shape}");
         assert!(arity.iter().all(|&n| n == 3 || n == 4), "{shape}");
-        // Only the pole fans stay triangles: those of the triangle mesh with a vertex on the
-        // z axis, each kept whole.
-        let at_pole = |m: &meshseg::mesh::Mesh, f: &[u32]| {
+        // Only the sphere's pole fans stay triangles: its faces with a vertex on the z axis,
+        // each kept whole. Every other shape pairs into quads alone.
+        let at_pole = |f: &[u32]| {
             f.iter().any(|&v| {
-                let p = m.positions()[v as usize];
+                let p = tri.positions()[v as usize];
                 p.x.abs() < 1e-12 && p.y.abs() < 1e-12
             })
         };
         let pole_fans: Vec<Vec<u32>> = tri
             .faces()
-            .filter(|f| at_pole(&tri, f))
+            .filter(|f| shape == Shape::Sphere && at_pole(f))
             .map(<[u32]>::to_vec)
             .collect();
         let kept: Vec<Vec<u32>> = quad

@@ -104,8 +104,8 @@ fn cross_curvature_within(
     let e = 0.5 * (c + d);
     let dc = d - c;
     let me = m - e;
-    let (dc_len, me_len) = (dc.length(), me.length());
-    let l = (b - a).length().max(dc_len);
+    let (ab_len, dc_len, me_len) = ((b - a).length(), dc.length(), me.length());
+    let l = ab_len.max(dc_len);
     if me_len <= 1e-12 * l || dc_len <= 1e-12 * l {
         return Some(CrossCurvature {
             kappa: 0.0,
@@ -121,7 +121,7 @@ fn cross_curvature_within(
     // nM·nE with both normalised; analysis extents stay within 1e±60 (see `unit_sized`), so
     // the cube below neither overflows nor underflows.
     let mut cos = nm_sum.dot(me) / (nm_len * me_len);
-    let shortest = (b - a).length().min(dc_len).min(me_len);
+    let shortest = ab_len.min(dc_len).min(me_len);
     if is_rounding(cos.abs(), 1.0, &[a, b, c, d], bound, shortest) {
         cos = 0.0;
     }

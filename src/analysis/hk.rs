@@ -157,9 +157,7 @@ impl HkCurvature {
                 let (mut flat_k, mut flat_h) = below(bound);
                 if flat_k || flat_h {
                     let ring = fan.iter().map(|&h| mesh.position(topo.dest(HalfedgeId(h))));
-                    let reach = ring.fold(crate::numeric::reach(&[p]), |r, q| {
-                        r.max(crate::numeric::reach(&[q]))
-                    });
+                    let reach = ring.fold(p.abs(), |r, q| r.max(q.abs())).max_element();
                     (flat_k, flat_h) = below(reach);
                 }
                 (

@@ -1,6 +1,7 @@
-//! Patches (method.md §6): connected components of faces of one class, joined across manifold
-//! edges: those of two faces, whichever way each runs along it (an edge where the orientation
-//! flips has no curvature, but its two faces still meet there).
+//! Patches (method.md §6): connected components of faces of one class, joined across the edges
+//! of two faces (method.md's manifold edges), whichever way each runs along it: an edge where
+//! the orientation flips ([`crate::mesh::EdgeKind::Inconsistent`]) has no curvature, but its
+//! two faces still meet there.
 //!
 //! Input: topology and a class per face. Output: a patch label per face and the patch count;
 //! and from those, each patch's class, size, place and curvature ([`summaries`]).

@@ -62,6 +62,18 @@ impl Class {
         matches!(self, Class::SaddleConvex | Class::SaddleConcave)
     }
 
+    /// [`Class::from_signs`]'s rule for the class (method.md §6), for `p` convex and `n` concave
+    /// edges.
+    pub fn rule(self) -> &'static str {
+        match self {
+            Class::Convex => "p > 0, n = 0",
+            Class::Concave => "n > 0, p = 0",
+            Class::SaddleConvex => "p > 0, n > 0, p ≥ n",
+            Class::SaddleConcave => "p > 0, n > 0, p < n",
+            Class::Flat => "p = 0, n = 0",
+        }
+    }
+
     /// The class of a face with `plus` convex and `minus` concave edges.
     #[inline]
     pub fn from_signs(plus: u32, minus: u32) -> Class {

@@ -352,13 +352,13 @@ impl MeshsegApp {
                      of their edges (an edge is + where κ_AB > τ, − where κ_AB < −τ):",
                 );
                 egui::Grid::new("class rules").show(ui, |ui| {
-                    for (c, rule) in CLASS_RULES {
+                    for c in Class::ALL {
                         let (rect, _) =
                             ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
                         ui.painter()
                             .rect_filled(rect, 2.0, super::panels::class_colour(c));
                         ui.label(c.name());
-                        ui.label(rule);
+                        ui.label(c.rule());
                         ui.end_row();
                     }
                 });
@@ -371,12 +371,3 @@ impl MeshsegApp {
         self.show_about = open;
     }
 }
-
-/// method.md §6, for `p` plus and `n` minus edges.
-const CLASS_RULES: [(Class, &str); 5] = [
-    (Class::Convex, "p > 0, n = 0"),
-    (Class::Concave, "n > 0, p = 0"),
-    (Class::SaddleConvex, "p > 0, n > 0, p ≥ n"),
-    (Class::SaddleConcave, "p > 0, n > 0, p < n"),
-    (Class::Flat, "p = 0, n = 0"),
-];

@@ -143,7 +143,6 @@ impl MeshsegApp {
         };
         let now = stamp(path).filter(|now| Some(*now) != *old);
         if now.is_some() && now == self.settling {
-            self.settling = None;
             self.reload(Some(ctx.clone()));
         } else {
             self.settling = now;

@@ -103,7 +103,7 @@ pub struct Loaded {
     pub format: Format,
     /// Vertices merged because their positions coincided exactly (STL and glTF only).
     pub welded_vertices: usize,
-    /// Facets left out because their corners welded together ([`LoadOptions::drop_collapsed`]).
+    /// Faces left out for having fewer than 3 distinct vertices ([`LoadOptions::drop_collapsed`]).
     pub dropped_facets: usize,
 }
 
@@ -118,7 +118,8 @@ impl Loaded {
     }
 }
 
-/// How to treat what a file may contain but a mesh may not.
+/// How to load: what to do with faces a file may contain but a mesh may not, and how to read
+/// the file.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LoadOptions {
     /// Leave out the faces with fewer than 3 distinct vertices instead of failing on them: STL

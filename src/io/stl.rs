@@ -391,9 +391,6 @@ fn run(
     Ok((positions, offsets, facet_lines))
 }
 
-/// Whether `token` is a decimal number that parses to a finite value, by its form alone:
-/// `[+-]digits[.digits][e[+-]dd]` with a digit in the mantissa, at most 40 bytes before the
-/// exponent and at most two exponent digits (so it cannot overflow).
 /// Whether `token` is how MSVC's C runtime prints a NaN or an infinity: `1.#INF`, `-1.#IND`,
 /// `1.#QNAN`, `1.#SNAN`, with digits and an exponent after it as `%e` adds them.
 fn msvc_special(token: &[u8]) -> bool {
@@ -406,6 +403,9 @@ fn msvc_special(token: &[u8]) -> bool {
     })
 }
 
+/// Whether `token` is a decimal number that parses to a finite value, by its form alone:
+/// `[+-]digits[.digits][e[+-]dd]` with a digit in the mantissa, at most 40 bytes before the
+/// exponent and at most two exponent digits (so it cannot overflow).
 fn plainly_finite(token: &[u8]) -> bool {
     let body = token
         .strip_prefix(b"-")

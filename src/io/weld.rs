@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::scan::starts;
 use super::{LoadError, Location, error, mesh_error};
 use crate::mesh::topology::scatter_by;
-use crate::mesh::{Mesh, MeshError, distinct_count};
+use crate::mesh::{Mesh, MeshError};
 
 /// Positions per hash partition: each partition's map stays within a core's cache.
 const PARTITION: usize = 4096;
@@ -31,30 +31,15 @@ pub(crate) struct Welded {
 /// either way, collapsed as [`Mesh::from_flat`] collapses any face.
 pub(crate) fn weld_facets(
     weld: impl FnOnce(&mut [u32]) -> (Vec<DVec3>, usize),
-    mut offsets: Vec<u32>,
+    offsets: Vec<u32>,
     mut corners: Vec<u32>,
     drop: bool,
     path: &std::path::Path,
     face_at: impl Fn(usize) -> Option<Location>,
 ) -> Result<(Mesh, Welded), LoadError> {
     let (welded, merged) = weld(&mut corners);
-    let mut dropped = 0;
-    if drop {
-        let collapsed =
-            |f: usize| distinct_count(&corners[offsets[f] as usize..offsets[f + 1] as usize]) < 3;
-        let faces = offsets.len() - 1;
-        let keep: Vec<bool> = (0..faces).into_par_iter().map(|f| !collapsed(f)).collect();
-        dropped = keep.iter().filter(|k| !**k).count();
-        if dropped > 0 {
-            let (mut kept_offsets, mut kept) = (vec![0u32], Vec::with_capacity(corners.len()));
-            for f in (0..faces).filter(|&f| keep[f]) {
-                kept.extend_from_slice(&corners[offsets[f] as usize..offsets[f + 1] as usize]);
-                kept_offsets.push(kept.len() as u32);
-            }
-            (offsets, corners) = (kept_offsets, kept);
-        }
-    }
-    let mesh = Mesh::from_flat(welded, offsets, corners).map_err(|e| match e {
+    let dropping = Mesh::from_flat_dropping(welded, offsets, corners, drop);
+    let (mesh, dropped) = dropping.map_err(|e| match e {
         MeshError::TooFewVertices { face } => {
             let location = face_at(face);
             let which = match location {

@@ -29,7 +29,7 @@ pub struct MeshReport {
     /// Faces whose cyclically repeated vertices were collapsed (`a b b c` read as `a b c`).
     pub collapsed_faces: usize,
     pub welded_vertices: usize,
-    /// Facets the loader left out because their corners welded together (on request only).
+    /// Faces the loader left out for having fewer than 3 distinct vertices (on request only).
     pub dropped_facets: usize,
     pub components: usize,
     /// `V − E + F` of the surface, counting only the vertices that faces use.
