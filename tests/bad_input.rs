@@ -159,11 +159,12 @@ fn indices_out_of_range() {
         err("r.obj", obj.as_bytes()),
         "line 6: vertex index 4 is out of range: the file has 3 vertices"
     );
-    // The line is counted past a statement tobj ignores whose comment ends in `\`.
-    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a # C:\\\nf 1 2 3\nf 1 2 4\n";
+    // A statement meshseg skips, whose comment ends in `\`, ends at its line: the face after
+    // it is read (and found bad there).
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a # C:\\\nf 1 2 4\nf 1 2 3\n";
     assert_eq!(
         err("r1.obj", obj.as_bytes()),
-        "line 6: vertex index 4 is out of range: the file has 3 vertices"
+        "line 5: vertex index 4 is out of range: the file has 3 vertices"
     );
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n";
     assert_eq!(
@@ -430,11 +431,11 @@ fn fuzz_never_panics() {
             loaded[1] += analyse_what_loads(load_bytes(&swapped, *format, path)) as usize;
         }
     }
-    // Each seed's damaged copies load at times, and of all of them, many.
-    assert!(
-        loaded.iter().all(|n| n[0] + n[1] > 0),
-        "{loaded:?} of 300 each"
-    );
+    // Each seed but the GLB without meshes (index 6, for the JSON reader) has damaged copies
+    // that load at times, and of all of them, many do.
+    for (i, n) in loaded.iter().enumerate() {
+        assert_eq!(n[0] + n[1] > 0, i != 6, "{loaded:?} of 300 each");
+    }
     let total = |k: usize| loaded.iter().map(|n| n[k]).sum::<usize>();
     assert!(total(0) >= 20 && total(1) >= 20, "{loaded:?} of 300 each");
 }
