@@ -278,6 +278,21 @@ fn tilted_plane(scale: f64, offset: DVec3) -> Mesh {
     Mesh::from_polygons(p, &faces).expect("valid")
 }
 
+/// The analysis of `mesh` by each edge curvature method.
+fn by_method(mesh: &Mesh, topo: &Topology) -> Vec<(analysis::CurvatureMethod, analysis::Analysis)> {
+    let run = |curvature| {
+        let settings = Settings {
+            curvature,
+            ..Settings::default()
+        };
+        (curvature, analysis::run(mesh, topo, settings))
+    };
+    analysis::CurvatureMethod::ALL
+        .into_iter()
+        .map(run)
+        .collect()
+}
+
 /// A tilted plane far from the origin, with short edges, is flat by both edge curvatures and by
 /// HK (whose K and H there were rounding noise of random sign at any distance): the
 /// rounding of its points (`ε·1000` at 1000 from the origin) gives its normals cosines of up to
@@ -294,12 +309,7 @@ fn a_tilted_plane_far_away_is_flat() {
     ] {
         let mesh = tilted_plane(scale, DVec3::new(offset, -0.7 * offset, 0.3 * offset));
         let topo = Topology::build(&mesh);
-        for curvature in analysis::CurvatureMethod::ALL {
-            let settings = Settings {
-                curvature,
-                ..Settings::default()
-            };
-            let a = analysis::run(&mesh, &topo, settings);
+        for (curvature, a) in by_method(&mesh, &topo) {
             let seg = a.segment(&topo, 0.0);
             assert_eq!(
                 seg.counts[Class::Flat as usize],
@@ -353,21 +363,18 @@ fn a_far_part_leaves_a_near_one_curved() {
     let mesh = Mesh::from_polygons(p, &faces).expect("valid");
     let topo = Topology::build(&mesh);
     let balls = ball.face_count();
-    for curvature in analysis::CurvatureMethod::ALL {
-        let settings = Settings {
-            curvature,
-            ..Settings::default()
-        };
-        let a = analysis::run(&mesh, &topo, settings);
+    for (curvature, a) in by_method(&mesh, &topo) {
         let seg = a.segment(&topo, 0.0);
         let (near, away) = seg.classes.split_at(balls);
         assert!(near.iter().all(|&c| c == Class::Convex), "{curvature:?}");
         assert!(away.iter().all(|&c| c == Class::Flat), "{curvature:?}");
-        let hk = a.hk.classify(0.0, 0.0);
-        let (near, away) = hk.split_at(balls);
-        assert!(near.iter().all(|&c| c == Class::Convex), "HK near");
-        assert!(away.iter().all(|&c| c == Class::Flat), "HK away");
     }
+    let hk = analysis::run(&mesh, &topo, Settings::default())
+        .hk
+        .classify(0.0, 0.0);
+    let (near, away) = hk.split_at(balls);
+    assert!(near.iter().all(|&c| c == Class::Convex), "HK near");
+    assert!(away.iter().all(|&c| c == Class::Flat), "HK away");
 }
 
 /// A strip 1e150 wide and 4e155 long has an area of 4e305, within f64: the unit-sized copy's
