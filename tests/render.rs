@@ -668,7 +668,18 @@ fn highlighted_face_stands_out() {
     };
     let marked = rig.draw(&d, &cam, &lit, size);
     let blue = srgb8(meshseg::render::colormap::class_colour(Class::Convex));
-    let (mut changed, mut changed_elsewhere) = (0, 0);
+    // Within `r` pixels of the face (MSAA and its edges' width).
+    let near_face = |x: u32, y: u32, r: i64| {
+        (-r..=r).any(|dy| {
+            (-r..=r).any(|dx| {
+                let (px, py) = (i64::from(x) + dx, i64::from(y) + dy);
+                let inside =
+                    (0..i64::from(size)).contains(&px) && (0..i64::from(size)).contains(&py);
+                inside && ids[(py * i64::from(size) + px) as usize] == Some(face.0)
+            })
+        })
+    };
+    let (mut changed, mut changed_elsewhere, mut changed_far) = (0, 0, 0);
     for y in 0..size {
         for x in 0..size {
             let i = (y * size + x) as usize;
@@ -677,6 +688,7 @@ fn highlighted_face_stands_out() {
                     changed += 1;
                 } else {
                     changed_elsewhere += 1;
+                    changed_far += usize::from(!near_face(x, y, 2));
                 }
             }
         }
@@ -688,11 +700,12 @@ fn highlighted_face_stands_out() {
     );
     let centre = d.scene.to_scene(d.analysis.faces.centre(face));
     let (cx, cy) = cam.project(centre, size, size).expect("visible");
+    assert!(close(plain.pixel(cx as u32, cy as u32), blue, 10));
     assert!(!close(marked.pixel(cx as u32, cy as u32), blue, 10));
     // Only the face's own edges, a pixel or so wide, reach outside it.
     assert!(
-        changed_elsewhere < inside,
-        "{changed_elsewhere} pixels changed outside the face"
+        changed_elsewhere < inside && changed_far == 0,
+        "{changed_elsewhere} pixels changed outside the face, {changed_far} of them away from it"
     );
 }
 
