@@ -566,6 +566,49 @@ fn gpu_instancing_places_each_instance() {
     );
 }
 
+// Nodes place their meshes in node order, a mesh read once however many place it: three nodes
+// placing mesh 0 (a triangle list), mesh 1 (the same vertices as a fan, reversed) and mesh 0
+// again, moved by 10 and 20 along x, give the three triangles in that order.
+#[test]
+fn nodes_place_shared_meshes_in_order() {
+    let mut bin = triangle();
+    bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+    bin.extend([2u16, 1, 0, 0].iter().flat_map(|i| i.to_le_bytes()));
+    let at = |x: f64| json!({"mesh": 0, "translation": [x, 0, 0]});
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 2]}],
+        "nodes": [at(0.0), {"mesh": 1, "translation": [10, 0, 0]}, at(20.0)],
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]},
+            {"primitives": [{"attributes": {"POSITION": 0}, "indices": 2, "mode": 6}]}
+        ],
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": [
+            {"buffer": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 6},
+            {"buffer": 0, "byteOffset": 44, "byteLength": 6}
+        ],
+        "accessors": [
+            positions(5126, false, 3),
+            indices(3),
+            {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}
+        ],
+    });
+    let l = ok(&doc, &bin);
+    let corner = |x: f64| {
+        [
+            DVec3::new(x, 0.0, 0.0),
+            DVec3::new(x + 1.0, 0.0, 0.0),
+            DVec3::new(x, 1.0, 0.0),
+        ]
+    };
+    let expected: Vec<DVec3> = [0.0, 10.0, 20.0].into_iter().flat_map(corner).collect();
+    assert_eq!(l.mesh.positions(), &expected[..]);
+    assert_eq!(faces(&l), vec![vec![0, 1, 2], vec![5, 4, 3], vec![6, 7, 8]]);
+}
+
 // The decoders take any bytes: damaged compressed streams (which may decode to indices out of
 // range, or to positions that are not numbers) load or fail, never panic. Seeded, so every run
 // tries the same damage.

@@ -40,8 +40,10 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     // Each mesh the scene places, with its node's transform and instancing.
     let mut placed: Vec<(::gltf::Mesh, usize, DMat4, Option<Instancing>)> = Vec::new();
     let mut visited = vec![false; doc.nodes().len()];
+    // Depth first, in the file's order of nodes and children (so pushed in reverse).
     let mut stack: Vec<(Node, DMat4)> = roots(doc)
         .into_iter()
+        .rev()
         .map(|n| (n, DMat4::IDENTITY))
         .collect();
     while let Some((node, parent)) = stack.pop() {
@@ -56,7 +58,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                 .map_err(|e| error(path, None, format!("node {}: {e}", node.index())))?;
             placed.push((mesh, node.index(), world, instancing));
         }
-        stack.extend(node.children().map(|c| (c, world)));
+        let children: Vec<Node> = node.children().collect();
+        stack.extend(children.into_iter().rev().map(|c| (c, world)));
     }
     // Counted before anything is placed, or any instance read: nodes and instances multiply a
     // primitive (10 000 nodes of a 1M-vertex one are 1e10 vertices from a 12 MB file), and
@@ -89,13 +92,29 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             let what = format!("cannot allocate {vertices} vertices and {corners} corners");
             error(path, None, what)
         })?;
+    // A mesh that several nodes place is read once, and kept until its last placement.
+    let mut uses = vec![0usize; doc.meshes().len()];
+    for (mesh, ..) in &placed {
+        uses[mesh.index()] += 1;
+    }
+    let mut kept: Vec<Option<Vec<Option<Primitive>>>> = uses.iter().map(|_| None).collect();
     for (mesh, node, world, instancing) in &placed {
+        let m = mesh.index();
+        let read = match kept[m].take() {
+            Some(read) => read,
+            None => mesh
+                .primitives()
+                .map(|primitive| {
+                    Primitive::read(&primitive, doc, &buffers).map_err(|reason| {
+                        let what = format!("mesh {m} primitive {}", primitive.index());
+                        error(path, None, format!("{what}: {reason}"))
+                    })
+                })
+                .collect::<Result<_, _>>()?,
+        };
         // A mesh that adds nothing (no triangles) has its instances left unread.
-        let sizes = mesh
-            .primitives()
-            .map(|p| primitive_size(&p, doc, &buffers).0);
         let placements = match instancing {
-            Some(i) if sizes.sum::<usize>() > 0 => i
+            Some(i) if read.iter().flatten().any(|p| !p.local.is_empty()) => i
                 .matrices(&buffers)
                 .map_err(|e| error(path, None, format!("node {node}: {e}")))?
                 .iter()
@@ -103,51 +122,29 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                 .collect(),
             _ => vec![*world],
         };
-        for primitive in mesh.primitives() {
-            let what = format!("mesh {} primitive {}", mesh.index(), primitive.index());
-            let fail = |reason: String| error(path, None, format!("{what}: {reason}"));
-            let mode = primitive.mode();
-            if !is_read(mode) {
-                continue;
-            }
-            let Some(accessor) = primitive.get(&Semantic::Positions) else {
-                return Err(fail("no POSITION attribute".into()));
-            };
-            let (local, indices) = match primitive.extension_value(draco::NAME) {
-                Some(ext) => read_draco(ext, mode, &accessor, doc, &buffers).map_err(fail)?,
-                None => {
-                    let local = read_positions(&accessor, &buffers).map_err(fail)?;
-                    let indices = match primitive.indices() {
-                        Some(a) => read_indices(&a, &buffers).map_err(fail)?,
-                        None => (0..local.len() as u32).collect(),
-                    };
-                    (local, indices)
-                }
-            };
-            if let Some(k) = first_bad(&indices, |&i| i as usize >= local.len()) {
-                return Err(fail(format!(
-                    "index {} is out of range: the primitive has {} vertices",
-                    indices[k],
-                    local.len()
-                )));
-            }
-            let local_triangles = match mode {
-                Mode::Triangles => None,
-                _ => Some(triangulate(mode, &indices)),
-            };
+        for primitive in read.iter().flatten() {
             for placement in &placements {
                 // Within u32: the sizes read are those counted above.
                 let base = positions.len() as u32;
-                positions.par_extend(local.par_iter().map(|&p| placement.transform_point3(p)));
-                match &local_triangles {
+                positions.par_extend(
+                    primitive
+                        .local
+                        .par_iter()
+                        .map(|&p| placement.transform_point3(p)),
+                );
+                match &primitive.triangulated {
                     None => triangles.par_extend(
-                        indices[..indices.len() / 3 * 3]
+                        primitive.indices[..primitive.indices.len() / 3 * 3]
                             .par_iter()
                             .map(|&i| base + i),
                     ),
                     Some(ts) => triangles.extend(ts.iter().flat_map(|t| t.map(|i| base + i))),
                 }
             }
+        }
+        uses[m] -= 1;
+        if uses[m] > 0 {
+            kept[m] = Some(read);
         }
     }
     if triangles.is_empty() {
@@ -163,6 +160,58 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         .collect();
     let weld = |c: &mut [u32]| weld_exact(&positions, c);
     weld_facets(weld, offsets, triangles, drop, path, |_| None)
+}
+
+/// A primitive as read, before it is placed.
+struct Primitive {
+    local: Vec<DVec3>,
+    indices: Vec<u32>,
+    /// The triangles of a strip or fan (a list's are its indices).
+    triangulated: Option<Vec<[u32; 3]>>,
+}
+
+impl Primitive {
+    /// `None` for a primitive that is not read (points, lines).
+    fn read(
+        primitive: &::gltf::Primitive,
+        doc: &Document,
+        buffers: &Buffers,
+    ) -> Result<Option<Primitive>, String> {
+        let mode = primitive.mode();
+        if !is_read(mode) {
+            return Ok(None);
+        }
+        let Some(accessor) = primitive.get(&Semantic::Positions) else {
+            return Err("no POSITION attribute".into());
+        };
+        let (local, indices) = match primitive.extension_value(draco::NAME) {
+            Some(ext) => read_draco(ext, mode, &accessor, doc, buffers)?,
+            None => {
+                let local = read_positions(&accessor, buffers)?;
+                let indices = match primitive.indices() {
+                    Some(a) => read_indices(&a, buffers)?,
+                    None => (0..local.len() as u32).collect(),
+                };
+                (local, indices)
+            }
+        };
+        if let Some(k) = first_bad(&indices, |&i| i as usize >= local.len()) {
+            return Err(format!(
+                "index {} is out of range: the primitive has {} vertices",
+                indices[k],
+                local.len()
+            ));
+        }
+        let triangulated = match mode {
+            Mode::Triangles => None,
+            _ => Some(triangulate(mode, &indices)),
+        };
+        Ok(Some(Primitive {
+            local,
+            indices,
+            triangulated,
+        }))
+    }
 }
 
 /// Whether primitives of `mode` are read: triangles, strips and fans (points and lines have no
