@@ -278,7 +278,7 @@ pub struct GenerateArgs {
     /// Where to write the OBJ.
     #[arg(long, value_name = "PATH")]
     pub out: PathBuf,
-    /// About how many triangles, at most a billion.
+    /// About how many triangles, at most 268435456 (2^28).
     #[arg(long, default_value_t = 2000, value_parser = parse_face_count)]
     pub faces: usize,
     /// Move vertices along the surface by up to this many grid cells, in [0, 0.49].
@@ -359,10 +359,10 @@ fn parse_nonnegative(s: &str) -> Result<f64, String> {
     }
 }
 
-/// The mesh's indices are `u32`, and a billion triangles are three billion corners: past that a
-/// typo (`5000000000`) would run for minutes before it failed.
+/// Up to what the generator builds ([`crate::shapes::MAX_FACES`], whose indices and corners
+/// stay in `u32`): a count past it is refused, not quietly built smaller.
 fn parse_face_count(s: &str) -> Result<usize, String> {
-    const MAX: usize = 1_000_000_000;
+    const MAX: usize = crate::shapes::MAX_FACES;
     match s.parse::<usize>() {
         Ok(n) if n <= MAX => Ok(n),
         _ => Err(format!("'{s}' is not a face count from 0 to {MAX}")),
