@@ -163,19 +163,29 @@ fn off_variants() {
 
 #[test]
 fn off_binary() {
-    let mut b = b"OFF BINARY\n".to_vec();
-    for v in [3i32, 1, 0] {
-        b.extend_from_slice(&v.to_be_bytes());
-    }
-    for x in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
-        b.extend_from_slice(&x.to_be_bytes());
-    }
-    for v in [3i32, 0, 1, 2, 0] {
-        b.extend_from_slice(&v.to_be_bytes());
-    }
+    let b = binary_off(
+        &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        &[[0, 1, 2]],
+    );
     let m = ok("binary.off", &b).mesh;
     assert_eq!(m.positions(), &[DVec3::ZERO, DVec3::X, DVec3::Y]);
     assert_eq!(faces(&m), vec![vec![0, 1, 2]]);
+}
+
+/// A binary OFF (big-endian, as the format is) of these triangles, each with no colour.
+fn binary_off(positions: &[[f32; 3]], triangles: &[[i32; 3]]) -> Vec<u8> {
+    let mut b = b"OFF BINARY\n".to_vec();
+    let counts = [positions.len() as i32, triangles.len() as i32, 0];
+    b.extend(counts.iter().flat_map(|x| x.to_be_bytes()));
+    b.extend(positions.iter().flatten().flat_map(|x| x.to_be_bytes()));
+    for t in triangles {
+        b.extend(
+            [3, t[0], t[1], t[2], 0]
+                .iter()
+                .flat_map(|x| x.to_be_bytes()),
+        );
+    }
+    b
 }
 
 /// A PLY with extra vertex properties (one of them a list), an extra face property, a face
@@ -545,17 +555,33 @@ fn stl_binary_of(header: &[u8], triangles: &[[[f32; 3]; 3]]) -> Vec<u8> {
     b
 }
 
+/// An ASCII STL of [`TRIANGLES`] with these normals, its keywords upper-case if `caps`.
+fn stl_ascii(normals: [&str; 2], caps: bool) -> String {
+    let kw = |w: &str| {
+        if caps {
+            w.to_uppercase()
+        } else {
+            w.to_string()
+        }
+    };
+    let mut text = format!("{} test\n", kw("solid"));
+    for (t, normal) in TRIANGLES.iter().zip(normals) {
+        text += &format!(
+            "  {} {normal}\n    {}\n",
+            kw("facet normal"),
+            kw("outer loop")
+        );
+        for v in t {
+            text += &format!("      {} {} {} {}\n", kw("vertex"), v[0], v[1], v[2]);
+        }
+        text += &format!("    {}\n  {}\n", kw("endloop"), kw("endfacet"));
+    }
+    text + &format!("{} test\n", kw("endsolid"))
+}
+
 #[test]
 fn stl_ascii_and_binary_agree_and_weld() {
-    let mut text = String::from("solid test\n");
-    for t in TRIANGLES {
-        text.push_str("  facet normal 0 0 1\n    outer loop\n");
-        for v in t {
-            text.push_str(&format!("      vertex {} {} {}\n", v[0], v[1], v[2]));
-        }
-        text.push_str("    endloop\n  endfacet\n");
-    }
-    text.push_str("endsolid test\n");
+    let text = stl_ascii(["0 0 1"; 2], false);
     let ascii = ok("a.stl", text.as_bytes());
     let binary = ok("b.stl", &stl_binary(b"binary"));
     // A binary file whose header starts with "solid": told apart by its size.
@@ -585,18 +611,10 @@ fn stl_as_exporters_write_it() {
     trailing.extend([0u8; 17]);
     let mut solid_trailing = stl_binary(b"solid but binary");
     solid_trailing.extend(b"\nextra");
-    let mut caps = String::from("SOLID PART1\n");
-    for (t, normal) in TRIANGLES
-        .iter()
-        .zip(["nan nan nan", "-1.#IND00e+000 -1.#IND00e+000 1.#QNAN"])
-    {
-        caps.push_str(&format!("  FACET NORMAL {normal}\n    OUTER LOOP\n"));
-        for v in t {
-            caps.push_str(&format!("      VERTEX {} {} {}\n", v[0], v[1], v[2]));
-        }
-        caps.push_str("    ENDLOOP\n  ENDFACET\n");
-    }
-    caps.push_str("ENDSOLID PART1\n");
+    let caps = stl_ascii(
+        ["nan nan nan", "-1.#IND00e+000 -1.#IND00e+000 1.#QNAN"],
+        true,
+    );
     let bom = [&b"\xef\xbb\xbf"[..], caps.as_bytes()].concat();
     for (name, bytes) in [
         ("zero.stl", zero),
@@ -716,24 +734,15 @@ fn collapsed_facets_fail_or_are_dropped_on_request() {
     // Faces in two lines each: the value-by-value reader, not the line-per-record one.
     let off_split =
         b"OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1\n2\n3 0 0\n1\n3 0\n1 3\n".to_vec();
-    let mut off_binary = b"OFF BINARY\n".to_vec();
-    let be = |v: &mut Vec<u8>, x: i32| v.extend(x.to_be_bytes());
-    for x in [4, 3, 0] {
-        be(&mut off_binary, x);
-    }
-    for p in [
-        [0f32, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, 0.0, 1.0],
-    ] {
-        off_binary.extend(p.iter().flat_map(|x| x.to_be_bytes()));
-    }
-    for f in [[0, 1, 2], [0, 0, 1], [0, 1, 3]] {
-        be(&mut off_binary, 3);
-        f.iter().for_each(|&i| be(&mut off_binary, i));
-        be(&mut off_binary, 0);
-    }
+    let off_binary = binary_off(
+        &[
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ],
+        &[[0, 1, 2], [0, 0, 1], [0, 1, 3]],
+    );
     let ply = b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
         property float z\nelement face 3\nproperty list uchar int vertex_indices\nend_header\n\
         0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 0 1\n3 0 1 3\n"
