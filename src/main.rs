@@ -56,6 +56,29 @@ fn viewer(files: Vec<PathBuf>) -> Result<(), Failure> {
         .map_err(|e| Failure(e.to_string()))
 }
 
+/// Large inputs are mapped (see [`io::load`]): one that another program truncates meanwhile
+/// faults (SIGBUS) on the next read past its new end, which would end the process without a
+/// word. The handler says what happened and exits 1, as for any bad input.
+#[cfg(unix)]
+fn report_shrinking_inputs() {
+    extern "C" fn on_bus(_: libc::c_int) {
+        const MSG: &[u8] = b"error: an input file shrank while it was read (another program \
+            wrote it meanwhile); run again once it is written\n";
+        // SAFETY: write(2) and _exit(2) are async-signal-safe, and MSG is static.
+        unsafe {
+            libc::write(2, MSG.as_ptr().cast(), MSG.len());
+            libc::_exit(1);
+        }
+    }
+    // SAFETY: the handler calls only async-signal-safe functions.
+    unsafe {
+        libc::signal(libc::SIGBUS, on_bus as *const () as libc::sighandler_t);
+    }
+}
+
+#[cfg(not(unix))]
+fn report_shrinking_inputs() {}
+
 /// Creates `path` and runs `write` on a buffered writer to it, naming the file in any error.
 fn write_file(
     path: &Path,
@@ -184,6 +207,7 @@ fn each_file(
 }
 
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
+    report_shrinking_inputs();
     let files = io::expand_folders(&args.files).map_err(Failure)?;
     if let Err(msg) = check_outputs(&files, &args.outputs()) {
         usage_error("analyze", msg);
@@ -293,6 +317,7 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
 fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     use meshseg::render::{self, Offscreen};
 
+    report_shrinking_inputs();
     let files = io::expand_folders(&args.files).map_err(Failure)?;
     if let Err(msg) = check_outputs(&files, &[("--out", Some(&args.out))]) {
         usage_error("render", msg);

@@ -952,3 +952,44 @@ fn render_without_an_adapter_says_so() {
         text(&run.stderr)
     );
 }
+
+/// A mapped input that another program truncates while it is read faults with SIGBUS: the
+/// command line then says so and exits 1, where the signal ended it without a word. The fault
+/// is sent by hand once the file is mapped, and so the handler in place (a real truncation
+/// races the reader; a signal before the handler is swallowed by the standard library's).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_shrinking_input_is_reported() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let torus = generate("torus", 1_000_000, "shrinking.obj");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(["analyze", s(&torus)])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let maps = format!("/proc/{}/maps", child.id());
+    let name = torus.file_name().and_then(|n| n.to_str()).expect("a name");
+    let mapped = || std::fs::read_to_string(&maps).is_ok_and(|m| m.contains(name));
+    while !mapped() {
+        let running = child.try_wait().expect("waits").is_none();
+        assert!(running, "it ended before its input was seen mapped");
+    }
+    let pid = child.id().to_string();
+    let kill = Command::new("kill").args(["-BUS", &pid]).status();
+    assert!(kill.expect("kill runs").success());
+    let out = child.wait_with_output().expect("it ends");
+    let err = text(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{:?}: {err}",
+        out.status.signal()
+    );
+    assert!(
+        err.contains("error: an input file shrank while it was read"),
+        "{err}"
+    );
+    std::fs::remove_file(&torus).expect("remove");
+}

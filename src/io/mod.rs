@@ -158,8 +158,9 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
     let len = file.metadata().map_err(cannot)?.len();
     if len >= MAP_AT_LEAST && !options.copy {
         // SAFETY: the map is read-only and dropped before `load` returns. Another process that
-        // truncates the file meanwhile could make a read fault, the caveat of every mapped
-        // reader; in exchange a large file is neither copied nor faulted in page by page.
+        // truncates the file meanwhile could make a read fault (SIGBUS, which the command line
+        // reports), the caveat of every mapped reader; in exchange a large file is neither
+        // copied nor faulted in page by page.
         // Where the file cannot be mapped, it is read.
         if let Ok(map) = unsafe { memmap2::Mmap::map(&file) } {
             return load_bytes_with(&map, format, path, options);
