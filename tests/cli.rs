@@ -694,33 +694,16 @@ fn bad_usage_exits_2() {
             vec!["generate", "torus", "--out", "x.obj", "--jitter", "-0.1"],
             "[0, 0.49]",
         ),
-        // Refused at once, where building five billion faces would run for minutes first, and
-        // past the generator's 2^28, where it built fewer than asked.
-        (
-            vec![
-                "generate",
-                "torus",
-                "--out",
-                "x.obj",
-                "--faces",
-                "5000000000",
-            ],
-            "from 0 to 268435456",
-        ),
-        (
-            vec![
-                "generate",
-                "torus",
-                "--out",
-                "x.obj",
-                "--faces",
-                "268435457",
-            ],
-            "from 0 to 268435456",
-        ),
     ] {
         let err = text(&meshseg(&args).stderr);
         assert!(err.contains(range), "{args:?}: {err}");
+    }
+    // Refused at once, where building five billion faces would run for minutes first, and
+    // past the generator's 2^28, where it built fewer than asked.
+    for faces in ["5000000000", "268435457"] {
+        let args = ["generate", "torus", "--out", "x.obj", "--faces", faces];
+        let err = text(&meshseg(&args).stderr);
+        assert!(err.contains("from 0 to 268435456"), "{faces}: {err}");
     }
 }
 
