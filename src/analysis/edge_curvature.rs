@@ -68,7 +68,7 @@ fn rounding_zero(reach: f64, shortest: f64) -> f64 {
 /// Whether `x ≥ 0` is rounding of a cosine times `scale` for `points` over lengths of
 /// `shortest`. `bound`, the mesh's reach or more, settles most edges without their own reach
 /// (the noise grows with the reach, so above the bound's it is above theirs): taking every
-/// edge's had cost 10% of the stage's instructions.
+/// edge's had cost 4% more of the stage's instructions (950 against 914 M at 1M faces).
 #[inline]
 fn is_rounding(x: f64, scale: f64, points: &[DVec3], bound: f64, shortest: f64) -> bool {
     let zero = |reach| rounding_zero(reach, shortest) * scale;

@@ -153,7 +153,8 @@ impl HkCurvature {
                     )
                 };
                 // The noise grows with the reach, so the mesh's settles most vertices without
-                // their own: taking every vertex's had cost a tenth of the stage's instructions.
+                // their own: taking every vertex's had cost 8% more instructions (1055 against
+                // 978 M at 1M faces).
                 let (mut flat_k, mut flat_h) = below(bound);
                 if flat_k || flat_h {
                     let ring = fan.iter().map(|&h| mesh.position(topo.dest(HalfedgeId(h))));
