@@ -66,8 +66,8 @@ fn stage_face_curvature(t: &Topology, e: &EdgeCurvature) -> analysis::Scalars {
 }
 
 #[inline(never)]
-fn stage_hk(l: &Loaded, t: &Topology, n: &VertexNormals) -> HkCurvature {
-    HkCurvature::compute(&l.mesh, t, n)
+fn stage_hk(l: &Loaded, t: &Topology, f: &FaceGeometry, n: &VertexNormals) -> HkCurvature {
+    HkCurvature::compute(&l.mesh, t, f, n)
 }
 
 #[inline(never)]
@@ -107,7 +107,7 @@ fn main() {
             stage_edge_curvature(&l, &t, &faces, &normals)
         });
         timed("face_curvature", || stage_face_curvature(&t, &edges));
-        timed("hk", || stage_hk(&l, &t, &normals));
+        timed("hk", || stage_hk(&l, &t, &faces, &normals));
         let a = analysis::run(&l.mesh, &t, Settings::default());
         timed("segmentation", || stage_segmentation(&a, &t));
     });

@@ -32,7 +32,7 @@ fn stages(c: &mut Criterion) {
         b.iter(|| EdgeCurvature::compute(&mesh, &topo, &a.faces, &a.normals))
     });
     g.bench_function("hk", |b| {
-        b.iter(|| HkCurvature::compute(&mesh, &topo, &a.normals))
+        b.iter(|| HkCurvature::compute(&mesh, &topo, &a.faces, &a.normals))
     });
     g.bench_function("segment_new_tau", |b| b.iter(|| a.segment(&topo, 0.05)));
     g.finish();

@@ -257,6 +257,38 @@ fn extent_past_f64() {
     assert!((b.diagonal() - expected).abs() <= 4.0 * f64::EPSILON * expected);
 }
 
+/// A spherical cap of radius 1e-154 and half-width about 1e-156: its Gaussian curvature, 1e308,
+/// fits in f64, though the square of the unit copy's scale (2.5e311) does not, and comes back
+/// from the unit copy by that scale twice.
+#[test]
+fn a_tiny_cap_keeps_its_gaussian_curvature() {
+    let plane = shapes::generate(
+        Shape::Plane,
+        &GenerateOptions {
+            faces: 2000,
+            ..Default::default()
+        },
+    );
+    let radius = 1e-154;
+    let p = plane
+        .positions()
+        .iter()
+        .map(|&x| DVec3::new(0.01 * x.x, 0.01 * x.y, 1.0).normalize() * radius)
+        .collect();
+    let faces: Vec<&[u32]> = plane.faces().collect();
+    let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+    let (topo, a, _) = run(&mesh);
+    let interior = (0..mesh.vertex_count())
+        .filter(|&v| topo.fan_kind(VertexId(v as u32)) == meshseg::mesh::FanKind::Closed)
+        .count();
+    let k: Vec<f64> = a.hk.vertex_gaussian.defined().collect();
+    assert_eq!(k.len(), interior);
+    let exact = 1.0 / (radius * radius);
+    for &kv in &k {
+        assert!((kv / exact - 1.0).abs() < 0.01, "{kv} against {exact}");
+    }
+}
+
 /// A jittered plane of 3000 faces, spanning ±1 in 38 cells (edges of about 0.05), scaled by
 /// `scale`, tilted off every axis and moved by `offset`.
 fn tilted_plane(scale: f64, offset: DVec3) -> Mesh {

@@ -403,6 +403,33 @@ fn hk_gaussian_curvature_of_an_icosahedron() {
     assert_eq!(a.segment(&topo, 0.0).counts, [20, 0, 0, 0, 0]);
 }
 
+// §7's angle defect at a reflex polygon corner: the square [0, 2]² in z = 0 as an L-shaped
+// hexagon and the quad (1, 1)–(2, 2) in its notch. At (1, 1) the hexagon's angle is 270° and
+// the quad's 90°, so the plane has no defect there; the corner's triangle alone (90°) would give
+// K = π/area.
+#[test]
+fn hk_angle_defect_at_a_reflex_corner() {
+    let p: Vec<DVec3> = [
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [2.0, 1.0],
+        [1.0, 1.0],
+        [1.0, 2.0],
+        [0.0, 2.0],
+        [2.0, 2.0],
+    ]
+    .iter()
+    .map(|&[x, y]| DVec3::new(x, y, 0.0))
+    .collect();
+    let f: [&[u32]; 2] = [&[0, 1, 2, 3, 4, 5], &[3, 2, 6, 4]];
+    let mesh = Mesh::from_polygons(p, &f).expect("valid");
+    let (_, a) = analyse(&mesh, Settings::default());
+    assert_eq!(a.hk.vertex_gaussian.get(3), Some(0.0));
+    assert_eq!(a.hk.vertex_mean.get(3), Some(0.0));
+    // The other vertices lie on the boundary.
+    assert_eq!(a.hk.vertex_gaussian.defined().count(), 1);
+}
+
 // §6: the class table.
 #[test]
 fn class_rules() {

@@ -15,12 +15,18 @@ pub struct FaceGeometry {
     normals: Vec<DVec3>,
     centres: Vec<DVec3>,
     /// Areas of the copy the geometry was computed on, which stay finite: the mesh's, which
-    /// overflow f64 for a mesh over about 1e154 across, are these scaled by `half`.
+    /// overflow f64 for a mesh over about 1e154 across, are these scaled by `frame`'s size.
     areas: Vec<f64>,
-    /// Half the largest side of the mesh's box, for which the copy's is 1/2 (the
-    /// [`UnitFrame`]'s): 1/2 where the geometry is the mesh's own.
-    half: f64,
+    /// The frame of the copy in the mesh: the identity (size 1) where the geometry is the
+    /// mesh's own.
+    frame: UnitFrame,
 }
+
+/// The frame of a copy that is the mesh itself.
+const IDENTITY: UnitFrame = UnitFrame {
+    centre: DVec3::ZERO,
+    half: 0.5,
+};
 
 impl Default for FaceGeometry {
     fn default() -> Self {
@@ -28,7 +34,7 @@ impl Default for FaceGeometry {
             normals: Vec::new(),
             centres: Vec::new(),
             areas: Vec::new(),
-            half: 0.5,
+            frame: IDENTITY,
         }
     }
 }
@@ -105,7 +111,7 @@ impl FaceGeometry {
             normals,
             centres,
             areas,
-            half: 0.5,
+            frame: IDENTITY,
         }
     }
 
@@ -114,7 +120,7 @@ impl FaceGeometry {
         self.centres
             .par_iter_mut()
             .for_each(|c| *c = frame.to_world(*c));
-        self.half = frame.half;
+        self.frame = frame;
     }
 
     pub fn len(&self) -> usize {
@@ -157,9 +163,9 @@ impl FaceGeometry {
     }
 
     /// The mesh's area of a sum of relative areas: infinite only where it is past f64's range
-    /// (a single factor `4·half²` would overflow for a mesh 1e154 long, however thin).
+    /// (a single factor `size²` would overflow for a mesh 1e154 long, however thin).
     pub fn scaled_area(&self, relative: f64) -> f64 {
-        ((relative * self.half) * 2.0 * self.half) * 2.0
+        self.frame.times_size(relative, 2)
     }
 
     pub fn degenerate_count(&self) -> usize {

@@ -4,13 +4,16 @@
 //!
 //! Input: mesh, topology, vertex normals (for the sign of H). Output: K and H per vertex and per
 //! face, undefined on boundary and non-manifold vertices and next to degenerate triangles.
-//! Polygons contribute each corner's triangle `(previous, vertex, next)`, exact for triangles.
+//! Polygons contribute each corner's triangle `(previous, vertex, next)`, exact for triangles;
+//! at a reflex corner of a concave polygon the angle is the polygon's own, above π, so that a
+//! flat mesh of such polygons has no angle defect.
 
 use std::f64::consts::TAU;
 
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::face::FaceGeometry;
 use super::normals::VertexNormals;
 use super::segmentation::Class;
 use super::{Scalars, finite_or_nan, mean_defined};
@@ -101,8 +104,15 @@ impl AngleSum {
 }
 
 impl HkCurvature {
-    pub fn compute(mesh: &Mesh, topo: &Topology, normals: &VertexNormals) -> HkCurvature {
+    pub fn compute(
+        mesh: &Mesh,
+        topo: &Topology,
+        faces: &FaceGeometry,
+        normals: &VertexNormals,
+    ) -> HkCurvature {
         let bound = mesh.reach();
+        // A triangle's corner turns with its face, so only polygons can have reflex corners.
+        let polygons = !topo.all_triangles();
         let (k, h): (Vec<f64>, Vec<f64>) = (0..mesh.vertex_count())
             .into_par_iter()
             .with_min_len(2048)
@@ -127,7 +137,17 @@ impl HkCurvature {
                     let Some((t, a, l, c)) = corner_terms(p, q, r) else {
                         return none;
                     };
-                    angle.add(t);
+                    let reflex = polygons
+                        && faces
+                            .normal(topo.face(h))
+                            .is_some_and(|nf| (q - p).cross(r - p).dot(nf) < 0.0);
+                    if reflex {
+                        // 2π − θ, as π and then π − θ, whose cosine is −cos θ.
+                        angle.add((-1.0, 0.0));
+                        angle.add((-t.0, t.1));
+                    } else {
+                        angle.add(t);
+                    }
                     area += a;
                     lap += l;
                     cots += c;

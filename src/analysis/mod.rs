@@ -287,7 +287,7 @@ pub fn run_with(
     });
     control.enter(Stage::Hk)?;
     let hk = t.time(Stage::Hk.name(), || {
-        HkCurvature::compute(mesh, topo, &normals)
+        HkCurvature::compute(mesh, topo, &faces, &normals)
     });
     Ok(Analysis {
         settings,
@@ -316,9 +316,12 @@ fn unit_sized(mesh: &Mesh) -> Option<(Mesh, UnitFrame)> {
 }
 
 impl Scalars {
-    /// Multiplies every defined value by `k`.
-    fn scale(&mut self, k: f64) {
-        self.0.par_iter_mut().for_each(|x| *x *= k);
+    /// Values in 1/length^`power` of the unit-sized copy in `frame`, in the mesh's units (past
+    /// f64's range: undefined).
+    fn to_world(&mut self, frame: UnitFrame, power: i32) {
+        self.0
+            .par_iter_mut()
+            .for_each(|x| *x = frame.over_size(*x, power));
         let v = std::mem::take(&mut self.0);
         *self = Scalars::from_raw(v);
     }
@@ -329,7 +332,6 @@ impl Analysis {
     /// scale by the size, curvatures by its inverse, Gaussian curvature by its inverse squared.
     fn rescale(&mut self, frame: UnitFrame) {
         self.faces.rescale(frame);
-        let k = frame.inverse_size();
         for s in [
             &mut self.sectional.paper.mean,
             &mut self.sectional.paper.min,
@@ -343,10 +345,12 @@ impl Analysis {
             &mut self.hk.vertex_mean,
             &mut self.hk.face_mean,
         ] {
-            s.scale(k);
+            s.to_world(frame, 1);
         }
-        self.hk.vertex_gaussian.scale(k * k);
-        self.hk.face_gaussian.scale(k * k);
+        // A factor at a time: the size's square underflows below 1e-154, where K may not.
+        for s in [&mut self.hk.vertex_gaussian, &mut self.hk.face_gaussian] {
+            s.to_world(frame, 2);
+        }
         self.unit = Some(frame);
     }
 
@@ -366,7 +370,7 @@ impl Analysis {
                 let unit = |v| frame.to_unit(mesh.position(v));
                 let (kappa_m, cos) = edge_curvature::factors(unit, topo, faces, normals, e);
                 let kappa_m = kappa_m
-                    .map(|k| k * frame.inverse_size())
+                    .map(|k| frame.over_size(k, 1))
                     .filter(|k| k.is_finite());
                 (kappa_m, cos)
             }

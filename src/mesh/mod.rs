@@ -131,9 +131,18 @@ impl UnitFrame {
         0.5 / self.half
     }
 
-    /// `x` in 1/length^`power` (a curvature: 1, Gaussian curvature: 2) in the frame's units.
-    pub fn to_unit_values(self, x: f64, power: i32) -> f64 {
+    /// `x · size^power`, a factor at a time (the product may be finite where `size^power` is
+    /// not): a value in 1/length^`power` (a curvature: 1, Gaussian curvature: 2) of the world
+    /// in the frame's units, or an area (power 2) of the frame in the world's.
+    pub fn times_size(self, x: f64, power: i32) -> f64 {
         (0..power).fold(x, |y, _| (y * self.half) * 2.0)
+    }
+
+    /// `x / size^power`, a factor at a time: a value in 1/length^`power` of the frame in the
+    /// world's units.
+    pub fn over_size(self, x: f64, power: i32) -> f64 {
+        let k = self.inverse_size();
+        (0..power).fold(x, |y, _| y * k)
     }
 }
 

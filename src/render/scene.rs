@@ -273,7 +273,7 @@ impl Scene {
                 mode.values(analysis)
                     .into_iter()
                     .flat_map(Scalars::iter)
-                    .map(|k| bits(k.map(|k| self.frame.to_unit_values(k, power))))
+                    .map(|k| bits(k.map(|k| self.frame.times_size(k, power))))
                     .collect()
             }
             ColourMode::VertexCurvature | ColourMode::Plain => vec![0; self.face_count],
@@ -327,7 +327,7 @@ impl Scene {
         for h in topo.face_halfedges(f).take(self.highlight_capacity) {
             let e = topo.edge(h);
             let [a, b] = topo.edge_vertices(e);
-            let k = kappa.get(e.idx()).map(|k| self.frame.to_unit_values(k, 1));
+            let k = kappa.get(e.idx()).map(|k| self.frame.times_size(k, 1));
             words.extend_from_slice(&[a.0, b.0, bits(k)]);
         }
         self.highlight_count = (words.len() / 3) as u32;
@@ -358,7 +358,7 @@ impl Scene {
     /// A world value in 1/length^`length_power` (curvature: 1, Gaussian curvature: 2) in scene
     /// units, as the GPU holds it.
     pub fn scene_units(&self, value: f64, length_power: i32) -> f64 {
-        self.frame.to_unit_values(value, length_power)
+        self.frame.times_size(value, length_power)
     }
 
     pub fn face_count(&self) -> usize {
@@ -383,7 +383,7 @@ fn vertex_words(
         let id = VertexId(v as u32);
         let p = frame.to_unit(mesh.position(id)).as_vec3();
         let n = normals(id).as_vec3();
-        let k = values.get(v).map(|k| frame.to_unit_values(k, 1));
+        let k = values.get(v).map(|k| frame.times_size(k, 1));
         out.extend_from_slice(&[
             p.x.to_bits(),
             p.y.to_bits(),
@@ -402,7 +402,7 @@ fn edge_words(topo: &Topology, kappa: &Scalars, frame: UnitFrame) -> Vec<u32> {
     let mut out = Vec::with_capacity(3 * topo.edge_count());
     for e in 0..topo.edge_count() {
         let [a, b] = topo.edge_vertices(EdgeId(e as u32));
-        let k = kappa.get(e).map(|k| frame.to_unit_values(k, 1));
+        let k = kappa.get(e).map(|k| frame.times_size(k, 1));
         out.extend_from_slice(&[a.0, b.0, bits(k)]);
     }
     out
