@@ -47,6 +47,8 @@ fn obj_statements_forms_and_order() {
         f 2 5\\\n 6\n\
         usemtl wood # D:\\models\\\n\
         f 6 5 4\n\
+        f 2/2/2 5/1 6/1/1#c 4\n\
+        f 6/1 5/1\\\n 4/1\n\
         \n";
     let l = ok("forms.obj", text.as_bytes());
     assert_eq!(l.format, Format::Obj);
@@ -71,6 +73,8 @@ fn obj_statements_forms_and_order() {
             vec![0, 1, 2, 3],
             vec![0, 1, 5],
             vec![0, 1, 4],
+            vec![1, 4, 5],
+            vec![5, 4, 3],
             vec![1, 4, 5],
             vec![5, 4, 3]
         ]

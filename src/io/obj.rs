@@ -399,9 +399,13 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                         v = (v * 10 + u64::from(b[j] - b'0')).min(1 << 40);
                         j += 1;
                     }
-                    // A comment or continuation written against the index ends it.
-                    if j > digits && j < i && attached(&b[j..i]) == Some(0) {
-                        i = j;
+                    // A comment or continuation written against the index, or in the
+                    // texture and normal indices after it (`3/3#c`, `3/3\`), ends the token.
+                    if j > digits
+                        && j < i
+                        && let Some(k) = attached(&b[j..i])
+                    {
+                        i = j + k;
                     }
                     if j == digits || (j < i && b[j] != b'/') {
                         return fail(
