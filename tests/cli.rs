@@ -936,6 +936,45 @@ fn render_without_an_adapter_says_so() {
     );
 }
 
+/// On a GL device (Mesa's llvmpipe, where wgpu finds no Vulkan) the picture is the Vulkan one
+/// but for a few edge pixels of the multisampling; such devices cannot view a texture in a second
+/// format, and the offscreen target once asked to (a panic). Without a GL adapter there is
+/// nothing to compare, and the test says so.
+#[cfg(all(feature = "render", target_os = "linux"))]
+#[test]
+fn render_on_gl_draws_the_same_picture() {
+    let torus = generate("torus", 2000, "render-gl.obj");
+    let draw = |backend: &str| {
+        let out = temp(&format!("torus-{backend}.png"));
+        let run = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(["render", s(&torus), "--out", s(&out), "--size", "160x100"])
+            .env("WGPU_BACKEND", backend)
+            .output()
+            .expect("runs");
+        let err = text(&run.stderr);
+        if err.contains("no GPU adapter found") {
+            return None;
+        }
+        assert_eq!(run.status.code(), Some(0), "{backend}: {err}");
+        assert!(err.contains("on Gl") || backend != "gl", "{err}");
+        Some(png_pixels(&out).0)
+    };
+    let Some(gl) = draw("gl") else {
+        println!("no GL adapter: the GL picture was not drawn");
+        return;
+    };
+    let Some(vulkan) = draw("vulkan") else {
+        println!("no Vulkan adapter: the GL picture was drawn but not compared");
+        return;
+    };
+    let differ = gl.iter().zip(&vulkan).filter(|(a, b)| a != b).count();
+    assert!(
+        differ * 100 < gl.len(),
+        "{differ} of {} pixels differ",
+        gl.len()
+    );
+}
+
 /// A mapped input that another program truncates while it is read faults with SIGBUS: the
 /// command line then says so and exits 1, where the signal ended it without a word. The fault
 /// is sent by hand once the file is mapped, and so the handler in place (a real truncation

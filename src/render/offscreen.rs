@@ -1,5 +1,6 @@
 //! Offscreen targets: a multisampled colour target resolved into an sRGB texture, a depth
-//! buffer, and the face-id target, with read-back into memory and PNG output.
+//! buffer, the face-id target, and a plain RGBA8 copy of the picture for egui to show, with
+//! read-back into memory and PNG output.
 
 use std::path::Path;
 
@@ -40,6 +41,9 @@ impl Image {
     }
 }
 
+/// The display copy's format: [`Offscreen::FORMAT`]'s bytes, read without sRGB decoding.
+const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
 /// Render targets of one size.
 pub struct Offscreen {
     pub width: u32,
@@ -48,6 +52,7 @@ pub struct Offscreen {
     msaa: Option<wgpu::TextureView>,
     resolve: wgpu::Texture,
     resolve_view: wgpu::TextureView,
+    display: wgpu::Texture,
     depth: wgpu::TextureView,
     ids: wgpu::Texture,
     ids_view: wgpu::TextureView,
@@ -61,12 +66,6 @@ fn texture(
     samples: u32,
     usage: wgpu::TextureUsages,
 ) -> wgpu::Texture {
-    // The sRGB colour target may also be viewed as plain RGBA8 (see `Offscreen::display_view`).
-    let view_formats: &[wgpu::TextureFormat] = if format == Offscreen::FORMAT {
-        &[wgpu::TextureFormat::Rgba8Unorm]
-    } else {
-        &[]
-    };
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some("offscreen"),
         size: wgpu::Extent3d {
@@ -79,7 +78,7 @@ fn texture(
         dimension: wgpu::TextureDimension::D2,
         format,
         usage,
-        view_formats,
+        view_formats: &[],
     })
 }
 
@@ -105,12 +104,15 @@ impl Offscreen {
         let msaa = (samples > 1).then(|| {
             texture(device, size, Self::FORMAT, samples, attach).create_view(&Default::default())
         });
-        let resolve = texture(
+        let resolve = texture(device, size, Self::FORMAT, 1, copy);
+        // A copy, not a second view of `resolve` in the other format: such views need a
+        // capability (VIEW_FORMATS) that GL devices such as Mesa's llvmpipe lack.
+        let display = texture(
             device,
             size,
-            Self::FORMAT,
+            DISPLAY_FORMAT,
             1,
-            copy | wgpu::TextureUsages::TEXTURE_BINDING,
+            wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
         );
         let ids = texture(device, size, ID_FORMAT, 1, copy);
         Ok(Offscreen {
@@ -120,6 +122,7 @@ impl Offscreen {
             msaa,
             resolve_view: resolve.create_view(&Default::default()),
             resolve,
+            display,
             depth: texture(device, size, DEPTH_FORMAT, samples, attach)
                 .create_view(&Default::default()),
             ids_view: ids.create_view(&Default::default()),
@@ -129,17 +132,14 @@ impl Offscreen {
         })
     }
 
-    /// The resolved picture viewed as plain RGBA8: its bytes are sRGB-encoded, which is what egui
-    /// expects of a texture it shows.
+    /// The picture that [`Offscreen::submit`] draws, as plain RGBA8: its bytes are sRGB-encoded,
+    /// which is what egui expects of a texture it shows.
     pub fn display_view(&self) -> wgpu::TextureView {
-        self.resolve.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(wgpu::TextureFormat::Rgba8Unorm),
-            ..Default::default()
-        })
+        self.display.create_view(&Default::default())
     }
 
-    /// Records the colour pass and submits it without waiting: the caller's own submission (a
-    /// window's frame) comes after it on the same queue.
+    /// Records the colour pass and the copy into the display texture, and submits them without
+    /// waiting: the caller's own submission (a window's frame) comes after it on the same queue.
     pub fn submit(
         &self,
         gpu: DeviceQueue<'_>,
@@ -148,7 +148,17 @@ impl Offscreen {
         camera: &Camera,
         settings: &DrawSettings,
     ) {
-        let enc = self.encode(gpu, renderer, scene, camera, settings);
+        let mut enc = self.encode(gpu, renderer, scene, camera, settings);
+        // Formats that differ only in sRGB copy byte for byte.
+        enc.copy_texture_to_texture(
+            self.resolve.as_image_copy(),
+            self.display.as_image_copy(),
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
         gpu.queue.submit([enc.finish()]);
     }
 
