@@ -222,52 +222,102 @@ impl AnalyzeArgs {
     }
 }
 
-/// Checks that several `files` cannot write to one output: every output path given then has a
-/// `{stem}`, and no two files have the same stem.
+/// Checks that no two outputs are one file and that no output is an input: with several
+/// `files` every output path given must have a `{stem}`; then every file's outputs are worked
+/// out and compared, after resolving links and `..`, with one another and with the inputs.
 pub fn check_outputs(
     files: &[PathBuf],
     outputs: &[(&'static str, Option<&PathBuf>)],
 ) -> Result<(), String> {
-    if files.len() < 2 {
-        return Ok(());
-    }
     let given: Vec<_> = outputs
         .iter()
-        .filter_map(|(name, p)| p.map(|p| (name, p)))
+        .filter_map(|&(name, p)| p.map(|p| (name, p)))
         .collect();
-    if let Some((name, p)) = given
-        .iter()
-        .find(|(_, p)| !p.to_string_lossy().contains(STEM))
-    {
-        return Err(format!(
-            "{name} {}: with several files an output path needs {STEM}, which becomes each \
-             file's name without its extension",
-            p.display()
-        ));
+    for &(name, p) in &given {
+        if p.to_str().is_none() && p.to_string_lossy().contains(STEM) {
+            return Err(format!(
+                "{name} {}: a path with {STEM} must be valid UTF-8",
+                p.display()
+            ));
+        }
+        if files.len() > 1 && !p.to_string_lossy().contains(STEM) {
+            return Err(format!(
+                "{name} {}: with several files an output path needs {STEM}, which becomes \
+                 each file's name without its extension",
+                p.display()
+            ));
+        }
     }
-    if !given.is_empty() {
-        let mut seen = std::collections::HashMap::new();
-        for f in files {
-            if let Some(other) = seen.insert(f.file_stem(), f) {
+    let inputs: Vec<PathBuf> = files.iter().map(|f| resolved(f)).collect();
+    let mut seen: std::collections::HashMap<PathBuf, (&str, &Path)> = Default::default();
+    for file in files {
+        for &(name, template) in &given {
+            let out = output_path(template, file);
+            let key = resolved(&out);
+            if let Some(k) = inputs.iter().position(|i| *i == key) {
                 return Err(format!(
-                    "{} and {} have the same stem, so their outputs would be one file",
-                    other.display(),
-                    f.display()
+                    "{name} {}: that is the input {}, which it would overwrite",
+                    out.display(),
+                    files[k].display()
                 ));
             }
+            let message = match seen.insert(key, (name, file)) {
+                None => continue,
+                Some((other, first)) if first == file.as_path() && other == name => {
+                    format!(
+                        "{} is given twice, so its outputs would be one file",
+                        file.display()
+                    )
+                }
+                Some((other, first)) if first == file.as_path() => format!(
+                    "{other} and {name} both name {}, which would hold only one of them",
+                    out.display()
+                ),
+                Some((_, first)) => format!(
+                    "{} and {} have the same stem, so their outputs would be one file ({})",
+                    first.display(),
+                    file.display(),
+                    out.display()
+                ),
+            };
+            return Err(message);
         }
     }
     Ok(())
 }
 
-/// `template` with each `{stem}` replaced by `file`'s name without its extension.
-pub fn output_path(template: &Path, file: &Path) -> PathBuf {
-    let t = template.to_string_lossy();
-    if !t.contains(STEM) {
-        return template.to_path_buf();
+/// `p` with links and `..` resolved, as far as it exists (an output usually does not yet): the
+/// one name that two spellings of a file share.
+fn resolved(p: &Path) -> PathBuf {
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return c;
     }
-    let stem = file.file_stem().unwrap_or_default().to_string_lossy();
-    PathBuf::from(t.replace(STEM, &stem))
+    let parent = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    match (std::fs::canonicalize(parent), p.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => p.to_path_buf(),
+    }
+}
+
+/// `template` with each `{stem}` replaced by `file`'s name without its extension, byte for
+/// byte (a name need not be UTF-8; [`check_outputs`] refuses a template with `{stem}` that is
+/// not).
+pub fn output_path(template: &Path, file: &Path) -> PathBuf {
+    let Some(t) = template.to_str().filter(|t| t.contains(STEM)) else {
+        return template.to_path_buf();
+    };
+    let stem = file.file_stem().unwrap_or_default();
+    let mut out = std::ffi::OsString::new();
+    for (k, piece) in t.split(STEM).enumerate() {
+        if k > 0 {
+            out.push(stem);
+        }
+        out.push(piece);
+    }
+    PathBuf::from(out)
 }
 
 #[derive(Debug, clap::Args)]
@@ -278,14 +328,14 @@ pub struct GenerateArgs {
     /// Where to write the OBJ.
     #[arg(long, value_name = "PATH")]
     pub out: PathBuf,
-    /// About how many triangles, at most 268435456 (2^28).
+    /// About how many triangles, from 1 to 268435456 (2^28).
     #[arg(long, default_value_t = 2000, value_parser = parse_face_count)]
     pub faces: usize,
     /// Move vertices along the surface by up to this many grid cells, in [0, 0.49].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_unit::<49>)]
     pub jitter: f64,
     /// Move vertices off the surface along the normal: standard deviation in mean edge lengths.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_nonnegative)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_noise)]
     pub noise: f64,
     /// Seed of the jitter and noise.
     #[arg(long, default_value_t = 1)]
@@ -360,12 +410,23 @@ fn parse_nonnegative(s: &str) -> Result<f64, String> {
 }
 
 /// Up to what the generator builds ([`crate::shapes::MAX_FACES`], whose indices and corners
-/// stay in `u32`): a count past it is refused, not quietly built smaller.
+/// stay in `u32`): a count past it is refused, not quietly built smaller, and 0 is refused, not
+/// quietly built larger.
 fn parse_face_count(s: &str) -> Result<usize, String> {
     const MAX: usize = crate::shapes::MAX_FACES;
     match s.parse::<usize>() {
-        Ok(n) if n <= MAX => Ok(n),
-        _ => Err(format!("'{s}' is not a face count from 0 to {MAX}")),
+        Ok(n) if (1..=MAX).contains(&n) => Ok(n),
+        _ => Err(format!("'{s}' is not a face count from 1 to {MAX}")),
+    }
+}
+
+/// Up to [`crate::shapes::MAX_NOISE`], past which displaced coordinates could overflow: refused,
+/// not quietly clamped.
+fn parse_noise(s: &str) -> Result<f64, String> {
+    const MAX: f64 = crate::shapes::MAX_NOISE;
+    match s.parse::<f64>() {
+        Ok(x) if (0.0..=MAX).contains(&x) => Ok(x),
+        _ => Err(format!("'{s}' is not a number from 0 to {MAX}")),
     }
 }
 

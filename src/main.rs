@@ -25,15 +25,46 @@ fn main() -> ExitCode {
         Some(Command::Validate(args)) => run_validate(&args),
         #[cfg(feature = "render")]
         Some(Command::Render(args)) => render(&args),
-        None => viewer(cli.files),
+        None => {
+            if let Some(msg) = unknown_command(&cli.files) {
+                usage_error("", msg);
+            }
+            viewer(cli.files)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure(msg)) => {
-            eprintln!("error: {msg}");
+            say(format_args!("error: {msg}"));
             ExitCode::from(1)
         }
     }
+}
+
+/// Writes a line to stderr. One that cannot be written (full, closed) is no reason to fail, nor
+/// to panic as `eprintln!` would.
+fn say(line: std::fmt::Arguments) {
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
+/// The message for a first FILE that is a bare word naming nothing (`meshseg analyz x.obj`): a
+/// misspelt command, which would otherwise open the viewer on a file of that name.
+fn unknown_command(files: &[PathBuf]) -> Option<String> {
+    let first = files.first()?;
+    let bare = first.extension().is_none() && first.components().count() == 1;
+    if !bare || first.exists() {
+        return None;
+    }
+    use clap::CommandFactory;
+    let commands: Vec<String> = Cli::command()
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .collect();
+    Some(format!(
+        "'{}' is neither a file nor a command ({})",
+        first.display(),
+        commands.join(", ")
+    ))
 }
 
 /// Opens the viewer (built with the `viewer` feature), or prints the help without it.
@@ -112,7 +143,8 @@ fn open(file: &Path, args: &meshseg::cli::AnalysisArgs) -> Result<Document, Fail
     Ok(doc)
 }
 
-/// Stops with a usage error (exit 2) of subcommand `name`.
+/// Stops with a usage error (exit 2) of subcommand `name` (of the whole command where no
+/// subcommand has that name).
 fn usage_error(name: &str, msg: String) -> ! {
     use clap::CommandFactory;
     let mut cli = Cli::command();
@@ -185,7 +217,7 @@ fn each_file(
                     printed = true;
                 }
                 Err(Failure(msg)) if last > 0 => {
-                    eprintln!("error: {msg}");
+                    say(format_args!("error: {msg}"));
                     if let Some(line) = failed_line(file, &msg) {
                         print_stdout(&line)?;
                     }
@@ -268,11 +300,19 @@ fn analyze_file(file: &Path, args: &AnalyzeArgs, last: bool) -> Result<String, F
     Ok(out)
 }
 
+/// Prints `s`. A reader that stops early (`meshseg analyze dir/ --json | head -1`) has what it
+/// wanted: the run then ends quietly, with the status of a process that SIGPIPE ended (141), as
+/// `cat` and `grep` do.
 fn print_stdout(s: &str) -> Result<(), Failure> {
     let mut out = std::io::stdout().lock();
     out.write_all(s.as_bytes())
         .and_then(|()| out.flush())
-        .map_err(|e| Failure(format!("stdout: {e}")))
+        .map_err(|e| {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(141);
+            }
+            Failure(format!("stdout: {e}"))
+        })
 }
 
 fn generate(args: &GenerateArgs) -> Result<(), Failure> {
@@ -287,12 +327,12 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
         mesh = shapes::pair_into_quads(&mesh);
     }
     write_file(&args.out, |w| io::write_obj(&mesh, w))?;
-    eprintln!(
+    say(format_args!(
         "wrote {} ({} vertices, {} faces)",
         args.out.display(),
         mesh.vertex_count(),
         mesh.face_count()
-    );
+    ));
     Ok(())
 }
 
@@ -401,13 +441,13 @@ fn render_file(
     image
         .write_png(&out)
         .map_err(|e| Failure(format!("{}: {e}", out.display())))?;
-    eprintln!(
+    say(format_args!(
         "wrote {} ({w}x{h}, {} shading, {} colours, {} on {:?})",
         out.display(),
         args.shading,
         args.color,
         gpu.info.name,
         gpu.info.backend
-    );
+    ));
     Ok(())
 }

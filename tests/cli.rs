@@ -688,7 +688,12 @@ fn bad_usage_exits_2() {
         (vec!["analyze", s(&sphere), "--tau", "-1"], "≥ 0"),
         (
             vec!["generate", "torus", "--out", "x.obj", "--noise", "-1"],
-            "≥ 0",
+            "from 0 to 1000000",
+        ),
+        // Past it the noise was quietly clamped.
+        (
+            vec!["generate", "torus", "--out", "x.obj", "--noise", "2e6"],
+            "from 0 to 1000000",
         ),
         (
             vec!["generate", "torus", "--out", "x.obj", "--jitter", "-0.1"],
@@ -698,13 +703,153 @@ fn bad_usage_exits_2() {
         let err = text(&meshseg(&args).stderr);
         assert!(err.contains(range), "{args:?}: {err}");
     }
-    // Refused at once, where building five billion faces would run for minutes first, and
-    // past the generator's 2^28, where it built fewer than asked.
-    for faces in ["5000000000", "268435457"] {
+    // Refused at once, where building five billion faces would run for minutes first, past
+    // the generator's 2^28, where it built fewer than asked, and at 0, where it built more.
+    for faces in ["5000000000", "268435457", "0"] {
         let args = ["generate", "torus", "--out", "x.obj", "--faces", faces];
-        let err = text(&meshseg(&args).stderr);
-        assert!(err.contains("from 0 to 268435456"), "{faces}: {err}");
+        let out = meshseg(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{faces}: {err}");
+        assert!(err.contains("from 1 to 268435456"), "{faces}: {err}");
     }
+    // A misspelt command is not a file for the viewer to open.
+    let out = meshseg(&["analyz", s(&sphere)]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("'analyz' is neither a file nor a command (analyze, "),
+        "{err}"
+    );
+}
+
+/// Two outputs that are one file, or an output that is an input, are bad usage, for one file
+/// as for several: before, the tables went into one file interleaved, or over the mesh.
+#[test]
+fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
+    let sphere = generate("sphere", 100, "collide.obj");
+    let original = std::fs::read(&sphere).expect("the mesh");
+    let csv = temp("collide.csv");
+    // The same file by way of its folder's parent.
+    let dir = csv.parent().expect("a folder");
+    let spelled_otherwise = dir
+        .join("..")
+        .join(dir.file_name().expect("a name"))
+        .join("collide.csv");
+    let stems = s(&temp("{stem}-collide.csv")).to_string();
+    let mut cases = vec![
+        (
+            vec![
+                "analyze",
+                s(&sphere),
+                "--faces-csv",
+                s(&csv),
+                "--edges-csv",
+                s(&csv),
+            ],
+            "--faces-csv and --edges-csv both name",
+        ),
+        (
+            vec![
+                "analyze",
+                s(&sphere),
+                "--faces-csv",
+                s(&csv),
+                "--vertices-csv",
+                s(&spelled_otherwise),
+            ],
+            "--faces-csv and --vertices-csv both name",
+        ),
+        (
+            vec!["analyze", s(&sphere), "--patches-csv", s(&sphere)],
+            "that is the input",
+        ),
+        (
+            vec!["analyze", s(&sphere), s(&sphere), "--faces-csv", &stems],
+            "is given twice",
+        ),
+    ];
+    #[cfg(feature = "render")]
+    cases.push((
+        vec!["render", s(&sphere), "--out", s(&sphere)],
+        "that is the input",
+    ));
+    for (args, message) in cases {
+        let out = meshseg(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+    assert!(!csv.exists());
+    assert_eq!(std::fs::read(&sphere).expect("the mesh"), original);
+}
+
+/// A file name need not be UTF-8: `{stem}` keeps its bytes, so two names that differ only in
+/// bytes that are not UTF-8 get outputs of their own (a lossy stem made them one file).
+#[cfg(unix)]
+#[test]
+fn stems_keep_bytes_that_are_not_utf8() {
+    use std::ffi::OsStr;
+    use std::os::unix::ffi::OsStrExt;
+    let sphere = generate("sphere", 100, "bytes.obj");
+    let dir = temp("bytes");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let names = [b"a\xff".as_slice(), b"a\xfe".as_slice()];
+    let inputs: Vec<PathBuf> = names
+        .iter()
+        .map(|n| {
+            let mut name = n.to_vec();
+            name.extend_from_slice(b".obj");
+            let p = dir.join(OsStr::from_bytes(&name));
+            std::fs::copy(&sphere, &p).expect("copy");
+            p
+        })
+        .collect();
+    let template = dir.join("{stem}.csv");
+    let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .arg("analyze")
+        .args(&inputs)
+        .arg("--faces-csv")
+        .arg(&template)
+        .output()
+        .expect("the binary runs");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    for n in names {
+        let mut name = n.to_vec();
+        name.extend_from_slice(b".csv");
+        let csv = std::fs::read_to_string(dir.join(OsStr::from_bytes(&name))).expect("its CSV");
+        assert_eq!(csv.lines().count(), 101, "a header and a row per face");
+    }
+}
+
+/// A reader that stops early ends the run quietly with SIGPIPE's status, as `cat` does, not with
+/// an error about stdout; and a stderr that cannot be written makes no panic (exit 101) of a
+/// bad input's exit 1.
+#[cfg(target_os = "linux")]
+#[test]
+fn closed_stdout_and_full_stderr() {
+    let torus = generate("torus", 20000, "pipe.obj");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(["analyze", s(&torus), s(&torus), "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    // Closed before the first analysis can have finished.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("it ends");
+    assert_eq!(out.status.code(), Some(141), "{}", text(&out.stderr));
+    assert_eq!(text(&out.stderr), "");
+
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full");
+    let status = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(["analyze", s(&temp("missing.obj"))])
+        .stderr(full)
+        .status()
+        .expect("the binary runs");
+    assert_eq!(status.code(), Some(1));
 }
 
 #[test]
