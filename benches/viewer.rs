@@ -11,11 +11,14 @@ use meshseg::app::MeshsegApp;
 
 mod common;
 
+/// The app on the device the window would have.
 fn harness(path: std::path::PathBuf) -> Harness<'static, MeshsegApp> {
+    let mut setup = egui_kittest::wgpu::default_wgpu_setup();
+    meshseg::app::ask_for_the_adapters_limits(&mut setup);
     Harness::builder()
         .with_size(egui::vec2(1600.0, 1000.0))
         .with_accessibility_check(false)
-        .wgpu()
+        .wgpu_setup(setup)
         .build_eframe(move |cc| MeshsegApp::new(cc, vec![path]))
 }
 

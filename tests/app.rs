@@ -28,11 +28,14 @@ impl egui::DroppedFile for Dropped {
     }
 }
 
+/// The app on the device the window would have (`WGPU_BACKEND=gl` runs it on GL).
 fn harness(paths: Vec<PathBuf>) -> Harness<'static, MeshsegApp> {
+    let mut setup = egui_kittest::wgpu::default_wgpu_setup();
+    meshseg::app::ask_for_the_adapters_limits(&mut setup);
     Harness::builder()
         .with_size(egui::vec2(1600.0, 1000.0))
         .with_accessibility_check(false)
-        .wgpu()
+        .wgpu_setup(setup)
         .build_eframe(move |cc| MeshsegApp::new(cc, paths))
 }
 

@@ -883,6 +883,22 @@ impl eframe::App for MeshsegApp {
     }
 }
 
+/// Has a setup that creates its device ask for what the renderer needs (the adapter's own
+/// limits: a large mesh's storage buffers pass wgpu's defaults, and GL's defaults allow no
+/// storage buffer at all). For the window, and for tests that drive the app.
+pub fn ask_for_the_adapters_limits(setup: &mut eframe::egui_wgpu::WgpuSetup) {
+    if let eframe::egui_wgpu::WgpuSetup::CreateNew(c) = setup {
+        c.device_descriptor =
+            Arc::new(
+                |adapter: &eframe::wgpu::Adapter| eframe::wgpu::DeviceDescriptor {
+                    label: Some("meshseg"),
+                    required_limits: crate::render::gpu::required_limits(adapter),
+                    ..Default::default()
+                },
+            );
+    }
+}
+
 /// Opens the viewer window on the first of `paths` (or the default mesh) and runs until it
 /// closes.
 pub fn run(paths: Vec<PathBuf>) -> eframe::Result {
@@ -893,16 +909,7 @@ pub fn run(paths: Vec<PathBuf>) -> eframe::Result {
             .with_drag_and_drop(true),
         ..Default::default()
     };
-    if let eframe::egui_wgpu::WgpuSetup::CreateNew(c) = &mut options.wgpu_options.wgpu_setup {
-        c.device_descriptor =
-            std::sync::Arc::new(
-                |adapter: &eframe::wgpu::Adapter| eframe::wgpu::DeviceDescriptor {
-                    label: Some("meshseg"),
-                    required_limits: crate::render::gpu::required_limits(adapter),
-                    ..Default::default()
-                },
-            );
-    }
+    ask_for_the_adapters_limits(&mut options.wgpu_options.wgpu_setup);
     eframe::run_native(
         "meshseg",
         options,
