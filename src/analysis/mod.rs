@@ -318,7 +318,7 @@ fn unit_sized(mesh: &Mesh) -> Option<(Mesh, UnitFrame)> {
 impl Scalars {
     /// Values in 1/length^`power` of the unit-sized copy in `frame`, in the mesh's units (past
     /// f64's range: undefined).
-    fn to_world(&mut self, frame: UnitFrame, power: i32) {
+    fn scale_to_world(&mut self, frame: UnitFrame, power: i32) {
         self.0
             .par_iter_mut()
             .for_each(|x| *x = frame.over_size(*x, power));
@@ -345,11 +345,11 @@ impl Analysis {
             &mut self.hk.vertex_mean,
             &mut self.hk.face_mean,
         ] {
-            s.to_world(frame, 1);
+            s.scale_to_world(frame, 1);
         }
         // A factor at a time: the size's square underflows below 1e-154, where K may not.
         for s in [&mut self.hk.vertex_gaussian, &mut self.hk.face_gaussian] {
-            s.to_world(frame, 2);
+            s.scale_to_world(frame, 2);
         }
         self.unit = Some(frame);
     }
