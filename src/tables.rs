@@ -9,7 +9,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use crate::analysis::{Class, Fallback, Scalars};
-use crate::mesh::{EdgeId, EdgeKind, FaceId, VertexId};
+use crate::mesh::{EdgeId, FaceId, HalfedgeId, VertexId};
 use crate::numeric::significant;
 use crate::pipeline::Document;
 
@@ -423,12 +423,10 @@ pub fn write_edges_csv(doc: &Document, w: &mut impl Write) -> io::Result<()> {
         field(w, kappa_m)?;
         w.write_all(b",")?;
         field(w, cos)?;
-        let hs = topo.edge_halfedges(id);
-        let face = |i: usize| topo.face(crate::mesh::HalfedgeId(hs[i])).0;
-        match topo.edge_kind(id) {
-            EdgeKind::Boundary => writeln!(w, ",{},", face(0)),
-            EdgeKind::Manifold | EdgeKind::Inconsistent => writeln!(w, ",{},{}", face(0), face(1)),
-            EdgeKind::NonManifold => writeln!(w, ",,"),
+        match (topo.two_faces(id), topo.edge_halfedges(id)) {
+            (Some([f0, f1]), _) => writeln!(w, ",{},{}", f0.0, f1.0),
+            (None, &[h]) => writeln!(w, ",{},", topo.face(HalfedgeId(h)).0),
+            (None, _) => writeln!(w, ",,"),
         }
     })
 }

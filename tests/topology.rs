@@ -29,10 +29,12 @@ type HalfedgeList = Vec<(u32, u32)>;
 fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
     let mut pairs: HashMap<(u32, u32), HalfedgeList> = HashMap::new();
     let mut h = 0u32;
-    for face in mesh.faces() {
+    let mut face_of = Vec::new();
+    for (f, face) in mesh.faces().enumerate() {
         for i in 0..face.len() {
             let (a, b) = (face[i], face[(i + 1) % face.len()]);
             pairs.entry((a.min(b), a.max(b))).or_default().push((h, a));
+            face_of.push(FaceId(f as u32));
             h += 1;
         }
     }
@@ -54,6 +56,19 @@ fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
             _ => EdgeKind::NonManifold,
         };
         assert_eq!(topo.edge_kind(e), kind);
+        // The faces across an edge of two half-edges, in their order, and only where they
+        // run opposite ways for a manifold edge's.
+        let faces: Vec<FaceId> = topo
+            .edge_halfedges(e)
+            .iter()
+            .map(|&h| face_of[h as usize])
+            .collect();
+        let two = topo.two_faces(e);
+        assert_eq!(two.map(Vec::from), (faces.len() == 2).then_some(faces));
+        assert_eq!(
+            topo.edge_faces(e),
+            two.filter(|_| kind == EdgeKind::Manifold)
+        );
         for &h in topo.edge_halfedges(e) {
             let h = HalfedgeId(h);
             assert_eq!(topo.edge(h), e);

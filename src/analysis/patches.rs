@@ -13,7 +13,7 @@ use super::Scalars;
 use super::face::FaceGeometry;
 use super::segmentation::Class;
 use crate::mesh::topology::UnionFind;
-use crate::mesh::{EdgeId, FaceId, HalfedgeId, Topology};
+use crate::mesh::{EdgeId, FaceId, Topology};
 
 /// A label `0..count` per face (numbered by first face), and `count`.
 pub fn patches(topo: &Topology, classes: &[Class]) -> (Vec<u32>, usize) {
@@ -22,11 +22,10 @@ pub fn patches(topo: &Topology, classes: &[Class]) -> (Vec<u32>, usize) {
         .into_par_iter()
         .with_min_len(4096)
         .for_each(|e| {
-            if let [a, b] = *topo.edge_halfedges(EdgeId(e as u32)) {
-                let (f1, f2) = (topo.face(HalfedgeId(a)), topo.face(HalfedgeId(b)));
-                if classes[f1.idx()] == classes[f2.idx()] {
-                    uf.union(f1.0, f2.0);
-                }
+            if let Some([f1, f2]) = topo.two_faces(EdgeId(e as u32))
+                && classes[f1.idx()] == classes[f2.idx()]
+            {
+                uf.union(f1.0, f2.0);
             }
         });
     uf.labels()

@@ -504,6 +504,17 @@ impl Topology {
         }
     }
 
+    /// The faces of an edge of exactly two half-edges, in their order, whichever way they run
+    /// (a manifold edge, or one where the orientation flips); `None` for a boundary or
+    /// non-manifold edge.
+    #[inline]
+    pub fn two_faces(&self, e: EdgeId) -> Option<[FaceId; 2]> {
+        match *self.edge_halfedges(e) {
+            [a, b] => Some([self.face(HalfedgeId(a)), self.face(HalfedgeId(b))]),
+            _ => None,
+        }
+    }
+
     /// The two faces of a manifold edge, in half-edge order; `None` for any other kind.
     #[inline]
     pub fn edge_faces(&self, e: EdgeId) -> Option<[FaceId; 2]> {

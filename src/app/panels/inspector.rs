@@ -7,7 +7,7 @@ use eframe::egui;
 use super::{class_colour, value_or};
 use crate::analysis::NormalMethod;
 use crate::analysis::normals::vertex_normal;
-use crate::mesh::{EdgeKind, FaceId, HalfedgeId, VertexId};
+use crate::mesh::{EdgeKind, FaceId, VertexId};
 use crate::numeric::significant;
 use crate::pipeline::Document;
 
@@ -131,17 +131,15 @@ pub fn ui(
                             None => "—",
                         });
                         let other = topo
-                            .edge_halfedges(e)
-                            .iter()
-                            .map(|&o| topo.face(HalfedgeId(o)))
-                            .find(|&f| f != face);
-                        match (kind, other) {
-                            (EdgeKind::Manifold | EdgeKind::Inconsistent, Some(f)) => {
+                            .two_faces(e)
+                            .and_then(|pair| pair.into_iter().find(|&f| f != face));
+                        match other {
+                            Some(f) => {
                                 if ui.link(f.0.to_string()).clicked() {
                                     select = Some(f);
                                 }
                             }
-                            _ => {
+                            None => {
                                 ui.label("—");
                             }
                         }
