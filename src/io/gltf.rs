@@ -36,39 +36,17 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     let buffers = load_buffers(&mut gltf, path)?;
     let doc = &gltf.document;
     decode_draco_streams(doc, &buffers);
-
-    // Each mesh the scene places, with its node's transform and instancing.
-    let mut placed: Vec<(::gltf::Mesh, usize, DMat4, Option<Instancing>)> = Vec::new();
-    let mut visited = vec![false; doc.nodes().len()];
-    // Depth first, in the file's order of nodes and children (so pushed in reverse).
-    let mut stack: Vec<(Node, DMat4)> = roots(doc)
-        .into_iter()
-        .rev()
-        .map(|n| (n, DMat4::IDENTITY))
-        .collect();
-    while let Some((node, parent)) = stack.pop() {
-        // The hierarchy must be a forest; a node seen twice would mean a cycle.
-        match visited.get_mut(node.index()) {
-            Some(seen) if !*seen => *seen = true,
-            _ => continue,
-        }
-        let world = parent * local_matrix(node.transform());
-        if let Some(mesh) = node.mesh() {
-            let instancing = Instancing::of(&node, doc)
-                .map_err(|e| error(path, None, format!("node {}: {e}", node.index())))?;
-            placed.push((mesh, node.index(), world, instancing));
-        }
-        let children: Vec<Node> = node.children().collect();
-        stack.extend(children.into_iter().rev().map(|c| (c, world)));
-    }
+    let placed = placements(doc, path)?;
     // Counted before anything is placed, or any instance read: nodes and instances multiply a
     // primitive (10 000 nodes of a 1M-vertex one are 1e10 vertices from a 12 MB file), and
     // every vertex and corner must be numbered by a u32.
     let (vertices, corners) = placed
         .iter()
-        .flat_map(|(mesh, _, _, instancing)| {
-            let copies = instancing.as_ref().map_or(1, |i| i.count);
-            mesh.primitives().map(move |p| (p, copies))
+        .flat_map(|p| {
+            let copies = p.instancing.as_ref().map_or(1, |i| i.count);
+            p.mesh
+                .primitives()
+                .map(move |primitive| (primitive, copies))
         })
         .try_fold((0usize, 0usize), |(v, c), (primitive, copies)| {
             let (pv, pc) = primitive_size(&primitive, doc, &buffers);
@@ -94,11 +72,17 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         })?;
     // A mesh that several nodes place is read once, and kept until its last placement.
     let mut uses = vec![0usize; doc.meshes().len()];
-    for (mesh, ..) in &placed {
-        uses[mesh.index()] += 1;
+    for p in &placed {
+        uses[p.mesh.index()] += 1;
     }
     let mut kept: Vec<Option<Vec<Option<Primitive>>>> = uses.iter().map(|_| None).collect();
-    for (mesh, node, world, instancing) in &placed {
+    for Placed {
+        mesh,
+        node,
+        world,
+        instancing,
+    } in &placed
+    {
         let m = mesh.index();
         let read = match kept[m].take() {
             Some(read) => read,
@@ -160,6 +144,48 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         .collect();
     let weld = |c: &mut [u32]| weld_exact(&positions, c);
     weld_facets(weld, offsets, triangles, drop, path, |_| None)
+}
+
+/// A mesh the scene places: by which node, where, and how many times.
+struct Placed<'a> {
+    mesh: ::gltf::Mesh<'a>,
+    node: usize,
+    /// The node's world transform.
+    world: DMat4,
+    instancing: Option<Instancing<'a>>,
+}
+
+/// Each mesh the default scene places, depth first in the file's order of nodes and children.
+fn placements<'a>(doc: &'a Document, path: &Path) -> Result<Vec<Placed<'a>>, LoadError> {
+    let mut placed = Vec::new();
+    let mut visited = vec![false; doc.nodes().len()];
+    // Pushed in reverse, so popped in order.
+    let mut stack: Vec<(Node, DMat4)> = roots(doc)
+        .into_iter()
+        .rev()
+        .map(|n| (n, DMat4::IDENTITY))
+        .collect();
+    while let Some((node, parent)) = stack.pop() {
+        // The hierarchy must be a forest; a node seen twice would mean a cycle.
+        match visited.get_mut(node.index()) {
+            Some(seen) if !*seen => *seen = true,
+            _ => continue,
+        }
+        let world = parent * local_matrix(node.transform());
+        if let Some(mesh) = node.mesh() {
+            let instancing = Instancing::of(&node, doc)
+                .map_err(|e| error(path, None, format!("node {}: {e}", node.index())))?;
+            placed.push(Placed {
+                mesh,
+                node: node.index(),
+                world,
+                instancing,
+            });
+        }
+        let children: Vec<Node> = node.children().collect();
+        stack.extend(children.into_iter().rev().map(|c| (c, world)));
+    }
+    Ok(placed)
 }
 
 /// A primitive as read, before it is placed.
