@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 use common::sphere;
 use glam::DVec3;
 use meshseg::analysis::segmentation::Class;
-use meshseg::analysis::{self, Cancelled, Control, Fallback, Settings, Stage};
+use meshseg::analysis::{self, Cancelled, Control, Fallback, NormalMethod, Settings, Stage};
 use meshseg::mesh::report::MeshReport;
 use meshseg::mesh::{EdgeId, Mesh, Topology, VertexId};
 use meshseg::shapes::{self, GenerateOptions, Shape};
@@ -241,6 +241,14 @@ fn extent_past_f64() {
         })
         .sum();
     assert!(relative > 0.0 && relative.is_finite());
+    // The inspector's area-weighted normal weighs by relative areas, not by infinite ones.
+    for v in (0..mesh.vertex_count()).step_by(97) {
+        let v = VertexId(v as u32);
+        let n = analysis::normals::vertex_normal(&mesh, &topo, &a.faces, v, NormalMethod::Area)
+            .expect("a closed sphere's vertex has a normal");
+        let radial = (mesh.position(v) / r).normalize();
+        assert!(n.dot(radial) > 0.99, "{n} against {radial}");
+    }
     let patches = a.patch_summaries(&seg);
     assert_eq!(patches.len(), 1);
     let c = patches[0].centroid.expect("a centroid");

@@ -265,7 +265,8 @@ fn weighted_normal(
             let f = topo.face(h);
             let n = faces.normal_or_zero(f);
             let w = match method {
-                NormalMethod::Area => faces.area(f),
+                // Relative areas: the same weights, finite where the mesh's areas are not.
+                NormalMethod::Area => faces.relative_area(f),
                 NormalMethod::Angle => corner_angle(mesh, topo, h, n),
                 NormalMethod::Uniform | NormalMethod::Mvc => 1.0,
             };
