@@ -736,7 +736,7 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
         .join(dir.file_name().expect("a name"))
         .join("collide.csv");
     let stems = s(&temp("{stem}-collide.csv")).to_string();
-    let mut cases = vec![
+    let cases = vec![
         (
             vec![
                 "analyze",
@@ -768,12 +768,14 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
             "is given twice",
         ),
     ];
-    #[cfg(feature = "render")]
-    cases.push((
-        vec!["render", s(&sphere), "--out", s(&sphere)],
-        "that is the input",
-    ));
-    for (args, message) in cases {
+    // `render` is a command of the renderer's feature.
+    let render = cfg!(feature = "render").then(|| {
+        (
+            vec!["render", s(&sphere), "--out", s(&sphere)],
+            "that is the input",
+        )
+    });
+    for (args, message) in cases.into_iter().chain(render) {
         let out = meshseg(&args);
         let err = text(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
