@@ -6,8 +6,8 @@ mod common;
 use std::path::Path;
 
 use common::{
-    XorShift, binary_ply, glb, grid_triangles, outputs_are_finite, sparse_glb, square_buffer,
-    square_json, swap_token, temp_file,
+    XorShift, binary_ply, glb, grid_triangles, json_is_finite, outputs_are_finite,
+    report_is_finite, sparse_glb, square_buffer, square_json, swap_token, temp_file,
 };
 use meshseg::io::{Format, LoadError, Loaded, load, load_bytes};
 use meshseg::pipeline::Document;
@@ -310,6 +310,33 @@ fn analyse_what_loads(loaded: Result<Loaded, LoadError>) -> bool {
     let doc = Document::from_loaded(Path::new("fuzz"), loaded, Default::default(), 0.0);
     outputs_are_finite(&doc);
     true
+}
+
+/// The check of every output finds what it looks for: a share written `NaN%` in the report,
+/// a `null` deep in the JSON where a number belongs.
+#[test]
+fn the_finiteness_check_can_fail() {
+    let catches = |f: &(dyn Fn() + std::panic::RefUnwindSafe)| std::panic::catch_unwind(f).is_err();
+    assert!(catches(&|| report_is_finite(
+        "  convex   3   NaN% of faces   12.0% of area"
+    )));
+    assert!(!catches(&|| report_is_finite(
+        "  convex   3   25.0% of faces   12.0% of area"
+    )));
+    let good = serde_json::json!({
+        "class_area_shares": {"convex": 0.5},
+        "signed_volume": null,
+        "edge_curvature": {"defined": 0, "undefined": 4, "min": null, "max": null, "mean": null},
+    });
+    assert!(!catches(&|| json_is_finite(&good)));
+    for bad in [
+        serde_json::json!({"class_area_shares": {"convex": null}}),
+        serde_json::json!({"bounding_box": {"min": [0.0, null, 0.0]}}),
+        serde_json::json!({"tau": null}),
+        serde_json::json!({"edge_curvature": {"defined": 2, "min": null, "max": 1.0, "mean": 0.5}}),
+    ] {
+        assert!(catches(&|| json_is_finite(&bad)), "{bad}");
+    }
 }
 
 /// Random bytes, random tokens, and valid files with random bytes overwritten: every load must

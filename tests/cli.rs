@@ -62,7 +62,6 @@ fn analyze_json_has_the_documented_fields() {
     let out = meshseg(&["analyze", s(&sphere), "--json"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let stdout = text(&out.stdout);
-    assert!(!stdout.contains("NaN") && !stdout.contains("inf"));
     let v: serde_json::Value = serde_json::from_str(&stdout).expect("one JSON object");
     for key in [
         "file",
@@ -78,8 +77,19 @@ fn analyze_json_has_the_documented_fields() {
         "patches",
         "timings_ms",
     ] {
-        assert!(v.get(key).is_some(), "missing {key}");
+        assert!(!v[key].is_null(), "{key} missing or null");
     }
+    // A regular sphere, closed, generated with distinct vertices: nothing to weld, no edge or
+    // face out of the ordinary, every MVC normal the paper's own.
+    for key in [
+        "nonmanifold_edges",
+        "welded_vertices",
+        "degenerate_faces",
+        "normal_fallbacks",
+    ] {
+        assert_eq!(v[key].as_u64(), Some(0), "{key}");
+    }
+    assert_eq!(v["file"].as_str(), Some(s(&sphere)));
     let faces = v["faces"].as_u64().expect("count");
     assert_eq!(v["classes"]["convex"].as_u64(), Some(faces));
     assert_eq!(

@@ -250,6 +250,8 @@ fn exercise(mut doc: Document, rng: &mut XorShift) {
     let taus = [0.0, 1e-300, 0.5, 1.0, 1e300, f64::MAX];
     doc.set_tau(taus[below(rng, taus.len())]);
     doc.set_hk_thresholds([taus[below(rng, taus.len())], taus[below(rng, taus.len())]]);
+    // The shares, counts and patches of the new thresholds.
+    outputs_are_finite(&doc);
     let _ = doc.analysis.patch_summaries(&doc.segmentation);
     #[cfg(feature = "render")]
     {
@@ -260,7 +262,7 @@ fn exercise(mut doc: Document, rng: &mut XorShift) {
     }
     #[cfg(not(feature = "render"))]
     let _ = FaceId(0);
-    let _ = doc.flipped();
+    outputs_are_finite(&doc.flipped());
 }
 
 #[test]

@@ -445,8 +445,9 @@ fn c_polygon(n: usize) -> (Mesh, f64) {
 }
 
 // A concave polygon of 20000 corners is cut into 19998 triangles, each turning as the polygon
-// does, whose areas add up to the polygon's: they tile it without overlap. (Plain ear clipping
-// took minutes over such a polygon.)
+// does, whose boundaries add up to the polygon's (every diagonal run once each way): with
+// every triangle positive, they then tile it without overlap, and their areas add up to its.
+// (Plain ear clipping took minutes over such a polygon.)
 // So is the same polygon 3e308 across, whose corners' differences overflow f64 (its
 // triangles are measured on the unit one's corners).
 #[test]
@@ -462,12 +463,28 @@ fn a_large_concave_polygon_is_triangulated_exactly() {
         assert_eq!(tris.len(), 4 * 19_998);
         let p = |v: u32| mesh.position(VertexId(v));
         let mut sum = 0.0;
+        let mut chain: std::collections::HashMap<(u32, u32), i32> = Default::default();
         for t in tris.chunks_exact(4) {
             let a = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).z / 2.0;
-            assert!(a >= 0.0, "a triangle turns the other way: {a}");
+            assert!(a > 0.0, "a triangle turns the other way, or is flat: {a}");
             assert_eq!(t[3], 0);
             sum += a;
+            for (u, w) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                *chain.entry((u.min(w), u.max(w))).or_default() += if u < w { 1 } else { -1 };
+            }
         }
+        chain.retain(|_, n| *n != 0);
+        let face = mesh.face(FaceId(0));
+        let boundary: std::collections::HashMap<(u32, u32), i32> = (0..face.len())
+            .map(|i| {
+                let (u, w) = (face[i], face[(i + 1) % face.len()]);
+                ((u.min(w), u.max(w)), if u < w { 1 } else { -1 })
+            })
+            .collect();
+        assert_eq!(
+            chain, boundary,
+            "the triangles' boundaries are not the polygon's"
+        );
         assert!((sum - area).abs() < 1e-9 * area, "{sum} against {area}");
     }
 }

@@ -88,6 +88,18 @@ fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
         at.entry(a).or_default().push((b, hs));
         at.entry(b).or_default().push((a, hs));
     }
+    // Per vertex, its corners: the half-edge leaving it and the vertices it comes from and
+    // goes to.
+    let mut corners: HashMap<u32, Vec<(u32, u32, u32)>> = HashMap::new();
+    let mut h = 0u32;
+    for face in mesh.faces() {
+        let n = face.len();
+        for i in 0..n {
+            let (from, to) = (face[(i + n - 1) % n], face[(i + 1) % n]);
+            corners.entry(face[i]).or_default().push((h, from, to));
+            h += 1;
+        }
+    }
     let mut nbrs = Vec::new();
     for v in 0..mesh.vertex_count() {
         let v = VertexId(v as u32);
@@ -98,24 +110,77 @@ fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
         let expected: BTreeSet<u32> = around.iter().map(|&(w, _)| w).collect();
         assert_eq!(got, expected, "neighbours of {v:?}");
         let (kind, star) = topo.fan(v);
-        let edges_at_v: Vec<&HalfedgeList> = around.iter().map(|&(_, hs)| hs).collect();
-        let boundary = edges_at_v.iter().filter(|hs| hs.len() == 1).count();
-        let odd = edges_at_v
-            .iter()
-            .any(|hs| hs.len() > 2 || (hs.len() == 2 && hs[0].1 == hs[1].1));
-        match kind {
-            FanKind::Isolated => assert!(edges_at_v.is_empty()),
-            FanKind::Closed => assert!(boundary == 0 && !odd),
-            FanKind::Open => assert!(boundary == 2 && !odd),
-            FanKind::NonManifold => assert!(odd || boundary > 2 || boundary == 0),
-        }
+        let mine = corners.get(&v.0).map_or(&[][..], |c| &c[..]);
+        let star_set: BTreeSet<u32> = star.iter().copied().collect();
+        assert_eq!(star.len(), mine.len(), "one half-edge per corner at {v:?}");
+        assert_eq!(star_set, mine.iter().map(|c| c.0).collect(), "{v:?}");
+        assert_eq!(kind, expected_fan(v.0, mine, &pairs), "{v:?}");
         if matches!(kind, FanKind::Closed | FanKind::Open) {
-            // Consecutive outgoing half-edges are one face apart.
+            // Consecutive outgoing half-edges are one face apart, and a closed fan's last
+            // comes round to its first.
+            let turn = |a: u32, b: u32| topo.twin(topo.prev(HalfedgeId(a))) == Some(HalfedgeId(b));
             for w in star.windows(2) {
-                let (a, b) = (HalfedgeId(w[0]), HalfedgeId(w[1]));
-                assert_eq!(topo.twin(topo.prev(a)), Some(b));
+                assert!(turn(w[0], w[1]), "{v:?}");
+            }
+            if kind == FanKind::Closed {
+                assert!(turn(star[star.len() - 1], star[0]), "{v:?}");
             }
         }
+    }
+}
+
+/// The kind of `v`'s star from its `corners` (half-edge, vertex before, vertex after) alone:
+/// the corners joined across manifold edges (two half-edges running opposite ways) fall into
+/// groups; one group is a fan, closed without a boundary edge at `v` and open with two; any
+/// other edge at `v` (three or more half-edges, or two running the same way) or a second group
+/// makes it non-manifold.
+fn expected_fan(
+    v: u32,
+    corners: &[(u32, u32, u32)],
+    pairs: &HashMap<(u32, u32), HalfedgeList>,
+) -> FanKind {
+    if corners.is_empty() {
+        return FanKind::Isolated;
+    }
+    let edge = |w: u32| &pairs[&(v.min(w), v.max(w))];
+    let mut boundary = BTreeSet::new();
+    for &(_, from, to) in corners {
+        for w in [from, to] {
+            match edge(w).as_slice() {
+                [_] => {
+                    boundary.insert(w);
+                }
+                [(_, a), (_, b)] if a != b => {}
+                _ => return FanKind::NonManifold,
+            }
+        }
+    }
+    // Groups by a search over corners: a corner going to `w` meets the one coming from `w`.
+    let mut group = vec![usize::MAX; corners.len()];
+    let mut groups = 0;
+    for start in 0..corners.len() {
+        if group[start] != usize::MAX {
+            continue;
+        }
+        let mut todo = vec![start];
+        group[start] = groups;
+        while let Some(c) = todo.pop() {
+            let (_, from, to) = corners[c];
+            for (k, &(_, f2, t2)) in corners.iter().enumerate() {
+                let joined = (t2 == from && !boundary.contains(&from))
+                    || (f2 == to && !boundary.contains(&to));
+                if joined && group[k] == usize::MAX {
+                    group[k] = groups;
+                    todo.push(k);
+                }
+            }
+        }
+        groups += 1;
+    }
+    match (groups, boundary.len()) {
+        (1, 0) => FanKind::Closed,
+        (1, 2) => FanKind::Open,
+        _ => FanKind::NonManifold,
     }
 }
 
@@ -408,6 +473,35 @@ fn generated_meshes_match_brute_force() {
             .filter(|&v| topo.fan_kind(VertexId(v as u32)) == FanKind::NonManifold)
             .count();
         assert_eq!(pinched, 0, "{shape}");
+        // Holes of one face each, sharing no vertex with one another or with the boundary: the
+        // surface stays manifold, with a boundary loop more per hole.
+        let loops = MeshReport::new(&mesh, &topo, 0, 0).boundary_loops;
+        let mut used: Vec<bool> = (0..mesh.vertex_count())
+            .map(|v| topo.fan_kind(VertexId(v as u32)) == FanKind::Open)
+            .collect();
+        let (mut kept, mut cut) = (Vec::new(), 0);
+        for (i, f) in mesh.faces().enumerate() {
+            if i % 5 == 0 && f.iter().all(|&v| !used[v as usize]) {
+                f.iter().for_each(|&v| used[v as usize] = true);
+                cut += 1;
+            } else {
+                kept.push(f.to_vec());
+            }
+        }
+        assert!(cut > 10, "{shape}: {cut} holes");
+        let holes = Mesh::from_polygons(mesh.positions().to_vec(), &kept).expect("valid");
+        let topo = Topology::build(&holes);
+        check_against_brute_force(&holes, &topo);
+        let r = MeshReport::new(&holes, &topo, 0, 0);
+        assert_eq!(
+            (r.nonmanifold_edges, r.nonmanifold_vertices),
+            (0, 0),
+            "{shape}"
+        );
+        assert_eq!(r.boundary_loops, loops.map(|l| l + cut), "{shape}");
+        assert_eq!(r.boundary_loops, Some(boundary_loops_by_search(&holes)));
+        // Every third face gone pinches vertices on most grids, where loops and genus are then
+        // undefined.
         let faces: Vec<Vec<u32>> = mesh
             .faces()
             .enumerate()

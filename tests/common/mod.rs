@@ -232,58 +232,73 @@ pub fn sphere(faces: usize) -> Mesh {
 }
 
 /// Writes `doc`'s report, JSON and four CSV tables, and panics on a number in them that is not
-/// finite (undefined is `null` or empty), naming the line. The JSON writes a NaN as `null`, so
-/// there a `null` must be one of what may be undefined: a statistic of no defined value, or a
-/// report field that is `None` or past f64's range by its nature.
+/// finite (undefined is `null` or empty), naming the line or field.
 pub fn outputs_are_finite(doc: &meshseg::pipeline::Document) {
     use meshseg::tables;
-    let report = tables::text_report(doc);
-    let not_finite = |t: &str| ["NaN", "inf", "-inf"].contains(&t);
-    if let Some(l) = report.lines().find(|l| {
-        l.split(|c: char| c.is_whitespace() || ",;()".contains(c))
-            .any(not_finite)
-    }) {
-        panic!("a number that is not finite in the report: {l}");
-    }
-    let summary = tables::json_summary(doc);
-    let serde_json::Value::Object(fields) = &summary else {
-        panic!("the JSON summary is an object");
-    };
-    const MAY_BE_NULL: [&str; 4] = ["signed_volume", "genus", "boundary_loops", "surface_area"];
-    for (key, value) in fields {
-        match value {
-            serde_json::Value::Null => {
-                assert!(MAY_BE_NULL.contains(&key.as_str()), "{key} is null");
-            }
-            serde_json::Value::Object(stats) if stats.contains_key("defined") => {
-                let none_defined = stats["defined"] == 0;
-                for k in ["min", "max", "mean"] {
-                    assert_eq!(stats[k].is_null(), none_defined, "{key}.{k}: {value}");
-                }
-            }
-            _ => {}
-        }
-    }
-    for end in ["min", "max"] {
-        let corner = &summary["bounding_box"][end];
-        assert!(
-            (0..3).all(|i| corner[i].is_number()),
-            "bounding_box.{end}: {corner}"
-        );
-    }
-    let json = serde_json::to_string(&summary).expect("serialises");
+    report_is_finite(&tables::text_report(doc));
+    json_is_finite(&tables::json_summary(doc));
     let mut csv = Vec::new();
     tables::write_faces_csv(doc, &mut csv).expect("to memory");
     tables::write_edges_csv(doc, &mut csv).expect("to memory");
     tables::write_vertices_csv(doc, &mut csv).expect("to memory");
     tables::write_patches_csv(doc, &mut csv).expect("to memory");
     let csv = String::from_utf8(csv).expect("ASCII");
-    for text in [&json, &csv] {
-        if let Some(l) = text
-            .lines()
-            .find(|l| l.contains("NaN") || l.contains("inf"))
-        {
-            panic!("a number that is not finite: {l}");
+    if let Some(l) = csv.lines().find(|l| l.contains("NaN") || l.contains("inf")) {
+        panic!("a number that is not finite in a CSV table: {l}");
+    }
+}
+
+/// Panics on a token of the readable report that is not a finite number (`NaN`, `inf`, also
+/// as a share, `NaN%`).
+pub fn report_is_finite(report: &str) {
+    let not_finite = |t: &str| ["NaN", "inf", "-inf"].contains(&t);
+    if let Some(l) = report.lines().find(|l| {
+        l.split(|c: char| c.is_whitespace() || ",;()%".contains(c))
+            .any(not_finite)
+    }) {
+        panic!("a number that is not finite in the report: {l}");
+    }
+}
+
+/// Panics on a `null` in the JSON summary that is not one of what may be undefined: a
+/// statistic of no defined value, or a report field that is `None` or past f64's range by its
+/// nature. The JSON writes a NaN as `null`, so a `null` anywhere else, however deep, is one.
+pub fn json_is_finite(summary: &serde_json::Value) {
+    use serde_json::Value;
+    fn walk(path: &str, v: &Value) {
+        match v {
+            Value::Null => panic!("{path} is null"),
+            Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    walk(&format!("{path}[{i}]"), x);
+                }
+            }
+            Value::Object(m) => {
+                for (k, x) in m {
+                    walk(&format!("{path}.{k}"), x);
+                }
+            }
+            _ => {}
+        }
+    }
+    let Value::Object(fields) = summary else {
+        panic!("the JSON summary is an object");
+    };
+    const MAY_BE_NULL: [&str; 4] = ["signed_volume", "genus", "boundary_loops", "surface_area"];
+    for (key, value) in fields {
+        match value {
+            Value::Null => assert!(MAY_BE_NULL.contains(&key.as_str()), "{key} is null"),
+            Value::Object(stats) if stats.contains_key("defined") => {
+                let none_defined = stats["defined"] == 0;
+                for (k, x) in stats {
+                    if ["min", "max", "mean"].contains(&k.as_str()) {
+                        assert_eq!(x.is_null(), none_defined, "{key}.{k}: {value}");
+                    } else {
+                        walk(&format!("{key}.{k}"), x);
+                    }
+                }
+            }
+            _ => walk(key, value),
         }
     }
 }
