@@ -111,8 +111,8 @@ pub struct AnalysisArgs {
     #[arg(long, value_name = "EPS", default_value_t = 0.0, value_parser = parse_nonnegative)]
     #[arg(allow_negative_numbers = true)]
     pub hk_eps_k: f64,
-    /// The HK baseline's threshold εH ≥ 0 on mean curvature (1/length): otherwise a face is
-    /// convex where H > εH, concave where H < −εH, flat between.
+    /// The HK baseline's threshold εH ≥ 0 on mean curvature (1/length): a face that is no saddle
+    /// is flat where |K| ≤ εK and |H| ≤ εH, otherwise convex or concave by the sign of H.
     #[arg(long, value_name = "EPS", default_value_t = 0.0, value_parser = parse_nonnegative)]
     #[arg(allow_negative_numbers = true)]
     pub hk_eps_h: f64,

@@ -143,7 +143,9 @@ fn sphere_curvatures_are_near_one() {
 /// −1/(r(R−r)) ≈ −4.17 on the inner equator to 1/(r(R+r)) ≈ 1.79 on the outer, H from
 /// (R−2r)/(2r(R−r)) ≈ 0.42 to (R+2r)/(2r(R+r)) ≈ 1.61. Past |K|'s largest value no face is a
 /// saddle, so with εH under H's smallest every face is convex and over H's largest every face
-/// flat; with εK = 2 the saddles are the faces whose exact K is below −2.
+/// flat; with εK = 2 the saddles are the faces whose exact K is below −2. With εH over H's
+/// largest and εK = 1, a face is flat only where |K| ≤ 1 too (method.md §7: flat is both under
+/// their thresholds): the outer faces, K above 1, are convex by H's sign.
 #[test]
 fn hk_thresholds_follow_the_torus_closed_forms() {
     let mesh = make(Shape::Torus, 8000, 0.0);
@@ -175,4 +177,18 @@ fn hk_thresholds_follow_the_torus_closed_forms() {
         saddles > 100 && checked > 6000,
         "{saddles} saddles of {checked}"
     );
+    let classes = a.hk.classify(1.0, 2.0);
+    let mut seen = [0; 5];
+    for f in (0..mesh.face_count()).map(|f| FaceId(f as u32)) {
+        let k = exact_k(f);
+        let expected = match k {
+            k if k > 1.3 => Class::Convex,
+            k if k.abs() < 0.7 => Class::Flat,
+            k if k < -1.3 => Class::SaddleConvex,
+            _ => continue,
+        };
+        assert_eq!(classes[f.idx()], expected, "face {f:?}: exact K {k}");
+        seen[expected as usize] += 1;
+    }
+    assert!(seen.iter().filter(|&&n| n > 100).count() == 3, "{seen:?}");
 }

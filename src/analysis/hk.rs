@@ -205,8 +205,10 @@ impl HkCurvature {
         }
     }
 
-    /// Besl–Jain classes: `K < −εK` saddle (convex-dominant where `H ≥ 0`), otherwise `H > εH`
-    /// convex and `H < −εH` concave; anything else, undefined values included, flat.
+    /// Besl–Jain classes (method.md §7): `K < −εK` saddle (convex-dominant where `H ≥ 0`); flat
+    /// where both `|K| ≤ εK` and `|H| ≤ εH`; otherwise convex where `H > 0` and concave where
+    /// `H < 0`. A clearly elliptic face (`K > εK`) is so convex or concave however small its H;
+    /// undefined values, and `H = 0` exactly, are flat.
     pub fn classify(&self, eps_k: f64, eps_h: f64) -> Vec<Class> {
         (0..self.face_gaussian.len())
             .into_par_iter()
@@ -224,8 +226,9 @@ impl HkCurvature {
                     Class::SaddleConcave
                 }
             }
-            (Some(_), Some(h)) if h > eps_h => Class::Convex,
-            (Some(_), Some(h)) if h < -eps_h => Class::Concave,
+            (Some(k), Some(h)) if k.abs() <= eps_k && h.abs() <= eps_h => Class::Flat,
+            (Some(_), Some(h)) if h > 0.0 => Class::Convex,
+            (Some(_), Some(h)) if h < 0.0 => Class::Concave,
             _ => Class::Flat,
         }
     }

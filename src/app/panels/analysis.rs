@@ -122,7 +122,8 @@ pub fn ui(
                 eps_h,
                 "εH",
                 h_range,
-                "HK flat where |H| ≤ εH, unless a saddle (H in 1/length)",
+                "HK flat where |H| ≤ εH and |K| ≤ εK; otherwise, unless a saddle, convex or \
+                 concave by the sign of H (H in 1/length)",
             ),
         ] {
             ui.label(name);
