@@ -156,6 +156,31 @@ fn silhouette_test(image: &Image, d: &Drawn, cam: &Camera, inside: impl Fn([u8; 
     assert!(n_in > 1000 && n_out > 1000);
 }
 
+/// The copy a window's egui shows is the drawn picture byte for byte, on any backend (the
+/// copy leaves the sRGB target's bytes as they are, where GL could have decoded them), and a
+/// target without it has nothing to copy.
+#[test]
+fn the_displayed_copy_is_the_picture() {
+    let rig = rig();
+    let d = rig.upload(&sphere(2000));
+    let cam = camera(&d.scene, ViewAngle::Iso);
+    let s = DrawSettings::default();
+    let gpu = rig.gpu.dq();
+    let samples = rig.renderer.sample_count();
+    let shown = Offscreen::for_display(gpu, 96, 64, samples).unwrap_or_else(|e| panic!("{e}"));
+    assert!(shown.display_view().is_some());
+    shown.submit(gpu, &rig.renderer, &d.scene, &cam, &s);
+    let copy = shown.displayed(gpu).unwrap_or_else(|e| panic!("{e}"));
+    let drawn = shown
+        .render(gpu, &rig.renderer, &d.scene, &cam, &s)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(copy, drawn);
+    // Mid-tones, where decoding sRGB would show most.
+    assert!(copy.rgba.iter().any(|&b| (64..192).contains(&b)));
+    let plain = Offscreen::new(gpu, 96, 64, samples).unwrap_or_else(|e| panic!("{e}"));
+    assert!(plain.display_view().is_none());
+}
+
 #[test]
 fn sphere_in_class_colours_is_blue() {
     let rig = rig();

@@ -279,10 +279,12 @@ impl Viewport {
         {
             return;
         }
-        let Ok(target) = Offscreen::new(dq(rs), w, h, self.renderer.sample_count()) else {
+        let Ok(target) = Offscreen::for_display(dq(rs), w, h, self.renderer.sample_count()) else {
             return;
         };
-        let view = target.display_view();
+        let Some(view) = target.display_view() else {
+            return;
+        };
         let mut egui_renderer = rs.renderer.write();
         let id = match &self.target {
             Some((_, id)) => {

@@ -1,6 +1,6 @@
 //! Offscreen targets: a multisampled colour target resolved into an sRGB texture, a depth
-//! buffer, the face-id target, and a plain RGBA8 copy of the picture for egui to show, with
-//! read-back into memory and PNG output.
+//! buffer, the face-id target, and for a window a plain RGBA8 copy of the picture for egui to
+//! show, with read-back into memory and PNG output.
 
 use std::path::Path;
 
@@ -52,7 +52,9 @@ pub struct Offscreen {
     msaa: Option<wgpu::TextureView>,
     resolve: wgpu::Texture,
     resolve_view: wgpu::TextureView,
-    display: wgpu::Texture,
+    /// The copy egui shows ([`Offscreen::for_display`]); none for pictures that only go to
+    /// memory or a file.
+    display: Option<wgpu::Texture>,
     depth: wgpu::TextureView,
     ids: wgpu::Texture,
     ids_view: wgpu::TextureView,
@@ -105,15 +107,6 @@ impl Offscreen {
             texture(device, size, Self::FORMAT, samples, attach).create_view(&Default::default())
         });
         let resolve = texture(device, size, Self::FORMAT, 1, copy);
-        // A copy, not a second view of `resolve` in the other format: such views need a
-        // capability (VIEW_FORMATS) that GL devices such as Mesa's llvmpipe lack.
-        let display = texture(
-            device,
-            size,
-            DISPLAY_FORMAT,
-            1,
-            wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
-        );
         let ids = texture(device, size, ID_FORMAT, 1, copy);
         Ok(Offscreen {
             width,
@@ -122,7 +115,7 @@ impl Offscreen {
             msaa,
             resolve_view: resolve.create_view(&Default::default()),
             resolve,
-            display,
+            display: None,
             depth: texture(device, size, DEPTH_FORMAT, samples, attach)
                 .create_view(&Default::default()),
             ids_view: ids.create_view(&Default::default()),
@@ -132,14 +125,53 @@ impl Offscreen {
         })
     }
 
-    /// The picture that [`Offscreen::submit`] draws, as plain RGBA8: its bytes are sRGB-encoded,
-    /// which is what egui expects of a texture it shows.
-    pub fn display_view(&self) -> wgpu::TextureView {
-        self.display.create_view(&Default::default())
+    /// Targets as [`Offscreen::new`] makes them, and the copy of the picture that a window's
+    /// egui shows ([`Offscreen::display_view`]).
+    pub fn for_display(
+        gpu: DeviceQueue<'_>,
+        width: u32,
+        height: u32,
+        samples: u32,
+    ) -> Result<Offscreen, RenderError> {
+        let mut target = Offscreen::new(gpu, width, height, samples)?;
+        // A copy, not a second view of `resolve` in the other format: such views need a
+        // capability (VIEW_FORMATS) that GL devices such as Mesa's llvmpipe lack.
+        target.display = Some(texture(
+            gpu.device,
+            (width, height),
+            DISPLAY_FORMAT,
+            1,
+            wgpu::TextureUsages::COPY_DST
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+        ));
+        Ok(target)
     }
 
-    /// Records the colour pass and the copy into the display texture, and submits them without
-    /// waiting: the caller's own submission (a window's frame) comes after it on the same queue.
+    /// The picture that [`Offscreen::submit`] draws, as plain RGBA8 (its bytes are
+    /// sRGB-encoded, which is what egui expects of a texture it shows); `None` for targets
+    /// made without it.
+    pub fn display_view(&self) -> Option<wgpu::TextureView> {
+        self.display
+            .as_ref()
+            .map(|d| d.create_view(&Default::default()))
+    }
+
+    /// The picture as [`Offscreen::submit`] last left it for the window, read back: the display
+    /// copy's bytes, or the target's where there is no copy.
+    pub fn displayed(&self, gpu: DeviceQueue<'_>) -> Result<Image, RenderError> {
+        let enc = gpu.device.create_command_encoder(&Default::default());
+        let rgba = self.read(gpu, enc, self.display.as_ref().unwrap_or(&self.resolve))?;
+        Ok(Image {
+            width: self.width,
+            height: self.height,
+            rgba,
+        })
+    }
+
+    /// Records the colour pass and the copy into the display texture (if any), and submits them
+    /// without waiting: the caller's own submission (a window's frame) comes after it on the
+    /// same queue.
     pub fn submit(
         &self,
         gpu: DeviceQueue<'_>,
@@ -149,16 +181,14 @@ impl Offscreen {
         settings: &DrawSettings,
     ) {
         let mut enc = self.encode(gpu, renderer, scene, camera, settings);
-        // Formats that differ only in sRGB copy byte for byte.
-        enc.copy_texture_to_texture(
-            self.resolve.as_image_copy(),
-            self.display.as_image_copy(),
-            wgpu::Extent3d {
-                width: self.width,
-                height: self.height,
-                depth_or_array_layers: 1,
-            },
-        );
+        if let Some(display) = &self.display {
+            // Formats that differ only in sRGB copy byte for byte.
+            enc.copy_texture_to_texture(
+                self.resolve.as_image_copy(),
+                display.as_image_copy(),
+                self.resolve.size(),
+            );
+        }
         gpu.queue.submit([enc.finish()]);
     }
 
@@ -185,7 +215,7 @@ impl Offscreen {
     }
 
     /// Draws `scene` and waits until the GPU has finished, without reading anything back: one
-    /// frame, as the benchmark times it.
+    /// frame, as the benchmark times it (a window's frame copies it for egui too).
     pub fn draw(
         &self,
         gpu: DeviceQueue<'_>,
