@@ -30,7 +30,6 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Load a mesh, analyse it, and report (optionally as JSON and CSV tables).
-    // A misspelt command would otherwise open the viewer on a file of that name.
     #[command(alias = "analyse")]
     Analyze(AnalyzeArgs),
     /// Write one of the analytic test surfaces as OBJ.
@@ -249,38 +248,60 @@ pub fn check_outputs(
         }
     }
     let inputs: Vec<PathBuf> = files.iter().map(|f| resolved(f)).collect();
-    let mut seen: std::collections::HashMap<PathBuf, (&str, &Path)> = Default::default();
-    for file in files {
+    // Each output path with the file (by its index in `inputs`) and option that write it.
+    let mut seen: std::collections::HashMap<PathBuf, (usize, &str)> = Default::default();
+    for (i, file) in files.iter().enumerate() {
         for &(name, template) in &given {
             let out = output_path(template, file);
+            // A device (`/dev/null`) takes any number of writers, and is no input.
+            if std::fs::metadata(&out).is_ok_and(|m| !m.is_file()) {
+                continue;
+            }
             let key = resolved(&out);
-            if let Some(k) = inputs.iter().position(|i| *i == key) {
+            if let Some(k) = inputs.iter().position(|input| *input == key) {
                 return Err(format!(
                     "{name} {}: that is the input {}, which it would overwrite",
                     out.display(),
                     files[k].display()
                 ));
             }
-            let message = match seen.insert(key, (name, file)) {
-                None => continue,
-                Some((other, first)) if first == file.as_path() && other == name => {
+            let Some((j, other)) = seen.insert(key, (i, name)) else {
+                continue;
+            };
+            let (first, same) = (&files[j], inputs[j] == inputs[i]);
+            return Err(
+                if same && other == name && first.as_os_str() == file.as_os_str() {
                     format!(
                         "{} is given twice, so its outputs would be one file",
                         file.display()
                     )
-                }
-                Some((other, first)) if first == file.as_path() => format!(
-                    "{other} and {name} both name {}, which would hold only one of them",
-                    out.display()
-                ),
-                Some((_, first)) => format!(
-                    "{} and {} have the same stem, so their outputs would be one file ({})",
-                    first.display(),
-                    file.display(),
-                    out.display()
-                ),
-            };
-            return Err(message);
+                } else if same && other == name {
+                    format!(
+                        "{} and {} are one file, so their outputs would be one file",
+                        first.display(),
+                        file.display()
+                    )
+                } else if same {
+                    format!(
+                        "{other} and {name} both name {}, which would hold only one of them",
+                        out.display()
+                    )
+                } else if other == name && first.file_stem() == file.file_stem() {
+                    format!(
+                        "{} and {} have the same stem, so their outputs would be one file ({})",
+                        first.display(),
+                        file.display(),
+                        out.display()
+                    )
+                } else {
+                    format!(
+                        "{other} of {} and {name} of {} both name {}",
+                        first.display(),
+                        file.display(),
+                        out.display()
+                    )
+                },
+            );
         }
     }
     Ok(())

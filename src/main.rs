@@ -82,9 +82,8 @@ fn viewer(files: Vec<PathBuf>) -> Result<(), Failure> {
         )));
     }
     use clap::CommandFactory;
-    Cli::command()
-        .print_long_help()
-        .map_err(|e| Failure(e.to_string()))
+    let help = Cli::command().render_long_help().to_string();
+    print_stdout(&help)
 }
 
 /// Large inputs are mapped (see [`io::load`]): one that another program truncates meanwhile

@@ -746,6 +746,10 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
         .join(dir.file_name().expect("a name"))
         .join("collide.csv");
     let stems = s(&temp("{stem}-collide.csv")).to_string();
+    let stems_short = s(&temp("{stem}.csv")).to_string();
+    let twice = dir.join(".").join(sphere.file_name().expect("a name"));
+    let near_name = temp("collide-collide.obj");
+    std::fs::copy(&sphere, &near_name).expect("copy");
     let cases = vec![
         (
             vec![
@@ -777,6 +781,23 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
             vec!["analyze", s(&sphere), s(&sphere), "--faces-csv", &stems],
             "is given twice",
         ),
+        (
+            vec!["analyze", s(&sphere), s(&twice), "--faces-csv", &stems],
+            "are one file",
+        ),
+        // `x` writes its faces to x-collide.csv, `x-collide` its edges to the same file.
+        (
+            vec![
+                "analyze",
+                s(&sphere),
+                s(&near_name),
+                "--faces-csv",
+                &stems,
+                "--edges-csv",
+                &stems_short,
+            ],
+            "--faces-csv of",
+        ),
     ];
     // `render` is a command of the renderer's feature.
     let render = cfg!(feature = "render").then(|| {
@@ -793,6 +814,20 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
     }
     assert!(!csv.exists());
     assert_eq!(std::fs::read(&sphere).expect("the mesh"), original);
+    // A device takes any number of writers.
+    let null = "/dev/null";
+    if Path::new(null).exists() {
+        let args = [
+            "analyze",
+            s(&sphere),
+            "--faces-csv",
+            null,
+            "--edges-csv",
+            null,
+        ];
+        let out = meshseg(&args);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    }
 }
 
 /// A file name need not be UTF-8: `{stem}` keeps its bytes, so two names that differ only in
