@@ -22,8 +22,8 @@ pub struct Document {
     /// The HK baseline's classes (method.md §7) at `hk_thresholds`: no τ changes them, so they
     /// are classified once per analysis and thresholds, for its colour mode and its counts.
     pub hk_classes: Vec<analysis::Class>,
-    /// The HK baseline's thresholds `[εK, εH]`: a face's `K ≥ −εK` is no saddle, its
-    /// `|H| ≤ εH` is flat. Zero unless set ([`Document::set_hk_thresholds`]).
+    /// The HK baseline's thresholds `[εK, εH]`: a face's `K ≥ −εK` is no saddle, and it is flat
+    /// where also `|K| ≤ εK` and `|H| ≤ εH`. Zero unless set ([`Document::set_hk_thresholds`]).
     pub hk_thresholds: [f64; 2],
     /// Faces per class of `hk_classes`, in [`analysis::Class::ALL`] order.
     pub hk_counts: [usize; 5],

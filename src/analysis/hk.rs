@@ -128,7 +128,7 @@ impl HkCurvature {
                 }
                 let p = mesh.position(v);
                 let (mut angle, mut area, mut lap) = (AngleSum::default(), 0.0, DVec3::ZERO);
-                let mut cots = 0.0;
+                let (mut cots, mut reflexes) = (0.0, 0u32);
                 let (mut shortest2, mut longest2) = (f64::INFINITY, 0.0f64);
                 for &h in fan {
                     let h = HalfedgeId(h);
@@ -141,13 +141,10 @@ impl HkCurvature {
                         && faces
                             .normal(topo.face(h))
                             .is_some_and(|nf| (q - p).cross(r - p).dot(nf) < 0.0);
-                    if reflex {
-                        // 2π − θ, as π and then π − θ, whose cosine is −cos θ.
-                        angle.add((-1.0, 0.0));
-                        angle.add((-t.0, t.1));
-                    } else {
-                        angle.add(t);
-                    }
+                    // 2π − θ at a reflex corner: π − θ (whose cosine is −cos θ) here, π at the
+                    // end.
+                    reflexes += u32::from(reflex);
+                    angle.add(if reflex { (-t.0, t.1) } else { t });
                     area += a;
                     lap += l;
                     cots += c;
@@ -163,7 +160,7 @@ impl HkCurvature {
                 // Below their points' rounding (relative to the angle sum, and to the sizes of
                 // the Laplacian's terms) K and H are 0: a tilted plane's are that noise alone,
                 // which with εK = εH = 0 made it half convex and half concave.
-                let total = angle.total();
+                let total = angle.total() + std::f64::consts::PI * f64::from(reflexes);
                 let (defect, normal_lap) = (TAU - total, lap.dot(n));
                 let below = |reach| {
                     let noise = crate::numeric::rounding_noise(reach, shortest);

@@ -126,11 +126,6 @@ impl UnitFrame {
         (2.0 * u) * self.half + self.centre
     }
 
-    /// `1 / size`: what a curvature of the unit-sized copy is multiplied by to be the mesh's.
-    pub fn inverse_size(self) -> f64 {
-        0.5 / self.half
-    }
-
     /// `x · size^power`, a factor at a time (the product may be finite where `size^power` is
     /// not): a value in 1/length^`power` (a curvature: 1, Gaussian curvature: 2) of the world
     /// in the frame's units, or an area (power 2) of the frame in the world's.
@@ -139,10 +134,10 @@ impl UnitFrame {
     }
 
     /// `x / size^power`, a factor at a time: a value in 1/length^`power` of the frame in the
-    /// world's units.
+    /// world's units. By the half-size, as [`UnitFrame::times_size`] does, since `1/size` is
+    /// subnormal (short of bits) for a mesh sized by halves.
     pub fn over_size(self, x: f64, power: i32) -> f64 {
-        let k = self.inverse_size();
-        (0..power).fold(x, |y, _| y * k)
+        (0..power).fold(x, |y, _| (y * 0.5) / self.half)
     }
 }
 
