@@ -269,42 +269,32 @@ pub fn check_outputs(
                 continue;
             };
             let (first, same) = (&files[j], inputs[j] == inputs[i]);
-            return Err(
-                if same && other == name && first.as_os_str() == file.as_os_str() {
-                    format!(
-                        "{} is given twice, so its outputs would be one file",
-                        file.display()
-                    )
-                } else if same && other == name {
-                    format!(
-                        "{} and {} are one file, so their outputs would be one file",
-                        first.display(),
-                        file.display()
-                    )
-                } else if same {
-                    format!(
-                        "{other} and {name} both name {}, which would hold only one of them",
-                        out.display()
-                    )
-                } else if other == name && first.file_stem() == file.file_stem() {
-                    format!(
-                        "{} and {} have the same stem, so their outputs would be one file ({})",
-                        first.display(),
-                        file.display(),
-                        out.display()
-                    )
-                } else {
-                    format!(
-                        "{other} of {} and {name} of {} both name {}",
-                        first.display(),
-                        file.display(),
-                        out.display()
-                    )
-                },
-            );
+            return Err(clash((first, other), (file, name), same, &out));
         }
     }
     Ok(())
+}
+
+/// Why `first`'s output by option `other` and `file`'s by `name` cannot both be `out`; `same`:
+/// the two files are one.
+fn clash(
+    (first, other): (&Path, &str),
+    (file, name): (&Path, &str),
+    same: bool,
+    out: &Path,
+) -> String {
+    let (a, b, out) = (first.display(), file.display(), out.display());
+    if same && other == name && first.as_os_str() == file.as_os_str() {
+        format!("{b} is given twice, so its outputs would be one file")
+    } else if same && other == name {
+        format!("{a} and {b} are one file, so their outputs would be one file")
+    } else if same {
+        format!("{other} and {name} both name {out}, which would hold only one of them")
+    } else if other == name && first.file_stem() == file.file_stem() {
+        format!("{a} and {b} have the same stem, so their outputs would be one file ({out})")
+    } else {
+        format!("{other} of {a} and {name} of {b} both name {out}")
+    }
 }
 
 /// `p` with links and `..` resolved, as far as it exists (an output usually does not yet): the

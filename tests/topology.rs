@@ -28,12 +28,20 @@ type HalfedgeList = Vec<(u32, u32)>;
 /// Checks `topo` against sets computed the slow, obvious way.
 fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
     let mut pairs: HashMap<(u32, u32), HalfedgeList> = HashMap::new();
+    // Per vertex, its corners: the half-edge leaving it and the vertices it comes from and
+    // goes to.
+    let mut corners: HashMap<u32, Vec<(u32, u32, u32)>> = HashMap::new();
     let mut h = 0u32;
     let mut face_of = Vec::new();
     for (f, face) in mesh.faces().enumerate() {
-        for i in 0..face.len() {
-            let (a, b) = (face[i], face[(i + 1) % face.len()]);
+        let n = face.len();
+        for i in 0..n {
+            let (a, b) = (face[i], face[(i + 1) % n]);
             pairs.entry((a.min(b), a.max(b))).or_default().push((h, a));
+            corners
+                .entry(a)
+                .or_default()
+                .push((h, face[(i + n - 1) % n], b));
             face_of.push(FaceId(f as u32));
             h += 1;
         }
@@ -87,18 +95,6 @@ fn check_against_brute_force(mesh: &Mesh, topo: &Topology) {
     for (&(a, b), hs) in &pairs {
         at.entry(a).or_default().push((b, hs));
         at.entry(b).or_default().push((a, hs));
-    }
-    // Per vertex, its corners: the half-edge leaving it and the vertices it comes from and
-    // goes to.
-    let mut corners: HashMap<u32, Vec<(u32, u32, u32)>> = HashMap::new();
-    let mut h = 0u32;
-    for face in mesh.faces() {
-        let n = face.len();
-        for i in 0..n {
-            let (from, to) = (face[(i + n - 1) % n], face[(i + 1) % n]);
-            corners.entry(face[i]).or_default().push((h, from, to));
-            h += 1;
-        }
     }
     let mut nbrs = Vec::new();
     for v in 0..mesh.vertex_count() {

@@ -15,7 +15,8 @@ pub struct FaceGeometry {
     normals: Vec<DVec3>,
     centres: Vec<DVec3>,
     /// Areas of the copy the geometry was computed on, which stay finite: the mesh's, which
-    /// overflow f64 for a mesh over about 1e154 across, are these scaled by the square of `frame`'s size.
+    /// overflow f64 for a mesh over about 1e154 across, are these times the square of
+    /// `frame`'s size.
     areas: Vec<f64>,
     /// The frame of the copy in the mesh: the identity (size 1) where the geometry is the
     /// mesh's own.
