@@ -223,7 +223,7 @@ impl AnalyzeArgs {
 
 /// Checks that no two outputs are one file and that no output is an input: with several
 /// `files` every output path given must have a `{stem}`; then every file's outputs are worked
-/// out and compared, after resolving links and `..`, with one another and with the inputs.
+/// out and compared, as the files they name ([`FileKey`]), with one another and with the inputs.
 pub fn check_outputs(
     files: &[PathBuf],
     outputs: &[(&'static str, Option<&PathBuf>)],
@@ -247,9 +247,9 @@ pub fn check_outputs(
             ));
         }
     }
-    let inputs: Vec<PathBuf> = files.iter().map(|f| resolved(f)).collect();
-    // Each output path with the file (by its index in `inputs`) and option that write it.
-    let mut seen: std::collections::HashMap<PathBuf, (usize, &str)> = Default::default();
+    let inputs: Vec<FileKey> = files.iter().map(|f| FileKey::of(f)).collect();
+    // Each output with the file (by its index in `inputs`) and option that write it.
+    let mut seen: std::collections::HashMap<FileKey, (usize, &str)> = Default::default();
     for (i, file) in files.iter().enumerate() {
         for &(name, template) in &given {
             let out = output_path(template, file);
@@ -257,7 +257,7 @@ pub fn check_outputs(
             if std::fs::metadata(&out).is_ok_and(|m| !m.is_file()) {
                 continue;
             }
-            let key = resolved(&out);
+            let key = FileKey::of(&out);
             if let Some(k) = inputs.iter().position(|input| *input == key) {
                 return Err(format!(
                     "{name} {}: that is the input {}, which it would overwrite",
@@ -297,8 +297,30 @@ fn clash(
     }
 }
 
-/// `p` with links and `..` resolved, as far as it exists (an output usually does not yet): the
-/// one name that two spellings of a file share.
+/// Which file a path names, so two paths of one file compare equal.
+#[derive(PartialEq, Eq, Hash)]
+enum FileKey {
+    /// A file that exists, by its device and inode (Unix): its hard links share them, as do
+    /// two spellings a case-insensitive file system takes for one name.
+    Inode(u64, u64),
+    /// The path with links and `..` resolved, as far as it exists (an output usually does not
+    /// yet).
+    Path(PathBuf),
+}
+
+impl FileKey {
+    fn of(p: &Path) -> FileKey {
+        #[cfg(unix)]
+        if let Ok(m) = std::fs::metadata(p) {
+            use std::os::unix::fs::MetadataExt;
+            return FileKey::Inode(m.dev(), m.ino());
+        }
+        FileKey::Path(resolved(p))
+    }
+}
+
+/// `p` with links and `..` resolved, as far as it exists: the one name that two spellings of a
+/// file share.
 fn resolved(p: &Path) -> PathBuf {
     if let Ok(c) = std::fs::canonicalize(p) {
         return c;

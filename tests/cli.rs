@@ -750,6 +750,15 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
     let twice = dir.join(".").join(sphere.file_name().expect("a name"));
     let near_name = temp("collide-collide.obj");
     std::fs::copy(&sphere, &near_name).expect("copy");
+    // A hard link is the file under another name, which no resolving of the path finds.
+    let linked = temp("collide-link.obj");
+    let _ = std::fs::remove_file(&linked);
+    std::fs::hard_link(&sphere, &linked).expect("a hard link");
+    let linked_csv = temp("collide-link.csv");
+    std::fs::write(&linked_csv, "kept").expect("write");
+    let linked_csv_too = temp("collide-link-too.csv");
+    let _ = std::fs::remove_file(&linked_csv_too);
+    std::fs::hard_link(&linked_csv, &linked_csv_too).expect("a hard link");
     let cases = vec![
         (
             vec![
@@ -799,6 +808,26 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
             "--faces-csv of",
         ),
     ];
+    // Files are told apart by their inodes on Unix.
+    let links = [
+        (
+            vec!["analyze", s(&sphere), "--patches-csv", s(&linked)],
+            "that is the input",
+        ),
+        (
+            vec![
+                "analyze",
+                s(&sphere),
+                "--faces-csv",
+                s(&linked_csv),
+                "--edges-csv",
+                s(&linked_csv_too),
+            ],
+            "--faces-csv and --edges-csv both name",
+        ),
+    ]
+    .into_iter()
+    .filter(|_| cfg!(unix));
     // `render` is a command of the renderer's feature.
     let render = cfg!(feature = "render").then(|| {
         (
@@ -806,7 +835,7 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
             "that is the input",
         )
     });
-    for (args, message) in cases.into_iter().chain(render) {
+    for (args, message) in cases.into_iter().chain(links).chain(render) {
         let out = meshseg(&args);
         let err = text(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
@@ -814,6 +843,7 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
     }
     assert!(!csv.exists());
     assert_eq!(std::fs::read(&sphere).expect("the mesh"), original);
+    assert_eq!(std::fs::read(&linked_csv).expect("the table"), b"kept");
     // A device takes any number of writers.
     let null = "/dev/null";
     if Path::new(null).exists() {
