@@ -389,7 +389,7 @@ fn render_file(
     use meshseg::render::{self, DrawSettings, EdgeColouring, Offscreen};
 
     let doc = open(file, &args.analysis)?;
-    let fail = |e: render::RenderError| Failure(e.to_string());
+    let fail = |e: render::RenderError| Failure(format!("{}: {e}", file.display()));
     let out = output_path(&args.out, file);
     let scene = render::Scene::new(
         &gpu.device,
@@ -397,7 +397,8 @@ fn render_file(
         &doc.loaded.mesh,
         &doc.topology,
         &doc.analysis,
-    );
+    )
+    .map_err(fail)?;
     let a = &doc.analysis;
     scene.set_face_values(
         &gpu.queue,

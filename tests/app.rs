@@ -827,6 +827,73 @@ fn go_to_a_face_or_a_vertex_by_number() {
     assert_eq!(app.selected, Some(selected));
 }
 
+/// "go to vertex" on a vertex in no face says so, until another mesh opens: it was about that
+/// mesh, and once stayed on screen with the next.
+#[test]
+fn a_go_to_refusal_goes_with_its_mesh() {
+    let isolated = temp("isolated.obj", &format!("{TETRA}v 5 5 5\n"));
+    let mut h = harness(vec![isolated]);
+    loaded(&mut h);
+    h.state_mut().goto_vertex = 4;
+    h.get_by_label("go to vertex").click();
+    h.step();
+    let refusal = "vertex 4 is in no face";
+    assert!(shows(&h, refusal));
+    h.state_mut().open(temp("goto.obj", TETRA), None);
+    wait_for(&mut h, |a| {
+        a.job.is_none()
+            && a.doc
+                .as_ref()
+                .is_some_and(|d| d.loaded.mesh.vertex_count() == 4)
+    });
+    assert!(!shows(&h, refusal));
+}
+
+/// A τ past the largest |κ| of the mesh (typed in the exact field, or saved from a mesh with
+/// larger curvatures) is kept, and kept when another mesh opens, and the exact field shows it:
+/// the slider clamped its copy to the mesh's largest |κ|, which the field then showed.
+#[test]
+fn a_threshold_past_the_slider_is_kept() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let max = h
+        .state()
+        .doc
+        .as_ref()
+        .expect("loaded")
+        .analysis
+        .edge_curvature()
+        .defined();
+    let max = max.map(f64::abs).fold(0.0, f64::max);
+    let tau = 10.0 * max;
+    h.state_mut().set_tau(tau);
+    wait_for(&mut h, |a| !a.patches_pending());
+    for _ in 0..3 {
+        h.step();
+    }
+    let check = |h: &Harness<'static, MeshsegApp>| {
+        let app = h.state();
+        assert_eq!((app.tau, app.prefs.tau), (tau, tau));
+        let doc = app.doc.as_ref().expect("loaded");
+        assert_eq!(doc.segmentation, doc.analysis.segment(&doc.topology, tau));
+    };
+    check(&h);
+    // The exact field shows it, not the slider's end.
+    let shown = meshseg::numeric::significant(tau, 7);
+    assert!(h.query_by_value(&shown).is_some(), "{shown}");
+    // Past every |κ|, every face is flat.
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert_eq!(
+        doc.segmentation.counts[Class::Flat as usize],
+        doc.report.faces
+    );
+    h.state_mut().open(temp("past.obj", TETRA), None);
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 4)
+    });
+    check(&h);
+}
+
 /// The HK thresholds reclassify the baseline and, in HK colours, recolour the view: past every
 /// |K| and |H| the whole mesh is HK-flat and no pixel is convex blue any more.
 #[test]
@@ -864,6 +931,32 @@ fn hk_thresholds_reclassify_and_recolour() {
     assert_eq!(doc.hk_thresholds, [1e30, 1e30]);
     assert_eq!(blue_pixels(&mut h), 0);
     assert!(h.query_by_label("HK thresholds:").is_some());
+
+    // Hovering a face that is HK-convex at zero thresholds names the class drawn now: flat.
+    let (face, pos) = {
+        let app = h.state();
+        let doc = app.doc.as_ref().expect("loaded");
+        let v = app.viewport.as_ref().expect("wgpu");
+        let centre = v.rect.center();
+        (0..doc.report.faces)
+            .map(|f| FaceId(f as u32))
+            .filter(|&f| doc.analysis.hk.class_of(f, 0.0, 0.0) == Class::Convex)
+            .filter_map(|f| {
+                v.screen_pos(doc.analysis.faces.centre(f), 1.0)
+                    .map(|p| (f, p))
+            })
+            .filter(|(_, p)| v.rect.shrink(40.0).contains(*p))
+            .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
+            .expect("an HK-convex face in view")
+    };
+    h.hover_at(pos);
+    for _ in 0..4 {
+        h.step();
+    }
+    let hovered = h.state().viewport.as_ref().and_then(|v| v.hovered);
+    assert_eq!(hovered, Some(face));
+    let tip = format!("face {}: HK flat", face.0);
+    assert!(shows(&h, &tip), "{tip}");
 }
 
 /// Ctrl+R reads the file again, keeping the view; with watching on, a change on disk reloads
@@ -954,4 +1047,125 @@ fn about_names_the_paper_and_the_class_rules() {
     ] {
         assert!(shows(&h, &text), "{text} not shown");
     }
+}
+
+/// The generated unit sphere of about `faces` triangles (closed and outward), written as OBJ.
+fn sphere_file(name: &str, faces: usize) -> PathBuf {
+    let opts = meshseg::shapes::GenerateOptions {
+        faces,
+        ..Default::default()
+    };
+    let mesh = meshseg::shapes::generate(meshseg::shapes::Shape::Sphere, &opts);
+    let mut bytes = Vec::new();
+    meshseg::io::write_obj(&mesh, &mut bytes).expect("in memory");
+    temp(name, &String::from_utf8(bytes).expect("ASCII"))
+}
+
+/// A new τ, another normal method and the flip, each asked for while a file opens (before the
+/// app has looked at its job again), reach that file: the document that arrives is the file's,
+/// turned and analysed as the controls now say. The flip once turned the mesh on screen instead
+/// and dropped the file, and the method's change analysed the mesh on screen again.
+#[test]
+fn changes_while_a_file_opens_reach_it() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let path = sphere_file("opening.obj", 100_000);
+    let ctx = h.ctx.clone();
+    let settings = meshseg::analysis::Settings {
+        normals: meshseg::analysis::NormalMethod::Angle,
+        ..Default::default()
+    };
+    let app = h.state_mut();
+    app.open(path.clone(), Some(ctx.clone()));
+    app.set_tau(0.5);
+    app.set_settings(settings, &ctx);
+    app.flip(&ctx);
+    wait_for(&mut h, |a| a.job.is_none());
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert_eq!(doc.path, path);
+    assert!(doc.flipped);
+    assert_eq!(doc.analysis.settings, settings);
+    let expected =
+        meshseg::pipeline::Document::open_oriented(&path, Default::default(), settings, 0.5, true)
+            .expect("loads");
+    assert_eq!(doc.segmentation, expected.segmentation);
+    // Inside out, the sphere is concave: the flip is in the mesh, not only in its flag.
+    assert!(doc.report.signed_volume.expect("closed") < 0.0);
+    assert!(doc.segmentation.counts[Class::Concave as usize] > doc.report.faces * 9 / 10);
+    assert_eq!(h.state().tau, 0.5);
+}
+
+/// The orientation flag is the mesh's: a flip cancelled, a flip asked for twice while the first
+/// runs, and a change of method after them leave an outward sphere unflipped (convex) and say
+/// so; once flipped, it stays flipped through a change of method. The flag used to toggle
+/// at the click, so a cancel left it set on an unflipped mesh, which the next analysis then
+/// called flipped.
+#[test]
+fn the_orientation_flag_follows_the_mesh() {
+    let path = sphere_file("orientation.obj", 50_000);
+    let mut h = harness(vec![path]);
+    loaded(&mut h);
+    let ctx = h.ctx.clone();
+    let check = |h: &Harness<'static, MeshsegApp>, flipped: bool| {
+        let doc = h.state().doc.as_ref().expect("loaded");
+        assert_eq!(doc.flipped, flipped);
+        let inward = doc.report.signed_volume.expect("closed") < 0.0;
+        assert_eq!(inward, flipped);
+        let class = if flipped {
+            Class::Concave
+        } else {
+            Class::Convex
+        };
+        assert!(doc.segmentation.counts[class as usize] > doc.report.faces * 9 / 10);
+    };
+    h.state_mut().flip(&ctx);
+    if let Some(job) = &h.state().job {
+        job.cancel();
+    }
+    wait_for(&mut h, |a| a.job.is_none());
+    // The cancel usually arrives before the analysis ends, but need not.
+    let flipped = h.state().doc.as_ref().expect("loaded").flipped;
+    check(&h, flipped);
+    let uniform = meshseg::analysis::Settings {
+        normals: meshseg::analysis::NormalMethod::Uniform,
+        ..Default::default()
+    };
+    h.state_mut().set_settings(uniform, &ctx);
+    wait_for(&mut h, |a| a.job.is_none());
+    check(&h, flipped);
+
+    // Twice before the app looks again: back where it was, and no job left to run.
+    h.state_mut().flip(&ctx);
+    h.state_mut().flip(&ctx);
+    assert!(h.state().job.is_none());
+    h.state_mut().flip(&ctx);
+    wait_for(&mut h, |a| a.job.is_none());
+    check(&h, !flipped);
+    h.state_mut().set_settings(Default::default(), &ctx);
+    wait_for(&mut h, |a| a.job.is_none());
+    check(&h, !flipped);
+}
+
+/// A new τ's patches, still being counted on a large mesh when a small file opens, are not
+/// given to the small file: its patches are its own. They once were, and the patch list then
+/// read past the small mesh's faces and panicked.
+#[test]
+fn patches_counted_for_the_last_mesh_stay_with_it() {
+    let large = sphere_file("large.obj", 400_000);
+    let small = temp("small.obj", TETRA);
+    let mut h = harness(vec![large]);
+    loaded(&mut h);
+    let ctx = h.ctx.clone();
+    h.state_mut().set_tau(0.5);
+    h.state_mut().open(small.clone(), Some(ctx));
+    wait_for(&mut h, |a| a.job.is_none() && !a.patches_pending());
+    // Whichever arrives first, the count of the large mesh's patches has nowhere to go.
+    for _ in 0..50 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert_eq!(doc.path, small);
+    assert_eq!(doc.segmentation, doc.analysis.segment(&doc.topology, 0.5));
+    assert_eq!(doc.segmentation.patch_of_face.len(), 4);
 }

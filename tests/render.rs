@@ -46,7 +46,8 @@ impl Rig {
         let seg = analysis.segment(&topo, 0.0);
         let (classes, patches) = (seg.classes, seg.patch_of_face);
         let hk = analysis.hk.classify(0.0, 0.0);
-        let scene = Scene::new(&self.gpu.device, &self.renderer, mesh, &topo, &analysis);
+        let scene = Scene::new(&self.gpu.device, &self.renderer, mesh, &topo, &analysis)
+            .unwrap_or_else(|e| panic!("{e}"));
         Drawn {
             topo,
             analysis,
@@ -960,4 +961,81 @@ fn hk_curvatures_colour_each_face_by_its_value() {
             _ => assert_eq!(signs[1], 0, "H is positive on a torus"),
         }
     }
+}
+
+/// A bow tie (a quad that crosses itself) has a zero Newell normal and no vertex normals, but
+/// area where it is drawn: in every shading it is lit as if it faced the eye, so with no
+/// specular its pixels are its albedo at ambient plus diffuse, here exactly its class colour.
+/// Its lighting once normalised a zero vector, which WGSL leaves undefined.
+#[test]
+fn faces_without_a_normal_are_lit_as_facing_the_eye() {
+    let rig = rig();
+    let p = vec![
+        DVec3::new(-1.0, -1.0, 0.0),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(1.0, -1.0, 0.0),
+        DVec3::new(-1.0, 1.0, 0.0),
+    ];
+    let bow_tie = Mesh::from_polygons(p, &[vec![0u32, 1, 2, 3]]).expect("valid");
+    let d = rig.upload(&bow_tie);
+    assert_eq!(d.analysis.faces.normal(FaceId(0)), None);
+    assert!((0..4).all(|v| d.analysis.normals.get(VertexId(v)).is_none()));
+    let cam = camera(&d.scene, ViewAngle::Front);
+    let size = 128;
+    let ids = rig.ids(&d, &cam, size);
+    let grey = srgb8(meshseg::render::colormap::class_colour(d.classes[0]));
+    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        let s = DrawSettings {
+            shading,
+            lighting: Lighting {
+                ambient: 0.25,
+                diffuse: 0.75,
+                specular: 0.0,
+                shininess: 8.0,
+            },
+            ..DrawSettings::default()
+        };
+        let image = rig.draw(&d, &cam, &s, size);
+        let inner: Vec<_> = inner_pixels(&ids, size).collect();
+        assert!(inner.len() > 1000, "{} pixels", inner.len());
+        for &(x, y, _) in &inner {
+            let px = image.pixel(x, y);
+            assert!(
+                close(px, grey, 2),
+                "{shading:?} at ({x}, {y}): {px:?} for {grey:?}"
+            );
+        }
+    }
+}
+
+/// A mesh whose buffers are larger than the device allows one to be is an error that says so,
+/// before wgpu is asked for them (it would panic on its validation): here on a device asked for
+/// 64 KiB bindings, which the faces of 4000 (20 bytes each) and their triangles pass.
+#[test]
+fn a_mesh_too_large_for_the_device_is_an_error() {
+    let rig = rig();
+    let small = wgpu::Limits {
+        max_storage_buffer_binding_size: 1 << 16,
+        ..rig.gpu.adapter.limits()
+    };
+    let (device, _queue) =
+        pollster::block_on(rig.gpu.adapter.request_device(&wgpu::DeviceDescriptor {
+            required_limits: small,
+            ..Default::default()
+        }))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let renderer = Renderer::new(&device, Offscreen::FORMAT, 1);
+    let upload = |faces| {
+        let mesh = sphere(faces);
+        let topo = Topology::build(&mesh);
+        let analysis = analysis::run(&mesh, &topo, Settings::default());
+        Scene::new(&device, &renderer, &mesh, &topo, &analysis).map(|s| s.gpu_bytes())
+    };
+    assert!(upload(500).is_ok());
+    let err = upload(4000).err().expect("too large");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("the mesh's") && msg.contains("past the 65536 bytes this device allows"),
+        "{msg}"
+    );
 }

@@ -285,6 +285,7 @@ impl MeshsegApp {
                         EdgeColouring::Plain
                     };
                     v.draw.wireframe |= signs;
+                    self.prefs.wireframe = v.draw.wireframe;
                     v.invalidate();
                 }
             }

@@ -6,18 +6,51 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 
+use super::opening::Stamp;
+use super::{DEFAULT_MESH, DEFAULT_NAME};
 use crate::analysis::{Cancelled, Control, Settings, Stage};
-use crate::io::{self, LoadOptions, Loaded};
+use crate::io::{self, Format, LoadOptions, Loaded};
 use crate::mesh::Topology;
 use crate::pipeline::Document;
 
-/// What a job was asked to do, so the UI can say it.
+/// Where a job's mesh comes from.
 #[derive(Clone, Debug, PartialEq)]
-pub enum JobKind {
-    /// Load a file and analyse it.
-    Open(PathBuf),
-    /// Analyse the open mesh again (another method, or flipped).
-    Reanalyse,
+pub enum Source {
+    /// A file, read with `options`; `stamp`: its time and length before it was read, so that a
+    /// change while it loads is seen by the next look.
+    File {
+        path: PathBuf,
+        options: LoadOptions,
+        stamp: Option<Stamp>,
+    },
+    /// The default mesh.
+    Default,
+    /// The mesh on screen, analysed again (on its own topology unless it is turned).
+    Shown,
+}
+
+/// What a job makes: a document of `source`'s mesh, every face reversed from the file's
+/// orientation when `flipped`, analysed with `settings`. A change of method or orientation
+/// while a job runs starts it again with the change, so what arrives is what the controls say.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Request {
+    pub source: Source,
+    pub flipped: bool,
+    pub settings: Settings,
+    /// The view stays as it is (a reload, another method, the flip) instead of fitting the mesh.
+    pub keep_view: bool,
+}
+
+impl Request {
+    /// `doc` as it is: what a change starts from while no job runs.
+    pub fn shown(doc: &Document) -> Request {
+        Request {
+            source: Source::Shown,
+            flipped: doc.flipped,
+            settings: doc.analysis.settings,
+            keep_view: true,
+        }
+    }
 }
 
 /// How a job ended.
@@ -36,16 +69,83 @@ const STEPS: usize = 2 + Stage::ALL.len();
 
 /// A job running on its own thread.
 pub struct Job {
-    pub kind: JobKind,
+    pub request: Request,
     cancel: Arc<AtomicBool>,
     step: Arc<AtomicUsize>,
     stage: Arc<Mutex<&'static str>>,
     rx: Receiver<Outcome>,
 }
 
+/// A job's mesh as the worker gets it.
+enum Input {
+    File(PathBuf, LoadOptions),
+    Default,
+    /// The document on screen's path, mesh, topology and whether it is turned.
+    Shown(PathBuf, Arc<Loaded>, Arc<Topology>, bool),
+}
+
 impl Job {
+    /// Starts making what `request` asks for, at threshold `tau`. [`Source::Shown`] is `shown`,
+    /// the document on screen: without one there is nothing to analyse, and no job.
+    pub fn start(
+        request: Request,
+        shown: Option<&Document>,
+        tau: f64,
+        ctx: Option<eframe::egui::Context>,
+    ) -> Option<Job> {
+        let (flipped, settings) = (request.flipped, request.settings);
+        let input = match &request.source {
+            Source::File { path, options, .. } => Input::File(path.clone(), *options),
+            Source::Default => Input::Default,
+            Source::Shown => {
+                let d = shown?;
+                Input::Shown(
+                    d.path.clone(),
+                    d.loaded.clone(),
+                    d.topology.clone(),
+                    d.flipped,
+                )
+            }
+        };
+        Some(Job::spawn(request, ctx, move |progress| {
+            progress.enter(0, "load");
+            let (path, loaded) = match input {
+                Input::Shown(path, loaded, topology, was) if was == flipped => {
+                    progress.enter(2, "analysis");
+                    return with_control(progress, |control| {
+                        let doc =
+                            Document::analyse(&path, loaded, topology, settings, tau, control);
+                        finish(doc, flipped)
+                    });
+                }
+                Input::Shown(path, loaded, _, _) => (path, loaded.flipped()),
+                Input::File(path, options) => {
+                    let copied = LoadOptions {
+                        copy: true,
+                        ..options
+                    };
+                    match io::load_with(&path, copied) {
+                        Ok(l) => (path, turned(l, flipped)),
+                        Err(e) if e.collapsed_facet => {
+                            return Outcome::FailedOnCollapsed(e.to_string());
+                        }
+                        Err(e) => return Outcome::Failed(e.to_string()),
+                    }
+                }
+                Input::Default => {
+                    let path = PathBuf::from(DEFAULT_NAME);
+                    match io::load_bytes(DEFAULT_MESH, Format::Obj, &path) {
+                        Ok(l) => (path, turned(l, flipped)),
+                        Err(e) => return Outcome::Failed(e.to_string()),
+                    }
+                }
+            };
+            analyse_loaded(&path, loaded, settings, tau, flipped, progress)
+        }))
+    }
+
     fn spawn(
-        kind: JobKind,
+        request: Request,
         ctx: Option<eframe::egui::Context>,
         work: impl FnOnce(&Progress) -> Outcome + Send + 'static,
     ) -> Job {
@@ -57,7 +157,7 @@ impl Job {
             ctx,
         };
         let job = Job {
-            kind,
+            request,
             cancel: progress.cancel.clone(),
             step: progress.step.clone(),
             stage: progress.stage.clone(),
@@ -70,66 +170,6 @@ impl Job {
             progress.repaint();
         });
         job
-    }
-
-    /// Loads `path` with `options` and analyses it.
-    pub fn open(
-        path: PathBuf,
-        options: LoadOptions,
-        settings: Settings,
-        tau: f64,
-        ctx: Option<eframe::egui::Context>,
-    ) -> Job {
-        let p = path.clone();
-        Job::spawn(JobKind::Open(path), ctx, move |progress| {
-            progress.enter(0, "load");
-            let copied = LoadOptions {
-                copy: true,
-                ..options
-            };
-            let loaded = match io::load_with(&p, copied) {
-                Ok(l) => l,
-                Err(e) if e.collapsed_facet => return Outcome::FailedOnCollapsed(e.to_string()),
-                Err(e) => return Outcome::Failed(e.to_string()),
-            };
-            analyse_loaded(&p, loaded, settings, tau, progress)
-        })
-    }
-
-    /// Analyses an already loaded mesh (the default mesh, or a flipped one).
-    pub fn analyse(
-        path: PathBuf,
-        loaded: Loaded,
-        settings: Settings,
-        tau: f64,
-        ctx: Option<eframe::egui::Context>,
-    ) -> Job {
-        Job::spawn(JobKind::Reanalyse, ctx, move |progress| {
-            analyse_loaded(&path, loaded, settings, tau, progress)
-        })
-    }
-
-    /// Analyses the open document's mesh again with other settings, sharing its mesh and
-    /// topology.
-    pub fn reanalyse(
-        doc: &Document,
-        settings: Settings,
-        ctx: Option<eframe::egui::Context>,
-    ) -> Job {
-        let (path, loaded, topo, tau) = (
-            doc.path.clone(),
-            doc.loaded.clone(),
-            doc.topology.clone(),
-            doc.segmentation.tau,
-        );
-        Job::spawn(JobKind::Reanalyse, ctx, move |progress| {
-            progress.enter(2, "analysis");
-            with_control(progress, |control| {
-                finish(Document::analyse(
-                    &path, loaded, topo, settings, tau, control,
-                ))
-            })
-        })
     }
 
     /// The finished job's outcome, if it has finished.
@@ -196,11 +236,17 @@ fn with_control<T>(progress: &Progress, f: impl FnOnce(&Control) -> T) -> T {
     f(&control)
 }
 
+/// `loaded` with every face reversed if `flip`.
+fn turned(loaded: Loaded, flip: bool) -> Loaded {
+    if flip { loaded.flipped() } else { loaded }
+}
+
 fn analyse_loaded(
     path: &Path,
     loaded: Loaded,
     settings: Settings,
     tau: f64,
+    flipped: bool,
     progress: &Progress,
 ) -> Outcome {
     if progress.cancelled() {
@@ -210,15 +256,20 @@ fn analyse_loaded(
     let topology = Arc::new(Topology::build(&loaded.mesh));
     let loaded = Arc::new(loaded);
     with_control(progress, |control| {
-        finish(Document::analyse(
-            path, loaded, topology, settings, tau, control,
-        ))
+        finish(
+            Document::analyse(path, loaded, topology, settings, tau, control),
+            flipped,
+        )
     })
 }
 
-fn finish(result: Result<Document, Cancelled>) -> Outcome {
+/// The outcome of an analysis whose mesh is `flipped` from the file's orientation.
+fn finish(result: Result<Document, Cancelled>, flipped: bool) -> Outcome {
     match result {
-        Ok(doc) => Outcome::Done(Box::new(doc)),
+        Ok(mut doc) => {
+            doc.flipped = flipped;
+            Outcome::Done(Box::new(doc))
+        }
         Err(Cancelled) => Outcome::Cancelled,
     }
 }

@@ -27,7 +27,7 @@ use crate::pipeline::Document;
 use crate::render::{ColourMode, EdgeColouring, Lighting, Shading, UpAxis};
 pub use controls::CONTROLS;
 use files::FileList;
-use jobs::{Job, JobKind, Outcome};
+use jobs::{Job, Outcome, Request, Source};
 pub use opening::Export;
 use opening::{Dialog, Stamp, WATCH_EVERY};
 use panels::histograms::Histograms;
@@ -99,6 +99,8 @@ pub struct Figures {
     pub area_shares: [f64; 5],
     /// The faces' total area, for the Mesh panel.
     pub surface_area: f64,
+    /// Vertices whose normal fell back to another method, for the Mesh panel.
+    pub normal_fallbacks: usize,
     /// Default colour-map half-ranges (robust percentiles) of the colour-map modes, in
     /// [`MAP_MODES`] order.
     pub ranges: [f64; MAP_MODES.len()],
@@ -118,6 +120,7 @@ impl Default for Figures {
             max_kappa: 1.0,
             area_shares: [0.0; 5],
             surface_area: 0.0,
+            normal_fallbacks: 0,
             ranges: [1.0; MAP_MODES.len()],
         }
     }
@@ -141,6 +144,7 @@ impl Figures {
                 .unwrap_or(1.0),
             area_shares: crate::tables::area_shares(doc),
             surface_area: crate::tables::surface_area(doc),
+            normal_fallbacks: a.normals.fallback_total(),
             ranges: MAP_MODES.map(range),
         }
     }
@@ -156,6 +160,8 @@ pub struct MeshsegApp {
     files: FileList,
     rs: Option<RenderState>,
     pub viewport: Option<Viewport>,
+    /// Why the view shows no mesh: no device that can draw, or a mesh too large for it.
+    pub view_error: Option<String>,
     pub settings: Settings,
     pub tau: f64,
     pub selected: Option<FaceId>,
@@ -183,7 +189,6 @@ pub struct MeshsegApp {
     /// Gaussian curvature's (1/length²), so that each is kept while the other is shown. `None`
     /// follows the data (robust percentile).
     ranges: [Option<f64>; 2],
-    flipped: bool,
     title: String,
     dialog: Option<Dialog>,
     /// The patches of a new τ, counted on another thread.
@@ -194,8 +199,6 @@ pub struct MeshsegApp {
     patch_pool: Option<rayon::ThreadPool>,
     /// Bumped by each new τ: a queued count for an older τ is skipped.
     patch_generation: Arc<AtomicU64>,
-    /// A job replaces the document in place (same file) rather than opening a new one.
-    keep_view: bool,
     /// The file last opened, with how it was loaded and its stamp then: what Reload and the
     /// watch read again. `None` for the default mesh.
     source: Option<(PathBuf, LoadOptions, Option<Stamp>)>,
@@ -221,7 +224,11 @@ impl MeshsegApp {
             curvature: prefs.curvature.parse().unwrap_or_default(),
         };
         let rs = cc.wgpu_render_state.clone();
-        let mut viewport = rs.as_ref().map(Viewport::new);
+        let (mut viewport, view_error) = match rs.as_ref().map(Viewport::new) {
+            Some(Ok(v)) => (Some(v), None),
+            Some(Err(e)) => (None, Some(format!("The 3D view is unavailable: {e}"))),
+            None => (None, None),
+        };
         if let Some(v) = &mut viewport {
             v.draw.shading = prefs.shading.parse().unwrap_or_default();
             v.draw.colour = prefs.colour.parse().unwrap_or_default();
@@ -245,6 +252,7 @@ impl MeshsegApp {
             files: FileList::default(),
             rs,
             viewport,
+            view_error,
             settings,
             tau: prefs.tau.max(0.0),
             selected: None,
@@ -260,7 +268,6 @@ impl MeshsegApp {
             histograms: None,
             figures: Figures::default(),
             ranges: [None; 2],
-            flipped: false,
             title: String::new(),
             dialog: None,
             patches: None,
@@ -270,7 +277,6 @@ impl MeshsegApp {
                 .build()
                 .ok(),
             patch_generation: Arc::default(),
-            keep_view: false,
             source: None,
             watched_at: std::time::Instant::now(),
             settling: None,
@@ -286,28 +292,46 @@ impl MeshsegApp {
         app
     }
 
-    /// Recomputes after a change of method (in the background; the old result stays shown).
-    fn reanalyse(&mut self, ctx: &egui::Context) {
-        if let Some(doc) = &self.doc {
-            if let Some(job) = &self.job {
-                job.cancel();
-            }
-            self.keep_view = true;
-            self.job = Some(Job::reanalyse(doc, self.settings, Some(ctx.clone())));
+    /// What is on its way to the screen: the running job's request, or else the document
+    /// shown as it is.
+    fn pending(&self) -> Option<Request> {
+        let running = self.job.as_ref().map(|j| j.request.clone());
+        running.or_else(|| self.doc.as_ref().map(Request::shown))
+    }
+
+    /// Starts a job for `request` in place of any running one; none where the document shown
+    /// already is what it asks for.
+    fn start(&mut self, request: Request, ctx: Option<egui::Context>) {
+        if let Some(job) = self.job.take() {
+            job.cancel();
+        }
+        if self.doc.as_ref().map(Request::shown) != Some(request.clone()) {
+            self.job = Job::start(request, self.doc.as_ref(), self.tau, ctx);
         }
     }
 
-    /// Replaces the mesh by its mirror image (every face reversed) and analyses it.
-    fn flip(&mut self, ctx: &egui::Context) {
-        if let Some(doc) = &self.doc {
-            self.keep_view = true;
-            self.job = Some(Job::analyse(
-                doc.path.clone(),
-                doc.loaded.flipped(),
-                self.settings,
-                self.tau,
+    /// New methods: recomputes in the background (the old result stays shown); a file still
+    /// loading loads on with them.
+    pub fn set_settings(&mut self, settings: Settings, ctx: &egui::Context) {
+        self.settings = settings;
+        self.prefs.normals = settings.normals.name().into();
+        self.prefs.curvature = settings.curvature.name().into();
+        if let Some(request) = self.pending() {
+            self.start(
+                Request {
+                    settings,
+                    ..request
+                },
                 Some(ctx.clone()),
-            ));
+            );
+        }
+    }
+
+    /// Reverses every face of what is shown, or of what is on its way, and analyses it.
+    pub fn flip(&mut self, ctx: &egui::Context) {
+        if let Some(request) = self.pending() {
+            let flipped = !request.flipped;
+            self.start(Request { flipped, ..request }, Some(ctx.clone()));
         }
     }
 
@@ -316,21 +340,34 @@ impl MeshsegApp {
         let Some(out) = self.job.as_ref().and_then(Job::poll) else {
             return;
         };
-        let kind = self.job.take().map(|j| j.kind);
+        let Some(Request {
+            source, keep_view, ..
+        }) = self.job.take().map(|j| j.request)
+        else {
+            return;
+        };
         let collapsed = matches!(out, Outcome::FailedOnCollapsed(_));
         match out {
             Outcome::Done(doc) => {
-                let fit = !self.keep_view;
-                if let Some(JobKind::Open(p)) = &kind {
-                    self.files.set_error(p, None);
-                    self.remember(p.clone());
-                    self.flipped = false;
+                // What Reload and the watch read again: the file now shown.
+                match source {
+                    Source::File {
+                        path,
+                        options,
+                        stamp,
+                    } => {
+                        self.files.set_error(&path, None);
+                        self.remember(path.clone());
+                        self.source = Some((path, options, stamp));
+                    }
+                    Source::Default => self.source = None,
+                    Source::Shown => {}
                 }
-                self.install(*doc, fit);
+                self.install(*doc, !keep_view);
             }
             Outcome::Failed(msg) | Outcome::FailedOnCollapsed(msg) => {
-                let opened = match kind {
-                    Some(JobKind::Open(p)) => Some(p),
+                let opened = match source {
+                    Source::File { path, .. } => Some(path),
                     _ => None,
                 };
                 if let Some(p) = &opened {
@@ -344,8 +381,16 @@ impl MeshsegApp {
     }
 
     fn install(&mut self, mut doc: Document, fit: bool) {
-        doc.flipped = self.flipped;
         doc.set_hk_thresholds(self.prefs.hk_thresholds);
+        // τ may have moved while the job ran.
+        if doc.segmentation.tau != self.tau {
+            doc.set_tau(self.tau);
+        }
+        // Patches still being counted are the old document's.
+        self.patch_generation.fetch_add(1, Ordering::Relaxed);
+        self.patches = None;
+        // The last "go to" was about the old mesh.
+        self.goto_error = None;
         // A reloaded file may have fewer faces than the one it replaces.
         if fit || self.selected.is_some_and(|f| f.idx() >= doc.report.faces) {
             self.selected = None;
@@ -362,18 +407,24 @@ impl MeshsegApp {
         // The GPU buffers on this thread, the panels' figures on the pool meanwhile: at 1M
         // faces, 130 ms where one after the other took 230.
         let (viewport, rs, selected) = (&mut self.viewport, &self.rs, self.selected);
-        let ((), (histograms, figures)) = rayon::join(
-            || {
-                if let (Some(v), Some(rs)) = (viewport, rs) {
-                    v.set_document(rs, &doc, fit);
-                    if let Some(f) = selected {
+        let (shown, (histograms, figures)) = rayon::join(
+            || match (viewport, rs) {
+                (Some(v), Some(rs)) => {
+                    let shown = v.set_document(rs, &doc, fit);
+                    if let (Ok(()), Some(f)) = (&shown, selected) {
                         v.select(rs, &doc, Some(f));
                     }
+                    shown
                 }
+                _ => Ok(()),
             },
             || rayon::join(|| Histograms::new(&doc), || Figures::new(&doc)),
         );
         (self.histograms, self.figures) = (Some(histograms), figures);
+        // The panels have the mesh even where the view cannot draw it.
+        self.view_error = shown
+            .err()
+            .map(|e| format!("The view cannot draw this mesh: {e}"));
         self.files.set_shown(&doc.path);
         self.doc = Some(doc);
         self.summarise_patches();
@@ -626,10 +677,14 @@ impl MeshsegApp {
             egui::CollapsingHeader::new("Mesh")
                 .default_open(true)
                 .show(ui, |ui| {
+                    // The orientation on its way, so the switch follows a click at once.
+                    let flipped = match &self.job {
+                        Some(job) => job.request.flipped,
+                        None => self.doc.as_ref().is_some_and(|d| d.flipped),
+                    };
                     if let Some(doc) = &self.doc
-                        && panels::mesh::ui(ui, doc, self.flipped, self.figures.surface_area)
+                        && panels::mesh::ui(ui, doc, flipped, &self.figures)
                     {
-                        self.flipped = !self.flipped;
                         self.flip(ui.ctx());
                     }
                 });
@@ -656,10 +711,7 @@ impl MeshsegApp {
                         self.set_hk_thresholds(hk);
                     }
                     if changes.settings {
-                        self.settings = settings;
-                        self.prefs.normals = settings.normals.name().into();
-                        self.prefs.curvature = settings.curvature.name().into();
-                        self.reanalyse(ui.ctx());
+                        self.set_settings(settings, ui.ctx());
                     }
                 });
             egui::CollapsingHeader::new("Lighting").show(ui, |ui| self.lighting(ui));

@@ -6,10 +6,10 @@ use std::sync::mpsc::Receiver;
 
 use eframe::egui;
 
+use super::MeshsegApp;
 use super::files::FileList;
-use super::jobs::Job;
-use super::{DEFAULT_MESH, DEFAULT_NAME, MeshsegApp};
-use crate::io::{self, Format, LoadOptions};
+use super::jobs::{Request, Source};
+use crate::io::{self, LoadOptions};
 
 /// How many files File > Recent lists.
 const RECENT: usize = 10;
@@ -109,23 +109,39 @@ impl MeshsegApp {
         options: LoadOptions,
         ctx: Option<egui::Context>,
     ) {
-        if let Some(job) = &self.job {
-            job.cancel();
-        }
-        // The last file's error is about that file (the Files panel keeps it on hover).
-        (self.error, self.retry_dropping, self.settling) = (None, None, None);
-        self.keep_view = false;
-        // Stamped before it is read: a change while it loads is seen next time.
-        self.source = Some((path.clone(), options, stamp(&path)));
-        self.job = Some(Job::open(path, options, self.settings, self.tau, ctx));
+        self.read(path, options, false, ctx);
     }
 
-    /// Reads the file last opened again, as it was loaded, keeping the view (and the
-    /// selection, if the mesh still has that face).
+    /// Starts reading `path` with `options`, fitting the view to it unless `keep_view`.
+    fn read(
+        &mut self,
+        path: PathBuf,
+        options: LoadOptions,
+        keep_view: bool,
+        ctx: Option<egui::Context>,
+    ) {
+        // The last file's error is about that file (the Files panel keeps it on hover).
+        (self.error, self.retry_dropping, self.settling) = (None, None, None);
+        // Stamped before it is read: a change while it loads is seen next time.
+        let stamp = stamp(&path);
+        let request = Request {
+            source: Source::File {
+                path,
+                options,
+                stamp,
+            },
+            flipped: false,
+            settings: self.settings,
+            keep_view,
+        };
+        self.start(request, ctx);
+    }
+
+    /// Reads the file shown again, as it was loaded, keeping the view (and the selection, if
+    /// the mesh still has that face).
     pub fn reload(&mut self, ctx: Option<egui::Context>) {
         if let Some((path, options, _)) = self.source.clone() {
-            self.open_with(path, options, ctx);
-            self.keep_view = true;
+            self.read(path, options, true, ctx);
         }
     }
 
@@ -155,21 +171,13 @@ impl MeshsegApp {
     }
 
     pub(super) fn open_default(&mut self, ctx: Option<egui::Context>) {
-        self.source = None;
-        let path = Path::new(DEFAULT_NAME);
-        match io::load_bytes(DEFAULT_MESH, Format::Obj, path) {
-            Ok(loaded) => {
-                self.keep_view = false;
-                self.job = Some(Job::analyse(
-                    path.into(),
-                    loaded,
-                    self.settings,
-                    self.tau,
-                    ctx,
-                ));
-            }
-            Err(e) => self.show_error(e.to_string(), None),
-        }
+        let request = Request {
+            source: Source::Default,
+            flipped: false,
+            settings: self.settings,
+            keep_view: false,
+        };
+        self.start(request, ctx);
     }
 
     pub(super) fn remember(&mut self, path: PathBuf) {

@@ -3,7 +3,7 @@
 
 use eframe::egui;
 
-use super::jobs::JobKind;
+use super::jobs::Source;
 use super::{MeshsegApp, panels};
 use crate::analysis::Class;
 use crate::numeric::significant;
@@ -14,9 +14,10 @@ impl MeshsegApp {
         ui.horizontal(|ui| {
             if let Some(job) = &self.job {
                 let (fraction, stage) = job.progress();
-                let what = match &job.kind {
-                    JobKind::Open(p) => format!("opening {}", p.display()),
-                    JobKind::Reanalyse => "analysing".to_string(),
+                let what = match &job.request.source {
+                    Source::File { path, .. } => format!("opening {}", path.display()),
+                    Source::Default => "opening the default mesh".to_string(),
+                    Source::Shown => "analysing".to_string(),
                 };
                 ui.add(
                     egui::ProgressBar::new(fraction)
@@ -49,8 +50,10 @@ impl MeshsegApp {
     }
 
     pub(super) fn central(&mut self, ui: &mut egui::Ui) {
-        let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) else {
-            ui.centered_and_justified(|ui| ui.label("No GPU adapter: the 3D view is unavailable."));
+        let (Some(v), Some(rs), None) = (&mut self.viewport, &self.rs, &self.view_error) else {
+            let why = self.view_error.as_deref();
+            let why = why.unwrap_or("No GPU adapter: the 3D view is unavailable.");
+            ui.centered_and_justified(|ui| ui.label(why));
             return;
         };
         let events = v.ui(ui, rs);
@@ -62,7 +65,8 @@ impl MeshsegApp {
             let k = panels::value_or(doc.analysis.face_curvature.get(f.idx()), "no defined edge");
             let text = match v.draw.colour {
                 ColourMode::HkClass => {
-                    let hk = doc.analysis.hk.class_of(f, 0.0, 0.0).name();
+                    // The class drawn: at the thresholds set.
+                    let hk = doc.hk_classes[f.idx()].name();
                     format!("face {}: HK {hk} (paper's method: {class})", f.0)
                 }
                 ColourMode::HkGaussian | ColourMode::HkMean => {

@@ -9,7 +9,9 @@ use eframe::wgpu;
 use crate::mesh::{FaceId, VertexId};
 use crate::pipeline::Document;
 use crate::render::gpu::DeviceQueue;
-use crate::render::{Camera, DrawSettings, Offscreen, Renderer, Scene, UpAxis, ViewAngle};
+use crate::render::{
+    Camera, DrawSettings, Offscreen, RenderError, Renderer, Scene, UpAxis, ViewAngle,
+};
 
 /// Degrees of orbit per point of drag.
 const ORBIT_PER_POINT: f32 = 0.4;
@@ -47,7 +49,8 @@ fn dq(rs: &RenderState) -> DeviceQueue<'_> {
 }
 
 impl Viewport {
-    pub fn new(rs: &RenderState) -> Viewport {
+    pub fn new(rs: &RenderState) -> Result<Viewport, RenderError> {
+        Renderer::check_device(&rs.adapter, &rs.device)?;
         let flags = rs
             .adapter
             .get_texture_format_features(Offscreen::FORMAT)
@@ -57,7 +60,7 @@ impl Viewport {
         } else {
             1
         };
-        Viewport {
+        Ok(Viewport {
             renderer: Renderer::new(&rs.device, Offscreen::FORMAT, samples),
             scene: None,
             target: None,
@@ -67,30 +70,38 @@ impl Viewport {
             ids: None,
             hovered: None,
             rect: egui::Rect::NOTHING,
-        }
+        })
     }
 
     /// Shows `doc`; `fit` frames it anew (a new file), otherwise the view stays (a new method).
-    pub fn set_document(&mut self, rs: &RenderState, doc: &Document, fit: bool) {
+    pub fn set_document(
+        &mut self,
+        rs: &RenderState,
+        doc: &Document,
+        fit: bool,
+    ) -> Result<(), RenderError> {
+        // The old mesh's buffers go first: it is not shown again either way.
+        let had_scene = self.scene.take().is_some();
         let scene = Scene::new(
             &rs.device,
             &self.renderer,
             &doc.loaded.mesh,
             &doc.topology,
             &doc.analysis,
-        );
+        )?;
         if fit {
             let aspect = self.target.as_ref().map_or(1.0, |(t, _)| t.aspect());
             let old = self.camera;
             self.camera = scene.fitted_camera(aspect);
             self.camera.up_axis = old.up_axis;
-            if self.scene.is_some() {
+            if had_scene {
                 (self.camera.azimuth, self.camera.elevation) = (old.azimuth, old.elevation);
             }
         }
         self.scene = Some(scene);
         self.draw.highlight = None;
         self.recolour(rs, doc);
+        Ok(())
     }
 
     /// Rewrites the per-face colours after a new threshold or colour mode (4 bytes a face).
@@ -181,7 +192,12 @@ impl Viewport {
         let mut events = ViewEvents::default();
         let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
         self.rect = rect;
-        let ppp = ui.pixels_per_point();
+        // Pixels per point, but no more than fit the device's largest texture: a window wider
+        // than that draws at a lower resolution, stretched, instead of keeping an old picture.
+        let max = rs.device.limits().max_texture_dimension_2d as f32;
+        let ppp = ui
+            .pixels_per_point()
+            .min(max / rect.width().max(rect.height()).max(1.0));
         let (w, h) = (
             ((rect.width() * ppp).round() as u32).max(1),
             ((rect.height() * ppp).round() as u32).max(1),

@@ -31,6 +31,7 @@ impl Gpu {
             ..Default::default()
         }))
         .map_err(|e| RenderError::Device(e.to_string()))?;
+        super::Renderer::check_device(&adapter, &device)?;
         Ok(Gpu {
             info: adapter.get_info(),
             adapter,

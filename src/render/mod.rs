@@ -170,6 +170,17 @@ pub enum RenderError {
     Readback(String),
     #[error("the picture size {0}x{1} is not between 1x1 and the adapter's limit {2}")]
     Size(u32, u32, u32),
+    #[error(
+        "{what} would take {bytes} bytes of GPU memory in one buffer, past the {limit} bytes \
+         this device allows"
+    )]
+    TooLarge {
+        what: &'static str,
+        bytes: u64,
+        limit: u64,
+    },
+    #[error("this GPU cannot draw meshes: {0}")]
+    Unsupported(String),
 }
 
 macro_rules! named {

@@ -61,6 +61,12 @@ pub struct Offscreen {
     ids_depth: wgpu::TextureView,
 }
 
+/// The bytes of a read-back row of `width` RGBA8 (or R32) pixels: as many as wgpu's copies
+/// align rows to.
+fn padded_row(width: u32) -> u32 {
+    (4 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
 fn texture(
     device: &wgpu::Device,
     (width, height): (u32, u32),
@@ -98,6 +104,15 @@ impl Offscreen {
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::Size(width, height, max));
+        }
+        // The read-back's buffer, checked here rather than where wgpu would panic on it.
+        let (bytes, limit) = (
+            u64::from(padded_row(width)) * u64::from(height),
+            gpu.device.limits().max_buffer_size,
+        );
+        if bytes > limit {
+            let what = "the picture's read-back";
+            return Err(RenderError::TooLarge { what, bytes, limit });
         }
         let device = &gpu.device;
         let size = (width, height);
@@ -321,9 +336,7 @@ impl Offscreen {
         mut enc: wgpu::CommandEncoder,
         tex: &wgpu::Texture,
     ) -> Result<Vec<u8>, RenderError> {
-        let row = 4 * self.width;
-        let padded =
-            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let (row, padded) = (4 * self.width, padded_row(self.width));
         let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("read-back"),
             size: padded as u64 * self.height as u64,

@@ -6,7 +6,7 @@ use glam::Mat4;
 use wgpu::util::DeviceExt;
 
 use super::colormap::{class_colour, to_linear};
-use super::{Camera, DrawSettings, EdgeColouring, Scene, Shading};
+use super::{Camera, DrawSettings, EdgeColouring, RenderError, Scene, Shading};
 use crate::analysis::Class;
 
 /// The uniform block of `shaders/common.wgsl`.
@@ -128,7 +128,30 @@ fn pipeline(
     })
 }
 
+/// Storage buffers the mesh pipelines read in one stage.
+const MESH_STORAGE_BUFFERS: u32 = 5;
+
 impl Renderer {
+    /// Whether `device`, of `adapter`, can run these pipelines: they read the mesh from storage
+    /// buffers in the vertex stage, which some GL and GLES devices cannot (making the
+    /// pipelines there would be a validation error, which panics).
+    pub fn check_device(adapter: &wgpu::Adapter, device: &wgpu::Device) -> Result<(), RenderError> {
+        let flags = adapter.get_downlevel_capabilities().flags;
+        if !flags.contains(wgpu::DownlevelFlags::VERTEX_STORAGE) {
+            return Err(RenderError::Unsupported(
+                "it cannot read storage buffers in vertex shaders".into(),
+            ));
+        }
+        let n = device.limits().max_storage_buffers_per_shader_stage;
+        if n < MESH_STORAGE_BUFFERS {
+            return Err(RenderError::Unsupported(format!(
+                "it allows {n} storage buffers in a shader stage, and a mesh takes \
+                 {MESH_STORAGE_BUFFERS}"
+            )));
+        }
+        Ok(())
+    }
+
     /// Pipelines drawing into `format` with `sample_count` samples (1 or 4).
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, sample_count: u32) -> Renderer {
         let mesh_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {

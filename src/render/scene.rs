@@ -8,7 +8,7 @@
 use glam::{DVec3, Vec3};
 use wgpu::util::DeviceExt;
 
-use super::{ColourMode, Renderer};
+use super::{ColourMode, RenderError, Renderer};
 use crate::analysis::{Analysis, Class, Scalars};
 use crate::mesh::{EdgeId, FaceId, Mesh, Topology, UnitFrame, VertexId};
 
@@ -145,14 +145,15 @@ fn storage(device: &wgpu::Device, label: &str, data: &[u32]) -> wgpu::Buffer {
 }
 
 impl Scene {
-    /// Uploads `mesh` with the analysis' normals and values, edges coloured by `edge_curvature`.
+    /// Uploads `mesh` with the analysis' normals and values, edges coloured by `edge_curvature`;
+    /// an error where a buffer would be larger than the device allows one to be.
     pub fn new(
         device: &wgpu::Device,
         renderer: &Renderer,
         mesh: &Mesh,
         topo: &Topology,
         analysis: &Analysis,
-    ) -> Scene {
+    ) -> Result<Scene, RenderError> {
         let mut frame = UnitFrame::of(mesh);
         if frame.half == 0.0 {
             frame.half = 0.5;
@@ -177,6 +178,24 @@ impl Scene {
         }
         let edges = edge_words(topo, analysis.edge_curvature(), frame);
         let max_arity = mesh.faces().map(<[u32]>::len).max().unwrap_or(3);
+        // Checked before any is made: wgpu's answer to an oversized buffer or binding is a
+        // validation error, which panics.
+        let limits = device.limits();
+        let limit = limits
+            .max_buffer_size
+            .min(limits.max_storage_buffer_binding_size);
+        for (what, words) in [
+            ("the mesh's vertices", verts.len()),
+            ("the mesh's triangles", tris.len()),
+            ("the mesh's faces", faces.len()),
+            ("the mesh's corners", mesh.face_vertices().len()),
+            ("the mesh's edges", edges.len()),
+        ] {
+            let bytes = 4 * words as u64;
+            if bytes > limit {
+                return Err(RenderError::TooLarge { what, bytes, limit });
+            }
+        }
 
         let verts_buf = storage(device, "verts", &verts);
         let tris_buf = storage(device, "tris", &tris);
@@ -215,7 +234,7 @@ impl Scene {
             .iter()
             .map(|&p| frame.to_unit(p).as_vec3().length())
             .fold(0.0f32, f32::max);
-        Scene {
+        Ok(Scene {
             verts: verts_buf,
             face_values,
             edges: edges_buf,
@@ -231,7 +250,7 @@ impl Scene {
             frame,
             radius,
             bytes,
-        }
+        })
     }
 
     /// Rewrites the per-face colour data: class indices, or face curvatures for the colour map.

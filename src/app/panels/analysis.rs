@@ -56,6 +56,10 @@ pub fn ui(
                     // egui's default low end, 1e-6, is above every κ of a mesh a million
                     // units across: seven decades below the largest, at any scale.
                     .smallest_positive(max * 1e-7)
+                    // Only the slider's own edits stay in its range: a τ past the largest |κ|
+                    // (typed, or saved from another mesh) is left to the exact field below
+                    // to show, where clamping this copy showed the slider's end instead.
+                    .clamping(egui::SliderClamping::Edits)
                     .custom_formatter(|x, _| significant(x, 4))
                     .text("τ"),
             )

@@ -3,15 +3,16 @@
 
 use eframe::egui;
 
+use crate::app::Figures;
 use crate::numeric::significant;
 use crate::pipeline::Document;
 use crate::tables::size_text;
 
-/// Shows the report (with the faces' total area, which the caller keeps); returns `true` when
-/// the user asks to flip the orientation.
-pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool, surface_area: f64) -> bool {
+/// Shows the report (with the figures the caller keeps: the faces' total area, the normal
+/// fall-backs); `flipped`: the orientation on screen or on its way. Returns `true` when the user
+/// asks to flip it.
+pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool, figures: &Figures) -> bool {
     let r = &doc.report;
-    let a = &doc.analysis;
     egui::Grid::new("mesh report")
         .num_columns(2)
         .striped(true)
@@ -55,13 +56,13 @@ pub fn ui(ui: &mut egui::Ui, doc: &Document, flipped: bool, surface_area: f64) -
                 "boundary loops",
                 r.boundary_loops.map_or_else(undefined, |b| b.to_string()),
             );
-            row("normal fall-backs", a.normals.fallback_total().to_string());
+            row("normal fall-backs", figures.normal_fallbacks.to_string());
             row("closed", if r.closed { "yes" } else { "no" }.to_string());
             if let Some(v) = r.signed_volume {
                 row("volume", significant(v, 7));
             }
             row("box diagonal", size_text(r.bounding_box.diagonal()));
-            row("surface area", size_text(surface_area));
+            row("surface area", size_text(figures.surface_area));
         });
     if r.inside_out() {
         ui.colored_label(
