@@ -1032,7 +1032,7 @@ fn a_mesh_too_large_for_the_device_is_an_error() {
         Scene::new(&device, &renderer, &mesh, &topo, &analysis).map(|s| s.gpu_bytes())
     };
     assert!(upload(500).is_ok());
-    let err = upload(4000).err().expect("too large");
+    let err = upload(4000).expect_err("too large");
     let msg = err.to_string();
     assert!(
         msg.contains("the mesh's") && msg.contains("past the 65536 bytes this device allows"),
