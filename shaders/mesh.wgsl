@@ -95,13 +95,14 @@ fn albedo(face: u32, vertex_value: vec2<f32>) -> vec3<f32> {
 // Blinn-Phong with a headlight: light and view both from the eye, so the half vector is the view
 // vector. Two-sided: a normal facing away from the eye is flipped. Without a normal (a face
 // whose own is zero, as a bow tie's is, or a vertex without one) it is lit as if it faced the
-// eye: WGSL leaves the normalising of a zero vector undefined.
+// eye, with no highlight, which it has no normal to place: WGSL leaves the normalising of a
+// zero vector undefined.
 fn lighting(n_in: vec3<f32>, world: vec3<f32>) -> vec2<f32> {
-    let v = normalize(u.eye.xyz - world);
-    var n = v;
-    if dot(n_in, n_in) > 0.0 {
-        n = normalize(n_in);
+    if dot(n_in, n_in) == 0.0 {
+        return vec2<f32>(1.0, 0.0);
     }
+    let v = normalize(u.eye.xyz - world);
+    var n = normalize(n_in);
     if dot(n, v) < 0.0 {
         n = -n;
     }

@@ -301,7 +301,8 @@ fn clash(
 #[derive(PartialEq, Eq, Hash)]
 enum FileKey {
     /// A file that exists, by its device and inode (Unix): its hard links share them, as do
-    /// two spellings a case-insensitive file system takes for one name.
+    /// two spellings that a case-insensitive file system takes for one name.
+    #[cfg(unix)]
     Inode(u64, u64),
     /// The path with links and `..` resolved, as far as it exists (an output usually does not
     /// yet).

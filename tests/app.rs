@@ -1169,3 +1169,40 @@ fn patches_counted_for_the_last_mesh_stay_with_it() {
     assert_eq!(doc.segmentation, doc.analysis.segment(&doc.topology, 0.5));
     assert_eq!(doc.segmentation.patch_of_face.len(), 4);
 }
+
+/// A cancelled open leaves the controls on the methods of the mesh shown, which is what a flip
+/// then analyses; and Reload while a file opens reads that file, not the one shown.
+#[test]
+fn a_cancel_and_a_reload_while_a_file_opens() {
+    let shown = temp("shown.obj", TETRA);
+    let mut h = harness(vec![shown.clone()]);
+    loaded(&mut h);
+    let ctx = h.ctx.clone();
+    let big = sphere_file("cancelled.obj", 100_000);
+    let angle = meshseg::analysis::Settings {
+        normals: meshseg::analysis::NormalMethod::Angle,
+        ..Default::default()
+    };
+    h.state_mut().open(big.clone(), Some(ctx.clone()));
+    h.state_mut().set_settings(angle, &ctx);
+    if let Some(job) = &h.state().job {
+        job.cancel();
+    }
+    wait_for(&mut h, |a| a.job.is_none());
+    let app = h.state();
+    let doc = app.doc.as_ref().expect("loaded");
+    // The cancel usually arrives before the analysis ends, but need not.
+    if doc.path == shown {
+        assert_eq!(doc.analysis.settings, Default::default());
+        assert_eq!(app.settings, doc.analysis.settings);
+        assert_eq!(app.prefs.normals, "mvc");
+    } else {
+        assert_eq!(doc.analysis.settings, angle);
+    }
+    assert_eq!(app.settings, doc.analysis.settings);
+
+    h.state_mut().open(big.clone(), Some(ctx.clone()));
+    h.state_mut().reload(Some(ctx));
+    wait_for(&mut h, |a| a.job.is_none());
+    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(big));
+}

@@ -964,9 +964,9 @@ fn hk_curvatures_colour_each_face_by_its_value() {
 }
 
 /// A bow tie (a quad that crosses itself) has a zero Newell normal and no vertex normals, but
-/// area where it is drawn: in every shading it is lit as if it faced the eye, so with no
-/// specular its pixels are its albedo at ambient plus diffuse, here exactly its class colour.
-/// Its lighting once normalised a zero vector, which WGSL leaves undefined.
+/// area where it is drawn: in every shading it is lit as if it faced the eye, with no
+/// highlight, so its pixels are its albedo at ambient plus diffuse, here exactly its class
+/// colour. Its lighting once normalised a zero vector, which WGSL leaves undefined.
 #[test]
 fn faces_without_a_normal_are_lit_as_facing_the_eye() {
     let rig = rig();
@@ -990,7 +990,7 @@ fn faces_without_a_normal_are_lit_as_facing_the_eye() {
             lighting: Lighting {
                 ambient: 0.25,
                 diffuse: 0.75,
-                specular: 0.0,
+                specular: 0.5,
                 shininess: 8.0,
             },
             ..DrawSettings::default()
@@ -1008,9 +1008,10 @@ fn faces_without_a_normal_are_lit_as_facing_the_eye() {
     }
 }
 
-/// A mesh whose buffers are larger than the device allows one to be is an error that says so,
-/// before wgpu is asked for them (it would panic on its validation): here on a device asked for
-/// 64 KiB bindings, which the faces of 4000 (20 bytes each) and their triangles pass.
+/// What a device cannot hold is an error that says so before wgpu is asked for it (it would
+/// panic on its validation): a mesh's buffers past a device asked for 64 KiB bindings, which
+/// the faces of 4000 (20 bytes each) and their triangles pass; a read-back past 64 KiB
+/// buffers; and a device with fewer storage buffers than a mesh takes.
 #[test]
 fn a_mesh_too_large_for_the_device_is_an_error() {
     let rig = rig();
@@ -1038,4 +1039,60 @@ fn a_mesh_too_large_for_the_device_is_an_error() {
         msg.contains("the mesh's") && msg.contains("past the 65536 bytes this device allows"),
         "{msg}"
     );
+
+    // A picture whose read-back (256 bytes a row here) is past the largest buffer: drawn, but
+    // not read.
+    let small = wgpu::Limits {
+        max_buffer_size: 1 << 16,
+        ..rig.gpu.adapter.limits()
+    };
+    let (device, queue) =
+        pollster::block_on(rig.gpu.adapter.request_device(&wgpu::DeviceDescriptor {
+            required_limits: small,
+            ..Default::default()
+        }))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let renderer = Renderer::new(&device, Offscreen::FORMAT, 1);
+    let mesh = sphere(200);
+    let topo = Topology::build(&mesh);
+    let analysis = analysis::run(&mesh, &topo, Settings::default());
+    let scene = Scene::new(&device, &renderer, &mesh, &topo, &analysis).expect("fits");
+    let dq = meshseg::render::gpu::DeviceQueue {
+        device: &device,
+        queue: &queue,
+    };
+    let cam = camera(&scene, ViewAngle::Front);
+    let s = DrawSettings::default();
+    let read = |size| {
+        let target = Offscreen::new(dq, 64, size, 1).unwrap_or_else(|e| panic!("{e}"));
+        target
+            .render(dq, &renderer, &scene, &cam, &s)
+            .map(|i| i.width)
+    };
+    assert_eq!(read(256).ok(), Some(64));
+    let msg = read(257).expect_err("too large").to_string();
+    assert!(
+        msg.contains("the picture's read-back would take 65792 bytes"),
+        "{msg}"
+    );
+
+    // A device with fewer storage buffers a stage than a mesh takes cannot draw one.
+    let few = wgpu::Limits {
+        max_storage_buffers_per_shader_stage: 4,
+        ..rig.gpu.adapter.limits()
+    };
+    let (device, _queue) =
+        pollster::block_on(rig.gpu.adapter.request_device(&wgpu::DeviceDescriptor {
+            required_limits: few,
+            ..Default::default()
+        }))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let msg = Renderer::check_device(&rig.gpu.adapter, &device)
+        .expect_err("too few")
+        .to_string();
+    assert!(
+        msg.contains("it allows 4 storage buffers in a shader stage"),
+        "{msg}"
+    );
+    assert!(Renderer::check_device(&rig.gpu.adapter, &rig.gpu.device).is_ok());
 }

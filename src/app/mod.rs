@@ -180,8 +180,8 @@ pub struct MeshsegApp {
     /// patches are counted.
     largest_patches: Option<Vec<(u32, crate::analysis::patches::PatchSummary)>>,
     pub error: Option<String>,
-    /// The file behind `error` opens with its collapsed facets dropped.
-    retry_dropping: Option<PathBuf>,
+    /// The file behind `error` opens, as this asks, with its collapsed facets dropped.
+    retry_dropping: Option<Request>,
     pub prefs: Prefs,
     histograms: Option<Histograms>,
     figures: Figures,
@@ -313,9 +313,7 @@ impl MeshsegApp {
     /// New methods: recomputes in the background (the old result stays shown); a file still
     /// loading loads on with them.
     pub fn set_settings(&mut self, settings: Settings, ctx: &egui::Context) {
-        self.settings = settings;
-        self.prefs.normals = settings.normals.name().into();
-        self.prefs.curvature = settings.curvature.name().into();
+        self.keep_settings(settings);
         if let Some(request) = self.pending() {
             self.start(
                 Request {
@@ -325,6 +323,13 @@ impl MeshsegApp {
                 Some(ctx.clone()),
             );
         }
+    }
+
+    /// The methods the controls show, what new files are analysed with, and what is saved.
+    fn keep_settings(&mut self, settings: Settings) {
+        self.settings = settings;
+        self.prefs.normals = settings.normals.name().into();
+        self.prefs.curvature = settings.curvature.name().into();
     }
 
     /// Reverses every face of what is shown, or of what is on its way, and analyses it.
@@ -337,20 +342,22 @@ impl MeshsegApp {
 
     /// Takes a finished job's result.
     fn poll_job(&mut self) {
-        let Some(out) = self.job.as_ref().and_then(Job::poll) else {
-            return;
-        };
-        let Some(Request {
-            source, keep_view, ..
-        }) = self.job.take().map(|j| j.request)
-        else {
-            return;
-        };
+        let Some(job) = &self.job else { return };
+        let Some(out) = job.poll() else { return };
+        let request = job.request.clone();
+        self.job = None;
         let collapsed = matches!(out, Outcome::FailedOnCollapsed(_));
+        if !matches!(out, Outcome::Done(_))
+            && let Some(doc) = &self.doc
+        {
+            // The controls go back to what the mesh shown was analysed with.
+            self.keep_settings(doc.analysis.settings);
+        }
+        let keep_view = request.keep_view;
         match out {
             Outcome::Done(doc) => {
                 // What Reload and the watch read again: the file now shown.
-                match source {
+                match request.source {
                     Source::File {
                         path,
                         options,
@@ -366,15 +373,11 @@ impl MeshsegApp {
                 self.install(*doc, !keep_view);
             }
             Outcome::Failed(msg) | Outcome::FailedOnCollapsed(msg) => {
-                let opened = match source {
-                    Source::File { path, .. } => Some(path),
-                    _ => None,
-                };
-                if let Some(p) = &opened {
-                    self.files.set_error(p, Some(msg.clone()));
+                if let Source::File { path, .. } = &request.source {
+                    self.files.set_error(path, Some(msg.clone()));
                 }
-                let retry = opened.filter(|_| collapsed);
-                self.show_error(msg, retry);
+                let file = matches!(request.source, Source::File { .. });
+                self.show_error(msg, (file && collapsed).then_some(request));
             }
             Outcome::Cancelled => {}
         }
@@ -382,10 +385,6 @@ impl MeshsegApp {
 
     fn install(&mut self, mut doc: Document, fit: bool) {
         doc.set_hk_thresholds(self.prefs.hk_thresholds);
-        // τ may have moved while the job ran.
-        if doc.segmentation.tau != self.tau {
-            doc.set_tau(self.tau);
-        }
         // Patches still being counted are the old document's.
         self.patch_generation.fetch_add(1, Ordering::Relaxed);
         self.patches = None;
@@ -408,27 +407,33 @@ impl MeshsegApp {
         // faces, 130 ms where one after the other took 230.
         let (viewport, rs, selected) = (&mut self.viewport, &self.rs, self.selected);
         let (shown, (histograms, figures)) = rayon::join(
-            || match (viewport, rs) {
-                (Some(v), Some(rs)) => {
-                    let shown = v.set_document(rs, &doc, fit);
-                    if let (Ok(()), Some(f)) = (&shown, selected) {
-                        v.select(rs, &doc, Some(f));
-                    }
-                    shown
+            || {
+                let (v, rs) = (viewport.as_mut()?, rs.as_ref()?);
+                let shown = v.set_document(rs, &doc, fit);
+                if let (Ok(()), Some(f)) = (&shown, selected) {
+                    v.select(rs, &doc, Some(f));
                 }
-                _ => Ok(()),
+                Some(shown)
             },
             || rayon::join(|| Histograms::new(&doc), || Figures::new(&doc)),
         );
         (self.histograms, self.figures) = (Some(histograms), figures);
-        // The panels have the mesh even where the view cannot draw it.
-        self.view_error = shown
-            .err()
-            .map(|e| format!("The view cannot draw this mesh: {e}"));
+        // The panels have the mesh even where the view cannot draw it. Without a view, the
+        // reason there is none stays.
+        if let Some(shown) = shown {
+            self.view_error = shown
+                .err()
+                .map(|e| format!("The view cannot draw this mesh: {e}"));
+        }
         self.files.set_shown(&doc.path);
+        let tau = doc.segmentation.tau;
         self.doc = Some(doc);
         self.summarise_patches();
         self.apply_range();
+        // τ moved while the job ran: classified again as a new τ is, its patches counted aside.
+        if tau != self.tau {
+            self.set_tau(self.tau);
+        }
     }
 
     /// Lists the largest patches and counts the selected face's, once the patches are known.

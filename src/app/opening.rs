@@ -138,10 +138,19 @@ impl MeshsegApp {
     }
 
     /// Reads the file shown again, as it was loaded, keeping the view (and the selection, if
-    /// the mesh still has that face).
+    /// the mesh still has that face); or the file on its way, if one is.
     pub fn reload(&mut self, ctx: Option<egui::Context>) {
-        if let Some((path, options, _)) = self.source.clone() {
-            self.read(path, options, true, ctx);
+        let on_its_way = self.job.as_ref().and_then(|j| match &j.request.source {
+            Source::File { path, options, .. } => Some((path, options, j.request.keep_view)),
+            _ => None,
+        });
+        let shown = self
+            .source
+            .as_ref()
+            .map(|(path, options, _)| (path, options, true));
+        if let Some((path, options, keep_view)) = on_its_way.or(shown) {
+            let (path, options) = (path.clone(), *options);
+            self.read(path, options, keep_view, ctx);
         }
     }
 
@@ -287,7 +296,7 @@ impl MeshsegApp {
 
     /// Shows `msg` in the error window, offering to open `retry` with its collapsed faces
     /// dropped if given.
-    pub(super) fn show_error(&mut self, msg: String, retry: Option<PathBuf>) {
+    pub(super) fn show_error(&mut self, msg: String, retry: Option<Request>) {
         self.error = Some(msg);
         self.retry_dropping = retry;
     }
@@ -319,12 +328,20 @@ impl MeshsegApp {
                     }
                 });
             });
-        if retry && let Some(p) = self.retry_dropping.take() {
-            let options = LoadOptions {
-                drop_collapsed: true,
-                ..Default::default()
-            };
-            self.open_with(p, options, Some(ctx.clone()));
+        // As it was asked for (a reload keeps the view; a flip asked for meanwhile holds).
+        if retry && let Some(mut request) = self.retry_dropping.take() {
+            if let Source::File { path, options, .. } = &request.source {
+                let options = LoadOptions {
+                    drop_collapsed: true,
+                    ..*options
+                };
+                request.source = Source::File {
+                    stamp: stamp(path),
+                    path: path.clone(),
+                    options,
+                };
+            }
+            self.start(request, Some(ctx.clone()));
         }
         if !open || dismiss || retry {
             self.error = None;

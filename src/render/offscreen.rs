@@ -105,15 +105,6 @@ impl Offscreen {
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::Size(width, height, max));
         }
-        // The read-back's buffer, checked here rather than where wgpu would panic on it.
-        let (bytes, limit) = (
-            u64::from(padded_row(width)) * u64::from(height),
-            gpu.device.limits().max_buffer_size,
-        );
-        if bytes > limit {
-            let what = "the picture's read-back";
-            return Err(RenderError::TooLarge { what, bytes, limit });
-        }
         let device = &gpu.device;
         let size = (width, height);
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
@@ -337,6 +328,16 @@ impl Offscreen {
         tex: &wgpu::Texture,
     ) -> Result<Vec<u8>, RenderError> {
         let (row, padded) = (4 * self.width, padded_row(self.width));
+        // Checked here rather than where wgpu would panic on it; the window's picture, which is
+        // not read back, is drawn whatever this allows.
+        let (bytes, limit) = (
+            u64::from(padded) * u64::from(self.height),
+            gpu.device.limits().max_buffer_size,
+        );
+        if bytes > limit {
+            let what = "the picture's read-back";
+            return Err(RenderError::TooLarge { what, bytes, limit });
+        }
         let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("read-back"),
             size: padded as u64 * self.height as u64,

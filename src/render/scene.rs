@@ -188,8 +188,10 @@ impl Scene {
             ("the mesh's vertices", verts.len()),
             ("the mesh's triangles", tris.len()),
             ("the mesh's faces", faces.len()),
+            ("the mesh's face colours", mesh.face_count()),
             ("the mesh's corners", mesh.face_vertices().len()),
             ("the mesh's edges", edges.len()),
+            ("a face's highlight", 3 * max_arity),
         ] {
             let bytes = 4 * words as u64;
             if bytes > limit {
