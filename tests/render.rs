@@ -58,6 +58,17 @@ impl Rig {
         }
     }
 
+    /// A second device of the rig's adapter, asked for `limits` (lower ones than the adapter's,
+    /// to meet a small device's).
+    fn device_with(&self, limits: wgpu::Limits) -> (wgpu::Device, wgpu::Queue) {
+        let descriptor = wgpu::DeviceDescriptor {
+            required_limits: limits,
+            ..Default::default()
+        };
+        pollster::block_on(self.gpu.adapter.request_device(&descriptor))
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
     /// The face-id target of a `size × size` view: the face under each pixel, row by row.
     fn ids(&self, d: &Drawn, camera: &Camera, size: u32) -> Vec<Option<u32>> {
         let target = Offscreen::new(self.gpu.dq(), size, size, self.renderer.sample_count())
@@ -1015,16 +1026,10 @@ fn faces_without_a_normal_are_lit_as_facing_the_eye() {
 #[test]
 fn a_mesh_too_large_for_the_device_is_an_error() {
     let rig = rig();
-    let small = wgpu::Limits {
+    let (device, _queue) = rig.device_with(wgpu::Limits {
         max_storage_buffer_binding_size: 1 << 16,
         ..rig.gpu.adapter.limits()
-    };
-    let (device, _queue) =
-        pollster::block_on(rig.gpu.adapter.request_device(&wgpu::DeviceDescriptor {
-            required_limits: small,
-            ..Default::default()
-        }))
-        .unwrap_or_else(|e| panic!("{e}"));
+    });
     let renderer = Renderer::new(&device, Offscreen::FORMAT, 1);
     let upload = |faces| {
         let mesh = sphere(faces);
@@ -1042,16 +1047,10 @@ fn a_mesh_too_large_for_the_device_is_an_error() {
 
     // A picture whose read-back (256 bytes a row here) is past the largest buffer: drawn, but
     // not read.
-    let small = wgpu::Limits {
+    let (device, queue) = rig.device_with(wgpu::Limits {
         max_buffer_size: 1 << 16,
         ..rig.gpu.adapter.limits()
-    };
-    let (device, queue) =
-        pollster::block_on(rig.gpu.adapter.request_device(&wgpu::DeviceDescriptor {
-            required_limits: small,
-            ..Default::default()
-        }))
-        .unwrap_or_else(|e| panic!("{e}"));
+    });
     let renderer = Renderer::new(&device, Offscreen::FORMAT, 1);
     let mesh = sphere(200);
     let topo = Topology::build(&mesh);
@@ -1077,16 +1076,10 @@ fn a_mesh_too_large_for_the_device_is_an_error() {
     );
 
     // A device with fewer storage buffers a stage than a mesh takes cannot draw one.
-    let few = wgpu::Limits {
+    let (device, _queue) = rig.device_with(wgpu::Limits {
         max_storage_buffers_per_shader_stage: 4,
         ..rig.gpu.adapter.limits()
-    };
-    let (device, _queue) =
-        pollster::block_on(rig.gpu.adapter.request_device(&wgpu::DeviceDescriptor {
-            required_limits: few,
-            ..Default::default()
-        }))
-        .unwrap_or_else(|e| panic!("{e}"));
+    });
     let msg = Renderer::check_device(&rig.gpu.adapter, &device)
         .expect_err("too few")
         .to_string();
