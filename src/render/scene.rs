@@ -27,7 +27,6 @@ fn bits(x: Option<f64>) -> u32 {
 pub struct Scene {
     verts: wgpu::Buffer,
     face_values: wgpu::Buffer,
-    edges: wgpu::Buffer,
     highlight: wgpu::Buffer,
     pub(super) mesh_group: wgpu::BindGroup,
     pub(super) wire_group: wgpu::BindGroup,
@@ -239,7 +238,6 @@ impl Scene {
         Ok(Scene {
             verts: verts_buf,
             face_values,
-            edges: edges_buf,
             highlight,
             mesh_group,
             wire_group,
@@ -301,16 +299,6 @@ impl Scene {
         }
     }
 
-    /// Rewrites the vertex normals and the vertex values (after a change of normal method).
-    pub fn set_vertices(&self, queue: &wgpu::Queue, mesh: &Mesh, analysis: &Analysis) {
-        self.set_normals(
-            queue,
-            mesh,
-            |v| analysis.normals.get_or_zero(v),
-            &analysis.sectional.paper.mean,
-        );
-    }
-
     /// Rewrites the vertex normals (zero: none) and the vertex values with any others.
     pub fn set_normals(
         &self,
@@ -321,15 +309,6 @@ impl Scene {
     ) {
         let words = vertex_words(mesh, normals, values, self.frame);
         queue.write_buffer(&self.verts, 0, bytemuck::cast_slice(&words));
-    }
-
-    /// Rewrites the edges' curvature (after a change of edge-curvature method).
-    pub fn set_edge_values(&self, queue: &wgpu::Queue, topo: &Topology, kappa: &Scalars) {
-        queue.write_buffer(
-            &self.edges,
-            0,
-            bytemuck::cast_slice(&edge_words(topo, kappa, self.frame)),
-        );
     }
 
     /// Highlights face `face` (its fill tinted, its edges coloured by sign), or nothing.
