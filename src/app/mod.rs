@@ -305,7 +305,11 @@ impl MeshsegApp {
         if let Some(job) = self.job.take() {
             job.cancel();
         }
-        if self.doc.as_ref().map(Request::shown) != Some(request.clone()) {
+        if !self
+            .doc
+            .as_ref()
+            .is_some_and(|d| Request::shown(d) == request)
+        {
             self.job = Job::start(request, self.doc.as_ref(), self.tau, ctx);
         }
     }
@@ -353,7 +357,6 @@ impl MeshsegApp {
             // The controls go back to what the mesh shown was analysed with.
             self.keep_settings(doc.analysis.settings);
         }
-        let keep_view = request.keep_view;
         match out {
             Outcome::Done(doc) => {
                 // What Reload and the watch read again: the file now shown.
@@ -370,7 +373,7 @@ impl MeshsegApp {
                     Source::Default => self.source = None,
                     Source::Shown => {}
                 }
-                self.install(*doc, !keep_view);
+                self.install(*doc, !request.keep_view);
             }
             Outcome::Failed(msg) | Outcome::FailedOnCollapsed(msg) => {
                 if let Source::File { path, .. } = &request.source {

@@ -25,6 +25,17 @@ fn stamp(path: &Path) -> Option<Stamp> {
     Some((m.modified().ok(), m.len()))
 }
 
+/// `path` to be read with `options`, stamped before it is read: a change while it loads is
+/// seen by the next look.
+fn file_source(path: PathBuf, options: LoadOptions) -> Source {
+    let stamp = stamp(&path);
+    Source::File {
+        path,
+        options,
+        stamp,
+    }
+}
+
 /// A save or open dialog running on its own thread; it sends the paths chosen (none if it was
 /// cancelled).
 pub(super) struct Dialog {
@@ -93,7 +104,7 @@ impl MeshsegApp {
     fn open_current(&mut self, ctx: Option<egui::Context>) {
         if let Some(p) = self.files.current() {
             let p = p.to_path_buf();
-            self.open_with(p, LoadOptions::default(), ctx);
+            self.open_with(p, LoadOptions::default(), false, ctx);
         }
     }
 
@@ -102,18 +113,9 @@ impl MeshsegApp {
         &self.files
     }
 
-    /// Starts loading `path` with `options`; the open mesh stays until it has loaded.
+    /// Starts loading `path` with `options`, fitting the view to it unless `keep_view`; the open
+    /// mesh stays until it has loaded.
     pub(super) fn open_with(
-        &mut self,
-        path: PathBuf,
-        options: LoadOptions,
-        ctx: Option<egui::Context>,
-    ) {
-        self.read(path, options, false, ctx);
-    }
-
-    /// Starts reading `path` with `options`, fitting the view to it unless `keep_view`.
-    fn read(
         &mut self,
         path: PathBuf,
         options: LoadOptions,
@@ -122,14 +124,8 @@ impl MeshsegApp {
     ) {
         // The last file's error is about that file (the Files panel keeps it on hover).
         (self.error, self.retry_dropping, self.settling) = (None, None, None);
-        // Stamped before it is read: a change while it loads is seen next time.
-        let stamp = stamp(&path);
         let request = Request {
-            source: Source::File {
-                path,
-                options,
-                stamp,
-            },
+            source: file_source(path, options),
             flipped: false,
             settings: self.settings,
             keep_view,
@@ -150,7 +146,7 @@ impl MeshsegApp {
             .map(|(path, options, _)| (path, options, true));
         if let Some((path, options, keep_view)) = on_its_way.or(shown) {
             let (path, options) = (path.clone(), *options);
-            self.read(path, options, keep_view, ctx);
+            self.open_with(path, options, keep_view, ctx);
         }
     }
 
@@ -335,11 +331,7 @@ impl MeshsegApp {
                     drop_collapsed: true,
                     ..*options
                 };
-                request.source = Source::File {
-                    stamp: stamp(path),
-                    path: path.clone(),
-                    options,
-                };
+                request.source = file_source(path.clone(), options);
             }
             self.start(request, Some(ctx.clone()));
         }

@@ -133,14 +133,30 @@ impl Clipper {
     }
 }
 
-fn storage(device: &wgpu::Device, label: &str, data: &[u32]) -> wgpu::Buffer {
+/// A storage buffer of `data`, or an error naming `what` where it is larger than the device
+/// allows one buffer or binding to be: wgpu's answer to that is a validation error, which panics.
+fn storage(
+    device: &wgpu::Device,
+    what: &'static str,
+    data: &[u32],
+) -> Result<wgpu::Buffer, RenderError> {
+    let limits = device.limits();
+    let limit = limits
+        .max_buffer_size
+        .min(limits.max_storage_buffer_binding_size);
+    let bytes = 4 * data.len() as u64;
+    if bytes > limit {
+        return Err(RenderError::TooLarge { what, bytes, limit });
+    }
     // A binding may not be empty; one dummy word keeps tiny meshes valid.
     let data: &[u32] = if data.is_empty() { &[0] } else { data };
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents: bytemuck::cast_slice(data),
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-    })
+    Ok(
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(what),
+            contents: bytemuck::cast_slice(data),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        }),
+    )
 }
 
 impl Scene {
@@ -177,34 +193,14 @@ impl Scene {
         }
         let edges = edge_words(topo, analysis.edge_curvature(), frame);
         let max_arity = mesh.faces().map(<[u32]>::len).max().unwrap_or(3);
-        // Checked before any is made: wgpu's answer to an oversized buffer or binding is a
-        // validation error, which panics.
-        let limits = device.limits();
-        let limit = limits
-            .max_buffer_size
-            .min(limits.max_storage_buffer_binding_size);
-        for (what, words) in [
-            ("the mesh's vertices", verts.len()),
-            ("the mesh's triangles", tris.len()),
-            ("the mesh's faces", faces.len()),
-            ("the mesh's face colours", mesh.face_count()),
-            ("the mesh's corners", mesh.face_vertices().len()),
-            ("the mesh's edges", edges.len()),
-            ("a face's highlight", 3 * max_arity),
-        ] {
-            let bytes = 4 * words as u64;
-            if bytes > limit {
-                return Err(RenderError::TooLarge { what, bytes, limit });
-            }
-        }
-
-        let verts_buf = storage(device, "verts", &verts);
-        let tris_buf = storage(device, "tris", &tris);
-        let faces_buf = storage(device, "faces", &faces);
-        let face_values = storage(device, "face values", &vec![0u32; mesh.face_count()]);
-        let corners_buf = storage(device, "corners", mesh.face_vertices());
-        let edges_buf = storage(device, "edges", &edges);
-        let highlight = storage(device, "highlight", &vec![0u32; 3 * max_arity]);
+        let verts_buf = storage(device, "the mesh's vertices", &verts)?;
+        let tris_buf = storage(device, "the mesh's triangles", &tris)?;
+        let faces_buf = storage(device, "the mesh's faces", &faces)?;
+        let face_colours = vec![0u32; mesh.face_count()];
+        let face_values = storage(device, "the mesh's face colours", &face_colours)?;
+        let corners_buf = storage(device, "the mesh's corners", mesh.face_vertices())?;
+        let edges_buf = storage(device, "the mesh's edges", &edges)?;
+        let highlight = storage(device, "a face's highlight", &vec![0u32; 3 * max_arity])?;
 
         let mesh_group = renderer.mesh_bind_group(
             device,
