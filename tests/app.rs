@@ -657,6 +657,25 @@ fn exports_write_the_files() {
     assert_eq!(f32s(&back.mesh), f32s(&doc.loaded.mesh));
 }
 
+// An export that cannot be written says so in a window of its own, not as a file that did not
+// open, and the mesh stays.
+#[test]
+fn a_failed_export_is_titled_as_one() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let missing = std::env::temp_dir()
+        .join(format!("meshseg-app-no-such-dir-{}", std::process::id()))
+        .join("faces.csv");
+    h.state_mut().save(Export::FacesCsv, &missing);
+    h.step();
+    h.step();
+    let err = h.state().error.clone().expect("error");
+    assert!(err.contains("faces.csv"), "{err}");
+    assert!(h.query_by_label("Could not save the file").is_some());
+    assert!(h.query_by_label("Could not open the file").is_none());
+    assert!(h.state().doc.is_some());
+}
+
 /// A folder opens as the list of its mesh files: ← and → step through it round its ends, a file
 /// that fails is marked in the Files panel and the mesh before it stays, a click on the panel
 /// opens a file, and a drop of several files replaces the list.

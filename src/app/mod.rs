@@ -180,6 +180,7 @@ pub struct MeshsegApp {
     /// patches are counted.
     largest_patches: Option<Vec<(u32, crate::analysis::patches::PatchSummary)>>,
     pub error: Option<String>,
+    error_title: &'static str,
     /// The file behind `error` opens, as this asks, with its collapsed facets dropped.
     retry_dropping: Option<Request>,
     pub prefs: Prefs,
@@ -263,6 +264,7 @@ impl MeshsegApp {
             looked_up: None,
             largest_patches: None,
             error: None,
+            error_title: opening::OPEN_FAILED,
             retry_dropping: None,
             prefs,
             histograms: None,
@@ -379,8 +381,12 @@ impl MeshsegApp {
                 if let Source::File { path, .. } = &request.source {
                     self.files.set_error(path, Some(msg.clone()));
                 }
-                let file = matches!(request.source, Source::File { .. });
-                self.show_error(msg, (file && collapsed).then_some(request));
+                let (title, retry) = match request.source {
+                    Source::File { .. } => (opening::OPEN_FAILED, collapsed.then_some(request)),
+                    Source::Default => (opening::OPEN_FAILED, None),
+                    Source::Shown => ("Could not analyse the mesh", None),
+                };
+                self.show_error(title, msg, retry);
             }
             Outcome::Cancelled => {}
         }

@@ -14,6 +14,9 @@ use crate::io::{self, LoadOptions};
 /// How many files File > Recent lists.
 const RECENT: usize = 10;
 
+/// The error window's title for a file that did not open.
+pub(super) const OPEN_FAILED: &str = "Could not open the file";
+
 /// How often a watched file is looked at.
 pub(super) const WATCH_EVERY: std::time::Duration = std::time::Duration::from_millis(500);
 
@@ -82,7 +85,7 @@ impl MeshsegApp {
                 self.files = FileList::new(files);
                 self.open_listed(0, ctx);
             }
-            Err(msg) => self.show_error(msg, None),
+            Err(msg) => self.show_error(OPEN_FAILED, msg, None),
         }
     }
 
@@ -249,11 +252,17 @@ impl MeshsegApp {
             }
             DialogPurpose::Export(what) => {
                 for path in paths {
-                    if let Err(e) = self.export(what, &path) {
-                        self.show_error(format!("{}: {e}", path.display()), None);
-                    }
+                    self.save(what, &path);
                 }
             }
+        }
+    }
+
+    /// Writes `what` to `path` as the Export menu does: a failure is shown in the error window.
+    pub fn save(&mut self, what: Export, path: &Path) {
+        if let Err(e) = self.export(what, path) {
+            let msg = format!("{}: {e}", path.display());
+            self.show_error("Could not save the file", msg, None);
         }
     }
 
@@ -290,9 +299,10 @@ impl MeshsegApp {
         }
     }
 
-    /// Shows `msg` in the error window, offering to open `retry` with its collapsed faces
-    /// dropped if given.
-    pub(super) fn show_error(&mut self, msg: String, retry: Option<Request>) {
+    /// Shows `msg` in the error window titled `title`, offering to open `retry` with its
+    /// collapsed faces dropped if given.
+    pub(super) fn show_error(&mut self, title: &'static str, msg: String, retry: Option<Request>) {
+        self.error_title = title;
         self.error = Some(msg);
         self.retry_dropping = retry;
     }
@@ -303,7 +313,7 @@ impl MeshsegApp {
         };
         let mut open = true;
         let (mut dismiss, mut retry) = (false, false);
-        egui::Window::new("Could not open the file")
+        egui::Window::new(self.error_title)
             .collapsible(false)
             .resizable(false)
             .open(&mut open)
