@@ -609,6 +609,93 @@ fn nodes_place_shared_meshes_in_order() {
     assert_eq!(faces(&l), vec![vec![0, 1, 2], vec![5, 4, 3], vec![6, 7, 8]]);
 }
 
+// A node whose world transform mirrors (a negative determinant) makes the file's clockwise
+// triangles the front ones, as the glTF spec says, so they are reversed to keep each face's
+// normal on its front, the side its transform takes the unplaced front to. Node 0 mirrors x;
+// node 2 mirrors twice (through its parent's y and its own z: a half turn about x, so its front
+// is -z) and is not reversed; node 3 mirrors mesh 1, a fan wound the other way (its front -z).
+// An instance's transform counts with its node's (its second instance welds two corners to the
+// first).
+#[test]
+fn mirroring_transforms_keep_the_front_face() {
+    let mut bin = triangle();
+    bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+    bin.extend([2u16, 1, 0, 0].iter().flat_map(|i| i.to_le_bytes()));
+    let scale_at = bin.len();
+    bin.extend(
+        [[1f32, 1.0, 1.0], [-1.0, 1.0, 1.0]]
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes()),
+    );
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["EXT_mesh_gpu_instancing"],
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 3, 4]}],
+        "nodes": [
+            {"mesh": 0, "scale": [-1, 1, 1]},
+            {"scale": [1, -1, 1], "children": [2]},
+            {"mesh": 0, "scale": [1, 1, -1], "translation": [5, 0, 0]},
+            {"mesh": 1, "scale": [-1, 1, 1], "translation": [10, 0, 0]},
+            {"mesh": 0, "translation": [0, 0, 7],
+             "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {"SCALE": 3}}}}
+        ],
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]},
+            {"primitives": [{"attributes": {"POSITION": 0}, "indices": 2, "mode": 6}]}
+        ],
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": [
+            {"buffer": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 6},
+            {"buffer": 0, "byteOffset": 44, "byteLength": 6},
+            {"buffer": 0, "byteOffset": scale_at, "byteLength": 24}
+        ],
+        "accessors": [
+            positions(5126, false, 3),
+            indices(3),
+            {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"},
+            {"bufferView": 3, "componentType": 5126, "count": 2, "type": "VEC3"}
+        ],
+    });
+    let l = ok(&doc, &bin);
+    assert_eq!(
+        faces(&l),
+        vec![
+            vec![0, 2, 1],
+            vec![3, 4, 5],
+            vec![8, 6, 7],
+            vec![9, 10, 11],
+            vec![9, 11, 12]
+        ]
+    );
+    let p = l.mesh.positions();
+    for (f, front) in faces(&l).into_iter().zip([1.0, -1.0, -1.0, 1.0, 1.0]) {
+        let [a, b, c] = [0, 1, 2].map(|k| p[f[k] as usize]);
+        let n = (b - a).cross(c - a);
+        assert_eq!(n, DVec3::new(0.0, 0.0, front), "face {f:?}");
+    }
+}
+
+// A triangle list whose corners do not make whole triangles is truncated data.
+#[test]
+fn a_triangle_list_of_a_partial_triangle_is_an_error() {
+    let mut bin = triangle();
+    bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+    let doc = document(
+        json!({}),
+        json!([{"byteLength": 44}]),
+        json!([{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 8}]),
+        json!([positions(5126, false, 3), indices(4)]),
+        &[],
+    );
+    assert_eq!(
+        load(&doc, &bin).unwrap_err(),
+        "x.glb: mesh 0 primitive 0: 4 triangle corners is not a multiple of 3"
+    );
+}
+
 // The decoders take any bytes: damaged compressed streams (which may decode to indices out of
 // range, or to positions that are not numbers) load or fail, never panic. Seeded, so every run
 // tries the same damage.

@@ -116,13 +116,23 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                         .par_iter()
                         .map(|&p| placement.transform_point3(p)),
                 );
-                match &primitive.triangulated {
-                    None => triangles.par_extend(
-                        primitive.indices[..primitive.indices.len() / 3 * 3]
-                            .par_iter()
-                            .map(|&i| base + i),
+                // A mirroring transform makes the file's clockwise triangles the front ones
+                // (the glTF spec), so they are reversed to keep the front counter-clockwise.
+                let mirrored = placement.determinant() < 0.0;
+                match (&primitive.triangulated, mirrored) {
+                    (None, false) => {
+                        triangles.par_extend(primitive.indices.par_iter().map(|&i| base + i))
+                    }
+                    (None, true) => triangles.par_extend(
+                        primitive
+                            .indices
+                            .par_chunks_exact(3)
+                            .flat_map_iter(|t| [t[0], t[2], t[1]].map(|i| base + i)),
                     ),
-                    Some(ts) => triangles.extend(ts.iter().flat_map(|t| t.map(|i| base + i))),
+                    (Some(ts), _) => triangles.extend(ts.iter().flat_map(|&[a, b, c]| {
+                        let t = if mirrored { [a, c, b] } else { [a, b, c] };
+                        t.map(|i| base + i)
+                    })),
                 }
             }
         }
@@ -228,6 +238,12 @@ impl Primitive {
                 local.len()
             ));
         }
+        if mode == Mode::Triangles && indices.len() % 3 != 0 {
+            return Err(format!(
+                "{} triangle corners is not a multiple of 3",
+                indices.len()
+            ));
+        }
         let triangulated = match mode {
             Mode::Triangles => None,
             _ => Some(triangulate(mode, &indices)),
@@ -277,7 +293,7 @@ fn primitive_size(
     };
     let n = primitive.indices().map_or(vertices, |a| a.count());
     let corners = match mode {
-        Mode::Triangles => n / 3 * 3,
+        Mode::Triangles => n,
         _ => n.saturating_sub(2).saturating_mul(3),
     };
     (vertices, corners)
