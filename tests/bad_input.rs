@@ -504,14 +504,20 @@ fn binary_ply_errors_at_scale() {
     );
 }
 
-/// A GLB of one triangle's positions (view 0, 48 bytes: a stride of 16) and the sparse
-/// indices 0, 1, 2 (view 1) under `accessors`, the first the POSITION of a mesh the scene's `nodes` nodes place,
-/// each with `node`'s fields.
-fn placed_glb(accessors: serde_json::Value, node: serde_json::Value, nodes: usize) -> Vec<u8> {
+/// A GLB of `vertices` positions (view 0, 16 bytes each: a stride of 16; a triangle, then zeros)
+/// and the sparse indices 0, 1, 2 (view 1) under `accessors`, the first the POSITION of a mesh
+/// the scene's `nodes` nodes place, each with `node`'s fields.
+fn placed_glb(
+    vertices: usize,
+    accessors: serde_json::Value,
+    node: serde_json::Value,
+    nodes: usize,
+) -> Vec<u8> {
     let mut b: Vec<u8> = [0f32, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]
         .iter()
         .flat_map(|x| x.to_le_bytes())
         .collect();
+    b.resize(16 * vertices, 0);
     b.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
     let mut node = node;
     node["mesh"] = serde_json::json!(0);
@@ -523,8 +529,8 @@ fn placed_glb(accessors: serde_json::Value, node: serde_json::Value, nodes: usiz
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
         "buffers": [{"byteLength": b.len()}],
         "bufferViews": [
-            {"buffer": 0, "byteOffset": 0, "byteLength": 48, "byteStride": 16},
-            {"buffer": 0, "byteOffset": 48, "byteLength": 8}
+            {"buffer": 0, "byteOffset": 0, "byteLength": 16 * vertices, "byteStride": 16},
+            {"buffer": 0, "byteOffset": 16 * vertices, "byteLength": 8}
         ],
         "accessors": accessors,
     });
@@ -532,12 +538,14 @@ fn placed_glb(accessors: serde_json::Value, node: serde_json::Value, nodes: usiz
 }
 
 /// Counts the file states but its data cannot hold are errors, found before the memory is
-/// taken: 5000 nodes placing a million vertices each (5e9 vertices, built until the memory ran
-/// out), a sparse accessor of 1e12 elements (it asked for 12 TB of zeros), as a primitive's
-/// positions and as an instance's translations, one of 2^32 − 1 translations (within an
-/// accessor's limit, but 51 GB of zeros read before the instances were counted), and a strided
-/// one of 2^60 elements in a 48-byte view (its reservation overflowed), as positions and as
-/// translations. Five translations in that view are past its end.
+/// taken. Placements that multiply past what a u32 numbers: 65 537 nodes placing 65 538
+/// vertices each, and 65 538 instances of them (5e9 vertices from 5000 nodes were built until
+/// the memory ran out). Counts past the data: a sparse accessor with no buffer view of 1e9 or
+/// 1e12 elements (they asked for 24 GB and 12 TB of zeros) from a file of 56 bytes of buffers,
+/// as a primitive's positions and as an instance's translations, one of 2^32 − 1 translations
+/// (within an accessor's limit, but 51 GB of zeros read before the instances were counted), and
+/// a strided one of 2^60 elements in a 48-byte view (its reservation overflowed), as positions
+/// and as translations. Five translations in that view are past its end.
 #[test]
 fn gltf_counts_past_the_data() {
     let sparse = |count: u64| {
@@ -546,37 +554,77 @@ fn gltf_counts_past_the_data() {
             "sparse": {"count": 3, "indices": {"bufferView": 1, "componentType": 5123},
                        "values": {"bufferView": 0}}})
     };
-    let plain = serde_json::json!({});
-    let too_many = "the scene places more than 4294967295 vertices or face corners";
-    let glb = placed_glb(serde_json::json!([sparse(999_999)]), plain.clone(), 5000);
-    assert_eq!(err("nodes.glb", &glb), too_many);
-    let huge = sparse(1_000_000_000_000);
-    let glb = placed_glb(serde_json::json!([huge]), plain.clone(), 1);
-    assert_eq!(err("zeros.glb", &glb), too_many);
-    let instanced = serde_json::json!({"extensions": {"EXT_mesh_gpu_instancing":
-        {"attributes": {"TRANSLATION": 1}}}});
-    let triangle = |count: u64| {
+    let strided = |count: u64| {
         serde_json::json!({"bufferView": 0, "componentType": 5126, "count": count,
             "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]})
     };
-    for translations in [huge, sparse(u64::from(u32::MAX)), triangle(1 << 60)] {
+    let plain = serde_json::json!({});
+    let instanced = serde_json::json!({"extensions": {"EXT_mesh_gpu_instancing":
+        {"attributes": {"TRANSLATION": 1}}}});
+    let too_many = "the scene places more than 4294967295 vertices or face corners";
+    let glb = placed_glb(
+        65_538,
+        serde_json::json!([strided(65_538)]),
+        plain.clone(),
+        65_537,
+    );
+    assert_eq!(err("nodes.glb", &glb), too_many);
+    let both = serde_json::json!([strided(65_538), strided(65_538)]);
+    let glb = placed_glb(65_538, both, instanced.clone(), 1);
+    assert_eq!(err("instances.glb", &glb), too_many);
+
+    let no_data = |count: u64| {
+        format!(
+            "accessor of {count} elements with no data: more than the file's buffers have bytes (56)"
+        )
+    };
+    for count in [1_000_000_000, 1_000_000_000_000] {
+        let glb = placed_glb(3, serde_json::json!([sparse(count)]), plain.clone(), 1);
+        let want = format!("mesh 0 primitive 0: {}", no_data(count));
+        assert_eq!(err("zeros.glb", &glb), want);
         let glb = placed_glb(
-            serde_json::json!([triangle(3), translations]),
+            3,
+            serde_json::json!([strided(3), sparse(count)]),
             instanced.clone(),
             1,
         );
-        assert_eq!(err("instances.glb", &glb), too_many);
+        let want = format!(
+            "node 0: EXT_mesh_gpu_instancing: TRANSLATION: {}",
+            no_data(count)
+        );
+        assert_eq!(err("instances.glb", &glb), want);
     }
-    let strided = triangle(1 << 60);
-    let glb = placed_glb(serde_json::json!([strided]), plain.clone(), 1);
-    assert_eq!(err("strided.glb", &glb), too_many);
-    let glb = placed_glb(serde_json::json!([triangle(3), triangle(5)]), instanced, 1);
-    assert_eq!(
-        err("strided-instances.glb", &glb),
-        "node 0: EXT_mesh_gpu_instancing: TRANSLATION: accessor lies outside its buffer view"
+    let glb = placed_glb(
+        3,
+        serde_json::json!([strided(3), sparse(u64::from(u32::MAX))]),
+        instanced.clone(),
+        1,
     );
+    let want = format!(
+        "node 0: EXT_mesh_gpu_instancing: TRANSLATION: {}",
+        no_data(u64::from(u32::MAX))
+    );
+    assert_eq!(err("instances.glb", &glb), want);
+    let outside = "accessor lies outside its buffer view";
+    let glb = placed_glb(3, serde_json::json!([strided(1 << 60)]), plain.clone(), 1);
+    assert_eq!(
+        err("strided.glb", &glb),
+        format!("mesh 0 primitive 0: {outside}")
+    );
+    for translations in [1 << 60, 5] {
+        let glb = placed_glb(
+            3,
+            serde_json::json!([strided(3), strided(translations)]),
+            instanced.clone(),
+            1,
+        );
+        assert_eq!(
+            err("strided-instances.glb", &glb),
+            format!("node 0: EXT_mesh_gpu_instancing: TRANSLATION: {outside}")
+        );
+    }
     // The triangle itself loads, placed by two nodes (at one place: two faces, welded).
-    let glb = placed_glb(serde_json::json!([triangle(3)]), plain, 2);
+    let glb = placed_glb(3, serde_json::json!([strided(3)]), plain, 2);
     let l = load_bytes(&glb, Format::Glb, "two.glb".as_ref()).expect("loads");
     assert_eq!((l.mesh.vertex_count(), l.mesh.face_count()), (3, 2));
 }

@@ -43,7 +43,10 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     let (vertices, corners) = placed
         .iter()
         .flat_map(|p| {
-            let copies = p.instancing.as_ref().map_or(1, |i| i.count);
+            let copies = p
+                .instancing
+                .as_ref()
+                .map_or(1, |i| i.backed_count(&buffers));
             p.mesh
                 .primitives()
                 .map(move |primitive| (primitive, copies))
@@ -288,10 +291,17 @@ fn primitive_size(
                 (m.num_points(), m.num_faces().saturating_mul(3))
             });
     }
-    let Some(vertices) = primitive.get(&Semantic::Positions).map(|a| a.count()) else {
+    let backed = |a: Option<Accessor>| a.and_then(|a| buffers.backed_count(&a).ok());
+    let Some(vertices) = backed(primitive.get(&Semantic::Positions)) else {
         return (0, 0);
     };
-    let n = primitive.indices().map_or(vertices, |a| a.count());
+    let n = match primitive.indices() {
+        Some(a) => match backed(Some(a)) {
+            Some(n) => n,
+            None => return (0, 0),
+        },
+        None => vertices,
+    };
     let corners = match mode {
         Mode::Triangles => n,
         _ => n.saturating_sub(2).saturating_mul(3),
@@ -462,6 +472,17 @@ impl<'a> Instancing<'a> {
             return Err("EXT_mesh_gpu_instancing: its attributes have different counts".into());
         }
         Ok(Some(Instancing { count, attributes }))
+    }
+
+    /// The instances that reading gives at most: the count, or 0 where an attribute's data is
+    /// too short for it (reading then names the attribute).
+    fn backed_count(&self, buffers: &Buffers) -> usize {
+        self.attributes
+            .iter()
+            .flatten()
+            .map(|a| buffers.backed_count(a).unwrap_or(0))
+            .min()
+            .unwrap_or(0)
     }
 
     /// The instances' transforms, relative to the node.
@@ -652,6 +673,38 @@ impl Buffers {
             .map_err(Clone::clone)
     }
 
+    /// The elements `accessor` holds as its data backs them: its count, or what is wrong where
+    /// the data is too short for it (sizes are reserved from counts, which are the file's word).
+    /// Elements with no data (a sparse accessor's zeros) are backed by a byte of the file's
+    /// buffers each, so that a few hundred bytes cannot claim gigabytes of zeros.
+    fn backed_count(&self, accessor: &Accessor) -> Result<usize, String> {
+        let count = accessor.count();
+        let Some(view) = accessor.view() else {
+            let bytes: usize = self.data.iter().map(Vec::len).sum();
+            return match accessor.sparse() {
+                None => Err("accessor has neither a buffer view nor sparse values".into()),
+                Some(_) if count > bytes => Err(format!(
+                    "accessor of {count} elements with no data: more than the file's buffers \
+                     have bytes ({bytes})"
+                )),
+                Some(_) => Ok(count),
+            };
+        };
+        let size = accessor.size();
+        let stride = view.stride().unwrap_or(size);
+        let data = self.view(&view)?;
+        let end = match count.checked_sub(1) {
+            None => Some(0),
+            Some(last) => last
+                .checked_mul(stride)
+                .and_then(|o| o.checked_add(accessor.offset())?.checked_add(size)),
+        };
+        match end {
+            Some(end) if end <= data.len() => Ok(count),
+            _ => Err("accessor lies outside its buffer view".into()),
+        }
+    }
+
     /// The bytes of a buffer view, checked against its buffer, or decoded.
     fn view(&self, view: &::gltf::buffer::View) -> Result<&[u8], String> {
         if let Some((name, ext)) = meshopt::find(|n| view.extension_value(n)) {
@@ -737,21 +790,15 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
             }
             out
         }
-        // Zeros under the substitutions, as many as the file says: a vertex index is a u32,
-        // and the memory must be there.
-        None if accessor.sparse().is_some() => {
-            if count > u32::MAX as usize {
-                return Err(format!(
-                    "accessor of {count} elements is more than 4294967295 (with no data)"
-                ));
-            }
+        // Zeros under the substitutions, as many as the file's bytes can account for.
+        None => {
+            buffers.backed_count(accessor)?;
             let mut out = Vec::new();
             out.try_reserve_exact(total)
                 .map_err(|_| format!("cannot allocate {total} bytes for {count} elements"))?;
             out.resize(total, 0);
             out
         }
-        None => return Err("accessor has neither a buffer view nor sparse values".into()),
     };
     apply_sparse(accessor, buffers, size, out)
 }
