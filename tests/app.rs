@@ -657,6 +657,42 @@ fn exports_write_the_files() {
     assert_eq!(f32s(&back.mesh), f32s(&doc.loaded.mesh));
 }
 
+// Dragging τ's line on the edge histogram past its last bar, and holding the pointer still
+// there, keeps one τ: the axis spans the bins, not the line (it used to widen under the line,
+// so the value under a still pointer grew frame after frame), and the value is the pointer's,
+// not the one a frame behind.
+#[test]
+fn a_drag_held_still_on_the_histogram_keeps_its_tau() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let label = h.get_by_label_contains("edge cross curvature (").rect();
+    // The plot, 110 points high, is drawn under its label; the pointer ends past its last bar,
+    // at the window's right edge.
+    let y = label.bottom() + 55.0;
+    let start = egui::pos2(label.left() + 150.0, y);
+    let end = egui::pos2(1597.0, y);
+    h.hover_at(start);
+    h.step();
+    h.drag_at(start);
+    h.step();
+    h.hover_at(end);
+    h.step();
+    let first = h.state().tau;
+    for _ in 0..6 {
+        h.step();
+    }
+    let held = h.state().tau;
+    h.drop_at(end);
+    h.step();
+    assert!(first > 0.0, "{first}");
+    assert_eq!(held, first);
+    assert_eq!(h.state().tau, first);
+    // The segmentation is the library's at that τ.
+    wait_for(&mut h, |a| !a.patches_pending());
+    let doc = h.state().doc.clone().expect("loaded");
+    assert_eq!(doc.segmentation, doc.analysis.segment(&doc.topology, first));
+}
+
 // An export that cannot be written says so in a window of its own, not as a file that did not
 // open, and the mesh stays.
 #[test]

@@ -260,7 +260,13 @@ impl Histogram {
                 .x_grid_spacer(move |input| axis.marks(input))
                 .x_axis_formatter(move |m, _| short(axis.value(m.value)));
         }
+        // The axis spans the bins, whatever the markers: were they counted in its bounds, a
+        // line dragged past the last bar would widen the axis under a pointer held still, and
+        // run away with the value.
+        let span = bins.width * BINS as f64;
+        let x_bounds = bins.lo - 0.02 * span..=bins.lo + 1.02 * span;
         let response = plot.show(ui, |p| {
+            p.set_plot_bounds_x(x_bounds);
             // A bar's readout in values, not axis units: its range and its count.
             let readout = move |bar: &Bar, _: &BarChart| {
                 let half = 0.5 * bar.bar_width;
@@ -280,13 +286,20 @@ impl Histogram {
                 p.vline(VLine::new("+", to_axis(m)).color(colour));
                 p.vline(VLine::new("−", to_axis(-m)).color(colour));
             }
-            p.pointer_coordinate()
+            // The pointer where it is: `pointer_coordinate` takes back the frame's drag, which
+            // pans a plot that can be dragged (this one cannot).
+            let pointer = p.ctx().input(|i| i.pointer.latest_pos());
+            pointer.map(|at| p.plot_from_screen(at))
         });
         let r = &response.response;
-        if marker.is_some() && (r.dragged() || r.clicked()) {
-            return response.inner.map(|pt| from_axis(pt.x).abs());
-        }
-        None
+        let (Some((m, _)), true) = (marker, r.dragged() || r.clicked()) else {
+            return None;
+        };
+        // A drag held still asks for nothing new.
+        response
+            .inner
+            .map(|pt| from_axis(pt.x).abs())
+            .filter(|&v| v != m)
     }
 }
 
