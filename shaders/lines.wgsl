@@ -12,7 +12,8 @@ struct VsOut {
     @location(0) colour: vec4<f32>,
 };
 
-// `by_sign`: 0 plain wire colour, 1 blue convex / red concave / grey flat or undefined.
+// `by_sign`: 0 plain wire colour, 1 blue convex (κ > τ) / red concave (κ < −τ) / grey flat or
+// undefined.
 fn edge_colour(bits: u32, by_sign: u32) -> vec4<f32> {
     if by_sign == 0u {
         return u.wire;
@@ -21,10 +22,10 @@ fn edge_colour(bits: u32, by_sign: u32) -> vec4<f32> {
         return u.undefined_colour;
     }
     let k = bitcast<f32>(bits);
-    if k > 0.0 {
+    if k > u.range.y {
         return u.palette[0];
     }
-    if k < 0.0 {
+    if k < -u.range.y {
         return u.palette[2];
     }
     return u.palette[4];

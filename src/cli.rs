@@ -80,7 +80,8 @@ pub struct RenderArgs {
     /// Draw the polygon edges.
     #[arg(long)]
     pub wireframe: bool,
-    /// Colour the wireframe's edges by the sign of their curvature.
+    /// Colour the wireframe's edges by the sign of their curvature: blue above τ, red below
+    /// −τ, grey between, as the classes count them.
     #[arg(long)]
     pub edge_signs: bool,
     /// Half-range of the colour map, in the drawn quantity's unit (1/length², for

@@ -421,6 +421,7 @@ fn render_file(
                     .and_then(render::colormap::robust_range)
             })
             .unwrap_or(1.0),
+        tau: doc.segmentation.tau,
         wireframe: args.wireframe || args.edge_signs,
         edge_colouring: if args.edge_signs {
             EdgeColouring::Sign

@@ -691,6 +691,9 @@ fn a_drag_held_still_on_the_histogram_keeps_its_tau() {
     wait_for(&mut h, |a| !a.patches_pending());
     let doc = h.state().doc.clone().expect("loaded");
     assert_eq!(doc.segmentation, doc.analysis.segment(&doc.topology, first));
+    // The edges drawn by sign are flat within it too.
+    let drawn = h.state().viewport.as_ref().map(|v| v.draw.tau);
+    assert_eq!(drawn, Some(first));
 }
 
 // An export that cannot be written says so in a window of its own, not as a file that did not

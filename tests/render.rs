@@ -765,7 +765,8 @@ fn highlighted_face_stands_out() {
 
 // The wireframe by sign: on a W-shaped fold of four quads seen face on, the two ridges are
 // convex and drawn blue, the valley between them concave and drawn red (the boundary's
-// curvature is undefined); the plain wireframe tints none of them.
+// curvature is undefined); the plain wireframe tints none of them, and nor does the wireframe
+// by sign with τ past every |κ| (every edge flat, as the classes count them).
 #[test]
 fn edge_signs_colour_the_wireframe() {
     let rig = rig();
@@ -795,16 +796,26 @@ fn edge_signs_colour_the_wireframe() {
     assert_eq!(kappa(-2.0), None);
     let cam = camera(&d.scene, ViewAngle::Front);
     let size = 256;
-    let draw = |edge_colouring| {
+    let draw = |edge_colouring, tau| {
         let s = DrawSettings {
             colour: ColourMode::Plain,
             wireframe: true,
             edge_colouring,
+            tau,
             ..unlit()
         };
         rig.draw(&d, &cam, &s, size)
     };
-    let (by_sign, plain) = (draw(EdgeColouring::Sign), draw(EdgeColouring::Plain));
+    let (by_sign, plain) = (
+        draw(EdgeColouring::Sign, 0.0),
+        draw(EdgeColouring::Plain, 0.0),
+    );
+    // A τ past every |κ| makes every edge flat, as the classes count them.
+    let steepest = [-1.0, 0.0, 1.0]
+        .map(|x| kappa(x).map_or(0.0, f64::abs))
+        .into_iter()
+        .fold(0.0, f64::max);
+    let past = draw(EdgeColouring::Sign, 1.01 * steepest);
     // The faces' plain colour, and the pixel within two of the edge's middle that differs
     // from it most, as blue minus red over the face's (a line a pixel wide blends with the face
     // under multisampling, so its colour shows as a tint).
@@ -831,6 +842,8 @@ fn edge_signs_colour_the_wireframe() {
     for x in [-1.0, 0.0, 1.0] {
         let b = blueness(&plain, x);
         assert!(b.abs() < 40, "the plain wire at x = {x} is tinted: {b}");
+        let b = blueness(&past, x);
+        assert!(b.abs() < 40, "the edge at x = {x} is tinted past τ: {b}");
     }
 }
 

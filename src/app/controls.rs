@@ -274,7 +274,7 @@ impl MeshsegApp {
             let mut signs = self.prefs.edge_signs;
             if ui
                 .checkbox(&mut signs, "Edge signs")
-                .on_hover_text("Colour every edge by the sign of its cross curvature")
+                .on_hover_text("Colour every edge by the sign of its cross curvature: blue above τ, red below −τ")
                 .changed()
             {
                 self.prefs.edge_signs = signs;

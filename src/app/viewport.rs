@@ -106,6 +106,7 @@ impl Viewport {
 
     /// Rewrites the per-face colours after a new threshold or colour mode (4 bytes a face).
     pub fn recolour(&mut self, rs: &RenderState, doc: &Document) {
+        self.draw.tau = doc.segmentation.tau;
         if let Some(scene) = &self.scene {
             let values = scene.face_values(
                 self.draw.colour,
@@ -119,7 +120,8 @@ impl Viewport {
         self.dirty = true;
     }
 
-    /// Highlights `face` (or nothing), its edges coloured by the sign of their curvature.
+    /// Highlights `face` (or nothing), its edges coloured by the sign of their curvature (flat
+    /// within ±τ).
     pub fn select(&mut self, rs: &RenderState, doc: &Document, face: Option<FaceId>) {
         if let Some(scene) = &mut self.scene {
             scene.set_highlight(

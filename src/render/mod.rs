@@ -132,6 +132,9 @@ pub struct DrawSettings {
     /// Half-range of the colour map, in the mesh's curvature units (values at ±range reach the
     /// map's ends).
     pub range: f64,
+    /// The classes' threshold τ: edges coloured by sign are flat within ±τ, as the classes and
+    /// the inspector count them.
+    pub tau: f64,
     pub plain_colour: [f32; 3],
     pub wireframe: bool,
     pub edge_colouring: EdgeColouring,
@@ -147,6 +150,7 @@ impl Default for DrawSettings {
             colour: ColourMode::Class,
             lighting: Lighting::default(),
             range: 1.0,
+            tau: 0.0,
             plain_colour: [0.8, 0.78, 0.72],
             wireframe: false,
             edge_colouring: EdgeColouring::Plain,

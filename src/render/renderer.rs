@@ -346,7 +346,7 @@ impl Renderer {
                 } else {
                     1.0
                 },
-                0.0,
+                scene.scene_units(s.tau, 1) as f32,
                 0.0,
                 0.0,
             ],
