@@ -1082,6 +1082,36 @@ fn a_watched_file_is_read_once_written() {
     assert_eq!(h.state().error, None);
 }
 
+/// A watched file that fails to load is not read again until it changes once more: its error
+/// stays on screen, where it used to be read every second, the window closing and opening.
+#[test]
+fn a_watched_file_that_fails_waits_for_its_next_change() {
+    let path = temp("broken-on-disk.obj", TETRA);
+    let mut h = harness(vec![path.clone()]);
+    loaded(&mut h);
+    h.state_mut().set_watch(true);
+    std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n").expect("write");
+    wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
+    let err = h.state().error.clone();
+    assert!(
+        err.as_deref().is_some_and(|e| e.contains("line 4")),
+        "{err:?}"
+    );
+    for _ in 0..50 {
+        std::thread::sleep(Duration::from_millis(50));
+        h.step();
+        assert!(h.state().job.is_none(), "the broken file is read again");
+        assert_eq!(h.state().error, err);
+    }
+    assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(4));
+    let three = "v 1 1 1\nv 1 -1 -1\nv -1 1 -1\nv -1 -1 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\n";
+    std::fs::write(&path, three).expect("write");
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 3)
+    });
+    assert_eq!(h.state().error, None);
+}
+
 /// Help > About meshseg names the version and the paper, and gives each class's rule beside
 /// its colour.
 #[test]

@@ -208,6 +208,9 @@ pub struct MeshsegApp {
     /// The stamp the watch saw last, where it differs from `source`'s: the file is reloaded
     /// once it keeps a new stamp from one look to the next.
     settling: Option<Stamp>,
+    /// The stamp of the file shown as it was when reading it again failed: the watch leaves it
+    /// until it changes once more, rather than reading the same broken file every second.
+    failed: Option<Stamp>,
     show_controls: bool,
     show_about: bool,
 }
@@ -280,6 +283,7 @@ impl MeshsegApp {
                 .ok(),
             patch_generation: Arc::default(),
             source: None,
+            failed: None,
             watched_at: std::time::Instant::now(),
             settling: None,
             show_controls: false,
@@ -378,8 +382,15 @@ impl MeshsegApp {
                 self.install(*doc, !request.keep_view);
             }
             Outcome::Failed(msg) | Outcome::FailedOnCollapsed(msg) => {
-                if let Source::File { path, .. } = &request.source {
+                if let Source::File { path, stamp, .. } = &request.source {
                     self.files.set_error(path, Some(msg.clone()));
+                    if self
+                        .source
+                        .as_ref()
+                        .is_some_and(|(shown, ..)| shown == path)
+                    {
+                        self.failed = *stamp;
+                    }
                 }
                 let (title, retry) = match request.source {
                     Source::File { .. } => (opening::OPEN_FAILED, collapsed.then_some(request)),

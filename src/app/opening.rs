@@ -165,7 +165,7 @@ impl MeshsegApp {
         let Some((path, _, old)) = &self.source else {
             return;
         };
-        let now = stamp(path).filter(|now| Some(*now) != *old);
+        let now = stamp(path).filter(|now| Some(*now) != *old && Some(*now) != self.failed);
         if now.is_some() && now == self.settling {
             self.reload(Some(ctx.clone()));
         } else {
