@@ -30,10 +30,16 @@ impl egui::DroppedFile for Dropped {
 
 /// The app on the device the window would have (`WGPU_BACKEND=gl` runs it on GL).
 fn harness(paths: Vec<PathBuf>) -> Harness<'static, MeshsegApp> {
+    harness_stepping(paths, 0.25)
+}
+
+/// The app, its frames `step` seconds apart (the harness's default is a quarter second).
+fn harness_stepping(paths: Vec<PathBuf>, step: f32) -> Harness<'static, MeshsegApp> {
     let mut setup = egui_kittest::wgpu::default_wgpu_setup();
     meshseg::app::ask_for_the_adapters_limits(&mut setup);
     Harness::builder()
         .with_size(egui::vec2(1600.0, 1000.0))
+        .with_step_dt(step)
         .with_accessibility_check(false)
         .wgpu_setup(setup)
         .build_eframe(move |cc| MeshsegApp::new(cc, paths))
@@ -655,6 +661,66 @@ fn exports_write_the_files() {
             .collect()
     };
     assert_eq!(f32s(&back.mesh), f32s(&doc.loaded.mesh));
+}
+
+// A double-click fits the view and leaves the face its first click selected: its second
+// click used to pick again, in the fitted view, whatever lay under the pointer there.
+#[test]
+fn a_double_click_fits_the_view_and_keeps_the_selection() {
+    // Frames a sixtieth of a second apart, as a window's: egui counts a double-click within
+    // 0.3 s.
+    let mut h = harness_stepping(Vec::new(), 1.0 / 60.0);
+    loaded(&mut h);
+    // Zoomed in and panned, so that the fitted view puts another face under the pointer.
+    if let Some(v) = h.state_mut().viewport.as_mut() {
+        v.camera.zoom(0.4, None);
+        v.camera.pan(0.15, 0.1);
+        v.invalidate();
+    }
+    h.step();
+    h.step();
+    let zoomed = h.state().viewport.as_ref().map(|v| v.camera);
+    let (face, pos) = {
+        let app = h.state();
+        let doc = app.doc.as_ref().expect("loaded");
+        let v = app.viewport.as_ref().expect("wgpu");
+        let centre = v.rect.center();
+        (0..doc.report.faces)
+            .map(|f| FaceId(f as u32))
+            .filter_map(|f| {
+                v.screen_pos(doc.analysis.faces.centre(f), 1.0)
+                    .map(|p| (f, p))
+            })
+            .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
+            .expect("a face in view")
+    };
+    h.hover_at(pos);
+    h.step();
+    h.step();
+    assert_eq!(
+        h.state().viewport.as_ref().and_then(|v| v.hovered),
+        Some(face)
+    );
+    for pressed in [true, false, true, false] {
+        h.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.step();
+    }
+    assert_eq!(h.state().selected, Some(face));
+    // The fitted view, as F gives it, has another face (or none) under the pointer.
+    let camera = |h: &Harness<'static, MeshsegApp>| h.state().viewport.as_ref().map(|v| v.camera);
+    let double_clicked = camera(&h);
+    assert_ne!(double_clicked, zoomed);
+    h.key_press(egui::Key::F);
+    h.step();
+    assert_eq!(camera(&h), double_clicked);
+    h.step();
+    let under = h.state().viewport.as_ref().and_then(|v| v.hovered);
+    assert_ne!(under, Some(face));
 }
 
 // Dragging τ's line on the edge histogram past its last bar, and holding the pointer still

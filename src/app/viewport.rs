@@ -262,7 +262,9 @@ impl Viewport {
         if resting && let Some(pos) = response.hover_pos() {
             self.hovered = self.face_at(rs, (pos - rect.min) * ppp);
         }
+        // A double-click's second click fits the view; its first has picked already.
         if response.clicked_by(PointerButton::Primary)
+            && !response.double_clicked()
             && let Some(pos) = response.interact_pointer_pos()
         {
             events.clicked = Some(self.face_at(rs, (pos - rect.min) * ppp));
