@@ -206,6 +206,13 @@ fn faces_with_too_few_distinct_vertices() {
         err("d.obj", obj.as_bytes()),
         "line 6: face has fewer than 3 distinct vertices"
     );
+    // A line may begin with `\r` (line ends written `\n\r`): the face after it is still counted
+    // on its own line.
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\n\rf 1 2 3\n\rf 1 1 2\n\rf 1 2 3\n";
+    assert_eq!(
+        err("r.obj", obj.as_bytes()),
+        "line 5: face has fewer than 3 distinct vertices"
+    );
     let off = "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 2 2 1\n";
     assert_eq!(
         err("d.off", off.as_bytes()),

@@ -459,7 +459,8 @@ fn statement_line(b: &[u8], keyword: &[u8], k: usize) -> Option<usize> {
     while i < b.len() {
         let this_line = line;
         let mut s = i;
-        while s < b.len() && matches!(b[s], b' ' | b'\t' | b'\x0c') {
+        // The blanks `parse_piece` passes over before a statement, `\r` among them.
+        while s < b.len() && matches!(b[s], b' ' | b'\t' | b'\r' | b'\x0c') {
             s += 1;
         }
         if b.get(s..token_end(b, s)) == Some(keyword) {
