@@ -188,6 +188,35 @@ fn indices_out_of_range() {
         err("r.ply", ply.as_bytes()),
         "line 13: face refers to vertex 7 (0-based), but there are only 3 vertices"
     );
+    // A text record may span lines: a bad index, or a negative length, is named at its own line,
+    // not at the line of the value before it; a binary one at its byte.
+    let header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+        property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n\
+        0 0 0\n1 0 0\n0 1 0\n";
+    let ply = format!("{header}3 0 1\n-2\n");
+    assert_eq!(
+        err("r3.ply", ply.as_bytes()),
+        "line 14: vertex index -2 is out of range"
+    );
+    // A coordinate declared as a list is an error (it was passed over, leaving 0).
+    let listed = header.replace("property float y", "property list uchar float y");
+    assert_eq!(
+        err("r5.ply", listed.as_bytes()),
+        "the vertex element's y is a list, not a number"
+    );
+    let mut ply = header
+        .replace("ascii", "binary_little_endian")
+        .replace("0 0 0\n1 0 0\n0 1 0\n", "")
+        .into_bytes();
+    let body = ply.len();
+    for x in [0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        ply.extend(x.to_le_bytes());
+    }
+    ply.extend((-3i32).to_le_bytes());
+    assert_eq!(
+        err("r4.ply", &ply),
+        format!("byte {}: negative list length -3", body + 36)
+    );
 }
 
 #[test]

@@ -613,6 +613,17 @@ fn read_body(
                 let (Some(x), Some(y), Some(z)) = (find(b"x"), find(b"y"), find(b"z")) else {
                     return Err((None, "the vertex element lacks x, y or z".into()));
                 };
+                if let Some(p) = [x, y, z]
+                    .map(|i| &element.properties[i])
+                    .into_iter()
+                    .find(|p| matches!(p.kind, Kind::List { .. }))
+                {
+                    let what = format!(
+                        "the vertex element's {} is a list, not a number",
+                        show(&p.name)
+                    );
+                    return Err((None, what));
+                }
                 if let Body::Binary(b) = body
                     && let Some(positions) = fixed_vertices(b, element, [x, y, z])?
                 {
@@ -674,15 +685,14 @@ fn read_body(
                     for (i, p) in element.properties.iter().enumerate() {
                         match p.kind {
                             Kind::List { count, item } if i == list => {
+                                // Where each value starts: a text record may span lines.
+                                let at = body.next_location();
                                 let n = body.value(count)?.ok_or_else(|| ends_early(body, k))?;
                                 if n < 0.0 {
-                                    return Err((
-                                        body.location(),
-                                        format!("negative list length {n}"),
-                                    ));
+                                    return Err((at, format!("negative list length {n}")));
                                 }
                                 for _ in 0..n as usize {
-                                    let at = body.location();
+                                    let at = body.next_location();
                                     let v = body.value(item)?.ok_or_else(|| ends_early(body, k))?;
                                     if !is_vertex_index(v) {
                                         return Err((
@@ -738,12 +748,13 @@ fn read_strips(
         for (i, p) in element.properties.iter().enumerate() {
             match p.kind {
                 Kind::List { count, item } if i == list => {
+                    let at = body.next_location();
                     let n = body.value(count)?.ok_or_else(|| ends_early(body, k))?;
                     if n < 0.0 {
-                        return Err((body.location(), format!("negative list length {n}")));
+                        return Err((at, format!("negative list length {n}")));
                     }
                     for _ in 0..n as usize {
-                        let at = body.location();
+                        let at = body.next_location();
                         let v = body.value(item)?.ok_or_else(|| ends_early(body, k))?;
                         // The separator is -1, which a list of uint stores as 2^32 - 1.
                         if v == -1.0 || (item == Scalar::U32 && v == f64::from(u32::MAX)) {
