@@ -149,8 +149,9 @@ fn cross_curvature_of_a_two_triangle_ridge() {
             2.0 * h,
             1e-9
         ));
-        // §6: a threshold at or above |κ| makes the faces flat.
-        let seg = a.segment(&topo, 0.5 + 1e-9);
+        // §6: a threshold at or above |κ| makes the faces flat (an edge counts only where
+        // κ > τ or κ < −τ, strictly).
+        let seg = a.segment(&topo, k.abs());
         assert_eq!(seg.classes, vec![Class::Flat; 2]);
         assert_eq!(a.segment(&topo, 0.49).classes, vec![class; 2]);
     }
@@ -397,10 +398,50 @@ fn hk_gaussian_curvature_of_an_icosahedron() {
     for v in 0..12 {
         let kv = a.hk.vertex_gaussian.get(v).expect("closed");
         assert!(close(kv, k, 1e-12), "vertex {v}: {kv} vs {k}");
-        assert!(a.hk.vertex_mean.get(v).expect("closed") > 0.0);
+        // The cotangent Laplacian of a regular icosahedron's vertex is radial, and its H is
+        // exactly the inverse of the circumradius √(1 + t²).
+        let hv = a.hk.vertex_mean.get(v).expect("closed");
+        let h = 1.0 / (1.0 + t * t).sqrt();
+        assert!(close(hv, h, 1e-12), "vertex {v}: H {hv} vs {h}");
     }
     assert_eq!(a.hk.classify(0.0, 0.0), vec![Class::Convex; 20]);
     assert_eq!(a.segment(&topo, 0.0).counts, [20, 0, 0, 0, 0]);
+}
+
+// §7's mixed area in each of its three cases, at the apex (0, 0, 0.1) of a fan over the ring
+// (1, 0, 0), (−0.8, 0.6, 0), (−1, 0, 0), (0.1, −0.3, 0): two triangles are obtuse at the apex
+// (a half of their area), one elsewhere (a quarter), one acute (its Voronoi part). Computed by
+// hand (with each corner's angle by acos, and cotangents by tan): the angle defect is
+// 0.0953626346568353, the mixed area 0.3605886266579487, so K = 0.2644637895007583; the
+// cotangent Laplacian Σ (cot α + cot β)(p − q) is (0.0190075, −0.0287724, 1.3294807), so
+// H = Δp·n / 4A with the vertex normal n.
+#[test]
+fn hk_mixed_area_in_each_case() {
+    let p = [
+        [0.0, 0.0, 0.1],
+        [1.0, 0.0, 0.0],
+        [-0.8, 0.6, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.1, -0.3, 0.0],
+    ]
+    .map(DVec3::from_array)
+    .to_vec();
+    let mesh = Mesh::from_polygons(p, &[[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]]).expect("fan");
+    let (_, a) = analyse(&mesh, Settings::default());
+    let (area, k) = (0.36058862665794872, 0.26446378950075827);
+    let kv = a.hk.vertex_gaussian.get(0).expect("an interior vertex");
+    assert!(close(kv, k, 1e-12), "K {kv} vs {k}");
+    let lap = DVec3::new(
+        0.019007488179968113,
+        -0.02877242135847302,
+        1.329480704086556,
+    );
+    let n = a.normals.get(VertexId(0)).expect("a normal");
+    let h = lap.dot(n) / (4.0 * area);
+    let hv = a.hk.vertex_mean.get(0).expect("an interior vertex");
+    assert!(close(hv, h, 1e-12), "H {hv} vs {h}");
+    // The ring is boundary: undefined there.
+    assert!((1..5).all(|v| a.hk.vertex_gaussian.get(v).is_none()));
 }
 
 // §7's angle defect at a reflex polygon corner: the square [0, 2]² in z = 0 as an L-shaped
@@ -495,6 +536,13 @@ fn patches_and_quads() {
             .expect("interior")
             > 0.0
     );
+    // §5: a face's curvature is the mean of its defined edges' (its boundary edges are not):
+    // the middle quad's two are 0 and the fold's, the last quad's only one is the fold's.
+    let fold = a.edges.paper.get(edge_between(&topo, 4, 5).idx());
+    let face = |f: usize| a.face_curvature.get(f);
+    assert_eq!(face(0), Some(0.0));
+    assert_eq!(face(1), fold.map(|k| k / 2.0));
+    assert_eq!(face(2), fold);
     let seg = a.segment(&topo, 0.0);
     assert_eq!(seg.classes, vec![Class::Flat, Class::Convex, Class::Convex]);
     assert_eq!(seg.patch_count, 2);
