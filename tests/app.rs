@@ -13,7 +13,7 @@ use egui_kittest::kittest::Queryable as _;
 use meshseg::analysis::Class;
 use meshseg::app::{Export, MeshsegApp};
 use meshseg::mesh::FaceId;
-use meshseg::render::{ColourMode, Shading, UpAxis};
+use meshseg::render::{ColourMode, EdgeColouring, Shading, UpAxis};
 
 #[derive(Debug)]
 struct Dropped(PathBuf);
@@ -760,6 +760,47 @@ fn a_drag_held_still_on_the_histogram_keeps_its_tau() {
     // The edges drawn by sign are flat within it too.
     let drawn = h.state().viewport.as_ref().map(|v| v.draw.tau);
     assert_eq!(drawn, Some(first));
+}
+
+// "Edge signs" draws the wireframe in the edges' signs; W hiding the wireframe ends them too,
+// where it used to leave their switch on over nothing drawn.
+#[test]
+fn hiding_the_wireframe_ends_the_edge_signs() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let drawn = |h: &Harness<'static, MeshsegApp>| {
+        let v = h.state().viewport.as_ref().expect("wgpu");
+        (
+            v.draw.wireframe,
+            v.draw.edge_colouring,
+            h.state().prefs.edge_signs,
+        )
+    };
+    h.get_by_label("Edge signs").click();
+    h.step();
+    assert_eq!(drawn(&h), (true, EdgeColouring::Sign, true));
+    h.key_press(egui::Key::W);
+    h.step();
+    assert_eq!(drawn(&h), (false, EdgeColouring::Plain, false));
+    h.key_press(egui::Key::W);
+    h.step();
+    assert_eq!(drawn(&h), (true, EdgeColouring::Plain, false));
+}
+
+// A colour chosen while no mesh is shown (the first file failed, or is still loading) is the
+// one the next mesh is drawn in (the choice was saved but not taken).
+#[test]
+fn a_colour_chosen_before_the_first_mesh_takes() {
+    let missing = std::env::temp_dir().join(format!("meshseg-app-none-{}.obj", std::process::id()));
+    let mut h = harness(vec![missing]);
+    wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
+    assert!(h.state().doc.is_none());
+    h.state_mut().set_colour(ColourMode::Plain);
+    let ctx = h.ctx.clone();
+    h.state_mut().open(temp("first.obj", TETRA), Some(ctx));
+    loaded(&mut h);
+    let colour = h.state().viewport.as_ref().map(|v| v.draw.colour);
+    assert_eq!(colour, Some(ColourMode::Plain));
 }
 
 // An export that cannot be written says so in a window of its own, not as a file that did not

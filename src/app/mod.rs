@@ -568,9 +568,12 @@ impl MeshsegApp {
 
     pub fn set_colour(&mut self, c: ColourMode) {
         self.prefs.colour = c.name().into();
-        if let (Some(v), Some(rs), Some(doc)) = (&mut self.viewport, &self.rs, &self.doc) {
+        // Taken before a mesh is shown too (while the first one loads): it colours that one.
+        if let Some(v) = &mut self.viewport {
             v.draw.colour = c;
-            v.recolour(rs, doc);
+            if let (Some(rs), Some(doc)) = (&self.rs, &self.doc) {
+                v.recolour(rs, doc);
+            }
         }
         self.apply_range();
     }
@@ -588,10 +591,16 @@ impl MeshsegApp {
         self.viewport.as_ref().map(|v| v.camera.up_axis)
     }
 
+    /// Shows or hides the wireframe; hiding it ends the edge signs drawn on it, so that their
+    /// switch does not stay on over nothing.
     fn toggle_wireframe(&mut self) {
         if let Some(v) = &mut self.viewport {
             v.draw.wireframe = !v.draw.wireframe;
             self.prefs.wireframe = v.draw.wireframe;
+            if !v.draw.wireframe {
+                self.prefs.edge_signs = false;
+                v.draw.edge_colouring = EdgeColouring::Plain;
+            }
             v.invalidate();
         }
     }

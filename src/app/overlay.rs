@@ -51,6 +51,10 @@ impl MeshsegApp {
 
     pub(super) fn central(&mut self, ui: &mut egui::Ui) {
         let (Some(v), Some(rs), None) = (&mut self.viewport, &self.rs, &self.view_error) else {
+            // Nothing is drawn, so nothing is under the pointer (the status bar reads this).
+            if let Some(v) = &mut self.viewport {
+                v.hovered = None;
+            }
             let why = self.view_error.as_deref();
             let why = why.unwrap_or("No GPU adapter: the 3D view is unavailable.");
             ui.centered_and_justified(|ui| ui.label(why));

@@ -206,6 +206,7 @@ impl Viewport {
         );
         self.ensure_target(rs, w, h);
         if self.scene.is_none() {
+            self.hovered = None;
             return events;
         }
 

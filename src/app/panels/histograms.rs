@@ -227,6 +227,10 @@ impl Histogram {
             );
         }
         ui.label(label + ")");
+        if self.total() == 0 {
+            // No axis to draw, nor a value to read off it.
+            return None;
+        }
         let bars: Vec<Bar> = bins
             .counts
             .iter()
@@ -275,10 +279,15 @@ impl Histogram {
                 } else {
                     bar.value
                 };
+                let (a, b) = (
+                    from_axis(bar.argument - half),
+                    from_axis(bar.argument + half),
+                );
+                let digits = edge_digits(a, b);
                 format!(
                     "{} to {}: {n:.0}",
-                    short(from_axis(bar.argument - half)),
-                    short(from_axis(bar.argument + half))
+                    crate::numeric::significant(a, digits),
+                    crate::numeric::significant(b, digits)
                 )
             };
             p.bar_chart(BarChart::new(self.title, bars).element_formatter(Box::new(readout)));
@@ -301,6 +310,18 @@ impl Histogram {
             .map(|pt| from_axis(pt.x).abs())
             .filter(|&v| v != m)
     }
+}
+
+/// Significant digits that tell a bin's edges `a` and `b` apart: three, or as many more as the
+/// edges' size over the bin's width asks.
+fn edge_digits(a: f64, b: f64) -> usize {
+    let size = a.abs().max(b.abs());
+    let width = (b - a).abs();
+    if !(width > 0.0 && size.is_finite()) {
+        return 3;
+    }
+    let needed = (size / width).log10().ceil() + 2.0;
+    needed.clamp(3.0, 15.0) as usize
 }
 
 /// A tick label of a few significant digits.
@@ -360,8 +381,32 @@ impl Histograms {
 mod tests {
     use egui_plot::GridInput;
 
-    use super::{BINS, Histogram, LABEL_STEPS, SymLog};
+    use super::{BINS, Histogram, LABEL_STEPS, SymLog, edge_digits};
     use crate::analysis::Scalars;
+    use crate::numeric::significant;
+
+    // A bar's readout tells its two edges apart, whatever the scale: every bin's range over
+    // 0.1–0.6, 0.001–0.006 (each read "1e-03 to 1e-03" with two decimals) and 1000–1001.
+    #[test]
+    fn bar_readouts_tell_their_edges_apart() {
+        let edge = |a: f64, b: f64| {
+            let d = edge_digits(a, b);
+            (significant(a, d), significant(b, d))
+        };
+        let width = 0.5 / BINS as f64;
+        assert_eq!(
+            edge(0.1 + 2.0 * width, 0.1 + 3.0 * width),
+            ("0.1156".to_string(), "0.1234".to_string())
+        );
+        for (lo, hi) in [(0.1, 0.6), (0.001, 0.006), (1000.0, 1001.0), (-3.0, 3.0)] {
+            let width = (hi - lo) / BINS as f64;
+            for i in 0..BINS {
+                let a = lo + i as f64 * width;
+                let (x, y) = edge(a, a + width);
+                assert_ne!(x, y, "bin {i} of {lo}..{hi}");
+            }
+        }
+    }
 
     #[test]
     fn bins_span_the_inner_percentiles_and_count_the_rest_as_clipped() {
