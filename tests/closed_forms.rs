@@ -428,7 +428,7 @@ fn hk_mixed_area_in_each_case() {
     .to_vec();
     let mesh = Mesh::from_polygons(p, &[[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]]).expect("fan");
     let (_, a) = analyse(&mesh, Settings::default());
-    let (area, k) = (0.36058862665794872, 0.26446378950075827);
+    let (area, k) = (0.3605886266579487, 0.2644637895007583);
     let kv = a.hk.vertex_gaussian.get(0).expect("an interior vertex");
     assert!(close(kv, k, 1e-12), "K {kv} vs {k}");
     let lap = DVec3::new(
