@@ -409,12 +409,13 @@ fn hk_gaussian_curvature_of_an_icosahedron() {
 }
 
 // §7's mixed area in each of its three cases, at the apex (0, 0, 0.1) of a fan over the ring
-// (1, 0, 0), (−0.8, 0.6, 0), (−1, 0, 0), (0.1, −0.3, 0): two triangles are obtuse at the apex
-// (a half of their area), one elsewhere (a quarter), one acute (its Voronoi part). Computed by
-// hand (with each corner's angle by acos, and cotangents by tan): the angle defect is
-// 0.0953626346568353, the mixed area 0.3605886266579487, so K = 0.2644637895007583; the
-// cotangent Laplacian Σ (cot α + cot β)(p − q) is (0.0190075, −0.0287724, 1.3294807), so
-// H = Δp·n / 4A with the vertex normal n.
+// (1, 0, 0), (−0.8, 0.6, 0), (−1, 0, 0), (0.3, −0.2, 0): two triangles are obtuse at the apex
+// (141° and 140°: a half of their area), one at (0.3, −0.2, 0) (129°: a quarter), one acute
+// (its Voronoi part). Computed by hand (each corner's angle by acos, cotangents by tan): the
+// angle defect is 0.1208450853472023, the mixed area 0.327472554007332, so K =
+// 0.3690235528700112; the cotangent Laplacian Σ (cot α + cot β)(p − q) is Δp = (0.0037826,
+// −0.1711878, 1.6101105), so H = Δp·n / 4A with the vertex normal n (the normal is an input of
+// HK, taken from the analysis).
 #[test]
 fn hk_mixed_area_in_each_case() {
     let p = [
@@ -422,19 +423,19 @@ fn hk_mixed_area_in_each_case() {
         [1.0, 0.0, 0.0],
         [-0.8, 0.6, 0.0],
         [-1.0, 0.0, 0.0],
-        [0.1, -0.3, 0.0],
+        [0.3, -0.2, 0.0],
     ]
     .map(DVec3::from_array)
     .to_vec();
     let mesh = Mesh::from_polygons(p, &[[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]]).expect("fan");
     let (_, a) = analyse(&mesh, Settings::default());
-    let (area, k) = (0.3605886266579487, 0.2644637895007583);
+    let (area, k) = (0.327472554007332, 0.3690235528700112);
     let kv = a.hk.vertex_gaussian.get(0).expect("an interior vertex");
     assert!(close(kv, k, 1e-12), "K {kv} vs {k}");
     let lap = DVec3::new(
-        0.019007488179968113,
-        -0.02877242135847302,
-        1.329480704086556,
+        0.003782639135015753,
+        -0.17118776167735783,
+        1.610110498539794,
     );
     let n = a.normals.get(VertexId(0)).expect("a normal");
     let h = lap.dot(n) / (4.0 * area);

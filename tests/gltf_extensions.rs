@@ -692,7 +692,7 @@ fn a_triangle_list_of_a_partial_triangle_is_an_error() {
     );
     assert_eq!(
         load(&doc, &bin).unwrap_err(),
-        "x.glb: mesh 0 primitive 0: 4 triangle corners is not a multiple of 3"
+        "x.glb: mesh 0 primitive 0: a triangle list of 4 corners: not a multiple of 3"
     );
 }
 

@@ -811,11 +811,12 @@ fn edge_signs_colour_the_wireframe() {
         draw(EdgeColouring::Plain, 0.0),
     );
     // A τ past every |κ| makes every edge flat, as the classes count them.
-    let steepest = [-1.0, 0.0, 1.0]
-        .map(|x| kappa(x).map_or(0.0, f64::abs))
-        .into_iter()
-        .fold(0.0, f64::max);
+    let sizes = [-1.0, 0.0, 1.0].map(|x| kappa(x).map_or(0.0, f64::abs));
+    let steepest = sizes.into_iter().fold(0.0, f64::max);
+    let gentlest = sizes.into_iter().fold(f64::INFINITY, f64::min);
     let past = draw(EdgeColouring::Sign, 1.01 * steepest);
+    // And one just under every |κ| leaves every sign (τ is in κ's unit, not the scene's).
+    let under = draw(EdgeColouring::Sign, 0.99 * gentlest);
     // The faces' plain colour, and the pixel within two of the edge's middle that differs
     // from it most, as blue minus red over the face's (a line a pixel wide blends with the face
     // under multisampling, so its colour shows as a tint).
@@ -833,12 +834,14 @@ fn edge_signs_colour_the_wireframe() {
         let p = pixels.max_by_key(off).expect("pixels");
         (p[2] - face[2]) - (p[0] - face[0])
     };
-    for x in [-1.0, 1.0] {
-        let b = blueness(&by_sign, x);
-        assert!(b > 60, "the ridge at x = {x} is not drawn blue: {b}");
+    for image in [&by_sign, &under] {
+        for x in [-1.0, 1.0] {
+            let b = blueness(image, x);
+            assert!(b > 60, "the ridge at x = {x} is not drawn blue: {b}");
+        }
+        let b = blueness(image, 0.0);
+        assert!(b < -40, "the valley is not drawn red: {b}");
     }
-    let b = blueness(&by_sign, 0.0);
-    assert!(b < -40, "the valley is not drawn red: {b}");
     for x in [-1.0, 0.0, 1.0] {
         let b = blueness(&plain, x);
         assert!(b.abs() < 40, "the plain wire at x = {x} is tinted: {b}");

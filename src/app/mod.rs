@@ -375,6 +375,7 @@ impl MeshsegApp {
                         self.files.set_error(&path, None);
                         self.remember(path.clone());
                         self.source = Some((path, options, stamp));
+                        self.failed = None;
                     }
                     Source::Default => self.source = None,
                     Source::Shown => {}

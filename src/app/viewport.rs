@@ -263,9 +263,11 @@ impl Viewport {
         if resting && let Some(pos) = response.hover_pos() {
             self.hovered = self.face_at(rs, (pos - rect.min) * ppp);
         }
-        // A double-click's second click fits the view; its first has picked already.
+        // A double-click's second click fits the view (as a triple-click's third does), its
+        // first has picked already.
         if response.clicked_by(PointerButton::Primary)
             && !response.double_clicked()
+            && !response.triple_clicked()
             && let Some(pos) = response.interact_pointer_pos()
         {
             events.clicked = Some(self.face_at(rs, (pos - rect.min) * ppp));

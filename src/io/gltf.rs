@@ -243,7 +243,7 @@ impl Primitive {
         }
         if mode == Mode::Triangles && indices.len() % 3 != 0 {
             return Err(format!(
-                "{} triangle corners is not a multiple of 3",
+                "a triangle list of {} corners: not a multiple of 3",
                 indices.len()
             ));
         }
