@@ -524,20 +524,10 @@ fn clicking_a_face_shows_its_edge_curvatures() {
     let mut h = harness(Vec::new());
     loaded(&mut h);
     // A face near the middle of a bump, facing the camera.
-    let (face, pos) = {
-        let app = h.state();
-        let doc = app.doc.as_ref().expect("loaded");
-        let v = app.viewport.as_ref().expect("wgpu");
-        let a = &doc.analysis;
-        let centre = v.rect.center();
-        (0..doc.report.faces)
-            .map(|f| FaceId(f as u32))
-            .filter(|&f| doc.segmentation.classes[f.idx()] != Class::Flat)
-            .filter_map(|f| v.screen_pos(a.faces.centre(f), 1.0).map(|p| (f, p)))
-            .filter(|(_, p)| v.rect.shrink(40.0).contains(*p))
-            .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
-            .expect("a curved face in view")
-    };
+    let (face, pos) = face_near_the_centre(&h, 40.0, |d, f| {
+        d.segmentation.classes[f.idx()] != Class::Flat
+    })
+    .expect("a curved face in view");
     let view = h.state().viewport.as_ref().expect("wgpu").rect;
     h.hover_at(pos);
     h.step();
@@ -680,20 +670,7 @@ fn a_double_click_fits_the_view_and_keeps_the_selection() {
     h.step();
     h.step();
     let zoomed = h.state().viewport.as_ref().map(|v| v.camera);
-    let (face, pos) = {
-        let app = h.state();
-        let doc = app.doc.as_ref().expect("loaded");
-        let v = app.viewport.as_ref().expect("wgpu");
-        let centre = v.rect.center();
-        (0..doc.report.faces)
-            .map(|f| FaceId(f as u32))
-            .filter_map(|f| {
-                v.screen_pos(doc.analysis.faces.centre(f), 1.0)
-                    .map(|p| (f, p))
-            })
-            .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
-            .expect("a face in view")
-    };
+    let (face, pos) = face_near_the_centre(&h, 0.0, |_, _| true).expect("a face in view");
     h.hover_at(pos);
     h.step();
     h.step();
@@ -820,6 +797,28 @@ fn a_failed_export_is_titled_as_one() {
     assert!(h.query_by_label("Could not save the file").is_some());
     assert!(h.query_by_label("Could not open the file").is_none());
     assert!(h.state().doc.is_some());
+}
+
+/// Of the faces `keep` takes, the one whose centre is drawn nearest the view's centre, at
+/// least `margin` points inside the view, and where it is drawn.
+fn face_near_the_centre(
+    h: &Harness<'static, MeshsegApp>,
+    margin: f32,
+    keep: impl Fn(&meshseg::pipeline::Document, FaceId) -> bool,
+) -> Option<(FaceId, egui::Pos2)> {
+    let app = h.state();
+    let doc = app.doc.as_ref()?;
+    let v = app.viewport.as_ref()?;
+    let centre = v.rect.center();
+    (0..doc.report.faces)
+        .map(|f| FaceId(f as u32))
+        .filter(|&f| keep(doc, f))
+        .filter_map(|f| {
+            v.screen_pos(doc.analysis.faces.centre(f), 1.0)
+                .map(|p| (f, p))
+        })
+        .filter(|(_, p)| v.rect.shrink(margin).contains(*p))
+        .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
 }
 
 /// A folder opens as the list of its mesh files: ← and → step through it round its ends, a file
@@ -1098,22 +1097,10 @@ fn hk_thresholds_reclassify_and_recolour() {
     assert!(h.query_by_label("HK thresholds:").is_some());
 
     // Hovering a face that is HK-convex at zero thresholds names the class drawn now: flat.
-    let (face, pos) = {
-        let app = h.state();
-        let doc = app.doc.as_ref().expect("loaded");
-        let v = app.viewport.as_ref().expect("wgpu");
-        let centre = v.rect.center();
-        (0..doc.report.faces)
-            .map(|f| FaceId(f as u32))
-            .filter(|&f| doc.analysis.hk.class_of(f, 0.0, 0.0) == Class::Convex)
-            .filter_map(|f| {
-                v.screen_pos(doc.analysis.faces.centre(f), 1.0)
-                    .map(|p| (f, p))
-            })
-            .filter(|(_, p)| v.rect.shrink(40.0).contains(*p))
-            .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
-            .expect("an HK-convex face in view")
-    };
+    let (face, pos) = face_near_the_centre(&h, 40.0, |d, f| {
+        d.analysis.hk.class_of(f, 0.0, 0.0) == Class::Convex
+    })
+    .expect("an HK-convex face in view");
     h.hover_at(pos);
     for _ in 0..4 {
         h.step();
