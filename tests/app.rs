@@ -77,6 +77,8 @@ fn temp(name: &str, contents: &str) -> PathBuf {
 /// A tetrahedron: four faces, all convex.
 const TETRA: &str =
     "v 1 1 1\nv 1 -1 -1\nv -1 1 -1\nv -1 -1 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n";
+/// The tetrahedron less its last face.
+const THREE: &str = "v 1 1 1\nv 1 -1 -1\nv -1 1 -1\nv -1 -1 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\n";
 
 #[test]
 fn starts_on_the_default_mesh_with_every_class() {
@@ -1125,8 +1127,7 @@ fn reload_and_watch_the_file() {
     let before = camera(&h);
 
     // One face fewer: the selected face 3 is gone.
-    let three = "v 1 1 1\nv 1 -1 -1\nv -1 1 -1\nv -1 -1 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\n";
-    std::fs::write(&path, three).expect("write");
+    std::fs::write(&path, THREE).expect("write");
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::R);
     h.step();
     loaded(&mut h);
@@ -1161,13 +1162,12 @@ fn a_watched_file_is_read_once_written() {
         h.step();
     };
     look(&mut h);
-    let three = "v 1 1 1\nv 1 -1 -1\nv -1 1 -1\nv -1 -1 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\n";
     // Cut in its last face, which would have two corners.
-    std::fs::write(&path, &three[..three.len() - 2]).expect("write");
+    std::fs::write(&path, &THREE[..THREE.len() - 2]).expect("write");
     look(&mut h);
     wait_for(&mut h, |a| a.job.is_none());
     assert_eq!(h.state().error, None);
-    std::fs::write(&path, three).expect("write");
+    std::fs::write(&path, THREE).expect("write");
     look(&mut h);
     look(&mut h);
     wait_for(&mut h, |a| {
@@ -1198,8 +1198,7 @@ fn a_watched_file_that_fails_waits_for_its_next_change() {
         assert_eq!(h.state().error, err);
     }
     assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(4));
-    let three = "v 1 1 1\nv 1 -1 -1\nv -1 1 -1\nv -1 -1 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\n";
-    std::fs::write(&path, three).expect("write");
+    std::fs::write(&path, THREE).expect("write");
     wait_for(&mut h, |a| {
         a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 3)
     });
