@@ -422,6 +422,31 @@ fn a_far_part_leaves_a_near_one_curved() {
 /// and made it infinite. One 1 wide and 1e308 long is too thin for its copy (its width's square
 /// underflows): its faces come out degenerate, of area 0, a known limit (the true area, 1e308,
 /// is within f64), where `0 × ∞` had made the area NaN.
+/// Two concentric spheres of radii 1.5e308 and half that: two convex patches whose areas are
+/// both past f64, and whose shares of the surface are still 4/5 and 1/5.
+#[test]
+fn patch_shares_past_f64() {
+    let m = sphere(500);
+    let r = 1.5e308;
+    let outer = m.positions().iter().map(|&x| x * r);
+    let inner = m.positions().iter().map(|&x| x * (r / 2.0));
+    let n = m.vertex_count() as u32;
+    let faces: Vec<Vec<u32>> = m
+        .faces()
+        .map(|f| f.to_vec())
+        .chain(m.faces().map(|f| f.iter().map(|&v| v + n).collect()))
+        .collect();
+    let mesh = Mesh::from_polygons(outer.chain(inner).collect(), &faces).expect("valid");
+    let (topo, a, _) = run(&mesh);
+    let patches = a.patch_summaries(&a.segment(&topo, 0.0));
+    assert_eq!(patches.len(), 2);
+    for (p, share) in patches.iter().zip([0.8, 0.2]) {
+        assert_eq!(p.class, Class::Convex);
+        assert_eq!(p.area, f64::INFINITY);
+        assert!((p.share - share).abs() < 1e-12, "{}", p.share);
+    }
+}
+
 #[test]
 fn a_long_thin_strip_has_its_area() {
     let strip = |w: f64, l: f64| {

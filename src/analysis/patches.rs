@@ -40,6 +40,9 @@ pub struct PatchSummary {
     pub faces: usize,
     /// Infinite where it overflows f64.
     pub area: f64,
+    /// Its share of the mesh's area, in [0, 1] (0 where the mesh has none): from relative
+    /// areas, so it stays defined where `area` overflows.
+    pub share: f64,
     /// The area-weighted mean of its face centres; `None` when its area is zero.
     pub centroid: Option<DVec3>,
     /// The mean of its faces' defined curvatures; `None` when none is defined.
@@ -92,12 +95,14 @@ pub fn summaries(
             s.curved += 1;
         }
     }
+    let total: f64 = sums.iter().map(|s| s.area).sum();
     sums.into_iter()
         .map(|s| PatchSummary {
             first_face: FaceId(s.first_face),
             class: s.class,
             faces: s.faces,
             area: faces.scaled_area(s.area),
+            share: if total > 0.0 { s.area / total } else { 0.0 },
             centroid: Some(s.moment / s.area).filter(|c| s.area > 0.0 && c.is_finite()),
             curvature: Some(s.curvature / s.curved as f64)
                 .filter(|k| s.curved > 0 && k.is_finite()),

@@ -783,8 +783,7 @@ impl MeshsegApp {
                     if let Some(doc) = &self.doc {
                         let count = doc.segmentation.patch_count;
                         let largest = self.largest_patches.as_deref();
-                        let area = self.figures.surface_area;
-                        if let Some(face) = panels::patches::ui(ui, count, largest, area) {
+                        if let Some(face) = panels::patches::ui(ui, count, largest) {
                             self.select(Some(face));
                         }
                     }

@@ -16,7 +16,6 @@ pub fn ui(
     ui: &mut egui::Ui,
     count: usize,
     largest: Option<&[(u32, PatchSummary)]>,
-    total_area: f64,
 ) -> Option<FaceId> {
     let Some(largest) = largest else {
         ui.label("counting the patches of the new τ…");
@@ -47,19 +46,15 @@ pub fn ui(
                 ui.painter().rect_filled(rect, 2.0, class_colour(p.class));
                 swatch.on_hover_text(p.class.name());
                 ui.label(p.faces.to_string());
-                let share = if total_area > 0.0 {
-                    100.0 * p.area / total_area
-                } else {
-                    0.0
-                };
-                ui.label(format!("{share:.1}"));
+                ui.label(format!("{:.1}", 100.0 * p.share));
                 ui.end_row();
             }
         });
     select
 }
 
-/// The `n` largest of `patches` by area (ties by number), with their numbers.
+/// The `n` largest of `patches` by area (ties by number), with their numbers. Ordered by
+/// share, which stays finite where areas overflow.
 pub fn largest(patches: &[PatchSummary], n: usize) -> Vec<(u32, PatchSummary)> {
     let mut all: Vec<(u32, PatchSummary)> = patches
         .iter()
@@ -67,7 +62,7 @@ pub fn largest(patches: &[PatchSummary], n: usize) -> Vec<(u32, PatchSummary)> {
         .map(|(i, p)| (i as u32, *p))
         .collect();
     let by_area = |a: &(u32, PatchSummary), b: &(u32, PatchSummary)| {
-        b.1.area.total_cmp(&a.1.area).then(a.0.cmp(&b.0))
+        b.1.share.total_cmp(&a.1.share).then(a.0.cmp(&b.0))
     };
     if all.len() > n {
         all.select_nth_unstable_by(n, by_area);
@@ -85,16 +80,18 @@ mod tests {
     use crate::mesh::FaceId;
 
     #[test]
-    fn largest_by_area_then_number() {
-        let patch = |area: f64| PatchSummary {
+    fn largest_by_share_then_number() {
+        // Areas past f64 are all infinite; their shares still tell them apart.
+        let patch = |share: f64| PatchSummary {
             first_face: FaceId(0),
             class: Class::Convex,
             faces: 1,
-            area,
+            area: f64::INFINITY,
+            share,
             centroid: None,
             curvature: None,
         };
-        let patches: Vec<PatchSummary> = [1.0, 5.0, 3.0, 5.0, 0.5].map(patch).to_vec();
+        let patches: Vec<PatchSummary> = [0.1, 0.3, 0.2, 0.3, 0.1].map(patch).to_vec();
         let ids = |n| largest(&patches, n).iter().map(|p| p.0).collect::<Vec<_>>();
         assert_eq!(ids(3), [1, 3, 2]);
         assert_eq!(ids(10), [1, 3, 2, 0, 4]);
