@@ -322,7 +322,10 @@ fn fmt_opt(x: Option<f64>) -> String {
 /// A CSV number: the shortest decimal that reads back as the same f64, with an exponent where
 /// plain digits would run long (`Display` writes 1e-300 with 300 zeros).
 fn number(w: &mut impl Write, x: f64) -> io::Result<()> {
-    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
+    // A zero's sign is rounding's, not the surface's: "-0" would read as a finding.
+    if x == 0.0 {
+        w.write_all(b"0")
+    } else if (1e-5..1e16).contains(&x.abs()) {
         write!(w, "{x}")
     } else {
         write!(w, "{x:e}")
@@ -460,7 +463,7 @@ mod tests {
     fn csv_numbers_are_short_and_exact() {
         for (x, text) in [
             (0.0, "0"),
-            (-0.0, "-0"),
+            (-0.0, "0"),
             (0.1, "0.1"),
             (-2.5, "-2.5"),
             (1e-5, "0.00001"),
@@ -475,7 +478,9 @@ mod tests {
             number(&mut out, x).expect("a Vec takes it");
             let out = String::from_utf8(out).expect("ASCII");
             assert_eq!(out, text);
-            assert_eq!(out.parse::<f64>().expect("a number").to_bits(), x.to_bits());
+            // Bit for bit, but for the zero's sign.
+            let back = out.parse::<f64>().expect("a number");
+            assert_eq!(back.to_bits(), if x == 0.0 { 0 } else { x.to_bits() });
         }
     }
 }

@@ -224,6 +224,164 @@ fn csv_tables() {
     assert_eq!(json["tau"].as_f64(), Some(0.01));
 }
 
+/// Two ridges of two triangles each (method.md §4's closed form): A=(−1,0,0), B=(1,0,0),
+/// C=(0,−1,−h), D=(0,1,−h) with h = 1/4, and beside it the mirrored one with h = −1. Every
+/// value of the three tables and of the JSON is known: κ_AB = 2h; A's and B's normals are +z
+/// (both faces' normals are ⊥ AB, and the ridge is symmetric in y); C's and D's are their one
+/// face's, so their sectional curvatures are 0; A's toward C and D are −2h/|d_t|² = −h.
+#[test]
+fn the_tables_of_two_ridges_are_their_closed_forms() {
+    let mut obj = String::new();
+    for (h, x) in [(0.25, 0.0), (-1.0, 10.0)] {
+        for (px, py, pz) in [
+            (-1.0, 0.0, 0.0),
+            (1.0, 0.0, 0.0),
+            (0.0, -1.0, -h),
+            (0.0, 1.0, -h),
+        ] {
+            obj += &format!("v {} {py} {pz}\n", x + px);
+        }
+    }
+    obj += "f 1 2 4\nf 2 1 3\nf 5 6 8\nf 6 5 7\n";
+    let mesh = temp("ridges.obj");
+    std::fs::write(&mesh, obj).expect("write");
+    let (f, e, v) = (
+        temp("ridges-faces.csv"),
+        temp("ridges-edges.csv"),
+        temp("ridges-vertices.csv"),
+    );
+    let out = meshseg(&[
+        "analyze",
+        s(&mesh),
+        "--json",
+        "--faces-csv",
+        s(&f),
+        "--edges-csv",
+        s(&e),
+        "--vertices-csv",
+        s(&v),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    // Each table against its expected rows: text fields as they are, numbers to 1e-12.
+    let check = |path: &Path, header: &str, want: &[&[&str]]| {
+        let table = std::fs::read_to_string(path).expect("CSV written");
+        let mut lines = table.lines();
+        assert_eq!(lines.next(), Some(header));
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        assert_eq!(rows.len(), want.len(), "{table}");
+        for (got, want) in rows.iter().zip(want) {
+            assert_eq!(got.len(), want.len(), "{got:?}");
+            for (g, w) in got.iter().zip(want.iter()) {
+                match (g.parse::<f64>(), w.parse::<f64>()) {
+                    (Ok(g), Ok(w)) => assert!((g - w).abs() <= 1e-12, "{got:?} against {want:?}"),
+                    _ => assert_eq!(g, w, "{got:?} against {want:?}"),
+                }
+            }
+        }
+    };
+    let (c4, s4) = (
+        format!("{}", 1.0 / 1.0625f64.sqrt()),
+        format!("{}", 0.25 / 1.0625f64.sqrt()),
+    );
+    let r2 = format!("{}", 0.5f64.sqrt());
+    let minus = |x: &str| format!("-{x}");
+    check(
+        &e,
+        "v0,v1,kappa,kappa_m,cos_nm_ne,face0,face1",
+        &[
+            &["0", "1", "0.5", "0.5", "1", "0", "1"],
+            &["0", "2", "", "", "", "1", ""],
+            &["0", "3", "", "", "", "0", ""],
+            &["1", "2", "", "", "", "1", ""],
+            &["1", "3", "", "", "", "0", ""],
+            &["4", "5", "-2", "2", "-1", "2", "3"],
+            &["4", "6", "", "", "", "3", ""],
+            &["4", "7", "", "", "", "2", ""],
+            &["5", "6", "", "", "", "3", ""],
+            &["5", "7", "", "", "", "2", ""],
+        ],
+    );
+    check(
+        &f,
+        "face,class,curvature",
+        &[
+            &["0", "convex", "0.5"],
+            &["1", "convex", "0.5"],
+            &["2", "concave", "-2"],
+            &["3", "concave", "-2"],
+        ],
+    );
+    // Zeros are written "0", whatever sign rounding gave them.
+    let third = format!("{}", 1.0 / 6.0);
+    let m23 = format!("{}", -2.0 / 3.0);
+    check(
+        &v,
+        "vertex,nx,ny,nz,k_mean,k_min,k_max,fallback",
+        &[
+            &["0", "0", "0", "1", &third, "0", "0.25", ""],
+            &["1", "0", "0", "1", &third, "0", "0.25", ""],
+            &["2", "0", &minus(&s4), &c4, "0", "0", "0", ""],
+            &["3", "0", &s4, &c4, "0", "0", "0", ""],
+            &["4", "0", "0", "1", &m23, "-1", "0", ""],
+            &["5", "0", "0", "1", &m23, "-1", "0", ""],
+            &["6", "0", &r2, &r2, "0", "0", "0", ""],
+            &["7", "0", &minus(&r2), &r2, "0", "0", "0", ""],
+        ],
+    );
+    let table = std::fs::read_to_string(&v).expect("CSV written");
+    assert!(
+        !table.contains("-0,") && !table.contains(",-0\n"),
+        "{table}"
+    );
+    // Each ridge's area is 2√(1 + h²).
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let (convex, concave) = (2.0 * 1.0625f64.sqrt(), 2.0 * 2.0f64.sqrt());
+    let num = |x: &serde_json::Value| x.as_f64().unwrap_or(f64::NAN);
+    assert!((num(&json["surface_area"]) - (convex + concave)).abs() < 1e-12);
+    let shares = &json["class_area_shares"];
+    assert!((num(&shares["convex"]) - convex / (convex + concave)).abs() < 1e-12);
+    assert!((num(&shares["concave"]) - concave / (convex + concave)).abs() < 1e-12);
+    for class in ["saddle_convex", "saddle_concave", "flat"] {
+        assert_eq!(shares[class].as_f64(), Some(0.0), "{class}");
+    }
+    let stats =
+        |key: &str| ["defined", "undefined", "min", "mean", "max"].map(|s| num(&json[key][s]));
+    assert_eq!(stats("edge_curvature"), [2.0, 8.0, -2.0, -0.75, 0.5]);
+    assert_eq!(stats("face_curvature"), [4.0, 0.0, -2.0, -0.75, 0.5]);
+    // The vertices' means: 1/6 twice, −2/3 twice, four zeros; the classic estimate's −2d_n/|d|²
+    // with |d|² = 2 + h².
+    let paper = stats("vertex_mean_curvature");
+    assert_eq!(paper[..3], [8.0, 0.0, -2.0 / 3.0]);
+    assert!((paper[3] + 0.125).abs() < 1e-15 && (paper[4] - 1.0 / 6.0).abs() < 1e-15);
+    let classic = stats("vertex_classic_mean_curvature");
+    assert!((classic[2] + 4.0 / 9.0).abs() < 1e-15, "{classic:?}");
+    assert!((classic[4] - 16.0 / 99.0).abs() < 1e-15, "{classic:?}");
+    // HK is undefined on a boundary, so its classes are all flat.
+    assert_eq!(stats("hk_mean_curvature")[..2], [0.0, 8.0]);
+    assert_eq!(json["hk_classes"]["flat"].as_u64(), Some(4));
+    for (key, n) in [
+        ("components", 2),
+        ("patches", 2),
+        ("boundary_loops", 2),
+        ("boundary_edges", 8),
+        ("undefined_edges", 8),
+        ("euler_characteristic", 2),
+        ("normal_fallbacks", 0),
+    ] {
+        assert_eq!(json[key].as_u64(), Some(n), "{key}");
+    }
+    assert!(json["signed_volume"].is_null(), "open, so no volume");
+    assert_eq!(json["closed"], false);
+    let reasons = json["normal_fallback_reasons"]
+        .as_object()
+        .expect("reasons");
+    assert_eq!(reasons.len(), 4);
+    assert!(
+        reasons.values().all(|n| n.as_u64() == Some(0)),
+        "{reasons:?}"
+    );
+}
+
 /// `--segmented-ply` writes the mesh with the classes the faces CSV has, as the library's PLY
 /// writer (whose layout `formats.rs` checks) writes them.
 #[test]
