@@ -171,6 +171,24 @@ fn indices_out_of_range() {
         err("r2.obj", obj.as_bytes()),
         "line 4: relative vertex index -4 points before the first vertex"
     );
+    // Past u32, an index is named as written, its sign and its digits (it is clamped as read).
+    for (index, says) in [
+        (
+            "-99999999999999999999",
+            "relative vertex index -99999999999999999999 points before the first vertex",
+        ),
+        (
+            "-4294967297",
+            "relative vertex index -4294967297 points before the first vertex",
+        ),
+        (
+            "99999999999999999999/2",
+            "vertex index 99999999999999999999 is out of range",
+        ),
+    ] {
+        let obj = format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 {index}\n");
+        assert_eq!(err("r3.obj", obj.as_bytes()), format!("line 4: {says}"));
+    }
     let off = "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 3\n";
     assert_eq!(
         err("r.off", off.as_bytes()),
@@ -198,12 +216,38 @@ fn indices_out_of_range() {
         err("r3.ply", ply.as_bytes()),
         "line 14: vertex index -2 is out of range"
     );
-    // A coordinate declared as a list is an error (it was passed over, leaving 0).
+    // A coordinate declared as a list is an error (it was passed over, leaving 0), named at
+    // its header line; so is a missing one, at its element's, and a second vertex element.
     let listed = header.replace("property float y", "property list uchar float y");
     assert_eq!(
         err("r5.ply", listed.as_bytes()),
-        "the vertex element's y is a list, not a number"
+        "line 5: the vertex element's y is a list, not a number"
     );
+    for (from, to, says) in [
+        (
+            "property float z\n",
+            "",
+            "line 3: the vertex element lacks z",
+        ),
+        (
+            "property float x\nproperty float y\n",
+            "",
+            "line 3: the vertex element lacks x and y",
+        ),
+        (
+            "property float x\nproperty float y\nproperty float z\n",
+            "property uchar red\n",
+            "line 3: the vertex element lacks x, y and z",
+        ),
+        (
+            "element face 1",
+            "element vertex 1\nproperty float x\nelement face 1",
+            "line 7: a second vertex element",
+        ),
+    ] {
+        let ply = header.replace(from, to);
+        assert_eq!(err("r6.ply", ply.as_bytes()), says);
+    }
     let mut ply = header
         .replace("ascii", "binary_little_endian")
         .replace("0 0 0\n1 0 0\n0 1 0\n", "")

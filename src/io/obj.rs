@@ -417,7 +417,18 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                         return fail(line, "vertex index 0: OBJ indices start at 1");
                     }
                     if v > u64::from(u32::MAX) {
-                        return fail(line, format!("vertex index {v} is out of range"));
+                        // As written: `v` is clamped, and holds no sign.
+                        let text = show(&b[t..j]);
+                        return fail(
+                            line,
+                            if negative {
+                                format!(
+                                    "relative vertex index {text} points before the first vertex"
+                                )
+                            } else {
+                                format!("vertex index {text} is out of range")
+                            },
+                        );
                     }
                     if negative {
                         piece.relative.push(Relative {

@@ -67,12 +67,16 @@ enum Kind {
 struct Property {
     name: Vec<u8>,
     kind: Kind,
+    /// Its header line, for messages.
+    line: usize,
 }
 
 struct Element {
     name: Vec<u8>,
     count: usize,
     properties: Vec<Property>,
+    /// Its header line, for messages.
+    line: usize,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -159,24 +163,30 @@ impl Body<'_> {
 /// The mesh, and how many faces were left out for having fewer than 3 distinct vertices
 /// (only where `drop`: otherwise each is an error).
 pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usize), LoadError> {
-    let (encoding, elements, body_start, header_lines) = header(bytes, path)?;
-    let n_vertices = element(&elements, b"vertex").map_or(0, |e| e.count);
-    // Counts are at most i64::MAX, so the sum fits.
-    let n_faces = element(&elements, b"face").map_or(0, |e| e.count)
-        + element(&elements, b"tristrips").map_or(0, |e| e.count);
-    if element(&elements, b"vertex").is_none() {
+    let Header {
+        encoding,
+        elements,
+        body_start,
+        lines: header_lines,
+        xyz,
+    } = header(bytes, path)?;
+    let Some(xyz) = xyz else {
         return Err(error(
             path,
             None,
             "the PLY header declares no vertex element",
         ));
-    }
+    };
+    let n_vertices = element(&elements, b"vertex").map_or(0, |e| e.count);
+    // Counts are at most i64::MAX, so the sum fits.
+    let n_faces = element(&elements, b"face").map_or(0, |e| e.count)
+        + element(&elements, b"tristrips").map_or(0, |e| e.count);
     if n_faces == 0 {
         return Err(point_cloud(path, None, n_vertices));
     }
     let body_bytes = bytes.get(body_start..).unwrap_or_default();
     if encoding == Encoding::Ascii
-        && let Some(layout) = line_layout(&elements)
+        && let Some(layout) = line_layout(&elements, xyz)
         && let Some((positions, offsets, corners)) =
             lines::parse(body_bytes, n_vertices, n_faces, &layout)
         && let Ok(mesh) = Mesh::from_flat_dropping(positions, offsets, corners, drop)
@@ -194,7 +204,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
         other => other,
     };
     let mut data = Data::default();
-    read_body(&elements, &mut body, body_bytes.len(), &mut data)
+    read_body(&elements, xyz, &mut body, body_bytes.len(), &mut data)
         .map_err(|(loc, reason)| error(path, shift(loc), reason))?;
     let Data {
         positions,
@@ -209,7 +219,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
 /// The layout of ASCII records for [`lines::parse`]: vertices then faces and no other element,
 /// scalar vertex properties with x, y and z floating-point, and faces with one integer list of
 /// indices among scalars. `None` for anything else, which the value-by-value reader takes.
-fn line_layout(elements: &[Element]) -> Option<Layout> {
+fn line_layout(elements: &[Element], xyz: [usize; 3]) -> Option<Layout> {
     let [vertex, face] = elements else {
         return None;
     };
@@ -226,8 +236,6 @@ fn line_layout(elements: &[Element]) -> Option<Layout> {
             .collect::<Option<Vec<bool>>>()
     };
     let vertex_types = scalars(&vertex.properties)?;
-    let find = |n: &[u8]| vertex.properties.iter().position(|p| p.name == n);
-    let xyz = [find(b"x")?, find(b"y")?, find(b"z")?];
     if xyz.iter().any(|&i| vertex_types[i]) {
         return None;
     }
@@ -255,9 +263,19 @@ fn element<'e>(elements: &'e [Element], name: &[u8]) -> Option<&'e Element> {
     elements.iter().find(|e| e.name == name)
 }
 
-/// Parses the header; returns the encoding, the elements, where the body starts, and how many
-/// lines the header has.
-fn header(bytes: &[u8], path: &Path) -> Result<(Encoding, Vec<Element>, usize, usize), LoadError> {
+/// What the header says: the encoding, the elements, where the body starts, how many lines
+/// the header has, and which of the vertex element's properties are x, y and z (`None` where
+/// there is no vertex element).
+struct Header {
+    encoding: Encoding,
+    elements: Vec<Element>,
+    body_start: usize,
+    lines: usize,
+    xyz: Option<[usize; 3]>,
+}
+
+/// Parses the header, and checks that a vertex element has x, y and z as numbers.
+fn header(bytes: &[u8], path: &Path) -> Result<Header, LoadError> {
     let mut pos = 0;
     let mut line_no = 0;
     let mut encoding = None;
@@ -324,10 +342,15 @@ fn header(bytes: &[u8], path: &Path) -> Result<(Encoding, Vec<Element>, usize, u
                         format!("bad element count '{}'", show(count)),
                     ));
                 };
+                // One set of positions: a second would replace or extend the first.
+                if *name == b"vertex" && element(&elements, b"vertex").is_some() {
+                    return Err(error(path, at, "a second vertex element"));
+                }
                 elements.push(Element {
                     name: name.to_vec(),
                     count,
                     properties: Vec::new(),
+                    line: line_no,
                 });
             }
             [b"property", rest @ ..] => {
@@ -359,6 +382,7 @@ fn header(bytes: &[u8], path: &Path) -> Result<(Encoding, Vec<Element>, usize, u
                 element.properties.push(Property {
                     name: name.to_vec(),
                     kind,
+                    line: line_no,
                 });
             }
             _ => {
@@ -377,7 +401,50 @@ fn header(bytes: &[u8], path: &Path) -> Result<(Encoding, Vec<Element>, usize, u
             "the PLY header has no format line",
         ));
     };
-    Ok((encoding, elements, pos, line_no))
+    let xyz = match element(&elements, b"vertex") {
+        Some(vertex) => Some(
+            coordinates(vertex)
+                .map_err(|(line, reason)| error(path, Some(Location::Line(line)), reason))?,
+        ),
+        None => None,
+    };
+    Ok(Header {
+        encoding,
+        elements,
+        body_start: pos,
+        lines: line_no,
+        xyz,
+    })
+}
+
+/// Which of the vertex element's properties are x, y and z; or the header line to name and
+/// why they will not do.
+fn coordinates(vertex: &Element) -> Result<[usize; 3], (usize, String)> {
+    let find = |n: &[u8]| vertex.properties.iter().position(|p| p.name == n);
+    let (Some(x), Some(y), Some(z)) = (find(b"x"), find(b"y"), find(b"z")) else {
+        let missing: Vec<&str> = ["x", "y", "z"]
+            .into_iter()
+            .filter(|n| find(n.as_bytes()).is_none())
+            .collect();
+        let names = match missing.as_slice() {
+            [one] => one.to_string(),
+            [a, b] => format!("{a} and {b}"),
+            _ => "x, y and z".into(),
+        };
+        return Err((vertex.line, format!("the vertex element lacks {names}")));
+    };
+    if let Some(p) = [x, y, z]
+        .map(|i| &vertex.properties[i])
+        .into_iter()
+        .find(|p| matches!(p.kind, Kind::List { .. }))
+    {
+        let what = format!(
+            "the vertex element's {} is a list, not a number",
+            show(&p.name)
+        );
+        return Err((p.line, what));
+    }
+    Ok([x, y, z])
 }
 
 #[derive(Default)]
@@ -584,10 +651,11 @@ fn fixed_faces(
     Ok(Some((offsets, corners, FaceAt::Stride { base, stride })))
 }
 
-/// Reads the elements in header order; `remaining` (the body's size) caps reservations, since
-/// the counts come from the file.
+/// Reads the elements in header order, the vertices' coordinates from properties `xyz`;
+/// `remaining` (the body's size) caps reservations, since the counts come from the file.
 fn read_body(
     elements: &[Element],
+    [x, y, z]: [usize; 3],
     body: &mut Body,
     remaining: usize,
     data: &mut Data,
@@ -609,21 +677,6 @@ fn read_body(
         };
         match element.name.as_slice() {
             b"vertex" => {
-                let find = |n: &[u8]| element.properties.iter().position(|p| p.name == n);
-                let (Some(x), Some(y), Some(z)) = (find(b"x"), find(b"y"), find(b"z")) else {
-                    return Err((None, "the vertex element lacks x, y or z".into()));
-                };
-                if let Some(p) = [x, y, z]
-                    .map(|i| &element.properties[i])
-                    .into_iter()
-                    .find(|p| matches!(p.kind, Kind::List { .. }))
-                {
-                    let what = format!(
-                        "the vertex element's {} is a list, not a number",
-                        show(&p.name)
-                    );
-                    return Err((None, what));
-                }
                 if let Body::Binary(b) = body
                     && let Some(positions) = fixed_vertices(b, element, [x, y, z])?
                 {
@@ -857,9 +910,14 @@ mod tests {
     fn fixed_records_take_the_parallel_path_and_others_do_not() {
         for quad in [false, true] {
             let bytes = file(quad);
-            let (_, elements, start, _) =
-                header(&bytes, Path::new("t.ply")).unwrap_or_else(|e| panic!("{e}"));
-            let mut b = Binary::new(&bytes, start, false);
+            let Header {
+                elements,
+                body_start,
+                xyz,
+                ..
+            } = header(&bytes, Path::new("t.ply")).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(xyz, Some([0, 1, 2]));
+            let mut b = Binary::new(&bytes, body_start, false);
             let v = fixed_vertices(&mut b, &elements[0], [0, 1, 2]).expect("valid");
             assert_eq!(v.map(|v| v.len()), Some(4));
             let f = fixed_faces(&mut b, &elements[1], 0).expect("valid");
