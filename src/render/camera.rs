@@ -108,7 +108,9 @@ pub struct Camera {
     pub elevation: f32,
     /// Vertical field of view in degrees.
     pub fov_y: f32,
-    /// Radius of the scene's bounding sphere, for the clip planes.
+    /// The scene's bounding sphere, for the clip planes: a pan, a zoom toward the cursor or a
+    /// focus moves the target off its centre.
+    pub scene_centre: Vec3,
     pub scene_radius: f32,
     pub up_axis: UpAxis,
 }
@@ -123,6 +125,7 @@ impl Camera {
             azimuth: 0.0,
             elevation: 0.0,
             fov_y: 30.0,
+            scene_centre: centre,
             scene_radius: 1.0,
             up_axis: UpAxis::Y,
         };
@@ -134,6 +137,7 @@ impl Camera {
     /// Keeps the direction and frames the scene's sphere: it fits the narrower of the two
     /// fields of view with a small margin.
     pub fn frame(&mut self, centre: Vec3, radius: f32, aspect: f32) {
+        self.scene_centre = centre;
         self.scene_radius = radius.max(1e-12);
         self.focus(centre, radius, aspect);
     }
@@ -182,10 +186,13 @@ impl Camera {
         glam::camera::rh::view::look_at_mat4(self.eye(), self.target, self.up())
     }
 
-    /// Perspective with depth in [0, 1], near and far planes around the scene's sphere.
+    /// Perspective with depth in [0, 1], near and far planes around the scene's sphere (at its
+    /// centre's depth, wherever the target is).
     pub fn projection(&self, aspect: f32) -> Mat4 {
-        let near = (self.distance - 1.5 * self.scene_radius).max(self.distance * 1e-3);
-        let far = self.distance + 1.5 * self.scene_radius;
+        let depth = (self.eye() - self.scene_centre).dot(self.direction());
+        let near = (depth - 1.5 * self.scene_radius).max(self.distance * 1e-3);
+        // Past `near` even when the scene is behind the eye, so the matrix stays finite.
+        let far = (depth + 1.5 * self.scene_radius).max(2.0 * near);
         // wgpu's clip space is DirectX's: y up, depth in [0, 1].
         glam::camera::rh::proj::directx::perspective(
             self.fov_y.to_radians(),
@@ -215,11 +222,13 @@ impl Camera {
     /// Zooms by `factor` (< 1 closer) toward the world point `toward` (the point under the
     /// cursor), so that point stays where it is on screen.
     pub fn zoom(&mut self, factor: f32, toward: Option<Vec3>) {
-        let factor = factor.clamp(0.05, 20.0);
+        let distance = (self.distance * factor.clamp(0.05, 20.0)).max(self.scene_radius * 1e-4);
+        // The target moves by the factor the distance did: at the floor, not at all, so the
+        // wheel does not turn into a pan.
         if let Some(p) = toward {
-            self.target = p + (self.target - p) * factor;
+            self.target = p + (self.target - p) * (distance / self.distance);
         }
-        self.distance = (self.distance * factor).max(self.scene_radius * 1e-4);
+        self.distance = distance;
     }
 
     /// The point under pixel `(x, y)` of a `width × height` view on the plane through the target
@@ -362,9 +371,64 @@ mod tests {
         let up = c.up() * r;
         let (_, top) = c.project(part + up, w, h).expect("in front");
         assert!((top - 100.0).abs() > 80.0 && top >= 0.0, "{top}");
-        // The scene's point farthest from the eye lies before the far plane.
-        let back = -2.0 * c.eye().normalize();
-        let clip = c.view_proj(1.5) * back.extend(1.0);
-        assert!(clip.z / clip.w <= 1.0, "{}", clip.z / clip.w);
+        // The eye is inside the scene's sphere here: what is behind it is not drawn.
+        assert_inside_the_clip_planes(&c, 2.0, false);
+    }
+
+    /// Points over the scene's sphere (radius `r` about the origin), by a golden-angle spiral.
+    fn sphere_points(r: f32) -> impl Iterator<Item = Vec3> {
+        (0..1000).map(move |i| {
+            let z = 1.0 - 2.0 * (i as f32 + 0.5) / 1000.0;
+            let a = i as f32 * 2.399_963;
+            let s = (1.0 - z * z).sqrt();
+            r * Vec3::new(s * a.cos(), s * a.sin(), z)
+        })
+    }
+
+    /// Every point of the scene's sphere (radius `r` about the origin) in front of the eye lies
+    /// before the far plane, and with `whole`, past the near one too.
+    #[track_caller]
+    fn assert_inside_the_clip_planes(c: &Camera, r: f32, whole: bool) {
+        for p in sphere_points(r) {
+            let clip = c.view_proj(1.5) * p.extend(1.0);
+            let z = clip.z / clip.w;
+            if whole {
+                assert!(clip.w > 0.0 && z >= 0.0, "{p}: depth {z}");
+            }
+            assert!(clip.w <= 0.0 || z <= 1.0, "{p}: depth {z}");
+        }
+    }
+
+    /// A pan, then a quarter turn: the target is off the scene's centre, across the view and
+    /// then along it, and the clip planes still hold the whole scene (they were placed about
+    /// the target, and cut its front or back off).
+    #[test]
+    fn the_clip_planes_follow_the_scene_not_the_target() {
+        for turn in [-90.0, 90.0] {
+            let mut c = Camera::fit(Vec3::ZERO, 1.0, 1.5);
+            c.pan(0.3, 0.0);
+            c.orbit(turn, 0.0);
+            assert_inside_the_clip_planes(&c, 1.0, true);
+            c.zoom(0.8, Some(Vec3::new(0.5, 0.5, 0.0)));
+            assert_inside_the_clip_planes(&c, 1.0, true);
+        }
+    }
+
+    /// Zooming toward a point far past the closest distance keeps that point where it is:
+    /// at the floor the target stops with the distance.
+    #[test]
+    fn zooming_past_the_floor_does_not_pan() {
+        let mut c = Camera::fit(Vec3::ZERO, 1.0, 1.0);
+        let p = Vec3::new(0.3, 0.2, 0.1);
+        let before = c.project(p, 200, 200).expect("visible");
+        for _ in 0..200 {
+            c.zoom(0.5, Some(p));
+        }
+        assert_eq!(c.distance, 1e-4);
+        let after = c.project(p, 200, 200).expect("visible");
+        assert!(
+            (before.0 - after.0).abs() < 0.5 && (before.1 - after.1).abs() < 0.5,
+            "{before:?} {after:?}"
+        );
     }
 }
