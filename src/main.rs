@@ -155,6 +155,11 @@ fn usage_error(name: &str, msg: String) -> ! {
     }
 }
 
+/// The files of [`io::expand_folders`]' list, without the folders that gave none.
+fn listed(files: &[Result<PathBuf, io::FolderError>]) -> Vec<PathBuf> {
+    files.iter().filter_map(|f| f.as_ref().ok().cloned()).collect()
+}
+
 /// Files smaller than this are analysed side by side, as many at a time as there are threads:
 /// on its own a small mesh keeps two cores busy only a third more than one (20k faces: 1.33
 /// times as fast on two threads), and a batch of them is mostly such meshes. Not glTF, whose
@@ -172,17 +177,19 @@ struct Batch<'a> {
 }
 
 /// Runs `run` on each file (`true` for the last) and prints what it returns, in the files'
-/// order, `batch.separator` between them. With several files, one that fails is named on
-/// stderr, and on stdout with what `failed` makes of its message, if anything; the rest still
-/// run, and the run then fails as a whole, counting them. A failure to print ends the run.
+/// order, `batch.separator` between them. With several files, one that fails (or a folder
+/// that gave none) is named on stderr, and on stdout with what `failed` makes of its message,
+/// if anything; the rest still run, and the run then fails as a whole, counting them. A
+/// failure to print ends the run.
 fn each_file(
-    files: &[PathBuf],
+    files: &[Result<PathBuf, io::FolderError>],
     batch: Batch,
     run: impl Fn(&Path, bool) -> Result<String, Failure> + Sync,
     failed_line: impl Fn(&Path, &str) -> Option<String>,
 ) -> Result<(), Failure> {
     let last = files.len().saturating_sub(1);
-    let small = |f: &PathBuf| {
+    let small = |f: &Result<PathBuf, io::FolderError>| {
+        let Ok(f) = f else { return false };
         let gltf = matches!(
             io::Format::from_path(f),
             Some(io::Format::Gltf | io::Format::Glb)
@@ -204,9 +211,13 @@ fn each_file(
         let results: Vec<Result<String, Failure>> = files[start..end]
             .par_iter()
             .enumerate()
-            .map(|(k, file)| run(file, start + k == last))
+            .map(|(k, file)| match file {
+                Ok(file) => run(file, start + k == last),
+                Err(e) => Err(Failure(e.message.clone())),
+            })
             .collect();
         for (file, result) in files[start..end].iter().zip(results) {
+            let file = file.as_ref().unwrap_or_else(|e| &e.folder);
             match result {
                 Ok(out) => {
                     if printed {
@@ -239,8 +250,8 @@ fn each_file(
 
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     report_shrinking_inputs();
-    let files = io::expand_folders(&args.files).map_err(Failure)?;
-    if let Err(msg) = check_outputs(&files, &args.outputs()) {
+    let files = io::expand_folders(&args.files);
+    if let Err(msg) = check_outputs(&listed(&files), &args.outputs()) {
         usage_error("analyze", msg);
     }
     // In JSON Lines every file has its line: a failed one gives its error there too.
@@ -357,8 +368,8 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     use meshseg::render::{self, Offscreen};
 
     report_shrinking_inputs();
-    let files = io::expand_folders(&args.files).map_err(Failure)?;
-    if let Err(msg) = check_outputs(&files, &[("--out", Some(&args.out))]) {
+    let files = io::expand_folders(&args.files);
+    if let Err(msg) = check_outputs(&listed(&files), &[("--out", Some(&args.out))]) {
         usage_error("render", msg);
     }
     // One device and pipeline for every file.

@@ -648,6 +648,24 @@ fn a_folder_is_its_mesh_files() {
         "{err}"
     );
     assert!(out.stdout.is_empty());
+    // Among other arguments (`dataset/*/` with one class folder empty), the empty folder is a
+    // failed item: named, given its JSON line, and the files around it are analysed.
+    let out = meshseg(&["analyze", s(&sphere), s(&empty), s(&torus), "--json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let lines: Vec<serde_json::Value> = text(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON object per line"))
+        .collect();
+    assert_eq!(lines.len(), 3);
+    assert_eq!(lines[1]["file"].as_str(), Some(s(&empty)));
+    let says = lines[1]["error"].as_str().expect("an error");
+    assert!(says.contains("no mesh file in this folder"), "{says}");
+    for (line, file) in [(&lines[0], &sphere), (&lines[2], &torus)] {
+        assert_eq!(line["file"].as_str(), Some(s(file)));
+        assert!(line["faces"].as_u64().is_some(), "{line}");
+    }
+    let err = text(&out.stderr);
+    assert!(err.ends_with("error: 1 of 3 files could not be analysed\n"), "{err}");
 }
 
 /// `--hk-eps-k` and `--hk-eps-h` set the HK baseline's thresholds: on the torus (K within

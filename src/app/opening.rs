@@ -80,7 +80,11 @@ impl MeshsegApp {
     /// Makes `paths`, folders replaced by their mesh files, the list to step through, and
     /// starts loading its first file.
     pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
-        match io::expand_folders(&paths) {
+        let listed: Result<Vec<PathBuf>, _> = io::expand_folders(&paths)
+            .into_iter()
+            .map(|f| f.map_err(|e| e.message))
+            .collect();
+        match listed {
             Ok(files) => {
                 self.files = FileList::new(files);
                 self.open_listed(0, ctx);

@@ -1,50 +1,68 @@
 //! Folders as lists of mesh files, so a dataset opens or analyses as one argument.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::Format;
 
+/// A folder that gives no file to read: one that cannot be read, or one without a mesh file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FolderError {
+    pub folder: PathBuf,
+    /// What is wrong, naming the folder.
+    pub message: String,
+}
+
 /// `paths` with every folder replaced by the mesh files directly inside it (those whose
-/// extension meshseg reads), sorted by name. Files stay as given, whatever their extension, so
-/// that loading names what is wrong with them. Hidden files are skipped: archives made on macOS
+/// extension meshseg reads), sorted by name, or by the error that names it where it gives
+/// none (so a batch can go on past it). Files stay as given, whatever their extension, so that
+/// loading names what is wrong with them. Hidden files are skipped: archives made on macOS
 /// carry a `._name.obj` of metadata beside each file.
-///
-/// Errors name the folder: one that cannot be read, or one without a mesh file.
-pub fn expand_folders(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
+pub fn expand_folders(paths: &[PathBuf]) -> Vec<Result<PathBuf, FolderError>> {
     let mut out = Vec::with_capacity(paths.len());
     for path in paths {
         if !path.is_dir() {
-            out.push(path.clone());
+            out.push(Ok(path.clone()));
             continue;
         }
-        let fail = |e: std::io::Error| format!("{}: {e}", path.display());
-        let (mut meshes, mut folders) = (Vec::new(), 0);
-        for entry in std::fs::read_dir(path).map_err(fail)? {
-            let entry = entry.map_err(fail)?;
-            let name = entry.file_name();
-            let hidden = name.to_string_lossy().starts_with('.');
-            let p = entry.path();
-            if p.is_dir() {
-                folders += usize::from(!hidden);
-            } else if !hidden && Format::from_path(&p).is_some() {
-                meshes.push(p);
-            }
+        match folder_meshes(path) {
+            Ok(meshes) => out.extend(meshes.into_iter().map(Ok)),
+            Err(message) => out.push(Err(FolderError {
+                folder: path.clone(),
+                message,
+            })),
         }
-        if meshes.is_empty() {
-            // Datasets often keep their meshes a level down (one folder per class).
-            let within = match folders {
-                0 => String::new(),
-                n => format!("; its {n} subfolders are not searched, name them instead"),
-            };
-            return Err(format!(
-                "{}: no mesh file in this folder (.obj, .gltf, .glb, .ply, .stl, .off){within}",
-                path.display()
-            ));
-        }
-        meshes.sort();
-        out.extend(meshes);
     }
-    Ok(out)
+    out
+}
+
+/// The mesh files directly inside folder `path`, sorted by name (never none).
+fn folder_meshes(path: &Path) -> Result<Vec<PathBuf>, String> {
+    let fail = |e: std::io::Error| format!("{}: {e}", path.display());
+    let (mut meshes, mut folders) = (Vec::new(), 0);
+    for entry in std::fs::read_dir(path).map_err(fail)? {
+        let entry = entry.map_err(fail)?;
+        let name = entry.file_name();
+        let hidden = name.to_string_lossy().starts_with('.');
+        let p = entry.path();
+        if p.is_dir() {
+            folders += usize::from(!hidden);
+        } else if !hidden && Format::from_path(&p).is_some() {
+            meshes.push(p);
+        }
+    }
+    if meshes.is_empty() {
+        // Datasets often keep their meshes a level down (one folder per class).
+        let within = match folders {
+            0 => String::new(),
+            n => format!("; its {n} subfolders are not searched, name them instead"),
+        };
+        return Err(format!(
+            "{}: no mesh file in this folder (.obj, .gltf, .glb, .ply, .stl, .off){within}",
+            path.display()
+        ));
+    }
+    meshes.sort();
+    Ok(meshes)
 }
 
 #[cfg(test)]
@@ -69,16 +87,27 @@ mod tests {
         );
         std::fs::create_dir_all(d.join("sub.obj")).expect("a folder named like a mesh");
         let loose = PathBuf::from("loose.xyz");
-        let got = expand_folders(&[loose.clone(), d.clone()]).expect("expands");
-        let want = ["a.obj", "b.STL", "c.off"].map(|f| d.join(f));
-        assert_eq!(got[0], loose);
+        let got = expand_folders(&[loose.clone(), d.clone()]);
+        let want = ["a.obj", "b.STL", "c.off"].map(|f| Ok(d.join(f)));
+        assert_eq!(got[0], Ok(loose));
         assert_eq!(got[1..], want);
+    }
+
+    /// The message of folder `d`'s error, its one entry.
+    fn only_error(d: &PathBuf) -> String {
+        match expand_folders(std::slice::from_ref(d)).as_slice() {
+            [Err(e)] => {
+                assert_eq!(&e.folder, d);
+                e.message.clone()
+            }
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]
     fn a_folder_without_meshes_is_named() {
         let d = dir("empty", &["readme.md"]);
-        let err = expand_folders(std::slice::from_ref(&d)).expect_err("no meshes");
+        let err = only_error(&d);
         assert!(err.starts_with(&d.display().to_string()), "{err}");
         assert!(
             err.contains("no mesh file") && !err.contains("subfolders"),
@@ -88,7 +117,7 @@ mod tests {
         for class in ["chair", "table", ".git"] {
             std::fs::create_dir_all(d.join(class)).expect("subfolder");
         }
-        let err = expand_folders(std::slice::from_ref(&d)).expect_err("no meshes");
+        let err = only_error(&d);
         assert!(
             err.ends_with("its 2 subfolders are not searched, name them instead"),
             "{err}"

@@ -15,7 +15,7 @@ mod stl;
 mod weld;
 
 pub use export::{write_obj, write_off, write_segmented_ply};
-pub use folder::expand_folders;
+pub use folder::{FolderError, expand_folders};
 use weld::Welded;
 pub use weld::weld_exact;
 
