@@ -364,7 +364,7 @@ pub struct GenerateArgs {
     #[arg(long, value_name = "PATH")]
     pub out: PathBuf,
     /// About how many triangles, from 1 to 268435456 (2^28).
-    #[arg(long, default_value_t = 2000, value_parser = parse_face_count)]
+    #[arg(long, default_value_t = 2000, allow_negative_numbers = true, value_parser = parse_face_count)]
     pub faces: usize,
     /// Move vertices along the surface by up to this many grid cells, in [0, 0.49].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_unit::<49>)]
@@ -372,8 +372,8 @@ pub struct GenerateArgs {
     /// Move vertices off the surface along the normal: standard deviation in mean edge lengths.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_noise)]
     pub noise: f64,
-    /// Seed of the jitter and noise.
-    #[arg(long, default_value_t = 1)]
+    /// Seed of the jitter and noise, a whole number from 0 to 2^64 − 1.
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: u64,
     /// Keep each grid cell as one quad instead of two triangles (the poles stay triangles).
     #[arg(long)]
@@ -453,6 +453,11 @@ fn parse_face_count(s: &str) -> Result<usize, String> {
         Ok(n) if (1..=MAX).contains(&n) => Ok(n),
         _ => Err(format!("'{s}' is not a face count from 1 to {MAX}")),
     }
+}
+
+fn parse_seed(s: &str) -> Result<u64, String> {
+    s.parse()
+        .map_err(|_| format!("'{s}' is not a seed: a whole number from 0 to {}", u64::MAX))
 }
 
 /// Up to [`crate::shapes::MAX_NOISE`], past which displaced coordinates could overflow: refused,

@@ -1,4 +1,4 @@
-//! The `meshseg` command line: `analyze`, `generate`, `validate`.
+//! The `meshseg` command line: `analyze`, `generate`, `validate`, `render`.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -157,7 +157,10 @@ fn usage_error(name: &str, msg: String) -> ! {
 
 /// The files of [`io::expand_folders`]' list, without the folders that gave none.
 fn listed(files: &[Result<PathBuf, io::FolderError>]) -> Vec<PathBuf> {
-    files.iter().filter_map(|f| f.as_ref().ok().cloned()).collect()
+    files
+        .iter()
+        .filter_map(|f| f.as_ref().ok().cloned())
+        .collect()
 }
 
 /// Files smaller than this are analysed side by side, as many at a time as there are threads:

@@ -283,7 +283,9 @@ pub fn text_report(doc: &Document) -> String {
     let _ = writeln!(
         s,
         "classes     (tau = {}; \"by HK\": the HK baseline's share of the faces, εK = {}, εH = {})",
-        doc.segmentation.tau, doc.hk_thresholds[0], doc.hk_thresholds[1]
+        significant(doc.segmentation.tau, 7),
+        significant(doc.hk_thresholds[0], 7),
+        significant(doc.hk_thresholds[1], 7)
     );
     let shares = area_shares(doc);
     let percent = |n: usize| 100.0 * n as f64 / r.faces.max(1) as f64;

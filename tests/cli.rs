@@ -665,7 +665,10 @@ fn a_folder_is_its_mesh_files() {
         assert!(line["faces"].as_u64().is_some(), "{line}");
     }
     let err = text(&out.stderr);
-    assert!(err.ends_with("error: 1 of 3 files could not be analysed\n"), "{err}");
+    assert!(
+        err.ends_with("error: 1 of 3 files could not be analysed\n"),
+        "{err}"
+    );
 }
 
 /// `--hk-eps-k` and `--hk-eps-h` set the HK baseline's thresholds: on the torus (K within
@@ -689,6 +692,11 @@ fn hk_thresholds_are_options() {
     let report = text(&meshseg(&args).stdout);
     assert!(report.contains("εK = 6, εH = 0.3)"), "{report}");
     assert!(report.contains("100.0% by HK"), "{report}");
+    // Far from 1 they are written as the report's other numbers are, not in 30 digits.
+    let args = ["analyze", s(&torus), "--tau", "1e-30", "--hk-eps-k", "1e25"];
+    let report = text(&meshseg(&args).stdout);
+    assert!(report.contains("(tau = 1e-30;"), "{report}");
+    assert!(report.contains("εK = 1e25, εH = 0)"), "{report}");
 }
 
 /// `--orient`: an inside-out sphere is all concave as stored, all convex turned outward (and
@@ -884,6 +892,14 @@ fn bad_usage_exits_2() {
         (
             vec!["generate", "torus", "--out", "x.obj", "--jitter", "-0.1"],
             "[0, 0.49]",
+        ),
+        (
+            vec!["generate", "torus", "--out", "x.obj", "--faces", "-5"],
+            "from 1 to 268435456",
+        ),
+        (
+            vec!["generate", "torus", "--out", "x.obj", "--seed", "-5"],
+            "a whole number from 0 to 18446744073709551615",
         ),
     ] {
         let err = text(&meshseg(&args).stderr);
