@@ -408,6 +408,53 @@ fn hk_gaussian_curvature_of_an_icosahedron() {
     assert_eq!(a.segment(&topo, 0.0).counts, [20, 0, 0, 0, 0]);
 }
 
+// §7 on polygons: a 2×2×2 cube whose top is two quads, so its front and back are pentagons
+// with a straight corner at the top edge's midpoint (1, 0, 2). That corner's triangle has no
+// area: it adds π to the angle sum and nothing else, so K = 2π − (π/2 + π/2 + π) = 0. The two
+// quads' corner triangles are right-angled at the vertex, with legs 1 and 2: a Voronoi area of
+// (4·½ + 1·2)/8 = ½ each, and Laplacian terms 2(±1, 0, 0) + ½(0, −2, 0), which sum to (0, −2,
+// 0); so H = −2n_y / 4 with the vertex normal n. (Both were undefined.)
+#[test]
+fn hk_at_a_straight_polygon_corner() {
+    let p: Vec<DVec3> = [
+        [0.0, 0.0, 0.0],
+        [2.0, 0.0, 0.0],
+        [2.0, 2.0, 0.0],
+        [0.0, 2.0, 0.0],
+        [0.0, 0.0, 2.0],
+        [2.0, 0.0, 2.0],
+        [2.0, 2.0, 2.0],
+        [0.0, 2.0, 2.0],
+        [1.0, 0.0, 2.0],
+        [1.0, 2.0, 2.0],
+    ]
+    .iter()
+    .map(|a| DVec3::from_array(*a))
+    .collect();
+    let faces: Vec<Vec<u32>> = vec![
+        vec![0, 3, 2, 1],
+        vec![4, 8, 9, 7],
+        vec![8, 5, 6, 9],
+        vec![0, 1, 5, 8, 4],
+        vec![2, 3, 7, 9, 6],
+        vec![1, 2, 6, 5],
+        vec![3, 0, 4, 7],
+    ];
+    let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+    let (_, a) = analyse(&mesh, Settings::default());
+    for (v, side) in [(8, -1.0), (9, 1.0)] {
+        let n = a.normals.get(VertexId(v)).expect("a normal");
+        assert!(side * n.y > 0.5 && n.z > 0.5 && n.x.abs() < 1e-15, "{n}");
+        let k = a.hk.vertex_gaussian.get(v as usize).expect("defined");
+        assert_eq!(k, 0.0);
+        let h = a.hk.vertex_mean.get(v as usize).expect("defined");
+        assert!(close(h, side * 2.0 * n.y / 4.0, 1e-12), "{h} {n}");
+    }
+    // The corners keep their π/2 of defect; Gauss–Bonnet's 4π in all.
+    assert_eq!(a.hk.vertex_gaussian.undefined_count(), 0);
+    assert_eq!(a.hk.classify(0.0, 0.0), vec![Class::Convex; 7]);
+}
+
 // §7's mixed area in each of its three cases, at the apex (0, 0, 0.1) of a fan over the ring
 // (1, 0, 0), (−0.8, 0.6, 0), (−1, 0, 0), (0.3, −0.2, 0): two triangles are obtuse at the apex
 // (141° and 140°: a half of their area), one at (0.3, −0.2, 0) (129°: a quarter), one acute

@@ -4,7 +4,8 @@
 //!
 //! Input: mesh, topology, vertex normals (for the sign of H). Output: K and H per vertex and per
 //! face, undefined on boundary and non-manifold vertices and next to degenerate triangles.
-//! Polygons contribute each corner's triangle `(previous, vertex, next)`, exact for triangles;
+//! Polygons contribute each corner's triangle `(previous, vertex, next)`, exact for triangles
+//! (a straight corner's, which has no area, its angle π alone);
 //! at a reflex corner of a concave polygon the angle is the polygon's own, above π, so that a
 //! flat mesh of such polygons has no angle defect.
 
@@ -60,6 +61,12 @@ fn corner_terms(p: DVec3, q: DVec3, r: DVec3) -> Option<((f64, f64), f64, DVec3,
         cots,
     ))
 }
+
+/// The terms of a polygon's straight corner (its neighbours on a line through it, on either
+/// side), whose triangle has no area: its angle is π, and it adds no area and no Laplacian
+/// term. (As the corner bends, the triangle's term tends to `|qr|` across the line toward the
+/// corner: from either side, opposite vectors; at π, nothing.)
+const STRAIGHT: ((f64, f64), f64, DVec3, f64) = ((-1.0, 0.0), 0.0, DVec3::ZERO, 0.0);
 
 /// A sum of angles in `[0, π]` kept as a product of unit complex numbers and a count of full
 /// turns, so a vertex needs one `atan2` instead of one per corner.
@@ -134,7 +141,15 @@ impl HkCurvature {
                     let h = HalfedgeId(h);
                     let q = mesh.position(topo.dest(h));
                     let r = mesh.position(topo.origin(topo.prev(h)));
-                    let Some((t, a, l, c)) = corner_terms(p, q, r) else {
+                    let straight = || {
+                        let f = topo.face(h);
+                        (polygons
+                            && mesh.face(f).len() > 3
+                            && faces.normal(f).is_some()
+                            && (q - p).dot(r - p) < 0.0)
+                            .then_some(STRAIGHT)
+                    };
+                    let Some((t, a, l, c)) = corner_terms(p, q, r).or_else(straight) else {
                         return none;
                     };
                     let reflex = polygons
