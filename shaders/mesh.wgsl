@@ -161,9 +161,13 @@ fn fs_gouraud(in: VsOut) -> @location(0) vec4<f32> {
 }
 
 // tan(α/2) of the angle at the fragment between corners a and b (relative vectors), signed by
-// the face normal so that non-convex polygons work: |a×b| / (|a||b| + a·b).
+// the face normal so that non-convex polygons work: |a×b| / (|a||b| + a·b). A face without a
+// normal (a quad that crosses itself) takes method.md's unsigned |a×b|: signed by a zero
+// normal, every weight was 0 and its vertex normals were lost.
 fn tan_half(a: vec3<f32>, b: vec3<f32>, nf: vec3<f32>) -> f32 {
-    return dot(cross(a, b), nf) / max(length(a) * length(b) + dot(a, b), 1e-30);
+    let c = cross(a, b);
+    let sine = select(length(c), dot(c, nf), dot(nf, nf) > 0.0);
+    return sine / max(length(a) * length(b) + dot(a, b), 1e-30);
 }
 
 // The normal at `x` interpolated from the vertex normals with the mean value coordinates of

@@ -1035,6 +1035,62 @@ fn faces_without_a_normal_are_lit_as_facing_the_eye() {
     }
 }
 
+/// A bow-tie quad (no face normal) whose vertices do have normals, all one tilted `N0`: MVC-Phong
+/// interpolates them with unsigned weights (method.md §8's `|a×b|`), so every inner pixel is lit
+/// by `N0`, as Gouraud lights it, not as facing the eye (the face normal signed every weight to
+/// 0).
+#[test]
+fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
+    let rig = rig();
+    let p = vec![
+        DVec3::new(-1.0, -1.0, 0.0),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(1.0, -1.0, 0.0),
+        DVec3::new(-1.0, 1.0, 0.0),
+    ];
+    let bow_tie = Mesh::from_polygons(p, &[vec![0u32, 1, 2, 3]]).expect("valid");
+    let d = rig.upload(&bow_tie);
+    let tilted = DVec3::new(3f64.sqrt(), 0.0, 1.0).normalize();
+    d.scene.set_normals(
+        &rig.gpu.queue,
+        &bow_tie,
+        |_: VertexId| tilted,
+        &Scalars::new(vec![f64::NAN; 4]),
+    );
+    let cam = camera(&d.scene, ViewAngle::Front);
+    let size = 128;
+    let ids = rig.ids(&d, &cam, size);
+    let lit = |shading| {
+        let s = DrawSettings {
+            shading,
+            lighting: Lighting {
+                ambient: 0.0,
+                diffuse: 1.0,
+                specular: 0.0,
+                shininess: 1.0,
+            },
+            ..DrawSettings::default()
+        };
+        rig.draw(&d, &cam, &s, size)
+    };
+    let (gouraud, phong) = (lit(Shading::Gouraud), lit(Shading::Phong));
+    // Facing the eye, a pixel would show its whole albedo; 60° off, about half of it.
+    let [r, g, b] = srgb8(meshseg::render::colormap::class_colour(d.classes[0]));
+    let facing = luminance([r, g, b, 255]);
+    let inner: Vec<_> = inner_pixels(&ids, size).collect();
+    assert!(inner.len() > 1000, "{} pixels", inner.len());
+    let mut worst = 0.0f32;
+    for &(x, y, _) in &inner {
+        let (g, p) = (luminance(gouraud.pixel(x, y)), luminance(phong.pixel(x, y)));
+        assert!(
+            g < facing - 20.0,
+            "Gouraud at ({x}, {y}): {g} against {facing}"
+        );
+        worst = worst.max((g - p).abs());
+    }
+    assert!(worst <= 4.0, "MVC-Phong strays {worst} from Gouraud");
+}
+
 /// What a device cannot hold is an error that says so before wgpu is asked for it (it would
 /// panic on its validation): a mesh's buffers past a device asked for 64 KiB bindings, which
 /// the faces of 4000 (20 bytes each) and their triangles pass; a read-back past 64 KiB
