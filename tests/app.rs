@@ -815,10 +815,7 @@ fn face_near_the_centre(
     (0..doc.report.faces)
         .map(|f| FaceId(f as u32))
         .filter(|&f| keep(doc, f))
-        .filter_map(|f| {
-            v.screen_pos(doc.analysis.faces.centre(f), 1.0)
-                .map(|p| (f, p))
-        })
+        .filter_map(|f| v.screen_pos(doc.analysis.faces.centre(f)).map(|p| (f, p)))
         .filter(|(_, p)| v.rect.shrink(margin).contains(*p))
         .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
 }

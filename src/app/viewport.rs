@@ -336,13 +336,18 @@ impl Viewport {
             .ok()
     }
 
-    /// Where a world point appears on screen, in points (for tests and overlays).
-    pub fn screen_pos(&self, p: glam::DVec3, pixels_per_point: f32) -> Option<egui::Pos2> {
+    /// Where a world point appears on screen, in points (for tests and overlays). By the
+    /// picture's own pixels per point, which a view past the device's largest texture lowers.
+    pub fn screen_pos(&self, p: glam::DVec3) -> Option<egui::Pos2> {
         let (target, _) = self.target.as_ref()?;
         let scene = self.scene.as_ref()?;
         let (x, y) = self
             .camera
             .project(scene.to_scene(p), target.width, target.height)?;
-        Some(self.rect.min + egui::vec2(x, y) / pixels_per_point)
+        let scale = egui::vec2(
+            self.rect.width() / target.width as f32,
+            self.rect.height() / target.height as f32,
+        );
+        Some(self.rect.min + egui::vec2(x, y) * scale)
     }
 }

@@ -371,7 +371,8 @@ impl Offscreen {
         let data = slice
             .get_mapped_range()
             .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let mut out = Vec::with_capacity((row * self.height) as usize);
+        // In usize: 4 bytes × 32768² (a large device's most) is 2^32.
+        let mut out = Vec::with_capacity(row as usize * self.height as usize);
         for y in 0..self.height as usize {
             out.extend_from_slice(&data[y * padded as usize..y * padded as usize + row as usize]);
         }
