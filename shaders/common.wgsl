@@ -8,8 +8,8 @@ struct Uniforms {
     plain: vec4<f32>,
     undefined_colour: vec4<f32>,
     highlight_colour: vec4<f32>,
-    // x: half-range of the colour map (values at ±x reach the ends), y: τ, within which an
-    // edge coloured by sign is flat
+    // x: half-range of the colour map (values at ±x reach the ends), y + z: τ as a pair of
+    // f32 (hi + lo), within which an edge coloured by sign is flat
     range: vec4<f32>,
     // x: colour mode (0 class, 1 face curvature, 2 vertex curvature, 3 plain, 5 patch),
     // y: highlighted face + 1 (0: none), z: edge colouring (0 plain wire, 1 by sign)

@@ -817,6 +817,9 @@ fn edge_signs_colour_the_wireframe() {
     let past = draw(EdgeColouring::Sign, 1.01 * steepest);
     // And one just under every |κ| leaves every sign (τ is in κ's unit, not the scene's).
     let under = draw(EdgeColouring::Sign, 0.99 * gentlest);
+    // Even just under, where κ and τ round to one f32 (a τ typed from an edge's seven digits):
+    // the classes compare in f64, and so do the lines.
+    let just_under = draw(EdgeColouring::Sign, gentlest * (1.0 - 1e-9));
     // The faces' plain colour, and the pixel within two of the edge's middle that differs
     // from it most, as blue minus red over the face's (a line a pixel wide blends with the face
     // under multisampling, so its colour shows as a tint).
@@ -834,7 +837,7 @@ fn edge_signs_colour_the_wireframe() {
         let p = pixels.max_by_key(off).expect("pixels");
         (p[2] - face[2]) - (p[0] - face[0])
     };
-    for image in [&by_sign, &under] {
+    for image in [&by_sign, &under, &just_under] {
         for x in [-1.0, 1.0] {
             let b = blueness(image, x);
             assert!(b > 60, "the ridge at x = {x} is not drawn blue: {b}");

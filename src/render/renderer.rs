@@ -328,6 +328,9 @@ impl Renderer {
             palette[c as usize] = rgba(class_colour(c), 1.0);
         }
         let range = scene.scene_units(s.range, s.colour.length_power()) as f32;
+        // As the edges' κ: a pair, so an edge just past τ is not rounded onto it.
+        let [tau_hi, tau_lo] =
+            super::scene::split(Some(scene.scene_units(s.tau, 1))).map(f32::from_bits);
         let u = Uniforms {
             view_proj: view_proj.to_cols_array_2d(),
             eye: camera.eye().extend(1.0).to_array(),
@@ -346,8 +349,8 @@ impl Renderer {
                 } else {
                     1.0
                 },
-                scene.scene_units(s.tau, 1) as f32,
-                0.0,
+                tau_hi,
+                tau_lo,
                 0.0,
             ],
             mode: [

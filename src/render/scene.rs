@@ -23,6 +23,19 @@ fn bits(x: Option<f64>) -> u32 {
     }
 }
 
+/// An f64 as two f32, `hi + lo`, their bits (`UNDEFINED` for none): compared as a pair, they
+/// keep the order of values that one f32 would round to the same (a τ typed from an edge's
+/// seven digits, and that edge).
+pub(super) fn split(x: Option<f64>) -> [u32; 2] {
+    match x {
+        Some(x) if x.is_finite() => {
+            let hi = x as f32;
+            [hi.to_bits(), ((x - f64::from(hi)) as f32).to_bits()]
+        }
+        _ => [UNDEFINED, 0],
+    }
+}
+
 /// A mesh's GPU buffers and the bind groups the renderer's pipelines use with them.
 pub struct Scene {
     verts: wgpu::Buffer,
@@ -200,7 +213,7 @@ impl Scene {
         let face_values = storage(device, "the mesh's face colours", &face_colours)?;
         let corners_buf = storage(device, "the mesh's corners", mesh.face_vertices())?;
         let edges_buf = storage(device, "the mesh's edges", &edges)?;
-        let highlight = storage(device, "a face's highlight", &vec![0u32; 3 * max_arity])?;
+        let highlight = storage(device, "a face's highlight", &vec![0u32; EDGE * max_arity])?;
 
         let mesh_group = renderer.mesh_bind_group(
             device,
@@ -323,10 +336,10 @@ impl Scene {
         for h in topo.face_halfedges(f).take(self.highlight_capacity) {
             let e = topo.edge(h);
             let [a, b] = topo.edge_vertices(e);
-            let k = kappa.get(e.idx()).map(|k| self.frame.times_size(k, 1));
-            words.extend_from_slice(&[a.0, b.0, bits(k)]);
+            let [hi, lo] = split(kappa.get(e.idx()).map(|k| self.frame.times_size(k, 1)));
+            words.extend_from_slice(&[a.0, b.0, hi, lo]);
         }
-        self.highlight_count = (words.len() / 3) as u32;
+        self.highlight_count = (words.len() / EDGE) as u32;
         queue.write_buffer(&self.highlight, 0, bytemuck::cast_slice(&words));
     }
 
@@ -393,13 +406,16 @@ fn vertex_words(
     out
 }
 
-/// `[v0, v1, κ bits]` per edge, κ in scene units.
+/// Words per edge of the lines' buffers: `[v0, v1, κ hi, κ lo]`.
+const EDGE: usize = 4;
+
+/// The lines' words of every edge, κ in scene units as a [`split`] pair.
 fn edge_words(topo: &Topology, kappa: &Scalars, frame: UnitFrame) -> Vec<u32> {
-    let mut out = Vec::with_capacity(3 * topo.edge_count());
+    let mut out = Vec::with_capacity(EDGE * topo.edge_count());
     for e in 0..topo.edge_count() {
         let [a, b] = topo.edge_vertices(EdgeId(e as u32));
-        let k = kappa.get(e).map(|k| frame.times_size(k, 1));
-        out.extend_from_slice(&[a.0, b.0, bits(k)]);
+        let [hi, lo] = split(kappa.get(e).map(|k| frame.times_size(k, 1)));
+        out.extend_from_slice(&[a.0, b.0, hi, lo]);
     }
     out
 }
