@@ -1121,6 +1121,238 @@ fn closed_stdout_and_full_stderr() {
     assert_eq!(status.code(), Some(1));
 }
 
+/// `generate`'s options, each with what it must give: `--quads` keeps each grid cell whole (the
+/// poles' fans stay triangles); `--seed` is 1 unless told, and another seed moves the jittered
+/// vertices; `--jitter` keeps them on the surface; `--noise` moves them off it with the standard
+/// deviation asked for, in mean edge lengths.
+#[test]
+fn generate_options_give_what_they_say() {
+    let json = |path: &Path, extra: &[&str]| -> serde_json::Value {
+        let out = meshseg(&[&["analyze", s(path), "--json"], extra].concat());
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        serde_json::from_slice(&out.stdout).expect("JSON")
+    };
+    let made = |name: &str, args: &[&str]| {
+        let path = temp(name);
+        let out = meshseg(&[&["generate"], args, &["--out", s(&path)]].concat());
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        path
+    };
+    // A 10 × 10 grid of the 2 × 2 plane: 100 quads on 121 vertices, or 200 triangles.
+    let v = json(
+        &made("quads-plane.obj", &["plane", "--faces", "200", "--quads"]),
+        &[],
+    );
+    assert_eq!(v["faces_by_arity"], serde_json::json!({"4": 100}));
+    assert_eq!(v["vertices"].as_u64(), Some(121));
+    assert!((v["surface_area"].as_f64().unwrap_or(0.0) - 4.0).abs() < 1e-12);
+    let v = json(&made("tris-plane.obj", &["plane", "--faces", "200"]), &[]);
+    assert_eq!(v["faces_by_arity"], serde_json::json!({"3": 200}));
+    let v = json(
+        &made("quads-sphere.obj", &["sphere", "--faces", "200", "--quads"]),
+        &[],
+    );
+    assert_eq!(v["faces_by_arity"], serde_json::json!({"3": 40, "4": 80}));
+    assert_eq!(
+        (v["genus"].as_u64(), v["closed"].as_bool()),
+        (Some(0), Some(true))
+    );
+    let v = json(
+        &made("quads-torus.obj", &["torus", "--faces", "200", "--quads"]),
+        &[],
+    );
+    assert_eq!(v["faces_by_arity"], serde_json::json!({"4": 100}));
+    assert_eq!(v["genus"].as_u64(), Some(1));
+
+    let jittered = |seed: Option<&str>| {
+        let name = format!("jittered-{}.obj", seed.unwrap_or("default"));
+        let mut args = vec!["sphere", "--faces", "2000", "--jitter", "0.2"];
+        args.extend(seed.iter().flat_map(|k| ["--seed", k]));
+        made(&name, &args)
+    };
+    let (default, one, two) = (jittered(None), jittered(Some("1")), jittered(Some("2")));
+    let read = |p: &Path| std::fs::read(p).expect("written");
+    assert_eq!(read(&default), read(&one), "the default seed is 1");
+    assert_ne!(read(&default), read(&two));
+    for path in [&default, &two] {
+        let mesh = meshseg::io::load(path).expect("loads").mesh;
+        for p in mesh.positions() {
+            assert!(
+                (p.length() - 1.0).abs() < 1e-15,
+                "{p} is off the unit sphere"
+            );
+        }
+    }
+    // What `analyze` says of it is what `validate` scores and the README's table shows.
+    let v = json(&default, &[]);
+    let rows = meshseg::validate::table(&[2000]);
+    let row = rows
+        .iter()
+        .find(|r| r.surface == "sphere" && r.jittered)
+        .expect("a jittered sphere row");
+    let convex = v["classes"]["convex"].as_f64().unwrap_or(0.0);
+    assert_eq!(row.scored, 2000);
+    assert!(
+        (100.0 * convex / 2000.0 - row.paper_pct).abs() < 1e-9,
+        "{convex} {}",
+        row.paper_pct
+    );
+    let v = json(&default, &["--curvature", "normal"]);
+    let convex = v["classes"]["convex"].as_f64().unwrap_or(0.0);
+    assert!((100.0 * convex / 2000.0 - row.normal_variation_pct).abs() < 1e-9);
+
+    // A 100 × 100 grid of cell 0.02, whose mean edge length is 0.02 (2 + √2)/3: the heights'
+    // spread is a tenth of it.
+    let noisy = made(
+        "noisy-plane.obj",
+        &["plane", "--faces", "20000", "--noise", "0.1"],
+    );
+    let z: Vec<f64> = meshseg::io::load(&noisy)
+        .expect("loads")
+        .mesh
+        .positions()
+        .iter()
+        .map(|p| p.z)
+        .collect();
+    let mean = z.iter().sum::<f64>() / z.len() as f64;
+    let sd = (z.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / z.len() as f64).sqrt();
+    let want = 0.1 * 0.02 * (2.0 + 2f64.sqrt()) / 3.0;
+    assert!((sd / want - 1.0).abs() < 0.03, "{sd} against {want}");
+    let flat = made("flat-plane.obj", &["plane", "--faces", "20000"]);
+    let mesh = meshseg::io::load(&flat).expect("loads").mesh;
+    assert!(mesh.positions().iter().all(|p| p.z == 0.0));
+}
+
+/// The four normal methods at the two shared vertices of a "book": faces (0,0,0) (0,1,0)
+/// (−1,0,0), normal +z and area ½, and (0,1,0) (0,0,0) (0,0,−3), normal +x and area 3/2, at a
+/// right angle. Uniform is (1, 0, 1)/√2 at both; area (3, 0, 1)/√10; angle the uniform one at
+/// the origin (both corners 90°), and 71.57° (atan 3) against 45° at (0, 1, 0); MVC, on an open
+/// fan of two, `nf₁/r₁ + nf₂/r₂` with the face centres' distances (√2/3 and √10/3 at the
+/// origin, √5/3 and √13/3 at (0, 1, 0)).
+#[test]
+fn normal_methods_on_a_book() {
+    let book = temp("book.obj");
+    std::fs::write(
+        &book,
+        "v 0 0 0\nv 0 1 0\nv -1 0 0\nv 0 0 -3\nf 1 2 3\nf 2 1 4\n",
+    )
+    .expect("write");
+    let csv = temp("book-vertices.csv");
+    let unit = |x: f64, z: f64| {
+        let l = (x * x + z * z).sqrt();
+        [x / l, z / l]
+    };
+    let angle = 3f64.atan().to_degrees();
+    for (method, want) in [
+        ("uniform", [unit(1.0, 1.0), unit(1.0, 1.0)]),
+        ("area", [unit(3.0, 1.0), unit(3.0, 1.0)]),
+        ("angle", [unit(1.0, 1.0), unit(angle, 45.0)]),
+        (
+            "mvc",
+            [
+                unit(3.0 / 10f64.sqrt(), 3.0 / 2f64.sqrt()),
+                unit(3.0 / 13f64.sqrt(), 3.0 / 5f64.sqrt()),
+            ],
+        ),
+    ] {
+        let out = meshseg(&[
+            "analyze",
+            s(&book),
+            "--normals",
+            method,
+            "--vertices-csv",
+            s(&csv),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        let table = std::fs::read_to_string(&csv).expect("written");
+        let rows: Vec<Vec<f64>> = table
+            .lines()
+            .skip(1)
+            .take(2)
+            .map(|l| {
+                l.split(',')
+                    .skip(1)
+                    .take(3)
+                    .map(|x| x.parse().expect("a number"))
+                    .collect()
+            })
+            .collect();
+        for (row, [x, z]) in rows.iter().zip(want) {
+            let got = [row[0], row[1], row[2]];
+            assert!(
+                (got[0] - x).abs() < 1e-12 && got[1] == 0.0 && (got[2] - z).abs() < 1e-12,
+                "{method}: {got:?} against ({x}, 0, {z})"
+            );
+        }
+    }
+}
+
+/// The report's fields of small meshes whose answers are plain: a triangle and a vertex no face
+/// uses; two triangles whose shared edge runs the same way in both (the flip pinches both its
+/// ends, whose two faces' normals, +z and −z at 45° each, sum to nothing); two triangles that
+/// share only a vertex.
+#[test]
+fn report_fields_of_small_meshes() {
+    let fields = |name: &str, obj: &str| -> serde_json::Value {
+        let path = temp(name);
+        std::fs::write(&path, obj).expect("write");
+        let out = meshseg(&["analyze", s(&path), "--json"]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        serde_json::from_slice(&out.stdout).expect("JSON")
+    };
+    let keys = [
+        "isolated_vertices",
+        "vertices_without_normal",
+        "inconsistent_edges",
+        "nonmanifold_vertices",
+        "nonmanifold_edges",
+        "components",
+        "euler_characteristic",
+    ];
+    for (name, obj, want, consistent, genus) in [
+        (
+            "lone.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\n",
+            [1, 1, 0, 0, 0, 1, 1],
+            true,
+            Some(0),
+        ),
+        (
+            "flip.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 3 4\n",
+            [0, 2, 1, 2, 0, 1, 1],
+            false,
+            None,
+        ),
+        (
+            "bow.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\nf 1 2 3\nf 1 4 5\n",
+            [0, 0, 0, 1, 0, 2, 1],
+            true,
+            None,
+        ),
+    ] {
+        let v = fields(name, obj);
+        let got = keys.map(|k| v[k].as_i64().unwrap_or(-1));
+        assert_eq!(got, want, "{name}: {keys:?}");
+        assert_eq!(
+            v["orientation_consistent"].as_bool(),
+            Some(consistent),
+            "{name}"
+        );
+        assert_eq!(v["genus"].as_u64(), genus, "{name}");
+        assert_eq!(v["format"], "OBJ");
+    }
+    // The lone vertex counts in the box.
+    let v = fields("lone.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\n");
+    assert_eq!(v["bounding_box"]["max"], serde_json::json!([5.0, 5.0, 5.0]));
+    let off = temp("one.off");
+    std::fs::write(&off, "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").expect("write");
+    let out = meshseg(&["analyze", s(&off), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v["format"], "OFF");
+}
+
 #[test]
 fn generate_then_analyze_a_torus() {
     let torus = generate("torus", 5000, "torus.obj");
