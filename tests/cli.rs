@@ -1469,6 +1469,10 @@ fn render_writes_a_png() {
         ("torus-azimuth.png", vec!["--azimuth", "-30"]),
         ("torus-elevation.png", vec!["--elevation", "60"]),
         ("torus-up.png", vec!["--up", "z"]),
+        ("torus-gouraud.png", vec!["--shading", "gouraud"]),
+        ("torus-vertex.png", vec!["--color", "vertex-curvature"]),
+        ("torus-plain.png", vec!["--color", "plain"]),
+        ("torus-patch.png", vec!["--color", "patch"]),
     ] {
         let (pixels, size) = draw(name, &extra);
         assert_eq!(size, (160, 100), "{extra:?}");
@@ -1478,6 +1482,59 @@ fn render_writes_a_png() {
             "{extra:?}: {changed} pixels changed"
         );
     }
+    // The wire by sign is not the plain wire.
+    let (wire, _) = draw("torus-wire.png", &["--wireframe"]);
+    let (signs, _) = draw("torus-signs.png", &["--wireframe", "--edge-signs"]);
+    let changed = wire.iter().zip(&signs).filter(|(a, b)| a != b).count();
+    assert!(changed * 50 > base.len(), "{changed} pixels changed");
+    // HK's thresholds reach its colours: past every |K| and |H| each face is HK-flat, drawn as
+    // the paper's classes draw every face past every |κ|.
+    let (hk_flat, _) = draw(
+        "torus-hk-flat.png",
+        &[
+            "--color",
+            "hk-class",
+            "--hk-eps-k",
+            "100",
+            "--hk-eps-h",
+            "100",
+        ],
+    );
+    let (flat, _) = draw("torus-all-flat.png", &["--tau", "1e9"]);
+    assert!(hk_flat == flat, "HK-flat is not the flat class's picture");
+    let (hk, _) = draw("torus-hk-class.png", &["--color", "hk-class"]);
+    assert!(hk != flat);
+    // `--range`: past every value the map's neutral middle (grey: R = G = B over the
+    // surface); far under the smallest |value|, saturated, so 1e-3 and 1e-2 draw alike.
+    let ranged = |range: &str| {
+        let name = format!("torus-range-{range}.png");
+        draw(
+            &name,
+            &[
+                "--color",
+                "face-curvature",
+                "--shading",
+                "flat",
+                "--range",
+                range,
+            ],
+        )
+        .0
+    };
+    let wide = ranged("1e9");
+    let grey = wide
+        .iter()
+        .filter(|p| **p != wide[0])
+        .filter(|p| p[0] == p[1] && p[1] == p[2])
+        .count();
+    let surface = wide.iter().filter(|p| **p != wide[0]).count();
+    assert!(
+        grey * 10 > 9 * surface,
+        "{grey} of {surface} surface pixels grey"
+    );
+    let (narrow, narrower) = (ranged("1e-2"), ranged("1e-3"));
+    assert!(narrow == narrower, "a saturated map still changes");
+    assert!(narrow != wide);
     let out = temp("torus-no-size.png");
     let run = meshseg(&["render", s(&torus), "--out", s(&out)]);
     assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
