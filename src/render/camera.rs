@@ -187,7 +187,10 @@ impl Camera {
     }
 
     /// Perspective with depth in [0, 1], near and far planes around the scene's sphere (at its
-    /// centre's depth, wherever the target is).
+    /// centre's depth, wherever the target is). Reversed: 1 at the near plane, 0 at the far,
+    /// so f32 depth keeps its relative precision all the way out (zoomed in, the near plane is
+    /// a thousandth of the distance, and standard depth made a thin wall's two sides fight half
+    /// the scene away).
     pub fn projection(&self, aspect: f32) -> Mat4 {
         let depth = (self.eye() - self.scene_centre).dot(self.direction());
         let near = (depth - 1.5 * self.scene_radius).max(self.distance * 1e-3);
@@ -197,8 +200,8 @@ impl Camera {
         glam::camera::rh::proj::directx::perspective(
             self.fov_y.to_radians(),
             aspect.max(1e-6),
-            near,
             far,
+            near,
         )
     }
 

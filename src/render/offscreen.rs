@@ -386,7 +386,8 @@ fn depth_attachment(view: &wgpu::TextureView) -> wgpu::RenderPassDepthStencilAtt
     wgpu::RenderPassDepthStencilAttachment {
         view,
         depth_ops: Some(wgpu::Operations {
-            load: wgpu::LoadOp::Clear(1.0),
+            // Reversed depth (the camera's projection): 0 is the far plane.
+            load: wgpu::LoadOp::Clear(0.0),
             store: wgpu::StoreOp::Store,
         }),
         stencil_ops: None,

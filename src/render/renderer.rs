@@ -199,10 +199,11 @@ impl Renderer {
             bind_group_layouts: &[Some(&lines_layout)],
             immediate_size: 0,
         });
-        // Faces are pushed back a little so that edges drawn on them win the depth test.
+        // Faces are pushed back a little so that edges drawn on them win the depth test: toward
+        // 0, as depth is reversed (1 near, 0 far).
         let push_back = wgpu::DepthBiasState {
-            constant: 2,
-            slope_scale: 1.0,
+            constant: -2,
+            slope_scale: -1.0,
             clamp: 0.0,
         };
         let mesh_spec = |fs, format, samples| PipelineSpec {
@@ -214,7 +215,7 @@ impl Renderer {
             topology: wgpu::PrimitiveTopology::TriangleList,
             blend: None,
             depth_write: true,
-            depth_compare: wgpu::CompareFunction::Less,
+            depth_compare: wgpu::CompareFunction::Greater,
             depth_bias: push_back,
         };
         let lines_spec = |vs| PipelineSpec {
@@ -226,7 +227,7 @@ impl Renderer {
             topology: wgpu::PrimitiveTopology::LineList,
             blend: Some(wgpu::BlendState::ALPHA_BLENDING),
             depth_write: false,
-            depth_compare: wgpu::CompareFunction::LessEqual,
+            depth_compare: wgpu::CompareFunction::GreaterEqual,
             depth_bias: Default::default(),
         };
         let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
