@@ -222,11 +222,13 @@ impl AnalyzeArgs {
     }
 }
 
-/// Checks that no two outputs are one file and that no output is an input: with several
-/// `files` every output path given must have a `{stem}`; then every file's outputs are worked
-/// out and compared, as the files they name ([`FileKey`]), with one another and with the inputs.
+/// Checks that no two outputs are one file and that no output is an input: with several items
+/// (`items`: the `files`, and any folder that gave none, a failed item of the batch) every
+/// output path given must have a `{stem}`; then every file's outputs are worked out and
+/// compared, as the files they name ([`FileKey`]), with one another and with the inputs.
 pub fn check_outputs(
     files: &[PathBuf],
+    items: usize,
     outputs: &[(&'static str, Option<&PathBuf>)],
 ) -> Result<(), String> {
     let given: Vec<_> = outputs
@@ -240,7 +242,7 @@ pub fn check_outputs(
                 p.display()
             ));
         }
-        if files.len() > 1 && !p.to_string_lossy().contains(STEM) {
+        if items.max(files.len()) > 1 && !p.to_string_lossy().contains(STEM) {
             return Err(format!(
                 "{name} {}: with several files an output path needs {STEM}, which becomes \
                  each file's name without its extension",

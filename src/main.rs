@@ -254,7 +254,7 @@ fn each_file(
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
-    if let Err(msg) = check_outputs(&listed(&files), &args.outputs()) {
+    if let Err(msg) = check_outputs(&listed(&files), files.len(), &args.outputs()) {
         usage_error("analyze", msg);
     }
     // In JSON Lines every file has its line: a failed one gives its error there too.
@@ -372,8 +372,12 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
 
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
-    if let Err(msg) = check_outputs(&listed(&files), &[("--out", Some(&args.out))]) {
+    if let Err(msg) = check_outputs(&listed(&files), files.len(), &[("--out", Some(&args.out))]) {
         usage_error("render", msg);
+    }
+    // A lone folder that gave no file says so before any adapter is looked for.
+    if let [Err(e)] = files.as_slice() {
+        return Err(Failure(e.message.clone()));
     }
     // One device and pipeline for every file.
     let gpu = render::Gpu::headless().map_err(|e| Failure(e.to_string()))?;

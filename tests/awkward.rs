@@ -417,11 +417,6 @@ fn a_far_part_leaves_a_near_one_curved() {
     assert!(away.iter().all(|&c| c == Class::Flat), "HK away");
 }
 
-/// A strip 1e150 wide and 4e155 long has an area of 4e305, within f64: the unit-sized copy's
-/// areas are scaled back by half the box's side twice, where one factor, `4·half²`, overflowed
-/// and made it infinite. One 1 wide and 1e308 long is too thin for its copy (its width's square
-/// underflows): its faces come out degenerate, of area 0, a known limit (the true area, 1e308,
-/// is within f64), where `0 × ∞` had made the area NaN.
 /// Two concentric spheres of radii 1.5e308 and half that: two convex patches whose areas are
 /// both past f64, and whose shares of the surface are still 4/5 and 1/5.
 #[test]
@@ -447,6 +442,11 @@ fn patch_shares_past_f64() {
     }
 }
 
+/// A strip 1e150 wide and 4e155 long has an area of 4e305, within f64: the unit-sized copy's
+/// areas are scaled back by half the box's side twice, where one factor, `4·half²`, overflowed
+/// and made it infinite. One 1 wide and 1e308 long is too thin for its copy (its width's square
+/// underflows): its faces come out degenerate, of area 0, a known limit (the true area, 1e308,
+/// is within f64), where `0 × ∞` had made the area NaN.
 #[test]
 fn a_long_thin_strip_has_its_area() {
     let strip = |w: f64, l: f64| {

@@ -228,7 +228,7 @@ fn csv_tables() {
 /// C=(0,−1,−h), D=(0,1,−h) with h = 1/4, and beside it the mirrored one with h = −1. Every
 /// value of the three tables and of the JSON is known: κ_AB = 2h; A's and B's normals are +z
 /// (both faces' normals are ⊥ AB, and the ridge is symmetric in y); C's and D's are their one
-/// face's, so their sectional curvatures are 0; A's toward C and D are −2h/|d_t|² = −h.
+/// face's, so their sectional curvatures are 0; A's toward C and D are −2d_n/|d_t|² = 2h/2 = h.
 #[test]
 fn the_tables_of_two_ridges_are_their_closed_forms() {
     let mut obj = String::new();
@@ -669,6 +669,23 @@ fn a_folder_is_its_mesh_files() {
         err.ends_with("error: 1 of 3 files could not be analysed\n"),
         "{err}"
     );
+    // It counts as an item for `{stem}`, as a bad file would.
+    let out = meshseg(&["analyze", s(&empty), s(&torus), "--faces-csv", s(&plain)]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("needs {stem}"));
+    // Alone, `render` names it before looking for an adapter (with none, it said that).
+    #[cfg(feature = "render")]
+    {
+        let png = temp("no-meshes.png");
+        let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(["render", s(&empty), "--out", s(&png)])
+            .env("WGPU_BACKEND", "metal")
+            .output()
+            .expect("the binary runs");
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains("no mesh file in this folder"), "{err}");
+    }
 }
 
 /// `--hk-eps-k` and `--hk-eps-h` set the HK baseline's thresholds: on the torus (K within

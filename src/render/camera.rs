@@ -240,8 +240,9 @@ impl Camera {
         let inv = self.view_proj(width as f32 / height as f32).inverse();
         let ndc_x = 2.0 * x / width as f32 - 1.0;
         let ndc_y = 1.0 - 2.0 * y / height as f32;
-        let near = inv.project_point3(Vec3::new(ndc_x, ndc_y, 0.0));
-        let far = inv.project_point3(Vec3::new(ndc_x, ndc_y, 1.0));
+        // Depth is reversed: 1 on the near plane, 0 on the far.
+        let near = inv.project_point3(Vec3::new(ndc_x, ndc_y, 1.0));
+        let far = inv.project_point3(Vec3::new(ndc_x, ndc_y, 0.0));
         let dir = (far - near).normalize_or_zero();
         let n = self.direction();
         let denom = dir.dot(n);
@@ -389,16 +390,17 @@ mod tests {
     }
 
     /// Every point of the scene's sphere (radius `r` about the origin) in front of the eye lies
-    /// before the far plane, and with `whole`, past the near one too.
+    /// before the far plane (depth 0, reversed), and with `whole`, past the near one (depth 1)
+    /// too.
     #[track_caller]
     fn assert_inside_the_clip_planes(c: &Camera, r: f32, whole: bool) {
         for p in sphere_points(r) {
             let clip = c.view_proj(1.5) * p.extend(1.0);
             let z = clip.z / clip.w;
             if whole {
-                assert!(clip.w > 0.0 && z >= 0.0, "{p}: depth {z}");
+                assert!(clip.w > 0.0 && z <= 1.0, "{p}: depth {z}");
             }
-            assert!(clip.w <= 0.0 || z <= 1.0, "{p}: depth {z}");
+            assert!(clip.w <= 0.0 || z >= 0.0, "{p}: depth {z}");
         }
     }
 

@@ -366,7 +366,8 @@ impl Renderer {
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
     }
 
-    /// Records the draw calls for `scene` into a pass whose targets match this renderer.
+    /// Records the draw calls for `scene` into a pass whose targets match this renderer, with
+    /// a depth buffer cleared to 0: depth is reversed (1 near, 0 far; nearer passes).
     pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>, scene: &Scene, s: &DrawSettings) {
         let faces = match s.shading {
             Shading::Flat => &self.flat,
