@@ -9,9 +9,9 @@ use std::time::{Duration, Instant};
 
 use eframe::egui;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable as _;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use meshseg::analysis::Class;
-use meshseg::app::{Export, MeshsegApp};
+use meshseg::app::{DialogPurpose, Export, MeshsegApp};
 use meshseg::mesh::FaceId;
 use meshseg::render::{ColourMode, EdgeColouring, Shading, UpAxis};
 
@@ -799,6 +799,99 @@ fn a_failed_export_is_titled_as_one() {
     assert!(h.query_by_label("Could not save the file").is_some());
     assert!(h.query_by_label("Could not open the file").is_none());
     assert!(h.state().doc.is_some());
+}
+
+/// Each dialog a picker was asked for: its purpose and the file name it suggested.
+type Asked = Arc<std::sync::Mutex<Vec<(DialogPurpose, String)>>>;
+
+/// A file picker that answers when the test says: it records each dialog's purpose and
+/// suggested name, then waits for the paths to return.
+fn held_picker(
+    h: &mut Harness<'static, MeshsegApp>,
+) -> (std::sync::mpsc::Sender<Vec<PathBuf>>, Asked) {
+    let (tx, rx) = std::sync::mpsc::channel::<Vec<PathBuf>>();
+    let (rx, asked) = (
+        std::sync::Mutex::new(rx),
+        Arc::new(std::sync::Mutex::new(Vec::new())),
+    );
+    let log = Arc::clone(&asked);
+    h.state_mut()
+        .set_file_picker(Arc::new(move |purpose, name: &str| {
+            log.lock().expect("log").push((purpose, name.to_string()));
+            rx.lock().expect("paths").recv().unwrap_or_default()
+        }));
+    (tx, asked)
+}
+
+/// An export dialog suggests the shown mesh's name and writes that mesh; while it is open no
+/// other dialog starts (the menu's dialog items are disabled), and a mesh opened meanwhile is
+/// not written under the first one's name: the export says nothing was written.
+#[test]
+fn an_export_writes_the_mesh_its_dialog_was_opened_for() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let (answer, asked) = held_picker(&mut h);
+    let ctx = h.ctx.clone();
+    let faces = h.state().doc.as_ref().map_or(0, |d| d.report.faces);
+    let stem = h
+        .state()
+        .doc
+        .as_ref()
+        .and_then(|d| d.path.file_stem())
+        .map(|s| s.to_string_lossy().into_owned())
+        .expect("a stem");
+    let csv = temp("exported-faces.csv", "");
+    std::fs::remove_file(&csv).expect("removed");
+    h.state_mut()
+        .start_dialog(DialogPurpose::Export(Export::FacesCsv), &ctx);
+    h.step();
+    assert!(h.state().dialog_open());
+    h.get_by_label("File").click();
+    for _ in 0..3 {
+        h.step();
+    }
+    for item in ["Open…", "Open folder…", "Faces CSV…"] {
+        let node = h.get_by_label(item);
+        assert!(node.accesskit_node().is_disabled(), "{item} is enabled");
+    }
+    // A second dialog is not started (Ctrl+O goes here too).
+    h.state_mut().start_dialog(DialogPurpose::Open, &ctx);
+    answer.send(vec![csv.clone()]).expect("the picker waits");
+    wait_for(&mut h, |a| !a.dialog_open());
+    let table = std::fs::read_to_string(&csv).expect("written");
+    assert_eq!(table.lines().count(), faces + 1);
+    assert_eq!(
+        *asked.lock().expect("log"),
+        [(
+            DialogPurpose::Export(Export::FacesCsv),
+            format!("{stem}-faces.csv")
+        )]
+    );
+
+    // Another mesh opened while the dialog is open: nothing is written.
+    let tetra = temp("export-tetra.obj", TETRA);
+    let late = temp("late-faces.csv", "");
+    std::fs::remove_file(&late).expect("removed");
+    h.state_mut()
+        .start_dialog(DialogPurpose::Export(Export::FacesCsv), &ctx);
+    h.step();
+    h.state_mut().open(tetra, Some(ctx.clone()));
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 4)
+    });
+    answer.send(vec![late.clone()]).expect("the picker waits");
+    wait_for(&mut h, |a| !a.dialog_open());
+    h.step();
+    assert!(
+        !late.exists(),
+        "the tetrahedron was written under the default mesh's name"
+    );
+    let err = h.state().error.clone().expect("an error");
+    assert!(
+        err.contains("nothing was written") && err.contains("export-tetra.obj"),
+        "{err}"
+    );
+    assert!(h.query_by_label("Could not save the file").is_some());
 }
 
 /// Of the faces `keep` takes, the one whose centre is drawn nearest the view's centre, at

@@ -92,15 +92,23 @@ impl MeshsegApp {
     pub(super) fn menu(&mut self, ui: &mut egui::Ui) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
-                if ui.button("Open…").clicked() {
+                // One file dialog at a time: a second would take the first's answer.
+                let idle = !self.dialog_open();
+                let busy = "A file dialog is open";
+                if ui
+                    .add_enabled(idle, egui::Button::new("Open…"))
+                    .on_disabled_hover_text(busy)
+                    .clicked()
+                {
                     self.start_dialog(DialogPurpose::Open, ui.ctx());
                     ui.close();
                 }
                 if ui
-                    .button("Open folder…")
+                    .add_enabled(idle, egui::Button::new("Open folder…"))
                     .on_hover_text(
                         "Every mesh file in a folder, to step through with the arrow keys",
                     )
+                    .on_disabled_hover_text(busy)
                     .clicked()
                 {
                     self.start_dialog(DialogPurpose::OpenFolder, ui.ctx());
@@ -155,7 +163,11 @@ impl MeshsegApp {
                     ("Vertices CSV…", Export::VerticesCsv),
                     ("Patches CSV…", Export::PatchesCsv),
                 ] {
-                    if ui.add_enabled(has, egui::Button::new(label)).clicked() {
+                    if ui
+                        .add_enabled(has && idle, egui::Button::new(label))
+                        .on_disabled_hover_text(if has { busy } else { "No mesh is shown" })
+                        .clicked()
+                    {
                         self.start_dialog(DialogPurpose::Export(purpose), ui.ctx());
                         ui.close();
                     }

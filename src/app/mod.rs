@@ -28,8 +28,8 @@ use crate::render::{ColourMode, EdgeColouring, Lighting, Shading, UpAxis};
 pub use controls::CONTROLS;
 use files::FileList;
 use jobs::{Job, Outcome, Request, Source};
-pub use opening::Export;
 use opening::{Dialog, Stamp, WATCH_EVERY};
+pub use opening::{DialogPurpose, Export, FilePicker};
 use panels::histograms::Histograms;
 use viewport::Viewport;
 
@@ -192,6 +192,7 @@ pub struct MeshsegApp {
     ranges: [Option<f64>; 2],
     title: String,
     dialog: Option<Dialog>,
+    picker: FilePicker,
     /// The patches of a new τ, counted on another thread.
     patches: Option<Receiver<PatchesOf>>,
     /// Where the patches are counted: one thread of its own, so the union-find's parallel loop
@@ -275,6 +276,7 @@ impl MeshsegApp {
             ranges: [None; 2],
             title: String::new(),
             dialog: None,
+            picker: opening::native_picker(),
             patches: None,
             patch_pool: rayon::ThreadPoolBuilder::new()
                 .num_threads(1)

@@ -2,6 +2,7 @@
 //! and watching the file shown, and the exports File > Export writes through a save dialog.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::mpsc::Receiver;
 
 use eframe::egui;
@@ -44,13 +45,37 @@ fn file_source(path: PathBuf, options: LoadOptions) -> Source {
 pub(super) struct Dialog {
     purpose: DialogPurpose,
     rx: Receiver<Vec<PathBuf>>,
+    /// The file shown when it opened: an export writes only that mesh, under the name
+    /// suggested for it.
+    shown: Option<PathBuf>,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(super) enum DialogPurpose {
+/// What a file dialog is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DialogPurpose {
     Open,
     OpenFolder,
     Export(Export),
+}
+
+/// Where File > Open, Open folder and Export get their paths: given what for and the file name
+/// to suggest, the paths chosen (none if cancelled). Called on a thread of its own; rfd's
+/// native dialogs unless [`MeshsegApp::set_file_picker`] replaced it.
+pub type FilePicker = Arc<dyn Fn(DialogPurpose, &str) -> Vec<PathBuf> + Send + Sync>;
+
+/// rfd's native dialogs.
+pub(super) fn native_picker() -> FilePicker {
+    Arc::new(|purpose, name| {
+        let d = rfd::FileDialog::new();
+        match purpose {
+            DialogPurpose::Open => d
+                .add_filter("meshes", &["obj", "gltf", "glb", "ply", "stl", "off"])
+                .pick_files()
+                .unwrap_or_default(),
+            DialogPurpose::OpenFolder => d.pick_folder().into_iter().collect(),
+            DialogPurpose::Export(_) => d.set_file_name(name).save_file().into_iter().collect(),
+        }
+    })
 }
 
 /// What File > Export writes.
@@ -65,6 +90,20 @@ pub enum Export {
     EdgesCsv,
     VerticesCsv,
     PatchesCsv,
+}
+
+impl Export {
+    /// What the suggested file name adds to the mesh's stem.
+    fn suffix(self) -> &'static str {
+        match self {
+            Export::Screenshot => ".png",
+            Export::Ply => "-segmented.ply",
+            Export::FacesCsv => "-faces.csv",
+            Export::EdgesCsv => "-edges.csv",
+            Export::VerticesCsv => "-vertices.csv",
+            Export::PatchesCsv => "-patches.csv",
+        }
+    }
 }
 
 impl MeshsegApp {
@@ -198,56 +237,57 @@ impl MeshsegApp {
         self.prefs.recent.truncate(RECENT);
     }
 
-    pub(super) fn start_dialog(&mut self, purpose: DialogPurpose, ctx: &egui::Context) {
+    /// Replaces where the file dialogs get their paths (see [`FilePicker`]).
+    pub fn set_file_picker(&mut self, picker: FilePicker) {
+        self.picker = picker;
+    }
+
+    /// Whether a file dialog is open: no other starts until it closes.
+    pub fn dialog_open(&self) -> bool {
+        self.dialog.is_some()
+    }
+
+    /// Opens a file dialog for `purpose`, unless one is open (whose answer would be lost).
+    pub fn start_dialog(&mut self, purpose: DialogPurpose, ctx: &egui::Context) {
+        if self.dialog.is_some() {
+            return;
+        }
         let (tx, rx) = std::sync::mpsc::channel();
-        let stem = self
-            .doc
-            .as_ref()
-            .and_then(|d| d.path.file_stem())
+        let shown = self.doc.as_ref().map(|d| d.path.clone());
+        let stem = shown
+            .as_deref()
+            .and_then(Path::file_stem)
             .map_or("mesh".to_string(), |s| s.to_string_lossy().into_owned());
-        let ctx = ctx.clone();
+        let name = match purpose {
+            DialogPurpose::Export(what) => format!("{stem}{}", what.suffix()),
+            DialogPurpose::Open | DialogPurpose::OpenFolder => String::new(),
+        };
+        let (ctx, picker) = (ctx.clone(), Arc::clone(&self.picker));
         std::thread::spawn(move || {
-            let d = rfd::FileDialog::new();
-            let paths = match purpose {
-                DialogPurpose::Open => d
-                    .add_filter("meshes", &["obj", "gltf", "glb", "ply", "stl", "off"])
-                    .pick_files()
-                    .unwrap_or_default(),
-                DialogPurpose::OpenFolder => d.pick_folder().into_iter().collect(),
-                DialogPurpose::Export(what) => {
-                    let suffix = match what {
-                        Export::Screenshot => ".png",
-                        Export::Ply => "-segmented.ply",
-                        Export::FacesCsv => "-faces.csv",
-                        Export::EdgesCsv => "-edges.csv",
-                        Export::VerticesCsv => "-vertices.csv",
-                        Export::PatchesCsv => "-patches.csv",
-                    };
-                    let path = d.set_file_name(format!("{stem}{suffix}")).save_file();
-                    path.into_iter().collect()
-                }
-            };
-            let _ = tx.send(paths);
+            let _ = tx.send(picker(purpose, &name));
             ctx.request_repaint();
         });
-        self.dialog = Some(Dialog { purpose, rx });
+        self.dialog = Some(Dialog { purpose, rx, shown });
     }
 
     pub(super) fn poll_dialog(&mut self, ctx: &egui::Context) {
         let Some(d) = &self.dialog else { return };
         let Ok(paths) = d.rx.try_recv() else { return };
-        let purpose = d.purpose;
-        self.dialog = None;
+        let Some(Dialog { purpose, shown, .. }) = self.dialog.take() else {
+            return;
+        };
         if !paths.is_empty() {
-            self.finish_dialog(purpose, paths, ctx);
+            self.finish_dialog(purpose, paths, shown, ctx);
         }
     }
 
-    /// Does what a file dialog was for, once it has paths.
-    pub(super) fn finish_dialog(
+    /// Does what a file dialog was for, once it has paths; an export only of the file shown
+    /// when the dialog opened.
+    fn finish_dialog(
         &mut self,
         purpose: DialogPurpose,
         paths: Vec<PathBuf>,
+        shown: Option<PathBuf>,
         ctx: &egui::Context,
     ) {
         match purpose {
@@ -255,6 +295,24 @@ impl MeshsegApp {
                 self.open_files(paths, Some(ctx.clone()));
             }
             DialogPurpose::Export(what) => {
+                let now = self.doc.as_ref().map(|d| d.path.clone());
+                if now != shown {
+                    let name = |p: &Option<PathBuf>| {
+                        p.as_deref()
+                            .map_or("none".into(), |p| p.display().to_string())
+                    };
+                    let paths: Vec<String> =
+                        paths.iter().map(|p| p.display().to_string()).collect();
+                    let msg = format!(
+                        "{}: nothing was written: the mesh shown changed from {} to {} while \
+                         the dialog was open; export it again",
+                        paths.join(", "),
+                        name(&shown),
+                        name(&now)
+                    );
+                    self.show_error("Could not save the file", msg, None);
+                    return;
+                }
                 for path in paths {
                     self.save(what, &path);
                 }
