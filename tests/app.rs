@@ -894,6 +894,26 @@ fn an_export_writes_the_mesh_its_dialog_was_opened_for() {
     assert!(h.query_by_label("Could not save the file").is_some());
 }
 
+/// A dialog whose picker fails (its thread panics) ends with an error, and the next one opens.
+#[test]
+fn a_failed_file_dialog_ends() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let ctx = h.ctx.clone();
+    h.state_mut()
+        .set_file_picker(Arc::new(|_, _: &str| panic!("no dialog here")));
+    h.state_mut().start_dialog(DialogPurpose::Open, &ctx);
+    wait_for(&mut h, |a| !a.dialog_open());
+    h.step();
+    assert!(h.query_by_label("Could not open the file dialog").is_some());
+    let (answer, asked) = held_picker(&mut h);
+    h.state_mut().start_dialog(DialogPurpose::OpenFolder, &ctx);
+    wait_for(&mut h, |_| asked.lock().is_ok_and(|a| a.len() == 1));
+    assert!(h.state().dialog_open());
+    answer.send(Vec::new()).expect("the picker waits");
+    wait_for(&mut h, |a| !a.dialog_open());
+}
+
 /// Of the faces `keep` takes, the one whose centre is drawn nearest the view's centre, at
 /// least `margin` points inside the view, and where it is drawn.
 fn face_near_the_centre(

@@ -272,7 +272,18 @@ impl MeshsegApp {
 
     pub(super) fn poll_dialog(&mut self, ctx: &egui::Context) {
         let Some(d) = &self.dialog else { return };
-        let Ok(paths) = d.rx.try_recv() else { return };
+        let paths = match d.rx.try_recv() {
+            Ok(paths) => paths,
+            Err(std::sync::mpsc::TryRecvError::Empty) => return,
+            // The picker's thread ended without an answer (it panicked): the dialog is over,
+            // or no other could ever open.
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                self.dialog = None;
+                let msg = "the file dialog failed and gave no answer".to_string();
+                self.show_error("Could not open the file dialog", msg, None);
+                return;
+            }
+        };
         let Some(Dialog { purpose, shown, .. }) = self.dialog.take() else {
             return;
         };
