@@ -993,6 +993,17 @@ fn hk_curvatures_colour_each_face_by_its_value() {
     }
 }
 
+/// A quad that crosses itself at the origin, 2 across in x and y.
+fn bow_tie() -> Mesh {
+    let p = vec![
+        DVec3::new(-1.0, -1.0, 0.0),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(1.0, -1.0, 0.0),
+        DVec3::new(-1.0, 1.0, 0.0),
+    ];
+    Mesh::from_polygons(p, &[vec![0u32, 1, 2, 3]]).expect("valid")
+}
+
 /// A bow tie (a quad that crosses itself) has a zero Newell normal and no vertex normals, but
 /// area where it is drawn: in every shading it is lit as if it faced the eye, with no
 /// highlight, so its pixels are its albedo at ambient plus diffuse, here exactly its class
@@ -1000,13 +1011,7 @@ fn hk_curvatures_colour_each_face_by_its_value() {
 #[test]
 fn faces_without_a_normal_are_lit_as_facing_the_eye() {
     let rig = rig();
-    let p = vec![
-        DVec3::new(-1.0, -1.0, 0.0),
-        DVec3::new(1.0, 1.0, 0.0),
-        DVec3::new(1.0, -1.0, 0.0),
-        DVec3::new(-1.0, 1.0, 0.0),
-    ];
-    let bow_tie = Mesh::from_polygons(p, &[vec![0u32, 1, 2, 3]]).expect("valid");
+    let bow_tie = bow_tie();
     let d = rig.upload(&bow_tie);
     assert_eq!(d.analysis.faces.normal(FaceId(0)), None);
     assert!((0..4).all(|v| d.analysis.normals.get(VertexId(v)).is_none()));
@@ -1081,13 +1086,7 @@ fn a_thin_wall_seen_from_close_shows_its_front() {
 #[test]
 fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
     let rig = rig();
-    let p = vec![
-        DVec3::new(-1.0, -1.0, 0.0),
-        DVec3::new(1.0, 1.0, 0.0),
-        DVec3::new(1.0, -1.0, 0.0),
-        DVec3::new(-1.0, 1.0, 0.0),
-    ];
-    let bow_tie = Mesh::from_polygons(p, &[vec![0u32, 1, 2, 3]]).expect("valid");
+    let bow_tie = bow_tie();
     let d = rig.upload(&bow_tie);
     let tilted = DVec3::new(3f64.sqrt(), 0.0, 1.0).normalize();
     d.scene.set_normals(
