@@ -562,6 +562,12 @@ fn binary_ply_errors_at_scale() {
         err("badindex.ply", &bytes),
         format!("byte {at}: vertex index -1 is out of range")
     );
+    // After a byte order mark before the header, the byte is still the file's.
+    let marked = [&b"\xef\xbb\xbf"[..], &bytes].concat();
+    assert_eq!(
+        err("marked.ply", &marked),
+        format!("byte {}: vertex index -1 is out of range", at + 3)
+    );
     f[7000][1] = 0;
     f[9000][2] = 0;
     p[3000][2] = f32::NAN;

@@ -192,12 +192,20 @@ pub fn load_bytes_with(
     }
     // Editors on Windows may start text files with a UTF-8 byte order mark.
     let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    // Byte offsets into the text are the file's less the mark (a binary PLY body's).
+    let mark = (bytes.len() - text.len()) as u64;
+    let in_file = |mut e: LoadError| {
+        if let Some(Location::Byte(b)) = &mut e.location {
+            *b += mark;
+        }
+        e
+    };
     let drop = options.drop_collapsed;
     let (mesh, welded) = match format {
-        Format::Obj => unwelded(obj::parse(text, path, drop)?),
-        Format::Off => unwelded(off::parse(text, path, drop)?),
+        Format::Obj => unwelded(obj::parse(text, path, drop).map_err(in_file)?),
+        Format::Off => unwelded(off::parse(text, path, drop).map_err(in_file)?),
         // A byte order mark can only come before a text header.
-        Format::Ply => unwelded(ply::parse(text, path, drop)?),
+        Format::Ply => unwelded(ply::parse(text, path, drop).map_err(in_file)?),
         Format::Stl => stl::parse(bytes, path, drop)?,
         Format::Gltf | Format::Glb => gltf::parse(bytes, path, drop)?,
     };
