@@ -717,7 +717,8 @@ fn collapsed_facets_fail_or_are_dropped_on_request() {
     assert!(e.collapsed_facet, "{e}");
     assert_eq!(e.location, None);
     assert!(
-        e.reason.starts_with("triangle 1 (0-based) has two corners"),
+        e.reason
+            .starts_with("triangle 1 (0-based) of mesh 0 primitive 0 (node 0) has two corners"),
         "{e}"
     );
     let l = load_bytes_with(&gltf, Format::Gltf, path, drop).unwrap_or_else(|e| panic!("{e}"));

@@ -696,6 +696,62 @@ fn a_triangle_list_of_a_partial_triangle_is_an_error() {
     );
 }
 
+// A triangle that welding collapses is named in its primitive, its mesh and the node (and
+// instance) that placed it, not by its number among the whole scene's triangles. Node 1 flattens
+// mesh 1's triangle onto a line (scale 0 in y); node 2's second instance flattens mesh 0's.
+#[test]
+fn a_collapsed_triangle_is_named_where_it_was_placed() {
+    let mut bin = triangle();
+    bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+    let scale_at = bin.len();
+    bin.extend(
+        [[1f32, 1.0, 1.0], [1.0, 0.0, 1.0]]
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes()),
+    );
+    let doc = |flat: Value| {
+        json!({
+            "asset": {"version": "2.0"},
+            "extensionsUsed": ["EXT_mesh_gpu_instancing"],
+            "scene": 0,
+            "scenes": [{"nodes": [0, 1, 2]}],
+            "nodes": [
+                {"mesh": 0},
+                {"mesh": 1, "translation": [10, 0, 0], "scale": flat},
+                {"mesh": 0, "translation": [20, 0, 0],
+                 "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {"SCALE": 2}}}}
+            ],
+            "meshes": [
+                {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]},
+                {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}
+            ],
+            "buffers": [{"byteLength": bin.len()}],
+            "bufferViews": [
+                {"buffer": 0, "byteLength": 36},
+                {"buffer": 0, "byteOffset": 36, "byteLength": 6},
+                {"buffer": 0, "byteOffset": scale_at, "byteLength": 24}
+            ],
+            "accessors": [
+                positions(5126, false, 3),
+                indices(3),
+                {"bufferView": 2, "componentType": 5126, "count": 2, "type": "VEC3"}
+            ],
+        })
+    };
+    let says = |flat: Value| load(&doc(flat), &bin).unwrap_err();
+    let tail = "has two corners at the same position (a zero-area sliver), so welding leaves it \
+                fewer than 3 distinct vertices";
+    assert_eq!(
+        says(json!([1, 0, 1])),
+        format!("x.glb: triangle 0 (0-based) of mesh 1 primitive 0 (node 1) {tail}")
+    );
+    assert_eq!(
+        says(json!([1, 1, 1])),
+        format!("x.glb: triangle 0 (0-based) of mesh 0 primitive 0 (node 2, instance 1) {tail}")
+    );
+}
+
 // The decoders take any bytes: damaged compressed streams (which may decode to indices out of
 // range, or to positions that are not numbers) load or fail, never panic. Seeded, so every run
 // tries the same damage.

@@ -79,6 +79,9 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         uses[p.mesh.index()] += 1;
     }
     let mut kept: Vec<Option<Vec<Option<Primitive>>>> = uses.iter().map(|_| None).collect();
+    // Where each placed primitive's triangles start, for messages: a triangle is named in its
+    // primitive, its mesh and the node (and instance) that placed it.
+    let mut sources: Vec<TriangleSource> = Vec::new();
     for Placed {
         mesh,
         node,
@@ -109,8 +112,17 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                 .collect(),
             _ => vec![*world],
         };
-        for primitive in read.iter().flatten() {
-            for placement in &placements {
+        let instanced = placements.len() > 1 || instancing.is_some();
+        for (k, primitive) in read.iter().enumerate() {
+            let Some(primitive) = primitive else { continue };
+            for (instance, placement) in placements.iter().enumerate() {
+                sources.push(TriangleSource {
+                    first: triangles.len() / 3,
+                    node: *node,
+                    mesh: m,
+                    primitive: k,
+                    instance: instanced.then_some(instance),
+                });
                 // Within u32: the sizes read are those counted above.
                 let base = positions.len() as u32;
                 positions.par_extend(
@@ -156,7 +168,31 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         .map(|f| 3 * f)
         .collect();
     let weld = |c: &mut [u32]| weld_exact(&positions, c);
-    weld_facets(weld, offsets, triangles, drop, path, |_| None)
+    let unplaced = |f: usize| {
+        let s = sources[sources.partition_point(|s| s.first <= f).saturating_sub(1)];
+        let instance = s
+            .instance
+            .map_or(String::new(), |i| format!(", instance {i}"));
+        format!(
+            "triangle {} (0-based) of mesh {} primitive {} (node {}{instance})",
+            f - s.first,
+            s.mesh,
+            s.primitive,
+            s.node
+        )
+    };
+    weld_facets(weld, offsets, triangles, drop, path, |_| None, unplaced)
+}
+
+/// Where a placed primitive's triangles start among the scene's.
+#[derive(Clone, Copy)]
+struct TriangleSource {
+    first: usize,
+    node: usize,
+    mesh: usize,
+    primitive: usize,
+    /// Which of the node's instances (`EXT_mesh_gpu_instancing`), where it has them.
+    instance: Option<usize>,
 }
 
 /// A mesh the scene places: by which node, where, and how many times.

@@ -86,7 +86,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         Soup::F32(keys) => weld_keys(keys, c),
         Soup::F64(positions) => weld_exact(positions, c),
     };
-    weld_facets(weld, offsets, corners, drop, path, face_at)
+    let unplaced = |f| format!("triangle {f} (0-based)");
+    weld_facets(weld, offsets, corners, drop, path, face_at, unplaced)
 }
 
 /// A corner's position each: a binary file's f32 bits, or an ASCII file's numbers.

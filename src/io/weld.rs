@@ -26,7 +26,8 @@ pub(crate) struct Welded {
 /// The mesh of the facets `offsets`/`corners` once `weld` (given the corners, which it
 /// renumbers, and returning the welded positions and the merge count) has welded coincident
 /// positions. A facet left with fewer than 3 distinct vertices is dropped if `drop`, and
-/// otherwise an error at `face_at` that says so (marked as one that dropping would avoid). A
+/// otherwise an error at `face_at` that says so (marked as one that dropping would avoid), or
+/// where that has no place, naming the facet as `unplaced` does. A
 /// polygon facet with two consecutive corners welded but three distinct vertices left is kept
 /// either way, collapsed as [`Mesh::from_flat`] collapses any face.
 pub(crate) fn weld_facets(
@@ -36,6 +37,7 @@ pub(crate) fn weld_facets(
     drop: bool,
     path: &std::path::Path,
     face_at: impl Fn(usize) -> Option<Location>,
+    unplaced: impl Fn(usize) -> String,
 ) -> Result<(Mesh, Welded), LoadError> {
     let (welded, merged) = weld(&mut corners);
     let dropping = Mesh::from_flat_dropping(welded, offsets, corners, drop);
@@ -44,7 +46,7 @@ pub(crate) fn weld_facets(
             let location = face_at(face);
             let which = match location {
                 Some(_) => "facet".to_string(),
-                None => format!("triangle {face} (0-based)"),
+                None => unplaced(face),
             };
             let reason = format!(
                 "{which} has two corners at the same position (a zero-area sliver), so welding \
