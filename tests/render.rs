@@ -116,6 +116,14 @@ fn unlit() -> DrawSettings {
     }
 }
 
+/// Diffuse light alone: a pixel's shade is its normal's cosine to the light.
+const DIFFUSE_ONLY: Lighting = Lighting {
+    ambient: 0.0,
+    diffuse: 1.0,
+    specular: 0.0,
+    shininess: 1.0,
+};
+
 fn srgb8(c: [f32; 3]) -> [u8; 3] {
     c.map(|x| (x * 255.0).round() as u8)
 }
@@ -370,12 +378,7 @@ fn mvc_phong_has_no_seam_on_a_quad() {
         shading: Shading::Phong,
         colour: ColourMode::Plain,
         plain_colour: [1.0, 1.0, 1.0],
-        lighting: Lighting {
-            ambient: 0.0,
-            diffuse: 1.0,
-            specular: 0.0,
-            shininess: 1.0,
-        },
+        lighting: DIFFUSE_ONLY,
         ..DrawSettings::default()
     };
     let mut asym = Vec::new();
@@ -1101,12 +1104,7 @@ fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
     let lit = |shading| {
         let s = DrawSettings {
             shading,
-            lighting: Lighting {
-                ambient: 0.0,
-                diffuse: 1.0,
-                specular: 0.0,
-                shininess: 1.0,
-            },
+            lighting: DIFFUSE_ONLY,
             ..DrawSettings::default()
         };
         rig.draw(&d, &cam, &s, size)
