@@ -223,14 +223,15 @@ impl AnalyzeArgs {
 }
 
 /// Checks that no two outputs are one file and that no output is an input: with several items
-/// (`items`: the `files`, and any folder that gave none, a failed item of the batch) every
-/// output path given must have a `{stem}`; then every file's outputs are worked out and
-/// compared, as the files they name ([`FileKey`]), with one another and with the inputs.
+/// of [`crate::io::expand_folders`]' list (a folder that gave no file is one, a failed item of
+/// the batch) every output path given must have a `{stem}`; then every file's outputs are
+/// worked out and compared, as the files they name ([`FileKey`]), with one another and with
+/// the inputs.
 pub fn check_outputs(
-    files: &[PathBuf],
-    items: usize,
+    items: &[Result<PathBuf, crate::io::FolderError>],
     outputs: &[(&'static str, Option<&PathBuf>)],
 ) -> Result<(), String> {
+    let files: Vec<&PathBuf> = items.iter().filter_map(|f| f.as_ref().ok()).collect();
     let given: Vec<_> = outputs
         .iter()
         .filter_map(|&(name, p)| p.map(|p| (name, p)))
@@ -242,7 +243,7 @@ pub fn check_outputs(
                 p.display()
             ));
         }
-        if items.max(files.len()) > 1 && !p.to_string_lossy().contains(STEM) {
+        if items.len() > 1 && !p.to_string_lossy().contains(STEM) {
             return Err(format!(
                 "{name} {}: with several files an output path needs {STEM}, which becomes \
                  each file's name without its extension",

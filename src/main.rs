@@ -155,14 +155,6 @@ fn usage_error(name: &str, msg: String) -> ! {
     }
 }
 
-/// The files of [`io::expand_folders`]' list, without the folders that gave none.
-fn listed(files: &[Result<PathBuf, io::FolderError>]) -> Vec<PathBuf> {
-    files
-        .iter()
-        .filter_map(|f| f.as_ref().ok().cloned())
-        .collect()
-}
-
 /// Files smaller than this are analysed side by side, as many at a time as there are threads:
 /// on its own a small mesh keeps two cores busy only a third more than one (20k faces: 1.33
 /// times as fast on two threads), and a batch of them is mostly such meshes. Not glTF, whose
@@ -254,7 +246,7 @@ fn each_file(
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
-    if let Err(msg) = check_outputs(&listed(&files), files.len(), &args.outputs()) {
+    if let Err(msg) = check_outputs(&files, &args.outputs()) {
         usage_error("analyze", msg);
     }
     // In JSON Lines every file has its line: a failed one gives its error there too.
@@ -372,7 +364,7 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
 
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
-    if let Err(msg) = check_outputs(&listed(&files), files.len(), &[("--out", Some(&args.out))]) {
+    if let Err(msg) = check_outputs(&files, &[("--out", Some(&args.out))]) {
         usage_error("render", msg);
     }
     // A lone folder that gave no file says so before any adapter is looked for.
