@@ -427,3 +427,39 @@ fn elephant_holes_are_boundaries() {
     assert_eq!(a.normals.fallback_total(), 0);
     assert!(a.hk.vertex_gaussian.undefined_count() >= open);
 }
+
+/// The README's sample report is what the binary prints for the low-resolution bunny, line for
+/// line, but for the timings, which it shortens.
+#[test]
+fn the_readmes_sample_report_is_the_binarys() {
+    let Some(dir) = corpus() else { return };
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
+        .expect("README.md");
+    let sample: Vec<&str> = readme
+        .lines()
+        .skip_while(|l| *l != "$ meshseg analyze bunny-lowres.obj")
+        .skip(1)
+        .take_while(|l| *l != "```")
+        .collect();
+    assert!(sample.len() > 10, "no sample report in the README");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(["analyze", "bunny-lowres.obj"])
+        .current_dir(&dir)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = String::from_utf8_lossy(&out.stdout);
+    let printed: Vec<&str> = report.lines().collect();
+    assert_eq!(printed.len(), sample.len(), "{report}");
+    for (p, s) in printed.iter().zip(&sample) {
+        if s.starts_with("timings ms") {
+            assert!(p.starts_with("timings ms  load "), "{p}");
+        } else {
+            assert_eq!(p, s);
+        }
+    }
+}
