@@ -161,6 +161,15 @@ fn a_file_with_a_sliver_opens_without_it_on_request() {
         h.query_by_label_contains("two corners at the same position")
             .is_some()
     );
+    // A method chosen while the error shows (analysing the mesh shown with it) is the one
+    // the file then opens with.
+    let angle = meshseg::analysis::Settings {
+        normals: meshseg::analysis::NormalMethod::Angle,
+        ..Default::default()
+    };
+    let ctx = h.ctx.clone();
+    h.state_mut().set_settings(angle, &ctx);
+    wait_for(&mut h, |a| a.job.is_none());
     h.get_by_label("Open without such faces").click();
     h.step();
     wait_for(&mut h, |a| {
@@ -168,6 +177,7 @@ fn a_file_with_a_sliver_opens_without_it_on_request() {
     });
     let doc = h.state().doc.as_ref().expect("loaded");
     assert_eq!((doc.report.faces, doc.report.dropped_facets), (4, 1));
+    assert_eq!(doc.analysis.settings, angle);
     assert!(h.state().error.is_none());
     assert!(h.query_by_label("dropped faces (collapsed)").is_some());
 }
@@ -1235,6 +1245,12 @@ fn reload_and_watch_the_file() {
     h.state_mut().select(Some(FaceId(3)));
     let camera = |h: &Harness<'static, MeshsegApp>| h.state().viewport.as_ref().map(|v| v.camera);
     let before = camera(&h);
+    // Turned inside out, which the reloads keep.
+    let ctx = h.ctx.clone();
+    h.state_mut().flip(&ctx);
+    loaded(&mut h);
+    let flipped = |h: &Harness<'static, MeshsegApp>| h.state().doc.as_ref().map(|d| d.flipped);
+    assert_eq!(flipped(&h), Some(true));
 
     // One face fewer: the selected face 3 is gone.
     std::fs::write(&path, THREE).expect("write");
@@ -1242,6 +1258,7 @@ fn reload_and_watch_the_file() {
     h.step();
     loaded(&mut h);
     assert_eq!(faces(&h), Some(3));
+    assert_eq!(flipped(&h), Some(true));
     assert_eq!(camera(&h), before, "the view stays");
     assert_eq!(h.state().selected, None);
 
@@ -1257,6 +1274,9 @@ fn reload_and_watch_the_file() {
         a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 4)
     });
     assert_eq!(camera(&h), before);
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert!(doc.flipped && doc.report.signed_volume.is_some_and(|v| v < 0.0));
+    assert_eq!(doc.segmentation.counts[Class::Concave as usize], 4);
 }
 
 /// A watched file caught half written is not read until it has stayed the same from one look
@@ -1387,10 +1407,10 @@ fn changes_while_a_file_opens_reach_it() {
 }
 
 /// The orientation flag is the mesh's: a flip cancelled, a flip asked for twice while the first
-/// runs, and a change of method after them leave an outward sphere unflipped (convex) and say
-/// so; once flipped, it stays flipped through a change of method. The flag used to toggle
-/// at the click, so a cancel left it set on an unflipped mesh, which the next analysis then
-/// called flipped.
+/// runs, and a change of method after them leave an outward sphere unflipped (all convex) and
+/// say so; once flipped (all concave), it stays flipped through a change of method. The flag
+/// used to toggle at the click, so a cancel left it set on an unflipped mesh, which the next
+/// analysis then called flipped.
 #[test]
 fn the_orientation_flag_follows_the_mesh() {
     let path = sphere_file("orientation.obj", 50_000);
@@ -1407,23 +1427,20 @@ fn the_orientation_flag_follows_the_mesh() {
         } else {
             Class::Convex
         };
-        assert!(doc.segmentation.counts[class as usize] > doc.report.faces * 9 / 10);
+        assert_eq!(doc.segmentation.counts[class as usize], doc.report.faces);
     };
     h.state_mut().flip(&ctx);
-    if let Some(job) = &h.state().job {
-        job.cancel();
-    }
-    wait_for(&mut h, |a| a.job.is_none());
-    // The cancel usually arrives before the analysis ends, but need not.
-    let flipped = h.state().doc.as_ref().expect("loaded").flipped;
-    check(&h, flipped);
-    let uniform = meshseg::analysis::Settings {
-        normals: meshseg::analysis::NormalMethod::Uniform,
+    assert!(h.state().job.is_some());
+    h.state_mut().cancel();
+    assert!(h.state().job.is_none());
+    check(&h, false);
+    let variant = meshseg::analysis::Settings {
+        curvature: meshseg::analysis::CurvatureMethod::Normal,
         ..Default::default()
     };
-    h.state_mut().set_settings(uniform, &ctx);
+    h.state_mut().set_settings(variant, &ctx);
     wait_for(&mut h, |a| a.job.is_none());
-    check(&h, flipped);
+    check(&h, false);
 
     // Twice before the app looks again: back where it was, and no job left to run.
     h.state_mut().flip(&ctx);
@@ -1431,10 +1448,10 @@ fn the_orientation_flag_follows_the_mesh() {
     assert!(h.state().job.is_none());
     h.state_mut().flip(&ctx);
     wait_for(&mut h, |a| a.job.is_none());
-    check(&h, !flipped);
+    check(&h, true);
     h.state_mut().set_settings(Default::default(), &ctx);
     wait_for(&mut h, |a| a.job.is_none());
-    check(&h, !flipped);
+    check(&h, true);
 }
 
 /// A new τ's patches, still being counted on a large mesh when a small file opens, are not
@@ -1461,39 +1478,173 @@ fn patches_counted_for_the_last_mesh_stay_with_it() {
     assert_eq!(doc.segmentation.patch_of_face.len(), 4);
 }
 
-/// A cancelled open leaves the controls on the methods of the mesh shown, which is what a flip
-/// then analyses; and Reload while a file opens reads that file, not the one shown.
+/// A pipe named `name`, for a file whose load waits until the test writes it (the reader
+/// blocks on opening it): what a job does meanwhile is then certain, not a race.
+fn fifo(name: &str) -> PathBuf {
+    let p = temp(name, "");
+    std::fs::remove_file(&p).expect("remove");
+    let made = std::process::Command::new("mkfifo").arg(&p).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo {}", p.display());
+    p
+}
+
+/// Writes `text` into the pipe `p` once a reader opens it, so that a load blocked on it ends.
+fn feed(p: &Path, text: &'static str) {
+    let p = p.to_path_buf();
+    std::thread::spawn(move || std::fs::write(p, text));
+}
+
+/// Cancel stops an open at once: the mesh shown stays, the controls go back to its methods,
+/// and a change of method or a flip made next applies to it, not to the file cancelled. The
+/// flag used to be left for the job to notice, which kept it "on its way": the next change
+/// restarted it, without the flag, and the cancelled file opened after all.
 #[test]
-fn a_cancel_and_a_reload_while_a_file_opens() {
+fn a_cancelled_open_stays_cancelled() {
     let shown = temp("shown.obj", TETRA);
     let mut h = harness(vec![shown.clone()]);
     loaded(&mut h);
     let ctx = h.ctx.clone();
-    let big = sphere_file("cancelled.obj", 100_000);
+    let pipe = fifo("cancelled.obj");
     let angle = meshseg::analysis::Settings {
         normals: meshseg::analysis::NormalMethod::Angle,
         ..Default::default()
     };
-    h.state_mut().open(big.clone(), Some(ctx.clone()));
+    h.state_mut().open(pipe.clone(), Some(ctx.clone()));
     h.state_mut().set_settings(angle, &ctx);
-    if let Some(job) = &h.state().job {
-        job.cancel();
+    h.step();
+    h.get_by_label("Cancel").click();
+    h.step();
+    let app = h.state();
+    assert!(app.job.is_none());
+    assert_eq!(app.settings, Default::default());
+    assert_eq!(app.prefs.normals, "mvc");
+
+    h.state_mut().set_settings(angle, &ctx);
+    h.state_mut().flip(&ctx);
+    feed(&pipe, THREE);
+    loaded(&mut h);
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert_eq!(doc.path, shown);
+    assert_eq!(doc.analysis.settings, angle);
+    assert!(doc.flipped);
+    assert_eq!(doc.segmentation.counts[Class::Concave as usize], 4);
+    // The cancelled job, its file read at last, gives nothing.
+    for _ in 0..20 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
     }
+    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(shown));
+}
+
+/// Reload while a file opens reads that file, as it was asked for (turned, if a flip was asked
+/// for meanwhile), not the one shown; and the menu's Reload is there whenever Ctrl+R has a file
+/// to read: not while the default mesh opens over a file, which Ctrl+R used to reload instead.
+#[test]
+fn reload_while_a_file_opens_reads_that_file() {
+    let shown = temp("reload-shown.obj", TETRA);
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let ctx = h.ctx.clone();
+    let menu_reload = |h: &mut Harness<'static, MeshsegApp>| {
+        h.get_by_label("File").click();
+        for _ in 0..3 {
+            h.step();
+        }
+        let enabled = !h
+            .get_by_label("Reload (Ctrl+R)")
+            .accesskit_node()
+            .is_disabled();
+        h.key_press(egui::Key::Escape);
+        h.step();
+        enabled
+    };
+    // The default mesh shown, then a file on its way.
+    assert!(!menu_reload(&mut h));
+    let pipe = fifo("reload-pipe.obj");
+    h.state_mut().open(pipe.clone(), Some(ctx.clone()));
+    assert!(menu_reload(&mut h));
+    h.state_mut().cancel();
+    feed(&pipe, TETRA);
+    // The job is the app's until it looks again, so the flip and the reload find it running.
+    h.state_mut().open(shown.clone(), Some(ctx.clone()));
+    h.state_mut().flip(&ctx);
+    h.state_mut().reload(Some(ctx.clone()));
+    loaded(&mut h);
+    let doc = h.state().doc.as_ref().expect("loaded");
+    assert_eq!(doc.path, shown);
+    assert!(doc.flipped);
+
+    h.state_mut().open_default(Some(ctx.clone()));
+    assert!(!menu_reload(&mut h));
+    h.state_mut().reload(Some(ctx.clone()));
+    loaded(&mut h);
+    assert_eq!(
+        h.state().doc.as_ref().map(|d| d.path.clone()),
+        Some(PathBuf::from("default.obj"))
+    );
+}
+
+/// A click on a slider gives it the arrow keys, as a click on a number field does (egui gives
+/// a slider none): → then moves τ instead of opening the next file. A click on the view gives
+/// them back.
+#[test]
+fn a_clicked_slider_keeps_the_arrow_keys() {
+    let a = temp("keys-a.obj", TETRA);
+    let b = temp("keys-b.obj", THREE);
+    let mut h = harness(vec![a.clone(), b.clone()]);
+    loaded(&mut h);
+    let tau = egui::accesskit::Role::Slider;
+    h.get_by_role_and_label(tau, "τ").click();
+    h.step();
+    let clicked = h.state().tau;
+    assert!(clicked > 0.0, "the click sets τ to the rail's middle");
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    h.step();
+    let app = h.state();
+    assert!(app.job.is_none(), "no file opens");
+    assert_eq!(app.files().current_index(), 0);
+    assert!(
+        app.tau > clicked,
+        "τ {} after the key, {clicked} before",
+        app.tau
+    );
+
+    let view = h.state().viewport.as_ref().expect("wgpu").rect;
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: view.left_top() + egui::vec2(5.0, 5.0),
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+    }
+    h.step();
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    loaded(&mut h);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(b));
+}
+
+/// A drop of files and a folder that has no mesh file opens the files, and names the folder in
+/// an error; the folder used to stop the whole drop.
+#[test]
+fn a_dropped_folder_without_meshes_does_not_stop_the_files() {
+    let file = temp("beside-a-folder.obj", TETRA);
+    let empty = file.with_file_name("no-meshes-here");
+    std::fs::create_dir_all(&empty).expect("dir");
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    for p in [&file, &empty] {
+        h.input_mut()
+            .dropped_files
+            .push(Arc::new(Dropped(p.clone())));
+    }
+    h.step();
     wait_for(&mut h, |a| a.job.is_none());
     let app = h.state();
-    let doc = app.doc.as_ref().expect("loaded");
-    // The cancel usually arrives before the analysis ends, but need not.
-    if doc.path == shown {
-        assert_eq!(doc.analysis.settings, Default::default());
-        assert_eq!(app.settings, doc.analysis.settings);
-        assert_eq!(app.prefs.normals, "mvc");
-    } else {
-        assert_eq!(doc.analysis.settings, angle);
-    }
-    assert_eq!(app.settings, doc.analysis.settings);
-
-    h.state_mut().open(big.clone(), Some(ctx.clone()));
-    h.state_mut().reload(Some(ctx));
-    wait_for(&mut h, |a| a.job.is_none());
-    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(big));
+    assert_eq!(app.doc.as_ref().map(|d| d.path.clone()), Some(file));
+    assert_eq!(app.files().len(), 1);
+    let err = app.error.clone().expect("the folder's error");
+    assert!(err.contains("no-meshes-here"), "{err}");
 }

@@ -43,6 +43,22 @@ struct Keys {
     step: isize,
 }
 
+/// egui gives the keyboard to a number field that is clicked, but not to a slider: this gives
+/// it to a slider clicked or dragged too, so that the arrow keys then move it instead of
+/// stepping through the files.
+pub(super) trait KeyboardOnClick {
+    fn keyboard_on_click(self) -> Self;
+}
+
+impl KeyboardOnClick for egui::Response {
+    fn keyboard_on_click(self) -> Self {
+        if self.clicked() || self.drag_started() {
+            self.request_focus();
+        }
+        self
+    }
+}
+
 impl MeshsegApp {
     pub(super) fn keys(&mut self, ctx: &egui::Context) {
         if ctx.egui_wants_keyboard_input() {
@@ -114,7 +130,7 @@ impl MeshsegApp {
                     self.start_dialog(DialogPurpose::OpenFolder, ui.ctx());
                     ui.close();
                 }
-                let file = self.source.is_some();
+                let file = self.reload_target().is_some();
                 if ui
                     .add_enabled(file, egui::Button::new("Reload (Ctrl+R)"))
                     .clicked()
@@ -310,12 +326,15 @@ impl MeshsegApp {
         let mut changed = false;
         changed |= ui
             .add(egui::Slider::new(&mut l.ambient, 0.0..=1.0).text("ambient"))
+            .keyboard_on_click()
             .changed();
         changed |= ui
             .add(egui::Slider::new(&mut l.diffuse, 0.0..=1.0).text("diffuse"))
+            .keyboard_on_click()
             .changed();
         changed |= ui
             .add(egui::Slider::new(&mut l.specular, 0.0..=1.0).text("specular"))
+            .keyboard_on_click()
             .changed();
         changed |= ui
             .add(
@@ -323,6 +342,7 @@ impl MeshsegApp {
                     .logarithmic(true)
                     .text("shininess"),
             )
+            .keyboard_on_click()
             .changed();
         if changed {
             (

@@ -352,6 +352,18 @@ impl MeshsegApp {
         }
     }
 
+    /// Stops the job on its way at once: the mesh shown stays, and the controls go back to the
+    /// methods it was analysed with, so a change made next applies to it, not to what was
+    /// stopped (the job itself ends at its next stage, unheard).
+    pub fn cancel(&mut self) {
+        if let Some(job) = self.job.take() {
+            job.cancel();
+            if let Some(doc) = &self.doc {
+                self.keep_settings(doc.analysis.settings);
+            }
+        }
+    }
+
     /// Takes a finished job's result.
     fn poll_job(&mut self) {
         let Some(job) = &self.job else { return };

@@ -40,6 +40,14 @@ fn file_source(path: PathBuf, options: LoadOptions) -> Source {
     }
 }
 
+/// A file for Reload to read, and how (see [`MeshsegApp::reload_target`]).
+pub(super) struct Reload {
+    path: PathBuf,
+    options: LoadOptions,
+    keep_view: bool,
+    flipped: bool,
+}
+
 /// A save or open dialog running on its own thread; it sends the paths chosen (none if it was
 /// cancelled).
 pub(super) struct Dialog {
@@ -118,17 +126,24 @@ impl MeshsegApp {
 
     /// Makes `paths`, folders replaced by their mesh files, the list to step through, and
     /// starts loading its first file.
+    /// A folder that gives no file (empty, unreadable) is named in an error; the files of the
+    /// others still open.
     pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
-        let listed: Result<Vec<PathBuf>, _> = io::expand_folders(&paths)
-            .into_iter()
-            .map(|f| f.map_err(|e| e.message))
-            .collect();
-        match listed {
-            Ok(files) => {
-                self.files = FileList::new(files);
-                self.open_listed(0, ctx);
+        let mut files = Vec::new();
+        let mut failed = Vec::new();
+        for item in io::expand_folders(&paths) {
+            match item {
+                Ok(file) => files.push(file),
+                Err(e) => failed.push(e.message),
             }
-            Err(msg) => self.show_error(OPEN_FAILED, msg, None),
+        }
+        if !files.is_empty() {
+            self.files = FileList::new(files);
+            self.open_listed(0, ctx);
+        }
+        // After the open, which clears the last file's error.
+        if !failed.is_empty() {
+            self.show_error(OPEN_FAILED, failed.join("\n"), None);
         }
     }
 
@@ -150,7 +165,7 @@ impl MeshsegApp {
     fn open_current(&mut self, ctx: Option<egui::Context>) {
         if let Some(p) = self.files.current() {
             let p = p.to_path_buf();
-            self.open_with(p, LoadOptions::default(), false, ctx);
+            self.open_with(p, LoadOptions::default(), false, false, ctx);
         }
     }
 
@@ -159,40 +174,68 @@ impl MeshsegApp {
         &self.files
     }
 
-    /// Starts loading `path` with `options`, fitting the view to it unless `keep_view`; the open
-    /// mesh stays until it has loaded.
+    /// Starts loading `path` with `options`, every face reversed if `flipped`, fitting the view
+    /// to it unless `keep_view`; the open mesh stays until it has loaded.
     pub(super) fn open_with(
         &mut self,
         path: PathBuf,
         options: LoadOptions,
         keep_view: bool,
+        flipped: bool,
         ctx: Option<egui::Context>,
     ) {
         // The last file's error is about that file (the Files panel keeps it on hover).
         (self.error, self.retry_dropping, self.settling) = (None, None, None);
         let request = Request {
             source: file_source(path, options),
-            flipped: false,
+            flipped,
             settings: self.settings,
             keep_view,
         };
         self.start(request, ctx);
     }
 
-    /// Reads the file shown again, as it was loaded, keeping the view (and the selection, if
-    /// the mesh still has that face); or the file on its way, if one is.
+    /// Reads the file shown again, as it was loaded and turned, keeping the view (and the
+    /// selection, if the mesh still has that face); or the file on its way, if one is.
     pub fn reload(&mut self, ctx: Option<egui::Context>) {
-        let on_its_way = self.job.as_ref().and_then(|j| match &j.request.source {
-            Source::File { path, options, .. } => Some((path, options, j.request.keep_view)),
-            _ => None,
-        });
-        let shown = self
-            .source
-            .as_ref()
-            .map(|(path, options, _)| (path, options, true));
-        if let Some((path, options, keep_view)) = on_its_way.or(shown) {
-            let (path, options) = (path.clone(), *options);
-            self.open_with(path, options, keep_view, ctx);
+        if let Some(r) = self.reload_target() {
+            self.open_with(r.path, r.options, r.keep_view, r.flipped, ctx);
+        }
+    }
+
+    /// What Reload reads: the file on its way as it was asked for; else the file shown, turned
+    /// as it is or as a flip on its way turns it; nothing while the default mesh is on its way,
+    /// or shown.
+    pub(super) fn reload_target(&self) -> Option<Reload> {
+        let running = self.job.as_ref().map(|j| &j.request);
+        match running {
+            Some(Request {
+                source: Source::File { path, options, .. },
+                flipped,
+                keep_view,
+                ..
+            }) => Some(Reload {
+                path: path.clone(),
+                options: *options,
+                keep_view: *keep_view,
+                flipped: *flipped,
+            }),
+            Some(Request {
+                source: Source::Default,
+                ..
+            }) => None,
+            _ => {
+                let flipped = running
+                    .map(|r| r.flipped)
+                    .or(self.doc.as_ref().map(|d| d.flipped))?;
+                let (path, options, _) = self.source.as_ref()?;
+                Some(Reload {
+                    path: path.clone(),
+                    options: *options,
+                    keep_view: true,
+                    flipped,
+                })
+            }
         }
     }
 
@@ -221,7 +264,8 @@ impl MeshsegApp {
         self.prefs.watch = on;
     }
 
-    pub(super) fn open_default(&mut self, ctx: Option<egui::Context>) {
+    /// Starts loading the default mesh; the open mesh stays until it has loaded.
+    pub fn open_default(&mut self, ctx: Option<egui::Context>) {
         let request = Request {
             source: Source::Default,
             flipped: false,
@@ -407,8 +451,10 @@ impl MeshsegApp {
                     }
                 });
             });
-        // As it was asked for (a reload keeps the view; a flip asked for meanwhile holds).
+        // As it was asked for (a reload keeps the view; a flip asked for meanwhile holds), with
+        // the methods the controls show now.
         if retry && let Some(mut request) = self.retry_dropping.take() {
+            request.settings = self.settings;
             if let Source::File { path, options, .. } = &request.source {
                 let options = LoadOptions {
                     drop_collapsed: true,

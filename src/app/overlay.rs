@@ -11,6 +11,7 @@ use crate::render::ColourMode;
 
 impl MeshsegApp {
     pub(super) fn status(&mut self, ui: &mut egui::Ui) {
+        let mut cancel = false;
         ui.horizontal(|ui| {
             if let Some(job) = &self.job {
                 let (fraction, stage) = job.progress();
@@ -24,9 +25,7 @@ impl MeshsegApp {
                         .text(format!("{what}: {stage}"))
                         .desired_width(320.0),
                 );
-                if ui.button("Cancel").clicked() {
-                    job.cancel();
-                }
+                cancel = ui.button("Cancel").clicked();
             }
             if let Some(doc) = &self.doc {
                 ui.label(format!(
@@ -47,6 +46,9 @@ impl MeshsegApp {
                 ));
             }
         });
+        if cancel {
+            self.cancel();
+        }
     }
 
     pub(super) fn central(&mut self, ui: &mut egui::Ui) {

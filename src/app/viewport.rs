@@ -100,6 +100,8 @@ impl Viewport {
         }
         self.scene = Some(scene);
         self.draw.highlight = None;
+        // The face under the pointer was the old mesh's; the next frame picks again.
+        self.hovered = None;
         self.recolour(rs, doc);
         Ok(())
     }

@@ -6,6 +6,7 @@ use eframe::egui;
 
 use super::class_colour;
 use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
+use crate::app::controls::KeyboardOnClick;
 use crate::numeric::significant;
 use crate::pipeline::Document;
 
@@ -63,6 +64,7 @@ pub fn ui(
                     .custom_formatter(|x, _| significant(x, 4))
                     .text("τ"),
             )
+            .keyboard_on_click()
             .changed();
         changes.tau |= ui
             .add(
