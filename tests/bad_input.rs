@@ -376,6 +376,94 @@ fn point_clouds() {
     assert_eq!(err("p.obj", b"v 0 0 0\nv 1 0 0\n"), "the mesh has no faces");
 }
 
+/// Lines ended by a carriage return alone (classic Mac OS) are named as such in every text
+/// format: each read the file as one line and named a wrong cause (an OFF "ends early" though
+/// it holds every vertex).
+#[test]
+fn lines_ended_by_cr_alone() {
+    let cr = "line 1: the lines end in a carriage return alone (as on classic Mac OS); meshseg \
+              reads lines that end in LF or CR LF";
+    for (name, text) in [
+        ("mac.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+        ("mac.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+        (
+            "mac.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nend_header\n",
+        ),
+        (
+            "mac.stl",
+            "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n",
+        ),
+    ] {
+        assert_eq!(err(name, text.replace('\n', "\r").as_bytes()), cr, "{name}");
+        // With CR LF, as Windows writes them, the same text is read (or fails for its own
+        // reason).
+        assert_ne!(
+            load_bytes(
+                text.replace('\n', "\r\n").as_bytes(),
+                Format::from_path(name.as_ref()).expect("known"),
+                name.as_ref()
+            )
+            .err()
+            .map(|e| e.to_string().contains("carriage return")),
+            Some(true),
+            "{name}"
+        );
+    }
+}
+
+/// A header whose `end_header` ends the file, with no line end, is a header without a body,
+/// not one without `end_header`.
+#[test]
+fn a_ply_header_at_the_end_of_the_file() {
+    let header = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n\
+        property float y\nproperty float z\nelement face 2\n\
+        property list uchar int vertex_indices\nend_header";
+    assert_eq!(
+        err("header-only.ply", header.as_bytes()),
+        "line 10: the file ends early: expected 4 vertices, found 0"
+    );
+    assert_eq!(
+        err("cut-header.ply", &header.as_bytes()[..header.len() - 1]),
+        "line 9: unexpected PLY header line 'end_heade'"
+    );
+    assert_eq!(
+        err("no-end.ply", &header.as_bytes()[..header.len() - 10]),
+        "line 8: the PLY header has no end_header line"
+    );
+}
+
+/// A binary OFF's negative vertex or colour count in a face is named at its byte. It was read
+/// as none, and every field after it out of step: a wrong mesh, loaded, with
+/// `--drop-collapsed`.
+#[test]
+fn negative_counts_in_a_binary_off_face() {
+    let off = |second_face: [i32; 5]| {
+        let mut b = b"OFF BINARY\n".to_vec();
+        b.extend([4i32, 3, 0].iter().flat_map(|x| x.to_be_bytes()));
+        let corners = [
+            [0.0f32, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        b.extend(corners.iter().flatten().flat_map(|x| x.to_be_bytes()));
+        for face in [[3, 0, 1, 2, 0], second_face, [3, 1, 2, 3, 0]] {
+            b.extend(face.iter().flat_map(|x| x.to_be_bytes()));
+        }
+        b
+    };
+    // 11 bytes of keyword, 12 of counts, 48 of vertices, 20 of the first face.
+    assert_eq!(
+        err("negative-corners.off", &off([-3, 0, 2, 3, 0])),
+        "byte 91: negative face vertex count (-3)"
+    );
+    assert_eq!(
+        err("negative-colours.off", &off([3, 0, 2, 3, -1])),
+        "byte 107: negative face colour count (-1)"
+    );
+}
+
 #[test]
 fn unsupported_off_variants() {
     assert!(err("4.off", b"4OFF\n1 1 0\n0 0 0 0\n").starts_with("line 1: 4OFF"));

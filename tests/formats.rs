@@ -144,6 +144,14 @@ fn off_variants() {
     assert_eq!(ok("modelnet.off", glued.as_bytes()).mesh, c);
     let glued = "COFF3 1\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n0 1 0 0 0 1 1\n3 0 1 2\n";
     assert_eq!(ok("modelnet-colours.off", glued.as_bytes()).mesh, c);
+    // The edge count alone on the line after the counts (as it is when each count has a line
+    // of its own) is not the first vertex's x.
+    for counts in ["3 1\n0", "3\n1\n0", "3 1\n# edges:\n\n  0  "] {
+        let text = format!("OFF\n{counts}\n5 6 7\n1 0 0\n0 1 0\n3 0 1 2\n");
+        let m = ok("edges-line.off", text.as_bytes()).mesh;
+        assert_eq!(m.positions()[0], DVec3::new(5.0, 6.0, 7.0), "{text:?}");
+        assert_eq!(m.positions()[1..], c.positions()[1..]);
+    }
     // Geomview's keyword is optional: the counts may come first.
     let bare = "# no keyword\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
     assert_eq!(ok("bare.off", bare.as_bytes()).mesh, c);
@@ -373,6 +381,17 @@ fn text_records_per_line_or_not_give_the_same_mesh() {
         let copied = meshseg::io::load_with(&path, copy).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(copied.mesh, m, "{name}");
     }
+}
+
+/// Every face element is read, and counted: an empty one first made the file a point cloud.
+#[test]
+fn ply_face_elements_after_an_empty_one() {
+    let text = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+        property float z\nelement face 0\nproperty list uchar int vertex_indices\n\
+        element face 2\nproperty list uchar int vertex_indices\nend_header\n\
+        0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n";
+    let m = ok("two-face-elements.ply", text.as_bytes()).mesh;
+    assert_eq!(faces(&m), vec![vec![0, 1, 2], vec![0, 2, 3]]);
 }
 
 #[test]
@@ -909,6 +928,9 @@ fn gltf_with_data_uri_and_node_transforms() {
     let l = ok("square.gltf", json.as_bytes());
     assert_eq!(l.format, Format::Gltf);
     check_square(&l);
+    // Behind a byte order mark, as an editor on Windows saves the JSON.
+    let bom = [&b"\xef\xbb\xbf"[..], json.as_bytes()].concat();
+    check_square(&ok("marked.gltf", &bom));
 }
 
 #[test]

@@ -125,29 +125,20 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                 });
                 // Within u32: the sizes read are those counted above.
                 let base = positions.len() as u32;
-                positions.par_extend(
-                    primitive
-                        .local
-                        .par_iter()
-                        .map(|&p| placement.transform_point3(p)),
-                );
+                extend_mapped(&mut positions, &primitive.local, |&p| {
+                    placement.transform_point3(p)
+                });
+                let start = triangles.len();
+                match &primitive.triangulated {
+                    None => extend_mapped(&mut triangles, &primitive.indices, |&i| base + i),
+                    Some(ts) => triangles.extend(ts.iter().flatten().map(|&i| base + i)),
+                }
                 // A mirroring transform makes the file's clockwise triangles the front ones
                 // (the glTF spec), so they are reversed to keep the front counter-clockwise.
-                let mirrored = placement.determinant() < 0.0;
-                match (&primitive.triangulated, mirrored) {
-                    (None, false) => {
-                        triangles.par_extend(primitive.indices.par_iter().map(|&i| base + i))
+                if placement.determinant() < 0.0 {
+                    for t in triangles[start..].chunks_exact_mut(3) {
+                        t.swap(1, 2);
                     }
-                    (None, true) => triangles.par_extend(
-                        primitive
-                            .indices
-                            .par_chunks_exact(3)
-                            .flat_map_iter(|t| [t[0], t[2], t[1]].map(|i| base + i)),
-                    ),
-                    (Some(ts), _) => triangles.extend(ts.iter().flat_map(|&[a, b, c]| {
-                        let t = if mirrored { [a, c, b] } else { [a, b, c] };
-                        t.map(|i| base + i)
-                    })),
                 }
             }
         }
@@ -205,6 +196,23 @@ struct Placed<'a> {
 }
 
 /// Each mesh the default scene places, depth first in the file's order of nodes and children.
+/// Below this many elements, one thread extends faster than the pool is woken: a scene of
+/// 100k small instances spent 2.5 s waking it, twice for each.
+const PARALLEL_FROM: usize = 1 << 14;
+
+/// Appends `f` of each of `items` to `out`, in parallel where there are enough.
+fn extend_mapped<T: Sync, U: Send>(
+    out: &mut Vec<U>,
+    items: &[T],
+    f: impl Fn(&T) -> U + Sync + Send,
+) {
+    if items.len() < PARALLEL_FROM {
+        out.extend(items.iter().map(f));
+    } else {
+        out.par_extend(items.par_iter().map(f));
+    }
+}
+
 fn placements<'a>(doc: &'a Document, path: &Path) -> Result<Vec<Placed<'a>>, LoadError> {
     let mut placed = Vec::new();
     let mut visited = vec![false; doc.nodes().len()];

@@ -200,14 +200,28 @@ pub fn load_bytes_with(
         }
         e
     };
+    // Lines ended by CR alone read as one line, whose message would point elsewhere.
+    let in_text = |e: LoadError| {
+        if cr_only(text) && !matches!(e.location, Some(Location::Byte(_))) {
+            error(
+                path,
+                Some(Location::Line(1)),
+                "the lines end in a carriage return alone (as on classic Mac OS); meshseg reads \
+                 lines that end in LF or CR LF",
+            )
+        } else {
+            e
+        }
+    };
     let drop = options.drop_collapsed;
     let (mesh, welded) = match format {
-        Format::Obj => unwelded(obj::parse(text, path, drop).map_err(in_file)?),
-        Format::Off => unwelded(off::parse(text, path, drop).map_err(in_file)?),
+        Format::Obj => unwelded(obj::parse(text, path, drop).map_err(|e| in_text(in_file(e)))?),
+        Format::Off => unwelded(off::parse(text, path, drop).map_err(|e| in_text(in_file(e)))?),
         // A byte order mark can only come before a text header.
-        Format::Ply => unwelded(ply::parse(text, path, drop).map_err(in_file)?),
-        Format::Stl => stl::parse(bytes, path, drop)?,
-        Format::Gltf | Format::Glb => gltf::parse(bytes, path, drop)?,
+        Format::Ply => unwelded(ply::parse(text, path, drop).map_err(|e| in_text(in_file(e)))?),
+        Format::Stl => stl::parse(bytes, path, drop).map_err(in_text)?,
+        // A `.gltf` is JSON text; a GLB begins with its magic, so it has no mark to pass over.
+        Format::Gltf | Format::Glb => gltf::parse(text, path, drop).map_err(in_file)?,
     };
     Ok(Loaded {
         mesh,
@@ -215,6 +229,13 @@ pub fn load_bytes_with(
         welded_vertices: welded.merged,
         dropped_facets: welded.dropped,
     })
+}
+
+/// Whether the first line of `text` ends in a CR that no LF follows.
+fn cr_only(text: &[u8]) -> bool {
+    let head = &text[..text.len().min(4096)];
+    memchr::memchr2(b'\r', b'\n', head)
+        .is_some_and(|i| head[i] == b'\r' && head.get(i + 1) != Some(&b'\n'))
 }
 
 /// The message for a file with vertices but no faces.

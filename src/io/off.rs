@@ -78,8 +78,15 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     };
     let n_vertices = count("vertex")?;
     let n_faces = count("face")?;
-    // The edge count is often left out; it is only taken when it is on the counts' line.
-    t.next_on_line();
+    // The edge count is often left out. It is taken on the counts' line, or alone on the line
+    // after it, where it was once read as the first vertex's x (a vertex's line has three).
+    if t.next_on_line().is_none() {
+        let mut peek = t.clone();
+        peek.skip_line();
+        if peek.next_token().and_then(parse_i64).is_some() && peek.next_on_line().is_none() {
+            t = peek;
+        }
+    }
     t.skip_line();
 
     // A vertex or face per line, as nearly every file has them, is read in parallel; the
@@ -303,7 +310,13 @@ fn parse_binary(
     for k in 0..n_faces {
         let early = |r: &Binary| ends_early(r, &format!("expected {n_faces} faces, found {k}"));
         face_at.push(r.pos() as u64);
-        let n = r.i32().ok_or_else(|| early(&r))?;
+        // A negative count would read as none, and every field after it out of step.
+        let list = |r: &mut Binary, what: &str| {
+            let pos = at(r);
+            let n = r.i32().ok_or_else(|| early(r))?;
+            usize::try_from(n).map_err(|_| error(path, pos, format!("negative {what} count ({n})")))
+        };
+        let n = list(&mut r, "face vertex")?;
         for _ in 0..n {
             let pos = at(&r);
             let v = r.i32().ok_or_else(|| early(&r))?;
@@ -312,7 +325,7 @@ fn parse_binary(
                     .map_err(|_| error(path, pos, format!("vertex index {v} is out of range")))?,
             );
         }
-        let colours = r.i32().ok_or_else(|| early(&r))?;
+        let colours = list(&mut r, "face colour")?;
         for _ in 0..colours {
             r.f32().ok_or_else(|| early(&r))?;
         }

@@ -178,9 +178,11 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
         ));
     };
     let n_vertices = element(&elements, b"vertex").map_or(0, |e| e.count);
-    // Counts are at most i64::MAX, so the sum fits.
-    let n_faces = element(&elements, b"face").map_or(0, |e| e.count)
-        + element(&elements, b"tristrips").map_or(0, |e| e.count);
+    // Every face and strip element is read, so all count (an empty first one included).
+    let n_faces = elements
+        .iter()
+        .filter(|e| e.name == b"face" || e.name == b"tristrips")
+        .fold(0usize, |n, e| n.saturating_add(e.count));
     if n_faces == 0 {
         return Err(point_cloud(path, None, n_vertices));
     }
@@ -281,18 +283,18 @@ fn header(bytes: &[u8], path: &Path) -> Result<Header, LoadError> {
     let mut encoding = None;
     let mut elements: Vec<Element> = Vec::new();
     loop {
-        let Some(len) = bytes
-            .get(pos..)
-            .and_then(|r| r.iter().position(|&b| b == b'\n'))
-        else {
+        let rest = bytes.get(pos..).unwrap_or_default();
+        if rest.is_empty() {
             return Err(error(
                 path,
                 Some(Location::Line(line_no.max(1))),
                 "the PLY header has no end_header line",
             ));
-        };
-        let line = &bytes[pos..pos + len];
-        pos += len + 1;
+        }
+        // The last line may have no line end: an `end_header` there is the end of the file.
+        let len = memchr::memchr(b'\n', rest).unwrap_or(rest.len());
+        let line = &rest[..len];
+        pos = (pos + len + 1).min(bytes.len());
         line_no += 1;
         let at = Some(Location::Line(line_no));
         let words: Vec<&[u8]> = line

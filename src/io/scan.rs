@@ -227,13 +227,23 @@ pub(crate) fn concat<'a, T: Copy + Send + Sync + 'a>(
     });
 }
 
-/// A token for a message: lossy UTF-8, cut to a readable length.
+/// A token for a message: lossy UTF-8, cut to a readable length, control characters escaped
+/// (a NUL or an escape sequence printed raw would garble the terminal that shows it).
 pub(crate) fn show(token: &[u8]) -> String {
     let s = String::from_utf8_lossy(token);
-    match s.char_indices().nth(24) {
-        Some((i, _)) => format!("{}...", &s[..i]),
-        None => s.into_owned(),
+    let (kept, cut) = match s.char_indices().nth(24) {
+        Some((i, _)) => (&s[..i], "..."),
+        None => (&s[..], ""),
+    };
+    let mut shown = String::with_capacity(kept.len() + cut.len());
+    for c in kept.chars() {
+        if c.is_control() {
+            shown.extend(c.escape_debug());
+        } else {
+            shown.push(c);
+        }
     }
+    shown + cut
 }
 
 /// A reader of binary data that never reads past the end: every read returns `None` there.
@@ -296,7 +306,15 @@ impl<'a> Binary<'a> {
 
 #[cfg(test)]
 mod tests {
-    use super::parse_i64;
+    use super::{parse_i64, show};
+
+    #[test]
+    fn show_escapes_control_characters_and_cuts_long_tokens() {
+        assert_eq!(show(b"v\0\x1b[2J"), "v\\0\\u{1b}[2J");
+        assert_eq!(show("é\t".as_bytes()), "é\\t");
+        assert_eq!(show(&[b'a'; 30]), format!("{}...", "a".repeat(24)));
+        assert_eq!(show(b"\xff1"), "\u{fffd}1");
+    }
 
     #[test]
     fn parse_i64_accepts_what_str_parse_does() {
