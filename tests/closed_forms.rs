@@ -194,7 +194,7 @@ fn normal_variation_closed_form() {
 }
 
 // §2: a closed fan whose centres are a quarter turn apart: α_i = π/2, tan(α/2) = 1, so
-// ω_i = 2/r_i and nV ∝ Σ nf_i / r_i.
+// ω_i = 2/r_i and nV ∝ Σ nf_i / r_i (the radii's part; the angles' is tested below).
 #[test]
 fn mvc_weights_on_a_closed_quarter_fan() {
     let r = [1.0, 2.0, 0.5, 4.0];
@@ -216,10 +216,15 @@ fn mvc_weights_on_a_closed_quarter_fan() {
     assert!(n.distance(expected) < 1e-12, "{n} vs {expected}");
 }
 
-// §2: the scaled angles sum to 2π. A cone of four faces (β = 1 each, Σβ = 4) is rescaled to
-// α = π/2 and gives the same weights as the flat quarter fan.
+// §2 with unequal angles, where the weights' dependence on them shows (with all angles equal,
+// any function of the angle gives the same normal). Centres at azimuths 0, π/3, 2π/3, 4π/3 on
+// the plane: β = (π/3, π/3, 2π/3, 2π/3), Σβ = 2π so α = β, tan(α/2) = 1/√3 or √3, and
+// ω = (4, 2, 4, 6)/(√3 r_i). The same azimuths on a cone (a quarter turn there is 1 radian;
+// Σβ = 3.89) are rescaled. The cone's normal was computed apart from the code, in NumPy from
+// §2's formulas: without the rescaling it would be (0.77046, 0.37425, 0.51607), with the
+// paper's misprinted α = 2π/Σβ (0.77215, 0.40045, 0.49338).
 #[test]
-fn mvc_rescales_the_angles_of_a_cone() {
+fn mvc_weights_follow_unequal_angles() {
     let normals = [
         DVec3::X,
         DVec3::Y,
@@ -227,24 +232,32 @@ fn mvc_rescales_the_angles_of_a_cone() {
         DVec3::new(1.0, 1.0, 1.0).normalize(),
     ];
     let r = [1.0, 3.0, 2.0, 1.5];
-    // Unit vectors 1 radian apart on a cone around the z-axis.
-    let half = 0.5f64;
-    let rho = half.sin() / (std::f64::consts::FRAC_PI_4).sin(); // chord/2 over sin(π/4)
-    let z = (1.0 - rho * rho).sqrt();
-    let star: Vec<(DVec3, DVec3)> = (0..4)
-        .map(|i| {
-            let a = i as f64 * std::f64::consts::FRAC_PI_2;
-            (
-                r[i] * DVec3::new(rho * a.cos(), rho * a.sin(), -z),
-                normals[i],
-            )
-        })
-        .collect();
-    let beta = star[0].0.angle_between(star[1].0);
-    assert!(close(beta, 1.0, 1e-12), "β = {beta}");
-    let n = mvc_weighted_sum(star.iter().copied(), true).expect("regular");
-    let expected: DVec3 = (0..4).map(|i| normals[i] / r[i]).sum::<DVec3>().normalize();
-    assert!(n.distance(expected) < 1e-12);
+    let pi = std::f64::consts::PI;
+    let azimuths = [0.0, pi / 3.0, 2.0 * pi / 3.0, 4.0 * pi / 3.0];
+    let fan = |rho: f64, z: f64| -> Vec<(DVec3, DVec3)> {
+        (0..4)
+            .map(|i| {
+                let a: f64 = azimuths[i];
+                (
+                    r[i] * DVec3::new(rho * a.cos(), rho * a.sin(), z),
+                    normals[i],
+                )
+            })
+            .collect()
+    };
+    let flat = mvc_weighted_sum(fan(1.0, 0.0).into_iter(), true).expect("regular");
+    let expected = (0..4)
+        .map(|i| [4.0, 2.0, 4.0, 6.0][i] / r[i] * normals[i])
+        .sum::<DVec3>()
+        .normalize();
+    assert!(flat.distance(expected) < 1e-12, "{flat} vs {expected}");
+    assert!(flat.distance(DVec3::new(0.76945942, 0.36294465, 0.52555056)) < 1e-8);
+
+    let rho = 0.5f64.sin() / std::f64::consts::FRAC_PI_4.sin();
+    let cone = mvc_weighted_sum(fan(rho, -(1.0 - rho * rho).sqrt()).into_iter(), true);
+    let expected = DVec3::new(0.7698418349778211, 0.3670477614641294, 0.5221297634900284);
+    let cone = cone.expect("regular");
+    assert!(cone.distance(expected) < 1e-12, "{cone} vs {expected}");
 }
 
 // §2 boundary rule: an open fan of two faces has one angle β, no rescaling, and
