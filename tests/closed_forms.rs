@@ -585,21 +585,23 @@ fn patches_and_quads() {
     assert_eq!(a.faces.normal(FaceId(0)), Some(DVec3::Z));
     assert_eq!(a.faces.normal(FaceId(2)), Some(DVec3::X));
     assert!(close(a.faces.area(FaceId(1)), 1.0, 1e-15));
-    // Edge (2,3) joins two coplanar quads: flat. Edge (4,5) is the 90° fold: convex.
+    // Edge (2,3) joins two coplanar quads: flat. Edge (4,5) is the 90° fold: C = (1, ½, 0) and
+    // D = (2, ½, −1) (its quads' far corners averaged), M = (2, ½, 0), so C − 2M + D =
+    // (−1, 0, −1), D − C = (1, 0, −1) and κ(M) = 4·2/(√2)³ = 2√2. The MVC normals at 4 and 5
+    // weigh their two faces alike (both centres √½ away), (x + z)/√2, so nM is nE and the fold
+    // is 2√2, convex.
     assert_eq!(
         a.edges.paper.get(edge_between(&topo, 2, 3).idx()),
         Some(0.0)
     );
+    let fold = a.edges.paper.get(edge_between(&topo, 4, 5).idx());
+    let root2 = std::f64::consts::SQRT_2;
     assert!(
-        a.edges
-            .paper
-            .get(edge_between(&topo, 4, 5).idx())
-            .expect("interior")
-            > 0.0
+        fold.is_some_and(|k| close(k, 2.0 * root2, 1e-14)),
+        "{fold:?}"
     );
     // §5: a face's curvature is the mean of its defined edges' (its boundary edges are not):
     // the middle quad's two are 0 and the fold's, the last quad's only one is the fold's.
-    let fold = a.edges.paper.get(edge_between(&topo, 4, 5).idx());
     let face = |f: usize| a.face_curvature.get(f);
     assert_eq!(face(0), Some(0.0));
     assert_eq!(face(1), fold.map(|k| k / 2.0));
@@ -609,7 +611,8 @@ fn patches_and_quads() {
     assert_eq!(seg.patch_count, 2);
     assert_eq!(seg.patch_of_face[1], seg.patch_of_face[2]);
     // The variant sees the fold through the normals at 4 and 5, bent toward +x, so edge (2,3)
-    // turns convex: (nD − nC)·(D − C) > 0.
+    // turns convex: nC = z (the first quad's), nD = (x + z)/√2 (two right angles at 4 and at 5)
+    // and D − C = (2, 0, 0), so (nD − nC)·(D − C)/|D − C|² = √2/4.
     let (_, b) = analyse(
         &mesh,
         Settings {
@@ -617,12 +620,10 @@ fn patches_and_quads() {
             curvature: CurvatureMethod::Normal,
         },
     );
+    let bent = b.edges.normal.get(edge_between(&topo, 2, 3).idx());
     assert!(
-        b.edges
-            .normal
-            .get(edge_between(&topo, 2, 3).idx())
-            .expect("interior")
-            > 0.0
+        bent.is_some_and(|k| close(k, root2 / 4.0, 1e-14)),
+        "{bent:?}"
     );
     assert_eq!(b.segment(&topo, 0.0).classes, vec![Class::Convex; 3]);
 }

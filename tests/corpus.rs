@@ -212,13 +212,13 @@ fn polygons_are_kept() {
     assert_eq!(quad.face_count(), 6);
     assert!(quad.faces().all(|f| f.len() == 4));
     let cross = mesh(&dir, "cross_quad.off");
+    assert_eq!(cross.face_count(), 38);
     assert!(cross.faces().all(|f| f.len() == 4));
+    // The file lists the top split in two triangles, then the other five sides: in file order,
+    // polygons kept.
     let poly = mesh(&dir, "cube_poly.off");
-    let arities: HashSet<usize> = poly.faces().map(<[u32]>::len).collect();
-    assert!(
-        arities.len() > 1 && arities.iter().any(|&n| n > 3),
-        "{arities:?}"
-    );
+    let arities: Vec<usize> = poly.faces().map(<[u32]>::len).collect();
+    assert_eq!(arities, [3, 3, 4, 4, 4, 4, 4]);
     let colours = mesh(&dir, "mesh_with_colors.off");
     assert_eq!((colours.vertex_count(), colours.face_count()), (8, 4));
 }
@@ -423,7 +423,9 @@ fn elephant_holes_are_boundaries() {
     let open = (0..m.vertex_count())
         .filter(|&v| topo.fan_kind(VertexId(v as u32)) == FanKind::Open)
         .count();
-    assert!(open > 1000);
+    // The file's 1353 boundary edges (counted by a separate script) close into loops, a
+    // vertex on two each.
+    assert_eq!(open, 1353);
     assert_eq!(a.normals.fallback_total(), 0);
     assert!(a.hk.vertex_gaussian.undefined_count() >= open);
 }

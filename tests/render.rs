@@ -794,8 +794,13 @@ fn edge_signs_colour_the_wireframe() {
             .map(|e| d.analysis.edges.paper.get(e))
             .expect("an edge across the strip")
     };
-    assert!(kappa(-1.0).is_some_and(|k| k > 0.0) && kappa(1.0).is_some_and(|k| k > 0.0));
-    assert!(kappa(0.0).is_some_and(|k| k < 0.0));
+    // §4's closed form: a ridge's neighbours one across and h below make κ(M) = 2h, and its
+    // faces lean alike either side, so nM is vertical, as nE = (M − E)/|M − E| is: up at a
+    // ridge (2h), down at the valley (−2h).
+    for (x, expected) in [(-1.0, 2.0 * h), (1.0, 2.0 * h), (0.0, -2.0 * h)] {
+        let k = kappa(x).expect("defined");
+        assert!((k - expected).abs() < 1e-12, "κ at x = {x}: {k}");
+    }
     assert_eq!(kappa(-2.0), None);
     let cam = camera(&d.scene, ViewAngle::Front);
     let size = 256;

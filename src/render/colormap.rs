@@ -107,8 +107,13 @@ mod tests {
         let mut v: Vec<f64> = (0..100).map(|i| (i as f64 - 50.0) / 50.0).collect();
         v.push(1e9);
         v.push(f64::NAN);
+        // 101 defined |v|: 0, then 0.02 to 0.98 twice each, 1 and 1e9. The 95th percentile's
+        // index, round(100 · 0.95) = 95, holds 48/50.
         let r = robust_range(&Scalars::from_raw(v)).expect("defined");
-        assert!((0.85..=1.0).contains(&r), "{r}");
+        assert_eq!(r, 48.0 / 50.0);
+        // 0 to 20: index round(20 · 0.95) = 19 (of len − 1, not len).
+        let ramp = (0..=20).map(f64::from).collect();
+        assert_eq!(robust_range(&Scalars::from_raw(ramp)), Some(19.0));
         assert_eq!(robust_range(&Scalars::from_raw(vec![f64::NAN])), None);
         assert_eq!(
             robust_range(&Scalars::from_raw(vec![0.0, 0.0, 3.0])),
