@@ -132,10 +132,14 @@ fn sphere_curvatures_are_near_one() {
     };
     let k_paper = mean(&a.sectional.paper.mean);
     let k_classic = mean(&a.sectional.classic.mean);
-    assert!((1.0..1.02).contains(&k_paper), "{k_paper}");
-    assert!((k_classic - 1.0).abs() < 0.02, "{k_classic}");
-    assert!((mean(&a.hk.vertex_gaussian) - 1.0).abs() < 0.05);
-    assert!((mean(&a.hk.vertex_mean) - 1.0).abs() < 0.05);
+    // Each is within O(h²) of 1, h an edge's angle (about 0.044 here): under a thousandth.
+    assert!((1.0..1.001).contains(&k_paper), "{k_paper}");
+    assert!((k_classic - 1.0).abs() < 1e-3, "{k_classic}");
+    let (k, h) = (mean(&a.hk.vertex_gaussian), mean(&a.hk.vertex_mean));
+    assert!(
+        (k - 1.0).abs() < 1e-3 && (h - 1.0).abs() < 1e-3,
+        "K {k}, H {h}"
+    );
     assert!(a.sectional.paper.min.defined().all(|k| k > 0.0));
 }
 

@@ -1200,7 +1200,23 @@ fn generate_options_give_what_they_say() {
             );
         }
     }
-    // What `analyze` says of it is what `validate` scores and the README's table shows.
+    // The options reach the generator as given: the file holds its positions exactly.
+    let options = meshseg::shapes::GenerateOptions {
+        faces: 2000,
+        jitter: 0.2,
+        noise: 0.0,
+        seed: 1,
+    };
+    let expected = meshseg::shapes::generate(meshseg::shapes::Shape::Sphere, &options);
+    let written = meshseg::io::load(&default).expect("loads").mesh;
+    assert_eq!(written.positions(), expected.positions());
+    // Unjittered, the sphere is all convex by both edge curvatures (the known answer); with
+    // jitter, what `analyze` says of it is what `validate` scores and the README's table shows.
+    let regular = made("regular-sphere.obj", &["sphere", "--faces", "2000"]);
+    for curvature in ["paper", "normal"] {
+        let v = json(&regular, &["--curvature", curvature]);
+        assert_eq!(v["classes"]["convex"].as_u64(), Some(2000), "{curvature}");
+    }
     let v = json(&default, &[]);
     let rows = meshseg::validate::table(&[2000]);
     let row = rows

@@ -29,10 +29,9 @@ fn regular_convex_surfaces_score_fully() {
     );
     let r = row(Shape::Torus, 5000, 0.0);
     assert_eq!(r.paper_pct, 100.0);
-    assert!(
-        r.scored < r.faces,
-        "faces near the K = 0 circles are skipped"
-    );
+    // 78 × 32 cells of two triangles; skipped (|K| under 5% of its largest at the centre) are
+    // the 4 rows of 78 triangles beside the two circles where K = 0, top and bottom of the tube.
+    assert_eq!((r.faces, r.scored), (4992, 4680), "{r:?}");
 }
 
 #[test]
