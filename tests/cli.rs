@@ -1493,6 +1493,7 @@ fn render_writes_a_png() {
     // The background is the corner's colour; the torus covers a fifth of the picture or more.
     let covered = base.iter().filter(|p| **p != base[0]).count();
     assert!(covered * 5 > base.len(), "{covered} of {}", base.len());
+    let mut pictures = vec![(vec![], base.clone())];
     for (name, extra) in [
         ("torus-flat.png", vec!["--shading", "flat"]),
         ("torus-curvature.png", vec!["--color", "face-curvature"]),
@@ -1514,6 +1515,14 @@ fn render_writes_a_png() {
             changed * 50 > base.len(),
             "{extra:?}: {changed} pixels changed"
         );
+        pictures.push((extra, pixels));
+    }
+    // No two options draw the same picture: none is read as another (hk-mean as hk-gaussian,
+    // say) or lost.
+    for (k, (a, first)) in pictures.iter().enumerate() {
+        for (b, second) in &pictures[k + 1..] {
+            assert!(first != second, "{a:?} and {b:?} draw the same picture");
+        }
     }
     // The wire by sign is not the plain wire.
     let (wire, _) = draw("torus-wire.png", &["--wireframe"]);
@@ -1750,4 +1759,46 @@ fn a_shrinking_input_is_reported() {
         "{err}"
     );
     std::fs::remove_file(&torus).expect("remove");
+}
+
+/// The camera's options on the generated plane (z = 0, 2 across), which has known pictures:
+/// seen from the side (azimuth 90°) or from above (elevation 90°) it is edge on and covers no
+/// pixel; turned by −30° it is the mirror of +30°, pixel for pixel inside the silhouette, since
+/// the plane, its one colour and the light are symmetric about x = 0.
+#[cfg(feature = "render")]
+#[test]
+fn render_camera_options_on_a_plane() {
+    let plane = generate("plane", 200, "render-plane.obj");
+    let draw = |extra: &[&str]| {
+        let out = temp("render-plane.png");
+        let mut args = vec!["render", s(&plane), "--out", s(&out), "--size", "64x64"];
+        args.extend(extra);
+        let run = meshseg(&args);
+        assert!(run.status.success(), "{args:?}: {}", text(&run.stderr));
+        png_pixels(&out).0
+    };
+    let covered = |p: &[[u8; 4]]| p.iter().filter(|x| **x != p[0]).count();
+    let front = draw(&["--azimuth", "0", "--elevation", "0"]);
+    assert!(covered(&front) * 4 > front.len(), "{}", covered(&front));
+    for (azimuth, elevation) in [("90", "0"), ("0", "90")] {
+        let p = draw(&["--azimuth", azimuth, "--elevation", elevation]);
+        assert_eq!(covered(&p), 0, "azimuth {azimuth}, elevation {elevation}");
+    }
+    let (left, right) = (draw(&["--azimuth", "30"]), draw(&["--azimuth", "-30"]));
+    assert!(covered(&left) * 4 > left.len());
+    // Inside the silhouette: its edge pixels' multisample coverage is not symmetric.
+    let bg = left[0];
+    let inside = |p: &[[u8; 4]], x: usize, y: usize| {
+        (y - 1..=y + 1).all(|y| (x - 1..=x + 1).all(|x| p[64 * y + x] != bg))
+    };
+    let mut compared = 0;
+    for y in 1..63 {
+        for x in 1..63 {
+            if inside(&left, x, y) && inside(&right, 63 - x, y) {
+                assert_eq!(left[64 * y + x], right[64 * y + 63 - x], "({x}, {y})");
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared * 5 > left.len(), "{compared} pixels compared");
 }
