@@ -1090,7 +1090,7 @@ fn a_thin_wall_seen_from_close_shows_its_front() {
 /// A bow-tie quad (no face normal) whose vertices do have normals, all one tilted `N0`: MVC-Phong
 /// interpolates them with unsigned weights (method.md §8's `|a×b|`), so every inner pixel is lit
 /// by `N0`, as Gouraud lights it, not as facing the eye (the face normal signed every weight to
-/// 0).
+/// 0): at two points, the headlight's Lambert term of `N0` exactly.
 #[test]
 fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
     let rig = rig();
@@ -1130,6 +1130,42 @@ fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
         worst = worst.max((g - p).abs());
     }
     assert!(worst <= 4.0, "MVC-Phong strays {worst} from Gouraud");
+    // MVC-Phong's pixel is the headlight's Lambert term of N0 there: the albedo, in linear
+    // light, times N0·v, v toward the eye. N0 leans toward +x, so the right half, seen from
+    // further round, is darker than the left.
+    let to_linear = |c: f32| {
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let to_srgb = |c: f32| {
+        let c = if c <= 0.0031308 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        };
+        (c * 255.0).round() as i32
+    };
+    let albedo = meshseg::render::colormap::class_colour(d.classes[0]);
+    let mut seen = Vec::new();
+    for x in [-2.0 / 3.0, 2.0 / 3.0] {
+        let p = d.scene.to_scene(DVec3::new(x, 0.0, 0.0));
+        let ndv = tilted.as_vec3().dot((cam.eye() - p).normalize());
+        let (px, py) = cam.project(p, size, size).expect("in view");
+        let pixel = phong.pixel(px as u32, py as u32);
+        for k in 0..3 {
+            let expected = to_srgb(to_linear(albedo[k]) * ndv);
+            let got = i32::from(pixel[k]);
+            assert!(
+                (got - expected).abs() <= 2,
+                "x {x}, channel {k}: {got}, expected {expected}"
+            );
+        }
+        seen.push(luminance(pixel));
+    }
+    assert!(seen[0] > seen[1] + 10.0, "{seen:?}");
 }
 
 /// What a device cannot hold is an error that says so before wgpu is asked for it (it would
