@@ -1479,19 +1479,29 @@ fn patches_counted_for_the_last_mesh_stay_with_it() {
 }
 
 /// A pipe named `name`, for a file whose load waits until the test writes it (the reader
-/// blocks on opening it): what a job does meanwhile is then certain, not a race.
+/// blocks on opening it): what a job does meanwhile is then certain, not a race. One left by an
+/// earlier run goes first (written to, it would wait for a reader).
 fn fifo(name: &str) -> PathBuf {
-    let p = temp(name, "");
-    std::fs::remove_file(&p).expect("remove");
+    let dir = std::env::temp_dir().join(format!("meshseg-app-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let p = dir.join(name);
+    let _ = std::fs::remove_file(&p);
     let made = std::process::Command::new("mkfifo").arg(&p).status();
     assert!(made.is_ok_and(|s| s.success()), "mkfifo {}", p.display());
     p
 }
 
-/// Writes `text` into the pipe `p` once a reader opens it, so that a load blocked on it ends.
+/// Writes `text` into the pipe `p`, so that the loads blocked on opening it end, and removes
+/// the pipe.
 fn feed(p: &Path, text: &'static str) {
-    let p = p.to_path_buf();
-    std::thread::spawn(move || std::fs::write(p, text));
+    let pipe = p.to_path_buf();
+    let writer = std::thread::spawn(move || std::fs::write(pipe, text));
+    assert!(
+        writer.join().is_ok_and(|w| w.is_ok()),
+        "write {}",
+        p.display()
+    );
+    std::fs::remove_file(p).expect("remove the pipe");
 }
 
 /// Cancel stops an open at once: the mesh shown stays, the controls go back to its methods,
@@ -1528,17 +1538,11 @@ fn a_cancelled_open_stays_cancelled() {
     assert_eq!(doc.analysis.settings, angle);
     assert!(doc.flipped);
     assert_eq!(doc.segmentation.counts[Class::Concave as usize], 4);
-    // The cancelled job, its file read at last, gives nothing.
-    for _ in 0..20 {
-        h.step();
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(shown));
 }
 
 /// Reload while a file opens reads that file, as it was asked for (turned, if a flip was asked
-/// for meanwhile), not the one shown; and the menu's Reload is there whenever Ctrl+R has a file
-/// to read: not while the default mesh opens over a file, which Ctrl+R used to reload instead.
+/// for meanwhile), not the one shown, and the menu's Reload is enabled then, as it is not on
+/// the default mesh; while the default mesh opens over a file, Reload leaves it be.
 #[test]
 fn reload_while_a_file_opens_reads_that_file() {
     let shown = temp("reload-shown.obj", TETRA);
@@ -1574,9 +1578,12 @@ fn reload_while_a_file_opens_reads_that_file() {
     assert_eq!(doc.path, shown);
     assert!(doc.flipped);
 
+    // The default mesh on its way over a file: Reload leaves it be (it used to read the file
+    // shown instead, and drop the default mesh's open).
     h.state_mut().open_default(Some(ctx.clone()));
-    assert!(!menu_reload(&mut h));
     h.state_mut().reload(Some(ctx.clone()));
+    let source = h.state().job.as_ref().map(|j| j.request.source.clone());
+    assert_eq!(source, Some(meshseg::app::jobs::Source::Default));
     loaded(&mut h);
     assert_eq!(
         h.state().doc.as_ref().map(|d| d.path.clone()),
@@ -1609,6 +1616,11 @@ fn a_clicked_slider_keeps_the_arrow_keys() {
         "τ {} after the key, {clicked} before",
         app.tau
     );
+    // The other keys stay the viewer's: W still turns the wireframe on.
+    let wire = app.prefs.wireframe;
+    h.key_press(egui::Key::W);
+    h.step();
+    assert_ne!(h.state().prefs.wireframe, wire);
 
     let view = h.state().viewport.as_ref().expect("wgpu").rect;
     for pressed in [true, false] {

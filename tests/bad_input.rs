@@ -410,6 +410,16 @@ fn lines_ended_by_cr_alone() {
             "{name}"
         );
     }
+    // A binary STL's header may hold a CR: its errors are its own.
+    let mut stl = b"\rexported".to_vec();
+    stl.resize(84, 0);
+    assert_eq!(
+        err("cr-header.stl", &stl),
+        "no faces: the binary STL declares 0 triangles"
+    );
+    // Lines ended `\r\r\n` (a file converted twice) end in LF: an error keeps its own line.
+    let twice = "v 0 0 0\r\r\nv 1 0 0\r\r\nf 1 2 7\r\r\n";
+    assert!(err("twice.obj", twice.as_bytes()).starts_with("line 3: "));
 }
 
 /// A header whose `end_header` ends the file, with no line end, is a header without a body,

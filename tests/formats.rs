@@ -152,6 +152,10 @@ fn off_variants() {
         assert_eq!(m.positions()[0], DVec3::new(5.0, 6.0, 7.0), "{text:?}");
         assert_eq!(m.positions()[1..], c.positions()[1..]);
     }
+    // A vertex written a coordinate or two to a line is still read as one.
+    let spread = "OFF\n3 1\n5\n6 7\n1 0 0\n0 1 0\n3 0 1 2\n";
+    let m = ok("spread.off", spread.as_bytes()).mesh;
+    assert_eq!(m.positions()[0], DVec3::new(5.0, 6.0, 7.0));
     // Geomview's keyword is optional: the counts may come first.
     let bare = "# no keyword\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
     assert_eq!(ok("bare.off", bare.as_bytes()).mesh, c);

@@ -52,7 +52,9 @@ pub(super) trait KeyboardOnClick {
 
 impl KeyboardOnClick for egui::Response {
     fn keyboard_on_click(self) -> Self {
-        if self.clicked() || self.drag_started() {
+        // While the slider's number field has (or has just had) the keyboard, the response is
+        // the field's, which keeps it.
+        if (self.clicked() || self.drag_started()) && !self.has_focus() && !self.lost_focus() {
             self.request_focus();
         }
         self
@@ -61,7 +63,8 @@ impl KeyboardOnClick for egui::Response {
 
 impl MeshsegApp {
     pub(super) fn keys(&mut self, ctx: &egui::Context) {
-        if ctx.egui_wants_keyboard_input() {
+        // Typing is the field's; a focused slider or button takes only the arrow keys (below).
+        if ctx.text_edit_focused() {
             return;
         }
         let keys = ctx.input(|i| Keys {

@@ -80,8 +80,10 @@ impl Viewport {
         doc: &Document,
         fit: bool,
     ) -> Result<(), RenderError> {
-        // The old mesh's buffers go first: it is not shown again either way.
+        // The old mesh's buffers go first: it is not shown again either way. The face under the
+        // pointer was the old mesh's too; the next frame picks again.
         let had_scene = self.scene.take().is_some();
+        self.hovered = None;
         let scene = Scene::new(
             &rs.device,
             &self.renderer,
@@ -100,8 +102,6 @@ impl Viewport {
         }
         self.scene = Some(scene);
         self.draw.highlight = None;
-        // The face under the pointer was the old mesh's; the next frame picks again.
-        self.hovered = None;
         self.recolour(rs, doc);
         Ok(())
     }

@@ -195,9 +195,8 @@ struct Placed<'a> {
     instancing: Option<Instancing<'a>>,
 }
 
-/// Each mesh the default scene places, depth first in the file's order of nodes and children.
 /// Below this many elements, one thread extends faster than the pool is woken: a scene of
-/// 100k small instances spent 2.5 s waking it, twice for each.
+/// 100k small instances spent 2.6 s waking it, twice for each.
 const PARALLEL_FROM: usize = 1 << 14;
 
 /// Appends `f` of each of `items` to `out`, in parallel where there are enough.
@@ -213,6 +212,7 @@ fn extend_mapped<T: Sync, U: Send>(
     }
 }
 
+/// Each mesh the default scene places, depth first in the file's order of nodes and children.
 fn placements<'a>(doc: &'a Document, path: &Path) -> Result<Vec<Placed<'a>>, LoadError> {
     let mut placed = Vec::new();
     let mut visited = vec![false; doc.nodes().len()];

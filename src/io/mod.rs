@@ -200,9 +200,10 @@ pub fn load_bytes_with(
         }
         e
     };
-    // Lines ended by CR alone read as one line, whose message would point elsewhere.
+    // Lines ended by CR alone read as one line, whose message would point elsewhere; only a
+    // line's error is one (a binary STL's header may hold a CR).
     let in_text = |e: LoadError| {
-        if cr_only(text) && !matches!(e.location, Some(Location::Byte(_))) {
+        if cr_only(text) && matches!(e.location, Some(Location::Line(_))) {
             error(
                 path,
                 Some(Location::Line(1)),
@@ -231,11 +232,14 @@ pub fn load_bytes_with(
     })
 }
 
-/// Whether the first line of `text` ends in a CR that no LF follows.
+/// Whether the first line of `text` ends in CR, or several, that no LF follows (`\r\r\n`, as a
+/// file converted twice has it, is a CR LF line end).
 fn cr_only(text: &[u8]) -> bool {
     let head = &text[..text.len().min(4096)];
-    memchr::memchr2(b'\r', b'\n', head)
-        .is_some_and(|i| head[i] == b'\r' && head.get(i + 1) != Some(&b'\n'))
+    memchr::memchr2(b'\r', b'\n', head).is_some_and(|i| {
+        let crs = text[i..].iter().take_while(|&&b| b == b'\r').count();
+        crs > 0 && text.get(i + crs) != Some(&b'\n')
+    })
 }
 
 /// The message for a file with vertices but no faces.

@@ -79,12 +79,20 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     let n_vertices = count("vertex")?;
     let n_faces = count("face")?;
     // The edge count is often left out. It is taken on the counts' line, or alone on the line
-    // after it, where it was once read as the first vertex's x (a vertex's line has three).
+    // after it where a line of three or more numbers follows, a vertex's (it was read as the
+    // first vertex's x; a vertex written a coordinate or two to a line is read as one still).
     if t.next_on_line().is_none() {
         let mut peek = t.clone();
         peek.skip_line();
         if peek.next_token().and_then(parse_i64).is_some() && peek.next_on_line().is_none() {
-            t = peek;
+            let mut vertex = peek.clone();
+            vertex.skip_line();
+            let three = vertex.next_token().is_some()
+                && vertex.next_on_line().is_some()
+                && vertex.next_on_line().is_some();
+            if three {
+                t = peek;
+            }
         }
     }
     t.skip_line();
@@ -265,17 +273,19 @@ fn parse_binary(
     let at = |r: &Binary| Some(Location::Byte(r.pos() as u64));
     let ends_early =
         |r: &Binary, what: &str| error(path, at(r), format!("the file ends early: {what}"));
-    let count = |r: &mut Binary, what: &str| -> Result<usize, LoadError> {
+    // A count, never negative: in a face, a negative one would read as none, and every field
+    // after it out of step. `early`: what the file lacks if it ends there.
+    let count = |r: &mut Binary, what: &str, early: &str| -> Result<usize, LoadError> {
         let pos = at(r);
-        match r.i32().map(usize::try_from) {
-            Some(Ok(n)) => Ok(n),
-            Some(Err(_)) => Err(error(path, pos, format!("negative {what} count"))),
-            None => Err(ends_early(r, &format!("expected the {what} count"))),
+        match r.i32() {
+            Some(n) => usize::try_from(n)
+                .map_err(|_| error(path, pos, format!("negative {what} count ({n})"))),
+            None => Err(ends_early(r, early)),
         }
     };
-    let n_vertices = count(&mut r, "vertex")?;
-    let n_faces = count(&mut r, "face")?;
-    count(&mut r, "edge")?;
+    let n_vertices = count(&mut r, "vertex", "expected the vertex count")?;
+    let n_faces = count(&mut r, "face", "expected the face count")?;
+    count(&mut r, "edge", "expected the edge count")?;
     let floats = variant.binary_floats();
     let mut positions = Vec::with_capacity(n_vertices.min(bytes.len() / 12));
     for k in 0..n_vertices {
@@ -308,15 +318,10 @@ fn parse_binary(
     let mut corners = Vec::new();
     let mut face_at = Vec::new();
     for k in 0..n_faces {
-        let early = |r: &Binary| ends_early(r, &format!("expected {n_faces} faces, found {k}"));
+        let lacking = format!("expected {n_faces} faces, found {k}");
+        let early = |r: &Binary| ends_early(r, &lacking);
         face_at.push(r.pos() as u64);
-        // A negative count would read as none, and every field after it out of step.
-        let list = |r: &mut Binary, what: &str| {
-            let pos = at(r);
-            let n = r.i32().ok_or_else(|| early(r))?;
-            usize::try_from(n).map_err(|_| error(path, pos, format!("negative {what} count ({n})")))
-        };
-        let n = list(&mut r, "face vertex")?;
+        let n = count(&mut r, "face vertex", &lacking)?;
         for _ in 0..n {
             let pos = at(&r);
             let v = r.i32().ok_or_else(|| early(&r))?;
@@ -325,7 +330,7 @@ fn parse_binary(
                     .map_err(|_| error(path, pos, format!("vertex index {v} is out of range")))?,
             );
         }
-        let colours = list(&mut r, "face colour")?;
+        let colours = count(&mut r, "face colour", &lacking)?;
         for _ in 0..colours {
             r.f32().ok_or_else(|| early(&r))?;
         }
