@@ -1659,4 +1659,19 @@ fn a_dropped_folder_without_meshes_does_not_stop_the_files() {
     assert_eq!(app.files().len(), 1);
     let err = app.error.clone().expect("the folder's error");
     assert!(err.contains("no-meshes-here"), "{err}");
+
+    // A file that then fails adds its error to the folder's.
+    let bad = temp("bad-beside-a-folder.obj", "v 0 0 0\nf 1 2 3\n");
+    for p in [&bad, &empty] {
+        h.input_mut()
+            .dropped_files
+            .push(Arc::new(Dropped(p.clone())));
+    }
+    h.step();
+    wait_for(&mut h, |a| a.job.is_none());
+    let err = h.state().error.clone().expect("both errors");
+    assert!(
+        err.contains("no-meshes-here") && err.contains("bad-beside-a-folder.obj: line 2"),
+        "{err}"
+    );
 }

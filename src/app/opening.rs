@@ -129,6 +129,8 @@ impl MeshsegApp {
     /// A folder that gives no file (empty, unreadable) is named in an error; the files of the
     /// others still open.
     pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
+        // The errors shown are this open's.
+        (self.error, self.retry_dropping) = (None, None);
         let mut files = Vec::new();
         let mut failed = Vec::new();
         for item in io::expand_folders(&paths) {
@@ -141,7 +143,6 @@ impl MeshsegApp {
             self.files = FileList::new(files);
             self.open_listed(0, ctx);
         }
-        // After the open, which clears the last file's error.
         if !failed.is_empty() {
             self.show_error(OPEN_FAILED, failed.join("\n"), None);
         }
@@ -418,7 +419,13 @@ impl MeshsegApp {
 
     /// Shows `msg` in the error window titled `title`, offering to open `retry` with its
     /// collapsed faces dropped if given.
+    /// Shows `msg` in the error window; under one still showing of the same kind (a drop's
+    /// meshless folder, then its first file failing), so that neither is lost.
     pub(super) fn show_error(&mut self, title: &'static str, msg: String, retry: Option<Request>) {
+        let msg = match self.error.take() {
+            Some(shown) if self.error_title == title => format!("{shown}\n{msg}"),
+            _ => msg,
+        };
         self.error_title = title;
         self.error = Some(msg);
         self.retry_dropping = retry;
