@@ -408,7 +408,8 @@ fn mvc_phong_has_no_seam_on_a_quad() {
 }
 
 // With +Z up a square on the XY plane is the ground: whole from the top, edge-on from the
-// front. With +Y up it stands facing the front view.
+// front. With +Y up it stands facing the front view. Its pixels are those its corners, as the
+// camera projects them, enclose.
 #[test]
 fn up_axis_turns_the_world() {
     let rig = rig();
@@ -417,20 +418,45 @@ fn up_axis_turns_the_world() {
         .to_vec();
     let mesh = Mesh::from_polygons(p, &[vec![0u32, 1, 2], vec![0, 2, 3]]).expect("valid");
     let d = rig.upload(&mesh);
+    let size = 128;
+    // The share of the picture the square covers, and the share its corners, projected by the
+    // camera, enclose (the shoelace formula).
     let covered = |up: UpAxis, view: ViewAngle| {
         let mut cam = camera(&d.scene, view);
         cam.up_axis = up;
-        let ids = rig.ids(&d, &cam, 128);
-        ids.iter().filter(|i| i.is_some()).count() as f64 / ids.len() as f64
+        let ids = rig.ids(&d, &cam, size);
+        let drawn = ids.iter().filter(|i| i.is_some()).count() as f64 / ids.len() as f64;
+        let corners: Vec<(f32, f32)> = mesh
+            .positions()
+            .iter()
+            .map(|&p| {
+                cam.project(d.scene.to_scene(p), size, size)
+                    .expect("in view")
+            })
+            .collect();
+        let twice: f32 = (0..4)
+            .map(|i| {
+                let ((x0, y0), (x1, y1)) = (corners[i], corners[(i + 1) % 4]);
+                x0 * y1 - x1 * y0
+            })
+            .sum();
+        (drawn, f64::from(twice.abs() / 2.0) / f64::from(size * size))
     };
-    // Face-on, the fitted view shows the 2×2 square in about 3.1×3.1 units: 42% of it.
+    // Face-on, the fitted view shows the 2×2 square in about 3.1×3.1 units: 42% of it, as its
+    // projected corners enclose, but for the pixels its edges cut (the centres counted: 84² of
+    // 128² against 83.3²), under two rows' worth.
     for (up, view) in [(UpAxis::Z, ViewAngle::Top), (UpAxis::Y, ViewAngle::Front)] {
-        let c = covered(up, view);
+        let (c, enclosed) = covered(up, view);
         assert!((0.35..0.5).contains(&c), "{up:?} {view:?}: {c}");
+        assert!(
+            (c - enclosed).abs() < 2.0 / f64::from(size),
+            "{c} against {enclosed}"
+        );
     }
+    // Edge on, from an eye in its plane: a line, which covers no pixel.
     for (up, view) in [(UpAxis::Z, ViewAngle::Front), (UpAxis::Y, ViewAngle::Top)] {
-        let c = covered(up, view);
-        assert!(c < 0.02, "{up:?} {view:?}: {c}");
+        let (c, _) = covered(up, view);
+        assert_eq!(c, 0.0, "{up:?} {view:?}");
     }
 }
 
