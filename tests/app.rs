@@ -1335,6 +1335,40 @@ fn a_watched_file_that_fails_waits_for_its_next_change() {
     assert_eq!(h.state().error, None);
 }
 
+/// A reload the watch started and the user cancelled waits, as a failed one does, for the
+/// file's next change: it started again a second later, since the file still differed from the
+/// one shown.
+#[test]
+fn a_cancelled_watch_reload_waits_for_the_next_change() {
+    let path = temp("watch-cancelled.obj", TETRA);
+    let mut h = harness(vec![path.clone()]);
+    loaded(&mut h);
+    h.state_mut().set_watch(true);
+    std::fs::write(&path, THREE).expect("write");
+    // The watch starts its job in a frame after the app has looked for a finished one, so the
+    // job is there, running or done, when the frame ends.
+    let start = Instant::now();
+    while h.state().job.is_none() {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the watch did not reload"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+    h.state_mut().cancel();
+    for _ in 0..30 {
+        std::thread::sleep(Duration::from_millis(50));
+        h.step();
+        assert!(h.state().job.is_none(), "the cancelled file is read again");
+    }
+    assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(4));
+    std::fs::write(&path, format!("{THREE}# changed again\n")).expect("write");
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 3)
+    });
+}
+
 /// Help > About meshseg names the version and the paper, and gives each class's rule beside
 /// its colour.
 #[test]

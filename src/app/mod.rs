@@ -209,9 +209,10 @@ pub struct MeshsegApp {
     /// The stamp the watch saw last, where it differs from `source`'s: the file is reloaded
     /// once it keeps a new stamp from one look to the next.
     settling: Option<Stamp>,
-    /// The stamp of the file shown as it was when reading it again failed: the watch leaves it
-    /// until it changes once more, rather than reading the same broken file every second.
-    failed: Option<Stamp>,
+    /// The stamp of the file shown as it was when reading it again failed or was cancelled: the
+    /// watch leaves it until it changes once more, rather than reading the same broken file
+    /// every second, or the one the user stopped.
+    passed_over: Option<Stamp>,
     show_controls: bool,
     show_about: bool,
 }
@@ -285,7 +286,7 @@ impl MeshsegApp {
                 .ok(),
             patch_generation: Arc::default(),
             source: None,
-            failed: None,
+            passed_over: None,
             watched_at: std::time::Instant::now(),
             settling: None,
             show_controls: false,
@@ -361,6 +362,20 @@ impl MeshsegApp {
             if let Some(doc) = &self.doc {
                 self.keep_settings(doc.analysis.settings);
             }
+            self.pass_over(&job.request.source);
+        }
+    }
+
+    /// Leaves the file shown, read again from `source` without success, to the watch's next
+    /// change of it.
+    fn pass_over(&mut self, source: &Source) {
+        if let Source::File { path, stamp, .. } = source
+            && self
+                .source
+                .as_ref()
+                .is_some_and(|(shown, ..)| shown == path)
+        {
+            self.passed_over = *stamp;
         }
     }
 
@@ -389,7 +404,7 @@ impl MeshsegApp {
                         self.files.set_error(&path, None);
                         self.remember(path.clone());
                         self.source = Some((path, options, stamp));
-                        self.failed = None;
+                        self.passed_over = None;
                     }
                     Source::Default => self.source = None,
                     Source::Shown => {}
@@ -397,16 +412,10 @@ impl MeshsegApp {
                 self.install(*doc, !request.keep_view);
             }
             Outcome::Failed(msg) | Outcome::FailedOnCollapsed(msg) => {
-                if let Source::File { path, stamp, .. } = &request.source {
+                if let Source::File { path, .. } = &request.source {
                     self.files.set_error(path, Some(msg.clone()));
-                    if self
-                        .source
-                        .as_ref()
-                        .is_some_and(|(shown, ..)| shown == path)
-                    {
-                        self.failed = *stamp;
-                    }
                 }
+                self.pass_over(&request.source);
                 let (title, retry) = match request.source {
                     Source::File { .. } => (opening::OPEN_FAILED, collapsed.then_some(request)),
                     Source::Default => (opening::OPEN_FAILED, None),

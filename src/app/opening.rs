@@ -252,7 +252,7 @@ impl MeshsegApp {
         let Some((path, _, old)) = &self.source else {
             return;
         };
-        let now = stamp(path).filter(|now| Some(*now) != *old && Some(*now) != self.failed);
+        let now = stamp(path).filter(|now| Some(*now) != *old && Some(*now) != self.passed_over);
         if now.is_some() && now == self.settling {
             self.reload(Some(ctx.clone()));
         } else {
