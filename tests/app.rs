@@ -1279,14 +1279,20 @@ fn reload_and_watch_the_file() {
     assert_eq!(doc.segmentation.counts[Class::Concave as usize], 4);
 }
 
+/// The app on a tetrahedron written to `name`, loaded, with watching on.
+fn watching(name: &str) -> (PathBuf, Harness<'static, MeshsegApp>) {
+    let path = temp(name, TETRA);
+    let mut h = harness(vec![path.clone()]);
+    loaded(&mut h);
+    h.state_mut().set_watch(true);
+    (path, h)
+}
+
 /// A watched file caught half written is not read until it has stayed the same from one look
 /// to the next (every half second): no error shows, and the whole file is read.
 #[test]
 fn a_watched_file_is_read_once_written() {
-    let path = temp("being-written.obj", TETRA);
-    let mut h = harness(vec![path.clone()]);
-    loaded(&mut h);
-    h.state_mut().set_watch(true);
+    let (path, mut h) = watching("being-written.obj");
     let look = |h: &mut Harness<'static, MeshsegApp>| {
         std::thread::sleep(Duration::from_millis(550));
         h.step();
@@ -1310,10 +1316,7 @@ fn a_watched_file_is_read_once_written() {
 /// stays on screen, where it used to be read every second, the window closing and opening.
 #[test]
 fn a_watched_file_that_fails_waits_for_its_next_change() {
-    let path = temp("broken-on-disk.obj", TETRA);
-    let mut h = harness(vec![path.clone()]);
-    loaded(&mut h);
-    h.state_mut().set_watch(true);
+    let (path, mut h) = watching("broken-on-disk.obj");
     std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n").expect("write");
     wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
     let err = h.state().error.clone();
@@ -1340,10 +1343,7 @@ fn a_watched_file_that_fails_waits_for_its_next_change() {
 /// one shown.
 #[test]
 fn a_cancelled_watch_reload_waits_for_the_next_change() {
-    let path = temp("watch-cancelled.obj", TETRA);
-    let mut h = harness(vec![path.clone()]);
-    loaded(&mut h);
-    h.state_mut().set_watch(true);
+    let (path, mut h) = watching("watch-cancelled.obj");
     std::fs::write(&path, THREE).expect("write");
     // The watch starts its job in a frame after the app has looked for a finished one, so the
     // job is there, running or done, when the frame ends.
