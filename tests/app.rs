@@ -66,10 +66,15 @@ fn shows(h: &Harness<'static, MeshsegApp>, text: &str) -> bool {
     h.query_all_by_label_contains(text).next().is_some()
 }
 
-fn temp(name: &str, contents: &str) -> PathBuf {
+/// This run's folder for the files the tests write.
+fn temp_dir() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("meshseg-app-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let p = dir.join(name);
+    dir
+}
+
+fn temp(name: &str, contents: &str) -> PathBuf {
+    let p = temp_dir().join(name);
     std::fs::write(&p, contents).expect("write");
     p
 }
@@ -1516,9 +1521,7 @@ fn patches_counted_for_the_last_mesh_stay_with_it() {
 /// blocks on opening it): what a job does meanwhile is then certain, not a race. One left by an
 /// earlier run goes first (written to, it would wait for a reader).
 fn fifo(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("meshseg-app-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let p = dir.join(name);
+    let p = temp_dir().join(name);
     let _ = std::fs::remove_file(&p);
     let made = std::process::Command::new("mkfifo").arg(&p).status();
     assert!(made.is_ok_and(|s| s.success()), "mkfifo {}", p.display());

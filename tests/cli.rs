@@ -13,6 +13,17 @@ fn meshseg(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// `render` with `args` where wgpu can find no adapter (a backend this platform does not have).
+#[cfg(feature = "render")]
+fn render_without_an_adapter(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .arg("render")
+        .args(args)
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .expect("the binary runs")
+}
+
 fn temp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("meshseg-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
@@ -677,11 +688,7 @@ fn a_folder_is_its_mesh_files() {
     #[cfg(feature = "render")]
     {
         let png = temp("no-meshes.png");
-        let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
-            .args(["render", s(&empty), "--out", s(&png)])
-            .env("WGPU_BACKEND", "metal")
-            .output()
-            .expect("the binary runs");
+        let out = render_without_an_adapter(&[s(&empty), "--out", s(&png)]);
         let err = text(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{err}");
         assert!(err.contains("no mesh file in this folder"), "{err}");
@@ -1668,11 +1675,7 @@ fn render_usage_and_input_errors() {
 fn render_without_an_adapter_says_so() {
     let torus = generate("torus", 200, "render-noadapter.obj");
     let out = temp("noadapter.png");
-    let run = Command::new(env!("CARGO_BIN_EXE_meshseg"))
-        .args(["render", s(&torus), "--out", s(&out)])
-        .env("WGPU_BACKEND", "metal")
-        .output()
-        .expect("runs");
+    let run = render_without_an_adapter(&[s(&torus), "--out", s(&out)]);
     assert_eq!(run.status.code(), Some(1), "{}", text(&run.stderr));
     assert!(
         text(&run.stderr).contains("no GPU adapter found"),

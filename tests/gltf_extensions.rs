@@ -443,11 +443,12 @@ fn meshopt_views_that_do_not_decode_are_errors() {
 
 /// The f32 positions of the triangle (0, 0, 0), (1, 0, 0), (0, 1, 0).
 fn triangle() -> Vec<u8> {
-    [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
-        .iter()
-        .flatten()
-        .flat_map(|x| x.to_le_bytes())
-        .collect()
+    vec3s(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+}
+
+/// `VEC3` f32 values as a buffer holds them.
+fn vec3s(v: &[[f32; 3]]) -> Vec<u8> {
+    v.iter().flatten().flat_map(|x| x.to_le_bytes()).collect()
 }
 
 /// A triangle, uncompressed, with these required extensions.
@@ -502,12 +503,7 @@ fn gpu_instancing_places_each_instance() {
     bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
     // Two instances: in place, and turned a quarter about z, doubled and moved by (5, 0, 0).
     let t_at = bin.len();
-    bin.extend(
-        [[0f32, 0.0, 0.0], [5.0, 0.0, 0.0]]
-            .iter()
-            .flatten()
-            .flat_map(|x| x.to_le_bytes()),
-    );
+    bin.extend(vec3s(&[[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]]));
     let r_at = bin.len();
     bin.extend(
         [[0i16, 0, 0, 32767], [0, 0, 32767, 32767]]
@@ -516,12 +512,7 @@ fn gpu_instancing_places_each_instance() {
             .flat_map(|x| x.to_le_bytes()),
     );
     let s_at = bin.len();
-    bin.extend(
-        [[1f32, 1.0, 1.0], [2.0, 2.0, 2.0]]
-            .iter()
-            .flatten()
-            .flat_map(|x| x.to_le_bytes()),
-    );
+    bin.extend(vec3s(&[[1.0, 1.0, 1.0], [2.0, 2.0, 2.0]]));
     let doc = |counts: [usize; 3]| {
         document(
             json!({"translation": [0, 0, 10],
@@ -622,12 +613,7 @@ fn mirroring_transforms_keep_the_front_face() {
     bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
     bin.extend([2u16, 1, 0, 0].iter().flat_map(|i| i.to_le_bytes()));
     let scale_at = bin.len();
-    bin.extend(
-        [[1f32, 1.0, 1.0], [-1.0, 1.0, 1.0]]
-            .iter()
-            .flatten()
-            .flat_map(|x| x.to_le_bytes()),
-    );
+    bin.extend(vec3s(&[[1.0, 1.0, 1.0], [-1.0, 1.0, 1.0]]));
     let doc = json!({
         "asset": {"version": "2.0"},
         "extensionsUsed": ["EXT_mesh_gpu_instancing"],
@@ -704,12 +690,7 @@ fn a_collapsed_triangle_is_named_where_it_was_placed() {
     let mut bin = triangle();
     bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
     let scale_at = bin.len();
-    bin.extend(
-        [[1f32, 1.0, 1.0], [1.0, 0.0, 1.0]]
-            .iter()
-            .flatten()
-            .flat_map(|x| x.to_le_bytes()),
-    );
+    bin.extend(vec3s(&[[1.0, 1.0, 1.0], [1.0, 0.0, 1.0]]));
     let doc = |flat: Value| {
         json!({
             "asset": {"version": "2.0"},

@@ -1159,13 +1159,6 @@ fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
     // MVC-Phong's pixel is the headlight's Lambert term of N0 there: the albedo, in linear
     // light, times N0·v, v toward the eye. N0 leans toward +x, so the right half, seen from
     // further round, is darker than the left.
-    let to_linear = |c: f32| {
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
     let to_srgb = |c: f32| {
         let c = if c <= 0.0031308 {
             12.92 * c
@@ -1175,6 +1168,7 @@ fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
         (c * 255.0).round() as i32
     };
     let albedo = meshseg::render::colormap::class_colour(d.classes[0]);
+    let albedo = meshseg::render::colormap::to_linear(albedo);
     let mut seen = Vec::new();
     for x in [-2.0 / 3.0, 2.0 / 3.0] {
         let p = d.scene.to_scene(DVec3::new(x, 0.0, 0.0));
@@ -1182,7 +1176,7 @@ fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
         let (px, py) = cam.project(p, size, size).expect("in view");
         let pixel = phong.pixel(px as u32, py as u32);
         for k in 0..3 {
-            let expected = to_srgb(to_linear(albedo[k]) * ndv);
+            let expected = to_srgb(albedo[k] * ndv);
             let got = i32::from(pixel[k]);
             assert!(
                 (got - expected).abs() <= 2,
