@@ -376,39 +376,25 @@ fn point_clouds() {
     assert_eq!(err("p.obj", b"v 0 0 0\nv 1 0 0\n"), "the mesh has no faces");
 }
 
-/// Lines ended by a carriage return alone (classic Mac OS) are named as such in every text
-/// format: each read the file as one line and named a wrong cause (an OFF "ends early" though
-/// it holds every vertex).
+/// A file whose lines end in a carriage return alone (classic Mac OS) fails where the same
+/// file with LF lines fails, at the same line: it used to be read as one line.
 #[test]
 fn lines_ended_by_cr_alone() {
-    let cr = "line 1: the lines end in a carriage return alone (as on classic Mac OS); meshseg \
-              reads lines that end in LF or CR LF";
     for (name, text) in [
-        ("mac.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
-        ("mac.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+        ("mac.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"),
+        ("mac.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 x\n3 0 1 2\n"),
         (
             "mac.ply",
-            "ply\nformat ascii 1.0\nelement vertex 3\nend_header\n",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n0\n1\n",
         ),
         (
             "mac.stl",
             "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n",
         ),
     ] {
-        assert_eq!(err(name, text.replace('\n', "\r").as_bytes()), cr, "{name}");
-        // With CR LF, as Windows writes them, the same text is read (or fails for its own
-        // reason).
-        assert_ne!(
-            load_bytes(
-                text.replace('\n', "\r\n").as_bytes(),
-                Format::from_path(name.as_ref()).expect("known"),
-                name.as_ref()
-            )
-            .err()
-            .map(|e| e.to_string().contains("carriage return")),
-            Some(true),
-            "{name}"
-        );
+        let lf = err(name, text.as_bytes());
+        assert!(lf.starts_with("line "), "{name}: {lf}");
+        assert_eq!(err(name, text.replace('\n', "\r").as_bytes()), lf, "{name}");
     }
     // A binary STL's header may hold a CR: its errors are its own.
     let mut stl = b"\rexported".to_vec();

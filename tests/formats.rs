@@ -1227,3 +1227,38 @@ fn ascii_stl_in_pieces() {
     let e = load(&path).map(|_| ()).expect_err("no endsolid");
     assert!(e.reason.contains("expected 'endsolid'"), "{e}");
 }
+
+/// Lines ended by a carriage return alone (classic Mac OS) read as lines in every text format,
+/// as the same file with LF does. A binary PLY's body keeps its CR bytes: its face indices
+/// 13 are `0D 00 00 00`.
+#[test]
+fn lines_ended_by_cr_alone_read_as_lines() {
+    let ply_ascii = String::from_utf8(ply("ascii")).expect("text");
+    let stl = stl_ascii(["0 0 1"; 2], false);
+    for (name, text) in [
+        (
+            "mac.obj",
+            "# made on a Mac\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n",
+        ),
+        (
+            "mac.off",
+            "OFF\n# a comment\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n",
+        ),
+        ("mac.ply", ply_ascii.as_str()),
+        ("mac.stl", stl.as_str()),
+    ] {
+        let lf = ok(name, text.as_bytes());
+        let cr = ok(name, text.replace('\n', "\r").as_bytes());
+        assert_eq!(cr.mesh, lf.mesh, "{name}");
+        assert!(cr.mesh.face_count() > 0, "{name}");
+    }
+    let (p, f) = grid_triangles(4);
+    let (lf, body) = binary_ply(&p, &f, false);
+    assert!(lf[body..].windows(4).any(|w| w == [13, 0, 0, 0]));
+    let mut cr: Vec<u8> = lf[..body]
+        .iter()
+        .map(|&b| if b == b'\n' { b'\r' } else { b })
+        .collect();
+    cr.extend_from_slice(&lf[body..]);
+    assert_eq!(ok("mac-bin.ply", &cr).mesh, ok("bin.ply", &lf).mesh);
+}

@@ -190,8 +190,12 @@ pub fn load_bytes_with(
     if bytes.is_empty() {
         return Err(error(path, None, "the file is empty"));
     }
-    // Editors on Windows may start text files with a UTF-8 byte order mark.
-    let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    // Editors on Windows may start text files with a UTF-8 byte order mark. STL tells text from
+    // binary itself: a binary header may begin with the mark's bytes.
+    let text = match format {
+        Format::Stl => bytes,
+        _ => bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes),
+    };
     // Byte offsets into the text are the file's less the mark (a binary PLY body's).
     let mark = (bytes.len() - text.len()) as u64;
     let in_file = |mut e: LoadError| {
@@ -200,29 +204,28 @@ pub fn load_bytes_with(
         }
         e
     };
-    // Lines ended by CR alone read as one line, whose message would point elsewhere; only a
-    // line's error is one (a binary STL's header may hold a CR).
-    let in_text = |e: LoadError| {
-        if cr_only(text) && matches!(e.location, Some(Location::Line(_))) {
-            error(
-                path,
-                Some(Location::Line(1)),
-                "the lines end in a carriage return alone (as on classic Mac OS); meshseg reads \
-                 lines that end in LF or CR LF",
-            )
-        } else {
-            e
-        }
-    };
     let drop = options.drop_collapsed;
-    let (mesh, welded) = match format {
-        Format::Obj => unwelded(obj::parse(text, path, drop).map_err(|e| in_text(in_file(e)))?),
-        Format::Off => unwelded(off::parse(text, path, drop).map_err(|e| in_text(in_file(e)))?),
-        // A byte order mark can only come before a text header.
-        Format::Ply => unwelded(ply::parse(text, path, drop).map_err(|e| in_text(in_file(e)))?),
-        Format::Stl => stl::parse(bytes, path, drop).map_err(in_text)?,
-        // A `.gltf` is JSON text; a GLB begins with its magic, so it has no mark to pass over.
-        Format::Gltf | Format::Glb => gltf::parse(text, path, drop).map_err(in_file)?,
+    let read = |text: &[u8]| match format {
+        Format::Obj => obj::parse(text, path, drop).map(unwelded),
+        Format::Off => off::parse(text, path, drop).map(unwelded),
+        Format::Ply => ply::parse(text, path, drop).map(unwelded),
+        Format::Stl => stl::parse(text, path, drop),
+        Format::Gltf | Format::Glb => gltf::parse(text, path, drop),
+    };
+    let (mesh, welded) = match read(text) {
+        Ok(read) => read,
+        // Lines ended by CR alone (classic Mac OS) read as one line, which fails; they are read
+        // again as LF lines. An STL that fails outside a line is binary, and its header may hold
+        // a CR.
+        Err(e)
+            if cr_only(text)
+                && format != Format::Gltf
+                && format != Format::Glb
+                && (format != Format::Stl || matches!(e.location, Some(Location::Line(_)))) =>
+        {
+            read(&lf_lines(text, format)).map_err(in_file)?
+        }
+        Err(e) => return Err(in_file(e)),
     };
     Ok(Loaded {
         mesh,
@@ -240,6 +243,38 @@ fn cr_only(text: &[u8]) -> bool {
         let crs = text[i..].iter().take_while(|&&b| b == b'\r').count();
         crs > 0 && text.get(i + crs) != Some(&b'\n')
     })
+}
+
+/// `text` with each CR that no LF follows made an LF, byte for byte, so that lines and byte
+/// offsets stay the file's. A binary PLY's body is left as it is.
+fn lf_lines(text: &[u8], format: Format) -> Vec<u8> {
+    let end = match format {
+        Format::Ply => ply_text_end(text),
+        _ => text.len(),
+    };
+    let mut lf = text.to_vec();
+    for (i, b) in lf[..end].iter_mut().enumerate() {
+        if *b == b'\r' && text.get(i + 1) != Some(&b'\n') {
+            *b = b'\n';
+        }
+    }
+    lf
+}
+
+/// Where a PLY's text ends: after its header's `end_header` line, or at the end of an ASCII
+/// file (or of one without `end_header`).
+fn ply_text_end(text: &[u8]) -> usize {
+    let Some(at) = memchr::memmem::find(text, b"end_header") else {
+        return text.len();
+    };
+    let end = memchr::memchr2(b'\r', b'\n', &text[at..]).map_or(text.len(), |i| at + i + 1);
+    let ascii = text[..at].split(|&b| b == b'\r' || b == b'\n').any(|line| {
+        let mut words = line
+            .split(u8::is_ascii_whitespace)
+            .filter(|w| !w.is_empty());
+        words.next() == Some(b"format") && words.next() == Some(b"ascii")
+    });
+    if ascii { text.len() } else { end }
 }
 
 /// The message for a file with vertices but no faces.
