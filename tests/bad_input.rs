@@ -9,7 +9,7 @@ use common::{
     XorShift, binary_ply, glb, grid_triangles, json_is_finite, outputs_are_finite,
     report_is_finite, sparse_glb, square_buffer, square_json, swap_token, temp_file,
 };
-use meshseg::io::{Format, LoadError, Loaded, load, load_bytes};
+use meshseg::io::{Format, LoadError, LoadOptions, Loaded, load, load_bytes, load_bytes_with};
 use meshseg::pipeline::Document;
 
 /// Loads `bytes` as a file called `name` and returns the error message, which must name it.
@@ -406,6 +406,76 @@ fn lines_ended_by_cr_alone() {
     // Lines ended `\r\r\n` (a file converted twice) end in LF: an error keeps its own line.
     let twice = "v 0 0 0\r\r\nv 1 0 0\r\r\nf 1 2 7\r\r\n";
     assert!(err("twice.obj", twice.as_bytes()).starts_with("line 3: "));
+}
+
+/// OFF and ASCII PLY read their records value by value, so a line with a value too few (or,
+/// in PLY, too many) puts every record after it out of place, and the error used to be named
+/// where that ran out: the end of the file, or a face of shifted values, for which dropping
+/// faces was hinted (and loaded a wrong mesh). It is named at the line out of step.
+#[test]
+fn a_record_line_out_of_step_is_named() {
+    let vertex_short = "OFF\n4 2 0\n0 0 0\n1 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
+    assert_eq!(
+        err("short.off", vertex_short.as_bytes()),
+        "line 4: a vertex on this line takes 3 values, but the line holds 2, so the values after \
+         it are read out of place; the file then fails at line 8: the file ends early: expected \
+         2 faces, found 1"
+    );
+    let face_short = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1\n3 0 2 3\n";
+    assert_eq!(
+        err("short-face.off", face_short.as_bytes()),
+        "line 7: a face on this line takes 4 values, but the line holds 3, so the values after \
+         it are read out of place; the file then fails at line 8: the file ends early: expected \
+         2 faces, found 1"
+    );
+    let header = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+        property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n";
+    let extra = format!("{header}0 0 0\n1 0 0 5\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
+    let path = temp_file("extra.ply", extra.as_bytes());
+    let e = load(&path).expect_err("out of step");
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{}: line 11: a vertex on this line takes 3 values, but the line holds 4, so the \
+             values after it are read out of place; the file then fails at line 13: face has \
+             fewer than 3 distinct vertices",
+            path.display()
+        )
+    );
+    // Leaving such faces out would not mend the file.
+    assert!(!e.collapsed_facet);
+    let dropping = |name: &str, text: &str| {
+        let options = LoadOptions {
+            drop_collapsed: true,
+            ..LoadOptions::default()
+        };
+        load_bytes_with(text.as_bytes(), Format::Ply, name.as_ref(), options)
+            .expect_err("out of step")
+            .to_string()
+    };
+    assert!(
+        dropping("extra.ply", &extra)
+            .ends_with("read out of place; a face read so has fewer than 3 distinct vertices"),
+    );
+    let short = format!("{header}0 0 0\n1 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
+    assert_eq!(
+        dropping("short.ply", &short),
+        "short.ply: line 11: a vertex on this line takes 3 values, but the line holds 2, so the \
+         values after it are read out of place; the file then fails: the mesh has no faces"
+    );
+    // Records written over two lines each are read; an error among them is its own.
+    let wrapped = "OFF\n4 2 0\n0 0\n0\n1 0\n0\n1 1\n0\n0 1\n0\n3 0 1 2\n3 0 2 3\n";
+    assert_eq!(
+        load_bytes(wrapped.as_bytes(), Format::Off, "w.off".as_ref())
+            .expect("records over two lines")
+            .mesh
+            .face_count(),
+        2
+    );
+    assert_eq!(
+        err("w.off", wrapped.replace("3 0 2 3", "3 0 2 9").as_bytes()),
+        "line 12: face refers to vertex 9 (0-based), but there are only 4 vertices"
+    );
 }
 
 /// A header whose `end_header` ends the file, with no line end, is a header without a body,

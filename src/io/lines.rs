@@ -3,10 +3,14 @@
 //! is not as expected (a bad number, too few lines), [`parse`] gives up and the format's
 //! sequential reader reads the file again, so every message stays exactly its own.
 
+use std::path::Path;
+
 use glam::DVec3;
 use rayon::prelude::*;
 
 use super::scan::{concat, filled, parse_f64, parse_i64, running_starts, starts};
+use super::{LoadError, Location, error};
+use crate::mesh::Mesh;
 
 /// What a record line holds, in tokens.
 pub(crate) struct Layout {
@@ -211,6 +215,115 @@ fn piece(
         }
     }
     Some(part)
+}
+
+/// The sequential reader's result, traced to a record line that holds too few values (or,
+/// where extra values are refused, too many) among lines of one record each. The reader takes
+/// values in sequence, so every record after such a line is read out of place: an error it
+/// ends in is told where it comes from, and so are faces left out for having fewer than three
+/// distinct vertices, which the misreading makes.
+pub(crate) fn traced(
+    read: Result<(Mesh, usize), LoadError>,
+    path: &Path,
+    body: &[u8],
+    first_line: usize,
+    counts: (usize, usize),
+    layout: &Layout,
+) -> Result<(Mesh, usize), LoadError> {
+    let (then, line) = match &read {
+        Ok((_, 0)) => return read,
+        Ok((_, 1)) => (
+            "a face read so has fewer than 3 distinct vertices".to_string(),
+            usize::MAX,
+        ),
+        Ok((_, dropped)) => (
+            format!("{dropped} faces read so have fewer than 3 distinct vertices"),
+            usize::MAX,
+        ),
+        Err(LoadError {
+            location: Some(Location::Line(line)),
+            reason,
+            ..
+        }) => (
+            format!("the file then fails at line {line}: {reason}"),
+            *line,
+        ),
+        Err(LoadError {
+            location: None,
+            reason,
+            ..
+        }) => (format!("the file then fails: {reason}"), usize::MAX),
+        Err(_) => return read,
+    };
+    match misfit(body, first_line, counts, layout) {
+        Some(m) if m.line < line => Err(error(
+            path,
+            Some(Location::Line(m.line)),
+            format!(
+                "a {} on this line takes {} values, but the line holds {}, so the values after \
+                 it are read out of place; {then}",
+                m.what, m.wanted, m.found
+            ),
+        )),
+        _ => read,
+    }
+}
+
+/// A record line that holds a number of values other than its record takes.
+struct Misfit {
+    line: usize,
+    what: &'static str,
+    found: usize,
+    wanted: usize,
+}
+
+/// The first record line, reading one record per line from `body` (whose first line is
+/// `first_line` of the file), that does not hold its record, where the record line after it
+/// does: a run of such lines, or one at the end, may be a record written over several lines,
+/// which the formats allow.
+fn misfit(
+    body: &[u8],
+    first_line: usize,
+    (n_vertices, n_faces): (usize, usize),
+    layout: &Layout,
+) -> Option<Misfit> {
+    let mut pending: Option<Misfit> = None;
+    let numbered = (first_line..).zip(body.split(|&b| b == b'\n'));
+    let records = numbered.filter_map(|(n, line)| {
+        let line = match memchr::memchr(b'#', line) {
+            Some(hash) if layout.comments => &line[..hash],
+            _ => line,
+        };
+        has_token(line).then_some((n, line))
+    });
+    for (r, (line, text)) in records.take(n_vertices + n_faces).enumerate() {
+        let found = tokens(text).count();
+        let (what, wanted) = if r < n_vertices {
+            ("vertex", layout.vertex.len())
+        } else {
+            let count = tokens(text)
+                .nth(layout.face_before.len())
+                .and_then(parse_i64)?;
+            let n = usize::try_from(count).ok()?;
+            let wanted = layout.face_before.len() + 1 + n + layout.face_after.len();
+            ("face", wanted)
+        };
+        let fits = found == wanted || layout.ignore_extra && found > wanted;
+        match (fits, pending.take()) {
+            (true, None) => {}
+            (true, Some(m)) => return Some(m),
+            (false, None) => {
+                pending = Some(Misfit {
+                    line,
+                    what,
+                    found,
+                    wanted,
+                })
+            }
+            (false, Some(_)) => return None,
+        }
+    }
+    None
 }
 
 #[cfg(test)]

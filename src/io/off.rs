@@ -112,6 +112,23 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
         return Ok(mesh);
     }
 
+    let first_line = t.line() + 1;
+    let rest = bytes.get(t.pos()..).unwrap_or_default();
+    let read = read_records(t, bytes, n_vertices, n_faces, path, drop);
+    lines::traced(read, path, rest, first_line, (n_vertices, n_faces), &layout)
+}
+
+/// The records after the header, value by value: a record may run over several lines, and
+/// anything after its values on its last line is passed over. Every message names its line.
+fn read_records(
+    mut t: Tokens,
+    bytes: &[u8],
+    n_vertices: usize,
+    n_faces: usize,
+    path: &Path,
+    drop: bool,
+) -> Result<(Mesh, usize), LoadError> {
+    let at = |line: usize| Some(Location::Line(line));
     // Counts come from the file: cap the reservation by what the file could hold.
     let mut positions = Vec::with_capacity(n_vertices.min(bytes.len() / 6));
     for k in 0..n_vertices {

@@ -163,38 +163,63 @@ impl Body<'_> {
 /// The mesh, and how many faces were left out for having fewer than 3 distinct vertices
 /// (only where `drop`: otherwise each is an error).
 pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usize), LoadError> {
-    let Header {
-        encoding,
-        elements,
-        body_start,
-        lines: header_lines,
-        xyz,
-    } = header(bytes, path)?;
-    let Some(xyz) = xyz else {
+    let header = header(bytes, path)?;
+    let Some(xyz) = header.xyz else {
         return Err(error(
             path,
             None,
             "the PLY header declares no vertex element",
         ));
     };
-    let n_vertices = element(&elements, b"vertex").map_or(0, |e| e.count);
+    let n_vertices = element(&header.elements, b"vertex").map_or(0, |e| e.count);
     // Every face and strip element is read, so all count (an empty first one included).
-    let n_faces = elements
+    let n_faces = header
+        .elements
         .iter()
         .filter(|e| e.name == b"face" || e.name == b"tristrips")
         .fold(0usize, |n, e| n.saturating_add(e.count));
     if n_faces == 0 {
         return Err(point_cloud(path, None, n_vertices));
     }
-    let body_bytes = bytes.get(body_start..).unwrap_or_default();
-    if encoding == Encoding::Ascii
-        && let Some(layout) = line_layout(&elements, xyz)
+    let body_bytes = bytes.get(header.body_start..).unwrap_or_default();
+    let layout = match header.encoding {
+        Encoding::Ascii => line_layout(&header.elements, xyz),
+        Encoding::Little | Encoding::Big => None,
+    };
+    if let Some(layout) = &layout
         && let Some((positions, offsets, corners)) =
-            lines::parse(body_bytes, n_vertices, n_faces, &layout)
+            lines::parse(body_bytes, n_vertices, n_faces, layout)
         && let Ok(mesh) = Mesh::from_flat_dropping(positions, offsets, corners, drop)
     {
         return Ok(mesh);
     }
+    let read = read_values(bytes, path, drop, &header, xyz);
+    match &layout {
+        Some(layout) => {
+            let counts = (n_vertices, n_faces);
+            lines::traced(read, path, body_bytes, header.lines + 1, counts, layout)
+        }
+        None => read,
+    }
+}
+
+/// The body value by value: an ASCII record may run over several lines, and elements other
+/// than vertices and faces are read past. Every message names its line or byte.
+fn read_values(
+    bytes: &[u8],
+    path: &Path,
+    drop: bool,
+    header: &Header,
+    xyz: [usize; 3],
+) -> Result<(Mesh, usize), LoadError> {
+    let Header {
+        encoding,
+        ref elements,
+        body_start,
+        lines: header_lines,
+        ..
+    } = *header;
+    let body_bytes = bytes.get(body_start..).unwrap_or_default();
     let mut body = match encoding {
         Encoding::Ascii => Body::Ascii(Tokens::new(body_bytes, false)),
         Encoding::Little => Body::Binary(Binary::new(bytes, body_start, false)),
@@ -206,7 +231,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
         other => other,
     };
     let mut data = Data::default();
-    read_body(&elements, xyz, &mut body, body_bytes.len(), &mut data)
+    read_body(elements, xyz, &mut body, body_bytes.len(), &mut data)
         .map_err(|(loc, reason)| error(path, shift(loc), reason))?;
     let Data {
         positions,
