@@ -152,6 +152,28 @@ fn huge_polygons() {
     assert_eq!(seg.classes[n as usize + 1], Class::Convex);
 }
 
+/// A sphere past 1e102 across, or under 1e−102, encloses a volume past f64's range: none is
+/// given, but which way it faces still is (at 1e110 and 1e−110 it was never inside out, so
+/// `--orient outward` left it so).
+#[test]
+fn inside_out_past_the_volumes_range() {
+    let m = sphere(2000);
+    let faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
+    let reversed: Vec<Vec<u32>> = faces
+        .iter()
+        .map(|f| f.iter().rev().copied().collect())
+        .collect();
+    for scale in [1e110, 1e-110, 1e300, 1e-300] {
+        let p: Vec<DVec3> = m.positions().iter().map(|&x| x * scale).collect();
+        for (faces, inward) in [(&faces, false), (&reversed, true)] {
+            let mesh = Mesh::from_polygons(p.clone(), faces).expect("valid");
+            let r = MeshReport::new(&mesh, &Topology::build(&mesh), 0, 0);
+            assert_eq!(r.inside_out(), inward, "scale {scale}");
+            assert_eq!(r.signed_volume, None, "scale {scale}");
+        }
+    }
+}
+
 /// The same sphere at 1e−100, 1e100 and 1e8 away from the origin: still all convex, and every
 /// value finite or undefined.
 #[test]

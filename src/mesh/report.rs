@@ -4,10 +4,11 @@
 //! Input: mesh, topology, the loader's weld count, the degenerate-face count. Output:
 //! [`MeshReport`].
 
+use glam::DVec3;
 use rayon::prelude::*;
 
 use super::topology::UnionFind;
-use super::{EdgeId, EdgeKind, FanKind, Mesh, Topology, VertexId};
+use super::{EdgeId, EdgeKind, FanKind, Mesh, Topology, UnitFrame, VertexId};
 
 /// Counts describing a loaded mesh.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -46,11 +47,15 @@ pub struct MeshReport {
     pub orientation_consistent: bool,
     /// No boundary and no non-manifold edge.
     pub closed: bool,
-    /// Signed volume, for closed meshes only (negative: the mesh is inside out).
+    /// Signed volume, for closed meshes only (negative: the mesh is inside out); `None` also
+    /// where it is past f64's range (a mesh over 1e102 across, or under 1e−102).
     pub signed_volume: Option<f64>,
     /// The axis-aligned box of the vertices: the mesh's scale, which curvatures (1/length)
     /// and so a threshold τ depend on.
     pub bounding_box: BoundingBox,
+    /// Closed, and enclosing negative volume, whether or not that volume is an f64.
+    #[serde(skip)]
+    inward: bool,
 }
 
 /// The corners of an axis-aligned box.
@@ -123,9 +128,15 @@ impl MeshReport {
             .reduce(|| [0; 3], |a, b| std::array::from_fn(|i| a[i] + b[i]));
         let closed = kinds[0] == 0 && kinds[3] == 0;
         let orientation_consistent = kinds[2] == 0;
-        let signed_volume = (closed && orientation_consistent)
-            .then(|| signed_volume(mesh))
-            .filter(|v| v.is_finite());
+        // The volume where it is an f64; past that, the unit-sized copy's sign still says
+        // whether the mesh is inside out.
+        let (signed_volume, inward) = if closed && orientation_consistent {
+            let (world, measured) = volume(mesh);
+            let kept = world.is_finite() && (world != 0.0 || measured == 0.0);
+            (kept.then_some(world), measured < 0.0)
+        } else {
+            (None, false)
+        };
         let components = topo.face_component_count();
         let euler_characteristic = (mesh.vertex_count() - isolated_vertices) as i64
             - topo.edge_count() as i64
@@ -164,12 +175,13 @@ impl MeshReport {
             closed,
             signed_volume,
             bounding_box: bounding_box(mesh),
+            inward,
         }
     }
 
     /// `true` when the mesh is closed and encloses negative volume: convex and concave swap.
     pub fn inside_out(&self) -> bool {
-        self.signed_volume.is_some_and(|v| v < 0.0)
+        self.inward
     }
 }
 
@@ -209,7 +221,29 @@ fn bounding_box(mesh: &Mesh) -> BoundingBox {
 /// The volume enclosed by a closed, consistently oriented mesh (divergence theorem over a fan
 /// triangulation of each face, taken about the first vertex to limit cancellation).
 pub fn signed_volume(mesh: &Mesh) -> f64 {
-    let pos = mesh.positions();
+    volume(mesh).0
+}
+
+/// [`signed_volume`], and the volume as measured: in the unit-sized copy where the mesh's size
+/// cubed would overflow or underflow f64, so that its sign is known even where the volume
+/// scaled back is infinite or 0.
+fn volume(mesh: &Mesh) -> (f64, f64) {
+    let frame = UnitFrame::of(mesh);
+    if frame.half <= 0.0 || (0.5e-60..=0.5e60).contains(&frame.half) {
+        let v = fan_volume(mesh, mesh.positions());
+        return (v, v);
+    }
+    let unit: Vec<DVec3> = mesh
+        .positions()
+        .par_iter()
+        .map(|&x| frame.to_unit(x))
+        .collect();
+    let v = fan_volume(mesh, &unit);
+    (frame.times_size(v, 3), v)
+}
+
+/// The divergence theorem's volume of `mesh`'s faces at positions `pos`.
+fn fan_volume(mesh: &Mesh, pos: &[DVec3]) -> f64 {
     let origin = pos.first().copied().unwrap_or_default();
     crate::numeric::ordered_sum(mesh.face_count(), |f| {
         let face = mesh.face(super::FaceId(f as u32));
