@@ -627,3 +627,202 @@ fn patches_and_quads() {
     );
     assert_eq!(b.segment(&topo, 0.0).classes, vec![Class::Convex; 3]);
 }
+
+/// An irregular octahedron, every face outward.
+fn irregular_octahedron() -> Mesh {
+    let p = vec![
+        DVec3::new(1.1, 0.1, 0.0),
+        DVec3::new(-0.9, 0.2, 0.1),
+        DVec3::new(0.1, 1.2, -0.1),
+        DVec3::new(0.0, -1.0, 0.2),
+        DVec3::new(0.2, 0.1, 1.3),
+        DVec3::new(-0.1, 0.0, -0.8),
+    ];
+    let f = [
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    Mesh::from_polygons(p, &f).expect("valid")
+}
+
+// §2 to §5 and §7 where nothing is symmetric: the cosines nM·nE are not ±1 or 0, the vertex
+// normals in nM are not parallel to the faces' (without nA + nB, nM·nE at edge 0–4 would be
+// 0.98355, not 0.98585), and MVC's four angles per vertex are rescaled unequally. The values
+// come from a NumPy implementation of method.md written apart from the library.
+#[test]
+fn every_quantity_of_an_irregular_octahedron() {
+    let mesh = irregular_octahedron();
+    let (topo, a) = analyse(&mesh, Settings::default());
+    let near = |got: DVec3, want: [f64; 3]| got.distance(DVec3::from_array(want)) < 1e-12;
+    assert_eq!(a.normals.fallback_total(), 0);
+    let n = |v| a.normals.get(VertexId(v)).expect("a normal");
+    assert!(near(
+        n(0),
+        [
+            0.9740034609476625,
+            -0.025468407139146457,
+            -0.2250969086855034
+        ]
+    ));
+    assert!(near(
+        n(4),
+        [0.0805412948888061, 0.014426679030511556, 0.9966468636130777]
+    ));
+    // κ_AB, κ(M), nM·nE and κ'_AB.
+    for ((u, v), want) in [
+        (
+            (0, 4),
+            [
+                1.3519514606312264,
+                1.3713501652965037,
+                0.9858543024559427,
+                0.883427967480023,
+            ],
+        ),
+        (
+            (2, 5),
+            [
+                1.3177042363430895,
+                1.3394691296084462,
+                0.9837511049831219,
+                0.9828976501545981,
+            ],
+        ),
+        (
+            (1, 2),
+            [
+                1.3500646618588952,
+                1.3842766141841543,
+                0.9752853208855063,
+                0.9384480762967178,
+            ],
+        ),
+    ] {
+        let e = edge_between(&topo, u, v);
+        let (kappa_m, cos) = a.edge_factors(&mesh, &topo, e);
+        let got = [
+            a.edges.paper.get(e.0 as usize),
+            kappa_m,
+            cos,
+            a.edges.normal.get(e.0 as usize),
+        ];
+        for (got, want) in got.into_iter().zip(want) {
+            assert!(
+                close(got.expect("defined"), want, 1e-12),
+                "{u}–{v}: {got:?} {want}"
+            );
+        }
+    }
+    assert!(close(
+        a.face_curvature.get(0).expect("defined"),
+        1.4340992505294459,
+        1e-12
+    ));
+    assert!(close(
+        a.face_curvature.get(3).expect("defined"),
+        1.482119941770842,
+        1e-12
+    ));
+    let s = &a.sectional.paper;
+    for (got, want) in [
+        (s.mean.get(0), 1.772520050290378),
+        (s.min.get(0), 1.5540829452644433),
+        (s.max.get(0), 2.0641286414280655),
+    ] {
+        assert!(close(got.expect("defined"), want, 1e-12), "{got:?} {want}");
+    }
+    // HK at every vertex, and averaged over face 0's three.
+    let k = [
+        1.4841927348507198,
+        1.396118404966271,
+        1.8474572599674879,
+        1.7573079844714714,
+        1.8240661747825382,
+        1.3786812702018802,
+    ];
+    let h = [
+        0.9119219877984057,
+        0.9079709915492469,
+        0.9592193600522592,
+        0.9548789353751373,
+        0.9376615117395084,
+        0.9323792885141392,
+    ];
+    for v in 0..6 {
+        assert!(close(
+            a.hk.vertex_gaussian.get(v).expect("closed"),
+            k[v],
+            1e-12
+        ));
+        assert!(close(a.hk.vertex_mean.get(v).expect("closed"), h[v], 1e-12));
+    }
+    assert!(close(
+        a.hk.face_gaussian.get(0).expect("closed"),
+        1.718572056533582,
+        1e-12
+    ));
+    assert!(close(
+        a.hk.face_mean.get(0).expect("closed"),
+        0.9362676198633911,
+        1e-12
+    ));
+    assert_eq!(a.segment(&topo, 0.0).classes, vec![Class::Convex; 8]);
+}
+
+// §2's boundary rule on an open fan of three faces: the end faces take one tangent each, the
+// middle one both (NumPy, as above).
+#[test]
+fn mvc_on_an_open_fan_of_three_faces() {
+    let p = vec![
+        DVec3::new(0.0, 0.0, 0.2),
+        DVec3::new(1.0, 0.0, 0.0),
+        DVec3::new(0.3, 1.0, 0.1),
+        DVec3::new(-0.8, 0.6, -0.1),
+        DVec3::new(-0.5, -0.9, 0.0),
+    ];
+    let mesh = Mesh::from_polygons(p, &[[0, 1, 2], [0, 2, 3], [0, 3, 4]]).expect("valid");
+    let (_, a) = analyse(&mesh, Settings::default());
+    let n = a.normals.get(VertexId(0)).expect("a normal");
+    let want = DVec3::new(
+        -0.18607534825457664,
+        0.08547382626702424,
+        0.9788105995519321,
+    );
+    assert!(n.distance(want) < 1e-12, "{n}");
+    assert_eq!(a.normals.fallback(VertexId(0)), None);
+}
+
+// §2's fall-back normal is the angle-weighted one, and an isolated vertex has none; §5's face
+// curvature is undefined where no edge of the face is defined.
+#[test]
+fn fall_back_value_and_what_is_undefined() {
+    // Two triangles that share only vertex 0: two fans, so non-manifold there.
+    let p = vec![
+        DVec3::ZERO,
+        DVec3::new(1.0, 0.0, 0.0),
+        DVec3::new(0.0, 1.0, 0.3),
+        DVec3::new(-1.0, 0.2, 0.0),
+        DVec3::new(-0.5, -1.0, 0.5),
+        DVec3::new(5.0, 5.0, 5.0),
+    ];
+    let mesh = Mesh::from_polygons(p.clone(), &[[0, 1, 2], [0, 3, 4]]).expect("valid");
+    let (_, a) = analyse(&mesh, Settings::default());
+    assert_eq!(a.normals.fallback(VertexId(0)), Some(Fallback::NonManifold));
+    let weighted = |[u, v]: [usize; 2]| {
+        let (e1, e2) = (p[u] - p[0], p[v] - p[0]);
+        e1.angle_between(e2) * e1.cross(e2).normalize()
+    };
+    let want = (weighted([1, 2]) + weighted([3, 4])).normalize();
+    let got = a.normals.get(VertexId(0)).expect("a normal");
+    assert!(got.distance(want) < 1e-12, "{got} vs {want}");
+    assert_eq!(a.normals.get(VertexId(5)), None);
+    // Every edge is a boundary: no edge curvature, so no face curvature.
+    assert_eq!(a.face_curvature.defined().count(), 0);
+    assert_eq!(a.face_curvature.undefined_count(), 2);
+}
