@@ -497,7 +497,8 @@ fn a_long_thin_strip_has_its_area() {
 
 /// A polygon that visits a vertex twice (`0 1 0 2`) is accepted and analysed: its Newell area
 /// is zero, so it is degenerate and without a normal; each of its two edges has the face on
-/// both sides, with `M = E`, so its curvature is 0 by rule; the face is flat.
+/// both sides, whose other vertex is 2 on each, so `C = D` and its curvature is 0 by the
+/// `|D − C|` rule; the face is flat.
 #[test]
 fn polygon_touching_itself() {
     let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y];
