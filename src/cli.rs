@@ -64,7 +64,7 @@ pub struct RenderArgs {
     /// of one class in a colour of its own).
     #[arg(long, default_value = "class", value_parser = parse_from_str::<crate::render::ColourMode>)]
     pub color: crate::render::ColourMode,
-    /// Picture size.
+    /// Picture size, WIDTHxHEIGHT, each 1 to 16384.
     #[arg(long, default_value = "1280x960", value_parser = parse_size)]
     pub size: (u32, u32),
     /// Camera angle about the vertical axis, degrees.
@@ -95,11 +95,11 @@ pub struct RenderArgs {
 /// The choices of `analyze` and `render` that change what is computed.
 #[derive(Debug, clap::Args)]
 pub struct AnalysisArgs {
-    /// Vertex normal method.
+    /// Vertex normal method: mvc (the paper's mean value coordinates), uniform, area or angle.
     #[arg(long, default_value = "mvc", value_parser = parse_from_str::<NormalMethod>)]
     pub normals: NormalMethod,
-    /// Edge curvature that drives the classes: the paper's cross curvature or the
-    /// normal-variation variant.
+    /// Edge curvature that drives the classes: paper (the paper's cross curvature) or normal
+    /// (the normal-variation variant).
     #[arg(long, default_value = "paper", value_parser = parse_from_str::<CurvatureMethod>)]
     pub curvature: CurvatureMethod,
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
