@@ -826,3 +826,67 @@ fn fall_back_value_and_what_is_undefined() {
     assert_eq!(a.face_curvature.defined().count(), 0);
     assert_eq!(a.face_curvature.undefined_count(), 2);
 }
+
+// §2's wide-angle rule is on the rescaled angles: a flat closed star whose centres leave a gap
+// wider than π (azimuths 0°, 63°, 126°: angles of 63°, 63° and 126°, none wide) rescales the
+// last to π and falls back; open fans, not rescaled, fall back from π − 1e−6 on.
+#[test]
+fn mvc_wide_angle_threshold() {
+    let up = DVec3::Z;
+    let at = |deg: f64| DVec3::new(deg.to_radians().cos(), deg.to_radians().sin(), 0.0);
+    let star = [(at(0.0), up), (at(63.0), up), (at(126.0), up)];
+    assert_eq!(
+        mvc_weighted_sum(star.into_iter(), true),
+        Err(Fallback::WideAngle)
+    );
+    assert!(mvc_weighted_sum(star.into_iter(), false).is_ok());
+    let spread = [(at(0.0), up), (at(120.0), up), (at(240.0), up)];
+    assert_eq!(mvc_weighted_sum(spread.into_iter(), true), Ok(up));
+    let open = |beta: f64| {
+        let c2 = DVec3::new(beta.cos(), beta.sin(), 0.0);
+        mvc_weighted_sum([(DVec3::X, up), (c2, up)].into_iter(), false)
+    };
+    let pi = std::f64::consts::PI;
+    assert_eq!(open(pi - 2e-6), Ok(up));
+    assert_eq!(open(pi - 0.5e-6), Err(Fallback::WideAngle));
+}
+
+// §3's skip rule: a neighbour within `|d_t|² ≤ 1e−24 |d|²` of the normal line gives no
+// estimate, one just outside it does.
+#[test]
+fn sectional_skip_threshold() {
+    let n = DVec3::Z;
+    assert_eq!(parabola(n, DVec3::new(1e-12, 0.0, 1.0)), None);
+    assert_eq!(classic(n, DVec3::new(1e-12, 0.0, 1.0)), None);
+    let k = parabola(n, DVec3::new(2e-12, 0.0, 1.0)).expect("outside the line");
+    assert!(close(k, -2.0 / 4e-24, 1e-12), "{k}");
+    let k = classic(n, DVec3::new(2e-12, 0.0, 1.0)).expect("outside the line");
+    assert!(close(k, -2.0, 1e-12), "{k}");
+}
+
+// §1's Newell normal: an L-shaped hexagon listed from its reflex corner, where the first
+// corner's cross product points the wrong way, faces +z; a non-planar quad's normal is
+// `(c − a) × (d − b)` normalised.
+#[test]
+fn newell_normals_of_polygons() {
+    let p = vec![
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(1.0, 2.0, 0.0),
+        DVec3::new(0.0, 2.0, 0.0),
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(2.0, 0.0, 0.0),
+        DVec3::new(2.0, 1.0, 0.0),
+        DVec3::new(3.0, 0.0, 0.1),
+        DVec3::new(4.0, 0.2, -0.3),
+        DVec3::new(4.1, 1.0, 0.4),
+        DVec3::new(3.0, 1.2, 0.0),
+    ];
+    assert!((p[1] - p[0]).cross(p[5] - p[0]).z < 0.0);
+    let mesh =
+        Mesh::from_polygons(p.clone(), &[vec![0u32, 1, 2, 3, 4, 5], vec![6, 7, 8, 9]]).expect("ok");
+    let (_, a) = analyse(&mesh, Settings::default());
+    assert_eq!(a.faces.normal(FaceId(0)), Some(DVec3::Z));
+    let want = (p[8] - p[6]).cross(p[9] - p[7]).normalize();
+    let got = a.faces.normal(FaceId(1)).expect("a normal");
+    assert!(got.distance(want) < 1e-15, "{got} vs {want}");
+}
