@@ -407,6 +407,91 @@ fn mvc_phong_has_no_seam_on_a_quad() {
     );
 }
 
+// MVC-Phong's normal at a fragment is method.md §8's: the vertex normals weighted by the mean
+// value coordinates of the point over the quad, `(tan(α_{i−1}/2) + tan(α_i/2)) / |U_i − x|`
+// with `tan(α/2) = |a×b| / (|a||b| + a·b)`, normalised, and the headlight's Lambert term of it
+// is the pixel (the normals lean up to 63° from the square's and are not affine over it).
+#[test]
+fn mvc_phong_interpolates_by_mean_value_coordinates() {
+    let rig = rig();
+    let mesh = square(true);
+    let normals = [
+        DVec3::new(-2.0, 1.0, 0.5),
+        DVec3::new(2.0, 1.0, 0.0),
+        DVec3::new(0.5, 1.0, 2.0),
+        DVec3::new(0.0, 1.0, 0.0),
+    ]
+    .map(|n| n.normalize());
+    let d = rig.upload(&mesh);
+    d.scene.set_normals(
+        &rig.gpu.queue,
+        &mesh,
+        |v: VertexId| normals[v.idx()],
+        &Scalars::new(vec![f64::NAN; 4]),
+    );
+    let cam = camera(&d.scene, ViewAngle::Top);
+    let size = 200;
+    let settings = DrawSettings {
+        shading: Shading::Phong,
+        colour: ColourMode::Plain,
+        plain_colour: [1.0, 1.0, 1.0],
+        lighting: DIFFUSE_ONLY,
+        ..DrawSettings::default()
+    };
+    let image = rig.draw(&d, &cam, &settings, size);
+    let corners = mesh.positions();
+    let mvc = |x: DVec3| {
+        let t = |i: usize| {
+            let (a, b) = (corners[i] - x, corners[(i + 1) % 4] - x);
+            a.cross(b).length() / (a.length() * b.length() + a.dot(b))
+        };
+        (0..4)
+            .map(|i| (t((i + 3) % 4) + t(i)) / (corners[i] - x).length() * normals[i])
+            .sum::<DVec3>()
+            .normalize()
+    };
+    let to_srgb = |c: f64| {
+        let c = if c <= 0.0031308 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        };
+        (c * 255.0).round() as i32
+    };
+    let mut shades = Vec::new();
+    for x in [
+        DVec3::new(0.3, 0.0, -0.5),
+        DVec3::new(-0.6, 0.0, 0.2),
+        DVec3::new(0.1, 0.0, 0.7),
+        DVec3::new(0.8, 0.0, -0.8),
+    ] {
+        let p = d.scene.to_scene(x);
+        let (px, py) = cam.project(p, size, size).expect("in view");
+        // The world point at the pixel's centre, where the fragment is evaluated: seen from the
+        // top, the square fills the screen rectangle between corners 0 and 2, (−1, −1) and
+        // (1, 1) in x and z.
+        let (ux, uy) = (px.floor() + 0.5, py.floor() + 0.5);
+        let [c0, c2] = [0, 2].map(|i| {
+            cam.project(d.scene.to_scene(corners[i]), size, size)
+                .expect("in view")
+        });
+        let along = |u: f32, a: f32, b: f32| f64::from(2.0 * (u - a) / (b - a) - 1.0);
+        let world = DVec3::new(along(ux, c0.0, c2.0), 0.0, along(uy, c0.1, c2.1));
+        assert!(world.distance(x) < 0.02, "{world} for {x}");
+        let n = mvc(world);
+        let v = (cam.eye() - d.scene.to_scene(world)).normalize().as_dvec3();
+        let expected = to_srgb(n.dot(v));
+        let got = i32::from(image.pixel(px as u32, py as u32)[0]);
+        assert!(
+            (got - expected).abs() <= 2,
+            "at {x}: {got}, expected {expected}"
+        );
+        shades.push(got);
+    }
+    // The points see different normals, so the check is not of one shade.
+    assert!(shades.iter().max() > shades.iter().min());
+}
+
 // With +Z up a square on the XY plane is the ground: whole from the top, edge-on from the
 // front. With +Y up it stands facing the front view. Its pixels are those its corners, as the
 // camera projects them, enclose.
