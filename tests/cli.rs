@@ -1590,6 +1590,63 @@ fn render_writes_a_png() {
     assert_eq!(png_size(&out), (1280, 960));
 }
 
+/// Seen from straight above (`--up z --elevation 90`), the plane faces the eye at the
+/// picture's centre, where the headlight's terms are all 1: the plain albedo, decoded from
+/// sRGB, times ambient 0.25 + diffuse 0.75, plus the specular 0.25, encoded again. Every
+/// shading gives it, since every normal of the plane is the face's.
+#[cfg(feature = "render")]
+#[test]
+fn render_draws_the_headlights_colour_face_on() {
+    let plane = generate("plane", 200, "render-plane.obj");
+    let decode = |c: f64| {
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let encode = |c: f64| {
+        let c = c.min(1.0);
+        let c = if c <= 0.0031308 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        };
+        (c * 255.0).round() as i32
+    };
+    let expected = [0.8, 0.78, 0.72].map(|c| encode(decode(c) * (0.25 + 0.75) + 0.25));
+    assert_eq!(expected, [238, 234, 222]);
+    for shading in ["flat", "gouraud", "phong"] {
+        let out = temp(&format!("plane-{shading}.png"));
+        let args = [
+            "render",
+            s(&plane),
+            "--out",
+            s(&out),
+            "--size",
+            "101x101",
+            "--up",
+            "z",
+            "--elevation",
+            "90",
+            "--color",
+            "plain",
+            "--shading",
+            shading,
+        ];
+        let run = meshseg(&args);
+        assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+        let (pixels, _) = png_pixels(&out);
+        let centre = pixels[50 * 101 + 50];
+        for k in 0..3 {
+            assert!(
+                (i32::from(centre[k]) - expected[k]).abs() <= 1,
+                "{shading}: {centre:?}, expected {expected:?}"
+            );
+        }
+    }
+}
+
 /// Several files share one device and pipeline, and each picture is the one a run of its own
 /// draws; a bad file in between is named and the others are still drawn.
 #[cfg(feature = "render")]
