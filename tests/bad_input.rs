@@ -869,6 +869,26 @@ fn gltf_counts_past_the_data() {
     assert_eq!((l.mesh.vertex_count(), l.mesh.face_count()), (3, 2));
 }
 
+/// A node's transform, with its parents', that takes a vertex past f64 (scales of 1e300
+/// twice, so that the square's corner at the origin becomes 0 × ∞) is named with the node and
+/// the primitive; the message named only a vertex, numbered after welding.
+#[test]
+fn a_gltf_transform_past_f64_names_its_node() {
+    let (buffer, positions_len) = square_buffer();
+    let json = square_json(None, buffer.len(), positions_len)
+        .replace(
+            "\"translation\": [10, 20, 30]",
+            "\"scale\": [1e300, 1e300, 1e300]",
+        )
+        .replace("\"scale\": [2, 3, 4]", "\"scale\": [1e300, 1e300, 1e300]");
+    assert_eq!(json.matches("1e300").count(), 6);
+    assert_eq!(
+        err("far.glb", &glb(&json, &buffer)),
+        "vertex 0 (0-based) of mesh 0 primitive 0 (node 1) is not finite once placed: its \
+         node's transform, with its parents', takes it past f64's range"
+    );
+}
+
 /// A glTF buffer is a file beside it: a URI of another scheme, an absolute path (a device that
 /// never ends, `/dev/zero`) and a folder are errors, and a file longer than the buffer is read
 /// no further: 64 GiB more (a sparse file, no disk taken) would not fit in memory.

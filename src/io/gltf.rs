@@ -118,6 +118,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             for (instance, placement) in placements.iter().enumerate() {
                 sources.push(TriangleSource {
                     first: triangles.len() / 3,
+                    vertex: positions.len(),
                     node: *node,
                     mesh: m,
                     primitive: k,
@@ -159,18 +160,32 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         .map(|f| 3 * f)
         .collect();
     let weld = |c: &mut [u32]| weld_exact(&positions, c);
-    let unplaced = |f: usize| {
-        let s = sources[sources.partition_point(|s| s.first <= f).saturating_sub(1)];
+    let source = |s: &TriangleSource| {
         let instance = s
             .instance
             .map_or(String::new(), |i| format!(", instance {i}"));
         format!(
-            "triangle {} (0-based) of mesh {} primitive {} (node {}{instance})",
-            f - s.first,
-            s.mesh,
-            s.primitive,
-            s.node
+            "mesh {} primitive {} (node {}{instance})",
+            s.mesh, s.primitive, s.node
         )
+    };
+    // Positions are read finite; a node's transform, with its parents', can take one past f64.
+    if let Some(v) = first_bad(&positions, |p| !p.is_finite()) {
+        let s = &sources[sources.partition_point(|s| s.vertex <= v).saturating_sub(1)];
+        return Err(error(
+            path,
+            None,
+            format!(
+                "vertex {} (0-based) of {} is not finite once placed: its node's transform, \
+                 with its parents', takes it past f64's range",
+                v - s.vertex,
+                source(s)
+            ),
+        ));
+    }
+    let unplaced = |f: usize| {
+        let s = &sources[sources.partition_point(|s| s.first <= f).saturating_sub(1)];
+        format!("triangle {} (0-based) of {}", f - s.first, source(s))
     };
     weld_facets(weld, offsets, triangles, drop, path, |_| None, unplaced)
 }
@@ -179,6 +194,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
 #[derive(Clone, Copy)]
 struct TriangleSource {
     first: usize,
+    /// Where its vertices start among the scene's.
+    vertex: usize,
     node: usize,
     mesh: usize,
     primitive: usize,
