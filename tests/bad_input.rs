@@ -479,7 +479,8 @@ fn a_record_line_out_of_step_is_named() {
 }
 
 /// A header whose `end_header` ends the file, with no line end, is a header without a body,
-/// not one without `end_header`.
+/// not one without `end_header`, named at its last line (it was line 10 of the 9); with a line
+/// end, at the empty line after it.
 #[test]
 fn a_ply_header_at_the_end_of_the_file() {
     let header = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n\
@@ -487,6 +488,10 @@ fn a_ply_header_at_the_end_of_the_file() {
         property list uchar int vertex_indices\nend_header";
     assert_eq!(
         err("header-only.ply", header.as_bytes()),
+        "line 9: the file ends early: expected 4 vertices, found 0"
+    );
+    assert_eq!(
+        err("header-end.ply", format!("{header}\n").as_bytes()),
         "line 10: the file ends early: expected 4 vertices, found 0"
     );
     assert_eq!(

@@ -225,7 +225,12 @@ fn read_values(
         Encoding::Little => Body::Binary(Binary::new(bytes, body_start, false)),
         Encoding::Big => Body::Binary(Binary::new(bytes, body_start, true)),
     };
-    // ASCII line numbers count from the body's start; shift them to the file's.
+    // ASCII line numbers count from the body's start; shift them to the file's. A header that
+    // ends the file without a line end has no line after it: its last line is named.
+    let header_lines = match body_bytes.is_empty() && !bytes.ends_with(b"\n") {
+        true => header_lines - 1,
+        false => header_lines,
+    };
     let shift = |loc: Option<Location>| match loc {
         Some(Location::Line(l)) => Some(Location::Line(l + header_lines)),
         other => other,
