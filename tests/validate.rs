@@ -110,3 +110,27 @@ fn curvature_errors_vanish_on_regular_grids_only() {
         );
     }
 }
+
+/// The README's accuracy tables are `meshseg validate`'s, row for row: every jittered figure
+/// is pinned there (the tests above bound them), and the README cannot go stale.
+#[test]
+fn the_readmes_tables_are_what_validate_prints() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+        .expect("README.md");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .arg("validate")
+        .output()
+        .expect("the binary runs");
+    assert!(out.status.success());
+    let printed = String::from_utf8(out.stdout).expect("UTF-8");
+    let rows: Vec<&str> = printed.lines().filter(|l| l.starts_with('|')).collect();
+    assert!(rows.len() > 40, "{printed}");
+    // In the README's order, each row once after the one before.
+    let mut rest = readme.as_str();
+    for row in rows {
+        let at = rest
+            .find(&format!("\n{row}\n"))
+            .unwrap_or_else(|| panic!("the README lacks, after the rows before it:\n{row}"));
+        rest = &rest[at + row.len()..];
+    }
+}
