@@ -427,10 +427,14 @@ fn a_set_range_carries_to_meshes_of_the_same_size() {
         wait_for(&mut h, |a| {
             a.doc.as_ref().is_some_and(|d| d.path == path) && a.job.is_none()
         });
-        let doc = h.state().doc.clone().expect("loaded");
-        let robust = meshseg::render::colormap::robust_range(&doc.analysis.face_curvature);
-        let expected = if kept { 0.5 } else { robust.expect("a range") };
-        assert_eq!(h.state().current_range(), expected, "scale {s}");
+        // Every edge of the regular tetrahedron 2s across has κ(M) = 2/s and nM·nE = 1, so
+        // every face's curvature, and the map's own range, is 2/s.
+        let range = h.state().current_range();
+        if kept {
+            assert_eq!(range, 0.5, "scale {s}");
+        } else {
+            assert!((range - 2.0 / s).abs() < 1e-12 * range, "scale {s}: {range}");
+        }
     }
 }
 
