@@ -433,7 +433,10 @@ fn a_set_range_carries_to_meshes_of_the_same_size() {
         if kept {
             assert_eq!(range, 0.5, "scale {s}");
         } else {
-            assert!((range - 2.0 / s).abs() < 1e-12 * range, "scale {s}: {range}");
+            assert!(
+                (range - 2.0 / s).abs() < 1e-12 * range,
+                "scale {s}: {range}"
+            );
         }
     }
 }

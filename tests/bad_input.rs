@@ -463,6 +463,45 @@ fn a_record_line_out_of_step_is_named() {
         "short.ply: line 11: a vertex on this line takes 3 values, but the line holds 2, so the \
          values after it are read out of place; the file then fails: the mesh has no faces"
     );
+    // A body with more or fewer lines than records is read as it is: a face written over two
+    // lines, or two vertices on one, beside a face that lists a vertex twice, fail at that
+    // face (hinting at dropping it), and load without it when asked.
+    let collapsed = "3 0 0 1\n";
+    for (name, body, line) in [
+        (
+            "wrapped.ply",
+            format!("0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0\n1 2\n{collapsed}"),
+            16,
+        ),
+        (
+            "two-on-a-line.ply",
+            format!("0 0 0 1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n{collapsed}"),
+            14,
+        ),
+    ] {
+        let text = format!("{header}{body}");
+        let path = temp_file(name, text.as_bytes());
+        let e = load(&path).expect_err("a collapsed face");
+        assert_eq!(
+            e.location,
+            Some(meshseg::io::Location::Line(line)),
+            "{name}: {e}"
+        );
+        assert!(
+            e.reason.starts_with("face has fewer than 3 distinct"),
+            "{name}: {e}"
+        );
+        let options = LoadOptions {
+            drop_collapsed: true,
+            ..LoadOptions::default()
+        };
+        let l = load_bytes_with(text.as_bytes(), Format::Ply, name.as_ref(), options)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((l.mesh.face_count(), l.dropped_facets), (1, 1), "{name}");
+    }
+    let wrapped_vertex =
+        format!("OFF\n4 2 0\n0 0\n0 9 9\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n{collapsed}");
+    assert!(err("wrapped.off", wrapped_vertex.as_bytes()).starts_with("line 9: face has fewer"));
     // Records written over two lines each are read; an error among them is its own.
     let wrapped = "OFF\n4 2 0\n0 0\n0\n1 0\n0\n1 1\n0\n0 1\n0\n3 0 1 2\n3 0 2 3\n";
     assert_eq!(

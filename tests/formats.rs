@@ -1252,13 +1252,48 @@ fn lines_ended_by_cr_alone_read_as_lines() {
         assert_eq!(cr.mesh, lf.mesh, "{name}");
         assert!(cr.mesh.face_count() > 0, "{name}");
     }
-    let (p, f) = grid_triangles(4);
-    let (lf, body) = binary_ply(&p, &f, false);
-    assert!(lf[body..].windows(4).any(|w| w == [13, 0, 0, 0]));
-    let mut cr: Vec<u8> = lf[..body]
-        .iter()
-        .map(|&b| if b == b'\n' { b'\r' } else { b })
-        .collect();
-    cr.extend_from_slice(&lf[body..]);
-    assert_eq!(ok("mac-bin.ply", &cr).mesh, ok("bin.ply", &lf).mesh);
+    // A header's CRs only: the first body byte may be 0x0A (an x of 0x3F80000A, little
+    // endian) or 0x0D, and a comment may name `end_header`.
+    let cr_header = |lf: &[u8], body: usize| {
+        let mut cr: Vec<u8> = lf[..body]
+            .iter()
+            .map(|&b| if b == b'\n' { b'\r' } else { b })
+            .collect();
+        cr.extend_from_slice(&lf[body..]);
+        cr
+    };
+    let (mut p, f) = grid_triangles(4);
+    for first in [0x3F80_000A, 0x3F80_000D] {
+        p[0][0] = f32::from_bits(first);
+        let (lf, body) = binary_ply(&p, &f, false);
+        assert!(lf[body..].windows(4).any(|w| w == [13, 0, 0, 0]));
+        assert_eq!(lf[body], first as u8);
+        let want = ok("bin.ply", &lf).mesh;
+        assert_eq!(ok("mac-bin.ply", &cr_header(&lf, body)).mesh, want);
+        let commented = String::from_utf8_lossy(&lf[..body])
+            .replace("ply\n", "ply\ncomment written up to end_header by hand\n")
+            .into_bytes();
+        let lf = [commented.as_slice(), &lf[body..]].concat();
+        assert_eq!(
+            ok("comment.ply", &cr_header(&lf, commented.len())).mesh,
+            want
+        );
+    }
+    let commented = ply_ascii.replace("ply\n", "ply\ncomment up to end_header\n");
+    assert_eq!(
+        ok("comment.ply", commented.replace('\n', "\r").as_bytes()).mesh,
+        ok("a.ply", ply_ascii.as_bytes()).mesh
+    );
+    // A binary OFF's body keeps its CR bytes: the index 13 of its second triangle.
+    let (q, _) = grid_triangles(3);
+    let lf = binary_off(&q, &[[0, 1, 4], [12, 13, 9]]);
+    let cr = [b"OFF BINARY\r".as_slice(), &lf[11..]].concat();
+    assert!(lf.starts_with(b"OFF BINARY\n"));
+    assert_eq!(ok("mac-bin.off", &cr).mesh, ok("bin.off", &lf).mesh);
+    // `\r\r\n`, a file converted twice, is one line end among CR ones.
+    let twice = "v 0 0 0\rv 1 0 0\r\r\nv 0 1 0\rf 1 2 3\r";
+    assert_eq!(
+        faces(&ok("twice.obj", twice.as_bytes()).mesh),
+        vec![vec![0, 1, 2]]
+    );
 }

@@ -305,12 +305,8 @@ pub fn run_with(
 /// A copy of `mesh` centred and scaled to unit size, with its frame, when its extent is so small
 /// or large that squared lengths would underflow or overflow f64; `None` otherwise.
 fn unit_sized(mesh: &Mesh) -> Option<(Mesh, UnitFrame)> {
-    let p = mesh.positions();
-    let frame = UnitFrame::of(mesh);
-    if frame.half <= 0.0 || (0.5e-60..=0.5e60).contains(&frame.half) {
-        return None;
-    }
-    let unit: Vec<glam::DVec3> = p.par_iter().map(|&x| frame.to_unit(x)).collect();
+    let frame = UnitFrame::needed(mesh)?;
+    let unit = frame.unit_positions(mesh);
     let faces: Vec<&[u32]> = mesh.faces().collect();
     Mesh::from_polygons(unit, &faces).ok().map(|m| (m, frame))
 }

@@ -1,7 +1,8 @@
 //! Text bodies with one record per line, parsed in parallel: OFF and ASCII PLY. Both formats let
 //! a record run over several lines, but files almost never do. Where one does, or anything else
 //! is not as expected (a bad number, too few lines), [`parse`] gives up and the format's
-//! sequential reader reads the file again, so every message stays exactly its own.
+//! sequential reader reads the file again, so that its messages name their lines; [`traced`]
+//! then tells where a line out of step put the records after it out of place.
 
 use std::path::Path;
 
@@ -132,18 +133,24 @@ fn has_token(line: &[u8]) -> bool {
 /// first byte decides, so the cost is finding the line ends, which memchr does many bytes at a
 /// time.
 fn lines(piece: &[u8], comments: bool) -> impl Iterator<Item = &[u8]> {
+    numbered_lines(piece, comments).map(|(_, line)| line)
+}
+
+/// [`lines`], each with its 0-based line number in the piece.
+fn numbered_lines(piece: &[u8], comments: bool) -> impl Iterator<Item = (usize, &[u8])> {
     // One search of the piece spares one per line in the usual file without comments.
     let comments = comments && memchr::memchr(b'#', piece).is_some();
     let mut start = 0;
     memchr::memchr_iter(b'\n', piece)
         .chain([piece.len()])
-        .filter_map(move |end| {
+        .enumerate()
+        .filter_map(move |(n, end)| {
             let mut line = &piece[start..end];
             start = end + 1;
             if comments && let Some(hash) = memchr::memchr(b'#', line) {
                 line = &line[..hash];
             }
-            has_token(line).then_some(line)
+            has_token(line).then_some((n, line))
         })
 }
 
@@ -218,10 +225,10 @@ fn piece(
 }
 
 /// The sequential reader's result, traced to a record line that holds too few values (or,
-/// where extra values are refused, too many) among lines of one record each. The reader takes
-/// values in sequence, so every record after such a line is read out of place: an error it
-/// ends in is told where it comes from, and so are faces left out for having fewer than three
-/// distinct vertices, which the misreading makes.
+/// where extra values are refused, too many) in a body of exactly one line per record. The
+/// reader takes values in sequence, so every record after such a line is read out of place:
+/// an error it ends in is told where it comes from, and so are faces left out for having fewer
+/// than three distinct vertices, which the misreading makes.
 pub(crate) fn traced(
     read: Result<(Mesh, usize), LoadError>,
     path: &Path,
@@ -277,26 +284,24 @@ struct Misfit {
     wanted: usize,
 }
 
-/// The first record line, reading one record per line from `body` (whose first line is
-/// `first_line` of the file), that does not hold its record, where the record line after it
-/// does: a run of such lines, or one at the end, may be a record written over several lines,
-/// which the formats allow.
+/// The first record line of `body` (whose first line is `first_line` of the file) that holds
+/// more or fewer values than its record takes, read as one record per line, where the body has
+/// exactly a line for each record: a file with a record written over several lines, or several
+/// on one, has more or fewer, and is read as it is.
 fn misfit(
     body: &[u8],
     first_line: usize,
     (n_vertices, n_faces): (usize, usize),
     layout: &Layout,
 ) -> Option<Misfit> {
-    let mut pending: Option<Misfit> = None;
-    let numbered = (first_line..).zip(body.split(|&b| b == b'\n'));
-    let records = numbered.filter_map(|(n, line)| {
-        let line = match memchr::memchr(b'#', line) {
-            Some(hash) if layout.comments => &line[..hash],
-            _ => line,
-        };
-        has_token(line).then_some((n, line))
-    });
-    for (r, (line, text)) in records.take(n_vertices + n_faces).enumerate() {
+    let mut first = None;
+    let mut records = 0;
+    for (n, text) in numbered_lines(body, layout.comments) {
+        let r = records;
+        records += 1;
+        if r >= n_vertices + n_faces || first.is_some() {
+            continue;
+        }
         let found = tokens(text).count();
         let (what, wanted) = if r < n_vertices {
             ("vertex", layout.vertex.len())
@@ -309,21 +314,16 @@ fn misfit(
             ("face", wanted)
         };
         let fits = found == wanted || layout.ignore_extra && found > wanted;
-        match (fits, pending.take()) {
-            (true, None) => {}
-            (true, Some(m)) => return Some(m),
-            (false, None) => {
-                pending = Some(Misfit {
-                    line,
-                    what,
-                    found,
-                    wanted,
-                })
-            }
-            (false, Some(_)) => return None,
+        if !fits {
+            first = Some(Misfit {
+                line: first_line + n,
+                what,
+                found,
+                wanted,
+            });
         }
     }
-    None
+    first.filter(|_| records == n_vertices + n_faces)
 }
 
 #[cfg(test)]

@@ -219,8 +219,7 @@ pub fn load_bytes_with(
         // a CR.
         Err(e)
             if cr_only(text)
-                && format != Format::Gltf
-                && format != Format::Glb
+                && !matches!(format, Format::Gltf | Format::Glb)
                 && (format != Format::Stl || matches!(e.location, Some(Location::Line(_)))) =>
         {
             read(&lf_lines(text, format)).map_err(in_file)?
@@ -245,36 +244,75 @@ fn cr_only(text: &[u8]) -> bool {
     })
 }
 
-/// `text` with each CR that no LF follows made an LF, byte for byte, so that lines and byte
-/// offsets stay the file's. A binary PLY's body is left as it is.
+/// `text` with its lines ended by CR alone made LF lines, byte for byte, so that lines and byte
+/// offsets stay the file's: each CR of a run that no LF follows becomes an LF (a run that one
+/// follows is a CR LF line end, as a file converted twice has it). A binary body after a PLY or
+/// OFF header is left as it is, and the header's last line ends in LF whatever byte follows.
 fn lf_lines(text: &[u8], format: Format) -> Vec<u8> {
     let end = match format {
         Format::Ply => ply_text_end(text),
+        Format::Off => off_text_end(text),
         _ => text.len(),
     };
     let mut lf = text.to_vec();
-    for (i, b) in lf[..end].iter_mut().enumerate() {
-        if *b == b'\r' && text.get(i + 1) != Some(&b'\n') {
-            *b = b'\n';
+    let mut i = 0;
+    while let Some(k) = memchr::memchr(b'\r', &text[i..end]) {
+        let run = i + k;
+        let stop = run + text[run..end].iter().take_while(|&&b| b == b'\r').count();
+        if stop == end && end < text.len() || text.get(stop) != Some(&b'\n') {
+            lf[run..stop].fill(b'\n');
         }
+        i = stop;
     }
     lf
 }
 
-/// Where a PLY's text ends: after its header's `end_header` line, or at the end of an ASCII
-/// file (or of one without `end_header`).
+/// The text lines of `text`, split at CR or LF, with where the line after each starts.
+fn raw_lines(text: &[u8]) -> impl Iterator<Item = (&[u8], usize)> {
+    let mut start = 0;
+    std::iter::from_fn(move || {
+        (start < text.len()).then(|| {
+            let end =
+                memchr::memchr2(b'\r', b'\n', &text[start..]).map_or(text.len(), |i| start + i);
+            let line = &text[start..end];
+            start = end + 1;
+            (line, start.min(text.len()))
+        })
+    })
+}
+
+/// The words of a header line.
+fn words(line: &[u8]) -> impl Iterator<Item = &[u8]> {
+    line.split(u8::is_ascii_whitespace)
+        .filter(|w| !w.is_empty())
+}
+
+/// Where a PLY's text ends: past the line end of its `end_header` line (the word alone), or at
+/// the end of an ASCII file or of one without that line.
 fn ply_text_end(text: &[u8]) -> usize {
-    let Some(at) = memchr::memmem::find(text, b"end_header") else {
-        return text.len();
-    };
-    let end = memchr::memchr2(b'\r', b'\n', &text[at..]).map_or(text.len(), |i| at + i + 1);
-    let ascii = text[..at].split(|&b| b == b'\r' || b == b'\n').any(|line| {
-        let mut words = line
-            .split(u8::is_ascii_whitespace)
-            .filter(|w| !w.is_empty());
-        words.next() == Some(b"format") && words.next() == Some(b"ascii")
-    });
-    if ascii { text.len() } else { end }
+    let mut ascii = false;
+    for (line, next) in raw_lines(text) {
+        let mut w = words(line);
+        match (w.next(), w.next()) {
+            (Some(b"format"), Some(b"ascii")) => ascii = true,
+            (Some(b"end_header"), None) if !ascii => return next,
+            (Some(b"end_header"), None) => break,
+            _ => {}
+        }
+    }
+    text.len()
+}
+
+/// Where an OFF's text ends: past the line end of its keyword's line where `BINARY` follows the
+/// keyword, or at the end of the file.
+fn off_text_end(text: &[u8]) -> usize {
+    let content = raw_lines(text)
+        .map(|(line, next)| (line.split(|&b| b == b'#').next().unwrap_or_default(), next))
+        .find(|(line, _)| words(line).next().is_some());
+    match content {
+        Some((line, next)) if words(line).nth(1) == Some(b"BINARY") => next,
+        _ => text.len(),
+    }
 }
 
 /// The message for a file with vertices but no faces.

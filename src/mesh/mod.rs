@@ -108,6 +108,14 @@ impl UnitFrame {
         }
     }
 
+    /// The frame of `mesh`'s unit-sized copy where its extent is below 1e−60 or above 1e60, so
+    /// that squared lengths, and their products, would leave f64's range; `None` otherwise,
+    /// and for a mesh whose vertices all coincide.
+    pub fn needed(mesh: &Mesh) -> Option<UnitFrame> {
+        let frame = UnitFrame::of(mesh);
+        (frame.half > 0.0 && !(0.5e-60..=0.5e60).contains(&frame.half)).then_some(frame)
+    }
+
     /// `(x − centre) / size`, by halves only where the size overflows (halving loses bits of
     /// subnormal coordinates).
     #[inline]
@@ -118,6 +126,14 @@ impl UnitFrame {
         } else {
             (0.5 * x - 0.5 * self.centre) / self.half
         }
+    }
+
+    /// `mesh`'s positions in this frame.
+    pub fn unit_positions(self, mesh: &Mesh) -> Vec<DVec3> {
+        mesh.positions()
+            .par_iter()
+            .map(|&x| self.to_unit(x))
+            .collect()
     }
 
     /// The world point of a unit-frame one.

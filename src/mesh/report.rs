@@ -224,22 +224,20 @@ pub fn signed_volume(mesh: &Mesh) -> f64 {
     volume(mesh).0
 }
 
-/// [`signed_volume`], and the volume as measured: in the unit-sized copy where the mesh's size
-/// cubed would overflow or underflow f64, so that its sign is known even where the volume
-/// scaled back is infinite or 0.
+/// [`signed_volume`], and the volume as measured: on the analysis's unit-sized copy where it
+/// takes one (a volume, a size cubed, leaves f64 from about 1e±102), so that its sign is known
+/// even where the volume scaled back is infinite or 0.
 fn volume(mesh: &Mesh) -> (f64, f64) {
-    let frame = UnitFrame::of(mesh);
-    if frame.half <= 0.0 || (0.5e-60..=0.5e60).contains(&frame.half) {
-        let v = fan_volume(mesh, mesh.positions());
-        return (v, v);
+    match UnitFrame::needed(mesh) {
+        None => {
+            let v = fan_volume(mesh, mesh.positions());
+            (v, v)
+        }
+        Some(frame) => {
+            let v = fan_volume(mesh, &frame.unit_positions(mesh));
+            (frame.times_size(v, 3), v)
+        }
     }
-    let unit: Vec<DVec3> = mesh
-        .positions()
-        .par_iter()
-        .map(|&x| frame.to_unit(x))
-        .collect();
-    let v = fan_volume(mesh, &unit);
-    (frame.times_size(v, 3), v)
 }
 
 /// The divergence theorem's volume of `mesh`'s faces at positions `pos`.
