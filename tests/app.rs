@@ -1682,6 +1682,38 @@ fn a_clicked_slider_keeps_the_arrow_keys() {
     assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(b));
 }
 
+/// A click on a slider's rail while its number field is being typed in gives the slider the
+/// arrow keys: the field let them go and the slider took none, so → did nothing.
+#[test]
+fn a_rail_click_from_the_typed_in_field_gives_the_slider_the_keys() {
+    let mut h = harness(vec![temp("rail-a.obj", TETRA), temp("rail-b.obj", THREE)]);
+    loaded(&mut h);
+    let (slider, field) = (
+        egui::accesskit::Role::Slider,
+        egui::accesskit::Role::SpinButton,
+    );
+    h.get_by_role_and_label(field, "τ").click();
+    h.step();
+    h.step();
+    assert!(h.ctx.text_edit_focused(), "the field is typed in");
+    h.get_by_role_and_label(slider, "τ").click();
+    for _ in 0..3 {
+        h.step();
+    }
+    assert!(!h.ctx.text_edit_focused());
+    let clicked = h.state().tau;
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    h.step();
+    let app = h.state();
+    assert_eq!(app.files().current_index(), 0);
+    assert!(
+        app.tau > clicked,
+        "τ {} after the key, {clicked} before",
+        app.tau
+    );
+}
+
 /// A drop of files and a folder that has no mesh file opens the files, and names the folder in
 /// an error; the folder used to stop the whole drop.
 #[test]

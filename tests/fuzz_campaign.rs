@@ -8,9 +8,10 @@
 //! Seeds: generated surfaces in every format, large enough that the parallel readers split
 //! them, and the real meshes of `../shared/meshes` (or `$MESHSEG_CORPUS`) where present. Each
 //! case damages a seed's bytes (flips, cuts, splices, a token swapped for a number at f64's
-//! ends) or its mesh (vertices merged or moved, faces reversed, repeated or added as random
-//! polygons, the scale taken to 1e±300), then runs what loads through every stage and every
-//! output. A case that panics is written to the temporary folder and named at the end.
+//! ends, every LF made a CR) or its mesh (vertices merged or moved, faces reversed, repeated or
+//! added as random polygons, the scale taken to 1e±300), then runs what loads through every
+//! stage and every output. A case that panics is written to the temporary folder and named at
+//! the end.
 
 mod common;
 
@@ -190,6 +191,12 @@ fn damage_bytes(rng: &mut XorShift, good: &[u8], text: bool) -> Vec<u8> {
     if below(rng, 8) == 0 {
         let cut = below(rng, m.len() + 1);
         m.truncate(cut);
+    }
+    // Lines ended by CR alone, as classic Mac OS wrote them (binary bodies' 0x0A bytes too).
+    if below(rng, 6) == 0 {
+        m.iter_mut()
+            .filter(|b| **b == b'\n')
+            .for_each(|b| *b = b'\r');
     }
     m
 }
