@@ -56,7 +56,7 @@ impl KeyboardOnClick for egui::Response {
         // the field's: a click on the field keeps it there, and one on the rail, which takes it
         // from the field, gives it to the slider on the next frame, whose response is the
         // slider's again.
-        let rail_click = egui::Id::new("meshseg: a slider's rail clicked from its field");
+        let rail_click = egui::Id::unique("meshseg: a slider's rail clicked from its field");
         // Matched by where the slider starts: the field's width follows its number.
         if self.ctx.data(|d| d.get_temp::<egui::Pos2>(rail_click)) == Some(self.rect.min)
             && !self.has_focus()
