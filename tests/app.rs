@@ -1683,7 +1683,8 @@ fn a_clicked_slider_keeps_the_arrow_keys() {
 }
 
 /// A click on a slider's rail while its number field is being typed in gives the slider the
-/// arrow keys: the field let them go and the slider took none, so → did nothing.
+/// arrow keys: the field let them go and the slider took none, so → did nothing. A press held
+/// there past a click's time is no click, and leaves the slider no claim on them.
 #[test]
 fn a_rail_click_from_the_typed_in_field_gives_the_slider_the_keys() {
     let mut h = harness(vec![temp("rail-a.obj", TETRA), temp("rail-b.obj", THREE)]);
@@ -1712,6 +1713,40 @@ fn a_rail_click_from_the_typed_in_field_gives_the_slider_the_keys() {
         "τ {} after the key, {clicked} before",
         app.tau
     );
+
+    // A press held on the rail past a click's time while the field is typed in again: the
+    // field keeps the keys, and when it lets them go (a click on the view), the slider does
+    // not take them: → opens the next file.
+    h.get_by_role_and_label(field, "τ").click();
+    h.step();
+    h.step();
+    assert!(h.ctx.text_edit_focused(), "the field is typed in");
+    let rail = h.get_by_role_and_label(slider, "τ").rect().center();
+    let press = |h: &mut Harness<'_, MeshsegApp>, pos, pressed| {
+        h.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        })
+    };
+    press(&mut h, rail, true);
+    for _ in 0..6 {
+        h.step();
+    }
+    press(&mut h, rail, false);
+    h.step();
+    let view = h.state().viewport.as_ref().expect("wgpu").rect;
+    for pressed in [true, false] {
+        press(&mut h, view.left_top() + egui::vec2(5.0, 5.0), pressed);
+    }
+    for _ in 0..3 {
+        h.step();
+    }
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    loaded(&mut h);
+    assert_eq!(h.state().files().current_index(), 1);
 }
 
 /// A drop of files and a folder that has no mesh file opens the files, and names the folder in

@@ -403,9 +403,12 @@ fn lines_ended_by_cr_alone() {
         err("cr-header.stl", &stl),
         "no faces: the binary STL declares 0 triangles"
     );
-    // Lines ended `\r\r\n` (a file converted twice) end in LF: an error keeps its own line.
+    // Lines ended `\r\r\n` (a file converted twice) end in LF: an error keeps its own line,
+    // among CR lines too (the CRs of the run were read as two line ends).
     let twice = "v 0 0 0\r\r\nv 1 0 0\r\r\nf 1 2 7\r\r\n";
     assert!(err("twice.obj", twice.as_bytes()).starts_with("line 3: "));
+    let among = "v 0 0 0\rv 1 0 0\r\r\nv 0 1 0\rf 1 2 9\r";
+    assert!(err("among.obj", among.as_bytes()).starts_with("line 4: "));
 }
 
 /// OFF and ASCII PLY read their records value by value, so a line with a value too few (or,
@@ -455,7 +458,7 @@ fn a_record_line_out_of_step_is_named() {
     };
     assert!(
         dropping("extra.ply", &extra)
-            .ends_with("read out of place; a face read so has fewer than 3 distinct vertices"),
+            .ends_with("a face read so has fewer than 3 distinct vertices, the first at line 13"),
     );
     let short = format!("{header}0 0 0\n1 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
     assert_eq!(
@@ -463,9 +466,10 @@ fn a_record_line_out_of_step_is_named() {
         "short.ply: line 11: a vertex on this line takes 3 values, but the line holds 2, so the \
          values after it are read out of place; the file then fails: the mesh has no faces"
     );
-    // A body with more or fewer lines than records is read as it is: a face written over two
-    // lines, or two vertices on one, beside a face that lists a vertex twice, fail at that
-    // face (hinting at dropping it), and load without it when asked.
+    // Records that come back into step are read as they are: a face written over two lines,
+    // two vertices on one, or a short line and then a long one (a line for each record, but
+    // the values in step again after them), beside a face that lists a vertex twice, fail at
+    // that face (hinting at dropping it), and load without it when asked.
     let collapsed = "3 0 0 1\n";
     for (name, body, line) in [
         (
@@ -478,8 +482,22 @@ fn a_record_line_out_of_step_is_named() {
             format!("0 0 0 1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n{collapsed}"),
             14,
         ),
+        (
+            "short-long.ply",
+            format!("0 0\n0 1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n{collapsed}"),
+            15,
+        ),
+        (
+            "face-into-the-next.ply",
+            format!("0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1\n2 3 0 2 3\n{collapsed}"),
+            16,
+        ),
     ] {
-        let text = format!("{header}{body}");
+        let faces = if name.starts_with("face-into") { 3 } else { 2 };
+        let text = format!(
+            "{}{body}",
+            header.replace("face 2", &format!("face {faces}"))
+        );
         let path = temp_file(name, text.as_bytes());
         let e = load(&path).expect_err("a collapsed face");
         assert_eq!(
@@ -497,7 +515,8 @@ fn a_record_line_out_of_step_is_named() {
         };
         let l = load_bytes_with(text.as_bytes(), Format::Ply, name.as_ref(), options)
             .unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!((l.mesh.face_count(), l.dropped_facets), (1, 1), "{name}");
+        let kept = (l.mesh.face_count(), l.dropped_facets);
+        assert_eq!(kept, (faces - 1, 1), "{name}");
     }
     let wrapped_vertex =
         format!("OFF\n4 2 0\n0 0\n0 9 9\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n{collapsed}");
@@ -913,23 +932,30 @@ fn gltf_counts_past_the_data() {
     assert_eq!((l.mesh.vertex_count(), l.mesh.face_count()), (3, 2));
 }
 
-/// A node's transform, with its parents', that takes a vertex past f64 (scales of 1e300
-/// twice, so that the square's corner at the origin becomes 0 × ∞) is named with the node and
-/// the primitive; the message named only a vertex, numbered after welding.
+/// A node's transform, with its parents', that is not finite where it places a vertex is named
+/// with the node and the primitive (the message named only a vertex, numbered after welding):
+/// scales of 1e38, the most an f32 holds, nine deep, after a node that places the same mesh
+/// as it is, so the vertex is told from the first one placed.
 #[test]
 fn a_gltf_transform_past_f64_names_its_node() {
     let (buffer, positions_len) = square_buffer();
-    let json = square_json(None, buffer.len(), positions_len)
-        .replace(
-            "\"translation\": [10, 20, 30]",
-            "\"scale\": [1e300, 1e300, 1e300]",
-        )
-        .replace("\"scale\": [2, 3, 4]", "\"scale\": [1e300, 1e300, 1e300]");
-    assert_eq!(json.matches("1e300").count(), 6);
+    let mut json: serde_json::Value =
+        serde_json::from_str(&square_json(None, buffer.len(), positions_len)).expect("JSON");
+    let mut nodes = vec![serde_json::json!({"mesh": 0})];
+    for k in 1..=9 {
+        let mut node = serde_json::json!({"scale": [1e38, 1e38, 1e38]});
+        match k {
+            9 => node["mesh"] = serde_json::json!(0),
+            _ => node["children"] = serde_json::json!([k + 1]),
+        }
+        nodes.push(node);
+    }
+    json["nodes"] = serde_json::json!(nodes);
+    json["scenes"] = serde_json::json!([{"nodes": [0, 1]}]);
     assert_eq!(
-        err("far.glb", &glb(&json, &buffer)),
-        "vertex 0 (0-based) of mesh 0 primitive 0 (node 1) is not finite once placed: its \
-         node's transform, with its parents', takes it past f64's range"
+        err("far.glb", &glb(&json.to_string(), &buffer)),
+        "vertex 0 (0-based) of mesh 0 primitive 0 (node 9) is not finite once placed: its \
+         node's transform, with its parents' (and its instance's), is not finite there"
     );
 }
 

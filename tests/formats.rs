@@ -1269,7 +1269,14 @@ fn lines_ended_by_cr_alone_read_as_lines() {
         assert!(lf[body..].windows(4).any(|w| w == [13, 0, 0, 0]));
         assert_eq!(lf[body], first as u8);
         let want = ok("bin.ply", &lf).mesh;
-        assert_eq!(ok("mac-bin.ply", &cr_header(&lf, body)).mesh, want);
+        let cr = cr_header(&lf, body);
+        assert_eq!(ok("mac-bin.ply", &cr).mesh, want);
+        // The header's last line ended CR LF, or CR CR LF, among CR lines: the LF is not the
+        // body's.
+        for end in ["\n", "\r\n"] {
+            let mixed = [&cr[..body], end.as_bytes(), &cr[body..]].concat();
+            assert_eq!(ok("mixed.ply", &mixed).mesh, want, "{end:?}");
+        }
         let commented = String::from_utf8_lossy(&lf[..body])
             .replace("ply\n", "ply\ncomment written up to end_header by hand\n")
             .into_bytes();
@@ -1290,10 +1297,4 @@ fn lines_ended_by_cr_alone_read_as_lines() {
     let cr = [b"OFF BINARY\r".as_slice(), &lf[11..]].concat();
     assert!(lf.starts_with(b"OFF BINARY\n"));
     assert_eq!(ok("mac-bin.off", &cr).mesh, ok("bin.off", &lf).mesh);
-    // `\r\r\n`, a file converted twice, is one line end among CR ones.
-    let twice = "v 0 0 0\rv 1 0 0\r\r\nv 0 1 0\rf 1 2 3\r";
-    assert_eq!(
-        faces(&ok("twice.obj", twice.as_bytes()).mesh),
-        vec![vec![0, 1, 2]]
-    );
 }

@@ -125,12 +125,23 @@ fn the_readmes_tables_are_what_validate_prints() {
     let printed = String::from_utf8(out.stdout).expect("UTF-8");
     let rows: Vec<&str> = printed.lines().filter(|l| l.starts_with('|')).collect();
     assert!(rows.len() > 40, "{printed}");
-    // In the README's order, each row once after the one before.
-    let mut rest = readme.as_str();
-    for row in rows {
+    // In the README's order, each row once after the one before, and no other row between
+    // the first and the last.
+    let start = readme
+        .find(&format!("\n{}\n", rows[0]))
+        .expect("the README has the first row");
+    let mut rest = &readme[start..];
+    let mut end = start;
+    for row in &rows {
         let at = rest
             .find(&format!("\n{row}\n"))
             .unwrap_or_else(|| panic!("the README lacks, after the rows before it:\n{row}"));
-        rest = &rest[at + row.len()..];
+        end += at + 1 + row.len();
+        rest = &rest[at + 1 + row.len()..];
     }
+    let shown: Vec<&str> = readme[start..end]
+        .lines()
+        .filter(|l| l.starts_with('|'))
+        .collect();
+    assert_eq!(shown, rows, "the README's tables hold other rows");
 }

@@ -53,29 +53,42 @@ pub(super) trait KeyboardOnClick {
 impl KeyboardOnClick for egui::Response {
     fn keyboard_on_click(self) -> Self {
         // While the slider's number field has (or has just had) the keyboard, the response is
-        // the field's: a click on the field keeps it there, and one on the rail, which takes it
-        // from the field, gives it to the slider on the next frame, whose response is the
-        // slider's again.
-        let rail_click = egui::Id::unique("meshseg: a slider's rail clicked from its field");
-        // Matched by where the slider starts: the field's width follows its number.
-        if self.ctx.data(|d| d.get_temp::<egui::Pos2>(rail_click)) == Some(self.rect.min)
-            && !self.has_focus()
-            && !self.lost_focus()
+        // the field's: a click on the field keeps it there, and a press on the rail, which
+        // takes it from the field once it is a click, gives it to the slider a frame or two
+        // later, when the response is the slider's again. The mark is matched by where the
+        // slider starts (the field's width follows its number) and lasts no longer than a
+        // click may (egui's 0.8 s), so that no later focus change hands the keys to a slider
+        // nobody clicked.
+        let rail_press = egui::Id::unique("meshseg: a slider's rail pressed from its field");
+        let now = self.ctx.input(|i| i.time);
+        if let Some((at, set)) = self
+            .ctx
+            .data(|d| d.get_temp::<(egui::Pos2, f64)>(rail_press))
         {
-            self.ctx.data_mut(|d| d.remove::<egui::Pos2>(rail_click));
-            self.request_focus();
-        } else if self.clicked() || self.drag_started() {
-            let typed_in = self.lost_focus() || self.has_focus() && self.ctx.text_edit_focused();
-            let on_rail = self.interact_pointer_pos().is_some_and(|p| {
-                p.x <= self.rect.left() + self.ctx.global_style().spacing.slider_width
-            });
-            if typed_in && on_rail {
+            let due = at == self.rect.min && !self.has_focus() && !self.lost_focus();
+            if due || now - set > 1.0 {
                 self.ctx
-                    .data_mut(|d| d.insert_temp(rail_click, self.rect.min));
-                self.ctx.request_repaint();
-            } else if !typed_in && !self.has_focus() {
-                self.request_focus();
+                    .data_mut(|d| d.remove::<(egui::Pos2, f64)>(rail_press));
             }
+            if due && now - set <= 1.0 {
+                self.request_focus();
+                return self;
+            }
+        }
+        if !(self.clicked() || self.drag_started()) {
+            return self;
+        }
+        let typed_in = self.lost_focus() || self.has_focus() && self.ctx.text_edit_focused();
+        // The sliders are laid out in the global style.
+        let on_rail = self.interact_pointer_pos().is_some_and(|p| {
+            p.x <= self.rect.left() + self.ctx.global_style().spacing.slider_width
+        });
+        if typed_in && on_rail {
+            self.ctx
+                .data_mut(|d| d.insert_temp(rail_press, (self.rect.min, now)));
+            self.ctx.request_repaint();
+        } else if !typed_in && !self.has_focus() {
+            self.request_focus();
         }
         self
     }

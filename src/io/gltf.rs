@@ -177,7 +177,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             None,
             format!(
                 "vertex {} (0-based) of {} is not finite once placed: its node's transform, \
-                 with its parents', takes it past f64's range",
+                 with its parents' (and its instance's), is not finite there",
                 v - s.vertex,
                 source(s)
             ),

@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{concat, filled, parse_f64, parse_i64, running_starts, starts};
+use super::scan::{Tokens, concat, filled, parse_f64, parse_i64, running_starts, starts};
 use super::{LoadError, Location, error};
 use crate::mesh::Mesh;
 
@@ -231,39 +231,51 @@ fn piece(
 /// than three distinct vertices, which the misreading makes.
 pub(crate) fn traced(
     read: Result<(Mesh, usize), LoadError>,
+    strict: impl FnOnce() -> Result<(Mesh, usize), LoadError>,
     path: &Path,
     body: &[u8],
     first_line: usize,
     counts: (usize, usize),
     layout: &Layout,
 ) -> Result<(Mesh, usize), LoadError> {
-    let (then, line) = match &read {
+    // Where the first face left out is, the file read without leaving it out says.
+    let first_left_out = || match strict() {
+        Err(LoadError {
+            location: Some(Location::Line(line)),
+            ..
+        }) => Some(line),
+        _ => None,
+    };
+    let (then, failed) = match &read {
         Ok((_, 0)) => return read,
-        Ok((_, 1)) => (
-            "a face read so has fewer than 3 distinct vertices".to_string(),
-            usize::MAX,
-        ),
-        Ok((_, dropped)) => (
-            format!("{dropped} faces read so have fewer than 3 distinct vertices"),
-            usize::MAX,
-        ),
+        Ok((_, dropped)) => {
+            let Some(line) = first_left_out() else {
+                return read;
+            };
+            let then = match dropped {
+                1 => "a face read so has fewer than 3 distinct vertices".to_string(),
+                n => format!("{n} faces read so have fewer than 3 distinct vertices"),
+            };
+            (format!("{then}, the first at line {line}"), Some(line))
+        }
         Err(LoadError {
             location: Some(Location::Line(line)),
             reason,
             ..
         }) => (
             format!("the file then fails at line {line}: {reason}"),
-            *line,
+            Some(*line),
         ),
+        // Such as no faces left once those were left out.
         Err(LoadError {
             location: None,
             reason,
             ..
-        }) => (format!("the file then fails: {reason}"), usize::MAX),
+        }) => (format!("the file then fails: {reason}"), first_left_out()),
         Err(_) => return read,
     };
-    match misfit(body, first_line, counts, layout) {
-        Some(m) if m.line < line => Err(error(
+    match out_of_step(body, first_line, counts, layout, failed) {
+        Some(m) => Err(error(
             path,
             Some(Location::Line(m.line)),
             format!(
@@ -272,7 +284,7 @@ pub(crate) fn traced(
                 m.what, m.wanted, m.found
             ),
         )),
-        _ => read,
+        None => read,
     }
 }
 
@@ -284,46 +296,75 @@ struct Misfit {
     wanted: usize,
 }
 
-/// The first record line of `body` (whose first line is `first_line` of the file) that holds
-/// more or fewer values than its record takes, read as one record per line, where the body has
-/// exactly a line for each record: a file with a record written over several lines, or several
-/// on one, has more or fewer, and is read as it is.
-fn misfit(
+/// The record line of `body` (whose first line is `first_line` of the file) from which the
+/// reader's values are out of step with the lines where it failed (at line `failed`, or at the
+/// end), found by reading the records as the reader does: in PLY, records that neither start
+/// nor end with a line (a short line and a long one put them back in step); in OFF, a record
+/// that takes a value from the next line and passes over the rest of it, which puts the reader
+/// a line behind for good. Only where the body has exactly a line for each record: a file with
+/// a record written over several lines, or several on one, is read as it is.
+fn out_of_step(
     body: &[u8],
     first_line: usize,
     (n_vertices, n_faces): (usize, usize),
     layout: &Layout,
+    failed: Option<usize>,
 ) -> Option<Misfit> {
-    let mut first = None;
-    let mut records = 0;
-    for (n, text) in numbered_lines(body, layout.comments) {
-        let r = records;
-        records += 1;
-        if r >= n_vertices + n_faces || first.is_some() {
-            continue;
+    let lines: Vec<(usize, &[u8])> = numbered_lines(body, layout.comments).collect();
+    if lines.len() != n_vertices + n_faces {
+        return None;
+    }
+    let mut t = Tokens::new(body, layout.comments).numbered_from(first_line);
+    let mut since = None;
+    for r in 0..n_vertices + n_faces {
+        let start = t.next_line();
+        if failed.is_some_and(|f| start >= f) {
+            break;
         }
-        let found = tokens(text).count();
         let (what, wanted) = if r < n_vertices {
             ("vertex", layout.vertex.len())
         } else {
-            let count = tokens(text)
-                .nth(layout.face_before.len())
-                .and_then(parse_i64)?;
-            let n = usize::try_from(count).ok()?;
-            let wanted = layout.face_before.len() + 1 + n + layout.face_after.len();
-            ("face", wanted)
+            let mut ahead = t.clone();
+            for _ in 0..layout.face_before.len() {
+                ahead.next_token()?;
+            }
+            let n = usize::try_from(parse_i64(ahead.next_token()?)?).ok()?;
+            (
+                "face",
+                layout.face_before.len() + 1 + n + layout.face_after.len(),
+            )
         };
-        let fits = found == wanted || layout.ignore_extra && found > wanted;
-        if !fits {
-            first = Some(Misfit {
-                line: first_line + n,
+        for _ in 0..wanted {
+            t.next_token()?;
+        }
+        let ends_line = {
+            let mut next = t.clone();
+            next.next_token().is_none() || next.line() != t.line()
+        };
+        let misfit = || {
+            let text = lines
+                .iter()
+                .find(|(n, _)| first_line + n == start)
+                .map_or(&[][..], |(_, l)| l);
+            Misfit {
+                line: start,
                 what,
-                found,
+                found: tokens(text).count(),
                 wanted,
-            });
+            }
+        };
+        if layout.ignore_extra {
+            if since.is_none() && t.line() > start && !ends_line {
+                since = Some(misfit());
+            }
+            t.skip_line();
+        } else if ends_line {
+            since = None;
+        } else {
+            since = since.or_else(|| Some(misfit()));
         }
     }
-    first.filter(|_| records == n_vertices + n_faces)
+    since
 }
 
 #[cfg(test)]

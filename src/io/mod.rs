@@ -222,7 +222,17 @@ pub fn load_bytes_with(
                 && !matches!(format, Format::Gltf | Format::Glb)
                 && (format != Format::Stl || matches!(e.location, Some(Location::Line(_)))) =>
         {
-            read(&lf_lines(text, format)).map_err(in_file)?
+            let (mut lf, header_end) = lf_lines(text, format);
+            match (read(&lf), header_end) {
+                (Ok(read), _) => read,
+                // Whether an LF after the header's last CR is the body's first byte or ends
+                // the header with it cannot be told from the bytes: both are tried.
+                (Err(again), Some(cr)) => {
+                    lf[cr] = b'\r';
+                    read(&lf).map_err(|_| in_file(again))?
+                }
+                (Err(again), None) => return Err(in_file(again)),
+            }
         }
         Err(e) => return Err(in_file(e)),
     };
@@ -247,8 +257,9 @@ fn cr_only(text: &[u8]) -> bool {
 /// `text` with its lines ended by CR alone made LF lines, byte for byte, so that lines and byte
 /// offsets stay the file's: each CR of a run that no LF follows becomes an LF (a run that one
 /// follows is a CR LF line end, as a file converted twice has it). A binary body after a PLY or
-/// OFF header is left as it is, and the header's last line ends in LF whatever byte follows.
-fn lf_lines(text: &[u8], format: Format) -> Vec<u8> {
+/// OFF header is left as it is, and the header's last line ends in LF whatever byte follows;
+/// where CRs and then an LF follow it, the offset of that CR made LF comes too.
+fn lf_lines(text: &[u8], format: Format) -> (Vec<u8>, Option<usize>) {
     let end = match format {
         Format::Ply => ply_text_end(text),
         Format::Off => off_text_end(text),
@@ -264,7 +275,12 @@ fn lf_lines(text: &[u8], format: Format) -> Vec<u8> {
         }
         i = stop;
     }
-    lf
+    let last = end.checked_sub(1).filter(|&cr| {
+        end < text.len()
+            && text[cr] == b'\r'
+            && text[end..].iter().find(|&&b| b != b'\r') == Some(&b'\n')
+    });
+    (lf, last)
 }
 
 /// The text lines of `text`, split at CR or LF, with where the line after each starts.

@@ -114,8 +114,10 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
 
     let first_line = t.line() + 1;
     let rest = bytes.get(t.pos()..).unwrap_or_default();
-    let read = read_records(t, bytes, n_vertices, n_faces, path, drop);
-    lines::traced(read, path, rest, first_line, (n_vertices, n_faces), &layout)
+    let counts = (n_vertices, n_faces);
+    let read = read_records(t.clone(), bytes, n_vertices, n_faces, path, drop);
+    let strict = || read_records(t, bytes, n_vertices, n_faces, path, false);
+    lines::traced(read, strict, path, rest, first_line, counts, &layout)
 }
 
 /// The records after the header, value by value: a record may run over several lines, and

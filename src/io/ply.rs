@@ -197,7 +197,16 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     match &layout {
         Some(layout) => {
             let counts = (n_vertices, n_faces);
-            lines::traced(read, path, body_bytes, header.lines + 1, counts, layout)
+            let strict = || read_values(bytes, path, false, &header, xyz);
+            lines::traced(
+                read,
+                strict,
+                path,
+                body_bytes,
+                header.lines + 1,
+                counts,
+                layout,
+            )
         }
         None => read,
     }
