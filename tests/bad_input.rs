@@ -458,7 +458,7 @@ fn a_record_line_out_of_step_is_named() {
     };
     assert!(
         dropping("extra.ply", &extra)
-            .ends_with("a face read so has fewer than 3 distinct vertices, the first at line 13"),
+            .ends_with("a face read so has fewer than 3 distinct vertices, at line 13"),
     );
     let short = format!("{header}0 0 0\n1 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
     assert_eq!(
@@ -521,6 +521,78 @@ fn a_record_line_out_of_step_is_named() {
     let wrapped_vertex =
         format!("OFF\n4 2 0\n0 0\n0 9 9\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n{collapsed}");
     assert!(err("wrapped.off", wrapped_vertex.as_bytes()).starts_with("line 9: face has fewer"));
+    // On a mesh of some size, whose shifted values make counts of its indices: a face line
+    // an index short, a vertex line a value short or over, and an OFF count of 33 for 3.
+    let (grid, grid_faces) = grid_triangles(12);
+    let ply_of = |grid_faces: &[Vec<i32>]| {
+        let mut text = format!(
+            "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\n\
+             property float z\nelement face {}\nproperty list uchar int vertex_indices\n\
+             end_header\n",
+            grid.len(),
+            grid_faces.len()
+        );
+        for p in &grid {
+            text += &format!("{} {} {}\n", p[0], p[1], p[2]);
+        }
+        for f in grid_faces {
+            let f: Vec<String> = f.iter().map(i32::to_string).collect();
+            text += &format!("{} {}\n", f.len(), f.join(" "));
+        }
+        text
+    };
+    let (vertex_line, face_line) = (10 + 40, 10 + grid.len() + 100);
+    let faulty = |line: usize, edit: &dyn Fn(&str) -> String| {
+        let text = ply_of(&grid_faces);
+        let lines: Vec<String> = text
+            .lines()
+            .enumerate()
+            .map(|(k, l)| {
+                if k + 1 == line {
+                    edit(l)
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect();
+        err("grid.ply", (lines.join("\n") + "\n").as_bytes())
+    };
+    let dropped = |l: &str| l.rsplit_once(' ').expect("values").0.to_string();
+    for (line, edit, what) in [
+        (
+            face_line,
+            &dropped as &dyn Fn(&str) -> String,
+            "a face on this line takes 4 values, but the line holds 3",
+        ),
+        (
+            vertex_line,
+            &dropped,
+            "a vertex on this line takes 3 values, but the line holds 2",
+        ),
+        (
+            vertex_line,
+            &|l: &str| format!("{l} 7"),
+            "a vertex on this line takes 3 values, but the line holds 4",
+        ),
+    ] {
+        let e = faulty(line, edit);
+        assert!(
+            e.starts_with(&format!("line {line}: {what}, so the values")),
+            "{e}"
+        );
+    }
+    let mut off = format!("OFF\n{} {} 0\n", grid.len(), grid_faces.len());
+    for p in &grid {
+        off += &format!("{} {} {}\n", p[0], p[1], p[2]);
+    }
+    for (k, f) in grid_faces.iter().enumerate() {
+        let n = if k == grid_faces.len() - 5 { 33 } else { 3 };
+        off += &format!("{n} {} {} {}\n", f[0], f[1], f[2]);
+    }
+    let typo = 2 + grid.len() + grid_faces.len() - 4;
+    assert!(err("typo.off", off.as_bytes()).starts_with(&format!(
+        "line {typo}: a face on this line takes 34 values, but the line holds 4"
+    )),);
     // Records written over two lines each are read; an error among them is its own.
     let wrapped = "OFF\n4 2 0\n0 0\n0\n1 0\n0\n1 1\n0\n0 1\n0\n3 0 1 2\n3 0 2 3\n";
     assert_eq!(
@@ -954,8 +1026,8 @@ fn a_gltf_transform_past_f64_names_its_node() {
     json["scenes"] = serde_json::json!([{"nodes": [0, 1]}]);
     assert_eq!(
         err("far.glb", &glb(&json.to_string(), &buffer)),
-        "vertex 0 (0-based) of mesh 0 primitive 0 (node 9) is not finite once placed: its \
-         node's transform, with its parents' (and its instance's), is not finite there"
+        "vertex 0 (0-based) of mesh 0 primitive 0 (node 9) is not finite once placed by its \
+         node's transform, with its parents'"
     );
 }
 

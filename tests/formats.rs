@@ -1286,6 +1286,33 @@ fn lines_ended_by_cr_alone_read_as_lines() {
             want
         );
     }
+    // Read a byte early, as if the LF after `end_header\r` were the body's, a body whose last
+    // vertex ends in a 0 byte leaves a byte over and reads shifted faces, which collapse: with
+    // such faces dropped, that reading loaded a wrong mesh. The LF ends the header first.
+    let mut mixed = b"ply\rformat binary_little_endian 1.0\relement vertex 4\rproperty float x\r\
+        property float y\rproperty float z\relement face 4\r\
+        property list uchar int vertex_indices\rend_header\r\n"
+        .to_vec();
+    for v in [
+        [0.0f32, 0.0, 1.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+    ] {
+        mixed.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    for f in [[0i32, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]] {
+        mixed.push(3);
+        mixed.extend(f.iter().flat_map(|i| i.to_le_bytes()));
+    }
+    let dropping = LoadOptions {
+        drop_collapsed: true,
+        ..LoadOptions::default()
+    };
+    let l = load_bytes_with(&mixed, Format::Ply, "mixed.ply".as_ref(), dropping)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((l.mesh.face_count(), l.dropped_facets), (4, 0));
+    assert_eq!(l.mesh.positions()[0], DVec3::Z);
     let commented = ply_ascii.replace("ply\n", "ply\ncomment up to end_header\n");
     assert_eq!(
         ok("comment.ply", commented.replace('\n', "\r").as_bytes()).mesh,

@@ -55,10 +55,10 @@ impl KeyboardOnClick for egui::Response {
         // While the slider's number field has (or has just had) the keyboard, the response is
         // the field's: a click on the field keeps it there, and a press on the rail, which
         // takes it from the field once it is a click, gives it to the slider a frame or two
-        // later, when the response is the slider's again. The mark is matched by where the
-        // slider starts (the field's width follows its number) and lasts no longer than a
-        // click may (egui's 0.8 s), so that no later focus change hands the keys to a slider
-        // nobody clicked.
+        // later, when the response is the slider's again (frames are asked for meanwhile).
+        // The mark is matched by where the slider starts (the field's width follows its
+        // number) and lasts a second, a little longer than a click may (egui's 0.8 s), so
+        // that no later focus change hands the keys to a slider nobody clicked.
         let rail_press = egui::Id::unique("meshseg: a slider's rail pressed from its field");
         let now = self.ctx.input(|i| i.time);
         if let Some((at, set)) = self
@@ -73,6 +73,9 @@ impl KeyboardOnClick for egui::Response {
             if due && now - set <= 1.0 {
                 self.request_focus();
                 return self;
+            }
+            if !due && now - set <= 1.0 {
+                self.ctx.request_repaint();
             }
         }
         if !(self.clicked() || self.drag_started()) {

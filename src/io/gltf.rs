@@ -169,17 +169,23 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             s.mesh, s.primitive, s.node
         )
     };
-    // Positions are read finite; a node's transform, with its parents', can take one past f64.
+    // Positions are read finite; a node's transform, with its parents', may not be, or may take
+    // one past f64.
     if let Some(v) = first_bad(&positions, |p| !p.is_finite()) {
         let s = &sources[sources.partition_point(|s| s.vertex <= v).saturating_sub(1)];
         return Err(error(
             path,
             None,
             format!(
-                "vertex {} (0-based) of {} is not finite once placed: its node's transform, \
-                 with its parents' (and its instance's), is not finite there",
+                "vertex {} (0-based) of {} is not finite once placed by its node's transform, \
+                 with its parents'{}",
                 v - s.vertex,
-                source(s)
+                source(s),
+                if s.instance.is_some() {
+                    " and its instance's"
+                } else {
+                    ""
+                }
             ),
         ));
     }

@@ -231,32 +231,42 @@ fn piece(
 /// than three distinct vertices, which the misreading makes.
 pub(crate) fn traced(
     read: Result<(Mesh, usize), LoadError>,
-    strict: impl FnOnce() -> Result<(Mesh, usize), LoadError>,
+    strict: Option<impl FnOnce() -> Result<(Mesh, usize), LoadError>>,
     path: &Path,
     body: &[u8],
     first_line: usize,
     counts: (usize, usize),
     layout: &Layout,
 ) -> Result<(Mesh, usize), LoadError> {
+    let traceable = match &read {
+        Ok((_, 0)) => false,
+        Ok(_) => true,
+        Err(e) => matches!(e.location, Some(Location::Line(_)) | None),
+    };
+    if !traceable || numbered_lines(body, layout.comments).count() != counts.0 + counts.1 {
+        return read;
+    }
     // Where the first face left out is, the file read without leaving it out says.
-    let first_left_out = || match strict() {
-        Err(LoadError {
+    let first_left_out = || match strict.map(|read| read()) {
+        Some(Err(LoadError {
             location: Some(Location::Line(line)),
             ..
-        }) => Some(line),
+        })) => Some(line),
         _ => None,
     };
     let (then, failed) = match &read {
-        Ok((_, 0)) => return read,
         Ok((_, dropped)) => {
             let Some(line) = first_left_out() else {
                 return read;
             };
             let then = match dropped {
-                1 => "a face read so has fewer than 3 distinct vertices".to_string(),
-                n => format!("{n} faces read so have fewer than 3 distinct vertices"),
+                1 => format!("a face read so has fewer than 3 distinct vertices, at line {line}"),
+                n => format!(
+                    "{n} faces read so have fewer than 3 distinct vertices, the first at line \
+                     {line}"
+                ),
             };
-            (format!("{then}, the first at line {line}"), Some(line))
+            (then, Some(line))
         }
         Err(LoadError {
             location: Some(Location::Line(line)),
@@ -267,12 +277,10 @@ pub(crate) fn traced(
             Some(*line),
         ),
         // Such as no faces left once those were left out.
-        Err(LoadError {
-            location: None,
-            reason,
-            ..
-        }) => (format!("the file then fails: {reason}"), first_left_out()),
-        Err(_) => return read,
+        Err(e) => (
+            format!("the file then fails: {}", e.reason),
+            first_left_out(),
+        ),
     };
     match out_of_step(body, first_line, counts, layout, failed) {
         Some(m) => Err(error(
@@ -296,13 +304,15 @@ struct Misfit {
     wanted: usize,
 }
 
-/// The record line of `body` (whose first line is `first_line` of the file) from which the
-/// reader's values are out of step with the lines where it failed (at line `failed`, or at the
-/// end), found by reading the records as the reader does: in PLY, records that neither start
-/// nor end with a line (a short line and a long one put them back in step); in OFF, a record
-/// that takes a value from the next line and passes over the rest of it, which puts the reader
-/// a line behind for good. Only where the body has exactly a line for each record: a file with
-/// a record written over several lines, or several on one, is read as it is.
+/// The record line of `body` (whose first line is `first_line` of the file, and which holds a
+/// line for each record) from which the reader's values are out of step with the lines where
+/// it failed (at the record that starts at line `failed`, or at the end), found by reading the
+/// records as the reader does: in PLY, from a record that does not end with its own line until
+/// one does (a short line and then a long one put the values back in step); in OFF, from
+/// a record that takes values from the next line, since the reader then passes over the rest
+/// of that line, which puts it a line behind for good (no line holds two records). The record that fails is out of step where it starts
+/// within a line; whether it was meant to (a record that shares a line with the rest of the
+/// one before) cannot be told from the lines, and a misreading is the likelier.
 fn out_of_step(
     body: &[u8],
     first_line: usize,
@@ -310,14 +320,16 @@ fn out_of_step(
     layout: &Layout,
     failed: Option<usize>,
 ) -> Option<Misfit> {
-    let lines: Vec<(usize, &[u8])> = numbered_lines(body, layout.comments).collect();
-    if lines.len() != n_vertices + n_faces {
-        return None;
-    }
     let mut t = Tokens::new(body, layout.comments).numbered_from(first_line);
+    let mut record_lines = numbered_lines(body, layout.comments).map(|(n, _)| first_line + n);
     let mut since = None;
     for r in 0..n_vertices + n_faces {
-        let start = t.next_line();
+        let Some(own_line) = record_lines.next() else {
+            break;
+        };
+        let mut first = t.clone();
+        let Some(_) = first.next_token() else { break };
+        let (start, start_pos) = (first.line(), first.pos());
         if failed.is_some_and(|f| start >= f) {
             break;
         }
@@ -325,46 +337,61 @@ fn out_of_step(
             ("vertex", layout.vertex.len())
         } else {
             let mut ahead = t.clone();
-            for _ in 0..layout.face_before.len() {
-                ahead.next_token()?;
-            }
-            let n = usize::try_from(parse_i64(ahead.next_token()?)?).ok()?;
+            let count = (0..=layout.face_before.len())
+                .map(|_| ahead.next_token())
+                .last()
+                .flatten();
+            // The reader fails on a count that is no count too.
+            let Some(n) = count
+                .and_then(parse_i64)
+                .and_then(|n| usize::try_from(n).ok())
+            else {
+                break;
+            };
             (
                 "face",
                 layout.face_before.len() + 1 + n + layout.face_after.len(),
             )
         };
-        for _ in 0..wanted {
-            t.next_token()?;
+        let misfit = || Misfit {
+            line: start,
+            what,
+            found: tokens(line_around(body, start_pos, layout.comments)).count(),
+            wanted,
+        };
+        // A record the values run out in, from a line before the failure: its count, or the
+        // values before it, took more than the lines hold.
+        if (0..wanted).any(|_| t.next_token().is_none()) {
+            return since.or_else(|| Some(misfit()));
         }
         let ends_line = {
             let mut next = t.clone();
             next.next_token().is_none() || next.line() != t.line()
         };
-        let misfit = || {
-            let text = lines
-                .iter()
-                .find(|(n, _)| first_line + n == start)
-                .map_or(&[][..], |(_, l)| l);
-            Misfit {
-                line: start,
-                what,
-                found: tokens(text).count(),
-                wanted,
-            }
-        };
         if layout.ignore_extra {
-            if since.is_none() && t.line() > start && !ends_line {
+            if since.is_none() && t.line() > start {
                 since = Some(misfit());
             }
             t.skip_line();
-        } else if ends_line {
+        } else if ends_line && t.line() == own_line {
             since = None;
         } else {
             since = since.or_else(|| Some(misfit()));
         }
     }
     since
+}
+
+/// The line of `body` that holds byte `at`, comments cut off where `comments`.
+fn line_around(body: &[u8], at: usize, comments: bool) -> &[u8] {
+    let at = at.min(body.len());
+    let start = memchr::memrchr(b'\n', &body[..at]).map_or(0, |i| i + 1);
+    let end = memchr::memchr(b'\n', &body[at..]).map_or(body.len(), |i| at + i);
+    let line = &body[start..end];
+    match memchr::memchr(b'#', line) {
+        Some(hash) if comments => &line[..hash],
+        _ => line,
+    }
 }
 
 #[cfg(test)]

@@ -223,15 +223,19 @@ pub fn load_bytes_with(
                 && (format != Format::Stl || matches!(e.location, Some(Location::Line(_)))) =>
         {
             let (mut lf, header_end) = lf_lines(text, format);
-            match (read(&lf), header_end) {
-                (Ok(read), _) => read,
-                // Whether an LF after the header's last CR is the body's first byte or ends
-                // the header with it cannot be told from the bytes: both are tried.
-                (Err(again), Some(cr)) => {
-                    lf[cr] = b'\r';
-                    read(&lf).map_err(|_| in_file(again))?
-                }
-                (Err(again), None) => return Err(in_file(again)),
+            // Whether an LF after the header's last CR ends the header with it or is the
+            // body's first byte cannot be told from the bytes: both are tried, the first
+            // reading first, since a body read a byte early may still load (a binary PLY's
+            // bytes after its data are left) where one read a byte late runs out.
+            let mut ended_by_the_lf = None;
+            if let Some(cr) = header_end {
+                lf[cr] = b'\r';
+                ended_by_the_lf = read(&lf).ok();
+                lf[cr] = b'\n';
+            }
+            match ended_by_the_lf {
+                Some(read) => read,
+                None => read(&lf).map_err(in_file)?,
             }
         }
         Err(e) => return Err(in_file(e)),

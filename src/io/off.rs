@@ -116,7 +116,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     let rest = bytes.get(t.pos()..).unwrap_or_default();
     let counts = (n_vertices, n_faces);
     let read = read_records(t.clone(), bytes, n_vertices, n_faces, path, drop);
-    let strict = || read_records(t, bytes, n_vertices, n_faces, path, false);
+    let strict = drop.then_some(|| read_records(t, bytes, n_vertices, n_faces, path, false));
     lines::traced(read, strict, path, rest, first_line, counts, &layout)
 }
 

@@ -197,7 +197,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     match &layout {
         Some(layout) => {
             let counts = (n_vertices, n_faces);
-            let strict = || read_values(bytes, path, false, &header, xyz);
+            let strict = drop.then_some(|| read_values(bytes, path, false, &header, xyz));
             lines::traced(
                 read,
                 strict,
