@@ -447,6 +447,15 @@ fn a_record_line_out_of_step_is_named() {
     );
     // Leaving such faces out would not mend the file.
     assert!(!e.collapsed_facet);
+    // The record that fails may start on the long line itself (the face after the last vertex,
+    // from its extra value): that line is named too, and dropping faces does not load it.
+    let last_long = format!("{header}0 0 0\n1 0 0\n1 1 0\n0 1 0 2\n3 0 1 2\n3 0 2 3\n");
+    assert_eq!(
+        err("last-long.ply", last_long.as_bytes()),
+        "line 13: a vertex on this line takes 3 values, but the line holds 4, so the values after \
+         it are read out of place; the file then fails at line 13: face has fewer than 3 \
+         distinct vertices"
+    );
     let dropping = |name: &str, text: &str| {
         let options = LoadOptions {
             drop_collapsed: true,
@@ -456,6 +465,7 @@ fn a_record_line_out_of_step_is_named() {
             .expect_err("out of step")
             .to_string()
     };
+    assert!(dropping("last-long.ply", &last_long).contains("line 13: a vertex on this line"));
     assert!(
         dropping("extra.ply", &extra)
             .ends_with("a face read so has fewer than 3 distinct vertices, at line 13"),

@@ -1313,6 +1313,13 @@ fn lines_ended_by_cr_alone_read_as_lines() {
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!((l.mesh.face_count(), l.dropped_facets), (4, 0));
     assert_eq!(l.mesh.positions()[0], DVec3::Z);
+    // Broken under both readings (an index past the vertices), it is the first reading's
+    // error that is named, and the second, which loads only without some faces, is not taken.
+    let at = mixed.len() - 4;
+    mixed[at..].copy_from_slice(&7i32.to_le_bytes());
+    let e = load_bytes_with(&mixed, Format::Ply, "mixed.ply".as_ref(), dropping)
+        .expect_err("index 7 of 4 vertices");
+    assert!(e.to_string().contains("face refers to vertex 7"), "{e}");
     let commented = ply_ascii.replace("ply\n", "ply\ncomment up to end_header\n");
     assert_eq!(
         ok("comment.ply", commented.replace('\n', "\r").as_bytes()).mesh,

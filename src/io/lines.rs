@@ -330,7 +330,10 @@ fn out_of_step(
         let mut first = t.clone();
         let Some(_) = first.next_token() else { break };
         let (start, start_pos) = (first.line(), first.pos());
-        if failed.is_some_and(|f| start >= f) {
+        // The records that start at the failure are read too: one that is itself out of step
+        // with its line (a long line) is where the values left it.
+        let at_failure = failed.is_some_and(|f| start == f);
+        if failed.is_some_and(|f| start > f) {
             break;
         }
         let (what, wanted) = if r < n_vertices {
@@ -362,7 +365,7 @@ fn out_of_step(
         // A record the values run out in, from a line before the failure: its count, or the
         // values before it, took more than the lines hold.
         if (0..wanted).any(|_| t.next_token().is_none()) {
-            return since.or_else(|| Some(misfit()));
+            return since.or_else(|| (!at_failure).then(misfit));
         }
         let ends_line = {
             let mut next = t.clone();
@@ -374,7 +377,9 @@ fn out_of_step(
             }
             t.skip_line();
         } else if ends_line && t.line() == own_line {
-            since = None;
+            if !at_failure {
+                since = None;
+            }
         } else {
             since = since.or_else(|| Some(misfit()));
         }

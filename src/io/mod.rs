@@ -227,14 +227,22 @@ pub fn load_bytes_with(
             // body's first byte cannot be told from the bytes: both are tried, the first
             // reading first, since a body read a byte early may still load (a binary PLY's
             // bytes after its data are left) where one read a byte late runs out.
-            let mut ended_by_the_lf = None;
-            if let Some(cr) = header_end {
-                lf[cr] = b'\r';
-                ended_by_the_lf = read(&lf).ok();
-                lf[cr] = b'\n';
-            }
-            match ended_by_the_lf {
-                Some(read) => read,
+            match header_end {
+                Some(cr) => {
+                    lf[cr] = b'\r';
+                    match read(&lf) {
+                        Ok(read) => read,
+                        // Read a byte late, a body that loads only without some faces is
+                        // the wrong reading.
+                        Err(first) => {
+                            lf[cr] = b'\n';
+                            match read(&lf) {
+                                Ok(read) if read.1.dropped == 0 => read,
+                                _ => return Err(in_file(first)),
+                            }
+                        }
+                    }
+                }
                 None => read(&lf).map_err(in_file)?,
             }
         }
