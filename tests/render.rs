@@ -359,6 +359,35 @@ fn asymmetry(image: &Image, mirror: impl Fn(u32, u32) -> (u32, u32)) -> f32 {
     worst
 }
 
+/// The square (as one quad, or as two triangles) with `normals` at its corners, in plain white
+/// under diffuse light alone, seen from the top in MVC-Phong: the mesh, what was drawn, the
+/// camera and the `size × size` picture.
+fn lit_square(
+    rig: &Rig,
+    as_quad: bool,
+    normals: [DVec3; 4],
+    size: u32,
+) -> (Mesh, Drawn, Camera, Image) {
+    let mesh = square(as_quad);
+    let d = rig.upload(&mesh);
+    d.scene.set_normals(
+        &rig.gpu.queue,
+        &mesh,
+        |v: VertexId| normals[v.idx()],
+        &Scalars::new(vec![f64::NAN; 4]),
+    );
+    let cam = camera(&d.scene, ViewAngle::Top);
+    let settings = DrawSettings {
+        shading: Shading::Phong,
+        colour: ColourMode::Plain,
+        plain_colour: [1.0, 1.0, 1.0],
+        lighting: DIFFUSE_ONLY,
+        ..DrawSettings::default()
+    };
+    let image = rig.draw(&d, &cam, &settings, size);
+    (mesh, d, cam, image)
+}
+
 // Normals mirror-symmetric about the square's midline x = 0 but not affine (the two corners at
 // z = −1 tilt outward, the two at z = +1 do not). MVC over the quad keeps the mirror symmetry;
 // barycentric interpolation over the two triangles cannot, since the mirror swaps the diagonal
@@ -374,25 +403,9 @@ fn mvc_phong_has_no_seam_on_a_quad() {
         DVec3::new(0.0, 1.0, 0.0),
     ]
     .map(|n| n.normalize());
-    let settings = DrawSettings {
-        shading: Shading::Phong,
-        colour: ColourMode::Plain,
-        plain_colour: [1.0, 1.0, 1.0],
-        lighting: DIFFUSE_ONLY,
-        ..DrawSettings::default()
-    };
     let mut asym = Vec::new();
     for as_quad in [true, false] {
-        let mesh = square(as_quad);
-        let d = rig.upload(&mesh);
-        d.scene.set_normals(
-            &rig.gpu.queue,
-            &mesh,
-            |v: VertexId| normals[v.idx()],
-            &Scalars::new(vec![f64::NAN; 4]),
-        );
-        let cam = camera(&d.scene, ViewAngle::Top);
-        let image = rig.draw(&d, &cam, &settings, 200);
+        let (_, _, _, image) = lit_square(&rig, as_quad, normals, 200);
         asym.push(asymmetry(&image, |x, y| (image.width - 1 - x, y)));
     }
     assert!(
@@ -414,7 +427,6 @@ fn mvc_phong_has_no_seam_on_a_quad() {
 #[test]
 fn mvc_phong_interpolates_by_mean_value_coordinates() {
     let rig = rig();
-    let mesh = square(true);
     let normals = [
         DVec3::new(-2.0, 1.0, 0.5),
         DVec3::new(2.0, 1.0, 0.0),
@@ -422,23 +434,8 @@ fn mvc_phong_interpolates_by_mean_value_coordinates() {
         DVec3::new(0.0, 1.0, 0.0),
     ]
     .map(|n| n.normalize());
-    let d = rig.upload(&mesh);
-    d.scene.set_normals(
-        &rig.gpu.queue,
-        &mesh,
-        |v: VertexId| normals[v.idx()],
-        &Scalars::new(vec![f64::NAN; 4]),
-    );
-    let cam = camera(&d.scene, ViewAngle::Top);
     let size = 200;
-    let settings = DrawSettings {
-        shading: Shading::Phong,
-        colour: ColourMode::Plain,
-        plain_colour: [1.0, 1.0, 1.0],
-        lighting: DIFFUSE_ONLY,
-        ..DrawSettings::default()
-    };
-    let image = rig.draw(&d, &cam, &settings, size);
+    let (mesh, d, cam, image) = lit_square(&rig, true, normals, size);
     let corners = mesh.positions();
     let mvc = |x: DVec3| {
         let t = |i: usize| {
