@@ -534,26 +534,23 @@ fn a_record_line_out_of_step_is_named() {
     // On a mesh of some size, whose shifted values make counts of its indices: a face line
     // an index short, a vertex line a value short or over, and an OFF count of 33 for 3.
     let (grid, grid_faces) = grid_triangles(12);
-    let ply_of = |grid_faces: &[Vec<i32>]| {
-        let mut text = format!(
-            "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\n\
-             property float z\nelement face {}\nproperty list uchar int vertex_indices\n\
-             end_header\n",
-            grid.len(),
-            grid_faces.len()
-        );
-        for p in &grid {
-            text += &format!("{} {} {}\n", p[0], p[1], p[2]);
-        }
-        for f in grid_faces {
-            let f: Vec<String> = f.iter().map(i32::to_string).collect();
-            text += &format!("{} {}\n", f.len(), f.join(" "));
-        }
-        text
-    };
-    let (vertex_line, face_line) = (10 + 40, 10 + grid.len() + 100);
-    let faulty = |line: usize, edit: &dyn Fn(&str) -> String| {
-        let text = ply_of(&grid_faces);
+    let mut body = String::new();
+    for p in &grid {
+        body += &format!("{} {} {}\n", p[0], p[1], p[2]);
+    }
+    for f in &grid_faces {
+        body += &format!("3 {} {} {}\n", f[0], f[1], f[2]);
+    }
+    let ply = format!(
+        "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\n\
+         property float z\nelement face {}\nproperty list uchar int vertex_indices\n\
+         end_header\n{body}",
+        grid.len(),
+        grid_faces.len()
+    );
+    let off = format!("OFF\n{} {} 0\n{body}", grid.len(), grid_faces.len());
+    // `text` with its line `line` edited.
+    let edited = |text: &str, line: usize, edit: &dyn Fn(&str) -> String| {
         let lines: Vec<String> = text
             .lines()
             .enumerate()
@@ -565,8 +562,9 @@ fn a_record_line_out_of_step_is_named() {
                 }
             })
             .collect();
-        err("grid.ply", (lines.join("\n") + "\n").as_bytes())
+        lines.join("\n") + "\n"
     };
+    let (vertex_line, face_line) = (10 + 40, 10 + grid.len() + 100);
     let dropped = |l: &str| l.rsplit_once(' ').expect("values").0.to_string();
     for (line, edit, what) in [
         (
@@ -585,21 +583,14 @@ fn a_record_line_out_of_step_is_named() {
             "a vertex on this line takes 3 values, but the line holds 4",
         ),
     ] {
-        let e = faulty(line, edit);
+        let e = err("grid.ply", edited(&ply, line, edit).as_bytes());
         assert!(
             e.starts_with(&format!("line {line}: {what}, so the values")),
             "{e}"
         );
     }
-    let mut off = format!("OFF\n{} {} 0\n", grid.len(), grid_faces.len());
-    for p in &grid {
-        off += &format!("{} {} {}\n", p[0], p[1], p[2]);
-    }
-    for (k, f) in grid_faces.iter().enumerate() {
-        let n = if k == grid_faces.len() - 5 { 33 } else { 3 };
-        off += &format!("{n} {} {} {}\n", f[0], f[1], f[2]);
-    }
     let typo = 2 + grid.len() + grid_faces.len() - 4;
+    let off = edited(&off, typo, &|l: &str| format!("3{l}"));
     assert!(err("typo.off", off.as_bytes()).starts_with(&format!(
         "line {typo}: a face on this line takes 34 values, but the line holds 4"
     )),);

@@ -128,6 +128,16 @@ fn srgb8(c: [f32; 3]) -> [u8; 3] {
     c.map(|x| (x * 255.0).round() as u8)
 }
 
+/// A linear-light value as an 8-bit sRGB one, by the sRGB transfer function.
+fn to_srgb(c: f64) -> i32 {
+    let c = if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    (c * 255.0).round() as i32
+}
+
 fn close(p: [u8; 4], c: [u8; 3], tol: i32) -> bool {
     (0..3).all(|k| (p[k] as i32 - c[k] as i32).abs() <= tol)
 }
@@ -446,14 +456,6 @@ fn mvc_phong_interpolates_by_mean_value_coordinates() {
             .map(|i| (t((i + 3) % 4) + t(i)) / (corners[i] - x).length() * normals[i])
             .sum::<DVec3>()
             .normalize()
-    };
-    let to_srgb = |c: f64| {
-        let c = if c <= 0.0031308 {
-            12.92 * c
-        } else {
-            1.055 * c.powf(1.0 / 2.4) - 0.055
-        };
-        (c * 255.0).round() as i32
     };
     let mut shades = Vec::new();
     for x in [
@@ -1241,14 +1243,6 @@ fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
     // MVC-Phong's pixel is the headlight's Lambert term of N0 there: the albedo, in linear
     // light, times N0·v, v toward the eye. N0 leans toward +x, so the right half, seen from
     // further round, is darker than the left.
-    let to_srgb = |c: f32| {
-        let c = if c <= 0.0031308 {
-            12.92 * c
-        } else {
-            1.055 * c.powf(1.0 / 2.4) - 0.055
-        };
-        (c * 255.0).round() as i32
-    };
     let albedo = meshseg::render::colormap::class_colour(d.classes[0]);
     let albedo = meshseg::render::colormap::to_linear(albedo);
     let mut seen = Vec::new();
@@ -1258,7 +1252,7 @@ fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
         let (px, py) = cam.project(p, size, size).expect("in view");
         let pixel = phong.pixel(px as u32, py as u32);
         for k in 0..3 {
-            let expected = to_srgb(albedo[k] * ndv);
+            let expected = to_srgb(f64::from(albedo[k] * ndv));
             let got = i32::from(pixel[k]);
             assert!(
                 (got - expected).abs() <= 2,
