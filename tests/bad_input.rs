@@ -470,6 +470,38 @@ fn a_record_line_out_of_step_is_named() {
         dropping("extra.ply", &extra)
             .ends_with("a face read so has fewer than 3 distinct vertices, at line 13"),
     );
+    // A face the file itself has collapsed, before the line out of step, is left out; the
+    // faces after that line still name it (the file used to load with the shifted face left
+    // out too, reading `3 0 1` and `2 1 1` as the faces 0 1 2 and 1 1).
+    let own_collapsed = header.replace("face 2", "face 4")
+        + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 0 1\n3 0 1\n2 1 1\n3 0 2 3\n";
+    assert_eq!(
+        dropping("own-collapsed.ply", &own_collapsed),
+        "own-collapsed.ply: line 15: a face on this line takes 4 values, but the line holds 3, \
+         so the values after it are read out of place; a face read so has fewer than 3 \
+         distinct vertices, at line 16"
+    );
+    // A face line that holds only its flags would be told to take as many values as the next
+    // line's flags make a count of (9 here).
+    let flags = header
+        .replace("face 2", "face 3")
+        .replace("property list", "property uchar flags\nproperty list")
+        .replace(
+            "end_header",
+            "end_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n7 3 0 1 2\n7\n7 3 0 2 3",
+        );
+    assert!(
+        err("flags.ply", flags.as_bytes()).starts_with(
+            "line 16: a face on this line takes at least 2 values, but the line holds 1"
+        )
+    );
+    // Only the faces read out of place are counted.
+    let twice = own_collapsed.replace("face 4", "face 6") + "3 0 1\n2 1 1\n";
+    assert!(dropping("twice.ply", &twice).ends_with(
+        "line 15: a face on this line takes 4 values, but the line holds 3, so the values after \
+         it are read out of place; 2 faces read so have fewer than 3 distinct vertices, the \
+         first at line 16"
+    ));
     let short = format!("{header}0 0 0\n1 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
     assert_eq!(
         dropping("short.ply", &short),

@@ -228,10 +228,10 @@ fn piece(
 /// where extra values are refused, too many) in a body of exactly one line per record. The
 /// reader takes values in sequence, so every record after such a line is read out of place:
 /// an error it ends in is told where it comes from, and so are faces left out for having fewer
-/// than three distinct vertices, which the misreading makes.
+/// than three distinct vertices, which the misreading makes (faces left out that were read in
+/// step are the file's own).
 pub(crate) fn traced(
     read: Result<(Mesh, usize), LoadError>,
-    strict: Option<impl FnOnce() -> Result<(Mesh, usize), LoadError>>,
     path: &Path,
     body: &[u8],
     first_line: usize,
@@ -246,83 +246,111 @@ pub(crate) fn traced(
     if !traceable || numbered_lines(body, layout.comments).count() != counts.0 + counts.1 {
         return read;
     }
-    // Where the first face left out is, the file read without leaving it out says.
-    let first_left_out = || match strict.map(|read| read()) {
-        Some(Err(LoadError {
-            location: Some(Location::Line(line)),
-            ..
-        })) => Some(line),
-        _ => None,
-    };
-    let (then, failed) = match &read {
-        Ok((_, dropped)) => {
-            let Some(line) = first_left_out() else {
-                return read;
-            };
-            let then = match dropped {
-                1 => format!("a face read so has fewer than 3 distinct vertices, at line {line}"),
-                n => format!(
-                    "{n} faces read so have fewer than 3 distinct vertices, the first at line \
-                     {line}"
-                ),
-            };
-            (then, Some(line))
-        }
+    let failed = match &read {
         Err(LoadError {
             location: Some(Location::Line(line)),
-            reason,
             ..
-        }) => (
-            format!("the file then fails at line {line}: {reason}"),
-            Some(*line),
-        ),
-        // Such as no faces left once those were left out.
-        Err(e) => (
-            format!("the file then fails: {}", e.reason),
-            first_left_out(),
+        }) => Some(*line),
+        _ => None,
+    };
+    let walk = out_of_step(body, first_line, counts, layout, failed);
+    let left_out = |(line, n)| match n {
+        1 => format!("a face read so has fewer than 3 distinct vertices, at line {line}"),
+        n => format!(
+            "{n} faces read so have fewer than 3 distinct vertices, the first at line {line}"
         ),
     };
-    match out_of_step(body, first_line, counts, layout, failed) {
-        Some(m) => Err(error(
-            path,
-            Some(Location::Line(m.line)),
-            format!(
-                "a {} on this line takes {} values, but the line holds {}, so the values after \
-                 it are read out of place; {then}",
-                m.what, m.wanted, m.found
-            ),
-        )),
-        None => read,
-    }
+    let (then, misfit) = match (&read, walk.left_out) {
+        (Ok(_), Some((m, first))) => (left_out((first, walk.left_out_count)), m),
+        (Ok(_), None) => return read,
+        (
+            Err(LoadError {
+                location: Some(Location::Line(line)),
+                reason,
+                ..
+            }),
+            _,
+        ) => match walk.at_end {
+            Some(m) => (format!("the file then fails at line {line}: {reason}"), m),
+            None => return read,
+        },
+        // Such as no faces left once those were left out.
+        (Err(e), left_out) => match left_out.map(|(m, _)| m).or(walk.at_end) {
+            Some(m) => (format!("the file then fails: {}", e.reason), m),
+            None => return read,
+        },
+    };
+    Err(error(
+        path,
+        Some(Location::Line(misfit.line)),
+        format!(
+            "a {} on this line takes {} values, but the line holds {}, so the values after it \
+             are read out of place; {then}",
+            misfit.what, misfit.wanted, misfit.found
+        ),
+    ))
 }
 
 /// A record line that holds a number of values other than its record takes.
+#[derive(Clone, Copy)]
 struct Misfit {
     line: usize,
     what: &'static str,
     found: usize,
-    wanted: usize,
+    wanted: Wanted,
 }
 
-/// The record line of `body` (whose first line is `first_line` of the file, and which holds a
-/// line for each record) from which the reader's values are out of step with the lines where
-/// it failed (at the record that starts at line `failed`, or at the end), found by reading the
-/// records as the reader does: in PLY, from a record that does not end with its own line until
-/// one does (a short line and then a long one put the values back in step); in OFF, from
-/// a record that takes values from the next line, since the reader then passes over the rest
-/// of that line, which puts it a line behind for good (no line holds two records). The record that fails is out of step where it starts
-/// within a line; whether it was meant to (a record that shares a line with the rest of the
-/// one before) cannot be told from the lines, and a misreading is the likelier.
+/// How many values a record on a misfit line takes.
+#[derive(Clone, Copy)]
+enum Wanted {
+    Exactly(usize),
+    AtLeast(usize),
+}
+
+impl std::fmt::Display for Wanted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Wanted::Exactly(n) => write!(f, "{n}"),
+            Wanted::AtLeast(n) => write!(f, "at least {n}"),
+        }
+    }
+}
+
+/// What reading the records as the reader does finds.
+struct Walk {
+    /// The line from which the values are out of step where the walk stops.
+    at_end: Option<Misfit>,
+    /// The first face read out of step with fewer than 3 distinct vertices (the line out of
+    /// step, and the face's line), and how many such faces there are.
+    left_out: Option<(Misfit, usize)>,
+    left_out_count: usize,
+}
+
+/// The record lines of `body` (whose first line is `first_line` of the file, and which holds a
+/// line for each record) from which the reader's values are out of step, found by reading the
+/// records as the reader does, up to the record that starts at line `failed` or to the end: in
+/// PLY, from a record that does not end with its own line until one does (a short line and
+/// then a long one put the values back in step); in OFF, from a record that takes values from
+/// the next line, since the reader then passes over the rest of that line, which puts it a
+/// line behind for good (no line holds two records). The record that fails is out of step where
+/// it starts within a line; whether it was meant to (a record that shares a line with the rest
+/// of the one before) cannot be told from the lines, and a misreading is the likelier.
 fn out_of_step(
     body: &[u8],
     first_line: usize,
     (n_vertices, n_faces): (usize, usize),
     layout: &Layout,
     failed: Option<usize>,
-) -> Option<Misfit> {
+) -> Walk {
     let mut t = Tokens::new(body, layout.comments).numbered_from(first_line);
     let mut record_lines = numbered_lines(body, layout.comments).map(|(n, _)| first_line + n);
+    let mut walk = Walk {
+        at_end: None,
+        left_out: None,
+        left_out_count: 0,
+    };
     let mut since = None;
+    let mut indices = Vec::new();
     for r in 0..n_vertices + n_faces {
         let Some(own_line) = record_lines.next() else {
             break;
@@ -336,8 +364,9 @@ fn out_of_step(
         if failed.is_some_and(|f| start > f) {
             break;
         }
-        let (what, wanted) = if r < n_vertices {
-            ("vertex", layout.vertex.len())
+        let (what, wanted, known) = if r < n_vertices {
+            let wanted = layout.vertex.len();
+            ("vertex", wanted, Wanted::Exactly(wanted))
         } else {
             let mut ahead = t.clone();
             let count = (0..=layout.face_before.len())
@@ -351,21 +380,35 @@ fn out_of_step(
             else {
                 break;
             };
-            (
-                "face",
-                layout.face_before.len() + 1 + n + layout.face_after.len(),
-            )
+            let wanted = layout.face_before.len() + 1 + n + layout.face_after.len();
+            // A count read from a later line is not this face's: only the values up to a
+            // count are known to be wanted.
+            let known = if ahead.line() == start {
+                Wanted::Exactly(wanted)
+            } else {
+                Wanted::AtLeast(layout.face_before.len() + 1)
+            };
+            ("face", wanted, known)
         };
         let misfit = || Misfit {
             line: start,
             what,
             found: tokens(line_around(body, start_pos, layout.comments)).count(),
-            wanted,
+            wanted: known,
         };
-        // A record the values run out in, from a line before the failure: its count, or the
-        // values before it, took more than the lines hold.
-        if (0..wanted).any(|_| t.next_token().is_none()) {
-            return since.or_else(|| (!at_failure).then(misfit));
+        let was = since;
+        let first_index = layout.face_before.len() + 1;
+        indices.clear();
+        for k in 0..wanted {
+            let Some(token) = t.next_token() else {
+                // A record the values run out in, from a line before the failure: its count,
+                // or the values before it, took more than the lines hold.
+                walk.at_end = since.or_else(|| (!at_failure).then(misfit));
+                return walk;
+            };
+            if what == "face" && k >= first_index && k < wanted - layout.face_after.len() {
+                indices.extend(parse_i64(token).and_then(|i| u32::try_from(i).ok()));
+            }
         }
         let ends_line = {
             let mut next = t.clone();
@@ -383,8 +426,18 @@ fn out_of_step(
         } else {
             since = since.or_else(|| Some(misfit()));
         }
+        // A face the reader leaves out, read out of place (one that ends in step again was
+        // still read from where the values had left their lines).
+        if what == "face"
+            && crate::mesh::distinct_count(&indices) < 3
+            && let Some(m) = was.or(since)
+        {
+            walk.left_out_count += 1;
+            walk.left_out.get_or_insert((m, start));
+        }
     }
-    since
+    walk.at_end = since;
+    walk
 }
 
 /// The line of `body` that holds byte `at`, comments cut off where `comments`.

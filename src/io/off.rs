@@ -115,9 +115,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     let first_line = t.line() + 1;
     let rest = bytes.get(t.pos()..).unwrap_or_default();
     let counts = (n_vertices, n_faces);
-    let read = read_records(t.clone(), bytes, n_vertices, n_faces, path, drop);
-    let strict = drop.then_some(|| read_records(t, bytes, n_vertices, n_faces, path, false));
-    lines::traced(read, strict, path, rest, first_line, counts, &layout)
+    let read = read_records(t, bytes, n_vertices, n_faces, path, drop);
+    lines::traced(read, path, rest, first_line, counts, &layout)
 }
 
 /// The records after the header, value by value: a record may run over several lines, and

@@ -197,16 +197,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     match &layout {
         Some(layout) => {
             let counts = (n_vertices, n_faces);
-            let strict = drop.then_some(|| read_values(bytes, path, false, &header, xyz));
-            lines::traced(
-                read,
-                strict,
-                path,
-                body_bytes,
-                header.lines + 1,
-                counts,
-                layout,
-            )
+            lines::traced(read, path, body_bytes, header.lines + 1, counts, layout)
         }
         None => read,
     }
