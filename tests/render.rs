@@ -1334,3 +1334,32 @@ fn a_mesh_too_large_for_the_device_is_an_error() {
     );
     assert!(Renderer::check_device(&rig.gpu.adapter, &rig.gpu.device).is_ok());
 }
+
+/// Targets the device has no memory for are an error that says so (wgpu's default handler
+/// panicked on it, in `meshseg render --size 16384x16384`). Lavapipe refuses the 4 GiB that the
+/// 4 samples of a 16384² picture's colour take; llvmpipe through GL makes such targets, and so
+/// may a GPU, so the test asks only Vulkan's software device.
+#[test]
+fn targets_the_device_cannot_hold_are_an_error() {
+    let rig = rig();
+    let info = &rig.gpu.info;
+    let side = rig.gpu.device.limits().max_texture_dimension_2d;
+    let samples = rig.renderer.sample_count();
+    if info.backend != wgpu::Backend::Vulkan || info.device_type != wgpu::DeviceType::Cpu {
+        eprintln!("skipped on {} ({:?})", info.name, info.backend);
+        return;
+    }
+    assert_eq!((side, samples), (16384, 4), "lavapipe's limits");
+    let Err(e) = Offscreen::new(rig.gpu.dq(), side, side, samples) else {
+        panic!("a {side}² picture at {samples} samples was given memory");
+    };
+    assert!(
+        e.to_string().starts_with(
+            "the picture's targets would take 11811160064 bytes of GPU memory, more than this \
+             device could give: "
+        ),
+        "{e}"
+    );
+    // The device is still fine for what fits.
+    assert!(Offscreen::new(rig.gpu.dq(), 64, 64, samples).is_ok());
+}

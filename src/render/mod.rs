@@ -185,6 +185,37 @@ pub enum RenderError {
     },
     #[error("this GPU cannot draw meshes: {0}")]
     Unsupported(String),
+    #[error(
+        "{what} would take {bytes} bytes of GPU memory, more than this device could give: {reason}"
+    )]
+    OutOfMemory {
+        what: &'static str,
+        bytes: u64,
+        reason: String,
+    },
+}
+
+/// `make`'s result, or an error where the device could not give it the `bytes` it takes (wgpu's
+/// answer to that is an error its default handler panics on).
+pub(crate) fn held<T>(
+    device: &wgpu::Device,
+    what: &'static str,
+    bytes: u64,
+    make: impl FnOnce() -> T,
+) -> Result<T, RenderError> {
+    let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    // Views of a texture that could not be made are invalid too.
+    let views = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let made = make();
+    let invalid = pollster::block_on(views.pop());
+    match pollster::block_on(memory.pop()).or(invalid) {
+        None => Ok(made),
+        Some(e) => Err(RenderError::OutOfMemory {
+            what,
+            bytes,
+            reason: e.to_string(),
+        }),
+    }
 }
 
 macro_rules! named {

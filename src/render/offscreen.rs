@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use super::gpu::DeviceQueue;
+use super::held;
 use super::renderer::{DEPTH_FORMAT, ID_FORMAT};
 use super::{Camera, DrawSettings, RenderError, Renderer, Scene};
 
@@ -109,25 +110,33 @@ impl Offscreen {
         let size = (width, height);
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
         let copy = wgpu::TextureUsages::COPY_SRC | attach;
-        let msaa = (samples > 1).then(|| {
-            texture(device, size, Self::FORMAT, samples, attach).create_view(&Default::default())
-        });
-        let resolve = texture(device, size, Self::FORMAT, 1, copy);
-        let ids = texture(device, size, ID_FORMAT, 1, copy);
-        Ok(Offscreen {
-            width,
-            height,
-            samples,
-            msaa,
-            resolve_view: resolve.create_view(&Default::default()),
-            resolve,
-            display: None,
-            depth: texture(device, size, DEPTH_FORMAT, samples, attach)
-                .create_view(&Default::default()),
-            ids_view: ids.create_view(&Default::default()),
-            ids,
-            ids_depth: texture(device, size, DEPTH_FORMAT, 1, attach)
-                .create_view(&Default::default()),
+        // 4 bytes a sample of depth, and of colour where it is multisampled, and 4 a pixel of
+        // resolved colour, of ids and of their depth.
+        let s = u64::from(samples);
+        let per_pixel = 4 * (if samples > 1 { s } else { 0 } + s + 3);
+        let bytes = per_pixel * u64::from(width) * u64::from(height);
+        held(device, "the picture's targets", bytes, || {
+            let msaa = (samples > 1).then(|| {
+                texture(device, size, Self::FORMAT, samples, attach)
+                    .create_view(&Default::default())
+            });
+            let resolve = texture(device, size, Self::FORMAT, 1, copy);
+            let ids = texture(device, size, ID_FORMAT, 1, copy);
+            Offscreen {
+                width,
+                height,
+                samples,
+                msaa,
+                resolve_view: resolve.create_view(&Default::default()),
+                resolve,
+                display: None,
+                depth: texture(device, size, DEPTH_FORMAT, samples, attach)
+                    .create_view(&Default::default()),
+                ids_view: ids.create_view(&Default::default()),
+                ids,
+                ids_depth: texture(device, size, DEPTH_FORMAT, 1, attach)
+                    .create_view(&Default::default()),
+            }
         })
     }
 
@@ -142,15 +151,24 @@ impl Offscreen {
         let mut target = Offscreen::new(gpu, width, height, samples)?;
         // A copy, not a second view of `resolve` in the other format: such views need a
         // capability (VIEW_FORMATS) that GL devices such as Mesa's llvmpipe lack.
-        target.display = Some(texture(
+        let bytes = 4 * u64::from(width) * u64::from(height);
+        let display = held(
             gpu.device,
-            (width, height),
-            DISPLAY_FORMAT,
-            1,
-            wgpu::TextureUsages::COPY_DST
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-        ));
+            "the picture's copy for the window",
+            bytes,
+            || {
+                texture(
+                    gpu.device,
+                    (width, height),
+                    DISPLAY_FORMAT,
+                    1,
+                    wgpu::TextureUsages::COPY_DST
+                        | wgpu::TextureUsages::TEXTURE_BINDING
+                        | wgpu::TextureUsages::COPY_SRC,
+                )
+            },
+        )?;
+        target.display = Some(display);
         Ok(target)
     }
 
@@ -338,12 +356,14 @@ impl Offscreen {
             let what = "the picture's read-back";
             return Err(RenderError::TooLarge { what, bytes, limit });
         }
-        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("read-back"),
-            size: padded as u64 * self.height as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let buffer = held(gpu.device, "the picture's read-back", bytes, || {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("read-back"),
+                size: bytes,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            })
+        })?;
         enc.copy_texture_to_buffer(
             tex.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
