@@ -409,6 +409,16 @@ fn lines_ended_by_cr_alone() {
     assert!(err("twice.obj", twice.as_bytes()).starts_with("line 3: "));
     let among = "v 0 0 0\rv 1 0 0\r\r\nv 0 1 0\rf 1 2 9\r";
     assert!(err("among.obj", among.as_bytes()).starts_with("line 4: "));
+    // A file of LF lines with a stray CR in its first fails as it is: read again as CR lines,
+    // it was told of the word after the CR.
+    let stray = "# Exported by Foo\rBar 1.0\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n";
+    assert_eq!(
+        err("stray.obj", stray.as_bytes()),
+        "line 5: vertex index 4 is out of range: the file has 3 vertices"
+    );
+    let stray = "solid t\rmore\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n\
+        vertex 0 1 x\nendloop\nendfacet\nendsolid t\n";
+    assert!(err("stray.stl", stray.as_bytes()).starts_with("line 6: "));
 }
 
 /// OFF and ASCII PLY read their records value by value, so a line with a value too few (or,

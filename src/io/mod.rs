@@ -222,7 +222,7 @@ pub fn load_bytes_with(
                 && !matches!(format, Format::Gltf | Format::Glb)
                 && (format != Format::Stl || matches!(e.location, Some(Location::Line(_)))) =>
         {
-            let (mut lf, header_end) = lf_lines(text, format);
+            let (mut lf, header_end, lf_too) = lf_lines(text, format);
             // Whether an LF after the header's last CR ends the header with it or is the
             // body's first byte cannot be told from the bytes: both are tried, the first
             // reading first, since a body read a byte early may still load (a binary PLY's
@@ -243,7 +243,11 @@ pub fn load_bytes_with(
                         }
                     }
                 }
-                None => read(&lf).map_err(in_file)?,
+                None => match read(&lf) {
+                    Ok(read) => read,
+                    // A file of LF lines with a stray CR in its first fails as it is.
+                    Err(again) => return Err(in_file(if lf_too { e } else { again })),
+                },
             }
         }
         Err(e) => return Err(in_file(e)),
@@ -270,8 +274,9 @@ fn cr_only(text: &[u8]) -> bool {
 /// offsets stay the file's: each CR of a run that no LF follows becomes an LF (a run that one
 /// follows is a CR LF line end, as a file converted twice has it). A binary body after a PLY or
 /// OFF header is left as it is, and the header's last line ends in LF whatever byte follows;
-/// where CRs and then an LF follow it, the offset of that CR made LF comes too.
-fn lf_lines(text: &[u8], format: Format) -> (Vec<u8>, Option<usize>) {
+/// where CRs and then an LF follow it, the offset of that CR made LF comes too, and whether
+/// the text has lines ended by LF alone as well.
+fn lf_lines(text: &[u8], format: Format) -> (Vec<u8>, Option<usize>, bool) {
     let end = match format {
         Format::Ply => ply_text_end(text),
         Format::Off => off_text_end(text),
@@ -292,7 +297,8 @@ fn lf_lines(text: &[u8], format: Format) -> (Vec<u8>, Option<usize>) {
             && text[cr] == b'\r'
             && text[end..].iter().find(|&&b| b != b'\r') == Some(&b'\n')
     });
-    (lf, last)
+    let lf_too = memchr::memchr_iter(b'\n', &text[..end]).any(|i| i == 0 || text[i - 1] != b'\r');
+    (lf, last, lf_too)
 }
 
 /// The text lines of `text`, split at CR or LF, with where the line after each starts.
