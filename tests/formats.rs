@@ -962,6 +962,80 @@ fn glb_binary_chunk() {
     check_square(&l);
 }
 
+/// `glb` with a chunk of `kind` after its last, its declared length grown to match.
+fn with_chunk(mut glb: Vec<u8>, kind: &[u8; 4], data: &[u8]) -> Vec<u8> {
+    glb.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    glb.extend_from_slice(kind);
+    glb.extend_from_slice(data);
+    let length = glb.len() as u32;
+    glb[8..12].copy_from_slice(&length.to_le_bytes());
+    glb
+}
+
+/// Chunks of types other than JSON and BIN are passed over, as the spec has readers do (they
+/// were refused as "unknown chunk type"), after the BIN chunk or with none (the buffer in a
+/// `data:` URI); bytes past the header's length are left.
+#[test]
+fn glb_chunks_of_other_types_are_passed_over() {
+    let (buffer, positions_len) = square_buffer();
+    let json = square_json(None, buffer.len(), positions_len);
+    let square = glb(&json, &buffer);
+    check_square(&ok(
+        "extra.glb",
+        &with_chunk(square.clone(), b"XTRA", &[7; 16]),
+    ));
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&buffer)
+    );
+    let json_only = {
+        let full = glb(&square_json(Some(&uri), buffer.len(), positions_len), &[]);
+        let mut g = full[..full.len() - 8].to_vec();
+        let length = g.len() as u32;
+        g[8..12].copy_from_slice(&length.to_le_bytes());
+        g
+    };
+    check_square(&ok("json-only.glb", &json_only));
+    check_square(&ok(
+        "json-extra.glb",
+        &with_chunk(json_only, b"XTRA", &[0; 8]),
+    ));
+    check_square(&ok("trailing.glb", &[&square[..], &[0; 8]].concat()));
+
+    let cut = |g: &[u8]| {
+        load_bytes(g, Format::Glb, "cut.glb".as_ref())
+            .unwrap_err()
+            .reason
+    };
+    let mut long = with_chunk(square.clone(), b"XTRA", &[7; 16]);
+    let at = square.len();
+    long[at..at + 4].copy_from_slice(&17u32.to_le_bytes());
+    assert_eq!(
+        cut(&long),
+        format!(
+            "invalid glTF: the GLB chunk at byte {at} declares 17 bytes, past the file's \
+             declared end at byte {}",
+            long.len()
+        )
+    );
+    let mut first = square.clone();
+    first[16..20].copy_from_slice(b"XTRA");
+    assert_eq!(
+        cut(&first),
+        "invalid glTF: the GLB's first chunk is 'XTRA', not JSON"
+    );
+    let mut short = square.clone();
+    short[8..12].copy_from_slice(&(square.len() as u32 + 4).to_le_bytes());
+    assert_eq!(
+        cut(&short),
+        format!(
+            "invalid glTF: the GLB header declares a length of {} bytes, but the file has {}",
+            square.len() + 4,
+            square.len()
+        )
+    );
+}
+
 // Interleaved vertices (a stride over the positions) are read element by element, packed ones
 // in one copy: the same square either way.
 #[test]

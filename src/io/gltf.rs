@@ -410,18 +410,17 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
         }
         e => format!("invalid glTF: {e}"),
     };
-    // The crate subtracts the GLB header's size from the length the header declares without
-    // a check (a panic in a build with overflow checks).
-    if let [b'g', b'l', b'T', b'F', _, _, _, _, a, b, c, d, ..] = *bytes {
-        let length = u32::from_le_bytes([a, b, c, d]);
-        if length < 12 {
-            return Err(format!(
-                "invalid glTF: the GLB header declares a length of {length} bytes, less than \
-                 the header's own 12"
-            ));
+    let Gltf { document, blob } = match bytes.strip_prefix(b"glTF") {
+        Some(_) => {
+            let (json, bin) = glb_chunks(bytes)?;
+            let json = Gltf::from_slice_without_validation(json).map_err(invalid)?;
+            Gltf {
+                blob: bin.map(<[u8]>::to_vec),
+                ..json
+            }
         }
-    }
-    let Gltf { document, blob } = Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+        None => Gltf::from_slice_without_validation(bytes).map_err(invalid)?,
+    };
     let mut root = document.into_json();
     check_required(&root.extensions_required)?;
     root.extensions_required.clear();
@@ -461,6 +460,75 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
     }
     let document = Document::from_json_without_validation(root);
     Ok(Gltf { document, blob })
+}
+
+/// The JSON and BIN chunks of a GLB, read here because the crate refuses chunks of other
+/// types, which the spec has readers pass over. Bytes past the length the header declares are
+/// left, as the crate leaves them.
+fn glb_chunks(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), String> {
+    let word = |at: usize| {
+        bytes
+            .get(at..at + 4)
+            .and_then(|w| <[u8; 4]>::try_from(w).ok())
+            .map(u32::from_le_bytes)
+    };
+    let (Some(version), Some(length)) = (word(4), word(8)) else {
+        return Err(format!(
+            "invalid glTF: the GLB header takes 12 bytes, but the file has {}",
+            bytes.len()
+        ));
+    };
+    if version != 2 {
+        return Err(format!("invalid glTF: GLB version {version}, not 2"));
+    }
+    let length = length as usize;
+    if length < 12 {
+        return Err(format!(
+            "invalid glTF: the GLB header declares a length of {length} bytes, less than the \
+             header's own 12"
+        ));
+    }
+    let Some(body) = bytes.get(..length) else {
+        return Err(format!(
+            "invalid glTF: the GLB header declares a length of {length} bytes, but the file has \
+             {}",
+            bytes.len()
+        ));
+    };
+    let (mut at, mut json, mut bin) = (12, None, None);
+    while at < length {
+        let (Some(size), Some(kind)) = (
+            word(at).filter(|_| at + 8 <= length),
+            body.get(at + 4..at + 8),
+        ) else {
+            return Err(format!(
+                "invalid glTF: the GLB chunk at byte {at} is cut off by the file's declared end"
+            ));
+        };
+        let data = at + 8;
+        let Some(chunk) = body.get(data..data + size as usize) else {
+            return Err(format!(
+                "invalid glTF: the GLB chunk at byte {at} declares {size} bytes, past the file's \
+                 declared end at byte {length}"
+            ));
+        };
+        match (kind, json) {
+            (b"JSON", None) => json = Some(chunk),
+            (_, None) => {
+                return Err(format!(
+                    "invalid glTF: the GLB's first chunk is '{}', not JSON",
+                    String::from_utf8_lossy(kind)
+                ));
+            }
+            (b"BIN\0", Some(_)) if bin.is_none() => bin = Some(chunk),
+            _ => {}
+        }
+        at = data + chunk.len();
+    }
+    match json {
+        Some(json) => Ok((json, bin)),
+        None => Err("invalid glTF: the GLB has no JSON chunk".to_string()),
+    }
 }
 
 /// Extensions this reader implements.
