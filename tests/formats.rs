@@ -628,7 +628,8 @@ fn stl_ascii_and_binary_agree_and_weld() {
 /// What exporters write beside the plain forms reads as the same mesh: a binary count of 0
 /// (written before the triangles were counted), bytes after the last record (behind a "solid"
 /// header too), "SOLID" and "FACET NORMAL" in capitals, normals that are NaN (`nan`, MSVC's
-/// `-1.#IND00e+000`), which are not used, and a byte order mark before the text.
+/// `-1.#IND00e+000` and `-nan(ind)`, C99's `nan(…)`) or infinite, which are not used, and a byte
+/// order mark before the text.
 #[test]
 fn stl_as_exporters_write_it() {
     let binary = ok("plain.stl", &stl_binary(b"binary")).mesh;
@@ -643,7 +644,16 @@ fn stl_as_exporters_write_it() {
         true,
     );
     let bom = [&b"\xef\xbb\xbf"[..], caps.as_bytes()].concat();
+    // As MSVC's C runtime prints NaN since 2015, and C99's NaN with a payload.
+    let c99 = stl_ascii(
+        [
+            "-nan(ind) -nan(ind) nan(snan)",
+            "-inf 1.#INF00e+000 NaN(0x7_f)",
+        ],
+        false,
+    );
     for (name, bytes) in [
+        ("c99.stl", c99.into_bytes()),
         ("zero.stl", zero),
         ("trailing.stl", trailing),
         ("solid-trailing.stl", solid_trailing),

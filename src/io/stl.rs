@@ -337,7 +337,7 @@ fn run(
         for _ in 0..3 {
             let mut ahead = t.clone();
             match ahead.next_token() {
-                Some(w) if plainly_finite(w) || parse_f64(w).is_some() || msvc_special(w) => {
+                Some(w) if plainly_finite(w) || parse_f64(w).is_some() || c_special(w) => {
                     t = ahead;
                 }
                 _ => {
@@ -392,9 +392,24 @@ fn run(
     Ok((positions, offsets, facet_lines))
 }
 
-/// Whether `token` is how MSVC's C runtime prints a NaN or an infinity: `1.#INF`, `-1.#IND`,
-/// `1.#QNAN`, `1.#SNAN`, with digits and an exponent after it as `%e` adds them.
-fn msvc_special(token: &[u8]) -> bool {
+/// Whether `token` is how a C runtime prints a NaN or an infinity where Rust's parser does not
+/// read it: MSVC's `1.#INF`, `-1.#IND`, `1.#QNAN`, `1.#SNAN` (before 2015, with digits and an
+/// exponent after it as `%e` adds them), and C99's `nan(…)`, which MSVC prints as `-nan(ind)`
+/// and `nan(snan)`.
+fn c_special(token: &[u8]) -> bool {
+    let unsigned = token
+        .strip_prefix(b"-")
+        .or(token.strip_prefix(b"+"))
+        .unwrap_or(token);
+    if let Some(payload) = unsigned
+        .get(..4)
+        .filter(|head| head.eq_ignore_ascii_case(b"nan("))
+        .and_then(|_| unsigned[4..].strip_suffix(b")"))
+    {
+        return payload
+            .iter()
+            .all(|&b| b.is_ascii_alphanumeric() || b == b'_');
+    }
     token.iter().position(|&b| b == b'#').is_some_and(|i| {
         let rest = &token[i + 1..];
         [&b"INF"[..], b"IND", b"QNAN", b"SNAN"].iter().any(|w| {
