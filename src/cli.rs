@@ -68,10 +68,10 @@ pub struct RenderArgs {
     #[arg(long, default_value = "1280x960", value_parser = parse_size)]
     pub size: (u32, u32),
     /// Camera angle about the vertical axis, degrees.
-    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true, value_parser = parse_azimuth)]
+    #[arg(long, default_value_t = 35.0, allow_hyphen_values = true, value_parser = parse_azimuth)]
     pub azimuth: f32,
     /// Camera angle above the horizontal plane, degrees (−90 to 90).
-    #[arg(long, default_value_t = 25.0, allow_negative_numbers = true, value_parser = parse_elevation)]
+    #[arg(long, default_value_t = 25.0, allow_hyphen_values = true, value_parser = parse_elevation)]
     pub elevation: f32,
     /// The world axis that points up in the picture: y (glTF, most scans) or z (CAD, 3D
     /// printing, the generated shapes).
@@ -86,7 +86,7 @@ pub struct RenderArgs {
     pub edge_signs: bool,
     /// Half-range of the colour map, in the drawn quantity's unit (1/length², for
     /// hk-gaussian; default: the 95th percentile of |value|).
-    #[arg(long, allow_negative_numbers = true, value_parser = parse_positive)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_positive)]
     pub range: Option<f64>,
     #[command(flatten)]
     pub analysis: AnalysisArgs,
@@ -104,17 +104,17 @@ pub struct AnalysisArgs {
     pub curvature: CurvatureMethod,
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
     #[arg(long, default_value_t = 0.0, value_parser = parse_nonnegative)]
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_hyphen_values = true)]
     pub tau: f64,
     /// The HK baseline's threshold εK ≥ 0 on Gaussian curvature (1/length²): a face is a saddle
     /// only where K < −εK.
     #[arg(long, value_name = "EPS", default_value_t = 0.0, value_parser = parse_nonnegative)]
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_hyphen_values = true)]
     pub hk_eps_k: f64,
     /// The HK baseline's threshold εH ≥ 0 on mean curvature (1/length): a face that is no saddle
     /// is flat where |K| ≤ εK and |H| ≤ εH, otherwise convex or concave by the sign of H.
     #[arg(long, value_name = "EPS", default_value_t = 0.0, value_parser = parse_nonnegative)]
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_hyphen_values = true)]
     pub hk_eps_h: f64,
     /// The faces' orientation: as-stored, flip (reverse every face) or outward (reverse them
     /// where the mesh is closed and inside out, so that convex and concave are the right way
@@ -230,6 +230,7 @@ impl AnalyzeArgs {
 pub fn check_outputs(
     items: &[Result<PathBuf, crate::io::FolderError>],
     outputs: &[(&'static str, Option<&PathBuf>)],
+    report_on_stdout: bool,
 ) -> Result<(), String> {
     let files: Vec<&PathBuf> = items.iter().filter_map(|f| f.as_ref().ok()).collect();
     let given: Vec<_> = outputs
@@ -257,11 +258,26 @@ pub fn check_outputs(
     for (i, file) in files.iter().enumerate() {
         for &(name, template) in &given {
             let out = output_path(template, file);
-            // A device (`/dev/null`) takes any number of writers, and is no input.
-            if std::fs::metadata(&out).is_ok_and(|m| !m.is_file()) {
-                continue;
+            match std::fs::metadata(&out) {
+                Ok(m) if m.is_dir() => {
+                    return Err(format!(
+                        "{name} {}: that is a folder; name a file in it",
+                        out.display()
+                    ));
+                }
+                // A device (`/dev/null`) takes any number of writers, and is no input.
+                Ok(m) if !m.is_file() => continue,
+                _ => {}
             }
             let key = FileKey::of(&out);
+            // Written by a handle of its own, a file that is also standard output would be
+            // overwritten by the report, or overwrite it (`--faces-csv /dev/stdout > f`).
+            if report_on_stdout && FileKey::stdout().is_some_and(|s| s == key) {
+                return Err(format!(
+                    "{name} {}: that is standard output, where the report goes",
+                    out.display()
+                ));
+            }
             if let Some(k) = inputs.iter().position(|input| *input == key) {
                 return Err(format!(
                     "{name} {}: that is the input {}, which it would overwrite",
@@ -322,6 +338,20 @@ impl FileKey {
         }
         FileKey::Path(resolved(p))
     }
+
+    /// Standard output's file, where it is a regular file (not a terminal or a pipe).
+    fn stdout() -> Option<FileKey> {
+        #[cfg(unix)]
+        {
+            use std::os::fd::AsFd;
+            use std::os::unix::fs::MetadataExt;
+            let fd = std::io::stdout().as_fd().try_clone_to_owned().ok()?;
+            let m = std::fs::File::from(fd).metadata().ok()?;
+            m.is_file().then(|| FileKey::Inode(m.dev(), m.ino()))
+        }
+        #[cfg(not(unix))]
+        None
+    }
 }
 
 /// `p` with links and `..` resolved, as far as it exists: the one name that two spellings of a
@@ -338,6 +368,36 @@ fn resolved(p: &Path) -> PathBuf {
         (Ok(d), Some(name)) => d.join(name),
         _ => p.to_path_buf(),
     }
+}
+
+/// The extensions of the mesh formats, and of image formats other than PNG.
+pub const MESH_EXTENSIONS: &[&str] = &["obj", "gltf", "glb", "ply", "stl", "off"];
+pub const IMAGE_EXTENSIONS: &[&str] = &[
+    "jpg", "jpeg", "bmp", "gif", "tif", "tiff", "webp", "tga", "exr", "hdr", "ppm", "qoi", "avif",
+    "svg",
+];
+
+/// Refuses an output path whose extension (any case) is one of `others` but not `written`, the
+/// format the option writes: OBJ text named `.ply` would not read back, nor would PNG bytes
+/// named `.jpg` open as a JPEG. A path without such an extension is taken as it is.
+pub fn check_extension(
+    name: &str,
+    path: &Path,
+    written: &str,
+    others: &[&[&str]],
+) -> Result<(), String> {
+    let Some(ext) = path.extension().and_then(|e| e.to_str()) else {
+        return Ok(());
+    };
+    let lower = ext.to_ascii_lowercase();
+    if lower == written || !others.iter().any(|list| list.contains(&lower.as_str())) {
+        return Ok(());
+    }
+    Err(format!(
+        "{name} {}: this writes {}, not .{ext}; name the file .{written}",
+        path.display(),
+        written.to_ascii_uppercase()
+    ))
 }
 
 /// `template` with each `{stem}` replaced by `file`'s name without its extension, byte for
@@ -367,16 +427,16 @@ pub struct GenerateArgs {
     #[arg(long, value_name = "PATH")]
     pub out: PathBuf,
     /// About how many triangles, from 1 to 268435456 (2^28).
-    #[arg(long, default_value_t = 2000, allow_negative_numbers = true, value_parser = parse_face_count)]
+    #[arg(long, default_value_t = 2000, allow_hyphen_values = true, value_parser = parse_face_count)]
     pub faces: usize,
     /// Move vertices along the surface by up to this many grid cells, in [0, 0.49].
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_unit::<49>)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_unit::<49>)]
     pub jitter: f64,
     /// Move vertices off the surface along the normal: standard deviation in mean edge lengths.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_noise)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_noise)]
     pub noise: f64,
     /// Seed of the jitter and noise, a whole number from 0 to 2^64 − 1.
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = parse_seed)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = parse_seed)]
     pub seed: u64,
     /// Keep each grid cell as one quad instead of two triangles (the poles stay triangles).
     #[arg(long)]

@@ -9,7 +9,8 @@ use clap::Parser;
 use rayon::prelude::*;
 
 use meshseg::cli::{
-    AnalyzeArgs, Cli, Command, GenerateArgs, Orient, ValidateArgs, check_outputs, output_path,
+    AnalyzeArgs, Cli, Command, GenerateArgs, MESH_EXTENSIONS, Orient, ValidateArgs,
+    check_extension, check_outputs, output_path,
 };
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
@@ -246,7 +247,10 @@ fn each_file(
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
-    if let Err(msg) = check_outputs(&files, &args.outputs()) {
+    let ply = args.segmented_ply.as_ref().map_or(Ok(()), |p| {
+        check_extension("--segmented-ply", p, "ply", &[MESH_EXTENSIONS])
+    });
+    if let Err(msg) = check_outputs(&files, &args.outputs(), true).and(ply) {
         usage_error("analyze", msg);
     }
     // In JSON Lines every file has its line: a failed one gives its error there too.
@@ -327,6 +331,10 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
         noise: args.noise,
         seed: args.seed,
     };
+    let written = check_extension("--out", &args.out, "obj", &[MESH_EXTENSIONS]);
+    if let Err(msg) = written {
+        usage_error("generate", msg);
+    }
     let mut mesh = shapes::generate(args.shape, &opts);
     if args.quads {
         mesh = shapes::pair_into_quads(&mesh);
@@ -364,7 +372,13 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
 
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
-    if let Err(msg) = check_outputs(&files, &[("--out", Some(&args.out))]) {
+    let png = check_extension(
+        "--out",
+        &args.out,
+        "png",
+        &[meshseg::cli::IMAGE_EXTENSIONS, MESH_EXTENSIONS],
+    );
+    if let Err(msg) = check_outputs(&files, &[("--out", Some(&args.out))], false).and(png) {
         usage_error("render", msg);
     }
     // A lone folder that gave no file says so before any adapter is looked for.

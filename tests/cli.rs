@@ -925,9 +925,49 @@ fn bad_usage_exits_2() {
             vec!["generate", "torus", "--out", "x.obj", "--seed", "-5"],
             "a whole number from 0 to 18446744073709551615",
         ),
+        // Spelled with a second `-` or a leading `.`, clap took them for options.
+        (vec!["analyze", s(&sphere), "--tau", "-1e-3"], "≥ 0"),
+        (vec!["analyze", s(&sphere), "--hk-eps-k", "-inf"], "≥ 0"),
+        (vec!["analyze", s(&sphere), "--tau", "-.5"], "≥ 0"),
     ] {
         let err = text(&meshseg(&args).stderr);
         assert!(err.contains(range), "{args:?}: {err}");
+    }
+    // An output named for another format than it gets: meshseg could not read its own PLY of
+    // OBJ text back.
+    let named = |name: &str| temp(name).to_string_lossy().into_owned();
+    let (ply, obj, jpg) = (
+        named("misnamed.PLY"),
+        named("misnamed.obj"),
+        named("misnamed.jpg"),
+    );
+    let mut misnamed = vec![
+        (
+            vec!["generate", "sphere", "--out", &ply],
+            "this writes OBJ, not .PLY; name the file .obj",
+        ),
+        (
+            vec!["analyze", s(&sphere), "--segmented-ply", &obj],
+            "this writes PLY, not .obj; name the file .ply",
+        ),
+    ];
+    if cfg!(feature = "render") {
+        misnamed.push((
+            vec!["render", s(&sphere), "--out", &jpg],
+            "this writes PNG, not .jpg; name the file .png",
+        ));
+    }
+    for (args, message) in misnamed {
+        let out = meshseg(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+    assert!(![ply, obj, jpg].iter().any(|p| Path::new(p).exists()));
+    for jitter in ["-1e-3", "-.5"] {
+        let args = ["generate", "torus", "--out", "x.obj", "--jitter", jitter];
+        let err = text(&meshseg(&args).stderr);
+        assert!(err.contains("[0, 0.49]"), "{jitter}: {err}");
     }
     // Refused at once, where building five billion faces would run for minutes first, past
     // the generator's 2^28, where it built fewer than asked, and at 0, where it built more.
@@ -1056,6 +1096,44 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
         let err = text(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(message), "{args:?}: {err}");
+    }
+    // A folder is no file to write (each output failed after the analysis, exit 1).
+    let folder = vec![
+        "analyze",
+        s(&sphere),
+        "--faces-csv",
+        s(dir),
+        "--edges-csv",
+        s(dir),
+    ];
+    let out = meshseg(&folder);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains(&format!(
+            "--faces-csv {}: that is a folder; name a file in it",
+            dir.display()
+        )),
+        "{}",
+        text(&out.stderr)
+    );
+    // Standard output redirected to a file is that file: the report overwrote the table.
+    let report = temp("collide-report.json");
+    for output in [s(&report), "/dev/stdout"] {
+        if !Path::new(output).exists() && output == "/dev/stdout" {
+            continue;
+        }
+        let file = std::fs::File::create(&report).expect("the report's file");
+        let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(["analyze", s(&sphere), "--json", "--faces-csv", output])
+            .stdout(file)
+            .output()
+            .expect("the binary runs");
+        assert_eq!(out.status.code(), Some(2), "{output}");
+        assert!(
+            text(&out.stderr).contains("that is standard output, where the report goes"),
+            "{}",
+            text(&out.stderr)
+        );
     }
     assert!(!csv.exists());
     assert_eq!(std::fs::read(&sphere).expect("the mesh"), original);
@@ -1508,6 +1586,11 @@ fn render_writes_a_png() {
         ("torus-hk-h.png", vec!["--color", "hk-mean"]),
         ("torus-wireframe.png", vec!["--wireframe"]),
         ("torus-azimuth.png", vec!["--azimuth", "-30"]),
+        // Negative values spelled as clap took for options.
+        (
+            "torus-level.png",
+            vec!["--azimuth", "-.5", "--elevation", "-1e-3"],
+        ),
         ("torus-elevation.png", vec!["--elevation", "60"]),
         ("torus-up.png", vec!["--up", "z"]),
         ("torus-gouraud.png", vec!["--shading", "gouraud"]),
