@@ -432,7 +432,8 @@ pub struct GenerateArgs {
     /// Move vertices along the surface by up to this many grid cells, in [0, 0.49].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_unit::<49>)]
     pub jitter: f64,
-    /// Move vertices off the surface along the normal: standard deviation in mean edge lengths.
+    /// Move vertices off the surface along the normal: standard deviation in mean edge lengths,
+    /// from 0 to 1000000.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_noise)]
     pub noise: f64,
     /// Seed of the jitter and noise, a whole number from 0 to 2^64 − 1.

@@ -40,6 +40,9 @@ fn empty_missing_and_unknown() {
         err("mesh.xyz", b"1 2 3"),
         "unknown extension .xyz; meshseg reads .obj, .gltf, .glb, .ply, .stl, .off"
     );
+    // A name that names nothing is told so, whatever its extension (it was told it had none).
+    let e = load(Path::new("surely/not/here")).unwrap_err().to_string();
+    assert!(e.starts_with("surely/not/here: cannot read"), "{e}");
 }
 
 #[test]
@@ -97,6 +100,11 @@ fn truncated_files() {
     assert_eq!(
         err("t2.off", off.as_bytes()),
         "line 4: the file ends early: expected 12 vertices, found 2"
+    );
+    // One is counted as one (it was "1 faces").
+    assert_eq!(
+        err("t3.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n"),
+        "line 5: the file ends early: expected 1 face, found 0"
     );
 
     let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\

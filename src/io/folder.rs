@@ -54,6 +54,7 @@ fn folder_meshes(path: &Path) -> Result<Vec<PathBuf>, String> {
         // Datasets often keep their meshes a level down (one folder per class).
         let within = match folders {
             0 => String::new(),
+            1 => "; its subfolder is not searched, name it instead".to_string(),
             n => format!("; its {n} subfolders are not searched, name them instead"),
         };
         return Err(format!(
@@ -111,6 +112,12 @@ mod tests {
         assert!(err.starts_with(&d.display().to_string()), "{err}");
         assert!(
             err.contains("no mesh file") && !err.contains("subfolders"),
+            "{err}"
+        );
+        std::fs::create_dir_all(d.join("chair")).expect("subfolder");
+        let err = only_error(&d);
+        assert!(
+            err.ends_with("its subfolder is not searched, name it instead"),
             "{err}"
         );
         // One folder per class, as datasets keep them: the message says where to look.

@@ -142,7 +142,10 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
 
 /// [`load`] with `options`.
 pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError> {
+    let cannot = |e: std::io::Error| error(path, None, format!("cannot read: {e}"));
     let Some(format) = Format::from_path(path) else {
+        // A name that names nothing is told so first: its extension is the lesser matter.
+        std::fs::metadata(path).map_err(cannot)?;
         let ext = match path.extension() {
             Some(e) => format!("unknown extension .{}", e.to_string_lossy()),
             None => "no file extension".to_string(),
@@ -153,7 +156,6 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
             format!("{ext}; meshseg reads .obj, .gltf, .glb, .ply, .stl, .off"),
         ));
     };
-    let cannot = |e: std::io::Error| error(path, None, format!("cannot read: {e}"));
     let file = std::fs::File::open(path).map_err(cannot)?;
     let len = file.metadata().map_err(cannot)?.len();
     if len >= MAP_AT_LEAST && !options.copy {
@@ -346,6 +348,14 @@ fn off_text_end(text: &[u8]) -> usize {
     match content {
         Some((line, next)) if words(line).nth(1) == Some(b"BINARY") => next,
         _ => text.len(),
+    }
+}
+
+/// `n` with `one` or `many` after it, as `n` asks ("1 face", "2 faces").
+pub(crate) fn counted(n: usize, one: &str, many: &str) -> String {
+    match n {
+        1 => format!("1 {one}"),
+        n => format!("{n} {many}"),
     }
 }
 

@@ -8,7 +8,7 @@ use glam::DVec3;
 
 use super::lines::{self, Layout};
 use super::scan::{Binary, Tokens, parse_f64, parse_i64, show};
-use super::{LoadError, Location, error, mesh_error, point_cloud};
+use super::{LoadError, Location, counted, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
 
 /// Which optional per-vertex values the header announces (they matter for binary files only:
@@ -139,7 +139,10 @@ fn read_records(
                 return Err(error(
                     path,
                     at(t.line()),
-                    format!("the file ends early: expected {n_vertices} vertices, found {k}"),
+                    format!(
+                        "the file ends early: expected {}, found {k}",
+                        counted(n_vertices, "vertex", "vertices")
+                    ),
                 ));
             };
             *x = match parse_f64(token) {
@@ -176,7 +179,10 @@ fn read_records(
             error(
                 path,
                 at(t.line()),
-                format!("the file ends early: expected {n_faces} faces, found {k}"),
+                format!(
+                    "the file ends early: expected {}, found {k}",
+                    counted(n_faces, "face", "faces")
+                ),
             )
         };
         let Some(token) = t.next_token() else {
@@ -313,7 +319,10 @@ fn parse_binary(
             let Some(x) = r.f32() else {
                 return Err(ends_early(
                     &r,
-                    &format!("expected {n_vertices} vertices, found {k}"),
+                    &format!(
+                        "expected {}, found {k}",
+                        counted(n_vertices, "vertex", "vertices")
+                    ),
                 ));
             };
             if let Some(v) = values.get_mut(j) {
@@ -336,7 +345,7 @@ fn parse_binary(
     let mut corners = Vec::new();
     let mut face_at = Vec::new();
     for k in 0..n_faces {
-        let lacking = format!("expected {n_faces} faces, found {k}");
+        let lacking = format!("expected {}, found {k}", counted(n_faces, "face", "faces"));
         let early = |r: &Binary| ends_early(r, &lacking);
         face_at.push(r.pos() as u64);
         let n = count(&mut r, "face vertex", &lacking)?;

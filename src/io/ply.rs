@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use super::lines::{self, Layout};
 use super::scan::{Binary, Tokens, first_bad, parse_f64, parse_i64, show};
-use super::{LoadError, Location, error, mesh_error, point_cloud};
+use super::{LoadError, Location, counted, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -697,12 +697,15 @@ fn read_body(
             (
                 body.location(),
                 format!(
-                    "the file ends early: expected {} {}, found {k}",
-                    element.count,
+                    "the file ends early: expected {}, found {k}",
                     match element.name.as_slice() {
-                        b"vertex" => "vertices".to_string(),
-                        b"face" => "faces".to_string(),
-                        name => format!("'{}' elements", show(name)),
+                        b"vertex" => counted(element.count, "vertex", "vertices"),
+                        b"face" => counted(element.count, "face", "faces"),
+                        name => counted(
+                            element.count,
+                            &format!("'{}' element", show(name)),
+                            &format!("'{}' elements", show(name)),
+                        ),
                     }
                 ),
             )

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use super::scan::{Tokens, concat, filled, first_bad, parse_f64, running_starts, show, starts};
 use super::weld::{F32Key, Welded, weld_exact, weld_facets, weld_keys};
-use super::{LoadError, Location, error};
+use super::{LoadError, Location, counted, error};
 use crate::mesh::Mesh;
 
 /// Returns the mesh and what welding did; `drop`: leave out facets that collapse.
@@ -56,7 +56,10 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             let n = declared.unwrap_or(0);
             let found = (bytes.len() - 84) / 50;
             let reason = if (bytes.len() as u64) < size {
-                format!("the file ends early: expected {n} triangles, found {found}")
+                format!(
+                    "the file ends early: expected {}, found {found}",
+                    counted(n as usize, "triangle", "triangles")
+                )
             } else {
                 format!(
                     "binary STL declares {n} triangles ({size} bytes) but the file has {} bytes",
