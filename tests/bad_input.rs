@@ -158,6 +158,29 @@ fn truncated_files() {
         err("t2.stl", stl.as_bytes()),
         "line 4: the file ends early: expected 'endloop'"
     );
+    // A binary STL whose header begins with "solid", cut short, is still binary.
+    let mut solid = b"solid binary".to_vec();
+    solid.resize(80, b' ');
+    solid.extend_from_slice(&3u32.to_le_bytes());
+    for _ in 0..2 {
+        let corners = [
+            0.0f32, 0.0, 1.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.5, 0.0,
+        ];
+        solid.extend(corners.iter().flat_map(|x| x.to_le_bytes()));
+        solid.extend_from_slice(&[0, 0]);
+    }
+    assert_eq!(
+        err("t3.stl", &solid),
+        "byte 184: the file ends early: expected 3 triangles, found 2"
+    );
+    // A zero byte in ASCII text is an error at its line: it was read as binary, whose count,
+    // from the text's bytes 80 to 83, ran past the file.
+    let stray =
+        format!("{stl}   vertex 1 0\0 0\n   vertex 0 1 0\n  endloop\n endfacet\nendsolid x\n");
+    assert_eq!(
+        err("t4.stl", stray.as_bytes()),
+        "line 5: expected a number, found '0\\0'"
+    );
 }
 
 #[test]

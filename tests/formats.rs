@@ -628,8 +628,8 @@ fn stl_ascii_and_binary_agree_and_weld() {
 /// What exporters write beside the plain forms reads as the same mesh: a binary count of 0
 /// (written before the triangles were counted), bytes after the last record (behind a "solid"
 /// header too), "SOLID" and "FACET NORMAL" in capitals, normals that are NaN (`nan`, MSVC's
-/// `-1.#IND00e+000` and `-nan(ind)`, C99's `nan(…)`) or infinite, which are not used, and a byte
-/// order mark before the text.
+/// `-1.#IND00e+000` and `-nan(ind)`, C99's `nan(…)`) or infinite, which are not used, a byte
+/// order mark before the text, and zeros after it.
 #[test]
 fn stl_as_exporters_write_it() {
     let binary = ok("plain.stl", &stl_binary(b"binary")).mesh;
@@ -652,7 +652,11 @@ fn stl_as_exporters_write_it() {
         ],
         false,
     );
+    // Text padded with zeros to a block's size.
+    let mut padded = stl_ascii(["0 0 1"; 2], false).into_bytes();
+    padded.resize(4096 + 100, 0);
     for (name, bytes) in [
+        ("padded.stl", padded),
         ("c99.stl", c99.into_bytes()),
         ("zero.stl", zero),
         ("trailing.stl", trailing),

@@ -25,11 +25,11 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     // 0, padding in the header); text has none. Some exporters write "SOLID".
     let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     let head = &bytes[..bytes.len().min(4096)];
-    let looks_ascii = text
+    let solid = text
         .trim_ascii_start()
         .get(..5)
-        .is_some_and(|w| w.eq_ignore_ascii_case(b"solid"))
-        && !head.contains(&0);
+        .is_some_and(|w| w.eq_ignore_ascii_case(b"solid"));
+    let looks_ascii = solid && !head.contains(&0);
     // The records a binary file holds: as declared, or where exporters that stream their
     // output left the count 0, as many as fit; bytes after the last are left, as other
     // readers leave them.
@@ -48,8 +48,11 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             let (keys, o) = binary(bytes, n, path)?;
             (Soup::F32(keys), o, Vec::new())
         }
-        _ if looks_ascii => {
-            let (p, o, lines) = ascii(text, path)?;
+        // Text with a zero byte in it, that no binary layout fits, is still text: a writer may
+        // pad its end with zeros, which are left, and a stray one is an error at its line.
+        _ if solid && text_like(text) => {
+            let end = text.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
+            let (p, o, lines) = ascii(&text[..end], path)?;
             (Soup::F64(p), o, lines)
         }
         (None, Some(size)) => {
@@ -393,6 +396,19 @@ fn run(
         return Err(error(path, at(&t), reason));
     }
     Ok((positions, offsets, facet_lines))
+}
+
+/// Whether `text`, less any zeros at its end, begins as ASCII text does: printable characters
+/// and white space in its first 4 KiB, with fewer than one zero byte in a hundred (a binary
+/// record's attribute count alone gives two in fifty).
+fn text_like(text: &[u8]) -> bool {
+    let end = text.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
+    let head = &text[..end.min(4096)];
+    let zeros = head.iter().filter(|&&b| b == 0).count();
+    zeros * 100 < head.len()
+        && head
+            .iter()
+            .all(|&b| b == 0 || b.is_ascii_graphic() || b.is_ascii_whitespace())
 }
 
 /// Whether `token` is how a C runtime prints a NaN or an infinity where Rust's parser does not
