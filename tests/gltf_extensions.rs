@@ -733,6 +733,57 @@ fn a_collapsed_triangle_is_named_where_it_was_placed() {
     );
 }
 
+// A strip's or fan's triangle that collapses is named by its number in the strip or fan, with
+// its corners: the triangles that restart a strip were left out of the numbering (the strip's
+// triangle 7 was named as its triangle 3).
+#[test]
+fn a_collapsed_strip_triangle_is_named_by_its_number_in_the_strip() {
+    let p = [
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [5.0, 0.0, 0.0],
+        [5.0, 1.0, 0.0],
+        [6.0, 0.0, 0.0],
+        [6.0, 0.0, 0.0],
+    ];
+    let says = |mode: u32, idx: &[u16]| {
+        let mut bin = vec3s(&p);
+        let at = bin.len();
+        bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
+        let doc = json!({
+            "asset": {"version": "2.0"},
+            "scene": 0,
+            "scenes": [{"nodes": [0]}],
+            "nodes": [{"mesh": 0}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "mode": mode}]}],
+            "buffers": [{"byteLength": bin.len()}],
+            "bufferViews": [
+                {"buffer": 0, "byteLength": at},
+                {"buffer": 0, "byteOffset": at, "byteLength": 2 * idx.len()}
+            ],
+            "accessors": [positions(5126, false, p.len()), indices(idx.len())],
+        });
+        load(&doc, &bin).unwrap_err()
+    };
+    let tail = "of mesh 0 primitive 0 (node 0) has two corners at the same position";
+    let strip = says(5, &[0, 1, 2, 3, 3, 4, 4, 5, 6, 7]);
+    assert!(
+        strip.starts_with(&format!(
+            "x.glb: triangle 7 (0-based, corners 7 to 9 of the strip) {tail}"
+        )),
+        "{strip}"
+    );
+    let fan = says(6, &[0, 1, 1, 2, 6, 7]);
+    assert!(
+        fan.starts_with(&format!(
+            "x.glb: triangle 3 (0-based, corners 0, 4 and 5 of the fan) {tail}"
+        )),
+        "{fan}"
+    );
+}
+
 // The decoders take any bytes: damaged compressed streams (which may decode to indices out of
 // range, or to positions that are not numbers) load or fail, never panic. Seeded, so every run
 // tries the same damage.

@@ -11,7 +11,7 @@
 
 use std::io::Read as _;
 use std::path::Path;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::buffer::Source;
@@ -123,6 +123,10 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                     mesh: m,
                     primitive: k,
                     instance: instanced.then_some(instance),
+                    strip: primitive
+                        .triangulated
+                        .as_ref()
+                        .map(|s| (s.fan, s.numbers.clone())),
                 });
                 // Within u32: the sizes read are those counted above.
                 let base = positions.len() as u32;
@@ -132,7 +136,9 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                 let start = triangles.len();
                 match &primitive.triangulated {
                     None => extend_mapped(&mut triangles, &primitive.indices, |&i| base + i),
-                    Some(ts) => triangles.extend(ts.iter().flatten().map(|&i| base + i)),
+                    Some(s) => {
+                        triangles.extend(s.triangles.iter().flatten().map(|&i| base + i));
+                    }
                 }
                 // A mirroring transform makes the file's clockwise triangles the front ones
                 // (the glTF spec), so they are reversed to keep the front counter-clockwise.
@@ -191,13 +197,25 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     }
     let unplaced = |f: usize| {
         let s = &sources[sources.partition_point(|s| s.first <= f).saturating_sub(1)];
-        format!("triangle {} (0-based) of {}", f - s.first, source(s))
+        let k = f - s.first;
+        // A strip's or fan's triangles are numbered as it numbers them, restarts included.
+        let (n, corners) = match &s.strip {
+            None => (k, String::new()),
+            Some((fan, numbers)) => {
+                let n = numbers.get(k).map_or(k, |&n| n as usize);
+                let corners = match fan {
+                    false => format!(", corners {n} to {} of the strip", n + 2),
+                    true => format!(", corners 0, {} and {} of the fan", n + 1, n + 2),
+                };
+                (n, corners)
+            }
+        };
+        format!("triangle {n} (0-based{corners}) of {}", source(s))
     };
     weld_facets(weld, offsets, triangles, drop, path, |_| None, unplaced)
 }
 
 /// Where a placed primitive's triangles start among the scene's.
-#[derive(Clone, Copy)]
 struct TriangleSource {
     first: usize,
     /// Where its vertices start among the scene's.
@@ -207,6 +225,8 @@ struct TriangleSource {
     primitive: usize,
     /// Which of the node's instances (`EXT_mesh_gpu_instancing`), where it has them.
     instance: Option<usize>,
+    /// Of a strip (or a fan, `true`): each triangle's number in it.
+    strip: Option<(bool, Arc<[u32]>)>,
 }
 
 /// A mesh the scene places: by which node, where, and how many times.
@@ -273,7 +293,7 @@ struct Primitive {
     local: Vec<DVec3>,
     indices: Vec<u32>,
     /// The triangles of a strip or fan (a list's are its indices).
-    triangulated: Option<Vec<[u32; 3]>>,
+    triangulated: Option<Strip>,
 }
 
 impl Primitive {
@@ -697,26 +717,35 @@ fn unit(q: DQuat) -> DQuat {
     }
 }
 
-/// Triangles of a primitive as local index triples. Strips and fans are converted (keeping the
-/// winding); their triangles with a repeated index are how strips are restarted and are dropped.
-fn triangulate(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
-    match mode {
-        Mode::TriangleStrip => (2..idx.len())
-            .map(|i| {
-                if i % 2 == 0 {
-                    [idx[i - 2], idx[i - 1], idx[i]]
-                } else {
-                    [idx[i - 1], idx[i - 2], idx[i]]
-                }
-            })
-            .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
-            .collect(),
-        Mode::TriangleFan => (2..idx.len())
-            .map(|i| [idx[0], idx[i - 1], idx[i]])
-            .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
-            .collect(),
-        _ => idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+/// The triangles of a strip or fan as local index triples (keeping the winding), and each one's
+/// number in the strip or fan: those with a repeated index are how strips are restarted and are
+/// dropped.
+fn triangulate(mode: Mode, idx: &[u32]) -> Strip {
+    let triangle = |i: usize| match mode {
+        Mode::TriangleFan => [idx[0], idx[i - 1], idx[i]],
+        _ if i % 2 == 0 => [idx[i - 2], idx[i - 1], idx[i]],
+        _ => [idx[i - 1], idx[i - 2], idx[i]],
+    };
+    let (mut triangles, mut numbers) = (Vec::new(), Vec::new());
+    for i in 2..idx.len() {
+        let t = triangle(i);
+        if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+            triangles.push(t);
+            numbers.push((i - 2) as u32);
+        }
     }
+    Strip {
+        fan: mode == Mode::TriangleFan,
+        triangles,
+        numbers: numbers.into(),
+    }
+}
+
+/// A strip's or fan's triangles, with the number of each in it.
+struct Strip {
+    fan: bool,
+    triangles: Vec<[u32; 3]>,
+    numbers: Arc<[u32]>,
 }
 
 /// Every buffer's bytes: the GLB binary chunk, a `data:` URI, or a file next to the `.gltf`.
