@@ -784,6 +784,29 @@ fn a_collapsed_strip_triangle_is_named_by_its_number_in_the_strip() {
     );
 }
 
+// A file of meshes that no node places (a library, which the spec allows) says so: it was told
+// it had no triangle primitives.
+#[test]
+fn meshes_that_no_node_places_are_named() {
+    let mut bin = triangle();
+    bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+    let primitives = json!({"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]});
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "meshes": [primitives, primitives],
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": [
+            {"buffer": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 6}
+        ],
+        "accessors": [positions(5126, false, 3), indices(3)],
+    });
+    assert_eq!(
+        load(&doc, &bin).unwrap_err(),
+        "x.glb: no faces: no node of the glTF scene places a mesh (the file has 2 meshes)"
+    );
+}
+
 // The decoders take any bytes: damaged compressed streams (which may decode to indices out of
 // range, or to positions that are not numbers) load or fail, never panic. Seeded, so every run
 // tries the same damage.

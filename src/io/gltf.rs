@@ -27,7 +27,7 @@ use super::gltf_draco as draco;
 use super::gltf_meshopt as meshopt;
 use super::scan::first_bad;
 use super::weld::{Welded, weld_exact, weld_facets};
-use super::{LoadError, error};
+use super::{LoadError, counted, error};
 use crate::mesh::Mesh;
 
 /// Returns the mesh and the number of vertices welded.
@@ -155,11 +155,15 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         }
     }
     if triangles.is_empty() {
-        return Err(error(
-            path,
-            None,
-            "no faces: the glTF scene has no triangle primitives",
-        ));
+        // A file of meshes that no node places is a library of them, which the spec allows.
+        let reason = match (placed.is_empty(), doc.meshes().len()) {
+            (true, n @ 1..) => format!(
+                "no faces: no node of the glTF scene places a mesh (the file has {})",
+                counted(n, "mesh", "meshes")
+            ),
+            _ => "no faces: the glTF scene has no triangle primitives".to_string(),
+        };
+        return Err(error(path, None, reason));
     }
     let offsets: Vec<u32> = (0..=triangles.len() as u32 / 3)
         .into_par_iter()
