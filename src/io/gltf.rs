@@ -727,7 +727,7 @@ fn unit(q: DQuat) -> DQuat {
 fn triangulate(mode: Mode, idx: &[u32]) -> Strip {
     let triangle = |i: usize| match mode {
         Mode::TriangleFan => [idx[0], idx[i - 1], idx[i]],
-        _ if i % 2 == 0 => [idx[i - 2], idx[i - 1], idx[i]],
+        _ if i.is_multiple_of(2) => [idx[i - 2], idx[i - 1], idx[i]],
         _ => [idx[i - 1], idx[i - 2], idx[i]],
     };
     let (mut triangles, mut numbers) = (Vec::new(), Vec::new());
