@@ -173,6 +173,11 @@ fn truncated_files() {
         err("t3.stl", &solid),
         "byte 184: the file ends early: expected 3 triangles, found 2"
     );
+    // Cut off after its count, whose zeros end the file.
+    assert_eq!(
+        err("t5.stl", &solid[..84]),
+        "byte 84: the file ends early: expected 3 triangles, found 0"
+    );
     // A zero byte in ASCII text is an error at its line: it was read as binary, whose count,
     // from the text's bytes 80 to 83, ran past the file.
     let stray =

@@ -655,7 +655,10 @@ fn stl_as_exporters_write_it() {
     // Text padded with zeros to a block's size.
     let mut padded = stl_ascii(["0 0 1"; 2], false).into_bytes();
     padded.resize(4096 + 100, 0);
+    // A name in UTF-8 (the test for zeros' text took it for binary).
+    let named = stl_ascii(["0 0 1"; 2], false).replace(" test", " Würfel");
     for (name, bytes) in [
+        ("named.stl", named.into_bytes()),
         ("padded.stl", padded),
         ("c99.stl", c99.into_bytes()),
         ("zero.stl", zero),

@@ -48,11 +48,14 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             let (keys, o) = binary(bytes, n, path)?;
             (Soup::F32(keys), o, Vec::new())
         }
+        _ if looks_ascii => {
+            let (p, o, lines) = ascii(text, path)?;
+            (Soup::F64(p), o, lines)
+        }
         // Text with a zero byte in it, that no binary layout fits, is still text: a writer may
         // pad its end with zeros, which are left, and a stray one is an error at its line.
-        _ if solid && text_like(text) => {
-            let end = text.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
-            let (p, o, lines) = ascii(&text[..end], path)?;
+        _ if let Some(text) = text_before_zeros(text).filter(|_| solid) => {
+            let (p, o, lines) = ascii(text, path)?;
             (Soup::F64(p), o, lines)
         }
         (None, Some(size)) => {
@@ -398,17 +401,17 @@ fn run(
     Ok((positions, offsets, facet_lines))
 }
 
-/// Whether `text`, less any zeros at its end, begins as ASCII text does: printable characters
-/// and white space in its first 4 KiB, with fewer than one zero byte in a hundred (a binary
-/// record's attribute count alone gives two in fifty).
-fn text_like(text: &[u8]) -> bool {
+/// `text` less any zeros at its end, where it goes on past a binary header and its first 4 KiB
+/// hold no control character but white space (and DOS's end-of-file mark) and fewer than one
+/// zero byte in a hundred: binary records hold control bytes, and their attribute counts alone
+/// give two zeros in fifty.
+fn text_before_zeros(text: &[u8]) -> Option<&[u8]> {
     let end = text.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
     let head = &text[..end.min(4096)];
     let zeros = head.iter().filter(|&&b| b == 0).count();
-    zeros * 100 < head.len()
-        && head
-            .iter()
-            .all(|&b| b == 0 || b.is_ascii_graphic() || b.is_ascii_whitespace())
+    let control = |b: u8| b.is_ascii_control() && !b.is_ascii_whitespace() && b != 0 && b != 0x1a;
+    (end > 84 && zeros * 100 < head.len() && !head.iter().any(|&b| control(b)))
+        .then(|| &text[..end])
 }
 
 /// Whether `token` is how a C runtime prints a NaN or an infinity where Rust's parser does not
