@@ -991,7 +991,7 @@ fn with_chunk(mut glb: Vec<u8>, kind: &[u8; 4], data: &[u8]) -> Vec<u8> {
 
 /// Chunks of types other than JSON and BIN are passed over, as the spec has readers do (they
 /// were refused as "unknown chunk type"), after the BIN chunk or with none (the buffer in a
-/// `data:` URI); bytes past the header's length are left.
+/// `data:` URI); bytes past the header's length are left, but for a BIN chunk after the JSON.
 #[test]
 fn glb_chunks_of_other_types_are_passed_over() {
     let (buffer, positions_len) = square_buffer();
@@ -1018,6 +1018,12 @@ fn glb_chunks_of_other_types_are_passed_over() {
         &with_chunk(json_only, b"XTRA", &[0; 8]),
     ));
     check_square(&ok("trailing.glb", &[&square[..], &[0; 8]].concat()));
+    // A header that counts the JSON chunk only, as some writers did: the BIN chunk after it is
+    // read, as the gltf crate read it.
+    let mut short_header = square.clone();
+    let json_end = 20 + u32::from_le_bytes(square[12..16].try_into().unwrap());
+    short_header[8..12].copy_from_slice(&json_end.to_le_bytes());
+    check_square(&ok("short-header.glb", &short_header));
 
     let cut = |g: &[u8]| {
         load_bytes(g, Format::Glb, "cut.glb".as_ref())
@@ -1030,8 +1036,8 @@ fn glb_chunks_of_other_types_are_passed_over() {
     assert_eq!(
         cut(&long),
         format!(
-            "invalid glTF: the GLB chunk at byte {at} declares 17 bytes, past the file's \
-             declared end at byte {}",
+            "invalid glTF: the GLB chunk at byte {at} declares 17 bytes, past the end of the \
+             file at byte {}",
             long.len()
         )
     );

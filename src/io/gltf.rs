@@ -487,8 +487,7 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
 }
 
 /// The JSON and BIN chunks of a GLB, read here because the crate refuses chunks of other
-/// types, which the spec has readers pass over. Bytes past the length the header declares are
-/// left, as the crate leaves them.
+/// types, which the spec has readers pass over.
 fn glb_chunks(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), String> {
     let word = |at: usize| {
         bytes
@@ -512,29 +511,38 @@ fn glb_chunks(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), String> {
              header's own 12"
         ));
     }
-    let Some(body) = bytes.get(..length) else {
+    if length > bytes.len() {
         return Err(format!(
             "invalid glTF: the GLB header declares a length of {length} bytes, but the file has \
              {}",
             bytes.len()
         ));
-    };
+    }
     let (mut at, mut json, mut bin) = (12, None, None);
-    while at < length {
-        let (Some(size), Some(kind)) = (
-            word(at).filter(|_| at + 8 <= length),
-            body.get(at + 4..at + 8),
-        ) else {
-            return Err(format!(
-                "invalid glTF: the GLB chunk at byte {at} is cut off by the file's declared end"
-            ));
-        };
-        let data = at + 8;
-        let Some(chunk) = body.get(data..data + size as usize) else {
-            return Err(format!(
-                "invalid glTF: the GLB chunk at byte {at} declares {size} bytes, past the file's \
-                 declared end at byte {length}"
-            ));
+    for index in 0.. {
+        // Past the declared length, only the JSON chunk and the BIN chunk after it are read,
+        // as the crate reads them: some writers counted too few bytes. Anything else there is
+        // bytes after the file, which are left.
+        let past = at >= length;
+        if at >= bytes.len() || past && index > 1 {
+            break;
+        }
+        let size = word(at).map(|n| n as usize);
+        let chunk = size.and_then(|n| bytes.get(at + 8..(at + 8).checked_add(n)?));
+        let (Some(kind), Some(chunk)) = (bytes.get(at + 4..at + 8), chunk) else {
+            if past && json.is_some() {
+                break;
+            }
+            return Err(match size.filter(|_| at + 8 <= bytes.len()) {
+                Some(n) => format!(
+                    "invalid glTF: the GLB chunk at byte {at} declares {n} bytes, past the end \
+                     of the file at byte {}",
+                    bytes.len()
+                ),
+                None => format!(
+                    "invalid glTF: the GLB chunk at byte {at} is cut off by the end of the file"
+                ),
+            });
         };
         match (kind, json) {
             (b"JSON", None) => json = Some(chunk),
@@ -545,9 +553,10 @@ fn glb_chunks(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), String> {
                 ));
             }
             (b"BIN\0", Some(_)) if bin.is_none() => bin = Some(chunk),
+            _ if past => break,
             _ => {}
         }
-        at = data + chunk.len();
+        at += 8 + chunk.len();
     }
     match json {
         Some(json) => Ok((json, bin)),
