@@ -455,6 +455,12 @@ fn lines_ended_by_cr_alone() {
     let stray = "solid t\rmore\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n\
         vertex 0 1 x\nendloop\nendfacet\nendsolid t\n";
     assert!(err("stray.stl", stray.as_bytes()).starts_with("line 6: "));
+    // A CR file whose last line ends in LF (a newline added by a tool) is a CR file still.
+    let last_lf = "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 9\n";
+    assert_eq!(
+        err("last-lf.obj", last_lf.as_bytes()),
+        "line 4: vertex index 9 is out of range: the file has 3 vertices"
+    );
 }
 
 /// OFF and ASCII PLY read their records value by value, so a line with a value too few (or,

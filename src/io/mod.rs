@@ -224,7 +224,7 @@ pub fn load_bytes_with(
                 && !matches!(format, Format::Gltf | Format::Glb)
                 && (format != Format::Stl || matches!(e.location, Some(Location::Line(_)))) =>
         {
-            let (mut lf, header_end, lf_too) = lf_lines(text, format);
+            let (mut lf, header_end, lf_file) = lf_lines(text, format);
             // Whether an LF after the header's last CR ends the header with it or is the
             // body's first byte cannot be told from the bytes: both are tried, the first
             // reading first, since a body read a byte early may still load (a binary PLY's
@@ -248,7 +248,7 @@ pub fn load_bytes_with(
                 None => match read(&lf) {
                     Ok(read) => read,
                     // A file of LF lines with a stray CR in its first fails as it is.
-                    Err(again) => return Err(in_file(if lf_too { e } else { again })),
+                    Err(again) => return Err(in_file(if lf_file { e } else { again })),
                 },
             }
         }
@@ -277,7 +277,8 @@ fn cr_only(text: &[u8]) -> bool {
 /// follows is a CR LF line end, as a file converted twice has it). A binary body after a PLY or
 /// OFF header is left as it is, and the header's last line ends in LF whatever byte follows;
 /// where CRs and then an LF follow it, the offset of that CR made LF comes too, and whether
-/// the text has lines ended by LF alone as well.
+/// more of the text's lines end in LF alone than in CR alone (a file of LF lines with a stray
+/// CR, not a CR file).
 fn lf_lines(text: &[u8], format: Format) -> (Vec<u8>, Option<usize>, bool) {
     let end = match format {
         Format::Ply => ply_text_end(text),
@@ -285,12 +286,13 @@ fn lf_lines(text: &[u8], format: Format) -> (Vec<u8>, Option<usize>, bool) {
         _ => text.len(),
     };
     let mut lf = text.to_vec();
-    let mut i = 0;
+    let (mut i, mut cr_ends) = (0, 0);
     while let Some(k) = memchr::memchr(b'\r', &text[i..end]) {
         let run = i + k;
         let stop = run + text[run..end].iter().take_while(|&&b| b == b'\r').count();
         if stop == end && end < text.len() || text.get(stop) != Some(&b'\n') {
             lf[run..stop].fill(b'\n');
+            cr_ends += stop - run;
         }
         i = stop;
     }
@@ -299,8 +301,10 @@ fn lf_lines(text: &[u8], format: Format) -> (Vec<u8>, Option<usize>, bool) {
             && text[cr] == b'\r'
             && text[end..].iter().find(|&&b| b != b'\r') == Some(&b'\n')
     });
-    let lf_too = memchr::memchr_iter(b'\n', &text[..end]).any(|i| i == 0 || text[i - 1] != b'\r');
-    (lf, last, lf_too)
+    let lf_ends = memchr::memchr_iter(b'\n', &text[..end])
+        .filter(|&i| i == 0 || text[i - 1] != b'\r')
+        .count();
+    (lf, last, lf_ends > cr_ends)
 }
 
 /// The text lines of `text`, split at CR or LF, with where the line after each starts.
