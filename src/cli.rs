@@ -68,10 +68,10 @@ pub struct RenderArgs {
     #[arg(long, default_value = "1280x960", value_parser = parse_size)]
     pub size: (u32, u32),
     /// Camera angle about the vertical axis, degrees.
-    #[arg(long, default_value_t = 35.0, allow_hyphen_values = true, value_parser = parse_azimuth)]
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true, value_parser = parse_azimuth)]
     pub azimuth: f32,
     /// Camera angle above the horizontal plane, degrees (−90 to 90).
-    #[arg(long, default_value_t = 25.0, allow_hyphen_values = true, value_parser = parse_elevation)]
+    #[arg(long, default_value_t = 25.0, allow_negative_numbers = true, value_parser = parse_elevation)]
     pub elevation: f32,
     /// The world axis that points up in the picture: y (glTF, most scans) or z (CAD, 3D
     /// printing, the generated shapes).
@@ -86,7 +86,7 @@ pub struct RenderArgs {
     pub edge_signs: bool,
     /// Half-range of the colour map, in the drawn quantity's unit (1/length², for
     /// hk-gaussian; default: the 95th percentile of |value|).
-    #[arg(long, allow_hyphen_values = true, value_parser = parse_positive)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_positive)]
     pub range: Option<f64>,
     #[command(flatten)]
     pub analysis: AnalysisArgs,
@@ -104,17 +104,17 @@ pub struct AnalysisArgs {
     pub curvature: CurvatureMethod,
     /// Threshold τ ≥ 0: an edge counts convex above τ, concave below −τ.
     #[arg(long, default_value_t = 0.0, value_parser = parse_nonnegative)]
-    #[arg(allow_hyphen_values = true)]
+    #[arg(allow_negative_numbers = true)]
     pub tau: f64,
     /// The HK baseline's threshold εK ≥ 0 on Gaussian curvature (1/length²): a face is a saddle
     /// only where K < −εK.
     #[arg(long, value_name = "EPS", default_value_t = 0.0, value_parser = parse_nonnegative)]
-    #[arg(allow_hyphen_values = true)]
+    #[arg(allow_negative_numbers = true)]
     pub hk_eps_k: f64,
     /// The HK baseline's threshold εH ≥ 0 on mean curvature (1/length): a face that is no saddle
     /// is flat where |K| ≤ εK and |H| ≤ εH, otherwise convex or concave by the sign of H.
     #[arg(long, value_name = "EPS", default_value_t = 0.0, value_parser = parse_nonnegative)]
-    #[arg(allow_hyphen_values = true)]
+    #[arg(allow_negative_numbers = true)]
     pub hk_eps_h: f64,
     /// The faces' orientation: as-stored, flip (reverse every face) or outward (reverse them
     /// where the mesh is closed and inside out, so that convex and concave are the right way
@@ -258,16 +258,9 @@ pub fn check_outputs(
     for (i, file) in files.iter().enumerate() {
         for &(name, template) in &given {
             let out = output_path(template, file);
-            match std::fs::metadata(&out) {
-                Ok(m) if m.is_dir() => {
-                    return Err(format!(
-                        "{name} {}: that is a folder; name a file in it",
-                        out.display()
-                    ));
-                }
-                // A device (`/dev/null`) takes any number of writers, and is no input.
-                Ok(m) if !m.is_file() => continue,
-                _ => {}
+            // A device (`/dev/null`) takes any number of writers, and is no input.
+            if !writable(name, &out)? {
+                continue;
             }
             let key = FileKey::of(&out);
             // Written by a handle of its own, a file that is also standard output would be
@@ -293,6 +286,28 @@ pub fn check_outputs(
         }
     }
     Ok(())
+}
+
+/// Whether `out`, the output of option `name`, is a file to write (`false`: a device, which
+/// takes anything); an error where it is a folder, or in a folder that does not exist, which
+/// the command would find only once its work is done.
+pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
+    let folder = |why: String| Err(format!("{name} {}: {why}", out.display()));
+    let ends_in_separator = out
+        .as_os_str()
+        .to_string_lossy()
+        .ends_with(std::path::is_separator);
+    match std::fs::metadata(out) {
+        Ok(m) if m.is_dir() => folder("that is a folder; name a file in it".into()),
+        Ok(m) => Ok(m.is_file()),
+        Err(_) if ends_in_separator => folder("that names a folder; name a file in it".into()),
+        Err(_) => match out.parent().filter(|p| !p.as_os_str().is_empty()) {
+            Some(parent) if !parent.is_dir() => {
+                folder(format!("its folder {} does not exist", parent.display()))
+            }
+            _ => Ok(true),
+        },
+    }
 }
 
 /// Why `first`'s output by option `other` and `file`'s by `name` cannot both be `out`; `same`:
@@ -427,17 +442,17 @@ pub struct GenerateArgs {
     #[arg(long, value_name = "PATH")]
     pub out: PathBuf,
     /// About how many triangles, from 1 to 268435456 (2^28).
-    #[arg(long, default_value_t = 2000, allow_hyphen_values = true, value_parser = parse_face_count)]
+    #[arg(long, default_value_t = 2000, allow_negative_numbers = true, value_parser = parse_face_count)]
     pub faces: usize,
     /// Move vertices along the surface by up to this many grid cells, in [0, 0.49].
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_unit::<49>)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_unit::<49>)]
     pub jitter: f64,
     /// Move vertices off the surface along the normal: standard deviation in mean edge lengths,
     /// from 0 to 1000000.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_noise)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_noise)]
     pub noise: f64,
     /// Seed of the jitter and noise, a whole number from 0 to 2^64 − 1.
-    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = parse_seed)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: u64,
     /// Keep each grid cell as one quad instead of two triangles (the poles stay triangles).
     #[arg(long)]

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use meshseg::cli::{
     AnalyzeArgs, Cli, Command, GenerateArgs, MESH_EXTENSIONS, Orient, ValidateArgs,
-    check_extension, check_outputs, output_path,
+    check_extension, check_outputs, output_path, writable,
 };
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
@@ -19,7 +19,7 @@ use meshseg::{io, shapes, tables, validate};
 struct Failure(String);
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = Cli::parse_from(negative_values_joined(std::env::args_os()));
     let result = match cli.command {
         Some(Command::Analyze(args)) => analyze(&args),
         Some(Command::Generate(args)) => generate(&args),
@@ -40,6 +40,41 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// The arguments with each option that a negative number follows joined to it (`--elevation
+/// -1e-3` as `--elevation=-1e-3`): clap takes a value that begins with `-` for a number only in
+/// its plain spellings (`-1`, `-0.5`), and `-1e-3`, `-.5` or `-inf` for options. No option's name
+/// is a number, so the joined value is what was meant.
+fn negative_values_joined(
+    args: impl Iterator<Item = std::ffi::OsString>,
+) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
+    let mut args = args.into_iter();
+    for arg in args.by_ref() {
+        // After `--` every argument is a file.
+        if arg == "--" {
+            out.push(arg);
+            break;
+        }
+        let number = arg
+            .to_str()
+            .is_some_and(|a| a.starts_with('-') && a.parse::<f64>().is_ok());
+        match out.last_mut() {
+            Some(option)
+                if number
+                    && option.to_str().is_some_and(|o| {
+                        o.starts_with("--") && o.len() > 2 && !o.contains('=')
+                    }) =>
+            {
+                option.push("=");
+                option.push(&arg);
+            }
+            _ => out.push(arg),
+        }
+    }
+    out.extend(args);
+    out
 }
 
 /// Writes a line to stderr. One that cannot be written (full, closed) is no reason to fail, nor
@@ -247,10 +282,18 @@ fn each_file(
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
-    let ply = args.segmented_ply.as_ref().map_or(Ok(()), |p| {
-        check_extension("--segmented-ply", p, "ply", &[MESH_EXTENSIONS])
+    // Each output named for its format, or for none.
+    let named = args.outputs().into_iter().try_for_each(|(name, path)| {
+        let written = if name == "--segmented-ply" {
+            "ply"
+        } else {
+            "csv"
+        };
+        path.map_or(Ok(()), |p| {
+            check_extension(name, p, written, &[MESH_EXTENSIONS])
+        })
     });
-    if let Err(msg) = check_outputs(&files, &args.outputs(), true).and(ply) {
+    if let Err(msg) = check_outputs(&files, &args.outputs(), true).and(named) {
         usage_error("analyze", msg);
     }
     // In JSON Lines every file has its line: a failed one gives its error there too.
@@ -332,7 +375,7 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
         seed: args.seed,
     };
     let written = check_extension("--out", &args.out, "obj", &[MESH_EXTENSIONS]);
-    if let Err(msg) = written {
+    if let Err(msg) = written.and(writable("--out", &args.out)) {
         usage_error("generate", msg);
     }
     let mut mesh = shapes::generate(args.shape, &opts);

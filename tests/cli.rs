@@ -964,6 +964,10 @@ fn bad_usage_exits_2() {
         assert!(err.contains(message), "{args:?}: {err}");
     }
     assert!(![ply, obj, jpg].iter().any(|p| Path::new(p).exists()));
+    // A missing value is told so, not taken from the next option.
+    let args = ["generate", "sphere", "--faces", "--out", "x.obj"];
+    let err = text(&meshseg(&args).stderr);
+    assert!(err.contains("a value is required for '--faces"), "{err}");
     for jitter in ["-1e-3", "-.5"] {
         let args = ["generate", "torus", "--out", "x.obj", "--jitter", jitter];
         let err = text(&meshseg(&args).stderr);
@@ -1097,25 +1101,56 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(message), "{args:?}: {err}");
     }
-    // A folder is no file to write (each output failed after the analysis, exit 1).
-    let folder = vec![
-        "analyze",
-        s(&sphere),
-        "--faces-csv",
-        s(dir),
-        "--edges-csv",
-        s(dir),
-    ];
-    let out = meshseg(&folder);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        text(&out.stderr).contains(&format!(
-            "--faces-csv {}: that is a folder; name a file in it",
-            dir.display()
-        )),
-        "{}",
-        text(&out.stderr)
-    );
+    // A folder is no file to write, nor is a file in a folder that does not exist: each
+    // output failed once the analysis was done, with exit 1 (two outputs in one folder were
+    // not even told to clash).
+    let missing = dir.join("missing").join("faces.csv");
+    let slash = format!("{}/", dir.join("missing").display());
+    for (args, message) in [
+        (
+            vec![
+                "analyze",
+                s(&sphere),
+                "--faces-csv",
+                s(dir),
+                "--edges-csv",
+                s(dir),
+            ],
+            format!(
+                "--faces-csv {}: that is a folder; name a file in it",
+                dir.display()
+            ),
+        ),
+        (
+            vec!["generate", "sphere", "--out", s(dir)],
+            format!(
+                "--out {}: that is a folder; name a file in it",
+                dir.display()
+            ),
+        ),
+        (
+            vec!["analyze", s(&sphere), "--faces-csv", &slash],
+            format!("--faces-csv {slash}: that names a folder; name a file in it"),
+        ),
+        (
+            vec!["analyze", s(&sphere), "--faces-csv", s(&missing)],
+            format!(
+                "--faces-csv {}: its folder {} does not exist",
+                missing.display(),
+                dir.join("missing").display()
+            ),
+        ),
+        (
+            vec!["analyze", s(&sphere), "--edges-csv", "edges.ply"],
+            "--edges-csv edges.ply: this writes CSV, not .ply; name the file .csv".to_string(),
+        ),
+    ] {
+        let out = meshseg(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(&message), "{args:?}: {err}");
+    }
+    assert!(!Path::new("edges.ply").exists());
     // Standard output redirected to a file is that file: the report overwrote the table.
     let report = temp("collide-report.json");
     for output in [s(&report), "/dev/stdout"] {
