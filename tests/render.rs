@@ -1338,10 +1338,19 @@ fn a_mesh_too_large_for_the_device_is_an_error() {
 /// Targets the device has no memory for are an error that says so (wgpu's default handler
 /// panicked on it, in `meshseg render --size 16384x16384`). Lavapipe refuses the 4 GiB that the
 /// 4 samples of a 16384² picture's colour take; llvmpipe through GL makes such targets, and so
-/// may a GPU, so the test asks only Vulkan's software device.
+/// may a GPU, so only Vulkan's software device is asked for them.
 #[test]
 fn targets_the_device_cannot_hold_are_an_error() {
     let rig = rig();
+    // Any other error wgpu finds in them is told as it is, not as memory (3 samples is no
+    // sample count).
+    let Err(e) = Offscreen::new(rig.gpu.dq(), 64, 64, 3) else {
+        panic!("targets of 3 samples were made");
+    };
+    assert!(
+        e.to_string().starts_with("the picture's targets could not be made: "),
+        "{e}"
+    );
     let info = &rig.gpu.info;
     let side = rig.gpu.device.limits().max_texture_dimension_2d;
     let samples = rig.renderer.sample_count();

@@ -193,6 +193,8 @@ pub enum RenderError {
         bytes: u64,
         reason: String,
     },
+    #[error("{what} could not be made: {reason}")]
+    Invalid { what: &'static str, reason: String },
 }
 
 /// `make`'s result, or an error where the device could not give it the `bytes` it takes (wgpu's
@@ -204,15 +206,20 @@ pub(crate) fn held<T>(
     make: impl FnOnce() -> T,
 ) -> Result<T, RenderError> {
     let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    // Views of a texture that could not be made are invalid too.
+    // Views of a texture that could not be made are invalid too; any other validation error
+    // is told as it is.
     let views = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let made = make();
     let invalid = pollster::block_on(views.pop());
-    match pollster::block_on(memory.pop()).or(invalid) {
-        None => Ok(made),
-        Some(e) => Err(RenderError::OutOfMemory {
+    match (pollster::block_on(memory.pop()), invalid) {
+        (None, None) => Ok(made),
+        (Some(e), _) => Err(RenderError::OutOfMemory {
             what,
             bytes,
+            reason: e.to_string(),
+        }),
+        (None, Some(e)) => Err(RenderError::Invalid {
+            what,
             reason: e.to_string(),
         }),
     }
