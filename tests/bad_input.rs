@@ -101,10 +101,18 @@ fn truncated_files() {
         err("t2.off", off.as_bytes()),
         "line 4: the file ends early: expected 12 vertices, found 2"
     );
-    // One is counted as one (it was "1 faces").
+    // One is counted as one (it was "1 faces", "1 vertices").
     assert_eq!(
         err("t3.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n"),
         "line 5: the file ends early: expected 1 face, found 0"
+    );
+    assert_eq!(
+        err("t4.off", b"OFF\n1 1 0\n0 0 0\n3 0 1 2\n"),
+        "line 4: face refers to vertex 1 (0-based), but there is only 1 vertex"
+    );
+    assert_eq!(
+        err("t5.obj", b"v 0 0 0\nf 1 1 2\n"),
+        "line 2: vertex index 2 is out of range: the file has 1 vertex"
     );
 
     let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\

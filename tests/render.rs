@@ -1348,7 +1348,8 @@ fn targets_the_device_cannot_hold_are_an_error() {
         panic!("targets of 3 samples were made");
     };
     assert!(
-        e.to_string().starts_with("the picture's targets could not be made: "),
+        e.to_string()
+            .starts_with("the picture's targets could not be made: "),
         "{e}"
     );
     let info = &rig.gpu.info;

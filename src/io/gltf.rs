@@ -327,9 +327,9 @@ impl Primitive {
         };
         if let Some(k) = first_bad(&indices, |&i| i as usize >= local.len()) {
             return Err(format!(
-                "index {} is out of range: the primitive has {} vertices",
+                "index {} is out of range: the primitive has {}",
                 indices[k],
-                local.len()
+                counted(local.len(), "vertex", "vertices")
             ));
         }
         if mode == Mode::Triangles && indices.len() % 3 != 0 {

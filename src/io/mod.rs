@@ -368,7 +368,10 @@ pub(crate) fn point_cloud(path: &Path, location: Option<Location>, vertices: usi
     error(
         path,
         location,
-        format!("no faces: this looks like a point cloud ({vertices} vertices)"),
+        format!(
+            "no faces: this looks like a point cloud ({})",
+            counted(vertices, "vertex", "vertices")
+        ),
     )
 }
 
@@ -402,7 +405,13 @@ pub(crate) fn mesh_error(
         ),
         MeshError::IndexOutOfRange { face, index, count } => (
             face_at(*face),
-            format!("face refers to vertex {index} (0-based), but there are only {count} vertices"),
+            format!(
+                "face refers to vertex {index} (0-based), but there {}",
+                match count {
+                    1 => "is only 1 vertex".to_string(),
+                    n => format!("are only {n} vertices"),
+                }
+            ),
         ),
         MeshError::NonFinite { vertex } => (
             vertex_at(*vertex),

@@ -10,7 +10,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::scan::{concat, parse_f64, show, starts};
-use super::{LoadError, Location, error, mesh_error};
+use super::{LoadError, Location, counted, error, mesh_error};
 use crate::mesh::{Mesh, MeshError};
 
 /// Statements that carry nothing meshseg uses (texture and normal data, materials, grouping,
@@ -165,8 +165,9 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
                 path,
                 face_at(face),
                 format!(
-                    "vertex index {} is out of range: the file has {count} vertices",
-                    u64::from(index) + 1
+                    "vertex index {} is out of range: the file has {}",
+                    u64::from(index) + 1,
+                    counted(count, "vertex", "vertices")
                 ),
             ),
             e => mesh_error(path, e, face_at, |v| {

@@ -68,7 +68,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                 )
             } else {
                 format!(
-                    "binary STL declares {n} triangles ({size} bytes) but the file has {} bytes",
+                    "binary STL declares {} ({size} bytes) but the file has {} bytes",
+                    counted(n as usize, "triangle", "triangles"),
                     bytes.len()
                 )
             };
