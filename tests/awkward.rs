@@ -319,6 +319,74 @@ fn a_tiny_cap_keeps_its_gaussian_curvature() {
     }
 }
 
+/// The HK classes of a mesh past K's range (about 1e±154 across) are those of the unit-sized
+/// copy, where K keeps its sign: a saddle 1e200 across was all convex or concave, as its K
+/// underflowed to ±0, and a sphere 1e-160 across all flat, as its K overflowed to undefined.
+/// K there is undefined, not a made-up 0, and so is an area below f64's range.
+#[test]
+fn hk_classes_and_areas_past_f64s_range() {
+    let options = GenerateOptions {
+        faces: 200,
+        ..Default::default()
+    };
+    for shape in [Shape::Saddle, Shape::Sphere] {
+        let m = shapes::generate(shape, &options);
+        let faces: Vec<&[u32]> = m.faces().collect();
+        let (topo, a, _) = run(&m);
+        // Saddles of either kind as one: on a saddle H is near 0, and its sign at some faces
+        // depends on the rounding of the copy's coordinates.
+        let coarse = |classes: Vec<Class>| -> Vec<Class> {
+            classes
+                .into_iter()
+                .map(|c| match c {
+                    Class::SaddleConcave => Class::SaddleConvex,
+                    c => c,
+                })
+                .collect()
+        };
+        let classes = coarse(a.hk.classify(0.0, 0.0));
+        let expected = match shape {
+            Shape::Sphere => Class::Convex,
+            _ => Class::SaddleConvex,
+        };
+        let share = classes.iter().filter(|&&c| c == expected).count();
+        assert!(share * 10 > classes.len() * 9, "{shape:?}: {share}");
+        for scale in [1e200, 1e-160, 1e-300] {
+            let p = m.positions().iter().map(|&x| x * scale).collect();
+            let scaled = Mesh::from_polygons(p, &faces).expect("valid");
+            let (_, b, _) = run(&scaled);
+            assert_eq!(
+                coarse(b.hk.classify(0.0, 0.0)),
+                classes,
+                "{shape:?} at {scale}"
+            );
+            // The thresholds are the mesh's units: past every |K| and |H|, every face is flat.
+            let (eps_k, eps_h) = (2e3 / (scale * scale), 2e3 / scale);
+            let flat = b.hk.classify(eps_k, eps_h);
+            if eps_k.is_finite() && eps_k > 0.0 {
+                assert!(
+                    flat.iter().all(|&c| c == Class::Flat),
+                    "{shape:?} at {scale}"
+                );
+            }
+            assert_eq!(
+                b.hk.face_gaussian.defined().count(),
+                0,
+                "{shape:?} at {scale}"
+            );
+            let area = (0..scaled.face_count())
+                .map(|f| b.faces.area(meshseg::mesh::FaceId(f as u32)))
+                .sum::<f64>();
+            assert_eq!(
+                area.is_nan(),
+                scale == 1e-300,
+                "{shape:?} at {scale}: {area}"
+            );
+        }
+        assert_eq!(a.hk.classify(0.0, 0.0).len(), topo.face_count());
+    }
+}
+
 /// A jittered plane of 3000 faces, spanning ±1 in 38 cells (edges of about 0.05), scaled by
 /// `scale`, tilted off every axis and moved by `offset`.
 fn tilted_plane(scale: f64, offset: DVec3) -> Mesh {

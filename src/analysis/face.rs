@@ -166,7 +166,11 @@ impl FaceGeometry {
     /// The mesh's area of a sum of relative areas: infinite only where it is past f64's range
     /// (a single factor `size²` would overflow for a mesh 1e154 long, however thin).
     pub fn scaled_area(&self, relative: f64) -> f64 {
-        self.frame.times_size(relative, 2)
+        // An area below the smallest f64 is none that f64 holds, as one past the largest.
+        match self.frame.times_size(relative, 2) {
+            0.0 if relative != 0.0 => f64::NAN,
+            area => area,
+        }
     }
 
     pub fn degenerate_count(&self) -> usize {

@@ -18,7 +18,7 @@ use super::face::FaceGeometry;
 use super::normals::VertexNormals;
 use super::segmentation::Class;
 use super::{Scalars, finite_or_nan, mean_defined};
-use crate::mesh::{FaceId, FanKind, HalfedgeId, Mesh, Topology, VertexId};
+use crate::mesh::{FaceId, FanKind, HalfedgeId, Mesh, Topology, UnitFrame, VertexId};
 
 /// Gaussian and mean curvature at vertices and faces.
 #[derive(Clone, Debug, Default)]
@@ -27,6 +27,9 @@ pub struct HkCurvature {
     pub vertex_mean: Scalars,
     pub face_gaussian: Scalars,
     pub face_mean: Scalars,
+    /// The faces' K and H on the unit-sized copy of a mesh analysed on one, where they keep
+    /// their signs and sizes past f64's range in the mesh's units (K past about 1e±154).
+    unit: Option<(UnitFrame, Scalars, Scalars)>,
 }
 
 /// One corner's angle as the unnormalised complex number `dot + i·cross` (its argument is the
@@ -214,6 +217,7 @@ impl HkCurvature {
             vertex_mean,
             face_gaussian,
             face_mean,
+            unit: None,
         }
     }
 
@@ -221,6 +225,12 @@ impl HkCurvature {
     /// where both `|K| ≤ εK` and `|H| ≤ εH`; otherwise convex where `H > 0` and concave where
     /// `H < 0`. A clearly elliptic face (`K > εK`) is so convex or concave however small its H;
     /// undefined values, and `H = 0` exactly, are flat.
+    /// Keeps the faces' K and H as they are, on the unit-sized copy in `frame`, before they are
+    /// scaled to the mesh's units, for [`HkCurvature::class_of`].
+    pub(crate) fn keep_unit_values(&mut self, frame: UnitFrame) {
+        self.unit = Some((frame, self.face_gaussian.clone(), self.face_mean.clone()));
+    }
+
     pub fn classify(&self, eps_k: f64, eps_h: f64) -> Vec<Class> {
         (0..self.face_gaussian.len())
             .into_par_iter()
@@ -230,7 +240,12 @@ impl HkCurvature {
 
     /// The Besl–Jain class of one face (see [`HkCurvature::classify`]).
     pub fn class_of(&self, f: FaceId, eps_k: f64, eps_h: f64) -> Class {
-        match (self.face_gaussian.get(f.idx()), self.face_mean.get(f.idx())) {
+        // On the unit-sized copy the thresholds are taken into its units (zero stays zero).
+        let (k, h, eps_k, eps_h) = match &self.unit {
+            None => (&self.face_gaussian, &self.face_mean, eps_k, eps_h),
+            Some((frame, k, h)) => (k, h, frame.times_size(eps_k, 2), frame.times_size(eps_h, 1)),
+        };
+        match (k.get(f.idx()), h.get(f.idx())) {
             (Some(k), Some(h)) if k < -eps_k => {
                 if h >= 0.0 {
                     Class::SaddleConvex

@@ -315,9 +315,16 @@ impl Scalars {
     /// Values in 1/length^`power` of the unit-sized copy in `frame`, in the mesh's units (past
     /// f64's range: undefined).
     fn scale_to_world(&mut self, frame: UnitFrame, power: i32) {
-        self.0
-            .par_iter_mut()
-            .for_each(|x| *x = frame.over_size(*x, power));
+        // A value that f64 cannot hold in the world's units, too large or too small (one that
+        // is not zero), is undefined: a zero for it would be made up.
+        self.0.par_iter_mut().for_each(|x| {
+            let world = frame.over_size(*x, power);
+            *x = if world == 0.0 && *x != 0.0 {
+                f64::NAN
+            } else {
+                world
+            };
+        });
         let v = std::mem::take(&mut self.0);
         *self = Scalars::from_raw(v);
     }
@@ -343,6 +350,7 @@ impl Analysis {
         ] {
             s.scale_to_world(frame, 1);
         }
+        self.hk.keep_unit_values(frame);
         // A factor at a time: the size's square underflows below 1e-154, where K may not.
         for s in [&mut self.hk.vertex_gaussian, &mut self.hk.face_gaussian] {
             s.scale_to_world(frame, 2);
