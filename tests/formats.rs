@@ -410,6 +410,18 @@ fn ply_uchar_int_lists_and_vertex_index_name() {
     // Behind a byte order mark, as an editor on Windows saves it.
     let bom = [&b"\xef\xbb\xbf"[..], text.as_bytes()].concat();
     assert_eq!(ok("bom.ply", &bom).mesh, m);
+    // A value no one reads may be a NaN as C runtimes print it (MSVC's `-nan(ind)` and
+    // `-1.#IND00`, C99's `nan(…)`), as an unused normal's is; a coordinate so is not finite.
+    for nan in ["-nan(ind)", "-1.#IND00", "nan(0x8)", "1.#INF00"] {
+        let text = text.replacen("0 0 0 1", &format!("0 0 0 {nan}"), 1);
+        assert_eq!(ok("nan.ply", text.as_bytes()).mesh, m, "{nan}");
+        let text = text.replacen("1 0 0 1", &format!("1 {nan} 0 1"), 1);
+        let e = load_bytes(text.as_bytes(), Format::Ply, "nan.ply".as_ref()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "nan.ply: line 13: vertex has a coordinate that is not a finite number"
+        );
+    }
 }
 
 /// An element with no properties takes no bytes: one whose header counts 2^63 - 1 of them,

@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{Tokens, concat, filled, parse_f64, parse_i64, running_starts, starts};
+use super::scan::{Tokens, concat, filled, parse_c_float, parse_i64, running_starts, starts};
 use super::{LoadError, Location, error};
 use crate::mesh::Mesh;
 
@@ -174,7 +174,7 @@ fn number(token: &[u8], integer: bool) -> Option<f64> {
     if integer {
         parse_i64(token).map(|v| v as f64)
     } else {
-        parse_f64(token)
+        parse_c_float(token)
     }
 }
 

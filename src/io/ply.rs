@@ -13,7 +13,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::lines::{self, Layout};
-use super::scan::{Binary, Tokens, first_bad, parse_f64, parse_i64, show};
+use super::scan::{Binary, Tokens, first_bad, parse_c_float, parse_i64, show};
 use super::{LoadError, Location, counted, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
 
@@ -120,7 +120,7 @@ impl Body<'_> {
                 let v = if ty.is_integer() {
                     parse_i64(token).map(|v| v as f64)
                 } else {
-                    parse_f64(token)
+                    parse_c_float(token)
                 };
                 match v {
                     Some(v) => Ok(Some(v)),

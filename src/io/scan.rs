@@ -119,6 +119,40 @@ impl<'a> Tokens<'a> {
     }
 }
 
+/// Whether `token` is how a C runtime prints a NaN or an infinity where Rust's parser does not
+/// read it: MSVC's `1.#INF`, `-1.#IND`, `1.#QNAN`, `1.#SNAN` (before 2015, with digits and an
+/// exponent after it as `%e` adds them), and C99's `nan(…)`, which MSVC prints as `-nan(ind)`
+/// and `nan(snan)`.
+pub(crate) fn c_special(token: &[u8]) -> bool {
+    let unsigned = token
+        .strip_prefix(b"-")
+        .or(token.strip_prefix(b"+"))
+        .unwrap_or(token);
+    if let Some(payload) = unsigned
+        .get(..4)
+        .filter(|head| head.eq_ignore_ascii_case(b"nan("))
+        .and_then(|_| unsigned[4..].strip_suffix(b")"))
+    {
+        return payload
+            .iter()
+            .all(|&b| b.is_ascii_alphanumeric() || b == b'_');
+    }
+    token.iter().position(|&b| b == b'#').is_some_and(|i| {
+        let rest = &token[i + 1..];
+        [&b"INF"[..], b"IND", b"QNAN", b"SNAN"].iter().any(|w| {
+            rest.get(..w.len())
+                .is_some_and(|r| r.eq_ignore_ascii_case(w))
+        })
+    })
+}
+
+/// A float token as [`parse_f64`] reads it, or NaN where it is how a C runtime prints a NaN or
+/// an infinity ([`c_special`]): a value no reader uses (a PLY's normals) may be written so, and
+/// one that is used is not finite, which its reader tells.
+pub(crate) fn parse_c_float(token: &[u8]) -> Option<f64> {
+    parse_f64(token).or_else(|| c_special(token).then_some(f64::NAN))
+}
+
 /// A float in Rust's syntax (which includes `nan` and `inf`; callers check finiteness).
 pub(crate) fn parse_f64(token: &[u8]) -> Option<f64> {
     // The syntax is ASCII, and checking for ASCII costs a fraction of validating UTF-8 on a

@@ -8,7 +8,9 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{Tokens, concat, filled, first_bad, parse_f64, running_starts, show, starts};
+use super::scan::{
+    Tokens, c_special, concat, filled, first_bad, parse_f64, running_starts, show, starts,
+};
 use super::weld::{F32Key, Welded, weld_exact, weld_facets, weld_keys};
 use super::{LoadError, Location, counted, error};
 use crate::mesh::Mesh;
@@ -413,33 +415,6 @@ fn text_before_zeros(text: &[u8]) -> Option<&[u8]> {
     let control = |b: u8| b.is_ascii_control() && !b.is_ascii_whitespace() && b != 0 && b != 0x1a;
     (end > 84 && zeros * 100 < head.len() && !head.iter().any(|&b| control(b)))
         .then(|| &text[..end])
-}
-
-/// Whether `token` is how a C runtime prints a NaN or an infinity where Rust's parser does not
-/// read it: MSVC's `1.#INF`, `-1.#IND`, `1.#QNAN`, `1.#SNAN` (before 2015, with digits and an
-/// exponent after it as `%e` adds them), and C99's `nan(…)`, which MSVC prints as `-nan(ind)`
-/// and `nan(snan)`.
-fn c_special(token: &[u8]) -> bool {
-    let unsigned = token
-        .strip_prefix(b"-")
-        .or(token.strip_prefix(b"+"))
-        .unwrap_or(token);
-    if let Some(payload) = unsigned
-        .get(..4)
-        .filter(|head| head.eq_ignore_ascii_case(b"nan("))
-        .and_then(|_| unsigned[4..].strip_suffix(b")"))
-    {
-        return payload
-            .iter()
-            .all(|&b| b.is_ascii_alphanumeric() || b == b'_');
-    }
-    token.iter().position(|&b| b == b'#').is_some_and(|i| {
-        let rest = &token[i + 1..];
-        [&b"INF"[..], b"IND", b"QNAN", b"SNAN"].iter().any(|w| {
-            rest.get(..w.len())
-                .is_some_and(|r| r.eq_ignore_ascii_case(w))
-        })
-    })
 }
 
 /// Whether `token` is a decimal number that parses to a finite value, by its form alone:
