@@ -761,7 +761,15 @@ fn negative_counts_in_a_binary_off_face() {
 #[test]
 fn unsupported_off_variants() {
     assert!(err("4.off", b"4OFF\n1 1 0\n0 0 0 0\n").starts_with("line 1: 4OFF"));
-    assert!(err("n.off", b"nOFF\n3\n1 1 0\n0 0 0\n").starts_with("line 1: nOFF"));
+    // nOFF of a dimension other than 3, named at its dimension (nOFF of 3 is read).
+    assert_eq!(
+        err("n.off", b"nOFF\n4\n1 1 0\n0 0 0 0\n"),
+        "line 2: nOFF of dimension '4': meshseg reads 3D meshes"
+    );
+    assert_eq!(
+        err("n.off", b"nOFF BINARY\n\0\0\0\x02"),
+        "byte 12: nOFF of dimension 2: meshseg reads 3D meshes"
+    );
 }
 
 /// What a damaged file loads as is analysed like any other: the report, the JSON and the four

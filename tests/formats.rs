@@ -156,6 +156,24 @@ fn off_variants() {
     let spread = "OFF\n3 1\n5\n6 7\n1 0 0\n0 1 0\n3 0 1 2\n";
     let m = ok("spread.off", spread.as_bytes()).mesh;
     assert_eq!(m.positions()[0], DVec3::new(5.0, 6.0, 7.0));
+    // nOFF gives the vertices' dimension first, which may be 3, in text and in binary.
+    for text in [
+        "nOFF\n3\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+        "nOFF3 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    ] {
+        assert_eq!(ok("n.off", text.as_bytes()).mesh, c, "{text:?}");
+    }
+    let mut binary = b"nOFF BINARY\n".to_vec();
+    for n in [3i32, 3, 1, 0] {
+        binary.extend(n.to_be_bytes());
+    }
+    for x in [0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        binary.extend(x.to_be_bytes());
+    }
+    for n in [3i32, 0, 1, 2, 0] {
+        binary.extend(n.to_be_bytes());
+    }
+    assert_eq!(ok("nb.off", &binary).mesh, c);
     // Geomview's keyword is optional: the counts may come first.
     let bare = "# no keyword\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
     assert_eq!(ok("bare.off", bare.as_bytes()).mesh, c);

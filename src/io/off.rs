@@ -18,6 +18,8 @@ struct Variant {
     texture: bool,
     colour: bool,
     normal: bool,
+    /// `nOFF`: the vertices' dimension comes before the counts.
+    dimension: bool,
 }
 
 impl Variant {
@@ -60,6 +62,21 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     }
 
     let mut glued = glued;
+    // nOFF's dimension, which must be 3 (run into the keyword as a count may be).
+    if variant.dimension {
+        let token = glued.take().or_else(|| t.next_token());
+        let dimension = token.and_then(parse_i64);
+        if dimension != Some(3) {
+            let found = token.map_or("the end of the file".to_string(), |s| {
+                format!("'{}'", show(s))
+            });
+            return Err(error(
+                path,
+                at(t.line()),
+                format!("nOFF of dimension {found}: meshseg reads 3D meshes"),
+            ));
+        }
+    }
     let mut count = |what: &str| -> Result<usize, LoadError> {
         let token = glued.take().or_else(|| t.next_token());
         token
@@ -249,7 +266,7 @@ fn glued_count(keyword: &[u8]) -> (&[u8], Option<&[u8]>) {
     }
 }
 
-/// Reads the `[ST][C][N][4][n]OFF` keyword.
+/// Reads the `[ST][C][N][4][n]OFF` keyword (4D is refused; nOFF's dimension is read after it).
 fn header(keyword: &[u8]) -> Result<Variant, String> {
     let mut rest = keyword;
     let mut variant = Variant::default();
@@ -276,11 +293,7 @@ fn header(keyword: &[u8]) -> Result<Variant, String> {
     if four {
         return Err("4OFF (4D vertices) is not supported: meshseg reads 3D meshes".into());
     }
-    if any_dimension {
-        return Err(
-            "nOFF (vertices of any dimension) is not supported: meshseg reads 3D meshes".into(),
-        );
-    }
+    variant.dimension = any_dimension;
     Ok(variant)
 }
 
@@ -295,6 +308,17 @@ fn parse_binary(
 ) -> Result<(Mesh, usize), LoadError> {
     let mut r = Binary::new(bytes, start, true);
     let at = |r: &Binary| Some(Location::Byte(r.pos() as u64));
+    if variant.dimension {
+        let pos = at(&r);
+        match r.i32() {
+            Some(3) => {}
+            n => {
+                let found = n.map_or("the end of the file".to_string(), |n| n.to_string());
+                let reason = format!("nOFF of dimension {found}: meshseg reads 3D meshes");
+                return Err(error(path, pos, reason));
+            }
+        }
+    }
     let ends_early =
         |r: &Binary, what: &str| error(path, at(r), format!("the file ends early: {what}"));
     // A count, never negative: in a face, a negative one would read as none, and every field
