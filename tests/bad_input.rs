@@ -758,6 +758,30 @@ fn negative_counts_in_a_binary_off_face() {
     );
 }
 
+/// A PLY header without the vertices or the faces' index list is named at its line: the
+/// messages named none.
+#[test]
+fn ply_header_faults_are_named_at_their_line() {
+    let header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+        property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n\
+        0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    assert_eq!(
+        err(
+            "list.ply",
+            header
+                .replace("vertex_indices", "vertex_index_list")
+                .as_bytes()
+        ),
+        "line 7: the face element has no vertex_indices list"
+    );
+    let faces_only = "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int \
+        vertex_indices\nend_header\n3 0 1 2\n";
+    assert_eq!(
+        err("faces.ply", faces_only.as_bytes()),
+        "line 5: the PLY header declares no vertex element"
+    );
+}
+
 #[test]
 fn unsupported_off_variants() {
     assert!(err("4.off", b"4OFF\n1 1 0\n0 0 0 0\n").starts_with("line 1: 4OFF"));

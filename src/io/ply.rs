@@ -86,6 +86,16 @@ enum Encoding {
     Big,
 }
 
+impl Element {
+    /// Which property is the list of vertex indices of a face or strip element.
+    fn indices(&self) -> Option<usize> {
+        self.properties.iter().position(|p| {
+            matches!(p.kind, Kind::List { .. })
+                && (p.name == b"vertex_indices" || p.name == b"vertex_index")
+        })
+    }
+}
+
 /// Reads values from the body in either encoding; errors are `(location, reason)`.
 enum Body<'a> {
     Ascii(Tokens<'a>),
@@ -165,12 +175,25 @@ impl Body<'_> {
 pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usize), LoadError> {
     let header = header(bytes, path)?;
     let Some(xyz) = header.xyz else {
+        // Named at `end_header`, where the header is known to have none.
         return Err(error(
             path,
-            None,
+            Some(Location::Line(header.lines)),
             "the PLY header declares no vertex element",
         ));
     };
+    // Named at its header line, before any of the body is read.
+    if let Some(e) = header
+        .elements
+        .iter()
+        .find(|e| (e.name == b"face" || e.name == b"tristrips") && e.indices().is_none())
+    {
+        return Err(error(
+            path,
+            Some(Location::Line(e.line)),
+            format!("the {} element has no vertex_indices list", show(&e.name)),
+        ));
+    }
     let n_vertices = element(&header.elements, b"vertex").map_or(0, |e| e.count);
     // Every face and strip element is read, so all count (an empty first one included).
     let n_faces = header
@@ -745,10 +768,7 @@ fn read_body(
                 }
             }
             name @ (b"face" | b"tristrips") => {
-                let Some(list) = element.properties.iter().position(|p| {
-                    matches!(p.kind, Kind::List { .. })
-                        && (p.name == b"vertex_indices" || p.name == b"vertex_index")
-                }) else {
+                let Some(list) = element.indices() else {
                     return Err((
                         None,
                         format!("the {} element has no vertex_indices list", show(name)),
