@@ -42,10 +42,24 @@ fn main() -> ExitCode {
     }
 }
 
-/// The arguments with each option that a negative number follows joined to it (`--elevation
-/// -1e-3` as `--elevation=-1e-3`): clap takes a value that begins with `-` for a number only in
-/// its plain spellings (`-1`, `-0.5`), and `-1e-3`, `-.5` or `-inf` for options. No option's name
-/// is a number, so the joined value is what was meant.
+/// The options whose values are numbers.
+const NUMBER_OPTIONS: [&str; 10] = [
+    "--tau",
+    "--hk-eps-k",
+    "--hk-eps-h",
+    "--azimuth",
+    "--elevation",
+    "--range",
+    "--faces",
+    "--jitter",
+    "--noise",
+    "--seed",
+];
+
+/// The arguments with each option of [`NUMBER_OPTIONS`] that a negative number follows joined
+/// to it (`--elevation -1e-3` as `--elevation=-1e-3`): clap takes a value that begins with `-`
+/// for a number only in its plain spellings (`-1`, `-0.5`), and `-1e-3`, `-.5` or `-inf` for
+/// options.
 fn negative_values_joined(
     args: impl Iterator<Item = std::ffi::OsString>,
 ) -> Vec<std::ffi::OsString> {
@@ -62,10 +76,7 @@ fn negative_values_joined(
             .is_some_and(|a| a.starts_with('-') && a.parse::<f64>().is_ok());
         match out.last_mut() {
             Some(option)
-                if number
-                    && option.to_str().is_some_and(|o| {
-                        o.starts_with("--") && o.len() > 2 && !o.contains('=')
-                    }) =>
+                if number && option.to_str().is_some_and(|o| NUMBER_OPTIONS.contains(&o)) =>
             {
                 option.push("=");
                 option.push(&arg);

@@ -360,15 +360,6 @@ fn hk_classes_and_areas_past_f64s_range() {
                 classes,
                 "{shape:?} at {scale}"
             );
-            // The thresholds are the mesh's units: past every |K| and |H|, every face is flat.
-            let (eps_k, eps_h) = (2e3 / (scale * scale), 2e3 / scale);
-            let flat = b.hk.classify(eps_k, eps_h);
-            if eps_k.is_finite() && eps_k > 0.0 {
-                assert!(
-                    flat.iter().all(|&c| c == Class::Flat),
-                    "{shape:?} at {scale}"
-                );
-            }
             assert_eq!(
                 b.hk.face_gaussian.defined().count(),
                 0,
@@ -382,6 +373,23 @@ fn hk_classes_and_areas_past_f64s_range() {
                 scale == 1e-300,
                 "{shape:?} at {scale}: {area}"
             );
+        }
+        // The thresholds are in the mesh's units, on meshes analysed on the copy whose
+        // thresholds f64 holds: past every |K| and |H| every face is flat, and past every |K|
+        // but under every |H| the faces are as unscaled (εH was taken against H in the mesh's
+        // units, so all were flat).
+        for scale in [1e100, 1e-100] {
+            let p = m.positions().iter().map(|&x| x * scale).collect();
+            let scaled = Mesh::from_polygons(p, &faces).expect("valid");
+            let (_, b, _) = run(&scaled);
+            for (eps_k, eps_h) in [(2e3, 2e3), (2e3, 1e-3)] {
+                let scaled_eps = ((eps_k / scale) / scale, eps_h / scale);
+                assert_eq!(
+                    coarse(b.hk.classify(scaled_eps.0, scaled_eps.1)),
+                    coarse(a.hk.classify(eps_k, eps_h)),
+                    "{shape:?} at {scale}, thresholds {scaled_eps:?}"
+                );
+            }
         }
         assert_eq!(a.hk.classify(0.0, 0.0).len(), topo.face_count());
     }

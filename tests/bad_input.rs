@@ -780,6 +780,13 @@ fn ply_header_faults_are_named_at_their_line() {
         err("faces.ply", faces_only.as_bytes()),
         "line 5: the PLY header declares no vertex element"
     );
+    // An empty face element needs no list: the file is a point cloud.
+    let cloud = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n\
+        property float z\nelement face 0\nend_header\n0 0 0\n";
+    assert_eq!(
+        err("cloud.ply", cloud.as_bytes()),
+        "no faces: this looks like a point cloud (1 vertex)"
+    );
 }
 
 #[test]

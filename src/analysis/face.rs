@@ -164,9 +164,9 @@ impl FaceGeometry {
     }
 
     /// The mesh's area of a sum of relative areas: infinite only where it is past f64's range
-    /// (a single factor `size²` would overflow for a mesh 1e154 long, however thin).
+    /// (a single factor `size²` would overflow for a mesh 1e154 long, however thin), and NaN
+    /// where it is below it (a nonzero area that f64 cannot hold).
     pub fn scaled_area(&self, relative: f64) -> f64 {
-        // An area below the smallest f64 is none that f64 holds, as one past the largest.
         match self.frame.times_size(relative, 2) {
             0.0 if relative != 0.0 => f64::NAN,
             area => area,

@@ -335,6 +335,7 @@ impl Analysis {
     /// scale by the size, curvatures by its inverse, Gaussian curvature by its inverse squared.
     fn rescale(&mut self, frame: UnitFrame) {
         self.faces.rescale(frame);
+        self.hk.keep_unit_values(frame);
         for s in [
             &mut self.sectional.paper.mean,
             &mut self.sectional.paper.min,
@@ -350,7 +351,6 @@ impl Analysis {
         ] {
             s.scale_to_world(frame, 1);
         }
-        self.hk.keep_unit_values(frame);
         // A factor at a time: the size's square underflows below 1e-154, where K may not.
         for s in [&mut self.hk.vertex_gaussian, &mut self.hk.face_gaussian] {
             s.scale_to_world(frame, 2);

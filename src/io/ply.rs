@@ -183,11 +183,9 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
         ));
     };
     // Named at its header line, before any of the body is read.
-    if let Some(e) = header
-        .elements
-        .iter()
-        .find(|e| (e.name == b"face" || e.name == b"tristrips") && e.indices().is_none())
-    {
+    if let Some(e) = header.elements.iter().find(|e| {
+        (e.name == b"face" || e.name == b"tristrips") && e.count > 0 && e.indices().is_none()
+    }) {
         return Err(error(
             path,
             Some(Location::Line(e.line)),
