@@ -61,10 +61,9 @@ const NUMBER_OPTIONS: [&str; 10] = [
 /// for a number only in its plain spellings (`-1`, `-0.5`), and `-1e-3`, `-.5` or `-inf` for
 /// options.
 fn negative_values_joined(
-    args: impl Iterator<Item = std::ffi::OsString>,
+    mut args: impl Iterator<Item = std::ffi::OsString>,
 ) -> Vec<std::ffi::OsString> {
     let mut out: Vec<std::ffi::OsString> = Vec::new();
-    let mut args = args.into_iter();
     for arg in args.by_ref() {
         // After `--` every argument is a file.
         if arg == "--" {
