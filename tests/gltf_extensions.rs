@@ -752,19 +752,17 @@ fn a_collapsed_strip_triangle_is_named_by_its_number_in_the_strip() {
         let mut bin = vec3s(&p);
         let at = bin.len();
         bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
-        let doc = json!({
-            "asset": {"version": "2.0"},
-            "scene": 0,
-            "scenes": [{"nodes": [0]}],
-            "nodes": [{"mesh": 0}],
-            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "mode": mode}]}],
-            "buffers": [{"byteLength": bin.len()}],
-            "bufferViews": [
+        let mut doc = document(
+            json!({}),
+            json!([{"byteLength": bin.len()}]),
+            json!([
                 {"buffer": 0, "byteLength": at},
                 {"buffer": 0, "byteOffset": at, "byteLength": 2 * idx.len()}
-            ],
-            "accessors": [positions(5126, false, p.len()), indices(idx.len())],
-        });
+            ]),
+            json!([positions(5126, false, p.len()), indices(idx.len())]),
+            &[],
+        );
+        doc["meshes"][0]["primitives"][0]["mode"] = json!(mode);
         load(&doc, &bin).unwrap_err()
     };
     let tail = "of mesh 0 primitive 0 (node 0) has two corners at the same position";

@@ -396,7 +396,7 @@ fn out_of_step(
             found: tokens(line_around(body, start_pos, layout.comments)).count(),
             wanted: known,
         };
-        let was = since;
+        let (was, face) = (since, r >= n_vertices);
         let first_index = layout.face_before.len() + 1;
         indices.clear();
         for k in 0..wanted {
@@ -406,7 +406,7 @@ fn out_of_step(
                 walk.at_end = since.or_else(|| (!at_failure).then(misfit));
                 return walk;
             };
-            if what == "face" && k >= first_index && k < wanted - layout.face_after.len() {
+            if face && k >= first_index && k < wanted - layout.face_after.len() {
                 indices.extend(parse_i64(token).and_then(|i| u32::try_from(i).ok()));
             }
         }
@@ -428,7 +428,7 @@ fn out_of_step(
         }
         // A face the reader leaves out, read out of place (one that ends in step again was
         // still read from where the values had left their lines).
-        if what == "face"
+        if face
             && crate::mesh::distinct_count(&indices) < 3
             && let Some(m) = was.or(since)
         {
