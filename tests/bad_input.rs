@@ -1081,13 +1081,14 @@ fn gltf_counts_past_the_data() {
     assert_eq!(err("instances.glb", &glb), too_many);
 
     let no_data = |count: u64| {
-        format!(
-            "accessor of {count} elements with no data: more than the file's buffers have bytes (56)"
-        )
+        format!("{count} elements with no data: more than the file's buffers have bytes (56)")
     };
     for count in [1_000_000_000, 1_000_000_000_000] {
         let glb = placed_glb(3, serde_json::json!([sparse(count)]), plain.clone(), 1);
-        let want = format!("mesh 0 primitive 0: {}", no_data(count));
+        let want = format!(
+            "mesh 0 primitive 0: accessor 0 (POSITION): {}",
+            no_data(count)
+        );
         assert_eq!(err("zeros.glb", &glb), want);
         let glb = placed_glb(
             3,
@@ -1096,7 +1097,7 @@ fn gltf_counts_past_the_data() {
             1,
         );
         let want = format!(
-            "node 0: EXT_mesh_gpu_instancing: TRANSLATION: {}",
+            "node 0: EXT_mesh_gpu_instancing: accessor 1 (TRANSLATION): {}",
             no_data(count)
         );
         assert_eq!(err("instances.glb", &glb), want);
@@ -1108,15 +1109,15 @@ fn gltf_counts_past_the_data() {
         1,
     );
     let want = format!(
-        "node 0: EXT_mesh_gpu_instancing: TRANSLATION: {}",
+        "node 0: EXT_mesh_gpu_instancing: accessor 1 (TRANSLATION): {}",
         no_data(u64::from(u32::MAX))
     );
     assert_eq!(err("instances.glb", &glb), want);
-    let outside = "accessor lies outside its buffer view";
+    let outside = "lies outside its buffer view";
     let glb = placed_glb(3, serde_json::json!([strided(1 << 60)]), plain.clone(), 1);
     assert_eq!(
         err("strided.glb", &glb),
-        format!("mesh 0 primitive 0: {outside}")
+        format!("mesh 0 primitive 0: accessor 0 (POSITION): {outside}")
     );
     for translations in [1 << 60, 5] {
         let glb = placed_glb(
@@ -1127,7 +1128,7 @@ fn gltf_counts_past_the_data() {
         );
         assert_eq!(
             err("strided-instances.glb", &glb),
-            format!("node 0: EXT_mesh_gpu_instancing: TRANSLATION: {outside}")
+            format!("node 0: EXT_mesh_gpu_instancing: accessor 1 (TRANSLATION): {outside}")
         );
     }
     // The triangle itself loads, placed by two nodes (at one place: two faces, welded).
@@ -1192,4 +1193,65 @@ fn gltf_buffers_are_files_beside_it() {
     let loaded = load(&path).map(|l| l.mesh.face_count());
     std::fs::remove_file(&bin).expect("remove");
     assert_eq!(loaded.expect("loads"), 3);
+}
+
+/// An accessor that does not read is named by its index and what the primitive reads it as,
+/// and a position that is not finite by its number. The file: a triangle's f32 positions (view
+/// 0, 36 bytes) and u16 indices (view 1), with one thing at a time made wrong.
+#[test]
+fn gltf_accessors_that_do_not_read_are_named() {
+    let file = |x: f32, position: serde_json::Value, index: serde_json::Value, view0: usize| {
+        let mut bin: Vec<u8> = [0f32, 0.0, 0.0, x, 0.0, 0.0, 0.0, 1.0, 0.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+        let json = serde_json::json!({
+            "asset": {"version": "2.0"},
+            "scenes": [{"nodes": [0]}],
+            "nodes": [{"mesh": 0}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+            "buffers": [{"byteLength": bin.len()}],
+            "bufferViews": [
+                {"buffer": 0, "byteLength": view0},
+                {"buffer": 0, "byteOffset": 36, "byteLength": 6}
+            ],
+            "accessors": [position, index],
+        });
+        err("x.glb", &glb(&json.to_string(), &bin))
+    };
+    let position = |kind: &str| {
+        serde_json::json!({"bufferView": 0, "componentType": 5126, "count": 3, "type": kind,
+            "min": [0, 0, 0], "max": [1, 1, 0]})
+    };
+    let index = |component: u32, kind: &str| serde_json::json!({"bufferView": 1, "componentType": component, "count": 3, "type": kind});
+    let at = "mesh 0 primitive 0: accessor";
+    assert_eq!(
+        file(f32::NAN, position("VEC3"), index(5123, "SCALAR"), 36),
+        format!("{at} 0 (POSITION): position 1 (0-based), [NaN, 0, 0], is not finite")
+    );
+    assert_eq!(
+        file(f32::INFINITY, position("VEC3"), index(5123, "SCALAR"), 36),
+        format!("{at} 0 (POSITION): position 1 (0-based), [inf, 0, 0], is not finite")
+    );
+    assert_eq!(
+        file(1.0, position("VEC2"), index(5123, "SCALAR"), 36),
+        format!("{at} 0 (POSITION): has 2 components, not 3")
+    );
+    assert_eq!(
+        file(1.0, position("VEC3"), index(5123, "SCALAR"), 48),
+        format!("{at} 0 (POSITION): buffer view 0 lies outside its buffer")
+    );
+    assert_eq!(
+        file(1.0, position("VEC3"), index(5123, "SCALAR"), 24),
+        format!("{at} 0 (POSITION): lies outside its buffer view")
+    );
+    assert_eq!(
+        file(1.0, position("VEC3"), index(5123, "VEC2"), 36),
+        format!("{at} 1 (indices): is of Vec2, not scalars")
+    );
+    assert_eq!(
+        file(1.0, position("VEC3"), index(5126, "SCALAR"), 36),
+        format!("{at} 1 (indices): is not of unsigned bytes, shorts or ints")
+    );
 }

@@ -1133,7 +1133,8 @@ fn gltf_sparse_accessors_replace_their_elements() {
     let e = load_bytes(&sparse_glb(7), Format::Glb, "bad.glb".as_ref()).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "bad.glb: mesh 0 primitive 0: sparse index 7 is out of range: the accessor has 3 elements"
+        "bad.glb: mesh 0 primitive 0: accessor 0 (POSITION): sparse index 7 is out of range: the \
+         accessor has 3 elements"
     );
 }
 

@@ -199,7 +199,8 @@ fn quantized_positions_are_dequantized() {
     );
     assert_eq!(
         load(&doc, &[0; 48]).unwrap_err(),
-        "x.glb: mesh 0 primitive 0: POSITION is of unsigned ints, not floats, bytes or shorts"
+        "x.glb: mesh 0 primitive 0: accessor 0 (POSITION): is of unsigned ints, not floats, bytes \
+         or shorts"
     );
 }
 
@@ -366,7 +367,9 @@ fn meshopt_views_that_do_not_decode_are_errors() {
         let (doc, bin) = compressed(v, v_ext.clone(), i, i_ext.clone(), accessors.clone());
         load(&doc, &bin).unwrap_err()
     };
-    let at = "x.glb: mesh 0 primitive 0: ";
+    // Each error names the accessor whose view does not decode.
+    let at = "x.glb: mesh 0 primitive 0: accessor 0 (POSITION): ";
+    let at_indices = "x.glb: mesh 0 primitive 0: accessor 1 (indices): ";
 
     let mut corrupt = vertices.clone();
     corrupt[0] = 0x7f;
@@ -396,10 +399,10 @@ fn meshopt_views_that_do_not_decode_are_errors() {
     many["count"] = json!(3u64 << 40);
     // An index sequence of 2^64 - 1, whose least size the decoder's first check adds 5 to.
     let endless = json!({"byteStride": 4, "count": u64::MAX, "mode": "INDICES"});
-    for (v, i) in [
-        (&huge, &tris),
-        (&attributes, &many),
-        (&attributes, &endless),
+    for (v, i, at) in [
+        (&huge, &tris, at),
+        (&attributes, &many, at_indices),
+        (&attributes, &endless, at_indices),
     ] {
         assert_eq!(
             fails(&vertices, v, &triangles, i),
@@ -429,7 +432,7 @@ fn meshopt_views_that_do_not_decode_are_errors() {
     assert_eq!(
         fails(&vertices, &attributes, &triangles, &partial),
         format!(
-            "{at}EXT_meshopt_compression: {} triangle indices is not a multiple of 3",
+            "{at_indices}EXT_meshopt_compression: {} triangle indices is not a multiple of 3",
             idx.len() - 1
         )
     );

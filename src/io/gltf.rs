@@ -317,9 +317,10 @@ impl Primitive {
         let (local, indices) = match primitive.extension_value(draco::NAME) {
             Some(ext) => read_draco(ext, mode, &accessor, doc, buffers)?,
             None => {
-                let local = read_positions(&accessor, buffers)?;
+                let local =
+                    read_positions(&accessor, buffers).map_err(at(&accessor, "POSITION"))?;
                 let indices = match primitive.indices() {
-                    Some(a) => read_indices(&a, buffers)?,
+                    Some(a) => read_indices(&a, buffers).map_err(at(&a, "indices"))?,
                     None => (0..local.len() as u32).collect(),
                 };
                 (local, indices)
@@ -348,6 +349,12 @@ impl Primitive {
             triangulated,
         }))
     }
+}
+
+/// Puts the accessor, by its index and what it holds, before a reason it does not read.
+fn at(accessor: &Accessor, what: &str) -> impl FnOnce(String) -> String {
+    let index = accessor.index();
+    move |reason| format!("accessor {index} ({what}): {reason}")
 }
 
 /// Whether primitives of `mode` are read: triangles, strips and fans (points and lines have no
@@ -659,7 +666,7 @@ impl<'a> Instancing<'a> {
             let Some(a) = &self.attributes[k] else {
                 return Ok(None);
             };
-            let v = read_vectors(a, buffers, "it", n, |v| {
+            let v = read_vectors(a, buffers, n, |v| {
                 std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0))
             });
             match v {
@@ -667,7 +674,8 @@ impl<'a> Instancing<'a> {
                 Ok(_) => Err("its attributes have different counts".into()),
                 Err(e) => Err(e),
             }
-            .map_err(|e| format!("EXT_mesh_gpu_instancing: {}: {e}", INSTANCING[k]))
+            .map_err(at(a, INSTANCING[k]))
+            .map_err(|e| format!("EXT_mesh_gpu_instancing: {e}"))
         };
         let (t, r, s) = (read(0, 3)?, read(1, 4)?, read(2, 3)?);
         let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
@@ -859,10 +867,10 @@ impl Buffers {
         let Some(view) = accessor.view() else {
             let bytes: usize = self.data.iter().map(Vec::len).sum();
             return match accessor.sparse() {
-                None => Err("accessor has neither a buffer view nor sparse values".into()),
+                None => Err("has neither a buffer view nor sparse values".into()),
                 Some(_) if count > bytes => Err(format!(
-                    "accessor of {count} elements with no data: more than the file's buffers \
-                     have bytes ({bytes})"
+                    "{count} elements with no data: more than the file's buffers have bytes \
+                     ({bytes})"
                 )),
                 Some(_) => Ok(count),
             };
@@ -878,7 +886,7 @@ impl Buffers {
         };
         match end {
             Some(end) if end <= data.len() => Ok(count),
-            _ => Err("accessor lies outside its buffer view".into()),
+            _ => Err("lies outside its buffer view".into()),
         }
     }
 
@@ -888,19 +896,20 @@ impl Buffers {
             return self
                 .decoded
                 .get(view.index())
-                .ok_or("buffer view is missing")?
+                .ok_or_else(|| format!("buffer view {} is missing", view.index()))?
                 .get_or_init(|| meshopt::decode(name, ext, &self.data))
                 .as_deref()
                 .map_err(Clone::clone);
         }
+        let index = view.index();
         let buffer = self
             .data
             .get(view.buffer().index())
-            .ok_or("buffer view refers to a missing buffer")?;
+            .ok_or_else(|| format!("buffer view {index} refers to a missing buffer"))?;
         view.offset()
             .checked_add(view.length())
             .and_then(|end| buffer.get(view.offset()..end))
-            .ok_or_else(|| "buffer view lies outside its buffer".to_string())
+            .ok_or_else(|| format!("buffer view {index} lies outside its buffer"))
     }
 }
 
@@ -933,9 +942,7 @@ fn percent_decode(uri: &str) -> String {
 /// bounds-checked.
 fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u8>, String> {
     let count = accessor.count();
-    let total = count
-        .checked_mul(size)
-        .ok_or("accessor is too large to address")?;
+    let total = count.checked_mul(size).ok_or("is too large to address")?;
     let out = match accessor.view() {
         Some(view) => {
             let data = buffers.view(&view)?;
@@ -952,7 +959,7 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
                     .checked_add(total)
                     .and_then(|end| data.get(accessor.offset()..end))
                     .map(<[u8]>::to_vec)
-                    .ok_or_else(|| "accessor lies outside its buffer view".to_string())
+                    .ok_or_else(|| "lies outside its buffer view".to_string())
                     .and_then(|out| apply_sparse(accessor, buffers, size, out));
             }
             // No more than the view holds: the count is the file's word.
@@ -962,7 +969,7 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
                     .checked_mul(stride)
                     .and_then(|o| o.checked_add(accessor.offset()))
                     .and_then(|start| data.get(start..start.checked_add(size)?))
-                    .ok_or("accessor lies outside its buffer view")?;
+                    .ok_or("lies outside its buffer view")?;
                 out.extend_from_slice(e);
             }
             out
@@ -1022,14 +1029,17 @@ fn packed(data: &[u8], offset: usize, n: usize, size: usize) -> Option<&[u8]> {
 }
 
 fn read_positions(accessor: &Accessor, buffers: &Buffers) -> Result<Vec<DVec3>, String> {
-    finite(read_vectors(accessor, buffers, "POSITION", 3, |v| {
+    finite(read_vectors(accessor, buffers, 3, |v| {
         DVec3::new(v[0], v[1], v[2])
     })?)
 }
 
 fn finite(positions: Vec<DVec3>) -> Result<Vec<DVec3>, String> {
     match first_bad(&positions, |p| !p.is_finite()) {
-        Some(_) => Err("a position is not a finite number".into()),
+        Some(k) => Err(format!(
+            "position {k} (0-based), {}, is not finite",
+            positions[k]
+        )),
         None => Ok(positions),
     }
 }
@@ -1064,13 +1074,12 @@ fn read_draco(
 fn read_vectors<T: Send>(
     accessor: &Accessor,
     buffers: &Buffers,
-    what: &str,
     n: usize,
     make: impl Fn(&[f64]) -> T + Sync,
 ) -> Result<Vec<T>, String> {
     let m = accessor.dimensions().multiplicity();
     if m != n {
-        return Err(format!("{what} has {m} components, not {n}"));
+        return Err(format!("has {m} components, not {n}"));
     }
     let data = |width: usize| elements(accessor, buffers, n * width);
     // One loop per component type, so that each is compiled with its conversion inlined.
@@ -1111,22 +1120,20 @@ fn read_vectors<T: Send>(
         (DataType::U8, false) => all(&data(1)?, n, 1, |c| f64::from(c[0]), make),
         (DataType::U8, true) => all(&data(1)?, n, 1, |c| f64::from(c[0]) / 255.0, make),
         (DataType::U32, _) => {
-            return Err(format!(
-                "{what} is of unsigned ints, not floats, bytes or shorts"
-            ));
+            return Err("is of unsigned ints, not floats, bytes or shorts".into());
         }
     })
 }
 
 fn read_indices(accessor: &Accessor, buffers: &Buffers) -> Result<Vec<u32>, String> {
     if accessor.dimensions() != Dimensions::Scalar {
-        return Err("indices must be scalars".into());
+        return Err(format!("is of {:?}, not scalars", accessor.dimensions()));
     }
     let size = match accessor.data_type() {
         DataType::U8 => 1,
         DataType::U16 => 2,
         DataType::U32 => 4,
-        _ => return Err("indices must be unsigned byte, short or int".into()),
+        _ => return Err("is not of unsigned bytes, shorts or ints".into()),
     };
     Ok(elements(accessor, buffers, size)?
         .par_chunks_exact(size)
