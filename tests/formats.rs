@@ -79,6 +79,16 @@ fn obj_statements_forms_and_order() {
             vec![5, 4, 3]
         ]
     );
+    // DOS's end-of-file mark (Ctrl-Z) ends the text; with a statement after it, it is named.
+    let dos = ok("dos.obj", format!("{text}\x1a\r\n").as_bytes());
+    assert_eq!((dos.mesh.positions(), faces(&dos.mesh)), (m.positions(), faces(m)));
+    let after = format!("{text}\x1a\nv 0 0 0\n");
+    let e = load_bytes(after.as_bytes(), Format::Obj, "a.obj".as_ref()).unwrap_err();
+    let line = text.lines().count() + 1;
+    assert_eq!(
+        e.to_string(),
+        format!("a.obj: line {line}: '\\u{{1a}}' is not an OBJ statement")
+    );
 }
 
 #[test]
@@ -659,7 +669,7 @@ fn stl_ascii_and_binary_agree_and_weld() {
 /// (written before the triangles were counted), bytes after the last record (behind a "solid"
 /// header too), "SOLID" and "FACET NORMAL" in capitals, normals that are NaN (`nan`, MSVC's
 /// `-1.#IND00e+000` and `-nan(ind)`, C99's `nan(…)`) or infinite, which are not used, a byte
-/// order mark before the text, and zeros after it.
+/// order mark before the text, and zeros or DOS's end-of-file mark (Ctrl-Z) after it.
 #[test]
 fn stl_as_exporters_write_it() {
     let binary = ok("plain.stl", &stl_binary(b"binary")).mesh;
@@ -687,7 +697,12 @@ fn stl_as_exporters_write_it() {
     padded.resize(4096 + 100, 0);
     // A name in UTF-8 (the test for zeros' text took it for binary).
     let named = stl_ascii(["0 0 1"; 2], false).replace(" test", " Würfel");
+    let dos = stl_ascii(["0 0 1"; 2], false).replace('\n', "\r\n") + "\x1a";
+    let mut dos_padded = (stl_ascii(["0 0 1"; 2], false) + "\x1a\r\n\x1a").into_bytes();
+    dos_padded.resize(4096 + 100, 0);
     for (name, bytes) in [
+        ("dos.stl", dos.into_bytes()),
+        ("dos-padded.stl", dos_padded),
         ("named.stl", named.into_bytes()),
         ("padded.stl", padded),
         ("c99.stl", c99.into_bytes()),
@@ -699,6 +714,15 @@ fn stl_as_exporters_write_it() {
     ] {
         assert_eq!(ok(name, &bytes).mesh, binary, "{name}");
     }
+    // Text after the mark is still read, and named.
+    let after = stl_ascii(["0 0 1"; 2], false) + "\x1a\nsolid b\n";
+    let e = load_bytes(after.as_bytes(), Format::Stl, "a.stl".as_ref()).unwrap_err();
+    // The mark stands on the line after the text's last.
+    let line = stl_ascii(["0 0 1"; 2], false).lines().count() + 1;
+    assert_eq!(
+        e.to_string(),
+        format!("a.stl: line {line}: expected 'solid', found '\\u{{1a}}'")
+    );
     // A count of 0 over bytes that are not whole records is still an error.
     let mut ragged = stl_binary(b"binary");
     ragged[80..84].copy_from_slice(&0u32.to_le_bytes());

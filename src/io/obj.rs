@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{concat, parse_f64, show, starts};
+use super::scan::{before_end_mark, concat, parse_f64, show, starts};
 use super::{LoadError, Location, counted, error, mesh_error};
 use crate::mesh::{Mesh, MeshError};
 
@@ -86,6 +86,7 @@ struct PieceError {
 /// The mesh, and how many faces were left out for having fewer than 3 distinct vertices
 /// (only where `drop`: otherwise each is an error).
 pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usize), LoadError> {
+    let bytes = before_end_mark(bytes);
     let bounds = split(
         bytes,
         rayon::current_num_threads().min(bytes.len() / MIN_PIECE),

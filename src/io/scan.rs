@@ -200,6 +200,19 @@ pub(crate) fn parse_i64(token: &[u8]) -> Option<i64> {
     }
 }
 
+/// `text` up to DOS's end-of-file mark (Ctrl-Z), which Windows tools in text mode still
+/// append, where only white space and more marks follow it.
+pub(crate) fn before_end_mark(text: &[u8]) -> &[u8] {
+    let tail = text
+        .iter()
+        .rposition(|&b| !b.is_ascii_whitespace() && b != 0x1a)
+        .map_or(0, |i| i + 1);
+    match memchr::memchr(0x1a, &text[tail..]) {
+        Some(k) => &text[..tail + k],
+        None => text,
+    }
+}
+
 /// The index of the first item for which `bad` holds, looked for in parallel blocks: rayon's
 /// own searches check a shared flag per item, which costs more than these checks.
 pub(crate) fn first_bad<T: Sync>(items: &[T], bad: impl Fn(&T) -> bool + Sync) -> Option<usize> {

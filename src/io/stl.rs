@@ -9,7 +9,8 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::scan::{
-    Tokens, c_special, concat, filled, first_bad, parse_f64, running_starts, show, starts,
+    Tokens, before_end_mark, c_special, concat, filled, first_bad, parse_f64, running_starts, show,
+    starts,
 };
 use super::weld::{F32Key, Welded, weld_exact, weld_facets, weld_keys};
 use super::{LoadError, Location, counted, error};
@@ -51,13 +52,13 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             (Soup::F32(keys), o, Vec::new())
         }
         _ if looks_ascii => {
-            let (p, o, lines) = ascii(text, path)?;
+            let (p, o, lines) = ascii(before_end_mark(text), path)?;
             (Soup::F64(p), o, lines)
         }
         // Text with a zero byte in it, that no binary layout fits, is still text: a writer may
         // pad its end with zeros, which are left, and a stray one is an error at its line.
         _ if let Some(text) = text_before_zeros(text).filter(|_| solid) => {
-            let (p, o, lines) = ascii(text, path)?;
+            let (p, o, lines) = ascii(before_end_mark(text), path)?;
             (Soup::F64(p), o, lines)
         }
         (None, Some(size)) => {
