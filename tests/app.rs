@@ -457,7 +457,8 @@ fn values_of_a_large_mesh_show_their_digits() {
         .topology
         .edge(doc.topology.face_halfedges(FaceId(0)).next().expect("3"));
     let kappa = doc.analysis.edge_curvature().get(e.idx()).expect("closed");
-    assert!(kappa > 0.0 && kappa < 1e-4, "{kappa}");
+    // The regular tetrahedron 2s across: κ = 2/s on every edge (as on the smaller ones).
+    assert!((kappa - 2e-5).abs() < 1e-12 * 2e-5, "{kappa}");
     let face = doc.analysis.face_curvature.get(0).expect("closed");
     let area = meshseg::tables::surface_area(&doc);
     let range =
@@ -1257,12 +1258,16 @@ fn reload_and_watch_the_file() {
     h.state_mut().select(Some(FaceId(3)));
     let camera = |h: &Harness<'static, MeshsegApp>| h.state().viewport.as_ref().map(|v| v.camera);
     let before = camera(&h);
-    // Turned inside out, which the reloads keep.
+    // Turned inside out, which the reloads keep, and which the Mesh panel warns of.
+    let warning = "The mesh is inside out (negative volume): convex and concave are swapped.";
+    assert!(h.query_by_label(warning).is_none());
     let ctx = h.ctx.clone();
     h.state_mut().flip(&ctx);
     loaded(&mut h);
     let flipped = |h: &Harness<'static, MeshsegApp>| h.state().doc.as_ref().map(|d| d.flipped);
     assert_eq!(flipped(&h), Some(true));
+    h.step();
+    assert!(h.query_by_label(warning).is_some());
 
     // One face fewer: the selected face 3 is gone.
     std::fs::write(&path, THREE).expect("write");

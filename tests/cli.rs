@@ -108,15 +108,16 @@ fn analyze_json_has_the_documented_fields() {
         Some(faces),
         "HK: all convex too"
     );
-    // On the unit sphere the classic estimate is exactly 1 toward every neighbour, the paper's
-    // 2/(1 + cos θ) a little more (method.md §3).
+    // On the unit sphere the classic estimate is exactly 1 toward every neighbour with the exact
+    // normal (the MVC normal, a little off it, moves the mean by about 0.1%), the paper's
+    // 2/(1 + cos θ) a little more (method.md §3; θ is under 0.2 here, so at most 1%).
     let mean = |key: &str| v[key]["mean"].as_f64().unwrap_or(f64::NAN);
     let (paper, classic) = (
         mean("vertex_mean_curvature"),
         mean("vertex_classic_mean_curvature"),
     );
-    assert!((classic - 1.0).abs() < 0.02, "{classic}");
-    assert!(paper > classic && paper < 1.05, "{paper} {classic}");
+    assert!((classic - 1.0).abs() < 0.005, "{classic}");
+    assert!(paper > classic && paper < 1.01, "{paper} {classic}");
     // HK's K and H are 1 on the unit sphere, at every vertex.
     for key in ["hk_gaussian_curvature", "hk_mean_curvature"] {
         for stat in ["min", "max"] {
@@ -492,8 +493,12 @@ fn patches_csv_of_two_cubes() {
             assert!((num(r, 5 + axis) - c).abs() < 1e-12, "{r:?}");
         }
     }
+    // Each edge of a cube of side s folds 90°: C − 2M + D = s(0, 1, 1) and D − C = s(0, −1, 1),
+    // so κ(M) = 4·2s² / (√2 s)³ = 2√2 / s, and nM = nE by symmetry.
     let (k1, k2) = (num(&rows[0], 4), num(&rows[1], 4));
-    assert!(k1 > 0.0 && (k1 - 2.0 * k2).abs() < 1e-12 * k1, "{k1} {k2}");
+    let root2 = std::f64::consts::SQRT_2;
+    assert!((k1 - 2.0 * root2).abs() < 1e-12, "{k1}");
+    assert!((k2 - root2).abs() < 1e-12, "{k2}");
 }
 
 /// Several files: one report (or JSON line) each, in order; a bad one named on stderr (and in
@@ -758,6 +763,16 @@ fn orient_turns_an_inside_out_mesh() {
     }
     let open = json(&saddle, "outward");
     assert_eq!(open["flipped"].as_bool(), Some(false));
+    // As stored, the readable report warns, and says how to turn it.
+    let out = meshseg(&["analyze", s(&inside_out)]);
+    let report = text(&out.stdout);
+    assert!(
+        report.contains(
+            "warning     the mesh is inside out (negative volume): convex and concave are \
+             swapped (--orient outward turns it)"
+        ),
+        "{report}"
+    );
     let out = meshseg(&["analyze", s(&inside_out), "--orient", "outward"]);
     let report = text(&out.stdout);
     assert!(
@@ -1430,6 +1445,7 @@ fn normal_methods_on_a_book() {
                     .collect()
             })
             .collect();
+        assert_eq!(rows.len(), 2, "{method}: {table}");
         for (row, [x, z]) in rows.iter().zip(want) {
             let got = [row[0], row[1], row[2]];
             assert!(

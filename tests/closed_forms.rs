@@ -426,7 +426,10 @@ fn hk_gaussian_curvature_of_an_icosahedron() {
 // area: it adds π to the angle sum and nothing else, so K = 2π − (π/2 + π/2 + π) = 0. The two
 // quads' corner triangles are right-angled at the vertex, with legs 1 and 2: a Voronoi area of
 // (4·½ + 1·2)/8 = ½ each, and Laplacian terms 2(±1, 0, 0) + ½(0, −2, 0), which sum to (0, −2,
-// 0); so H = −2n_y / 4 with the vertex normal n. (Both were undefined.)
+// 0); so H = −2n_y / 4 with the vertex normal n. (Both were undefined.) That normal is §2's
+// MVC over the corner's three faces, computed apart (NumPy) with §1's centres, the vertex
+// averages: (0, ∓0.7255730814583781, 0.688145118025983), so H = 0.362786540729189 (the
+// pentagons' area centroids would give (0, ∓0.6448, 0.7644)).
 #[test]
 fn hk_at_a_straight_polygon_corner() {
     let p: Vec<DVec3> = [
@@ -457,11 +460,12 @@ fn hk_at_a_straight_polygon_corner() {
     let (_, a) = analyse(&mesh, Settings::default());
     for (v, side) in [(8, -1.0), (9, 1.0)] {
         let n = a.normals.get(VertexId(v)).expect("a normal");
-        assert!(side * n.y > 0.5 && n.z > 0.5 && n.x.abs() < 1e-15, "{n}");
+        let want = DVec3::new(0.0, side * 0.7255730814583781, 0.688145118025983);
+        assert!((n - want).length() < 1e-12, "{n} vs {want}");
         let k = a.hk.vertex_gaussian.get(v as usize).expect("defined");
         assert_eq!(k, 0.0);
         let h = a.hk.vertex_mean.get(v as usize).expect("defined");
-        assert!(close(h, side * 2.0 * n.y / 4.0, 1e-12), "{h} {n}");
+        assert!(close(h, 0.362786540729189, 1e-12), "{h}");
     }
     // The corners keep their π/2 of defect; Gauss–Bonnet's 4π in all.
     assert_eq!(a.hk.vertex_gaussian.undefined_count(), 0);
@@ -474,8 +478,9 @@ fn hk_at_a_straight_polygon_corner() {
 // (its Voronoi part). Computed by hand (each corner's angle by acos, cotangents by tan): the
 // angle defect is 0.1208450853472023, the mixed area 0.327472554007332, so K =
 // 0.3690235528700112; the cotangent Laplacian Σ (cot α + cot β)(p − q) is Δp = (0.0037826,
-// −0.1711878, 1.6101105), so H = Δp·n / 4A with the vertex normal n (the normal is an input of
-// HK, taken from the analysis).
+// −0.1711878, 1.6101105), so H = Δp·n / 4A with the vertex normal n, an input of HK: §2's MVC
+// normal, computed apart (NumPy), (0.0057653074639887, −0.2827624976701025,
+// 0.9591726284362012), which makes H = 1.215980688004129.
 #[test]
 fn hk_mixed_area_in_each_case() {
     let p = [
@@ -498,7 +503,10 @@ fn hk_mixed_area_in_each_case() {
         1.610110498539794,
     );
     let n = a.normals.get(VertexId(0)).expect("a normal");
+    let mvc = DVec3::new(0.0057653074639887, -0.2827624976701025, 0.9591726284362012);
+    assert!((n - mvc).length() < 1e-12, "{n} vs {mvc}");
     let h = lap.dot(n) / (4.0 * area);
+    assert!(close(h, 1.215980688004129, 1e-12), "{h}");
     let hv = a.hk.vertex_mean.get(0).expect("an interior vertex");
     assert!(close(hv, h, 1e-12), "H {hv} vs {h}");
     // The ring is boundary: undefined there.

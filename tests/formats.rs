@@ -81,7 +81,10 @@ fn obj_statements_forms_and_order() {
     );
     // DOS's end-of-file mark (Ctrl-Z) ends the text; with a statement after it, it is named.
     let dos = ok("dos.obj", format!("{text}\x1a\r\n").as_bytes());
-    assert_eq!((dos.mesh.positions(), faces(&dos.mesh)), (m.positions(), faces(m)));
+    assert_eq!(
+        (dos.mesh.positions(), faces(&dos.mesh)),
+        (m.positions(), faces(m))
+    );
     let after = format!("{text}\x1a\nv 0 0 0\n");
     let e = load_bytes(after.as_bytes(), Format::Obj, "a.obj".as_ref()).unwrap_err();
     let line = text.lines().count() + 1;

@@ -277,17 +277,25 @@ fn closed_shapes_enclose_their_volume_outward() {
     }
 }
 
+/// Every face faces the way the surface does, and on the regular 2000-face grids within 5° of
+/// the exact normal at its centroid (the faces of a grid that fine turn by 3.4° at most from
+/// it, on the torus), 12° on the showcase, whose small bumps turn faster (9.4°).
 #[test]
 fn face_normals_agree_with_the_exact_normal() {
     for shape in Shape::ALL {
         for target in [60, 2000] {
             for jitter in [0.0, 0.2] {
                 let mesh = generate(shape, &opts(target, jitter, 0.0, 4));
+                let within = match (target, jitter, shape) {
+                    (2000, 0.0, Shape::Showcase) => 12f64.to_radians().cos(),
+                    (2000, 0.0, _) => 5f64.to_radians().cos(),
+                    _ => 0.0,
+                };
                 for [a, b, c] in triangles(&mesh) {
-                    let normal = (b - a).cross(c - a);
+                    let normal = (b - a).cross(c - a).normalize();
                     let exact = exact_at(shape, (a + b + c) / 3.0).normal;
                     assert!(
-                        normal.dot(exact) > 0.0,
+                        normal.dot(exact) > within,
                         "{shape} {target} {jitter}: {a} {b} {c}"
                     );
                 }
