@@ -12,7 +12,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use meshseg::analysis::Class;
 use meshseg::app::{DialogPurpose, Export, MeshsegApp};
-use meshseg::mesh::FaceId;
+use meshseg::mesh::{FaceId, UnitFrame};
 use meshseg::render::{ColourMode, EdgeColouring, Shading, UpAxis};
 
 #[derive(Debug)]
@@ -1294,6 +1294,47 @@ fn reload_and_watch_the_file() {
     let doc = h.state().doc.as_ref().expect("loaded");
     assert!(doc.flipped && doc.report.signed_volume.is_some_and(|v| v < 0.0));
     assert_eq!(doc.segmentation.counts[Class::Concave as usize], 4);
+}
+
+/// A reload keeps the view where it was in the world where the file's box changed: scene
+/// coordinates are the box's, so the camera is carried into the new ones (it kept its numbers,
+/// and so moved and zoomed with the box).
+#[test]
+fn a_reload_keeps_the_view_in_the_world() {
+    let path = temp("growing.obj", TETRA);
+    let mut h = harness(vec![path.clone()]);
+    loaded(&mut h);
+    let world = |h: &Harness<'static, MeshsegApp>| {
+        let a = h.state();
+        let (lo, hi) = a.doc.as_ref().expect("loaded").loaded.mesh.face_bounds();
+        let frame = UnitFrame::of_box(lo, hi);
+        let c = a.viewport.as_ref().expect("a view").camera;
+        let target = frame.to_world(c.target.as_dvec3());
+        (target, f64::from(c.distance) * 2.0 * frame.half, c)
+    };
+    // Zoomed in on a point off the centre.
+    if let Some(v) = h.state_mut().viewport.as_mut() {
+        v.camera.target = glam::Vec3::new(0.1, -0.2, 0.05);
+        v.camera.distance = 0.3;
+    }
+    let (target, distance, before) = world(&h);
+    // A triangle further out makes the box 9 across instead of 2, its centre (3, 1, 0.5).
+    let grown = format!("{TETRA}v 7 3 1\nv 7 4 1\nv 7 3 2\nf 5 6 7\n");
+    std::fs::write(&path, grown).expect("write");
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::R);
+    h.step();
+    loaded(&mut h);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(5));
+    let (moved, kept, after) = world(&h);
+    assert!((moved - target).length() < 1e-6, "{moved} vs {target}");
+    assert!(
+        (kept - distance).abs() < 1e-6 * distance,
+        "{kept} vs {distance}"
+    );
+    assert_eq!(
+        (after.azimuth, after.elevation, after.scene_centre),
+        (before.azimuth, before.elevation, glam::Vec3::ZERO)
+    );
 }
 
 /// The app on a tetrahedron written to `name`, loaded, with watching on.

@@ -225,6 +225,30 @@ fn sphere_in_class_colours_is_blue() {
     silhouette_test(&image, &d, &cam, |p| p[2] > p[0] && p[2] > p[1]);
 }
 
+/// Vertices that no face uses do not frame the view: a sphere with two such vertices far off
+/// (at 100 and 1e9, as an export that deleted faces leaves them) is drawn as the sphere alone,
+/// pixel for pixel (it was a few pixels in a corner).
+#[test]
+fn isolated_vertices_do_not_frame_the_view() {
+    let rig = rig();
+    let alone = sphere(2000);
+    let mut positions = alone.positions().to_vec();
+    positions.extend([DVec3::new(100.0, 0.0, 0.0), DVec3::splat(1e9)]);
+    let faces: Vec<&[u32]> = alone.faces().collect();
+    let stray = Mesh::from_polygons(positions, &faces).expect("valid");
+    let (a, b) = (rig.upload(&alone), rig.upload(&stray));
+    assert_eq!(a.scene.radius(), b.scene.radius());
+    assert_eq!(a.scene.frame(), b.scene.frame());
+    let (cam_a, cam_b) = (
+        camera(&a.scene, ViewAngle::Iso),
+        camera(&b.scene, ViewAngle::Iso),
+    );
+    assert_eq!(
+        rig.draw(&a, &cam_a, &DrawSettings::default(), 96),
+        rig.draw(&b, &cam_b, &DrawSettings::default(), 96)
+    );
+}
+
 // A sphere of radius 1.5e308, whose size overflows f64, is drawn as the unit one is: in class
 // colours, and by face curvature (about 1/r = 7e-309) on the diverging map, pixel by pixel.
 #[test]

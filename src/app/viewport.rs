@@ -73,7 +73,8 @@ impl Viewport {
         })
     }
 
-    /// Shows `doc`; `fit` frames it anew (a new file), otherwise the view stays (a new method).
+    /// Shows `doc`; `fit` frames it anew (a new file), otherwise the view stays where it is in the
+    /// world (a new method, a reload), unless there was no view.
     pub fn set_document(
         &mut self,
         rs: &RenderState,
@@ -82,7 +83,7 @@ impl Viewport {
     ) -> Result<(), RenderError> {
         // The old mesh's buffers go first: it is not shown again either way. The face under the
         // pointer was the old mesh's too; the next frame picks again.
-        let had_scene = self.scene.take().is_some();
+        let old_frame = self.scene.take().map(|s| s.frame());
         self.hovered = None;
         let scene = Scene::new(
             &rs.device,
@@ -91,12 +92,19 @@ impl Viewport {
             &doc.topology,
             &doc.analysis,
         )?;
-        if fit {
+        // A view kept is kept in the world: the new scene's frame is its own box's.
+        let kept = match (fit, old_frame) {
+            (false, Some(from)) => scene.carried(&self.camera, from),
+            _ => None,
+        };
+        if let Some(camera) = kept {
+            self.camera = camera;
+        } else {
             let aspect = self.target.as_ref().map_or(1.0, |(t, _)| t.aspect());
             let old = self.camera;
             self.camera = scene.fitted_camera(aspect);
             self.camera.up_axis = old.up_axis;
-            if had_scene {
+            if old_frame.is_some() {
                 (self.camera.azimuth, self.camera.elevation) = (old.azimuth, old.elevation);
             }
         }

@@ -96,6 +96,11 @@ pub struct UnitFrame {
 impl UnitFrame {
     pub fn of(mesh: &Mesh) -> UnitFrame {
         let (lo, hi) = mesh.bounds();
+        UnitFrame::of_box(lo, hi)
+    }
+
+    /// The frame of the box from `lo` to `hi`.
+    pub fn of_box(lo: DVec3, hi: DVec3) -> UnitFrame {
         let size = (hi - lo).max_element();
         let half = if size.is_finite() {
             0.5 * size
@@ -307,6 +312,20 @@ impl Mesh {
             .par_iter()
             .with_min_len(1 << 14)
             .fold(none, |(lo, hi), &p| (lo.min(p), hi.max(p)))
+            .reduce(none, |a, b| (a.0.min(b.0), a.1.max(b.1)))
+    }
+
+    /// [`Mesh::bounds`] of the vertices that faces use: what a view frames, where an isolated
+    /// vertex far off would shrink the mesh to a few pixels.
+    pub fn face_bounds(&self) -> (DVec3, DVec3) {
+        let none = || (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        self.face_vertices
+            .par_iter()
+            .with_min_len(1 << 14)
+            .fold(none, |(lo, hi), &v| {
+                let p = self.positions[v as usize];
+                (lo.min(p), hi.max(p))
+            })
             .reduce(none, |a, b| (a.0.min(b.0), a.1.max(b.1)))
     }
 

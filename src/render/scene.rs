@@ -6,6 +6,7 @@
 //! same units (multiplied by the size, Gaussian curvature by its square).
 
 use glam::{DVec3, Vec3};
+use rayon::prelude::*;
 use wgpu::util::DeviceExt;
 
 use super::{ColourMode, RenderError, Renderer};
@@ -182,7 +183,8 @@ impl Scene {
         topo: &Topology,
         analysis: &Analysis,
     ) -> Result<Scene, RenderError> {
-        let mut frame = UnitFrame::of(mesh);
+        let (lo, hi) = mesh.face_bounds();
+        let mut frame = UnitFrame::of_box(lo, hi);
         if frame.half == 0.0 {
             frame.half = 0.5;
         }
@@ -240,10 +242,10 @@ impl Scene {
         .map(|b| b.size())
         .sum();
         let radius = mesh
-            .positions()
-            .iter()
-            .map(|&p| frame.to_unit(p).as_vec3().length())
-            .fold(0.0f32, f32::max);
+            .face_vertices()
+            .par_iter()
+            .map(|&v| frame.to_unit(mesh.position(VertexId(v))).as_vec3().length())
+            .reduce(|| 0.0f32, f32::max);
         Ok(Scene {
             verts: verts_buf,
             face_values,
@@ -343,8 +345,8 @@ impl Scene {
         queue.write_buffer(&self.highlight, 0, bytemuck::cast_slice(&words));
     }
 
-    /// The radius of the smallest sphere about the scene-space origin (the bounding box's
-    /// centre) that holds every vertex: what a camera frames.
+    /// The radius of the smallest sphere about the scene-space origin (the centre of the box of
+    /// the vertices that faces use) that holds those vertices: what a camera frames.
     pub fn radius(&self) -> f32 {
         self.radius
     }
@@ -352,6 +354,27 @@ impl Scene {
     /// A camera framing the whole mesh from the three-quarter view.
     pub fn fitted_camera(&self, aspect: f32) -> super::Camera {
         super::Camera::fit(Vec3::ZERO, self.radius, aspect)
+    }
+
+    /// The frame of the scene's coordinates in the world's.
+    pub fn frame(&self) -> UnitFrame {
+        self.frame
+    }
+
+    /// `camera`, a view of a scene in frame `from` (the same file before a reload), moved into
+    /// this scene's coordinates, so that it sees the same part of the world; `None` where the
+    /// two frames' sizes are too far apart for f32 to carry the view.
+    pub fn carried(&self, camera: &super::Camera, from: UnitFrame) -> Option<super::Camera> {
+        let scale = (from.half / self.frame.half) as f32;
+        let target = self.to_scene(from.to_world(camera.target.as_dvec3()));
+        let distance = camera.distance * scale;
+        (scale > 0.0 && distance.is_normal() && target.is_finite()).then(|| super::Camera {
+            target,
+            distance,
+            scene_centre: Vec3::ZERO,
+            scene_radius: self.radius.max(1e-12),
+            ..*camera
+        })
     }
 
     /// World coordinates of a scene-space point.
