@@ -1083,6 +1083,38 @@ fn patches_colour_each_face_by_its_patch() {
     );
 }
 
+// A colour range past f32 in scene units is taken to f32's end, not to 1: on the unit sphere
+// (face curvature about 1, 2 in scene units), ranges of 1e39 and 1e-45 show every face as the
+// map says in f64, near the middle and saturated (1e39 drew the saturated blue of 1e-2).
+#[test]
+fn colour_ranges_past_f32_saturate_or_fade() {
+    let rig = rig();
+    let d = rig.upload(&sphere(2000));
+    let cam = camera(&d.scene, ViewAngle::Front);
+    let size = 256;
+    let ids = rig.ids(&d, &cam, size);
+    for range in [1e39, f64::MAX, 1e-45, f64::MIN_POSITIVE] {
+        let s = DrawSettings {
+            colour: ColourMode::FaceCurvature,
+            range,
+            ..unlit()
+        };
+        let image = rig.draw(&d, &cam, &s, size);
+        let mut checked = 0;
+        for (x, y, f) in inner_pixels(&ids, size) {
+            let k = d.analysis.face_curvature.get(f as usize).expect("closed");
+            let expected = srgb8(meshseg::render::colormap::diverging(k, range));
+            let p = image.pixel(x, y);
+            assert!(
+                close(p, expected, 2),
+                "range {range}: face {f}: {p:?} vs {expected:?}"
+            );
+            checked += 1;
+        }
+        assert!(checked > 1000, "{checked} pixels");
+    }
+}
+
 // HK's K and H colour each face by its own value on the diverging map, pixel by pixel, on a
 // torus 1e-60 times the generated size: its K, about 1e120, reaches the GPU's f32 only in scene
 // units of 1/length² (in those of 1/length it would be 1e60, past f32's range). K is positive

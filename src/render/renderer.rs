@@ -328,7 +328,13 @@ impl Renderer {
         for c in Class::ALL {
             palette[c as usize] = rgba(class_colour(c), 1.0);
         }
-        let range = scene.scene_units(s.range, s.colour.length_power()) as f32;
+        // A range past f32 in scene units is taken to its end: faded or saturated, as asked.
+        let range = scene.scene_units(s.range, s.colour.length_power());
+        let range = if range > 0.0 {
+            range.clamp(f64::from(f32::MIN_POSITIVE), f64::from(f32::MAX)) as f32
+        } else {
+            1.0
+        };
         // As the edges' κ: a pair, so an edge just past τ is not rounded onto it.
         let [tau_hi, tau_lo] =
             super::scene::split(Some(scene.scene_units(s.tau, 1))).map(f32::from_bits);
@@ -344,16 +350,7 @@ impl Renderer {
             plain: rgba(s.plain_colour, 1.0),
             undefined_colour: rgba([0.35, 0.35, 0.35], 1.0),
             highlight_colour: rgba([1.0, 0.55, 0.0], 0.45),
-            range: [
-                if range > 0.0 && range.is_finite() {
-                    range
-                } else {
-                    1.0
-                },
-                tau_hi,
-                tau_lo,
-                0.0,
-            ],
+            range: [range, tau_hi, tau_lo, 0.0],
             mode: [
                 s.colour.shader_mode(),
                 s.highlight.map_or(0, |f| f.0 + 1),
