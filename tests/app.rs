@@ -1244,6 +1244,9 @@ fn hk_thresholds_reclassify_and_recolour() {
     assert_eq!(hovered, Some(face));
     let tip = format!("face {}: HK flat", face.0);
     assert!(shows(&h, &tip), "{tip}");
+    // The status bar names it too (it named the paper's class).
+    let status = format!("under the pointer: face {} (HK flat)", face.0);
+    assert!(shows(&h, &status), "{status}");
 }
 
 /// Ctrl+R reads the file again, keeping the view; with watching on, a change on disk reloads

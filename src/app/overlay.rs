@@ -39,11 +39,12 @@ impl MeshsegApp {
                 && let Some(f) = v.hovered
                 && f.idx() < doc.segmentation.classes.len()
             {
-                ui.label(format!(
-                    "under the pointer: face {} ({})",
-                    f.0,
-                    doc.segmentation.classes[f.idx()].name()
-                ));
+                // The class drawn, as the tooltip names it.
+                let class = match v.draw.colour {
+                    ColourMode::HkClass => format!("HK {}", doc.hk_classes[f.idx()].name()),
+                    _ => doc.segmentation.classes[f.idx()].name().to_string(),
+                };
+                ui.label(format!("under the pointer: face {} ({class})", f.0));
             }
         });
         if cancel {
