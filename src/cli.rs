@@ -85,7 +85,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub edge_signs: bool,
     /// Half-range of the colour map, in the drawn quantity's unit (1/length², for
-    /// hk-gaussian; default: the 95th percentile of |value|).
+    /// hk-gaussian; default: the 95th percentile of |value|); only with the map's colours.
     #[arg(long, allow_negative_numbers = true, value_parser = parse_positive)]
     pub range: Option<f64>,
     #[command(flatten)]

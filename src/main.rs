@@ -434,6 +434,17 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     if let Err(msg) = check_outputs(&files, &[("--out", Some(&args.out))], false).and(png) {
         usage_error("render", msg);
     }
+    // A range that colours nothing is a mistake in the command, not a choice.
+    if args.range.is_some() && !args.color.is_map() {
+        usage_error(
+            "render",
+            format!(
+                "--range sets the half-range of a colour map: --color face-curvature, \
+                 vertex-curvature, hk-gaussian or hk-mean, not {}",
+                args.color.name()
+            ),
+        );
+    }
     // A lone folder that gave no file says so before any adapter is looked for.
     if let [Err(e)] = files.as_slice() {
         return Err(Failure(e.message.clone()));

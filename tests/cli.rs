@@ -1854,6 +1854,20 @@ fn render_usage_and_input_errors() {
             text(&run.stderr)
         );
     }
+    // A range with colours that are not on the map colours nothing: it is refused, named.
+    for color in ["class", "plain", "hk-class", "patch"] {
+        let args = ["render", s(&torus), "--out", s(&out), "--color", color];
+        let run = meshseg(&[&args[..], &["--range", "0.5"]].concat());
+        let err = text(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{color}: {err}");
+        assert!(
+            err.contains(&format!(
+                "--range sets the half-range of a colour map: --color face-curvature, \
+                 vertex-curvature, hk-gaussian or hk-mean, not {color}"
+            )),
+            "{err}"
+        );
+    }
     let missing = temp("missing.obj");
     let run = meshseg(&["render", s(&missing), "--out", s(&out)]);
     assert_eq!(run.status.code(), Some(1));

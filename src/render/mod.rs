@@ -71,6 +71,17 @@ impl ColourMode {
         }
     }
 
+    /// Whether faces are coloured on the diverging map (by [`ColourMode::values`]).
+    pub fn is_map(self) -> bool {
+        matches!(
+            self,
+            ColourMode::FaceCurvature
+                | ColourMode::VertexCurvature
+                | ColourMode::HkGaussian
+                | ColourMode::HkMean
+        )
+    }
+
     /// The values a colour-map mode draws (`None` for the others).
     pub fn values(self, analysis: &Analysis) -> Option<&Scalars> {
         match self {
