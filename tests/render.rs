@@ -454,6 +454,56 @@ fn mvc_phong_has_no_seam_on_a_quad() {
     );
 }
 
+// method.md §8's Blinn-Phong terms where the eye looks straight down on the square, at the
+// centre pixel (the view, light and half vector all (0, 1, 0)), every vertex normal tilted 30°:
+// MVC-Phong's diffuse term is cos 30° (239 in sRGB), its specular cos⁸ 30° at shininess 8
+// (153; 239 were the exponent left out), and Flat shading lights the face's own normal, not the
+// vertex normals: 255 for either term.
+#[test]
+fn lighting_terms_at_the_centre_of_a_tilted_square() {
+    let rig = rig();
+    let mesh = square(true);
+    let d = rig.upload(&mesh);
+    let tilted = DVec3::new(0.5, 3f64.sqrt() / 2.0, 0.0);
+    d.scene.set_normals(
+        &rig.gpu.queue,
+        &mesh,
+        |_| tilted,
+        &Scalars::new(vec![f64::NAN; 4]),
+    );
+    let cam = camera(&d.scene, ViewAngle::Top);
+    let size = 101;
+    let specular = |shininess| Lighting {
+        ambient: 0.0,
+        diffuse: 0.0,
+        specular: 1.0,
+        shininess,
+    };
+    let cos30 = 3f64.sqrt() / 2.0;
+    for (shading, lighting, expected) in [
+        (Shading::Phong, DIFFUSE_ONLY, to_srgb(cos30)),
+        (Shading::Phong, specular(8.0), to_srgb(cos30.powi(8))),
+        (Shading::Phong, specular(1.0), to_srgb(cos30)),
+        (Shading::Flat, DIFFUSE_ONLY, 255),
+        (Shading::Flat, specular(8.0), 255),
+    ] {
+        let s = DrawSettings {
+            shading,
+            colour: ColourMode::Plain,
+            plain_colour: [1.0, 1.0, 1.0],
+            lighting,
+            ..DrawSettings::default()
+        };
+        let p = rig.draw(&d, &cam, &s, size).pixel(size / 2, size / 2);
+        let e = u8::try_from(expected).expect("a byte");
+        assert!(
+            close(p, [e; 3], 1),
+            "{shading:?} {lighting:?}: {p:?} against {expected}"
+        );
+    }
+    assert_eq!((to_srgb(cos30), to_srgb(cos30.powi(8))), (239, 153));
+}
+
 // MVC-Phong's normal at a fragment is method.md §8's: the vertex normals weighted by the mean
 // value coordinates of the point over the quad, `(tan(α_{i−1}/2) + tan(α_i/2)) / |U_i − x|`
 // with `tan(α/2) = |a×b| / (|a||b| + a·b)`, normalised, and the headlight's Lambert term of it
