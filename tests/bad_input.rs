@@ -1200,7 +1200,7 @@ fn gltf_buffers_are_files_beside_it() {
 /// 0, 36 bytes) and u16 indices (view 1), with one thing at a time made wrong.
 #[test]
 fn gltf_accessors_that_do_not_read_are_named() {
-    let file = |x: f32, position: serde_json::Value, index: serde_json::Value, view0: usize| {
+    let file = |x: f32, position: &str, index: (u32, &str), view0: usize| {
         let mut bin: Vec<u8> = [0f32, 0.0, 0.0, x, 0.0, 0.0, 0.0, 1.0, 0.0]
             .iter()
             .flat_map(|v| v.to_le_bytes())
@@ -1216,42 +1216,29 @@ fn gltf_accessors_that_do_not_read_are_named() {
                 {"buffer": 0, "byteLength": view0},
                 {"buffer": 0, "byteOffset": 36, "byteLength": 6}
             ],
-            "accessors": [position, index],
+            "accessors": [
+                {"bufferView": 0, "componentType": 5126, "count": 3, "type": position,
+                 "min": [0, 0, 0], "max": [1, 1, 0]},
+                {"bufferView": 1, "componentType": index.0, "count": 3, "type": index.1}
+            ],
         });
         err("x.glb", &glb(&json.to_string(), &bin))
     };
-    let position = |kind: &str| {
-        serde_json::json!({"bufferView": 0, "componentType": 5126, "count": 3, "type": kind,
-            "min": [0, 0, 0], "max": [1, 1, 0]})
-    };
-    let index = |component: u32, kind: &str| serde_json::json!({"bufferView": 1, "componentType": component, "count": 3, "type": kind});
-    let at = "mesh 0 primitive 0: accessor";
-    assert_eq!(
-        file(f32::NAN, position("VEC3"), index(5123, "SCALAR"), 36),
-        format!("{at} 0 (POSITION): position 1 (0-based), [NaN, 0, 0], is not finite")
-    );
-    assert_eq!(
-        file(f32::INFINITY, position("VEC3"), index(5123, "SCALAR"), 36),
-        format!("{at} 0 (POSITION): position 1 (0-based), [inf, 0, 0], is not finite")
-    );
-    assert_eq!(
-        file(1.0, position("VEC2"), index(5123, "SCALAR"), 36),
-        format!("{at} 0 (POSITION): has 2 components, not 3")
-    );
-    assert_eq!(
-        file(1.0, position("VEC3"), index(5123, "SCALAR"), 48),
-        format!("{at} 0 (POSITION): buffer view 0 lies outside its buffer")
-    );
-    assert_eq!(
-        file(1.0, position("VEC3"), index(5123, "SCALAR"), 24),
-        format!("{at} 0 (POSITION): lies outside its buffer view")
-    );
-    assert_eq!(
-        file(1.0, position("VEC3"), index(5123, "VEC2"), 36),
-        format!("{at} 1 (indices): is of Vec2, not scalars")
-    );
-    assert_eq!(
-        file(1.0, position("VEC3"), index(5126, "SCALAR"), 36),
-        format!("{at} 1 (indices): is not of unsigned bytes, shorts or ints")
-    );
+    let u16s = (5123, "SCALAR");
+    #[rustfmt::skip]
+    let cases = [
+        ((f32::NAN, "VEC3", u16s, 36), "0 (POSITION): position 1 (0-based), [NaN, 0, 0], is not finite"),
+        ((f32::INFINITY, "VEC3", u16s, 36), "0 (POSITION): position 1 (0-based), [inf, 0, 0], is not finite"),
+        ((1.0, "VEC2", u16s, 36), "0 (POSITION): has 2 components, not 3"),
+        ((1.0, "VEC3", u16s, 48), "0 (POSITION): buffer view 0 lies outside its buffer"),
+        ((1.0, "VEC3", u16s, 24), "0 (POSITION): lies outside its buffer view"),
+        ((1.0, "VEC3", (5123, "VEC2"), 36), "1 (indices): is of Vec2, not scalars"),
+        ((1.0, "VEC3", (5126, "SCALAR"), 36), "1 (indices): is not of unsigned bytes, shorts or ints"),
+    ];
+    for ((x, position, index, view0), reason) in cases {
+        assert_eq!(
+            file(x, position, index, view0),
+            format!("mesh 0 primitive 0: accessor {reason}")
+        );
+    }
 }
