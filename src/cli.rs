@@ -34,7 +34,7 @@ pub enum Command {
     Analyze(AnalyzeArgs),
     /// Write one of the analytic test surfaces as OBJ.
     Generate(GenerateArgs),
-    /// Compute the accuracy table on the analytic surfaces.
+    /// Compute the accuracy tables on the analytic surfaces.
     Validate(ValidateArgs),
     /// Analyse a mesh and draw it into a PNG, without a display.
     #[cfg(feature = "render")]
@@ -461,7 +461,7 @@ pub struct GenerateArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct ValidateArgs {
-    /// Print JSON instead of the Markdown table.
+    /// Print JSON instead of the Markdown tables.
     #[arg(long)]
     pub json: bool,
 }
