@@ -140,12 +140,8 @@ fn a_dropped_file_opens_and_a_bad_one_keeps_the_mesh() {
     assert!(h.state().error.is_none());
 }
 
-// A sliver facet (two corners at one position) fails the load with a button that opens the
-// file without such facets, which the mesh panel then counts.
-#[test]
-fn a_file_with_a_sliver_opens_without_it_on_request() {
-    let mut h = harness(Vec::new());
-    loaded(&mut h);
+/// An ASCII STL tetrahedron with a sliver facet (two corners at one position).
+fn sliver_stl() -> String {
     let [a, b, c, d] = ["0 0 0", "1 0 0", "0 1 0", "0 0 1"];
     let mut stl = String::from("solid s\n");
     for t in [[a, c, b], [a, b, d], [b, b, c], [a, d, c], [b, c, d]] {
@@ -155,8 +151,16 @@ fn a_file_with_a_sliver_opens_without_it_on_request() {
         }
         stl.push_str("endloop\nendfacet\n");
     }
-    stl.push_str("endsolid s\n");
-    let sliver = temp("sliver.stl", &stl);
+    stl + "endsolid s\n"
+}
+
+// A sliver facet (two corners at one position) fails the load with a button that opens the
+// file without such facets, which the mesh panel then counts.
+#[test]
+fn a_file_with_a_sliver_opens_without_it_on_request() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let sliver = temp("sliver.stl", &sliver_stl());
     h.input_mut()
         .dropped_files
         .push(Arc::new(Dropped(sliver.clone())));
@@ -1430,6 +1434,88 @@ fn a_cancelled_watch_reload_waits_for_the_next_change() {
     });
 }
 
+/// The watch's reload of the file shown leaves an error about another file on screen, with its
+/// offer to open that file without its collapsed faces (it closed them, unasked).
+#[test]
+fn a_watch_reload_keeps_another_files_error() {
+    let (path, mut h) = watching("watch-beside-an-error.obj");
+    let sliver = temp("watch-sliver.stl", &sliver_stl());
+    let ctx = h.ctx.clone();
+    h.state_mut().open(sliver, Some(ctx));
+    wait_for(&mut h, |a| a.error.is_some());
+    std::fs::write(&path, THREE).expect("write");
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 3)
+    });
+    h.step();
+    assert!(h.state().error.is_some());
+    assert!(h.query_by_label("Open without such faces").is_some());
+}
+
+/// Cancel puts the file list back on the file shown, so the arrow keys step from it: with A
+/// shown and B cancelled, ← opens C (it opened A again, and → skipped B).
+#[test]
+fn a_cancelled_step_steps_from_the_file_shown() {
+    let a = temp("step-a.obj", TETRA);
+    let b = fifo("step-b.obj");
+    let c = temp("step-c.obj", THREE);
+    let mut h = harness(vec![a.clone(), b.clone(), c.clone()]);
+    loaded(&mut h);
+    let ctx = h.ctx.clone();
+    h.state_mut().step_file(1, Some(ctx.clone()));
+    h.step();
+    h.get_by_label("Cancel").click();
+    h.step();
+    assert_eq!(h.state().files().current_index(), 0);
+    h.state_mut().step_file(-1, Some(ctx));
+    let on_its_way = h.state().job.as_ref().map(|j| j.request.source.clone());
+    assert!(
+        matches!(&on_its_way, Some(meshseg::app::jobs::Source::File { path, .. }) if *path == c),
+        "{on_its_way:?}"
+    );
+    feed(&b, THREE);
+    loaded(&mut h);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(c));
+}
+
+/// A file's load cannot be stopped, so a cancelled one runs on; but only one such job works
+/// beside the one asked for: with two cancelled loads still waiting for their pipes, the next
+/// open waits for one of them to end, saying so (stepping through a folder of large scans
+/// loaded every file stepped over at once).
+#[test]
+fn cancelled_loads_do_not_pile_up() {
+    let mut h = harness(vec![temp("piled-shown.obj", TETRA)]);
+    loaded(&mut h);
+    let ctx = h.ctx.clone();
+    let stage = |h: &Harness<'static, MeshsegApp>| h.state().job.as_ref().map(|j| j.progress().1);
+    let wait_for_stage = |h: &Harness<'static, MeshsegApp>, wanted: &str| {
+        let start = Instant::now();
+        while stage(h) != Some(wanted) {
+            assert!(start.elapsed() < Duration::from_secs(10), "{:?}", stage(h));
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    };
+    let pipes = [fifo("piled-1.obj"), fifo("piled-2.obj")];
+    for pipe in &pipes {
+        h.state_mut().open(pipe.clone(), Some(ctx.clone()));
+        // Loading: blocked on opening the pipe.
+        wait_for_stage(&h, "load");
+        h.state_mut().cancel();
+    }
+    let wanted = temp("piled-wanted.obj", THREE);
+    h.state_mut().open(wanted.clone(), Some(ctx));
+    wait_for_stage(&h, "waiting for a cancelled job to stop");
+    for _ in 0..10 {
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+    assert_eq!(stage(&h), Some("waiting for a cancelled job to stop"));
+    feed(&pipes[0], THREE);
+    loaded(&mut h);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(wanted));
+    feed(&pipes[1], THREE);
+}
+
 /// Help > About meshseg names the version and the paper, and gives each class's rule beside
 /// its colour.
 #[test]
@@ -1585,10 +1671,24 @@ fn fifo(name: &str) -> PathBuf {
 }
 
 /// Writes `text` into the pipe `p`, so that the loads blocked on opening it end, and removes
-/// the pipe.
+/// the pipe. A job cancelled before its turn never opens the pipe: where no load reads it
+/// within a second, the test reads it itself, so that the writer does not wait for ever.
 fn feed(p: &Path, text: &'static str) {
     let pipe = p.to_path_buf();
     let writer = std::thread::spawn(move || std::fs::write(pipe, text));
+    let start = Instant::now();
+    while !writer.is_finished() && start.elapsed() < Duration::from_secs(1) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    if !writer.is_finished() {
+        let pipe = p.to_path_buf();
+        let reader = std::thread::spawn(move || std::fs::read(pipe));
+        assert!(
+            reader.join().is_ok_and(|r| r.is_ok()),
+            "read {}",
+            p.display()
+        );
+    }
     assert!(
         writer.join().is_ok_and(|w| w.is_ok()),
         "write {}",

@@ -1,10 +1,12 @@
 //! Loading and analysis off the UI thread: one job at a time, with its current stage for a
-//! progress bar, and a cancel flag the stages check between them.
+//! progress bar, and a cancel flag the stages check between them. A file's load cannot be
+//! stopped, so a cancelled job may run on for a while: [`Turns`] lets only so many work at once.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::time::Duration;
 
 use super::opening::Stamp;
 use super::{DEFAULT_MESH, DEFAULT_NAME};
@@ -76,6 +78,61 @@ pub struct Job {
     rx: Receiver<Outcome>,
 }
 
+/// How many jobs may work at once: the one asked for, and one cancelled that has not stopped
+/// yet (a file still loading, which a stepped-over file of a folder of scans is). Without a
+/// limit, holding → on such a folder loaded every file at once, each mesh in memory.
+pub struct Turns {
+    free: Mutex<usize>,
+    freed: Condvar,
+}
+
+/// A job's turn to work, given back when it ends.
+struct Turn<'a>(&'a Turns);
+
+impl Turns {
+    pub fn new() -> Turns {
+        Turns {
+            free: Mutex::new(2),
+            freed: Condvar::new(),
+        }
+    }
+
+    /// Waits for a turn; `None` once `progress` is cancelled, so that a job stepped over while
+    /// it waits never starts.
+    fn take(&self, progress: &Progress) -> Option<Turn<'_>> {
+        let mut free = self.free.lock().unwrap_or_else(PoisonError::into_inner);
+        loop {
+            if progress.cancelled() {
+                return None;
+            }
+            if *free > 0 {
+                *free -= 1;
+                return Some(Turn(self));
+            }
+            progress.enter(0, "waiting for a cancelled job to stop");
+            // The cancel flag has no way to wake the wait: it is looked at now and then.
+            free = self
+                .freed
+                .wait_timeout(free, Duration::from_millis(50))
+                .unwrap_or_else(PoisonError::into_inner)
+                .0;
+        }
+    }
+}
+
+impl Default for Turns {
+    fn default() -> Turns {
+        Turns::new()
+    }
+}
+
+impl Drop for Turn<'_> {
+    fn drop(&mut self) {
+        *self.0.free.lock().unwrap_or_else(PoisonError::into_inner) += 1;
+        self.0.freed.notify_one();
+    }
+}
+
 /// A job's mesh as the worker gets it.
 enum Input {
     File(PathBuf, LoadOptions),
@@ -85,13 +142,15 @@ enum Input {
 }
 
 impl Job {
-    /// Starts making what `request` asks for, at threshold `tau`. [`Source::Shown`] is `shown`,
-    /// the document on screen: without one there is nothing to analyse, and no job.
+    /// Starts making what `request` asks for, at threshold `tau`, once `turns` gives it a turn.
+    /// [`Source::Shown`] is `shown`, the document on screen: without one there is nothing to
+    /// analyse, and no job.
     pub fn start(
         request: Request,
         shown: Option<&Document>,
         tau: f64,
         ctx: Option<eframe::egui::Context>,
+        turns: Arc<Turns>,
     ) -> Option<Job> {
         let (flipped, settings) = (request.flipped, request.settings);
         let input = match &request.source {
@@ -107,7 +166,7 @@ impl Job {
                 )
             }
         };
-        Some(Job::spawn(request, ctx, move |progress| {
+        Some(Job::spawn(request, ctx, turns, move |progress| {
             progress.enter(0, "load");
             let (path, loaded) = match input {
                 Input::Shown(path, loaded, topology, was) if was == flipped => {
@@ -147,6 +206,7 @@ impl Job {
     fn spawn(
         request: Request,
         ctx: Option<eframe::egui::Context>,
+        turns: Arc<Turns>,
         work: impl FnOnce(&Progress) -> Outcome + Send + 'static,
     ) -> Job {
         let (tx, rx) = channel();
@@ -164,7 +224,10 @@ impl Job {
             rx,
         };
         std::thread::spawn(move || {
-            let out = work(&progress);
+            let out = match turns.take(&progress) {
+                Some(_turn) => work(&progress),
+                None => Outcome::Cancelled,
+            };
             // The receiver is gone only if the app dropped the job; nothing is waiting then.
             let _ = tx.send(out);
             progress.repaint();

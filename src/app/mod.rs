@@ -181,6 +181,8 @@ pub struct MeshsegApp {
     largest_patches: Option<Vec<(u32, crate::analysis::patches::PatchSummary)>>,
     pub error: Option<String>,
     error_title: &'static str,
+    /// The file whose open failed with `error`; `None` for another error (a save, an analysis).
+    error_file: Option<PathBuf>,
     /// The file behind `error` opens, as this asks, with its collapsed facets dropped.
     retry_dropping: Option<Request>,
     pub prefs: Prefs,
@@ -201,6 +203,8 @@ pub struct MeshsegApp {
     patch_pool: Option<rayon::ThreadPool>,
     /// Bumped by each new τ: a queued count for an older τ is skipped.
     patch_generation: Arc<AtomicU64>,
+    /// How many jobs may work at once, a cancelled one still loading among them.
+    turns: Arc<jobs::Turns>,
     /// The file last opened, with how it was loaded and its stamp then: what Reload and the
     /// watch read again. `None` for the default mesh.
     source: Option<(PathBuf, LoadOptions, Option<Stamp>)>,
@@ -270,6 +274,7 @@ impl MeshsegApp {
             largest_patches: None,
             error: None,
             error_title: opening::OPEN_FAILED,
+            error_file: None,
             retry_dropping: None,
             prefs,
             histograms: None,
@@ -285,6 +290,7 @@ impl MeshsegApp {
                 .build()
                 .ok(),
             patch_generation: Arc::default(),
+            turns: Arc::default(),
             source: None,
             passed_over: None,
             watched_at: std::time::Instant::now(),
@@ -319,7 +325,8 @@ impl MeshsegApp {
             .as_ref()
             .is_some_and(|d| Request::shown(d) == request)
         {
-            self.job = Job::start(request, self.doc.as_ref(), self.tau, ctx);
+            let turns = self.turns.clone();
+            self.job = Job::start(request, self.doc.as_ref(), self.tau, ctx, turns);
         }
     }
 
@@ -361,6 +368,10 @@ impl MeshsegApp {
             job.cancel();
             if let Some(doc) = &self.doc {
                 self.keep_settings(doc.analysis.settings);
+            }
+            // The arrow keys step from the file shown, not from the one cancelled.
+            if let Some(i) = self.files.shown() {
+                self.files.go_to(i);
             }
             self.pass_over(&job.request.source);
         }
@@ -416,12 +427,17 @@ impl MeshsegApp {
                     self.files.set_error(path, Some(msg.clone()));
                 }
                 self.pass_over(&request.source);
+                let file = match &request.source {
+                    Source::File { path, .. } => Some(path.clone()),
+                    _ => None,
+                };
                 let (title, retry) = match request.source {
                     Source::File { .. } => (opening::OPEN_FAILED, collapsed.then_some(request)),
                     Source::Default => (opening::OPEN_FAILED, None),
                     Source::Shown => ("Could not analyse the mesh", None),
                 };
                 self.show_error(title, msg, retry);
+                self.error_file = file;
             }
             Outcome::Cancelled => {}
         }

@@ -129,8 +129,7 @@ impl MeshsegApp {
     /// A folder that gives no file (empty, unreadable) is named in an error; the files of the
     /// others still open.
     pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
-        // The errors shown are this open's.
-        (self.error, self.retry_dropping) = (None, None);
+        // The errors shown are this open's.        (self.error, self.retry_dropping, self.error_file) = (None, None, None);
         let mut files = Vec::new();
         let mut failed = Vec::new();
         for item in io::expand_folders(&paths) {
@@ -187,6 +186,7 @@ impl MeshsegApp {
     ) {
         // The last file's error is about that file (the Files panel keeps it on hover).
         (self.error, self.retry_dropping, self.settling) = (None, None, None);
+        self.error_file = None;
         let request = Request {
             source: file_source(path, options),
             flipped,
@@ -254,7 +254,18 @@ impl MeshsegApp {
         };
         let now = stamp(path).filter(|now| Some(*now) != *old && Some(*now) != self.passed_over);
         if now.is_some() && now == self.settling {
+            // An error about another file (its offer to open it without collapsed faces) or
+            // a save stays on screen: this reload is not the user's doing. One about this
+            // file is what the reload answers.
+            let other = self.error_file.as_ref() != Some(path);
+            let kept = other.then(|| {
+                let error = (self.error.take(), self.retry_dropping.take());
+                (error, self.error_file.take())
+            });
             self.reload(Some(ctx.clone()));
+            if let Some(((error, retry), file)) = kept {
+                (self.error, self.retry_dropping, self.error_file) = (error, retry, file);
+            }
         } else {
             self.settling = now;
         }
@@ -418,8 +429,7 @@ impl MeshsegApp {
     }
 
     /// Shows `msg` in the error window titled `title`, offering to open `retry` with its
-    /// collapsed faces dropped if given.
-    /// Shows `msg` in the error window; under one still showing of the same kind (a drop's
+    /// collapsed faces dropped if given; under one still showing of the same kind (a drop's
     /// meshless folder, then its first file failing), so that neither is lost.
     pub(super) fn show_error(&mut self, title: &'static str, msg: String, retry: Option<Request>) {
         let msg = match self.error.take() {
@@ -429,6 +439,7 @@ impl MeshsegApp {
         self.error_title = title;
         self.error = Some(msg);
         self.retry_dropping = retry;
+        self.error_file = None;
     }
 
     pub(super) fn error_window(&mut self, ctx: &egui::Context) {
@@ -474,6 +485,7 @@ impl MeshsegApp {
         if !open || dismiss || retry {
             self.error = None;
             self.retry_dropping = None;
+            self.error_file = None;
         }
     }
 }
