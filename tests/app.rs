@@ -1516,6 +1516,43 @@ fn cancelled_loads_do_not_pile_up() {
     feed(&pipes[1], THREE);
 }
 
+/// A new τ or new HK thresholds are applied at once while every worker of the global pool is
+/// busy (as with a background job's stage): the UI's parallel work has workers of its own. On
+/// the global pool it waited until they were free, here until the test frees them (10 s).
+#[test]
+fn thresholds_do_not_wait_for_the_global_pool() {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let mut h = harness(vec![temp("busy-pool.obj", TETRA)]);
+    loaded(&mut h);
+    let (busy, free) = (
+        Arc::new(AtomicUsize::new(0)),
+        Arc::new(AtomicBool::new(false)),
+    );
+    let (b, f) = (busy.clone(), free.clone());
+    rayon::spawn_broadcast(move |_| {
+        b.fetch_add(1, Ordering::SeqCst);
+        while !f.load(Ordering::SeqCst) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    });
+    while busy.load(Ordering::SeqCst) < rayon::current_num_threads() {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let f = free.clone();
+    let _watchdog = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_secs(10));
+        f.store(true, Ordering::SeqCst);
+    });
+    h.state_mut().set_tau(0.5);
+    h.state_mut().set_hk_thresholds([0.1, 0.1]);
+    let late = free.swap(true, Ordering::SeqCst);
+    assert!(!late, "the thresholds waited for the global pool");
+    assert_eq!(
+        h.state().doc.as_ref().map(|d| d.segmentation.tau),
+        Some(0.5)
+    );
+}
+
 /// Help > About meshseg names the version and the paper, and gives each class's rule beside
 /// its colour.
 #[test]

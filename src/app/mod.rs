@@ -150,6 +150,14 @@ impl Figures {
     }
 }
 
+/// Runs `work` on `pool`, or on the global pool without one.
+fn on_ui_pool<R: Send>(pool: &Option<rayon::ThreadPool>, work: impl FnOnce() -> R + Send) -> R {
+    match pool {
+        Some(pool) => pool.install(work),
+        None => work(),
+    }
+}
+
 /// The τ some patches were counted for, with their labels per face and their count.
 type PatchesOf = (f64, (Vec<u32>, usize));
 
@@ -203,6 +211,10 @@ pub struct MeshsegApp {
     patch_pool: Option<rayon::ThreadPool>,
     /// Bumped by each new τ: a queued count for an older τ is skipped.
     patch_generation: Arc<AtomicU64>,
+    /// Where the UI thread's parallel work runs (a new τ's classes, a document's panels and
+    /// GPU buffers, a save): workers of its own, since on the global pool that work would wait
+    /// behind a background job's stage. `None` if they could not be started.
+    ui_pool: Option<rayon::ThreadPool>,
     /// How many jobs may work at once, a cancelled one still loading among them.
     turns: Arc<jobs::Turns>,
     /// The file last opened, with how it was loaded and its stamp then: what Reload and the
@@ -290,6 +302,10 @@ impl MeshsegApp {
                 .build()
                 .ok(),
             patch_generation: Arc::default(),
+            ui_pool: rayon::ThreadPoolBuilder::new()
+                .thread_name(|i| format!("meshseg-ui-{i}"))
+                .build()
+                .ok(),
             turns: Arc::default(),
             source: None,
             passed_over: None,
@@ -463,20 +479,22 @@ impl MeshsegApp {
                 self.ranges = [None; 2];
             }
         }
-        // The GPU buffers on this thread, the panels' figures on the pool meanwhile: at 1M
-        // faces, 130 ms where one after the other took 230.
+        // The GPU buffers and the panels' figures side by side: at 1M faces, 130 ms where one
+        // after the other took 230.
         let (viewport, rs, selected) = (&mut self.viewport, &self.rs, self.selected);
-        let (shown, (histograms, figures)) = rayon::join(
-            || {
-                let (v, rs) = (viewport.as_mut()?, rs.as_ref()?);
-                let shown = v.set_document(rs, &doc, fit);
-                if let (Ok(()), Some(f)) = (&shown, selected) {
-                    v.select(rs, &doc, Some(f));
-                }
-                Some(shown)
-            },
-            || rayon::join(|| Histograms::new(&doc), || Figures::new(&doc)),
-        );
+        let (shown, (histograms, figures)) = on_ui_pool(&self.ui_pool, || {
+            rayon::join(
+                || {
+                    let (v, rs) = (viewport.as_mut()?, rs.as_ref()?);
+                    let shown = v.set_document(rs, &doc, fit);
+                    if let (Ok(()), Some(f)) = (&shown, selected) {
+                        v.select(rs, &doc, Some(f));
+                    }
+                    Some(shown)
+                },
+                || rayon::join(|| Histograms::new(&doc), || Figures::new(&doc)),
+            )
+        });
         (self.histograms, self.figures) = (Some(histograms), figures);
         // The panels have the mesh even where the view cannot draw it. Without a view, the
         // reason there is none stays.
@@ -525,10 +543,11 @@ impl MeshsegApp {
     pub fn set_tau(&mut self, tau: f64) {
         self.tau = tau.max(0.0);
         self.prefs.tau = self.tau;
+        let pool = &self.ui_pool;
         if let Some(doc) = &mut self.doc {
-            let patches = doc.set_tau_deferring_patches(self.tau);
-            let (tx, rx) = std::sync::mpsc::channel();
             let tau = self.tau;
+            let patches = on_ui_pool(pool, || doc.set_tau_deferring_patches(tau));
+            let (tx, rx) = std::sync::mpsc::channel();
             let generation = Arc::clone(&self.patch_generation);
             let mine = generation.fetch_add(1, Ordering::Relaxed) + 1;
             let job = move || {
@@ -544,7 +563,7 @@ impl MeshsegApp {
             (self.selected_patch, self.largest_patches) = (None, None);
             self.figures.area_shares = crate::tables::area_shares(doc);
             if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs) {
-                v.recolour(rs, doc);
+                on_ui_pool(pool, || v.recolour(rs, doc));
             }
         }
     }
@@ -552,12 +571,13 @@ impl MeshsegApp {
     /// New thresholds `[εK, εH]` for the HK baseline: its classes, counts and colours follow.
     pub fn set_hk_thresholds(&mut self, thresholds: [f64; 2]) {
         self.prefs.hk_thresholds = thresholds.map(|t| t.max(0.0));
+        let (pool, thresholds) = (&self.ui_pool, self.prefs.hk_thresholds);
         if let Some(doc) = &mut self.doc {
-            doc.set_hk_thresholds(self.prefs.hk_thresholds);
+            on_ui_pool(pool, || doc.set_hk_thresholds(thresholds));
             if let (Some(v), Some(rs)) = (&mut self.viewport, &self.rs)
                 && v.draw.colour == ColourMode::HkClass
             {
-                v.recolour(rs, doc);
+                on_ui_pool(pool, || v.recolour(rs, doc));
             }
         }
     }

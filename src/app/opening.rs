@@ -401,10 +401,14 @@ impl MeshsegApp {
             self.wait_for_patches();
         }
         let Some(doc) = &self.doc else { return Ok(()) };
-        let write = |f: &dyn Fn(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>| {
-            let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-            f(&mut w)?;
-            std::io::Write::flush(&mut w)
+        type Out = std::io::BufWriter<std::fs::File>;
+        // The tables are formatted in parallel, on the UI's own workers.
+        let write = |f: &(dyn Fn(&mut Out) -> std::io::Result<()> + Sync)| {
+            super::on_ui_pool(&self.ui_pool, || {
+                let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+                f(&mut w)?;
+                std::io::Write::flush(&mut w)
+            })
         };
         match what {
             Export::Screenshot => {
