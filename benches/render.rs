@@ -32,7 +32,7 @@ fn frames(c: &mut Criterion) {
         let topo = Topology::build(&mesh);
         let a = analysis::run(&mesh, &topo, Settings::default());
         let seg = a.segment(&topo, 0.0);
-        let scene = Scene::new(&gpu.device, &renderer, &mesh, &topo, &a).expect("fits the device");
+        let scene = Scene::new(gpu.dq(), &renderer, &mesh, &topo, &a).expect("fits the device");
         scene.set_face_values(
             &gpu.queue,
             &scene.face_values(

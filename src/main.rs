@@ -480,7 +480,7 @@ fn render_file(
     let fail = |e: render::RenderError| Failure(format!("{}: {e}", file.display()));
     let out = output_path(&args.out, file);
     let scene = render::Scene::new(
-        &gpu.device,
+        gpu.dq(),
         renderer,
         &doc.loaded.mesh,
         &doc.topology,

@@ -46,7 +46,7 @@ impl Rig {
         let seg = analysis.segment(&topo, 0.0);
         let (classes, patches) = (seg.classes, seg.patch_of_face);
         let hk = analysis.hk.classify(0.0, 0.0);
-        let scene = Scene::new(&self.gpu.device, &self.renderer, mesh, &topo, &analysis)
+        let scene = Scene::new(self.gpu.dq(), &self.renderer, mesh, &topo, &analysis)
             .unwrap_or_else(|e| panic!("{e}"));
         Drawn {
             topo,
@@ -1377,7 +1377,7 @@ fn a_bow_tie_with_vertex_normals_is_lit_by_them() {
 #[test]
 fn a_mesh_too_large_for_the_device_is_an_error() {
     let rig = rig();
-    let (device, _queue) = rig.device_with(wgpu::Limits {
+    let (device, queue) = rig.device_with(wgpu::Limits {
         max_storage_buffer_binding_size: 1 << 16,
         ..rig.gpu.adapter.limits()
     });
@@ -1386,7 +1386,11 @@ fn a_mesh_too_large_for_the_device_is_an_error() {
         let mesh = sphere(faces);
         let topo = Topology::build(&mesh);
         let analysis = analysis::run(&mesh, &topo, Settings::default());
-        Scene::new(&device, &renderer, &mesh, &topo, &analysis).map(|s| s.gpu_bytes())
+        let dq = meshseg::render::gpu::DeviceQueue {
+            device: &device,
+            queue: &queue,
+        };
+        Scene::new(dq, &renderer, &mesh, &topo, &analysis).map(|s| s.gpu_bytes())
     };
     assert!(upload(500).is_ok());
     let err = upload(4000).expect_err("too large");
@@ -1406,11 +1410,11 @@ fn a_mesh_too_large_for_the_device_is_an_error() {
     let mesh = sphere(200);
     let topo = Topology::build(&mesh);
     let analysis = analysis::run(&mesh, &topo, Settings::default());
-    let scene = Scene::new(&device, &renderer, &mesh, &topo, &analysis).expect("fits");
     let dq = meshseg::render::gpu::DeviceQueue {
         device: &device,
         queue: &queue,
     };
+    let scene = Scene::new(dq, &renderer, &mesh, &topo, &analysis).expect("fits");
     let cam = camera(&scene, ViewAngle::Front);
     let s = DrawSettings::default();
     let read = |size| {

@@ -85,8 +85,12 @@ impl Viewport {
         // pointer was the old mesh's too; the next frame picks again.
         let old_frame = self.scene.take().map(|s| s.frame());
         self.hovered = None;
+        let gpu = DeviceQueue {
+            device: &rs.device,
+            queue: &rs.queue,
+        };
         let scene = Scene::new(
-            &rs.device,
+            gpu,
             &self.renderer,
             &doc.loaded.mesh,
             &doc.topology,

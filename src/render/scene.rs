@@ -7,9 +7,9 @@
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
-use wgpu::util::DeviceExt;
 
-use super::{ColourMode, RenderError, Renderer};
+use super::gpu::DeviceQueue;
+use super::{ColourMode, RenderError, Renderer, held};
 use crate::analysis::{Analysis, Class, Scalars};
 use crate::mesh::{EdgeId, FaceId, Mesh, Topology, UnitFrame, VertexId};
 
@@ -148,13 +148,15 @@ impl Clipper {
 }
 
 /// A storage buffer of `data`, or an error naming `what` where it is larger than the device
-/// allows one buffer or binding to be: wgpu's answer to that is a validation error, which panics.
+/// allows one buffer or binding to be (wgpu's answer to that is a validation error, which
+/// panics) or where the device has no memory for it. Made unmapped and then written, since
+/// mapping a buffer the device could not make panics.
 fn storage(
-    device: &wgpu::Device,
+    gpu: DeviceQueue<'_>,
     what: &'static str,
     data: &[u32],
 ) -> Result<wgpu::Buffer, RenderError> {
-    let limits = device.limits();
+    let limits = gpu.device.limits();
     let limit = limits
         .max_buffer_size
         .min(limits.max_storage_buffer_binding_size);
@@ -164,20 +166,24 @@ fn storage(
     }
     // A binding may not be empty; one dummy word keeps tiny meshes valid.
     let data: &[u32] = if data.is_empty() { &[0] } else { data };
-    Ok(
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+    let buffer = held(gpu.device, what, bytes, || {
+        gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(what),
-            contents: bytemuck::cast_slice(data),
+            size: 4 * data.len() as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        }),
-    )
+            mapped_at_creation: false,
+        })
+    })?;
+    gpu.queue
+        .write_buffer(&buffer, 0, bytemuck::cast_slice(data));
+    Ok(buffer)
 }
 
 impl Scene {
     /// Uploads `mesh` with the analysis' normals and values, edges coloured by `edge_curvature`;
     /// an error where a buffer would be larger than the device allows one to be.
     pub fn new(
-        device: &wgpu::Device,
+        gpu: DeviceQueue<'_>,
         renderer: &Renderer,
         mesh: &Mesh,
         topo: &Topology,
@@ -208,14 +214,15 @@ impl Scene {
         }
         let edges = edge_words(topo, analysis.edge_curvature(), frame);
         let max_arity = mesh.faces().map(<[u32]>::len).max().unwrap_or(3);
-        let verts_buf = storage(device, "the mesh's vertices", &verts)?;
-        let tris_buf = storage(device, "the mesh's triangles", &tris)?;
-        let faces_buf = storage(device, "the mesh's faces", &faces)?;
+        let device = gpu.device;
+        let verts_buf = storage(gpu, "the mesh's vertices", &verts)?;
+        let tris_buf = storage(gpu, "the mesh's triangles", &tris)?;
+        let faces_buf = storage(gpu, "the mesh's faces", &faces)?;
         let face_colours = vec![0u32; mesh.face_count()];
-        let face_values = storage(device, "the mesh's face colours", &face_colours)?;
-        let corners_buf = storage(device, "the mesh's corners", mesh.face_vertices())?;
-        let edges_buf = storage(device, "the mesh's edges", &edges)?;
-        let highlight = storage(device, "a face's highlight", &vec![0u32; EDGE * max_arity])?;
+        let face_values = storage(gpu, "the mesh's face colours", &face_colours)?;
+        let corners_buf = storage(gpu, "the mesh's corners", mesh.face_vertices())?;
+        let edges_buf = storage(gpu, "the mesh's edges", &edges)?;
+        let highlight = storage(gpu, "a face's highlight", &vec![0u32; EDGE * max_arity])?;
 
         let mesh_group = renderer.mesh_bind_group(
             device,
