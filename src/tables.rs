@@ -55,10 +55,13 @@ pub fn area_shares(doc: &Document) -> [f64; 5] {
 }
 
 /// A size (area, diagonal) as the report and the Mesh panel give it, to 7 digits: one past
-/// f64 (infinite, `null` in the JSON) says so.
+/// f64 (infinite) or below it (NaN: a nonzero area too small for f64), `null` in the JSON,
+/// says which.
 pub fn size_text(x: f64) -> String {
     if x.is_finite() {
         significant(x, 7)
+    } else if x.is_nan() {
+        "below f64's range".into()
     } else {
         "past f64's range".into()
     }

@@ -785,6 +785,39 @@ fn orient_turns_an_inside_out_mesh() {
     assert!(text(&out.stderr).contains("as-stored, flip, outward"));
 }
 
+/// The report's size line says which way an area leaves f64: a tetrahedron 1e200 across has
+/// one past it, one 1e-200 across one below it (both said "past"), and the JSON has `null`.
+#[test]
+fn areas_past_and_below_f64_say_which() {
+    for (scale, said) in [(1e200, "past"), (1e-200, "below")] {
+        let v = |x: i32, y: i32, z: i32| {
+            format!(
+                "v {} {} {}\n",
+                x as f64 * scale,
+                y as f64 * scale,
+                z as f64 * scale
+            )
+        };
+        let obj = v(1, 1, 1)
+            + &v(1, -1, -1)
+            + &v(-1, 1, -1)
+            + &v(-1, -1, 1)
+            + "f 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n";
+        let file = temp(&format!("tetra-{scale}.obj"));
+        std::fs::write(&file, obj).expect("write");
+        let out = meshseg(&["analyze", s(&file)]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        let report = text(&out.stdout);
+        assert!(
+            report.contains(&format!("; area {said} f64's range\n")),
+            "{report}"
+        );
+        let out = meshseg(&["analyze", s(&file), "--json"]);
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        assert!(json["surface_area"].is_null(), "{json}");
+    }
+}
+
 #[test]
 fn bad_input_exits_1_naming_the_file() {
     let missing = temp("no-such-file.obj");
@@ -1892,7 +1925,7 @@ fn render_without_an_adapter_says_so() {
 /// On a GL device (Mesa's llvmpipe, where wgpu finds no Vulkan) the picture is the Vulkan one
 /// but for a few edge pixels of the multisampling; such devices cannot view a texture in a second
 /// format, and the offscreen target once asked to (a panic). Without a GL adapter there is
-/// nothing to compare, and the test says so.
+/// nothing to compare, and the test says so (and fails, with `MESHSEG_REQUIRE_ADAPTERS=1`).
 #[cfg(all(feature = "render", target_os = "linux"))]
 #[test]
 fn render_on_gl_draws_the_same_picture() {
@@ -1906,6 +1939,9 @@ fn render_on_gl_draws_the_same_picture() {
             .expect("runs");
         let err = text(&run.stderr);
         if err.contains("no GPU adapter found") {
+            // CI has both (Mesa's lavapipe and llvmpipe): there the comparison must run.
+            let required = std::env::var("MESHSEG_REQUIRE_ADAPTERS").is_ok_and(|v| v == "1");
+            assert!(!required, "MESHSEG_REQUIRE_ADAPTERS=1 but {backend}: {err}");
             return None;
         }
         assert_eq!(run.status.code(), Some(0), "{backend}: {err}");

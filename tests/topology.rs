@@ -207,6 +207,24 @@ fn cube_of_quads() {
     assert!(r.inside_out());
 }
 
+/// An isolated vertex far off, listed first, leaves the volume as it is: the unit cube's 1
+/// (measured about vertex 0, it came out −1e9, and the cube inside out).
+#[test]
+fn a_far_isolated_vertex_leaves_the_volume() {
+    let mesh = cube();
+    let mut positions = vec![DVec3::splat(1e9)];
+    positions.extend_from_slice(mesh.positions());
+    let faces: Vec<Vec<u32>> = mesh
+        .faces()
+        .map(|f| f.iter().map(|v| v + 1).collect())
+        .collect();
+    let stray = Mesh::from_polygons(positions, &faces).expect("valid");
+    let r = MeshReport::new(&stray, &Topology::build(&stray), 0, 0);
+    assert_eq!(r.isolated_vertices, 1);
+    assert!((r.signed_volume.expect("closed") - 1.0).abs() < 1e-15);
+    assert!(!r.inside_out());
+}
+
 #[test]
 fn open_cube_has_a_boundary_loop() {
     let mesh = cube();

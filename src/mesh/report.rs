@@ -23,7 +23,8 @@ pub struct MeshReport {
     pub nonmanifold_edges: usize,
     /// Edges whose two faces traverse them in the same direction.
     pub inconsistent_edges: usize,
-    /// Vertices whose faces form more than one fan or touch a non-manifold edge.
+    /// Vertices whose faces form more than one fan, or that touch a non-manifold edge or one
+    /// whose two faces traverse it in the same direction.
     pub nonmanifold_vertices: usize,
     pub isolated_vertices: usize,
     pub degenerate_faces: usize,
@@ -219,7 +220,7 @@ fn bounding_box(mesh: &Mesh) -> BoundingBox {
 }
 
 /// The volume enclosed by a closed, consistently oriented mesh (divergence theorem over a fan
-/// triangulation of each face, taken about the first vertex to limit cancellation).
+/// triangulation of each face).
 pub fn signed_volume(mesh: &Mesh) -> f64 {
     volume(mesh).0
 }
@@ -240,9 +241,14 @@ fn volume(mesh: &Mesh) -> (f64, f64) {
     }
 }
 
-/// The divergence theorem's volume of `mesh`'s faces at positions `pos`.
+/// The divergence theorem's volume of `mesh`'s faces at positions `pos`, about a vertex of the
+/// first face to limit cancellation (vertex 0 may be an isolated one far off: one at 1e8 beside
+/// a unit tetrahedron made its volume −3e7).
 fn fan_volume(mesh: &Mesh, pos: &[DVec3]) -> f64 {
-    let origin = pos.first().copied().unwrap_or_default();
+    let origin = mesh
+        .face_vertices()
+        .first()
+        .map_or(DVec3::ZERO, |&v| pos[v as usize]);
     crate::numeric::ordered_sum(mesh.face_count(), |f| {
         let face = mesh.face(super::FaceId(f as u32));
         let p0 = pos[face[0] as usize] - origin;
