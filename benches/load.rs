@@ -1,6 +1,6 @@
 //! Loading a generated torus: meshseg's OBJ parser against tobj's, at 100k and 1M faces, and
-//! the same torus as binary STL (decoded and welded), binary and ASCII PLY, OFF, GLB and
-//! Draco-compressed GLB at 1M faces.
+//! the same torus as binary and ASCII STL (decoded and welded), binary and ASCII PLY, OFF, GLB
+//! and Draco-compressed GLB at 1M faces.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -40,6 +40,7 @@ fn load(c: &mut Criterion) {
     };
     for (ext, write) in [
         ("stl", stl as fn(&Mesh) -> Vec<u8>),
+        ("ascii.stl", ascii_stl),
         ("ply", ply),
         ("ascii.ply", ascii_ply),
         ("off", off),
@@ -90,6 +91,22 @@ fn stl(mesh: &Mesh) -> Vec<u8> {
         bytes.extend_from_slice(&[0u8; 2]);
     }
     bytes
+}
+
+/// ASCII STL as exporters write it: a facet per triangle, coordinates as C's `%.7g`.
+fn ascii_stl(mesh: &Mesh) -> Vec<u8> {
+    let g = |x: f64| meshseg::numeric::significant(x, 7);
+    let mut s = String::from("solid torus\n");
+    for face in mesh.faces() {
+        s.push_str("  facet normal 0 0 0\n    outer loop\n");
+        for &v in face {
+            let p = mesh.positions()[v as usize];
+            s.push_str(&format!("      vertex {} {} {}\n", g(p.x), g(p.y), g(p.z)));
+        }
+        s.push_str("    endloop\n  endfacet\n");
+    }
+    s.push_str("endsolid torus\n");
+    s.into_bytes()
 }
 
 /// GLB: one indexed primitive, f32 positions and u32 indices in the binary chunk.
