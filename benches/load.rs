@@ -56,10 +56,10 @@ fn load(c: &mut Criterion) {
 }
 
 /// The torus of `faces` faces written by `write` into a file with extension `ext` in the
-/// temporary folder, made once and kept.
+/// temporary folder, made once per build of the benchmarks and kept.
 fn torus_file(faces: usize, ext: &str, write: fn(&Mesh) -> Vec<u8>) -> PathBuf {
     let path = std::env::temp_dir().join(format!("meshseg-bench-torus-{faces}.{ext}"));
-    if !path.exists() {
+    if !common::is_current(&path) {
         let mesh = meshseg::shapes::generate(
             meshseg::shapes::Shape::Torus,
             &meshseg::shapes::GenerateOptions {
@@ -67,7 +67,7 @@ fn torus_file(faces: usize, ext: &str, write: fn(&Mesh) -> Vec<u8>) -> PathBuf {
                 ..Default::default()
             },
         );
-        let tmp = path.with_extension("partial");
+        let tmp = common::partial(&path);
         std::fs::File::create(&tmp)
             .and_then(|mut f| f.write_all(&write(&mesh)))
             .expect("temp folder is writable");
