@@ -1058,6 +1058,13 @@ fn a_folder_without_meshes_says_so() {
         h.state().doc.as_ref().map(|d| d.path.clone()),
         Some(PathBuf::from("default.obj"))
     );
+    // Dropped again, it says so once: an open's errors are its own, not added to those before.
+    h.input_mut()
+        .dropped_files
+        .push(Arc::new(Dropped(dir.clone())));
+    h.step();
+    let again = h.state().error.clone().expect("error");
+    assert_eq!(again, err);
 }
 
 /// The inspector's "go to" fields select a face or a vertex by number (as the CSV tables count
@@ -1313,8 +1320,7 @@ fn a_reload_keeps_the_view_in_the_world() {
     loaded(&mut h);
     let world = |h: &Harness<'static, MeshsegApp>| {
         let a = h.state();
-        let (lo, hi) = a.doc.as_ref().expect("loaded").loaded.mesh.face_bounds();
-        let frame = UnitFrame::of_box(lo, hi);
+        let frame = UnitFrame::of(&a.doc.as_ref().expect("loaded").loaded.mesh);
         let c = a.viewport.as_ref().expect("a view").camera;
         let target = frame.to_world(c.target.as_dvec3());
         (target, f64::from(c.distance) * 2.0 * frame.half, c)
@@ -1435,7 +1441,8 @@ fn a_cancelled_watch_reload_waits_for_the_next_change() {
 }
 
 /// The watch's reload of the file shown leaves an error about another file on screen, with its
-/// offer to open that file without its collapsed faces (it closed them, unasked).
+/// offer to open that file without its collapsed faces (it closed them, unasked); and where a
+/// reload fails meanwhile, its error joins the other's, which the next reload leaves too.
 #[test]
 fn a_watch_reload_keeps_another_files_error() {
     let (path, mut h) = watching("watch-beside-an-error.obj");
@@ -1450,6 +1457,17 @@ fn a_watch_reload_keeps_another_files_error() {
     h.step();
     assert!(h.state().error.is_some());
     assert!(h.query_by_label("Open without such faces").is_some());
+
+    std::fs::write(&path, "v 0 0 0\nf 1 2 3\n").expect("write");
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.error.as_deref().is_some_and(|e| e.contains("line 2"))
+    });
+    std::fs::write(&path, TETRA).expect("write");
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 4)
+    });
+    let err = h.state().error.clone().expect("kept");
+    assert!(err.contains("watch-sliver.stl"), "{err}");
 }
 
 /// Cancel puts the file list back on the file shown, so the arrow keys step from it: with A
@@ -1502,6 +1520,10 @@ fn cancelled_loads_do_not_pile_up() {
         wait_for_stage(&h, "load");
         h.state_mut().cancel();
     }
+    // A job that reads no file needs no turn: a flip of the mesh shown is done meanwhile.
+    h.state_mut().flip(&ctx);
+    loaded(&mut h);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.flipped), Some(true));
     let wanted = temp("piled-wanted.obj", THREE);
     h.state_mut().open(wanted.clone(), Some(ctx));
     wait_for_stage(&h, "waiting for a cancelled job to stop");

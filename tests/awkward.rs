@@ -21,6 +21,34 @@ fn run(mesh: &Mesh) -> (Topology, analysis::Analysis, MeshReport) {
     (topo, a, r)
 }
 
+/// A vertex that no face uses, however far off, changes nothing: a regular tetrahedron beside
+/// one at 1e61 (whose box called for a unit-sized copy, in which the tetrahedron's corners
+/// rounded into one: all faces degenerate and flat), and one 1e-300 across beside one at 1e300
+/// (past f64 in that copy), are all convex, as alone, with the volume of the first.
+#[test]
+fn far_isolated_vertices_change_nothing() {
+    let corners = [
+        [1.0, 1.0, 1.0],
+        [1.0, -1.0, -1.0],
+        [-1.0, 1.0, -1.0],
+        [-1.0, -1.0, 1.0],
+    ];
+    for (scale, far) in [(1.0, 1e61), (1e-300, 1e300)] {
+        let mut p = vec![DVec3::splat(far)];
+        p.extend(corners.map(|c| scale * DVec3::from_array(c)));
+        let mesh =
+            Mesh::from_polygons(p, &[[1, 2, 3], [1, 4, 2], [1, 3, 4], [2, 4, 3]]).expect("valid");
+        let (topo, a, r) = run(&mesh);
+        assert_eq!(r.degenerate_faces, 0, "{far}");
+        assert_eq!(a.segment(&topo, 0.0).counts, [4, 0, 0, 0, 0], "{far}");
+        assert_eq!(a.hk.classify(0.0, 0.0), vec![Class::Convex; 4], "{far}");
+        if scale == 1.0 {
+            let v = r.signed_volume.expect("closed");
+            assert!((v - 8.0 / 3.0).abs() < 1e-12, "{v}");
+        }
+    }
+}
+
 /// A Möbius strip of quads: one edge where the orientation flips, undefined there.
 #[test]
 fn moebius_strip() {

@@ -78,9 +78,11 @@ pub struct Job {
     rx: Receiver<Outcome>,
 }
 
-/// How many jobs may work at once: the one asked for, and one cancelled that has not stopped
-/// yet (a file still loading, which a stepped-over file of a folder of scans is). Without a
-/// limit, holding → on such a folder loaded every file at once, each mesh in memory.
+/// How many jobs that read a file may work at once: the one asked for, and one cancelled that
+/// has not stopped yet (a file still loading, which a stepped-over file of a folder of scans
+/// is). Without a limit, holding → on such a folder loaded every file at once, each mesh in
+/// memory. A job on the mesh shown (another method, a flip) or on the default mesh needs no
+/// turn, so that reads that hang (a pipe, a stalled network share) never hold it up.
 pub struct Turns {
     free: Mutex<usize>,
     freed: Condvar,
@@ -129,7 +131,8 @@ impl Default for Turns {
 impl Drop for Turn<'_> {
     fn drop(&mut self) {
         *self.0.free.lock().unwrap_or_else(PoisonError::into_inner) += 1;
-        self.0.freed.notify_one();
+        // Every waiter looks: one woken may have been cancelled meanwhile.
+        self.0.freed.notify_all();
     }
 }
 
@@ -142,7 +145,8 @@ enum Input {
 }
 
 impl Job {
-    /// Starts making what `request` asks for, at threshold `tau`, once `turns` gives it a turn.
+    /// Starts making what `request` asks for, at threshold `tau`, once `turns` gives it a turn
+    /// if it reads a file.
     /// [`Source::Shown`] is `shown`, the document on screen: without one there is nothing to
     /// analyse, and no job.
     pub fn start(
@@ -166,6 +170,7 @@ impl Job {
                 )
             }
         };
+        let turns = matches!(request.source, Source::File { .. }).then_some(turns);
         Some(Job::spawn(request, ctx, turns, move |progress| {
             progress.enter(0, "load");
             let (path, loaded) = match input {
@@ -206,7 +211,7 @@ impl Job {
     fn spawn(
         request: Request,
         ctx: Option<eframe::egui::Context>,
-        turns: Arc<Turns>,
+        turns: Option<Arc<Turns>>,
         work: impl FnOnce(&Progress) -> Outcome + Send + 'static,
     ) -> Job {
         let (tx, rx) = channel();
@@ -224,10 +229,13 @@ impl Job {
             rx,
         };
         std::thread::spawn(move || {
-            let out = match turns.take(&progress) {
-                Some(_turn) => work(&progress),
-                None => Outcome::Cancelled,
+            // Held while the work runs.
+            let turn = turns.as_deref().map(|t| t.take(&progress));
+            let out = match turn {
+                Some(None) => Outcome::Cancelled,
+                _ => work(&progress),
             };
+            drop(turn);
             // The receiver is gone only if the app dropped the job; nothing is waiting then.
             let _ = tx.send(out);
             progress.repaint();

@@ -447,20 +447,24 @@ impl MeshsegApp {
                     Source::File { path, .. } => Some(path.clone()),
                     _ => None,
                 };
+                // An error added to one still shown is about more than this file.
+                let added = self.error.is_some();
                 let (title, retry) = match request.source {
                     Source::File { .. } => (opening::OPEN_FAILED, collapsed.then_some(request)),
                     Source::Default => (opening::OPEN_FAILED, None),
                     Source::Shown => ("Could not analyse the mesh", None),
                 };
+                let added = added && self.error_title == title;
                 self.show_error(title, msg, retry);
-                self.error_file = file;
+                self.error_file = file.filter(|_| !added);
             }
             Outcome::Cancelled => {}
         }
     }
 
     fn install(&mut self, mut doc: Document, fit: bool) {
-        doc.set_hk_thresholds(self.prefs.hk_thresholds);
+        let thresholds = self.prefs.hk_thresholds;
+        on_ui_pool(&self.ui_pool, || doc.set_hk_thresholds(thresholds));
         // Patches still being counted are the old document's.
         self.patch_generation.fetch_add(1, Ordering::Relaxed);
         self.patches = None;

@@ -129,7 +129,8 @@ impl MeshsegApp {
     /// A folder that gives no file (empty, unreadable) is named in an error; the files of the
     /// others still open.
     pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
-        // The errors shown are this open's.        (self.error, self.retry_dropping, self.error_file) = (None, None, None);
+        // The errors shown are this open's.
+        (self.error, self.retry_dropping, self.error_file) = (None, None, None);
         let mut files = Vec::new();
         let mut failed = Vec::new();
         for item in io::expand_folders(&paths) {

@@ -668,13 +668,13 @@ impl<'a> Instancing<'a> {
             };
             let v = read_vectors(a, buffers, n, |v| {
                 std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0))
-            });
+            })
+            .map_err(at(a, INSTANCING[k]));
             match v {
                 Ok(v) if v.len() == self.count => Ok(Some(v)),
                 Ok(_) => Err("its attributes have different counts".into()),
                 Err(e) => Err(e),
             }
-            .map_err(at(a, INSTANCING[k]))
             .map_err(|e| format!("EXT_mesh_gpu_instancing: {e}"))
         };
         let (t, r, s) = (read(0, 3)?, read(1, 4)?, read(2, 3)?);

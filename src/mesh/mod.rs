@@ -83,24 +83,25 @@ pub enum MeshError {
     BadOffsets,
 }
 
-/// A mesh's bounding-box centre and half its largest side: the frame of a unit-sized copy,
-/// whose coordinates lie within ±1/2. Half, because a mesh from −1e308 to 1e308 has a finite
+/// The bounding-box centre of a mesh's faces and half its largest side: the frame of a
+/// unit-sized copy, whose face vertices lie within ±1/2 (a vertex no face uses may lie
+/// anywhere: one at 1e61 beside a unit tetrahedron rounded the tetrahedron's corners into one). Half, because a mesh from −1e308 to 1e308 has a finite
 /// half-size but no finite size.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UnitFrame {
     pub centre: DVec3,
-    /// Zero for a mesh whose vertices all coincide.
+    /// Zero for a mesh whose faces' vertices all coincide.
     pub half: f64,
 }
 
 impl UnitFrame {
     pub fn of(mesh: &Mesh) -> UnitFrame {
-        let (lo, hi) = mesh.bounds();
+        let (lo, hi) = mesh.face_bounds();
         UnitFrame::of_box(lo, hi)
     }
 
     /// The frame of the box from `lo` to `hi`.
-    pub fn of_box(lo: DVec3, hi: DVec3) -> UnitFrame {
+    fn of_box(lo: DVec3, hi: DVec3) -> UnitFrame {
         let size = (hi - lo).max_element();
         let half = if size.is_finite() {
             0.5 * size
@@ -115,7 +116,7 @@ impl UnitFrame {
 
     /// The frame of `mesh`'s unit-sized copy where its extent is below 1e−60 or above 1e60, so
     /// that squared lengths, and their products, would leave f64's range; `None` otherwise,
-    /// and for a mesh whose vertices all coincide.
+    /// and for a mesh whose faces' vertices all coincide.
     pub fn needed(mesh: &Mesh) -> Option<UnitFrame> {
         let frame = UnitFrame::of(mesh);
         (frame.half > 0.0 && !(0.5e-60..=0.5e60).contains(&frame.half)).then_some(frame)
@@ -135,9 +136,15 @@ impl UnitFrame {
 
     /// `mesh`'s positions in this frame.
     pub fn unit_positions(self, mesh: &Mesh) -> Vec<DVec3> {
+        // A vertex that no face uses, far enough off to leave f64 in the copy, is put at its
+        // centre: it takes part in nothing.
         mesh.positions()
             .par_iter()
-            .map(|&x| self.to_unit(x))
+            .map(|&x| {
+                Some(self.to_unit(x))
+                    .filter(|u| u.is_finite())
+                    .unwrap_or_default()
+            })
             .collect()
     }
 

@@ -166,17 +166,18 @@ fn storage(
     }
     // A binding may not be empty; one dummy word keeps tiny meshes valid.
     let data: &[u32] = if data.is_empty() { &[0] } else { data };
-    let buffer = held(gpu.device, what, bytes, || {
-        gpu.device.create_buffer(&wgpu::BufferDescriptor {
+    // The write's staging memory is asked for in the scope too.
+    held(gpu.device, what, bytes, || {
+        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(what),
             size: 4 * data.len() as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
-        })
-    })?;
-    gpu.queue
-        .write_buffer(&buffer, 0, bytemuck::cast_slice(data));
-    Ok(buffer)
+        });
+        gpu.queue
+            .write_buffer(&buffer, 0, bytemuck::cast_slice(data));
+        buffer
+    })
 }
 
 impl Scene {
@@ -189,10 +190,13 @@ impl Scene {
         topo: &Topology,
         analysis: &Analysis,
     ) -> Result<Scene, RenderError> {
-        let (lo, hi) = mesh.face_bounds();
-        let mut frame = UnitFrame::of_box(lo, hi);
-        if frame.half == 0.0 {
+        let mut frame = UnitFrame::of(mesh);
+        // All faces at one point, or none.
+        if frame.half.is_nan() || frame.half <= 0.0 {
             frame.half = 0.5;
+        }
+        if !frame.centre.is_finite() {
+            frame.centre = DVec3::ZERO;
         }
         let verts = vertex_words(
             mesh,
