@@ -1458,16 +1458,31 @@ fn a_watch_reload_keeps_another_files_error() {
     assert!(h.state().error.is_some());
     assert!(h.query_by_label("Open without such faces").is_some());
 
-    std::fs::write(&path, "v 0 0 0\nf 1 2 3\n").expect("write");
-    wait_for(&mut h, |a| {
-        a.job.is_none() && a.error.as_deref().is_some_and(|e| e.contains("line 2"))
-    });
+    // Saved broken twice: its error joins the other's once, and the other's offer stays.
+    for (broken, line) in [
+        ("v 0 0 0\nf 1 2 3\n", "line 2"),
+        ("v 0 0 0\nv 1 0 0\nf 1 2 3\n", "line 3"),
+    ] {
+        std::fs::write(&path, broken).expect("write");
+        wait_for(&mut h, |a| {
+            a.job.is_none() && a.error.as_deref().is_some_and(|e| e.contains(line))
+        });
+    }
+    h.step();
+    let err = h.state().error.clone().expect("shown");
+    assert_eq!(err.lines().count(), 2, "{err}");
+    assert!(h.query_by_label("Open without such faces").is_some());
+    // Saved whole, it loads, and only its own error goes.
     std::fs::write(&path, TETRA).expect("write");
     wait_for(&mut h, |a| {
         a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 4)
     });
     let err = h.state().error.clone().expect("kept");
-    assert!(err.contains("watch-sliver.stl"), "{err}");
+    assert!(
+        err.contains("watch-sliver.stl") && !err.contains("line 3"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
 }
 
 /// Cancel puts the file list back on the file shown, so the arrow keys step from it: with A

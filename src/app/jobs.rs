@@ -78,11 +78,12 @@ pub struct Job {
     rx: Receiver<Outcome>,
 }
 
-/// How many jobs that read a file may work at once: the one asked for, and one cancelled that
-/// has not stopped yet (a file still loading, which a stepped-over file of a folder of scans
-/// is). Without a limit, holding → on such a folder loaded every file at once, each mesh in
-/// memory. A job on the mesh shown (another method, a flip) or on the default mesh needs no
-/// turn, so that reads that hang (a pipe, a stalled network share) never hold it up.
+/// How many jobs of one kind may work at once: the one asked for, and one cancelled that has
+/// not stopped yet (a file still loading, which a stepped-over file of a folder of scans is; a
+/// flip's copy of the mesh and its topology). Without a limit, holding → on such a folder
+/// loaded every file at once, each mesh in memory. Jobs that read a file take their turns apart
+/// from those on the mesh shown, so that reads that hang (a pipe, a stalled network share)
+/// never hold up another method or a flip.
 pub struct Turns {
     free: Mutex<usize>,
     freed: Condvar,
@@ -145,8 +146,7 @@ enum Input {
 }
 
 impl Job {
-    /// Starts making what `request` asks for, at threshold `tau`, once `turns` gives it a turn
-    /// if it reads a file.
+    /// Starts making what `request` asks for, at threshold `tau`, once `turns` gives it a turn.
     /// [`Source::Shown`] is `shown`, the document on screen: without one there is nothing to
     /// analyse, and no job.
     pub fn start(
@@ -170,7 +170,6 @@ impl Job {
                 )
             }
         };
-        let turns = matches!(request.source, Source::File { .. }).then_some(turns);
         Some(Job::spawn(request, ctx, turns, move |progress| {
             progress.enter(0, "load");
             let (path, loaded) = match input {
@@ -211,7 +210,7 @@ impl Job {
     fn spawn(
         request: Request,
         ctx: Option<eframe::egui::Context>,
-        turns: Option<Arc<Turns>>,
+        turns: Arc<Turns>,
         work: impl FnOnce(&Progress) -> Outcome + Send + 'static,
     ) -> Job {
         let (tx, rx) = channel();
@@ -229,13 +228,10 @@ impl Job {
             rx,
         };
         std::thread::spawn(move || {
-            // Held while the work runs.
-            let turn = turns.as_deref().map(|t| t.take(&progress));
-            let out = match turn {
-                Some(None) => Outcome::Cancelled,
-                _ => work(&progress),
+            let out = match turns.take(&progress) {
+                Some(_turn) => work(&progress),
+                None => Outcome::Cancelled,
             };
-            drop(turn);
             // The receiver is gone only if the app dropped the job; nothing is waiting then.
             let _ = tx.send(out);
             progress.repaint();

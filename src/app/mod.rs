@@ -189,8 +189,9 @@ pub struct MeshsegApp {
     largest_patches: Option<Vec<(u32, crate::analysis::patches::PatchSummary)>>,
     pub error: Option<String>,
     error_title: &'static str,
-    /// The file whose open failed with `error`; `None` for another error (a save, an analysis).
-    error_file: Option<PathBuf>,
+    /// The parts of `error`, one per line, each with the file whose open failed with it (`None`
+    /// for another error: a save, an analysis, a folder without meshes).
+    error_parts: Vec<(Option<PathBuf>, String)>,
     /// The file behind `error` opens, as this asks, with its collapsed facets dropped.
     retry_dropping: Option<Request>,
     pub prefs: Prefs,
@@ -215,8 +216,9 @@ pub struct MeshsegApp {
     /// GPU buffers, a save): workers of its own, since on the global pool that work would wait
     /// behind a background job's stage. `None` if they could not be started.
     ui_pool: Option<rayon::ThreadPool>,
-    /// How many jobs may work at once, a cancelled one still loading among them.
-    turns: Arc<jobs::Turns>,
+    /// How many jobs may work at once, a cancelled one still loading among them: those that
+    /// read a file, and the others.
+    turns: [Arc<jobs::Turns>; 2],
     /// The file last opened, with how it was loaded and its stamp then: what Reload and the
     /// watch read again. `None` for the default mesh.
     source: Option<(PathBuf, LoadOptions, Option<Stamp>)>,
@@ -286,7 +288,7 @@ impl MeshsegApp {
             largest_patches: None,
             error: None,
             error_title: opening::OPEN_FAILED,
-            error_file: None,
+            error_parts: Vec::new(),
             retry_dropping: None,
             prefs,
             histograms: None,
@@ -306,7 +308,7 @@ impl MeshsegApp {
                 .thread_name(|i| format!("meshseg-ui-{i}"))
                 .build()
                 .ok(),
-            turns: Arc::default(),
+            turns: Default::default(),
             source: None,
             passed_over: None,
             watched_at: std::time::Instant::now(),
@@ -341,7 +343,10 @@ impl MeshsegApp {
             .as_ref()
             .is_some_and(|d| Request::shown(d) == request)
         {
-            let turns = self.turns.clone();
+            let turns = match request.source {
+                Source::File { .. } => self.turns[0].clone(),
+                _ => self.turns[1].clone(),
+            };
             self.job = Job::start(request, self.doc.as_ref(), self.tau, ctx, turns);
         }
     }
@@ -429,6 +434,7 @@ impl MeshsegApp {
                         stamp,
                     } => {
                         self.files.set_error(&path, None);
+                        self.clear_error_about(&path);
                         self.remember(path.clone());
                         self.source = Some((path, options, stamp));
                         self.passed_over = None;
@@ -447,16 +453,12 @@ impl MeshsegApp {
                     Source::File { path, .. } => Some(path.clone()),
                     _ => None,
                 };
-                // An error added to one still shown is about more than this file.
-                let added = self.error.is_some();
                 let (title, retry) = match request.source {
                     Source::File { .. } => (opening::OPEN_FAILED, collapsed.then_some(request)),
                     Source::Default => (opening::OPEN_FAILED, None),
                     Source::Shown => ("Could not analyse the mesh", None),
                 };
-                let added = added && self.error_title == title;
-                self.show_error(title, msg, retry);
-                self.error_file = file.filter(|_| !added);
+                self.show_error_about(title, msg, retry, file);
             }
             Outcome::Cancelled => {}
         }

@@ -31,6 +31,14 @@ fn stamp(path: &Path) -> Option<Stamp> {
 
 /// `path` to be read with `options`, stamped before it is read: a change while it loads is
 /// seen by the next look.
+/// The file `request` reads, if it reads one.
+fn retry_file(request: &Request) -> Option<&Path> {
+    match &request.source {
+        Source::File { path, .. } => Some(path),
+        _ => None,
+    }
+}
+
 fn file_source(path: PathBuf, options: LoadOptions) -> Source {
     let stamp = stamp(&path);
     Source::File {
@@ -130,7 +138,7 @@ impl MeshsegApp {
     /// others still open.
     pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
         // The errors shown are this open's.
-        (self.error, self.retry_dropping, self.error_file) = (None, None, None);
+        self.clear_error();
         let mut files = Vec::new();
         let mut failed = Vec::new();
         for item in io::expand_folders(&paths) {
@@ -186,8 +194,8 @@ impl MeshsegApp {
         ctx: Option<egui::Context>,
     ) {
         // The last file's error is about that file (the Files panel keeps it on hover).
-        (self.error, self.retry_dropping, self.settling) = (None, None, None);
-        self.error_file = None;
+        self.clear_error();
+        self.settling = None;
         let request = Request {
             source: file_source(path, options),
             flipped,
@@ -257,15 +265,18 @@ impl MeshsegApp {
         if now.is_some() && now == self.settling {
             // An error about another file (its offer to open it without collapsed faces) or
             // a save stays on screen: this reload is not the user's doing. One about this
-            // file is what the reload answers.
-            let other = self.error_file.as_ref() != Some(path);
+            // file is what the reload answers (and a load of it takes that part away).
+            let other = self
+                .error_parts
+                .iter()
+                .any(|(f, _)| f.as_ref() != Some(path));
             let kept = other.then(|| {
                 let error = (self.error.take(), self.retry_dropping.take());
-                (error, self.error_file.take())
+                (error, std::mem::take(&mut self.error_parts))
             });
             self.reload(Some(ctx.clone()));
-            if let Some(((error, retry), file)) = kept {
-                (self.error, self.retry_dropping, self.error_file) = (error, retry, file);
+            if let Some(((error, retry), parts)) = kept {
+                (self.error, self.retry_dropping, self.error_parts) = (error, retry, parts);
             }
         } else {
             self.settling = now;
@@ -437,14 +448,56 @@ impl MeshsegApp {
     /// collapsed faces dropped if given; under one still showing of the same kind (a drop's
     /// meshless folder, then its first file failing), so that neither is lost.
     pub(super) fn show_error(&mut self, title: &'static str, msg: String, retry: Option<Request>) {
-        let msg = match self.error.take() {
-            Some(shown) if self.error_title == title => format!("{shown}\n{msg}"),
-            _ => msg,
-        };
+        self.show_error_about(title, msg, retry, None);
+    }
+
+    /// [`MeshsegApp::show_error`] for an open of `file` that failed: it replaces an earlier
+    /// error about that file (a watched file failing at each save), and keeps another file's
+    /// offer to open it without collapsed faces where it makes none.
+    pub(super) fn show_error_about(
+        &mut self,
+        title: &'static str,
+        msg: String,
+        retry: Option<Request>,
+        file: Option<PathBuf>,
+    ) {
+        if self.error.is_none() || self.error_title != title {
+            self.error_parts.clear();
+            self.retry_dropping = None;
+        }
+        if file.is_some() {
+            self.error_parts.retain(|(f, _)| *f != file);
+            if self.retry_dropping.as_ref().and_then(retry_file) == file.as_deref() {
+                self.retry_dropping = None;
+            }
+        }
+        self.error_parts.push((file, msg));
         self.error_title = title;
-        self.error = Some(msg);
-        self.retry_dropping = retry;
-        self.error_file = None;
+        self.retry_dropping = retry.or(self.retry_dropping.take());
+        self.show_parts();
+    }
+
+    /// Takes the part of the error about `path` away, once it has opened.
+    pub(super) fn clear_error_about(&mut self, path: &Path) {
+        let before = self.error_parts.len();
+        self.error_parts.retain(|(f, _)| f.as_deref() != Some(path));
+        if self.error_parts.len() < before {
+            if self.retry_dropping.as_ref().and_then(retry_file) == Some(path) {
+                self.retry_dropping = None;
+            }
+            self.show_parts();
+        }
+    }
+
+    /// No error shown.
+    pub(super) fn clear_error(&mut self) {
+        (self.error, self.retry_dropping) = (None, None);
+        self.error_parts.clear();
+    }
+
+    fn show_parts(&mut self) {
+        let lines: Vec<&str> = self.error_parts.iter().map(|(_, m)| m.as_str()).collect();
+        self.error = (!lines.is_empty()).then(|| lines.join("\n"));
     }
 
     pub(super) fn error_window(&mut self, ctx: &egui::Context) {
@@ -488,9 +541,7 @@ impl MeshsegApp {
             self.start(request, Some(ctx.clone()));
         }
         if !open || dismiss || retry {
-            self.error = None;
-            self.retry_dropping = None;
-            self.error_file = None;
+            self.clear_error();
         }
     }
 }
