@@ -464,15 +464,22 @@ fn by_method(mesh: &Mesh, topo: &Topology) -> Vec<(analysis::CurvatureMethod, an
 /// rounding of its points (`ε·1000` at 1000 from the origin) gives its normals cosines of up to
 /// 1e-9 over edges of 0.01, which a fixed cut-off of 1e-12 gave random signs (most of its faces
 /// were convex or concave). A sphere of radius 1 there, with edges of 0.05, stays all convex.
+/// So too all of it 1e-62 and 1e62 times the size, analysed on a copy of unit size: that copy
+/// was centred, which lost how far from the origin the points were rounded (none was flat).
 #[test]
 fn a_tilted_plane_far_away_is_flat() {
-    for (offset, scale) in [
+    let cases = [
         (1.0, 0.2),
         (100.0, 2.0),
         (100.0, 0.2),
         (1000.0, 0.2),
         (1e6, 20.0),
-    ] {
+    ];
+    for (f, (offset, scale)) in [1.0, 1e-62, 1e62]
+        .into_iter()
+        .flat_map(|f| cases.map(|c| (f, c)))
+    {
+        let (offset, scale) = (f * offset, f * scale);
         let mesh = tilted_plane(scale, DVec3::new(offset, -0.7 * offset, 0.3 * offset));
         let topo = Topology::build(&mesh);
         for (curvature, a) in by_method(&mesh, &topo) {

@@ -84,9 +84,10 @@ pub enum MeshError {
 }
 
 /// The bounding-box centre of a mesh's faces and half its largest side: the frame of a
-/// unit-sized copy, whose face vertices lie within ±1/2 (a vertex no face uses may lie
-/// anywhere: one at 1e61 beside a unit tetrahedron rounded the tetrahedron's corners into one). Half, because a mesh from −1e308 to 1e308 has a finite
-/// half-size but no finite size.
+/// unit-sized copy, whose face vertices lie within ±1/2 of the centre (a vertex no face uses
+/// may lie anywhere: one at 1e61 beside a unit tetrahedron rounded the tetrahedron's corners
+/// into one). Half, because a mesh from −1e308 to 1e308 has a finite half-size but no finite
+/// size.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UnitFrame {
     pub centre: DVec3,
@@ -116,9 +117,16 @@ impl UnitFrame {
 
     /// The frame of `mesh`'s unit-sized copy where its extent is below 1e−60 or above 1e60, so
     /// that squared lengths, and their products, would leave f64's range; `None` otherwise,
-    /// and for a mesh whose faces' vertices all coincide.
+    /// and for a mesh whose faces' vertices all coincide. The copy is scaled, not moved: its
+    /// points keep their distance from the origin in its units, which the rounding of the
+    /// file's coordinates, and so the analysis' rounding noise, scales with (centred, a
+    /// tilted plane 1e−62 across far from the origin was flat nowhere). That distance is at
+    /// most about 1/ε sizes, since the face vertices are distinct in f64.
     pub fn needed(mesh: &Mesh) -> Option<UnitFrame> {
-        let frame = UnitFrame::of(mesh);
+        let frame = UnitFrame {
+            centre: DVec3::ZERO,
+            ..UnitFrame::of(mesh)
+        };
         (frame.half > 0.0 && !(0.5e-60..=0.5e60).contains(&frame.half)).then_some(frame)
     }
 
@@ -137,7 +145,7 @@ impl UnitFrame {
     /// `mesh`'s positions in this frame.
     pub fn unit_positions(self, mesh: &Mesh) -> Vec<DVec3> {
         // A vertex that no face uses, far enough off to leave f64 in the copy, is put at its
-        // centre: it takes part in nothing.
+        // origin: it takes part in nothing.
         mesh.positions()
             .par_iter()
             .map(|&x| {
