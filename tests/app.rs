@@ -1458,10 +1458,11 @@ fn a_watch_reload_keeps_another_files_error() {
     assert!(h.state().error.is_some());
     assert!(h.query_by_label("Open without such faces").is_some());
 
-    // Saved broken twice: its error joins the other's once, and the other's offer stays.
+    // Saved broken twice (the second time with a face that lists a vertex twice, which makes
+    // an offer of its own): its error joins the other's once.
     for (broken, line) in [
         ("v 0 0 0\nf 1 2 3\n", "line 2"),
-        ("v 0 0 0\nv 1 0 0\nf 1 2 3\n", "line 3"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 1\n", "line 4"),
     ] {
         std::fs::write(&path, broken).expect("write");
         wait_for(&mut h, |a| {
@@ -1479,10 +1480,13 @@ fn a_watch_reload_keeps_another_files_error() {
     });
     let err = h.state().error.clone().expect("kept");
     assert!(
-        err.contains("watch-sliver.stl") && !err.contains("line 3"),
+        err.contains("watch-sliver.stl") && !err.contains("line 4"),
         "{err}"
     );
     assert_eq!(err.lines().count(), 1, "{err}");
+    // The other file's offer is back (the watched file's had taken its place, then gone).
+    h.step();
+    assert!(h.query_by_label("Open without such faces").is_some());
 }
 
 /// Cancel puts the file list back on the file shown, so the arrow keys step from it: with A

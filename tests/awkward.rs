@@ -49,6 +49,52 @@ fn far_isolated_vertices_change_nothing() {
     }
 }
 
+/// The unit-sized copy is exact and keeps each mesh's rounding: a torus scaled by 2^−206 and
+/// 2^206 (its copy's scale a power of two) has every face's area the unscaled one's times
+/// 2^∓412 exactly (a copy scaled by the size itself came out 5e-6 off); and a plane z = c
+/// 1e−300 across is as at c = 0 for c up to 1e250 (a copy scaled but not moved overflowed
+/// there: every face degenerate, every normal a fall-back).
+#[test]
+fn the_unit_sized_copy_is_exact() {
+    let torus = shapes::generate(
+        Shape::Torus,
+        &GenerateOptions {
+            faces: 400,
+            ..Default::default()
+        },
+    );
+    let faces: Vec<&[u32]> = torus.faces().collect();
+    let (_, unscaled, _) = run(&torus);
+    for k in [-206, 206] {
+        let f = 2f64.powi(k);
+        let p = torus.positions().iter().map(|&x| x * f).collect();
+        let (_, a, _) = run(&Mesh::from_polygons(p, &faces).expect("valid"));
+        for face in 0..torus.face_count() {
+            let id = meshseg::mesh::FaceId(face as u32);
+            assert_eq!(
+                a.faces.area(id),
+                unscaled.faces.area(id) * f * f,
+                "2^{k}, {face}"
+            );
+        }
+    }
+    let plane = shapes::generate(Shape::Plane, &GenerateOptions::default());
+    let faces: Vec<&[u32]> = plane.faces().collect();
+    for c in [0.0, 1.3e8, 1e9, 1e250] {
+        let p = plane
+            .positions()
+            .iter()
+            .map(|&x| DVec3::new(1e-300 * x.x, 1e-300 * x.y, c))
+            .collect();
+        let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+        let (topo, a, r) = run(&mesh);
+        assert_eq!(r.degenerate_faces, 0, "{c}");
+        assert_eq!(a.normals.fallback_total(), 0, "{c}");
+        let flat = a.segment(&topo, 0.0).counts[Class::Flat as usize];
+        assert_eq!(flat, mesh.face_count(), "{c}");
+    }
+}
+
 /// A Möbius strip of quads: one edge where the orientation flips, undefined there.
 #[test]
 fn moebius_strip() {

@@ -190,8 +190,9 @@ pub struct MeshsegApp {
     pub error: Option<String>,
     error_title: &'static str,
     /// The parts of `error`, one per line, each with the file whose open failed with it (`None`
-    /// for another error: a save, an analysis, a folder without meshes).
-    error_parts: Vec<(Option<PathBuf>, String)>,
+    /// for another error: a save, an analysis, a folder without meshes) and its offer to open
+    /// that file without collapsed faces, if it makes one.
+    error_parts: Vec<(Option<PathBuf>, String, Option<Request>)>,
     /// The file behind `error` opens, as this asks, with its collapsed facets dropped.
     retry_dropping: Option<Request>,
     pub prefs: Prefs,
@@ -440,6 +441,10 @@ impl MeshsegApp {
                         self.passed_over = None;
                     }
                     Source::Default => self.source = None,
+                    // The mesh shown analysed after all: an earlier failure of it is over.
+                    Source::Shown if self.error_title == opening::ANALYSIS_FAILED => {
+                        self.clear_error();
+                    }
                     Source::Shown => {}
                 }
                 self.install(*doc, !request.keep_view);
@@ -456,7 +461,7 @@ impl MeshsegApp {
                 let (title, retry) = match request.source {
                     Source::File { .. } => (opening::OPEN_FAILED, collapsed.then_some(request)),
                     Source::Default => (opening::OPEN_FAILED, None),
-                    Source::Shown => ("Could not analyse the mesh", None),
+                    Source::Shown => (opening::ANALYSIS_FAILED, None),
                 };
                 self.show_error_about(title, msg, retry, file);
             }

@@ -17,6 +17,8 @@ const RECENT: usize = 10;
 
 /// The error window's title for a file that did not open.
 pub(super) const OPEN_FAILED: &str = "Could not open the file";
+/// The title of the error window when the mesh shown could not be analysed again.
+pub(super) const ANALYSIS_FAILED: &str = "Could not analyse the mesh";
 
 /// How often a watched file is looked at.
 pub(super) const WATCH_EVERY: std::time::Duration = std::time::Duration::from_millis(500);
@@ -31,14 +33,6 @@ fn stamp(path: &Path) -> Option<Stamp> {
 
 /// `path` to be read with `options`, stamped before it is read: a change while it loads is
 /// seen by the next look.
-/// The file `request` reads, if it reads one.
-fn retry_file(request: &Request) -> Option<&Path> {
-    match &request.source {
-        Source::File { path, .. } => Some(path),
-        _ => None,
-    }
-}
-
 fn file_source(path: PathBuf, options: LoadOptions) -> Source {
     let stamp = stamp(&path);
     Source::File {
@@ -269,7 +263,7 @@ impl MeshsegApp {
             let other = self
                 .error_parts
                 .iter()
-                .any(|(f, _)| f.as_ref() != Some(path));
+                .any(|(f, _, _)| f.as_ref() != Some(path));
             let kept = other.then(|| {
                 let error = (self.error.take(), self.retry_dropping.take());
                 (error, std::mem::take(&mut self.error_parts))
@@ -463,28 +457,21 @@ impl MeshsegApp {
     ) {
         if self.error.is_none() || self.error_title != title {
             self.error_parts.clear();
-            self.retry_dropping = None;
         }
         if file.is_some() {
-            self.error_parts.retain(|(f, _)| *f != file);
-            if self.retry_dropping.as_ref().and_then(retry_file) == file.as_deref() {
-                self.retry_dropping = None;
-            }
+            self.error_parts.retain(|(f, _, _)| *f != file);
         }
-        self.error_parts.push((file, msg));
+        self.error_parts.push((file, msg, retry));
         self.error_title = title;
-        self.retry_dropping = retry.or(self.retry_dropping.take());
         self.show_parts();
     }
 
     /// Takes the part of the error about `path` away, once it has opened.
     pub(super) fn clear_error_about(&mut self, path: &Path) {
         let before = self.error_parts.len();
-        self.error_parts.retain(|(f, _)| f.as_deref() != Some(path));
+        self.error_parts
+            .retain(|(f, _, _)| f.as_deref() != Some(path));
         if self.error_parts.len() < before {
-            if self.retry_dropping.as_ref().and_then(retry_file) == Some(path) {
-                self.retry_dropping = None;
-            }
             self.show_parts();
         }
     }
@@ -495,9 +482,19 @@ impl MeshsegApp {
         self.error_parts.clear();
     }
 
+    /// The error shown, and its offer: the latest part's that makes one.
     fn show_parts(&mut self) {
-        let lines: Vec<&str> = self.error_parts.iter().map(|(_, m)| m.as_str()).collect();
+        let lines: Vec<&str> = self
+            .error_parts
+            .iter()
+            .map(|(_, m, _)| m.as_str())
+            .collect();
         self.error = (!lines.is_empty()).then(|| lines.join("\n"));
+        self.retry_dropping = self
+            .error_parts
+            .iter()
+            .rev()
+            .find_map(|(_, _, r)| r.clone());
     }
 
     pub(super) fn error_window(&mut self, ctx: &egui::Context) {

@@ -117,17 +117,30 @@ impl UnitFrame {
 
     /// The frame of `mesh`'s unit-sized copy where its extent is below 1e−60 or above 1e60, so
     /// that squared lengths, and their products, would leave f64's range; `None` otherwise,
-    /// and for a mesh whose faces' vertices all coincide. The copy is scaled, not moved: its
+    /// and for a mesh whose faces' vertices all coincide. The copy is scaled by a power of two
+    /// (short of f64's end), so that its coordinates and every value scaled back are exact,
+    /// and it is not moved: its
     /// points keep their distance from the origin in its units, which the rounding of the
-    /// file's coordinates, and so the analysis' rounding noise, scales with (centred, a
-    /// tilted plane 1e−62 across far from the origin was flat nowhere). That distance is at
-    /// most about 1/ε sizes, since the face vertices are distinct in f64.
+    /// file's coordinates, and so the analysis' rounding noise, grows with (centred, a tilted
+    /// plane 1e−62 across far from the origin was flat nowhere). On an axis along which the
+    /// face vertices differ that distance is at most about 1/ε of their spread, since they are
+    /// distinct in f64; on one along which they are all equal (a plane z = c) it is not
+    /// bounded, so the copy is moved there by that value, exactly.
     pub fn needed(mesh: &Mesh) -> Option<UnitFrame> {
-        let frame = UnitFrame {
-            centre: DVec3::ZERO,
-            ..UnitFrame::of(mesh)
-        };
-        (frame.half > 0.0 && !(0.5e-60..=0.5e60).contains(&frame.half)).then_some(frame)
+        let (lo, hi) = mesh.face_bounds();
+        let frame = UnitFrame::of_box(lo, hi);
+        if frame.half.is_nan() || frame.half <= 0.0 || (0.5e-60..=0.5e60).contains(&frame.half) {
+            return None;
+        }
+        let flat = (hi - lo).cmpeq(DVec3::ZERO);
+        // The power of two at or above the half-size, which keeps the copy within ±1/2 of its
+        // centre (one below it doubled the copy, and a sphere 3e308 across lost its centroid's
+        // sums past f64); the half-size itself where that power is past f64.
+        let power = 2f64.powi(frame.half.log2().ceil() as i32);
+        Some(UnitFrame {
+            centre: DVec3::select(flat, lo, DVec3::ZERO),
+            half: if power.is_finite() { power } else { frame.half },
+        })
     }
 
     /// `(x − centre) / size`, by halves only where the size overflows (halving loses bits of
