@@ -53,7 +53,8 @@ fn far_isolated_vertices_change_nothing() {
 /// 2^206 (its copy's scale a power of two) has every face's area the unscaled one's times
 /// 2^∓412 exactly (a copy scaled by the size itself came out 5e-6 off); and a plane z = c
 /// 1e−300 across is as at c = 0 for c up to 1e250 (a copy scaled but not moved overflowed
-/// there: every face degenerate, every normal a fall-back).
+/// there: every face degenerate, every normal a fall-back); and a sphere 2^−1030 and 2^−1060
+/// across, its coordinates subnormal, has no degenerate face and is convex by HK.
 #[test]
 fn the_unit_sized_copy_is_exact() {
     let torus = shapes::generate(
@@ -77,6 +78,24 @@ fn the_unit_sized_copy_is_exact() {
                 "2^{k}, {face}"
             );
         }
+    }
+    // Subnormal sizes: the power of two for 2^-1030 is one `powi` gives as 0 (1/∞), which
+    // made every face degenerate.
+    let ball = sphere(800);
+    let faces: Vec<&[u32]> = ball.faces().collect();
+    for k in [-1030, -1060] {
+        let p = ball
+            .positions()
+            .iter()
+            .map(|&x| x * 2f64.powi(-1000) * 2f64.powi(k + 1000))
+            .collect();
+        let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+        let (_, a, r) = run(&mesh);
+        assert_eq!(r.degenerate_faces, 0, "2^{k}");
+        // HK's classes are the copy's (the paper's κ there is past f64 in the mesh's units at
+        // some edges: undefined, a known limit).
+        let hk = a.hk.classify(0.0, 0.0);
+        assert!(hk.iter().all(|&c| c == Class::Convex), "2^{k}");
     }
     let plane = shapes::generate(Shape::Plane, &GenerateOptions::default());
     let faces: Vec<&[u32]> = plane.faces().collect();

@@ -427,6 +427,10 @@ impl MeshsegApp {
         }
         match out {
             Outcome::Done(doc) => {
+                // An analysis has succeeded: an earlier failure of one is over.
+                if self.error_title == opening::ANALYSIS_FAILED {
+                    self.clear_error();
+                }
                 // What Reload and the watch read again: the file now shown.
                 match request.source {
                     Source::File {
@@ -441,10 +445,6 @@ impl MeshsegApp {
                         self.passed_over = None;
                     }
                     Source::Default => self.source = None,
-                    // The mesh shown analysed after all: an earlier failure of it is over.
-                    Source::Shown if self.error_title == opening::ANALYSIS_FAILED => {
-                        self.clear_error();
-                    }
                     Source::Shown => {}
                 }
                 self.install(*doc, !request.keep_view);

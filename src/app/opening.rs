@@ -458,9 +458,9 @@ impl MeshsegApp {
         if self.error.is_none() || self.error_title != title {
             self.error_parts.clear();
         }
-        if file.is_some() {
-            self.error_parts.retain(|(f, _, _)| *f != file);
-        }
+        // One part per file, and no message twice (a failed analysis each time it is asked).
+        self.error_parts
+            .retain(|(f, m, _)| *f != file || (file.is_none() && *m != msg));
         self.error_parts.push((file, msg, retry));
         self.error_title = title;
         self.show_parts();
@@ -512,14 +512,19 @@ impl MeshsegApp {
                 ui.label(&msg);
                 ui.horizontal(|ui| {
                     dismiss = ui.button("OK").clicked();
-                    if self.retry_dropping.is_some() {
+                    if let Some(request) = &self.retry_dropping {
+                        // Which file, where the window tells of more than one.
+                        let file = match &request.source {
+                            Source::File { path, .. } => path.display().to_string(),
+                            _ => "the file".into(),
+                        };
                         retry = ui
                             .button("Open without such faces")
-                            .on_hover_text(
-                                "Leave out every face with fewer than 3 distinct vertices (a \
-                                 facet with two corners at one position, a face listing a \
-                                 vertex twice); the mesh panel counts them",
-                            )
+                            .on_hover_text(format!(
+                                "Open {file} leaving out every face with fewer than 3 distinct \
+                                 vertices (a facet with two corners at one position, a face \
+                                 listing a vertex twice); the mesh panel counts them"
+                            ))
                             .clicked();
                     }
                 });

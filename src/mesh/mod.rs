@@ -95,6 +95,15 @@ pub struct UnitFrame {
     pub half: f64,
 }
 
+/// 2^`e` exactly, subnormal powers included (`powi` makes 2^−1024 and below 0, as 1/∞).
+fn pow2(e: i32) -> f64 {
+    if e >= -1022 {
+        2f64.powi(e)
+    } else {
+        2f64.powi(-1022) * 2f64.powi(e + 1022)
+    }
+}
+
 impl UnitFrame {
     pub fn of(mesh: &Mesh) -> UnitFrame {
         let (lo, hi) = mesh.face_bounds();
@@ -136,7 +145,13 @@ impl UnitFrame {
         // The power of two at or above the half-size, which keeps the copy within ±1/2 of its
         // centre (one below it doubled the copy, and a sphere 3e308 across lost its centroid's
         // sums past f64); the half-size itself where that power is past f64.
-        let power = 2f64.powi(frame.half.log2().ceil() as i32);
+        let power = pow2(frame.half.log2().ceil() as i32);
+        // log2 rounds to a whole number just above one.
+        let power = if power < frame.half {
+            2.0 * power
+        } else {
+            power
+        };
         Some(UnitFrame {
             centre: DVec3::select(flat, lo, DVec3::ZERO),
             half: if power.is_finite() { power } else { frame.half },
