@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
-use meshseg::analysis::Class;
+use meshseg::analysis::{Class, NormalMethod};
 use meshseg::app::{DialogPurpose, Export, MeshsegApp};
 use meshseg::mesh::{FaceId, UnitFrame};
 use meshseg::render::{ColourMode, EdgeColouring, Shading, UpAxis};
@@ -1348,6 +1348,39 @@ fn a_reload_keeps_the_view_in_the_world() {
         (after.azimuth, after.elevation, after.scene_centre),
         (before.azimuth, before.elevation, glam::Vec3::ZERO)
     );
+}
+
+/// Another method on a mesh far from the origin leaves the view exactly as it is (carried
+/// through the world's coordinates, a target 1e12 away moved by their rounding each time).
+#[test]
+fn another_method_leaves_the_view_as_it_is() {
+    let far: String = TETRA
+        .lines()
+        .map(|l| match l.strip_prefix("v ") {
+            Some(v) => {
+                let p: Vec<f64> = v.split(' ').map(|x| x.parse().expect("a number")).collect();
+                format!("v {} {} {}\n", p[0] + 1e12, p[1], p[2])
+            }
+            None => format!("{l}\n"),
+        })
+        .collect();
+    let mut h = harness(vec![temp("far-tetra.obj", &far)]);
+    loaded(&mut h);
+    if let Some(v) = h.state_mut().viewport.as_mut() {
+        v.camera.target = glam::Vec3::new(0.1234567, -0.2345678, 0.0456789);
+    }
+    let camera = |h: &Harness<'static, MeshsegApp>| h.state().viewport.as_ref().map(|v| v.camera);
+    let before = camera(&h);
+    let ctx = h.ctx.clone();
+    for normals in [NormalMethod::Angle, NormalMethod::Mvc, NormalMethod::Area] {
+        let settings = meshseg::analysis::Settings {
+            normals,
+            ..Default::default()
+        };
+        h.state_mut().set_settings(settings, &ctx);
+        loaded(&mut h);
+        assert_eq!(camera(&h), before, "{normals:?}");
+    }
 }
 
 /// The app on a tetrahedron written to `name`, loaded, with watching on.

@@ -376,6 +376,11 @@ impl Scene {
     /// this scene's coordinates, so that it sees the same part of the world; `None` where the
     /// two frames' sizes are too far apart for f32 to carry the view.
     pub fn carried(&self, camera: &super::Camera, from: UnitFrame) -> Option<super::Camera> {
+        // The same frame (another method on the same mesh): as it is, since the round trip
+        // through the world's coordinates moves a mesh far from the origin by f64's rounding.
+        if from == self.frame {
+            return Some(*camera);
+        }
         let scale = (from.half / self.frame.half) as f32;
         let target = self.to_scene(from.to_world(camera.target.as_dvec3()));
         let distance = camera.distance * scale;
