@@ -1350,6 +1350,32 @@ fn a_reload_keeps_the_view_in_the_world() {
     );
 }
 
+/// A reload whose box is the same but whose mesh reaches further (an octahedron made a cube)
+/// gives the camera the new mesh's radius for its clip planes, keeping its view.
+#[test]
+fn a_reload_in_the_same_box_takes_the_new_radius() {
+    let octahedron = "v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\n\
+        f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n";
+    let cube = "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\n\
+        v -1 1 1\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+    let path = temp("same-box.obj", octahedron);
+    let mut h = harness(vec![path.clone()]);
+    loaded(&mut h);
+    let camera = |h: &Harness<'static, MeshsegApp>| h.state().viewport.as_ref().map(|v| v.camera);
+    let before = camera(&h).expect("a view");
+    assert_eq!(before.scene_radius, 0.5);
+    std::fs::write(&path, cube).expect("write");
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::R);
+    h.step();
+    loaded(&mut h);
+    let after = camera(&h).expect("a view");
+    assert_eq!(after.scene_radius, 3f32.sqrt() / 2.0);
+    assert_eq!(
+        (after.target, after.distance),
+        (before.target, before.distance)
+    );
+}
+
 /// Another method on a mesh far from the origin leaves the view exactly as it is (carried
 /// through the world's coordinates, a target 1e12 away moved by their rounding each time).
 #[test]
@@ -1572,7 +1598,7 @@ fn cancelled_loads_do_not_pile_up() {
         wait_for_stage(&h, "load");
         h.state_mut().cancel();
     }
-    // A job that reads no file needs no turn: a flip of the mesh shown is done meanwhile.
+    // A job that reads no file takes its turn apart: a flip of the mesh shown is done meanwhile.
     h.state_mut().flip(&ctx);
     loaded(&mut h);
     assert_eq!(h.state().doc.as_ref().map(|d| d.flipped), Some(true));
@@ -1602,6 +1628,11 @@ fn thresholds_do_not_wait_for_the_global_pool() {
         Arc::new(AtomicUsize::new(0)),
         Arc::new(AtomicBool::new(false)),
     );
+    let f = free.clone();
+    let _watchdog = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_secs(10));
+        f.store(true, Ordering::SeqCst);
+    });
     let (b, f) = (busy.clone(), free.clone());
     rayon::spawn_broadcast(move |_| {
         b.fetch_add(1, Ordering::SeqCst);
@@ -1610,21 +1641,18 @@ fn thresholds_do_not_wait_for_the_global_pool() {
         }
     });
     while busy.load(Ordering::SeqCst) < rayon::current_num_threads() {
+        assert!(
+            !free.load(Ordering::SeqCst),
+            "the global pool's workers never all started"
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
-    let f = free.clone();
-    let _watchdog = std::thread::spawn(move || {
-        std::thread::sleep(Duration::from_secs(10));
-        f.store(true, Ordering::SeqCst);
-    });
     h.state_mut().set_tau(0.5);
     h.state_mut().set_hk_thresholds([0.1, 0.1]);
     let late = free.swap(true, Ordering::SeqCst);
     assert!(!late, "the thresholds waited for the global pool");
-    assert_eq!(
-        h.state().doc.as_ref().map(|d| d.segmentation.tau),
-        Some(0.5)
-    );
+    let doc = h.state().doc.as_ref().expect("shown");
+    assert_eq!((doc.segmentation.tau, doc.hk_thresholds), (0.5, [0.1, 0.1]));
 }
 
 /// Help > About meshseg names the version and the paper, and gives each class's rule beside

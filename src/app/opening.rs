@@ -259,7 +259,8 @@ impl MeshsegApp {
         if now.is_some() && now == self.settling {
             // An error about another file (its offer to open it without collapsed faces) or
             // a save stays on screen: this reload is not the user's doing. One about this
-            // file is what the reload answers (and a load of it takes that part away).
+            // file is what the reload answers (and a load of it takes that part away). A
+            // failed reload's error, of another kind than a save's, takes that one's place.
             let other = self
                 .error_parts
                 .iter()

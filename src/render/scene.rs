@@ -379,7 +379,11 @@ impl Scene {
         // The same frame (another method on the same mesh): as it is, since the round trip
         // through the world's coordinates moves a mesh far from the origin by f64's rounding.
         if from == self.frame {
-            return Some(*camera);
+            return Some(super::Camera {
+                scene_centre: Vec3::ZERO,
+                scene_radius: self.radius.max(1e-12),
+                ..*camera
+            });
         }
         let scale = (from.half / self.frame.half) as f32;
         let target = self.to_scene(from.to_world(camera.target.as_dvec3()));
