@@ -398,15 +398,18 @@ fn threshold_changes_the_counts_to_the_cores() {
 
 /// [`TETRA`] scaled by `s`.
 fn scaled_tetra(s: f64) -> String {
+    placed_tetra(|p| s * p)
+}
+
+/// [`TETRA`] with each vertex `p` at `place(p)`.
+fn placed_tetra(place: impl Fn(glam::DVec3) -> glam::DVec3) -> String {
     TETRA
         .lines()
         .map(|l| match l.strip_prefix("v ") {
             Some(v) => {
-                let scaled: Vec<String> = v
-                    .split(' ')
-                    .map(|x| format!("{}", s * x.parse::<f64>().expect("a number")))
-                    .collect();
-                format!("v {}\n", scaled.join(" "))
+                let p: Vec<f64> = v.split(' ').map(|x| x.parse().expect("a number")).collect();
+                let q = place(glam::DVec3::new(p[0], p[1], p[2]));
+                format!("v {} {} {}\n", q.x, q.y, q.z)
             }
             None => format!("{l}\n"),
         })
@@ -1380,16 +1383,7 @@ fn a_reload_in_the_same_box_takes_the_new_radius() {
 /// through the world's coordinates, a target 1e12 away moved by their rounding each time).
 #[test]
 fn another_method_leaves_the_view_as_it_is() {
-    let far: String = TETRA
-        .lines()
-        .map(|l| match l.strip_prefix("v ") {
-            Some(v) => {
-                let p: Vec<f64> = v.split(' ').map(|x| x.parse().expect("a number")).collect();
-                format!("v {} {} {}\n", p[0] + 1e12, p[1], p[2])
-            }
-            None => format!("{l}\n"),
-        })
-        .collect();
+    let far = placed_tetra(|p| p + glam::DVec3::X * 1e12);
     let mut h = harness(vec![temp("far-tetra.obj", &far)]);
     loaded(&mut h);
     if let Some(v) = h.state_mut().viewport.as_mut() {

@@ -104,6 +104,7 @@ impl Turns {
     /// it waits never starts.
     fn take(&self, progress: &Progress) -> Option<Turn<'_>> {
         let mut free = self.free.lock().unwrap_or_else(PoisonError::into_inner);
+        let mut waiting = false;
         loop {
             if progress.cancelled() {
                 return None;
@@ -112,7 +113,10 @@ impl Turns {
                 *free -= 1;
                 return Some(Turn(self));
             }
-            progress.enter(0, "waiting for a cancelled job to stop");
+            if !waiting {
+                progress.enter(0, "waiting for a cancelled job to stop");
+                waiting = true;
+            }
             // The cancel flag has no way to wake the wait: it is looked at now and then.
             free = self
                 .freed
