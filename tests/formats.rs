@@ -715,14 +715,18 @@ fn stl_as_exporters_write_it() {
     let dos = stl_ascii(["0 0 1"; 2], false).replace('\n', "\r\n") + "\x1a";
     // All on one line: the solid's name ends at its first facet (it used to take the line).
     let one_line = stl_ascii(["0 0 1"; 2], true).replace('\n', " ");
-    // A solid named "facet" is still a name.
+    // A solid named "facet" is still a name, and so is one named with the words that start a
+    // facet, but not followed by a facet's normal.
     let named_facet = stl_ascii(["0 0 1"; 2], false).replacen(" test\n", " facet\n", 1);
+    let named_facet_normal =
+        stl_ascii(["0 0 1"; 2], false).replacen(" test\n", " part facet normal v2\n", 1);
     let mut dos_padded = (stl_ascii(["0 0 1"; 2], false) + "\x1a\r\n\x1a").into_bytes();
     dos_padded.resize(4096 + 100, 0);
     for (name, bytes) in [
         ("dos.stl", dos.into_bytes()),
         ("one-line.stl", one_line.into_bytes()),
         ("named-facet.stl", named_facet.into_bytes()),
+        ("named-facet-normal.stl", named_facet_normal.into_bytes()),
         ("dos-padded.stl", dos_padded),
         ("named.stl", named.into_bytes()),
         ("padded.stl", padded),

@@ -260,21 +260,35 @@ impl Solid {
 }
 
 /// Skips a solid's name: the rest of its line, or of it up to `facet normal`, where a writer
-/// put the whole file on one line.
+/// put the whole file on one line. Only words that read as a facet's start (`facet normal`,
+/// three numbers, then `outer` or the line's end) end the name, so that a solid named
+/// `part facet normal v2` keeps its name.
 fn skip_name(t: &mut Tokens) {
     let is = |w: Option<&[u8]>, word: &[u8]| w.is_some_and(|w| w.eq_ignore_ascii_case(word));
-    loop {
+    let starts_facet = |t: &Tokens| {
         let mut ahead = t.clone();
-        let w = ahead.next_on_line();
-        if w.is_none() {
-            t.skip_line();
+        is(ahead.next_on_line(), b"facet")
+            && is(ahead.next_on_line(), b"normal")
+            && (0..3).all(|_| ahead.next_on_line().is_some_and(normal_component))
+            && ahead.next_on_line().is_none_or(|w| w.eq_ignore_ascii_case(b"outer"))
+    };
+    loop {
+        if starts_facet(t) {
             return;
         }
-        if is(w, b"facet") && is(ahead.clone().next_on_line(), b"normal") {
+        let mut ahead = t.clone();
+        if ahead.next_on_line().is_none() {
+            t.skip_line();
             return;
         }
         *t = ahead;
     }
+}
+
+/// Whether `w` reads as a facet normal's component: any number, NaN and infinity included
+/// (which some exporters write for degenerate facets, MSVC's runtime as `-1.#IND00e+000`).
+fn normal_component(w: &[u8]) -> bool {
+    plainly_finite(w) || parse_f64(w).is_some() || c_special(w)
 }
 
 /// Reads the facets of `bytes`, whose first line is line `first_line` of the file, starting
@@ -362,13 +376,12 @@ fn run(
             None => break,
         }
         expect(&mut t, "normal")?;
-        // The normal is not used: any number will do, NaN and infinity included (which some
-        // exporters write for degenerate facets, MSVC's runtime as `-1.#IND00e+000`), and a
-        // token that is plainly a finite number needs no parsing.
+        // The normal is not used: any number will do, and a token that is plainly a finite
+        // number needs no parsing.
         for _ in 0..3 {
             let mut ahead = t.clone();
             match ahead.next_token() {
-                Some(w) if plainly_finite(w) || parse_f64(w).is_some() || c_special(w) => {
+                Some(w) if normal_component(w) => {
                     t = ahead;
                 }
                 _ => {
