@@ -985,6 +985,31 @@ fn a_save_error_stays_beside_an_open_error() {
     h.get_by_label("OK").click();
     h.step();
     assert_eq!(h.state().error, None);
+
+    // Two folders without meshes, beside a save's error: each of their lines is titled.
+    h.state_mut().save(Export::EdgesCsv, &missing);
+    h.state_mut().finish_exports();
+    let empty: Vec<PathBuf> = ["no-meshes-a", "no-meshes-b"]
+        .iter()
+        .map(|name| {
+            let dir = temp_dir().join(name);
+            std::fs::create_dir_all(&dir).expect("dir");
+            dir
+        })
+        .collect();
+    let ctx = h.ctx.clone();
+    h.state_mut().open_files(empty, Some(ctx));
+    h.step();
+    let err = h.state().error.clone().expect("three errors");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 3, "{err}");
+    assert!(lines[0].starts_with("Could not save the file: "), "{err}");
+    for (line, name) in lines[1..].iter().zip(["no-meshes-a", "no-meshes-b"]) {
+        assert!(
+            line.starts_with("Could not open the file: ") && line.contains(name),
+            "{err}"
+        );
+    }
 }
 
 /// Each dialog a picker was asked for: its purpose and the file name it suggested.

@@ -629,7 +629,14 @@ impl MeshsegApp {
             .error_parts
             .iter()
             .map(|p| match mixed {
-                true => format!("{}: {}", p.title, p.msg),
+                // Every line, so that a part of several (folders without meshes) stays told
+                // apart from the others.
+                true => p
+                    .msg
+                    .lines()
+                    .map(|line| format!("{}: {line}", p.title))
+                    .collect::<Vec<_>>()
+                    .join("\n"),
                 false => p.msg.clone(),
             })
             .collect();
