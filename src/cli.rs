@@ -488,21 +488,20 @@ fn parse_from_str<T: std::str::FromStr<Err = String>>(s: &str) -> Result<T, Stri
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let err = || format!("'{s}' is not a size like 1280x960");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
-    // Whole numbers of any sign, so that one below 1 is told the range.
-    let (w, h) = (
-        w.parse::<i64>().map_err(|_| err())?,
-        h.parse::<i64>().map_err(|_| err())?,
-    );
-    let (Ok(w), Ok(h)) = (u32::try_from(w), u32::try_from(h)) else {
+    // Whole numbers of any sign and length, so that one outside the range is told the range.
+    let whole = |t: &str| {
+        let digits = t.strip_prefix(['+', '-']).unwrap_or(t);
+        !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit())
+    };
+    if !whole(w) || !whole(h) {
+        return Err(err());
+    }
+    let side = |t: &str| t.parse::<u32>().ok().filter(|n| (1..=16384).contains(n));
+    let (Some(w), Some(h)) = (side(w), side(h)) else {
         return Err(format!(
             "'{s}': width and height must be between 1 and 16384"
         ));
     };
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!(
-            "'{s}': width and height must be between 1 and 16384"
-        ));
-    }
     Ok((w, h))
 }
 

@@ -1009,10 +1009,17 @@ fn bad_usage_exits_2() {
         let err = text(&meshseg(&args).stderr);
         assert!(err.contains(range), "{args:?}: {err}");
     }
-    // A size below 1 is told its range in every spelling (clap took `-1x5` for an option).
+    // A size outside the range is told the range in every spelling (clap took `-1x5` for an
+    // option; a side past i64 was "not a size").
     if cfg!(feature = "render") {
         let png = temp("never.png").display().to_string();
-        for size in [["--size", "-1x5"], ["--size", "5x-1"], ["--size=-1x5", ""]] {
+        for size in [
+            ["--size", "-1x5"],
+            ["--size", "5x-1"],
+            ["--size=-1x5", ""],
+            ["--size", "99999999999999999999x5"],
+            ["--size", "5x-99999999999999999999"],
+        ] {
             let mut args = vec!["render", s(&sphere), "--out", &png];
             args.extend(size.iter().filter(|a| !a.is_empty()));
             let out = meshseg(&args);
@@ -1022,6 +1029,13 @@ fn bad_usage_exits_2() {
                 err.contains("width and height must be between 1 and 16384"),
                 "{args:?}: {err}"
             );
+        }
+        // What is no pair of whole numbers is not a size.
+        for size in ["5x", "x5", "5.5x3", "5x3x2", "5 x 3", "+x5"] {
+            let out = meshseg(&["render", s(&sphere), "--out", &png, "--size", size]);
+            let err = text(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{size}: {err}");
+            assert!(err.contains("is not a size like 1280x960"), "{size}: {err}");
         }
     }
     // An output named for another format than it gets: meshseg could not read its own PLY of
