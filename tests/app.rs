@@ -1604,8 +1604,13 @@ fn a_stalled_look_holds_no_frame() {
     let (release, held) = std::sync::mpsc::channel::<()>();
     let held = std::sync::Mutex::new(held);
     let looks = Arc::new(std::sync::atomic::AtomicUsize::new(0));
-    let counted = Arc::clone(&looks);
+    let (counted, shared) = (Arc::clone(&looks), path.clone());
+    let share_looks = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let counted_share = Arc::clone(&share_looks);
     h.state_mut().set_stamper(Arc::new(move |p| {
+        if p == shared {
+            counted_share.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        }
         // The first look waits to be released (at most a minute, so that a look on the UI
         // thread cannot hang the test); the next ones answer at once.
         if counted.fetch_add(1, std::sync::atomic::Ordering::SeqCst) == 0 {
@@ -1651,7 +1656,34 @@ fn a_stalled_look_holds_no_frame() {
         std::thread::sleep(Duration::from_millis(10));
     }
     assert!(looks.load(std::sync::atomic::Ordering::SeqCst) >= 3);
+    // Back at the stalled file, its look still on its way is taken up, not another started
+    // (each return to the file started one, and so each a thread stuck on the share).
+    let ctx = h.ctx.clone();
+    h.state_mut().open(path.clone(), Some(ctx));
+    loaded(&mut h);
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_millis(1600) {
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(share_looks.load(std::sync::atomic::Ordering::SeqCst), 1);
+    // Once the share answers, the file is watched again.
     release.send(()).expect("the look waits");
+    std::fs::write(&path, TETRA).expect("write");
+    let start = Instant::now();
+    while !h
+        .state()
+        .doc
+        .as_ref()
+        .is_some_and(|d| d.path == path && d.report.faces == 4)
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the stalled file is not watched once it answers"
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }
 
 /// A watched file caught half written is not read until it has stayed the same from one look

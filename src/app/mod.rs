@@ -230,6 +230,10 @@ pub struct MeshsegApp {
     watched_at: std::time::Instant,
     /// The watch's look on its way.
     look: Option<opening::Look>,
+    /// Looks at files no longer shown that had not answered: taken up again, rather than
+    /// another started, when such a file is shown again, so that a stalled share holds at
+    /// most one thread per file.
+    left_looks: Vec<opening::Look>,
     /// How the watch looks at a file.
     stamper: opening::Stamper,
     /// The stamp the watch saw last, where it differs from `source`'s: the file is reloaded
@@ -324,6 +328,7 @@ impl MeshsegApp {
             passed_over: None,
             watched_at: std::time::Instant::now(),
             look: None,
+            left_looks: Vec::new(),
             stamper: Arc::new(opening::stamp),
             settling: None,
             writer: saving::Writer::new(),

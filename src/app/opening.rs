@@ -291,9 +291,10 @@ impl MeshsegApp {
             return;
         };
         // One look at a time, on a thread: one that does not answer holds no frame, and no
-        // other look at that file starts behind it. A look at a file no longer shown is left.
+        // other look at that file starts behind it. A look at a file no longer shown is left
+        // until that file is shown again.
         if self.look.as_ref().is_some_and(|(looked, _)| looked != path) {
-            self.look = None;
+            self.left_looks.extend(self.look.take());
         }
         let looked = match &self.look {
             Some((_, rx)) => match rx.try_recv() {
@@ -306,7 +307,15 @@ impl MeshsegApp {
         let Some(now) = looked else {
             if self.watched_at.elapsed() >= WATCH_EVERY {
                 self.watched_at = std::time::Instant::now();
-                self.look = self.look_at(path.clone(), ctx.clone());
+                // Those that answered are done with; one at this file still on its way is
+                // this look.
+                self.left_looks.retain(|(_, rx)| {
+                    matches!(rx.try_recv(), Err(std::sync::mpsc::TryRecvError::Empty))
+                });
+                self.look = match self.left_looks.iter().position(|(p, _)| p == path) {
+                    Some(i) => Some(self.left_looks.swap_remove(i)),
+                    None => self.look_at(path.clone(), ctx.clone()),
+                };
             }
             return;
         };
