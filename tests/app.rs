@@ -1666,7 +1666,8 @@ fn a_stalled_look_holds_no_frame() {
         h.step();
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert_eq!(share_looks.load(std::sync::atomic::Ordering::SeqCst), 1);
+    // The stalled look, and the open's own stamp (taken on its job's thread, which answers).
+    assert_eq!(share_looks.load(std::sync::atomic::Ordering::SeqCst), 2);
     // Once the share answers, the file is watched again.
     release.send(()).expect("the look waits");
     std::fs::write(&path, TETRA).expect("write");
@@ -1684,6 +1685,49 @@ fn a_stalled_look_holds_no_frame() {
         h.step();
         std::thread::sleep(Duration::from_millis(10));
     }
+}
+
+/// Opening a file looks at its stamp on the job's thread, with the watch's stamper: a file on
+/// a share that stalls holds no frame while it opens. The open used to stamp the file on the
+/// UI thread, so the window froze before the load had even started.
+#[test]
+fn an_open_on_a_stalled_share_holds_no_frame() {
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    let path = temp("opened-on-a-stalled-share.obj", TETRA);
+    let (release, held) = std::sync::mpsc::channel::<()>();
+    let held = std::sync::Mutex::new(held);
+    let (shared, looks) = (
+        path.clone(),
+        Arc::new(std::sync::atomic::AtomicUsize::new(0)),
+    );
+    let counted = Arc::clone(&looks);
+    h.state_mut().set_stamper(Arc::new(move |p| {
+        if p == shared {
+            counted.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            let _ = held
+                .lock()
+                .map(|rx| rx.recv_timeout(Duration::from_secs(60)));
+        }
+        meshseg::app::stamp(p)
+    }));
+    let ctx = h.ctx.clone();
+    let start = Instant::now();
+    h.state_mut().open(path.clone(), Some(ctx));
+    while start.elapsed() < Duration::from_millis(800) {
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "a frame waited for the stamp ({:?})",
+        start.elapsed()
+    );
+    assert_eq!(looks.load(std::sync::atomic::Ordering::SeqCst), 1);
+    assert!(h.state().job.is_some(), "the open waits for the share");
+    release.send(()).expect("the stamp waits");
+    loaded(&mut h);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(path));
 }
 
 /// A watched file caught half written is not read until it has stayed the same from one look

@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
-use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::sync::{Arc, Condvar, Mutex, OnceLock, PoisonError};
 use std::time::Duration;
 
-use super::opening::Stamp;
+use super::opening::{Stamp, Stamper};
 use super::{DEFAULT_MESH, DEFAULT_NAME};
 use crate::analysis::{Cancelled, Control, Settings, Stage};
 use crate::io::{self, Format, LoadOptions, Loaded};
@@ -23,12 +23,41 @@ pub enum Source {
     File {
         path: PathBuf,
         options: LoadOptions,
-        stamp: Option<Stamp>,
+        stamp: FileStamp,
     },
     /// The default mesh.
     Default,
     /// The mesh on screen, analysed again (on its own topology unless it is turned).
     Shown,
+}
+
+/// A file's stamp before a job read it: given (by the watch's look), or taken by the job on its
+/// own thread, so that a file on a stalled share holds no frame. Copies of a request share it,
+/// so a job started again for new methods keeps the stamp from before the first read.
+#[derive(Clone, Debug, Default)]
+pub struct FileStamp(Arc<OnceLock<Option<Stamp>>>);
+
+impl FileStamp {
+    /// A stamp already taken.
+    pub fn given(stamp: Option<Stamp>) -> FileStamp {
+        FileStamp(Arc::new(OnceLock::from(stamp)))
+    }
+
+    /// The stamp; `None` before the job took it, or where the file could not be looked at.
+    pub fn get(&self) -> Option<Stamp> {
+        self.0.get().copied().flatten()
+    }
+
+    /// Takes `path`'s stamp with `stamper`, unless it has one.
+    fn take(&self, stamper: &Stamper, path: &Path) {
+        self.0.get_or_init(|| stamper(path));
+    }
+}
+
+impl PartialEq for FileStamp {
+    fn eq(&self, other: &FileStamp) -> bool {
+        Arc::ptr_eq(&self.0, &other.0) || self.0.get() == other.0.get()
+    }
 }
 
 /// What a job makes: a document of `source`'s mesh, every face reversed from the file's
@@ -143,26 +172,31 @@ impl Drop for Turn<'_> {
 
 /// A job's mesh as the worker gets it.
 enum Input {
-    File(PathBuf, LoadOptions),
+    File(PathBuf, LoadOptions, FileStamp, Stamper),
     Default,
     /// The document on screen's path, mesh, topology and whether it is turned.
     Shown(PathBuf, Arc<Loaded>, Arc<Topology>, bool),
 }
 
 impl Job {
-    /// Starts making what `request` asks for, at threshold `tau`, once `turns` gives it a turn.
-    /// [`Source::Shown`] is `shown`, the document on screen: without one there is nothing to
-    /// analyse, and no job.
+    /// Starts making what `request` asks for, at threshold `tau`, once `turns` gives it a turn;
+    /// a file without a stamp is stamped by `stamper` before it is read. [`Source::Shown`] is
+    /// `shown`, the document on screen: without one there is nothing to analyse, and no job.
     pub fn start(
         request: Request,
         shown: Option<&Document>,
         tau: f64,
         ctx: Option<eframe::egui::Context>,
         turns: Arc<Turns>,
+        stamper: Stamper,
     ) -> Option<Job> {
         let (flipped, settings) = (request.flipped, request.settings);
         let input = match &request.source {
-            Source::File { path, options, .. } => Input::File(path.clone(), *options),
+            Source::File {
+                path,
+                options,
+                stamp,
+            } => Input::File(path.clone(), *options, stamp.clone(), stamper),
             Source::Default => Input::Default,
             Source::Shown => {
                 let d = shown?;
@@ -186,7 +220,8 @@ impl Job {
                     });
                 }
                 Input::Shown(path, loaded, _, _) => (path, loaded.flipped()),
-                Input::File(path, options) => {
+                Input::File(path, options, stamp, stamper) => {
+                    stamp.take(&stamper, &path);
                     let copied = LoadOptions {
                         copy: true,
                         ..options

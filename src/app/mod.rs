@@ -234,7 +234,7 @@ pub struct MeshsegApp {
     /// another started, when such a file is shown again, so that a stalled share holds at
     /// most one thread per file.
     left_looks: Vec<opening::Look>,
-    /// How the watch looks at a file.
+    /// How the watch and an open look at a file.
     stamper: opening::Stamper,
     /// The stamp the watch saw last, where it differs from `source`'s: the file is reloaded
     /// once it keeps a new stamp from one look to the next.
@@ -366,7 +366,8 @@ impl MeshsegApp {
                 Source::File { .. } => self.turns[0].clone(),
                 _ => self.turns[1].clone(),
             };
-            self.job = Job::start(request, self.doc.as_ref(), self.tau, ctx, turns);
+            let stamper = Arc::clone(&self.stamper);
+            self.job = Job::start(request, self.doc.as_ref(), self.tau, ctx, turns, stamper);
         }
     }
 
@@ -432,7 +433,7 @@ impl MeshsegApp {
                 .as_ref()
                 .is_some_and(|(shown, ..)| shown == path)
         {
-            self.passed_over = *stamp;
+            self.passed_over = stamp.get();
         }
     }
 
@@ -466,7 +467,7 @@ impl MeshsegApp {
                         self.files.set_error(&path, None);
                         self.clear_error_about(&path);
                         self.remember(path.clone());
-                        self.source = Some((path, options, stamp));
+                        self.source = Some((path, options, stamp.get()));
                         self.passed_over = None;
                     }
                     Source::Default => self.source = None,

@@ -9,7 +9,7 @@ use eframe::egui;
 
 use super::MeshsegApp;
 use super::files::FileList;
-use super::jobs::{Request, Source};
+use super::jobs::{FileStamp, Request, Source};
 use crate::io::{self, LoadOptions};
 
 /// How many files File > Recent lists.
@@ -38,9 +38,9 @@ pub(super) const WATCH_EVERY: std::time::Duration = std::time::Duration::from_mi
 /// What tells that a file changed: its modification time and length.
 pub type Stamp = (Option<std::time::SystemTime>, u64);
 
-/// How the watch looks at a file: given its path, its stamp (`None` if it cannot be read
-/// now). Called on a thread of its own, since a file on a network share that stalls can take
-/// any time to answer; [`stamp`] unless [`MeshsegApp::set_stamper`] replaced it.
+/// How the watch and an open look at a file: given its path, its stamp (`None` if it cannot
+/// be read now). Called on a thread other than the UI's, since a file on a network share that
+/// stalls can take any time to answer; [`stamp`] unless [`MeshsegApp::set_stamper`] replaced it.
 pub type Stamper = Arc<dyn Fn(&Path) -> Option<Stamp> + Send + Sync>;
 
 /// `path`'s stamp now; `None` if it cannot be looked at.
@@ -49,14 +49,13 @@ pub fn stamp(path: &Path) -> Option<Stamp> {
     Some((m.modified().ok(), m.len()))
 }
 
-/// `path` to be read with `options`, stamped before it is read: a change while it loads is
-/// seen by the next look.
+/// `path` to be read with `options`, stamped by the job before it is read: a change while it
+/// loads is seen by the next look.
 fn file_source(path: PathBuf, options: LoadOptions) -> Source {
-    let stamp = stamp(&path);
     Source::File {
         path,
         options,
-        stamp,
+        stamp: FileStamp::default(),
     }
 }
 
@@ -339,7 +338,7 @@ impl MeshsegApp {
                 let source = Source::File {
                     path: r.path,
                     options: r.options,
-                    stamp: now,
+                    stamp: FileStamp::given(now),
                 };
                 self.open_source(source, r.keep_view, r.flipped, Some(ctx.clone()));
             }

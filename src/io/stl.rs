@@ -270,7 +270,9 @@ fn skip_name(t: &mut Tokens) {
         is(ahead.next_on_line(), b"facet")
             && is(ahead.next_on_line(), b"normal")
             && (0..3).all(|_| ahead.next_on_line().is_some_and(normal_component))
-            && ahead.next_on_line().is_none_or(|w| w.eq_ignore_ascii_case(b"outer"))
+            && ahead
+                .next_on_line()
+                .is_none_or(|w| w.eq_ignore_ascii_case(b"outer"))
     };
     loop {
         if starts_facet(t) {
