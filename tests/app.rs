@@ -2430,6 +2430,43 @@ fn a_rail_click_from_the_typed_in_field_gives_the_slider_the_keys() {
     assert_eq!(h.state().files().current_index(), 1);
 }
 
+/// Files are listed, and remembered, from the root: the Recent menu, saved, opens the same
+/// file from wherever the viewer starts next (it opened the name in the new working directory),
+/// and a file named twice (a folder dropped with a file in it) is listed once (stepping showed
+/// it as the first of its copies).
+#[test]
+fn files_are_listed_from_the_root_and_once() {
+    let other = temp("listed-once.obj", TETRA);
+    // Cargo runs the tests in the package's folder, where the default mesh is.
+    let named = PathBuf::from("assets/default.obj");
+    let mut h = harness(vec![
+        named.clone(),
+        other.clone(),
+        PathBuf::from("./assets/default.obj"),
+    ]);
+    loaded(&mut h);
+    let rooted = std::env::current_dir().expect("cwd").join(&named);
+    let app = h.state();
+    assert_eq!(app.files().len(), 2);
+    assert_eq!(app.files().entry(0).map(|e| e.0), Some(rooted.as_path()));
+    assert_eq!(app.files().entry(1).map(|e| e.0), Some(other.as_path()));
+    assert_eq!(app.prefs.recent.first(), Some(&rooted));
+    // Opened by its name again, it is the file listed, not a list of its own.
+    let ctx = h.ctx.clone();
+    h.state_mut().open(named, Some(ctx));
+    loaded(&mut h);
+    assert_eq!(h.state().files().len(), 2);
+    assert_eq!(
+        h.state()
+            .prefs
+            .recent
+            .iter()
+            .filter(|p| **p == rooted)
+            .count(),
+        1
+    );
+}
+
 /// A drop of files and a folder that has no mesh file opens the files, and names the folder in
 /// an error; the folder used to stop the whole drop.
 #[test]

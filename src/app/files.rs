@@ -16,7 +16,11 @@ pub struct FileList {
 }
 
 impl FileList {
-    pub fn new(files: Vec<PathBuf>) -> FileList {
+    /// The list of `files`, each once: a file given twice (a folder dropped with a file in it)
+    /// is listed where it first comes, so that stepping never shows one file as two.
+    pub fn new(mut files: Vec<PathBuf>) -> FileList {
+        let mut seen = std::collections::HashSet::new();
+        files.retain(|f| seen.insert(f.clone()));
         let errors = vec![None; files.len()];
         FileList {
             files,

@@ -59,6 +59,13 @@ fn file_source(path: PathBuf, options: LoadOptions) -> Source {
     }
 }
 
+/// `path` from the root, as the working directory makes it now: the Recent menu, saved, means
+/// the same file from wherever the viewer starts next, and one file is one path in a list.
+/// The path as given where there is no working directory to make it from.
+fn absolute(path: PathBuf) -> PathBuf {
+    std::path::absolute(&path).unwrap_or(path)
+}
+
 /// A look of the watch at a file on its way: the file, and where its stamp comes.
 pub(super) type Look = (PathBuf, Receiver<Option<Stamp>>);
 
@@ -140,6 +147,7 @@ impl MeshsegApp {
     /// Starts loading `path`; the open mesh stays until it has loaded. A file of the list
     /// opened together stays in it; any other replaces it.
     pub fn open(&mut self, path: PathBuf, ctx: Option<egui::Context>) {
+        let path = absolute(path);
         match self.files.position(&path) {
             Some(i) => self.open_listed(i, ctx),
             None => self.open_files(vec![path], ctx),
@@ -153,6 +161,7 @@ impl MeshsegApp {
     pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
         // The errors of opening shown are this open's.
         self.clear_open_errors();
+        let paths: Vec<PathBuf> = paths.into_iter().map(absolute).collect();
         let mut files = Vec::new();
         let mut failed = Vec::new();
         for item in io::expand_folders(&paths) {
