@@ -211,6 +211,8 @@ pub enum RenderError {
     },
     #[error("{what} could not be made: {reason}")]
     Invalid { what: &'static str, reason: String },
+    #[error("the picture takes {0} bytes of memory, more than this machine could give")]
+    PictureMemory(u64),
 }
 
 /// `make`'s result, or an error where the device could not give it the `bytes` it takes (wgpu's

@@ -393,14 +393,24 @@ impl Offscreen {
         gpu.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| RenderError::Readback(e.to_string()))?;
+        // GL's device has no memory error to give for the buffer it could not make, and fails
+        // only here, where it maps it.
         rx.recv()
             .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
+            .map_err(|e| {
+                RenderError::Readback(format!(
+                    "{e} ({bytes} bytes; a device out of memory fails so: try a smaller picture)"
+                ))
+            })?;
         let data = slice
             .get_mapped_range()
             .map_err(|e| RenderError::Readback(e.to_string()))?;
-        // In usize: 4 bytes × 32768² (a large device's most) is 2^32.
-        let mut out = Vec::with_capacity(row as usize * self.height as usize);
+        // In usize: 4 bytes × 32768² (a large device's most) is 2^32. A picture this machine
+        // has no memory for is an error, not an abort.
+        let size = row as usize * self.height as usize;
+        let mut out = Vec::new();
+        out.try_reserve_exact(size)
+            .map_err(|_| RenderError::PictureMemory(size as u64))?;
         for y in 0..self.height as usize {
             out.extend_from_slice(&data[y * padded as usize..y * padded as usize + row as usize]);
         }
