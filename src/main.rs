@@ -541,6 +541,14 @@ fn render_file(
 
     let doc = open(file, &args.analysis, false)?;
     let fail = |e: render::RenderError| Failure(format!("{}: {e}", file.display()));
+    // A picture of the background alone, written as if it showed the mesh, would mislead.
+    let edges = args.wireframe || args.edge_signs;
+    if doc.report.degenerate_faces == doc.report.faces && !edges {
+        return Err(Failure(format!(
+            "{}: every face is degenerate (no area): nothing to draw but the edges (--wireframe)",
+            file.display()
+        )));
+    }
     let out = output_path(&args.out, file);
     let scene = render::Scene::new(
         gpu.dq(),
@@ -573,7 +581,7 @@ fn render_file(
             })
             .unwrap_or(1.0),
         tau: doc.segmentation.tau,
-        wireframe: args.wireframe || args.edge_signs,
+        wireframe: edges,
         edge_colouring: if args.edge_signs {
             EdgeColouring::Sign
         } else {

@@ -2430,6 +2430,28 @@ fn a_rail_click_from_the_typed_in_field_gives_the_slider_the_keys() {
     assert_eq!(h.state().files().current_index(), 1);
 }
 
+/// A mesh whose every face is degenerate draws nothing, and the view says why, until the
+/// wireframe, which it does draw, is on.
+#[test]
+fn a_mesh_without_area_says_why_the_view_is_empty() {
+    let path = temp("collinear.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+    let mut h = harness(vec![path]);
+    loaded(&mut h);
+    assert!(shows(&h, "Every face is degenerate (no area)"));
+    h.key_press(egui::Key::W);
+    h.step();
+    h.step();
+    assert!(!shows(&h, "Every face is degenerate"));
+    // A mesh with area says nothing of the kind.
+    let ctx = h.ctx.clone();
+    h.state_mut().open(temp("with-area.obj", TETRA), Some(ctx));
+    loaded(&mut h);
+    h.key_press(egui::Key::W);
+    h.step();
+    h.step();
+    assert!(!shows(&h, "Every face is degenerate"));
+}
+
 /// Files are listed, and remembered, from the root: the Recent menu, saved, opens the same
 /// file from wherever the viewer starts next (it opened the name in the new working directory),
 /// and a file named twice (a folder dropped with a file in it) is listed once (stepping showed

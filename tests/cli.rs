@@ -2079,6 +2079,35 @@ fn render_usage_and_input_errors() {
     assert!(text(&run.stderr).contains("missing.obj"));
 }
 
+/// A mesh whose every face is degenerate draws nothing: render says so instead of writing the
+/// background alone as if it were the mesh's picture; its wireframe is still drawn on request.
+#[cfg(feature = "render")]
+#[test]
+fn render_of_faces_without_area_says_so() {
+    let path = temp("collinear.obj");
+    std::fs::write(
+        &path,
+        "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3\nf 2 3 4\n",
+    )
+    .expect("write");
+    let out = temp("collinear.png");
+    let run = meshseg(&["render", s(&path), "--out", s(&out)]);
+    let err = text(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("collinear.obj: every face is degenerate (no area): nothing to draw"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    for edges in ["--wireframe", "--edge-signs"] {
+        let run = meshseg(&["render", s(&path), "--out", s(&out), edges]);
+        assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+        let (pixels, _) = png_pixels(&out);
+        let drawn = pixels.iter().filter(|p| **p != pixels[0]).count();
+        assert!(drawn > 0, "{edges}: the edges are not drawn");
+    }
+}
+
 // With no adapter to be had (a backend this platform does not have), a clear error, not a panic.
 #[cfg(all(feature = "render", target_os = "linux"))]
 #[test]

@@ -9,6 +9,10 @@ use crate::analysis::Class;
 use crate::numeric::significant;
 use crate::render::ColourMode;
 
+/// What the view says over a mesh whose every face is degenerate.
+pub(super) const NOTHING_TO_DRAW: &str =
+    "Every face is degenerate (no area): nothing to draw but the wireframe (W)";
+
 impl MeshsegApp {
     pub(super) fn status(&mut self, ui: &mut egui::Ui) {
         let mut cancel = false;
@@ -99,6 +103,14 @@ impl MeshsegApp {
             response.clone().on_hover_text_at_pointer(text);
         }
         self.legend(ui, rect);
+        // A mesh of collinear or collapsed faces draws nothing: the view says why it is empty.
+        if let (Some(doc), Some(v)) = (&self.doc, &self.viewport)
+            && doc.report.degenerate_faces == doc.report.faces
+            && !v.draw.wireframe
+        {
+            let at = egui::Rect::from_center_size(rect.center(), egui::vec2(rect.width(), 40.0));
+            ui.put(at, egui::Label::new(NOTHING_TO_DRAW));
+        }
         if let Some(clicked) = events.clicked {
             self.select(clicked);
         }
