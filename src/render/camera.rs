@@ -223,11 +223,14 @@ impl Camera {
     }
 
     /// Zooms by `factor` (< 1 closer) toward the world point `toward` (the point under the
-    /// cursor), so that point stays where it is on screen.
+    /// cursor), so that point stays where it is on screen. The distance stays within 10^-4 and
+    /// 10^4 scene radii: past the ceiling, the mesh a speck, f32 ran out and the view went
+    /// blank for good.
     pub fn zoom(&mut self, factor: f32, toward: Option<Vec3>) {
-        let distance = (self.distance * factor.clamp(0.05, 20.0)).max(self.scene_radius * 1e-4);
-        // The target moves by the factor the distance did: at the floor, not at all, so the
-        // wheel does not turn into a pan.
+        let distance = (self.distance * factor.clamp(0.05, 20.0))
+            .clamp(self.scene_radius * 1e-4, self.scene_radius * 1e4);
+        // The target moves by the factor the distance did: at the floor or the ceiling, not at
+        // all, so the wheel does not turn into a pan.
         if let Some(p) = toward {
             self.target = p + (self.target - p) * (distance / self.distance);
         }
@@ -417,6 +420,27 @@ mod tests {
             c.zoom(0.8, Some(Vec3::new(0.5, 0.5, 0.0)));
             assert_inside_the_clip_planes(&c, 1.0, true);
         }
+    }
+
+    /// Zooming out without end stops at 10^4 scene radii, the view still finite and the point
+    /// zoomed from still where it was (the distance went to infinity and the target to NaN).
+    #[test]
+    fn zooming_out_stops_at_the_ceiling() {
+        let mut c = Camera::fit(Vec3::ZERO, 2.0, 1.0);
+        let p = Vec3::new(0.3, 0.2, 0.1);
+        for _ in 0..1000 {
+            c.zoom(1.22, Some(p));
+        }
+        assert_eq!(c.distance, 2e4);
+        assert!(c.target.is_finite(), "{:?}", c.target);
+        let (x, y) = c.project(p, 200, 200).expect("visible");
+        assert!(x.is_finite() && y.is_finite());
+        // And back in, down to the floor, the view still works.
+        for _ in 0..1000 {
+            c.zoom(0.8, None);
+        }
+        assert_eq!(c.distance, 2e-4);
+        assert!(c.project(c.target, 200, 200).is_some());
     }
 
     /// Zooming toward a point far past the closest distance keeps that point where it is:
