@@ -275,7 +275,7 @@ impl Viewport {
             && ui.input(|i| i.smooth_scroll_delta == egui::Vec2::ZERO);
         self.hovered = None;
         if resting && let Some(pos) = response.hover_pos() {
-            self.hovered = self.face_at(rs, (pos - rect.min) * ppp);
+            self.hovered = self.face_at(rs, (pos - rect.min) / rect.size());
         }
         // A double-click's second click fits the view (as a triple-click's third does), its
         // first has picked already.
@@ -284,14 +284,16 @@ impl Viewport {
             && !response.triple_clicked()
             && let Some(pos) = response.interact_pointer_pos()
         {
-            events.clicked = Some(self.face_at(rs, (pos - rect.min) * ppp));
+            events.clicked = Some(self.face_at(rs, (pos - rect.min) / rect.size()));
         }
         events.response = Some(response);
         events
     }
 
-    /// The face at a pixel of the picture, reading the face ids back once per picture.
-    fn face_at(&mut self, rs: &RenderState, px: egui::Vec2) -> Option<FaceId> {
+    /// The face at a point of the view, as a fraction of its width and height, reading the
+    /// face ids back once per picture. A fraction, not the view's pixels: a target that could
+    /// not be made anew at the view's size keeps its own, stretched over the view.
+    fn face_at(&mut self, rs: &RenderState, at: egui::Vec2) -> Option<FaceId> {
         let (target, _) = self.target.as_ref()?;
         let scene = self.scene.as_ref()?;
         if self.ids.is_none() {
@@ -299,7 +301,10 @@ impl Viewport {
                 .render_ids(dq(rs), &self.renderer, scene, &self.camera, &self.draw)
                 .ok();
         }
-        let (x, y) = (px.x.floor(), px.y.floor());
+        let (x, y) = (
+            (at.x * target.width as f32).floor(),
+            (at.y * target.height as f32).floor(),
+        );
         if x < 0.0 || y < 0.0 || x >= target.width as f32 || y >= target.height as f32 {
             return None;
         }
