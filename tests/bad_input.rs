@@ -433,6 +433,11 @@ fn point_clouds() {
         err("p.obj", b"v 0 0 0\nv 1 0 0\n"),
         "no faces: this looks like a point cloud (2 vertices)"
     );
+    // A file of polylines alone is named so (it looked like a point cloud).
+    assert_eq!(
+        err("l.obj", b"v 0 0 0\nv 1 0 0\nv 1 1 0\n\nl 1 2 3\nl 3 1\n"),
+        "line 5: no faces, only lines ('l', polylines): 3 vertices"
+    );
     // A comment alone has no vertices either.
     assert_eq!(err("c.obj", b"# only this\n"), "the mesh has no faces");
 }

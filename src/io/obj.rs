@@ -170,7 +170,18 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     Mesh::from_flat_dropping(positions, offsets, corners, drop).map_err(|e| {
         let face_at = |f| statement_line(bytes, b"f", f).map(Location::Line);
         match (e, cloud) {
-            (MeshError::NoFaces, Some(n)) if n > 0 => point_cloud(path, None, n),
+            // Polylines are read past, so a file of them alone has no faces.
+            (MeshError::NoFaces, Some(n)) if n > 0 => match statement_line(bytes, b"l", 0) {
+                Some(line) => error(
+                    path,
+                    Some(Location::Line(line)),
+                    format!(
+                        "no faces, only lines ('l', polylines): {}",
+                        counted(n, "vertex", "vertices")
+                    ),
+                ),
+                None => point_cloud(path, None, n),
+            },
             (MeshError::IndexOutOfRange { face, index, count }, _) => error(
                 path,
                 face_at(face),
