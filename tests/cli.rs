@@ -13,13 +13,15 @@ fn meshseg(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-/// `render` with `args` where wgpu can find no adapter (a backend this platform does not have).
+/// `render` with `args` where wgpu can find no adapter (Vulkan alone, with no driver to load).
 #[cfg(feature = "render")]
 fn render_without_an_adapter(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_meshseg"))
         .arg("render")
         .args(args)
-        .env("WGPU_BACKEND", "metal")
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
         .output()
         .expect("the binary runs")
 }
@@ -2108,7 +2110,7 @@ fn render_of_faces_without_area_says_so() {
     }
 }
 
-// With no adapter to be had (a backend this platform does not have), a clear error, not a panic.
+// With no adapter to be had (no driver for the backend asked for), a clear error, not a panic.
 #[cfg(all(feature = "render", target_os = "linux"))]
 #[test]
 fn render_without_an_adapter_says_so() {
@@ -2117,11 +2119,36 @@ fn render_without_an_adapter_says_so() {
     let run = render_without_an_adapter(&[s(&torus), "--out", s(&out)]);
     assert_eq!(run.status.code(), Some(1), "{}", text(&run.stderr));
     assert!(
-        text(&run.stderr).contains("no GPU adapter found"),
+        text(&run.stderr).contains("no GPU adapter found") && text(&run.stderr).contains("mesa"),
         "{}",
         text(&run.stderr)
     );
-    // A name wgpu does not know is what is wrong, not the machine's drivers.
+    // A name wgpu does not know is what is wrong, not the machine's drivers; so is a backend of
+    // another platform, and an empty value (which leaves wgpu none).
+    let with_backend = |names: &str| {
+        Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(["render", s(&torus), "--out", s(&out)])
+            .env("WGPU_BACKEND", names)
+            .output()
+            .expect("the binary runs")
+    };
+    for (names, said) in [
+        (
+            "metal",
+            "error: no GPU adapter found: WGPU_BACKEND=metal names no backend this build has \
+             (vulkan, gl)\n",
+        ),
+        (
+            "",
+            "error: WGPU_BACKEND is set but empty, which leaves wgpu no backend: unset it, or \
+             name one (vulkan, gl, metal, dx12, webgpu)\n",
+        ),
+    ] {
+        let run = with_backend(names);
+        assert_eq!(run.status.code(), Some(1));
+        assert_eq!(text(&run.stderr), said);
+    }
+    assert!(!out.exists());
     let run = Command::new(env!("CARGO_BIN_EXE_meshseg"))
         .args(["render", s(&torus), "--out", s(&out)])
         .env("WGPU_BACKEND", "vulcan,bogus")

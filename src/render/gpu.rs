@@ -17,10 +17,26 @@ impl Gpu {
     pub fn headless() -> Result<Gpu, RenderError> {
         // wgpu passes over a name it does not know with a log line nobody sees, and then finds
         // no adapter: the mistyped name is the thing to tell.
-        if let Ok(names) = std::env::var("WGPU_BACKEND")
-            && wgpu::Backends::from_comma_list(&names).is_empty()
-        {
-            return Err(RenderError::UnknownBackend(names));
+        if let Ok(names) = std::env::var("WGPU_BACKEND") {
+            let asked = wgpu::Backends::from_comma_list(&names);
+            if names.trim().is_empty() {
+                return Err(RenderError::EmptyBackend);
+            }
+            if asked.is_empty() {
+                return Err(RenderError::UnknownBackend(names));
+            }
+            // A backend of another platform (metal on Linux) is not the drivers' fault.
+            let built = wgpu::Instance::enabled_backend_features();
+            if !asked.intersects(built) {
+                let built: Vec<String> = built
+                    .iter_names()
+                    .map(|(name, _)| name.to_lowercase())
+                    .collect();
+                return Err(RenderError::BackendNotBuilt {
+                    asked: names,
+                    built: built.join(", "),
+                });
+            }
         }
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());

@@ -186,6 +186,13 @@ pub enum RenderError {
          comma-separated list of them)"
     )]
     UnknownBackend(String),
+    #[error(
+        "WGPU_BACKEND is set but empty, which leaves wgpu no backend: unset it, or name one \
+         (vulkan, gl, metal, dx12, webgpu)"
+    )]
+    EmptyBackend,
+    #[error("no GPU adapter found: WGPU_BACKEND={asked} names no backend this build has ({built})")]
+    BackendNotBuilt { asked: String, built: String },
     #[error("reading the picture back from the GPU failed: {0}")]
     Readback(String),
     #[error("the picture size {0}x{1} is not between 1x1 and the adapter's limit {2}")]
