@@ -17,11 +17,18 @@ pub fn ordered_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
 /// `x` to `digits` significant digits as C's `%g` writes it: plain where its exponent is from
 /// −4 to `digits − 1`, otherwise with an exponent (`1.234568e7`), trailing zeros dropped. For
 /// people reading values of any scale: fixed decimals show a curvature of 1e−7 (a mesh in
-/// millimetres of a large part) as 0.000000.
+/// millimetres of a large part) as 0.000000. A subnormal `x` holds fewer digits than a normal
+/// one, and gets no more than the shortest that reads back as it (`2.1294e-319`, not
+/// `2.129423e-319`).
 pub fn significant(x: f64, digits: usize) -> String {
-    let digits = digits.max(1);
+    let mut digits = digits.max(1);
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
+    }
+    if x.is_subnormal() {
+        let shortest = format!("{:e}", x.abs());
+        let mantissa = shortest.split_once('e').map_or(&shortest[..], |(m, _)| m);
+        digits = digits.min(mantissa.bytes().filter(u8::is_ascii_digit).count());
     }
     let trim = |s: &str| {
         if s.contains('.') {
@@ -211,6 +218,11 @@ mod tests {
             (-7.47548e-8, 6, "-7.47548e-8"),
             (0.0001, 3, "0.0001"),
             (2.5e-308, 3, "2.5e-308"),
+            // Subnormals: no more digits than they hold, fewer where asked.
+            (2.1294e-319, 7, "2.1294e-319"),
+            (-2.1294e-319, 3, "-2.13e-319"),
+            (5e-324, 7, "5e-324"),
+            (f64::MIN_POSITIVE, 7, "2.225074e-308"),
             (f64::INFINITY, 3, "inf"),
             (1.0 / 3.0, 3, "0.333"),
             (-1234.5, 3, "-1.23e3"),
