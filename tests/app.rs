@@ -107,6 +107,24 @@ fn starts_on_the_default_mesh_with_every_class() {
         .filter(|p| (0..3).all(|k| (p.0[k] as i32 - blue[k] as i32).abs() < 40))
         .count();
     assert!(n > 500, "{n} blue pixels");
+    // And each class is on screen: a face of it, near the view's middle, is the one under the
+    // pointer there (the picture is lit, so its colours alone would not tell the classes).
+    for class in Class::ALL {
+        let (f, pos) =
+            face_near_the_centre(&h, 40.0, |d, f| d.segmentation.classes[f.idx()] == class)
+                .unwrap_or_else(|| panic!("no {class} face in view"));
+        h.hover_at(pos);
+        h.step();
+        h.step();
+        let app = h.state();
+        let hovered = app.viewport.as_ref().and_then(|v| v.hovered);
+        let doc = app.doc.as_ref().expect("loaded");
+        assert_eq!(
+            hovered.map(|g| doc.segmentation.classes[g.idx()]),
+            Some(class),
+            "{class}: face {f:?} at {pos:?}, {hovered:?} under the pointer"
+        );
+    }
 }
 
 #[test]
@@ -698,6 +716,31 @@ fn exports_write_the_files() {
             .collect()
     };
     assert_eq!(f32s(&back.mesh), f32s(&doc.loaded.mesh));
+    // Its faces carry the classes and patches of the τ set just before the export (the reader
+    // passes over those fields, so they are walked here: count, indices, colour, class, patch).
+    let bytes = std::fs::read(dir.join("segmented.ply")).expect("PLY");
+    let end = b"end_header\n";
+    let body = bytes
+        .windows(end.len())
+        .position(|w| w == end)
+        .expect("a header")
+        + end.len();
+    let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().expect("4 bytes"));
+    let mut at = body + 24 * doc.report.vertices;
+    for f in 0..doc.report.faces {
+        at += 4 + 4 * u32_at(at) as usize + 3;
+        assert_eq!(bytes[at], expected.classes[f] as u8, "face {f}'s class");
+        assert_eq!(
+            u32_at(at + 1),
+            expected.patch_of_face[f],
+            "face {f}'s patch"
+        );
+        at += 5;
+    }
+    assert_eq!(at, bytes.len());
+    // The τ matters: at 0 the default mesh has other patches.
+    let at_zero = doc.analysis.segment(&doc.topology, 0.0);
+    assert_ne!(at_zero.patch_of_face, expected.patch_of_face);
 }
 
 // A double-click fits the view and leaves the face its first click selected: its second
@@ -2065,8 +2108,12 @@ fn about_names_the_paper_and_the_class_rules() {
     for text in [
         format!("meshseg {}", env!("CARGO_PKG_VERSION")),
         "Mesh Segmentation Based on Local Geometric Properties".into(),
+        // Every class's rule, as method.md §6's table words it.
+        "p > 0, n = 0".into(),
+        "n > 0, p = 0".into(),
         "p > 0, n > 0, p ≥ n".into(),
         "p > 0, n > 0, p < n".into(),
+        "p = 0, n = 0".into(),
         "License: MIT OR Apache-2.0".into(),
     ] {
         assert!(shows(&h, &text), "{text} not shown");

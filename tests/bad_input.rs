@@ -446,21 +446,34 @@ fn point_clouds() {
 /// file with LF lines fails, at the same line: it used to be read as one line.
 #[test]
 fn lines_ended_by_cr_alone() {
-    for (name, text) in [
-        ("mac.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"),
-        ("mac.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 x\n3 0 1 2\n"),
+    for (name, text, message) in [
+        (
+            "mac.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n",
+            "line 4: vertex index 7 is out of range: the file has 3 vertices",
+        ),
+        (
+            "mac.off",
+            "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 x\n3 0 1 2\n",
+            "line 5: expected a vertex coordinate, found 'x'",
+        ),
         (
             "mac.ply",
             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n0\n1\n",
+            "line 3: the vertex element lacks y and z",
         ),
         (
             "mac.stl",
             "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n",
+            "line 4: the file ends early: expected 'endloop'",
         ),
     ] {
-        let lf = err(name, text.as_bytes());
-        assert!(lf.starts_with("line "), "{name}: {lf}");
-        assert_eq!(err(name, text.replace('\n', "\r").as_bytes()), lf, "{name}");
+        assert_eq!(err(name, text.as_bytes()), message, "{name}");
+        assert_eq!(
+            err(name, text.replace('\n', "\r").as_bytes()),
+            message,
+            "{name}"
+        );
     }
     // A binary STL's header may hold a CR: its errors are its own.
     let mut stl = b"\rexported".to_vec();

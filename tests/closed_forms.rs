@@ -467,7 +467,17 @@ fn hk_at_a_straight_polygon_corner() {
         let h = a.hk.vertex_mean.get(v as usize).expect("defined");
         assert!(close(h, 0.362786540729189, 1e-12), "{h}");
     }
-    // The corners keep their π/2 of defect; Gauss–Bonnet's 4π in all.
+    // The box's corners keep their π/2 of defect (Gauss–Bonnet's 4π in all). A bottom one's
+    // three corner triangles are right-angled with legs 2 and 2, a Voronoi area of 1 each: K =
+    // (π/2)/3. A top one's are two with legs 1 and 2 (½ each) and one with legs 2 and 2: K =
+    // (π/2)/2.
+    use std::f64::consts::FRAC_PI_2;
+    for (corners, want) in [(0..4, FRAC_PI_2 / 3.0), (4..8, FRAC_PI_2 / 2.0)] {
+        for v in corners {
+            let k = a.hk.vertex_gaussian.get(v).expect("defined");
+            assert!(close(k, want, 1e-12), "vertex {v}: K {k} against {want}");
+        }
+    }
     assert_eq!(a.hk.vertex_gaussian.undefined_count(), 0);
     assert_eq!(a.hk.classify(0.0, 0.0), vec![Class::Convex; 7]);
 }

@@ -272,12 +272,20 @@ fn analyse(mesh: &Mesh) -> (Topology, Analysis) {
 #[test]
 fn every_mesh_analyses() {
     let Some(dir) = corpus() else { return };
+    let organic = [
+        "bunny00.off",
+        "ChineseDragon-10kv.off",
+        "cow.off",
+        "elephant-with-holes.off",
+    ];
+    let mut seen = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         if Format::from_path(&path).is_none() || path.ends_with("b9.ply") {
             continue;
         }
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        seen.push(name.clone());
         let loaded = load(&path).unwrap_or_else(|e| panic!("{e}"));
         let (topo, a) = analyse(&loaded.mesh);
         let seg = a.segment(&topo, 0.0);
@@ -290,14 +298,7 @@ fn every_mesh_analyses() {
             "{name}"
         );
         assert!(a.edges.paper.defined().all(f64::is_finite));
-        if [
-            "bunny00.off",
-            "ChineseDragon-10kv.off",
-            "cow.off",
-            "elephant-with-holes.off",
-        ]
-        .contains(&name.as_str())
-        {
+        if organic.contains(&name.as_str()) {
             for c in [
                 Class::Convex,
                 Class::Concave,
@@ -307,6 +308,13 @@ fn every_mesh_analyses() {
                 assert!(seg.counts[c as usize] > 0, "{name} has no {c} face");
             }
         }
+    }
+    // A renamed file would leave its check out without a word.
+    for name in organic {
+        assert!(
+            seen.iter().any(|s| s == name),
+            "{name} is not in the corpus"
+        );
     }
 }
 

@@ -737,6 +737,8 @@ fn a_large_concave_polygon_is_drawn_with_its_hole() {
         let (x, y) = pixel(q);
         ids[(y * size + x) as usize]
     };
+    // In the face ids and in the MVC-Phong picture alike.
+    let background = srgb8(DrawSettings::default().background);
     for (q, covered) in [
         (DVec3::new(0.0, 0.8, 0.0), true),
         (DVec3::new(-0.8, 0.0, 0.0), true),
@@ -746,10 +748,14 @@ fn a_large_concave_polygon_is_drawn_with_its_hole() {
         (DVec3::new(0.8, 0.0, 0.0), false),
     ] {
         assert_eq!(at(q), covered.then_some(0), "at {q}");
+        let (x, y) = pixel(q);
+        assert_eq!(
+            !close(image.pixel(x, y), background, 8),
+            covered,
+            "at {q}: {:?}",
+            image.pixel(x, y)
+        );
     }
-    let background = srgb8(DrawSettings::default().background);
-    let (x, y) = pixel(DVec3::new(0.0, 0.8, 0.0));
-    assert!(!close(image.pixel(x, y), background, 8));
 }
 
 // Face curvature of a plane is 0 everywhere: the colour map's middle, exactly, at every pixel
@@ -846,14 +852,19 @@ fn class_of_pixel(p: [u8; 4]) -> Option<Class> {
 // Pictures of the real meshes are not blank and show more than one class.
 #[test]
 fn corpus_pictures_show_several_classes() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes");
+    // Where the corpus tests find it: `$MESHSEG_CORPUS`, else `../shared/meshes`.
+    let dir = std::env::var_os("MESHSEG_CORPUS")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes")
+        });
     if !dir.is_dir() {
         assert!(
             std::env::var("MESHSEG_REQUIRE_CORPUS").map_or(true, |v| v != "1"),
             "MESHSEG_REQUIRE_CORPUS=1 but {} is missing",
             dir.display()
         );
-        println!("corpus tests did not run: ../shared/meshes not found");
+        println!("corpus tests did not run: {} not found", dir.display());
         return;
     }
     let rig = rig();

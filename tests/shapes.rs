@@ -402,12 +402,16 @@ fn exact_normals_at_vertices_match_the_surface_gradient() {
         for &p in mesh.positions() {
             // The implicit residual grows along the outward normal (the saddle and plane
             // residuals grow toward +z, their chosen normal side).
+            // The exact normal is the residual's gradient, normalised, by central differences.
             let n = exact_at(shape, p).normal;
             let h = 1e-6;
-            let slope = (residual(shape, p + h * n) - residual(shape, p - h * n)) / (2.0 * h);
+            let d = |axis: DVec3| {
+                (residual(shape, p + h * axis) - residual(shape, p - h * axis)) / (2.0 * h)
+            };
+            let gradient = DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z)).normalize();
             assert!(
-                slope > 0.0 && (n.length() - 1.0).abs() < 1e-12,
-                "{shape}: {p} {n}"
+                n.distance(gradient) < 1e-6 && (n.length() - 1.0).abs() < 1e-12,
+                "{shape}: {p} {n} against {gradient}"
             );
         }
     }
