@@ -245,6 +245,117 @@ fn huge_polygons() {
     assert_eq!(seg.classes[n as usize + 1], Class::Convex);
 }
 
+/// Each manifold edge's `κ_AB` and `κ'_AB` by method.md §4's definition, its far sides walked
+/// here: the average of every corner of its face but the edge's own two vertices (each time
+/// either occurs), and of their normals (undefined if one has none).
+fn edges_by_definition(
+    mesh: &Mesh,
+    topo: &Topology,
+    a: &analysis::Analysis,
+) -> Vec<(Option<f64>, Option<f64>)> {
+    use meshseg::analysis::edge_curvature::{cross_curvature, normal_variation};
+    use meshseg::mesh::HalfedgeId;
+    let far = |h: HalfedgeId| {
+        let (va, vb) = (topo.origin(h), topo.dest(h));
+        let others: Vec<u32> = mesh
+            .face(topo.face(h))
+            .iter()
+            .copied()
+            .filter(|&v| v != va.0 && v != vb.0)
+            .collect();
+        let k = 1.0 / others.len() as f64;
+        let p: DVec3 = others.iter().map(|&v| mesh.position(VertexId(v))).sum();
+        let n: Option<DVec3> = others.iter().map(|&v| a.normals.get(VertexId(v))).sum();
+        (p * k, n.map(|n| n * k))
+    };
+    (0..topo.edge_count() as u32)
+        .map(|e| {
+            let &[h1, h2] = topo.edge_halfedges(EdgeId(e)) else {
+                return (None, None);
+            };
+            let (h1, h2) = (HalfedgeId(h1), HalfedgeId(h2));
+            if topo.origin(h1) == topo.origin(h2) {
+                return (None, None);
+            }
+            let (o, d) = (topo.origin(h1), topo.dest(h1));
+            let (va, vb) = if o.0 < d.0 { (o, d) } else { (d, o) };
+            let ((c, nc), (d, nd)) = (far(h1), far(h2));
+            let points = [mesh.position(va), mesh.position(vb), c, d];
+            let normals = [
+                a.faces.normal_or_zero(topo.face(h1)),
+                a.faces.normal_or_zero(topo.face(h2)),
+                a.normals.get_or_zero(va),
+                a.normals.get_or_zero(vb),
+            ];
+            let kappa = cross_curvature(points, normals).map(|x| x.kappa);
+            let variant = nc
+                .zip(nd)
+                .and_then(|(nc, nd)| normal_variation(c, d, nc, nd));
+            (kappa, variant)
+        })
+        .collect()
+}
+
+/// The far sides of a face of many corners are its other corners, as on a small face: on a
+/// cylinder of 2000-gon caps, and on two faces of 90 corners, one the other reversed, that
+/// come back to one vertex every third corner (which is left out as often as it occurs). They
+/// are taken from the face's sums less the edge's two vertices: walking the face for each edge
+/// took time quadratic in its corners (two such faces of 10^5 corners, half a minute).
+#[test]
+fn far_sides_of_large_faces_are_their_other_corners() {
+    let n = 2000u32;
+    let mut p = Vec::new();
+    for z in [0.0, 1.0] {
+        for i in 0..n {
+            let t = i as f64 / n as f64 * std::f64::consts::TAU;
+            p.push(DVec3::new(t.cos(), t.sin(), z));
+        }
+    }
+    let mut faces: Vec<Vec<u32>> = (0..n)
+        .map(|i| vec![i, (i + 1) % n, n + (i + 1) % n, n + i])
+        .collect();
+    faces.push((0..n).rev().collect());
+    faces.push((n..2 * n).collect());
+    let cylinder = Mesh::from_polygons(p, &faces).expect("valid");
+    // A star's points on a wavy circle, its centre raised, visited between each pair of them.
+    let m = 30u32;
+    let mut p = vec![DVec3::new(0.0, 0.0, 0.3)];
+    p.extend((0..2 * m).map(|i| {
+        let t = i as f64 / (2 * m) as f64 * std::f64::consts::TAU;
+        DVec3::new(t.cos(), t.sin(), 0.1 * (3.0 * t).sin())
+    }));
+    let star: Vec<u32> = (0..m).flat_map(|k| [0, 1 + 2 * k, 2 + 2 * k]).collect();
+    let back: Vec<u32> = star.iter().rev().copied().collect();
+    let star = Mesh::from_polygons(p, &[star, back]).expect("valid");
+    for (name, mesh) in [("cylinder", cylinder), ("star", star)] {
+        let (topo, a, _) = run(&mesh);
+        let want = edges_by_definition(&mesh, &topo, &a);
+        let mut defined = 0;
+        for (e, (kappa, variant)) in want.iter().enumerate() {
+            for (got, want, what) in [
+                (a.edges.paper.get(e), kappa, "κ"),
+                (a.edges.normal.get(e), variant, "κ'"),
+            ] {
+                match (got, want) {
+                    (Some(g), Some(w)) => {
+                        // The sums round otherwise than the walk: a value rounded to 0 is
+                        // rounding noise in both.
+                        assert!(
+                            (g - w).abs() <= 1e-9 * w.abs().max(1.0),
+                            "{name}: edge {e}'s {what}: {g} against {w}"
+                        );
+                        defined += 1;
+                    }
+                    (None, None) => {}
+                    _ => panic!("{name}: edge {e}'s {what}: {got:?} against {want:?}"),
+                }
+            }
+        }
+        assert!(defined > 0, "{name}: no edge to compare");
+        println!("{name}: {defined} values compared");
+    }
+}
+
 /// A sphere past 1e102 across, or under 1e−102, encloses a volume past f64's range: none is
 /// given, but which way it faces still is (at 1e110 and 1e−110 it was never inside out, so
 /// `--orient outward` left it so).

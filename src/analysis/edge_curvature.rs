@@ -6,6 +6,10 @@
 //! undefined on boundary, non-manifold and flipped edges; `κ_AB`'s factors `κ(M)` and `nM·nE`
 //! one edge at a time, on demand ([`factors`]): only the edge CSV and the inspector read them,
 //! and storing them would take 16 bytes an edge.
+//!
+//! A face of many corners keeps the sums its far sides are made of ([`LargeFaces`]), so that
+//! each of its edges takes them less its own two vertices: walking the face for every edge took
+//! time quadratic in its corners (a disk's two sides of 10^5 corners each, half a minute).
 
 use std::fmt;
 use std::str::FromStr;
@@ -16,7 +20,7 @@ use rayon::prelude::*;
 use super::face::FaceGeometry;
 use super::normals::VertexNormals;
 use super::{Scalars, finite_or_nan};
-use crate::mesh::{EdgeId, HalfedgeId, Mesh, Topology, VertexId};
+use crate::mesh::{EdgeId, FaceId, HalfedgeId, Mesh, Topology, VertexId};
 
 /// Which edge curvature drives the face curvature and the segmentation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -163,6 +167,119 @@ pub struct EdgeCurvature {
     pub paper: Scalars,
     /// The normal-variation `κ'_AB`.
     pub normal: Scalars,
+    /// The far sides' sums of the faces of many corners, for [`factors`].
+    pub large: LargeFaces,
+}
+
+/// Faces of more corners than this keep their far sides' sums; smaller ones are walked, as
+/// they were (the sums round differently).
+const LARGE: usize = 64;
+
+/// The sums over each face of more than [`LARGE`] corners that its edges' far sides are made
+/// of (see the module's doc).
+#[derive(Clone, Debug, Default)]
+pub struct LargeFaces {
+    /// Per face, its index in `faces`; empty where no face is large.
+    slot: Vec<u32>,
+    faces: Vec<LargeFace>,
+}
+
+#[derive(Clone, Debug)]
+struct LargeFace {
+    /// The first corner's position: the sums are taken from it, so that they stay on the
+    /// face's own scale however far it is from the origin.
+    origin: DVec3,
+    /// `Σ (p − origin)` over the corners.
+    offsets: DVec3,
+    /// The sum of the corners' vertex normals, and how many corners have none.
+    normals: DVec3,
+    without_normal: usize,
+    /// The corners' vertices, sorted: how often a vertex occurs in the face.
+    sorted: Vec<u32>,
+}
+
+impl LargeFaces {
+    fn new(
+        position: &(impl Fn(VertexId) -> DVec3 + Sync),
+        topo: &Topology,
+        normals: &VertexNormals,
+    ) -> LargeFaces {
+        if topo.all_triangles() {
+            return LargeFaces::default();
+        }
+        let large: Vec<u32> = (0..topo.face_count() as u32)
+            .into_par_iter()
+            .filter(|&f| topo.face_halfedges(FaceId(f)).len() > LARGE)
+            .collect();
+        if large.is_empty() {
+            return LargeFaces::default();
+        }
+        let faces: Vec<LargeFace> = large
+            .par_iter()
+            .map(|&f| {
+                let corners: Vec<VertexId> = topo
+                    .face_halfedges(FaceId(f))
+                    .map(|h| topo.origin(h))
+                    .collect();
+                let origin = position(corners[0]);
+                let mut face = LargeFace {
+                    origin,
+                    offsets: DVec3::ZERO,
+                    normals: DVec3::ZERO,
+                    without_normal: 0,
+                    sorted: corners.iter().map(|v| v.0).collect(),
+                };
+                for &v in &corners {
+                    face.offsets += position(v) - origin;
+                    match normals.get(v) {
+                        Some(n) => face.normals += n,
+                        None => face.without_normal += 1,
+                    }
+                }
+                face.sorted.sort_unstable();
+                face
+            })
+            .collect();
+        let mut slot = vec![u32::MAX; topo.face_count()];
+        for (i, &f) in large.iter().enumerate() {
+            slot[f as usize] = i as u32;
+        }
+        LargeFaces { slot, faces }
+    }
+
+    fn get(&self, f: FaceId) -> Option<&LargeFace> {
+        let &i = self.slot.get(f.idx())?;
+        self.faces.get(i as usize)
+    }
+}
+
+impl LargeFace {
+    /// How often `v` is a corner of the face.
+    fn occurrences(&self, v: VertexId) -> usize {
+        let from = self.sorted.partition_point(|&u| u < v.0);
+        self.sorted[from..].partition_point(|&u| u == v.0)
+    }
+
+    /// [`far_side`] of the edge from `a` to `b` of this face: its sums less `a`'s and `b`'s.
+    fn far_side(
+        &self,
+        position: &impl Fn(VertexId) -> DVec3,
+        normals: &VertexNormals,
+        a: VertexId,
+        b: VertexId,
+    ) -> (DVec3, Option<DVec3>) {
+        let (ma, mb) = (self.occurrences(a), self.occurrences(b));
+        let count = self.sorted.len() - ma - mb;
+        let (fa, fb) = (ma as f64, mb as f64);
+        let offsets =
+            self.offsets - fa * (position(a) - self.origin) - fb * (position(b) - self.origin);
+        let lacking = |v: VertexId, m: usize| if normals.get(v).is_none() { m } else { 0 };
+        let without = self.without_normal - lacking(a, ma) - lacking(b, mb);
+        let normal = |v: VertexId| normals.get_or_zero(v);
+        let k = 1.0 / count.max(1) as f64;
+        let n = (without == 0).then(|| (self.normals - fa * normal(a) - fb * normal(b)) * k);
+        (self.origin + offsets * k, n)
+    }
 }
 
 impl EdgeCurvature {
@@ -184,14 +301,15 @@ impl EdgeCurvature {
         let (mut paper, mut normal) = (vec![0.0; n], vec![0.0; n]);
         let position = |v| mesh.position(v);
         let bound = mesh.reach();
+        let large = LargeFaces::new(&position, topo, normals);
         (paper.par_iter_mut(), normal.par_iter_mut())
             .into_par_iter()
             .enumerate()
             .with_min_len(4096)
             .for_each(|(e, (out_k, out_n))| {
                 let nan = f64::NAN;
-                let Some(edge) = EdgeFrame::new(position, topo, faces, normals, EdgeId(e as u32))
-                else {
+                let e = EdgeId(e as u32);
+                let Some(edge) = EdgeFrame::new(position, topo, faces, normals, &large, e) else {
                     (*out_k, *out_n) = (nan, nan);
                     return;
                 };
@@ -208,21 +326,24 @@ impl EdgeCurvature {
         EdgeCurvature {
             paper: Scalars::from_stored(paper),
             normal: Scalars::from_stored(normal),
+            large,
         }
     }
 }
 
 /// `κ(M)` and `nM·nE` at edge `e`, the factors of its `κ_AB`, as [`EdgeCurvature::compute`]
 /// computes them: `None` each where undefined (as on every edge that is not manifold).
-/// `position` gives the vertex positions the analysis used (see `Analysis::edge_factors`).
+/// `position` gives the vertex positions the analysis used (see `Analysis::edge_factors`), and
+/// `large` is [`EdgeCurvature::large`] of that analysis.
 pub fn factors(
     position: impl Fn(VertexId) -> DVec3,
     topo: &Topology,
     faces: &FaceGeometry,
     normals: &VertexNormals,
+    large: &LargeFaces,
     e: EdgeId,
 ) -> (Option<f64>, Option<f64>) {
-    let x = EdgeFrame::new(position, topo, faces, normals, e)
+    let x = EdgeFrame::new(position, topo, faces, normals, large, e)
         .and_then(|edge| cross_curvature(edge.points, edge.normals));
     let defined = |v: Option<f64>| v.filter(|v| v.is_finite());
     (
@@ -249,6 +370,7 @@ impl EdgeFrame {
         topo: &Topology,
         faces: &FaceGeometry,
         normals: &VertexNormals,
+        large: &LargeFaces,
         e: EdgeId,
     ) -> Option<EdgeFrame> {
         let &[h1, h2] = topo.edge_halfedges(e) else {
@@ -263,8 +385,8 @@ impl EdgeFrame {
         // depends on the order), from the half-edge at hand.
         let (o, d) = (topo.origin(h1), topo.dest(h1));
         let (va, vb) = if o.0 < d.0 { (o, d) } else { (d, o) };
-        let (c, nc) = far_side(&position, topo, normals, h1);
-        let (d, nd) = far_side(&position, topo, normals, h2);
+        let (c, nc) = far_side(&position, topo, normals, large, h1);
+        let (d, nd) = far_side(&position, topo, normals, large, h2);
         Some(EdgeFrame {
             points: [position(va), position(vb), c, d],
             normals: [
@@ -284,6 +406,7 @@ fn far_side(
     position: &impl Fn(VertexId) -> DVec3,
     topo: &Topology,
     normals: &VertexNormals,
+    large: &LargeFaces,
     h: HalfedgeId,
 ) -> (DVec3, Option<DVec3>) {
     let third = || {
@@ -298,6 +421,9 @@ fn far_side(
         return third();
     }
     let (a, b) = (topo.origin(h), topo.dest(h));
+    if let Some(face) = large.get(topo.face(h)) {
+        return face.far_side(position, normals, a, b);
+    }
     let mut p = DVec3::ZERO;
     let mut n = Some(DVec3::ZERO);
     let mut count = 0usize;

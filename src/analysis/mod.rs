@@ -369,10 +369,14 @@ impl Analysis {
     ) -> (Option<f64>, Option<f64>) {
         let (faces, normals) = (&self.faces, &self.normals);
         match self.unit {
-            None => edge_curvature::factors(|v| mesh.position(v), topo, faces, normals, e),
+            None => {
+                let position = |v| mesh.position(v);
+                edge_curvature::factors(position, topo, faces, normals, &self.edges.large, e)
+            }
             Some(frame) => {
                 let unit = |v| frame.to_unit(mesh.position(v));
-                let (kappa_m, cos) = edge_curvature::factors(unit, topo, faces, normals, e);
+                let large = &self.edges.large;
+                let (kappa_m, cos) = edge_curvature::factors(unit, topo, faces, normals, large, e);
                 let kappa_m = kappa_m
                     .map(|k| frame.over_size(k, 1))
                     .filter(|k| k.is_finite());
