@@ -683,8 +683,8 @@ fn stl_ascii_and_binary_agree_and_weld() {
 /// (written before the triangles were counted), bytes after the last record (behind a "solid"
 /// header too), "SOLID" and "FACET NORMAL" in capitals, normals that are NaN (`nan`, MSVC's
 /// `-1.#IND00e+000` and `-nan(ind)`, C99's `nan(…)`) or infinite, which are not used, a byte
-/// order mark before the text, zeros or DOS's end-of-file mark (Ctrl-Z) after it, and the whole
-/// text on one line.
+/// order mark before the text, zeros or DOS's end-of-file mark (Ctrl-Z) after it, the whole
+/// text on one line, and several solids with lines ended by CR alone.
 #[test]
 fn stl_as_exporters_write_it() {
     let binary = ok("plain.stl", &stl_binary(b"binary")).mesh;
@@ -720,6 +720,14 @@ fn stl_as_exporters_write_it() {
     let named_facet = stl_ascii(["0 0 1"; 2], false).replacen(" test\n", " facet\n", 1);
     let named_facet_normal =
         stl_ascii(["0 0 1"; 2], false).replacen(" test\n", " part facet normal v2\n", 1);
+    // Two solids of a facet each, with lines ended by CR alone: the second used to be lost
+    // (the line after the first's `endsolid` ran to the file's end).
+    let two_solids = stl_ascii(["0 0 1"; 2], false).replacen(
+        "endfacet\n",
+        "endfacet\nendsolid test\nsolid second\n",
+        1,
+    );
+    let two_solids_cr = two_solids.replace('\n', "\r");
     let mut dos_padded = (stl_ascii(["0 0 1"; 2], false) + "\x1a\r\n\x1a").into_bytes();
     dos_padded.resize(4096 + 100, 0);
     for (name, bytes) in [
@@ -727,6 +735,8 @@ fn stl_as_exporters_write_it() {
         ("one-line.stl", one_line.into_bytes()),
         ("named-facet.stl", named_facet.into_bytes()),
         ("named-facet-normal.stl", named_facet_normal.into_bytes()),
+        ("two-solids.stl", two_solids.into_bytes()),
+        ("two-solids-cr.stl", two_solids_cr.into_bytes()),
         ("dos-padded.stl", dos_padded),
         ("named.stl", named.into_bytes()),
         ("padded.stl", padded),

@@ -215,6 +215,16 @@ pub fn load_bytes_with(
         Format::Gltf | Format::Glb => gltf::parse(text, path, drop),
     };
     let (mesh, welded) = match read(text) {
+        // An ASCII STL of CR lines with several solids reads its first alone (the line after
+        // its `endsolid` runs to the file's end); read as LF lines it has them all. A binary
+        // one whose header holds a CR keeps its count either way, and its first reading.
+        Ok(first) if format == Format::Stl && cr_only(text) => {
+            let (lf, _, _) = lf_lines(text, format);
+            match read(&lf) {
+                Ok(again) if again.0.face_count() > first.0.face_count() => again,
+                _ => first,
+            }
+        }
         Ok(read) => read,
         // Lines ended by CR alone (classic Mac OS) read as one line, which fails; they are read
         // again as LF lines. An STL that fails outside a line is binary, and its header may hold
