@@ -45,6 +45,34 @@ fn empty_missing_and_unknown() {
     assert!(e.starts_with("surely/not/here: cannot read"), "{e}");
 }
 
+/// A device named as a mesh (a link to `/dev/zero`, a terminal) is refused: it never ends, and
+/// was read until memory ran out. A pipe ends, and is read.
+#[cfg(unix)]
+#[test]
+fn devices_are_not_mesh_files() {
+    let dir = std::env::temp_dir().join(format!("meshseg-devices-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let zero = dir.join("zero.obj");
+    let _ = std::fs::remove_file(&zero);
+    std::os::unix::fs::symlink("/dev/zero", &zero).expect("link");
+    let e = load(&zero).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!("{}: is a device, not a mesh file", zero.display())
+    );
+    let pipe = dir.join("pipe.obj");
+    let _ = std::fs::remove_file(&pipe);
+    let made = std::process::Command::new("mkfifo").arg(&pipe).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+    let writer = {
+        let pipe = pipe.clone();
+        std::thread::spawn(move || std::fs::write(pipe, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"))
+    };
+    let read = load(&pipe).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(read.mesh.face_count(), 1);
+    writer.join().expect("writer").expect("written");
+}
+
 #[test]
 fn garbage_text() {
     assert_eq!(

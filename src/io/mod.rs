@@ -157,7 +157,17 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
         ));
     };
     let file = std::fs::File::open(path).map_err(cannot)?;
-    let len = file.metadata().map_err(cannot)?.len();
+    let meta = file.metadata().map_err(cannot)?;
+    // A device never ends (`/dev/zero` read until memory ran out); a pipe does, and is read.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let kind = meta.file_type();
+        if kind.is_char_device() || kind.is_block_device() {
+            return Err(error(path, None, "is a device, not a mesh file"));
+        }
+    }
+    let len = meta.len();
     if len >= MAP_AT_LEAST && !options.copy {
         // SAFETY: the map is read-only and dropped before `load` returns. Another process that
         // truncates the file meanwhile could make a read fault (SIGBUS, which the command line
