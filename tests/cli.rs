@@ -1,5 +1,7 @@
 //! The `meshseg` binary as scripts use it: exit codes, messages, JSON and CSV.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -2079,6 +2081,52 @@ fn render_usage_and_input_errors() {
     let run = meshseg(&["render", s(&missing), "--out", s(&out)]);
     assert_eq!(run.status.code(), Some(1));
     assert!(text(&run.stderr).contains("missing.obj"));
+}
+
+/// A scene that places more vertices than the process can have memory for is refused before
+/// any is read, and says how much it would take: 400 nodes of a mesh of 100 primitives of
+/// 3000 vertices (1.2e8 from a 46 KB file), under a 4 GB address-space limit. The weld's
+/// allocation used to abort the process.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_scene_past_the_memory_is_refused() {
+    let vertices = 3000usize;
+    let bin: Vec<u8> = (0..vertices)
+        .flat_map(|i| {
+            let t = i as f32 * 0.01;
+            [t.cos(), t.sin(), (i % 3) as f32]
+        })
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": (0..400).collect::<Vec<_>>()}],
+        "nodes": vec![serde_json::json!({"mesh": 0}); 400],
+        "meshes": [{"primitives": vec![serde_json::json!({"attributes": {"POSITION": 0}}); 100]}],
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": [{"buffer": 0, "byteLength": bin.len()}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": vertices,
+            "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 2]}],
+    });
+    let path = temp("placed-past-the-memory.glb");
+    std::fs::write(&path, common::glb(&json.to_string(), &bin)).expect("write");
+    let run = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 4000000 && exec \"$0\" analyze \"$1\"")
+        .arg(env!("CARGO_BIN_EXE_meshseg"))
+        .arg(&path)
+        .output()
+        .expect("sh runs");
+    let err = text(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(
+            "the scene places 120000000 vertices and 120000000 face corners, which take at \
+             least 5.8 GiB to read, more than the "
+        ),
+        "{err}"
+    );
 }
 
 /// A mesh whose every face is degenerate draws nothing: render says so instead of writing the

@@ -64,6 +64,23 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
                 "the scene places more than 4294967295 vertices or face corners",
             )
         })?;
+    // Placed and welded, each vertex takes its position and the weld's 24 bytes besides, each
+    // corner its index: where that alone is more than this process can have, the scene is
+    // refused before any of it is read (400 nodes of one primitive in a 46 KB file were 1.2e8
+    // vertices, and the weld's allocation aborted the process).
+    let least = (vertices as u64).saturating_mul(48) + (corners as u64).saturating_mul(4);
+    if let Some(free) = super::memory_free()
+        && least > free
+    {
+        let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+        let what = format!(
+            "the scene places {vertices} vertices and {corners} face corners, which take at \
+             least {:.1} GiB to read, more than the {:.1} GiB this process can have",
+            gib(least),
+            gib(free)
+        );
+        return Err(error(path, None, what));
+    }
     let mut positions = Vec::new();
     let mut triangles: Vec<u32> = Vec::new();
     positions

@@ -183,6 +183,41 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
     load_bytes_with(&bytes, format, path, options)
 }
 
+/// The bytes this process can still have: what the system has available (its swap with it),
+/// and what is left under the process's address-space limit where one is set (`ulimit -v`).
+/// `None` where the platform does not tell.
+pub(crate) fn memory_free() -> Option<u64> {
+    #[cfg(target_os = "linux")]
+    {
+        let kib = |text: &str, name: &str| {
+            text.lines().find_map(|l| {
+                let kb = l.strip_prefix(name)?.trim().strip_suffix("kB")?;
+                kb.trim()
+                    .parse::<u64>()
+                    .ok()
+                    .map(|k| k.saturating_mul(1024))
+            })
+        };
+        let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+        let system = kib(&info, "MemAvailable:")?.saturating_add(kib(&info, "SwapFree:")?);
+        let mut limit = libc::rlimit {
+            rlim_cur: 0,
+            rlim_max: 0,
+        };
+        // SAFETY: getrlimit only writes the struct it is given.
+        let limited = unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut limit) } == 0
+            && limit.rlim_cur != libc::RLIM_INFINITY;
+        if !limited {
+            return Some(system);
+        }
+        let status = std::fs::read_to_string("/proc/self/status").ok()?;
+        let used = kib(&status, "VmSize:")?;
+        Some(system.min(limit.rlim_cur.saturating_sub(used)))
+    }
+    #[cfg(not(target_os = "linux"))]
+    None
+}
+
 /// Files from this size on are mapped rather than read.
 const MAP_AT_LEAST: u64 = 1 << 20;
 
