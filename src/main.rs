@@ -453,6 +453,21 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
     if let Err(msg) = written.and(writable("--out", &args.out)) {
         usage_error("generate", msg);
     }
+    // A generated face takes at least 28 bytes (its corners, its share of the positions): a
+    // count past what the process can have is said so, not aborted on.
+    let least = (args.faces as u64).saturating_mul(28);
+    if let Some(free) = io::memory_free()
+        && least > free
+    {
+        let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+        return Err(Failure(format!(
+            "--faces {}: the mesh takes at least {:.1} GiB, more than the {:.1} GiB this process \
+             can have",
+            args.faces,
+            gib(least),
+            gib(free)
+        )));
+    }
     let mut mesh = shapes::generate(args.shape, &opts);
     if args.quads {
         mesh = shapes::pair_into_quads(&mesh);

@@ -2129,6 +2129,27 @@ fn a_scene_past_the_memory_is_refused() {
     );
 }
 
+/// `generate` of more faces than the process can have memory for says so (the largest count,
+/// 2^28, under a 2 GB address-space limit aborted on its first allocation).
+#[cfg(target_os = "linux")]
+#[test]
+fn generate_past_the_memory_says_so() {
+    let run = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 2000000 && exec \"$0\" generate sphere --faces 268435456 --out /dev/null")
+        .arg(env!("CARGO_BIN_EXE_meshseg"))
+        .output()
+        .expect("sh runs");
+    let err = text(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(
+        err.starts_with(
+            "error: --faces 268435456: the mesh takes at least 7.0 GiB, more than the "
+        ),
+        "{err}"
+    );
+}
+
 /// A mesh whose every face is degenerate draws nothing: render says so instead of writing the
 /// background alone as if it were the mesh's picture; its wireframe is still drawn on request.
 #[cfg(feature = "render")]

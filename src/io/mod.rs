@@ -186,7 +186,7 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
 /// The bytes this process can still have: what the system has available (its swap with it),
 /// and what is left under the process's address-space limit where one is set (`ulimit -v`).
 /// `None` where the platform does not tell.
-pub(crate) fn memory_free() -> Option<u64> {
+pub fn memory_free() -> Option<u64> {
     #[cfg(target_os = "linux")]
     {
         let kib = |text: &str, name: &str| {
