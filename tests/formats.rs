@@ -81,6 +81,18 @@ fn obj_statements_forms_and_order() {
             vec![5, 4, 3]
         ]
     );
+    // A continuation at the file's very end continues into nothing: the statement ends there.
+    for (name, text) in [
+        ("spaced.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 \\"),
+        ("against.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\\"),
+        ("cr.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 \\\r"),
+    ] {
+        assert_eq!(
+            faces(&ok(name, text.as_bytes()).mesh),
+            vec![vec![0, 1, 2]],
+            "{name}"
+        );
+    }
     // DOS's end-of-file mark (Ctrl-Z) ends the text; with a statement after it, it is named.
     let dos = ok("dos.obj", format!("{text}\x1a\r\n").as_bytes());
     assert_eq!(

@@ -295,6 +295,10 @@ fn skip_blank(b: &[u8], i: &mut usize, line: &mut usize) -> bool {
                 if b.get(j) == Some(&b'\n') {
                     *line += 1;
                     *i = j + 1;
+                } else if j == b.len() {
+                    // A continuation into the file's end: the statement ends there.
+                    *i = j;
+                    return false;
                 } else {
                     return true;
                 }
