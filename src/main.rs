@@ -558,7 +558,10 @@ fn render_file(
     let fail = |e: render::RenderError| Failure(format!("{}: {e}", file.display()));
     // A picture of the background alone, written as if it showed the mesh, would mislead.
     let edges = args.wireframe || args.edge_signs;
-    if doc.report.degenerate_faces == doc.report.faces && !edges {
+    if doc.report.degenerate_faces == doc.report.faces
+        && !edges
+        && !meshseg::analysis::face::any_face_covers_area(&doc.loaded.mesh)
+    {
         return Err(Failure(format!(
             "{}: every face is degenerate (no area): nothing to draw but the edges (--wireframe)",
             file.display()

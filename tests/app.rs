@@ -2489,13 +2489,26 @@ fn a_mesh_without_area_says_why_the_view_is_empty() {
     h.step();
     h.step();
     assert!(!shows(&h, "Every face is degenerate"));
-    // A mesh with area says nothing of the kind.
+    // A mesh with area says nothing of the kind, nor does a bow-tie quad, degenerate (its
+    // halves turn opposite ways) but drawn.
     let ctx = h.ctx.clone();
     h.state_mut().open(temp("with-area.obj", TETRA), Some(ctx));
     loaded(&mut h);
     h.key_press(egui::Key::W);
     h.step();
     h.step();
+    assert!(!shows(&h, "Every face is degenerate"));
+    let bowtie = temp(
+        "bowtie.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3 4\n",
+    );
+    let ctx = h.ctx.clone();
+    h.state_mut().open(bowtie, Some(ctx));
+    loaded(&mut h);
+    assert_eq!(
+        h.state().doc.as_ref().map(|d| d.report.degenerate_faces),
+        Some(1)
+    );
     assert!(!shows(&h, "Every face is degenerate"));
 }
 

@@ -2177,6 +2177,12 @@ fn render_of_faces_without_area_says_so() {
         let drawn = pixels.iter().filter(|p| **p != pixels[0]).count();
         assert!(drawn > 0, "{edges}: the edges are not drawn");
     }
+    // A bow-tie quad is degenerate (its halves turn opposite ways, so its area vector is zero)
+    // but covers area: it is drawn.
+    let bowtie = temp("bowtie.obj");
+    std::fs::write(&bowtie, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3 4\n").expect("write");
+    let run = meshseg(&["render", s(&bowtie), "--out", s(&out), "--up", "z"]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
 }
 
 // With no adapter to be had (no driver for the backend asked for), a clear error, not a panic.

@@ -63,6 +63,24 @@ pub fn is_degenerate(n2: DVec3, l2: f64) -> bool {
     len.is_nan() || len <= 8.0 * f64::EPSILON * l2
 }
 
+/// Whether some face of `mesh` covers any area, so that a picture of it shows more than its
+/// edges: a triangle of its fan is not degenerate. A face whose own area vector is zero may
+/// still (a bow-tie quad, whose halves turn opposite ways).
+pub fn any_face_covers_area(mesh: &Mesh) -> bool {
+    let p = mesh.positions();
+    mesh.faces().any(|f| {
+        let a = p[f[0] as usize];
+        f[1..].windows(2).any(|w| {
+            let (b, c) = (p[w[0] as usize], p[w[1] as usize]);
+            let l2 = a
+                .distance_squared(b)
+                .max(b.distance_squared(c))
+                .max(c.distance_squared(a));
+            !is_degenerate((b - a).cross(c - a), l2)
+        })
+    })
+}
+
 /// Normal (zero if degenerate), centre, and area of the polygon with corners `p`.
 #[inline]
 fn face_terms(p: &[DVec3]) -> (DVec3, (DVec3, f64)) {

@@ -104,12 +104,15 @@ impl MeshsegApp {
         }
         self.legend(ui, rect);
         // A mesh of collinear or collapsed faces draws nothing: the view says why it is empty.
+        // (The count first: only a mesh of degenerate faces alone is looked at face by face.)
         if let (Some(doc), Some(v)) = (&self.doc, &self.viewport)
             && doc.report.degenerate_faces == doc.report.faces
             && !v.draw.wireframe
+            && !crate::analysis::face::any_face_covers_area(&doc.loaded.mesh)
         {
             let at = egui::Rect::from_center_size(rect.center(), egui::vec2(rect.width(), 40.0));
-            ui.put(at, egui::Label::new(NOTHING_TO_DRAW));
+            // Not selectable: a drag over it still turns the view.
+            ui.put(at, egui::Label::new(NOTHING_TO_DRAW).selectable(false));
         }
         if let Some(clicked) = events.clicked {
             self.select(clicked);
