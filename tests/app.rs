@@ -1854,6 +1854,56 @@ fn a_cancelled_watch_reload_waits_for_the_next_change() {
     });
 }
 
+/// A reload of the watched file cancelled before its job stamped the file (the share stalled,
+/// or the job waited for a turn) waits for the file's next change too: the watch's next look
+/// gives the stamp to pass over. It used to pass over nothing, and the watch read the file.
+#[test]
+fn a_reload_cancelled_before_its_stamp_waits_for_the_next_change() {
+    let (path, mut h) = watching("cancelled-before-stamp.obj");
+    let (release, held) = std::sync::mpsc::channel::<()>();
+    let held = std::sync::Mutex::new(held);
+    let stalled = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let (counted, shared) = (Arc::clone(&stalled), path.clone());
+    let stalling = Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let stalls = Arc::clone(&stalling);
+    h.state_mut().set_stamper(Arc::new(move |p| {
+        if p == shared && stalls.load(std::sync::atomic::Ordering::SeqCst) {
+            counted.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            let _ = held
+                .lock()
+                .map(|rx| rx.recv_timeout(Duration::from_secs(60)));
+        }
+        meshseg::app::stamp(p)
+    }));
+    std::fs::write(&path, THREE).expect("write");
+    let ctx = h.ctx.clone();
+    h.state_mut().reload(Some(ctx));
+    // The job, or a look, is held in the stamp; the job is cancelled there.
+    let start = Instant::now();
+    while stalled.load(std::sync::atomic::Ordering::SeqCst) == 0 {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "no stamp was asked for"
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    h.state_mut().cancel();
+    stalling.store(false, std::sync::atomic::Ordering::SeqCst);
+    drop(release);
+    for _ in 0..40 {
+        std::thread::sleep(Duration::from_millis(50));
+        h.step();
+        assert!(h.state().job.is_none(), "the cancelled file is read again");
+    }
+    assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(4));
+    // Its next change is read.
+    std::fs::write(&path, format!("{THREE}# changed again\n")).expect("write");
+    wait_for(&mut h, |a| {
+        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 3)
+    });
+}
+
 /// The watch's reload of the file shown leaves an error about another file on screen, with its
 /// offer to open that file without its collapsed faces (it closed them, unasked); and where a
 /// reload fails meanwhile, its error joins the other's, which the next reload leaves too.

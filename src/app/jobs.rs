@@ -48,6 +48,11 @@ impl FileStamp {
         self.0.get().copied().flatten()
     }
 
+    /// Whether the stamp has been taken (or given).
+    pub fn taken(&self) -> bool {
+        self.0.get().is_some()
+    }
+
     /// Takes `path`'s stamp with `stamper`, unless it has one.
     fn take(&self, stamper: &Stamper, path: &Path) {
         self.0.get_or_init(|| stamper(path));

@@ -243,6 +243,9 @@ pub struct MeshsegApp {
     /// watch leaves it until it changes once more, rather than reading the same broken file
     /// every second, or the one the user stopped.
     passed_over: Option<Stamp>,
+    /// A read of the file shown was stopped before its job had stamped the file: the watch's
+    /// next look gives the stamp to pass over.
+    pass_over_next_look: bool,
     /// Where the tables and the segmented mesh are written.
     writer: saving::Writer,
     show_controls: bool,
@@ -326,6 +329,7 @@ impl MeshsegApp {
             turns: Default::default(),
             source: None,
             passed_over: None,
+            pass_over_next_look: false,
             watched_at: std::time::Instant::now(),
             look: None,
             left_looks: Vec::new(),
@@ -433,7 +437,10 @@ impl MeshsegApp {
                 .as_ref()
                 .is_some_and(|(shown, ..)| shown == path)
         {
+            // A job cancelled before it stamped the file (waiting for a turn, or on a stalled
+            // share) leaves the stamp to the watch's next look.
             self.passed_over = stamp.get();
+            self.pass_over_next_look = !stamp.taken();
         }
     }
 
@@ -469,6 +476,7 @@ impl MeshsegApp {
                         self.remember(path.clone());
                         self.source = Some((path, options, stamp.get()));
                         self.passed_over = None;
+                        self.pass_over_next_look = false;
                     }
                     Source::Default => self.source = None,
                     Source::Shown => {}

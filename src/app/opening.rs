@@ -328,6 +328,10 @@ impl MeshsegApp {
             return;
         };
         self.look = None;
+        if std::mem::take(&mut self.pass_over_next_look) {
+            self.passed_over = now;
+            return;
+        }
         // A file being rewritten may be missing for a moment: it is looked at again later.
         let now = now.filter(|now| Some(*now) != *old && Some(*now) != self.passed_over);
         if now.is_some() && now == self.settling {
