@@ -347,12 +347,56 @@ fn far_sides_of_large_faces_are_their_other_corners() {
                         defined += 1;
                     }
                     (None, None) => {}
+                    // Where the two far sides are the same corners (the star's two faces), the
+                    // value is 0/0: the sums make the sides equal, the walk makes them differ by
+                    // a rounding, which rounds the value to 0.
+                    (None, Some(w)) if *w == 0.0 && name == "star" => {}
                     _ => panic!("{name}: edge {e}'s {what}: {got:?} against {want:?}"),
                 }
             }
         }
         assert!(defined > 0, "{name}: no edge to compare");
         println!("{name}: {defined} values compared");
+        // The factors the edge CSV writes, taken one edge at a time, make the same κ_AB.
+        let mut factored = 0;
+        for e in 0..topo.edge_count() {
+            if let ((Some(km), Some(cos)), Some(k)) = (
+                a.edge_factors(&mesh, &topo, EdgeId(e as u32)),
+                a.edges.paper.get(e),
+            ) {
+                assert!(
+                    (km * cos - k).abs() <= 1e-12 * k.abs().max(1.0),
+                    "{name}: edge {e}: {km} · {cos} against {k}"
+                );
+                factored += 1;
+            }
+        }
+        // (The star's far sides coincide: its parabolas are undefined.)
+        assert!(factored > 0 || name == "star", "{name}: no edge's factors");
+    }
+}
+
+/// A wavy disk's two faces of 10^5 corners, one the other reversed, have the same far sides
+/// at each edge, so every edge is flat (its parabola undefined, or 0) and so are both faces.
+/// Summed from a corner, the far sides came out 1e-14 apart, and κ_AB up to 6e28.
+#[test]
+fn a_two_sided_disk_of_many_corners_is_flat() {
+    for n in [50_000u32, 100_000] {
+        let p: Vec<DVec3> = (0..n)
+            .map(|i| {
+                let t = i as f64 / n as f64 * std::f64::consts::TAU;
+                DVec3::new(t.cos(), t.sin(), 0.05 * (3.0 * t).sin())
+            })
+            .collect();
+        let front: Vec<u32> = (0..n).collect();
+        let back: Vec<u32> = (0..n).rev().collect();
+        let mesh = Mesh::from_polygons(p, &[front, back]).expect("valid");
+        let (topo, a, _) = run(&mesh);
+        for (what, values) in [("κ", &a.edges.paper), ("κ'", &a.edges.normal)] {
+            let off = values.defined().filter(|&k| k != 0.0).count();
+            assert_eq!(off, 0, "{n}: {off} edges with a {what} off 0");
+        }
+        assert_eq!(a.segment(&topo, 0.0).classes, vec![Class::Flat; 2], "{n}");
     }
 }
 

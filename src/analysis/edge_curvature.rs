@@ -186,8 +186,9 @@ pub struct LargeFaces {
 
 #[derive(Clone, Debug)]
 struct LargeFace {
-    /// The first corner's position: the sums are taken from it, so that they stay on the
-    /// face's own scale however far it is from the origin.
+    /// The corners' mean: the sums are taken about it, so that they stay on the scale of the
+    /// face's far sides' offsets from it (taken from a corner, they grew with the face, and the
+    /// far sides of a disk's two faces of 10^5 corners, which coincide, came out 1e-14 apart).
     origin: DVec3,
     /// `Σ (p − origin)` over the corners.
     offsets: DVec3,
@@ -221,23 +222,32 @@ impl LargeFaces {
                     .face_halfedges(FaceId(f))
                     .map(|h| topo.origin(h))
                     .collect();
-                let origin = position(corners[0]);
-                let mut face = LargeFace {
-                    origin,
-                    offsets: DVec3::ZERO,
-                    normals: DVec3::ZERO,
-                    without_normal: 0,
-                    sorted: corners.iter().map(|v| v.0).collect(),
-                };
+                // Compensated sums, so that a face's far sides do not depend on where its
+                // corner list starts (a face and its reverse have the same ones).
+                let mut sum = Compensated::default();
                 for &v in &corners {
-                    face.offsets += position(v) - origin;
+                    sum.add(position(v));
+                }
+                let origin = sum.total() / corners.len() as f64;
+                let (mut offsets, mut normal_sum) =
+                    (Compensated::default(), Compensated::default());
+                let mut without_normal = 0;
+                for &v in &corners {
+                    offsets.add(position(v) - origin);
                     match normals.get(v) {
-                        Some(n) => face.normals += n,
-                        None => face.without_normal += 1,
+                        Some(n) => normal_sum.add(n),
+                        None => without_normal += 1,
                     }
                 }
-                face.sorted.sort_unstable();
-                face
+                let mut sorted: Vec<u32> = corners.iter().map(|v| v.0).collect();
+                sorted.sort_unstable();
+                LargeFace {
+                    origin,
+                    offsets: offsets.total(),
+                    normals: normal_sum.total(),
+                    without_normal,
+                    sorted,
+                }
             })
             .collect();
         let mut slot = vec![u32::MAX; topo.face_count()];
@@ -250,6 +260,27 @@ impl LargeFaces {
     fn get(&self, f: FaceId) -> Option<&LargeFace> {
         let &i = self.slot.get(f.idx())?;
         self.faces.get(i as usize)
+    }
+}
+
+/// A sum of vectors that carries its rounding (Neumaier's), so that it is all but independent of
+/// the order of its terms.
+#[derive(Default)]
+struct Compensated {
+    sum: DVec3,
+    carry: DVec3,
+}
+
+impl Compensated {
+    fn add(&mut self, x: DVec3) {
+        let t = self.sum + x;
+        let larger = self.sum.abs().cmpge(x.abs());
+        self.carry += DVec3::select(larger, (self.sum - t) + x, (x - t) + self.sum);
+        self.sum = t;
+    }
+
+    fn total(&self) -> DVec3 {
+        self.sum + self.carry
     }
 }
 
