@@ -234,6 +234,30 @@ fn truncated_files() {
         err("t4.stl", stray.as_bytes()),
         "line 5: expected a number, found '0\\0'"
     );
+    // On one line, a facet whose normal is not three numbers is a facet still, and its normal
+    // is named (it was taken into the solid's name, and the facet lost without a word).
+    let facet = "outer loop vertex 0 0 0 vertex 1 0 0 vertex 0 1 0 endloop endfacet";
+    for (normal, found) in [("0 0 x", "x"), ("0 1", "outer")] {
+        let text = format!("solid a facet normal {normal} {facet} endsolid a\n");
+        assert_eq!(
+            err("one-line.stl", text.as_bytes()),
+            format!("line 1: expected a number, found '{found}'")
+        );
+    }
+    // So is a broken solid after others in a file of lines ended by CR alone (the solids after
+    // the first were lost, and the error with them).
+    let text = format!(
+        "solid a\nfacet normal 0 0 1\n{}\nendsolid a\nsolid b\nfacet normal 0 0 1\nouter loop\n\
+         vertex 1 x 1\n",
+        facet
+            .replace(' ', "\n")
+            .replace("outer\nloop", "outer loop")
+    );
+    let line = text.lines().count();
+    assert_eq!(
+        err("cr.stl", text.replace('\n', "\r").as_bytes()),
+        format!("line {line}: expected a number, found 'x'")
+    );
 }
 
 #[test]

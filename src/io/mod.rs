@@ -156,18 +156,18 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
             format!("{ext}; meshseg reads .obj, .gltf, .glb, .ply, .stl, .off"),
         ));
     };
-    let file = std::fs::File::open(path).map_err(cannot)?;
-    let meta = file.metadata().map_err(cannot)?;
-    // A device never ends (`/dev/zero` read until memory ran out); a pipe does, and is read.
+    // A device never ends (`/dev/zero` was read until memory ran out), and is told so before
+    // it is opened (opening some has effects); a pipe ends, and is read.
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;
-        let kind = meta.file_type();
+        let kind = std::fs::metadata(path).map_err(cannot)?.file_type();
         if kind.is_char_device() || kind.is_block_device() {
             return Err(error(path, None, "is a device, not a mesh file"));
         }
     }
-    let len = meta.len();
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let len = file.metadata().map_err(cannot)?.len();
     if len >= MAP_AT_LEAST && !options.copy {
         // SAFETY: the map is read-only and dropped before `load` returns. Another process that
         // truncates the file meanwhile could make a read fault (SIGBUS, which the command line
@@ -198,8 +198,11 @@ pub fn memory_free() -> Option<u64> {
                     .map(|k| k.saturating_mul(1024))
             })
         };
-        let info = std::fs::read_to_string("/proc/meminfo").ok()?;
-        let system = kib(&info, "MemAvailable:")?.saturating_add(kib(&info, "SwapFree:")?);
+        // Each figure where it can be had (a kernel before 3.14 has no MemAvailable, a
+        // sandbox may have no /proc), the smaller where both can.
+        let info = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
+        let system = kib(&info, "MemAvailable:")
+            .map(|m| m.saturating_add(kib(&info, "SwapFree:").unwrap_or(0)));
         let mut limit = libc::rlimit {
             rlim_cur: 0,
             rlim_max: 0,
@@ -207,12 +210,16 @@ pub fn memory_free() -> Option<u64> {
         // SAFETY: getrlimit only writes the struct it is given.
         let limited = unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut limit) } == 0
             && limit.rlim_cur != libc::RLIM_INFINITY;
-        if !limited {
-            return Some(system);
+        let room = limited
+            .then(|| {
+                let status = std::fs::read_to_string("/proc/self/status").ok()?;
+                Some(limit.rlim_cur.saturating_sub(kib(&status, "VmSize:")?))
+            })
+            .flatten();
+        match (system, room) {
+            (Some(s), Some(r)) => Some(s.min(r)),
+            (one, other) => one.or(other),
         }
-        let status = std::fs::read_to_string("/proc/self/status").ok()?;
-        let used = kib(&status, "VmSize:")?;
-        Some(system.min(limit.rlim_cur.saturating_sub(used)))
     }
     #[cfg(not(target_os = "linux"))]
     None
@@ -261,12 +268,16 @@ pub fn load_bytes_with(
     };
     let (mesh, welded) = match read(text) {
         // An ASCII STL of CR lines with several solids reads its first alone (the line after
-        // its `endsolid` runs to the file's end); read as LF lines it has them all. A binary
-        // one whose header holds a CR keeps its count either way, and its first reading.
+        // its `endsolid` runs to the file's end); read as LF lines it has them all, or the
+        // error of one after the first. A binary one whose header holds a CR keeps its count
+        // either way (or fails outside a line), and its first reading.
         Ok(first) if format == Format::Stl && cr_only(text) => {
             let (lf, _, _) = lf_lines(text, format);
             match read(&lf) {
                 Ok(again) if again.0.face_count() > first.0.face_count() => again,
+                Err(e) if matches!(e.location, Some(Location::Line(_))) => {
+                    return Err(in_file(e));
+                }
                 _ => first,
             }
         }

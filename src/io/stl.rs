@@ -260,19 +260,20 @@ impl Solid {
 }
 
 /// Skips a solid's name: the rest of its line, or of it up to `facet normal`, where a writer
-/// put the whole file on one line. Only words that read as a facet's start (`facet normal`,
-/// three numbers, then `outer` or the line's end) end the name, so that a solid named
-/// `part facet normal v2` keeps its name.
+/// put the whole file on one line. Only words that read as a facet's start end the name:
+/// `facet normal` with `outer` among the four words after it (a facet, whose normal may then be
+/// bad), or with three numbers and the line's end; so a solid named `part facet normal v2`
+/// keeps its name.
 fn skip_name(t: &mut Tokens) {
     let is = |w: Option<&[u8]>, word: &[u8]| w.is_some_and(|w| w.eq_ignore_ascii_case(word));
     let starts_facet = |t: &Tokens| {
         let mut ahead = t.clone();
-        is(ahead.next_on_line(), b"facet")
-            && is(ahead.next_on_line(), b"normal")
-            && (0..3).all(|_| ahead.next_on_line().is_some_and(normal_component))
-            && ahead
-                .next_on_line()
-                .is_none_or(|w| w.eq_ignore_ascii_case(b"outer"))
+        if !(is(ahead.next_on_line(), b"facet") && is(ahead.next_on_line(), b"normal")) {
+            return false;
+        }
+        let next: Vec<&[u8]> = (0..4).map_while(|_| ahead.next_on_line()).collect();
+        next.iter().any(|w| w.eq_ignore_ascii_case(b"outer"))
+            || (next.len() == 3 && next.iter().all(|w| normal_component(w)))
     };
     loop {
         if starts_facet(t) {
