@@ -73,6 +73,13 @@ fn temp_dir() -> PathBuf {
     dir
 }
 
+/// `dir`, empty: a folder a test lists must not hold what an earlier run of the same process
+/// id (ids are reused) left there.
+fn fresh_dir(dir: &Path) {
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).expect("dir");
+}
+
 fn temp(name: &str, contents: &str) -> PathBuf {
     let p = temp_dir().join(name);
     std::fs::write(&p, contents).expect("write");
@@ -1036,7 +1043,7 @@ fn a_save_error_stays_beside_an_open_error() {
         .iter()
         .map(|name| {
             let dir = temp_dir().join(name);
-            std::fs::create_dir_all(&dir).expect("dir");
+            fresh_dir(&dir);
             dir
         })
         .collect();
@@ -1194,7 +1201,7 @@ fn face_near_the_centre(
 #[test]
 fn files_opened_together_are_stepped_through() {
     let dir = std::env::temp_dir().join(format!("meshseg-app-folder-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    fresh_dir(&dir);
     let octa = "OFF\n6 8 0\n1 0 0\n-1 0 0\n0 1 0\n0 -1 0\n0 0 1\n0 0 -1\n\
                 3 0 2 4\n3 2 1 4\n3 1 3 4\n3 3 0 4\n3 2 0 5\n3 1 2 5\n3 3 1 5\n3 0 3 5\n";
     for (name, text) in [
@@ -1271,7 +1278,7 @@ fn files_opened_together_are_stepped_through() {
 #[test]
 fn a_folder_without_meshes_says_so() {
     let dir = std::env::temp_dir().join(format!("meshseg-app-nomesh-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    fresh_dir(&dir);
     std::fs::write(dir.join("notes.txt"), "not a mesh").expect("write");
     let mut h = harness(Vec::new());
     loaded(&mut h);
@@ -2605,7 +2612,7 @@ fn files_are_listed_from_the_root_and_once() {
 fn a_dropped_folder_without_meshes_does_not_stop_the_files() {
     let file = temp("beside-a-folder.obj", TETRA);
     let empty = file.with_file_name("no-meshes-here");
-    std::fs::create_dir_all(&empty).expect("dir");
+    fresh_dir(&empty);
     let mut h = harness(Vec::new());
     loaded(&mut h);
     for p in [&file, &empty] {

@@ -34,6 +34,13 @@ fn temp(name: &str) -> PathBuf {
     dir.join(name)
 }
 
+/// `dir`, empty: a folder a test lists must not hold what an earlier run of the same process
+/// id (ids are reused) left there.
+fn fresh_dir(dir: &Path) {
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).expect("dir");
+}
+
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
@@ -641,7 +648,7 @@ fn small_files_side_by_side_give_the_same_lines() {
 #[test]
 fn a_folder_is_its_mesh_files() {
     let dir = temp("folder");
-    std::fs::create_dir_all(&dir).expect("dir");
+    fresh_dir(&dir);
     let sphere = generate("sphere", 300, "folder/b-sphere.obj");
     let torus = generate("torus", 400, "folder/a-torus.obj");
     std::fs::write(dir.join("readme.txt"), "not a mesh").expect("write");
@@ -661,7 +668,7 @@ fn a_folder_is_its_mesh_files() {
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
 
     let empty = temp("no-meshes");
-    std::fs::create_dir_all(&empty).expect("dir");
+    fresh_dir(&empty);
     let out = meshseg(&["analyze", s(&empty)]);
     assert_eq!(out.status.code(), Some(1));
     let err = text(&out.stderr);
@@ -1380,7 +1387,7 @@ fn stems_keep_bytes_that_are_not_utf8() {
     use std::os::unix::ffi::OsStrExt;
     let sphere = generate("sphere", 100, "bytes.obj");
     let dir = temp("bytes");
-    std::fs::create_dir_all(&dir).expect("dir");
+    fresh_dir(&dir);
     let names = [b"a\xff".as_slice(), b"a\xfe".as_slice()];
     let inputs: Vec<PathBuf> = names
         .iter()

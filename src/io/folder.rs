@@ -71,8 +71,11 @@ mod tests {
     use super::expand_folders;
     use std::path::PathBuf;
 
+    /// A fresh folder of empty `files`: one left by an earlier run of the same process id (ids
+    /// are reused) would hold that run's subfolders.
     fn dir(name: &str, files: &[&str]) -> PathBuf {
         let d = std::env::temp_dir().join(format!("meshseg-folder-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).expect("temp dir");
         for f in files {
             std::fs::write(d.join(f), "").expect("write");
