@@ -1691,20 +1691,11 @@ fn a_stalled_look_holds_no_frame() {
     loaded(&mut h);
     std::fs::write(&other, THREE).expect("write");
     // Well before the stalled look gives up (a minute).
-    let start = Instant::now();
-    while !h
-        .state()
-        .doc
-        .as_ref()
-        .is_some_and(|d| d.path == other && d.report.faces == 3)
-    {
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "the file opened next is not watched"
-        );
-        h.step();
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_within(&mut h, "the file opened next is not watched", |a| {
+        a.doc
+            .as_ref()
+            .is_some_and(|d| d.path == other && d.report.faces == 3)
+    });
     assert!(looks.load(std::sync::atomic::Ordering::SeqCst) >= 3);
     // Back at the stalled file, its look still on its way is taken up, not another started
     // (each return to the file started one, and so each a thread stuck on the share).
@@ -1721,17 +1712,27 @@ fn a_stalled_look_holds_no_frame() {
     // Once the share answers, the file is watched again.
     release.send(()).expect("the look waits");
     std::fs::write(&path, TETRA).expect("write");
+    wait_within(
+        &mut h,
+        "the stalled file is not watched once it answers",
+        |a| {
+            a.doc
+                .as_ref()
+                .is_some_and(|d| d.path == path && d.report.faces == 4)
+        },
+    );
+}
+
+/// Steps the app until `done` holds, failing with `what` after 20 seconds: well before a
+/// stalled stamp gives up (a minute), which would let the wait end for the wrong reason.
+fn wait_within(
+    h: &mut Harness<'static, MeshsegApp>,
+    what: &str,
+    done: impl Fn(&MeshsegApp) -> bool,
+) {
     let start = Instant::now();
-    while !h
-        .state()
-        .doc
-        .as_ref()
-        .is_some_and(|d| d.path == path && d.report.faces == 4)
-    {
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "the stalled file is not watched once it answers"
-        );
+    while !done(h.state()) {
+        assert!(start.elapsed() < Duration::from_secs(20), "{what}");
         h.step();
         std::thread::sleep(Duration::from_millis(10));
     }
@@ -1745,22 +1746,7 @@ fn an_open_on_a_stalled_share_holds_no_frame() {
     let mut h = harness(Vec::new());
     loaded(&mut h);
     let path = temp("opened-on-a-stalled-share.obj", TETRA);
-    let (release, held) = std::sync::mpsc::channel::<()>();
-    let held = std::sync::Mutex::new(held);
-    let (shared, looks) = (
-        path.clone(),
-        Arc::new(std::sync::atomic::AtomicUsize::new(0)),
-    );
-    let counted = Arc::clone(&looks);
-    h.state_mut().set_stamper(Arc::new(move |p| {
-        if p == shared {
-            counted.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-            let _ = held
-                .lock()
-                .map(|rx| rx.recv_timeout(Duration::from_secs(60)));
-        }
-        meshseg::app::stamp(p)
-    }));
+    let (release, looks) = stall_stamps(&mut h, &path);
     let ctx = h.ctx.clone();
     let start = Instant::now();
     h.state_mut().open(path.clone(), Some(ctx));
@@ -1775,9 +1761,35 @@ fn an_open_on_a_stalled_share_holds_no_frame() {
     );
     assert_eq!(looks.load(std::sync::atomic::Ordering::SeqCst), 1);
     assert!(h.state().job.is_some(), "the open waits for the share");
-    release.send(()).expect("the stamp waits");
+    drop(release);
     loaded(&mut h);
     assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(path));
+}
+
+/// Has `h`'s stamper hold each look at `path` (each stamp of it, the watch's or an open's)
+/// until the sender returned is dropped, at most a minute (so that a look on the UI thread
+/// cannot hang a test), counting them; other files, and `path` once released, answer at once.
+fn stall_stamps(
+    h: &mut Harness<'static, MeshsegApp>,
+    path: &Path,
+) -> (
+    std::sync::mpsc::Sender<()>,
+    Arc<std::sync::atomic::AtomicUsize>,
+) {
+    let (release, held) = std::sync::mpsc::channel::<()>();
+    let held = std::sync::Mutex::new(held);
+    let looks = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let (counted, stalled) = (Arc::clone(&looks), path.to_path_buf());
+    h.state_mut().set_stamper(Arc::new(move |p| {
+        if p == stalled {
+            counted.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            let _ = held
+                .lock()
+                .map(|rx| rx.recv_timeout(Duration::from_secs(60)));
+        }
+        meshseg::app::stamp(p)
+    }));
+    (release, looks)
 }
 
 /// A watched file caught half written is not read until it has stayed the same from one look
@@ -1867,36 +1879,15 @@ fn a_cancelled_watch_reload_waits_for_the_next_change() {
 #[test]
 fn a_reload_cancelled_before_its_stamp_waits_for_the_next_change() {
     let (path, mut h) = watching("cancelled-before-stamp.obj");
-    let (release, held) = std::sync::mpsc::channel::<()>();
-    let held = std::sync::Mutex::new(held);
-    let stalled = Arc::new(std::sync::atomic::AtomicUsize::new(0));
-    let (counted, shared) = (Arc::clone(&stalled), path.clone());
-    let stalling = Arc::new(std::sync::atomic::AtomicBool::new(true));
-    let stalls = Arc::clone(&stalling);
-    h.state_mut().set_stamper(Arc::new(move |p| {
-        if p == shared && stalls.load(std::sync::atomic::Ordering::SeqCst) {
-            counted.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-            let _ = held
-                .lock()
-                .map(|rx| rx.recv_timeout(Duration::from_secs(60)));
-        }
-        meshseg::app::stamp(p)
-    }));
+    let (release, stalled) = stall_stamps(&mut h, &path);
     std::fs::write(&path, THREE).expect("write");
     let ctx = h.ctx.clone();
     h.state_mut().reload(Some(ctx));
     // The job, or a look, is held in the stamp; the job is cancelled there.
-    let start = Instant::now();
-    while stalled.load(std::sync::atomic::Ordering::SeqCst) == 0 {
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "no stamp was asked for"
-        );
-        h.step();
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_within(&mut h, "no stamp was asked for", |_| {
+        stalled.load(std::sync::atomic::Ordering::SeqCst) > 0
+    });
     h.state_mut().cancel();
-    stalling.store(false, std::sync::atomic::Ordering::SeqCst);
     drop(release);
     for _ in 0..40 {
         std::thread::sleep(Duration::from_millis(50));

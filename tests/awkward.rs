@@ -219,9 +219,8 @@ fn faces_repeating_a_vertex_are_collapsed_and_counted() {
 }
 
 /// A cylinder closed by two 2000-gons: the huge caps are faces like any other, convex at the rim.
-#[test]
-fn huge_polygons() {
-    let n = 2000u32;
+/// A unit cylinder of height 1 whose caps are `n`-gons, its sides `n` quads, faces outward.
+fn capped_cylinder(n: u32) -> Mesh {
     let mut p = Vec::new();
     for z in [0.0, 1.0] {
         for i in 0..n {
@@ -234,7 +233,13 @@ fn huge_polygons() {
         .collect();
     faces.push((0..n).rev().collect());
     faces.push((n..2 * n).collect());
-    let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+    Mesh::from_polygons(p, &faces).expect("valid")
+}
+
+#[test]
+fn huge_polygons() {
+    let n = 2000u32;
+    let mesh = capped_cylinder(n);
     let (topo, a, r) = run(&mesh);
     assert!(r.closed && r.orientation_consistent);
     assert_eq!(r.faces_by_arity[&2000], 2);
@@ -303,20 +308,7 @@ fn edges_by_definition(
 /// took time quadratic in its corners (two such faces of 10^5 corners, half a minute).
 #[test]
 fn far_sides_of_large_faces_are_their_other_corners() {
-    let n = 2000u32;
-    let mut p = Vec::new();
-    for z in [0.0, 1.0] {
-        for i in 0..n {
-            let t = i as f64 / n as f64 * std::f64::consts::TAU;
-            p.push(DVec3::new(t.cos(), t.sin(), z));
-        }
-    }
-    let mut faces: Vec<Vec<u32>> = (0..n)
-        .map(|i| vec![i, (i + 1) % n, n + (i + 1) % n, n + i])
-        .collect();
-    faces.push((0..n).rev().collect());
-    faces.push((n..2 * n).collect());
-    let cylinder = Mesh::from_polygons(p, &faces).expect("valid");
+    let cylinder = capped_cylinder(2000);
     // A star's points on a wavy circle, its centre raised, visited between each pair of them.
     let m = 30u32;
     let mut p = vec![DVec3::new(0.0, 0.0, 0.3)];

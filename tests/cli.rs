@@ -2090,6 +2090,18 @@ fn render_usage_and_input_errors() {
     assert!(text(&run.stderr).contains("missing.obj"));
 }
 
+/// `meshseg` with `args` under an address-space limit of `kib` KiB (`ulimit -v`).
+#[cfg(target_os = "linux")]
+fn meshseg_within(kib: u64, args: &[&str]) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -v {kib} && exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_meshseg"))
+        .args(args)
+        .output()
+        .expect("sh runs")
+}
+
 /// A scene that places more vertices than the process can have memory for is refused before
 /// any is read, and says how much it would take: 400 nodes of a mesh of 100 primitives of
 /// 3000 vertices (1.2e8 from a 46 KB file), under a 4 GB address-space limit. The weld's
@@ -2118,13 +2130,7 @@ fn a_scene_past_the_memory_is_refused() {
     });
     let path = temp("placed-past-the-memory.glb");
     std::fs::write(&path, common::glb(&json.to_string(), &bin)).expect("write");
-    let run = Command::new("sh")
-        .arg("-c")
-        .arg("ulimit -v 4000000 && exec \"$0\" analyze \"$1\"")
-        .arg(env!("CARGO_BIN_EXE_meshseg"))
-        .arg(&path)
-        .output()
-        .expect("sh runs");
+    let run = meshseg_within(4_000_000, &["analyze", s(&path)]);
     let err = text(&run.stderr);
     assert_eq!(run.status.code(), Some(1), "{err}");
     assert!(
@@ -2141,12 +2147,15 @@ fn a_scene_past_the_memory_is_refused() {
 #[cfg(target_os = "linux")]
 #[test]
 fn generate_past_the_memory_says_so() {
-    let run = Command::new("sh")
-        .arg("-c")
-        .arg("ulimit -v 2000000 && exec \"$0\" generate sphere --faces 268435456 --out /dev/null")
-        .arg(env!("CARGO_BIN_EXE_meshseg"))
-        .output()
-        .expect("sh runs");
+    let args = [
+        "generate",
+        "sphere",
+        "--faces",
+        "268435456",
+        "--out",
+        "/dev/null",
+    ];
+    let run = meshseg_within(2_000_000, &args);
     let err = text(&run.stderr);
     assert_eq!(run.status.code(), Some(1), "{err}");
     assert!(
