@@ -433,6 +433,7 @@ impl EdgeFrame {
 
 /// The average of the vertices of `h`'s face other than `h`'s two (for a triangle, its third
 /// vertex), and the average of their normals (`None` if one of them has none).
+#[inline]
 fn far_side(
     position: &impl Fn(VertexId) -> DVec3,
     topo: &Topology,
@@ -440,16 +441,28 @@ fn far_side(
     large: &LargeFaces,
     h: HalfedgeId,
 ) -> (DVec3, Option<DVec3>) {
-    let third = || {
-        let c = topo.origin(topo.prev(h));
-        (position(c), normals.get(c))
-    };
     if topo.all_triangles() {
-        return third();
+        let c = topo.origin(topo.prev(h));
+        return (position(c), normals.get(c));
     }
+    polygon_far_side(position, topo, normals, large, h)
+}
+
+/// [`far_side`] on a mesh with polygons. Out of line, so that a triangle mesh's far side stays
+/// inlined in the edge stage (with the large faces' sums in it, it was not, and the stage took
+/// 0.96 G instructions at 1M faces instead of 0.87 G).
+#[inline(never)]
+fn polygon_far_side(
+    position: &impl Fn(VertexId) -> DVec3,
+    topo: &Topology,
+    normals: &VertexNormals,
+    large: &LargeFaces,
+    h: HalfedgeId,
+) -> (DVec3, Option<DVec3>) {
     let face = topo.face_halfedges(topo.face(h));
     if face.len() == 3 {
-        return third();
+        let c = topo.origin(topo.prev(h));
+        return (position(c), normals.get(c));
     }
     let (a, b) = (topo.origin(h), topo.dest(h));
     if let Some(face) = large.get(topo.face(h)) {

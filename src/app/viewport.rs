@@ -241,8 +241,14 @@ impl Viewport {
         if let Some(pos) = response.hover_pos() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y + 100.0 * (i.zoom_delta() - 1.0));
             if scroll != 0.0 {
-                let local = (pos - rect.min) * ppp;
-                let toward = self.camera.point_under(local.x, local.y, w, h);
+                // In the target's pixels, which the picture is drawn in (see `face_at`).
+                let (tw, th) = self
+                    .target
+                    .as_ref()
+                    .map_or((w, h), |(t, _)| (t.width, t.height));
+                let at = (pos - rect.min) / rect.size();
+                let (x, y) = (at.x * tw as f32, at.y * th as f32);
+                let toward = self.camera.point_under(x, y, tw, th);
                 self.camera.zoom((-scroll * 0.002).exp(), Some(toward));
                 self.dirty = true;
             }

@@ -225,10 +225,12 @@ impl Camera {
     /// Zooms by `factor` (< 1 closer) toward the world point `toward` (the point under the
     /// cursor), so that point stays where it is on screen. The distance stays within 10^-4 and
     /// 10^4 scene radii: past the ceiling, the mesh a speck, f32 ran out and the view went
-    /// blank for good.
+    /// blank for good. A view already beyond them (kept across a reload of a much smaller or
+    /// larger mesh) moves from where it is, toward them, without a jump.
     pub fn zoom(&mut self, factor: f32, toward: Option<Vec3>) {
+        let (floor, ceiling) = (self.scene_radius * 1e-4, self.scene_radius * 1e4);
         let distance = (self.distance * factor.clamp(0.05, 20.0))
-            .clamp(self.scene_radius * 1e-4, self.scene_radius * 1e4);
+            .clamp(floor.min(self.distance), ceiling.max(self.distance));
         // The target moves by the factor the distance did: at the floor or the ceiling, not at
         // all, so the wheel does not turn into a pan.
         if let Some(p) = toward {
@@ -441,6 +443,23 @@ mod tests {
         }
         assert_eq!(c.distance, 2e-4);
         assert!(c.project(c.target, 200, 200).is_some());
+    }
+
+    /// A view kept past the ceiling (a reload of a mesh 10^5 times smaller) zooms in from
+    /// where it is, and no further out; it jumped to the ceiling at the first wheel tick.
+    #[test]
+    fn a_view_past_the_ceiling_zooms_from_where_it_is() {
+        let mut c = Camera::fit(Vec3::ZERO, 1.0, 1.0);
+        c.distance = 1e5;
+        c.zoom(1.25, None);
+        assert_eq!(c.distance, 1e5);
+        c.zoom(0.5, None);
+        assert_eq!(c.distance, 5e4);
+        c.distance = 1e-6;
+        c.zoom(0.5, None);
+        assert_eq!(c.distance, 1e-6);
+        c.zoom(2.0, None);
+        assert_eq!(c.distance, 2e-6);
     }
 
     /// Zooming toward a point far past the closest distance keeps that point where it is:
