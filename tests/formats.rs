@@ -696,7 +696,7 @@ fn stl_ascii_and_binary_agree_and_weld() {
 /// header too), "SOLID" and "FACET NORMAL" in capitals, normals that are NaN (`nan`, MSVC's
 /// `-1.#IND00e+000` and `-nan(ind)`, C99's `nan(…)`) or infinite, which are not used, a byte
 /// order mark before the text, zeros or DOS's end-of-file mark (Ctrl-Z) after it, the whole
-/// text on one line, and several solids with lines ended by CR alone.
+/// text on one line, and several solids with lines ended by CR alone or on one line.
 #[test]
 fn stl_as_exporters_write_it() {
     let binary = ok("plain.stl", &stl_binary(b"binary")).mesh;
@@ -740,6 +740,10 @@ fn stl_as_exporters_write_it() {
         1,
     );
     let two_solids_cr = two_solids.replace('\n', "\r");
+    // And on one line (the second solid was taken for the first's end's name).
+    let two_solids_one_line = two_solids.replace('\n', " ");
+    // A solid named "solid" keeps its name at its end.
+    let named_solid = stl_ascii(["0 0 1"; 2], false).replace(" test\n", " solid\n");
     let mut dos_padded = (stl_ascii(["0 0 1"; 2], false) + "\x1a\r\n\x1a").into_bytes();
     dos_padded.resize(4096 + 100, 0);
     for (name, bytes) in [
@@ -749,6 +753,8 @@ fn stl_as_exporters_write_it() {
         ("named-facet-normal.stl", named_facet_normal.into_bytes()),
         ("two-solids.stl", two_solids.into_bytes()),
         ("two-solids-cr.stl", two_solids_cr.into_bytes()),
+        ("two-solids-one-line.stl", two_solids_one_line.into_bytes()),
+        ("named-solid.stl", named_solid.into_bytes()),
         ("dos-padded.stl", dos_padded),
         ("named.stl", named.into_bytes()),
         ("padded.stl", padded),

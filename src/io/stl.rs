@@ -288,6 +288,30 @@ fn skip_name(t: &mut Tokens) {
     }
 }
 
+/// Skips an `endsolid`'s name: the rest of its line, or of it up to the next solid, where a
+/// writer put a file of several solids on one line. A `solid` ends the name only where a
+/// facet starts within the few words after it, so `endsolid solid` keeps its name.
+fn skip_end_name(t: &mut Tokens) {
+    let is = |w: &[u8], word: &[u8]| w.eq_ignore_ascii_case(word);
+    loop {
+        let mut ahead = t.clone();
+        let Some(w) = ahead.next_on_line() else {
+            t.skip_line();
+            return;
+        };
+        if is(w, b"solid") {
+            let words: Vec<&[u8]> = (0..16).map_while(|_| ahead.next_on_line()).collect();
+            let starts = words
+                .windows(2)
+                .any(|p| is(p[0], b"facet") && is(p[1], b"normal"));
+            if starts {
+                return;
+            }
+        }
+        let _ = t.next_on_line();
+    }
+}
+
 /// Whether `w` reads as a facet normal's component: any number, NaN and infinity included
 /// (which some exporters write for degenerate facets, MSVC's runtime as `-1.#IND00e+000`).
 fn normal_component(w: &[u8]) -> bool {
@@ -364,7 +388,7 @@ fn run(
         }
         match word {
             Some(w) if w.eq_ignore_ascii_case(b"endsolid") => {
-                t.skip_line();
+                skip_end_name(&mut t);
                 state = Solid::Outside;
                 continue;
             }
