@@ -456,16 +456,11 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
     // A generated face takes at least 28 bytes (its corners, its share of the positions): a
     // count past what the process can have is said so, not aborted on.
     let least = (args.faces as u64).saturating_mul(28);
-    if let Some(free) = io::memory_free()
-        && least > free
-    {
-        let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+    if let Some((need, free)) = io::short_of_memory(least) {
         return Err(Failure(format!(
-            "--faces {}: the mesh takes at least {:.1} GiB, more than the {:.1} GiB this process \
-             can have",
-            args.faces,
-            gib(least),
-            gib(free)
+            "--faces {}: the mesh takes at least {need:.1} GiB, more than the {free:.1} GiB this \
+             process can have",
+            args.faces
         )));
     }
     let mut mesh = shapes::generate(args.shape, &opts);

@@ -1861,14 +1861,20 @@ fn a_cancelled_watch_reload_waits_for_the_next_change() {
         h.step();
     }
     h.state_mut().cancel();
-    for _ in 0..30 {
+    passed_over_until_it_changes(&mut h, &path, 30);
+}
+
+/// After a cancelled reload of the tetrahedron at `path` (saved as `THREE`): for `frames`
+/// frames 50 ms apart the file is not read again, and its next change is.
+fn passed_over_until_it_changes(h: &mut Harness<'static, MeshsegApp>, path: &Path, frames: usize) {
+    for _ in 0..frames {
         std::thread::sleep(Duration::from_millis(50));
         h.step();
         assert!(h.state().job.is_none(), "the cancelled file is read again");
     }
     assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(4));
-    std::fs::write(&path, format!("{THREE}# changed again\n")).expect("write");
-    wait_for(&mut h, |a| {
+    std::fs::write(path, format!("{THREE}# changed again\n")).expect("write");
+    wait_for(h, |a| {
         a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 3)
     });
 }
@@ -1889,17 +1895,7 @@ fn a_reload_cancelled_before_its_stamp_waits_for_the_next_change() {
     });
     h.state_mut().cancel();
     drop(release);
-    for _ in 0..40 {
-        std::thread::sleep(Duration::from_millis(50));
-        h.step();
-        assert!(h.state().job.is_none(), "the cancelled file is read again");
-    }
-    assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(4));
-    // Its next change is read.
-    std::fs::write(&path, format!("{THREE}# changed again\n")).expect("write");
-    wait_for(&mut h, |a| {
-        a.job.is_none() && a.doc.as_ref().is_some_and(|d| d.report.faces == 3)
-    });
+    passed_over_until_it_changes(&mut h, &path, 40);
 }
 
 /// The watch's reload of the file shown leaves an error about another file on screen, with its

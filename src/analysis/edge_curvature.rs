@@ -442,10 +442,21 @@ fn far_side(
     h: HalfedgeId,
 ) -> (DVec3, Option<DVec3>) {
     if topo.all_triangles() {
-        let c = topo.origin(topo.prev(h));
-        return (position(c), normals.get(c));
+        return third_vertex(position, topo, normals, h);
     }
     polygon_far_side(position, topo, normals, large, h)
+}
+
+/// A triangle's far side: the vertex opposite `h`, and its normal.
+#[inline]
+fn third_vertex(
+    position: &impl Fn(VertexId) -> DVec3,
+    topo: &Topology,
+    normals: &VertexNormals,
+    h: HalfedgeId,
+) -> (DVec3, Option<DVec3>) {
+    let c = topo.origin(topo.prev(h));
+    (position(c), normals.get(c))
 }
 
 /// [`far_side`] on a mesh with polygons. Out of line, so that a triangle mesh's far side stays
@@ -461,8 +472,7 @@ fn polygon_far_side(
 ) -> (DVec3, Option<DVec3>) {
     let face = topo.face_halfedges(topo.face(h));
     if face.len() == 3 {
-        let c = topo.origin(topo.prev(h));
-        return (position(c), normals.get(c));
+        return third_vertex(position, topo, normals, h);
     }
     let (a, b) = (topo.origin(h), topo.dest(h));
     if let Some(face) = large.get(topo.face(h)) {

@@ -69,15 +69,10 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     // refused before any of it is read (400 nodes of one primitive in a 46 KB file were 1.2e8
     // vertices, and the weld's allocation aborted the process).
     let least = (vertices as u64).saturating_mul(48) + (corners as u64).saturating_mul(4);
-    if let Some(free) = super::memory_free()
-        && least > free
-    {
-        let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+    if let Some((need, free)) = super::short_of_memory(least) {
         let what = format!(
             "the scene places {vertices} vertices and {corners} face corners, which take at \
-             least {:.1} GiB to read, more than the {:.1} GiB this process can have",
-            gib(least),
-            gib(free)
+             least {need:.1} GiB to read, more than the {free:.1} GiB this process can have"
         );
         return Err(error(path, None, what));
     }

@@ -225,6 +225,14 @@ pub fn memory_free() -> Option<u64> {
     None
 }
 
+/// Where `least` bytes are more than [`memory_free`]: the two in GiB, for a message that says
+/// how much would be needed against how much there is.
+pub fn short_of_memory(least: u64) -> Option<(f64, f64)> {
+    let free = memory_free()?;
+    let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+    (least > free).then(|| (gib(least), gib(free)))
+}
+
 /// Files from this size on are mapped rather than read.
 const MAP_AT_LEAST: u64 = 1 << 20;
 
