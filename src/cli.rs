@@ -54,7 +54,7 @@ pub struct RenderArgs {
     /// The mesh files, drawn one after another; a folder stands for the mesh files in it.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
-    /// Where to write the PNG.
+    /// Where to write the PNG (`-`: standard output, unless it is a terminal).
     #[arg(long, value_name = "PNG")]
     pub out: PathBuf,
     /// flat, gouraud or phong (per-fragment, mean value coordinates over each polygon).
@@ -177,7 +177,9 @@ impl AnalysisArgs {
                         --faces-csv out/{stem}.csv. \
                         A file that fails is named on stderr (and with --json in a line of \
                         its own, with \"file\" and \"error\") and the others are still \
-                        analysed; the exit status is then 1."
+                        analysed; the exit status is then 1. An output PATH of - writes that \
+                        output to standard output instead of the report (one file, one such \
+                        output, not with --json)."
 )]
 pub struct AnalyzeArgs {
     /// The mesh files (.obj, .gltf, .glb, .ply, .stl, .off), reported in this order (small
@@ -210,6 +212,23 @@ pub struct AnalyzeArgs {
 
 /// What an output path's `{stem}` stands for.
 const STEM: &str = "{stem}";
+
+/// The output path that stands for standard output.
+pub const STDOUT: &str = "-";
+
+/// Whether output path `p` is [`STDOUT`]'s `-`.
+pub fn is_stdout(p: &Path) -> bool {
+    p.as_os_str() == STDOUT
+}
+
+/// How a message names output path `p`: `-` is standard output, not a file of that name.
+pub fn shown(p: &Path) -> std::borrow::Cow<'_, str> {
+    if is_stdout(p) {
+        "standard output".into()
+    } else {
+        p.to_string_lossy()
+    }
+}
 
 impl AnalyzeArgs {
     /// The output paths given, each with its option's name.
@@ -247,6 +266,12 @@ pub fn check_outputs(
                 p.display()
             ));
         }
+        if items.len() > 1 && is_stdout(p) {
+            return Err(format!(
+                "{name} -: standard output takes one file's output; with several files name a \
+                 path with {STEM}, which becomes each file's name without its extension"
+            ));
+        }
         // The null device takes every file's output; any other one (a pipe, a terminal)
         // would get the files' tables interleaved.
         if items.len() > 1 && !p.to_string_lossy().contains(STEM) && !is_null_device(p) {
@@ -263,6 +288,15 @@ pub fn check_outputs(
     for (i, file) in files.iter().enumerate() {
         for &(name, template) in &given {
             let out = output_path(template, file);
+            if is_stdout(&out) {
+                if let Some((_, other)) = seen.insert(FileKey::Stdout, (i, name)) {
+                    return Err(format!(
+                        "{other} and {name} both name standard output (-), which would hold \
+                         only one of them"
+                    ));
+                }
+                continue;
+            }
             // The null device takes any number of writers; another device (a pipe) is no
             // input, nor overwritten by the report, which follows the tables there, but two
             // tables written side by side into it would interleave.
@@ -358,6 +392,8 @@ enum FileKey {
     /// The path with links and `..` resolved, as far as it exists (an output usually does not
     /// yet).
     Path(PathBuf),
+    /// `-`, whatever standard output is.
+    Stdout,
 }
 
 impl FileKey {
@@ -450,7 +486,7 @@ pub struct GenerateArgs {
     /// sphere, ellipsoid, torus, saddle, cylinder, plane or showcase.
     #[arg(value_parser = parse_shape)]
     pub shape: Shape,
-    /// Where to write the OBJ.
+    /// Where to write the OBJ (`-`: standard output).
     #[arg(long, value_name = "PATH")]
     pub out: PathBuf,
     /// About how many triangles, from 1 to 268435456 (2^28).

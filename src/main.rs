@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use meshseg::cli::{
     AnalyzeArgs, Cli, Command, GenerateArgs, Orient, ValidateArgs, check_extension, check_outputs,
-    output_path, writable,
+    is_stdout, output_path, shown, writable,
 };
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
@@ -211,19 +211,58 @@ fn report_shrinking_inputs() {
 #[cfg(not(unix))]
 fn report_shrinking_inputs() {}
 
-/// Creates `path` and runs `write` on a buffered writer to it, naming the file in any error.
+/// Where an output goes: the file its path names, or standard output for `-`.
+enum Output {
+    File(File),
+    Stdout(std::io::StdoutLock<'static>),
+}
+
+impl Write for Output {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Output::File(f) => f.write(buf),
+            Output::Stdout(s) => s.write(buf),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Output::File(f) => f.flush(),
+            Output::Stdout(s) => s.flush(),
+        }
+    }
+}
+
+/// Creates `path` (standard output for `-`) and runs `write` on a buffered writer to it,
+/// naming the output in any error.
 fn write_file(
     path: &Path,
-    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+    write: impl FnOnce(&mut BufWriter<Output>) -> std::io::Result<()>,
 ) -> Result<(), Failure> {
-    let mut w = BufWriter::new(
-        File::create(path).map_err(|e| Failure(format!("{}: {e}", path.display())))?,
-    );
+    let failed = |e: std::io::Error| Failure(format!("{}: {e}", shown(path)));
+    let output = if is_stdout(path) {
+        Output::Stdout(std::io::stdout().lock())
+    } else {
+        Output::File(File::create(path).map_err(failed)?)
+    };
+    let mut w = BufWriter::new(output);
     match write(&mut w).and_then(|()| w.flush()) {
         Err(e) if pipe_closed(&e) => Ok(()),
-        Err(e) => Err(Failure(format!("{}: {e}", path.display()))),
+        Err(e) => Err(failed(e)),
         Ok(()) => Ok(()),
     }
+}
+
+/// Refuses to write binary output `name` to standard output where that is a terminal, which
+/// would show it as garbage and might be left in a strange state.
+fn binary_to_terminal(name: &str, path: &Path) -> Result<(), String> {
+    use std::io::IsTerminal;
+    if is_stdout(path) && std::io::stdout().is_terminal() {
+        return Err(format!(
+            "{name} -: standard output is a terminal; redirect it (> file) or name a file"
+        ));
+    }
+    Ok(())
 }
 
 /// Loads and analyses `file` as `args` say, turned as `--orient` asks; a facet that dropping
@@ -368,7 +407,21 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
         };
         path.map_or(Ok(()), |p| check_extension(name, p, written))
     });
-    if let Err(msg) = check_outputs(&files, &args.outputs(), true).and(named) {
+    // `-` takes standard output from the report: the JSON would have nowhere to go.
+    let to_stdout = args
+        .outputs()
+        .into_iter()
+        .find_map(|(name, p)| p.filter(|p| is_stdout(p)).map(|_| name));
+    let json_too = match to_stdout {
+        Some(name) if args.json => Err(format!(
+            "{name} - and --json: standard output takes one of them; name a file for the other"
+        )),
+        _ => Ok(()),
+    };
+    let ply = args.segmented_ply.as_deref();
+    let terminal = ply.map_or(Ok(()), |p| binary_to_terminal("--segmented-ply", p));
+    let checked = check_outputs(&files, &args.outputs(), true);
+    if let Err(msg) = checked.and(named).and(json_too).and(terminal) {
         usage_error("analyze", msg);
     }
     // In JSON Lines every file has its line: a failed one gives its error there too.
@@ -393,7 +446,7 @@ fn analyze_file(file: &Path, args: &AnalyzeArgs, last: bool) -> Result<String, F
     // The tables and the PLY go to their files side by side: writing hundreds of MB is the
     // kernel's work as much as the formatting is ours. The first failure, in the options'
     // order, is reported.
-    type Table = fn(&Document, &mut BufWriter<File>) -> std::io::Result<()>;
+    type Table = fn(&Document, &mut BufWriter<Output>) -> std::io::Result<()>;
     let tables: [Table; 5] = [
         |d, w| tables::write_faces_csv(d, w),
         |d, w| tables::write_edges_csv(d, w),
@@ -415,7 +468,9 @@ fn analyze_file(file: &Path, args: &AnalyzeArgs, last: bool) -> Result<String, F
         .map(|(path, table)| write_file(path, |w| table(&doc, w)))
         .collect();
     results.into_iter().collect::<Result<(), Failure>>()?;
-    let out = if args.json {
+    let out = if outputs.iter().any(|(path, _)| is_stdout(path)) {
+        String::new()
+    } else if args.json {
         format!("{}\n", tables::json_summary(&doc))
     } else {
         tables::text_report(&doc)
@@ -450,7 +505,11 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
         seed: args.seed,
     };
     let written = check_extension("--out", &args.out, "obj");
-    if let Err(msg) = written.and(writable("--out", &args.out)) {
+    let named = match is_stdout(&args.out) {
+        true => Ok(true),
+        false => writable("--out", &args.out),
+    };
+    if let Err(msg) = written.and(named) {
         usage_error("generate", msg);
     }
     // A generated face takes at least 28 bytes (its corners, its share of the positions): a
@@ -473,7 +532,7 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
     }
     say(format_args!(
         "wrote {} ({} vertices, {} faces)",
-        args.out.display(),
+        shown(&args.out),
         mesh.vertex_count(),
         mesh.face_count()
     ));
@@ -504,7 +563,9 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
     let png = check_extension("--out", &args.out, "png");
-    if let Err(msg) = check_outputs(&files, &[("--out", Some(&args.out))], false).and(png) {
+    let terminal = binary_to_terminal("--out", &args.out);
+    let checked = check_outputs(&files, &[("--out", Some(&args.out))], false);
+    if let Err(msg) = checked.and(png).and(terminal) {
         usage_error("render", msg);
     }
     // A range that colours nothing is a mistake in the command, not a choice.
@@ -611,14 +672,22 @@ fn render_file(
     let image = target
         .render(gpu.dq(), renderer, &scene, &camera, &draw)
         .map_err(fail)?;
-    match image.write_png(&out) {
+    let written = if is_stdout(&out) {
+        let mut stdout = std::io::stdout().lock();
+        image
+            .write_png_to(&mut stdout)
+            .and_then(|()| stdout.flush())
+    } else {
+        image.write_png(&out)
+    };
+    match written {
         Err(e) if pipe_closed(&e) => return Ok(()),
-        Err(e) => return Err(Failure(format!("{}: {e}", out.display()))),
+        Err(e) => return Err(Failure(format!("{}: {e}", shown(&out)))),
         Ok(()) => {}
     }
     say(format_args!(
         "wrote {} ({w}x{h}, {} shading, {} colours, {} on {:?})",
-        out.display(),
+        shown(&out),
         args.shading,
         args.color,
         gpu.info.name,

@@ -1489,6 +1489,162 @@ fn closed_stdout_and_full_stderr() {
     assert_eq!(status.code(), Some(1));
 }
 
+/// An output path of `-` is standard output, for one output of one file: what it writes there
+/// is what the file would hold, the report is left out, and no file named `-` is made.
+#[test]
+fn a_dash_is_standard_output() {
+    let torus = generate("torus", 2000, "dash.obj");
+    let dir = temp("dash");
+    fresh_dir(&dir);
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(args)
+            .current_dir(&dir)
+            .output()
+            .expect("the binary runs")
+    };
+    let mut cases = vec![
+        ("analyze", "--faces-csv", "faces.csv"),
+        ("analyze", "--edges-csv", "edges.csv"),
+        ("analyze", "--vertices-csv", "vertices.csv"),
+        ("analyze", "--patches-csv", "patches.csv"),
+        ("analyze", "--segmented-ply", "seg.ply"),
+        ("generate", "--out", "gen.obj"),
+    ];
+    if cfg!(feature = "render") {
+        cases.push(("render", "--out", "pic.png"));
+    }
+    for (command, option, name) in cases {
+        let input = match command {
+            "generate" => "torus",
+            _ => s(&torus),
+        };
+        let size: &[&str] = match command {
+            "render" => &["--size", "64x48"],
+            _ => &[],
+        };
+        let file = dir.join(name);
+        let to_file = run(&[&[command, input, option, s(&file)], size].concat());
+        assert_eq!(to_file.status.code(), Some(0), "{}", text(&to_file.stderr));
+        let to_stdout = run(&[&[command, input, option, "-"], size].concat());
+        assert_eq!(
+            to_stdout.status.code(),
+            Some(0),
+            "{}",
+            text(&to_stdout.stderr)
+        );
+        let written = std::fs::read(&file).expect("the output file");
+        assert!(!written.is_empty(), "{option}");
+        assert!(
+            to_stdout.stdout == written,
+            "{command} {option}: stdout is not the file"
+        );
+        let said = text(&to_stdout.stderr);
+        if command != "analyze" {
+            assert!(said.contains("wrote standard output ("), "{said}");
+        }
+        assert!(
+            !dir.join("-").exists(),
+            "{command} {option} made a file '-'"
+        );
+    }
+    // Bad usage: the JSON would have nowhere to go, two outputs would interleave, and several
+    // files' outputs would follow each other into one stream.
+    for (args, says) in [
+        (
+            vec!["analyze", s(&torus), "--faces-csv", "-", "--json"],
+            "--faces-csv - and --json: standard output takes one of them",
+        ),
+        (
+            vec![
+                "analyze",
+                s(&torus),
+                "--faces-csv",
+                "-",
+                "--patches-csv",
+                "-",
+            ],
+            "--faces-csv and --patches-csv both name standard output (-)",
+        ),
+        (
+            vec!["analyze", s(&torus), s(&torus), "--edges-csv", "-"],
+            "--edges-csv -: standard output takes one file's output",
+        ),
+    ] {
+        let out = run(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(text(&out.stderr).contains(says), "{}", text(&out.stderr));
+        assert!(out.stdout.is_empty(), "{args:?}");
+    }
+}
+
+/// Binary output to a terminal (`--segmented-ply -`, `render --out -` typed without a
+/// redirection) is refused before any work is done.
+#[cfg(target_os = "linux")]
+#[test]
+fn binary_output_to_a_terminal_is_bad_usage() {
+    use std::os::fd::{FromRawFd, OwnedFd};
+    let torus = generate("torus", 200, "terminal.obj");
+    let (mut leader, mut follower) = (-1, -1);
+    // SAFETY: openpty writes the two descriptors it opens and reads nothing through the null
+    // name, settings and size.
+    let opened = unsafe {
+        libc::openpty(
+            &mut leader,
+            &mut follower,
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            std::ptr::null(),
+        )
+    };
+    assert_eq!(opened, 0, "openpty: {}", std::io::Error::last_os_error());
+    // SAFETY: both descriptors were just opened and are owned nowhere else.
+    let (leader, follower) =
+        unsafe { (OwnedFd::from_raw_fd(leader), OwnedFd::from_raw_fd(follower)) };
+    // What the terminal shows, read until its last writer closes (a pty's buffer is small).
+    let shown = std::thread::spawn(move || {
+        use std::io::Read;
+        let mut seen = Vec::new();
+        let _ = std::fs::File::from(leader).read_to_end(&mut seen);
+        seen
+    });
+    let mut runs = vec![vec!["analyze", s(&torus), "--segmented-ply", "-"]];
+    if cfg!(feature = "render") {
+        runs.push(vec!["render", s(&torus), "--out", "-"]);
+    }
+    for args in runs {
+        let terminal = follower.try_clone().expect("a second descriptor");
+        // Where a file named `-` would be made if the dash were not standard output.
+        let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(&args)
+            .current_dir(std::env::temp_dir())
+            .stdout(std::process::Stdio::from(terminal))
+            .output()
+            .expect("the binary runs");
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        assert!(
+            text(&out.stderr).contains("-: standard output is a terminal"),
+            "{}",
+            text(&out.stderr)
+        );
+    }
+    // Text is fine there.
+    let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(["analyze", s(&torus), "--faces-csv", "-"])
+        .current_dir(std::env::temp_dir())
+        .stdout(std::process::Stdio::from(follower))
+        .output()
+        .expect("the binary runs");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let shown = text(&shown.join().expect("the reader"));
+    assert!(shown.starts_with("face,class,curvature"), "{shown}");
+}
+
 /// `generate`'s options, each with what it must give: `--quads` keeps each grid cell whole (the
 /// poles' fans stay triangles); `--seed` is 1 unless told, and another seed moves the jittered
 /// vertices; `--jitter` keeps them on the surface; `--noise` moves them off it with the standard

@@ -30,8 +30,17 @@ impl Image {
 
     /// Writes the picture as a PNG file.
     pub fn write_png(&self, path: &Path) -> std::io::Result<()> {
-        let file = std::io::BufWriter::new(std::fs::File::create(path)?);
-        let mut enc = png::Encoder::new(file, self.width, self.height);
+        use std::io::Write;
+        // Flushed here: a buffer dropped unflushed would lose its last write's error (a full
+        // disk).
+        let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+        self.write_png_to(&mut w)?;
+        w.flush()
+    }
+
+    /// Encodes the picture as PNG into `w` (standard output, for `render --out -`).
+    pub fn write_png_to(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
+        let mut enc = png::Encoder::new(w, self.width, self.height);
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
