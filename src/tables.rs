@@ -156,6 +156,11 @@ pub fn json_summary(doc: &Document) -> Value {
     Value::Object(out)
 }
 
+/// `n` and the noun for that many (`1 vertex`, `2 vertices`).
+fn counted(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
 /// The readable report of `meshseg analyze`.
 pub fn text_report(doc: &Document) -> String {
     let r = &doc.report;
@@ -198,9 +203,8 @@ pub fn text_report(doc: &Document) -> String {
     if r.dropped_facets > 0 {
         let _ = writeln!(
             s,
-            "dropped     {} face{} with fewer than 3 distinct vertices (faces are numbered without them)",
-            r.dropped_facets,
-            if r.dropped_facets == 1 { "" } else { "s" }
+            "dropped     {} with fewer than 3 distinct vertices (faces are numbered without them)",
+            counted(r.dropped_facets, "face", "faces")
         );
     }
     let _ = writeln!(
@@ -222,7 +226,7 @@ pub fn text_report(doc: &Document) -> String {
     let loops = r
         .boundary_loops
         .map_or("boundary loops undefined".into(), |b| {
-            format!("{b} boundary loop{}", if b == 1 { "" } else { "s" })
+            counted(b, "boundary loop", "boundary loops")
         });
     let genus = r
         .genus
@@ -267,10 +271,10 @@ pub fn text_report(doc: &Document) -> String {
     }
     let _ = writeln!(
         s,
-        "normals     {} ({} fall-backs to angle-weighted, {} vertices without a normal)",
+        "normals     {} ({} to angle-weighted, {} without a normal)",
         a.settings.normals,
-        a.normals.fallback_total(),
-        a.normals.missing_count()
+        counted(a.normals.fallback_total(), "fall-back", "fall-backs"),
+        counted(a.normals.missing_count(), "vertex", "vertices")
     );
     let kappa = a.edge_curvature();
     let st = Stats::of(kappa);

@@ -146,9 +146,14 @@ fn moebius_strip() {
         a.edges.paper.undefined_count(),
         r.boundary_edges + r.inconsistent_edges
     );
-    assert!(
-        a.normals.fallback_total() >= 2,
-        "the flipped edge's ends fall back"
+    // The flipped edge's ends, 0 and 1, fall back (their fans are not one manifold fan), and
+    // no other vertex does.
+    let fell_back: Vec<_> = (0..mesh.vertex_count() as u32)
+        .filter_map(|v| a.normals.fallback(VertexId(v)).map(|why| (v, why)))
+        .collect();
+    assert_eq!(
+        fell_back,
+        [(0, Fallback::NonManifold), (1, Fallback::NonManifold)]
     );
     // The two faces at the flipped edge (the first and last quads) still meet there: of one
     // class, with every other face of another, they are one patch, joined there alone.
@@ -302,10 +307,12 @@ fn edges_by_definition(
 }
 
 /// The far sides of a face of many corners are its other corners, as on a small face: on a
-/// cylinder of 2000-gon caps, and on two faces of 90 corners, one the other reversed, that
-/// come back to one vertex every third corner (which is left out as often as it occurs). They
-/// are taken from the face's sums less the edge's two vertices: walking the face for each edge
-/// took time quadratic in its corners (two such faces of 10^5 corners, half a minute).
+/// cylinder of 2000-gon caps, on two faces of 90 corners, one the other reversed, that come
+/// back to one vertex every third corner, and on such a face closed by a triangle under each
+/// of its petals, where the far sides differ and the centre, left out as often as it occurs,
+/// would move the large face's side if it were left out once. They are taken from the face's
+/// sums less the edge's two vertices: walking the face for each edge took time quadratic in
+/// its corners (two such faces of 10^5 corners, half a minute).
 #[test]
 fn far_sides_of_large_faces_are_their_other_corners() {
     let cylinder = capped_cylinder(2000);
@@ -318,8 +325,11 @@ fn far_sides_of_large_faces_are_their_other_corners() {
     }));
     let star: Vec<u32> = (0..m).flat_map(|k| [0, 1 + 2 * k, 2 + 2 * k]).collect();
     let back: Vec<u32> = star.iter().rev().copied().collect();
+    let petals: Vec<Vec<u32>> = (0..m).map(|k| vec![0, 2 + 2 * k, 1 + 2 * k]).collect();
+    let pillow =
+        Mesh::from_polygons(p.clone(), &[&[star.clone()][..], &petals].concat()).expect("valid");
     let star = Mesh::from_polygons(p, &[star, back]).expect("valid");
-    for (name, mesh) in [("cylinder", cylinder), ("star", star)] {
+    for (name, mesh) in [("cylinder", cylinder), ("star", star), ("pillow", pillow)] {
         let (topo, a, _) = run(&mesh);
         let want = edges_by_definition(&mesh, &topo, &a);
         let mut defined = 0;
@@ -420,6 +430,7 @@ fn inside_out_past_the_volumes_range() {
 fn extreme_coordinates() {
     let m = sphere(2000);
     let faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
+    let (_, unit, _) = run(&m);
     for (scale, offset) in [(1e-100, 0.0), (1e100, 0.0), (1.0, 1e8)] {
         let p = m
             .positions()
@@ -435,13 +446,32 @@ fn extreme_coordinates() {
             "scale {scale}"
         );
         assert_eq!(a.normals.fallback_total(), 0);
-        for s in [
-            &a.edges.paper,
-            &a.edges.normal,
-            &a.face_curvature,
-            &a.sectional.paper.mean,
+        // Every value is the unit sphere's over the scale, as defined as there: exactly but
+        // for the roundings of a scaled copy, or of coordinates near 1e8 (ulp 1.5e-8 against
+        // edges of 0.1), where a nearly flat edge's κ (1.8e-4) is within their rounding and 0.
+        let within = if offset == 0.0 { 1e-9 } else { 1e-3 };
+        for (name, got, want) in [
+            ("κ", &a.edges.paper, &unit.edges.paper),
+            ("κ'", &a.edges.normal, &unit.edges.normal),
+            ("face", &a.face_curvature, &unit.face_curvature),
+            (
+                "sectional",
+                &a.sectional.paper.mean,
+                &unit.sectional.paper.mean,
+            ),
         ] {
-            assert!(s.defined().all(f64::is_finite));
+            assert_eq!(got.undefined_count(), want.undefined_count(), "{name}");
+            let largest = want.defined().fold(0.0, |m: f64, x| m.max(x.abs()));
+            for i in 0..want.len() {
+                let (g, w) = (got.get(i).map(|g| g * scale), want.get(i));
+                let close = g
+                    .zip(w)
+                    .is_some_and(|(g, w)| (g - w).abs() <= within * largest);
+                assert!(
+                    close,
+                    "scale {scale} offset {offset}: {name} {i}: {g:?} against {w:?}"
+                );
+            }
         }
         // The inscribed polyhedron's volume, a little under the sphere's.
         let v = r.signed_volume.expect("a closed sphere") / scale.powi(3);
@@ -616,8 +646,16 @@ fn hk_classes_and_areas_past_f64s_range() {
         }
         // The thresholds are in the mesh's units, on meshes analysed on the copy whose
         // thresholds f64 holds: past every |K| and |H| every face is flat, and past every |K|
-        // but under every |H| the faces are as unscaled (εH was taken against H in the mesh's
-        // units, so all were flat).
+        // but under most |H| the faces are as unscaled (εH was taken against H in the mesh's
+        // units, so all were flat): none a saddle, and the sphere's (H = 1) all convex.
+        assert!(a.hk.classify(2e3, 2e3).iter().all(|&c| c == Class::Flat));
+        let past_k = a.hk.classify(2e3, 1e-3);
+        assert!(!past_k.iter().any(|c| c.is_saddle()), "{shape:?}");
+        if shape == Shape::Sphere {
+            assert!(past_k.iter().all(|&c| c == Class::Convex));
+        } else {
+            assert!(past_k.iter().filter(|&&c| c != Class::Flat).count() * 2 > past_k.len());
+        }
         for scale in [1e100, 1e-100] {
             let p = m.positions().iter().map(|&x| x * scale).collect();
             let scaled = Mesh::from_polygons(p, &faces).expect("valid");
@@ -859,7 +897,8 @@ fn progress_and_cancel() {
 
 /// Random tangles of a few vertices (coincident, collinear, coplanar, at extreme scales) joined
 /// by random polygons, repeated and reversed: every method of every stage returns unit normals
-/// or none, finite values or undefined ones, and classes and patches that cover the faces.
+/// or none, κ_AB's factors multiply back to it, classes follow the edges' signs, patches cover
+/// the faces, and a volume is given for exactly the closed, consistently turned tangles.
 #[test]
 fn random_tangles() {
     let mut seed = 0x2545_f491_4f6c_dd1du64;
@@ -930,12 +969,17 @@ fn random_tangles() {
                     &a.hk.face_gaussian,
                     &a.hk.face_mean,
                 ] {
-                    assert!(values.defined().all(f64::is_finite), "{faces:?}");
                     undefined += values.undefined_count();
                 }
                 for e in 0..topo.edge_count() {
-                    let (kappa_m, cos) = a.edge_factors(&mesh, &topo, EdgeId(e as u32));
-                    assert!(kappa_m.is_none_or(f64::is_finite) && cos.is_none_or(f64::is_finite));
+                    let factors = a.edge_factors(&mesh, &topo, EdgeId(e as u32));
+                    if let ((Some(km), Some(cos)), Some(k)) = (factors, a.edges.paper.get(e)) {
+                        let off = (km * cos - k).abs();
+                        assert!(
+                            off <= 4.0 * f64::EPSILON * k.abs(),
+                            "{faces:?}: {km} {cos} {k}"
+                        );
+                    }
                 }
                 fallbacks += a.normals.fallback_total();
                 for tau in [0.0, 0.1, 1e300] {
@@ -951,7 +995,8 @@ fn random_tangles() {
             }
         }
         let r = MeshReport::new(&mesh, &topo, 0, 0);
-        assert!(r.signed_volume.is_none_or(f64::is_finite));
+        let turned = r.closed && r.orientation_consistent;
+        assert_eq!(r.signed_volume.is_some(), turned, "{faces:?}");
     }
     // The tangles do reach the fall-backs and the undefined values.
     assert!(fallbacks > 0 && undefined > 0, "{fallbacks} {undefined}");

@@ -1887,6 +1887,33 @@ fn report_fields_of_small_meshes() {
     // The lone vertex counts in the box.
     let v = fields("lone.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\n");
     assert_eq!(v["bounding_box"]["max"], serde_json::json!([5.0, 5.0, 5.0]));
+    // The readable report counts in the singular where there is one.
+    for (name, lines) in [
+        (
+            "lone.obj",
+            [
+                "normals     mvc (0 fall-backs to angle-weighted, 1 vertex without a normal)",
+                "genus       0; Euler characteristic 1; 1 boundary loop",
+            ],
+        ),
+        (
+            "flip.obj",
+            [
+                "normals     mvc (2 fall-backs to angle-weighted, 2 vertices without a normal)",
+                "genus       undefined (not manifold); Euler characteristic 1; boundary loops \
+                 undefined",
+            ],
+        ),
+    ] {
+        let out = meshseg(&["analyze", s(&temp(name))]);
+        let report = text(&out.stdout);
+        for line in lines {
+            assert!(
+                report.lines().any(|l| l == line),
+                "{name}: {line}\n{report}"
+            );
+        }
+    }
     let off = temp("one.off");
     std::fs::write(&off, "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").expect("write");
     let out = meshseg(&["analyze", s(&off), "--json"]);

@@ -157,20 +157,33 @@ fn cross_curvature_of_a_two_triangle_ridge() {
     }
 }
 
-// §4: coplanar faces give exactly 0, also on a tilted plane where rounding would give a sign.
+// §4: coplanar faces give exactly 0, also on a tilted plane where rounding would give a sign:
+// the symmetric ridge's M and E coincide exactly even tilted, an askew pair's do not.
 #[test]
 fn coplanar_faces_have_zero_cross_curvature() {
     let tilt = glam::DQuat::from_axis_angle(DVec3::new(0.3, -0.5, 0.8).normalize(), 0.7);
+    let tilted = |mesh: &Mesh| {
+        Mesh::from_polygons(
+            mesh.positions()
+                .iter()
+                .map(|&p| tilt * p + DVec3::splat(3.1))
+                .collect(),
+            &[[0u32, 1, 3], [1, 0, 2]],
+        )
+        .expect("valid")
+    };
     let mesh = ridge(0.0);
-    let rotated = Mesh::from_polygons(
-        mesh.positions()
-            .iter()
-            .map(|&p| tilt * p + DVec3::splat(3.1))
-            .collect(),
+    let askew = Mesh::from_polygons(
+        vec![
+            DVec3::ZERO,
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.2, -1.0, 0.0),
+            DVec3::new(0.7, 1.3, 0.0),
+        ],
         &[[0u32, 1, 3], [1, 0, 2]],
     )
     .expect("valid");
-    for m in [mesh, rotated] {
+    for m in [tilted(&mesh), mesh, tilted(&askew), askew] {
         let (topo, a) = analyse(&m, Settings::default());
         let ab = edge_between(&topo, 0, 1);
         assert_eq!(a.edges.paper.get(ab.idx()), Some(0.0));

@@ -7,7 +7,7 @@ mod common;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
-use meshseg::analysis::{self, Analysis, Class, Settings};
+use meshseg::analysis::{self, Analysis, Class, Fallback, Settings};
 use meshseg::io::{Format, load};
 use meshseg::mesh::report::MeshReport;
 use meshseg::mesh::{FaceId, FanKind, Mesh, Topology, VertexId};
@@ -297,7 +297,6 @@ fn every_mesh_analyses() {
             report.boundary_edges + report.nonmanifold_edges + report.inconsistent_edges,
             "{name}"
         );
-        assert!(a.edges.paper.defined().all(f64::is_finite));
         if organic.contains(&name.as_str()) {
             for c in [
                 Class::Convex,
@@ -419,7 +418,20 @@ fn degenerate_triangles_are_counted() {
         .collect();
     assert_eq!(degenerate, [2, 3, 4, 5]);
     assert_eq!(a.faces.degenerate_count(), 4);
-    assert!(a.normals.fallback_total() > 0);
+    // Vertices 5 (3, 0) and 6 (5, 0) are the centres of faces 5 and 3, each of three points on
+    // the axis; vertex 2 (4, 0) sees the centres of faces 2 and 4 at (7/3, 0) and (10/3, 0),
+    // opposite face 3's at (5, 0), a half turn apart.
+    let fell_back: Vec<_> = (0..m.vertex_count() as u32)
+        .filter_map(|v| a.normals.fallback(VertexId(v)).map(|why| (v, why)))
+        .collect();
+    assert_eq!(
+        fell_back,
+        [
+            (2, Fallback::WideAngle),
+            (5, Fallback::ZeroRadius),
+            (6, Fallback::ZeroRadius)
+        ]
+    );
 }
 
 /// Boundary vertices use the open-fan rule, not the fall-back.

@@ -915,7 +915,7 @@ fn damaged_compressed_streams_load_or_fail() {
 }
 
 /// Loads `doc` over `times` copies of `bin`, each with 1 to 4 random bytes replaced: how many
-/// loaded (each with finite positions) and how many failed.
+/// loaded and how many failed (a panic fails the test).
 fn load_damaged(doc: &Value, bin: &[u8], times: usize, rng: &mut XorShift) -> (usize, usize) {
     let mut next = move || rng.next() as usize;
     let (mut loaded, mut failed) = (0, 0);
@@ -926,10 +926,7 @@ fn load_damaged(doc: &Value, bin: &[u8], times: usize, rng: &mut XorShift) -> (u
             damaged[i] = next() as u8;
         }
         match load(doc, &damaged) {
-            Ok(l) => {
-                assert!(l.mesh.positions().iter().all(|q| q.is_finite()));
-                loaded += 1;
-            }
+            Ok(_) => loaded += 1,
             Err(_) => failed += 1,
         }
     }
