@@ -330,6 +330,59 @@ pub fn check_outputs(
     Ok(())
 }
 
+/// A file listed from a folder that this run writes as another file's output, left out of the
+/// inputs: `meshseg analyze scans/ --segmented-ply scans/{stem}-seg.ply`, run again, finds its
+/// own PLYs in scans/ (each the output of the mesh beside it, so that it would be overwritten
+/// while read).
+pub struct OwnOutput {
+    pub file: PathBuf,
+    /// The option that writes it, and the input it is written for.
+    pub option: &'static str,
+    pub of: PathBuf,
+}
+
+/// `items` without the files that [`OwnOutput`] describes, and those files. Files named as
+/// arguments (`given`) stay, for [`check_outputs`] to refuse if they are outputs.
+pub fn without_own_outputs(
+    given: &[PathBuf],
+    items: Vec<Result<PathBuf, crate::io::FolderError>>,
+    outputs: &[(&'static str, Option<&PathBuf>)],
+) -> (Vec<Result<PathBuf, crate::io::FolderError>>, Vec<OwnOutput>) {
+    let listed = |f: &PathBuf| !given.iter().any(|g| g == f);
+    if !items.iter().flatten().any(listed) {
+        return (items, Vec::new());
+    }
+    // Every output of every file, by the file it names.
+    let mut written: std::collections::HashMap<FileKey, (usize, &'static str)> = Default::default();
+    for (i, file) in items.iter().enumerate() {
+        let Ok(file) = file else { continue };
+        for &(name, template) in outputs {
+            if let Some(t) = template.filter(|t| !is_stdout(t)) {
+                written.insert(FileKey::of(&output_path(t, file)), (i, name));
+            }
+        }
+    }
+    let mut own = Vec::new();
+    let mut kept = Vec::with_capacity(items.len());
+    for (j, item) in items.iter().enumerate() {
+        if let Ok(file) = item
+            && listed(file)
+            && let Some(&(i, option)) = written.get(&FileKey::of(file))
+            && i != j
+            && let Ok(of) = &items[i]
+        {
+            own.push(OwnOutput {
+                file: file.clone(),
+                option,
+                of: of.clone(),
+            });
+            continue;
+        }
+        kept.push(item.clone());
+    }
+    (kept, own)
+}
+
 /// Whether `path` is the null device, which takes any number of writers.
 fn is_null_device(path: &Path) -> bool {
     std::fs::canonicalize(path).is_ok_and(|p| p == Path::new("/dev/null"))

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use meshseg::cli::{
     AnalyzeArgs, Cli, Command, GenerateArgs, Orient, ValidateArgs, check_extension, check_outputs,
-    is_stdout, output_path, shown, writable,
+    is_stdout, output_path, shown, without_own_outputs, writable,
 };
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
@@ -397,7 +397,19 @@ fn each_file(
 
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     report_shrinking_inputs();
-    let files = io::expand_folders(&args.files);
+    let listed = io::expand_folders(&args.files);
+    let (files, own) = without_own_outputs(&args.files, listed, &args.outputs());
+    if let [first, ..] = own.as_slice() {
+        let (file, option, of) = (first.file.display(), first.option, first.of.display());
+        let note = match own.len() {
+            1 => format!("note: left out {file}, which this run writes ({option} of {of})"),
+            n => format!(
+                "note: left out {n} files of the folders, which this run writes; the first: \
+                 {file} ({option} of {of})"
+            ),
+        };
+        say(format_args!("{note}"));
+    }
     // Each output named for its format, or for none.
     let named = args.outputs().into_iter().try_for_each(|(name, path)| {
         let written = if name == "--segmented-ply" {

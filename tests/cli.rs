@@ -716,6 +716,92 @@ fn a_folder_is_its_mesh_files() {
     }
 }
 
+/// A batch that writes its segmented PLYs into the folder it reads finds them there when run
+/// again: each is the output of the mesh beside it, so it is left out of the inputs (and
+/// said so) rather than read while it is overwritten; named as an argument, or as its own
+/// output, it is still bad usage.
+#[test]
+fn a_folder_rerun_leaves_out_its_own_outputs() {
+    let dir = temp("rerun");
+    fresh_dir(&dir);
+    let sphere = generate("sphere", 300, "rerun/b.obj");
+    let torus = generate("torus", 400, "rerun/a.obj");
+    let ply = format!("{}/{{stem}}-seg.ply", s(&dir));
+    let csv = format!("{}/{{stem}}.csv", s(&dir));
+    let run = || {
+        meshseg(&[
+            "analyze",
+            s(&dir),
+            "--json",
+            "--segmented-ply",
+            &ply,
+            "--faces-csv",
+            &csv,
+        ])
+    };
+    let files = |out: &Output| -> Vec<String> {
+        text(&out.stdout)
+            .lines()
+            .map(|l| {
+                let v: serde_json::Value = serde_json::from_str(l).expect("JSON");
+                v["file"].as_str().expect("a file").to_string()
+            })
+            .collect()
+    };
+    let first = run();
+    assert_eq!(first.status.code(), Some(0), "{}", text(&first.stderr));
+    assert!(
+        !text(&first.stderr).contains("note"),
+        "{}",
+        text(&first.stderr)
+    );
+    let (a_seg, b_seg) = (dir.join("a-seg.ply"), dir.join("b-seg.ply"));
+    let written = std::fs::read(&a_seg).expect("the PLY");
+    std::fs::write(&a_seg, b"stale").expect("write");
+    let again = run();
+    assert_eq!(again.status.code(), Some(0), "{}", text(&again.stderr));
+    assert_eq!(files(&again), [s(&torus), s(&sphere)]);
+    assert_eq!(
+        text(&again.stderr).trim_end(),
+        format!(
+            "note: left out 2 files of the folders, which this run writes; the first: {} \
+             (--segmented-ply of {})",
+            s(&a_seg),
+            s(&torus)
+        )
+    );
+    assert_eq!(
+        std::fs::read(&a_seg).expect("the PLY"),
+        written,
+        "written anew"
+    );
+    // One left out is named alone.
+    std::fs::remove_file(&a_seg).expect("remove");
+    let once = run();
+    assert_eq!(
+        text(&once.stderr).trim_end(),
+        format!(
+            "note: left out {}, which this run writes (--segmented-ply of {})",
+            s(&b_seg),
+            s(&sphere)
+        )
+    );
+    // Named as an argument, it is an input the run would overwrite.
+    let named = meshseg(&["analyze", s(&dir), s(&b_seg), "--segmented-ply", &ply]);
+    assert_eq!(named.status.code(), Some(2), "{}", text(&named.stderr));
+    assert!(text(&named.stderr).contains("which it would overwrite"));
+    // A file listed from the folder that is its own output is not left out either.
+    let own = format!("{}/{{stem}}.ply", s(&dir));
+    let itself = meshseg(&["analyze", s(&dir), "--segmented-ply", &own]);
+    assert_eq!(itself.status.code(), Some(2), "{}", text(&itself.stderr));
+    let says = format!("that is the input {}, which it would overwrite", s(&a_seg));
+    assert!(
+        text(&itself.stderr).contains(&says),
+        "{}",
+        text(&itself.stderr)
+    );
+}
+
 /// `--hk-eps-k` and `--hk-eps-h` set the HK baseline's thresholds: on the torus (K within
 /// ±4.2, H from 0.42 to 1.61) εK = 6 leaves no saddle and εH = 0.3 makes every face convex; the
 /// JSON and the report say which thresholds they used.
