@@ -7,6 +7,7 @@ mod gltf;
 mod gltf_draco;
 mod gltf_meshopt;
 mod lines;
+mod memory;
 mod obj;
 mod off;
 mod ply;
@@ -16,6 +17,7 @@ mod weld;
 
 pub use export::{write_obj, write_off, write_segmented_ply};
 pub use folder::{FolderError, expand_folders};
+pub use memory::{memory_free, short_of_memory};
 use weld::Welded;
 pub use weld::weld_exact;
 
@@ -181,56 +183,6 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
     let mut bytes = Vec::with_capacity(usize::try_from(len).unwrap_or(0));
     std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(cannot)?;
     load_bytes_with(&bytes, format, path, options)
-}
-
-/// The bytes this process can still have: what the system has available (its swap with it),
-/// and what is left under the process's address-space limit where one is set (`ulimit -v`).
-/// `None` where the platform does not tell.
-pub fn memory_free() -> Option<u64> {
-    #[cfg(target_os = "linux")]
-    {
-        let kib = |text: &str, name: &str| {
-            text.lines().find_map(|l| {
-                let kb = l.strip_prefix(name)?.trim().strip_suffix("kB")?;
-                kb.trim()
-                    .parse::<u64>()
-                    .ok()
-                    .map(|k| k.saturating_mul(1024))
-            })
-        };
-        // Each figure where it can be had (a kernel before 3.14 has no MemAvailable, a
-        // sandbox may have no /proc), the smaller where both can.
-        let info = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
-        let system = kib(&info, "MemAvailable:")
-            .map(|m| m.saturating_add(kib(&info, "SwapFree:").unwrap_or(0)));
-        let mut limit = libc::rlimit {
-            rlim_cur: 0,
-            rlim_max: 0,
-        };
-        // SAFETY: getrlimit only writes the struct it is given.
-        let limited = unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut limit) } == 0
-            && limit.rlim_cur != libc::RLIM_INFINITY;
-        let room = limited
-            .then(|| {
-                let status = std::fs::read_to_string("/proc/self/status").ok()?;
-                Some(limit.rlim_cur.saturating_sub(kib(&status, "VmSize:")?))
-            })
-            .flatten();
-        match (system, room) {
-            (Some(s), Some(r)) => Some(s.min(r)),
-            (one, other) => one.or(other),
-        }
-    }
-    #[cfg(not(target_os = "linux"))]
-    None
-}
-
-/// Where `least` bytes are more than [`memory_free`]: the two in GiB, for a message that says
-/// how much would be needed against how much there is.
-pub fn short_of_memory(least: u64) -> Option<(f64, f64)> {
-    let free = memory_free()?;
-    let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
-    (least > free).then(|| (gib(least), gib(free)))
 }
 
 /// Files from this size on are mapped rather than read.
