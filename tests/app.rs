@@ -1766,6 +1766,109 @@ fn an_open_on_a_stalled_share_holds_no_frame() {
     assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(path));
 }
 
+/// Has `h`'s lister hold each listing that names `folder` until the sender returned is
+/// dropped (at most a minute, so that a listing on the UI thread fails the test rather than
+/// hanging it), then list as the app does.
+fn stall_listings(
+    h: &mut Harness<'static, MeshsegApp>,
+    folder: &Path,
+) -> std::sync::mpsc::Sender<()> {
+    let (release, held) = std::sync::mpsc::channel::<()>();
+    let held = std::sync::Mutex::new(held);
+    let stalled = folder.to_path_buf();
+    h.state_mut().set_lister(Arc::new(move |paths| {
+        if paths.contains(&stalled) {
+            let _ = held
+                .lock()
+                .map(|rx| rx.recv_timeout(Duration::from_secs(60)));
+        }
+        meshseg::io::expand_folders(paths)
+    }));
+    release
+}
+
+/// A folder on a share that stalls is listed on a thread of its own: the frames go on, the
+/// status bar says what is being listed, and the files shown stay until the listing comes;
+/// then its first mesh opens. Stopped, or passed over by another open, a listing that comes
+/// late changes nothing. (The folder was listed on the UI thread, which froze.)
+#[test]
+fn a_folder_on_a_stalled_share_holds_no_frame() {
+    let shown = temp("shown-while-listing.obj", TETRA);
+    let mut h = harness(vec![shown.clone()]);
+    loaded(&mut h);
+    let folder = temp_dir().join("listed-late");
+    fresh_dir(&folder);
+    std::fs::write(folder.join("b.obj"), THREE).expect("write");
+    std::fs::write(folder.join("a.obj"), THREE).expect("write");
+    let ctx = h.ctx.clone();
+    let listed = |h: &Harness<'static, MeshsegApp>| -> Vec<PathBuf> {
+        let files = h.state().files();
+        (0..files.len())
+            .filter_map(|i| files.entry(i).map(|(p, _)| p.to_path_buf()))
+            .collect()
+    };
+    let release = stall_listings(&mut h, &folder);
+    let start = Instant::now();
+    h.state_mut()
+        .open_files(vec![folder.clone()], Some(ctx.clone()));
+    for _ in 0..5 {
+        h.step();
+    }
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "a frame waited for the listing"
+    );
+    assert!(h.state().listing());
+    assert!(shows(&h, &format!("listing {}", folder.display())));
+    assert_eq!(listed(&h), std::slice::from_ref(&shown));
+    assert_eq!(
+        h.state().doc.as_ref().map(|d| d.path.clone()),
+        Some(shown.clone())
+    );
+    drop(release);
+    wait_within(&mut h, "the listing comes", |a| !a.listing());
+    loaded(&mut h);
+    assert_eq!(listed(&h), [folder.join("a.obj"), folder.join("b.obj")]);
+    assert_eq!(
+        h.state().doc.as_ref().map(|d| d.path.clone()),
+        Some(folder.join("a.obj"))
+    );
+
+    // Stopped: the list and the mesh stay when it comes.
+    for stop in ["the button", "another open"] {
+        let release = stall_listings(&mut h, &folder);
+        h.state_mut()
+            .open_files(vec![folder.clone()], Some(ctx.clone()));
+        h.step();
+        assert!(h.state().listing(), "{stop}");
+        match stop {
+            "the button" => h.get_by_label("Stop listing").click(),
+            _ => h.state_mut().open(shown.clone(), Some(ctx.clone())),
+        }
+        h.step();
+        assert!(!h.state().listing(), "{stop}");
+        loaded(&mut h);
+        let (list, mesh) = (listed(&h), h.state().doc.as_ref().map(|d| d.path.clone()));
+        drop(release);
+        for _ in 0..20 {
+            h.step();
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        loaded(&mut h);
+        assert_eq!(listed(&h), list, "{stop}");
+        assert_eq!(
+            h.state().doc.as_ref().map(|d| d.path.clone()),
+            mesh,
+            "{stop}"
+        );
+    }
+    assert_eq!(
+        h.state().doc.as_ref().map(|d| d.path.clone()),
+        Some(shown),
+        "another open's file is shown"
+    );
+}
+
 /// Has `h`'s stamper hold each look at `path` (each stamp of it, the watch's or an open's)
 /// until the sender returned is dropped, at most a minute (so that a look on the UI thread
 /// cannot hang a test), counting them; other files, and `path` once released, answer at once.

@@ -30,7 +30,7 @@ pub use controls::CONTROLS;
 use files::FileList;
 use jobs::{Job, Outcome, Request, Source};
 use opening::{Dialog, WATCH_EVERY};
-pub use opening::{DialogPurpose, Export, FilePicker, Stamp, Stamper, stamp};
+pub use opening::{DialogPurpose, Export, FilePicker, Lister, Stamp, Stamper, stamp};
 use panels::histograms::Histograms;
 use viewport::Viewport;
 
@@ -236,6 +236,9 @@ pub struct MeshsegApp {
     left_looks: Vec<opening::Look>,
     /// How the watch and an open look at a file.
     stamper: opening::Stamper,
+    /// How an open lists its paths, and a listing that had not finished when it returned.
+    lister: opening::Lister,
+    listing: Option<opening::Listing>,
     /// The stamp the watch saw last, where it differs from `source`'s: the file is reloaded
     /// once it keeps a new stamp from one look to the next.
     settling: Option<Stamp>,
@@ -334,6 +337,8 @@ impl MeshsegApp {
             look: None,
             left_looks: Vec::new(),
             stamper: Arc::new(opening::stamp),
+            lister: Arc::new(crate::io::expand_folders),
+            listing: None,
             settling: None,
             writer: saving::Writer::new(),
             show_controls: false,
@@ -1015,6 +1020,7 @@ impl MeshsegApp {
 impl eframe::App for MeshsegApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        self.poll_listing(&ctx);
         self.poll_job();
         self.poll_patches();
         self.poll_exports();

@@ -49,6 +49,22 @@ pub fn stamp(path: &Path) -> Option<Stamp> {
     Some((m.modified().ok(), m.len()))
 }
 
+/// How an open lists the paths it is given, each folder replaced by its mesh files (see
+/// [`io::expand_folders`]), on a thread of its own: a folder on a stalled share holds that
+/// thread, not the frame. [`io::expand_folders`] unless [`MeshsegApp::set_lister`] replaced it.
+pub type Lister = Arc<dyn Fn(&[PathBuf]) -> Vec<Result<PathBuf, io::FolderError>> + Send + Sync>;
+
+/// How long an open waits for its listing before leaving it to finish beside the frames: a
+/// local folder lists well within it, so its files are there at once.
+const LISTING_PATIENCE: std::time::Duration = std::time::Duration::from_millis(250);
+
+/// An open's listing that had not finished within [`LISTING_PATIENCE`]: the paths it lists,
+/// and where its files will come.
+pub(super) struct Listing {
+    pub(super) paths: Vec<PathBuf>,
+    items: Receiver<Vec<Result<PathBuf, io::FolderError>>>,
+}
+
 /// `path` to be read with `options`, stamped by the job before it is read: a change while it
 /// loads is seen by the next look.
 fn file_source(path: PathBuf, options: LoadOptions) -> Source {
@@ -161,10 +177,67 @@ impl MeshsegApp {
     pub fn open_files(&mut self, paths: Vec<PathBuf>, ctx: Option<egui::Context>) {
         // The errors of opening shown are this open's.
         self.clear_open_errors();
+        self.listing = None;
         let paths: Vec<PathBuf> = paths.into_iter().map(absolute).collect();
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (lister, listed, repaint) = (Arc::clone(&self.lister), paths.clone(), ctx.clone());
+        let spawned = std::thread::Builder::new()
+            .name("meshseg-listing".into())
+            .spawn(move || {
+                let _ = tx.send(lister(&listed));
+                if let Some(ctx) = repaint {
+                    ctx.request_repaint();
+                }
+            });
+        let items = match spawned.map(|_| rx.recv_timeout(LISTING_PATIENCE)) {
+            Ok(Ok(items)) => items,
+            Ok(Err(std::sync::mpsc::RecvTimeoutError::Timeout)) => {
+                self.listing = Some(Listing { paths, items: rx });
+                return;
+            }
+            // No thread could start (or it ended without a word): listed here.
+            _ => (self.lister)(&paths),
+        };
+        self.open_items(items, ctx);
+    }
+
+    /// Takes a listing that finished after its open returned.
+    pub(super) fn poll_listing(&mut self, ctx: &egui::Context) {
+        let Some(listing) = &self.listing else { return };
+        let items = match listing.items.try_recv() {
+            Ok(items) => items,
+            Err(std::sync::mpsc::TryRecvError::Empty) => return,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => (self.lister)(&listing.paths),
+        };
+        self.listing = None;
+        self.open_items(items, Some(ctx.clone()));
+    }
+
+    /// Stops waiting for a listing: the files shown and listed stay.
+    pub fn cancel_listing(&mut self) {
+        self.listing = None;
+    }
+
+    /// Whether an open is still listing its paths (a folder on a share that has not answered).
+    pub fn listing(&self) -> bool {
+        self.listing.is_some()
+    }
+
+    /// Replaces how an open lists its paths (see [`Lister`]).
+    pub fn set_lister(&mut self, lister: Lister) {
+        self.lister = lister;
+    }
+
+    /// Makes the files of `items` the list and opens its first; names each folder that gave
+    /// none.
+    fn open_items(
+        &mut self,
+        items: Vec<Result<PathBuf, io::FolderError>>,
+        ctx: Option<egui::Context>,
+    ) {
         let mut files = Vec::new();
         let mut failed = Vec::new();
-        for item in io::expand_folders(&paths) {
+        for item in items {
             match item {
                 Ok(file) => files.push(file),
                 Err(e) => failed.push(e.message),
@@ -184,8 +257,10 @@ impl MeshsegApp {
         }
     }
 
-    /// Starts loading file `i` of the list.
+    /// Starts loading file `i` of the list (a listing still on its way is dropped: the user
+    /// chose another file, as for every open they ask for).
     pub(super) fn open_listed(&mut self, i: usize, ctx: Option<egui::Context>) {
+        self.listing = None;
         if self.files.go_to(i).is_some() {
             self.open_current(ctx);
         }
@@ -193,6 +268,7 @@ impl MeshsegApp {
 
     /// Starts loading the file `by` places on in the list, round its ends.
     pub fn step_file(&mut self, by: isize, ctx: Option<egui::Context>) {
+        self.listing = None;
         if self.files.step(by).is_some() {
             self.open_current(ctx);
         }
@@ -390,6 +466,7 @@ impl MeshsegApp {
 
     /// Starts loading the default mesh; the open mesh stays until it has loaded.
     pub fn open_default(&mut self, ctx: Option<egui::Context>) {
+        self.listing = None;
         let request = Request {
             source: Source::Default,
             flipped: false,

@@ -15,8 +15,18 @@ pub(super) const NOTHING_TO_DRAW: &str =
 
 impl MeshsegApp {
     pub(super) fn status(&mut self, ui: &mut egui::Ui) {
-        let mut cancel = false;
+        let (mut cancel, mut stop_listing) = (false, false);
         ui.horizontal(|ui| {
+            if let Some(listing) = &self.listing {
+                ui.spinner();
+                let first = listing.paths.first().map(|p| p.display().to_string());
+                let more = match listing.paths.len() {
+                    0 | 1 => String::new(),
+                    n => format!(" and {} more", n - 1),
+                };
+                ui.label(format!("listing {}{more}", first.unwrap_or_default()));
+                stop_listing = ui.button("Stop listing").clicked();
+            }
             if let Some(job) = &self.job {
                 let (fraction, stage) = job.progress();
                 let what = match &job.request.source {
@@ -61,6 +71,9 @@ impl MeshsegApp {
         });
         if cancel {
             self.cancel();
+        }
+        if stop_listing {
+            self.cancel_listing();
         }
     }
 
