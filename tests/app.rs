@@ -1261,6 +1261,37 @@ fn files_opened_together_are_stepped_through() {
     loaded(&mut h);
     assert!(shows(&h, "b.off"));
 
+    // A click on the row of the file shown leaves it as it is: not read again, nor the view
+    // fitted anew (it was read again, fitted, unflipped).
+    let zoomed = {
+        let v = h.state_mut().viewport.as_mut().expect("wgpu");
+        v.camera.distance *= 0.5;
+        v.camera.distance
+    };
+    h.get_by_label("2. b.off").click();
+    h.step();
+    assert!(h.state().job.is_none(), "the file shown is read again");
+    for _ in 0..3 {
+        h.step();
+    }
+    assert_eq!(
+        h.state().viewport.as_ref().map(|v| v.camera.distance),
+        Some(zoomed)
+    );
+
+    // A broken file dropped alone fails and leaves the list stepped through, at the file shown.
+    let broken = temp("broken-alone.obj", "v 0 0 0\nf 1 2 3\n");
+    h.input_mut().dropped_files.push(Arc::new(Dropped(broken)));
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
+    assert!(shows(&h, "b.off"));
+    assert_eq!(h.state().files().len(), 3);
+    assert_eq!(h.state().title(), "meshseg — b.off (2 of 3)");
+    h.key_press(egui::Key::ArrowLeft);
+    h.step();
+    loaded(&mut h);
+    assert!(shows(&h, "a.obj"));
+
     // A drop of two files makes them the list.
     let other = temp("other.obj", TETRA);
     for p in [other.clone(), dir.join("a.obj")] {
@@ -1372,8 +1403,10 @@ fn go_to_a_face_or_a_vertex_by_number() {
     assert_eq!(app.selected, Some(selected));
 }
 
-/// "go to vertex" on a vertex in no face says so, until another mesh opens: it was about that
-/// mesh, and once stayed on screen with the next.
+/// "go to vertex" on a vertex in no face says so, until another face is selected or another
+/// mesh opens: it was about that selection and that mesh, and once stayed on screen with the
+/// next. A face number past the last is refused with the range, where the field took it for
+/// the last face.
 #[test]
 fn a_go_to_refusal_goes_with_its_mesh() {
     let isolated = temp("isolated.obj", &format!("{TETRA}v 5 5 5\n"));
@@ -1383,6 +1416,20 @@ fn a_go_to_refusal_goes_with_its_mesh() {
     h.get_by_label("go to vertex").click();
     h.step();
     let refusal = "vertex 4 is in no face";
+    assert!(shows(&h, refusal));
+    h.state_mut().select(Some(FaceId(2)));
+    h.step();
+    assert!(!shows(&h, refusal));
+    h.state_mut().goto_face = 5000;
+    h.step();
+    h.get_by_label("go to face").click();
+    h.step();
+    h.step();
+    assert!(shows(&h, "no face 5000: the faces are numbered 0 to 3"));
+    assert_eq!(h.state().selected, Some(FaceId(2)));
+    h.state_mut().goto_vertex = 4;
+    h.get_by_label("go to vertex").click();
+    h.step();
     assert!(shows(&h, refusal));
     h.state_mut().open(temp("goto.obj", TETRA), None);
     wait_for(&mut h, |a| {
@@ -2732,4 +2779,66 @@ fn a_dropped_folder_without_meshes_does_not_stop_the_files() {
         err.contains("no-meshes-here") && err.contains("bad-beside-a-folder.obj: line 2"),
         "{err}"
     );
+}
+
+/// A number field clicked into and left without an edit changes nothing: egui reads the
+/// field's text back when it loses focus, which set τ to the 4 or 7 digits shown (and a τ past
+/// the largest |κ| to the slider's end), a typed εK to 7 digits, and the automatic colour range
+/// to a fixed one of 4 digits.
+#[test]
+fn a_number_field_left_unedited_keeps_its_value() {
+    let mut h = harness(vec![temp("unedited.obj", TETRA)]);
+    loaded(&mut h);
+    let field = egui::accesskit::Role::SpinButton;
+    let leave = |h: &mut Harness<'static, MeshsegApp>, label: &str| {
+        h.get_by_role_and_label(field, label).click();
+        h.step();
+        h.step();
+        assert!(h.ctx.text_edit_focused(), "{label} is typed in");
+        let view = h.state().viewport.as_ref().expect("wgpu").rect;
+        for pressed in [true, false] {
+            h.event(egui::Event::PointerButton {
+                pos: view.left_top() + egui::vec2(5.0, 5.0),
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers: egui::Modifiers::NONE,
+            });
+        }
+        for _ in 0..3 {
+            h.step();
+        }
+        assert!(!h.ctx.text_edit_focused(), "{label} let go");
+    };
+    let largest = h.state().doc.as_ref().map_or(0.0, |d| {
+        d.analysis
+            .edge_curvature()
+            .defined()
+            .fold(0.0, |m: f64, k| m.max(k.abs()))
+    });
+    assert!(largest > 0.0);
+    for tau in [largest * 0.123456789, largest * 12.3456789] {
+        for label in ["τ", "Threshold τ, exact"] {
+            h.state_mut().set_tau(tau);
+            h.step();
+            leave(&mut h, label);
+            assert_eq!(h.state().tau, tau, "{label}");
+        }
+    }
+    let eps_k = "A face is an HK saddle only where K < −εK (K in 1/length²)";
+    h.get_by_role_and_label(field, eps_k).click();
+    h.step();
+    h.step();
+    h.get_by_role_and_label(field, eps_k)
+        .type_text("0.123456789");
+    h.step();
+    leave(&mut h, "Threshold τ, exact");
+    wait_for(&mut h, |a| a.job.is_none());
+    let typed = h.state().doc.as_ref().map(|d| d.hk_thresholds[0]);
+    assert_eq!(typed, Some(0.123456789));
+    leave(&mut h, eps_k);
+    wait_for(&mut h, |a| a.job.is_none());
+    assert_eq!(h.state().doc.as_ref().map(|d| d.hk_thresholds[0]), typed);
+    let automatic = h.state().current_range();
+    leave(&mut h, "Half-range of the colour map");
+    assert_eq!(h.state().current_range(), automatic);
 }

@@ -456,7 +456,20 @@ impl MeshsegApp {
         let request = job.request.clone();
         self.job = None;
         if matches!(request.source, Source::File { .. }) {
-            self.replaced_files = None;
+            let replaced = self.replaced_files.take();
+            // A file opened alone that fails leaves the list that holds the mesh shown, as a
+            // cancel does (the error names the file): a missing Recent entry, or a broken file
+            // dropped, did away with the folder being stepped through.
+            if !matches!(out, Outcome::Done(_))
+                && self.files.len() == 1
+                && self.files.shown().is_none()
+                && let Some(files) = replaced
+            {
+                self.files = files;
+                if let Some(i) = self.files.shown() {
+                    self.files.go_to(i);
+                }
+            }
         }
         let collapsed = matches!(out, Outcome::FailedOnCollapsed(_));
         if !matches!(out, Outcome::Done(_))
@@ -714,6 +727,8 @@ impl MeshsegApp {
     pub fn select(&mut self, face: Option<FaceId>) {
         if face != self.selected {
             self.looked_up = None;
+            // A refused "go to" is about the selection it left.
+            self.goto_error = None;
         }
         self.selected = face;
         self.count_selected_patch();
@@ -935,18 +950,19 @@ impl MeshsegApp {
                     }
                     ui.horizontal(|ui| {
                         let mut r = range;
-                        if ui
-                            .add(
-                                egui::DragValue::new(&mut r)
+                        // Any positive half-range: HK's K of a mesh a million units across
+                        // is about 1e-12.
+                        let within = f64::MIN_POSITIVE..=f64::MAX;
+                        let edited = panels::number_field(ui, &mut r, 4, within, |ui, r| {
+                            ui.add(
+                                egui::DragValue::new(r)
                                     .speed(range * 0.01)
-                                    // Any positive half-range: HK's K of a mesh a million
-                                    // units across is about 1e-12.
                                     .range(f64::MIN_POSITIVE..=f64::MAX)
                                     .custom_formatter(|x, _| crate::numeric::significant(x, 4)),
                             )
                             .on_hover_text("Half-range of the colour map")
-                            .changed()
-                        {
+                        });
+                        if edited {
                             self.set_range(Some(r));
                         }
                         if ui.button("auto range").clicked() {
@@ -961,21 +977,17 @@ impl MeshsegApp {
     /// The inspector's "go to" fields: a face or a vertex by number (as the CSV tables count
     /// them), selected and framed.
     fn go_to(&mut self, ui: &mut egui::Ui) {
-        let Some(doc) = &self.doc else { return };
-        let (faces, vertices) = (
-            doc.report.faces as u32,
-            doc.loaded.mesh.vertex_count() as u32,
-        );
+        if self.doc.is_none() {
+            return;
+        }
         let mut result = None;
+        // Unbounded: a number past the mesh's is refused with its range, not taken as the last.
         ui.horizontal(|ui| {
-            let face = egui::DragValue::new(&mut self.goto_face).range(0..=faces.saturating_sub(1));
-            ui.add(face);
+            ui.add(egui::DragValue::new(&mut self.goto_face));
             if ui.button("go to face").clicked() {
                 result = Some(self.go_to_face(self.goto_face));
             }
-            let vertex =
-                egui::DragValue::new(&mut self.goto_vertex).range(0..=vertices.saturating_sub(1));
-            ui.add(vertex);
+            ui.add(egui::DragValue::new(&mut self.goto_vertex));
             if ui.button("go to vertex").clicked() {
                 result = Some(self.go_to_vertex(self.goto_vertex));
             }

@@ -116,13 +116,20 @@ pub enum DialogPurpose {
 /// native dialogs unless [`MeshsegApp::set_file_picker`] replaced it.
 pub type FilePicker = Arc<dyn Fn(DialogPurpose, &str) -> Vec<PathBuf> + Send + Sync>;
 
+/// The extensions File > Open offers, in lower and upper case: the dialogs of Linux match
+/// their patterns case by case, and a scanner's `PART.STL` would not show.
+const OPEN_EXTENSIONS: [&str; 12] = [
+    "obj", "gltf", "glb", "ply", "stl", "off", "OBJ", "GLTF", "GLB", "PLY", "STL", "OFF",
+];
+
 /// rfd's native dialogs.
 pub(super) fn native_picker() -> FilePicker {
     Arc::new(|purpose, name| {
         let d = rfd::FileDialog::new();
         match purpose {
             DialogPurpose::Open => d
-                .add_filter("meshes", &["obj", "gltf", "glb", "ply", "stl", "off"])
+                .add_filter("meshes", &OPEN_EXTENSIONS)
+                .add_filter("all files", &["*"])
                 .pick_files()
                 .unwrap_or_default(),
             DialogPurpose::OpenFolder => d.pick_folder().into_iter().collect(),
@@ -261,6 +268,20 @@ impl MeshsegApp {
     /// chose another file, as for every open they ask for).
     pub(super) fn open_listed(&mut self, i: usize, ctx: Option<egui::Context>) {
         self.listing = None;
+        // The file shown is open already: a click on its row (or its Recent entry) leaves it
+        // as it is, turned, framed and loaded as it was (reading it again is Reload's), and
+        // stops another file on its way in its place.
+        if self.files.shown() == Some(i) {
+            let shown = self.doc.as_ref().map(|d| d.path.as_path());
+            let other = self.job.as_ref().is_some_and(|j| match &j.request.source {
+                Source::File { path, .. } => Some(path.as_path()) != shown,
+                _ => false,
+            });
+            if other {
+                self.cancel();
+            }
+            return;
+        }
         if self.files.go_to(i).is_some() {
             self.open_current(ctx);
         }
@@ -792,6 +813,31 @@ impl MeshsegApp {
         } else if retry {
             // A save's error stays until it is dismissed.
             self.clear_open_errors();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::OPEN_EXTENSIONS;
+    use crate::io::Format;
+    use std::path::Path;
+
+    /// File > Open offers every extension meshseg reads, in both cases, and nothing else.
+    #[test]
+    fn the_open_dialog_offers_every_format_in_both_cases() {
+        for ext in OPEN_EXTENSIONS {
+            assert!(
+                Format::from_path(Path::new(&format!("a.{ext}"))).is_some(),
+                "{ext}"
+            );
+        }
+        for ext in ["obj", "gltf", "glb", "ply", "stl", "off"] {
+            assert!(OPEN_EXTENSIONS.contains(&ext), "{ext}");
+            assert!(
+                OPEN_EXTENSIONS.contains(&ext.to_ascii_uppercase().as_str()),
+                "{ext}"
+            );
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use eframe::egui;
 
-use super::class_colour;
+use super::{class_colour, number_field};
 use crate::analysis::{Class, CurvatureMethod, NormalMethod, Settings};
 use crate::app::controls::KeyboardOnClick;
 use crate::numeric::significant;
@@ -50,8 +50,8 @@ pub fn ui(
         });
     let max = figures.max_kappa;
     ui.horizontal(|ui| {
-        changes.tau |= ui
-            .add(
+        changes.tau |= number_field(ui, tau, 4, 0.0..=max, |ui, tau| {
+            ui.add(
                 egui::Slider::new(tau, 0.0..=max)
                     .logarithmic(true)
                     // egui's default low end, 1e-6, is above every κ of a mesh a million
@@ -65,16 +65,16 @@ pub fn ui(
                     .text("τ"),
             )
             .keyboard_on_click()
-            .changed();
-        changes.tau |= ui
-            .add(
+        });
+        changes.tau |= number_field(ui, tau, 7, 0.0..=f64::MAX, |ui, tau| {
+            ui.add(
                 egui::DragValue::new(tau)
                     .speed(max * 1e-3)
                     .range(0.0..=f64::MAX)
                     .custom_formatter(|x, _| significant(x, 7)),
             )
             .on_hover_text("Threshold τ, exact")
-            .changed();
+        });
     });
     if let Some(doc) = doc {
         let seg = &doc.segmentation;
@@ -133,8 +133,8 @@ pub fn ui(
             ),
         ] {
             ui.label(name);
-            changes.hk_thresholds |= ui
-                .add(
+            changes.hk_thresholds |= number_field(ui, eps, 7, 0.0..=f64::MAX, |ui, eps| {
+                ui.add(
                     egui::DragValue::new(eps)
                         .speed(range * 5e-3)
                         .range(0.0..=f64::MAX)
@@ -143,7 +143,7 @@ pub fn ui(
                         .custom_formatter(|x, _| significant(x, 7)),
                 )
                 .on_hover_text(why)
-                .changed();
+            });
         }
     });
     changes
