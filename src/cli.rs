@@ -51,7 +51,8 @@ pub enum Command {
                         status is then 1."
 )]
 pub struct RenderArgs {
-    /// The mesh files, drawn one after another; a folder stands for the mesh files in it.
+    /// The mesh files, drawn one after another; a folder stands for the mesh files in it, `-`
+    /// alone for standard input.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
     /// Where to write the PNG (`-`: standard output, unless it is a terminal).
@@ -183,7 +184,8 @@ impl AnalysisArgs {
 )]
 pub struct AnalyzeArgs {
     /// The mesh files (.obj, .gltf, .glb, .ply, .stl, .off), reported in this order (small
-    /// ones are analysed side by side); a folder stands for the mesh files in it, by name.
+    /// ones are analysed side by side); a folder stands for the mesh files in it, by name, `-`
+    /// alone for standard input (its format told by its bytes).
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
     #[command(flatten)]
@@ -523,7 +525,11 @@ pub fn output_path(template: &Path, file: &Path) -> PathBuf {
     let Some(t) = template.to_str().filter(|t| t.contains(STEM)) else {
         return template.to_path_buf();
     };
-    let stem = file.file_stem().unwrap_or_default();
+    // Standard input has no name: its outputs are `stdin`'s.
+    let stem = match crate::io::is_stdin(file) {
+        true => std::ffi::OsStr::new("stdin"),
+        false => file.file_stem().unwrap_or_default(),
+    };
     let mut out = std::ffi::OsString::new();
     for (k, piece) in t.split(STEM).enumerate() {
         if k > 0 {

@@ -57,6 +57,15 @@ fn main() -> ExitCode {
             if let Some(msg) = unknown_command(&cli.files) {
                 usage_error("", msg);
             }
+            // Reload and the watch read the file again: the viewer needs one.
+            if cli.files.iter().any(|f| io::is_stdin(f)) {
+                usage_error(
+                    "",
+                    "the viewer does not read standard input (-); save it to a file, or use \
+                     `meshseg analyze -`"
+                        .into(),
+                );
+            }
             viewer(cli.files)
         }
     };
@@ -395,7 +404,18 @@ fn each_file(
     }
 }
 
+/// Refuses standard input (`-`) beside other files: it is read once, and alone.
+fn stdin_alone(command: &str, files: &[PathBuf]) {
+    if files.len() > 1 && files.iter().any(|f| io::is_stdin(f)) {
+        usage_error(
+            command,
+            "- (standard input) is read alone: name no other file with it".into(),
+        );
+    }
+}
+
 fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
+    stdin_alone("analyze", &args.files);
     report_shrinking_inputs();
     let listed = io::expand_folders(&args.files);
     let (files, own) = without_own_outputs(&args.files, listed, &args.outputs());
@@ -572,6 +592,7 @@ fn run_validate(args: &ValidateArgs) -> Result<(), Failure> {
 fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     use meshseg::render::{self, Offscreen};
 
+    stdin_alone("render", &args.files);
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
     let png = check_extension("--out", &args.out, "png");

@@ -181,7 +181,11 @@ pub fn text_report(doc: &Document) -> String {
     let _ = writeln!(
         s,
         "file        {} ({})",
-        doc.path.display(),
+        if crate::io::is_stdin(&doc.path) {
+            "standard input".into()
+        } else {
+            doc.path.display().to_string()
+        },
         doc.loaded.format.name()
     );
     let _ = writeln!(

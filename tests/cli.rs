@@ -1664,6 +1664,107 @@ fn a_dash_is_standard_output() {
     }
 }
 
+/// `-` as the input is standard input, its format told by its bytes: each format read so gives
+/// the report the file gives (but for its name), errors are standard input's, its outputs'
+/// `{stem}` is `stdin`, and it is read alone, never by the viewer.
+#[test]
+fn a_dash_input_is_standard_input() {
+    let torus = generate("torus", 400, "stdin-torus.obj");
+    let mesh = meshseg::io::load(&torus).expect("loads").mesh;
+    let ply = temp("stdin-torus.ply");
+    let out = meshseg(&["analyze", s(&torus), "--segmented-ply", s(&ply)]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let mut off = Vec::new();
+    meshseg::io::write_off(&mesh, &mut off).expect("in memory");
+    let draco = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/torus-200-draco.glb");
+    let inputs = [
+        ("OBJ", torus.clone()),
+        ("PLY", ply),
+        ("OFF", common::temp_file("stdin.off", &off)),
+        (
+            "STL",
+            common::temp_file("stdin.stl", &common::binary_stl(&mesh)),
+        ),
+        (
+            "STL",
+            common::temp_file("stdin-ascii.stl", &common::ascii_stl(&mesh)),
+        ),
+        (
+            "glTF binary",
+            common::temp_file("stdin.glb", &common::mesh_glb(&mesh)),
+        ),
+        ("glTF binary", draco),
+    ];
+    let fed = |input: &Path, args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(args)
+            .stdin(std::fs::File::open(input).expect("the input"))
+            .output()
+            .expect("the binary runs")
+    };
+    // The JSON but for what names the file and times the run.
+    let summary = |out: &Output| {
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        let file = v["file"].take();
+        for key in ["timings_ms", "wall_ms"] {
+            v[key].take();
+        }
+        (file, v)
+    };
+    for (format, input) in inputs {
+        let (file, named) = summary(&meshseg(&["analyze", s(&input), "--json"]));
+        assert_eq!(file.as_str(), Some(s(&input)));
+        let (dash, piped) = summary(&fed(&input, &["analyze", "-", "--json"]));
+        assert_eq!(dash.as_str(), Some("-"));
+        assert_eq!(
+            piped["format"].as_str(),
+            Some(format),
+            "{}",
+            input.display()
+        );
+        assert_eq!(piped, named, "{}", input.display());
+    }
+    let report = text(&fed(&torus, &["analyze", "-"]).stdout);
+    assert!(
+        report.starts_with("file        standard input (OBJ)\n"),
+        "{report}"
+    );
+    let table = temp("stdin-table");
+    fresh_dir(&table);
+    let template = format!("{}/{{stem}}-faces.csv", s(&table));
+    let out = fed(&torus, &["analyze", "-", "--faces-csv", &template]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(table.join("stdin-faces.csv").exists());
+    // Errors name standard input.
+    for (bytes, says) in [
+        (&b""[..], "error: standard input: the file is empty"),
+        (
+            b"v 0 0 0\nv 1 0 0\nf 1 2 3\n",
+            "error: standard input: line 3: vertex index 3 is out of range",
+        ),
+    ] {
+        let out = fed(
+            &common::temp_file("stdin-bad.txt", bytes),
+            &["analyze", "-"],
+        );
+        assert_eq!(out.status.code(), Some(1));
+        assert!(text(&out.stderr).starts_with(says), "{}", text(&out.stderr));
+    }
+    // Read alone, and not by the viewer, whose Reload would read it again.
+    for (args, says) in [
+        (
+            vec!["analyze", "-", s(&torus)],
+            "- (standard input) is read alone",
+        ),
+        (vec!["-"], "the viewer does not read standard input"),
+    ] {
+        let out = fed(&torus, &args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(text(&out.stderr).contains(says), "{}", text(&out.stderr));
+    }
+}
+
 /// Binary output to a terminal (`--segmented-ply -`, `render --out -` typed without a
 /// redirection) is refused before any work is done.
 #[cfg(target_os = "linux")]

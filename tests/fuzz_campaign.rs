@@ -58,71 +58,6 @@ const WORDS: &[&str] = &[
     "-0.0",
 ];
 
-fn binary_stl(mesh: &Mesh) -> Vec<u8> {
-    let tris: Vec<&[u32]> = mesh.faces().filter(|f| f.len() == 3).collect();
-    let mut b = vec![0u8; 80];
-    b.extend_from_slice(&(tris.len() as u32).to_le_bytes());
-    for t in tris {
-        b.extend_from_slice(&[0u8; 12]);
-        for &v in t {
-            for x in mesh.positions()[v as usize].to_array() {
-                b.extend_from_slice(&(x as f32).to_le_bytes());
-            }
-        }
-        b.extend_from_slice(&[0, 0]);
-    }
-    b
-}
-
-/// `mesh`'s triangles as GLB: f32 positions and u32 indices under one node with a rotation.
-fn glb(mesh: &Mesh) -> Vec<u8> {
-    let mut bin = Vec::new();
-    for p in mesh.positions() {
-        for x in p.to_array() {
-            bin.extend_from_slice(&(x as f32).to_le_bytes());
-        }
-    }
-    let positions = bin.len();
-    let tris: Vec<&[u32]> = mesh.faces().filter(|f| f.len() == 3).collect();
-    for &v in tris.iter().copied().flatten() {
-        bin.extend_from_slice(&v.to_le_bytes());
-    }
-    let (lo, hi) = mesh.bounds();
-    let (lo, hi) = (lo.as_vec3().to_array(), hi.as_vec3().to_array());
-    let json = serde_json::json!({
-        "asset": {"version": "2.0"},
-        "scene": 0,
-        "scenes": [{"nodes": [0]}],
-        "nodes": [{"mesh": 0, "rotation": [0.0, 0.382_683_4, 0.0, 0.923_879_5]}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
-        "buffers": [{"byteLength": bin.len()}],
-        "bufferViews": [
-            {"buffer": 0, "byteOffset": 0, "byteLength": positions},
-            {"buffer": 0, "byteOffset": positions, "byteLength": bin.len() - positions}
-        ],
-        "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": mesh.vertex_count(),
-             "type": "VEC3", "min": lo, "max": hi},
-            {"bufferView": 1, "componentType": 5125, "count": 3 * tris.len(), "type": "SCALAR"}
-        ]
-    });
-    common::glb(&json.to_string(), &bin)
-}
-
-fn ascii_stl(mesh: &Mesh) -> Vec<u8> {
-    let mut s = String::from("solid fuzz\n");
-    for t in mesh.faces().filter(|f| f.len() == 3) {
-        s += " facet normal 0 0 1\n  outer loop\n";
-        for &v in t {
-            let p = mesh.positions()[v as usize];
-            s += &format!("   vertex {:.7e} {:.7e} {:.7e}\n", p.x, p.y, p.z);
-        }
-        s += "  endloop\n endfacet\n";
-    }
-    s += "endsolid fuzz\n";
-    s.into_bytes()
-}
-
 /// Generated seeds in every format (the compressed glTF streams' damage is
 /// `gltf_extensions.rs`'s), and the corpus where present.
 fn seeds() -> Vec<(String, Format, Vec<u8>)> {
@@ -150,9 +85,17 @@ fn seeds() -> Vec<(String, Format, Vec<u8>)> {
         out.push((format!("{name}.obj"), Format::Obj, obj));
         out.push((format!("{name}.off"), Format::Off, off));
         out.push((format!("{name}.ply"), Format::Ply, ply));
-        out.push((format!("{name}.stl"), Format::Stl, binary_stl(&mesh)));
-        out.push((format!("{name}-ascii.stl"), Format::Stl, ascii_stl(&mesh)));
-        out.push((format!("{name}.glb"), Format::Glb, glb(&mesh)));
+        out.push((
+            format!("{name}.stl"),
+            Format::Stl,
+            common::binary_stl(&mesh),
+        ));
+        out.push((
+            format!("{name}-ascii.stl"),
+            Format::Stl,
+            common::ascii_stl(&mesh),
+        ));
+        out.push((format!("{name}.glb"), Format::Glb, common::mesh_glb(&mesh)));
     }
     let corpus = std::env::var_os("MESHSEG_CORPUS")
         .map(PathBuf::from)

@@ -12,12 +12,14 @@ mod obj;
 mod off;
 mod ply;
 mod scan;
+mod sniff;
 mod stl;
 mod weld;
 
 pub use export::{write_obj, write_off, write_segmented_ply};
 pub use folder::{FolderError, expand_folders};
 pub use memory::{memory_free, short_of_memory};
+pub use sniff::sniff;
 use weld::Welded;
 pub use weld::weld_exact;
 
@@ -84,9 +86,19 @@ pub struct LoadError {
     pub collapsed_facet: bool,
 }
 
+/// Whether `path` is `-`, which [`load`] reads from standard input, its format told by its
+/// bytes ([`sniff`]).
+pub fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
 impl fmt::Display for LoadError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: ", self.file.display())?;
+        if is_stdin(&self.file) {
+            f.write_str("standard input: ")?;
+        } else {
+            write!(f, "{}: ", self.file.display())?;
+        }
         match self.location {
             Some(Location::Line(l)) => write!(f, "line {l}: ")?,
             Some(Location::Byte(b)) => write!(f, "byte {b}: ")?,
@@ -137,7 +149,8 @@ pub struct LoadOptions {
     pub copy: bool,
 }
 
-/// Reads and parses the mesh file at `path`, choosing the format by its extension.
+/// Reads and parses the mesh file at `path`, choosing the format by its extension (`-`:
+/// standard input, by its bytes).
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     load_with(path, LoadOptions::default())
 }
@@ -145,6 +158,11 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
 /// [`load`] with `options`.
 pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError> {
     let cannot = |e: std::io::Error| error(path, None, format!("cannot read: {e}"));
+    if is_stdin(path) {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes).map_err(cannot)?;
+        return load_bytes_with(&bytes, sniff(&bytes), path, options);
+    }
     let Some(format) = Format::from_path(path) else {
         // A name that names nothing is told so first: its extension is the lesser matter.
         std::fs::metadata(path).map_err(cannot)?;
