@@ -20,7 +20,7 @@ pub fn sniff(bytes: &[u8]) -> Format {
     }
     let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     let text = &text[text.iter().take_while(|b| b.is_ascii_whitespace()).count()..];
-    if text.starts_with(b"ply") && matches!(text.get(3), Some(b'\n' | b'\r')) {
+    if text.starts_with(b"ply") && text.get(3).is_some_and(u8::is_ascii_whitespace) {
         return Format::Ply;
     }
     if text.starts_with(b"solid") {
@@ -53,10 +53,11 @@ mod tests {
         binary_stl.resize(80, b' ');
         binary_stl.extend(1u32.to_le_bytes());
         binary_stl.extend([0u8; 50]);
-        let cases: [(&[u8], Format); 14] = [
+        let cases: [(&[u8], Format); 15] = [
             (b"glTF\x02\x00\x00\x00", Format::Glb),
             (b"ply\nformat ascii 1.0\n", Format::Ply),
             (b"\xEF\xBB\xBFply\r\nformat ascii 1.0\r\n", Format::Ply),
+            (b"ply \nformat ascii 1.0\n", Format::Ply),
             (&binary_stl, Format::Stl),
             (b"solid part\n facet normal 0 0 1\n", Format::Stl),
             (b"  {\"asset\": {\"version\": \"2.0\"}}", Format::Gltf),
