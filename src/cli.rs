@@ -285,16 +285,20 @@ pub fn check_outputs(
         }
     }
     let inputs: Vec<FileKey> = files.iter().map(|f| FileKey::of(f)).collect();
+    // An output to `-` takes standard output from the report.
+    let dash = given.iter().any(|(_, p)| is_stdout(p));
     // Each output with the file (by its index in `inputs`) and option that write it.
     let mut seen: std::collections::HashMap<FileKey, (usize, &str)> = Default::default();
     for (i, file) in files.iter().enumerate() {
         for &(name, template) in &given {
             let out = output_path(template, file);
             if is_stdout(&out) {
-                if let Some((_, other)) = seen.insert(FileKey::Stdout, (i, name)) {
+                // As the stream it is, so that `/dev/stdout` beside it is the same output.
+                let key = FileKey::stream().unwrap_or(FileKey::Stdout);
+                if let Some((_, other)) = seen.insert(key, (i, name)) {
                     return Err(format!(
-                        "{other} and {name} both name standard output (-), which would hold \
-                         only one of them"
+                        "{other} and {name} both name standard output, which would hold only \
+                         one of them"
                     ));
                 }
                 continue;
@@ -309,7 +313,7 @@ pub fn check_outputs(
             let key = FileKey::of(&out);
             // Written by a handle of its own, a file that is also standard output would be
             // overwritten by the report, or overwrite it (`--faces-csv /dev/stdout > f`).
-            if !device && report_on_stdout && FileKey::stdout().is_some_and(|s| s == key) {
+            if !device && report_on_stdout && !dash && FileKey::stdout().is_some_and(|s| s == key) {
                 return Err(format!(
                     "{name} {}: that is standard output, where the report goes",
                     out.display()
@@ -354,23 +358,31 @@ pub fn without_own_outputs(
     if !items.iter().flatten().any(listed) {
         return (items, Vec::new());
     }
-    // Every output of every file, by the file it names.
-    let mut written: std::collections::HashMap<FileKey, (usize, &'static str)> = Default::default();
+    // Every output of every file, by the file it names, with each file and option that write
+    // it.
+    let mut written: std::collections::HashMap<FileKey, Vec<(usize, &'static str)>> =
+        Default::default();
     for (i, file) in items.iter().enumerate() {
         let Ok(file) = file else { continue };
         for &(name, template) in outputs {
             if let Some(t) = template.filter(|t| !is_stdout(t)) {
-                written.insert(FileKey::of(&output_path(t, file)), (i, name));
+                let key = FileKey::of(&output_path(t, file));
+                written.entry(key).or_default().push((i, name));
             }
         }
     }
     let mut own = Vec::new();
     let mut kept = Vec::with_capacity(items.len());
     for (j, item) in items.iter().enumerate() {
-        if let Ok(file) = item
+        // A file that is its own output stays, for check_outputs to refuse.
+        let writers = item
+            .as_ref()
+            .ok()
+            .and_then(|f| written.get(&FileKey::of(f)));
+        if let (Ok(file), Some(writers)) = (item, writers)
             && listed(file)
-            && let Some(&(i, option)) = written.get(&FileKey::of(file))
-            && i != j
+            && writers.iter().all(|&(i, _)| i != j)
+            && let Some(&(i, option)) = writers.first()
             && let Ok(of) = &items[i]
         {
             own.push(OwnOutput {
@@ -447,7 +459,7 @@ enum FileKey {
     /// The path with links and `..` resolved, as far as it exists (an output usually does not
     /// yet).
     Path(PathBuf),
-    /// `-`, whatever standard output is.
+    /// `-`, where standard output's stream cannot be looked at.
     Stdout,
 }
 
@@ -459,6 +471,20 @@ impl FileKey {
             return FileKey::Inode(m.dev(), m.ino());
         }
         FileKey::Path(resolved(p))
+    }
+
+    /// Standard output's stream, whatever it is (a pipe, a terminal, a file).
+    fn stream() -> Option<FileKey> {
+        #[cfg(unix)]
+        {
+            use std::os::fd::AsFd;
+            use std::os::unix::fs::MetadataExt;
+            let fd = std::io::stdout().as_fd().try_clone_to_owned().ok()?;
+            let m = std::fs::File::from(fd).metadata().ok()?;
+            Some(FileKey::Inode(m.dev(), m.ino()))
+        }
+        #[cfg(not(unix))]
+        None
     }
 
     /// Standard output's file, where it is a regular file (not a terminal or a pipe).
@@ -536,6 +562,10 @@ pub fn output_path(template: &Path, file: &Path) -> PathBuf {
             out.push(stem);
         }
         out.push(piece);
+    }
+    // A file named `-.off` is `./-.off`'s stem, not standard output.
+    if out == "-" {
+        return PathBuf::from("./-");
     }
     PathBuf::from(out)
 }

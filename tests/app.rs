@@ -1241,6 +1241,17 @@ fn files_opened_together_are_stepped_through() {
         .map(|(_, e)| e.is_some())
         .collect();
     assert_eq!(marked, [false, false, true]);
+    // A click on the row shown leaves the place in the list there: → steps from b.off again.
+    h.get_by_label("OK").click();
+    h.step();
+    h.get_by_label("2. b.off").click();
+    h.step();
+    assert_eq!(h.state().files().current_index(), 1);
+    assert!(h.state().job.is_none());
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
+    assert_eq!(h.state().files().current_index(), 2);
 
     // Round the end to the first (which dismisses the last file's error), and back round it
     // to the last, which fails again.
@@ -1287,10 +1298,26 @@ fn files_opened_together_are_stepped_through() {
     assert!(shows(&h, "b.off"));
     assert_eq!(h.state().files().len(), 3);
     assert_eq!(h.state().title(), "meshseg — b.off (2 of 3)");
-    h.key_press(egui::Key::ArrowLeft);
+    // Opened again without its collapsed facet, from the error's button, a lone file that
+    // failed is the list: the one it left is not the list of the mesh shown.
+    let sliver = temp("sliver-alone.stl", &sliver_stl());
+    h.get_by_label("OK").click();
+    h.input_mut()
+        .dropped_files
+        .push(Arc::new(Dropped(sliver.clone())));
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
+    assert_eq!(h.state().files().len(), 3);
+    h.get_by_label("Open without such faces").click();
     h.step();
     loaded(&mut h);
-    assert!(shows(&h, "a.obj"));
+    assert_eq!(
+        h.state().doc.as_ref().map(|d| d.path.clone()),
+        Some(sliver.clone())
+    );
+    assert_eq!(h.state().files().len(), 1);
+    assert_eq!(h.state().files().shown(), Some(0));
+    assert_eq!(h.state().title(), "meshseg — sliver-alone.stl");
 
     // A drop of two files makes them the list.
     let other = temp("other.obj", TETRA);

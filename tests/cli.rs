@@ -790,6 +790,26 @@ fn a_folder_rerun_leaves_out_its_own_outputs() {
     let named = meshseg(&["analyze", s(&dir), s(&b_seg), "--segmented-ply", &ply]);
     assert_eq!(named.status.code(), Some(2), "{}", text(&named.stderr));
     assert!(text(&named.stderr).contains("which it would overwrite"));
+    // Nor one that is its own output as well as another file's, whichever comes first: it
+    // would be read and overwritten.
+    let both = temp("rerun-both");
+    fresh_dir(&both);
+    let sphere_mesh = meshseg::io::load(&sphere).expect("loads").mesh;
+    let stl = both.join("part.stl");
+    std::fs::write(&stl, common::binary_stl(&sphere_mesh)).expect("write");
+    let part_ply = both.join("part.ply");
+    let out = meshseg(&["analyze", s(&stl), "--segmented-ply", s(&part_ply)]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let kept = std::fs::read(&part_ply).expect("the PLY");
+    let template = format!("{}/{{stem}}.ply", s(&both));
+    let out = meshseg(&["analyze", s(&both), "--segmented-ply", &template]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    let says = format!(
+        "that is the input {}, which it would overwrite",
+        s(&part_ply)
+    );
+    assert!(text(&out.stderr).contains(&says), "{}", text(&out.stderr));
+    assert_eq!(std::fs::read(&part_ply).expect("the PLY"), kept);
     // A file listed from the folder that is its own output is not left out either.
     let own = format!("{}/{{stem}}.ply", s(&dir));
     let itself = meshseg(&["analyze", s(&dir), "--segmented-ply", &own]);
@@ -1650,7 +1670,7 @@ fn a_dash_is_standard_output() {
                 "--patches-csv",
                 "-",
             ],
-            "--faces-csv and --patches-csv both name standard output (-)",
+            "--faces-csv and --patches-csv both name standard output",
         ),
         (
             vec!["analyze", s(&torus), s(&torus), "--edges-csv", "-"],
@@ -1662,6 +1682,25 @@ fn a_dash_is_standard_output() {
         assert!(text(&out.stderr).contains(says), "{}", text(&out.stderr));
         assert!(out.stdout.is_empty(), "{args:?}");
     }
+    // `/dev/stdout` beside `-` is the same stream, either way round.
+    if Path::new("/dev/stdout").exists() {
+        for (a, b) in [("-", "/dev/stdout"), ("/dev/stdout", "-")] {
+            let out = run(&["analyze", s(&torus), "--faces-csv", a, "--vertices-csv", b]);
+            assert_eq!(out.status.code(), Some(2), "{a} {b}: {}", text(&out.stderr));
+            assert!(
+                text(&out.stderr).contains("both name"),
+                "{}",
+                text(&out.stderr)
+            );
+        }
+    }
+    // A file whose stem is `-` has its output in `./-`, not on standard output.
+    std::fs::copy(&torus, dir.join("-.obj")).expect("copy");
+    let out = run(&["analyze", "./-.obj", s(&torus), "--faces-csv", "{stem}"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(!text(&out.stdout).contains("face,class"));
+    let table = std::fs::read_to_string(dir.join("-")).expect("./-");
+    assert!(table.starts_with("face,class,curvature\n"));
 }
 
 /// `-` as the input is standard input, its format told by its bytes: each format read so gives
@@ -1751,6 +1790,18 @@ fn a_dash_input_is_standard_input() {
         assert_eq!(out.status.code(), Some(1));
         assert!(text(&out.stderr).starts_with(says), "{}", text(&out.stderr));
     }
+    // Even beside a folder named `-` (which is `./-`).
+    let beside = temp("stdin-beside");
+    fresh_dir(&beside);
+    std::fs::create_dir_all(beside.join("-")).expect("a folder named -");
+    std::fs::copy(&torus, beside.join("-").join("other.obj")).expect("copy");
+    let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(["analyze", "-"])
+        .current_dir(&beside)
+        .stdin(std::fs::File::open(&torus).expect("the input"))
+        .output()
+        .expect("the binary runs");
+    assert!(text(&out.stdout).starts_with("file        standard input (OBJ)\n"));
     // Read alone, and not by the viewer, whose Reload would read it again.
     for (args, says) in [
         (
@@ -1820,6 +1871,20 @@ fn binary_output_to_a_terminal_is_bad_usage() {
             text(&out.stderr)
         );
     }
+    // Standard input typed at is refused, not waited on.
+    let typed = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(["analyze", "-"])
+        .stdin(std::process::Stdio::from(
+            follower.try_clone().expect("a descriptor"),
+        ))
+        .output()
+        .expect("the binary runs");
+    assert_eq!(typed.status.code(), Some(1));
+    assert!(
+        text(&typed.stderr).starts_with("error: standard input: is a terminal"),
+        "{}",
+        text(&typed.stderr)
+    );
     // Text is fine there.
     let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
         .args(["analyze", s(&torus), "--faces-csv", "-"])
@@ -2534,6 +2599,27 @@ fn generate_past_the_memory_says_so() {
         ),
         "{err}"
     );
+}
+
+/// A file too large to map under the address-space limit is read instead, and one too large
+/// to read says so: its buffer's allocation aborted the process (a sparse file of 4 GB under
+/// a limit of 400 MB).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_file_past_the_memory_says_so() {
+    let path = temp("sparse-past-memory.obj");
+    let file = std::fs::File::create(&path).expect("create");
+    file.set_len(4 << 30).expect("a sparse file");
+    drop(file);
+    let run = meshseg_within(400_000, &["analyze", s(&path)]);
+    let _ = std::fs::remove_file(&path);
+    let err = text(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    let says = format!(
+        "error: {}: cannot read: 4294967296 bytes are more memory than this process can have",
+        s(&path)
+    );
+    assert!(err.starts_with(&says), "{err}");
 }
 
 /// A mesh whose every face is degenerate draws nothing: render says so instead of writing the

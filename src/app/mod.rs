@@ -489,6 +489,11 @@ impl MeshsegApp {
                         options,
                         stamp,
                     } => {
+                        // A file opened from outside the list (the retry of a lone file whose
+                        // failure left the list as it was) becomes the list.
+                        if self.files.position(&path).is_none() {
+                            self.files = files::FileList::new(vec![path.clone()]);
+                        }
                         self.files.set_error(&path, None);
                         self.clear_error_about(&path);
                         self.remember(path.clone());

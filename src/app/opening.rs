@@ -214,7 +214,22 @@ impl MeshsegApp {
         let items = match listing.items.try_recv() {
             Ok(items) => items,
             Err(std::sync::mpsc::TryRecvError::Empty) => return,
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => (self.lister)(&listing.paths),
+            // Its thread ended without an answer (it panicked): listing here instead could hold
+            // the frame on the share that made it slow.
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                let paths: Vec<String> = listing
+                    .paths
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect();
+                let msg = format!(
+                    "{}: the listing stopped without an answer",
+                    paths.join(", ")
+                );
+                self.listing = None;
+                self.show_error(OPEN_FAILED, msg, None);
+                return;
+            }
         };
         self.listing = None;
         self.open_items(items, Some(ctx.clone()));
@@ -272,6 +287,8 @@ impl MeshsegApp {
         // as it is, turned, framed and loaded as it was (reading it again is Reload's), and
         // stops another file on its way in its place.
         if self.files.shown() == Some(i) {
+            // The arrow keys step from it, not from a file that failed since.
+            self.files.go_to(i);
             let shown = self.doc.as_ref().map(|d| d.path.as_path());
             let other = self.job.as_ref().is_some_and(|j| match &j.request.source {
                 Source::File { path, .. } => Some(path.as_path()) != shown,

@@ -20,7 +20,8 @@ pub struct FolderError {
 pub fn expand_folders(paths: &[PathBuf]) -> Vec<Result<PathBuf, FolderError>> {
     let mut out = Vec::with_capacity(paths.len());
     for path in paths {
-        if !path.is_dir() {
+        // `-` is standard input, even beside a folder of that name (which is `./-`).
+        if super::is_stdin(path) || !path.is_dir() {
             out.push(Ok(path.clone()));
             continue;
         }

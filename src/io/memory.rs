@@ -12,9 +12,10 @@ pub fn memory_free() -> Option<u64> {
         let info = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
         let system = kib(&info, "MemAvailable:")
             .map(|m| m.saturating_add(kib(&info, "SwapFree:").unwrap_or(0)));
+        let swap_free = kib(&info, "SwapFree:").unwrap_or(0);
         let group = std::fs::read_to_string("/proc/self/cgroup")
             .ok()
-            .and_then(|m| cgroup_room(std::path::Path::new("/sys/fs/cgroup"), &m));
+            .and_then(|m| cgroup_room(std::path::Path::new("/sys/fs/cgroup"), &m, swap_free));
         let mut limit = libc::rlimit {
             rlim_cur: 0,
             rlim_max: 0,
@@ -56,10 +57,11 @@ fn kib(text: &str, name: &str) -> Option<u64> {
 
 /// What is left under the memory limits of the control group (v2) that `membership` (the text
 /// of /proc/self/cgroup) names under the hierarchy mounted at `root`, and of every group above
-/// it: the tightest. `None` where no group has a limit, or the hierarchy is v1 (not read).
-/// Inside a container the group is often `/`, the container's own, at the mount's root.
+/// it: the tightest, with the swap a group may still use no more than the system's
+/// `swap_free`. `None` where no group has a limit, or the hierarchy is v1 (not read). Inside a
+/// container the group is often `/`, the container's own, at the mount's root.
 #[cfg(any(target_os = "linux", test))]
-fn cgroup_room(root: &std::path::Path, membership: &str) -> Option<u64> {
+fn cgroup_room(root: &std::path::Path, membership: &str, swap_free: u64) -> Option<u64> {
     let own = membership.lines().find_map(|l| l.strip_prefix("0::"))?;
     // A group outside this process's cgroup namespace is shown with `..`: not under the mount.
     let own = std::path::Path::new(own.trim().trim_start_matches('/'));
@@ -72,7 +74,7 @@ fn cgroup_room(root: &std::path::Path, membership: &str) -> Option<u64> {
     let mut dir = root.join(own);
     let mut tightest: Option<u64> = None;
     loop {
-        if let Some(room) = group_room(&dir) {
+        if let Some(room) = group_room(&dir, swap_free) {
             tightest = Some(tightest.map_or(room, |t| t.min(room)));
         }
         if dir == root || !dir.pop() || !dir.starts_with(root) {
@@ -82,9 +84,10 @@ fn cgroup_room(root: &std::path::Path, membership: &str) -> Option<u64> {
 }
 
 /// What is left under one group's `memory.max`, its page cache counted as free (the kernel
-/// takes it back before it kills), and under its swap limit. `None` without a limit.
+/// takes it back before it kills), and under its swap limit, at most `swap_free`. `None`
+/// without a limit.
 #[cfg(any(target_os = "linux", test))]
-fn group_room(dir: &std::path::Path) -> Option<u64> {
+fn group_room(dir: &std::path::Path, swap_free: u64) -> Option<u64> {
     let read = |name: &str| std::fs::read_to_string(dir.join(name)).ok();
     let number = |name: &str| read(name)?.trim().parse::<u64>().ok();
     let max = number("memory.max")?;
@@ -94,14 +97,14 @@ fn group_room(dir: &std::path::Path) -> Option<u64> {
         (key == "file").then(|| value.trim().parse::<u64>().ok())?
     });
     let used = number("memory.current")?.saturating_sub(cache.unwrap_or(0));
-    // Swap the group may still use ("max": as much as the system has, which its own figure
-    // bounds).
+    // Swap the group may still use ("max": as much as the system has).
     let swap = match read("memory.swap.max").as_deref().map(str::trim) {
-        Some("max") => u64::MAX,
+        Some("max") => swap_free,
         Some(n) => n
             .parse::<u64>()
             .unwrap_or(0)
-            .saturating_sub(number("memory.swap.current").unwrap_or(0)),
+            .saturating_sub(number("memory.swap.current").unwrap_or(0))
+            .min(swap_free),
         None => 0,
     };
     Some(max.saturating_sub(used).saturating_add(swap))
@@ -142,7 +145,7 @@ mod tests {
         let membership = "0::/app/job\n";
         let own = |files: &[(&str, String)], name| {
             let files: Vec<(&str, &str)> = files.iter().map(|(p, t)| (*p, t.as_str())).collect();
-            cgroup_room(&hierarchy(name, &files), membership)
+            cgroup_room(&hierarchy(name, &files), membership, 4 * GIB)
         };
         assert_eq!(own(&files, "own"), Some(2 * GIB));
         // A parent with a tighter room bounds it; one without a limit ("max") does not.
@@ -152,11 +155,16 @@ mod tests {
         files.push(("memory.max", (5 * GIB).to_string()));
         files.push(("memory.current", (4 * GIB).to_string()));
         assert_eq!(own(&files, "tight-root"), Some(GIB));
-        // Swap the group may use adds to its room.
+        // Swap the group may use adds to its room, as far as the system has swap (4 GiB).
         files.retain(|(p, _)| !p.starts_with("memory"));
         files.push(("app/job/memory.swap.max", GIB.to_string()));
         files.push(("app/job/memory.swap.current", (GIB / 4).to_string()));
         assert_eq!(own(&files, "swap"), Some(2 * GIB + 3 * GIB / 4));
+        files.push(("app/job/memory.swap.max", "max\n".to_string()));
+        assert_eq!(own(&files, "swap-max"), Some(6 * GIB));
+        let files: Vec<(&str, &str)> = files.iter().map(|(p, t)| (*p, t.as_str())).collect();
+        let no_swap = cgroup_room(&hierarchy("no-swap", &files), membership, 0);
+        assert_eq!(no_swap, Some(2 * GIB));
     }
 
     #[test]
@@ -165,19 +173,19 @@ mod tests {
             "none",
             &[("memory.max", "max\n"), ("memory.current", "1\n")],
         );
-        assert_eq!(cgroup_room(&root, "0::/\n"), None);
+        assert_eq!(cgroup_room(&root, "0::/\n", 0), None);
         // A v1 hierarchy names its controllers; it is not read.
         let root = hierarchy("v1", &[("memory.max", "1000\n"), ("memory.current", "1\n")]);
-        assert_eq!(cgroup_room(&root, "4:memory:/\n1:cpu:/\n"), None);
+        assert_eq!(cgroup_room(&root, "4:memory:/\n1:cpu:/\n", 0), None);
         // A container's own group, `/`, is the mount's root.
-        assert_eq!(cgroup_room(&root, "0::/\n"), Some(999));
+        assert_eq!(cgroup_room(&root, "0::/\n", 0), Some(999));
         // A group outside the namespace is not looked for.
-        assert_eq!(cgroup_room(&root, "0::/../other\n"), None);
+        assert_eq!(cgroup_room(&root, "0::/../other\n", 0), None);
         // A group above its limit (it reclaims or kills) has no room.
         let root = hierarchy(
             "over",
             &[("memory.max", "1000\n"), ("memory.current", "4000\n")],
         );
-        assert_eq!(cgroup_room(&root, "0::/\n"), Some(0));
+        assert_eq!(cgroup_room(&root, "0::/\n", 0), Some(0));
     }
 }

@@ -159,6 +159,15 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
 pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError> {
     let cannot = |e: std::io::Error| error(path, None, format!("cannot read: {e}"));
     if is_stdin(path) {
+        use std::io::IsTerminal;
+        // Typed at, it would wait for a mesh without a word.
+        if std::io::stdin().is_terminal() {
+            return Err(error(
+                path,
+                None,
+                "is a terminal: pipe a mesh into it (meshseg analyze - < scan.ply)",
+            ));
+        }
         let mut bytes = Vec::new();
         std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes).map_err(cannot)?;
         return load_bytes_with(&bytes, sniff(&bytes), path, options);
@@ -198,7 +207,17 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
             return load_bytes_with(&map, format, path, options);
         }
     }
-    let mut bytes = Vec::with_capacity(usize::try_from(len).unwrap_or(0));
+    // Reserved as the file's size, if the process can have it: an allocation that fails
+    // would abort.
+    let mut bytes = Vec::new();
+    let size = usize::try_from(len).unwrap_or(usize::MAX);
+    if bytes.try_reserve_exact(size).is_err() {
+        return Err(error(
+            path,
+            None,
+            format!("cannot read: {len} bytes are more memory than this process can have"),
+        ));
+    }
     std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(cannot)?;
     load_bytes_with(&bytes, format, path, options)
 }

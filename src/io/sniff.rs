@@ -3,27 +3,33 @@
 
 use super::Format;
 
-/// The format `bytes` begin as: glTF binary by its magic, PLY by its `ply` line, binary STL by
-/// a size that its triangle count gives exactly (its header may begin with `solid`), ASCII STL
-/// by `solid`, glTF by a JSON object, OFF by a first token (after `#` comments) that is a
-/// keyword with `OFF` in it or a count (Geomview's files may begin with their counts), and OBJ
-/// otherwise, whose reader names what is wrong with anything else.
+/// The format `bytes` begin as, as the readers tell them: glTF binary by its magic, PLY by
+/// its `ply` line, binary STL by a size that its triangle count gives exactly (its header may
+/// begin with `solid`), ASCII STL by `solid` in any case, glTF by a JSON object, OFF by a first
+/// token (after `#` comments) that is a keyword with `OFF` in it or a count (Geomview's files
+/// may begin with their counts), binary STL again where a streamed file left its count 0 or
+/// bytes follow its records (as the STL reader takes them), and OBJ otherwise, whose reader
+/// names what is wrong with anything else.
 pub fn sniff(bytes: &[u8]) -> Format {
     if bytes.starts_with(b"glTF") {
         return Format::Glb;
-    }
-    if bytes.len() >= 84 {
-        let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]);
-        if (bytes.len() as u64 - 84) == 50 * u64::from(count) {
-            return Format::Stl;
-        }
     }
     let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     let text = &text[text.iter().take_while(|b| b.is_ascii_whitespace()).count()..];
     if text.starts_with(b"ply") && text.get(3).is_some_and(u8::is_ascii_whitespace) {
         return Format::Ply;
     }
-    if text.starts_with(b"solid") {
+    let len = bytes.len() as u64;
+    let declared = bytes
+        .get(80..84)
+        .map(|c| u64::from(u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
+    if declared.is_some_and(|n| 84 + 50 * n == len) {
+        return Format::Stl;
+    }
+    if text
+        .get(..5)
+        .is_some_and(|w| w.eq_ignore_ascii_case(b"solid"))
+    {
         return Format::Stl;
     }
     if text.starts_with(b"{") {
@@ -39,6 +45,10 @@ pub fn sniff(bytes: &[u8]) -> Format {
     if counts || first.windows(3).any(|w| w == b"OFF") {
         return Format::Off;
     }
+    let streamed = declared == Some(0) && len > 84 && (len - 84).is_multiple_of(50);
+    if streamed || declared.is_some_and(|n| n > 0 && 84 + 50 * n < len) {
+        return Format::Stl;
+    }
     Format::Obj
 }
 
@@ -53,8 +63,18 @@ mod tests {
         binary_stl.resize(80, b' ');
         binary_stl.extend(1u32.to_le_bytes());
         binary_stl.extend([0u8; 50]);
-        let cases: [(&[u8], Format); 15] = [
+        let header = |count: u32| {
+            let mut b = vec![b' '; 80];
+            b.extend(count.to_le_bytes());
+            b
+        };
+        let streamed = [header(0), vec![0; 100]].concat();
+        let trailing = [header(1), vec![0; 60]].concat();
+        let cases: [(&[u8], Format); 18] = [
             (b"glTF\x02\x00\x00\x00", Format::Glb),
+            (&streamed, Format::Stl),
+            (&trailing, Format::Stl),
+            (b"SOLID part\n facet normal 0 0 1\n", Format::Stl),
             (b"ply\nformat ascii 1.0\n", Format::Ply),
             (b"\xEF\xBB\xBFply\r\nformat ascii 1.0\r\n", Format::Ply),
             (b"ply \nformat ascii 1.0\n", Format::Ply),
