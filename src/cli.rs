@@ -284,7 +284,14 @@ pub fn check_outputs(
             ));
         }
     }
-    let inputs: Vec<FileKey> = files.iter().map(|f| FileKey::of(f)).collect();
+    // Standard input is no file an output could name (`./-` is another).
+    let inputs: Vec<FileKey> = files
+        .iter()
+        .map(|f| match crate::io::is_stdin(f) {
+            true => FileKey::Stdin,
+            false => FileKey::of(f),
+        })
+        .collect();
     // An output to `-` takes standard output from the report.
     let dash = given.iter().any(|(_, p)| is_stdout(p));
     // Each output with the file (by its index in `inputs`) and option that write it.
@@ -461,6 +468,8 @@ enum FileKey {
     Path(PathBuf),
     /// `-`, where standard output's stream cannot be looked at.
     Stdout,
+    /// `-` as an input: standard input.
+    Stdin,
 }
 
 impl FileKey {

@@ -1941,6 +1941,42 @@ fn a_folder_on_a_stalled_share_holds_no_frame() {
         Some(shown),
         "another open's file is shown"
     );
+    // A listing whose thread dies is an error, not listed again on the UI thread.
+    h.state_mut()
+        .set_lister(Arc::new(|_| panic!("the lister fails")));
+    h.state_mut()
+        .open_files(vec![folder.clone()], Some(ctx.clone()));
+    h.step();
+    let err = h.state().error.clone().unwrap_or_default();
+    assert!(
+        err.contains("the listing stopped without an answer"),
+        "{err}"
+    );
+    assert!(!h.state().listing());
+}
+
+/// Reload of the mesh shown, while the list is one whose first file failed, keeps that list:
+/// a file read again is not a file newly opened from outside it.
+#[test]
+fn a_reload_keeps_a_list_whose_first_file_failed() {
+    let shown = temp("reload-keeps-shown.obj", TETRA);
+    let mut h = harness(vec![shown.clone()]);
+    loaded(&mut h);
+    let (bad, good) = (
+        temp("reload-keeps-a.obj", "v 0 0 0\nf 1 2 3\n"),
+        temp("reload-keeps-b.obj", THREE),
+    );
+    for p in [bad, good] {
+        h.input_mut().dropped_files.push(Arc::new(Dropped(p)));
+    }
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
+    assert_eq!(h.state().files().len(), 2);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::R);
+    h.step();
+    loaded(&mut h);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(shown));
+    assert_eq!(h.state().files().len(), 2);
 }
 
 /// Has `h`'s stamper hold each look at `path` (each stamp of it, the watch's or an open's)

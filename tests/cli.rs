@@ -1802,6 +1802,19 @@ fn a_dash_input_is_standard_input() {
         .output()
         .expect("the binary runs");
     assert!(text(&out.stdout).starts_with("file        standard input (OBJ)\n"));
+    // A file named `-` there is no input: it may be an output.
+    let named = beside.join("named");
+    fresh_dir(&named);
+    std::fs::write(named.join("-"), "old").expect("write");
+    let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+        .args(["analyze", "-", "--faces-csv", "./-"])
+        .current_dir(&named)
+        .stdin(std::fs::File::open(&torus).expect("the input"))
+        .output()
+        .expect("the binary runs");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let table = std::fs::read_to_string(named.join("-")).expect("./-");
+    assert!(table.starts_with("face,class,curvature\n"));
     // Read alone, and not by the viewer, whose Reload would read it again.
     for (args, says) in [
         (
@@ -2620,6 +2633,24 @@ fn a_file_past_the_memory_says_so() {
         s(&path)
     );
     assert!(err.starts_with(&says), "{err}");
+    // So does standard input that holds more.
+    let file = std::fs::File::create(&path).expect("create");
+    file.set_len(3 << 30).expect("a sparse file");
+    drop(file);
+    let piped = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 2000000 && exec \"$0\" analyze -")
+        .arg(env!("CARGO_BIN_EXE_meshseg"))
+        .stdin(std::fs::File::open(&path).expect("the file"))
+        .output()
+        .expect("sh runs");
+    let _ = std::fs::remove_file(&path);
+    let err = text(&piped.stderr);
+    assert_eq!(piped.status.code(), Some(1), "{err}");
+    assert!(
+        err.starts_with("error: standard input: cannot read: it holds more than this process"),
+        "{err}"
+    );
 }
 
 /// A mesh whose every face is degenerate draws nothing: render says so instead of writing the

@@ -489,9 +489,11 @@ impl MeshsegApp {
                         options,
                         stamp,
                     } => {
-                        // A file opened from outside the list (the retry of a lone file whose
-                        // failure left the list as it was) becomes the list.
-                        if self.files.position(&path).is_none() {
+                        // A file newly shown from outside the list (the retry of a lone file
+                        // whose failure left the list as it was) becomes the list; the file
+                        // shown read again (Reload, the watch) leaves it.
+                        let shown = self.doc.as_ref().is_some_and(|d| d.path == path);
+                        if !shown && self.files.position(&path).is_none() {
                             self.files = files::FileList::new(vec![path.clone()]);
                         }
                         self.files.set_error(&path, None);

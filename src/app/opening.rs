@@ -202,10 +202,25 @@ impl MeshsegApp {
                 self.listing = Some(Listing { paths, items: rx });
                 return;
             }
-            // No thread could start (or it ended without a word): listed here.
-            _ => (self.lister)(&paths),
+            Ok(Err(std::sync::mpsc::RecvTimeoutError::Disconnected)) => {
+                self.listing_died(&paths);
+                return;
+            }
+            // No thread could start: listed here.
+            Err(_) => (self.lister)(&paths),
         };
         self.open_items(items, ctx);
+    }
+
+    /// Says that the listing of `paths` ended without an answer (its thread panicked): listing
+    /// them on the UI thread instead could hold the frame on the share that made it slow.
+    fn listing_died(&mut self, paths: &[PathBuf]) {
+        let paths: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+        let msg = format!(
+            "{}: the listing stopped without an answer",
+            paths.join(", ")
+        );
+        self.show_error(OPEN_FAILED, msg, None);
     }
 
     /// Takes a listing that finished after its open returned.
@@ -214,20 +229,10 @@ impl MeshsegApp {
         let items = match listing.items.try_recv() {
             Ok(items) => items,
             Err(std::sync::mpsc::TryRecvError::Empty) => return,
-            // Its thread ended without an answer (it panicked): listing here instead could hold
-            // the frame on the share that made it slow.
             Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                let paths: Vec<String> = listing
-                    .paths
-                    .iter()
-                    .map(|p| p.display().to_string())
-                    .collect();
-                let msg = format!(
-                    "{}: the listing stopped without an answer",
-                    paths.join(", ")
-                );
+                let paths = listing.paths.clone();
                 self.listing = None;
-                self.show_error(OPEN_FAILED, msg, None);
+                self.listing_died(&paths);
                 return;
             }
         };

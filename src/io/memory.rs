@@ -57,9 +57,9 @@ fn kib(text: &str, name: &str) -> Option<u64> {
 
 /// What is left under the memory limits of the control group (v2) that `membership` (the text
 /// of /proc/self/cgroup) names under the hierarchy mounted at `root`, and of every group above
-/// it: the tightest, with the swap a group may still use no more than the system's
-/// `swap_free`. `None` where no group has a limit, or the hierarchy is v1 (not read). Inside a
-/// container the group is often `/`, the container's own, at the mount's root.
+/// it: the tightest memory room, and the tightest swap room, no more than the system's
+/// `swap_free`. `None` where no group limits memory, or the hierarchy is v1 (not read). Inside
+/// a container the group is often `/`, the container's own, at the mount's root.
 #[cfg(any(target_os = "linux", test))]
 fn cgroup_room(root: &std::path::Path, membership: &str, swap_free: u64) -> Option<u64> {
     let own = membership.lines().find_map(|l| l.strip_prefix("0::"))?;
@@ -72,42 +72,40 @@ fn cgroup_room(root: &std::path::Path, membership: &str, swap_free: u64) -> Opti
         return None;
     }
     let mut dir = root.join(own);
-    let mut tightest: Option<u64> = None;
+    let (mut memory, mut swap): (Option<u64>, u64) = (None, swap_free);
     loop {
-        if let Some(room) = group_room(&dir, swap_free) {
-            tightest = Some(tightest.map_or(room, |t| t.min(room)));
+        let (m, s) = group_room(&dir);
+        if let Some(m) = m {
+            memory = Some(memory.map_or(m, |t| t.min(m)));
         }
+        swap = s.map_or(swap, |s| swap.min(s));
         if dir == root || !dir.pop() || !dir.starts_with(root) {
-            return tightest;
+            return memory.map(|m| m.saturating_add(swap));
         }
     }
 }
 
 /// What is left under one group's `memory.max`, its page cache counted as free (the kernel
-/// takes it back before it kills), and under its swap limit, at most `swap_free`. `None`
-/// without a limit.
+/// takes it back before it kills), and under its `memory.swap.max`; `None` for either without
+/// a limit.
 #[cfg(any(target_os = "linux", test))]
-fn group_room(dir: &std::path::Path, swap_free: u64) -> Option<u64> {
+fn group_room(dir: &std::path::Path) -> (Option<u64>, Option<u64>) {
     let read = |name: &str| std::fs::read_to_string(dir.join(name)).ok();
     let number = |name: &str| read(name)?.trim().parse::<u64>().ok();
-    let max = number("memory.max")?;
-    let stat = read("memory.stat").unwrap_or_default();
-    let cache = stat.lines().find_map(|l| {
-        let (key, value) = l.split_once(' ')?;
-        (key == "file").then(|| value.trim().parse::<u64>().ok())?
-    });
-    let used = number("memory.current")?.saturating_sub(cache.unwrap_or(0));
-    // Swap the group may still use ("max": as much as the system has).
-    let swap = match read("memory.swap.max").as_deref().map(str::trim) {
-        Some("max") => swap_free,
-        Some(n) => n
-            .parse::<u64>()
+    let memory = number("memory.max").map(|max| {
+        let stat = read("memory.stat").unwrap_or_default();
+        let cache = stat.lines().find_map(|l| {
+            let (key, value) = l.split_once(' ')?;
+            (key == "file").then(|| value.trim().parse::<u64>().ok())?
+        });
+        let used = number("memory.current")
             .unwrap_or(0)
-            .saturating_sub(number("memory.swap.current").unwrap_or(0))
-            .min(swap_free),
-        None => 0,
-    };
-    Some(max.saturating_sub(used).saturating_add(swap))
+            .saturating_sub(cache.unwrap_or(0));
+        max.saturating_sub(used)
+    });
+    let swap = number("memory.swap.max")
+        .map(|max| max.saturating_sub(number("memory.swap.current").unwrap_or(0)));
+    (memory, swap)
 }
 
 #[cfg(test)]
@@ -165,6 +163,14 @@ mod tests {
         let files: Vec<(&str, &str)> = files.iter().map(|(p, t)| (*p, t.as_str())).collect();
         let no_swap = cgroup_room(&hierarchy("no-swap", &files), membership, 0);
         assert_eq!(no_swap, Some(2 * GIB));
+        // A parent that allows no swap bounds its child's, though its own memory room is
+        // larger: the rooms are the tightest of each, added (the tightest sum was 6 GiB).
+        let mut files = files;
+        files.push(("app/memory.max", "8589934592\n"));
+        files.push(("app/memory.current", "2147483648\n"));
+        files.push(("app/memory.swap.max", "0\n"));
+        let bounded = cgroup_room(&hierarchy("no-swap-above", &files), membership, 4 * GIB);
+        assert_eq!(bounded, Some(2 * GIB));
     }
 
     #[test]

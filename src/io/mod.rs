@@ -169,7 +169,20 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
             ));
         }
         let mut bytes = Vec::new();
-        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes).map_err(cannot)?;
+        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes).map_err(
+            |e| match e.kind() {
+                std::io::ErrorKind::OutOfMemory => error(
+                    path,
+                    None,
+                    format!(
+                        "cannot read: it holds more than this process can have memory for ({} \
+                         bytes read)",
+                        bytes.len()
+                    ),
+                ),
+                _ => cannot(e),
+            },
+        )?;
         return load_bytes_with(&bytes, sniff(&bytes), path, options);
     }
     let Some(format) = Format::from_path(path) else {
