@@ -484,30 +484,29 @@ impl FileKey {
 
     /// Standard output's stream, whatever it is (a pipe, a terminal, a file).
     fn stream() -> Option<FileKey> {
-        #[cfg(unix)]
-        {
-            use std::os::fd::AsFd;
-            use std::os::unix::fs::MetadataExt;
-            let fd = std::io::stdout().as_fd().try_clone_to_owned().ok()?;
-            let m = std::fs::File::from(fd).metadata().ok()?;
-            Some(FileKey::Inode(m.dev(), m.ino()))
-        }
-        #[cfg(not(unix))]
-        None
+        Self::standard_output(|_| true)
     }
 
     /// Standard output's file, where it is a regular file (not a terminal or a pipe).
     fn stdout() -> Option<FileKey> {
+        Self::standard_output(std::fs::Metadata::is_file)
+    }
+
+    /// Standard output's key, where `kind` takes what it is.
+    fn standard_output(kind: impl Fn(&std::fs::Metadata) -> bool) -> Option<FileKey> {
         #[cfg(unix)]
         {
             use std::os::fd::AsFd;
             use std::os::unix::fs::MetadataExt;
             let fd = std::io::stdout().as_fd().try_clone_to_owned().ok()?;
             let m = std::fs::File::from(fd).metadata().ok()?;
-            m.is_file().then(|| FileKey::Inode(m.dev(), m.ino()))
+            kind(&m).then(|| FileKey::Inode(m.dev(), m.ino()))
         }
         #[cfg(not(unix))]
-        None
+        {
+            let _ = kind;
+            None
+        }
     }
 }
 

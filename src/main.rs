@@ -419,17 +419,6 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     report_shrinking_inputs();
     let listed = io::expand_folders(&args.files);
     let (files, own) = without_own_outputs(&args.files, listed, &args.outputs());
-    if let [first, ..] = own.as_slice() {
-        let (file, option, of) = (first.file.display(), first.option, first.of.display());
-        let note = match own.len() {
-            1 => format!("note: left out {file}, which this run writes ({option} of {of})"),
-            n => format!(
-                "note: left out {n} files of the folders, which this run writes; the first: \
-                 {file} ({option} of {of})"
-            ),
-        };
-        say(format_args!("{note}"));
-    }
     // Each output named for its format, or for none.
     let named = args.outputs().into_iter().try_for_each(|(name, path)| {
         let written = if name == "--segmented-ply" {
@@ -455,6 +444,18 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
     let checked = check_outputs(&files, &args.outputs(), true);
     if let Err(msg) = checked.and(named).and(json_too).and(terminal) {
         usage_error("analyze", msg);
+    }
+    // Said once the command is known to run.
+    if let [first, ..] = own.as_slice() {
+        let (file, option, of) = (first.file.display(), first.option, first.of.display());
+        let note = match own.len() {
+            1 => format!("note: left out {file}, which this run writes ({option} of {of})"),
+            n => format!(
+                "note: left out {n} files of the folders, which this run writes; the first: \
+                 {file} ({option} of {of})"
+            ),
+        };
+        say(format_args!("{note}"));
     }
     // In JSON Lines every file has its line: a failed one gives its error there too.
     let failed_line = |file: &Path, msg: &str| {

@@ -2651,6 +2651,17 @@ fn a_clicked_slider_keeps_the_arrow_keys() {
     h.step();
     assert_ne!(h.state().prefs.wireframe, wire);
 
+    click_the_views_corner(&mut h);
+    h.step();
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    loaded(&mut h);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(b));
+}
+
+/// A click near the view's top-left corner (the mesh is not there): it takes the keyboard
+/// from any field.
+fn click_the_views_corner(h: &mut Harness<'static, MeshsegApp>) {
     let view = h.state().viewport.as_ref().expect("wgpu").rect;
     for pressed in [true, false] {
         h.event(egui::Event::PointerButton {
@@ -2660,11 +2671,6 @@ fn a_clicked_slider_keeps_the_arrow_keys() {
             modifiers: egui::Modifiers::NONE,
         });
     }
-    h.step();
-    h.key_press(egui::Key::ArrowRight);
-    h.step();
-    loaded(&mut h);
-    assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(b));
 }
 
 /// A click on a slider's rail while its number field is being typed in gives the slider the
@@ -2721,10 +2727,7 @@ fn a_rail_click_from_the_typed_in_field_gives_the_slider_the_keys() {
     }
     press(&mut h, rail, false);
     h.step();
-    let view = h.state().viewport.as_ref().expect("wgpu").rect;
-    for pressed in [true, false] {
-        press(&mut h, view.left_top() + egui::vec2(5.0, 5.0), pressed);
-    }
+    click_the_views_corner(&mut h);
     for _ in 0..3 {
         h.step();
     }
@@ -2858,15 +2861,7 @@ fn a_number_field_left_unedited_keeps_its_value() {
         h.step();
         h.step();
         assert!(h.ctx.text_edit_focused(), "{label} is typed in");
-        let view = h.state().viewport.as_ref().expect("wgpu").rect;
-        for pressed in [true, false] {
-            h.event(egui::Event::PointerButton {
-                pos: view.left_top() + egui::vec2(5.0, 5.0),
-                button: egui::PointerButton::Primary,
-                pressed,
-                modifiers: egui::Modifiers::NONE,
-            });
-        }
+        click_the_views_corner(h);
         for _ in 0..3 {
             h.step();
         }

@@ -1734,13 +1734,16 @@ fn a_dash_input_is_standard_input() {
         ),
         ("glTF binary", draco),
     ];
-    let fed = |input: &Path, args: &[&str]| {
+    // `meshseg args < input`, in folder `dir`.
+    let fed_in = |dir: &Path, input: &Path, args: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_meshseg"))
             .args(args)
+            .current_dir(dir)
             .stdin(std::fs::File::open(input).expect("the input"))
             .output()
             .expect("the binary runs")
     };
+    let fed = |input: &Path, args: &[&str]| fed_in(Path::new("."), input, args);
     // The JSON but for what names the file and times the run.
     let summary = |out: &Output| {
         assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
@@ -1795,23 +1798,13 @@ fn a_dash_input_is_standard_input() {
     fresh_dir(&beside);
     std::fs::create_dir_all(beside.join("-")).expect("a folder named -");
     std::fs::copy(&torus, beside.join("-").join("other.obj")).expect("copy");
-    let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
-        .args(["analyze", "-"])
-        .current_dir(&beside)
-        .stdin(std::fs::File::open(&torus).expect("the input"))
-        .output()
-        .expect("the binary runs");
+    let out = fed_in(&beside, &torus, &["analyze", "-"]);
     assert!(text(&out.stdout).starts_with("file        standard input (OBJ)\n"));
     // A file named `-` there is no input: it may be an output.
     let named = beside.join("named");
     fresh_dir(&named);
     std::fs::write(named.join("-"), "old").expect("write");
-    let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
-        .args(["analyze", "-", "--faces-csv", "./-"])
-        .current_dir(&named)
-        .stdin(std::fs::File::open(&torus).expect("the input"))
-        .output()
-        .expect("the binary runs");
+    let out = fed_in(&named, &torus, &["analyze", "-", "--faces-csv", "./-"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let table = std::fs::read_to_string(named.join("-")).expect("./-");
     assert!(table.starts_with("face,class,curvature\n"));
