@@ -1840,6 +1840,15 @@ fn an_open_on_a_stalled_share_holds_no_frame() {
     assert_eq!(h.state().doc.as_ref().map(|d| d.path.clone()), Some(path));
 }
 
+/// The files of `h`'s list, in order.
+fn listed(h: &Harness<'static, MeshsegApp>) -> Vec<PathBuf> {
+    h.state()
+        .files()
+        .entries()
+        .map(|(p, _)| p.to_path_buf())
+        .collect()
+}
+
 /// Has `h`'s lister hold each listing that names `folder` until the sender returned is
 /// dropped (at most a minute, so that a listing on the UI thread fails the test rather than
 /// hanging it), then list as the app does.
@@ -1875,12 +1884,6 @@ fn a_folder_on_a_stalled_share_holds_no_frame() {
     std::fs::write(folder.join("b.obj"), THREE).expect("write");
     std::fs::write(folder.join("a.obj"), THREE).expect("write");
     let ctx = h.ctx.clone();
-    let listed = |h: &Harness<'static, MeshsegApp>| -> Vec<PathBuf> {
-        let files = h.state().files();
-        (0..files.len())
-            .filter_map(|i| files.entry(i).map(|(p, _)| p.to_path_buf()))
-            .collect()
-    };
     let release = stall_listings(&mut h, &folder);
     let start = Instant::now();
     h.state_mut()
@@ -2197,12 +2200,6 @@ fn a_cancelled_drop_gives_back_the_list_shown() {
     let mut h = harness(vec![a.clone(), b.clone()]);
     loaded(&mut h);
     let ctx = h.ctx.clone();
-    let listed = |h: &Harness<'static, MeshsegApp>| -> Vec<PathBuf> {
-        let files = h.state().files();
-        (0..files.len())
-            .filter_map(|i| files.entry(i).map(|(p, _)| p.to_path_buf()))
-            .collect()
-    };
     let (d, e) = (fifo("dropped-d.obj"), temp("dropped-e.obj", TETRA));
     h.state_mut()
         .open_files(vec![d.clone(), e.clone()], Some(ctx.clone()));
@@ -2236,12 +2233,6 @@ fn a_cancelled_drop_gives_back_the_list_shown() {
 /// command line's files, nor one whose mesh another (the default mesh) has replaced since.
 #[test]
 fn a_cancel_keeps_a_list_that_holds_no_mesh_shown() {
-    let listed = |h: &Harness<'static, MeshsegApp>| -> Vec<PathBuf> {
-        let files = h.state().files();
-        (0..files.len())
-            .filter_map(|i| files.entry(i).map(|(p, _)| p.to_path_buf()))
-            .collect()
-    };
     let (first, second) = (fifo("first-of-two.obj"), temp("second-of-two.obj", TETRA));
     let mut h = harness(vec![first.clone(), second.clone()]);
     h.step();

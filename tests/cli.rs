@@ -643,6 +643,17 @@ fn small_files_side_by_side_give_the_same_lines() {
     assert_eq!(order, files.iter().map(|f| s(f)).collect::<Vec<_>>());
 }
 
+/// The `file` of each JSON line of `out`'s stdout.
+fn files_of_lines(out: &Output) -> Vec<String> {
+    text(&out.stdout)
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("a JSON object per line");
+            v["file"].as_str().expect("a file").to_string()
+        })
+        .collect()
+}
+
 /// A folder stands for the mesh files in it, in order of name; one without any is bad input
 /// named in the error.
 #[test]
@@ -654,14 +665,7 @@ fn a_folder_is_its_mesh_files() {
     std::fs::write(dir.join("readme.txt"), "not a mesh").expect("write");
     let out = meshseg(&["analyze", s(&dir), "--json"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let files: Vec<String> = text(&out.stdout)
-        .lines()
-        .map(|l| {
-            let v: serde_json::Value = serde_json::from_str(l).expect("a JSON object per line");
-            v["file"].as_str().expect("a file").to_string()
-        })
-        .collect();
-    assert_eq!(files, [s(&torus), s(&sphere)]);
+    assert_eq!(files_of_lines(&out), [s(&torus), s(&sphere)]);
     // Two files now, so an output needs {stem}.
     let plain = temp("folder-faces.csv");
     let out = meshseg(&["analyze", s(&dir), "--faces-csv", s(&plain)]);
@@ -739,15 +743,6 @@ fn a_folder_rerun_leaves_out_its_own_outputs() {
             &csv,
         ])
     };
-    let files = |out: &Output| -> Vec<String> {
-        text(&out.stdout)
-            .lines()
-            .map(|l| {
-                let v: serde_json::Value = serde_json::from_str(l).expect("JSON");
-                v["file"].as_str().expect("a file").to_string()
-            })
-            .collect()
-    };
     let first = run();
     assert_eq!(first.status.code(), Some(0), "{}", text(&first.stderr));
     assert!(
@@ -760,7 +755,7 @@ fn a_folder_rerun_leaves_out_its_own_outputs() {
     std::fs::write(&a_seg, b"stale").expect("write");
     let again = run();
     assert_eq!(again.status.code(), Some(0), "{}", text(&again.stderr));
-    assert_eq!(files(&again), [s(&torus), s(&sphere)]);
+    assert_eq!(files_of_lines(&again), [s(&torus), s(&sphere)]);
     assert_eq!(
         text(&again.stderr).trim_end(),
         format!(
