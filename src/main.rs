@@ -550,7 +550,7 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
     let least = (args.faces as u64).saturating_mul(28);
     if let Some((need, free)) = io::short_of_memory(least) {
         return Err(Failure(format!(
-            "--faces {}: the mesh takes at least {need:.1} GiB, more than the {free:.1} GiB this \
+            "--faces {}: the mesh takes at least {need}, more than the {free} this \
              process can have",
             args.faces
         )));

@@ -7,7 +7,23 @@ use std::time::Instant;
 
 use crate::analysis::{self, Analysis, Cancelled, Control, Segmentation, Settings, Timings};
 use crate::io::{self, LoadError, LoadOptions, Loaded};
-use crate::mesh::{Topology, report::MeshReport};
+use crate::mesh::{Mesh, Topology, report::MeshReport};
+
+/// Refuses `mesh`, loaded from `path`, where what its analysis keeps is more than the process
+/// can still have ([`analysis::least_bytes`]): the analysis would abort on an allocation, or be
+/// killed, part way.
+pub fn room_to_analyse(path: &Path, mesh: &Mesh) -> Result<(), LoadError> {
+    let Some((need, free)) = io::short_of_memory(analysis::least_bytes(mesh)) else {
+        return Ok(());
+    };
+    let what = format!(
+        "its {} faces and {} vertices take at least {need} to analyse, more than the \
+         {free} this process can have",
+        mesh.face_count(),
+        mesh.vertex_count()
+    );
+    Err(io::error(path, None, what))
+}
 
 /// A loaded, analysed and segmented mesh. The mesh and its topology are shared, so a new
 /// analysis of the same mesh (another normal method, say) costs no copy of them; so is the
@@ -64,6 +80,7 @@ impl Document {
     ) -> Result<Document, LoadError> {
         let t = Instant::now();
         let mut loaded = io::load_with(path, options)?;
+        room_to_analyse(path, &loaded.mesh)?;
         if flip {
             loaded = loaded.flipped();
         }

@@ -137,16 +137,18 @@ pub fn score(shape: Shape, mesh: &Mesh, jittered: bool) -> Row {
             computed = analysis::VertexNormals::compute(mesh, &topo, &a.faces, m);
             &computed
         };
-        // The mean over the vertices that have a normal: one without is no error of 0°.
-        let (sum, count) = (0..mesh.vertex_count())
-            .into_par_iter()
-            .filter_map(|v| {
-                let v = VertexId(v as u32);
-                let exact = shapes::exact_at(shape, mesh.position(v)).normal;
-                normals.get(v).map(|n| n.angle_between(exact).to_degrees())
-            })
-            .fold(|| (0.0, 0usize), |(s, c), e| (s + e, c + 1))
-            .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        // The mean over the vertices that have a normal: one without is no error of 0°. Summed
+        // in a fixed order, so the JSON is the same bit for bit at any thread count.
+        let sum = crate::numeric::ordered_sum(mesh.vertex_count(), |v| {
+            let v = VertexId(v as u32);
+            let exact = shapes::exact_at(shape, mesh.position(v)).normal;
+            normals
+                .get(v)
+                .map_or(0.0, |n| n.angle_between(exact).to_degrees())
+        });
+        let count = (0..mesh.vertex_count())
+            .filter(|&v| normals.get(VertexId(v as u32)).is_some())
+            .count();
         sum / count as f64
     });
     let exact: Vec<(f64, f64)> = (0..mesh.vertex_count())

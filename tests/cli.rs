@@ -2641,6 +2641,29 @@ fn a_file_past_the_memory_says_so() {
     );
 }
 
+/// A mesh whose analysis keeps more than the process can have is refused once loaded, with
+/// what it would take: 3M copies of one triangle (24 MB of OBJ, whose analysis keeps at least
+/// 349 MiB) under a 450 MB address-space limit. The analysis's allocations aborted the
+/// process part way.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_mesh_past_the_memory_to_analyse_says_so() {
+    let path = temp("pile-past-the-memory.obj");
+    let mut obj = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    obj.push_str(&"f 1 2 3\n".repeat(3_000_000));
+    std::fs::write(&path, obj).expect("write");
+    let run = meshseg_within(450_000, &["analyze", s(&path)]);
+    let _ = std::fs::remove_file(&path);
+    let err = text(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    let says = format!(
+        "error: {}: its 3000000 faces and 3 vertices take at least 349.0 MiB to analyse, more \
+         than the ",
+        s(&path)
+    );
+    assert!(err.starts_with(&says), "{err}");
+}
+
 /// A mesh whose every face is degenerate draws nothing: render says so instead of writing the
 /// background alone as if it were the mesh's picture; its wireframe is still drawn on request.
 #[cfg(feature = "render")]

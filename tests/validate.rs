@@ -145,3 +145,21 @@ fn the_readmes_tables_are_what_validate_prints() {
         .collect();
     assert_eq!(shown, rows, "the README's tables hold other rows");
 }
+
+/// A row is the same bit for bit on one thread as on several: its means are summed in a fixed
+/// order (the normals' errors were folded as rayon split the work, which moved their last
+/// digits in `validate --json` from run to run).
+#[test]
+fn rows_do_not_depend_on_the_threads() {
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a pool");
+        pool.install(|| row(Shape::Torus, 50_000, validate::JITTER))
+    };
+    let one = serde_json::to_string(&on(1)).expect("json");
+    for threads in [2, 3, 8] {
+        assert_eq!(serde_json::to_string(&on(threads)).expect("json"), one);
+    }
+}

@@ -254,6 +254,21 @@ pub fn run(mesh: &Mesh, topo: &Topology, settings: Settings) -> Analysis {
     }
 }
 
+/// The bytes the analysis of `mesh` and its segmentation keep at the least, before any is
+/// computed: each face's and each vertex's values of every stage, and the topology's arrays
+/// (the edges' values are left out, their count not known yet). A mesh that needs more than
+/// the process can have is refused with the figure rather than aborted on part way.
+pub fn least_bytes(mesh: &Mesh) -> u64 {
+    use std::mem::size_of;
+    let (v, f) = (mesh.vertex_count() as u64, mesh.face_count() as u64);
+    // Normal, centre and area; face curvature; K and H; the classes of both methods and the
+    // patch of each face.
+    let per_face = 2 * size_of::<glam::DVec3>() + 8 + 8 + 16 + 2 * size_of::<Class>() + 4;
+    // Normal and fall-back; six sectional statistics; K and H.
+    let per_vertex = size_of::<glam::DVec3>() + size_of::<Option<Fallback>>() + 48 + 16;
+    Topology::least_bytes(mesh) + per_face as u64 * f + per_vertex as u64 * v
+}
+
 /// Runs every stage under `control`.
 pub fn run_with(
     mesh: &Mesh,

@@ -13,7 +13,7 @@ use super::{DEFAULT_MESH, DEFAULT_NAME};
 use crate::analysis::{Cancelled, Control, Settings, Stage};
 use crate::io::{self, Format, LoadOptions, Loaded};
 use crate::mesh::Topology;
-use crate::pipeline::Document;
+use crate::pipeline::{self, Document};
 
 /// Where a job's mesh comes from.
 #[derive(Clone, Debug, PartialEq)]
@@ -231,7 +231,8 @@ impl Job {
                         copy: true,
                         ..options
                     };
-                    match io::load_with(&path, copied) {
+                    let room = |l: Loaded| pipeline::room_to_analyse(&path, &l.mesh).map(|()| l);
+                    match io::load_with(&path, copied).and_then(room) {
                         Ok(l) => (path, turned(l, flipped)),
                         Err(e) if e.collapsed_facet => {
                             return Outcome::FailedOnCollapsed(e.to_string());

@@ -72,7 +72,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
     if let Some((need, free)) = super::short_of_memory(least) {
         let what = format!(
             "the scene places {vertices} vertices and {corners} face corners, which take at \
-             least {need:.1} GiB to read, more than the {free:.1} GiB this process can have"
+             least {need} to read, more than the {free} this process can have"
         );
         return Err(error(path, None, what));
     }

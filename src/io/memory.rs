@@ -35,12 +35,28 @@ pub fn memory_free() -> Option<u64> {
     None
 }
 
-/// Where `least` bytes are more than [`memory_free`]: the two in GiB, for a message that says
-/// how much would be needed against how much there is.
-pub fn short_of_memory(least: u64) -> Option<(f64, f64)> {
+/// Where `least` bytes are more than [`memory_free`]: the two as a message says them, in MiB
+/// under a GiB, to as many decimals as tell them apart.
+pub fn short_of_memory(least: u64) -> Option<(String, String)> {
     let free = memory_free()?;
-    let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
-    (least > free).then(|| (gib(least), gib(free)))
+    (least > free).then(|| sizes_apart(least, free))
+}
+
+/// `a` and `b` bytes in GiB (MiB under one), each with the fewest decimals (up to three) at
+/// which the two read differently.
+fn sizes_apart(a: u64, b: u64) -> (String, String) {
+    let say = |bytes: u64, decimals: usize| {
+        let (unit, size) = if bytes < 1 << 30 { ("MiB", 1u64 << 20) } else { ("GiB", 1 << 30) };
+        format!("{:.*} {unit}", decimals, bytes as f64 / size as f64)
+    };
+    let (mut x, mut y) = (say(a, 1), say(b, 1));
+    for decimals in 2..=3 {
+        if x != y {
+            break;
+        }
+        (x, y) = (say(a, decimals), say(b, decimals));
+    }
+    (x, y)
 }
 
 /// The figure of line `name` (`MemAvailable:   24128044 kB`) of a /proc file, in bytes.
@@ -110,7 +126,23 @@ fn group_room(dir: &std::path::Path) -> (Option<u64>, Option<u64>) {
 
 #[cfg(test)]
 mod tests {
-    use super::cgroup_room;
+    use super::{cgroup_room, sizes_apart};
+
+    /// Sizes are said in MiB under a GiB, and with decimals enough to tell them apart: 0.5
+    /// against 0.5 GiB read as the need no more than what there is.
+    #[test]
+    fn sizes_read_apart() {
+        let s = |a, b| {
+            let (x, y) = sizes_apart(a, b);
+            format!("{x} / {y}")
+        };
+        assert_eq!(s(5 << 30, 3 << 30), "5.0 GiB / 3.0 GiB");
+        assert_eq!(s(500 << 20, 300 << 20), "500.0 MiB / 300.0 MiB");
+        assert_eq!(s(3 << 30, 500 << 20), "3.0 GiB / 500.0 MiB");
+        assert_eq!(s((1 << 30) + (1 << 24), 1 << 30), "1.02 GiB / 1.00 GiB");
+        assert_eq!(s((1 << 30) + (1 << 20), 1 << 30), "1.001 GiB / 1.000 GiB");
+        assert_eq!(s((1 << 30) + 1, 1 << 30), "1.000 GiB / 1.000 GiB");
+    }
     use std::path::{Path, PathBuf};
 
     /// A fresh folder standing for the cgroup mount, with `files` (path, text) in it.

@@ -166,6 +166,19 @@ struct ChunkEdges {
 }
 
 impl Topology {
+    /// The bytes the topology of `mesh` keeps at the least, before it is built: its arrays of
+    /// half-edges and vertices (its edges' count is not known yet).
+    pub fn least_bytes(mesh: &Mesh) -> u64 {
+        let (v, f, c) = (
+            mesh.vertex_count() as u64,
+            mesh.face_count() as u64,
+            mesh.corner_count() as u64,
+        );
+        // he_edge, edge_he and vertex_he; he_face where some face is no triangle.
+        let per_corner = if c == 3 * f { 12 } else { 16 };
+        per_corner * c + (4 + std::mem::size_of::<FanKind>() as u64) * v
+    }
+
     /// Builds the connectivity of `mesh` in time linear in its corners: half-edges are bucketed
     /// by vertex, each vertex gathers those whose lower end it is and sorts them by the upper
     /// end (a small sort), and runs of equal vertex pairs become the edges, already in

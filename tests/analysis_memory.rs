@@ -1,0 +1,106 @@
+//! The analysis's least memory (`analysis::least_bytes`), by which a mesh too large to analyse
+//! is refused before any of it is computed, against what the analysis really keeps: a lower
+//! bound, or a mesh that fits would be refused, and a close one, or the refusal would come
+//! only for meshes far past the memory. Counted by a wrapper around the system allocator, in
+//! a test binary of its own.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use glam::DVec3;
+use meshseg::analysis::{self, Settings};
+use meshseg::io::{Format, Loaded};
+use meshseg::mesh::Mesh;
+use meshseg::pipeline::Document;
+use meshseg::shapes::{self, GenerateOptions, Shape};
+
+/// The system allocator, counting the bytes in use.
+struct Counting;
+
+static IN_USE: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            IN_USE.fetch_add(layout.size(), Ordering::Relaxed);
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        IN_USE.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// The bytes a document of `mesh` keeps besides the mesh itself.
+fn kept(mesh: Mesh) -> usize {
+    let loaded = Loaded {
+        mesh,
+        format: Format::Obj,
+        welded_vertices: 0,
+        dropped_facets: 0,
+    };
+    // Rayon's pool, started by the first analysis, is no part of what a document keeps.
+    rayon::broadcast(|_| ());
+    let before = IN_USE.load(Ordering::Relaxed);
+    let doc = Document::from_loaded(Path::new("m.obj"), loaded, Settings::default(), 0.0);
+    let after = IN_USE.load(Ordering::Relaxed);
+    drop(doc);
+    after - before
+}
+
+fn generated(shape: Shape, faces: usize) -> Mesh {
+    let opts = GenerateOptions {
+        faces,
+        ..GenerateOptions::default()
+    };
+    shapes::generate(shape, &opts)
+}
+
+/// Tests run one at a time: the counter is the whole process's.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// On triangles, quads, a polygon fan and a pile of one triangle repeated, the least is no
+/// more than what the analysis keeps, and no less than three quarters of it
+/// (the edges' values, 20 bytes an edge, are what it leaves out).
+#[test]
+fn the_least_memory_bounds_what_the_analysis_keeps() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let ring: Vec<DVec3> = (0..2000)
+        .map(|i| {
+            let t = i as f64 * std::f64::consts::TAU / 2000.0;
+            DVec3::new(t.cos(), t.sin(), 0.0)
+        })
+        .chain([DVec3::Z])
+        .collect();
+    // A cone of 2000 triangles under one polygon of 2000 corners.
+    let mut cone: Vec<Vec<u32>> = (0..2000u32).map(|i| vec![i, (i + 1) % 2000, 2000]).collect();
+    cone.push((0..2000u32).rev().collect());
+    let triangle = vec![DVec3::ZERO, DVec3::X, DVec3::Y];
+    let meshes = [
+        ("torus", generated(Shape::Torus, 100_000)),
+        (
+            "quads",
+            shapes::pair_into_quads(&generated(Shape::Sphere, 100_000)),
+        ),
+        ("cone", Mesh::from_polygons(ring, &cone).expect("a cone")),
+        (
+            "pile",
+            Mesh::from_polygons(triangle, &vec![[0u32, 1, 2]; 50_000]).expect("a pile"),
+        ),
+    ];
+    for (name, mesh) in meshes {
+        let least = analysis::least_bytes(&mesh) as usize;
+        let kept = kept(mesh);
+        assert!(
+            least <= kept && 4 * least >= 3 * kept,
+            "{name}: least {least} bytes, kept {kept}"
+        );
+    }
+}
