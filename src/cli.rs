@@ -284,11 +284,12 @@ pub fn check_outputs(
             ));
         }
     }
-    // Standard input is no file an output could name (`./-` is another).
+    // Standard input is the file it was redirected from (`< b.obj`), which `/dev/stdin` names
+    // as an output; otherwise no file an output could name (`./-` is another).
     let inputs: Vec<FileKey> = files
         .iter()
         .map(|f| match crate::io::is_stdin(f) {
-            true => FileKey::Stdin,
+            true => FileKey::stdin().unwrap_or(FileKey::Stdin),
             false => FileKey::of(f),
         })
         .collect();
@@ -327,10 +328,13 @@ pub fn check_outputs(
                 ));
             }
             if let Some(k) = inputs.iter().position(|input| !device && *input == key) {
+                let input = match crate::io::is_stdin(files[k]) {
+                    true => "standard input's file".to_string(),
+                    false => format!("the input {}", files[k].display()),
+                };
                 return Err(format!(
-                    "{name} {}: that is the input {}, which it would overwrite",
-                    out.display(),
-                    files[k].display()
+                    "{name} {}: that is {input}, which it would overwrite",
+                    out.display()
                 ));
             }
             let Some((j, other)) = seen.insert(key, (i, name)) else {
@@ -492,21 +496,42 @@ impl FileKey {
         Self::standard_output(std::fs::Metadata::is_file)
     }
 
+    /// Standard input's file, where it is a regular file.
+    fn stdin() -> Option<FileKey> {
+        #[cfg(unix)]
+        {
+            use std::os::fd::AsFd;
+            Self::of_stream(std::io::stdin().as_fd(), std::fs::Metadata::is_file)
+        }
+        #[cfg(not(unix))]
+        None
+    }
+
     /// Standard output's key, where `kind` takes what it is.
     fn standard_output(kind: impl Fn(&std::fs::Metadata) -> bool) -> Option<FileKey> {
         #[cfg(unix)]
         {
             use std::os::fd::AsFd;
-            use std::os::unix::fs::MetadataExt;
-            let fd = std::io::stdout().as_fd().try_clone_to_owned().ok()?;
-            let m = std::fs::File::from(fd).metadata().ok()?;
-            kind(&m).then(|| FileKey::Inode(m.dev(), m.ino()))
+            Self::of_stream(std::io::stdout().as_fd(), kind)
         }
         #[cfg(not(unix))]
         {
             let _ = kind;
             None
         }
+    }
+
+    /// The key of the file open as `fd`, where `kind` takes what it is.
+    #[cfg(unix)]
+    fn of_stream(
+        fd: std::os::fd::BorrowedFd<'_>,
+        kind: impl Fn(&std::fs::Metadata) -> bool,
+    ) -> Option<FileKey> {
+        use std::os::unix::fs::MetadataExt;
+        let m = std::fs::File::from(fd.try_clone_to_owned().ok()?)
+            .metadata()
+            .ok()?;
+        kind(&m).then(|| FileKey::Inode(m.dev(), m.ino()))
     }
 }
 

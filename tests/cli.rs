@@ -1803,6 +1803,18 @@ fn a_dash_input_is_standard_input() {
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let table = std::fs::read_to_string(named.join("-")).expect("./-");
     assert!(table.starts_with("face,class,curvature\n"));
+    // Standard input redirected from a file is that file: an output that names it (through
+    // /dev/stdin) would overwrite the mesh being read.
+    let kept = common::temp_file("stdin-kept.obj", &std::fs::read(&torus).expect("the torus"));
+    #[cfg(target_os = "linux")]
+    for (option, path) in [("--faces-csv", "/dev/stdin"), ("--segmented-ply", "/proc/self/fd/0")] {
+        let out = fed(&kept, &["analyze", "-", option, path]);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        let says = format!("{option} {path}: that is standard input's file, which it would");
+        assert!(err.contains(&says), "{err}");
+        assert_eq!(std::fs::read(&kept).ok(), std::fs::read(&torus).ok());
+    }
     // Read alone, and not by the viewer, whose Reload would read it again.
     for (args, says) in [
         (
