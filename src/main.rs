@@ -243,7 +243,7 @@ impl Write for Output {
 }
 
 /// Creates `path` (standard output for `-`) and runs `write` on a buffered writer to it,
-/// naming the output in any error.
+/// naming the output in any error; a file whose write failed is taken away again.
 fn write_file(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<Output>) -> std::io::Result<()>,
@@ -255,7 +255,13 @@ fn write_file(
         Output::File(File::create(path).map_err(failed)?)
     };
     let mut w = BufWriter::new(output);
-    match write(&mut w).and_then(|()| w.flush()) {
+    let written = write(&mut w).and_then(|()| w.flush());
+    if written.is_err()
+        && let Output::File(file) = w.into_parts().0
+    {
+        io::discard_partial(path, file);
+    }
+    match written {
         Err(e) if pipe_closed(&e) => Ok(()),
         Err(e) => Err(failed(e)),
         Ok(()) => Ok(()),
@@ -477,8 +483,8 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
 fn analyze_file(file: &Path, args: &AnalyzeArgs, last: bool) -> Result<String, Failure> {
     let doc = open(file, &args.analysis, true)?;
     // The tables and the PLY go to their files side by side: writing hundreds of MB is the
-    // kernel's work as much as the formatting is ours. The first failure, in the options'
-    // order, is reported.
+    // kernel's work as much as the formatting is ours. Every failure is reported, in the
+    // options' order (one full disk fails them all).
     type Table = fn(&Document, &mut BufWriter<Output>) -> std::io::Result<()>;
     let tables: [Table; 5] = [
         |d, w| tables::write_faces_csv(d, w),
@@ -500,7 +506,13 @@ fn analyze_file(file: &Path, args: &AnalyzeArgs, last: bool) -> Result<String, F
         .par_iter()
         .map(|(path, table)| write_file(path, |w| table(&doc, w)))
         .collect();
-    results.into_iter().collect::<Result<(), Failure>>()?;
+    let failures: Vec<String> = results
+        .into_iter()
+        .filter_map(|r| r.err().map(|f| f.0))
+        .collect();
+    if !failures.is_empty() {
+        return Err(Failure(failures.join("; ")));
+    }
     let out = if outputs.iter().any(|(path, _)| is_stdout(path)) {
         String::new()
     } else if args.json {

@@ -2653,6 +2653,69 @@ fn a_file_past_the_memory_says_so() {
     );
 }
 
+/// `meshseg` with `args` under a file size limit of `blocks` (`ulimit -f`), its signal ignored
+/// so that a write past it fails as a full disk's does.
+#[cfg(target_os = "linux")]
+fn meshseg_writing_at_most(blocks: u64, args: &[&str]) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("trap '' XFSZ; ulimit -f {blocks} && exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_meshseg"))
+        .args(args)
+        .output()
+        .expect("sh runs")
+}
+
+/// An output that cannot be written whole (a full disk; here a file size limit) is taken away
+/// again, a file it replaced too, rather than left truncated under its name, and every one
+/// that failed is named: the tables, generate's OBJ, render's PNG. They were left cut off, and
+/// only the first failure was told.
+#[cfg(target_os = "linux")]
+#[test]
+fn outputs_not_written_whole_are_taken_away() {
+    let torus = generate("torus", 20_000, "partial-input.obj");
+    let dir = temp("partial-outputs");
+    fresh_dir(&dir);
+    let [faces, edges, vertices, obj] =
+        ["faces.csv", "edges.csv", "vertices.csv", "g.obj"].map(|n| dir.join(n));
+    std::fs::write(&faces, "an older table").expect("write");
+    let run = meshseg_writing_at_most(
+        100,
+        &[
+            "analyze",
+            s(&torus),
+            "--faces-csv",
+            s(&faces),
+            "--edges-csv",
+            s(&edges),
+            "--vertices-csv",
+            s(&vertices),
+        ],
+    );
+    let err = text(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    let says = [&faces, &edges, &vertices]
+        .map(|p| format!("{}: File too large (os error 27)", s(p)))
+        .join("; ");
+    assert_eq!(err.trim_end(), format!("error: {says}"));
+    let run = meshseg_writing_at_most(100, &["generate", "torus", "--faces", "20000", "--out", s(&obj)]);
+    assert_eq!(run.status.code(), Some(1), "{}", text(&run.stderr));
+    #[cfg(feature = "render")]
+    {
+        let png = dir.join("r.png");
+        let args = ["render", s(&torus), "--out", s(&png), "--size", "800x600"];
+        let run = meshseg_writing_at_most(4, &args);
+        let err = text(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{err}");
+        assert!(err.contains(&format!("error: {}: File too large", s(&png))), "{err}");
+    }
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .expect("the folder")
+        .map(|e| e.expect("an entry").file_name())
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
 /// A mesh whose analysis keeps more than the process can have is refused once loaded, with
 /// what it would take: 3M copies of one triangle (24 MB of OBJ, whose analysis keeps at least
 /// 349 MiB) under a 450 MB address-space limit. The analysis's allocations aborted the

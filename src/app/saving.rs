@@ -3,7 +3,7 @@
 //! to one path never interleave. Dropping it waits for the files still queued, so that quitting
 //! leaves none half written.
 
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::JoinHandle;
@@ -113,12 +113,11 @@ impl Drop for Writer {
     }
 }
 
-/// Writes `path` through a buffer. A panic in `contents` is an error of this file alone.
+/// Writes `path` through a buffer; a file not written whole is taken away again. A panic in
+/// `contents` is an error of this file alone.
 fn write(path: &Path, contents: Contents) -> io::Result<()> {
-    let mut w = BufWriter::new(std::fs::File::create(path)?);
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| contents(&mut w))) {
-        Ok(result) => result?,
-        Err(_) => return Err(io::Error::other("the export failed: an internal error")),
-    }
-    w.flush()
+    crate::io::write_or_remove(path, |w| {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| contents(w)))
+            .unwrap_or_else(|_| Err(io::Error::other("the export failed: an internal error")))
+    })
 }

@@ -29,13 +29,9 @@ impl Image {
     }
 
     /// Writes the picture as a PNG file.
+    /// A PNG that could not be written whole is taken away again.
     pub fn write_png(&self, path: &Path) -> std::io::Result<()> {
-        use std::io::Write;
-        // Flushed here: a buffer dropped unflushed would lose its last write's error (a full
-        // disk).
-        let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-        self.write_png_to(&mut w)?;
-        w.flush()
+        crate::io::write_or_remove(path, |w| self.write_png_to(w))
     }
 
     /// Encodes the picture as PNG into `w` (standard output, for `render --out -`).
