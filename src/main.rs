@@ -44,6 +44,19 @@ fn main() -> ExitCode {
             {
                 usage_error("", msg);
             }
+            // Help and the version go to stdout, whose failure (`--help > /dev/full`) clap's
+            // own exit passes over.
+            if !e.use_stderr() {
+                let printed = e.print().and_then(|()| std::io::stdout().flush());
+                return match printed {
+                    Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::from(141),
+                    Err(e) => {
+                        say(format_args!("error: standard output: {e}"));
+                        ExitCode::from(1)
+                    }
+                    Ok(()) => ExitCode::SUCCESS,
+                };
+            }
             e.exit()
         }
     };
@@ -538,7 +551,7 @@ fn print_stdout(s: &str) -> Result<(), Failure> {
             if e.kind() == std::io::ErrorKind::BrokenPipe {
                 std::process::exit(141);
             }
-            Failure(format!("stdout: {e}"))
+            Failure(format!("standard output: {e}"))
         })
 }
 

@@ -1578,16 +1578,32 @@ fn closed_stdout_and_full_stderr() {
         assert!(text(&out.stderr).contains("both name /dev/stdout"));
     }
 
-    let full = std::fs::OpenOptions::new()
-        .write(true)
-        .open("/dev/full")
-        .expect("/dev/full");
+    let full = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .expect("/dev/full")
+    };
     let status = Command::new(env!("CARGO_BIN_EXE_meshseg"))
         .args(["analyze", s(&temp("missing.obj"))])
-        .stderr(full)
+        .stderr(full())
         .status()
         .expect("the binary runs");
     assert_eq!(status.code(), Some(1));
+    // Help and the version that cannot be written are an error too (clap's exit passed over
+    // it).
+    for args in [&["--help"][..], &["--version"], &["analyze", "--help"]] {
+        let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(args)
+            .stdout(full())
+            .output()
+            .expect("the binary runs");
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert_eq!(
+            text(&out.stderr),
+            "error: standard output: No space left on device (os error 28)\n"
+        );
+    }
 }
 
 /// An output path of `-` is standard output, for one output of one file: what it writes there
