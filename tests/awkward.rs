@@ -424,6 +424,24 @@ fn inside_out_past_the_volumes_range() {
     }
 }
 
+/// A needle 1 wide and S long has its area S/√2 however long, on the unit-sized copy too,
+/// where its cross product's components are below 1e−154: their squares vanished, and from
+/// S = 1e170 on its area was 0 (at 1e160, subnormal squares, 7.0706e159). Its aspect is past
+/// the rounding of its cross product, so it is degenerate, as it was.
+#[test]
+fn a_needle_keeps_its_area() {
+    for s in [1e10, 1e150, 1e160, 1e170, 1e250, 1e300] {
+        let p = vec![DVec3::X, DVec3::splat(s), DVec3::new(1.0, 1.0, 0.0)];
+        let mesh = Mesh::from_polygons(p, &[[0u32, 1, 2]]).expect("a triangle");
+        let (_, a, _) = run(&mesh);
+        let area = a.faces.area(meshseg::mesh::FaceId(0));
+        let want = (s * s + (s - 1.0) * (s - 1.0)).sqrt() / 2.0;
+        let want = if want.is_finite() { want } else { s / 2f64.sqrt() };
+        assert!((area - want).abs() <= 1e-15 * want, "{s}: {area}, not {want}");
+        assert_eq!(a.faces.degenerate_count(), usize::from(s > 1e15), "{s}");
+    }
+}
+
 /// The same sphere at 1e−100, 1e100 and 1e8 away from the origin: still all convex, and every
 /// value finite or undefined.
 #[test]

@@ -91,7 +91,16 @@ fn face_terms(p: &[DVec3]) -> (DVec3, (DVec3, f64)) {
         l2 = l2.max(q.distance_squared(p[(i + 1) % p.len()]));
         sum += q;
     }
-    let len = n2.length();
+    let mut len = n2.length();
+    // Components below about 1e−154 have squares that lose digits or vanish: a needle 1 wide
+    // and 1e170 long had its area read as 0 on the unit-sized copy. Scaled by its largest
+    // component (at no cost to the usual face, above the bound), its length is whole.
+    if len < 1e-150 {
+        let m = n2.abs().max_element();
+        if m > 0.0 {
+            len = m * (n2 / m).length();
+        }
+    }
     let normal = if is_degenerate(n2, l2) {
         DVec3::ZERO
     } else {
