@@ -166,18 +166,29 @@ pub fn text_report(doc: &Document) -> String {
     let r = &doc.report;
     let a = &doc.analysis;
     let mut s = String::new();
-    let arity: Vec<String> = r
-        .faces_by_arity
-        .iter()
-        .map(|(k, n)| {
-            let s = if *n == 1 { "" } else { "s" };
-            match k {
-                3 => format!("{n} triangle{s}"),
-                4 => format!("{n} quad{s}"),
-                _ => format!("{n} {k}-gon{s}"),
-            }
-        })
-        .collect();
+    let named = |(k, n): (&usize, &usize)| {
+        let s = if *n == 1 { "" } else { "s" };
+        match k {
+            3 => format!("{n} triangle{s}"),
+            4 => format!("{n} quad{s}"),
+            _ => format!("{n} {k}-gon{s}"),
+        }
+    };
+    // Past a few arities the larger ones are summed (the JSON lists them all): a mesh of
+    // 1500 arities had a faces line of 100 KB.
+    let by_arity = &r.faces_by_arity;
+    let arity: Vec<String> = if by_arity.len() <= 6 {
+        by_arity.iter().map(named).collect()
+    } else {
+        let (small, large) = (by_arity.range(..5), by_arity.range(5..));
+        let (fewest, most) = (large.clone().next(), large.clone().next_back());
+        let count: usize = large.map(|(_, n)| n).sum();
+        let mut parts: Vec<String> = small.map(named).collect();
+        if let (Some((lo, _)), Some((hi, _))) = (fewest, most) {
+            parts.push(format!("{count} of {lo} to {hi} corners"));
+        }
+        parts
+    };
     let _ = writeln!(
         s,
         "file        {} ({})",

@@ -1036,6 +1036,48 @@ fn collapsed_facets_are_named_and_dropped_on_request() {
     assert!(!text(&out.stdout).contains("dropped"));
 }
 
+/// The report's faces line names six arities, and past that sums the faces of five corners
+/// and more (one of 1500 arities was a line of 100 KB); the JSON lists every arity.
+#[test]
+fn many_arities_are_summed_in_the_report() {
+    // A regular polygon of each count of corners, each in a plane of its own.
+    let polygons = |counts: &[usize]| {
+        let mut obj = String::new();
+        let mut first = 1;
+        for (z, &k) in counts.iter().enumerate() {
+            for i in 0..k {
+                let t = i as f64 * std::f64::consts::TAU / k as f64;
+                obj += &format!("v {} {} {z}\n", t.cos(), t.sin());
+            }
+            let face: Vec<String> = (first..first + k).map(|v| v.to_string()).collect();
+            obj += &format!("f {}\n", face.join(" "));
+            first += k;
+        }
+        obj
+    };
+    for (counts, says) in [
+        (
+            &[3, 4, 5, 5, 6, 7, 8][..],
+            "faces       7 (1 triangle, 1 quad, 2 5-gons, 1 6-gon, 1 7-gon, 1 8-gon; 0",
+        ),
+        (
+            &[3, 3, 5, 6, 7, 8, 9, 12, 12],
+            "faces       9 (2 triangles, 7 of 5 to 12 corners; 0 degenerate)",
+        ),
+    ] {
+        let obj = temp("arities.obj");
+        std::fs::write(&obj, polygons(counts)).expect("write");
+        let report = text(&meshseg(&["analyze", s(&obj)]).stdout);
+        assert!(report.contains(says), "{report}");
+        let out = meshseg(&["analyze", s(&obj), "--json"]);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+        let arities = v["faces_by_arity"].as_object().map(|m| m.len());
+        let mut distinct = counts.to_vec();
+        distinct.dedup();
+        assert_eq!(arities, Some(distinct.len()), "{v}");
+    }
+}
+
 // A quad that lists a vertex twice in a row is read as the triangle it draws, and both reports
 // say that a face was changed; a count of one reads in the singular.
 #[test]
