@@ -176,6 +176,23 @@ fn truncated_files() {
         )
     );
 
+    // A list that claims more than the file holds says so, and how many it has.
+    let mut bin = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+        property float y\nproperty float z\nelement face 1\n\
+        property list uint int vertex_indices\nend_header\n"
+        .to_vec();
+    bin.extend(std::iter::repeat_n(0u8, 36));
+    bin.extend(3_000_000_000u32.to_le_bytes());
+    bin.extend([0i32, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
+    let e = err("t4.ply", &bin);
+    assert!(
+        e.ends_with(
+            "the file ends early: expected 1 face, found 0 (face 0 lists 3000000000 vertices, 3 \
+             there)"
+        ),
+        "{e}"
+    );
+
     // A face count whose records could not be addressed (builds with overflow checks, such as
     // `cargo test` without `--release`, panicked on it).
     let mut bin = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
@@ -1094,7 +1111,10 @@ fn binary_ply_errors_at_scale() {
     let (bytes, _) = binary_ply(&p, &f, false);
     let msg = err("short.ply", &bytes[..bytes.len() - 5]);
     assert!(
-        msg.contains("the file ends early: expected 12800 faces, found 12799"),
+        msg.contains(
+            "the file ends early: expected 12800 faces, found 12799 (face 12799 lists 3 \
+             vertices, 2 there)"
+        ),
         "{msg}"
     );
 }

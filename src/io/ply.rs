@@ -818,9 +818,16 @@ fn read_body(
                                 if n < 0.0 {
                                     return Err((at, format!("negative list length {n}")));
                                 }
-                                for _ in 0..n as usize {
+                                for j in 0..n as usize {
                                     let at = body.next_location();
-                                    let v = body.value(item)?.ok_or_else(|| ends_early(body, k))?;
+                                    // Which list ran out, and by how much: a count of 3e9 read
+                                    // as "expected 1 face, found 0" alone.
+                                    let short = |body: &Body| {
+                                        let (at, why) = ends_early(body, k);
+                                        let of = counted(n as usize, "vertex", "vertices");
+                                        (at, format!("{why} (face {k} lists {of}, {j} there)"))
+                                    };
+                                    let v = body.value(item)?.ok_or_else(|| short(body))?;
                                     if !is_vertex_index(v) {
                                         return Err((
                                             at,
