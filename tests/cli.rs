@@ -2596,16 +2596,21 @@ fn render_usage_and_input_errors() {
     assert!(text(&run.stderr).contains("missing.obj"));
 }
 
+/// `meshseg`, to be given its arguments, run by the shell after `limits` (`ulimit -v 400000`).
+#[cfg(target_os = "linux")]
+fn meshseg_limited(limits: &str) -> Command {
+    let mut c = Command::new("sh");
+    c.arg("-c")
+        .arg(format!("{limits} && exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_meshseg"));
+    c
+}
+
 /// `meshseg` with `args` under an address-space limit of `kib` KiB (`ulimit -v`).
 #[cfg(target_os = "linux")]
 fn meshseg_within(kib: u64, args: &[&str]) -> Output {
-    Command::new("sh")
-        .arg("-c")
-        .arg(format!("ulimit -v {kib} && exec \"$0\" \"$@\""))
-        .arg(env!("CARGO_BIN_EXE_meshseg"))
-        .args(args)
-        .output()
-        .expect("sh runs")
+    let limit = format!("ulimit -v {kib}");
+    meshseg_limited(&limit).args(args).output().expect("sh runs")
 }
 
 /// A scene that places more vertices than the process can have memory for is refused before
@@ -2695,10 +2700,8 @@ fn a_file_past_the_memory_says_so() {
     let file = std::fs::File::create(&path).expect("create");
     file.set_len(3 << 30).expect("a sparse file");
     drop(file);
-    let piped = Command::new("sh")
-        .arg("-c")
-        .arg("ulimit -v 2000000 && exec \"$0\" analyze -")
-        .arg(env!("CARGO_BIN_EXE_meshseg"))
+    let piped = meshseg_limited("ulimit -v 2000000")
+        .args(["analyze", "-"])
         .stdin(std::fs::File::open(&path).expect("the file"))
         .output()
         .expect("sh runs");
@@ -2715,13 +2718,8 @@ fn a_file_past_the_memory_says_so() {
 /// so that a write past it fails as a full disk's does.
 #[cfg(target_os = "linux")]
 fn meshseg_writing_at_most(blocks: u64, args: &[&str]) -> Output {
-    Command::new("sh")
-        .arg("-c")
-        .arg(format!("trap '' XFSZ; ulimit -f {blocks} && exec \"$0\" \"$@\""))
-        .arg(env!("CARGO_BIN_EXE_meshseg"))
-        .args(args)
-        .output()
-        .expect("sh runs")
+    let limit = format!("trap '' XFSZ; ulimit -f {blocks}");
+    meshseg_limited(&limit).args(args).output().expect("sh runs")
 }
 
 /// An output that cannot be written whole (a full disk; here a file size limit) is taken away
