@@ -845,9 +845,9 @@ fn patch_shares_past_f64() {
 
 /// A strip 1e150 wide and 4e155 long has an area of 4e305, within f64: the unit-sized copy's
 /// areas are scaled back by half the box's side twice, where one factor, `4·half²`, overflowed
-/// and made it infinite. One 1 wide and 1e308 long is too thin for its copy (its width's square
-/// underflows): its faces come out degenerate, of area 0, a known limit (the true area, 1e308,
-/// is within f64), where `0 × ∞` had made the area NaN.
+/// and made it infinite. One 1 wide and 1e308 long has its area too, 1e308 (its cross
+/// product's squares underflow in the copy, which read it as 0, and before that `0 × ∞` as
+/// NaN); its faces, of an aspect past their rounding, are degenerate.
 #[test]
 fn a_long_thin_strip_has_its_area() {
     let strip = |w: f64, l: f64| {
@@ -871,7 +871,10 @@ fn a_long_thin_strip_has_its_area() {
     assert!(areas.iter().all(|&x| close(x, 2e305)), "{areas:?}");
     assert!(close(total, 4e305), "{total}");
     assert_eq!(degenerate, 0);
-    assert_eq!(strip(1.0, 1e308), (vec![0.0; 2], 0.0, 2));
+    let (areas, total, degenerate) = strip(1.0, 1e308);
+    assert!(areas.iter().all(|&x| close(x, 5e307)), "{areas:?}");
+    assert!(close(total, 1e308), "{total}");
+    assert_eq!(degenerate, 2);
 }
 
 /// A polygon that visits a vertex twice (`0 1 0 2`) is accepted and analysed: its Newell area
