@@ -424,6 +424,36 @@ fn inside_out_past_the_volumes_range() {
     }
 }
 
+/// A flat star folded over itself (four quads about vertex 4, two of them turned over): its
+/// corner angles cancel, so the angle-weighted normal, and MVC's fall-back to it, is none; the
+/// float sum's 5.6e-17 was normalised into +z. Weighted by area the faces do not cancel.
+#[test]
+fn a_folded_star_has_no_angle_weighted_normal() {
+    let p = [
+        (-1.4762131925112967, -0.1696465454694358),
+        (-1.1923075945008448, -0.6169800102684692),
+        (-0.04442981541190705, -0.04508968461466467),
+        (-1.1728599531574337, 0.06875944130957545),
+        (-0.3585172588224079, -0.6269527796512372),
+        (-0.2906827376152298, 0.054765115234842066),
+        (-1.41598116815091, 0.29561068424807824),
+        (-1.2462308261303021, -0.31491738816032555),
+        (-0.7914052007431028, -0.08331099413574378),
+    ]
+    .map(|(x, y)| DVec3::new(x, y, 0.0));
+    let faces = [[0u32, 1, 4, 3], [1, 2, 5, 4], [3, 4, 7, 6], [4, 5, 8, 7]];
+    let mesh = Mesh::from_polygons(p.to_vec(), &faces).expect("valid");
+    let topo = Topology::build(&mesh);
+    let faces = analysis::FaceGeometry::compute(&mesh);
+    let normal = |method| {
+        let n = analysis::VertexNormals::compute(&mesh, &topo, &faces, method);
+        (n.get(VertexId(4)), n.fallback(VertexId(4)))
+    };
+    assert_eq!(normal(NormalMethod::Angle), (None, None));
+    assert_eq!(normal(NormalMethod::Mvc), (None, Some(Fallback::WideAngle)));
+    assert_eq!(normal(NormalMethod::Area).0, Some(DVec3::Z));
+}
+
 /// A needle 1 wide and S long has its area S/√2 however long, on the unit-sized copy too,
 /// where its cross product's components are below 1e−154: their squares vanished, and from
 /// S = 1e170 on its area was 0 (at 1e160, subnormal squares, 7.0706e159). Its aspect is past

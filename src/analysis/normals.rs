@@ -249,7 +249,9 @@ pub fn angle_between(a: DVec3, b: DVec3) -> f64 {
     crate::numeric::atan2_upper(a.cross(b).length(), a.dot(b))
 }
 
-/// Uniform, area- or angle-weighted average of the normals of the faces at `v`.
+/// Uniform, area- or angle-weighted average of the normals of the faces at `v`; none (zero)
+/// where they cancel, to within 1e-12 of their weights, as MVC's sum is taken (a flat star
+/// folded over itself left 5.6e-17 of noise, normalised into a direction).
 fn weighted_normal(
     mesh: &Mesh,
     topo: &Topology,
@@ -257,23 +259,26 @@ fn weighted_normal(
     v: VertexId,
     method: NormalMethod,
 ) -> DVec3 {
-    let sum: DVec3 = topo
-        .vertex_halfedges(v)
-        .iter()
-        .map(|&h| {
-            let h = HalfedgeId(h);
-            let f = topo.face(h);
-            let n = faces.normal_or_zero(f);
-            let w = match method {
-                // Relative areas: the same weights, finite where the mesh's areas are not.
-                NormalMethod::Area => faces.relative_area(f),
-                NormalMethod::Angle => corner_angle(mesh, topo, h, n),
-                NormalMethod::Uniform | NormalMethod::Mvc => 1.0,
-            };
-            w * n
-        })
-        .sum();
-    normalize_or_zero(sum)
+    let (mut sum, mut weight_sum) = (DVec3::ZERO, 0.0);
+    for &h in topo.vertex_halfedges(v) {
+        let h = HalfedgeId(h);
+        let f = topo.face(h);
+        let n = faces.normal_or_zero(f);
+        let w = match method {
+            // Relative areas: the same weights, finite where the mesh's areas are not.
+            NormalMethod::Area => faces.relative_area(f),
+            NormalMethod::Angle => corner_angle(mesh, topo, h, n),
+            NormalMethod::Uniform | NormalMethod::Mvc => 1.0,
+        };
+        sum += w * n;
+        // A degenerate face's weight counts for nothing: it adds no normal.
+        weight_sum += if n == DVec3::ZERO { 0.0 } else { w.abs() };
+    }
+    if sum.length() > 1e-12 * weight_sum {
+        normalize_or_zero(sum)
+    } else {
+        DVec3::ZERO
+    }
 }
 
 /// The paper's normal, or the angle-weighted one with the reason where the paper's is undefined.
