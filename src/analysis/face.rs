@@ -81,6 +81,17 @@ pub fn any_face_covers_area(mesh: &Mesh) -> bool {
     })
 }
 
+/// The length of `v`, whose components are below about 1e−154: their squares lose digits or
+/// vanish (a needle 1 wide and 1e170 long had its area read as 0 on the unit-sized copy), so
+/// it is scaled by its largest component first. Out of line, so that the usual face's code
+/// stays as small as it was.
+#[cold]
+#[inline(never)]
+fn tiny_length(v: DVec3) -> f64 {
+    let m = v.abs().max_element();
+    if m > 0.0 { m * (v / m).length() } else { 0.0 }
+}
+
 /// Normal (zero if degenerate), centre, and area of the polygon with corners `p`.
 #[inline]
 fn face_terms(p: &[DVec3]) -> (DVec3, (DVec3, f64)) {
@@ -92,14 +103,8 @@ fn face_terms(p: &[DVec3]) -> (DVec3, (DVec3, f64)) {
         sum += q;
     }
     let mut len = n2.length();
-    // Components below about 1e−154 have squares that lose digits or vanish: a needle 1 wide
-    // and 1e170 long had its area read as 0 on the unit-sized copy. Scaled by its largest
-    // component (at no cost to the usual face, above the bound), its length is whole.
     if len < 1e-150 {
-        let m = n2.abs().max_element();
-        if m > 0.0 {
-            len = m * (n2 / m).length();
-        }
+        len = tiny_length(n2);
     }
     let normal = if is_degenerate(n2, l2) {
         DVec3::ZERO
