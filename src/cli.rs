@@ -284,8 +284,9 @@ pub fn check_outputs(
             ));
         }
     }
-    // Standard input is the file it was redirected from (`< b.obj`), which `/dev/stdin` names
-    // as an output; otherwise no file an output could name (`./-` is another).
+    // Standard input is what it was redirected from (`< b.obj`, a pipe), which `/dev/stdin`
+    // names as an output (a pipe's other end: written into with no reader, the run hung);
+    // otherwise no file an output could name (`./-` is another).
     let inputs: Vec<FileKey> = files
         .iter()
         .map(|f| match crate::io::is_stdin(f) {
@@ -327,15 +328,13 @@ pub fn check_outputs(
                     out.display()
                 ));
             }
-            if let Some(k) = inputs.iter().position(|input| !device && *input == key) {
-                let input = match crate::io::is_stdin(files[k]) {
-                    true => "standard input's file".to_string(),
-                    false => format!("the input {}", files[k].display()),
+            let input_at = |k: usize| !device || crate::io::is_stdin(files[k]);
+            if let Some(k) = (0..inputs.len()).find(|&k| input_at(k) && inputs[k] == key) {
+                let what = match crate::io::is_stdin(files[k]) {
+                    true => "standard input, which it would write into".to_string(),
+                    false => format!("the input {}, which it would overwrite", files[k].display()),
                 };
-                return Err(format!(
-                    "{name} {}: that is {input}, which it would overwrite",
-                    out.display()
-                ));
+                return Err(format!("{name} {}: that is {what}", out.display()));
             }
             let Some((j, other)) = seen.insert(key, (i, name)) else {
                 continue;
@@ -496,12 +495,12 @@ impl FileKey {
         Self::standard_output(std::fs::Metadata::is_file)
     }
 
-    /// Standard input's file, where it is a regular file.
+    /// What standard input is open on (a file, a pipe).
     fn stdin() -> Option<FileKey> {
         #[cfg(unix)]
         {
             use std::os::fd::AsFd;
-            Self::of_stream(std::io::stdin().as_fd(), std::fs::Metadata::is_file)
+            Self::of_stream(std::io::stdin().as_fd(), |_| true)
         }
         #[cfg(not(unix))]
         None

@@ -60,7 +60,14 @@ fn main() -> ExitCode {
             e.exit()
         }
     };
-    let result = match cli.command {
+    let one_thread = match start_threads(cli.command.is_some()) {
+        Ok(pool) => pool,
+        Err(Failure(msg)) => {
+            say(format_args!("error: {msg}"));
+            return ExitCode::from(1);
+        }
+    };
+    let run = || match cli.command {
         Some(Command::Analyze(args)) => analyze(&args),
         Some(Command::Generate(args)) => generate(&args),
         Some(Command::Validate(args)) => run_validate(&args),
@@ -81,6 +88,10 @@ fn main() -> ExitCode {
             }
             viewer(cli.files)
         }
+    };
+    let result = match one_thread {
+        Some(pool) => pool.install(run),
+        None => run(),
     };
     match result {
         Ok(()) if PIPE_CLOSED.load(std::sync::atomic::Ordering::Relaxed) => ExitCode::from(141),
@@ -232,6 +243,27 @@ fn report_shrinking_inputs() {
 
 #[cfg(not(unix))]
 fn report_shrinking_inputs() {}
+
+/// Starts the parallel stages' threads, one a core (or `RAYON_NUM_THREADS`). Where they cannot
+/// all be had (an address-space limit, `ulimit -v`, on a machine of many cores: each takes its
+/// stack and an allocator arena), a command runs in a pool of one thread, returned to run it
+/// in: rayon's own start panicked at the first parallel loop. The viewer, whose jobs run on
+/// threads of their own outside any such pool, then does not start (`command`: not the
+/// viewer).
+fn start_threads(command: bool) -> Result<Option<rayon::ThreadPool>, Failure> {
+    let Err(e) = rayon::ThreadPoolBuilder::new().build_global() else {
+        return Ok(None);
+    };
+    let cannot = |e: rayon::ThreadPoolBuildError| Failure(format!("cannot start threads: {e}"));
+    if !command {
+        return Err(cannot(e));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .use_current_thread()
+        .build();
+    pool.map(Some).map_err(cannot)
+}
 
 /// Where an output goes: the file its path names, or standard output for `-`.
 enum Output {

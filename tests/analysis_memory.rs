@@ -80,7 +80,9 @@ fn the_least_memory_bounds_what_the_analysis_keeps() {
         .chain([DVec3::Z])
         .collect();
     // A cone of 2000 triangles under one polygon of 2000 corners.
-    let mut cone: Vec<Vec<u32>> = (0..2000u32).map(|i| vec![i, (i + 1) % 2000, 2000]).collect();
+    let mut cone: Vec<Vec<u32>> = (0..2000u32)
+        .map(|i| vec![i, (i + 1) % 2000, 2000])
+        .collect();
     cone.push((0..2000u32).rev().collect());
     let triangle = vec![DVec3::ZERO, DVec3::X, DVec3::Y];
     let meshes = [

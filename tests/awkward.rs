@@ -466,9 +466,44 @@ fn a_needle_keeps_its_area() {
         let (_, a, _) = run(&mesh);
         let area = a.faces.area(meshseg::mesh::FaceId(0));
         let want = (s * s + (s - 1.0) * (s - 1.0)).sqrt() / 2.0;
-        let want = if want.is_finite() { want } else { s / 2f64.sqrt() };
-        assert!((area - want).abs() <= 1e-15 * want, "{s}: {area}, not {want}");
+        let want = if want.is_finite() {
+            want
+        } else {
+            s / 2f64.sqrt()
+        };
+        assert!(
+            (area - want).abs() <= 1e-15 * want,
+            "{s}: {area}, not {want}"
+        );
         assert_eq!(a.faces.degenerate_count(), usize::from(s > 1e15), "{s}");
+    }
+    // A small right triangle above a unit one, its legs e: its cross product's squares are
+    // subnormal from e = 1e-77 down and vanish below about 1e-81, which made it degenerate,
+    // without a normal, from e = 1e-85 on. It keeps its normal and area while its edges' squares are normal f64s (e above
+    // 1.5e-154); below, where its products keep few digits, it is degenerate.
+    for (e, degenerate) in [
+        (1e-80, false),
+        (1e-85, false),
+        (1e-150, false),
+        (1e-160, true),
+    ] {
+        let p = vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::Y,
+            DVec3::new(0.0, 0.0, 0.5),
+            DVec3::new(e, 0.0, 0.5),
+            DVec3::new(0.0, e, 0.5),
+        ];
+        let mesh = Mesh::from_polygons(p, &[[0u32, 1, 2], [3, 4, 5]]).expect("two triangles");
+        let (_, a, _) = run(&mesh);
+        let small = meshseg::mesh::FaceId(1);
+        assert_eq!(a.faces.normal(small).is_none(), degenerate, "{e}");
+        if !degenerate {
+            assert_eq!(a.faces.normal(small), Some(DVec3::Z), "{e}");
+            let area = a.faces.area(small);
+            assert!((area - 0.5 * e * e).abs() <= 1e-12 * area, "{e}: {area}");
+        }
     }
 }
 

@@ -1865,13 +1865,46 @@ fn a_dash_input_is_standard_input() {
     // /dev/stdin) would overwrite the mesh being read.
     let kept = common::temp_file("stdin-kept.obj", &std::fs::read(&torus).expect("the torus"));
     #[cfg(target_os = "linux")]
-    for (option, path) in [("--faces-csv", "/dev/stdin"), ("--segmented-ply", "/proc/self/fd/0")] {
+    for (option, path) in [
+        ("--faces-csv", "/dev/stdin"),
+        ("--segmented-ply", "/proc/self/fd/0"),
+    ] {
         let out = fed(&kept, &["analyze", "-", option, path]);
         let err = text(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{err}");
-        let says = format!("{option} {path}: that is standard input's file, which it would");
+        let says = format!("{option} {path}: that is standard input, which it would write into");
         assert!(err.contains(&says), "{err}");
         assert_eq!(std::fs::read(&kept).ok(), std::fs::read(&torus).ok());
+    }
+    // A pipe too: written into with no reader, the run hung.
+    #[cfg(target_os = "linux")]
+    {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(["analyze", "-", "--faces-csv", "/dev/stdin"])
+            .stdin(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("the binary runs");
+        let mut input = child.stdin.take().expect("a pipe");
+        std::io::Write::write_all(&mut input, &std::fs::read(&torus).expect("the torus"))
+            .expect("fed");
+        drop(input);
+        // Bounded, since the run this catches never ends.
+        let start = std::time::Instant::now();
+        while child.try_wait().expect("a status").is_none() {
+            if start.elapsed() > std::time::Duration::from_secs(60) {
+                let _ = child.kill();
+                panic!("analyze - --faces-csv /dev/stdin hung on a pipe");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let out = child.wait_with_output().expect("it ended");
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("--faces-csv /dev/stdin: that is standard input"),
+            "{err}"
+        );
     }
     // Read alone, and not by the viewer, whose Reload would read it again.
     for (args, says) in [
@@ -2596,13 +2629,16 @@ fn render_usage_and_input_errors() {
     assert!(text(&run.stderr).contains("missing.obj"));
 }
 
-/// `meshseg`, to be given its arguments, run by the shell after `limits` (`ulimit -v 400000`).
+/// `meshseg`, to be given its arguments, run by the shell after `limits` (`ulimit -v 400000`),
+/// on two threads: each takes its stack and an allocator arena of the address space, so the
+/// limits' margins would shrink with the machine's cores.
 #[cfg(target_os = "linux")]
 fn meshseg_limited(limits: &str) -> Command {
     let mut c = Command::new("sh");
     c.arg("-c")
         .arg(format!("{limits} && exec \"$0\" \"$@\""))
-        .arg(env!("CARGO_BIN_EXE_meshseg"));
+        .arg(env!("CARGO_BIN_EXE_meshseg"))
+        .env("RAYON_NUM_THREADS", "2");
     c
 }
 
@@ -2610,7 +2646,10 @@ fn meshseg_limited(limits: &str) -> Command {
 #[cfg(target_os = "linux")]
 fn meshseg_within(kib: u64, args: &[&str]) -> Output {
     let limit = format!("ulimit -v {kib}");
-    meshseg_limited(&limit).args(args).output().expect("sh runs")
+    meshseg_limited(&limit)
+        .args(args)
+        .output()
+        .expect("sh runs")
 }
 
 /// A scene that places more vertices than the process can have memory for is refused before
@@ -2714,12 +2753,37 @@ fn a_file_past_the_memory_says_so() {
     );
 }
 
+/// A command runs on the current thread where the threads it asks for cannot all start: 64
+/// under a 450 MB address-space limit, each wanting its stack and allocator arena. Rayon's own
+/// start panicked (exit 101) at the first parallel loop.
+#[cfg(target_os = "linux")]
+#[test]
+fn too_many_threads_for_the_memory_run_on_one() {
+    let tetrahedron = temp("threads-tetrahedron.obj");
+    std::fs::write(
+        &tetrahedron,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+    )
+    .expect("write");
+    let out = meshseg_limited("ulimit -v 450000")
+        .env("RAYON_NUM_THREADS", "64")
+        .args(["analyze", s(&tetrahedron), "--json"])
+        .output()
+        .expect("sh runs");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["classes"]["convex"], 4);
+}
+
 /// `meshseg` with `args` under a file size limit of `blocks` (`ulimit -f`), its signal ignored
 /// so that a write past it fails as a full disk's does.
 #[cfg(target_os = "linux")]
 fn meshseg_writing_at_most(blocks: u64, args: &[&str]) -> Output {
     let limit = format!("trap '' XFSZ; ulimit -f {blocks}");
-    meshseg_limited(&limit).args(args).output().expect("sh runs")
+    meshseg_limited(&limit)
+        .args(args)
+        .output()
+        .expect("sh runs")
 }
 
 /// An output that cannot be written whole (a full disk; here a file size limit) is taken away
@@ -2754,7 +2818,10 @@ fn outputs_not_written_whole_are_taken_away() {
         .map(|p| format!("{}: File too large (os error 27)", s(p)))
         .join("; ");
     assert_eq!(err.trim_end(), format!("error: {says}"));
-    let run = meshseg_writing_at_most(100, &["generate", "torus", "--faces", "20000", "--out", s(&obj)]);
+    let run = meshseg_writing_at_most(
+        100,
+        &["generate", "torus", "--faces", "20000", "--out", s(&obj)],
+    );
     assert_eq!(run.status.code(), Some(1), "{}", text(&run.stderr));
     #[cfg(feature = "render")]
     {
@@ -2763,7 +2830,10 @@ fn outputs_not_written_whole_are_taken_away() {
         let run = meshseg_writing_at_most(4, &args);
         let err = text(&run.stderr);
         assert_eq!(run.status.code(), Some(1), "{err}");
-        assert!(err.contains(&format!("error: {}: File too large", s(&png))), "{err}");
+        assert!(
+            err.contains(&format!("error: {}: File too large", s(&png))),
+            "{err}"
+        );
     }
     let left: Vec<_> = std::fs::read_dir(&dir)
         .expect("the folder")

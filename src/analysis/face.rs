@@ -56,11 +56,24 @@ pub fn area_vector2(p: &[DVec3]) -> DVec3 {
 }
 
 /// `true` if a polygon with twice-area vector `n2` and longest squared edge `l2` is degenerate:
-/// its area is at the level of the rounding error of the cross products.
+/// its area is at the level of the rounding error of the cross products, or its edges so
+/// short that their products are below f64's normal range, where they keep few digits.
 #[inline]
 pub fn is_degenerate(n2: DVec3, l2: f64) -> bool {
+    degenerate_at(length(n2), l2)
+}
+
+/// [`is_degenerate`] of a twice-area vector of length `len`.
+#[inline]
+fn degenerate_at(len: f64, l2: f64) -> bool {
+    len.is_nan() || len <= 8.0 * f64::EPSILON * l2 || l2 < f64::MIN_POSITIVE
+}
+
+/// The length of a twice-area vector, whole where its squares would underflow.
+#[inline]
+fn length(n2: DVec3) -> f64 {
     let len = n2.length();
-    len.is_nan() || len <= 8.0 * f64::EPSILON * l2
+    if len < 1e-150 { tiny_length(n2) } else { len }
 }
 
 /// Whether some face of `mesh` covers any area, so that a picture of it shows more than its
@@ -102,11 +115,8 @@ fn face_terms(p: &[DVec3]) -> (DVec3, (DVec3, f64)) {
         l2 = l2.max(q.distance_squared(p[(i + 1) % p.len()]));
         sum += q;
     }
-    let mut len = n2.length();
-    if len < 1e-150 {
-        len = tiny_length(n2);
-    }
-    let normal = if is_degenerate(n2, l2) {
+    let len = length(n2);
+    let normal = if degenerate_at(len, l2) {
         DVec3::ZERO
     } else {
         n2 / len

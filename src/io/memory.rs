@@ -42,13 +42,17 @@ pub fn short_of_memory(least: u64) -> Option<(String, String)> {
     (least > free).then(|| sizes_apart(least, free))
 }
 
-/// `a` and `b` bytes in GiB (MiB under one), each with the fewest decimals (up to three) at
-/// which the two read differently.
+/// `a` and `b` bytes in GiB (MiB where the larger is under one), both in the same unit (a value
+/// just under a GiB read `1024.0 MiB` beside `1.0 GiB`), with the fewest decimals (up to three)
+/// at which the two read differently.
 fn sizes_apart(a: u64, b: u64) -> (String, String) {
-    let say = |bytes: u64, decimals: usize| {
-        let (unit, size) = if bytes < 1 << 30 { ("MiB", 1u64 << 20) } else { ("GiB", 1 << 30) };
-        format!("{:.*} {unit}", decimals, bytes as f64 / size as f64)
+    let (unit, size) = if a.max(b) < 1 << 30 {
+        ("MiB", 1u64 << 20)
+    } else {
+        ("GiB", 1 << 30)
     };
+    let say =
+        |bytes: u64, decimals: usize| format!("{:.*} {unit}", decimals, bytes as f64 / size as f64);
     let (mut x, mut y) = (say(a, 1), say(b, 1));
     for decimals in 2..=3 {
         if x != y {
@@ -128,8 +132,9 @@ fn group_room(dir: &std::path::Path) -> (Option<u64>, Option<u64>) {
 mod tests {
     use super::{cgroup_room, sizes_apart};
 
-    /// Sizes are said in MiB under a GiB, and with decimals enough to tell them apart: 0.5
-    /// against 0.5 GiB read as the need no more than what there is.
+    /// Sizes are said in one unit, MiB where both are under a GiB, and with decimals enough to
+    /// tell them apart (up to three): 0.5 against 0.5 GiB read as the need no more than what
+    /// there is, and 1.0 GiB against 1024.0 MiB the same.
     #[test]
     fn sizes_read_apart() {
         let s = |a, b| {
@@ -138,7 +143,9 @@ mod tests {
         };
         assert_eq!(s(5 << 30, 3 << 30), "5.0 GiB / 3.0 GiB");
         assert_eq!(s(500 << 20, 300 << 20), "500.0 MiB / 300.0 MiB");
-        assert_eq!(s(3 << 30, 500 << 20), "3.0 GiB / 500.0 MiB");
+        assert_eq!(s(3 << 30, 500 << 20), "3.0 GiB / 0.5 GiB");
+        assert_eq!(s(1 << 30, (1 << 30) - (1 << 10)), "1.000 GiB / 1.000 GiB");
+        assert_eq!(s(1 << 30, (1 << 30) - (1 << 22)), "1.000 GiB / 0.996 GiB");
         assert_eq!(s((1 << 30) + (1 << 24), 1 << 30), "1.02 GiB / 1.00 GiB");
         assert_eq!(s((1 << 30) + (1 << 20), 1 << 30), "1.001 GiB / 1.000 GiB");
         assert_eq!(s((1 << 30) + 1, 1 << 30), "1.000 GiB / 1.000 GiB");

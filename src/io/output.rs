@@ -21,18 +21,29 @@ pub fn write_or_remove(
     written
 }
 
-/// After a failed write of `file`, created at `path`: a regular file is removed, one that
-/// `path` links to is emptied instead (the link is the user's), and a device or a pipe is left
-/// as it is.
+/// After a failed write of `file`, created at `path`: a regular file whose only name is
+/// `path` is removed; one that is linked to (a symlink, a hard link), or that `path` no longer
+/// names (another program saved over it), is emptied instead, its names being the user's; a
+/// device or a pipe is left as it is.
 pub fn discard_partial(path: &Path, file: File) {
-    if !file.metadata().is_ok_and(|m| m.is_file()) {
+    let Ok(written) = file.metadata() else { return };
+    if !written.is_file() {
         return;
     }
-    if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
-        let _ = file.set_len(0);
-    } else {
+    let named = std::fs::symlink_metadata(path);
+    #[cfg(unix)]
+    let alone = {
+        use std::os::unix::fs::MetadataExt;
+        written.nlink() == 1
+            && named.is_ok_and(|n| (n.dev(), n.ino()) == (written.dev(), written.ino()))
+    };
+    #[cfg(not(unix))]
+    let alone = named.is_ok_and(|n| !n.file_type().is_symlink());
+    if alone {
         drop(file);
         let _ = std::fs::remove_file(path);
+    } else {
+        let _ = file.set_len(0);
     }
 }
 
@@ -63,10 +74,14 @@ mod tests {
         assert!(!path.exists());
         // A whole one is there, flushed.
         write_or_remove(&path, |w| w.write_all(b"face,class\n")).expect("written");
-        assert_eq!(std::fs::read(&path).ok().as_deref(), Some(&b"face,class\n"[..]));
+        assert_eq!(
+            std::fs::read(&path).ok().as_deref(),
+            Some(&b"face,class\n"[..])
+        );
     }
 
-    /// Through a link, the file linked to is emptied and the link kept.
+    /// Through a link, the file linked to is emptied and the link kept; a file of two names
+    /// is emptied under both.
     #[cfg(unix)]
     #[test]
     fn a_failed_write_through_a_link_empties_its_file() {
@@ -76,5 +91,27 @@ mod tests {
         assert!(write_or_remove(&link, fail_after_some).is_err());
         assert!(std::fs::symlink_metadata(&link).is_ok_and(|m| m.file_type().is_symlink()));
         assert_eq!(std::fs::read(&target).ok().map(|b| b.len()), Some(0));
+        let (first, second) = (fresh("first.csv"), fresh("second.csv"));
+        std::fs::write(&first, "an older table").expect("write");
+        std::fs::hard_link(&first, &second).expect("a second name");
+        assert!(write_or_remove(&first, fail_after_some).is_err());
+        for name in [&first, &second] {
+            assert_eq!(std::fs::read(name).ok().map(|b| b.len()), Some(0));
+        }
+    }
+
+    /// A file saved over the output while it was written is left as it was saved.
+    #[test]
+    fn a_file_saved_over_the_output_is_kept() {
+        let (path, other) = (fresh("saved-over.csv"), fresh("other.csv"));
+        std::fs::write(&other, "saved by another program").expect("write");
+        let err = write_or_remove(&path, |w| {
+            w.write_all(&[b'x'; 100_000])?;
+            std::fs::rename(&other, &path)?;
+            Err(std::io::Error::other("the disk is full"))
+        });
+        assert!(err.is_err());
+        let kept = std::fs::read_to_string(&path).ok();
+        assert_eq!(kept.as_deref(), Some("saved by another program"));
     }
 }
