@@ -171,17 +171,35 @@ impl Document {
 
     /// The document of the mirror orientation: every face reversed and analysed again with the
     /// same settings and τ. Nothing is read again, so the loading's timing is kept; the wall
-    /// time adds this document's, which the analysis it replaces took too.
-    pub fn flipped(&self) -> Document {
-        let loaded = self.loaded.flipped();
-        let (settings, tau) = (self.analysis.settings, self.segmentation.tau);
-        let mut doc = Document::from_loaded(&self.path, loaded, settings, tau);
-        doc.set_hk_thresholds(self.hk_thresholds);
-        if let Some(&load @ ("load", _)) = self.timings.0.first() {
+    /// time adds this document's, which the analysis it replaces took too. This one's analysis
+    /// is let go first, so that the new one is made beside the mesh alone (beside both, a large
+    /// inside-out mesh under `--orient outward` took twice the memory).
+    pub fn flipped(self) -> Document {
+        let Document {
+            path,
+            loaded,
+            topology,
+            analysis,
+            segmentation,
+            hk_classes,
+            hk_thresholds,
+            report,
+            timings,
+            wall,
+            flipped,
+            ..
+        } = self;
+        let (settings, tau) = (analysis.settings, segmentation.tau);
+        drop((topology, analysis, segmentation, hk_classes, report));
+        let turned = loaded.flipped();
+        drop(loaded);
+        let mut doc = Document::from_loaded(&path, turned, settings, tau);
+        doc.set_hk_thresholds(hk_thresholds);
+        if let Some(&load @ ("load", _)) = timings.0.first() {
             doc.timings.0.insert(0, load);
         }
-        doc.wall += self.wall;
-        doc.flipped = !self.flipped;
+        doc.wall += wall;
+        doc.flipped = !flipped;
         doc
     }
 

@@ -19,12 +19,14 @@ use meshseg::shapes::{self, GenerateOptions, Shape};
 struct Counting;
 
 static IN_USE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         let p = unsafe { System.alloc(layout) };
         if !p.is_null() {
-            IN_USE.fetch_add(layout.size(), Ordering::Relaxed);
+            let now = IN_USE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+            PEAK.fetch_max(now, Ordering::Relaxed);
         }
         p
     }
@@ -38,21 +40,34 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
 
-/// The bytes a document of `mesh` keeps besides the mesh itself.
-fn kept(mesh: Mesh) -> usize {
-    let loaded = Loaded {
+fn loaded(mesh: Mesh) -> Loaded {
+    Loaded {
         mesh,
         format: Format::Obj,
         welded_vertices: 0,
         dropped_facets: 0,
-    };
-    // Rayon's pool, started by the first analysis, is no part of what a document keeps.
+    }
+}
+
+/// What `f` leaves in use and the most it had in use at once, in bytes above what was in use
+/// before it.
+fn measured<T>(f: impl FnOnce() -> T) -> (T, usize, usize) {
+    // Rayon's pool, started by the first analysis, is no part of what is measured.
     rayon::broadcast(|_| ());
     let before = IN_USE.load(Ordering::Relaxed);
-    let doc = Document::from_loaded(Path::new("m.obj"), loaded, Settings::default(), 0.0);
-    let after = IN_USE.load(Ordering::Relaxed);
-    drop(doc);
-    after - before
+    PEAK.store(before, Ordering::Relaxed);
+    let out = f();
+    let (after, peak) = (IN_USE.load(Ordering::Relaxed), PEAK.load(Ordering::Relaxed));
+    (out, after.saturating_sub(before), peak - before)
+}
+
+fn open(mesh: Mesh) -> Document {
+    Document::from_loaded(Path::new("m.obj"), loaded(mesh), Settings::default(), 0.0)
+}
+
+/// The bytes a document of `mesh` keeps besides the mesh itself.
+fn kept(mesh: Mesh) -> usize {
+    measured(|| open(mesh)).1
 }
 
 fn generated(shape: Shape, faces: usize) -> Mesh {
@@ -105,4 +120,19 @@ fn the_least_memory_bounds_what_the_analysis_keeps() {
             "{name}: least {least} bytes, kept {kept}"
         );
     }
+}
+
+/// The mirror orientation's analysis (`--orient outward` on an inside-out mesh) is made after
+/// the first one is let go, so it takes no more at its peak than a fresh one: beside the first,
+/// a large inside-out mesh took twice the memory.
+#[test]
+fn a_flip_takes_no_more_than_an_analysis() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let torus = || generated(Shape::Torus, 100_000);
+    let mesh = torus();
+    let (_, _, fresh) = measured(|| open(mesh));
+    let doc = open(torus());
+    let (flipped, _, peak) = measured(|| doc.flipped());
+    assert!(flipped.flipped);
+    assert!(peak < fresh, "a flip's peak {peak} bytes, a fresh analysis's {fresh}");
 }
