@@ -285,8 +285,8 @@ pub fn check_outputs(
         }
     }
     // Standard input is what it was redirected from (`< b.obj`, a pipe), which `/dev/stdin`
-    // names as an output (a pipe's other end: written into with no reader, the run hung);
-    // otherwise no file an output could name (`./-` is another).
+    // names as an output; otherwise (a terminal, refused as an input with its own message) no
+    // file an output could name (`./-` is another).
     let inputs: Vec<FileKey> = files
         .iter()
         .map(|f| match crate::io::is_stdin(f) {
@@ -296,6 +296,9 @@ pub fn check_outputs(
         .collect();
     // An output to `-` takes standard output from the report.
     let dash = given.iter().any(|(_, p)| is_stdout(p));
+    // A pipe on standard input, read or not, takes no output: written into with no reader
+    // (`cat a.obj | meshseg analyze a.obj --faces-csv /dev/stdin`), the run hung.
+    let stdin_pipe = FileKey::stdin_pipe();
     // Each output with the file (by its index in `inputs`) and option that write it.
     let mut seen: std::collections::HashMap<FileKey, (usize, &str)> = Default::default();
     for (i, file) in files.iter().enumerate() {
@@ -312,9 +315,9 @@ pub fn check_outputs(
                 }
                 continue;
             }
-            // The null device takes any number of writers; another device (a pipe) is no
-            // input, nor overwritten by the report, which follows the tables there, but two
-            // tables written side by side into it would interleave.
+            // The null device takes any number of writers; another device (a pipe) is not
+            // overwritten by the report, which follows the tables there, but two tables
+            // written side by side into it would interleave.
             let device = !writable(name, &out)?;
             if device && is_null_device(&out) {
                 continue;
@@ -328,13 +331,19 @@ pub fn check_outputs(
                     out.display()
                 ));
             }
-            let input_at = |k: usize| !device || crate::io::is_stdin(files[k]);
-            if let Some(k) = (0..inputs.len()).find(|&k| input_at(k) && inputs[k] == key) {
+            // A named pipe too: read as the input, then written into with no reader.
+            if let Some(k) = inputs.iter().position(|input| *input == key) {
                 let what = match crate::io::is_stdin(files[k]) {
                     true => "standard input, which it would write into".to_string(),
                     false => format!("the input {}, which it would overwrite", files[k].display()),
                 };
                 return Err(format!("{name} {}: that is {what}", out.display()));
+            }
+            if stdin_pipe.as_ref() == Some(&key) {
+                return Err(format!(
+                    "{name} {}: that is the pipe on standard input, which nothing would read",
+                    out.display()
+                ));
             }
             let Some((j, other)) = seen.insert(key, (i, name)) else {
                 continue;
@@ -495,15 +504,33 @@ impl FileKey {
         Self::standard_output(std::fs::Metadata::is_file)
     }
 
-    /// What standard input is open on (a file, a pipe).
+    /// What standard input is open on, but for a terminal or another character device.
     fn stdin() -> Option<FileKey> {
         #[cfg(unix)]
         {
-            use std::os::fd::AsFd;
-            Self::of_stream(std::io::stdin().as_fd(), |_| true)
+            use std::os::unix::fs::FileTypeExt;
+            Self::of_standard_input(|m| !m.file_type().is_char_device())
         }
         #[cfg(not(unix))]
         None
+    }
+
+    /// Standard input's pipe (or socket), where it is one.
+    fn stdin_pipe() -> Option<FileKey> {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            Self::of_standard_input(|m| m.file_type().is_fifo() || m.file_type().is_socket())
+        }
+        #[cfg(not(unix))]
+        None
+    }
+
+    /// Standard input's key, where `kind` takes what it is.
+    #[cfg(unix)]
+    fn of_standard_input(kind: impl Fn(&std::fs::Metadata) -> bool) -> Option<FileKey> {
+        use std::os::fd::AsFd;
+        Self::of_stream(std::io::stdin().as_fd(), kind)
     }
 
     /// Standard output's key, where `kind` takes what it is.

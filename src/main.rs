@@ -251,10 +251,15 @@ fn report_shrinking_inputs() {}
 /// threads of their own outside any such pool, then does not start (`command`: not the
 /// viewer).
 fn start_threads(command: bool) -> Result<Option<rayon::ThreadPool>, Failure> {
-    let Err(e) = rayon::ThreadPoolBuilder::new().build_global() else {
+    let Err(e) = threads_that_fit().build_global() else {
         return Ok(None);
     };
-    let cannot = |e: rayon::ThreadPoolBuildError| Failure(format!("cannot start threads: {e}"));
+    let cannot = |e: rayon::ThreadPoolBuildError| {
+        Failure(format!(
+            "cannot start threads: {e}; set RAYON_NUM_THREADS lower, or raise the \
+             address-space limit (ulimit -v)"
+        ))
+    };
     if !command {
         return Err(cannot(e));
     }
@@ -263,6 +268,31 @@ fn start_threads(command: bool) -> Result<Option<rayon::ThreadPool>, Failure> {
         .use_current_thread()
         .build();
     pool.map(Some).map_err(cannot)
+}
+
+/// Rayon's pool as asked for, but under an address-space limit (`ulimit -v`) no more threads
+/// than half of what is left can hold at 66 MiB each (its stack, and the 64 MiB that glibc's
+/// allocator reserves for an arena of its own): 64 under 450 MB could not all start, and those
+/// that did left a mesh that fits beside two no room.
+fn threads_that_fit() -> rayon::ThreadPoolBuilder {
+    let builder = rayon::ThreadPoolBuilder::new();
+    let Some(room) = io::address_space_left() else {
+        return builder;
+    };
+    let asked = std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|n| n.parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .or_else(|| std::thread::available_parallelism().ok().map(usize::from))
+        .unwrap_or(1);
+    let fit = usize::try_from(room / 2 / (66 << 20))
+        .unwrap_or(usize::MAX)
+        .max(1);
+    if asked > fit {
+        builder.num_threads(fit)
+    } else {
+        builder
+    }
 }
 
 /// Where an output goes: the file its path names, or standard output for `-`.

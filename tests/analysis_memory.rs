@@ -134,5 +134,8 @@ fn a_flip_takes_no_more_than_an_analysis() {
     let doc = open(torus());
     let (flipped, _, peak) = measured(|| doc.flipped());
     assert!(flipped.flipped);
-    assert!(peak < fresh, "a flip's peak {peak} bytes, a fresh analysis's {fresh}");
+    assert!(
+        peak < fresh,
+        "a flip's peak {peak} bytes, a fresh analysis's {fresh}"
+    );
 }

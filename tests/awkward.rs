@@ -479,8 +479,9 @@ fn a_needle_keeps_its_area() {
     }
     // A small right triangle above a unit one, its legs e: its cross product's squares are
     // subnormal from e = 1e-77 down and vanish below about 1e-81, which made it degenerate,
-    // without a normal, from e = 1e-85 on. It keeps its normal and area while its edges' squares are normal f64s (e above
-    // 1.5e-154); below, where its products keep few digits, it is degenerate.
+    // without a normal, from e = 1e-85 on. It keeps its normal and area while its edges'
+    // squares are normal f64s (e above 1.5e-154); below, where its products keep few digits,
+    // it is degenerate.
     for (e, degenerate) in [
         (1e-80, false),
         (1e-85, false),

@@ -1876,35 +1876,58 @@ fn a_dash_input_is_standard_input() {
         assert!(err.contains(&says), "{err}");
         assert_eq!(std::fs::read(&kept).ok(), std::fs::read(&torus).ok());
     }
-    // A pipe too: written into with no reader, the run hung.
+    // A pipe too, read or not: written into with no reader, the run hung.
     #[cfg(target_os = "linux")]
-    {
+    for (args, says) in [
+        (
+            vec!["analyze", "-", "--faces-csv", "/dev/stdin"],
+            "--faces-csv /dev/stdin: that is standard input",
+        ),
+        (
+            vec!["analyze", s(&torus), "--faces-csv", "/dev/stdin"],
+            "--faces-csv /dev/stdin: that is the pipe on standard input",
+        ),
+    ] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_meshseg"))
-            .args(["analyze", "-", "--faces-csv", "/dev/stdin"])
+            .args(&args)
             .stdin(std::process::Stdio::piped())
             .stderr(std::process::Stdio::piped())
             .spawn()
             .expect("the binary runs");
         let mut input = child.stdin.take().expect("a pipe");
-        std::io::Write::write_all(&mut input, &std::fs::read(&torus).expect("the torus"))
-            .expect("fed");
+        // The run may stop before reading it all: a closed pipe is no failure here.
+        let _ = std::io::Write::write_all(&mut input, &std::fs::read(&torus).expect("the torus"));
         drop(input);
         // Bounded, since the run this catches never ends.
         let start = std::time::Instant::now();
         while child.try_wait().expect("a status").is_none() {
             if start.elapsed() > std::time::Duration::from_secs(60) {
                 let _ = child.kill();
-                panic!("analyze - --faces-csv /dev/stdin hung on a pipe");
+                panic!("{args:?} hung on a pipe");
             }
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
         let out = child.wait_with_output().expect("it ended");
         let err = text(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{err}");
-        assert!(
-            err.contains("--faces-csv /dev/stdin: that is standard input"),
-            "{err}"
-        );
+        assert!(err.contains(says), "{err}");
+    }
+    // A named pipe given as the input and as an output: read, then written into with no
+    // reader, the run hung.
+    #[cfg(target_os = "linux")]
+    {
+        let fifo = temp("named-pipe.ply");
+        let _ = std::fs::remove_file(&fifo);
+        let made = Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .expect("mkfifo runs");
+        assert!(made.success());
+        let out = meshseg(&["analyze", s(&fifo), "--segmented-ply", s(&fifo)]);
+        let _ = std::fs::remove_file(&fifo);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains("which it would overwrite"), "{err}");
     }
     // Read alone, and not by the viewer, whose Reload would read it again.
     for (args, says) in [
@@ -2753,12 +2776,12 @@ fn a_file_past_the_memory_says_so() {
     );
 }
 
-/// A command runs on the current thread where the threads it asks for cannot all start: 64
-/// under a 450 MB address-space limit, each wanting its stack and allocator arena. Rayon's own
-/// start panicked (exit 101) at the first parallel loop.
+/// Under an address-space limit the threads asked for are no more than it leaves room for: 64
+/// under 450 MB, each wanting its stack and an allocator arena, could not all start, and
+/// rayon's own start panicked (exit 101) at the first parallel loop.
 #[cfg(target_os = "linux")]
 #[test]
-fn too_many_threads_for_the_memory_run_on_one() {
+fn threads_past_the_memory_are_fewer() {
     let tetrahedron = temp("threads-tetrahedron.obj");
     std::fs::write(
         &tetrahedron,

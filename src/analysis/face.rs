@@ -63,7 +63,8 @@ pub fn is_degenerate(n2: DVec3, l2: f64) -> bool {
     degenerate_at(length(n2), l2)
 }
 
-/// [`is_degenerate`] of a twice-area vector of length `len`.
+/// [`is_degenerate`] of a twice-area vector whose length `len` is known: a face's geometry
+/// takes it once, for its normal and area too.
 #[inline]
 fn degenerate_at(len: f64, l2: f64) -> bool {
     len.is_nan() || len <= 8.0 * f64::EPSILON * l2 || l2 < f64::MIN_POSITIVE

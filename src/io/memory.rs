@@ -16,6 +16,19 @@ pub fn memory_free() -> Option<u64> {
         let group = std::fs::read_to_string("/proc/self/cgroup")
             .ok()
             .and_then(|m| cgroup_room(std::path::Path::new("/sys/fs/cgroup"), &m, swap_free));
+        [system, group, address_space_left()]
+            .into_iter()
+            .flatten()
+            .min()
+    }
+    #[cfg(not(target_os = "linux"))]
+    None
+}
+
+/// What is left under the address-space limit (`ulimit -v`), where one is set.
+pub fn address_space_left() -> Option<u64> {
+    #[cfg(target_os = "linux")]
+    {
         let mut limit = libc::rlimit {
             rlim_cur: 0,
             rlim_max: 0,
@@ -23,13 +36,11 @@ pub fn memory_free() -> Option<u64> {
         // SAFETY: getrlimit only writes the struct it is given.
         let limited = unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut limit) } == 0
             && limit.rlim_cur != libc::RLIM_INFINITY;
-        let room = limited
-            .then(|| {
-                let status = std::fs::read_to_string("/proc/self/status").ok()?;
-                Some(limit.rlim_cur.saturating_sub(kib(&status, "VmSize:")?))
-            })
-            .flatten();
-        [system, group, room].into_iter().flatten().min()
+        if !limited {
+            return None;
+        }
+        let status = std::fs::read_to_string("/proc/self/status").ok()?;
+        Some(limit.rlim_cur.saturating_sub(kib(&status, "VmSize:")?))
     }
     #[cfg(not(target_os = "linux"))]
     None

@@ -19,7 +19,7 @@ mod weld;
 
 pub use export::{write_obj, write_off, write_segmented_ply};
 pub use folder::{FolderError, expand_folders};
-pub use memory::{memory_free, short_of_memory};
+pub use memory::{address_space_left, memory_free, short_of_memory};
 pub use output::{discard_partial, write_or_remove};
 pub use sniff::sniff;
 use weld::Welded;
