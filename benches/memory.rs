@@ -2,38 +2,17 @@
 //! issue's target: 400 MiB for 1M faces), counted by a wrapper around the system allocator. A
 //! separate binary from the timing benchmarks, so the counting costs them nothing.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use meshseg::analysis::Settings;
 use meshseg::pipeline::Document;
 
 mod common;
 
-/// The system allocator, counting the bytes in use and their peak.
-struct Counting;
+#[path = "../tests/common/counting.rs"]
+mod counting;
 
-static IN_USE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            let now = IN_USE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        IN_USE.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
+use counting::{IN_USE, PEAK};
 
 fn main() {
     for faces in [100_000, 1_000_000, 3_000_000] {

@@ -4,9 +4,8 @@
 //! only for meshes far past the memory. Counted by a wrapper around the system allocator, in
 //! a test binary of its own.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use glam::DVec3;
 use meshseg::analysis::{self, Settings};
@@ -15,30 +14,10 @@ use meshseg::mesh::Mesh;
 use meshseg::pipeline::Document;
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
-/// The system allocator, counting the bytes in use.
-struct Counting;
+#[path = "common/counting.rs"]
+mod counting;
 
-static IN_USE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            let now = IN_USE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        IN_USE.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
+use counting::{IN_USE, PEAK};
 
 fn loaded(mesh: Mesh) -> Loaded {
     Loaded {

@@ -2665,14 +2665,19 @@ fn meshseg_limited(limits: &str) -> Command {
     c
 }
 
-/// `meshseg` with `args` under an address-space limit of `kib` KiB (`ulimit -v`).
+/// `meshseg` with `args` under `limits` (see [`meshseg_limited`]).
 #[cfg(target_os = "linux")]
-fn meshseg_within(kib: u64, args: &[&str]) -> Output {
-    let limit = format!("ulimit -v {kib}");
-    meshseg_limited(&limit)
+fn meshseg_under(limits: &str, args: &[&str]) -> Output {
+    meshseg_limited(limits)
         .args(args)
         .output()
         .expect("sh runs")
+}
+
+/// `meshseg` with `args` under an address-space limit of `kib` KiB (`ulimit -v`).
+#[cfg(target_os = "linux")]
+fn meshseg_within(kib: u64, args: &[&str]) -> Output {
+    meshseg_under(&format!("ulimit -v {kib}"), args)
 }
 
 /// A scene that places more vertices than the process can have memory for is refused before
@@ -2802,11 +2807,7 @@ fn threads_past_the_memory_are_fewer() {
 /// so that a write past it fails as a full disk's does.
 #[cfg(target_os = "linux")]
 fn meshseg_writing_at_most(blocks: u64, args: &[&str]) -> Output {
-    let limit = format!("trap '' XFSZ; ulimit -f {blocks}");
-    meshseg_limited(&limit)
-        .args(args)
-        .output()
-        .expect("sh runs")
+    meshseg_under(&format!("trap '' XFSZ; ulimit -f {blocks}"), args)
 }
 
 /// An output that cannot be written whole (a full disk; here a file size limit) is taken away
