@@ -215,15 +215,6 @@ pub fn vertex_normal(
     (n != DVec3::ZERO).then_some(n)
 }
 
-fn normalize_or_zero(n: DVec3) -> DVec3 {
-    let len = n.length();
-    if len > 0.0 && len.is_finite() {
-        n / len
-    } else {
-        DVec3::ZERO
-    }
-}
-
 /// The interior angle at the corner where `h` leaves its vertex, in a face of unit normal
 /// `normal`: above π at a reflex corner of a concave polygon, which turns against it.
 #[inline]
@@ -274,8 +265,9 @@ fn weighted_normal(
         // A degenerate face's weight counts for nothing: it adds no normal.
         weight_sum += if n == DVec3::ZERO { 0.0 } else { w.abs() };
     }
-    if sum.length() > 1e-12 * weight_sum {
-        normalize_or_zero(sum)
+    let len = sum.length();
+    if len > 1e-12 * weight_sum && len > 0.0 && len.is_finite() {
+        sum / len
     } else {
         DVec3::ZERO
     }

@@ -142,6 +142,7 @@ fn group_room(dir: &std::path::Path) -> (Option<u64>, Option<u64>) {
 #[cfg(test)]
 mod tests {
     use super::{cgroup_room, sizes_apart};
+    use std::path::{Path, PathBuf};
 
     /// Sizes are said in one unit, MiB where both are under a GiB, and with decimals enough to
     /// tell them apart (up to three): 0.5 against 0.5 GiB read as the need no more than what
@@ -161,7 +162,6 @@ mod tests {
         assert_eq!(s((1 << 30) + (1 << 20), 1 << 30), "1.001 GiB / 1.000 GiB");
         assert_eq!(s((1 << 30) + 1, 1 << 30), "1.000 GiB / 1.000 GiB");
     }
-    use std::path::{Path, PathBuf};
 
     /// A fresh folder standing for the cgroup mount, with `files` (path, text) in it.
     fn hierarchy(name: &str, files: &[(&str, &str)]) -> PathBuf {

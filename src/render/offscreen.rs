@@ -28,8 +28,8 @@ impl Image {
         ]
     }
 
-    /// Writes the picture as a PNG file.
-    /// A PNG that could not be written whole is taken away again.
+    /// Writes the picture as a PNG file; one that could not be written whole is taken away
+    /// again.
     pub fn write_png(&self, path: &Path) -> std::io::Result<()> {
         crate::io::write_or_remove(path, |w| self.write_png_to(w))
     }
