@@ -422,17 +422,24 @@ fn is_null_device(path: &Path) -> bool {
 }
 
 /// Whether `out`, the output of option `name`, is a file to write (`false`: a device, which
-/// nothing overwrites); an error where it is a folder, or in a folder that does not exist,
-/// which the command would find only once its work is done.
+/// nothing overwrites); an error where it is a folder, in a folder that does not exist, or
+/// cannot be opened or created (a read-only file system, a folder of the kernel's), which the
+/// command would find only once its work is done.
 pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
     let folder = |why: String| Err(format!("{name} {}: {why}", out.display()));
+    let open = std::fs::OpenOptions::new().write(true).clone();
     let ends_in_separator = out
         .as_os_str()
         .to_string_lossy()
         .ends_with(std::path::is_separator);
     match std::fs::metadata(out) {
         Ok(m) if m.is_dir() => folder("that is a folder; name a file in it".into()),
-        Ok(m) => Ok(m.is_file()),
+        // Opened without truncating, so nothing in it changes.
+        Ok(m) if m.is_file() => match open.open(out) {
+            Ok(_) => Ok(true),
+            Err(e) => folder(format!("it cannot be written: {e}")),
+        },
+        Ok(_) => Ok(false),
         Err(_) if ends_in_separator => folder("that names a folder; name a file in it".into()),
         Err(_) => match out.parent().filter(|p| !p.as_os_str().is_empty()) {
             Some(parent) if parent.exists() && !parent.is_dir() => {
@@ -441,7 +448,14 @@ pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
             Some(parent) if !parent.is_dir() => {
                 folder(format!("its folder {} does not exist", parent.display()))
             }
-            _ => Ok(true),
+            // Created and taken away again: only trying says whether the folder takes a file.
+            _ => match open.clone().create_new(true).open(out) {
+                Ok(_) => std::fs::remove_file(out)
+                    .map(|()| true)
+                    .or_else(|e| folder(format!("a file made there to try it is left: {e}"))),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(true),
+                Err(e) => folder(format!("it cannot be created: {e}")),
+            },
         },
     }
 }

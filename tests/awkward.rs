@@ -297,7 +297,7 @@ fn edges_by_definition(
                 a.normals.get_or_zero(va),
                 a.normals.get_or_zero(vb),
             ];
-            let kappa = cross_curvature(points, normals).map(|x| x.kappa);
+            let kappa = cross_curvature(points, normals).kappa;
             let variant = nc
                 .zip(nd)
                 .and_then(|(nc, nd)| normal_variation(c, d, nc, nd));

@@ -1466,6 +1466,31 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
         assert!(err.contains(&message), "{args:?}: {err}");
     }
     assert!(!Path::new("edges.ply").exists());
+    // A folder that takes no file (the kernel's, which refuses even root, as a read-only file
+    // system does) is found before the work, not once it is done.
+    let kernels = Path::new("/sys/kernel");
+    if kernels.is_dir() && std::fs::File::create("/sys/meshseg-probe.csv").is_err() {
+        for args in [
+            vec!["analyze", s(&sphere), "--faces-csv", "/sys/faces.csv"],
+            vec!["generate", "sphere", "--out", "/sys/sphere.obj"],
+        ] {
+            let out = meshseg(&args);
+            let err = text(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert!(err.contains(": it cannot be created: "), "{args:?}: {err}");
+        }
+    }
+    // Trying whether a folder takes the file leaves nothing there.
+    let fresh = temp("collide-tried.csv");
+    let _ = std::fs::remove_file(&fresh);
+    let args = ["analyze", s(&sphere), "--faces-csv", s(&fresh), "--json"];
+    assert_eq!(meshseg(&args).status.code(), Some(0));
+    assert!(fresh.exists());
+    std::fs::remove_file(&fresh).expect("the table");
+    let nothing = temp("collide-nothing.obj");
+    let args = ["analyze", s(&nothing), "--faces-csv", s(&fresh)];
+    assert_eq!(meshseg(&args).status.code(), Some(1));
+    assert!(!fresh.exists(), "a failed run's output tried and left");
     // Standard output redirected to a file is that file: the report overwrote the table.
     let report = temp("collide-report.json");
     for output in [s(&report), "/dev/stdout"] {

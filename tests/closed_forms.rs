@@ -116,18 +116,30 @@ fn cross_curvature_closed_form() {
         let (a, b) = (DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0));
         let (c, d) = (DVec3::new(0.0, -1.0, -h), DVec3::new(0.0, 1.0, -h));
         let up = DVec3::Z;
-        let x = cross_curvature([a, b, c, d], [up, up, up, up]).expect("defined");
-        assert!(close(x.kappa, 2.0 * h, 1e-12), "{x:?}");
+        let x = cross_curvature([a, b, c, d], [up, up, up, up]);
+        assert!(close(x.kappa.expect("defined"), 2.0 * h, 1e-12), "{x:?}");
         assert!(close(x.kappa_m.expect("defined"), 2.0 * h, 1e-12));
         assert!(close(x.cos.expect("defined"), 1.0, 1e-12));
         let (c, d) = (DVec3::new(0.0, -1.0, h), DVec3::new(0.0, 1.0, h));
-        let x = cross_curvature([a, b, c, d], [up, up, up, up]).expect("defined");
-        assert!(close(x.kappa, -2.0 * h, 1e-12), "{x:?}");
+        let x = cross_curvature([a, b, c, d], [up, up, up, up]);
+        assert!(close(x.kappa.expect("defined"), -2.0 * h, 1e-12), "{x:?}");
         // κ(M) is the paper's |4(C−2M+D)×(D−C)|/|D−C|³.
         let m = 0.5 * (a + b);
         let paper = (4.0 * (c - 2.0 * m + d)).cross(d - c).length() / (d - c).length().powi(3);
         assert!(close(x.kappa_m.expect("defined"), paper, 1e-12));
     }
+}
+
+// §4: where nf1 + nf2 + nA + nB cancels, nM and so κ_AB's sign are undefined, but κ(M), the
+// parabola's through C, M, D alone, is still 2h.
+#[test]
+fn cancelling_normals_leave_the_parabola_defined() {
+    let (a, b) = (DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0));
+    let (c, d) = (DVec3::new(0.0, -1.0, -0.5), DVec3::new(0.0, 1.0, -0.5));
+    let (up, down) = (DVec3::Z, -DVec3::Z);
+    let x = cross_curvature([a, b, c, d], [up, down, up, down]);
+    assert_eq!((x.kappa, x.cos), (None, None), "{x:?}");
+    assert!(close(x.kappa_m.expect("defined"), 1.0, 1e-12), "{x:?}");
 }
 
 // §4 through the whole pipeline: the two-triangle ridge gives 2h on its shared edge, the four

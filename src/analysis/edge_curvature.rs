@@ -82,8 +82,8 @@ fn is_rounding(x: f64, scale: f64, points: &[DVec3], bound: f64, shortest: f64) 
 /// The paper's quantities for one edge.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CrossCurvature {
-    /// `κ_AB`, convex positive.
-    pub kappa: f64,
+    /// `κ_AB`, convex positive; `None` where `nM` vanishes.
+    pub kappa: Option<f64>,
     /// `κ(M)`, the unsigned curvature of the parabola through `C, M, D`; `None` where the
     /// configuration is degenerate.
     pub kappa_m: Option<f64>,
@@ -92,8 +92,8 @@ pub struct CrossCurvature {
 }
 
 /// The paper's edge cross curvature of edge `AB` whose faces' far sides are `C` and `D`, with
-/// face normals `nf1`, `nf2` and vertex normals `na`, `nb`. `None` when `nM` vanishes.
-pub fn cross_curvature(points: [DVec3; 4], normals: [DVec3; 4]) -> Option<CrossCurvature> {
+/// face normals `nf1`, `nf2` and vertex normals `na`, `nb`.
+pub fn cross_curvature(points: [DVec3; 4], normals: [DVec3; 4]) -> CrossCurvature {
     cross_curvature_within(points, normals, f64::INFINITY)
 }
 
@@ -103,7 +103,7 @@ fn cross_curvature_within(
     [a, b, c, d]: [DVec3; 4],
     [nf1, nf2, na, nb]: [DVec3; 4],
     bound: f64,
-) -> Option<CrossCurvature> {
+) -> CrossCurvature {
     let m = 0.5 * (a + b);
     let e = 0.5 * (c + d);
     let dc = d - c;
@@ -111,16 +111,23 @@ fn cross_curvature_within(
     let (ab_len, dc_len, me_len) = ((b - a).length(), dc.length(), me.length());
     let l = ab_len.max(dc_len);
     if me_len <= 1e-12 * l || dc_len <= 1e-12 * l {
-        return Some(CrossCurvature {
-            kappa: 0.0,
+        return CrossCurvature {
+            kappa: Some(0.0),
             kappa_m: None,
             cos: None,
-        });
+        };
     }
+    let inv = 1.0 / dc_len;
+    let kappa_m = 8.0 * me.cross(dc).length() * (inv * inv * inv);
     let nm_sum = nf1 + nf2 + na + nb;
     let nm_len = nm_sum.length();
     if nm_len.is_nan() || nm_len <= 0.0 {
-        return None;
+        // κ(M) is the parabola's alone; only its sign needs nM.
+        return CrossCurvature {
+            kappa: None,
+            kappa_m: Some(kappa_m),
+            cos: None,
+        };
     }
     // nM·nE with both normalised; analysis extents stay within 1e±60 (see `unit_sized`), so
     // the cube below neither overflows nor underflows.
@@ -129,13 +136,11 @@ fn cross_curvature_within(
     if is_rounding(cos.abs(), 1.0, &[a, b, c, d], bound, shortest) {
         cos = 0.0;
     }
-    let inv = 1.0 / dc_len;
-    let kappa_m = 8.0 * me.cross(dc).length() * (inv * inv * inv);
-    Some(CrossCurvature {
-        kappa: kappa_m * cos,
+    CrossCurvature {
+        kappa: Some(kappa_m * cos),
         kappa_m: Some(kappa_m),
         cos: Some(cos),
-    })
+    }
 }
 
 /// The normal-variation cross curvature between far sides `C`, `D` with normals `nc`, `nd`.
@@ -345,7 +350,7 @@ impl EdgeCurvature {
                     return;
                 };
                 let x = cross_curvature_within(edge.points, edge.normals, bound);
-                *out_k = finite_or_nan(x.map_or(nan, |p| p.kappa));
+                *out_k = finite_or_nan(x.kappa.unwrap_or(nan));
                 let [_, _, c, d] = edge.points;
                 *out_n = finite_or_nan(match edge.far_normals {
                     [Some(nc), Some(nd)] => {
@@ -375,7 +380,7 @@ pub fn factors(
     e: EdgeId,
 ) -> (Option<f64>, Option<f64>) {
     let x = EdgeFrame::new(position, topo, faces, normals, large, e)
-        .and_then(|edge| cross_curvature(edge.points, edge.normals));
+        .map(|edge| cross_curvature(edge.points, edge.normals));
     let defined = |v: Option<f64>| v.filter(|v| v.is_finite());
     (
         defined(x.and_then(|p| p.kappa_m)),

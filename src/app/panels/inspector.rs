@@ -25,7 +25,7 @@ fn why(kind: EdgeKind, curvature: bool, factors: bool) -> Option<&'static str> {
             "M = E or D = C (coplanar or degenerate faces): κ_AB is 0 by rule, its factors \
              undefined"
         }
-        EdgeKind::Manifold => "a degenerate configuration (the normals cancel): undefined",
+        EdgeKind::Manifold => "nM undefined (the four normals cancel): κ_AB and nM·nE undefined",
     })
 }
 
