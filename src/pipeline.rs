@@ -13,14 +13,51 @@ use crate::mesh::{Mesh, Topology, report::MeshReport};
 /// can still have ([`analysis::least_bytes`]): the analysis would abort on an allocation, or be
 /// killed, part way.
 pub fn room_to_analyse(path: &Path, mesh: &Mesh) -> Result<(), LoadError> {
-    let Some((need, free)) = io::short_of_memory(analysis::least_bytes(mesh)) else {
+    let need = analysis::least_bytes(mesh);
+    room(path, mesh, need, |need| {
+        format!("take at least {need} to analyse")
+    })
+}
+
+/// The bytes a second analysis of `mesh` beside the one kept needs at the least: with other
+/// methods it shares the mesh and its topology; `turned` (every face reversed), it has a copy
+/// of the mesh and a topology of its own.
+pub fn least_bytes_again(mesh: &Mesh, turned: bool) -> u64 {
+    let least = analysis::least_bytes(mesh);
+    if turned {
+        // The copy's positions and corners (its faces' offsets are shared).
+        let (v, c) = (mesh.vertex_count() as u64, mesh.corner_count() as u64);
+        least + std::mem::size_of::<glam::DVec3>() as u64 * v + 4 * c
+    } else {
+        least - Topology::least_bytes(mesh)
+    }
+}
+
+/// [`room_to_analyse`] for the viewer's analysis of the mesh shown, beside its own
+/// ([`least_bytes_again`]): another method, or the faces turned.
+pub fn room_to_analyse_again(path: &Path, mesh: &Mesh, turned: bool) -> Result<(), LoadError> {
+    let need = least_bytes_again(mesh, turned);
+    room(path, mesh, need, |need| {
+        format!("take at least {need} to analyse again beside the analysis shown")
+    })
+}
+
+/// `Ok` unless `need` bytes are more than this process can have; `what` says what they are
+/// for, given the figure.
+fn room(
+    path: &Path,
+    mesh: &Mesh,
+    need: u64,
+    what: impl FnOnce(&str) -> String,
+) -> Result<(), LoadError> {
+    let Some((need, free)) = io::short_of_memory(need) else {
         return Ok(());
     };
     let what = format!(
-        "its {} faces and {} vertices take at least {need} to analyse, more than the \
-         {free} this process can have",
+        "its {} faces and {} vertices {}, more than the {free} this process can have",
         mesh.face_count(),
-        mesh.vertex_count()
+        mesh.vertex_count(),
+        what(&need)
     );
     Err(io::error(path, None, what))
 }

@@ -11,7 +11,7 @@ use glam::DVec3;
 use meshseg::analysis::{self, Settings};
 use meshseg::io::{Format, Loaded};
 use meshseg::mesh::Mesh;
-use meshseg::pipeline::Document;
+use meshseg::pipeline::{self, Document};
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
 #[path = "common/counting.rs"]
@@ -116,5 +116,65 @@ fn a_flip_takes_no_more_than_an_analysis() {
     assert!(
         peak < fresh,
         "a flip's peak {peak} bytes, a fresh analysis's {fresh}"
+    );
+}
+
+/// The viewer's second analysis of the mesh shown, with another method (sharing its topology)
+/// or its faces turned (a copy of the mesh, a topology of its own), is refused by
+/// `pipeline::least_bytes_again` where the process has no room for it beside the first:
+/// a lower bound of what it keeps, and a close one.
+#[test]
+fn the_least_memory_again_bounds_a_second_analysis() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let mesh = generated(Shape::Torus, 100_000);
+    let doc = open(mesh.clone());
+    let settings = Settings {
+        normals: analysis::NormalMethod::Uniform,
+        ..Settings::default()
+    };
+    let (again, kept_again, _) = measured(|| {
+        let (loaded, topology) = (doc.loaded.clone(), doc.topology.clone());
+        let control = analysis::Control::default();
+        Document::analyse(
+            Path::new("m.obj"),
+            loaded,
+            topology,
+            settings,
+            0.0,
+            &control,
+        )
+    });
+    let (turned, kept_turned, _) = measured(|| {
+        let loaded = doc.loaded.flipped();
+        Document::from_loaded(Path::new("m.obj"), loaded, Settings::default(), 0.0)
+    });
+    for (name, least, kept) in [
+        (
+            "again",
+            pipeline::least_bytes_again(&mesh, false),
+            kept_again,
+        ),
+        (
+            "turned",
+            pipeline::least_bytes_again(&mesh, true),
+            kept_turned,
+        ),
+    ] {
+        let least = least as usize;
+        assert!(
+            least <= kept && 4 * least >= 3 * kept,
+            "{name}: least {least} bytes, kept {kept}"
+        );
+    }
+    // The turned one is a fresh analysis of a copy of the mesh, which the least counts whole:
+    // it leaves out what a fresh one leaves out, and no more.
+    drop((again, turned));
+    let least = analysis::least_bytes(&mesh) as usize;
+    let fresh = kept(mesh.clone());
+    let turned_least = pipeline::least_bytes_again(&mesh, true) as usize;
+    let (left_out, left_out_turned) = (fresh - least, kept_turned - turned_least);
+    assert!(
+        left_out_turned.abs_diff(left_out) * 100 <= fresh,
+        "left out: {left_out_turned} bytes turned, {left_out} fresh"
     );
 }

@@ -217,6 +217,9 @@ impl Job {
             progress.enter(0, "load");
             let (path, loaded) = match input {
                 Input::Shown(path, loaded, topology, was) if was == flipped => {
+                    if let Err(e) = pipeline::room_to_analyse_again(&path, &loaded.mesh, false) {
+                        return Outcome::Failed(e.to_string());
+                    }
                     progress.enter(2, "analysis");
                     return with_control(progress, |control| {
                         let doc =
@@ -224,7 +227,12 @@ impl Job {
                         finish(doc, flipped)
                     });
                 }
-                Input::Shown(path, loaded, _, _) => (path, loaded.flipped()),
+                Input::Shown(path, loaded, _, _) => {
+                    if let Err(e) = pipeline::room_to_analyse_again(&path, &loaded.mesh, true) {
+                        return Outcome::Failed(e.to_string());
+                    }
+                    (path, loaded.flipped())
+                }
                 Input::File(path, options, stamp, stamper) => {
                     stamp.take(&stamper, &path);
                     let copied = LoadOptions {
