@@ -1215,6 +1215,103 @@ fn gltf_sparse_accessors_replace_their_elements() {
     );
 }
 
+/// A tetrahedron as glTF JSON (data URI): positions, one morph target that moves vertex 3 by
+/// +2 in z, a second that moves every vertex, and the indices; `edit` changes the document.
+fn morphed_tetrahedron(edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
+    let floats =
+        |v: &[[f32; 3]]| -> Vec<u8> { v.iter().flatten().flat_map(|x| x.to_le_bytes()).collect() };
+    let base = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+    ];
+    let up = [
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, 2.0],
+    ];
+    let all = [[9.0, 9.0, 9.0]; 4];
+    let indices: [u16; 12] = [0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2];
+    let mut buffer = [floats(&base), floats(&up), floats(&all)].concat();
+    buffer.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    let uri = base64::engine::general_purpose::STANDARD.encode(&buffer);
+    let vec3 = |view: usize| {
+        serde_json::json!({"bufferView": view, "componentType": 5126, "count": 4,
+            "type": "VEC3", "min": [0, 0, 0], "max": [9, 9, 9]})
+    };
+    let view = |k: usize, len: usize| serde_json::json!({"buffer": 0, "byteOffset": 48 * k, "byteLength": len});
+    let mut doc = serde_json::json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 3,
+            "targets": [{"POSITION": 1}, {"POSITION": 2}]}]}],
+        "buffers": [{"uri": format!("data:application/octet-stream;base64,{uri}"),
+            "byteLength": buffer.len()}],
+        "bufferViews": [view(0, 48), view(1, 48), view(2, 48), view(3, 24)],
+        "accessors": [vec3(0), vec3(1), vec3(2),
+            {"bufferView": 3, "componentType": 5123, "count": 12, "type": "SCALAR"}]
+    });
+    edit(&mut doc);
+    doc.to_string().into_bytes()
+}
+
+// glTF's default geometry is its base positions moved by each morph target at the mesh's
+// weights, or its node's where the node has its own (missing weights are 0): the targets were
+// passed over, so a morphed mesh was read in its base shape.
+#[test]
+fn gltf_morph_targets_move_positions_by_their_weights() {
+    let z3 = |l: &Loaded| l.mesh.positions()[3].z;
+    let base = ok("base.gltf", &morphed_tetrahedron(|_| {}));
+    assert_eq!(z3(&base), 1.0);
+    let mesh_weights =
+        morphed_tetrahedron(|d| d["meshes"][0]["weights"] = serde_json::json!([0.5]));
+    let l = ok("morphed.gltf", &mesh_weights);
+    assert_eq!(l.mesh.positions()[..3], base.mesh.positions()[..3]);
+    assert_eq!(z3(&l), 2.0);
+    // Three nodes of the mesh, the second with weights of its own, each moved apart (the
+    // positions would be welded).
+    let two = morphed_tetrahedron(|d| {
+        d["meshes"][0]["weights"] = serde_json::json!([0.5, 0.0]);
+        d["nodes"] = serde_json::json!([{"mesh": 0}, {"mesh": 0, "weights": [1.0, 0.25],
+            "translation": [5, 0, 0]}, {"mesh": 0, "translation": [0, 10, 0]}]);
+        d["scenes"][0]["nodes"] = serde_json::json!([0, 1, 2]);
+    });
+    let l = ok("two.gltf", &two);
+    let p = l.mesh.positions();
+    assert_eq!(p.len(), 12);
+    assert_eq!((p[3].z, p[11].z), (2.0, 2.0), "the mesh's weights");
+    assert_eq!(p[4], DVec3::new(5.0 + 2.25, 2.25, 2.25), "the node's own");
+    assert_eq!(p[7].z, 1.0 + 2.0 + 2.25);
+}
+
+// Attributes an application names with `_` (`_BATCHID` of 3D Tiles) and textures whose image
+// only an extension gives (KHR_texture_basisu) are passed over, as the spec allows: each made
+// the file invalid. A `.gltf` buffer without a `uri` is told so, not a GLB's missing chunk.
+#[test]
+fn gltf_application_attributes_and_extension_textures_are_passed_over() {
+    let batch = morphed_tetrahedron(|d| {
+        d["meshes"][0]["primitives"][0]["attributes"]["_BATCHID"] = serde_json::json!(0);
+    });
+    assert_eq!(ok("batch.gltf", &batch).mesh.face_count(), 4);
+    let basisu = morphed_tetrahedron(|d| {
+        d["extensionsUsed"] = serde_json::json!(["KHR_texture_basisu"]);
+        d["extensionsRequired"] = serde_json::json!(["KHR_texture_basisu"]);
+        d["images"] = serde_json::json!([{"uri": "t.ktx2"}]);
+        d["textures"] = serde_json::json!([{"extensions": {"KHR_texture_basisu": {"source": 0}}}]);
+    });
+    assert_eq!(ok("basisu.gltf", &basisu).mesh.face_count(), 4);
+    let no_uri = morphed_tetrahedron(|d| {
+        d["buffers"][0].as_object_mut().map(|b| b.remove("uri"));
+    });
+    let e = load_bytes(&no_uri, Format::Gltf, "n.gltf".as_ref()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "n.gltf: buffer 0: has no uri, which only a GLB's buffer of its binary chunk may leave out"
+    );
+}
+
 fn awkward_mesh() -> Mesh {
     let positions = vec![
         DVec3::new(0.1, 1.0 / 3.0, -2.5e-30),

@@ -33,7 +33,7 @@ use crate::mesh::Mesh;
 /// Returns the mesh and the number of vertices welded.
 pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Welded), LoadError> {
     let mut gltf = read_document(bytes).map_err(|e| error(path, None, e))?;
-    let buffers = load_buffers(&mut gltf, path)?;
+    let buffers = load_buffers(&mut gltf, bytes.starts_with(b"glTF"), path)?;
     let doc = &gltf.document;
     decode_draco_streams(doc, &buffers);
     let placed = placements(doc, path)?;
@@ -99,15 +99,20 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
         node,
         world,
         instancing,
+        weights,
     } in &placed
     {
         let m = mesh.index();
-        let read = match kept[m].take() {
+        // A node's own morph weights make its geometry its own: read for it, and not kept.
+        let shared = weights.is_none();
+        let cached = if shared { kept[m].take() } else { None };
+        let morph = weights.or(mesh.weights()).unwrap_or(&[]);
+        let read = match cached {
             Some(read) => read,
             None => mesh
                 .primitives()
                 .map(|primitive| {
-                    Primitive::read(&primitive, doc, &buffers).map_err(|reason| {
+                    Primitive::read(&primitive, morph, doc, &buffers).map_err(|reason| {
                         let what = format!("mesh {m} primitive {}", primitive.index());
                         error(path, None, format!("{what}: {reason}"))
                     })
@@ -162,7 +167,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             }
         }
         uses[m] -= 1;
-        if uses[m] > 0 {
+        if uses[m] > 0 && shared {
             kept[m] = Some(read);
         }
     }
@@ -252,6 +257,8 @@ struct Placed<'a> {
     /// The node's world transform.
     world: DMat4,
     instancing: Option<Instancing<'a>>,
+    /// The node's own morph weights, which replace its mesh's.
+    weights: Option<&'a [f32]>,
 }
 
 /// Below this many elements, one thread extends faster than the pool is woken: a scene of
@@ -302,6 +309,7 @@ fn placements<'a>(doc: &'a Document, path: &Path) -> Result<Vec<Placed<'a>>, Loa
                     world
                 },
                 instancing,
+                weights: node.weights(),
             });
         }
         let children: Vec<Node> = node.children().collect();
@@ -320,8 +328,10 @@ struct Primitive {
 
 impl Primitive {
     /// `None` for a primitive that is not read (points, lines).
+    /// The primitive's triangles and its positions moved by its morph targets at `weights`.
     fn read(
         primitive: &::gltf::Primitive,
+        weights: &[f32],
         doc: &Document,
         buffers: &Buffers,
     ) -> Result<Option<Primitive>, String> {
@@ -332,7 +342,7 @@ impl Primitive {
         let Some(accessor) = primitive.get(&Semantic::Positions) else {
             return Err("no POSITION attribute".into());
         };
-        let (local, indices) = match primitive.extension_value(draco::NAME) {
+        let (mut local, indices) = match primitive.extension_value(draco::NAME) {
             Some(ext) => read_draco(ext, mode, &accessor, doc, buffers)?,
             None => {
                 let local =
@@ -344,6 +354,7 @@ impl Primitive {
                 (local, indices)
             }
         };
+        morph(primitive, weights, &mut local, buffers)?;
         if let Some(k) = first_bad(&indices, |&i| i as usize >= local.len()) {
             return Err(format!(
                 "index {} is out of range: the primitive has {}",
@@ -367,6 +378,35 @@ impl Primitive {
             triangulated,
         }))
     }
+}
+
+/// Moves `local`, the primitive's positions, by its morph targets at `weights` (missing ones
+/// are 0): glTF's default geometry, which a viewer shows before any animation.
+fn morph(
+    primitive: &::gltf::Primitive,
+    weights: &[f32],
+    local: &mut [DVec3],
+    buffers: &Buffers,
+) -> Result<(), String> {
+    for (k, target) in primitive.morph_targets().enumerate() {
+        let w = f64::from(weights.get(k).copied().unwrap_or(0.0));
+        let Some(accessor) = target.positions().filter(|_| w != 0.0) else {
+            continue;
+        };
+        let what = format!("morph target {k} POSITION");
+        let moves = read_positions(&accessor, buffers).map_err(at(&accessor, &what))?;
+        if moves.len() != local.len() {
+            return Err(format!(
+                "morph target {k} moves {} where the primitive has {}",
+                counted(moves.len(), "vertex", "vertices"),
+                counted(local.len(), "vertex", "vertices")
+            ));
+        }
+        for (p, d) in local.iter_mut().zip(moves) {
+            *p += w * d;
+        }
+    }
+    Ok(())
 }
 
 /// Puts the accessor, by its index and what it holds, before a reason it does not read.
@@ -854,8 +894,9 @@ struct Strip {
 
 /// Every buffer's bytes: the GLB binary chunk, a `data:` URI, or a file next to the `.gltf`.
 /// The GLB chunk is moved out of `gltf`, not copied: a second buffer naming it is an error.
-/// The meshopt extension's fallback buffer is not read: it stays empty.
-fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Buffers, LoadError> {
+/// The meshopt extension's fallback buffer is not read: it stays empty. `glb`: the file is a
+/// GLB (in a `.gltf`, a buffer without a `uri` has nothing to refer to).
+fn load_buffers(gltf: &mut Gltf, glb: bool, path: &Path) -> Result<Buffers, LoadError> {
     let mut out = Vec::new();
     let mut blob = gltf.blob.take();
     for buffer in gltf.document.buffers() {
@@ -866,6 +907,12 @@ fn load_buffers(gltf: &mut Gltf, path: &Path) -> Result<Buffers, LoadError> {
             continue;
         }
         let data = match buffer.source() {
+            Source::Bin if !glb => {
+                return Err(fail(
+                    "has no uri, which only a GLB's buffer of its binary chunk may leave out"
+                        .into(),
+                ));
+            }
             Source::Bin => blob.take().ok_or_else(|| {
                 fail("refers to the GLB binary chunk, which is missing or taken".into())
             })?,
