@@ -552,8 +552,7 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
 }
 
 /// Parses the JSON of a glTF. Where `gltf-json` refuses what the spec allows, a scene without
-/// `nodes` (Blender writes such scenes) or `extras` of a type other than an object, the JSON is
-/// mended and parsed again. If that fails too, its error is the one named, without the line and
+/// `nodes` (Blender writes such scenes), the JSON is mended and parsed again. If that fails too, its error is the one named, without the line and
 /// column, which are the mended text's (unless the file's own error says the same, where it
 /// is).
 fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<Gltf, String> {
@@ -586,8 +585,8 @@ fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<G
     })
 }
 
-/// Gives each scene without `nodes` an empty list, and takes away every `extras` that is not an
-/// object (nothing reads them); whether it changed anything.
+/// Gives each scene without `nodes` an empty list (`extras` of any type the crate reads as
+/// they are); whether it changed anything.
 fn mend(root: &mut serde_json::Value) -> bool {
     use serde_json::Value;
     let mut changed = false;
@@ -597,20 +596,6 @@ fn mend(root: &mut serde_json::Value) -> bool {
                 scene.insert("nodes".into(), Value::Array(Vec::new()));
                 changed = true;
             }
-        }
-    }
-    let mut stack = vec![root];
-    while let Some(value) = stack.pop() {
-        match value {
-            Value::Object(map) => {
-                if map.get("extras").is_some_and(|x| !x.is_object()) {
-                    map.remove("extras");
-                    changed = true;
-                }
-                stack.extend(map.values_mut());
-            }
-            Value::Array(items) => stack.extend(items.iter_mut()),
-            _ => {}
         }
     }
     changed
