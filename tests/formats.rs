@@ -1286,9 +1286,9 @@ fn gltf_morph_targets_move_positions_by_their_weights() {
     assert_eq!(p[7].z, 1.0 + 2.0 + 2.25);
 }
 
-// Attributes an application names with `_` (`_BATCHID` of 3D Tiles) and textures whose image
-// only an extension gives (KHR_texture_basisu) are passed over, as the spec allows: each made
-// the file invalid. A `.gltf` buffer without a `uri` is told so, not a GLB's missing chunk.
+// Attributes an application names with `_` (`_BATCHID` of 3D Tiles), textures whose image
+// only an extension gives (KHR_texture_basisu) and animations are passed over, as the spec
+// allows: each made the file invalid. A `.gltf` buffer without a `uri` is told so, not a GLB's missing chunk.
 #[test]
 fn gltf_application_attributes_and_extension_textures_are_passed_over() {
     let batch = morphed_tetrahedron(|d| {
@@ -1302,6 +1302,22 @@ fn gltf_application_attributes_and_extension_textures_are_passed_over() {
         d["textures"] = serde_json::json!([{"extensions": {"KHR_texture_basisu": {"source": 0}}}]);
     });
     assert_eq!(ok("basisu.gltf", &basisu).mesh.face_count(), 4);
+    // Animations, which change no default geometry, with a channel aimed past the nodes
+    // (KHR_animation_pointer's have no `node`, which the crate requires), and POSITION without
+    // its bounds, which exporters leave out and nothing reads: each made the file invalid.
+    let pointer = morphed_tetrahedron(|d| {
+        d["extensionsUsed"] = serde_json::json!(["KHR_animation_pointer"]);
+        d["animations"] = serde_json::json!([{"samplers": [{"input": 3, "output": 2}],
+            "channels": [{"sampler": 0, "target": {"path": "pointer", "extensions":
+                {"KHR_animation_pointer": {"pointer": "/nodes/0/translation"}}}}]}]);
+    });
+    assert_eq!(ok("pointer.gltf", &pointer).mesh.face_count(), 4);
+    let unbounded = morphed_tetrahedron(|d| {
+        let position = d["accessors"][0].as_object_mut().expect("an accessor");
+        position.remove("min");
+        position.remove("max");
+    });
+    assert_eq!(ok("unbounded.gltf", &unbounded).mesh.face_count(), 4);
     let no_uri = morphed_tetrahedron(|d| {
         d["buffers"][0].as_object_mut().map(|b| b.remove("uri"));
     });

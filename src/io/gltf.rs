@@ -489,8 +489,10 @@ fn decode_draco_streams(doc: &Document, buffers: &Buffers) {
 
 /// Parses and validates the document. `gltf-json`'s validation indexes the accessor array with
 /// a primitive's POSITION index before checking it, so that index is checked here first; it
-/// refuses every required extension it does not know, so those are checked here instead; and
-/// it requires data of every accessor, which a Draco primitive's accessors leave to the stream.
+/// refuses every required extension it does not know, so those are checked here instead; it
+/// requires data of every accessor, which a Draco primitive's accessors leave to the stream;
+/// and it requires POSITION's bounds, which the spec does too but nothing here reads, and
+/// exporters leave out (other readers read such files).
 fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
     let invalid = |e: ::gltf::Error| match e {
         ::gltf::Error::Validation(found) => {
@@ -542,7 +544,9 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
         found.push((path(), e))
     });
     found.retain(|(path, e)| {
-        !(*e == validation::Error::Missing && draco_accessors.contains(&path.0))
+        let bound = ["\"POSITION\"].min", "\"POSITION\"].max"];
+        let unread = draco_accessors.contains(&path.0) || bound.iter().any(|b| path.0.ends_with(b));
+        !(*e == validation::Error::Missing && unread)
     });
     if !found.is_empty() {
         return Err(invalid(::gltf::Error::Validation(found)));
@@ -585,11 +589,15 @@ fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<G
     })
 }
 
-/// Gives each scene without `nodes` an empty list (`extras` of any type the crate reads as
-/// they are); whether it changed anything.
+/// Gives each scene without `nodes` an empty list, and takes away the animations, which
+/// nothing here reads and whose channels an extension may aim at other than nodes (a
+/// `KHR_animation_pointer` channel has no `node`, which the crate requires); whether it
+/// changed anything. (`extras` of any type the crate reads as they are.)
 fn mend(root: &mut serde_json::Value) -> bool {
     use serde_json::Value;
-    let mut changed = false;
+    let mut changed = root
+        .as_object_mut()
+        .is_some_and(|r| r.remove("animations").is_some());
     if let Some(Value::Array(scenes)) = root.get_mut("scenes") {
         for scene in scenes.iter_mut().filter_map(Value::as_object_mut) {
             if !scene.contains_key("nodes") {
