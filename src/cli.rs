@@ -346,6 +346,10 @@ pub fn check_outputs(
                 ));
             }
             let Some((j, other)) = seen.insert(key, (i, name)) else {
+                // Last, so that an output that is an input, or another output, is told so.
+                if !device {
+                    may_write(name, &out)?;
+                }
                 continue;
             };
             let (first, same) = (&files[j], inputs[j] == inputs[i]);
@@ -422,24 +426,17 @@ fn is_null_device(path: &Path) -> bool {
 }
 
 /// Whether `out`, the output of option `name`, is a file to write (`false`: a device, which
-/// nothing overwrites); an error where it is a folder, in a folder that does not exist, or
-/// cannot be opened or created (a read-only file system, a folder of the kernel's), which the
-/// command would find only once its work is done.
+/// nothing overwrites); an error where it is a folder, or in a folder that does not exist,
+/// which the command would find only once its work is done.
 pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
     let folder = |why: String| Err(format!("{name} {}: {why}", out.display()));
-    let open = std::fs::OpenOptions::new().write(true).clone();
     let ends_in_separator = out
         .as_os_str()
         .to_string_lossy()
         .ends_with(std::path::is_separator);
     match std::fs::metadata(out) {
         Ok(m) if m.is_dir() => folder("that is a folder; name a file in it".into()),
-        // Opened without truncating, so nothing in it changes.
-        Ok(m) if m.is_file() => match open.open(out) {
-            Ok(_) => Ok(true),
-            Err(e) => folder(format!("it cannot be written: {e}")),
-        },
-        Ok(_) => Ok(false),
+        Ok(m) => Ok(m.is_file()),
         Err(_) if ends_in_separator => folder("that names a folder; name a file in it".into()),
         Err(_) => match out.parent().filter(|p| !p.as_os_str().is_empty()) {
             Some(parent) if parent.exists() && !parent.is_dir() => {
@@ -448,16 +445,40 @@ pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
             Some(parent) if !parent.is_dir() => {
                 folder(format!("its folder {} does not exist", parent.display()))
             }
-            // Created and taken away again: only trying says whether the folder takes a file.
-            _ => match open.clone().create_new(true).open(out) {
-                Ok(_) => std::fs::remove_file(out)
-                    .map(|()| true)
-                    .or_else(|e| folder(format!("a file made there to try it is left: {e}"))),
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(true),
-                Err(e) => folder(format!("it cannot be created: {e}")),
-            },
+            _ => Ok(true),
         },
     }
+}
+
+/// Whether this process may write `out`, an existing file, or make it in its folder, as the
+/// system says without anything opened (which a watcher of the folder would see): a read-only
+/// file system, or a file or folder without write permission, found before the work. (Root
+/// passes the permissions, as its write would.)
+pub fn may_write(name: &str, out: &Path) -> Result<(), String> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let exists = out.exists();
+        let folder = match out.parent().filter(|p| !p.as_os_str().is_empty()) {
+            Some(parent) => parent,
+            None => Path::new("."),
+        };
+        let asked = if exists { out } else { folder };
+        // A path from the command line holds no NUL byte.
+        let Ok(c) = std::ffi::CString::new(asked.as_os_str().as_bytes()) else {
+            return Ok(());
+        };
+        // SAFETY: access only reads the NUL-terminated path it is given.
+        if unsafe { libc::access(c.as_ptr(), libc::W_OK) } != 0 {
+            let e = std::io::Error::last_os_error();
+            let what = match exists {
+                true => "it cannot be written".to_string(),
+                false => format!("its folder {} takes no file", folder.display()),
+            };
+            return Err(format!("{name} {}: {what}: {e}", out.display()));
+        }
+    }
+    Ok(())
 }
 
 /// Why `first`'s output by option `other` and `file`'s by `name` cannot both be `out`; `same`:

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use meshseg::cli::{
     AnalyzeArgs, Cli, Command, GenerateArgs, Orient, ValidateArgs, check_extension, check_outputs,
-    is_stdout, output_path, shown, without_own_outputs, writable,
+    is_stdout, may_write, output_path, shown, without_own_outputs, writable,
 };
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
@@ -627,7 +627,12 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
     let written = check_extension("--out", &args.out, "obj");
     let named = match is_stdout(&args.out) {
         true => Ok(true),
-        false => writable("--out", &args.out),
+        false => writable("--out", &args.out).and_then(|file| {
+            if file {
+                may_write("--out", &args.out)?;
+            }
+            Ok(file)
+        }),
     };
     if let Err(msg) = written.and(named) {
         usage_error("generate", msg);

@@ -2891,3 +2891,22 @@ fn a_number_field_left_unedited_keeps_its_value() {
     leave(&mut h, "Half-range of the colour map");
     assert_eq!(h.state().current_range(), automatic);
 }
+
+/// A file that File > Recent remembers, gone since, leaves the list once it fails to open
+/// (it stayed, failing each time); one that fails but is there stays.
+#[test]
+fn a_recent_file_gone_leaves_the_list() {
+    let gone = temp("recent-gone.obj", TETRA);
+    let broken = temp("recent-broken.obj", "v 0 0 0\nf 1 2 3\n");
+    let mut h = harness(Vec::new());
+    loaded(&mut h);
+    std::fs::remove_file(&gone).expect("removed");
+    h.state_mut().prefs.recent = vec![gone.clone(), broken.clone()];
+    let ctx = h.ctx.clone();
+    for p in [&gone, &broken] {
+        h.state_mut().open(p.clone(), Some(ctx.clone()));
+        wait_for(&mut h, |a| a.job.is_none());
+        assert!(h.state().error.is_some(), "{}", p.display());
+    }
+    assert_eq!(h.state().prefs.recent, vec![broken]);
+}

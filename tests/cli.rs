@@ -1466,31 +1466,80 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
         assert!(err.contains(&message), "{args:?}: {err}");
     }
     assert!(!Path::new("edges.ply").exists());
-    // A folder that takes no file (the kernel's, which refuses even root, as a read-only file
-    // system does) is found before the work, not once it is done.
-    let kernels = Path::new("/sys/kernel");
-    if kernels.is_dir() && std::fs::File::create("/sys/meshseg-probe.csv").is_err() {
-        for args in [
-            vec!["analyze", s(&sphere), "--faces-csv", "/sys/faces.csv"],
-            vec!["generate", "sphere", "--out", "/sys/sphere.obj"],
+    // A folder or a file this process may not write is found before the work, as the system
+    // says without anything opened (opening them to try showed a folder's watchers a write).
+    // Root passes permissions, so there the binary runs as nobody, where `setpriv` makes it so.
+    let root = unsafe { libc::geteuid() } == 0;
+    let nobody = [
+        "setpriv",
+        "--reuid=65534",
+        "--regid=65534",
+        "--clear-groups",
+        "--",
+    ];
+    let prefix: Option<&[&str]> = match root {
+        false => Some(&[]),
+        true => Command::new("setpriv")
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+            .then_some(&nobody[..]),
+    };
+    if let Some(prefix) = prefix {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = |p: &Path, m: u32| {
+            std::fs::set_permissions(p, std::fs::Permissions::from_mode(m)).expect("mode")
+        };
+        let shut = temp("collide-shut");
+        fresh_dir(&shut);
+        mode(&shut, 0o555);
+        let kept = temp("collide-kept.csv");
+        std::fs::write(&kept, "kept").expect("a table");
+        mode(&kept, 0o444);
+        let fixed = temp("collide-fixed.obj");
+        std::fs::copy(&sphere, &fixed).expect("a mesh");
+        mode(&fixed, 0o444);
+        // A copy anyone may run: the build's folder may be closed to others.
+        let binary = temp("collide-meshseg");
+        std::fs::copy(env!("CARGO_BIN_EXE_meshseg"), &binary).expect("the binary");
+        mode(&binary, 0o755);
+        let in_shut = shut.join("faces.csv");
+        let obj_in_shut = shut.join("sphere.obj");
+        for (args, message) in [
+            (
+                vec!["analyze", s(&sphere), "--faces-csv", s(&in_shut)],
+                format!("its folder {} takes no file: ", shut.display()),
+            ),
+            (
+                vec!["analyze", s(&sphere), "--edges-csv", s(&kept)],
+                "it cannot be written: ".to_string(),
+            ),
+            (
+                vec!["generate", "sphere", "--out", s(&obj_in_shut)],
+                "takes no file: ".to_string(),
+            ),
+            // An output that is the input is told so, though it cannot be written either.
+            (
+                vec!["analyze", s(&fixed), "--faces-csv", s(&fixed)],
+                "that is the input".to_string(),
+            ),
         ] {
-            let out = meshseg(&args);
+            let mut command = match prefix.split_first() {
+                Some((first, rest)) => {
+                    let mut c = Command::new(first);
+                    c.args(rest).arg(&binary);
+                    c
+                }
+                None => Command::new(&binary),
+            };
+            let out = command.args(&args).output().expect("the binary runs");
             let err = text(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-            assert!(err.contains(": it cannot be created: "), "{args:?}: {err}");
+            assert!(err.contains(&message), "{args:?}: {err}");
         }
+        assert_eq!(std::fs::read(&kept).expect("the table"), b"kept");
+        mode(&shut, 0o755);
     }
-    // Trying whether a folder takes the file leaves nothing there.
-    let fresh = temp("collide-tried.csv");
-    let _ = std::fs::remove_file(&fresh);
-    let args = ["analyze", s(&sphere), "--faces-csv", s(&fresh), "--json"];
-    assert_eq!(meshseg(&args).status.code(), Some(0));
-    assert!(fresh.exists());
-    std::fs::remove_file(&fresh).expect("the table");
-    let nothing = temp("collide-nothing.obj");
-    let args = ["analyze", s(&nothing), "--faces-csv", s(&fresh)];
-    assert_eq!(meshseg(&args).status.code(), Some(1));
-    assert!(!fresh.exists(), "a failed run's output tried and left");
     // Standard output redirected to a file is that file: the report overwrote the table.
     let report = temp("collide-report.json");
     for output in [s(&report), "/dev/stdout"] {

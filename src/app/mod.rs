@@ -511,6 +511,11 @@ impl MeshsegApp {
             Outcome::Failed(msg) | Outcome::FailedOnCollapsed(msg) => {
                 if let Source::File { path, .. } = &request.source {
                     self.files.set_error(path, Some(msg.clone()));
+                    // A file gone since it was remembered leaves File > Recent, once its open
+                    // has failed (asked before, a path on a dead drive would hang the menu).
+                    if !path.exists() {
+                        self.prefs.recent.retain(|p| p != path);
+                    }
                 }
                 self.pass_over(&request.source);
                 let file = match &request.source {
