@@ -2,7 +2,7 @@
 //! is refused before any of it is computed, against what the analysis really keeps: a lower
 //! bound, or a mesh that fits would be refused, and a close one, or the refusal would come
 //! only for meshes far past the memory. Counted by a wrapper around the system allocator, in
-//! a test binary of its own.
+//! a test binary of its own, which also checks that a glTF's unread `extras` are not kept.
 
 use std::path::Path;
 use std::sync::atomic::Ordering;
@@ -176,5 +176,37 @@ fn the_least_memory_again_bounds_a_second_analysis() {
     assert!(
         left_out_turned.abs_diff(left_out) * 100 <= fresh,
         "left out: {left_out_turned} bytes turned, {left_out} fresh"
+    );
+}
+
+/// A glTF's `extras`, which nothing reads, are passed over as they are parsed, not kept: the
+/// glTF crate's `extras` feature keeps a copy of each (a file of 150 MB of them peaked at 300).
+#[test]
+fn gltf_extras_are_not_kept() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let positions: Vec<u8> = [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        .iter()
+        .flatten()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    use base64::Engine;
+    let uri = base64::engine::general_purpose::STANDARD.encode(&positions);
+    let blob = "x".repeat(8 << 20);
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "extras": {{"blob": "{blob}"}}, "scene": 0,
+  "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+  "buffers": [{{"uri": "data:application/octet-stream;base64,{uri}", "byteLength": 36}}],
+  "bufferViews": [{{"buffer": 0, "byteLength": 36}}],
+  "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+    "min": [0, 0, 0], "max": [1, 1, 0]}}]}}"#
+    );
+    let (loaded, _, peak) =
+        measured(|| meshseg::io::load_bytes(json.as_bytes(), Format::Gltf, Path::new("x.gltf")));
+    assert_eq!(loaded.map(|l| l.mesh.face_count()).ok(), Some(1));
+    assert!(
+        peak < blob.len() / 4,
+        "peak {peak} bytes for {} of extras",
+        blob.len()
     );
 }

@@ -11,6 +11,7 @@ use meshseg::io::{
     write_obj, write_off, write_segmented_ply,
 };
 use meshseg::mesh::Mesh;
+use serde_json::json;
 
 fn ok(name: &str, bytes: &[u8]) -> Loaded {
     let path = temp_file(name, bytes);
@@ -1238,11 +1239,11 @@ fn morphed_tetrahedron(edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
     buffer.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
     let uri = base64::engine::general_purpose::STANDARD.encode(&buffer);
     let vec3 = |view: usize| {
-        serde_json::json!({"bufferView": view, "componentType": 5126, "count": 4,
+        json!({"bufferView": view, "componentType": 5126, "count": 4,
             "type": "VEC3", "min": [0, 0, 0], "max": [9, 9, 9]})
     };
-    let view = |k: usize, len: usize| serde_json::json!({"buffer": 0, "byteOffset": 48 * k, "byteLength": len});
-    let mut doc = serde_json::json!({
+    let view = |k: usize, len: usize| json!({"buffer": 0, "byteOffset": 48 * k, "byteLength": len});
+    let mut doc = json!({
         "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
         "nodes": [{"mesh": 0}],
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 3,
@@ -1265,18 +1266,17 @@ fn gltf_morph_targets_move_positions_by_their_weights() {
     let z3 = |l: &Loaded| l.mesh.positions()[3].z;
     let base = ok("base.gltf", &morphed_tetrahedron(|_| {}));
     assert_eq!(z3(&base), 1.0);
-    let mesh_weights =
-        morphed_tetrahedron(|d| d["meshes"][0]["weights"] = serde_json::json!([0.5]));
+    let mesh_weights = morphed_tetrahedron(|d| d["meshes"][0]["weights"] = json!([0.5]));
     let l = ok("morphed.gltf", &mesh_weights);
     assert_eq!(l.mesh.positions()[..3], base.mesh.positions()[..3]);
     assert_eq!(z3(&l), 2.0);
     // Three nodes of the mesh, the second with weights of its own, each moved apart (the
     // positions would be welded).
     let two = morphed_tetrahedron(|d| {
-        d["meshes"][0]["weights"] = serde_json::json!([0.5, 0.0]);
-        d["nodes"] = serde_json::json!([{"mesh": 0}, {"mesh": 0, "weights": [1.0, 0.25],
+        d["meshes"][0]["weights"] = json!([0.5, 0.0]);
+        d["nodes"] = json!([{"mesh": 0}, {"mesh": 0, "weights": [1.0, 0.25],
             "translation": [5, 0, 0]}, {"mesh": 0, "translation": [0, 10, 0]}]);
-        d["scenes"][0]["nodes"] = serde_json::json!([0, 1, 2]);
+        d["scenes"][0]["nodes"] = json!([0, 1, 2]);
     });
     let l = ok("two.gltf", &two);
     let p = l.mesh.positions();
@@ -1292,26 +1292,45 @@ fn gltf_morph_targets_move_positions_by_their_weights() {
 #[test]
 fn gltf_application_attributes_and_extension_textures_are_passed_over() {
     let batch = morphed_tetrahedron(|d| {
-        d["meshes"][0]["primitives"][0]["attributes"]["_BATCHID"] = serde_json::json!(0);
+        d["meshes"][0]["primitives"][0]["attributes"]["_BATCHID"] = json!(0);
     });
     assert_eq!(ok("batch.gltf", &batch).mesh.face_count(), 4);
     let basisu = morphed_tetrahedron(|d| {
-        d["extensionsUsed"] = serde_json::json!(["KHR_texture_basisu"]);
-        d["extensionsRequired"] = serde_json::json!(["KHR_texture_basisu"]);
-        d["images"] = serde_json::json!([{"uri": "t.ktx2"}]);
-        d["textures"] = serde_json::json!([{"extensions": {"KHR_texture_basisu": {"source": 0}}}]);
+        d["extensionsUsed"] = json!(["KHR_texture_basisu"]);
+        d["extensionsRequired"] = json!(["KHR_texture_basisu"]);
+        d["images"] = json!([{"uri": "t.ktx2"}]);
+        d["textures"] = json!([{"extensions": {"KHR_texture_basisu": {"source": 0}}}]);
     });
     assert_eq!(ok("basisu.gltf", &basisu).mesh.face_count(), 4);
     // Animations, which change no default geometry, with a channel aimed past the nodes
     // (KHR_animation_pointer's have no `node`, which the crate requires), and POSITION without
     // its bounds, which exporters leave out and nothing reads: each made the file invalid.
     let pointer = morphed_tetrahedron(|d| {
-        d["extensionsUsed"] = serde_json::json!(["KHR_animation_pointer"]);
-        d["animations"] = serde_json::json!([{"samplers": [{"input": 3, "output": 2}],
+        d["extensionsUsed"] = json!(["KHR_animation_pointer"]);
+        d["animations"] = json!([{"samplers": [{"input": 3, "output": 2}],
             "channels": [{"sampler": 0, "target": {"path": "pointer", "extensions":
                 {"KHR_animation_pointer": {"pointer": "/nodes/0/translation"}}}}]}]);
     });
     assert_eq!(ok("pointer.gltf", &pointer).mesh.face_count(), 4);
+    // An animation the crate reads but finds invalid is passed over too, as it is where
+    // something else had the JSON mended (a scene without nodes): that decided whether it was.
+    for scenes in [json!([{"nodes": [0]}]), json!([{"nodes": [0]}, {}])] {
+        let invalid = morphed_tetrahedron(|d| {
+            d["scenes"] = scenes;
+            d["animations"] = json!([{"samplers": [{"input": 99, "output": 2}],
+                "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]);
+        });
+        assert_eq!(ok("animated.gltf", &invalid).mesh.face_count(), 4);
+    }
+    // A fault in the animations taken away is not named where the file's next one of the same
+    // words is: that one is told without the place.
+    let two_faults = morphed_tetrahedron(|d| {
+        d["animations"] = json!([{"samplers": [{"input": "x", "output": 2}], "channels": []}]);
+        d["meshes"][0]["primitives"][0]["indices"] = json!("x");
+    });
+    let e = load_bytes(&two_faults, Format::Gltf, "f.gltf".as_ref()).unwrap_err();
+    assert!(e.to_string().contains("invalid type: string \"x\""), "{e}");
+    assert!(!e.to_string().contains(" at line "), "{e}");
     let unbounded = morphed_tetrahedron(|d| {
         let position = d["accessors"][0].as_object_mut().expect("an accessor");
         position.remove("min");

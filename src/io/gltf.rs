@@ -543,10 +543,19 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
     root.validate(&root, ::gltf::json::Path::new, &mut |path, e| {
         found.push((path(), e))
     });
+    // Also what nothing here reads: POSITION's bounds, an attribute of a name the crate does
+    // not know (an application's, `_BATCHID`, which the spec allows), the animations.
+    let bounds = ["[\"POSITION\"].min", "[\"POSITION\"].max"];
     found.retain(|(path, e)| {
-        let bound = ["\"POSITION\"].min", "\"POSITION\"].max"];
-        let unread = draco_accessors.contains(&path.0) || bound.iter().any(|b| path.0.ends_with(b));
-        !(*e == validation::Error::Missing && unread)
+        let p = path.as_str();
+        let unread = match e {
+            validation::Error::Missing => {
+                draco_accessors.contains(&path.0) || bounds.iter().any(|b| p.ends_with(b))
+            }
+            validation::Error::Invalid => p.contains(".attributes[\"<invalid semantic name>\"]"),
+            _ => false,
+        };
+        !unread && !p.starts_with("animations[")
     });
     if !found.is_empty() {
         return Err(invalid(::gltf::Error::Validation(found)));
@@ -556,7 +565,8 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
 }
 
 /// Parses the JSON of a glTF. Where `gltf-json` refuses what the spec allows, a scene without
-/// `nodes` (Blender writes such scenes), the JSON is mended and parsed again. If that fails too, its error is the one named, without the line and
+/// `nodes` (Blender writes such scenes), `extras` of a type other than an object, or an
+/// animation channel aimed past the nodes, the JSON is mended and parsed again. If that fails too, its error is the one named, without the line and
 /// column, which are the mended text's (unless the file's own error says the same, where it
 /// is).
 fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<Gltf, String> {
@@ -568,7 +578,8 @@ fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<G
         Ok(value) => value,
         Err(_) => return Err(invalid(first)),
     };
-    if !mend(&mut value) {
+    let mended = mend(&mut value);
+    if mended == Mended::Nothing {
         return Err(invalid(first));
     }
     let text = serde_json::to_vec(&value).map_err(|e| format!("invalid glTF: {e}"))?;
@@ -578,9 +589,10 @@ fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<G
         text.strip_suffix(&at).unwrap_or(&text).to_string()
     };
     Gltf::from_slice_without_validation(&text).map_err(|e| match (e, first) {
-        // The same fault as the file's first: named where the file has it.
+        // The same fault as the file's first: named where the file has it (unless that was
+        // in the animations taken away, and this one of the same words is another).
         (::gltf::Error::Deserialize(e), ::gltf::Error::Deserialize(f))
-            if unplaced(&e) == unplaced(&f) =>
+            if unplaced(&e) == unplaced(&f) && mended != Mended::Animations =>
         {
             invalid(::gltf::Error::Deserialize(f))
         }
@@ -589,22 +601,50 @@ fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<G
     })
 }
 
-/// Gives each scene without `nodes` an empty list, and takes away the animations, which
-/// nothing here reads and whose channels an extension may aim at other than nodes (a
-/// `KHR_animation_pointer` channel has no `node`, which the crate requires); whether it
-/// changed anything. (`extras` of any type the crate reads as they are.)
-fn mend(root: &mut serde_json::Value) -> bool {
+/// What [`mend`] changed.
+#[derive(PartialEq)]
+enum Mended {
+    Nothing,
+    /// Only added to, or took away `extras`, whose faults are the crate's alone.
+    Added,
+    /// Took away the animations, where the file's first fault may have been.
+    Animations,
+}
+
+/// Gives each scene without `nodes` an empty list, takes away every `extras` that is not an
+/// object, and the animations, which nothing here reads and whose channels an extension may
+/// aim past the nodes (a `KHR_animation_pointer` channel has no `node`, which the crate
+/// requires).
+fn mend(root: &mut serde_json::Value) -> Mended {
     use serde_json::Value;
-    let mut changed = root
-        .as_object_mut()
-        .is_some_and(|r| r.remove("animations").is_some());
+    let mut changed = Mended::Nothing;
     if let Some(Value::Array(scenes)) = root.get_mut("scenes") {
         for scene in scenes.iter_mut().filter_map(Value::as_object_mut) {
             if !scene.contains_key("nodes") {
                 scene.insert("nodes".into(), Value::Array(Vec::new()));
-                changed = true;
+                changed = Mended::Added;
             }
         }
+    }
+    let mut stack = vec![&mut *root];
+    while let Some(value) = stack.pop() {
+        match value {
+            Value::Object(map) => {
+                if map.get("extras").is_some_and(|x| !x.is_object()) {
+                    map.remove("extras");
+                    changed = Mended::Added;
+                }
+                stack.extend(map.values_mut());
+            }
+            Value::Array(items) => stack.extend(items.iter_mut()),
+            _ => {}
+        }
+    }
+    if root
+        .as_object_mut()
+        .is_some_and(|r| r.remove("animations").is_some())
+    {
+        changed = Mended::Animations;
     }
     changed
 }
