@@ -294,8 +294,22 @@ pub fn check_outputs(
             false => FileKey::of(f),
         })
         .collect();
+    let input = |k: usize| match crate::io::is_stdin(files[k]) {
+        true => "standard input".to_string(),
+        false => format!("the input {}", files[k].display()),
+    };
     // An output to `-` takes standard output from the report.
     let dash = given.iter().any(|(_, p)| is_stdout(p));
+    // Redirected to an input (`meshseg analyze a.obj >> a.obj`), standard output would have
+    // the report, or a table, written into the mesh.
+    let written = report_on_stdout || dash;
+    let stdout = FileKey::stdout().filter(|_| written);
+    if let Some(k) = stdout.and_then(|out| inputs.iter().position(|i| *i == out)) {
+        return Err(format!(
+            "standard output is {}, which it would write into",
+            input(k)
+        ));
+    }
     // A pipe on standard input, read or not, takes no output: written into with no reader
     // (`cat a.obj | meshseg analyze a.obj --faces-csv /dev/stdin`), the run hung.
     let stdin_pipe = FileKey::stdin_pipe();
@@ -334,10 +348,14 @@ pub fn check_outputs(
             // A named pipe too: read as the input, then written into with no reader.
             if let Some(k) = inputs.iter().position(|input| *input == key) {
                 let what = match crate::io::is_stdin(files[k]) {
-                    true => "standard input, which it would write into".to_string(),
-                    false => format!("the input {}, which it would overwrite", files[k].display()),
+                    true => "which it would write into",
+                    false => "which it would overwrite",
                 };
-                return Err(format!("{name} {}: that is {what}", out.display()));
+                return Err(format!(
+                    "{name} {}: that is {} {what}",
+                    out.display(),
+                    input(k)
+                ));
             }
             if stdin_pipe.as_ref() == Some(&key) {
                 return Err(format!(

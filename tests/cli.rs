@@ -1559,6 +1559,23 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
             text(&out.stderr)
         );
     }
+    // Standard output redirected to the input (`>> sphere.obj`) would have had the report
+    // written into the mesh, read or named as standard input alike.
+    for args in [vec!["analyze", s(&sphere)], vec!["analyze", "-", "--json"]] {
+        let appended = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&sphere)
+            .expect("the mesh");
+        let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(&args)
+            .stdin(std::fs::File::open(&sphere).expect("the mesh"))
+            .stdout(appended)
+            .output()
+            .expect("the binary runs");
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("standard output is "), "{args:?}: {err}");
+    }
     assert!(!csv.exists());
     assert_eq!(std::fs::read(&sphere).expect("the mesh"), original);
     assert_eq!(std::fs::read(&linked_csv).expect("the table"), b"kept");

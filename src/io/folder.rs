@@ -16,7 +16,8 @@ pub struct FolderError {
 /// extension meshseg reads), sorted by name, or by the error that names it where it gives
 /// none (so a batch can go on past it). Files stay as given, whatever their extension, so that
 /// loading names what is wrong with them. Hidden files are skipped: archives made on macOS
-/// carry a `._name.obj` of metadata beside each file.
+/// carry a `._name.obj` of metadata beside each file; so is what is no regular file (a named
+/// pipe, which would wait for a writer and hold up the files after it, or a device).
 pub fn expand_folders(paths: &[PathBuf]) -> Vec<Result<PathBuf, FolderError>> {
     let mut out = Vec::with_capacity(paths.len());
     for path in paths {
@@ -47,7 +48,7 @@ fn folder_meshes(path: &Path) -> Result<Vec<PathBuf>, String> {
         let p = entry.path();
         if p.is_dir() {
             folders += usize::from(!hidden);
-        } else if !hidden && Format::from_path(&p).is_some() {
+        } else if !hidden && Format::from_path(&p).is_some() && p.is_file() {
             meshes.push(p);
         }
     }
@@ -96,6 +97,23 @@ mod tests {
         let want = ["a.obj", "b.STL", "c.off"].map(|f| Ok(d.join(f)));
         assert_eq!(got[0], Ok(loose));
         assert_eq!(got[1..], want);
+    }
+
+    /// A named pipe or a device in a folder is no file of its list: the pipe held up the
+    /// listing's files after it, waiting for a writer.
+    #[cfg(unix)]
+    #[test]
+    fn pipes_and_devices_are_left_out() {
+        let d = dir("pipes", &["a.obj"]);
+        let made = std::process::Command::new("mkfifo")
+            .arg(d.join("b.obj"))
+            .status();
+        assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+        std::os::unix::fs::symlink("/dev/null", d.join("c.off")).expect("a link");
+        assert_eq!(
+            expand_folders(std::slice::from_ref(&d)),
+            [Ok(d.join("a.obj"))]
+        );
     }
 
     /// The message of folder `d`'s error, its one entry.
