@@ -447,7 +447,8 @@ fn is_null_device(path: &Path) -> bool {
 /// nothing overwrites); an error where it is a folder, or in a folder that does not exist,
 /// which the command would find only once its work is done.
 pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
-    let folder = |why: String| Err(format!("{name} {}: {why}", out.display()));
+    let say = |why: String| format!("{name} {}: {why}", out.display());
+    let folder = |why: String| Err(say(why));
     let ends_in_separator = out
         .as_os_str()
         .to_string_lossy()
@@ -456,16 +457,41 @@ pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
         Ok(m) if m.is_dir() => folder("that is a folder; name a file in it".into()),
         Ok(m) => Ok(m.is_file()),
         Err(_) if ends_in_separator => folder("that names a folder; name a file in it".into()),
-        Err(_) => match out.parent().filter(|p| !p.as_os_str().is_empty()) {
-            Some(parent) if parent.exists() && !parent.is_dir() => {
-                folder(format!("{} is not a folder", parent.display()))
+        Err(_) => {
+            let end = link_end(out).map_err(say)?;
+            // A dangling link's file is made where it points.
+            let via = match end == out {
+                true => String::new(),
+                false => format!(" (it links to {})", end.display()),
+            };
+            match end.parent().filter(|p| !p.as_os_str().is_empty()) {
+                Some(parent) if parent.exists() && !parent.is_dir() => {
+                    folder(format!("{} is not a folder{via}", parent.display()))
+                }
+                Some(parent) if !parent.is_dir() => folder(format!(
+                    "its folder {} does not exist{via}",
+                    parent.display()
+                )),
+                _ => Ok(true),
             }
-            Some(parent) if !parent.is_dir() => {
-                folder(format!("its folder {} does not exist", parent.display()))
-            }
-            _ => Ok(true),
-        },
+        }
     }
+}
+
+/// Where a write to `p` lands: `p`, or the end of the chain of symbolic links it starts (a
+/// link to a file not there yet has the file made where it points); an error for a chain
+/// that loops.
+fn link_end(p: &Path) -> Result<PathBuf, String> {
+    let mut at = p.to_path_buf();
+    // As many links as Linux follows.
+    for _ in 0..40 {
+        let Ok(target) = std::fs::read_link(&at) else {
+            return Ok(at);
+        };
+        // Relative to the link's folder; an absolute target replaces it.
+        at = at.parent().map_or(target.clone(), |d| d.join(&target));
+    }
+    Err("its symbolic links go round in a loop".into())
 }
 
 /// Whether this process may write `out`, an existing file, or make it in its folder, as the
@@ -477,6 +503,8 @@ pub fn may_write(name: &str, out: &Path) -> Result<(), String> {
     {
         use std::os::unix::ffi::OsStrExt;
         let exists = out.exists();
+        let end = link_end(out).unwrap_or_else(|_| out.to_path_buf());
+        let out = end.as_path();
         let folder = match out.parent().filter(|p| !p.as_os_str().is_empty()) {
             Some(parent) => parent,
             None => Path::new("."),
@@ -620,6 +648,9 @@ fn resolved(p: &Path) -> PathBuf {
     if let Ok(c) = std::fs::canonicalize(p) {
         return c;
     }
+    // A dangling link names the file a write makes where it points.
+    let end = link_end(p).unwrap_or_else(|_| p.to_path_buf());
+    let p = end.as_path();
     let parent = match p.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

@@ -1466,6 +1466,48 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
         assert!(err.contains(&message), "{args:?}: {err}");
     }
     assert!(!Path::new("edges.ply").exists());
+    // A dangling link names the file a write makes where it points: another output there was
+    // lost (exit 0), and a missing folder or a loop failed after the work (exit 1).
+    let links = temp("collide-links");
+    fresh_dir(&links);
+    let link = |name: &str, to: &str| {
+        let at = links.join(name);
+        std::os::unix::fs::symlink(to, &at).expect("a link");
+        at.display().to_string()
+    };
+    let (to_faces, to_nowhere) = (
+        link("to-faces.csv", "faces.csv"),
+        link("gone.csv", "no/x.csv"),
+    );
+    let (loop_a, _) = (link("a.obj", "b.obj"), link("b.obj", "a.obj"));
+    let faces = links.join("faces.csv").display().to_string();
+    for (args, message) in [
+        (
+            vec![
+                "analyze",
+                s(&sphere),
+                "--faces-csv",
+                &faces,
+                "--edges-csv",
+                &to_faces,
+            ],
+            "--faces-csv and --edges-csv both name".to_string(),
+        ),
+        (
+            vec!["analyze", s(&sphere), "--faces-csv", &to_nowhere],
+            format!("its folder {} does not exist", links.join("no").display()),
+        ),
+        (
+            vec!["generate", "sphere", "--out", &loop_a],
+            "its symbolic links go round in a loop".to_string(),
+        ),
+    ] {
+        let out = meshseg(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(&message), "{args:?}: {err}");
+    }
+    assert!(!links.join("faces.csv").exists());
     // A folder or a file this process may not write is found before the work, as the system
     // says without anything opened (opening them to try showed a folder's watchers a write).
     // Root passes permissions, so there the binary runs as nobody, where `setpriv` makes it so.
