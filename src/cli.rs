@@ -352,7 +352,7 @@ pub fn check_outputs(
                     false => "which it would overwrite",
                 };
                 return Err(format!(
-                    "{name} {}: that is {} {what}",
+                    "{name} {}: that is {}, {what}",
                     out.display(),
                     input(k)
                 ));

@@ -1958,6 +1958,17 @@ fn a_dash_input_is_standard_input() {
         report.starts_with("file        standard input (OBJ)\n"),
         "{report}"
     );
+    // A device on standard input is refused, as one named is: `< /dev/zero` was read until
+    // the kernel's out-of-memory kill.
+    let zero = Path::new("/dev/zero");
+    if zero.exists() {
+        let out = fed(zero, &["analyze", "-"]);
+        assert_eq!(out.status.code(), Some(1));
+        assert_eq!(
+            text(&out.stderr),
+            "error: standard input: is a device, not a mesh file\n"
+        );
+    }
     let table = temp("stdin-table");
     fresh_dir(&table);
     let template = format!("{}/{{stem}}-faces.csv", s(&table));

@@ -170,21 +170,38 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
                 "is a terminal: pipe a mesh into it (meshseg analyze - < scan.ply)",
             ));
         }
+        // A device on it never ends, as a named one does not (`< /dev/zero` was read until
+        // the kernel's out-of-memory kill).
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            let stdin = std::os::fd::AsFd::as_fd(&std::io::stdin()).try_clone_to_owned();
+            let kind = stdin.and_then(|fd| std::fs::File::from(fd).metadata());
+            if kind.is_ok_and(|m| m.file_type().is_char_device() || m.file_type().is_block_device())
+            {
+                return Err(error(path, None, "is a device, not a mesh file"));
+            }
+        }
+        // Nor does an endless pipe (`cat /dev/zero |`): it is read no further than the memory
+        // this process can have, where no limit of its own would fail the allocation first.
+        let room = memory_free().unwrap_or(u64::MAX);
         let mut bytes = Vec::new();
-        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes).map_err(
-            |e| match e.kind() {
-                std::io::ErrorKind::OutOfMemory => error(
-                    path,
-                    None,
-                    format!(
-                        "cannot read: it holds more than this process can have memory for ({} \
-                         bytes read)",
-                        bytes.len()
-                    ),
-                ),
-                _ => cannot(e),
-            },
-        )?;
+        let stdin = std::io::stdin().lock();
+        let read = std::io::Read::read_to_end(&mut std::io::Read::take(stdin, room), &mut bytes);
+        let too_much = || {
+            let what = format!(
+                "cannot read: it holds more than this process can have memory for ({} bytes \
+                 read)",
+                bytes.len()
+            );
+            error(path, None, what)
+        };
+        match read {
+            Err(e) if e.kind() == std::io::ErrorKind::OutOfMemory => return Err(too_much()),
+            Err(e) => return Err(cannot(e)),
+            Ok(_) if bytes.len() as u64 >= room => return Err(too_much()),
+            Ok(_) => {}
+        }
         return load_bytes_with(&bytes, sniff(&bytes), path, options);
     }
     let Some(format) = Format::from_path(path) else {
