@@ -223,21 +223,48 @@ fn viewer(files: Vec<PathBuf>) -> Result<(), Failure> {
 
 /// Large inputs are mapped (see [`io::load`]): one that another program truncates meanwhile
 /// faults (SIGBUS) on the next read past its new end, which would end the process without a
-/// word. The handler says what happened and exits 1, as for any bad input.
+/// word. The handler says what happened, naming the file where the fault's address is in one
+/// ([`io::mapped`]: in a batch, any of several; on Linux, which gives the address), and exits
+/// 1, as for any bad input.
 #[cfg(unix)]
 fn report_shrinking_inputs() {
-    extern "C" fn on_bus(_: libc::c_int) {
-        const MSG: &[u8] = b"error: an input file shrank while it was read (another program \
-            wrote it meanwhile); run again once it is written\n";
-        // SAFETY: write(2) and _exit(2) are async-signal-safe, and MSG is static.
+    extern "C" fn on_bus(_: libc::c_int, info: *mut libc::siginfo_t, _: *mut libc::c_void) {
+        const WHY: &[u8] = b"shrank while it was read (another program wrote it meanwhile); \
+            run again once it is written\n";
+        // SAFETY: the kernel passes the fault's siginfo; name_at reads atomics alone, and
+        // write(2) and _exit(2) are async-signal-safe, of static bytes or of the name, which
+        // stays while the read that faulted has not returned.
         unsafe {
-            libc::write(2, MSG.as_ptr().cast(), MSG.len());
+            #[cfg(target_os = "linux")]
+            let addr = info.as_ref().map_or(0, |i| i.si_addr() as usize);
+            #[cfg(not(target_os = "linux"))]
+            let addr = {
+                let _ = info;
+                0
+            };
+            let put = |b: &[u8]| libc::write(2, b.as_ptr().cast(), b.len());
+            match meshseg::io::mapped::name_at(addr) {
+                Some((name, len)) => {
+                    put(b"error: ");
+                    libc::write(2, name.cast(), len);
+                    put(b": ");
+                }
+                None => {
+                    put(b"error: an input file ");
+                }
+            }
+            put(WHY);
             libc::_exit(1);
         }
     }
-    // SAFETY: the handler calls only async-signal-safe functions.
+    // SAFETY: the handler calls only async-signal-safe functions; the struct is zeroed, then
+    // given the handler, its flag and an empty mask.
     unsafe {
-        libc::signal(libc::SIGBUS, on_bus as *const () as libc::sighandler_t);
+        let mut action: libc::sigaction = std::mem::zeroed();
+        action.sa_sigaction = on_bus as *const () as libc::sighandler_t;
+        action.sa_flags = libc::SA_SIGINFO;
+        libc::sigemptyset(&mut action.sa_mask);
+        libc::sigaction(libc::SIGBUS, &action, std::ptr::null_mut());
     }
 }
 

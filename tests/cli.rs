@@ -3201,6 +3201,30 @@ fn a_shrinking_input_is_reported() {
         err.contains("error: an input file shrank while it was read"),
         "{err}"
     );
+    // Truncated for real, it faults at an address in its map, which names it: in a batch the
+    // message named no file. (Tried until the truncation comes before the parse has read it
+    // all, as it all but always does.)
+    let named = (0..5).any(|_| {
+        let shrinking = generate("torus", 1_000_000, "shrinking.obj");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(["analyze", s(&shrinking)])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("the binary runs");
+        let maps = format!("/proc/{}/maps", child.id());
+        while !std::fs::read_to_string(&maps).is_ok_and(|m| m.contains(name)) {
+            if child.try_wait().expect("waits").is_some() {
+                return false;
+            }
+        }
+        let file = std::fs::OpenOptions::new().write(true).open(&shrinking);
+        file.and_then(|f| f.set_len(1000)).expect("truncated");
+        let out = child.wait_with_output().expect("it ends");
+        let said = format!("error: {}: shrank while it was read", shrinking.display());
+        out.status.code() == Some(1) && text(&out.stderr).starts_with(&said)
+    });
+    assert!(named, "no truncation named its file");
     std::fs::remove_file(&torus).expect("remove");
 }
 

@@ -7,6 +7,7 @@ mod gltf;
 mod gltf_draco;
 mod gltf_meshopt;
 mod lines;
+pub mod mapped;
 mod memory;
 mod obj;
 mod off;
@@ -236,6 +237,7 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
         // copied nor faulted in page by page.
         // Where the file cannot be mapped, it is read.
         if let Ok(map) = unsafe { memmap2::Mmap::map(&file) } {
+            let _named = mapped::name(&map, path);
             return load_bytes_with(&map, format, path, options);
         }
     }
