@@ -464,6 +464,13 @@ pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
                 true => String::new(),
                 false => format!(" (it links to {})", end.display()),
             };
+            if end
+                .as_os_str()
+                .to_string_lossy()
+                .ends_with(std::path::is_separator)
+            {
+                return folder(format!("that names a folder{via}; name a file in it"));
+            }
             match end.parent().filter(|p| !p.as_os_str().is_empty()) {
                 Some(parent) if parent.exists() && !parent.is_dir() => {
                     folder(format!("{} is not a folder{via}", parent.display()))
@@ -495,17 +502,16 @@ fn link_end(p: &Path) -> Result<PathBuf, String> {
 }
 
 /// Whether this process may write `out`, an existing file, or make it in its folder, as the
-/// system says without anything opened (which a watcher of the folder would see): a read-only
-/// file system, or a file or folder without write permission, found before the work. (Root
-/// passes the permissions, as its write would.)
+/// system says for its effective ids without anything opened (which a watcher of the folder
+/// would see): a read-only file system, or a file or folder without write permission, found
+/// before the work.
 pub fn may_write(name: &str, out: &Path) -> Result<(), String> {
     #[cfg(unix)]
     {
         use std::os::unix::ffi::OsStrExt;
         let exists = out.exists();
         let end = link_end(out).unwrap_or_else(|_| out.to_path_buf());
-        let out = end.as_path();
-        let folder = match out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        let folder = match end.parent().filter(|p| !p.as_os_str().is_empty()) {
             Some(parent) => parent,
             None => Path::new("."),
         };
@@ -514,14 +520,21 @@ pub fn may_write(name: &str, out: &Path) -> Result<(), String> {
         let Ok(c) = std::ffi::CString::new(asked.as_os_str().as_bytes()) else {
             return Ok(());
         };
-        // SAFETY: access only reads the NUL-terminated path it is given.
-        if unsafe { libc::access(c.as_ptr(), libc::W_OK) } != 0 {
+        // By the effective ids, as the write goes (access(2) takes the real ones: a set-uid
+        // or capable process was refused what it could write).
+        // SAFETY: faccessat only reads the NUL-terminated path it is given.
+        if unsafe { libc::faccessat(libc::AT_FDCWD, c.as_ptr(), libc::W_OK, libc::AT_EACCESS) } != 0
+        {
             let e = std::io::Error::last_os_error();
             let what = match exists {
                 true => "it cannot be written".to_string(),
                 false => format!("its folder {} takes no file", folder.display()),
             };
-            return Err(format!("{name} {}: {what}: {e}", out.display()));
+            let via = match end == out {
+                true => String::new(),
+                false => format!(" (it links to {})", end.display()),
+            };
+            return Err(format!("{name} {}: {what}{via}: {e}", out.display()));
         }
     }
     Ok(())

@@ -228,13 +228,23 @@ fn viewer(files: Vec<PathBuf>) -> Result<(), Failure> {
 /// 1, as for any bad input.
 #[cfg(unix)]
 fn report_shrinking_inputs() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    /// Set by the first handler: threads reading the map fault together, and their lines
+    /// came out interleaved.
+    static SAYING: AtomicBool = AtomicBool::new(false);
     extern "C" fn on_bus(_: libc::c_int, info: *mut libc::siginfo_t, _: *mut libc::c_void) {
         const WHY: &[u8] = b"shrank while it was read (another program wrote it meanwhile); \
             run again once it is written\n";
-        // SAFETY: the kernel passes the fault's siginfo; name_at reads atomics alone, and
-        // write(2) and _exit(2) are async-signal-safe, of static bytes or of the name, which
-        // stays while the read that faulted has not returned.
+        // SAFETY: pause(2), write(2) and _exit(2) are async-signal-safe; the kernel passes the
+        // fault's siginfo; name_at reads atomics alone, and gives a name that stays while the
+        // read that faulted has not returned.
         unsafe {
+            if SAYING.swap(true, Ordering::AcqRel) {
+                // Another thread's handler says it, and ends the process.
+                loop {
+                    libc::pause();
+                }
+            }
             #[cfg(target_os = "linux")]
             let addr = info.as_ref().map_or(0, |i| i.si_addr() as usize);
             #[cfg(not(target_os = "linux"))]
@@ -242,18 +252,19 @@ fn report_shrinking_inputs() {
                 let _ = info;
                 0
             };
-            let put = |b: &[u8]| libc::write(2, b.as_ptr().cast(), b.len());
-            match meshseg::io::mapped::name_at(addr) {
-                Some((name, len)) => {
-                    put(b"error: ");
-                    libc::write(2, name.cast(), len);
-                    put(b": ");
-                }
-                None => {
-                    put(b"error: an input file ");
-                }
+            let (name, sep): (&[u8], &[u8]) = match meshseg::io::mapped::name_at(addr) {
+                Some((name, len)) => (std::slice::from_raw_parts(name, len), b": "),
+                None => (b"an input file", b" "),
+            };
+            // One line, in one write.
+            let mut line = [0u8; 4096];
+            let room = line.len() - 7 - sep.len() - WHY.len();
+            let mut at = 0;
+            for part in [b"error: ", &name[..name.len().min(room)], sep, WHY] {
+                line[at..at + part.len()].copy_from_slice(part);
+                at += part.len();
             }
-            put(WHY);
+            libc::write(2, line.as_ptr().cast(), at);
             libc::_exit(1);
         }
     }

@@ -1521,8 +1521,10 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
     ];
     let prefix: Option<&[&str]> = match root {
         false => Some(&[]),
-        true => Command::new("setpriv")
-            .arg("--version")
+        // Where nobody is a user here (a user namespace may map no such id).
+        true => Command::new(nobody[0])
+            .args(&nobody[1..])
+            .arg("true")
             .output()
             .is_ok_and(|o| o.status.success())
             .then_some(&nobody[..]),
@@ -3222,7 +3224,12 @@ fn a_shrinking_input_is_reported() {
         file.and_then(|f| f.set_len(1000)).expect("truncated");
         let out = child.wait_with_output().expect("it ends");
         let said = format!("error: {}: shrank while it was read", shrinking.display());
-        out.status.code() == Some(1) && text(&out.stderr).starts_with(&said)
+        let err = text(&out.stderr);
+        // Threads that fault together say it once: their lines came out interleaved.
+        if err.contains("shrank") {
+            assert!(err.starts_with(&said) && err.lines().count() == 1, "{err}");
+        }
+        out.status.code() == Some(1) && err.starts_with(&said)
     });
     assert!(named, "no truncation named its file");
     std::fs::remove_file(&torus).expect("remove");

@@ -1331,6 +1331,20 @@ fn gltf_application_attributes_and_extension_textures_are_passed_over() {
     let e = load_bytes(&two_faults, Format::Gltf, "f.gltf".as_ref()).unwrap_err();
     assert!(e.to_string().contains("invalid type: string \"x\""), "{e}");
     assert!(!e.to_string().contains(" at line "), "{e}");
+    // Beside animations without a fault, the file's fault keeps its place.
+    let one_fault = morphed_tetrahedron(|d| {
+        d["animations"] = json!([{"samplers": [], "channels": []}]);
+        d["meshes"][0]["primitives"][0]["indices"] = json!("x");
+    });
+    let e = load_bytes(&one_fault, Format::Gltf, "f.gltf".as_ref()).unwrap_err();
+    assert!(e.to_string().contains(" at line 1 column "), "{e}");
+    // An unknown attribute name is passed over alone, and named beside another fault: a
+    // misspelt POSITION.
+    let misspelt = morphed_tetrahedron(|d| {
+        d["meshes"][0]["primitives"][0]["attributes"] = json!({"POSITON": 0});
+    });
+    let e = load_bytes(&misspelt, Format::Gltf, "m.gltf".as_ref()).unwrap_err();
+    assert!(e.to_string().contains("<invalid semantic name>"), "{e}");
     let unbounded = morphed_tetrahedron(|d| {
         let position = d["accessors"][0].as_object_mut().expect("an accessor");
         position.remove("min");

@@ -546,17 +546,21 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
     // Also what nothing here reads: POSITION's bounds, an attribute of a name the crate does
     // not know (an application's, `_BATCHID`, which the spec allows), the animations.
     let bounds = ["[\"POSITION\"].min", "[\"POSITION\"].max"];
+    let unknown = |p: &str| p.contains(".attributes[\"<invalid semantic name>\"]");
     found.retain(|(path, e)| {
         let p = path.as_str();
         let unread = match e {
             validation::Error::Missing => {
                 draco_accessors.contains(&path.0) || bounds.iter().any(|b| p.ends_with(b))
             }
-            validation::Error::Invalid => p.contains(".attributes[\"<invalid semantic name>\"]"),
             _ => false,
         };
         !unread && !p.starts_with("animations[")
     });
+    // An unknown name is a hint beside another fault (`POSITON` beside no POSITION).
+    if found.iter().all(|(p, _)| unknown(p.as_str())) {
+        found.clear();
+    }
     if !found.is_empty() {
         return Err(invalid(::gltf::Error::Validation(found)));
     }
@@ -605,9 +609,10 @@ fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<G
 #[derive(PartialEq)]
 enum Mended {
     Nothing,
-    /// Only added to, or took away `extras`, whose faults are the crate's alone.
+    /// Only added to, or took away what has no fault of the file's (`extras` the crate
+    /// refuses, animations it reads).
     Added,
-    /// Took away the animations, where the file's first fault may have been.
+    /// Took away animations with a fault, which may have been the file's first.
     Animations,
 }
 
@@ -640,11 +645,13 @@ fn mend(root: &mut serde_json::Value) -> Mended {
             _ => {}
         }
     }
-    if root
-        .as_object_mut()
-        .is_some_and(|r| r.remove("animations").is_some())
-    {
-        changed = Mended::Animations;
+    if let Some(animations) = root.as_object_mut().and_then(|r| r.remove("animations")) {
+        // Where they read without a fault, the file's first was elsewhere, and keeps its place.
+        let faulty = serde_json::from_value::<Vec<::gltf::json::Animation>>(animations).is_err();
+        changed = match faulty {
+            true => Mended::Animations,
+            false => Mended::Added,
+        };
     }
     changed
 }

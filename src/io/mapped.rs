@@ -37,7 +37,8 @@ pub struct Named {
 
 /// Names `bytes`, a file's map, by `path`.
 pub fn name(bytes: &[u8], path: &Path) -> Named {
-    let mut name: Box<[u8]> = path.as_os_str().as_encoded_bytes().into();
+    // As every other message names a file (a handler could not convert it).
+    let mut name: Box<[u8]> = path.to_string_lossy().as_bytes().into();
     let slot = MAPPED.iter().find(|s| {
         s.taken
             .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)

@@ -188,7 +188,8 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
         let room = memory_free().unwrap_or(u64::MAX);
         let mut bytes = Vec::new();
         let stdin = std::io::stdin().lock();
-        let read = std::io::Read::read_to_end(&mut std::io::Read::take(stdin, room), &mut bytes);
+        let limited = &mut std::io::Read::take(stdin, room.saturating_add(1));
+        let read = std::io::Read::read_to_end(limited, &mut bytes);
         let too_much = || {
             let what = format!(
                 "cannot read: it holds more than this process can have memory for ({} bytes \
@@ -200,7 +201,7 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
         match read {
             Err(e) if e.kind() == std::io::ErrorKind::OutOfMemory => return Err(too_much()),
             Err(e) => return Err(cannot(e)),
-            Ok(_) if bytes.len() as u64 >= room => return Err(too_much()),
+            Ok(_) if bytes.len() as u64 > room => return Err(too_much()),
             Ok(_) => {}
         }
         return load_bytes_with(&bytes, sniff(&bytes), path, options);
