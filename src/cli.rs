@@ -444,8 +444,9 @@ fn is_null_device(path: &Path) -> bool {
 }
 
 /// Whether `out`, the output of option `name`, is a file to write (`false`: a device, which
-/// nothing overwrites); an error where it is a folder, or in a folder that does not exist,
-/// which the command would find only once its work is done.
+/// nothing overwrites); an error where it is a folder, in a folder that does not exist (where
+/// a dangling link points too), or a loop of links, which the command would find only once its
+/// work is done.
 pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
     let say = |why: String| format!("{name} {}: {why}", out.display());
     let folder = |why: String| Err(say(why));
@@ -460,10 +461,7 @@ pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
         Err(_) => {
             let end = link_end(out).map_err(say)?;
             // A dangling link's file is made where it points.
-            let via = match end == out {
-                true => String::new(),
-                false => format!(" (it links to {})", end.display()),
-            };
+            let via = linked(out, &end);
             if end
                 .as_os_str()
                 .to_string_lossy()
@@ -482,6 +480,14 @@ pub fn writable(name: &str, out: &Path) -> Result<bool, String> {
                 _ => Ok(true),
             }
         }
+    }
+}
+
+/// What a message about `out` adds where `end`, what it links to, is another path.
+fn linked(out: &Path, end: &Path) -> String {
+    match end == out {
+        true => String::new(),
+        false => format!(" (it links to {})", end.display()),
     }
 }
 
@@ -530,10 +536,7 @@ pub fn may_write(name: &str, out: &Path) -> Result<(), String> {
                 true => "it cannot be written".to_string(),
                 false => format!("its folder {} takes no file", folder.display()),
             };
-            let via = match end == out {
-                true => String::new(),
-                false => format!(" (it links to {})", end.display()),
-            };
+            let via = linked(out, &end);
             return Err(format!("{name} {}: {what}{via}: {e}", out.display()));
         }
     }

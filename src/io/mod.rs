@@ -171,15 +171,13 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
                 "is a terminal: pipe a mesh into it (meshseg analyze - < scan.ply)",
             ));
         }
-        // A device on it never ends, as a named one does not (`< /dev/zero` was read until
-        // the kernel's out-of-memory kill).
+        // A device on it is refused as a named one is (`< /dev/zero` was read until the
+        // kernel's out-of-memory kill).
         #[cfg(unix)]
         {
-            use std::os::unix::fs::FileTypeExt;
             let stdin = std::os::fd::AsFd::as_fd(&std::io::stdin()).try_clone_to_owned();
             let kind = stdin.and_then(|fd| std::fs::File::from(fd).metadata());
-            if kind.is_ok_and(|m| m.file_type().is_char_device() || m.file_type().is_block_device())
-            {
+            if kind.is_ok_and(|m| is_device(&m)) {
                 return Err(error(path, None, "is a device, not a mesh file"));
             }
         }
@@ -222,12 +220,8 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
     // A device never ends (`/dev/zero` was read until memory ran out), and is told so before
     // it is opened (opening some has effects); a pipe ends, and is read.
     #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        let kind = std::fs::metadata(path).map_err(cannot)?.file_type();
-        if kind.is_char_device() || kind.is_block_device() {
-            return Err(error(path, None, "is a device, not a mesh file"));
-        }
+    if is_device(&std::fs::metadata(path).map_err(cannot)?) {
+        return Err(error(path, None, "is a device, not a mesh file"));
     }
     let file = std::fs::File::open(path).map_err(cannot)?;
     let len = file.metadata().map_err(cannot)?.len();
@@ -255,6 +249,13 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
     }
     std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(cannot)?;
     load_bytes_with(&bytes, format, path, options)
+}
+
+/// Whether `m` is a device's (a terminal, `/dev/zero`): a read of it never ends.
+#[cfg(unix)]
+fn is_device(m: &std::fs::Metadata) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    m.file_type().is_char_device() || m.file_type().is_block_device()
 }
 
 /// Files from this size on are mapped rather than read.
