@@ -302,9 +302,10 @@ pub fn check_outputs(
     let dash = given.iter().any(|(_, p)| is_stdout(p));
     // Redirected to an input (`meshseg analyze a.obj >> a.obj`), standard output would have
     // the report, or a table, written into the mesh.
+    let stdout_file = FileKey::stdout();
     let written = report_on_stdout || dash;
-    let stdout = FileKey::stdout().filter(|_| written);
-    if let Some(k) = stdout.and_then(|out| inputs.iter().position(|i| *i == out)) {
+    let stdout = stdout_file.as_ref().filter(|_| written);
+    if let Some(k) = stdout.and_then(|out| inputs.iter().position(|i| i == out)) {
         return Err(format!(
             "standard output is {}, which it would write into",
             input(k)
@@ -339,7 +340,7 @@ pub fn check_outputs(
             let key = FileKey::of(&out);
             // Written by a handle of its own, a file that is also standard output would be
             // overwritten by the report, or overwrite it (`--faces-csv /dev/stdout > f`).
-            if !device && report_on_stdout && !dash && FileKey::stdout().is_some_and(|s| s == key) {
+            if !device && report_on_stdout && !dash && stdout_file.as_ref() == Some(&key) {
                 return Err(format!(
                     "{name} {}: that is standard output, where the report goes",
                     out.display()

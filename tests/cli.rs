@@ -3206,8 +3206,12 @@ fn a_shrinking_input_is_reported() {
     // Truncated for real, it faults at an address in its map, which names it: in a batch the
     // message named no file. (Tried until the truncation comes before the parse has read it
     // all, as it all but always does.)
-    let named = (0..5).any(|_| {
-        let shrinking = generate("torus", 1_000_000, "shrinking.obj");
+    // The first try reads the file the signal left whole.
+    let named = (0..5).any(|k| {
+        let shrinking = match k {
+            0 => torus.clone(),
+            _ => generate("torus", 1_000_000, "shrinking.obj"),
+        };
         let mut child = Command::new(env!("CARGO_BIN_EXE_meshseg"))
             .args(["analyze", s(&shrinking)])
             .stdout(Stdio::null())
