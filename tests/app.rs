@@ -1756,29 +1756,21 @@ fn a_stalled_look_holds_no_frame() {
     let (counted, shared) = (Arc::clone(&looks), path.clone());
     let share_looks = Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let counted_share = Arc::clone(&share_looks);
+    let frames = std::thread::current().id();
     h.state_mut().set_stamper(Arc::new(move |p| {
         if p == shared {
             counted_share.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
         }
-        // The first look waits to be released (at most a minute, so that a look on the UI
-        // thread cannot hang the test); the next ones answer at once.
+        // The first look waits to be released; the next ones answer at once.
         if counted.fetch_add(1, std::sync::atomic::Ordering::SeqCst) == 0 {
-            let _ = held
-                .lock()
-                .map(|rx| rx.recv_timeout(Duration::from_secs(60)));
+            hold(&held, frames, "a frame waited for the look");
         }
         meshseg::app::stamp(p)
     }));
     std::fs::write(&path, THREE).expect("write");
     let start = Instant::now();
     while start.elapsed() < Duration::from_millis(1600) {
-        let frame = Instant::now();
         h.step();
-        assert!(
-            frame.elapsed() < Duration::from_secs(5),
-            "a frame waited for the look ({:?})",
-            frame.elapsed()
-        );
         std::thread::sleep(Duration::from_millis(20));
     }
     assert_eq!(looks.load(std::sync::atomic::Ordering::SeqCst), 1);
@@ -1837,6 +1829,24 @@ fn wait_within(
     }
 }
 
+/// Waits until `held`'s sender sends or is dropped (at most a minute, so that a test cannot
+/// hang on it), unless that has happened. The wait fails the test with `what` where it would
+/// be on `frames`, the test's own thread, which runs the app's frames: there it would hold a
+/// frame. That, not a frame's time, is what shows a stalled call held none.
+fn hold(
+    held: &std::sync::Mutex<std::sync::mpsc::Receiver<()>>,
+    frames: std::thread::ThreadId,
+    what: &str,
+) {
+    let Ok(rx) = held.lock() else {
+        return;
+    };
+    if matches!(rx.try_recv(), Err(std::sync::mpsc::TryRecvError::Empty)) {
+        assert_ne!(std::thread::current().id(), frames, "{what}");
+        let _ = rx.recv_timeout(Duration::from_secs(60));
+    }
+}
+
 /// Opening a file looks at its stamp on the job's thread, with the watch's stamper: a file on
 /// a share that stalls holds no frame while it opens. The open used to stamp the file on the
 /// UI thread, so the window froze before the load had even started.
@@ -1853,11 +1863,6 @@ fn an_open_on_a_stalled_share_holds_no_frame() {
         h.step();
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert!(
-        start.elapsed() < Duration::from_secs(5),
-        "a frame waited for the stamp ({:?})",
-        start.elapsed()
-    );
     assert_eq!(looks.load(std::sync::atomic::Ordering::SeqCst), 1);
     assert!(h.state().job.is_some(), "the open waits for the share");
     drop(release);
@@ -1875,20 +1880,18 @@ fn listed(h: &Harness<'static, MeshsegApp>) -> Vec<PathBuf> {
 }
 
 /// Has `h`'s lister hold each listing that names `folder` until the sender returned is
-/// dropped (at most a minute, so that a listing on the UI thread fails the test rather than
-/// hanging it), then list as the app does.
+/// dropped (failing the test where the listing is on the frames' thread, see [`hold`]), then
+/// list as the app does.
 fn stall_listings(
     h: &mut Harness<'static, MeshsegApp>,
     folder: &Path,
 ) -> std::sync::mpsc::Sender<()> {
     let (release, held) = std::sync::mpsc::channel::<()>();
     let held = std::sync::Mutex::new(held);
-    let stalled = folder.to_path_buf();
+    let (stalled, frames) = (folder.to_path_buf(), std::thread::current().id());
     h.state_mut().set_lister(Arc::new(move |paths| {
         if paths.contains(&stalled) {
-            let _ = held
-                .lock()
-                .map(|rx| rx.recv_timeout(Duration::from_secs(60)));
+            hold(&held, frames, "a frame waited for the listing");
         }
         meshseg::io::expand_folders(paths)
     }));
@@ -1910,16 +1913,11 @@ fn a_folder_on_a_stalled_share_holds_no_frame() {
     std::fs::write(folder.join("a.obj"), THREE).expect("write");
     let ctx = h.ctx.clone();
     let release = stall_listings(&mut h, &folder);
-    let start = Instant::now();
     h.state_mut()
         .open_files(vec![folder.clone()], Some(ctx.clone()));
     for _ in 0..5 {
         h.step();
     }
-    assert!(
-        start.elapsed() < Duration::from_secs(5),
-        "a frame waited for the listing"
-    );
     assert!(h.state().listing());
     assert!(shows(&h, &format!("listing {}", folder.display())));
     assert_eq!(listed(&h), std::slice::from_ref(&shown));
@@ -2010,8 +2008,8 @@ fn a_reload_keeps_a_list_whose_first_file_failed() {
 }
 
 /// Has `h`'s stamper hold each look at `path` (each stamp of it, the watch's or an open's)
-/// until the sender returned is dropped, at most a minute (so that a look on the UI thread
-/// cannot hang a test), counting them; other files, and `path` once released, answer at once.
+/// until the sender returned is dropped (failing the test where the look is on the frames'
+/// thread, see [`hold`]), counting them; other files, and `path` once released, answer at once.
 fn stall_stamps(
     h: &mut Harness<'static, MeshsegApp>,
     path: &Path,
@@ -2023,12 +2021,11 @@ fn stall_stamps(
     let held = std::sync::Mutex::new(held);
     let looks = Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let (counted, stalled) = (Arc::clone(&looks), path.to_path_buf());
+    let frames = std::thread::current().id();
     h.state_mut().set_stamper(Arc::new(move |p| {
         if p == stalled {
             counted.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-            let _ = held
-                .lock()
-                .map(|rx| rx.recv_timeout(Duration::from_secs(60)));
+            hold(&held, frames, "a frame waited for the stamp");
         }
         meshseg::app::stamp(p)
     }));
