@@ -118,6 +118,33 @@ fn garbage_text() {
     assert_eq!(e, "line 4: expected a number, found 'zero'");
 }
 
+/// A GLB's JSON chunk is read as JSON even where it starts with `glTF`: the crate's reader
+/// took such a chunk for a GLB inside the GLB, so a whole GLB there loaded as if it were the
+/// file, and a GLB header there with a length under its own overflowed.
+#[test]
+fn a_glb_whose_json_chunk_is_a_glb_is_refused() {
+    let (buffer, positions_len) = square_buffer();
+    let inner = glb(&square_json(None, buffer.len(), positions_len), &buffer);
+    for (what, json) in [
+        ("a whole GLB", inner),
+        (
+            "a GLB header of length 0",
+            b"glTF\x02\0\0\0\0\0\0\0".to_vec(),
+        ),
+    ] {
+        let mut outer = b"glTF\x02\0\0\0".to_vec();
+        outer.extend_from_slice(&(20 + json.len() as u32).to_le_bytes());
+        outer.extend_from_slice(&(json.len() as u32).to_le_bytes());
+        outer.extend_from_slice(b"JSON");
+        outer.extend_from_slice(&json);
+        assert_eq!(
+            err("nested.glb", &outer),
+            "invalid glTF: expected value at line 1 column 1",
+            "{what}"
+        );
+    }
+}
+
 #[test]
 fn binary_garbage() {
     let junk: Vec<u8> = (0..=255u8).cycle().take(300).collect();

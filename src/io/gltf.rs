@@ -516,18 +516,13 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
         }
         e => format!("invalid glTF: {e}"),
     };
-    let Gltf { document, blob } = match bytes.strip_prefix(b"glTF") {
+    let (mut root, blob) = match bytes.strip_prefix(b"glTF") {
         Some(_) => {
             let (json, bin) = glb_chunks(bytes)?;
-            let json = from_json(json, invalid)?;
-            Gltf {
-                blob: bin.map(<[u8]>::to_vec),
-                ..json
-            }
+            (from_json(json, invalid)?, bin.map(<[u8]>::to_vec))
         }
-        None => from_json(bytes, invalid)?,
+        None => (from_json(bytes, invalid)?, None),
     };
-    let mut root = document.into_json();
     check_required(&root.extensions_required)?;
     root.extensions_required.clear();
     let accessors = root.accessors.len();
@@ -588,10 +583,18 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
 /// `nodes` (Blender writes such scenes), `extras` of a type other than an object, or an
 /// animation channel aimed past the nodes, the JSON is mended and parsed again. If that fails too, its error is the one named, without the line and
 /// column, which are the mended text's (unless the file's own error says the same, where it
-/// is).
-fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<Gltf, String> {
-    let first = match Gltf::from_slice_without_validation(json) {
-        Ok(gltf) => return Ok(gltf),
+/// is). The JSON is parsed as JSON alone: the crate's own reader takes a text that starts
+/// with `glTF` for a GLB, so a GLB's JSON chunk of such bytes was read as a GLB inside it (and
+/// its length field, unchecked, overflowed).
+fn from_json(
+    json: &[u8],
+    invalid: impl Fn(::gltf::Error) -> String,
+) -> Result<::gltf::json::Root, String> {
+    let parse = |text: &[u8]| {
+        ::gltf::json::deserialize::from_slice(text).map_err(::gltf::Error::Deserialize)
+    };
+    let first = match parse(json) {
+        Ok(root) => return Ok(root),
         Err(e) => e,
     };
     let mut value: serde_json::Value = match serde_json::from_slice(json) {
@@ -608,7 +611,7 @@ fn from_json(json: &[u8], invalid: impl Fn(::gltf::Error) -> String) -> Result<G
         let text = e.to_string();
         text.strip_suffix(&at).unwrap_or(&text).to_string()
     };
-    Gltf::from_slice_without_validation(&text).map_err(|e| match (e, first) {
+    parse(&text).map_err(|e| match (e, first) {
         // The same fault as the file's first: named where the file has it (unless that was
         // in the animations taken away, and this one of the same words is another).
         (::gltf::Error::Deserialize(e), ::gltf::Error::Deserialize(f))
