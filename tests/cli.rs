@@ -2975,6 +2975,60 @@ fn threads_past_the_memory_are_fewer() {
     assert_eq!(v["classes"]["convex"], 4);
 }
 
+/// A pipe that never ends, on standard input or named as the mesh, is read no further than
+/// the memory the process can have (here 600 MB of address space) and refused with what was
+/// read. The named pipe was read with no such bound, until the kernel's out-of-memory kill.
+#[cfg(target_os = "linux")]
+#[test]
+fn an_endless_pipe_is_refused_at_the_memory() {
+    use std::io::Write as _;
+    let zeros = |mut to: Box<dyn std::io::Write + Send>| {
+        std::thread::spawn(move || while to.write_all(&[0; 1 << 16]).is_ok() {})
+    };
+    let says = |out: &Output, name: &str| {
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.starts_with(&format!(
+                "error: {name}: cannot read: it holds more than this process can have memory \
+                 for ("
+            )),
+            "{err}"
+        );
+    };
+    let limits = "ulimit -v 600000";
+    let mut child = meshseg_limited(limits)
+        .args(["analyze", "-"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("sh runs");
+    let writer = child.stdin.take().map(|w| zeros(Box::new(w)));
+    says(
+        &child.wait_with_output().expect("meshseg ends"),
+        "standard input",
+    );
+    assert!(writer.is_some_and(|w| w.join().is_ok()));
+
+    let dir = temp("endless-pipe");
+    fresh_dir(&dir);
+    let pipe = dir.join("endless.obj");
+    let made = Command::new("mkfifo").arg(&pipe).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo {}", pipe.display());
+    let opened = pipe.clone();
+    let writer = std::thread::spawn(move || {
+        if let Ok(f) = std::fs::OpenOptions::new().write(true).open(&opened) {
+            let _ = zeros(Box::new(f)).join();
+        }
+    });
+    says(
+        &meshseg_under(limits, &["analyze", s(&pipe)]),
+        &pipe.display().to_string(),
+    );
+    assert!(writer.join().is_ok());
+}
+
 /// `meshseg` with `args` under a file size limit of `blocks` (`ulimit -f`), its signal ignored
 /// so that a write past it fails as a full disk's does.
 #[cfg(target_os = "linux")]

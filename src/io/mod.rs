@@ -27,6 +27,7 @@ use weld::Welded;
 pub use weld::weld_exact;
 
 use std::fmt;
+use std::io::Read as _;
 use std::path::{Path, PathBuf};
 
 use crate::mesh::{Mesh, MeshError};
@@ -181,27 +182,7 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
                 return Err(error(path, None, "is a device, not a mesh file"));
             }
         }
-        // Nor does an endless pipe (`cat /dev/zero |`): it is read no further than the memory
-        // this process can have, where no limit of its own would fail the allocation first.
-        let room = memory_free().unwrap_or(u64::MAX);
-        let mut bytes = Vec::new();
-        let stdin = std::io::stdin().lock();
-        let limited = &mut std::io::Read::take(stdin, room.saturating_add(1));
-        let read = std::io::Read::read_to_end(limited, &mut bytes);
-        let too_much = || {
-            let what = format!(
-                "cannot read: it holds more than this process can have memory for ({} bytes \
-                 read)",
-                bytes.len()
-            );
-            error(path, None, what)
-        };
-        match read {
-            Err(e) if e.kind() == std::io::ErrorKind::OutOfMemory => return Err(too_much()),
-            Err(e) => return Err(cannot(e)),
-            Ok(_) if bytes.len() as u64 > room => return Err(too_much()),
-            Ok(_) => {}
-        }
+        let bytes = read_within(std::io::stdin().lock(), Vec::new(), path)?;
         return load_bytes_with(&bytes, sniff(&bytes), path, options);
     }
     let Some(format) = Format::from_path(path) else {
@@ -247,8 +228,35 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
             format!("cannot read: {len} bytes are more memory than this process can have"),
         ));
     }
-    std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(cannot)?;
+    let bytes = read_within(&file, bytes, path)?;
     load_bytes_with(&bytes, format, path, options)
+}
+
+/// Reads `from` to its end into `bytes`, no further than the memory this process can have
+/// (or than `bytes`' capacity, where more was had already): an endless pipe (`cat /dev/zero |`
+/// on standard input, a named pipe written without end) is refused there, where no limit of
+/// the process's own would fail the allocation first, rather than read until the kernel's
+/// out-of-memory kill.
+fn read_within(
+    from: impl std::io::Read,
+    mut bytes: Vec<u8>,
+    path: &Path,
+) -> Result<Vec<u8>, LoadError> {
+    let room = (memory_free().unwrap_or(u64::MAX)).max(bytes.capacity() as u64);
+    let read = from.take(room.saturating_add(1)).read_to_end(&mut bytes);
+    let too_much = |read: usize| {
+        let what = format!(
+            "cannot read: it holds more than this process can have memory for ({read} bytes \
+             read)"
+        );
+        error(path, None, what)
+    };
+    match read {
+        Err(e) if e.kind() == std::io::ErrorKind::OutOfMemory => Err(too_much(bytes.len())),
+        Err(e) => Err(error(path, None, format!("cannot read: {e}"))),
+        Ok(_) if bytes.len() as u64 > room => Err(too_much(bytes.len())),
+        Ok(_) => Ok(bytes),
+    }
 }
 
 /// Whether `m` is a device's (a terminal, `/dev/zero`): a read of it never ends.
