@@ -2951,6 +2951,33 @@ fn a_file_past_the_memory_says_so() {
         err.starts_with("error: standard input: cannot read: it holds more than this process"),
         "{err}"
     );
+    // And a glTF's buffer in a file beside it: its read grew until the out-of-memory kill.
+    let bin = temp("sparse-past-memory.bin");
+    let file = std::fs::File::create(&bin).expect("create");
+    file.set_len(4 << 30).expect("a sparse file");
+    drop(file);
+    let gltf = temp("sparse-past-memory.gltf");
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "buffers": [{"uri": "sparse-past-memory.bin", "byteLength": 4u64 << 30}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+    });
+    std::fs::write(&gltf, json.to_string()).expect("write");
+    let run = meshseg_within(400_000, &["analyze", s(&gltf)]);
+    let _ = std::fs::remove_file(&bin);
+    let err = text(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    let says = format!(
+        "error: {}: buffer 0: cannot read {}: 4294967296 bytes are more memory than this \
+         process can have",
+        s(&gltf),
+        s(&bin)
+    );
+    assert!(err.starts_with(&says), "{err}");
 }
 
 /// Under an address-space limit the threads asked for are no more than it leaves room for: 64

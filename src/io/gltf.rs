@@ -997,10 +997,23 @@ fn load_buffers(gltf: &mut Gltf, glb: bool, path: &Path) -> Result<Buffers, Load
                 let file = path.parent().unwrap_or(Path::new("")).join(relative);
                 let cannot =
                     |e: std::io::Error| fail(format!("cannot read {}: {e}", file.display()));
-                if !std::fs::metadata(&file).map_err(cannot)?.is_file() {
+                let meta = std::fs::metadata(&file).map_err(cannot)?;
+                if !meta.is_file() {
                     return Err(fail(format!("{} is not a regular file", file.display())));
                 }
+                // Reserved first, as the mesh file's bytes are: a read that grows past the
+                // memory there is would end in the kernel's out-of-memory kill.
+                let want = meta.len().min(buffer.length() as u64);
                 let mut data = Vec::new();
+                let size = usize::try_from(want).unwrap_or(usize::MAX);
+                if want > super::memory_free().unwrap_or(u64::MAX)
+                    || data.try_reserve_exact(size).is_err()
+                {
+                    return Err(fail(format!(
+                        "cannot read {}: {want} bytes are more memory than this process can have",
+                        file.display()
+                    )));
+                }
                 std::fs::File::open(&file)
                     .and_then(|f| f.take(buffer.length() as u64).read_to_end(&mut data))
                     .map_err(cannot)?;

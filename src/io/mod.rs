@@ -242,7 +242,9 @@ fn read_within(
     mut bytes: Vec<u8>,
     path: &Path,
 ) -> Result<Vec<u8>, LoadError> {
-    let room = (memory_free().unwrap_or(u64::MAX)).max(bytes.capacity() as u64);
+    let room = memory_free()
+        .unwrap_or(u64::MAX)
+        .max(bytes.capacity() as u64);
     let read = from.take(room.saturating_add(1)).read_to_end(&mut bytes);
     let too_much = |read: usize| {
         let what = format!(
