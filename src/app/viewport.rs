@@ -361,8 +361,9 @@ impl Viewport {
             .ok()
     }
 
-    /// Where a world point appears on screen, in points (for tests and overlays). By the
-    /// picture's own pixels per point, which a view past the device's largest texture lowers.
+    /// Where a world point appears on screen, in points (for tests, which click a face by
+    /// it). By the picture's own pixels per point, which a view past the device's largest
+    /// texture lowers.
     pub fn screen_pos(&self, p: glam::DVec3) -> Option<egui::Pos2> {
         let (target, _) = self.target.as_ref()?;
         let scene = self.scene.as_ref()?;

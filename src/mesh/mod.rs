@@ -52,7 +52,7 @@ id_type!(
 /// and every coordinate is finite.
 ///
 /// The face arrays are shared (not copied) with the [`Topology`] built from the mesh.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Mesh {
     positions: Vec<DVec3>,
     face_offsets: Arc<Vec<u32>>,
@@ -398,13 +398,6 @@ impl Mesh {
     pub fn face(&self, f: FaceId) -> &[u32] {
         let i = f.idx();
         &self.face_vertices[self.face_offsets[i] as usize..self.face_offsets[i + 1] as usize]
-    }
-
-    /// The range of corners (= half-edges) of face `f` in [`Mesh::face_vertices`].
-    #[inline]
-    pub fn face_corners(&self, f: FaceId) -> std::ops::Range<usize> {
-        let i = f.idx();
-        self.face_offsets[i] as usize..self.face_offsets[i + 1] as usize
     }
 
     pub fn face_offsets(&self) -> &[u32] {
