@@ -560,9 +560,9 @@ fn gpu_instancing_places_each_instance() {
     );
 }
 
-// Nodes place their meshes in node order, a mesh read once however many place it: three nodes
-// placing mesh 0 (a triangle list), mesh 1 (the same vertices as a fan, reversed) and mesh 0
-// again, moved by 10 and 20 along x, give the three triangles in that order.
+// Nodes place their meshes in node order, a mesh as often as nodes name it: three nodes placing
+// mesh 0 (a triangle list), mesh 1 (the same vertices as a fan, reversed) and mesh 0 again,
+// moved by 10 and 20 along x, give the three triangles in that order.
 #[test]
 fn nodes_place_shared_meshes_in_order() {
     let mut bin = triangle();
@@ -915,7 +915,8 @@ fn damaged_compressed_streams_load_or_fail() {
 }
 
 /// Loads `doc` over `times` copies of `bin`, each with 1 to 4 random bytes replaced: how many
-/// loaded and how many failed (a panic fails the test).
+/// loaded and how many failed (a panic fails the test, as does an output of what loads that is
+/// not finite).
 fn load_damaged(doc: &Value, bin: &[u8], times: usize, rng: &mut XorShift) -> (usize, usize) {
     let mut next = move || rng.next() as usize;
     let (mut loaded, mut failed) = (0, 0);
@@ -926,7 +927,13 @@ fn load_damaged(doc: &Value, bin: &[u8], times: usize, rng: &mut XorShift) -> (u
             damaged[i] = next() as u8;
         }
         match load(doc, &damaged) {
-            Ok(_) => loaded += 1,
+            Ok(l) => {
+                let settings = meshseg::analysis::Settings::default();
+                let analysed =
+                    meshseg::pipeline::Document::from_loaded("x.glb".as_ref(), l, settings, 0.0);
+                common::outputs_are_finite(&analysed);
+                loaded += 1;
+            }
             Err(_) => failed += 1,
         }
     }
@@ -1264,8 +1271,13 @@ fn draco_primitives_that_cannot_be_read_are_errors() {
             .unwrap_err()
             .starts_with(&format!("{at}the stream does not decode: "))
     );
+    // Truncated, with the buffer and its view as long as what is left (a buffer shorter than
+    // it says is refused before the stream is read).
+    let half = &stream[..stream.len() / 2];
     assert!(
-        load(&doc, &stream[..stream.len() / 2]).is_err(),
+        load(&draco_document(half, p.len(), idx.len()), half)
+            .unwrap_err()
+            .starts_with(&format!("{at}the stream does not decode: ")),
         "truncated"
     );
     let mut cloud = stream.clone();
@@ -1312,8 +1324,8 @@ fn draco_primitives_that_cannot_be_read_are_errors() {
     );
 }
 
-// Damaged Draco streams load or fail, never panic, and what loads has finite positions.
-// Seeded, so every run tries the same damage.
+// Damaged Draco streams load or fail, never panic, and what loads is analysed with every output
+// finite or undefined. Seeded, so every run tries the same damage.
 #[test]
 fn damaged_draco_streams_load_or_fail() {
     let (p, idx, _) = grid();
