@@ -1376,13 +1376,31 @@ fn a_folder_without_meshes_says_so() {
         h.state().doc.as_ref().map(|d| d.path.clone()),
         Some(PathBuf::from("default.obj"))
     );
-    // Dropped again, it says so once: an open's errors are its own, not added to those before.
-    h.input_mut()
-        .dropped_files
-        .push(Arc::new(Dropped(dir.clone())));
+    // Dropped again beside another such folder, it is named once: an open's errors are its own,
+    // not added to those before.
+    let other = std::env::temp_dir().join(format!("meshseg-app-nomesh2-{}", std::process::id()));
+    fresh_dir(&other);
+    for d in [&dir, &other] {
+        h.input_mut()
+            .dropped_files
+            .push(Arc::new(Dropped(d.clone())));
+    }
     h.step();
+    let named = other.display().to_string();
+    wait_for(&mut h, |a| {
+        a.error.as_ref().is_some_and(|e| e.contains(&named))
+    });
     let again = h.state().error.clone().expect("error");
-    assert_eq!(again, err);
+    assert_eq!(
+        again.matches("no mesh file in this folder").count(),
+        2,
+        "{again}"
+    );
+    assert_eq!(
+        again.matches(&dir.display().to_string()).count(),
+        1,
+        "{again}"
+    );
 }
 
 /// The inspector's "go to" fields select a face or a vertex by number (as the CSV tables count
@@ -1605,7 +1623,7 @@ fn reload_and_watch_the_file() {
     assert_eq!(faces(&h), Some(4));
     h.state_mut().select(Some(FaceId(3)));
     let camera = |h: &Harness<'static, MeshsegApp>| h.state().viewport.as_ref().map(|v| v.camera);
-    let before = camera(&h);
+    let before = Some(camera(&h).expect("a view"));
     // Turned inside out, which the reloads keep, and which the Mesh panel warns of.
     let warning = "The mesh is inside out (negative volume): convex and concave are swapped.";
     assert!(h.query_by_label(warning).is_none());
@@ -1717,11 +1735,11 @@ fn another_method_leaves_the_view_as_it_is() {
     let far = placed_tetra(|p| p + glam::DVec3::X * 1e12);
     let mut h = harness(vec![temp("far-tetra.obj", &far)]);
     loaded(&mut h);
-    if let Some(v) = h.state_mut().viewport.as_mut() {
-        v.camera.target = glam::Vec3::new(0.1234567, -0.2345678, 0.0456789);
-    }
+    let target = glam::Vec3::new(0.1234567, -0.2345678, 0.0456789);
+    h.state_mut().viewport.as_mut().expect("wgpu").camera.target = target;
     let camera = |h: &Harness<'static, MeshsegApp>| h.state().viewport.as_ref().map(|v| v.camera);
     let before = camera(&h);
+    assert_eq!(before.map(|c| c.target), Some(target));
     let ctx = h.ctx.clone();
     for normals in [NormalMethod::Angle, NormalMethod::Mvc, NormalMethod::Area] {
         let settings = meshseg::analysis::Settings {
@@ -1730,6 +1748,8 @@ fn another_method_leaves_the_view_as_it_is() {
         };
         h.state_mut().set_settings(settings, &ctx);
         loaded(&mut h);
+        let analysed = h.state().doc.as_ref().map(|d| d.analysis.settings);
+        assert_eq!(analysed, Some(settings), "analysed again");
         assert_eq!(camera(&h), before, "{normals:?}");
     }
 }
