@@ -1065,7 +1065,7 @@ fn random_tangles() {
         seed ^= seed << 17;
         seed
     };
-    let (mut fallbacks, mut undefined) = (0, 0);
+    let (mut fallbacks, mut undefined, mut factored) = (0, 0, 0);
     for _ in 0..300 {
         let n = 3 + (next() % 10) as usize;
         let scale = [1.0, 1e-150, 1e150, 1e-8, 1e8][(next() % 5) as usize];
@@ -1136,6 +1136,7 @@ fn random_tangles() {
                             off <= 4.0 * f64::EPSILON * k.abs(),
                             "{faces:?}: {km} {cos} {k}"
                         );
+                        factored += 1;
                     }
                 }
                 fallbacks += a.normals.fallback_total();
@@ -1155,6 +1156,9 @@ fn random_tangles() {
         let turned = r.closed && r.orientation_consistent;
         assert_eq!(r.signed_volume.is_some(), turned, "{faces:?}");
     }
-    // The tangles do reach the fall-backs and the undefined values.
-    assert!(fallbacks > 0 && undefined > 0, "{fallbacks} {undefined}");
+    // The tangles do reach the fall-backs and the undefined values, and edges with factors.
+    assert!(
+        fallbacks > 0 && undefined > 0 && factored > 0,
+        "{fallbacks} {undefined} {factored}"
+    );
 }
