@@ -221,6 +221,22 @@ fn off_variants() {
         err("OFF3x 1 0\n"),
         "m.off: line 1: expected an OFF header ([ST][C][N]OFF), found 'OFF3x'"
     );
+    // Free-format records, as Geomview's OFF allows: vertices that share a line, a face over
+    // two, with or without normals after each position; errors name the line of their record.
+    // A line each was all that was read: the records ran out early, or were misread.
+    for text in [
+        "OFF\n3 1 0\n0 0 0 1 0 0\n0 1 0\n3 0\n1 2\n",
+        "NOFF\n3 1 0\n0 0 0 0 0 1 1 0 0\n0 0 1\n0 1 0 0 0 1 3 0 1 2\n",
+    ] {
+        assert_eq!(ok("free.off", text.as_bytes()).mesh, c, "{text:?}");
+    }
+    assert_eq!(
+        err("OFF\n3 2 0\n0 0 0 1 0 0 0 1 0\n3 0 1 2\n3 0 1 9\n"),
+        "m.off: line 5: face refers to vertex 9 (0-based), but there are only 3 vertices"
+    );
+    // Colours, of 3 or 4 values ended by their line, leave the values no stream of records:
+    // such a file is read a record a line, and fails where that leaves it.
+    assert!(err("OFF\n3 1 0\n0 0 0 1 0 0\n0 1 0\n3 0 1 2 255 0 0\n").contains("ends early"));
 }
 
 #[test]

@@ -294,12 +294,12 @@ pub(crate) fn traced(
     ))
 }
 
-/// Whether PLY's records, read value by value whatever the lines, take every value of `body`
+/// Whether the records, read value by value whatever the lines, take every value of `body`
 /// and no more, each of its kind (an integer where the property is one, an index a count of
-/// at least 3 indices), as the reader reads them: then the lines that do not end their records
-/// (two vertices on one, and a face over two lines, so that the count of lines is still a line
-/// a record) are the file's way of writing, not a misreading.
-fn in_step_as_a_stream(
+/// at least 3 indices), as `layout` has them: then the lines that do not end their records
+/// (two vertices on one, and a face over two lines) are the file's way of writing, not a
+/// misreading.
+pub(crate) fn in_step_as_a_stream(
     body: &[u8],
     (n_vertices, n_faces): (usize, usize),
     layout: &Layout,

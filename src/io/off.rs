@@ -11,8 +11,9 @@ use super::scan::{Binary, Tokens, parse_f64, parse_i64, show};
 use super::{LoadError, Location, counted, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
 
-/// Which optional per-vertex values the header announces (they matter for binary files only:
-/// text files put a vertex per line, so extra values are simply skipped).
+/// Which optional per-vertex values the header announces (they matter for binary files, and for
+/// text files only where their records are not a line each: text files put a vertex per line,
+/// so extra values are simply skipped).
 #[derive(Default)]
 struct Variant {
     texture: bool,
@@ -132,17 +133,33 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     let first_line = t.line() + 1;
     let rest = bytes.get(t.pos()..).unwrap_or_default();
     let counts = (n_vertices, n_faces);
-    let read = read_records(t, bytes, n_vertices, n_faces, path, drop);
+    let read = read_records(t.clone(), bytes, counts, None, path, drop);
+    // Geomview's OFF is free-format: records may share lines (two vertices on one, a face
+    // over two). A file whose values fill its records exactly, each a vertex's values or a
+    // face's count and indices, is read so; one with colours, which may be 3 or 4 values and
+    // end with their line, cannot be, and is read a record a line.
+    if !matches!(read, Ok((_, 0))) && !variant.colour {
+        let values = variant.binary_floats();
+        let stream = Layout {
+            vertex: vec![false; values],
+            ..Layout::off()
+        };
+        if lines::in_step_as_a_stream(rest, counts, &stream) {
+            return read_records(t, bytes, counts, Some(values - 3), path, drop);
+        }
+    }
     lines::traced(read, path, rest, first_line, counts, &layout)
 }
 
 /// The records after the header, value by value: a record may run over several lines, and
-/// anything after its values on its last line is passed over. Every message names its line.
+/// anything after its values on its last line is passed over, unless the records are read as
+/// a stream of values (`stream`: how many values follow a vertex's position). Every message
+/// names its line.
 fn read_records(
     mut t: Tokens,
     bytes: &[u8],
-    n_vertices: usize,
-    n_faces: usize,
+    (n_vertices, n_faces): (usize, usize),
+    stream: Option<usize>,
     path: &Path,
     drop: bool,
 ) -> Result<(Mesh, usize), LoadError> {
@@ -181,7 +198,11 @@ fn read_records(
             };
         }
         positions.push(DVec3::from_array(xyz));
-        t.skip_line();
+        match stream {
+            // Values the stream was checked to hold.
+            Some(after) => (0..after).for_each(|_| _ = t.next_token()),
+            None => t.skip_line(),
+        }
     }
     if n_faces == 0 {
         return Err(point_cloud(path, at(t.line()), n_vertices));
@@ -243,7 +264,9 @@ fn read_records(
             ));
         };
         offsets.push(end);
-        t.skip_line();
+        if stream.is_none() {
+            t.skip_line();
+        }
     }
     Mesh::from_flat_dropping(positions, offsets, corners, drop).map_err(|e| {
         mesh_error(
