@@ -234,6 +234,35 @@ fn off_variants() {
         err("OFF\n3 2 0\n0 0 0 1 0 0 0 1 0\n3 0 1 2\n3 0 1 9\n"),
         "m.off: line 5: face refers to vertex 9 (0-based), but there are only 3 vertices"
     );
+    // A face of fewer than 3 vertices in such a file is named at its line, or left out on
+    // request, as in a file of a record a line; and where a record a line reads the file
+    // only by leaving faces out, the stream that fills it is read instead, by either reader.
+    let drop = LoadOptions {
+        drop_collapsed: true,
+        ..Default::default()
+    };
+    let short = "OFF\n4 3 0\n0 0 0 1 0 0\n0 1 0 0 0 1\n3 0 1 2 2 0 1 3 0 2 3\n";
+    assert_eq!(
+        err(short),
+        "m.off: line 5: face has fewer than 3 distinct vertices"
+    );
+    let dropped = load_bytes_with(short.as_bytes(), Format::Off, "m.off".as_ref(), drop)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(faces(&dropped.mesh), [[0, 1, 2], [0, 2, 3]]);
+    assert_eq!(dropped.dropped_facets, 1);
+    for text in [
+        "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2 3\n0\n2 3 3 0 3 1\n",
+        "OFF\n4 3 0\n0 0\n0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2 3\n0\n2 3 3 0 3 1\n",
+    ] {
+        let l = load_bytes_with(text.as_bytes(), Format::Off, "m.off".as_ref(), drop)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            faces(&l.mesh),
+            [[0, 1, 2], [0, 2, 3], [0, 3, 1]],
+            "{text:?}"
+        );
+        assert_eq!(l.dropped_facets, 0, "{text:?}");
+    }
     // Colours, of 3 or 4 values ended by their line, leave the values no stream of records:
     // such a file is read a record a line, and fails where that leaves it.
     assert!(err("OFF\n3 1 0\n0 0 0 1 0 0\n0 1 0\n3 0 1 2 255 0 0\n").contains("ends early"));

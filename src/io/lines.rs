@@ -245,7 +245,7 @@ pub(crate) fn traced(
     };
     if !traceable
         || numbered_lines(body, layout.comments).count() != counts.0 + counts.1
-        || !layout.ignore_extra && in_step_as_a_stream(body, counts, layout)
+        || !layout.ignore_extra && in_step_as_a_stream(body, counts, layout, 3)
     {
         return read;
     }
@@ -296,13 +296,14 @@ pub(crate) fn traced(
 
 /// Whether the records, read value by value whatever the lines, take every value of `body`
 /// and no more, each of its kind (an integer where the property is one, an index a count of
-/// at least 3 indices), as `layout` has them: then the lines that do not end their records
-/// (two vertices on one, and a face over two lines) are the file's way of writing, not a
-/// misreading.
+/// at least `least` indices), as `layout` has them: then the lines that do not end their
+/// records (two vertices on one, and a face over two lines) are the file's way of writing, not
+/// a misreading.
 pub(crate) fn in_step_as_a_stream(
     body: &[u8],
     (n_vertices, n_faces): (usize, usize),
     layout: &Layout,
+    least: usize,
 ) -> bool {
     let mut t = Tokens::new(body, layout.comments);
     let values = |t: &mut Tokens, kinds: &[bool]| {
@@ -326,7 +327,7 @@ pub(crate) fn in_step_as_a_stream(
             .and_then(|n| usize::try_from(n).ok());
         match count {
             Some(n)
-                if n >= 3
+                if n >= least
                     && (0..n).all(|_| index(&mut t))
                     && values(&mut t, &layout.face_after) => {}
             _ => return false,

@@ -118,35 +118,41 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     // A vertex or face per line, as nearly every file has them, is read in parallel; the
     // reader below takes anything else, and finds what is wrong where the fast path gives up.
     let layout = Layout::off();
-    if n_faces > 0
-        && let Some((positions, offsets, corners)) = lines::parse(
-            bytes.get(t.pos()..).unwrap_or_default(),
-            n_vertices,
-            n_faces,
-            &layout,
-        )
-        && let Ok(mesh) = Mesh::from_flat_dropping(positions, offsets, corners, drop)
-    {
+    let rest = bytes.get(t.pos()..).unwrap_or_default();
+    let fast = (n_faces > 0)
+        .then(|| lines::parse(rest, n_vertices, n_faces, &layout))
+        .flatten()
+        .and_then(|(positions, offsets, corners)| {
+            Mesh::from_flat_dropping(positions, offsets, corners, drop).ok()
+        });
+    if let Some(mesh @ (_, 0)) = fast {
         return Ok(mesh);
     }
 
     let first_line = t.line() + 1;
-    let rest = bytes.get(t.pos()..).unwrap_or_default();
     let counts = (n_vertices, n_faces);
-    let read = read_records(t.clone(), bytes, counts, None, path, drop);
+    let fast_read = fast.is_some();
+    let read = match fast {
+        Some(mesh) => Ok(mesh),
+        None => read_records(t.clone(), bytes, counts, None, path, drop),
+    };
     // Geomview's OFF is free-format: records may share lines (two vertices on one, a face
     // over two). A file whose values fill its records exactly, each a vertex's values or a
-    // face's count and indices, is read so; one with colours, which may be 3 or 4 values and
-    // end with their line, cannot be, and is read a record a line.
-    if !matches!(read, Ok((_, 0))) && !variant.colour {
+    // face's count and indices, is read so where a record a line does not read it whole (it
+    // fails, or leaves faces out); one with colours, which may be 3 or 4 values and end with
+    // their line, cannot be, and is read a record a line.
+    if !variant.colour {
         let values = variant.binary_floats();
         let stream = Layout {
             vertex: vec![false; values],
             ..Layout::off()
         };
-        if lines::in_step_as_a_stream(rest, counts, &stream) {
+        if lines::in_step_as_a_stream(rest, counts, &stream, 0) {
             return read_records(t, bytes, counts, Some(values - 3), path, drop);
         }
+    }
+    if fast_read {
+        return read;
     }
     lines::traced(read, path, rest, first_line, counts, &layout)
 }
