@@ -542,8 +542,37 @@ pub fn may_write(name: &str, out: &Path) -> Result<(), String> {
             let via = linked(out, &end);
             return Err(format!("{name} {}: {what}{via}: {e}", out.display()));
         }
+        // The kernel's own file systems make no files, whatever access(2) says (root passes
+        // it): a table for `/proc` failed only once the analysis was done.
+        #[cfg(target_os = "linux")]
+        if !exists && let Some(kind) = kernel_file_system(folder) {
+            let via = linked(out, &end);
+            return Err(format!(
+                "{name} {}: its folder {} takes no file{via}: it is the kernel's {kind}",
+                out.display(),
+                folder.display()
+            ));
+        }
     }
     Ok(())
+}
+
+/// The name of the kernel's file system that `folder` is on, which holds only the files the
+/// kernel makes (`/proc`, `/sys`); `None` for any other.
+#[cfg(target_os = "linux")]
+fn kernel_file_system(folder: &Path) -> Option<&'static str> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(folder.as_os_str().as_bytes()).ok()?;
+    // SAFETY: statfs reads the NUL-terminated path and writes only the struct it is given.
+    let mut fs: libc::statfs = unsafe { std::mem::zeroed() };
+    if unsafe { libc::statfs(c.as_ptr(), &mut fs) } != 0 {
+        return None;
+    }
+    match fs.f_type {
+        libc::PROC_SUPER_MAGIC => Some("proc file system"),
+        libc::SYSFS_MAGIC => Some("sysfs"),
+        _ => None,
+    }
 }
 
 /// Why `first`'s output by option `other` and `file`'s by `name` cannot both be `out`; `same`:

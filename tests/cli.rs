@@ -1534,6 +1534,33 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
         assert!(err.contains(&message), "{args:?}: {err}");
     }
     assert!(!links.join("faces.csv").exists());
+    // The kernel's file systems make no file, though access(2) lets root write there: found
+    // before the work (the table failed once the analysis was done, exit 1), a file that is
+    // there still written.
+    for (args, message) in [
+        (
+            vec!["analyze", s(&sphere), "--faces-csv", "/proc/faces.csv"],
+            "--faces-csv /proc/faces.csv: its folder /proc takes no file: it is the kernel's \
+             proc file system",
+        ),
+        (
+            vec!["generate", "sphere", "--out", "/sys/sphere.obj"],
+            "--out /sys/sphere.obj: its folder /sys takes no file: it is the kernel's sysfs",
+        ),
+    ] {
+        if !cfg!(target_os = "linux") {
+            break;
+        }
+        let out = meshseg(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+    if cfg!(target_os = "linux") {
+        let written = meshseg(&["analyze", s(&sphere), "--faces-csv", "/proc/self/fd/2"]);
+        assert_eq!(written.status.code(), Some(0), "{}", text(&written.stderr));
+        assert!(text(&written.stderr).starts_with("face,class,curvature\n"));
+    }
     // A folder or a file this process may not write is found before the work, as the system
     // says without anything opened (opening them to try showed a folder's watchers a write).
     // Root passes permissions, so there the binary runs as nobody, where `setpriv` makes it so.
