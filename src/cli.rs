@@ -525,6 +525,17 @@ pub fn may_write(name: &str, out: &Path) -> Result<(), String> {
             None => Path::new("."),
         };
         let asked = if exists { out } else { folder };
+        // The kernel's own file systems make no files, whatever access(2) says (root passes
+        // it): a table for `/proc` failed only once the analysis was done.
+        #[cfg(target_os = "linux")]
+        if !exists && let Some(kind) = kernel_file_system(folder) {
+            let via = linked(out, &end);
+            return Err(format!(
+                "{name} {}: its folder {} takes no file{via}: it is the kernel's {kind}",
+                out.display(),
+                folder.display()
+            ));
+        }
         // A path from the command line holds no NUL byte.
         let Ok(c) = std::ffi::CString::new(asked.as_os_str().as_bytes()) else {
             return Ok(());
@@ -542,17 +553,6 @@ pub fn may_write(name: &str, out: &Path) -> Result<(), String> {
             let via = linked(out, &end);
             return Err(format!("{name} {}: {what}{via}: {e}", out.display()));
         }
-        // The kernel's own file systems make no files, whatever access(2) says (root passes
-        // it): a table for `/proc` failed only once the analysis was done.
-        #[cfg(target_os = "linux")]
-        if !exists && let Some(kind) = kernel_file_system(folder) {
-            let via = linked(out, &end);
-            return Err(format!(
-                "{name} {}: its folder {} takes no file{via}: it is the kernel's {kind}",
-                out.display(),
-                folder.display()
-            ));
-        }
     }
     Ok(())
 }
@@ -563,14 +563,22 @@ pub fn may_write(name: &str, out: &Path) -> Result<(), String> {
 fn kernel_file_system(folder: &Path) -> Option<&'static str> {
     use std::os::unix::ffi::OsStrExt;
     let c = std::ffi::CString::new(folder.as_os_str().as_bytes()).ok()?;
-    // SAFETY: statfs reads the NUL-terminated path and writes only the struct it is given.
+    // SAFETY: statfs is a struct of integers, for which all zero bytes are a value.
     let mut fs: libc::statfs = unsafe { std::mem::zeroed() };
+    // SAFETY: statfs reads the NUL-terminated path and writes only the struct it is given.
     if unsafe { libc::statfs(c.as_ptr(), &mut fs) } != 0 {
         return None;
     }
-    match fs.f_type {
-        libc::PROC_SUPER_MAGIC => Some("proc file system"),
-        libc::SYSFS_MAGIC => Some("sysfs"),
+    // The field's type and the constants' differ between C libraries (musl's is unsigned).
+    #[allow(clippy::unnecessary_cast)]
+    let (kind, proc, sys) = (
+        fs.f_type as i64,
+        libc::PROC_SUPER_MAGIC as i64,
+        libc::SYSFS_MAGIC as i64,
+    );
+    match kind {
+        k if k == proc => Some("proc file system"),
+        k if k == sys => Some("sysfs"),
         _ => None,
     }
 }

@@ -1858,11 +1858,19 @@ fn hold(
     frames: std::thread::ThreadId,
     what: &str,
 ) {
+    let still_held = |rx: &std::sync::mpsc::Receiver<()>| {
+        matches!(rx.try_recv(), Err(std::sync::mpsc::TryRecvError::Empty))
+    };
+    if std::thread::current().id() == frames {
+        // Not waiting for the lock, which a call held on another thread keeps: held still.
+        let released = held.try_lock().is_ok_and(|rx| !still_held(&rx));
+        assert!(released, "{what}");
+        return;
+    }
     let Ok(rx) = held.lock() else {
         return;
     };
-    if matches!(rx.try_recv(), Err(std::sync::mpsc::TryRecvError::Empty)) {
-        assert_ne!(std::thread::current().id(), frames, "{what}");
+    if still_held(&rx) {
         let _ = rx.recv_timeout(Duration::from_secs(60));
     }
 }

@@ -1556,10 +1556,18 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(message), "{args:?}: {err}");
     }
+    // Its file standard error is, a regular file here, so that the check is made.
     if cfg!(target_os = "linux") {
-        let written = meshseg(&["analyze", s(&sphere), "--faces-csv", "/proc/self/fd/2"]);
-        assert_eq!(written.status.code(), Some(0), "{}", text(&written.stderr));
-        assert!(text(&written.stderr).starts_with("face,class,curvature\n"));
+        let table = temp("collide-via-proc.csv");
+        let status = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(["analyze", s(&sphere), "--faces-csv", "/proc/self/fd/2"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::fs::File::create(&table).expect("a table"))
+            .status()
+            .expect("the binary runs");
+        let written = std::fs::read_to_string(&table).expect("the table");
+        assert_eq!(status.code(), Some(0), "{written}");
+        assert!(written.starts_with("face,class,curvature\n"), "{written}");
     }
     // A folder or a file this process may not write is found before the work, as the system
     // says without anything opened (opening them to try showed a folder's watchers a write).

@@ -236,7 +236,8 @@ fn off_variants() {
     );
     // A face of fewer than 3 vertices in such a file is named at its line, or left out on
     // request, as in a file of a record a line; and where a record a line reads the file
-    // only by leaving faces out, the stream that fills it is read instead, by either reader.
+    // only by leaving faces out, and some line holds no one record, the stream that fills it
+    // is read instead.
     let drop = LoadOptions {
         drop_collapsed: true,
         ..Default::default()
@@ -250,22 +251,25 @@ fn off_variants() {
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(faces(&dropped.mesh), [[0, 1, 2], [0, 2, 3]]);
     assert_eq!(dropped.dropped_facets, 1);
-    for text in [
-        "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2 3\n0\n2 3 3 0 3 1\n",
-        "OFF\n4 3 0\n0 0\n0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2 3\n0\n2 3 3 0 3 1\n",
-    ] {
-        let l = load_bytes_with(text.as_bytes(), Format::Off, "m.off".as_ref(), drop)
-            .unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(
-            faces(&l.mesh),
-            [[0, 1, 2], [0, 2, 3], [0, 3, 1]],
-            "{text:?}"
-        );
-        assert_eq!(l.dropped_facets, 0, "{text:?}");
-    }
+    let loaded = |text: &str| {
+        load_bytes_with(text.as_bytes(), Format::Off, "m.off".as_ref(), drop)
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let split = "OFF\n4 3 0\n0 0\n0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2 3\n0\n2 3 3 0 3 1\n";
+    let l = loaded(split);
+    assert_eq!(faces(&l.mesh), [[0, 1, 2], [0, 2, 3], [0, 3, 1]]);
+    assert_eq!(l.dropped_facets, 0);
+    // A line each, the values after a face's indices are its colour, even where they would
+    // fill the records as a stream (here a 6-gon): its collapsed face is left out.
+    let coloured = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 1 6 0 1\n3 1 2 3\n";
+    let l = loaded(coloured);
+    assert_eq!(faces(&l.mesh), [[1, 2, 3]]);
+    assert_eq!(l.dropped_facets, 1);
     // Colours, of 3 or 4 values ended by their line, leave the values no stream of records:
     // such a file is read a record a line, and fails where that leaves it.
     assert!(err("OFF\n3 1 0\n0 0 0 1 0 0\n0 1 0\n3 0 1 2 255 0 0\n").contains("ends early"));
+    let coff = "COFF\n3 1 0\n0 0 0 1 0 0 1 1 0 0 0 1\n0 1 0 0 0 1 1\n3 0 1 2\n";
+    assert!(err(coff).contains("ends early"), "{coff:?}");
 }
 
 #[test]

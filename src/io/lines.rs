@@ -244,7 +244,7 @@ pub(crate) fn traced(
         Err(e) => matches!(e.location, Some(Location::Line(_)) | None),
     };
     if !traceable
-        || numbered_lines(body, layout.comments).count() != counts.0 + counts.1
+        || !a_line_each(body, counts, layout.comments)
         || !layout.ignore_extra && in_step_as_a_stream(body, counts, layout, 3)
     {
         return read;
@@ -292,6 +292,16 @@ pub(crate) fn traced(
             misfit.what, misfit.wanted, misfit.found
         ),
     ))
+}
+
+/// Whether `body` holds as many lines with values (comments cut off where `comments`) as it
+/// has records, `(vertices, faces)`.
+pub(crate) fn a_line_each(
+    body: &[u8],
+    (n_vertices, n_faces): (usize, usize),
+    comments: bool,
+) -> bool {
+    numbered_lines(body, comments).count() == n_vertices + n_faces
 }
 
 /// Whether the records, read value by value whatever the lines, take every value of `body`

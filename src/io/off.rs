@@ -138,10 +138,17 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     };
     // Geomview's OFF is free-format: records may share lines (two vertices on one, a face
     // over two). A file whose values fill its records exactly, each a vertex's values or a
-    // face's count and indices, is read so where a record a line does not read it whole (it
-    // fails, or leaves faces out); one with colours, which may be 3 or 4 values and end with
-    // their line, cannot be, and is read a record a line.
-    if !variant.colour {
+    // face's count and indices, is read so where a record a line does not read it whole: it
+    // fails, or leaves faces out where some line does not hold one record (where each does,
+    // values after a face's indices are its colour, which a stream would read as records).
+    // One with vertex colours, which may be 3 or 4 values and end with their line, cannot be,
+    // and is read a record a line.
+    let stream_may = match &read {
+        Err(_) => true,
+        Ok((_, 0)) => false,
+        Ok(_) => !lines::a_line_each(rest, counts, layout.comments),
+    };
+    if stream_may && !variant.colour {
         let values = variant.binary_floats();
         let stream = Layout {
             vertex: vec![false; values],
