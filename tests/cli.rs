@@ -411,10 +411,11 @@ fn the_tables_of_two_ridges_are_their_closed_forms() {
 }
 
 /// `--segmented-ply` writes the mesh with the classes the faces CSV has, as the library's PLY
-/// writer (whose layout `formats.rs` checks) writes them.
+/// writer (whose layout `formats.rs` checks) writes them; and those classes are the torus's:
+/// convex where its Gaussian curvature is clearly positive, saddle where clearly negative.
 #[test]
 fn segmented_ply_has_the_classes_of_the_faces_csv() {
-    let torus = generate("torus", 400, "torus-ply.obj");
+    let torus = generate("torus", 20_000, "torus-ply.obj");
     let (f, ply) = (temp("ply-faces.csv"), temp("segmented.ply"));
     let out = meshseg(&[
         "analyze",
@@ -437,8 +438,24 @@ fn segmented_ply_has_the_classes_of_the_faces_csv() {
                 .expect("a class")
         })
         .collect();
-    assert!(classes.contains(&Class::Convex) && classes.contains(&Class::SaddleConvex));
     let mesh = meshseg::io::load(&torus).expect("the OBJ loads").mesh;
+    let (mut convex, mut saddle) = (0, 0);
+    for (face, class) in mesh.faces().zip(&classes) {
+        let centre = face
+            .iter()
+            .map(|&v| mesh.positions()[v as usize])
+            .sum::<glam::DVec3>()
+            / face.len() as f64;
+        let k = meshseg::shapes::exact_at(meshseg::shapes::Shape::Torus, centre).gaussian;
+        if k > 0.3 {
+            assert_eq!(*class, Class::Convex, "K = {k}");
+            convex += 1;
+        } else if k < -0.3 {
+            assert!(class.is_saddle(), "K = {k}: {class:?}");
+            saddle += 1;
+        }
+    }
+    assert!(convex > 5000 && saddle > 3000, "{convex} {saddle}");
     let topo = Topology::build(&mesh);
     let seg = analysis::run(&mesh, &topo, Settings::default()).segment(&topo, 0.0);
     assert_eq!(seg.classes, classes);
