@@ -161,7 +161,15 @@ fn truncated_files() {
     let off = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1\n";
     assert_eq!(
         err("t.off", off.as_bytes()),
-        "line 8: the file ends early: expected 2 faces, found 1"
+        "line 8: the file ends early: expected 2 faces, found 1 (face 1 lists 3 vertices, 2 there)"
+    );
+    assert_eq!(
+        err(
+            "t-count.off",
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4294967296 0 1 2\n"
+        ),
+        "line 6: the file ends early: expected 1 face, found 0 (face 0 lists 4294967296 \
+         vertices, 3 there)"
     );
     let off = "OFF\n12 1 0\n0 0 0\n1 0 0\n";
     assert_eq!(

@@ -226,18 +226,23 @@ fn read_records(
     let mut face_lines = Vec::with_capacity(offsets.capacity());
     offsets.push(0u32);
     for k in 0..n_faces {
-        let ends_early = |t: &Tokens| {
+        // Within a face, how many vertices it lists and how many are there: a count of 3e9
+        // read as "expected 1 face, found 0" alone.
+        let ends_early = |t: &Tokens, within: Option<(i64, i64)>| {
+            let listed = within.map_or(String::new(), |(n, there)| {
+                format!(" (face {k} lists {n} vertices, {there} there)")
+            });
             error(
                 path,
                 at(t.line()),
                 format!(
-                    "the file ends early: expected {}, found {k}",
+                    "the file ends early: expected {}, found {k}{listed}",
                     counted(n_faces, "face", "faces")
                 ),
             )
         };
         let Some(token) = t.next_token() else {
-            return Err(ends_early(&t));
+            return Err(ends_early(&t, None));
         };
         face_lines.push(t.line());
         let Some(n) = parse_i64(token).filter(|&n| n >= 0) else {
@@ -247,9 +252,9 @@ fn read_records(
                 format!("expected a face's vertex count, found '{}'", show(token)),
             ));
         };
-        for _ in 0..n {
+        for there in 0..n {
             let Some(token) = t.next_token() else {
-                return Err(ends_early(&t));
+                return Err(ends_early(&t, Some((n, there))));
             };
             match parse_i64(token).map(u32::try_from) {
                 Some(Ok(v)) => corners.push(v),
