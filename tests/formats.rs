@@ -796,6 +796,11 @@ fn stl_as_exporters_write_it() {
     let named_solid = stl_ascii(["0 0 1"; 2], false).replace(" test\n", " solid\n");
     let mut dos_padded = (stl_ascii(["0 0 1"; 2], false) + "\x1a\r\n\x1a").into_bytes();
     dos_padded.resize(4096 + 100, 0);
+    // Zeros after text longer than the 4 KiB looked at for them first (they were read as text).
+    let mut long_padded = stl_ascii(["0 0 1"; 2], false)
+        .replace('\n', &format!("\n{}", " ".repeat(1000)))
+        .into_bytes();
+    long_padded.extend([0; 100]);
     for (name, bytes) in [
         ("dos.stl", dos.into_bytes()),
         ("one-line.stl", one_line.into_bytes()),
@@ -808,6 +813,7 @@ fn stl_as_exporters_write_it() {
         ("dos-padded.stl", dos_padded),
         ("named.stl", named.into_bytes()),
         ("padded.stl", padded),
+        ("long-padded.stl", long_padded),
         ("c99.stl", c99.into_bytes()),
         ("zero.stl", zero),
         ("trailing.stl", trailing),

@@ -90,8 +90,10 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, Weld
             let (keys, o) = binary(bytes, n, path)?;
             (Soup::F32(keys), o, Vec::new())
         }
+        // Zeros that pad its end past the first 4 KiB looked at are left as well.
         _ if looks_ascii => {
-            let (p, o, lines) = ascii(before_end_mark(text), path)?;
+            let end = text.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
+            let (p, o, lines) = ascii(before_end_mark(&text[..end]), path)?;
             (Soup::F64(p), o, lines)
         }
         // Text with a zero byte in it, that no binary layout fits, is still text: a writer may
