@@ -646,6 +646,14 @@ fn a_record_line_out_of_step_is_named() {
     );
     // Leaving such faces out would not mend the file.
     assert!(!e.collapsed_facet);
+    // One value is one (it was "takes 1 values").
+    let empty_face = header.replace("vertex 4", "vertex 3") + "0 0 0\n1 0 0\n0 1 0\n0 7\n3 0 1 2\n";
+    assert_eq!(
+        err("empty-face.ply", empty_face.as_bytes()),
+        "line 13: a face on this line takes 1 value, but the line holds 2, so the values after \
+         it are read out of place; the file then fails at line 14: the file ends early: \
+         expected 2 faces, found 1 (face 1 lists 7 vertices, 4 there)"
+    );
     // The record that fails may start on the long line itself (the face after the last vertex,
     // from its extra value): that line is named too, and dropping faces does not load it.
     let last_long = format!("{header}0 0 0\n1 0 0\n1 1 0\n0 1 0 2\n3 0 1 2\n3 0 2 3\n");

@@ -287,7 +287,7 @@ pub(crate) fn traced(
         path,
         Some(Location::Line(misfit.line)),
         format!(
-            "a {} on this line takes {} values, but the line holds {}, so the values after it \
+            "a {} on this line takes {}, but the line holds {}, so the values after it \
              are read out of place; {then}",
             misfit.what, misfit.wanted, misfit.found
         ),
@@ -362,12 +362,15 @@ enum Wanted {
     AtLeast(usize),
 }
 
+/// As "3 values", "1 value", "at least 2 values".
 impl std::fmt::Display for Wanted {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Wanted::Exactly(n) => write!(f, "{n}"),
-            Wanted::AtLeast(n) => write!(f, "at least {n}"),
-        }
+        let (n, least) = match *self {
+            Wanted::Exactly(n) => (n, ""),
+            Wanted::AtLeast(n) => (n, "at least "),
+        };
+        let noun = if n == 1 { "value" } else { "values" };
+        write!(f, "{least}{n} {noun}")
     }
 }
 
