@@ -1552,29 +1552,25 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
     }
     assert!(!links.join("faces.csv").exists());
     // The kernel's file systems make no file, though access(2) lets root write there: found
-    // before the work (the table failed once the analysis was done, exit 1), a file that is
-    // there still written.
-    for (args, message) in [
-        (
-            vec!["analyze", s(&sphere), "--faces-csv", "/proc/faces.csv"],
-            "--faces-csv /proc/faces.csv: its folder /proc takes no file: it is the kernel's \
-             proc file system",
-        ),
-        (
-            vec!["generate", "sphere", "--out", "/sys/sphere.obj"],
-            "--out /sys/sphere.obj: its folder /sys takes no file: it is the kernel's sysfs",
-        ),
-    ] {
-        if !cfg!(target_os = "linux") {
-            break;
-        }
-        let out = meshseg(&args);
-        let err = text(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(message), "{args:?}: {err}");
-    }
-    // Its file standard error is, a regular file here, so that the check is made.
+    // before the work (the table failed once the analysis was done, exit 1); a file that is
+    // there is still written (standard error's, a regular file here, so that the check runs).
     if cfg!(target_os = "linux") {
+        for (args, message) in [
+            (
+                vec!["analyze", s(&sphere), "--faces-csv", "/proc/faces.csv"],
+                "--faces-csv /proc/faces.csv: its folder /proc takes no file: it is the kernel's \
+                 proc file system",
+            ),
+            (
+                vec!["generate", "sphere", "--out", "/sys/sphere.obj"],
+                "--out /sys/sphere.obj: its folder /sys takes no file: it is the kernel's sysfs",
+            ),
+        ] {
+            let out = meshseg(&args);
+            let err = text(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert!(err.contains(message), "{args:?}: {err}");
+        }
         let table = temp("collide-via-proc.csv");
         let status = Command::new(env!("CARGO_BIN_EXE_meshseg"))
             .args(["analyze", s(&sphere), "--faces-csv", "/proc/self/fd/2"])
