@@ -7,7 +7,7 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use meshseg::analysis::{self, Settings};
 use meshseg::mesh::Topology;
-use meshseg::render::{ColourMode, DrawSettings, Gpu, Offscreen, Renderer, Scene};
+use meshseg::render::{ColourMode, DrawSettings, Gpu, Offscreen, Renderer, Scene, Shot};
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
 fn frames(c: &mut Criterion) {
@@ -56,16 +56,16 @@ fn frames(c: &mut Criterion) {
             let target = Offscreen::new(gpu.dq(), w, h, renderer.sample_count())
                 .unwrap_or_else(|e| panic!("{e}"));
             let camera = scene.fitted_camera(target.aspect());
+            let shot = Shot {
+                renderer: &renderer,
+                scene: &scene,
+                camera: &camera,
+                settings: &settings,
+            };
             g.bench_with_input(
                 BenchmarkId::new(format!("{w}x{h}"), faces),
                 &faces,
-                |b, _| {
-                    b.iter(|| {
-                        target
-                            .draw(gpu.dq(), &renderer, &scene, &camera, &settings)
-                            .expect("draws")
-                    })
-                },
+                |b, _| b.iter(|| target.draw(gpu.dq(), &shot).expect("draws")),
             );
         }
     }

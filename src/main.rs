@@ -817,7 +817,7 @@ fn render_file(
     gpu: &meshseg::render::Gpu,
     renderer: &meshseg::render::Renderer,
 ) -> Result<(), Failure> {
-    use meshseg::render::{self, DrawSettings, EdgeColouring, Offscreen};
+    use meshseg::render::{self, DrawSettings, EdgeColouring, Offscreen, Shot};
 
     let doc = open(file, &args.analysis, false)?;
     let fail = |e: render::RenderError| Failure(format!("{}: {e}", file.display()));
@@ -892,16 +892,16 @@ fn render_file(
     camera.up_axis = args.up;
     camera.azimuth = args.azimuth;
     camera.elevation = args.elevation;
-    let image = target
-        .render(gpu.dq(), renderer, &scene, &camera, &draw)
-        .map_err(fail)?;
+    let shot = Shot {
+        renderer,
+        scene: &scene,
+        camera: &camera,
+        settings: &draw,
+    };
+    let image = target.render(gpu.dq(), &shot).map_err(fail)?;
     // Nor one of a mesh that covers no pixel from this view, a flat one seen edge-on: where the
     // picture is of one colour, the face ids tell whether any face was drawn.
-    if image.is_uniform()
-        && !target
-            .covers_any(gpu.dq(), renderer, &scene, &camera, &draw)
-            .map_err(fail)?
-    {
+    if image.is_uniform() && !target.covers_any(gpu.dq(), &shot).map_err(fail)? {
         let or = if edges {
             ""
         } else {

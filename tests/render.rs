@@ -11,7 +11,7 @@ use meshseg::analysis::{self, Analysis, Class, Scalars, Settings};
 use meshseg::mesh::{FaceId, Mesh, Topology, VertexId};
 use meshseg::render::{
     Camera, ColourMode, DrawSettings, EdgeColouring, Gpu, Image, Lighting, Offscreen, Renderer,
-    Scene, Shading, UpAxis, ViewAngle,
+    Scene, Shading, Shot, UpAxis, ViewAngle,
 };
 use meshseg::shapes::{self, GenerateOptions, Shape};
 
@@ -73,14 +73,9 @@ impl Rig {
     fn ids(&self, d: &Drawn, camera: &Camera, size: u32) -> Vec<Option<u32>> {
         let target = Offscreen::new(self.gpu.dq(), size, size, self.renderer.sample_count())
             .unwrap_or_else(|e| panic!("{e}"));
+        let s = DrawSettings::default();
         target
-            .render_ids(
-                self.gpu.dq(),
-                &self.renderer,
-                &d.scene,
-                camera,
-                &DrawSettings::default(),
-            )
+            .render_ids(self.gpu.dq(), &self.shot(d, camera, &s))
             .unwrap_or_else(|e| panic!("{e}"))
     }
 
@@ -96,8 +91,17 @@ impl Rig {
         let target = Offscreen::new(self.gpu.dq(), size, size, self.renderer.sample_count())
             .unwrap_or_else(|e| panic!("{e}"));
         target
-            .render(self.gpu.dq(), &self.renderer, &d.scene, camera, s)
+            .render(self.gpu.dq(), &self.shot(d, camera, s))
             .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn shot<'a>(&'a self, d: &'a Drawn, camera: &'a Camera, s: &'a DrawSettings) -> Shot<'a> {
+        Shot {
+            renderer: &self.renderer,
+            scene: &d.scene,
+            camera,
+            settings: s,
+        }
     }
 }
 
@@ -217,11 +221,10 @@ fn the_displayed_copy_is_the_picture() {
     let samples = rig.renderer.sample_count();
     let shown = Offscreen::for_display(gpu, 96, 64, samples).unwrap_or_else(|e| panic!("{e}"));
     assert!(shown.display_view().is_some());
-    shown.submit(gpu, &rig.renderer, &d.scene, &cam, &s);
+    let shot = rig.shot(&d, &cam, &s);
+    shown.submit(gpu, &shot);
     let copy = shown.displayed(gpu).unwrap_or_else(|e| panic!("{e}"));
-    let drawn = shown
-        .render(gpu, &rig.renderer, &d.scene, &cam, &s)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let drawn = shown.render(gpu, &shot).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(copy, drawn);
     // Mid-tones, where decoding sRGB would show most.
     assert!(copy.rgba.iter().any(|&b| (64..192).contains(&b)));
@@ -1507,9 +1510,13 @@ fn a_mesh_too_large_for_the_device_is_an_error() {
     let s = DrawSettings::default();
     let read = |size| {
         let target = Offscreen::new(dq, 64, size, 1).unwrap_or_else(|e| panic!("{e}"));
-        target
-            .render(dq, &renderer, &scene, &cam, &s)
-            .map(|i| i.width)
+        let shot = Shot {
+            renderer: &renderer,
+            scene: &scene,
+            camera: &cam,
+            settings: &s,
+        };
+        target.render(dq, &shot).map(|i| i.width)
     };
     assert_eq!(read(256).ok(), Some(64));
     let msg = read(257).expect_err("too large").to_string();
@@ -1561,7 +1568,7 @@ fn targets_the_device_cannot_hold_are_an_error() {
         let d = rig.upload(&sphere(20));
         let target = Offscreen::new(rig.gpu.dq(), side, 8200, samples).expect("made");
         let cam = camera(&d.scene, ViewAngle::Front);
-        let drawn = target.render(rig.gpu.dq(), &rig.renderer, &d.scene, &cam, &unlit());
+        let drawn = target.render(rig.gpu.dq(), &rig.shot(&d, &cam, &unlit()));
         let Err(e) = drawn else {
             panic!("a {side}x8200 picture at {samples} samples was drawn");
         };

@@ -10,7 +10,7 @@ use crate::mesh::{FaceId, VertexId};
 use crate::pipeline::Document;
 use crate::render::gpu::DeviceQueue;
 use crate::render::{
-    Camera, DrawSettings, Offscreen, RenderError, Renderer, Scene, UpAxis, ViewAngle,
+    Camera, DrawSettings, Offscreen, RenderError, Renderer, Scene, Shot, UpAxis, ViewAngle,
 };
 
 /// Degrees of orbit per point of drag.
@@ -272,8 +272,8 @@ impl Viewport {
 
         let redrawn = self.dirty;
         if self.dirty {
-            if let (Some(scene), Some((target, _))) = (&self.scene, &self.target) {
-                target.submit(dq(rs), &self.renderer, scene, &self.camera, &self.draw);
+            if let (Some(shot), Some((target, _))) = (self.shot(), &self.target) {
+                target.submit(dq(rs), &shot);
             }
             self.dirty = false;
             self.ids = None;
@@ -314,11 +314,8 @@ impl Viewport {
     /// not be made anew at the view's size keeps its own, stretched over the view.
     fn face_at(&mut self, rs: &RenderState, at: egui::Vec2) -> Option<FaceId> {
         let (target, _) = self.target.as_ref()?;
-        let scene = self.scene.as_ref()?;
         if self.ids.is_none() {
-            self.ids = target
-                .render_ids(dq(rs), &self.renderer, scene, &self.camera, &self.draw)
-                .ok();
+            self.ids = target.render_ids(dq(rs), &self.shot()?).ok();
         }
         let (x, y) = (
             (at.x * target.width as f32).floor(),
@@ -371,10 +368,17 @@ impl Viewport {
     /// The current picture as an image (for File > Screenshot).
     pub fn screenshot(&self, rs: &RenderState) -> Option<crate::render::Image> {
         let (target, _) = self.target.as_ref()?;
-        let scene = self.scene.as_ref()?;
-        target
-            .render(dq(rs), &self.renderer, scene, &self.camera, &self.draw)
-            .ok()
+        target.render(dq(rs), &self.shot()?).ok()
+    }
+
+    /// The scene shown, as the camera and the settings draw it.
+    fn shot(&self) -> Option<Shot<'_>> {
+        Some(Shot {
+            renderer: &self.renderer,
+            scene: self.scene.as_ref()?,
+            camera: &self.camera,
+            settings: &self.draw,
+        })
     }
 
     /// Where a world point appears on screen, in points (for tests, which click a face by

@@ -15,7 +15,7 @@ use std::str::FromStr;
 
 pub use camera::{Camera, UpAxis, ViewAngle};
 pub use gpu::Gpu;
-pub use offscreen::{Image, Offscreen};
+pub use offscreen::{Image, Offscreen, Shot};
 pub use renderer::Renderer;
 pub use scene::Scene;
 

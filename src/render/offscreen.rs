@@ -9,6 +9,23 @@ use super::held;
 use super::renderer::{DEPTH_FORMAT, ID_FORMAT};
 use super::{Camera, DrawSettings, RenderError, Renderer, Scene};
 
+/// What one picture draws: the scene, from where and how, by which renderer.
+#[derive(Clone, Copy)]
+pub struct Shot<'a> {
+    pub renderer: &'a Renderer,
+    pub scene: &'a Scene,
+    pub camera: &'a Camera,
+    pub settings: &'a DrawSettings,
+}
+
+impl Shot<'_> {
+    /// Writes the uniforms for a target of this aspect ratio.
+    fn prepare(&self, gpu: DeviceQueue<'_>, aspect: f32) {
+        self.renderer
+            .prepare(gpu.queue, self.scene, self.camera, self.settings, aspect);
+    }
+}
+
 /// An 8-bit sRGB RGBA picture, rows top to bottom.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Image {
@@ -216,15 +233,8 @@ impl Offscreen {
     /// Records the colour pass and the copy into the display texture (if any), and submits them
     /// without waiting: the caller's own submission (a window's frame) comes after it on the
     /// same queue.
-    pub fn submit(
-        &self,
-        gpu: DeviceQueue<'_>,
-        renderer: &Renderer,
-        scene: &Scene,
-        camera: &Camera,
-        settings: &DrawSettings,
-    ) {
-        let mut enc = self.encode(gpu, renderer, scene, camera, settings);
+    pub fn submit(&self, gpu: DeviceQueue<'_>, shot: &Shot<'_>) {
+        let mut enc = self.encode(gpu, shot);
         if let Some(display) = &self.display {
             // Formats that differ only in sRGB copy byte for byte.
             enc.copy_texture_to_texture(
@@ -240,16 +250,9 @@ impl Offscreen {
         self.width as f32 / self.height as f32
     }
 
-    /// Draws `scene` and reads the picture back.
-    pub fn render(
-        &self,
-        gpu: DeviceQueue<'_>,
-        renderer: &Renderer,
-        scene: &Scene,
-        camera: &Camera,
-        settings: &DrawSettings,
-    ) -> Result<Image, RenderError> {
-        let enc = self.encode(gpu, renderer, scene, camera, settings);
+    /// Draws the shot's scene and reads the picture back.
+    pub fn render(&self, gpu: DeviceQueue<'_>, shot: &Shot<'_>) -> Result<Image, RenderError> {
+        let enc = self.encode(gpu, shot);
         let rgba = self.read(gpu, enc, &self.resolve)?;
         // The pass clears to opaque and draws opaque. GL gives no error for targets it cannot
         // make (llvmpipe's past 2 GiB: 4 samples of 16384x8200) and reads back zeros.
@@ -263,17 +266,10 @@ impl Offscreen {
         })
     }
 
-    /// Draws `scene` and waits until the GPU has finished, without reading anything back: one
+    /// Draws the shot's scene and waits until the GPU has finished, without reading anything back: one
     /// frame, as the benchmark times it (a window's frame copies it for egui too).
-    pub fn draw(
-        &self,
-        gpu: DeviceQueue<'_>,
-        renderer: &Renderer,
-        scene: &Scene,
-        camera: &Camera,
-        settings: &DrawSettings,
-    ) -> Result<(), RenderError> {
-        let enc = self.encode(gpu, renderer, scene, camera, settings);
+    pub fn draw(&self, gpu: DeviceQueue<'_>, shot: &Shot<'_>) -> Result<(), RenderError> {
+        let enc = self.encode(gpu, shot);
         gpu.queue.submit([enc.finish()]);
         gpu.device
             .poll(wgpu::PollType::wait_indefinitely())
@@ -282,18 +278,11 @@ impl Offscreen {
     }
 
     /// Prepares the uniforms and records the colour pass.
-    fn encode(
-        &self,
-        gpu: DeviceQueue<'_>,
-        renderer: &Renderer,
-        scene: &Scene,
-        camera: &Camera,
-        settings: &DrawSettings,
-    ) -> wgpu::CommandEncoder {
-        renderer.prepare(gpu.queue, scene, camera, settings, self.aspect());
+    fn encode(&self, gpu: DeviceQueue<'_>, shot: &Shot<'_>) -> wgpu::CommandEncoder {
+        shot.prepare(gpu, self.aspect());
         let mut enc = gpu.device.create_command_encoder(&Default::default());
         {
-            let [r, g, b] = super::colormap::to_linear(settings.background);
+            let [r, g, b] = super::colormap::to_linear(shot.settings.background);
             let (view, resolve_target) = match &self.msaa {
                 Some(msaa) => (msaa, Some(&self.resolve_view)),
                 None => (&self.resolve_view, None),
@@ -317,7 +306,7 @@ impl Offscreen {
                 depth_stencil_attachment: Some(depth_attachment(&self.depth)),
                 ..Default::default()
             });
-            renderer.paint(&mut pass, scene, settings);
+            shot.renderer.paint(&mut pass, shot.scene, shot.settings);
         }
         enc
     }
@@ -327,12 +316,9 @@ impl Offscreen {
     pub fn render_ids(
         &self,
         gpu: DeviceQueue<'_>,
-        renderer: &Renderer,
-        scene: &Scene,
-        camera: &Camera,
-        settings: &DrawSettings,
+        shot: &Shot<'_>,
     ) -> Result<Vec<Option<u32>>, RenderError> {
-        let bytes = self.id_bytes(gpu, renderer, scene, camera, settings)?;
+        let bytes = self.id_bytes(gpu, shot)?;
         Ok(bytes
             .chunks_exact(4)
             .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]).checked_sub(1))
@@ -341,29 +327,15 @@ impl Offscreen {
 
     /// Whether any face covers a pixel, from the face ids as read back: no second copy of
     /// twice their size, which a large picture has no memory for.
-    pub fn covers_any(
-        &self,
-        gpu: DeviceQueue<'_>,
-        renderer: &Renderer,
-        scene: &Scene,
-        camera: &Camera,
-        settings: &DrawSettings,
-    ) -> Result<bool, RenderError> {
-        let bytes = self.id_bytes(gpu, renderer, scene, camera, settings)?;
+    pub fn covers_any(&self, gpu: DeviceQueue<'_>, shot: &Shot<'_>) -> Result<bool, RenderError> {
+        let bytes = self.id_bytes(gpu, shot)?;
         Ok(bytes.iter().any(|&b| b != 0))
     }
 
     /// The face-id target drawn and read back, 4 bytes a pixel: the face index plus one, 0
     /// where no face is.
-    fn id_bytes(
-        &self,
-        gpu: DeviceQueue<'_>,
-        renderer: &Renderer,
-        scene: &Scene,
-        camera: &Camera,
-        settings: &DrawSettings,
-    ) -> Result<Vec<u8>, RenderError> {
-        renderer.prepare(gpu.queue, scene, camera, settings, self.aspect());
+    fn id_bytes(&self, gpu: DeviceQueue<'_>, shot: &Shot<'_>) -> Result<Vec<u8>, RenderError> {
+        shot.prepare(gpu, self.aspect());
         let mut enc = gpu.device.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -380,7 +352,7 @@ impl Offscreen {
                 depth_stencil_attachment: Some(depth_attachment(&self.ids_depth)),
                 ..Default::default()
             });
-            renderer.paint_ids(&mut pass, scene);
+            shot.renderer.paint_ids(&mut pass, shot.scene);
         }
         self.read(gpu, enc, &self.ids)
     }
