@@ -743,6 +743,24 @@ pub fn check_extension(name: &str, path: &Path, written: &str) -> Result<(), Str
     ))
 }
 
+/// [`check_extension`] of the output `template` and, where it has a `{stem}`, of the path it
+/// names for each file: `thumbs/{stem}` for `x.stl.obj` names `thumbs/x.stl`.
+pub fn check_extensions(
+    name: &str,
+    template: &Path,
+    items: &[Result<PathBuf, crate::io::FolderError>],
+    written: &str,
+) -> Result<(), String> {
+    check_extension(name, template, written)?;
+    if !template.to_string_lossy().contains(STEM) {
+        return Ok(());
+    }
+    items
+        .iter()
+        .filter_map(|f| f.as_ref().ok())
+        .try_for_each(|f| check_extension(name, &output_path(template, f), written))
+}
+
 /// `template` with each `{stem}` replaced by `file`'s name without its extension, byte for
 /// byte (a name need not be UTF-8; [`check_outputs`] refuses a template with `{stem}` that is
 /// not).

@@ -9,8 +9,9 @@ use clap::Parser;
 use rayon::prelude::*;
 
 use meshseg::cli::{
-    AnalyzeArgs, Cli, Command, GenerateArgs, Orient, ValidateArgs, check_extension, check_outputs,
-    is_stdout, may_write, output_path, shown, threads_to_start, without_own_outputs, writable,
+    AnalyzeArgs, Cli, Command, GenerateArgs, Orient, ValidateArgs, check_extension,
+    check_extensions, check_outputs, is_stdout, may_write, output_path, shown, threads_to_start,
+    without_own_outputs, writable,
 };
 use meshseg::pipeline::Document;
 use meshseg::{io, shapes, tables, validate};
@@ -421,12 +422,14 @@ fn binary_to_terminal(name: &str, path: &Path) -> Result<(), String> {
     // A terminal named as a file (`/dev/stdout` of a shell, `/dev/tty`), told by its device
     // number rather than by opening it, which has effects of its own on some devices (a
     // watchdog's starts its timer): virtual consoles and serial lines, /dev/tty and the
-    // console, pseudo-terminals.
+    // console, pseudo-terminals, USB serial lines (ttyACM, ttyUSB) and the low-density serial
+    // ports of boards (ttyAMA).
     #[cfg(target_os = "linux")]
     {
         use std::os::unix::fs::{FileTypeExt, MetadataExt};
         let terminal = std::fs::metadata(path).is_ok_and(|m| {
-            m.file_type().is_char_device() && matches!(libc::major(m.rdev()), 4 | 5 | 136..=143)
+            m.file_type().is_char_device()
+                && matches!(libc::major(m.rdev()), 4 | 5 | 136..=143 | 166 | 188 | 204)
         });
         if terminal {
             return Err(format!(
@@ -590,7 +593,7 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
         } else {
             "csv"
         };
-        path.map_or(Ok(()), |p| check_extension(name, p, written))
+        path.map_or(Ok(()), |p| check_extensions(name, p, &files, written))
     });
     // `-` takes standard output from the report: the JSON would have nowhere to go.
     let to_stdout = args
@@ -771,7 +774,7 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     stdin_alone("render", &args.files);
     report_shrinking_inputs();
     let files = io::expand_folders(&args.files);
-    let png = check_extension("--out", &args.out, "png");
+    let png = check_extensions("--out", &args.out, &files, "png");
     let terminal = binary_to_terminal("--out", &args.out);
     let checked = check_outputs(&files, &[("--out", Some(&args.out))], false);
     if let Err(msg) = checked.and(png).and(terminal) {

@@ -1266,6 +1266,20 @@ fn bad_usage_exits_2() {
             "this writes PNG, not .csv; name the file .png",
         ));
     }
+    // A `{stem}` brings the input's inner extension along: `x.stl.obj`'s is `x.stl`.
+    let inner = named("misnamed.stl.obj");
+    std::fs::copy(&sphere, &inner).expect("copied");
+    let stem_out = named("{stem}");
+    misnamed.push((
+        vec!["analyze", &inner, "--faces-csv", &stem_out],
+        "misnamed.stl: this writes CSV, not .stl; name the file .csv",
+    ));
+    if cfg!(feature = "render") {
+        misnamed.push((
+            vec!["render", &inner, "--out", &stem_out],
+            "misnamed.stl: this writes PNG, not .stl; name the file .png",
+        ));
+    }
     for (args, message) in misnamed {
         let out = meshseg(&args);
         let err = text(&out.stderr);
@@ -1275,6 +1289,7 @@ fn bad_usage_exits_2() {
     assert!(
         ![ply, obj, jpg, csv_png, ply_csv, obj_png, png_csv]
             .iter()
+            .chain([&named("misnamed.stl")])
             .any(|p| Path::new(p).exists())
     );
     // A name of no format is taken as it is.
