@@ -169,6 +169,27 @@ fn cross_curvature_of_a_two_triangle_ridge() {
     }
 }
 
+// §4 far from the origin: a nearly flat ridge (h = 1e−8) a million away still gives 2h, its
+// cosine 1 not taken for rounding, whose noise over |ME| is some ε·1e6/1e−8 = 0.02.
+#[test]
+fn a_nearly_flat_ridge_far_away_keeps_its_curvature() {
+    for h in [1e-8, -1e-8] {
+        let away = DVec3::new(1e6, 0.0, 0.0);
+        let near = ridge(h);
+        let far = Mesh::from_polygons(
+            near.positions().iter().map(|&p| p + away).collect(),
+            &[[0u32, 1, 3], [1, 0, 2]],
+        )
+        .expect("valid");
+        let (topo, a) = analyse(&far, Settings::default());
+        let ab = edge_between(&topo, 0, 1);
+        let k = a.edges.paper.get(ab.idx()).expect("interior edge");
+        assert!(close(k, 2.0 * h, 1e-6), "κ_AB = {k}, expected {}", 2.0 * h);
+        let class = if h > 0.0 { Class::Convex } else { Class::Concave };
+        assert_eq!(a.segment(&topo, 0.0).classes, vec![class; 2]);
+    }
+}
+
 // §4: coplanar faces give exactly 0, also on a tilted plane where rounding would give a sign:
 // the symmetric ridge's M and E coincide exactly even tilted, an askew pair's do not.
 #[test]

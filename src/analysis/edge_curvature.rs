@@ -134,7 +134,10 @@ fn cross_curvature_within(
     // nM·nE with both normalised; analysis extents stay within 1e±60 (see `unit_sized`), so
     // the cube below neither overflows nor underflows.
     let mut cos = nm_sum.dot(me) / (nm_len * me_len);
-    let shortest = ab_len.min(dc_len).min(me_len);
+    // The normals' noise grows as their faces' edges shorten; ME's direction, a difference of
+    // two midpoints, rounds by a few ε·reach over |ME| (a quarter of the normals' allowance):
+    // taken as an edge, it zeroed the cosine 1 of a nearly flat edge 1e6 from the origin.
+    let shortest = ab_len.min(dc_len).min(4.0 * me_len);
     if is_rounding(cos.abs(), 1.0, &[a, b, c, d], bound, shortest) {
         cos = 0.0;
     }
