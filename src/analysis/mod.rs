@@ -88,6 +88,9 @@ impl Scalars {
             true => sum / n as f64,
             false => self.summed(TO_SUM_LARGE).1 / n as f64 / TO_SUM_LARGE,
         };
+        // The sum's rounding can carry the mean of equal values past them (12 of √2 came out
+        // 2 ulp below their min), which a script checking min ≤ mean ≤ max would refuse.
+        let mean = if n > 0 { mean.clamp(min, max) } else { mean };
         (n, mean, min, max)
     }
 
@@ -463,5 +466,18 @@ mod tests {
         let (n, mean, ..) = Scalars::from_stored(vec![0.1, 0.2, 0.3]).summary();
         assert_eq!((n, mean), (3, (0.1 + 0.2 + 0.3) / 3.0));
         assert!(Scalars::from_stored(vec![f64::NAN]).summary().1.is_nan());
+    }
+
+    #[test]
+    fn the_mean_of_equal_values_is_theirs() {
+        let r2 = 2f64.sqrt();
+        let (n, mean, min, max) = Scalars::from_stored(vec![r2; 12]).summary();
+        assert_eq!((n, mean, min, max), (12, r2, r2, r2));
+        // Within the values, however their sum rounds.
+        for k in 1..200 {
+            let v: Vec<f64> = (0..k).map(|i| 0.1 + 1e-17 * f64::from(i % 3)).collect();
+            let (_, mean, min, max) = Scalars::from_stored(v).summary();
+            assert!((min..=max).contains(&mean), "{k}: {min} {mean} {max}");
+        }
     }
 }
