@@ -723,9 +723,12 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
     if let Err(msg) = written.and(named) {
         usage_error("generate", msg);
     }
-    // A generated face takes at least 28 bytes (its corners, its share of the positions): a
-    // count past what the process can have is said so, not aborted on.
-    let least = (args.faces as u64).saturating_mul(28);
+    // A generated face takes at least 28 bytes (its corners, its share of the positions), 12
+    // more with noise (its share of the normals the noise moves along) and 10 more as quads
+    // (the quads' corners, made beside the triangles'): a count past what the process can have
+    // is said so, not aborted on.
+    let per_face = 28 + if args.noise > 0.0 { 12 } else { 0 } + if args.quads { 10 } else { 0 };
+    let least = (args.faces as u64).saturating_mul(per_face);
     if let Some((need, free)) = io::short_of_memory(least) {
         return Err(Failure(format!(
             "--faces {}: the mesh takes at least {need}, more than the {free} this \
@@ -735,7 +738,7 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
     }
     let mut mesh = shapes::generate(args.shape, &opts);
     if args.quads {
-        mesh = shapes::pair_into_quads(&mesh);
+        mesh = shapes::pair_into_quads(mesh);
     }
     write_file(&args.out, |w| io::write_obj(&mesh, w))?;
     if PIPE_CLOSED.load(std::sync::atomic::Ordering::Relaxed) {

@@ -479,25 +479,40 @@ pub fn generate(shape: Shape, opts: &GenerateOptions) -> Mesh {
 
 /// The same surface with each grid cell's two triangles joined back into one quad (the pole fans
 /// stay triangles): a quad-dominant test mesh. Consecutive faces `a b c` and `a c d` are joined
-/// into `a b c d`, which is how [`generate`] splits its cells.
-pub fn pair_into_quads(mesh: &Mesh) -> Mesh {
-    let tris: Vec<&[u32]> = mesh.faces().collect();
-    let mut faces: Vec<Vec<u32>> = Vec::with_capacity(tris.len() / 2 + 1);
-    let mut i = 0;
-    while i < tris.len() {
-        match (tris[i], tris.get(i + 1)) {
-            ([a, b, c], Some([a2, c2, d])) if a == a2 && c == c2 => {
-                faces.push(vec![*a, *b, *c, *d]);
-                i += 2;
+/// into `a b c d`, which is how [`generate`] splits its cells. Takes the mesh, whose positions
+/// the quads keep: a copy of them had aborted a count that fit.
+pub fn pair_into_quads(mesh: Mesh) -> Mesh {
+    // Flat lists, sized by a first pass: a list per face took twice the triangle mesh's memory
+    // again.
+    let (mut faces, mut count) = (0, 0);
+    each_quad(&mesh, |f| {
+        faces += 1;
+        count += f.len();
+    });
+    let mut offsets = Vec::with_capacity(faces + 1);
+    let mut corners = Vec::with_capacity(count);
+    offsets.push(0u32);
+    each_quad(&mesh, |f| {
+        corners.extend_from_slice(f);
+        // No more corners than the triangles had, which fit in u32.
+        offsets.push(corners.len() as u32);
+    });
+    Mesh::from_flat(mesh.into_positions(), offsets, corners)
+        .expect("joining two valid triangles along their diagonal gives a valid quad")
+}
+
+/// Each face of [`pair_into_quads`], in order.
+fn each_quad(mesh: &Mesh, mut face: impl FnMut(&[u32])) {
+    let mut faces = mesh.faces().peekable();
+    while let Some(f) = faces.next() {
+        match (f, faces.peek()) {
+            (&[a, b, c], Some(&&[a2, c2, d])) if a == a2 && c == c2 => {
+                face(&[a, b, c, d]);
+                faces.next();
             }
-            (t, _) => {
-                faces.push(t.to_vec());
-                i += 1;
-            }
+            _ => face(f),
         }
     }
-    Mesh::from_polygons(mesh.positions().to_vec(), &faces)
-        .expect("joining two valid triangles along their diagonal gives a valid quad")
 }
 
 /// `x` clamped to `[0, max]`, with NaN read as 0 (no jitter or noise).

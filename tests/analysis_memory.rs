@@ -83,7 +83,7 @@ fn the_least_memory_bounds_what_the_analysis_keeps() {
         ("torus", generated(Shape::Torus, 100_000)),
         (
             "quads",
-            shapes::pair_into_quads(&generated(Shape::Sphere, 100_000)),
+            shapes::pair_into_quads(generated(Shape::Sphere, 100_000)),
         ),
         ("cone", Mesh::from_polygons(ring, &cone).expect("a cone")),
         (

@@ -3155,6 +3155,30 @@ fn generate_past_the_memory_says_so() {
     );
 }
 
+/// The memory `--noise` and `--quads` add is counted in: 25M faces as quads, or 30M with
+/// noise, fit as triangles under 1 GB of address space but aborted (the quads were made from
+/// a list per face beside a copy of the positions, the noise's normals were not counted).
+#[cfg(target_os = "linux")]
+#[test]
+fn generate_counts_the_memory_of_noise_and_quads() {
+    for (faces, option) in [("25000000", "--quads"), ("30000000", "--noise=0.5")] {
+        let args = [
+            "generate",
+            "sphere",
+            "--faces",
+            faces,
+            option,
+            "--out",
+            "/dev/null",
+        ];
+        let run = meshseg_within(1_000_000, &args);
+        let err = text(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{option}: {err}");
+        let said = format!("error: --faces {faces}: the mesh takes at least ");
+        assert!(err.starts_with(&said), "{option}: {err}");
+    }
+}
+
 /// A file too large to map under the address-space limit is read instead, and one too large
 /// to read says so: its buffer's allocation aborted the process (a sparse file of 4 GB under
 /// a limit of 400 MB).

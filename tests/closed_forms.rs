@@ -185,7 +185,11 @@ fn a_nearly_flat_ridge_far_away_keeps_its_curvature() {
         let ab = edge_between(&topo, 0, 1);
         let k = a.edges.paper.get(ab.idx()).expect("interior edge");
         assert!(close(k, 2.0 * h, 1e-6), "κ_AB = {k}, expected {}", 2.0 * h);
-        let class = if h > 0.0 { Class::Convex } else { Class::Concave };
+        let class = if h > 0.0 {
+            Class::Convex
+        } else {
+            Class::Concave
+        };
         assert_eq!(a.segment(&topo, 0.0).classes, vec![class; 2]);
     }
 }

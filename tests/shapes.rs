@@ -479,7 +479,7 @@ fn scales_to_a_million_faces() {
 fn quads_pair_the_grid_cells() {
     for shape in [Shape::Torus, Shape::Sphere, Shape::Plane] {
         let tri = generate(shape, &opts(2000, 0.0, 0.0, 1));
-        let quad = meshseg::shapes::pair_into_quads(&tri);
+        let quad = meshseg::shapes::pair_into_quads(tri.clone());
         let arity: Vec<usize> = quad.faces().map(<[u32]>::len).collect();
         let (n3, n4) = (
             arity.iter().filter(|&&n| n == 3).count(),

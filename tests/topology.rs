@@ -387,7 +387,7 @@ fn genus_and_boundary_loops_of_known_surfaces() {
             "{shape}"
         );
         assert_eq!(boundary_loops_by_search(&mesh), loops, "{shape}");
-        let quads = shapes::pair_into_quads(&mesh);
+        let quads = shapes::pair_into_quads(mesh.clone());
         assert_eq!(
             surface_of(&quads),
             (chi, Some(loops), Some(genus)),

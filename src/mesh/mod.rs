@@ -357,6 +357,11 @@ impl Mesh {
         &self.positions
     }
 
+    /// The positions, kept where the faces are let go: for a mesh of other faces over them.
+    pub fn into_positions(self) -> Vec<DVec3> {
+        self.positions
+    }
+
     /// The lowest and highest coordinates of the vertices on each axis (infinite, the wrong
     /// way round, for a mesh without any).
     pub fn bounds(&self) -> (DVec3, DVec3) {
