@@ -1750,6 +1750,15 @@ fn lines_ended_by_cr_alone_read_as_lines() {
         let cr = ok(name, text.replace('\n', "\r").as_bytes());
         assert_eq!(cr.mesh, lf.mesh, "{name}");
         assert!(cr.mesh.face_count() > 0, "{name}");
+        // However long the first line: one of 5000 bytes (a comment, a solid's name) had the
+        // file read as one line.
+        let long = match name {
+            "mac.stl" => text.replacen("solid", &format!("solid {}", "n".repeat(5000)), 1),
+            "mac.ply" => text.replacen("ply\n", &format!("ply\ncomment {}\n", "c".repeat(5000)), 1),
+            _ => format!("# {}\n{text}", "c".repeat(5000)),
+        };
+        let cr = ok(name, long.replace('\n', "\r").as_bytes());
+        assert_eq!(cr.mesh, lf.mesh, "{name}, a long first line");
     }
     // A header's CRs only: the first body byte may be 0x0A (an x of 0x3F80000A, little
     // endian) or 0x0D, and a comment may name `end_header`.

@@ -314,7 +314,7 @@ pub fn load_bytes_with(
         // its `endsolid` runs to the file's end); read as LF lines it has them all, or the
         // error of one after the first. A binary one's header may hold a CR: its records are
         // not lines.
-        Ok(first) if format == Format::Stl && cr_only(text) && !stl::is_binary(text) => {
+        Ok(first) if format == Format::Stl && !stl::is_binary(text) && cr_only(text) => {
             let (lf, _, _) = lf_lines(text, format);
             match read(&lf) {
                 Ok(again) if again.0.face_count() > first.0.face_count() => again,
@@ -374,8 +374,8 @@ pub fn load_bytes_with(
 /// Whether the first line of `text` ends in CR, or several, that no LF follows (`\r\r\n`, as a
 /// file converted twice has it, is a CR LF line end).
 fn cr_only(text: &[u8]) -> bool {
-    let head = &text[..text.len().min(4096)];
-    memchr::memchr2(b'\r', b'\n', head).is_some_and(|i| {
+    // However far the first line runs: a comment of 5000 bytes had its CR file read as one line.
+    memchr::memchr2(b'\r', b'\n', text).is_some_and(|i| {
         let crs = text[i..].iter().take_while(|&&b| b == b'\r').count();
         crs > 0 && text.get(i + crs) != Some(&b'\n')
     })
