@@ -500,6 +500,68 @@ fn non_finite_coordinates() {
         err("n.ply", ply.as_bytes()),
         "line 11: vertex has a coordinate that is not a finite number"
     );
+    // As C runtimes print them: MSVC's `1.#INF00`, whose `#` starts no comment (OBJ and OFF
+    // read it as `1.`, silently), and C99's `nan(ind)`.
+    let facet = |z: &str| {
+        format!(
+            "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n\
+             vertex 0 1 {z}\nendloop\nendfacet\nendsolid s\n"
+        )
+    };
+    for (name, text, line, value) in [
+        (
+            "m.obj",
+            format!("v 0 0 0\nv 1 0 1.#INF00\n{base}"),
+            2,
+            "coordinate '1.#INF00'",
+        ),
+        (
+            "w.obj",
+            format!("v 0 0 0 -1.#IND\n{base}"),
+            1,
+            "value '-1.#IND'",
+        ),
+        (
+            "c.obj",
+            format!("v 0 0 0\nv 0 nan(ind) 0\n{base}"),
+            2,
+            "coordinate 'nan(ind)'",
+        ),
+        (
+            "m.off",
+            off.replace("1 inf 0", "1 0 1.#INF"),
+            4,
+            "coordinate '1.#INF'",
+        ),
+        (
+            "q.off",
+            off.replace("1 inf 0", "1 1.#QNAN 0"),
+            4,
+            "coordinate '1.#QNAN'",
+        ),
+        (
+            "m.stl",
+            facet("1.#INF00e+000"),
+            6,
+            "coordinate '1.#INF00e+000'",
+        ),
+        ("c.stl", facet("nan(ind)"), 6, "coordinate 'nan(ind)'"),
+    ] {
+        let said = format!("line {line}: {value} is not a finite number");
+        assert_eq!(err(name, text.as_bytes()), said);
+    }
+    // A comment glued to a number, or one that names such a value, is still a comment.
+    for (name, text) in [
+        ("g.obj", format!("v 0 0 0\nv 1 0 0#1.#INF\n{base}")),
+        ("g.off", off.replace("1 inf 0", "1 0 0 # 1.#INF")),
+        ("h.off", off.replace("1 inf 0", "1 0 0#INF")),
+    ] {
+        let loaded = load(&temp_file(name, text.as_bytes())).expect(name);
+        assert!(
+            loaded.mesh.positions().iter().all(|p| p.is_finite()),
+            "{name}"
+        );
+    }
     let mut stl = vec![b' '; 80];
     stl.extend_from_slice(&1u32.to_le_bytes());
     stl.extend(std::iter::repeat_n(0u8, 12));

@@ -9,7 +9,9 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{Tokens, concat, filled, parse_c_float, parse_i64, running_starts, starts};
+use super::scan::{
+    Tokens, comment_start, concat, filled, parse_c_float, parse_i64, running_starts, starts,
+};
 use super::{LoadError, Location, error};
 use crate::mesh::Mesh;
 
@@ -147,7 +149,7 @@ fn numbered_lines(piece: &[u8], comments: bool) -> impl Iterator<Item = (usize, 
         .filter_map(move |(n, end)| {
             let mut line = &piece[start..end];
             start = end + 1;
-            if comments && let Some(hash) = memchr::memchr(b'#', line) {
+            if comments && let Some(hash) = comment_start(line) {
                 line = &line[..hash];
             }
             has_token(line).then_some((n, line))
@@ -504,7 +506,7 @@ fn line_around(body: &[u8], at: usize, comments: bool) -> &[u8] {
     let start = memchr::memrchr(b'\n', &body[..at]).map_or(0, |i| i + 1);
     let end = memchr::memchr(b'\n', &body[at..]).map_or(body.len(), |i| at + i);
     let line = &body[start..end];
-    match memchr::memchr(b'#', line) {
+    match comment_start(line) {
         Some(hash) if comments => &line[..hash],
         _ => line,
     }

@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{before_end_mark, concat, parse_f64, show, starts};
+use super::scan::{before_end_mark, concat, parse_c_float, parse_f64, show, starts};
 use super::{LoadError, Location, counted, error, mesh_error, point_cloud};
 use crate::mesh::{Mesh, MeshError};
 
@@ -322,7 +322,7 @@ fn token_end(b: &[u8], mut i: usize) -> usize {
 /// end) starts in it, if one does. Looked for only in a token that does not read, so that the
 /// hot path scans for blanks alone.
 fn attached(token: &[u8]) -> Option<usize> {
-    match token.iter().position(|&c| c == b'#') {
+    match super::scan::comment_start(token) {
         Some(k) => Some(k),
         None => token.ends_with(b"\\").then(|| token.len() - 1),
     }
@@ -393,7 +393,8 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                     let t = i;
                     i = token_end(b, i);
                     let mut token = &b[t..i];
-                    let x = match parse_f64(token) {
+                    // MSVC's `1.#INF00` reads as not finite, not as `1.` and a comment.
+                    let x = match parse_c_float(token) {
                         Some(x) => x,
                         None => match attached(token)
                             .and_then(|k| Some((k, parse_f64(&token[..k])?)))

@@ -7,7 +7,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::lines::{self, Layout};
-use super::scan::{Binary, Tokens, parse_f64, parse_i64, show};
+use super::scan::{Binary, Tokens, parse_c_float, parse_i64, show};
 use super::{LoadError, Location, counted, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
 
@@ -192,7 +192,7 @@ fn read_records(
                     ),
                 ));
             };
-            *x = match parse_f64(token) {
+            *x = match parse_c_float(token) {
                 Some(v) if v.is_finite() => v,
                 Some(_) => {
                     return Err(error(

@@ -63,12 +63,17 @@ impl<'a> Tokens<'a> {
         while self
             .bytes
             .get(self.pos)
-            .is_some_and(|&c| !(c.is_ascii_whitespace() || self.comments && c == b'#'))
+            .is_some_and(|&c| !(c.is_ascii_whitespace() || self.comments && self.comment_here(c)))
         {
             self.pos += 1;
         }
         self.token_line = self.cursor_line;
         self.bytes.get(start..self.pos)
+    }
+
+    /// Whether `c`, the byte at the cursor, starts a comment.
+    fn comment_here(&self, c: u8) -> bool {
+        c == b'#' && !msvc_special_at(self.bytes, self.pos)
     }
 
     /// The next token if it is on the line of the last one.
@@ -137,13 +142,27 @@ pub(crate) fn c_special(token: &[u8]) -> bool {
             .iter()
             .all(|&b| b.is_ascii_alphanumeric() || b == b'_');
     }
-    token.iter().position(|&b| b == b'#').is_some_and(|i| {
-        let rest = &token[i + 1..];
-        [&b"INF"[..], b"IND", b"QNAN", b"SNAN"].iter().any(|w| {
+    // At its first `#`: one after it is in a comment (`0#1.#INF`).
+    memchr::memchr(b'#', token).is_some_and(|i| msvc_special_at(token, i))
+}
+
+/// Whether the `#` at `i` is inside a number as MSVC prints a NaN or an infinity: after a
+/// digit and a point, before `INF`, `IND`, `QNAN` or `SNAN` (any case).
+fn msvc_special_at(text: &[u8], i: usize) -> bool {
+    let rest = text.get(i + 1..).unwrap_or_default();
+    i >= 2
+        && text[i - 1] == b'.'
+        && text[i - 2].is_ascii_digit()
+        && [&b"INF"[..], b"IND", b"QNAN", b"SNAN"].iter().any(|w| {
             rest.get(..w.len())
                 .is_some_and(|r| r.eq_ignore_ascii_case(w))
         })
-    })
+}
+
+/// Where a comment starts in `line`: at its first `#` that is not in a number as MSVC prints
+/// a NaN or an infinity, which cut there would read as a finite `1.` (`1.#INF00`).
+pub(crate) fn comment_start(line: &[u8]) -> Option<usize> {
+    memchr::memchr_iter(b'#', line).find(|&i| !msvc_special_at(line, i))
 }
 
 /// A float token as [`parse_f64`] reads it, or NaN where it is how a C runtime prints a NaN or

@@ -9,8 +9,8 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::scan::{
-    Tokens, before_end_mark, c_special, concat, filled, first_bad, parse_f64, running_starts, show,
-    starts,
+    Tokens, before_end_mark, c_special, concat, filled, first_bad, parse_c_float, parse_f64,
+    running_starts, show, starts,
 };
 use super::weld::{F32Key, Welded, weld_exact, weld_facets, weld_keys};
 use super::{LoadError, Location, counted, error};
@@ -391,7 +391,7 @@ fn run(
     };
     let number = |t: &mut Tokens| -> Result<f64, LoadError> {
         match t.next_token() {
-            Some(w) => match parse_f64(w) {
+            Some(w) => match parse_c_float(w) {
                 Some(v) if v.is_finite() => Ok(v),
                 Some(_) => Err(error(
                     path,
