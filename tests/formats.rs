@@ -90,6 +90,12 @@ fn obj_statements_forms_and_order() {
             vec![5, 4, 3]
         ]
     );
+    // Before `\r\r\n` (a CR LF line end, as a file converted twice has it), spaced or against
+    // an index, a continuation continues; and an index may have a `+`, as tobj reads it.
+    let twice =
+        "v 0 0 0\r\r\nv 1 0 0\r\r\nv 0 1 0\r\r\nf 1 \\\r\r\n2\\\r\r\n+3\r\r\nf +1 2 -1\r\r\n";
+    let twice = ok("twice.obj", twice.as_bytes()).mesh;
+    assert_eq!(faces(&twice), vec![vec![0, 1, 2]; 2]);
     // A continuation at the file's very end continues into nothing: the statement ends there.
     for (name, text) in [
         ("spaced.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 \\"),

@@ -234,10 +234,11 @@ fn split(bytes: &[u8], parts: usize) -> Vec<usize> {
     bounds
 }
 
-/// Whether the newline at `nl` is escaped by a `\` (line continuation).
+/// Whether the newline at `nl` is escaped by a `\` (line continuation), CRs between them
+/// (`\r\r\n`, as a file converted twice has it, is a CR LF line end).
 fn continued(bytes: &[u8], nl: usize) -> bool {
     let mut j = nl;
-    if j > 0 && bytes.get(j - 1) == Some(&b'\r') {
+    while j > 0 && bytes.get(j - 1) == Some(&b'\r') {
         j -= 1;
     }
     j > 0 && bytes.get(j - 1) == Some(&b'\\')
@@ -289,7 +290,7 @@ fn skip_blank(b: &[u8], i: &mut usize, line: &mut usize) -> bool {
             b' ' | b'\t' | b'\r' | b'\x0c' => *i += 1,
             b'\\' => {
                 let mut j = *i + 1;
-                if b.get(j) == Some(&b'\r') {
+                while b.get(j) == Some(&b'\r') {
                     j += 1;
                 }
                 if b.get(j) == Some(&b'\n') {
@@ -438,8 +439,9 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                 while skip_blank(b, &mut i, &mut line) {
                     let t = i;
                     let mut j = t;
+                    // Signed as tobj reads an index, and as the texture and normal ones are.
                     let negative = b.get(j) == Some(&b'-');
-                    if negative {
+                    if negative || b.get(j) == Some(&b'+') {
                         j += 1;
                     }
                     let digits = j;
