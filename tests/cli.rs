@@ -3265,6 +3265,37 @@ fn threads_past_the_memory_are_fewer() {
     assert_eq!(v["classes"]["convex"], 4);
 }
 
+/// A PLY triangle strip of a byte a vertex, whose triangles take some 40 bytes each as they
+/// are read, is refused as such under a limit it does not fit (10 MB of strip under 400 MB of
+/// address space aborted the process).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_strip_past_the_memory_is_refused() {
+    let n = 10_000_000u32;
+    let mut ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+        property float y\nproperty float z\nelement tristrips 1\n\
+        property list uint uchar vertex_indices\nend_header\n"
+        .to_vec();
+    for x in [0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        ply.extend_from_slice(&x.to_le_bytes());
+    }
+    let record = ply.len();
+    ply.extend_from_slice(&n.to_le_bytes());
+    ply.extend((0..n).map(|i| (i % 3) as u8));
+    let path = temp("long-strip.ply");
+    std::fs::write(&path, &ply).expect("written");
+    let run = meshseg_within(400_000, &["analyze", s(&path)]);
+    let err = text(&run.stderr);
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    let said = format!(
+        "error: {}: byte {record}: its strips' 9999998 triangles take more memory than this \
+         process can have",
+        path.display()
+    );
+    assert!(err.starts_with(&said), "{err}");
+}
+
 /// A pipe that never ends, on standard input or named as the mesh, is read no further than
 /// the memory the process can have (here 600 MB of address space) and refused with what was
 /// read. The named pipe was read with no such bound, until the kernel's out-of-memory kill.

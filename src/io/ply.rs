@@ -924,6 +924,19 @@ fn strip_triangles(
     face_at: &mut Vec<Option<Location>>,
     record: Option<Location>,
 ) -> Result<(), BodyError> {
+    // A strip of a byte a vertex makes a triangle of some 40 bytes: a file far smaller than the
+    // memory it needs is refused as such, not aborted on.
+    let most = strip.len().saturating_sub(2);
+    let room = data.corners.try_reserve(3 * most).is_ok()
+        && data.offsets.try_reserve(most).is_ok()
+        && face_at.try_reserve(most).is_ok();
+    if !room {
+        let n = data.offsets.len().saturating_sub(1) + most;
+        return Err((
+            record,
+            format!("its strips' {n} triangles take more memory than this process can have"),
+        ));
+    }
     for (t, w) in strip.windows(3).enumerate() {
         let [a, b, c] = [w[0], w[1], w[2]];
         if a == b || b == c || a == c {
