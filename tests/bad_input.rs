@@ -689,6 +689,53 @@ fn lines_ended_by_cr_alone() {
     );
 }
 
+/// An ASCII PLY whose vertex count is one off, each record on a line of its own, is named as
+/// that: the records were read out of place and the error named a face of shifted values,
+/// hinting that dropping such faces would do, which loaded a vertex made of a face's values.
+#[test]
+fn a_vertex_count_off_from_the_lines_is_named() {
+    let header = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+        property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n";
+    let body = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    let said = |n: usize, then: &str| {
+        format!(
+            "line 14: the header counts {n} vertices, but 4 vertex lines come before this one, \
+             the first face's, so the records are read out of place; {then}"
+        )
+    };
+    let five = header.replace("vertex 4", "vertex 5") + body;
+    let path = temp_file("five.ply", five.as_bytes());
+    let e = load(&path).expect_err("miscounted");
+    assert!(!e.collapsed_facet, "{e}");
+    let then = "the file then fails at line 14: face has fewer than 3 distinct vertices";
+    assert_eq!(
+        e.to_string(),
+        format!("{}: {}", path.display(), said(5, then))
+    );
+    let options = LoadOptions {
+        drop_collapsed: true,
+        ..LoadOptions::default()
+    };
+    let dropped = load_bytes_with(five.as_bytes(), Format::Ply, "five.ply".as_ref(), options);
+    let then = "3 faces read so have fewer than 3 distinct vertices";
+    assert_eq!(
+        dropped.expect_err("miscounted").to_string(),
+        format!("five.ply: {}", said(5, then))
+    );
+    let three = header.replace("vertex 4", "vertex 3") + body;
+    let then = "the file then fails at line 13: face has fewer than 3 distinct vertices";
+    assert_eq!(err("three.ply", three.as_bytes()), said(3, then));
+    // As counted, it loads.
+    let four = header.to_string() + body;
+    assert_eq!(
+        load(&temp_file("four.ply", four.as_bytes()))
+            .expect("loads")
+            .mesh
+            .face_count(),
+        4
+    );
+}
+
 /// OFF and ASCII PLY read their records value by value, so a line with a value too few (or,
 /// in PLY, too many) puts every record after it out of place, and the error used to be named
 /// where that ran out: the end of the file, or a face of shifted values, for which dropping

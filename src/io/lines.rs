@@ -245,10 +245,37 @@ pub(crate) fn traced(
         Ok(_) => true,
         Err(e) => matches!(e.location, Some(Location::Line(_)) | None),
     };
-    if !traceable
-        || !a_line_each(body, counts, layout.comments)
-        || !layout.ignore_extra && in_step_as_a_stream(body, counts, layout, 3)
-    {
+    if !traceable {
+        return read;
+    }
+    if !a_line_each(body, counts, layout.comments) {
+        return match miscounted(body, first_line, counts, layout) {
+            Some((lines, first_face)) => {
+                let then = match &read {
+                    Err(e) => match e.location {
+                        Some(Location::Line(line)) => {
+                            format!("the file then fails at line {line}: {}", e.reason)
+                        }
+                        _ => format!("the file then fails: {}", e.reason),
+                    },
+                    Ok((_, 1)) => "a face read so has fewer than 3 distinct vertices".into(),
+                    Ok((_, n)) => format!("{n} faces read so have fewer than 3 distinct vertices"),
+                };
+                Err(error(
+                    path,
+                    Some(Location::Line(first_face)),
+                    format!(
+                        "the header counts {} vertices, but {lines} vertex lines come before \
+                         this one, the first face's, so the records are read out of place; \
+                         {then}",
+                        counts.0
+                    ),
+                ))
+            }
+            None => read,
+        };
+    }
+    if !layout.ignore_extra && in_step_as_a_stream(body, counts, layout, 3) {
         return read;
     }
     let failed = match &read {
@@ -294,6 +321,46 @@ pub(crate) fn traced(
             misfit.what, misfit.wanted, misfit.found
         ),
     ))
+}
+
+/// Where a body of records that take a line each (a PLY's: no extra values) has the header's
+/// face count but another vertex count: its lines are a run of vertex lines (as many values as
+/// a vertex has) and then exactly as many face lines (a count and that many indices) as there
+/// are faces. The run's length, and the file's line of the first face.
+fn miscounted(
+    body: &[u8],
+    first_line: usize,
+    (n_vertices, n_faces): (usize, usize),
+    layout: &Layout,
+) -> Option<(usize, usize)> {
+    if layout.ignore_extra {
+        return None;
+    }
+    let face_like = |line: &[u8]| {
+        let mut t = tokens(line).skip(layout.face_before.len());
+        let n = t
+            .next()
+            .and_then(parse_i64)
+            .and_then(|n| usize::try_from(n).ok());
+        n.is_some_and(|n| t.count() == n + layout.face_after.len())
+    };
+    let mut lines = numbered_lines(body, false).peekable();
+    let mut run = 0;
+    while lines
+        .next_if(|(_, l)| tokens(l).count() == layout.vertex.len())
+        .is_some()
+    {
+        run += 1;
+    }
+    let &(first_face, _) = lines.peek()?;
+    let mut faces = 0;
+    for (_, line) in lines {
+        if !face_like(line) {
+            return None;
+        }
+        faces += 1;
+    }
+    (run > 0 && run != n_vertices && faces == n_faces).then_some((run, first_line + first_face))
 }
 
 /// Whether `body` holds as many lines with values (comments cut off where `comments`) as it
