@@ -1084,6 +1084,28 @@ fn ply_header_faults_are_named_at_their_line() {
         ),
         "line 7: the face element has no vertex_indices list"
     );
+    // Version 1 alone, as `1`, `1.0` or `1.1`, and one format line.
+    for version in ["10.0", "1x", "1.", "2.0", "1.0.0"] {
+        assert_eq!(
+            err("v.ply", header.replace("1.0", version).as_bytes()),
+            format!("line 2: PLY version {version} is not supported")
+        );
+    }
+    for version in ["1", "1.1"] {
+        load(&temp_file(
+            "v.ply",
+            header.replace("1.0", version).as_bytes(),
+        ))
+        .expect(version);
+    }
+    let twice = header.replace(
+        "ascii 1.0\n",
+        "ascii 1.0\nformat binary_little_endian 1.0\n",
+    );
+    assert_eq!(
+        err("twice.ply", twice.as_bytes()),
+        "line 3: a second format line"
+    );
     let faces_only = "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int \
         vertex_indices\nend_header\n3 0 1 2\n";
     assert_eq!(

@@ -386,7 +386,15 @@ fn header(bytes: &[u8], path: &Path) -> Result<Header, LoadError> {
             [b"comment" | b"obj_info", ..] => {}
             [b"end_header"] => break,
             [b"format", enc, version] => {
-                if !version.starts_with(b"1") {
+                // Version 1, as `1`, `1.0` or `1.1` (not `10.0`).
+                let major = version.split(|&b| b == b'.').next().unwrap_or_default();
+                let minor_ok = version[major.len()..]
+                    .strip_prefix(b".")
+                    .is_none_or(|m| !m.is_empty() && m.iter().all(u8::is_ascii_digit));
+                if encoding.is_some() {
+                    return Err(error(path, at, "a second format line"));
+                }
+                if major != b"1" || !minor_ok {
                     return Err(error(
                         path,
                         at,
