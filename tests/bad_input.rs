@@ -32,6 +32,14 @@ fn err(name: &str, bytes: &[u8]) -> String {
 fn empty_missing_and_unknown() {
     for name in ["e.obj", "e.off", "e.ply", "e.stl", "e.gltf", "e.glb"] {
         assert_eq!(err(name, b""), "the file is empty");
+        // Nor what each reader first misses (an OFF's header was "only comments").
+        for blank in [&b" \r\n\t\n"[..], b"\xef\xbb\xbf", b"\xef\xbb\xbf\n\n"] {
+            assert_eq!(
+                err(name, blank),
+                "the file holds only blank space",
+                "{name}"
+            );
+        }
     }
     let missing = Path::new("surely/not/here.obj");
     let e = load(missing).unwrap_err().to_string();
@@ -1112,6 +1120,19 @@ fn ply_header_faults_are_named_at_their_line() {
         err("faces.ply", faces_only.as_bytes()),
         "line 5: the PLY header declares no vertex element"
     );
+    // Without vertices either, it is no point cloud.
+    for (name, text) in [
+        ("empty.off", "OFF\n0 0 0\n"),
+        (
+            "empty.ply",
+            "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nelement face 0\nend_header\n",
+        ),
+    ] {
+        assert!(
+            err(name, text.as_bytes()).ends_with("no vertices and no faces: the mesh is empty"),
+            "{name}"
+        );
+    }
     // An empty face element needs no list: the file is a point cloud.
     let cloud = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n\
         property float z\nelement face 0\nend_header\n0 0 0\n";

@@ -293,6 +293,11 @@ pub fn load_bytes_with(
         Format::Stl => bytes,
         _ => bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes),
     };
+    // Said as such, not as the first thing each format's reader misses (a header, faces).
+    let unmarked = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    if unmarked.iter().all(u8::is_ascii_whitespace) {
+        return Err(error(path, None, "the file holds only blank space"));
+    }
     // Byte offsets into the text are the file's less the mark (a binary PLY body's).
     let mark = (bytes.len() - text.len()) as u64;
     let in_file = |mut e: LoadError| {
@@ -474,14 +479,14 @@ pub(crate) fn counted(n: usize, one: &str, many: &str) -> String {
 
 /// The message for a file with vertices but no faces.
 pub(crate) fn point_cloud(path: &Path, location: Option<Location>, vertices: usize) -> LoadError {
-    error(
-        path,
-        location,
-        format!(
+    let reason = match vertices {
+        0 => "no vertices and no faces: the mesh is empty".to_string(),
+        n => format!(
             "no faces: this looks like a point cloud ({})",
-            counted(vertices, "vertex", "vertices")
+            counted(n, "vertex", "vertices")
         ),
-    )
+    };
+    error(path, location, reason)
 }
 
 /// Shorthand for building a [`LoadError`].
