@@ -563,6 +563,9 @@ fn non_finite_coordinates() {
         ("g.obj", format!("v 0 0 0\nv 1 0 0#1.#INF\n{base}")),
         ("g.off", off.replace("1 inf 0", "1 0 0 # 1.#INF")),
         ("h.off", off.replace("1 inf 0", "1 0 0#INF")),
+        ("i.off", off.replace("1 inf 0", "1 0 0.#Index of rows")),
+        ("i.obj", format!("v 0 0 0\nv 1 0 1.#Index of rows\n{base}")),
+        ("j.obj", format!("v 0 0 0\nv 1 0 1.#INFO\n{base}")),
     ] {
         let loaded = load(&temp_file(name, text.as_bytes())).expect(name);
         assert!(
@@ -707,8 +710,8 @@ fn a_vertex_count_off_from_the_lines_is_named() {
     let body = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
     let said = |n: usize, then: &str| {
         format!(
-            "line 14: the header counts {n} vertices, but 4 vertex lines come before this one, \
-             the first face's, so the records are read out of place; {then}"
+            "line 14: the header counts {n} vertices, but the body has 4 vertex lines before \
+             this one, the first face's, so the records are read out of place; {then}"
         )
     };
     let five = header.replace("vertex 4", "vertex 5") + body;
@@ -733,6 +736,26 @@ fn a_vertex_count_off_from_the_lines_is_named() {
     let three = header.replace("vertex 4", "vertex 3") + body;
     let then = "the file then fails at line 13: face has fewer than 3 distinct vertices";
     assert_eq!(err("three.ply", three.as_bytes()), said(3, then));
+    // Values that read in step as a stream are the file's way of writing: a vertex on the
+    // first face's line, and a face of the file's own that collapses.
+    let stream = header
+        .replace("vertex 4", "vertex 5")
+        .replace("face 4", "face 2")
+        + "0 0 0\n1 0 0\n0 1 0\n0 0 1\n6 0 0 3 0 1 2\n3 0 0 1\n";
+    assert_eq!(
+        err("stream.ply", stream.as_bytes()),
+        "line 15: face has fewer than 3 distinct vertices"
+    );
+    let loaded = load_bytes_with(
+        stream.as_bytes(),
+        Format::Ply,
+        "stream.ply".as_ref(),
+        options,
+    );
+    assert_eq!(loaded.expect("in step").mesh.face_count(), 1);
+    // One of each is counted so.
+    let one = header.replace("vertex 4", "vertex 1") + body;
+    assert!(err("one.ply", one.as_bytes()).starts_with("line 14: the header counts 1 vertex, but"));
     // As counted, it loads.
     let four = header.to_string() + body;
     assert_eq!(

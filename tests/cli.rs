@@ -3155,13 +3155,14 @@ fn generate_past_the_memory_says_so() {
     );
 }
 
-/// The memory `--noise` and `--quads` add is counted in: 25M faces as quads, or 30M with
+/// The memory `--noise` and `--quads` add is counted in: 27M faces as quads, or 30M with
 /// noise, fit as triangles under 1 GB of address space but aborted (the quads were made from
 /// a list per face beside a copy of the positions, the noise's normals were not counted).
 #[cfg(target_os = "linux")]
 #[test]
 fn generate_counts_the_memory_of_noise_and_quads() {
-    for (faces, option) in [("25000000", "--quads"), ("30000000", "--noise=0.5")] {
+    // Past the whole limit with the option's bytes, within it without them.
+    for (faces, option) in [("27000000", "--quads"), ("30000000", "--noise=0.5")] {
         let args = [
             "generate",
             "sphere",
@@ -3265,7 +3266,7 @@ fn threads_past_the_memory_are_fewer() {
     assert_eq!(v["classes"]["convex"], 4);
 }
 
-/// A PLY triangle strip of a byte a vertex, whose triangles take some 40 bytes each as they
+/// A PLY triangle strip of a byte a vertex, whose triangles take some 44 bytes each as they
 /// are read, is refused as such under a limit it does not fit (10 MB of strip under 400 MB of
 /// address space aborted the process).
 #[cfg(target_os = "linux")]
@@ -3289,8 +3290,8 @@ fn a_strip_past_the_memory_is_refused() {
     let _ = std::fs::remove_file(&path);
     assert_eq!(run.status.code(), Some(1), "{err}");
     let said = format!(
-        "error: {}: byte {record}: its strips' 9999998 triangles take more memory than this \
-         process can have",
+        "error: {}: byte {record}: its strip of 10000000 vertices takes at least 419.6 MiB, \
+         more than the ",
         path.display()
     );
     assert!(err.starts_with(&said), "{err}");

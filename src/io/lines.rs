@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use super::scan::{
     Tokens, comment_start, concat, filled, parse_c_float, parse_i64, running_starts, starts,
 };
-use super::{LoadError, Location, error};
+use super::{LoadError, Location, counted, error};
 use crate::mesh::Mesh;
 
 /// What a record line holds, in tokens.
@@ -248,7 +248,12 @@ pub(crate) fn traced(
     if !traceable {
         return read;
     }
+    let in_step = || !layout.ignore_extra && in_step_as_a_stream(body, counts, layout, 3);
     if !a_line_each(body, counts, layout.comments) {
+        // Records over lines or several on one, read in step, are the file's way of writing.
+        if in_step() {
+            return read;
+        }
         return match miscounted(body, first_line, counts, layout) {
             Some((lines, first_face)) => {
                 let then = match &read {
@@ -265,17 +270,17 @@ pub(crate) fn traced(
                     path,
                     Some(Location::Line(first_face)),
                     format!(
-                        "the header counts {} vertices, but {lines} vertex lines come before \
-                         this one, the first face's, so the records are read out of place; \
-                         {then}",
-                        counts.0
+                        "the header counts {}, but the body has {} before this one, the first \
+                         face's, so the records are read out of place; {then}",
+                        counted(counts.0, "vertex", "vertices"),
+                        counted(lines, "vertex line", "vertex lines"),
                     ),
                 ))
             }
             None => read,
         };
     }
-    if !layout.ignore_extra && in_step_as_a_stream(body, counts, layout, 3) {
+    if in_step() {
         return read;
     }
     let failed = match &read {

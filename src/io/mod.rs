@@ -477,7 +477,7 @@ pub(crate) fn counted(n: usize, one: &str, many: &str) -> String {
     }
 }
 
-/// The message for a file with vertices but no faces.
+/// The message for a file with vertices but no faces, or with neither (an empty mesh).
 pub(crate) fn point_cloud(path: &Path, location: Option<Location>, vertices: usize) -> LoadError {
     let reason = match vertices {
         0 => "no vertices and no faces: the mesh is empty".to_string(),

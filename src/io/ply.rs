@@ -885,6 +885,8 @@ fn read_strips(
 ) -> Result<(), BodyError> {
     let mut face_at = data.take_face_at();
     let mut strip: Vec<u32> = Vec::new();
+    // Faces of elements read before, which the strips' count in messages leaves out.
+    let before = data.offsets.len() - 1;
     for k in 0..element.count {
         let record = body.next_location();
         for (i, p) in element.properties.iter().enumerate() {
@@ -895,12 +897,26 @@ fn read_strips(
                     if n < 0.0 {
                         return Err((at, format!("negative list length {n}")));
                     }
+                    // A strip of a byte a vertex makes a triangle of some 44 bytes (its index
+                    // held, its corners, offset and location): a file far smaller than the
+                    // memory it needs is refused as such, not aborted on or killed for it.
+                    let what = format!("its strip of {n} vertices takes");
+                    if n > 65536.0
+                        && let Some((need, free)) = super::short_of_memory(n as u64 * 44)
+                    {
+                        let more = format!("more than the {free} this process can have");
+                        return Err((at, format!("{what} at least {need}, {more}")));
+                    }
+                    if strip.try_reserve(n as usize).is_err() {
+                        let more = "more memory than this process can have";
+                        return Err((at, format!("{what} {more}")));
+                    }
                     for _ in 0..n as usize {
                         let at = body.next_location();
                         let v = body.value(item)?.ok_or_else(|| ends_early(body, k))?;
                         // The separator is -1, which a list of uint stores as 2^32 - 1.
                         if v == -1.0 || (item == Scalar::U32 && v == f64::from(u32::MAX)) {
-                            strip_triangles(&strip, data, &mut face_at, record)?;
+                            strip_triangles(&strip, data, &mut face_at, record, before)?;
                             strip.clear();
                         } else if is_vertex_index(v) {
                             strip.push(v as u32);
@@ -908,7 +924,7 @@ fn read_strips(
                             return Err((at, format!("vertex index {v} is out of range")));
                         }
                     }
-                    strip_triangles(&strip, data, &mut face_at, record)?;
+                    strip_triangles(&strip, data, &mut face_at, record, before)?;
                     strip.clear();
                 }
                 kind => {
@@ -931,15 +947,16 @@ fn strip_triangles(
     data: &mut Data,
     face_at: &mut Vec<Option<Location>>,
     record: Option<Location>,
+    before: usize,
 ) -> Result<(), BodyError> {
-    // A strip of a byte a vertex makes a triangle of some 40 bytes: a file far smaller than the
-    // memory it needs is refused as such, not aborted on.
+    // Under an address-space limit, the growth the strips' count check leaves (many short
+    // strips) is refused here.
     let most = strip.len().saturating_sub(2);
     let room = data.corners.try_reserve(3 * most).is_ok()
         && data.offsets.try_reserve(most).is_ok()
         && face_at.try_reserve(most).is_ok();
     if !room {
-        let n = data.offsets.len().saturating_sub(1) + most;
+        let n = data.offsets.len() - 1 - before + most;
         return Err((
             record,
             format!("its strips' {n} triangles take more memory than this process can have"),

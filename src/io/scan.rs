@@ -149,14 +149,36 @@ pub(crate) fn c_special(token: &[u8]) -> bool {
 /// Whether the `#` at `i` is inside a number as MSVC prints a NaN or an infinity: after a
 /// digit and a point, before `INF`, `IND`, `QNAN` or `SNAN` (any case).
 fn msvc_special_at(text: &[u8], i: usize) -> bool {
+    if i < 2 || text[i - 1] != b'.' || !text[i - 2].is_ascii_digit() {
+        return false;
+    }
     let rest = text.get(i + 1..).unwrap_or_default();
-    i >= 2
-        && text[i - 1] == b'.'
-        && text[i - 2].is_ascii_digit()
-        && [&b"INF"[..], b"IND", b"QNAN", b"SNAN"].iter().any(|w| {
-            rest.get(..w.len())
-                .is_some_and(|r| r.eq_ignore_ascii_case(w))
-        })
+    let end = rest
+        .iter()
+        .position(u8::is_ascii_whitespace)
+        .unwrap_or(rest.len());
+    let word = &rest[..end];
+    // The whole token, digits and an exponent after the word (`1.#INF00e+000`): a comment
+    // that merely starts so (`1.#Index of rows`) is one.
+    [&b"INF"[..], b"IND", b"QNAN", b"SNAN"].iter().any(|w| {
+        word.get(..w.len())
+            .is_some_and(|r| r.eq_ignore_ascii_case(w))
+            && digits_then_exponent(&word[w.len()..])
+    })
+}
+
+/// Whether `s` is digits, then optionally an exponent (`e+000`).
+fn digits_then_exponent(s: &[u8]) -> bool {
+    let k = s.iter().take_while(|b| b.is_ascii_digit()).count();
+    match &s[k..] {
+        [] => true,
+        [b'e' | b'E', exponent @ ..] => {
+            let digits = exponent.strip_prefix(b"+").or(exponent.strip_prefix(b"-"));
+            let digits = digits.unwrap_or(exponent);
+            !digits.is_empty() && digits.iter().all(u8::is_ascii_digit)
+        }
+        _ => false,
+    }
 }
 
 /// Where a comment starts in `line`: at its first `#` that is not in a number as MSVC prints
