@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::scan::{before_end_mark, concat, parse_c_float, parse_f64, show, starts};
+use super::scan::{before_end_mark, c_special, concat, parse_f64, show, starts};
 use super::{LoadError, Location, counted, error, mesh_error, point_cloud};
 use crate::mesh::{Mesh, MeshError};
 
@@ -288,27 +288,33 @@ fn skip_blank(b: &[u8], i: &mut usize, line: &mut usize) -> bool {
     while *i < b.len() {
         match b[*i] {
             b' ' | b'\t' | b'\r' | b'\x0c' => *i += 1,
-            b'\\' => {
-                let mut j = *i + 1;
-                while b.get(j) == Some(&b'\r') {
-                    j += 1;
-                }
-                if b.get(j) == Some(&b'\n') {
+            b'\\' => match continuation(b, *i) {
+                Some(next) => {
                     *line += 1;
-                    *i = j + 1;
-                } else if j == b.len() {
-                    // A continuation into the file's end: the statement ends there.
-                    *i = j;
-                    return false;
-                } else {
-                    return true;
+                    *i = next;
                 }
-            }
+                // A continuation into the file's end: the statement ends there.
+                None if b[*i + 1..].iter().all(|&c| c == b'\r') => {
+                    *i = b.len();
+                    return false;
+                }
+                None => return true,
+            },
             b'\n' | b'#' => return false,
             _ => return true,
         }
     }
     false
+}
+
+/// Where the line after the `\` at `i` starts, if it ends that line (CRs between them: `\r\r\n`
+/// is a CR LF line end). Out of line: inside the hot loop of [`skip_blank`], it cost the 1M-face
+/// torus's parse 9 M instructions.
+#[cold]
+#[inline(never)]
+fn continuation(b: &[u8], i: usize) -> Option<usize> {
+    let j = i + 1 + b[i + 1..].iter().take_while(|&&c| c == b'\r').count();
+    (b.get(j) == Some(&b'\n')).then_some(j + 1)
 }
 
 #[inline]
@@ -395,8 +401,9 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                     i = token_end(b, i);
                     let mut token = &b[t..i];
                     // MSVC's `1.#INF00` reads as not finite, not as `1.` and a comment.
-                    let x = match parse_c_float(token) {
+                    let x = match parse_f64(token) {
                         Some(x) => x,
+                        None if c_special(token) => f64::NAN,
                         None => match attached(token)
                             .and_then(|k| Some((k, parse_f64(&token[..k])?)))
                         {
@@ -439,9 +446,13 @@ fn parse_piece(b: &[u8]) -> Result<Piece, PieceError> {
                 while skip_blank(b, &mut i, &mut line) {
                     let t = i;
                     let mut j = t;
-                    // Signed as tobj reads an index, and as the texture and normal ones are.
-                    let negative = b.get(j) == Some(&b'-');
-                    if negative || b.get(j) == Some(&b'+') {
+                    // Signed as tobj reads an index, and as the texture and normal ones are;
+                    // a digit, nearly always there, is told with one test.
+                    let mut negative = false;
+                    if !b.get(j).is_some_and(u8::is_ascii_digit)
+                        && let Some(&sign @ (b'-' | b'+')) = b.get(j)
+                    {
+                        negative = sign == b'-';
                         j += 1;
                     }
                     let digits = j;
