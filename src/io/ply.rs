@@ -386,14 +386,14 @@ fn header(bytes: &[u8], path: &Path) -> Result<Header, LoadError> {
             [b"comment" | b"obj_info", ..] => {}
             [b"end_header"] => break,
             [b"format", enc, version] => {
+                if encoding.is_some() {
+                    return Err(error(path, at, "a second format line"));
+                }
                 // Version 1, as `1`, `1.0` or `1.1` (not `10.0`).
                 let major = version.split(|&b| b == b'.').next().unwrap_or_default();
                 let minor_ok = version[major.len()..]
                     .strip_prefix(b".")
                     .is_none_or(|m| !m.is_empty() && m.iter().all(u8::is_ascii_digit));
-                if encoding.is_some() {
-                    return Err(error(path, at, "a second format line"));
-                }
                 if major != b"1" || !minor_ok {
                     return Err(error(
                         path,
@@ -900,16 +900,18 @@ fn read_strips(
                     // A strip of a byte a vertex makes a triangle of some 44 bytes (its index
                     // held, its corners, offset and location): a file far smaller than the
                     // memory it needs is refused as such, not aborted on or killed for it.
-                    let what = format!("its strip of {n} vertices takes");
+                    // The message is made only when needed: records may be many and short.
+                    let takes =
+                        |more: String| (at, format!("its strip of {n} vertices takes {more}"));
                     if n > 65536.0
                         && let Some((need, free)) = super::short_of_memory(n as u64 * 44)
                     {
-                        let more = format!("more than the {free} this process can have");
-                        return Err((at, format!("{what} at least {need}, {more}")));
+                        let more =
+                            format!("at least {need}, more than the {free} this process can have");
+                        return Err(takes(more));
                     }
                     if strip.try_reserve(n as usize).is_err() {
-                        let more = "more memory than this process can have";
-                        return Err((at, format!("{what} {more}")));
+                        return Err(takes("more memory than this process can have".into()));
                     }
                     for _ in 0..n as usize {
                         let at = body.next_location();
