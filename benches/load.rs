@@ -1,6 +1,6 @@
 //! Loading a generated torus: meshseg's OBJ parser against tobj's, at 100k and 1M faces, and
 //! the same torus as binary and ASCII STL (decoded and welded), binary and ASCII PLY, OFF, GLB
-//! and Draco-compressed GLB at 1M faces.
+//! and Draco-compressed GLB at 1M faces; a GLB of 20 000 and 80 000 small primitives.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -53,6 +53,39 @@ fn load(c: &mut Criterion) {
         });
     }
     g.finish();
+    // A scene of many small parts, as CAD exports are: each primitive's reads used to wake the
+    // thread pool, 7 s for 80 000 of them.
+    let mut g = c.benchmark_group("load_gltf_parts");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    for parts in [20_000, 80_000] {
+        let bytes = tetrahedra_glb(parts);
+        g.bench_with_input(BenchmarkId::new("primitives", parts), &bytes, |b, bytes| {
+            b.iter(|| {
+                meshseg::io::load_bytes(bytes, meshseg::io::Format::Glb, "parts.glb".as_ref())
+                    .expect("loads")
+            })
+        });
+    }
+    g.finish();
+}
+
+/// GLB: one mesh of `parts` primitives, each the same tetrahedron (4 vertices, 4 triangles).
+fn tetrahedra_glb(parts: usize) -> Vec<u8> {
+    let positions = [0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    let mut bin: Vec<u8> = positions.iter().flat_map(|x| x.to_le_bytes()).collect();
+    let indices = [0u16, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3];
+    bin.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    let primitive = r#"{"attributes":{"POSITION":0},"indices":1}"#;
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
+        "nodes":[{{"mesh":0}}],"meshes":[{{"primitives":[{}]}}],
+        "buffers":[{{"byteLength":72}}],"bufferViews":[{{"buffer":0,"byteLength":48}},
+        {{"buffer":0,"byteOffset":48,"byteLength":24}}],"accessors":[{{"bufferView":0,
+        "componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,1]}},
+        {{"bufferView":1,"componentType":5123,"count":12,"type":"SCALAR"}}]}}"#,
+        vec![primitive; parts].join(",")
+    );
+    container(json, bin)
 }
 
 /// The torus of `faces` faces written by `write` into a file with extension `ext` in the

@@ -1566,11 +1566,19 @@ fn gltf_counts_past_the_data() {
         no_data(u64::from(u32::MAX))
     );
     assert_eq!(err("instances.glb", &glb), want);
-    let outside = "lies outside its buffer view";
+    let outside = |n: u64, end: u64| {
+        format!(
+            "lies outside its buffer view: {n} elements of 12 bytes from byte 0 end at byte \
+             {end}, past the view's 48"
+        )
+    };
     let glb = placed_glb(3, serde_json::json!([strided(1 << 60)]), plain.clone(), 1);
     assert_eq!(
         err("strided.glb", &glb),
-        format!("mesh 0 primitive 0: accessor 0 (POSITION): {outside}")
+        format!(
+            "mesh 0 primitive 0: accessor 0 (POSITION): {}",
+            outside(1 << 60, ((1 << 60) - 1) * 16 + 12)
+        )
     );
     for translations in [1 << 60, 5] {
         let glb = placed_glb(
@@ -1581,7 +1589,10 @@ fn gltf_counts_past_the_data() {
         );
         assert_eq!(
             err("strided-instances.glb", &glb),
-            format!("node 0: EXT_mesh_gpu_instancing: accessor 1 (TRANSLATION): {outside}")
+            format!(
+                "node 0: EXT_mesh_gpu_instancing: accessor 1 (TRANSLATION): {}",
+                outside(translations, (translations - 1) * 16 + 12)
+            )
         );
     }
     // The triangle itself loads, placed by two nodes (at one place: two faces, welded).
@@ -1653,7 +1664,7 @@ fn gltf_buffers_are_files_beside_it() {
 /// 0, 36 bytes) and u16 indices (view 1), with one thing at a time made wrong.
 #[test]
 fn gltf_accessors_that_do_not_read_are_named() {
-    let file = |x: f32, position: &str, index: (u32, &str), view0: usize| {
+    let file = |x: f32, position: &str, index: (u32, &str), (view0, offset0): (usize, usize)| {
         let mut bin: Vec<u8> = [0f32, 0.0, 0.0, x, 0.0, 0.0, 0.0, 1.0, 0.0]
             .iter()
             .flat_map(|v| v.to_le_bytes())
@@ -1670,8 +1681,8 @@ fn gltf_accessors_that_do_not_read_are_named() {
                 {"buffer": 0, "byteOffset": 36, "byteLength": 6}
             ],
             "accessors": [
-                {"bufferView": 0, "componentType": 5126, "count": 3, "type": position,
-                 "min": [0, 0, 0], "max": [1, 1, 0]},
+                {"bufferView": 0, "byteOffset": offset0, "componentType": 5126, "count": 3,
+                 "type": position, "min": [0, 0, 0], "max": [1, 1, 0]},
                 {"bufferView": 1, "componentType": index.0, "count": 3, "type": index.1}
             ],
         });
@@ -1680,13 +1691,16 @@ fn gltf_accessors_that_do_not_read_are_named() {
     let u16s = (5123, "SCALAR");
     #[rustfmt::skip]
     let cases = [
-        ((f32::NAN, "VEC3", u16s, 36), "0 (POSITION): position 1 (0-based), [NaN, 0, 0], is not finite"),
-        ((f32::INFINITY, "VEC3", u16s, 36), "0 (POSITION): position 1 (0-based), [inf, 0, 0], is not finite"),
-        ((1.0, "VEC2", u16s, 36), "0 (POSITION): has 2 components, not 3"),
-        ((1.0, "VEC3", u16s, 48), "0 (POSITION): buffer view 0 lies outside its buffer"),
-        ((1.0, "VEC3", u16s, 24), "0 (POSITION): lies outside its buffer view"),
-        ((1.0, "VEC3", (5123, "VEC2"), 36), "1 (indices): is of Vec2, not scalars"),
-        ((1.0, "VEC3", (5126, "SCALAR"), 36), "1 (indices): is not of unsigned bytes, shorts or ints"),
+        ((f32::NAN, "VEC3", u16s, (36, 0)), "0 (POSITION): position 1 (0-based), [NaN, 0, 0], is not finite"),
+        ((f32::INFINITY, "VEC3", u16s, (36, 0)), "0 (POSITION): position 1 (0-based), [inf, 0, 0], is not finite"),
+        ((1.0, "VEC2", u16s, (36, 0)), "0 (POSITION): has 2 components, not 3"),
+        ((1.0, "VEC3", u16s, (48, 0)), "0 (POSITION): buffer view 0 (bytes 0 to 48 of buffer 0) lies outside that buffer's 44 bytes"),
+        ((1.0, "VEC3", u16s, (24, 0)), "0 (POSITION): lies outside its buffer view: 3 elements of 12 bytes from byte 0 end at byte 36, past the view's 24"),
+        ((1.0, "VEC3", u16s, (36, 4)), "0 (POSITION): lies outside its buffer view: 3 elements of 12 bytes from byte 4 end at byte 40, past the view's 36"),
+        // Floats 2 bytes off: read, they were a denormal triangle.
+        ((1.0, "VEC3", u16s, (40, 2)), "0 (POSITION): starts at byte 2 of its buffer view, not a multiple of its component size (4 bytes), as glTF requires"),
+        ((1.0, "VEC3", (5123, "VEC2"), (36, 0)), "1 (indices): is of Vec2, not scalars"),
+        ((1.0, "VEC3", (5126, "SCALAR"), (36, 0)), "1 (indices): is not of unsigned bytes, shorts or ints"),
     ];
     for ((x, position, index, view0), reason) in cases {
         assert_eq!(

@@ -468,7 +468,43 @@ fn triangle_requiring(required: &[&str]) -> Result<Loaded, String> {
     load(&doc, &bin)
 }
 
-// Extensions that change only how a surface looks are ignored, however many a file requires;
+// An index past the primitive's vertices is named with its place in its accessor, and an
+// attribute's missing accessor with its name and number: the messages said neither.
+#[test]
+fn gltf_bad_references_say_where() {
+    let mut bin = triangle();
+    bin.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()));
+    let views =
+        json!([{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12}]);
+    let doc = document(
+        json!({}),
+        json!([{"byteLength": 48}]),
+        views.clone(),
+        json!([positions(5126, false, 3), indices(6)]),
+        &[],
+    );
+    assert_eq!(
+        load(&doc, &bin).map(|_| ()).unwrap_err(),
+        "x.glb: mesh 0 primitive 0: index 3 (element 5 of accessor 1) is out of range: the \
+         primitive has 3 vertices"
+    );
+    let mut doc = document(
+        json!({}),
+        json!([{"byteLength": 48}]),
+        views,
+        json!([positions(5126, false, 3), indices(3)]),
+        &[],
+    );
+    doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(7);
+    assert_eq!(
+        load(&doc, &bin).map(|_| ()).unwrap_err(),
+        "x.glb: invalid glTF: mesh 0 primitive 0's POSITION refers to accessor 7, but the file \
+         has 2 accessors"
+    );
+}
+
+// Extensions that change only how a surface looks (or moves) are ignored, however many a file
+// requires;
 // any other that the reader does not implement is an error naming it.
 #[test]
 fn required_extensions_are_read_ignored_or_named() {
@@ -480,6 +516,8 @@ fn required_extensions_are_read_ignored_or_named() {
         "EXT_texture_webp",
         "MSFT_texture_dds",
         "KHR_lights_punctual",
+        // Animations are not read, and the scene at rest does not depend on it.
+        "KHR_animation_pointer",
     ];
     let l = triangle_requiring(&looks).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(faces(&l), vec![vec![0, 1, 2]]);

@@ -335,8 +335,9 @@ struct Placed<'a> {
     weights: Option<&'a [f32]>,
 }
 
-/// Below this many elements, one thread extends faster than the pool is woken: a scene of
-/// 100k small instances spent 2.6 s waking it, twice for each.
+/// Below this many elements, one thread reads or extends faster than the pool is woken: a
+/// scene of 100k small instances spent 2.6 s waking it, twice for each, and one of 80 000
+/// small primitives 7 s.
 const PARALLEL_FROM: usize = 1 << 14;
 
 /// Appends `f` of each of `items` to `out`, in parallel where there are enough.
@@ -431,8 +432,14 @@ impl Primitive {
         };
         morph(primitive, weights, &mut local, buffers)?;
         if let Some(k) = first_bad(&indices, |&i| i as usize >= local.len()) {
+            let source = match primitive.indices() {
+                Some(a) if primitive.extension_value(draco::NAME).is_none() => {
+                    format!(" (element {k} of accessor {})", a.index())
+                }
+                _ => String::new(),
+            };
             return Err(format!(
-                "index {} is out of range: the primitive has {}",
+                "index {}{source} is out of range: the primitive has {}",
                 indices[k],
                 counted(local.len(), "vertex", "vertices")
             ));
@@ -689,13 +696,17 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
     let mut draco_accessors = HashSet::new();
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, primitive) in mesh.primitives.iter().enumerate() {
-            if primitive
-                .attributes
-                .values()
-                .any(|a| a.value() >= accessors)
-            {
+            let mut attributes = primitive.attributes.iter();
+            if let Some((name, a)) = attributes.find(|(_, a)| a.value() >= accessors) {
+                let name = match name {
+                    ::gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                    ::gltf::json::validation::Checked::Invalid => "an attribute".to_string(),
+                };
                 return Err(format!(
-                    "invalid glTF: mesh {m} primitive {p} refers to a missing accessor"
+                    "invalid glTF: mesh {m} primitive {p}'s {name} refers to accessor {}, but \
+                     the file has {}",
+                    a.value(),
+                    counted(accessors, "accessor", "accessors")
                 ));
             }
             if primitive
@@ -953,8 +964,10 @@ const READ: [&str; 5] = [
     draco::NAME,
 ];
 
-/// Prefixes of extensions that change only how a surface looks, not where it is.
-const LOOKS_ONLY: [&str; 7] = [
+/// Prefixes of extensions that change only how a surface looks, or how it moves in an
+/// animation (which is not read), not where it is at rest.
+const LOOKS_ONLY: [&str; 8] = [
+    "KHR_animation_pointer",
     "KHR_materials_",
     "KHR_texture_",
     "EXT_texture_",
@@ -1301,7 +1314,7 @@ impl Buffers {
         };
         match end {
             Some(end) if end <= data.len() => Ok(count),
-            _ => Err("lies outside its buffer view".into()),
+            _ => Err(outside(count, accessor.offset(), stride, size, data.len())),
         }
     }
 
@@ -1324,7 +1337,16 @@ impl Buffers {
         view.offset()
             .checked_add(view.length())
             .and_then(|end| buffer.get(view.offset()..end))
-            .ok_or_else(|| format!("buffer view {index} lies outside its buffer"))
+            .ok_or_else(|| {
+                format!(
+                    "buffer view {index} (bytes {} to {} of buffer {}) lies outside that \
+                     buffer's {} bytes",
+                    view.offset(),
+                    view.offset().saturating_add(view.length()),
+                    view.buffer().index(),
+                    buffer.len()
+                )
+            })
     }
 }
 
@@ -1360,6 +1382,23 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
     let total = count.checked_mul(size).ok_or("is too large to address")?;
     let out = match accessor.view() {
         Some(view) => {
+            // The spec's rule, which keeps a reader from taking bytes that straddle two
+            // values for one (a float read 2 bytes off is a denormal, silently).
+            let component = accessor.data_type().size();
+            for (offset, of) in [
+                (accessor.offset(), "its buffer view"),
+                (
+                    view.offset().saturating_add(accessor.offset()),
+                    "its buffer",
+                ),
+            ] {
+                if offset % component != 0 {
+                    return Err(format!(
+                        "starts at byte {offset} of {of}, not a multiple of its component size \
+                         ({component} bytes), as glTF requires"
+                    ));
+                }
+            }
             let data = buffers.view(&view)?;
             let stride = view.stride().unwrap_or(size);
             if stride < size {
@@ -1374,7 +1413,7 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
                     .checked_add(total)
                     .and_then(|end| data.get(accessor.offset()..end))
                     .map(<[u8]>::to_vec)
-                    .ok_or_else(|| "lies outside its buffer view".to_string())
+                    .ok_or_else(|| outside(count, accessor.offset(), stride, size, data.len()))
                     .and_then(|out| apply_sparse(accessor, buffers, size, out));
             }
             // No more than the view holds: the count is the file's word.
@@ -1384,7 +1423,7 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
                     .checked_mul(stride)
                     .and_then(|o| o.checked_add(accessor.offset()))
                     .and_then(|start| data.get(start..start.checked_add(size)?))
-                    .ok_or("lies outside its buffer view")?;
+                    .ok_or_else(|| outside(count, accessor.offset(), stride, size, data.len()))?;
                 out.extend_from_slice(e);
             }
             out
@@ -1400,6 +1439,25 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
         }
     };
     apply_sparse(accessor, buffers, size, out)
+}
+
+/// Why `count` elements of `size` bytes, `stride` apart from byte `offset`, do not fit in a
+/// buffer view of `len` bytes.
+fn outside(count: usize, offset: usize, stride: usize, size: usize, len: usize) -> String {
+    let end = count
+        .saturating_sub(1)
+        .saturating_mul(stride)
+        .saturating_add(offset)
+        .saturating_add(size);
+    format!(
+        "lies outside its buffer view: {} from byte {offset} end at byte {end}, past the \
+         view's {len}",
+        counted(
+            count,
+            &format!("element of {size} bytes"),
+            &format!("elements of {size} bytes")
+        )
+    )
 }
 
 /// `out` (the accessor's elements) with the sparse accessor's substitutions applied, if any.
@@ -1505,15 +1563,18 @@ fn read_vectors<T: Send>(
         value: impl Fn(&[u8]) -> f64 + Sync,
         make: impl Fn(&[f64]) -> T + Sync,
     ) -> Vec<T> {
-        data.par_chunks_exact(n * width)
-            .map(|e| {
-                let mut v = [0.0; 4];
-                for (x, c) in v.iter_mut().zip(e.chunks_exact(width)) {
-                    *x = value(c);
-                }
-                make(&v[..n])
-            })
-            .collect()
+        let one = |e: &[u8]| {
+            let mut v = [0.0; 4];
+            for (x, c) in v.iter_mut().zip(e.chunks_exact(width)) {
+                *x = value(c);
+            }
+            make(&v[..n])
+        };
+        if data.len() < PARALLEL_FROM * n * width {
+            data.chunks_exact(n * width).map(one).collect()
+        } else {
+            data.par_chunks_exact(n * width).map(one).collect()
+        }
     }
     let i16 = |c: &[u8]| f64::from(i16::from_le_bytes([c[0], c[1]]));
     let u16 = |c: &[u8]| f64::from(u16::from_le_bytes([c[0], c[1]]));
@@ -1550,13 +1611,16 @@ fn read_indices(accessor: &Accessor, buffers: &Buffers) -> Result<Vec<u32>, Stri
         DataType::U32 => 4,
         _ => return Err("is not of unsigned bytes, shorts or ints".into()),
     };
-    Ok(elements(accessor, buffers, size)?
-        .par_chunks_exact(size)
-        .map(|e| match *e {
-            [a] => u32::from(a),
-            [a, b] => u32::from(u16::from_le_bytes([a, b])),
-            [a, b, c, d] => u32::from_le_bytes([a, b, c, d]),
-            _ => u32::MAX,
-        })
-        .collect())
+    let data = elements(accessor, buffers, size)?;
+    let one = |e: &[u8]| match *e {
+        [a] => u32::from(a),
+        [a, b] => u32::from(u16::from_le_bytes([a, b])),
+        [a, b, c, d] => u32::from_le_bytes([a, b, c, d]),
+        _ => u32::MAX,
+    };
+    Ok(if data.len() < PARALLEL_FROM * size {
+        data.chunks_exact(size).map(one).collect()
+    } else {
+        data.par_chunks_exact(size).map(one).collect()
+    })
 }

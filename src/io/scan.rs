@@ -258,6 +258,11 @@ pub(crate) fn before_end_mark(text: &[u8]) -> &[u8] {
 /// own searches check a shared flag per item, which costs more than these checks.
 pub(crate) fn first_bad<T: Sync>(items: &[T], bad: impl Fn(&T) -> bool + Sync) -> Option<usize> {
     const BLOCK: usize = 1 << 14;
+    // One block is searched on this thread: waking the pool for it costs more (a glTF file
+    // of many small primitives searches each primitive's lists).
+    if items.len() <= BLOCK {
+        return items.iter().position(bad);
+    }
     let block = items
         .par_chunks(BLOCK)
         .position_first(|c| c.iter().any(&bad))?;
