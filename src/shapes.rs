@@ -256,8 +256,9 @@ struct Grid {
 }
 
 impl Grid {
-    /// The grid whose face count is nearest to `target` among those whose shape is within 10 %
-    /// of square cells.
+    /// The grid whose face count is nearest to `target` among those whose row count is within
+    /// 10 % of the one that makes cells square: nearness to the count comes first, so cells are
+    /// up to about 30 % off square past 10k faces, and more on the coarsest grids.
     fn fit(shape: Shape, target: usize) -> Grid {
         let (s_periodic, ends) = shape.topology();
         let (min_nu, min_nv) = match (s_periodic, ends) {
