@@ -34,6 +34,13 @@ fn pipe_closed(e: &std::io::Error) -> bool {
 }
 
 fn main() -> ExitCode {
+    // Past a file size limit (`ulimit -f`), a write then fails as on a full disk, and its file
+    // is taken away, where the signal's default action ended the process mid-file.
+    #[cfg(unix)]
+    // SAFETY: setting a signal's action to ignored, before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
     let args = negative_values_joined(std::env::args_os());
     let cli = match Cli::try_parse_from(&args) {
         Ok(cli) => cli,
@@ -388,13 +395,17 @@ fn write_file(
     write: impl FnOnce(&mut BufWriter<Output>) -> std::io::Result<()>,
 ) -> Result<(), Failure> {
     let failed = |e: std::io::Error| Failure(format!("{}: {e}", shown(path)));
-    let output = if is_stdout(path) {
-        Output::Stdout(std::io::stdout().lock())
+    let (output, writing) = if is_stdout(path) {
+        (Output::Stdout(std::io::stdout().lock()), None)
     } else {
-        Output::File(File::create(path).map_err(failed)?)
+        let file = File::create(path).map_err(failed)?;
+        let writing = io::Writing::of(path, &file);
+        (Output::File(file), Some(writing))
     };
     let mut w = BufWriter::new(output);
     let written = write(&mut w).and_then(|()| w.flush());
+    // Before the file closes (see `Writing`).
+    drop(writing);
     if written.is_err()
         && let Output::File(file) = w.into_parts().0
     {

@@ -134,6 +134,35 @@ fn starts_on_the_default_mesh_with_every_class() {
     }
 }
 
+/// The window manager is asked to keep the window within the device's largest texture, in
+/// points at the current scale, asked anew when the scale changes: a window past it (16385
+/// pixels wide on lavapipe) had egui-wgpu's surface configure panic.
+#[test]
+fn the_window_stays_within_the_largest_texture() {
+    let mut h = harness(Vec::new());
+    let largest = |h: &Harness<'static, MeshsegApp>| {
+        h.output().viewport_output[&egui::ViewportId::ROOT]
+            .commands
+            .iter()
+            .find_map(|c| match c {
+                egui::ViewportCommand::MaxInnerSize(size) => Some(*size),
+                _ => None,
+            })
+    };
+    h.ctx.set_pixels_per_point(2.0);
+    h.step();
+    let at_two = largest(&h).expect("asked at the new scale");
+    h.step();
+    assert_eq!(largest(&h), None, "asked once");
+    h.ctx.set_pixels_per_point(1.0);
+    h.step();
+    let at_one = largest(&h).expect("asked at the new scale");
+    assert_eq!(at_one, 2.0 * at_two);
+    assert_eq!(at_one.x, at_one.y);
+    // The device's limit, a whole number of pixels, at least what wgpu's defaults allow.
+    assert!(at_one.x >= 2048.0 && at_one.x.fract() == 0.0, "{at_one:?}");
+}
+
 #[test]
 fn a_dropped_file_opens_and_a_bad_one_keeps_the_mesh() {
     let mut h = harness(Vec::new());

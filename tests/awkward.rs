@@ -719,6 +719,12 @@ fn hk_classes_and_areas_past_f64s_range() {
                 0,
                 "{shape:?} at {scale}"
             );
+            // The viewer said "no interior vertex" of a closed sphere's faces.
+            let centre = meshseg::mesh::FaceId(scaled.face_count() as u32 / 2);
+            assert_eq!(
+                b.hk.undefined_because(centre, true),
+                "past f64's range in the mesh's units"
+            );
             let area = (0..scaled.face_count())
                 .map(|f| b.faces.area(meshseg::mesh::FaceId(f as u32)))
                 .sum::<f64>();
@@ -727,6 +733,15 @@ fn hk_classes_and_areas_past_f64s_range() {
                 scale == 1e-300,
                 "{shape:?} at {scale}: {area}"
             );
+        }
+        let without_k: Vec<meshseg::mesh::FaceId> = (0..m.face_count() as u32)
+            .map(meshseg::mesh::FaceId)
+            .filter(|&f| a.hk.face_gaussian.get(f.idx()).is_none())
+            .collect();
+        // The saddle's corner triangles have only boundary vertices.
+        assert_eq!(without_k.is_empty(), shape == Shape::Sphere);
+        for f in without_k {
+            assert_eq!(a.hk.undefined_because(f, true), "no interior vertex");
         }
         // The thresholds are in the mesh's units, on meshes analysed on the copy whose
         // thresholds f64 holds: past every |K| and |H| every face is flat, and past every |K|

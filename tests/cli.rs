@@ -2246,20 +2246,31 @@ fn binary_output_to_a_terminal_is_bad_usage() {
         );
         assert!(text(&out.stderr).contains(says), "{}", text(&out.stderr));
     }
-    // Standard input typed at is refused, not waited on.
-    let typed = Command::new(env!("CARGO_BIN_EXE_meshseg"))
-        .args(["analyze", "-"])
-        .stdin(std::process::Stdio::from(
-            follower.try_clone().expect("a descriptor"),
-        ))
-        .output()
-        .expect("the binary runs");
-    assert_eq!(typed.status.code(), Some(1));
-    assert!(
-        text(&typed.stderr).starts_with("error: standard input: is a terminal"),
-        "{}",
-        text(&typed.stderr)
-    );
+    // Standard input typed at is refused, not waited on, by either command that reads it (the
+    // hint named `analyze` to `render` too).
+    for args in [
+        vec!["analyze", "-"],
+        vec!["render", "-", "--out", "typed.png"],
+    ] {
+        let typed = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(&args)
+            .current_dir(std::env::temp_dir())
+            .stdin(std::process::Stdio::from(
+                follower.try_clone().expect("a descriptor"),
+            ))
+            .output()
+            .expect("the binary runs");
+        assert_eq!(typed.status.code(), Some(1));
+        // (Mesa may warn of its runtime folder first.)
+        let says = text(&typed.stderr);
+        assert!(
+            says.ends_with(
+                "\nerror: standard input: is a terminal: redirect a mesh file to it (- < \
+                 scan.ply) or pipe one in\n"
+            ) || says.starts_with("error: standard input: is a terminal: redirect"),
+            "{says}"
+        );
+    }
     // Text is fine there.
     let out = Command::new(env!("CARGO_BIN_EXE_meshseg"))
         .args(["analyze", s(&torus), "--faces-csv", "-"])
@@ -3351,11 +3362,11 @@ fn an_endless_pipe_is_refused_at_the_memory() {
     assert!(writer.join().is_ok());
 }
 
-/// `meshseg` with `args` under a file size limit of `blocks` (`ulimit -f`), its signal ignored
-/// so that a write past it fails as a full disk's does.
+/// `meshseg` with `args` under a file size limit of `blocks` (`ulimit -f`), its signal left
+/// to its default action, which ended the process mid-file until meshseg ignored it.
 #[cfg(target_os = "linux")]
 fn meshseg_writing_at_most(blocks: u64, args: &[&str]) -> Output {
-    meshseg_under(&format!("trap '' XFSZ; ulimit -f {blocks}"), args)
+    meshseg_under(&format!("trap - XFSZ; ulimit -f {blocks}"), args)
 }
 
 /// An output that cannot be written whole (a full disk; here a file size limit) is taken away
@@ -3412,6 +3423,57 @@ fn outputs_not_written_whole_are_taken_away() {
         .map(|e| e.expect("an entry").file_name())
         .collect();
     assert!(left.is_empty(), "{left:?}");
+}
+
+/// An output that a signal ends the process in the middle of (Ctrl-C, `kill`) is taken away as
+/// a failed write's is, a file of its own name removed and one written through a link emptied,
+/// and the process still ends by that signal: a 3M-face OBJ was left cut off mid-line.
+#[cfg(target_os = "linux")]
+#[test]
+fn outputs_cut_off_by_a_signal_are_taken_away() {
+    use std::os::unix::process::{CommandExt, ExitStatusExt};
+    let dir = temp("signalled-outputs");
+    fresh_dir(&dir);
+    let (own, target, link) = (
+        dir.join("own.obj"),
+        dir.join("target.obj"),
+        dir.join("link.obj"),
+    );
+    std::fs::write(&target, "an older mesh").expect("write");
+    std::os::unix::fs::symlink(&target, &link).expect("a link");
+    for (signal, number, out) in [("INT", libc::SIGINT, &own), ("TERM", libc::SIGTERM, &link)] {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_meshseg"));
+        command
+            .args(["generate", "torus", "--faces", "3000000", "--out", s(out)])
+            .stdout(std::process::Stdio::null());
+        // A shell without job control starts background jobs with SIGINT ignored, which
+        // meshseg keeps ignored: the test's own runner may be one.
+        // SAFETY: only a signal's action is set, between fork and exec.
+        unsafe {
+            command.pre_exec(move || {
+                libc::signal(number, libc::SIG_DFL);
+                Ok(())
+            });
+        }
+        let mut child = command.spawn().expect("the binary runs");
+        // Signalled once the file has some of the mesh, long before it is whole (170 MB).
+        let start = std::time::Instant::now();
+        while std::fs::metadata(out).map_or(0, |m| m.len()) < 4096 {
+            assert!(child.try_wait().expect("waits").is_none(), "ended early");
+            assert!(start.elapsed().as_secs() < 120, "no output");
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        let sent = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .expect("kill runs");
+        assert!(sent.success());
+        let status = child.wait().expect("waits");
+        assert_eq!(status.signal(), Some(number), "{signal}: {status:?}");
+    }
+    assert!(!own.exists());
+    assert!(std::fs::symlink_metadata(&link).is_ok_and(|m| m.file_type().is_symlink()));
+    assert_eq!(std::fs::metadata(&target).map(|m| m.len()).ok(), Some(0));
 }
 
 /// A mesh whose analysis keeps more than the process can have is refused once loaded, with

@@ -238,6 +238,20 @@ impl HkCurvature {
         self.unit = Some((frame, self.face_gaussian.clone(), self.face_mean.clone()));
     }
 
+    /// Why face `f`'s K (`gaussian`) or H is undefined: past f64's range in the mesh's units
+    /// (a mesh over about 1e154 across or under 1e−154 has K so, from its unit-sized copy,
+    /// where the classes are still made), or no vertex of the face with one closed fan.
+    pub fn undefined_because(&self, f: FaceId, gaussian: bool) -> &'static str {
+        let on_unit = self.unit.as_ref().and_then(|(_, k, h)| {
+            let s = if gaussian { k } else { h };
+            s.get(f.idx())
+        });
+        match on_unit {
+            Some(_) => "past f64's range in the mesh's units",
+            None => "no interior vertex",
+        }
+    }
+
     pub fn classify(&self, eps_k: f64, eps_h: f64) -> Vec<Class> {
         (0..self.face_gaussian.len())
             .into_par_iter()

@@ -206,6 +206,8 @@ pub struct MeshsegApp {
     /// follows the data (robust percentile).
     ranges: [Option<f64>; 2],
     title: String,
+    /// The points per pixel the window's largest size was last asked for at.
+    max_size_at: Option<f32>,
     dialog: Option<Dialog>,
     picker: FilePicker,
     /// The patches of a new τ, counted on another thread.
@@ -316,6 +318,7 @@ impl MeshsegApp {
             figures: Figures::default(),
             ranges: [None; 2],
             title: String::new(),
+            max_size_at: None,
             dialog: None,
             picker: opening::native_picker(),
             patches: None,
@@ -1067,6 +1070,14 @@ impl eframe::App for MeshsegApp {
             ui.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.title = title;
         }
+        // A window past the device's largest texture gets no surface (egui-wgpu's configure
+        // panics), so the window manager is asked to keep it within that, in points.
+        let ppp = ctx.pixels_per_point();
+        if let Some(rs) = self.rs.as_ref().filter(|_| self.max_size_at != Some(ppp)) {
+            let side = rs.device.limits().max_texture_dimension_2d as f32 / ppp;
+            ui.send_viewport_cmd(egui::ViewportCommand::MaxInnerSize(egui::vec2(side, side)));
+            self.max_size_at = Some(ppp);
+        }
 
         egui::Panel::top("menu").show(ui, |ui| {
             self.menu(ui);
@@ -1151,6 +1162,8 @@ pub fn run(paths: Vec<PathBuf>) -> eframe::Result {
         viewport: egui::ViewportBuilder::default()
             .with_title("meshseg")
             .with_inner_size([1400.0, 900.0])
+            // The side panels take about 700 points: narrower, the view had none.
+            .with_min_inner_size([960.0, 600.0])
             .with_drag_and_drop(true),
         ..Default::default()
     };

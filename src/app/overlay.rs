@@ -103,8 +103,12 @@ impl MeshsegApp {
                 }
                 ColourMode::HkGaussian | ColourMode::HkMean => {
                     let hk = &doc.analysis.hk;
-                    let k = panels::value_or(hk.face_gaussian.get(f.idx()), "no interior vertex");
-                    let h = panels::value_or(hk.face_mean.get(f.idx()), "no interior vertex");
+                    let k = panels::value_or(
+                        hk.face_gaussian.get(f.idx()),
+                        hk.undefined_because(f, true),
+                    );
+                    let h =
+                        panels::value_or(hk.face_mean.get(f.idx()), hk.undefined_because(f, false));
                     format!("face {}: K {k}, H {h}", f.0)
                 }
                 ColourMode::Patch if self.patches.is_none() => {

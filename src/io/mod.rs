@@ -21,7 +21,7 @@ mod weld;
 pub use export::{write_obj, write_off, write_segmented_ply};
 pub use folder::{FolderError, expand_folders};
 pub use memory::{address_space_left, memory_free, short_of_memory};
-pub use output::{discard_partial, write_or_remove};
+pub use output::{Writing, discard_partial, write_or_remove};
 pub use sniff::sniff;
 use weld::Welded;
 pub use weld::weld_exact;
@@ -169,7 +169,8 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
             return Err(error(
                 path,
                 None,
-                "is a terminal: pipe a mesh into it (meshseg analyze - < scan.ply)",
+                // Any command reads it: the hint names none.
+                "is a terminal: redirect a mesh file to it (- < scan.ply) or pipe one in",
             ));
         }
         // A device on it is refused as a named one is (`< /dev/zero` was read until the

@@ -1,8 +1,9 @@
 //! Output files that are whole or not there: a write that fails part way (a full disk, a file
-//! size limit) takes its file away again, so that no truncated table or picture is left under
-//! its name for a script or a later run to take for the real one.
+//! size limit) takes its file away again, and so does a signal that ends the process while it
+//! writes (Ctrl-C, `kill`, a closed terminal), so that no truncated table or picture is left
+//! under its name for a script or a later run to take for the real one.
 
-use std::fs::File;
+use std::fs::{File, Metadata};
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
 
@@ -12,8 +13,12 @@ pub fn write_or_remove(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
 ) -> io::Result<()> {
-    let mut w = BufWriter::new(File::create(path)?);
+    let file = File::create(path)?;
+    let writing = Writing::of(path, &file);
+    let mut w = BufWriter::new(file);
     let written = write(&mut w).and_then(|()| w.flush());
+    // Before the file closes, whose descriptor the signal handler would otherwise empty.
+    drop(writing);
     if written.is_err() {
         // Taken apart rather than dropped, which would try the buffer's write again.
         discard_partial(path, w.into_parts().0);
@@ -30,20 +35,158 @@ pub fn discard_partial(path: &Path, file: File) {
     if !written.is_file() {
         return;
     }
-    let named = std::fs::symlink_metadata(path);
-    #[cfg(unix)]
-    let alone = {
-        use std::os::unix::fs::MetadataExt;
-        written.nlink() == 1
-            && named.is_ok_and(|n| (n.dev(), n.ino()) == (written.dev(), written.ino()))
-    };
-    #[cfg(not(unix))]
-    let alone = named.is_ok_and(|n| !n.file_type().is_symlink());
-    if alone {
+    if only_named(path, &written) {
         drop(file);
         let _ = std::fs::remove_file(path);
     } else {
         let _ = file.set_len(0);
+    }
+}
+
+/// Whether `path` is the only name of the file `written` is of.
+fn only_named(path: &Path, written: &Metadata) -> bool {
+    let named = std::fs::symlink_metadata(path);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        written.nlink() == 1
+            && named.is_ok_and(|n| (n.dev(), n.ino()) == (written.dev(), written.ino()))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = written;
+        named.is_ok_and(|n| !n.file_type().is_symlink())
+    }
+}
+
+/// A regular file being written, taken away as [`discard_partial`] would if SIGINT, SIGTERM or
+/// SIGHUP ends the process first (where they end it: a signal ignored stays ignored). Dropped
+/// once the write is over, before the file is closed.
+pub struct Writing(#[cfg(unix)] Option<usize>);
+
+#[cfg(unix)]
+mod signals {
+    use std::ffi::CString;
+    use std::sync::atomic::{AtomicBool, AtomicPtr, Ordering::SeqCst};
+
+    /// What the handler does for one file: remove its only name, or empty it.
+    pub(super) struct Partial {
+        pub(super) path: CString,
+        pub(super) fd: i32,
+        pub(super) remove: bool,
+    }
+
+    /// The files being written at once (a batch writes a few tables side by side); past that
+    /// many, a file is written unguarded.
+    pub(super) static WRITING: [AtomicPtr<Partial>; 16] =
+        [const { AtomicPtr::new(std::ptr::null_mut()) }; 16];
+    /// Set when the handler starts, so that no entry it may be reading is freed.
+    pub(super) static HANDLING: AtomicBool = AtomicBool::new(false);
+
+    /// Removes or empties every file being written, then ends the process by the signal as
+    /// it would have ended (only async-signal-safe calls).
+    extern "C" fn on_signal(signal: libc::c_int) {
+        HANDLING.store(true, SeqCst);
+        for slot in &WRITING {
+            // SAFETY: a non-null entry is a live `Partial`: it is freed only while no handler
+            // runs, after being taken out of its slot.
+            if let Some(p) = unsafe { slot.load(SeqCst).as_ref() } {
+                // SAFETY: plain system calls on a C string and a descriptor.
+                unsafe {
+                    if p.remove {
+                        libc::unlink(p.path.as_ptr());
+                    } else {
+                        libc::ftruncate(p.fd, 0);
+                    }
+                }
+            }
+        }
+        // SAFETY: the default action again, and the signal raised anew: it is delivered (and
+        // ends the process) once this handler returns.
+        unsafe {
+            libc::signal(signal, libc::SIG_DFL);
+            libc::raise(signal);
+        }
+    }
+
+    /// Installs the handler, once, for each signal whose action is still the default.
+    pub(super) fn install() {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+                // SAFETY: sigaction with zeroed structs filled in as the call expects.
+                unsafe {
+                    let mut old: libc::sigaction = std::mem::zeroed();
+                    if libc::sigaction(signal, std::ptr::null(), &mut old) != 0
+                        || old.sa_sigaction != libc::SIG_DFL
+                    {
+                        continue;
+                    }
+                    let mut new: libc::sigaction = std::mem::zeroed();
+                    new.sa_sigaction = on_signal as extern "C" fn(libc::c_int) as usize;
+                    libc::sigemptyset(&mut new.sa_mask);
+                    libc::sigaction(signal, &new, std::ptr::null_mut());
+                }
+            }
+        });
+    }
+}
+
+impl Writing {
+    /// Guards `file`, just created at `path`, if it is a regular file.
+    pub fn of(path: &Path, file: &File) -> Writing {
+        #[cfg(unix)]
+        {
+            use std::os::fd::AsRawFd;
+            use std::os::unix::ffi::OsStrExt;
+            use std::sync::atomic::Ordering::SeqCst;
+            let Ok(meta) = file.metadata() else {
+                return Writing(None);
+            };
+            let Ok(c_path) = std::ffi::CString::new(path.as_os_str().as_bytes()) else {
+                return Writing(None);
+            };
+            if !meta.is_file() {
+                return Writing(None);
+            }
+            signals::install();
+            let entry = Box::into_raw(Box::new(signals::Partial {
+                path: c_path,
+                fd: file.as_raw_fd(),
+                remove: only_named(path, &meta),
+            }));
+            for (k, slot) in signals::WRITING.iter().enumerate() {
+                if slot
+                    .compare_exchange(std::ptr::null_mut(), entry, SeqCst, SeqCst)
+                    .is_ok()
+                {
+                    return Writing(Some(k));
+                }
+            }
+            // SAFETY: never shared: no slot took it.
+            drop(unsafe { Box::from_raw(entry) });
+            Writing(None)
+        }
+        #[cfg(not(unix))]
+        {
+            let _ = (path, file);
+            Writing()
+        }
+    }
+}
+
+impl Drop for Writing {
+    fn drop(&mut self) {
+        #[cfg(unix)]
+        if let Some(k) = self.0 {
+            use std::sync::atomic::Ordering::SeqCst;
+            let entry = signals::WRITING[k].swap(std::ptr::null_mut(), SeqCst);
+            // A handler that started may hold it (and the process is ending): left to it.
+            if !signals::HANDLING.load(SeqCst) {
+                // SAFETY: out of its slot, and no handler has run to read it.
+                drop(unsafe { Box::from_raw(entry) });
+            }
+        }
     }
 }
 

@@ -79,8 +79,14 @@ pub fn ui(
     let hk = &a.hk;
     ui.label(format!(
         "HK baseline: K {}, H {}, {}",
-        value_or(hk.face_gaussian.get(face.idx()), "no interior vertex"),
-        value_or(hk.face_mean.get(face.idx()), "no interior vertex"),
+        value_or(
+            hk.face_gaussian.get(face.idx()),
+            hk.undefined_because(face, true)
+        ),
+        value_or(
+            hk.face_mean.get(face.idx()),
+            hk.undefined_because(face, false)
+        ),
         doc.hk_classes[face.idx()].name()
     ));
     match patch {
