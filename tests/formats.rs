@@ -1526,13 +1526,30 @@ fn awkward_mesh() -> Mesh {
     Mesh::from_polygons(positions, &[vec![0, 1, 2, 3], vec![0, 2, 4], vec![3, 1, 4]]).unwrap()
 }
 
+/// Positions read back bit for bit (−0 included), and in short text: 1e−300 was written with
+/// 300 zeros, 1e20 with all its digits.
+fn round_trips_in_short_text(text: &[u8], back: &Mesh, mesh: &Mesh) {
+    assert_eq!(back, mesh);
+    let bits = |m: &Mesh| -> Vec<[u64; 3]> {
+        m.positions()
+            .iter()
+            .map(|p| p.to_array().map(f64::to_bits))
+            .collect()
+    };
+    assert_eq!(bits(back), bits(mesh));
+    let text = String::from_utf8_lossy(text);
+    let longest = text.split_whitespace().map(str::len).max();
+    assert!(longest.is_some_and(|n| n <= 24), "{longest:?}: {text}");
+    assert!(text.contains(" 1e-300 ") && text.contains(" -0 "), "{text}");
+}
+
 #[test]
 fn write_obj_round_trips_exactly() {
     let mesh = awkward_mesh();
     let mut out = std::io::BufWriter::new(Vec::new());
     write_obj(&mesh, &mut out).unwrap();
-    let back = ok("round.obj", &out.into_inner().unwrap()).mesh;
-    assert_eq!(back, mesh);
+    let text = out.into_inner().unwrap();
+    round_trips_in_short_text(&text, &ok("round.obj", &text).mesh, &mesh);
 }
 
 #[test]
@@ -1540,7 +1557,7 @@ fn write_off_round_trips_exactly() {
     let mesh = awkward_mesh();
     let mut out = Vec::new();
     write_off(&mesh, &mut out).unwrap();
-    assert_eq!(ok("round.off", &out).mesh, mesh);
+    round_trips_in_short_text(&out, &ok("round.off", &out).mesh, &mesh);
 }
 
 #[test]

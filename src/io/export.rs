@@ -1,8 +1,25 @@
 //! Writing meshes back out, for inspection in other tools and for round-trip tests. Text
-//! coordinates use `f64`'s `Display`, which prints the shortest text that parses back to the same
-//! value; binary ones are the `f64` bits themselves.
+//! coordinates are the shortest text that parses back to the same value ([`Coordinate`]);
+//! binary ones are the `f64` bits themselves.
 
+use std::fmt;
 use std::io::{self, Write};
+
+/// A coordinate as the shortest decimal that reads back as it (−0 too), with an exponent where
+/// plain digits would run long: `Display` alone wrote 1e300 as 301 digits and the sphere's
+/// pole, 6e−17, with 16 zeros, which other readers may take in less precisely or refuse.
+struct Coordinate(f64);
+
+impl fmt::Display for Coordinate {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
 
 use crate::analysis::Class;
 use crate::mesh::Mesh;
@@ -11,7 +28,8 @@ use crate::mesh::Mesh;
 /// Pass a `BufWriter`: this writes many small pieces.
 pub fn write_obj(mesh: &Mesh, w: &mut impl Write) -> io::Result<()> {
     for p in mesh.positions() {
-        writeln!(w, "v {} {} {}", p.x, p.y, p.z)?;
+        let [x, y, z] = p.to_array().map(Coordinate);
+        writeln!(w, "v {x} {y} {z}")?;
     }
     for face in mesh.faces() {
         w.write_all(b"f")?;
@@ -27,7 +45,8 @@ pub fn write_obj(mesh: &Mesh, w: &mut impl Write) -> io::Result<()> {
 pub fn write_off(mesh: &Mesh, w: &mut impl Write) -> io::Result<()> {
     writeln!(w, "OFF\n{} {} 0", mesh.vertex_count(), mesh.face_count())?;
     for p in mesh.positions() {
-        writeln!(w, "{} {} {}", p.x, p.y, p.z)?;
+        let [x, y, z] = p.to_array().map(Coordinate);
+        writeln!(w, "{x} {y} {z}")?;
     }
     for face in mesh.faces() {
         write!(w, "{}", face.len())?;
