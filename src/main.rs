@@ -280,7 +280,8 @@ fn report_shrinking_inputs() {
     extern "C" fn on_bus(_: libc::c_int, info: *mut libc::siginfo_t, _: *mut libc::c_void) {
         const WHY: &[u8] = b"shrank while it was read (another program wrote it meanwhile); \
             run again once it is written\n";
-        // SAFETY: pause(2), write(2) and _exit(2) are async-signal-safe; the kernel passes the
+        // SAFETY: pause(2), write(2), _exit(2) and the system calls that take the outputs
+        // away are async-signal-safe; the kernel passes the
         // fault's siginfo; name_at reads atomics alone, and gives a name that stays while the
         // read that faulted has not returned.
         unsafe {
@@ -310,6 +311,8 @@ fn report_shrinking_inputs() {
                 at += part.len();
             }
             libc::write(2, line.as_ptr().cast(), at);
+            // Its outputs written so far would be left cut off.
+            meshseg::io::discard_all_being_written();
             libc::_exit(1);
         }
     }

@@ -1569,7 +1569,7 @@ fn gltf_counts_past_the_data() {
     let outside = |n: u64, end: u64| {
         format!(
             "lies outside its buffer view: {n} elements of 12 bytes from byte 0 end at byte \
-             {end}, past the view's 48"
+             {end}, past the view's 48 bytes"
         )
     };
     let glb = placed_glb(3, serde_json::json!([strided(1 << 60)]), plain.clone(), 1);
@@ -1695,9 +1695,9 @@ fn gltf_accessors_that_do_not_read_are_named() {
         ((f32::INFINITY, "VEC3", u16s, (36, 0)), "0 (POSITION): position 1 (0-based), [inf, 0, 0], is not finite"),
         ((1.0, "VEC2", u16s, (36, 0)), "0 (POSITION): has 2 components, not 3"),
         ((1.0, "VEC3", u16s, (48, 0)), "0 (POSITION): buffer view 0 (bytes 0 to 48 of buffer 0) lies outside that buffer's 44 bytes"),
-        ((1.0, "VEC3", u16s, (24, 0)), "0 (POSITION): lies outside its buffer view: 3 elements of 12 bytes from byte 0 end at byte 36, past the view's 24"),
-        ((1.0, "VEC3", u16s, (36, 4)), "0 (POSITION): lies outside its buffer view: 3 elements of 12 bytes from byte 4 end at byte 40, past the view's 36"),
-        // Floats 2 bytes off: read, they were a denormal triangle.
+        ((1.0, "VEC3", u16s, (24, 0)), "0 (POSITION): lies outside its buffer view: 3 elements of 12 bytes from byte 0 end at byte 36, past the view's 24 bytes"),
+        ((1.0, "VEC3", u16s, (36, 4)), "0 (POSITION): lies outside its buffer view: 3 elements of 12 bytes from byte 4 end at byte 40, past the view's 36 bytes"),
+        // An offset the spec forbids: read as given, these bytes were a denormal triangle.
         ((1.0, "VEC3", u16s, (40, 2)), "0 (POSITION): starts at byte 2 of its buffer view, not a multiple of its component size (4 bytes), as glTF requires"),
         ((1.0, "VEC3", (5123, "VEC2"), (36, 0)), "1 (indices): is of Vec2, not scalars"),
         ((1.0, "VEC3", (5126, "SCALAR"), (36, 0)), "1 (indices): is not of unsigned bytes, shorts or ints"),

@@ -3362,11 +3362,21 @@ fn an_endless_pipe_is_refused_at_the_memory() {
     assert!(writer.join().is_ok());
 }
 
-/// `meshseg` with `args` under a file size limit of `blocks` (`ulimit -f`), its signal left
-/// to its default action, which ended the process mid-file until meshseg ignored it.
+/// `meshseg` with `args` under a file size limit of `blocks` (`ulimit -f`), its signal at its
+/// default action, which ended the process mid-file until meshseg ignored it (set before the
+/// shell starts: one that starts with it ignored cannot reset it).
 #[cfg(target_os = "linux")]
 fn meshseg_writing_at_most(blocks: u64, args: &[&str]) -> Output {
-    meshseg_under(&format!("trap - XFSZ; ulimit -f {blocks}"), args)
+    use std::os::unix::process::CommandExt;
+    let mut command = meshseg_limited(&format!("ulimit -f {blocks}"));
+    // SAFETY: only a signal's action is set, between fork and exec.
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGXFSZ, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    command.args(args).output().expect("sh runs")
 }
 
 /// An output that cannot be written whole (a full disk; here a file size limit) is taken away
@@ -3447,11 +3457,15 @@ fn outputs_cut_off_by_a_signal_are_taken_away() {
             .args(["generate", "torus", "--faces", "3000000", "--out", s(out)])
             .stdout(std::process::Stdio::null());
         // A shell without job control starts background jobs with SIGINT ignored, which
-        // meshseg keeps ignored: the test's own runner may be one.
-        // SAFETY: only a signal's action is set, between fork and exec.
+        // meshseg keeps ignored, and a runner may block signals: the test's own may be one.
+        // SAFETY: only a signal's action and mask are set, between fork and exec.
         unsafe {
             command.pre_exec(move || {
                 libc::signal(number, libc::SIG_DFL);
+                let mut set: libc::sigset_t = std::mem::zeroed();
+                libc::sigemptyset(&mut set);
+                libc::sigaddset(&mut set, number);
+                libc::sigprocmask(libc::SIG_UNBLOCK, &set, std::ptr::null_mut());
                 Ok(())
             });
         }
@@ -3463,11 +3477,9 @@ fn outputs_cut_off_by_a_signal_are_taken_away() {
             assert!(start.elapsed().as_secs() < 120, "no output");
             std::thread::sleep(std::time::Duration::from_millis(1));
         }
-        let sent = Command::new("kill")
-            .args([format!("-{signal}"), child.id().to_string()])
-            .status()
-            .expect("kill runs");
-        assert!(sent.success());
+        // SAFETY: a signal sent to the child, which has not been waited for.
+        let sent = unsafe { libc::kill(child.id() as libc::pid_t, number) };
+        assert_eq!(sent, 0, "{signal}");
         let status = child.wait().expect("waits");
         assert_eq!(status.signal(), Some(number), "{signal}: {status:?}");
     }

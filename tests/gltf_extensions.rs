@@ -498,8 +498,8 @@ fn gltf_bad_references_say_where() {
     doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(7);
     assert_eq!(
         load(&doc, &bin).map(|_| ()).unwrap_err(),
-        "x.glb: invalid glTF: mesh 0 primitive 0's POSITION refers to accessor 7, but the file \
-         has 2 accessors"
+        "x.glb: invalid glTF: mesh 0 primitive 0: attribute POSITION refers to accessor 7, but \
+         the file has 2 accessors"
     );
 }
 

@@ -206,7 +206,7 @@ pub struct MeshsegApp {
     /// follows the data (robust percentile).
     ranges: [Option<f64>; 2],
     title: String,
-    /// The points per pixel the window's largest size was last asked for at.
+    /// The pixels per point the window's largest size was last asked for at.
     max_size_at: Option<f32>,
     dialog: Option<Dialog>,
     picker: FilePicker,
@@ -1162,8 +1162,9 @@ pub fn run(paths: Vec<PathBuf>) -> eframe::Result {
         viewport: egui::ViewportBuilder::default()
             .with_title("meshseg")
             .with_inner_size([1400.0, 900.0])
-            // The side panels take about 700 points: narrower, the view had none.
-            .with_min_inner_size([960.0, 600.0])
+            // The side panels take about 700 points: narrower, the view had none. As low as
+            // a small laptop screen at 125 % leaves room for.
+            .with_min_inner_size([900.0, 400.0])
             .with_drag_and_drop(true),
         ..Default::default()
     };

@@ -6,8 +6,8 @@ use std::fmt;
 use std::io::{self, Write};
 
 /// A coordinate as the shortest decimal that reads back as it (−0 too), with an exponent where
-/// plain digits would run long: `Display` alone wrote 1e300 as 301 digits and the sphere's
-/// pole, 6e−17, with 16 zeros, which other readers may take in less precisely or refuse.
+/// plain digits would run long: `Display` alone wrote 1e300 as 301 digits and cos 90°, 6e−17,
+/// with 16 zeros, which other readers may take in less precisely or refuse.
 struct Coordinate(f64);
 
 impl fmt::Display for Coordinate {

@@ -699,11 +699,13 @@ fn read_document(bytes: &[u8]) -> Result<Gltf, String> {
             let mut attributes = primitive.attributes.iter();
             if let Some((name, a)) = attributes.find(|(_, a)| a.value() >= accessors) {
                 let name = match name {
-                    ::gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                    ::gltf::json::validation::Checked::Valid(s) => {
+                        format!("attribute {}", s.to_string())
+                    }
                     ::gltf::json::validation::Checked::Invalid => "an attribute".to_string(),
                 };
                 return Err(format!(
-                    "invalid glTF: mesh {m} primitive {p}'s {name} refers to accessor {}, but \
+                    "invalid glTF: mesh {m} primitive {p}: {name} refers to accessor {}, but \
                      the file has {}",
                     a.value(),
                     counted(accessors, "accessor", "accessors")
@@ -1382,16 +1384,16 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
     let total = count.checked_mul(size).ok_or("is too large to address")?;
     let out = match accessor.view() {
         Some(view) => {
-            // The spec's rule, which keeps a reader from taking bytes that straddle two
-            // values for one (a float read 2 bytes off is a denormal, silently).
+            // The spec's rule: an offset off it is more likely a writer's mistake than data
+            // placed so, and read as given it makes values of the wrong bytes. A compressed
+            // view's offset is in its fallback buffer, not in the data decoded.
             let component = accessor.data_type().size();
-            for (offset, of) in [
-                (accessor.offset(), "its buffer view"),
-                (
-                    view.offset().saturating_add(accessor.offset()),
-                    "its buffer",
-                ),
-            ] {
+            let mut offsets = vec![(accessor.offset(), "its buffer view")];
+            if meshopt::find(|n| view.extension_value(n)).is_none() {
+                let start = view.offset().saturating_add(accessor.offset());
+                offsets.push((start, "its buffer"));
+            }
+            for (offset, of) in offsets {
                 if offset % component != 0 {
                     return Err(format!(
                         "starts at byte {offset} of {of}, not a multiple of its component size \
@@ -1451,7 +1453,7 @@ fn outside(count: usize, offset: usize, stride: usize, size: usize, len: usize) 
         .saturating_add(size);
     format!(
         "lies outside its buffer view: {} from byte {offset} end at byte {end}, past the \
-         view's {len}",
+         view's {len} bytes",
         counted(
             count,
             &format!("element of {size} bytes"),

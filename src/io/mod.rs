@@ -21,6 +21,8 @@ mod weld;
 pub use export::{write_obj, write_off, write_segmented_ply};
 pub use folder::{FolderError, expand_folders};
 pub use memory::{address_space_left, memory_free, short_of_memory};
+#[cfg(unix)]
+pub use output::discard_all_being_written;
 pub use output::{Writing, discard_partial, write_or_remove};
 pub use sniff::sniff;
 use weld::Welded;

@@ -64,43 +64,76 @@ fn only_named(path: &Path, written: &Metadata) -> bool {
 /// once the write is over, before the file is closed.
 pub struct Writing(#[cfg(unix)] Option<usize>);
 
+/// Takes away every file being written, as [`discard_partial`] would, and keeps any more
+/// writes from reaching them: for a handler about to end the process (only async-signal-safe
+/// calls).
+#[cfg(unix)]
+pub fn discard_all_being_written() {
+    signals::discard_all();
+}
+
 #[cfg(unix)]
 mod signals {
     use std::ffi::CString;
     use std::sync::atomic::{AtomicBool, AtomicPtr, Ordering::SeqCst};
 
-    /// What the handler does for one file: remove its only name, or empty it.
+    /// A file being written: its name and descriptor.
     pub(super) struct Partial {
         pub(super) path: CString,
         pub(super) fd: i32,
-        pub(super) remove: bool,
     }
 
     /// The files being written at once (a batch writes a few tables side by side); past that
     /// many, a file is written unguarded.
     pub(super) static WRITING: [AtomicPtr<Partial>; 16] =
         [const { AtomicPtr::new(std::ptr::null_mut()) }; 16];
-    /// Set when the handler starts, so that no entry it may be reading is freed.
-    pub(super) static HANDLING: AtomicBool = AtomicBool::new(false);
+    /// Set when the files are taken away, so that no entry being read is freed and no
+    /// descriptor closed (a number reused by another file would be emptied instead).
+    pub(super) static ENDING: AtomicBool = AtomicBool::new(false);
 
-    /// Removes or empties every file being written, then ends the process by the signal as
-    /// it would have ended (only async-signal-safe calls).
-    extern "C" fn on_signal(signal: libc::c_int) {
-        HANDLING.store(true, SeqCst);
+    /// What [`super::discard_partial`] does, by system calls alone: a file whose only name is
+    /// its path is removed, one with other names emptied; either way its descriptor is pointed
+    /// at /dev/null first, so that another thread's write cannot grow it again meanwhile.
+    pub(super) fn discard_all() {
+        ENDING.store(true, SeqCst);
         for slot in &WRITING {
-            // SAFETY: a non-null entry is a live `Partial`: it is freed only while no handler
-            // runs, after being taken out of its slot.
-            if let Some(p) = unsafe { slot.load(SeqCst).as_ref() } {
-                // SAFETY: plain system calls on a C string and a descriptor.
-                unsafe {
-                    if p.remove {
-                        libc::unlink(p.path.as_ptr());
-                    } else {
-                        libc::ftruncate(p.fd, 0);
-                    }
+            // SAFETY: a non-null entry is a live `Partial`: it is freed only before the
+            // flag is set, after being taken out of its slot.
+            let Some(p) = (unsafe { slot.load(SeqCst).as_ref() }) else {
+                continue;
+            };
+            // SAFETY: system calls on a C string, descriptors and zeroed stat buffers.
+            unsafe {
+                let own = libc::dup(p.fd);
+                let null = libc::open(c"/dev/null".as_ptr(), libc::O_WRONLY);
+                if null >= 0 {
+                    libc::dup2(null, p.fd);
+                    libc::close(null);
+                }
+                let (mut written, mut named) = (
+                    std::mem::zeroed::<libc::stat>(),
+                    std::mem::zeroed::<libc::stat>(),
+                );
+                let alone = own >= 0
+                    && libc::fstat(own, &mut written) == 0
+                    && libc::lstat(p.path.as_ptr(), &mut named) == 0
+                    && written.st_nlink == 1
+                    && (named.st_dev, named.st_ino) == (written.st_dev, written.st_ino);
+                if alone {
+                    libc::unlink(p.path.as_ptr());
+                } else if own >= 0 {
+                    libc::ftruncate(own, 0);
+                }
+                if own >= 0 {
+                    libc::close(own);
                 }
             }
         }
+    }
+
+    /// Takes the files away, then ends the process by the signal as it would have ended.
+    extern "C" fn on_signal(signal: libc::c_int) {
+        discard_all();
         // SAFETY: the default action again, and the signal raised anew: it is delivered (and
         // ends the process) once this handler returns.
         unsafe {
@@ -130,6 +163,19 @@ mod signals {
             }
         });
     }
+
+    /// Once the files are being taken away the process is ending: a thread that would start
+    /// or end a write waits for that instead.
+    pub(super) fn wait_if_ending() {
+        if ENDING.load(SeqCst) {
+            loop {
+                // SAFETY: pause(2) only waits.
+                unsafe {
+                    libc::pause();
+                }
+            }
+        }
+    }
 }
 
 impl Writing {
@@ -153,13 +199,14 @@ impl Writing {
             let entry = Box::into_raw(Box::new(signals::Partial {
                 path: c_path,
                 fd: file.as_raw_fd(),
-                remove: only_named(path, &meta),
             }));
             for (k, slot) in signals::WRITING.iter().enumerate() {
                 if slot
                     .compare_exchange(std::ptr::null_mut(), entry, SeqCst, SeqCst)
                     .is_ok()
                 {
+                    // Taken away already, the others might have been, but not this one.
+                    signals::wait_if_ending();
                     return Writing(Some(k));
                 }
             }
@@ -181,11 +228,10 @@ impl Drop for Writing {
         if let Some(k) = self.0 {
             use std::sync::atomic::Ordering::SeqCst;
             let entry = signals::WRITING[k].swap(std::ptr::null_mut(), SeqCst);
-            // A handler that started may hold it (and the process is ending): left to it.
-            if !signals::HANDLING.load(SeqCst) {
-                // SAFETY: out of its slot, and no handler has run to read it.
-                drop(unsafe { Box::from_raw(entry) });
-            }
+            // A handler that started may hold it, and its descriptor must stay this file's.
+            signals::wait_if_ending();
+            // SAFETY: out of its slot, and no handler has started to read it.
+            drop(unsafe { Box::from_raw(entry) });
         }
     }
 }
