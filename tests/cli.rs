@@ -2248,10 +2248,11 @@ fn binary_output_to_a_terminal_is_bad_usage() {
     }
     // Standard input typed at is refused, not waited on, by either command that reads it (the
     // hint named `analyze` to `render` too).
-    for args in [
-        vec!["analyze", "-"],
-        vec!["render", "-", "--out", "typed.png"],
-    ] {
+    let mut commands = vec![vec!["analyze", "-"]];
+    if cfg!(feature = "render") {
+        commands.push(vec!["render", "-", "--out", "typed.png"]);
+    }
+    for args in commands {
         let typed = Command::new(env!("CARGO_BIN_EXE_meshseg"))
             .args(&args)
             .current_dir(std::env::temp_dir())
