@@ -281,9 +281,9 @@ fn report_shrinking_inputs() {
         const WHY: &[u8] = b"shrank while it was read (another program wrote it meanwhile); \
             run again once it is written\n";
         // SAFETY: pause(2), write(2), _exit(2) and the system calls that take the outputs
-        // away are async-signal-safe; the kernel passes the
-        // fault's siginfo; name_at reads atomics alone, and gives a name that stays while the
-        // read that faulted has not returned.
+        // away are async-signal-safe; the kernel passes the fault's siginfo; name_at reads
+        // atomics alone, and gives a name that stays while the read that faulted has not
+        // returned.
         unsafe {
             if SAYING.swap(true, Ordering::AcqRel) {
                 // Another thread's handler says it, and ends the process.

@@ -1388,13 +1388,12 @@ fn elements(accessor: &Accessor, buffers: &Buffers, size: usize) -> Result<Vec<u
             // placed so, and read as given it makes values of the wrong bytes. A compressed
             // view's offset is in its fallback buffer, not in the data decoded.
             let component = accessor.data_type().size();
-            let mut offsets = vec![(accessor.offset(), "its buffer view")];
-            if meshopt::find(|n| view.extension_value(n)).is_none() {
-                let start = view.offset().saturating_add(accessor.offset());
-                offsets.push((start, "its buffer"));
-            }
-            for (offset, of) in offsets {
-                if offset % component != 0 {
+            let in_buffer = meshopt::find(|n| view.extension_value(n))
+                .is_none()
+                .then(|| view.offset().saturating_add(accessor.offset()));
+            let offsets = [Some(accessor.offset()), in_buffer];
+            for (offset, of) in offsets.into_iter().zip(["its buffer view", "its buffer"]) {
+                if let Some(offset) = offset.filter(|o| o % component != 0) {
                     return Err(format!(
                         "starts at byte {offset} of {of}, not a multiple of its component size \
                          ({component} bytes), as glTF requires"
@@ -1565,18 +1564,13 @@ fn read_vectors<T: Send>(
         value: impl Fn(&[u8]) -> f64 + Sync,
         make: impl Fn(&[f64]) -> T + Sync,
     ) -> Vec<T> {
-        let one = |e: &[u8]| {
+        map_elements(data, n * width, |e| {
             let mut v = [0.0; 4];
             for (x, c) in v.iter_mut().zip(e.chunks_exact(width)) {
                 *x = value(c);
             }
             make(&v[..n])
-        };
-        if data.len() < PARALLEL_FROM * n * width {
-            data.chunks_exact(n * width).map(one).collect()
-        } else {
-            data.par_chunks_exact(n * width).map(one).collect()
-        }
+        })
     }
     let i16 = |c: &[u8]| f64::from(i16::from_le_bytes([c[0], c[1]]));
     let u16 = |c: &[u8]| f64::from(u16::from_le_bytes([c[0], c[1]]));
@@ -1614,15 +1608,20 @@ fn read_indices(accessor: &Accessor, buffers: &Buffers) -> Result<Vec<u32>, Stri
         _ => return Err("is not of unsigned bytes, shorts or ints".into()),
     };
     let data = elements(accessor, buffers, size)?;
-    let one = |e: &[u8]| match *e {
+    Ok(map_elements(&data, size, |e| match *e {
         [a] => u32::from(a),
         [a, b] => u32::from(u16::from_le_bytes([a, b])),
         [a, b, c, d] => u32::from_le_bytes([a, b, c, d]),
         _ => u32::MAX,
-    };
-    Ok(if data.len() < PARALLEL_FROM * size {
-        data.chunks_exact(size).map(one).collect()
+    }))
+}
+
+/// `f` of each element of `size` bytes in `data`, in parallel where there are enough (see
+/// [`PARALLEL_FROM`]).
+fn map_elements<T: Send>(data: &[u8], size: usize, f: impl Fn(&[u8]) -> T + Sync) -> Vec<T> {
+    if data.len() < PARALLEL_FROM * size {
+        data.chunks_exact(size).map(f).collect()
     } else {
-        data.par_chunks_exact(size).map(one).collect()
-    })
+        data.par_chunks_exact(size).map(&f).collect()
+    }
 }

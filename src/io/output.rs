@@ -186,15 +186,13 @@ impl Writing {
             use std::os::fd::AsRawFd;
             use std::os::unix::ffi::OsStrExt;
             use std::sync::atomic::Ordering::SeqCst;
-            let Ok(meta) = file.metadata() else {
+            // A device or a pipe is left as it is, as by `discard_partial`.
+            if !file.metadata().is_ok_and(|m| m.is_file()) {
                 return Writing(None);
-            };
+            }
             let Ok(c_path) = std::ffi::CString::new(path.as_os_str().as_bytes()) else {
                 return Writing(None);
             };
-            if !meta.is_file() {
-                return Writing(None);
-            }
             signals::install();
             let entry = Box::into_raw(Box::new(signals::Partial {
                 path: c_path,
