@@ -50,6 +50,16 @@ fn default_asset_is_the_generated_showcase() {
     let expected = generate(Shape::Showcase, &asset_options());
     assert_eq!(loaded.mesh.positions(), expected.positions(), "positions");
     assert!(loaded.mesh.faces().eq(expected.faces()), "faces");
+    // Byte for byte too, so the file is what the README's command writes today.
+    let mut written = Vec::new();
+    meshseg::io::write_obj(&expected, &mut written).unwrap_or_else(|e| panic!("{e}"));
+    let stored = std::fs::read(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        stored == written,
+        "assets/default.obj differs from `meshseg generate showcase --faces 20000`'s output \
+         from byte {}",
+        stored.iter().zip(&written).take_while(|(a, b)| a == b).count()
+    );
     assert_every_class(&loaded.mesh, "assets/default.obj");
     let size = std::fs::metadata(&path)
         .map(|m| m.len())
