@@ -1,6 +1,5 @@
 //! The `meshseg` command line: `analyze`, `generate`, `validate`, `render`.
 
-use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -369,54 +368,21 @@ fn threads_that_fit() -> rayon::ThreadPoolBuilder {
     }
 }
 
-/// Where an output goes: the file its path names, or standard output for `-`.
-enum Output {
-    File(File),
-    Stdout(std::io::StdoutLock<'static>),
-}
-
-impl Write for Output {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        match self {
-            Output::File(f) => f.write(buf),
-            Output::Stdout(s) => s.write(buf),
-        }
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        match self {
-            Output::File(f) => f.flush(),
-            Output::Stdout(s) => s.flush(),
-        }
-    }
-}
-
 /// Creates `path` (standard output for `-`) and runs `write` on a buffered writer to it,
 /// naming the output in any error; a file whose write failed is taken away again.
 fn write_file(
     path: &Path,
-    write: impl FnOnce(&mut BufWriter<Output>) -> std::io::Result<()>,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), Failure> {
-    let failed = |e: std::io::Error| Failure(format!("{}: {e}", shown(path)));
-    let (output, writing) = if is_stdout(path) {
-        (Output::Stdout(std::io::stdout().lock()), None)
+    let written = if is_stdout(path) {
+        let mut w = BufWriter::new(std::io::stdout().lock());
+        write(&mut w).and_then(|()| w.flush())
     } else {
-        let file = File::create(path).map_err(failed)?;
-        let writing = io::Writing::of(path, &file);
-        (Output::File(file), Some(writing))
+        io::write_or_remove(path, |w| write(w))
     };
-    let mut w = BufWriter::new(output);
-    let written = write(&mut w).and_then(|()| w.flush());
-    // Before the file closes (see `Writing`).
-    drop(writing);
-    if written.is_err()
-        && let Output::File(file) = w.into_parts().0
-    {
-        io::discard_partial(path, file);
-    }
     match written {
         Err(e) if pipe_closed(&e) => Ok(()),
-        Err(e) => Err(failed(e)),
+        Err(e) => Err(Failure(format!("{}: {e}", shown(path)))),
         Ok(()) => Ok(()),
     }
 }
@@ -660,15 +626,15 @@ fn analyze_file(file: &Path, args: &AnalyzeArgs, last: bool) -> Result<String, F
     // The tables and the PLY go to their files side by side: writing hundreds of MB is the
     // kernel's work as much as the formatting is ours. Every failure is reported, in the
     // options' order (one full disk fails them all).
-    type Table = fn(&Document, &mut BufWriter<Output>) -> std::io::Result<()>;
+    type Table = fn(&Document, &mut dyn Write) -> std::io::Result<()>;
     let tables: [Table; 5] = [
-        |d, w| tables::write_faces_csv(d, w),
-        |d, w| tables::write_edges_csv(d, w),
-        |d, w| tables::write_vertices_csv(d, w),
-        |d, w| tables::write_patches_csv(d, w),
-        |d, w| {
+        |d, mut w| tables::write_faces_csv(d, &mut w),
+        |d, mut w| tables::write_edges_csv(d, &mut w),
+        |d, mut w| tables::write_vertices_csv(d, &mut w),
+        |d, mut w| tables::write_patches_csv(d, &mut w),
+        |d, mut w| {
             let s = &d.segmentation;
-            io::write_segmented_ply(&d.loaded.mesh, &s.classes, &s.patch_of_face, w)
+            io::write_segmented_ply(&d.loaded.mesh, &s.classes, &s.patch_of_face, &mut w)
         },
     ];
     let outputs: Vec<(PathBuf, Table)> = args
@@ -754,7 +720,7 @@ fn generate(args: &GenerateArgs) -> Result<(), Failure> {
     if args.quads {
         mesh = shapes::pair_into_quads(mesh);
     }
-    write_file(&args.out, |w| io::write_obj(&mesh, w))?;
+    write_file(&args.out, |mut w| io::write_obj(&mesh, &mut w))?;
     if PIPE_CLOSED.load(std::sync::atomic::Ordering::Relaxed) {
         return Ok(());
     }

@@ -58,7 +58,11 @@ fn default_asset_is_the_generated_showcase() {
         stored == written,
         "assets/default.obj differs from `meshseg generate showcase --faces 20000`'s output \
          from byte {}",
-        stored.iter().zip(&written).take_while(|(a, b)| a == b).count()
+        stored
+            .iter()
+            .zip(&written)
+            .take_while(|(a, b)| a == b)
+            .count()
     );
     assert_every_class(&loaded.mesh, "assets/default.obj");
     let size = std::fs::metadata(&path)
