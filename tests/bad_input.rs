@@ -820,6 +820,31 @@ fn a_record_line_out_of_step_is_named() {
          it are read out of place; the file then fails at line 13: face has fewer than 3 \
          distinct vertices"
     );
+    // A line each, but a value short: the records read as one stream of values happened to
+    // fill the counts (a face `4 6 7 3` of the next line's values), and were taken as the
+    // file's free-form layout: the error named a later, whole face, and with dropping the
+    // cube's 12 triangles loaded as 11 faces of misplaced values.
+    let vertices = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
+    let faces = "3 0 3 2\n3 0 2 1\n3 4 5\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n\
+        3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+    let cube = format!("OFF\n8 12 0\n{vertices}{faces}");
+    let drop_off = |text: &str| {
+        let options = LoadOptions {
+            drop_collapsed: true,
+            ..LoadOptions::default()
+        };
+        load_bytes_with(text.as_bytes(), Format::Off, "cube.off".as_ref(), options)
+            .map(|l| l.mesh.face_count())
+            .map_err(|e| e.to_string())
+    };
+    for (text, line) in [(cube.clone(), 13), (cube.replace("1 0 1\n", "1 0\n"), 8)] {
+        let expected = format!("line {line}: a ");
+        let e = err("cube.off", text.as_bytes());
+        assert!(e.starts_with(&expected), "{e}");
+        let dropped = drop_off(&text).expect_err("out of step");
+        assert!(dropped.contains(&expected), "{dropped}");
+    }
+    assert_eq!(drop_off(&cube.replace("3 4 5\n", "3 4 5 6\n")), Ok(12));
     let dropping = |name: &str, text: &str| {
         let options = LoadOptions {
             drop_collapsed: true,

@@ -141,12 +141,16 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     // face's count and indices, is read so where a record a line does not read it whole: it
     // fails, or leaves faces out where some line does not hold one record (where each does,
     // values after a face's indices are its colour, which a stream would read as records).
-    // One with vertex colours, which may be 3 or 4 values and end with their line, cannot be,
-    // and is read a record a line.
+    // Where as many lines as records hold values, one line a value short is likelier than
+    // that layout, and its values may fill the counts by chance: the stream is taken only
+    // where it reads every face whole (it loaded a cube a value short as 11 faces of misplaced
+    // values, with faces left out on request). One with vertex colours, which may be 3 or 4
+    // values and end with their line, cannot be read so, and is read a record a line.
+    let a_line_each = lines::a_line_each(rest, counts, layout.comments);
     let stream_may = match &read {
         Err(_) => true,
         Ok((_, 0)) => false,
-        Ok(_) => !lines::a_line_each(rest, counts, layout.comments),
+        Ok(_) => !a_line_each,
     };
     if stream_may && !variant.colour {
         let values = variant.binary_floats();
@@ -154,8 +158,12 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
             vertex: vec![false; values],
             ..Layout::off()
         };
-        if lines::in_step_as_a_stream(rest, counts, &stream, 0) {
-            return read_records(t, bytes, counts, Some(values - 3), path, drop);
+        let least = if a_line_each { 3 } else { 0 };
+        if lines::in_step_as_a_stream(rest, counts, &stream, least) {
+            let streamed = read_records(t, bytes, counts, Some(values - 3), path, drop);
+            if !a_line_each || matches!(streamed, Ok((_, 0))) {
+                return streamed;
+            }
         }
     }
     if fast_read {
