@@ -311,6 +311,41 @@ fn truncated_files() {
         err("t4.stl", stray.as_bytes()),
         "line 5: expected a number, found '0\\0'"
     );
+    // A vertex a coordinate short is named at its line, not at the keyword after it, which was
+    // read as its coordinate ("line 6: expected a number, found 'vertex'").
+    for line in [5, 6] {
+        let lines: Vec<String> = [
+            "solid q",
+            "facet normal 0 0 1",
+            "outer loop",
+            "vertex 0 0 0",
+            "vertex 1 0 0",
+            "vertex 0 1 0",
+            "endloop",
+            "endfacet",
+            "endsolid q",
+        ]
+        .iter()
+        .enumerate()
+        .map(|(i, l)| match i + 1 == line {
+            true => l.rsplit_once(' ').map_or(*l, |(kept, _)| kept).to_string(),
+            false => l.to_string(),
+        })
+        .collect();
+        assert_eq!(
+            err("short.stl", lines.join("\n").as_bytes()),
+            format!("line {line}: a vertex needs 3 coordinates, found 2")
+        );
+    }
+    // On one line, the keyword is what was found.
+    assert_eq!(
+        err(
+            "short-one-line.stl",
+            b"solid a facet normal 0 0 1 outer loop vertex 0 0 vertex 1 0 0 vertex 0 1 0 \
+              endloop endfacet endsolid a"
+        ),
+        "line 1: expected a number, found 'vertex'"
+    );
     // On one line, a facet whose normal is not three numbers is a facet still, and its normal
     // is named (it was taken into the solid's name, and the facet lost without a word).
     let facet = "outer loop vertex 0 0 0 vertex 1 0 0 vertex 0 1 0 endloop endfacet";

@@ -463,10 +463,27 @@ fn run(
         loop {
             match t.next_token() {
                 Some(w) if w.eq_ignore_ascii_case(b"vertex") => {
-                    let x = number(&mut t)?;
-                    let y = number(&mut t)?;
-                    let z = number(&mut t)?;
-                    positions.push(DVec3::new(x, y, z));
+                    let line = t.line();
+                    let mut xyz = [0.0; 3];
+                    for (k, x) in xyz.iter_mut().enumerate() {
+                        // A vertex a coordinate short is told at its own line, not at the
+                        // next line's keyword, which was read as the coordinate.
+                        let mut ahead = t.clone();
+                        let word = ahead.next_token();
+                        match word.and_then(parse_c_float) {
+                            Some(v) if v.is_finite() => (*x, t) = (v, ahead),
+                            None if word.is_some() && ahead.line() != line => {
+                                return Err(error(
+                                    path,
+                                    Some(Location::Line(line)),
+                                    format!("a vertex needs 3 coordinates, found {k}"),
+                                ));
+                            }
+                            // Its error.
+                            _ => *x = number(&mut t)?,
+                        }
+                    }
+                    positions.push(DVec3::from_array(xyz));
                 }
                 Some(w) if w.eq_ignore_ascii_case(b"endloop") => break,
                 Some(w) => {
