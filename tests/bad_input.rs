@@ -802,6 +802,39 @@ fn a_vertex_count_off_from_the_lines_is_named() {
     );
 }
 
+/// So is an OFF's, comments and faces' colours and all (the message named a face of shifted
+/// values, hinting at dropping such faces, or said the file ends early).
+#[test]
+fn an_off_vertex_count_off_from_the_lines_is_named() {
+    let body = "# a cube\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1 # top\n\
+        4 0 3 2 1\n4 4 5 6 7 255 0 0\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n";
+    let said = |n: usize, then: &str| {
+        format!(
+            "line 12: the header counts {n} vertices, but the body has 8 vertex lines before \
+             this one, the first face's, so the records are read out of place; the file then \
+             fails at line {then}"
+        )
+    };
+    let seven = format!("OFF\n7 6 0\n{body}");
+    let e = load_bytes(seven.as_bytes(), Format::Off, "seven.off".as_ref()).expect_err("7");
+    assert!(!e.collapsed_facet, "{e}");
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "seven.off: {}",
+            said(7, "11: face has fewer than 3 distinct vertices")
+        )
+    );
+    let nine = format!("OFF\n9 6 0\n{body}");
+    assert_eq!(
+        err("nine.off", nine.as_bytes()),
+        said(9, "17: the file ends early: expected 6 faces, found 5")
+    );
+    let eight = format!("OFF\n8 6 0\n{body}");
+    let loaded = load_bytes(eight.as_bytes(), Format::Off, "eight.off".as_ref()).expect("8");
+    assert_eq!(loaded.mesh.face_count(), 6);
+}
+
 /// OFF and ASCII PLY read their records value by value, so a line with a value too few (or,
 /// in PLY, too many) puts every record after it out of place, and the error used to be named
 /// where that ran out: the end of the file, or a face of shifted values, for which dropping

@@ -328,28 +328,29 @@ pub(crate) fn traced(
     ))
 }
 
-/// Where a body of records that take a line each (a PLY's: no extra values) has the header's
-/// face count but another vertex count: its lines are a run of vertex lines (as many values as
-/// a vertex has) and then exactly as many face lines (a count and that many indices) as there
-/// are faces. The run's length, and the file's line of the first face.
+/// Where a body of records that take a line each has the header's face count but another
+/// vertex count: its lines are a run of vertex lines (as many values as a vertex has) and then
+/// exactly as many face lines (a count and that many indices, and in OFF, which ignores values
+/// after a record's, any after them: a face's colour) as there are faces. The run's length, and
+/// the file's line of the first face.
 fn miscounted(
     body: &[u8],
     first_line: usize,
     (n_vertices, n_faces): (usize, usize),
     layout: &Layout,
 ) -> Option<(usize, usize)> {
-    if layout.ignore_extra {
-        return None;
-    }
     let face_like = |line: &[u8]| {
         let mut t = tokens(line).skip(layout.face_before.len());
         let n = t
             .next()
             .and_then(parse_i64)
             .and_then(|n| usize::try_from(n).ok());
-        n.is_some_and(|n| t.count() == n + layout.face_after.len())
+        n.is_some_and(|n| {
+            let (found, wanted) = (t.count(), n + layout.face_after.len());
+            found == wanted || layout.ignore_extra && found > wanted
+        })
     };
-    let mut lines = numbered_lines(body, false).peekable();
+    let mut lines = numbered_lines(body, layout.comments).peekable();
     let mut run = 0;
     while lines
         .next_if(|(_, l)| tokens(l).count() == layout.vertex.len())
