@@ -464,6 +464,19 @@ fn indices_out_of_range() {
             "element vertex 1\nproperty float x\nelement face 1",
             "line 7: a second vertex element",
         ),
+        // A second x (or face list) leaves which one is meant unknown: the first was taken.
+        (
+            "property float z\n",
+            "property float z\nproperty float x\n",
+            "line 7: the vertex element has a second property x (the first at line 4): which \
+             one is the coordinate cannot be told",
+        ),
+        (
+            "vertex_indices\n",
+            "vertex_indices\nproperty list int int vertex_index\n",
+            "line 9: the face element has a second vertex index list, vertex_index: which one \
+             holds the corners cannot be told",
+        ),
     ] {
         let ply = header.replace(from, to);
         assert_eq!(err("r6.ply", ply.as_bytes()), says);

@@ -102,10 +102,20 @@ enum Encoding {
 impl Element {
     /// Which property is the list of vertex indices of a face or strip element.
     fn indices(&self) -> Option<usize> {
-        self.properties.iter().position(|p| {
-            matches!(p.kind, Kind::List { .. })
-                && (p.name == b"vertex_indices" || p.name == b"vertex_index")
-        })
+        self.properties.iter().position(Property::is_indices)
+    }
+
+    /// A property after the one at `first` that `same` takes for it too (a second `x`), which
+    /// leaves which one the file means unknown.
+    fn again(&self, first: usize, same: impl Fn(&Property) -> bool) -> Option<&Property> {
+        self.properties[first + 1..].iter().find(|p| same(p))
+    }
+}
+
+impl Property {
+    fn is_indices(&self) -> bool {
+        matches!(self.kind, Kind::List { .. })
+            && (self.name == b"vertex_indices" || self.name == b"vertex_index")
     }
 }
 
@@ -202,14 +212,31 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
         ));
     };
     // Named at its header line, before any of the body is read.
-    if let Some(e) = header.elements.iter().find(|e| {
-        (e.name == b"face" || e.name == b"tristrips") && e.count > 0 && e.indices().is_none()
-    }) {
-        return Err(error(
-            path,
-            Some(Location::Line(e.line)),
-            format!("the {} element has no vertex_indices list", show(&e.name)),
-        ));
+    for e in header
+        .elements
+        .iter()
+        .filter(|e| e.name == b"face" || e.name == b"tristrips")
+    {
+        let list = e.indices();
+        if e.count > 0 && list.is_none() {
+            return Err(error(
+                path,
+                Some(Location::Line(e.line)),
+                format!("the {} element has no vertex_indices list", show(&e.name)),
+            ));
+        }
+        if let Some(again) = list.and_then(|i| e.again(i, Property::is_indices)) {
+            return Err(error(
+                path,
+                Some(Location::Line(again.line)),
+                format!(
+                    "the {} element has a second vertex index list, {}: which one holds the \
+                     corners cannot be told",
+                    show(&e.name),
+                    show(&again.name)
+                ),
+            ));
+        }
     }
     let n_vertices = element(&header.elements, b"vertex").map_or(0, |e| e.count);
     // Every face and strip element is read, so all count (an empty first one included).
@@ -311,10 +338,7 @@ fn line_layout(elements: &[Element], xyz: [usize; 3]) -> Option<Layout> {
     if xyz.iter().any(|&i| vertex_types[i]) {
         return None;
     }
-    let list = face.properties.iter().position(|p| {
-        matches!(p.kind, Kind::List { .. })
-            && (p.name == b"vertex_indices" || p.name == b"vertex_index")
-    })?;
+    let list = face.indices()?;
     let Kind::List { item, .. } = face.properties[list].kind else {
         return None;
     };
@@ -513,6 +537,18 @@ fn coordinates(vertex: &Element) -> Result<[usize; 3], (usize, String)> {
         };
         return Err((vertex.line, format!("the vertex element lacks {names}")));
     };
+    for (i, name) in [(x, "x"), (y, "y"), (z, "z")] {
+        if let Some(again) = vertex.again(i, |p| p.name == name.as_bytes()) {
+            return Err((
+                again.line,
+                format!(
+                    "the vertex element has a second property {name} (the first at line {}): \
+                     which one is the coordinate cannot be told",
+                    vertex.properties[i].line
+                ),
+            ));
+        }
+    }
     if let Some(p) = [x, y, z]
         .map(|i| &vertex.properties[i])
         .into_iter()
