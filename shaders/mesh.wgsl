@@ -116,7 +116,8 @@ fn shade(base: vec3<f32>, terms: vec2<f32>) -> vec4<f32> {
 }
 
 struct VsOut {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: MVC-Phong's pass after the depth pass tests for the very same depth.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) @interpolate(flat) face: u32,
@@ -221,6 +222,12 @@ fn fs_phong(in: VsOut) -> @location(0) vec4<f32> {
         n = face_normal(in.face);
     }
     return shade(albedo(in.face, in.vertex_value), lighting(n, in.world));
+}
+
+// The depth pass before MVC-Phong on polygons, whose colour is not written.
+@fragment
+fn fs_depth() -> @location(0) vec4<f32> {
+    return vec4<f32>(0.0);
 }
 
 @fragment

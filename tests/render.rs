@@ -1394,6 +1394,58 @@ fn a_thin_wall_seen_from_close_shows_its_front() {
     );
 }
 
+/// MVC-Phong over faces of many corners draws the depth first and then shades only the
+/// nearest face at each pixel (the pass that tests for the depth the first left): unlit, each
+/// pixel is its face's albedo, so the picture is flat shading's, pixel for pixel, seen at a
+/// slant (the depth bias slopes) with the nearest of three stacked 12-gons drawn first, the
+/// back one last, where a lost pixel would show the background or a face behind.
+#[test]
+fn mvc_phong_on_large_polygons_shows_the_nearest_face_only() {
+    let rig = rig();
+    let n = 12;
+    let mut p = Vec::new();
+    let mut faces = Vec::new();
+    for layer in 0..3 {
+        let z = -0.2 * layer as f64;
+        let first = p.len() as u32;
+        for i in 0..n {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            p.push(DVec3::new(a.cos() + 0.1 * layer as f64, a.sin(), z));
+        }
+        faces.push((first..first + n).collect::<Vec<u32>>());
+    }
+    let mesh = Mesh::from_polygons(p, &faces).expect("valid");
+    let d = rig.upload(&mesh);
+    let mut cam = camera(&d.scene, ViewAngle::Front);
+    cam.azimuth = 35.0;
+    cam.elevation = 25.0;
+    let drawn = |shading| {
+        let s = DrawSettings {
+            shading,
+            colour: ColourMode::Patch,
+            ..unlit()
+        };
+        rig.draw(&d, &cam, &s, 128)
+    };
+    let (flat, phong) = (drawn(Shading::Flat), drawn(Shading::Phong));
+    let background = flat
+        .rgba
+        .chunks_exact(4)
+        .filter(|p| p[..3] == flat.rgba[..3])
+        .count();
+    assert!(
+        background < flat.rgba.len() / 4 / 2,
+        "{background} pixels of background"
+    );
+    let differ = flat
+        .rgba
+        .chunks_exact(4)
+        .zip(phong.rgba.chunks_exact(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(differ, 0, "{differ} pixels differ from flat shading's");
+}
+
 /// A bow-tie quad (no face normal) whose vertices do have normals, all one tilted `N0`: MVC-Phong
 /// interpolates them with unsigned weights (method.md §8's `|a×b|`), so every inner pixel is lit
 /// by `N0`, as Gouraud lights it, not as facing the eye (the face normal signed every weight to

@@ -38,6 +38,10 @@ pub struct Renderer {
     flat: wgpu::RenderPipeline,
     gouraud: wgpu::RenderPipeline,
     phong: wgpu::RenderPipeline,
+    /// MVC-Phong where [`Scene`] asks for a depth pass: that pass, then one that shades each
+    /// pixel's nearest face alone.
+    depth_only: wgpu::RenderPipeline,
+    phong_nearest: wgpu::RenderPipeline,
     wire: wgpu::RenderPipeline,
     highlight: wgpu::RenderPipeline,
     pick: wgpu::RenderPipeline,
@@ -78,6 +82,7 @@ struct PipelineSpec<'a> {
     samples: u32,
     topology: wgpu::PrimitiveTopology,
     blend: Option<wgpu::BlendState>,
+    colour_writes: wgpu::ColorWrites,
     depth_write: bool,
     depth_compare: wgpu::CompareFunction,
     depth_bias: wgpu::DepthBiasState,
@@ -120,7 +125,7 @@ fn pipeline(
             targets: &[Some(wgpu::ColorTargetState {
                 format: s.format,
                 blend: s.blend,
-                write_mask: wgpu::ColorWrites::ALL,
+                write_mask: s.colour_writes,
             })],
         }),
         multiview_mask: None,
@@ -214,6 +219,7 @@ impl Renderer {
             samples,
             topology: wgpu::PrimitiveTopology::TriangleList,
             blend: None,
+            colour_writes: wgpu::ColorWrites::ALL,
             depth_write: true,
             // Or equal: a steep face's push back can reach the far plane's 0, which is also the
             // cleared depth (a sphere drawn into one pixel was background).
@@ -228,6 +234,7 @@ impl Renderer {
             samples: sample_count,
             topology: wgpu::PrimitiveTopology::LineList,
             blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+            colour_writes: wgpu::ColorWrites::ALL,
             depth_write: false,
             depth_compare: wgpu::CompareFunction::GreaterEqual,
             depth_bias: Default::default(),
@@ -248,6 +255,25 @@ impl Renderer {
                 device,
                 &mesh_pl,
                 mesh_spec("fs_phong", format, sample_count),
+            ),
+            depth_only: pipeline(
+                device,
+                &mesh_pl,
+                PipelineSpec {
+                    colour_writes: wgpu::ColorWrites::empty(),
+                    ..mesh_spec("fs_depth", format, sample_count)
+                },
+            ),
+            // The same depth, bias and all, as the depth pass left: the last of equally near
+            // faces is seen, as with one pass.
+            phong_nearest: pipeline(
+                device,
+                &mesh_pl,
+                PipelineSpec {
+                    depth_write: false,
+                    depth_compare: wgpu::CompareFunction::Equal,
+                    ..mesh_spec("fs_phong", format, sample_count)
+                },
             ),
             pick: pipeline(device, &mesh_pl, mesh_spec("fs_pick", ID_FORMAT, 1)),
             wire: pipeline(device, &lines_pl, lines_spec("vs_wire")),
@@ -371,10 +397,15 @@ impl Renderer {
         let faces = match s.shading {
             Shading::Flat => &self.flat,
             Shading::Gouraud => &self.gouraud,
+            Shading::Phong if scene.depth_pass => &self.phong_nearest,
             Shading::Phong => &self.phong,
         };
-        pass.set_pipeline(faces);
         pass.set_bind_group(0, &scene.mesh_group, &[]);
+        if s.shading == Shading::Phong && scene.depth_pass {
+            pass.set_pipeline(&self.depth_only);
+            pass.draw(0..3 * scene.triangle_count, 0..1);
+        }
+        pass.set_pipeline(faces);
         pass.draw(0..3 * scene.triangle_count, 0..1);
         if s.wireframe {
             pass.set_pipeline(&self.wire);

@@ -50,11 +50,20 @@ pub struct Scene {
     pub(super) highlight_count: u32,
     highlight_capacity: usize,
     face_count: usize,
+    /// Whether MVC-Phong draws the depth first ([`MVC_DEPTH_PASS_FROM`]).
+    pub(super) depth_pass: bool,
     /// Scene space: the unit-sized copy's (a single point: unit scale about it).
     frame: UnitFrame,
     radius: f32,
     bytes: u64,
 }
+
+/// The corners from which a face makes MVC-Phong draw the depth first and then shade only the
+/// nearest face at each pixel: a fragment's MVC is a pass over its polygon's corners, so
+/// shading every layer of such faces behind the nearest cost more than drawing them twice (40
+/// stacked 256-gons took 47 s a picture on a software adapter, 4.8 s so). Not for quads, whose
+/// second pass over a 500k-face torus cost more (1.8 s against 1.6 s a picture) than it saved.
+pub(super) const MVC_DEPTH_PASS_FROM: usize = 9;
 
 /// Splits every face into triangles for rasterisation only: a fan for convex polygons, earcut
 /// in the face's plane otherwise. Each triangle is `[v0, v1, v2, face]`.
@@ -269,6 +278,7 @@ impl Scene {
             highlight_count: 0,
             highlight_capacity: max_arity,
             face_count: mesh.face_count(),
+            depth_pass: max_arity >= MVC_DEPTH_PASS_FROM,
             frame,
             radius,
             bytes,
