@@ -337,6 +337,14 @@ fn truncated_files() {
             format!("line {line}: a vertex needs 3 coordinates, found 2")
         );
     }
+    // A word that is no number on the next line is what was found there.
+    assert_eq!(
+        err(
+            "junk.stl",
+            b"solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\n0x\n"
+        ),
+        "line 6: expected a number, found '0x'"
+    );
     // On one line, the keyword is what was found.
     assert_eq!(
         err(
@@ -481,6 +489,14 @@ fn indices_out_of_range() {
         let ply = header.replace(from, to);
         assert_eq!(err("r6.ply", ply.as_bytes()), says);
     }
+    // An empty face element needs no list, and so none of its two lists is read.
+    let empty = header.replace("element face 1", "element face 0").replace(
+        "vertex_indices\n",
+        "vertex_indices\nproperty list int int vertex_indices\nelement face 1\n\
+             property list int int vertex_indices\n",
+    ) + "3 0 1 2\n";
+    let loaded = load_bytes(empty.as_bytes(), Format::Ply, "empty.ply".as_ref());
+    assert_eq!(loaded.expect("loads").mesh.face_count(), 1);
     let mut ply = header
         .replace("ascii", "binary_little_endian")
         .replace("0 0 0\n1 0 0\n0 1 0\n", "")
@@ -843,6 +859,15 @@ fn an_off_vertex_count_off_from_the_lines_is_named() {
         err("nine.off", nine.as_bytes()),
         said(9, "17: the file ends early: expected 6 faces, found 5")
     );
+    // A face of two corners after the vertices could be a vertex too: not counted as one.
+    let two = format!(
+        "OFF\n8 6 0\n{}",
+        body.replace("4 0 3 2 1\n", "2 0 1\n4 0 3 2 1\n")
+    );
+    assert_eq!(
+        err("two.off", two.as_bytes()),
+        "line 12: face has fewer than 3 distinct vertices"
+    );
     let eight = format!("OFF\n8 6 0\n{body}");
     let loaded = load_bytes(eight.as_bytes(), Format::Off, "eight.off".as_ref()).expect("8");
     assert_eq!(loaded.mesh.face_count(), 6);
@@ -926,6 +951,16 @@ fn a_record_line_out_of_step_is_named() {
         assert!(dropped.contains(&expected), "{dropped}");
     }
     assert_eq!(drop_off(&cube.replace("3 4 5\n", "3 4 5 6\n")), Ok(12));
+    // Free-format records, two vertices on a line and a face over two, in as many lines as
+    // records: read as a stream still, since a line holds more than a record, with the file's
+    // own collapsed face named at its line, or left out on request.
+    let free = "OFF\n8 7 12\n0 0 0 1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n4 0 3\n2 1\n\
+        4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n3 0 0 1\n";
+    assert_eq!(
+        err("free.off", free.as_bytes()),
+        "line 17: face has fewer than 3 distinct vertices"
+    );
+    assert_eq!(drop_off(free), Ok(6));
     let dropping = |name: &str, text: &str| {
         let options = LoadOptions {
             drop_collapsed: true,

@@ -1416,6 +1416,10 @@ fn mvc_phong_on_large_polygons_shows_the_nearest_face_only() {
     }
     let mesh = Mesh::from_polygons(p, &faces).expect("valid");
     let d = rig.upload(&mesh);
+    assert!(d.scene.draws_depth_first());
+    // Quads and triangles are drawn in one pass.
+    assert!(!rig.upload(&square(true)).scene.draws_depth_first());
+    assert!(!rig.upload(&sphere(20)).scene.draws_depth_first());
     let mut cam = camera(&d.scene, ViewAngle::Front);
     cam.azimuth = 35.0;
     cam.elevation = 25.0;

@@ -339,7 +339,8 @@ fn miscounted(
     (n_vertices, n_faces): (usize, usize),
     layout: &Layout,
 ) -> Option<(usize, usize)> {
-    let face_like = |line: &[u8]| {
+    // A face line, of exactly its values or (`colour`, in OFF) more.
+    let face_like = |line: &[u8], colour: bool| {
         let mut t = tokens(line).skip(layout.face_before.len());
         let n = t
             .next()
@@ -347,21 +348,23 @@ fn miscounted(
             .and_then(|n| usize::try_from(n).ok());
         n.is_some_and(|n| {
             let (found, wanted) = (t.count(), n + layout.face_after.len());
-            found == wanted || layout.ignore_extra && found > wanted
+            found == wanted || colour && found > wanted
         })
     };
     let mut lines = numbered_lines(body, layout.comments).peekable();
-    let mut run = 0;
-    while lines
-        .next_if(|(_, l)| tokens(l).count() == layout.vertex.len())
-        .is_some()
-    {
-        run += 1;
+    let (mut run, mut last) = (0, None);
+    while let Some((_, l)) = lines.next_if(|(_, l)| tokens(l).count() == layout.vertex.len()) {
+        (run, last) = (run + 1, Some(l));
+    }
+    // A run that ends in a line that is a face's too (`2 0 1`, a vertex or a face of two
+    // corners) may be a vertex short, or the faces one over.
+    if last.is_some_and(|l| face_like(l, false)) {
+        return None;
     }
     let &(first_face, _) = lines.peek()?;
     let mut faces = 0;
     for (_, line) in lines {
-        if !face_like(line) {
+        if !face_like(line, layout.ignore_extra) {
             return None;
         }
         faces += 1;
@@ -377,6 +380,29 @@ pub(crate) fn a_line_each(
     comments: bool,
 ) -> bool {
     numbered_lines(body, comments).count() == n_vertices + n_faces
+}
+
+/// Whether some line of `body`, each line read as one record in order (`counts.0` vertices,
+/// then faces), holds more values than its record takes: records that share a line.
+pub(crate) fn a_line_holds_more(
+    body: &[u8],
+    (n_vertices, _): (usize, usize),
+    layout: &Layout,
+) -> bool {
+    numbered_lines(body, layout.comments)
+        .enumerate()
+        .any(|(i, (_, line))| {
+            let found = tokens(line).count();
+            if i < n_vertices {
+                return found > layout.vertex.len();
+            }
+            let before = layout.face_before.len();
+            let n = tokens(line)
+                .nth(before)
+                .and_then(parse_i64)
+                .and_then(|n| usize::try_from(n).ok());
+            n.is_some_and(|n| found > before + 1 + n + layout.face_after.len())
+        })
 }
 
 /// Whether the records, read value by value whatever the lines, take every value of `body`

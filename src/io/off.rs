@@ -141,11 +141,12 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     // face's count and indices, is read so where a record a line does not read it whole: it
     // fails, or leaves faces out where some line does not hold one record (where each does,
     // values after a face's indices are its colour, which a stream would read as records).
-    // Where as many lines as records hold values, one line a value short is likelier than
-    // that layout, and its values may fill the counts by chance: the stream is taken only
-    // where it reads every face whole (it loaded a cube a value short as 11 faces of misplaced
-    // values, with faces left out on request). One with vertex colours, which may be 3 or 4
-    // values and end with their line, cannot be read so, and is read a record a line.
+    // Where as many lines as records hold values, a record over two lines means another line
+    // holds two: without a line that holds more than a record, the line that holds too few is
+    // a value short, and the stream's values, which may fill the counts by chance, would load
+    // a mesh of misplaced values (a cube's 12 triangles as 11 faces, with faces left out on
+    // request). One with vertex colours, which may be 3 or 4 values and end with their line,
+    // cannot be read so, and is read a record a line.
     let a_line_each = lines::a_line_each(rest, counts, layout.comments);
     let stream_may = match &read {
         Err(_) => true,
@@ -158,12 +159,9 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
             vertex: vec![false; values],
             ..Layout::off()
         };
-        let least = if a_line_each { 3 } else { 0 };
-        if lines::in_step_as_a_stream(rest, counts, &stream, least) {
-            let streamed = read_records(t, bytes, counts, Some(values - 3), path, drop);
-            if !a_line_each || matches!(streamed, Ok((_, 0))) {
-                return streamed;
-            }
+        let shared = !a_line_each || lines::a_line_holds_more(rest, counts, &stream);
+        if shared && lines::in_step_as_a_stream(rest, counts, &stream, 0) {
+            return read_records(t, bytes, counts, Some(values - 3), path, drop);
         }
     }
     if fast_read {

@@ -225,7 +225,11 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
                 format!("the {} element has no vertex_indices list", show(&e.name)),
             ));
         }
-        if let Some(again) = list.and_then(|i| e.again(i, Property::is_indices)) {
+        // An empty element's lists are never read, as it needs none.
+        if let Some(again) = list
+            .filter(|_| e.count > 0)
+            .and_then(|i| e.again(i, Property::is_indices))
+        {
             return Err(error(
                 path,
                 Some(Location::Line(again.line)),

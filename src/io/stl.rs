@@ -467,12 +467,16 @@ fn run(
                     let mut xyz = [0.0; 3];
                     for (k, x) in xyz.iter_mut().enumerate() {
                         // A vertex a coordinate short is told at its own line, not at the
-                        // next line's keyword, which was read as the coordinate.
+                        // next line's keyword (a word that is no number), which was read as
+                        // the coordinate.
                         let mut ahead = t.clone();
                         let word = ahead.next_token();
                         match word.and_then(parse_c_float) {
                             Some(v) if v.is_finite() => (*x, t) = (v, ahead),
-                            None if word.is_some() && ahead.line() != line => {
+                            None if word.is_some_and(|w| {
+                                w.first().is_some_and(u8::is_ascii_alphabetic)
+                            }) && ahead.line() != line =>
+                            {
                                 return Err(error(
                                     path,
                                     Some(Location::Line(line)),

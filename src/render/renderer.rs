@@ -397,11 +397,11 @@ impl Renderer {
         let faces = match s.shading {
             Shading::Flat => &self.flat,
             Shading::Gouraud => &self.gouraud,
-            Shading::Phong if scene.depth_pass => &self.phong_nearest,
+            Shading::Phong if scene.draws_depth_first() => &self.phong_nearest,
             Shading::Phong => &self.phong,
         };
         pass.set_bind_group(0, &scene.mesh_group, &[]);
-        if s.shading == Shading::Phong && scene.depth_pass {
+        if s.shading == Shading::Phong && scene.draws_depth_first() {
             pass.set_pipeline(&self.depth_only);
             pass.draw(0..3 * scene.triangle_count, 0..1);
         }

@@ -50,8 +50,7 @@ pub struct Scene {
     pub(super) highlight_count: u32,
     highlight_capacity: usize,
     face_count: usize,
-    /// Whether MVC-Phong draws the depth first ([`MVC_DEPTH_PASS_FROM`]).
-    pub(super) depth_pass: bool,
+    depth_pass: bool,
     /// Scene space: the unit-sized copy's (a single point: unit scale about it).
     frame: UnitFrame,
     radius: f32,
@@ -61,7 +60,7 @@ pub struct Scene {
 /// The corners from which a face makes MVC-Phong draw the depth first and then shade only the
 /// nearest face at each pixel: a fragment's MVC is a pass over its polygon's corners, so
 /// shading every layer of such faces behind the nearest cost more than drawing them twice (40
-/// stacked 256-gons took 47 s a picture on a software adapter, 4.8 s so). Not for quads, whose
+/// stacked 256-gons took 47 s a picture on a software adapter, 3.6–4.8 s so). Not for quads, whose
 /// second pass over a 500k-face torus cost more (1.8 s against 1.6 s a picture) than it saved.
 pub(super) const MVC_DEPTH_PASS_FROM: usize = 9;
 
@@ -426,6 +425,12 @@ impl Scene {
 
     pub fn face_count(&self) -> usize {
         self.face_count
+    }
+
+    /// Whether MVC-Phong draws the depth first and then shades only the nearest face at each
+    /// pixel: where a face has [`MVC_DEPTH_PASS_FROM`] corners or more.
+    pub fn draws_depth_first(&self) -> bool {
+        self.depth_pass
     }
 
     /// GPU memory the mesh's buffers take, in bytes.
