@@ -345,6 +345,13 @@ fn truncated_files() {
         ),
         "line 6: expected a number, found '0x'"
     );
+    assert_eq!(
+        err(
+            "nanq.stl",
+            b"solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0\nNaNQ\nvertex 0 1 0\n"
+        ),
+        "line 5: expected a number, found 'NaNQ'"
+    );
     // On one line, the keyword is what was found.
     assert_eq!(
         err(
@@ -961,6 +968,11 @@ fn a_record_line_out_of_step_is_named() {
         "line 17: face has fewer than 3 distinct vertices"
     );
     assert_eq!(drop_off(free), Ok(6));
+    // And a face wrapped so that the next line starts with its last index, which a record a
+    // line reads as a count of 7 on a line of 6 values: no line holds more, but every face
+    // the stream reads has 3 corners or more.
+    let quads = "4 0 3 2 1\n4 4 5 6\n7 4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n";
+    assert_eq!(drop_off(&format!("OFF\n8 6 12\n{vertices}{quads}")), Ok(6));
     let dropping = |name: &str, text: &str| {
         let options = LoadOptions {
             drop_collapsed: true,

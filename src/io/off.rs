@@ -141,12 +141,13 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     // face's count and indices, is read so where a record a line does not read it whole: it
     // fails, or leaves faces out where some line does not hold one record (where each does,
     // values after a face's indices are its colour, which a stream would read as records).
-    // Where as many lines as records hold values, a record over two lines means another line
-    // holds two: without a line that holds more than a record, the line that holds too few is
-    // a value short, and the stream's values, which may fill the counts by chance, would load
-    // a mesh of misplaced values (a cube's 12 triangles as 11 faces, with faces left out on
-    // request). One with vertex colours, which may be 3 or 4 values and end with their line,
-    // cannot be read so, and is read a record a line.
+    // Where as many lines as records hold values, a line a value short is likelier, and the
+    // stream's values may fill the counts by chance (a cube's 12 triangles read as 11 faces,
+    // some of one or two corners, left out on request): the stream is taken there where every
+    // face it reads has 3 corners or more, or where some line holds more values than its
+    // record (which a record over two lines then needs, unless the next record's count is
+    // read from the wrapped values). One with vertex colours, which may be 3 or 4 values and
+    // end with their line, cannot be read so, and is read a record a line.
     let a_line_each = lines::a_line_each(rest, counts, layout.comments);
     let stream_may = match &read {
         Err(_) => true,
@@ -159,8 +160,13 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
             vertex: vec![false; values],
             ..Layout::off()
         };
-        let shared = !a_line_each || lines::a_line_holds_more(rest, counts, &stream);
-        if shared && lines::in_step_as_a_stream(rest, counts, &stream, 0) {
+        let in_step = |least| lines::in_step_as_a_stream(rest, counts, &stream, least);
+        let taken = if a_line_each {
+            in_step(3) || lines::a_line_holds_more(rest, counts, &stream) && in_step(0)
+        } else {
+            in_step(0)
+        };
+        if taken {
             return read_records(t, bytes, counts, Some(values - 3), path, drop);
         }
     }

@@ -353,6 +353,15 @@ fn skip_end_name(t: &mut Tokens) {
     }
 }
 
+/// Whether `w` is one of ASCII STL's keywords, in any case.
+fn keyword(w: &[u8]) -> bool {
+    [
+        "solid", "facet", "normal", "outer", "loop", "vertex", "endloop", "endfacet", "endsolid",
+    ]
+    .iter()
+    .any(|k| w.eq_ignore_ascii_case(k.as_bytes()))
+}
+
 /// Whether `w` reads as a facet normal's component: any number, NaN and infinity included
 /// (which some exporters write for degenerate facets, MSVC's runtime as `-1.#IND00e+000`).
 fn normal_component(w: &[u8]) -> bool {
@@ -467,16 +476,12 @@ fn run(
                     let mut xyz = [0.0; 3];
                     for (k, x) in xyz.iter_mut().enumerate() {
                         // A vertex a coordinate short is told at its own line, not at the
-                        // next line's keyword (a word that is no number), which was read as
-                        // the coordinate.
+                        // next line's keyword, which was read as the coordinate.
                         let mut ahead = t.clone();
                         let word = ahead.next_token();
                         match word.and_then(parse_c_float) {
                             Some(v) if v.is_finite() => (*x, t) = (v, ahead),
-                            None if word.is_some_and(|w| {
-                                w.first().is_some_and(u8::is_ascii_alphabetic)
-                            }) && ahead.line() != line =>
-                            {
+                            None if word.is_some_and(keyword) && ahead.line() != line => {
                                 return Err(error(
                                     path,
                                     Some(Location::Line(line)),
