@@ -212,24 +212,20 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
         ));
     };
     // Named at its header line, before any of the body is read.
+    // An empty element needs no list, since none is read.
     for e in header
         .elements
         .iter()
-        .filter(|e| e.name == b"face" || e.name == b"tristrips")
+        .filter(|e| (e.name == b"face" || e.name == b"tristrips") && e.count > 0)
     {
-        let list = e.indices();
-        if e.count > 0 && list.is_none() {
+        let Some(list) = e.indices() else {
             return Err(error(
                 path,
                 Some(Location::Line(e.line)),
                 format!("the {} element has no vertex_indices list", show(&e.name)),
             ));
-        }
-        // An empty element's lists are never read, as it needs none.
-        if let Some(again) = list
-            .filter(|_| e.count > 0)
-            .and_then(|i| e.again(i, Property::is_indices))
-        {
+        };
+        if let Some(again) = e.again(list, Property::is_indices) {
             return Err(error(
                 path,
                 Some(Location::Line(again.line)),

@@ -394,17 +394,17 @@ impl Renderer {
     /// Records the draw calls for `scene` into a pass whose targets match this renderer, with
     /// a depth buffer cleared to 0: depth is reversed (1 near, 0 far; nearer passes).
     pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>, scene: &Scene, s: &DrawSettings) {
+        pass.set_bind_group(0, &scene.mesh_group, &[]);
         let faces = match s.shading {
             Shading::Flat => &self.flat,
             Shading::Gouraud => &self.gouraud,
-            Shading::Phong if scene.draws_depth_first() => &self.phong_nearest,
+            Shading::Phong if scene.draws_depth_first() => {
+                pass.set_pipeline(&self.depth_only);
+                pass.draw(0..3 * scene.triangle_count, 0..1);
+                &self.phong_nearest
+            }
             Shading::Phong => &self.phong,
         };
-        pass.set_bind_group(0, &scene.mesh_group, &[]);
-        if s.shading == Shading::Phong && scene.draws_depth_first() {
-            pass.set_pipeline(&self.depth_only);
-            pass.draw(0..3 * scene.triangle_count, 0..1);
-        }
         pass.set_pipeline(faces);
         pass.draw(0..3 * scene.triangle_count, 0..1);
         if s.wireframe {

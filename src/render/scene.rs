@@ -48,9 +48,9 @@ pub struct Scene {
     pub(super) triangle_count: u32,
     pub(super) edge_count: u32,
     pub(super) highlight_count: u32,
-    highlight_capacity: usize,
+    /// The most corners of any face (the highlight buffer holds as many edges).
+    max_arity: usize,
     face_count: usize,
-    depth_pass: bool,
     /// Scene space: the unit-sized copy's (a single point: unit scale about it).
     frame: UnitFrame,
     radius: f32,
@@ -60,8 +60,9 @@ pub struct Scene {
 /// The corners from which a face makes MVC-Phong draw the depth first and then shade only the
 /// nearest face at each pixel: a fragment's MVC is a pass over its polygon's corners, so
 /// shading every layer of such faces behind the nearest cost more than drawing them twice (40
-/// stacked 256-gons took 47 s a picture on a software adapter, 3.6–4.8 s so). Not for quads, whose
-/// second pass over a 500k-face torus cost more (1.8 s against 1.6 s a picture) than it saved.
+/// stacked 256-gons took 47 s a picture on a software adapter, 3.6–4.8 s so). Not for quads,
+/// whose second pass over a 500k-face torus cost more (1.8 s against 1.6 s a picture) than it
+/// saved.
 pub(super) const MVC_DEPTH_PASS_FROM: usize = 9;
 
 /// Splits every face into triangles for rasterisation only: a fan for convex polygons, earcut
@@ -275,9 +276,8 @@ impl Scene {
             triangle_count: (tris.len() / 4) as u32,
             edge_count: topo.edge_count() as u32,
             highlight_count: 0,
-            highlight_capacity: max_arity,
+            max_arity,
             face_count: mesh.face_count(),
-            depth_pass: max_arity >= MVC_DEPTH_PASS_FROM,
             frame,
             radius,
             bytes,
@@ -356,7 +356,7 @@ impl Scene {
             return;
         };
         let mut words = Vec::new();
-        for h in topo.face_halfedges(f).take(self.highlight_capacity) {
+        for h in topo.face_halfedges(f).take(self.max_arity) {
             let e = topo.edge(h);
             let [a, b] = topo.edge_vertices(e);
             let [hi, lo] = split(kappa.get(e.idx()).map(|k| self.frame.times_size(k, 1)));
@@ -430,7 +430,7 @@ impl Scene {
     /// Whether MVC-Phong draws the depth first and then shades only the nearest face at each
     /// pixel: where a face has [`MVC_DEPTH_PASS_FROM`] corners or more.
     pub fn draws_depth_first(&self) -> bool {
-        self.depth_pass
+        self.max_arity >= MVC_DEPTH_PASS_FROM
     }
 
     /// GPU memory the mesh's buffers take, in bytes.
