@@ -799,7 +799,9 @@ fn a_vertex_count_off_from_the_lines_is_named() {
         ..LoadOptions::default()
     };
     let dropped = load_bytes_with(five.as_bytes(), Format::Ply, "five.ply".as_ref(), options);
-    let then = "3 faces read so have fewer than 3 distinct vertices";
+    // Read so, with the collapsed faces left out, the records run past the body's last line.
+    let then = "the file then fails at line 17: found '3' after the last element the header \
+        counts (face, 4 records): a count in the header may be short";
     assert_eq!(
         dropped.expect_err("miscounted").to_string(),
         format!("five.ply: {}", said(5, then))
@@ -878,6 +880,68 @@ fn an_off_vertex_count_off_from_the_lines_is_named() {
     let eight = format!("OFF\n8 6 0\n{body}");
     let loaded = load_bytes(eight.as_bytes(), Format::Off, "eight.off".as_ref()).expect("8");
     assert_eq!(loaded.mesh.face_count(), 6);
+}
+
+/// Values after the records an OFF or ASCII PLY header counts mean the counts and the body
+/// disagree: a face count one short dropped the last face without a word, and a vertex count
+/// one short whose last vertex line reads as a face (running over the next line, which put the
+/// faces back in step) loaded a wrong mesh. Blank lines and comments after them are fine.
+#[test]
+fn values_after_the_counted_records_are_named() {
+    let vertices = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
+    let faces = "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n";
+    let off = |counts: &str, vertices: &str| format!("OFF\n{counts}\n{vertices}{faces}");
+    assert_eq!(
+        err("five.off", off("8 5 0", vertices).as_bytes()),
+        "line 16: found '4' after the 5 faces the header counts: a count in the header may be \
+         short"
+    );
+    // The same over free-format records (a face over two lines).
+    let wrapped = off("8 5 0", vertices).replacen("4 0 3 2 1\n", "4 0 3\n2 1\n", 1);
+    assert_eq!(
+        err("wrapped.off", wrapped.as_bytes()),
+        "line 17: found '4' after the 5 faces the header counts: a count in the header may be \
+         short"
+    );
+    let extra = format!("{vertices}3 0 1\n");
+    assert_eq!(
+        err("vertex-short.off", off("8 6 0", &extra).as_bytes()),
+        "line 12: the header counts 8 vertices, but the body has 9 vertex lines before this one, \
+         the first face's, so the records are read out of place; read so, they make another \
+         mesh than the lines hold"
+    );
+    // Blank lines, comments and DOS's end-of-file mark may follow, on either reader.
+    let trailing = off("8 6 0", vertices) + "\n  \n# end\n\x1a";
+    let wrapped = trailing.replacen("4 0 3 2 1\n", "4 0 3\n2 1\n", 1);
+    for (name, text) in [("t.off", &trailing), ("wrapped.off", &wrapped)] {
+        let loaded = load_bytes(text.as_bytes(), Format::Off, name.as_ref()).expect(name);
+        assert_eq!(loaded.mesh.face_count(), 6, "{name}");
+    }
+
+    let ply = |nv: usize, nf: usize, vertices: &str| {
+        format!(
+            "ply\nformat ascii 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\n\
+             property float z\nelement face {nf}\nproperty list uchar int vertex_indices\n\
+             end_header\n{vertices}{faces}"
+        )
+    };
+    assert_eq!(
+        err("five.ply", ply(8, 5, vertices).as_bytes()),
+        "line 23: found '4' after the last element the header counts (face, 5 records): a count \
+         in the header may be short"
+    );
+    assert!(
+        err("vertex-short.ply", ply(8, 6, &extra).as_bytes()).starts_with(
+            "line 19: the header counts 8 vertices, but the body has 9 vertex lines before this \
+             one"
+        )
+    );
+    let trailing = ply(8, 6, vertices) + "\n \n\x1a\x1a";
+    let wrapped = trailing.replacen("4 0 3 2 1\n", "4 0 3\n2 1\n", 1);
+    for (name, text) in [("t.ply", &trailing), ("wrapped.ply", &wrapped)] {
+        let loaded = load_bytes(text.as_bytes(), Format::Ply, name.as_ref()).expect(name);
+        assert_eq!(loaded.mesh.face_count(), 6, "{name}");
+    }
 }
 
 /// OFF and ASCII PLY read their records value by value, so a line with a value too few (or,
@@ -983,10 +1047,11 @@ fn a_record_line_out_of_step_is_named() {
             .to_string()
     };
     assert!(dropping("last-long.ply", &last_long).contains("line 13: a vertex on this line"));
-    assert!(
-        dropping("extra.ply", &extra)
-            .ends_with("a face read so has fewer than 3 distinct vertices, at line 13"),
-    );
+    // Read so, the records run past the body's last line.
+    assert!(dropping("extra.ply", &extra).ends_with(
+        "the file then fails at line 15: found '3' after the last element the header counts \
+         (face, 2 records): a count in the header may be short"
+    ));
     // A face the file itself has collapsed, before the line out of step, is left out; the
     // faces after that line still name it (the file used to load with the shifted face left
     // out too, reading `3 0 1` and `2 1 1` as the faces 0 1 2 and 1 1).

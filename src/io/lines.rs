@@ -52,8 +52,8 @@ pub(crate) type Records = (Vec<DVec3>, Vec<u32>, Vec<u32>);
 const PIECE: usize = 1 << 18;
 
 /// Reads `n_vertices` vertex lines and then `n_faces` face lines from `body` (blank lines and
-/// comments skipped, anything after the last record ignored); `None` where the body is not
-/// one record per line as `layout` says.
+/// comments skipped); `None` where the body is not one record per line as `layout` says, or
+/// holds lines after the last record (which the format's reader names).
 pub(crate) fn parse(
     body: &[u8],
     n_vertices: usize,
@@ -66,14 +66,14 @@ pub(crate) fn parse(
         .par_iter()
         .map(|p| lines(p, layout.comments).count())
         .collect();
-    if records.iter().sum::<usize>() < n_vertices + n_faces {
+    if records.iter().sum::<usize>() != n_vertices + n_faces {
         return None;
     }
     let first = running_starts(records.iter().copied(), 0);
     let parts: Vec<Part> = pieces
         .par_iter()
         .zip(first)
-        .map(|(p, first)| piece(p, first, n_vertices, n_faces, layout))
+        .map(|(p, first)| piece(p, first, n_vertices, layout))
         .collect::<Option<_>>()?;
     let n_corners: usize = parts.iter().map(|p| p.corners.len()).sum();
     u32::try_from(n_corners).ok()?;
@@ -181,13 +181,7 @@ fn number(token: &[u8], integer: bool) -> Option<f64> {
 }
 
 /// Parses a piece whose first record line is record `first`.
-fn piece(
-    piece: &[u8],
-    first: usize,
-    n_vertices: usize,
-    n_faces: usize,
-    layout: &Layout,
-) -> Option<Part> {
+fn piece(piece: &[u8], first: usize, n_vertices: usize, layout: &Layout) -> Option<Part> {
     let mut part = Part::default();
     for (r, line) in (first..).zip(lines(piece, layout.comments)) {
         let mut t = tokens(line);
@@ -203,7 +197,8 @@ fn piece(
                 return None;
             }
             part.positions.push(DVec3::from_array(xyz));
-        } else if r < n_vertices + n_faces {
+        } else {
+            // A face: [`parse`] counted the lines, so the records end with the body.
             for &integer in &layout.face_before {
                 number(t.next()?, integer)?;
             }
@@ -216,8 +211,6 @@ fn piece(
                 number(t.next()?, integer)?;
             }
             part.ends.push(u32::try_from(part.corners.len()).ok()?);
-        } else {
-            break;
         }
         if !layout.ignore_extra && t.next().is_some() {
             return None;
@@ -240,8 +233,12 @@ pub(crate) fn traced(
     counts: (usize, usize),
     layout: &Layout,
 ) -> Result<(Mesh, usize), LoadError> {
+    // A read without a fault is traced only where the lines say the header miscounts: a
+    // vertex short whose line reads as a face runs over the next line, which puts the faces
+    // back in step with the lines, and all the counts are met by a wrong mesh.
+    let each = a_line_each(body, counts, layout.comments);
     let traceable = match &read {
-        Ok((_, 0)) => false,
+        Ok((_, 0)) => !each && miscounted(body, first_line, counts, layout).is_some(),
         Ok(_) => true,
         Err(e) => matches!(e.location, Some(Location::Line(_)) | None),
     };
@@ -249,7 +246,7 @@ pub(crate) fn traced(
         return read;
     }
     let in_step = || !layout.ignore_extra && in_step_as_a_stream(body, counts, layout, 3);
-    if !a_line_each(body, counts, layout.comments) {
+    if !each {
         // Records over lines or several on one, read in step, are the file's way of writing.
         if in_step() {
             return read;
@@ -263,6 +260,7 @@ pub(crate) fn traced(
                         }
                         _ => format!("the file then fails: {}", e.reason),
                     },
+                    Ok((_, 0)) => "read so, they make another mesh than the lines hold".into(),
                     Ok((_, 1)) => "a face read so has fewer than 3 distinct vertices".into(),
                     Ok((_, n)) => format!("{n} faces read so have fewer than 3 distinct vertices"),
                 };

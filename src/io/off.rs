@@ -7,7 +7,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::lines::{self, Layout};
-use super::scan::{Binary, Tokens, parse_c_float, parse_i64, show};
+use super::scan::{Binary, Tokens, before_end_mark, parse_c_float, parse_i64, show};
 use super::{LoadError, Location, counted, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
 
@@ -118,7 +118,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     // A vertex or face per line, as nearly every file has them, is read in parallel; the
     // reader below takes anything else, and finds what is wrong where the fast path gives up.
     let layout = Layout::off();
-    let rest = bytes.get(t.pos()..).unwrap_or_default();
+    let rest = before_end_mark(bytes.get(t.pos()..).unwrap_or_default());
     let fast = (n_faces > 0)
         .then(|| lines::parse(rest, n_vertices, n_faces, &layout))
         .flatten()
@@ -298,14 +298,28 @@ fn read_records(
             t.skip_line();
         }
     }
-    Mesh::from_flat_dropping(positions, offsets, corners, drop).map_err(|e| {
+    let mesh = Mesh::from_flat_dropping(positions, offsets, corners, drop).map_err(|e| {
         mesh_error(
             path,
             e,
             |f| face_lines.get(f).copied().and_then(at),
             |_| None,
         )
-    })
+    })?;
+    // Values after the last face mean the header and the body disagree: a count one short
+    // would otherwise drop the last face without a word.
+    if let Some(token) = t.next_past_end_marks() {
+        return Err(error(
+            path,
+            at(t.line()),
+            format!(
+                "found '{}' after the {} the header counts: a count in the header may be short",
+                show(token),
+                counted(n_faces, "face", "faces")
+            ),
+        ));
+    }
+    Ok(mesh)
 }
 
 /// Splits a vertex count run into the keyword (`OFF490 518 0`, as many files of the ModelNet

@@ -13,7 +13,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::lines::{self, Layout};
-use super::scan::{Binary, Tokens, first_bad, parse_c_float, parse_i64, show};
+use super::scan::{Binary, Tokens, before_end_mark, first_bad, parse_c_float, parse_i64, show};
 use super::{LoadError, Location, counted, error, mesh_error, point_cloud};
 use crate::mesh::Mesh;
 
@@ -248,7 +248,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     if n_faces == 0 {
         return Err(point_cloud(path, None, n_vertices));
     }
-    let body_bytes = bytes.get(header.body_start..).unwrap_or_default();
+    // Only a text body is read by its lines.
+    let body_bytes = before_end_mark(bytes.get(header.body_start..).unwrap_or_default());
     let layout = match header.encoding {
         Encoding::Ascii => line_layout(&header.elements, xyz),
         Encoding::Little | Encoding::Big => None,
@@ -311,8 +312,24 @@ fn read_values(
         corners,
         face_at,
     } = data;
-    Mesh::from_flat_dropping(positions, offsets, corners, drop)
-        .map_err(|e| mesh_error(path, e, |f| shift(face_at.get(f)), |_| None))
+    let mesh = Mesh::from_flat_dropping(positions, offsets, corners, drop)
+        .map_err(|e| mesh_error(path, e, |f| shift(face_at.get(f)), |_| None))?;
+    // Text after the last record means the header and the body disagree: a count one short
+    // would otherwise drop the last face without a word.
+    if let Body::Ascii(t) = &mut body
+        && let Some(token) = t.next_past_end_marks()
+        && let Some(last) = elements.last()
+    {
+        let reason = format!(
+            "found '{}' after the last element the header counts ({}, {}): a count in the \
+             header may be short",
+            show(token),
+            show(&last.name),
+            counted(last.count, "record", "records")
+        );
+        return Err(error(path, shift(Some(Location::Line(t.line()))), reason));
+    }
+    Ok(mesh)
 }
 
 /// The layout of ASCII records for [`lines::parse`]: vertices then faces and no other element,

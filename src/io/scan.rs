@@ -71,6 +71,12 @@ impl<'a> Tokens<'a> {
         self.bytes.get(start..self.pos)
     }
 
+    /// The next token that is not DOS's end-of-file mark (Ctrl-Z), for what follows a body's
+    /// last record: Windows tools in text mode append the mark.
+    pub(crate) fn next_past_end_marks(&mut self) -> Option<&'a [u8]> {
+        std::iter::from_fn(|| self.next_token()).find(|t| !t.iter().all(|&b| b == 0x1a))
+    }
+
     /// Whether `c`, the byte at the cursor, starts a comment.
     fn comment_here(&self, c: u8) -> bool {
         c == b'#' && !msvc_special_at(self.bytes, self.pos)
