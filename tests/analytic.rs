@@ -196,3 +196,40 @@ fn hk_thresholds_follow_the_torus_closed_forms() {
     }
     assert!(seen.iter().filter(|&&n| n > 100).count() == 3, "{seen:?}");
 }
+
+/// HK's classes where H is negative (method.md §7): an inside-out sphere is all concave (K > 0,
+/// H < 0), and an inside-out torus concave on its outer half and a concave-dominant saddle on
+/// its inner half (K < 0, H < 0); the same torus outward, convex and a convex-dominant saddle.
+#[test]
+fn hk_classes_follow_the_sign_of_h() {
+    let hk = |mesh: &Mesh| {
+        let topo = Topology::build(mesh);
+        let a = analysis::run(mesh, &topo, Settings::default());
+        (a.hk.classify(0.0, 0.0), a)
+    };
+    let (sphere, _) = hk(&make(Shape::Sphere, 5000, 0.0).flipped());
+    assert!(sphere.iter().all(|&c| c == Class::Concave));
+    let torus = make(Shape::Torus, 8000, 0.0);
+    let (r_big, r) = (shapes::TORUS_R, shapes::TORUS_TUBE);
+    for (mesh, positive, negative) in [
+        (torus.clone(), Class::Convex, Class::SaddleConvex),
+        (torus.flipped(), Class::Concave, Class::SaddleConcave),
+    ] {
+        let (classes, a) = hk(&mesh);
+        let mut seen = [0; 2];
+        for f in (0..mesh.face_count()).map(|f| FaceId(f as u32)) {
+            let c = a.faces.centre(f);
+            let cos_v = ((c.x * c.x + c.y * c.y).sqrt() - r_big) / r;
+            let k = cos_v / (r * (r_big + r * cos_v));
+            // Faces near the circles where K changes sign go either way.
+            let (expected, i) = match k {
+                k if k > 0.3 => (positive, 0),
+                k if k < -0.3 => (negative, 1),
+                _ => continue,
+            };
+            assert_eq!(classes[f.idx()], expected, "face {f:?}: exact K {k}");
+            seen[i] += 1;
+        }
+        assert!(seen.iter().all(|&n| n > 2000), "{seen:?}");
+    }
+}

@@ -184,7 +184,12 @@ fn a_nearly_flat_ridge_far_away_keeps_its_curvature() {
         let (topo, a) = analyse(&far, Settings::default());
         let ab = edge_between(&topo, 0, 1);
         let k = a.edges.paper.get(ab.idx()).expect("interior edge");
-        assert!(close(k, 2.0 * h, 1e-6), "κ_AB = {k}, expected {}", 2.0 * h);
+        // Relative to 2h: `close` allows 1e-6 absolute, fifty times the value.
+        assert!(
+            (k - 2.0 * h).abs() <= 0.05 * (2.0 * h).abs(),
+            "κ_AB = {k}, expected {}",
+            2.0 * h
+        );
         let class = if h > 0.0 {
             Class::Convex
         } else {

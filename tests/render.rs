@@ -840,12 +840,29 @@ fn wireframe_draws_polygon_edges_only() {
         assert!(close(image.pixel(x as u32, y as u32), [255, 255, 255], 1));
         assert!(close(image.pixel(xo as u32, y as u32), [255, 255, 255], 1));
     }
-    // Across the border: a line darker than the face.
-    let x = ((x0 + x1) / 2.0) as u32;
-    let darkest = (y0 as u32 - 2..=y0 as u32 + 2)
-        .map(|y| luminance(image.pixel(x, y)))
-        .fold(255.0, f32::min);
-    assert!(darkest < 150.0, "{darkest}");
+    // Across each border (the scene's square spans ±0.5), a line the picture without the
+    // wireframe lacks: all four are boundary edges, which a wireframe of interior edges only
+    // would leave out. (The line is darker than the face and lighter than the background.)
+    let bare = rig.draw(
+        &d,
+        &cam,
+        &DrawSettings {
+            wireframe: false,
+            ..s
+        },
+        200,
+    );
+    for middle in [[0.0, -0.5], [0.5, 0.0], [0.0, 0.5], [-0.5, 0.0]] {
+        let (x, y) = cam
+            .project(Vec3::new(middle[0], 0.0, middle[1]), 200, 200)
+            .expect("border");
+        let (x, y) = (x.round() as u32, y.round() as u32);
+        let change = (y - 3..=y + 3)
+            .flat_map(|y| (x - 3..=x + 3).map(move |x| (x, y)))
+            .map(|(x, y)| (luminance(image.pixel(x, y)) - luminance(bare.pixel(x, y))).abs())
+            .fold(0.0, f32::max);
+        assert!(change > 20.0, "{middle:?}: {change}");
+    }
 }
 
 // GPU memory scales at well under 100 bytes a face.
