@@ -800,7 +800,7 @@ fn a_vertex_count_off_from_the_lines_is_named() {
     };
     let dropped = load_bytes_with(five.as_bytes(), Format::Ply, "five.ply".as_ref(), options);
     // Read so, with the collapsed faces left out, the records run past the body's last line.
-    let then = "the file then fails at line 17: found '3' after the last element the header \
+    let then = "the file then fails at line 17: found '3' after the last records the header \
         counts (face, 4 records): a count in the header may be short";
     assert_eq!(
         dropped.expect_err("miscounted").to_string(),
@@ -883,9 +883,8 @@ fn an_off_vertex_count_off_from_the_lines_is_named() {
 }
 
 /// Values after the records an OFF or ASCII PLY header counts mean the counts and the body
-/// disagree: a face count one short dropped the last face without a word, and a vertex count
-/// one short whose last vertex line reads as a face (running over the next line, which put the
-/// faces back in step) loaded a wrong mesh. Blank lines and comments after them are fine.
+/// disagree: a face count one short dropped the last face without a word. Blank lines,
+/// comments, NUL padding and anything after DOS's end-of-file mark are fine.
 #[test]
 fn values_after_the_counted_records_are_named() {
     let vertices = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
@@ -903,19 +902,23 @@ fn values_after_the_counted_records_are_named() {
         "line 17: found '4' after the 5 faces the header counts: a count in the header may be \
          short"
     );
-    let extra = format!("{vertices}3 0 1\n");
-    assert_eq!(
-        err("vertex-short.off", off("8 6 0", &extra).as_bytes()),
-        "line 12: the header counts 8 vertices, but the body has 9 vertex lines before this one, \
-         the first face's, so the records are read out of place; read so, they make another \
-         mesh than the lines hold"
-    );
-    // Blank lines, comments and DOS's end-of-file mark may follow, on either reader.
-    let trailing = off("8 6 0", vertices) + "\n  \n# end\n\x1a";
+    // Blank lines, comments, NUL padding and anything after DOS's end-of-file mark may follow,
+    // on either reader.
+    let trailing = off("8 6 0", vertices) + "\n  \n# end\n\0\0\x0b\n\x1a junk\n";
     let wrapped = trailing.replacen("4 0 3 2 1\n", "4 0 3\n2 1\n", 1);
     for (name, text) in [("t.off", &trailing), ("wrapped.off", &wrapped)] {
         let loaded = load_bytes(text.as_bytes(), Format::Off, name.as_ref()).expect(name);
         assert_eq!(loaded.mesh.face_count(), 6, "{name}");
+    }
+    // A first face over two lines, with a colour after it or not, is no miscount, though its
+    // first line looks like a vertex's.
+    let coloured = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2\n1 255 0 0\n3 0 1 3 0 255 0\n\
+        3 0 3 2 0 255 0\n3 1 2 3 0 255 0\n";
+    let hexagon = "OFF\n7 7 0\n1 0 0\n0.5 0.9 0\n-0.5 0.9 0\n-1 0 0\n-0.5 -0.9 0\n0.5 -0.9 0\n\
+        0 0 1\n6 5 4\n3 2 1 0\n3 0 1 6\n3 1 2 6\n3 2 3 6\n3 3 4 6\n3 4 5 6\n3 5 0 6\n";
+    for (name, text, faces) in [("coloured.off", coloured, 4), ("hexagon.off", hexagon, 7)] {
+        let loaded = load_bytes(text.as_bytes(), Format::Off, name.as_ref()).expect(name);
+        assert_eq!(loaded.mesh.face_count(), faces, "{name}");
     }
 
     let ply = |nv: usize, nf: usize, vertices: &str| {
@@ -927,20 +930,85 @@ fn values_after_the_counted_records_are_named() {
     };
     assert_eq!(
         err("five.ply", ply(8, 5, vertices).as_bytes()),
-        "line 23: found '4' after the last element the header counts (face, 5 records): a count \
+        "line 23: found '4' after the last records the header counts (face, 5 records): a count \
          in the header may be short"
     );
+    let extra = format!("{vertices}3 0 1\n");
     assert!(
         err("vertex-short.ply", ply(8, 6, &extra).as_bytes()).starts_with(
             "line 19: the header counts 8 vertices, but the body has 9 vertex lines before this \
              one"
         )
     );
-    let trailing = ply(8, 6, vertices) + "\n \n\x1a\x1a";
+    let trailing = ply(8, 6, vertices) + "\n \n\0\n\x1a\x1a";
     let wrapped = trailing.replacen("4 0 3 2 1\n", "4 0 3\n2 1\n", 1);
     for (name, text) in [("t.ply", &trailing), ("wrapped.ply", &wrapped)] {
         let loaded = load_bytes(text.as_bytes(), Format::Ply, name.as_ref()).expect(name);
         assert_eq!(loaded.mesh.face_count(), 6, "{name}");
+    }
+}
+
+/// A binary PLY's bytes after its last face are left (a line end, padding), unless they are
+/// whole faces more: a face count short, which dropped them without a word. On the parallel
+/// reader of faces of one size and on the value-by-value one.
+#[test]
+fn whole_faces_after_a_binary_plys_count_are_named() {
+    let cube: Vec<[f32; 3]> = (0..8)
+        .map(|i| [(i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2) as f32])
+        .collect();
+    let quads: Vec<Vec<i32>> = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ]
+    .iter()
+    .map(|q| q.to_vec())
+    .collect();
+    let triangles: Vec<Vec<i32>> = quads
+        .iter()
+        .flat_map(|q| [vec![q[0], q[1], q[2]], vec![q[0], q[2], q[3]]])
+        .collect();
+    let mut mixed = triangles[..2].to_vec();
+    mixed.extend_from_slice(&quads[1..]);
+    for big in [false, true] {
+        for (faces, short) in [(&triangles, 2), (&mixed, 1)] {
+            let (bytes, body) = common::binary_ply(&cube, faces, big);
+            let n = faces.len();
+            let count = format!("element face {n}\n");
+            let fewer = format!("element face {}\n", n - short);
+            let text = String::from_utf8_lossy(&bytes[..body]).replace(&count, &fewer);
+            let shift = body - text.len();
+            let mut file = text.into_bytes();
+            file.extend_from_slice(&bytes[body..]);
+            // Vertex records of 17 bytes; faces of 6 bytes around their indices.
+            let offset = body - shift
+                + 17 * 8
+                + faces[..n - short]
+                    .iter()
+                    .map(|f| 6 + 4 * f.len())
+                    .sum::<usize>();
+            let follow = match short {
+                1 => "1 whole face follows".to_string(),
+                k => format!("{k} whole faces follow"),
+            };
+            assert_eq!(
+                err("short.ply", &file),
+                format!(
+                    "byte {offset}: {follow} the {} faces the header counts: a count in the \
+                     header may be short",
+                    n - short
+                ),
+                "big endian {big}"
+            );
+            for tail in [&b"\n"[..], b"\0\0\0\0\0\0\0"] {
+                let padded = [&bytes[..], tail].concat();
+                let loaded = load_bytes(&padded, Format::Ply, "padded.ply".as_ref());
+                assert_eq!(loaded.expect("padded").mesh.face_count(), n);
+            }
+        }
     }
 }
 
@@ -1049,7 +1117,7 @@ fn a_record_line_out_of_step_is_named() {
     assert!(dropping("last-long.ply", &last_long).contains("line 13: a vertex on this line"));
     // Read so, the records run past the body's last line.
     assert!(dropping("extra.ply", &extra).ends_with(
-        "the file then fails at line 15: found '3' after the last element the header counts \
+        "the file then fails at line 15: found '3' after the last records the header counts \
          (face, 2 records): a count in the header may be short"
     ));
     // A face the file itself has collapsed, before the line out of step, is left out; the

@@ -233,12 +233,8 @@ pub(crate) fn traced(
     counts: (usize, usize),
     layout: &Layout,
 ) -> Result<(Mesh, usize), LoadError> {
-    // A read without a fault is traced only where the lines say the header miscounts: a
-    // vertex short whose line reads as a face runs over the next line, which puts the faces
-    // back in step with the lines, and all the counts are met by a wrong mesh.
-    let each = a_line_each(body, counts, layout.comments);
     let traceable = match &read {
-        Ok((_, 0)) => !each && miscounted(body, first_line, counts, layout).is_some(),
+        Ok((_, 0)) => false,
         Ok(_) => true,
         Err(e) => matches!(e.location, Some(Location::Line(_)) | None),
     };
@@ -246,7 +242,7 @@ pub(crate) fn traced(
         return read;
     }
     let in_step = || !layout.ignore_extra && in_step_as_a_stream(body, counts, layout, 3);
-    if !each {
+    if !a_line_each(body, counts, layout.comments) {
         // Records over lines or several on one, read in step, are the file's way of writing.
         if in_step() {
             return read;
@@ -260,7 +256,6 @@ pub(crate) fn traced(
                         }
                         _ => format!("the file then fails: {}", e.reason),
                     },
-                    Ok((_, 0)) => "read so, they make another mesh than the lines hold".into(),
                     Ok((_, 1)) => "a face read so has fewer than 3 distinct vertices".into(),
                     Ok((_, n)) => format!("{n} faces read so have fewer than 3 distinct vertices"),
                 };

@@ -308,7 +308,7 @@ fn read_records(
     })?;
     // Values after the last face mean the header and the body disagree: a count one short
     // would otherwise drop the last face without a word.
-    if let Some(token) = t.next_past_end_marks() {
+    if let Some(token) = t.next_past_padding() {
         return Err(error(
             path,
             at(t.line()),

@@ -317,11 +317,13 @@ fn read_values(
     // Text after the last record means the header and the body disagree: a count one short
     // would otherwise drop the last face without a word.
     if let Body::Ascii(t) = &mut body
-        && let Some(token) = t.next_past_end_marks()
-        && let Some(last) = elements.last()
+        && let Some(token) = t.next_past_padding()
+        && let Some(last) = elements
+            .iter()
+            .rfind(|e| e.count > 0 && !e.properties.is_empty())
     {
         let reason = format!(
-            "found '{}' after the last element the header counts ({}, {}): a count in the \
+            "found '{}' after the last records the header counts ({}, {}): a count in the \
              header may be short",
             show(token),
             show(&last.name),
@@ -329,7 +331,55 @@ fn read_values(
         );
         return Err(error(path, shift(Some(Location::Line(t.line()))), reason));
     }
+    // A binary body's bytes after the last record are left (padding, a line end), unless they
+    // are whole faces more: a face count short.
+    if let Body::Binary(b) = &body
+        && let Some(more) = faces_after(b, elements, mesh.0.vertex_count())
+    {
+        let reason = format!(
+            "{} the {} the header counts: a count in the header may be short",
+            counted(more, "whole face follows", "whole faces follow"),
+            counted(elements.last().map_or(0, |e| e.count), "face", "faces")
+        );
+        return Err(error(path, Some(Location::Byte(b.pos() as u64)), reason));
+    }
     Ok(mesh)
+}
+
+/// How many records of the last element, a face element, the bytes after `b`'s position hold
+/// exactly, each a list of 3 to 255 indices of the `n_vertices` vertices; `None` where they
+/// do not.
+fn faces_after(b: &Binary, elements: &[Element], n_vertices: usize) -> Option<usize> {
+    let last = elements.last().filter(|e| e.name == b"face")?;
+    let list = last.indices()?;
+    let data = b.data();
+    let mut body = Body::Binary(Binary::new(data, b.pos(), b.big_endian()));
+    let mut records = 0;
+    while body.location() != Some(Location::Byte(data.len() as u64)) {
+        for (i, p) in last.properties.iter().enumerate() {
+            match p.kind {
+                Kind::List { count, item } if i == list => {
+                    let n = body.value(count).ok()??;
+                    if !(3.0..=255.0).contains(&n) {
+                        return None;
+                    }
+                    for _ in 0..n as usize {
+                        let v = body.value(item).ok()??;
+                        if !is_vertex_index(v) || v as usize >= n_vertices {
+                            return None;
+                        }
+                    }
+                }
+                kind => {
+                    if !skip_property(&mut body, kind).ok()? {
+                        return None;
+                    }
+                }
+            }
+        }
+        records += 1;
+    }
+    (records > 0).then_some(records)
 }
 
 /// The layout of ASCII records for [`lines::parse`]: vertices then faces and no other element,

@@ -71,10 +71,19 @@ impl<'a> Tokens<'a> {
         self.bytes.get(start..self.pos)
     }
 
-    /// The next token that is not DOS's end-of-file mark (Ctrl-Z), for what follows a body's
-    /// last record: Windows tools in text mode append the mark.
-    pub(crate) fn next_past_end_marks(&mut self) -> Option<&'a [u8]> {
-        std::iter::from_fn(|| self.next_token()).find(|t| !t.iter().all(|&b| b == 0x1a))
+    /// The next token that is not padding, for what follows a body's last record: NULs (a
+    /// write cut short, a file made its size first) and vertical tabs are passed over, and
+    /// nothing after DOS's end-of-file mark (Ctrl-Z, which Windows tools in text mode append)
+    /// is read, as DOS reads nothing past it.
+    pub(crate) fn next_past_padding(&mut self) -> Option<&'a [u8]> {
+        while let Some(token) = self.next_token() {
+            match token.iter().find(|&&b| b != 0 && b != 0x0b) {
+                Some(0x1a) => return None,
+                Some(_) => return Some(token),
+                None => {}
+            }
+        }
+        None
     }
 
     /// Whether `c`, the byte at the cursor, starts a comment.
