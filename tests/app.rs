@@ -1600,7 +1600,13 @@ fn go_to_a_face_or_a_vertex_by_number() {
         .expect_err("past the end");
     assert!(err.contains("numbered 0 to"), "{err}");
     let vertices = doc.loaded.mesh.vertex_count() as u32;
-    assert!(app.go_to_vertex(vertices).is_err());
+    assert_eq!(
+        app.go_to_vertex(vertices),
+        Err(format!(
+            "no vertex {vertices}: the vertices are numbered 0 to {}",
+            vertices - 1
+        ))
+    );
     assert_eq!(app.selected, Some(selected));
 }
 
@@ -2192,20 +2198,41 @@ fn stall_stamps(
 }
 
 /// A watched file caught half written is not read until it has stayed the same from one look
-/// to the next (every half second): no error shows, and the whole file is read.
+/// to the next (every half second): while it grows, look after look, no error shows and the
+/// mesh shown stays; then the whole file is read.
 #[test]
 fn a_watched_file_is_read_once_written() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
     let (path, mut h) = watching("being-written.obj");
+    let looks = Arc::new(AtomicUsize::new(0));
+    let counted = Arc::clone(&looks);
+    h.state_mut().set_stamper(Arc::new(move |p| {
+        let stamp = meshseg::app::stamp(p);
+        counted.fetch_add(1, Ordering::SeqCst);
+        stamp
+    }));
+    // A frame starts a look (on a thread of its own), a later one takes its answer; each look
+    // starts after the last write, so no two see the same file, whatever the timing.
     let look = |h: &mut Harness<'static, MeshsegApp>| {
+        let before = looks.load(Ordering::SeqCst);
         std::thread::sleep(Duration::from_millis(550));
+        h.step();
+        let start = std::time::Instant::now();
+        while looks.load(Ordering::SeqCst) == before && start.elapsed() < Duration::from_secs(2) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        std::thread::sleep(Duration::from_millis(20));
         h.step();
     };
     look(&mut h);
-    // Cut in its last face, which would have two corners.
-    std::fs::write(&path, &THREE[..THREE.len() - 2]).expect("write");
-    look(&mut h);
+    // Cut in its last face, left with one corner and then two: longer at each look.
+    for cut in [4, 3, 2] {
+        std::fs::write(&path, &THREE[..THREE.len() - cut]).expect("write");
+        look(&mut h);
+    }
     wait_for(&mut h, |a| a.job.is_none());
     assert_eq!(h.state().error, None);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(4));
     std::fs::write(&path, THREE).expect("write");
     look(&mut h);
     look(&mut h);
@@ -3164,6 +3191,15 @@ fn a_number_field_left_unedited_keeps_its_value() {
     let automatic = h.state().current_range();
     leave(&mut h, "Half-range of the colour map");
     assert_eq!(h.state().current_range(), automatic);
+    // And still automatic: the tetrahedron twice the size takes its own range, 1, where a set
+    // one would carry to it (a mesh of about the same size).
+    let path = temp("unedited-2.obj", &scaled_tetra(2.0));
+    h.state_mut().open(path.clone(), None);
+    wait_for(&mut h, |a| {
+        a.doc.as_ref().is_some_and(|d| d.path == path) && a.job.is_none()
+    });
+    let range = h.state().current_range();
+    assert!((range - 1.0).abs() < 1e-9, "{range}");
 }
 
 /// A file that File > Recent remembers, gone since, leaves the list once it fails to open

@@ -1618,6 +1618,15 @@ fn outputs_that_collide_or_overwrite_an_input_are_bad_usage() {
             .is_ok_and(|o| o.status.success())
             .then_some(&nobody[..]),
     };
+    if prefix.is_none() {
+        // Said, and a failure where CI asks for these checks.
+        let required = std::env::var("MESHSEG_REQUIRE_PERMISSIONS").is_ok_and(|v| v == "1");
+        eprintln!("permission checks skipped: root, and `setpriv` cannot run as nobody here");
+        assert!(
+            !required,
+            "MESHSEG_REQUIRE_PERMISSIONS=1 but the checks cannot run"
+        );
+    }
     if let Some(prefix) = prefix {
         use std::os::unix::fs::PermissionsExt;
         let mode = |p: &Path, m: u32| {
