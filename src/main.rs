@@ -422,14 +422,21 @@ fn binary_to_terminal(name: &str, path: &Path) -> Result<(), String> {
 }
 
 /// Loads and analyses `file` as `args` say, turned as `--orient` asks; a facet that dropping
-/// would get past is named with the option that does.
+/// would get past is named with the option that does. `batch`: one of several files, read
+/// rather than mapped, so that one another program truncates meanwhile fails alone (a mapped
+/// one faults, which ends the run).
 fn open(
     file: &Path,
     args: &meshseg::cli::AnalysisArgs,
     reported: bool,
+    batch: bool,
 ) -> Result<Document, Failure> {
     let flip = args.orient == Orient::Flip;
-    let (options, settings) = (args.load_options(), args.settings());
+    let options = io::LoadOptions {
+        copy: batch,
+        ..args.load_options()
+    };
+    let settings = args.settings();
     let mut doc =
         Document::open_oriented(file, options, settings, args.tau, flip).map_err(|e| {
             let hint = match (e.collapsed_facet, reported) {
@@ -615,14 +622,20 @@ fn analyze(args: &AnalyzeArgs) -> Result<(), Failure> {
         // Readable reports are set apart by a blank line; JSON objects are a line each.
         separator: if args.json { "" } else { "\n" },
     };
-    let run = |file: &Path, last| analyze_file(file, args, last);
+    let several = files.len() > 1;
+    let run = |file: &Path, last| analyze_file(file, args, last, several);
     each_file(&files, batch, run, failed_line)
 }
 
 /// Analyses one file, writes its tables, and returns its report; `last` says the process ends
-/// after it, so its memory need not be handed back.
-fn analyze_file(file: &Path, args: &AnalyzeArgs, last: bool) -> Result<String, Failure> {
-    let doc = open(file, &args.analysis, true)?;
+/// after it, so its memory need not be handed back; `batch`: it is one of several.
+fn analyze_file(
+    file: &Path,
+    args: &AnalyzeArgs,
+    last: bool,
+    batch: bool,
+) -> Result<String, Failure> {
+    let doc = open(file, &args.analysis, true, batch)?;
     // The tables and the PLY go to their files side by side: writing hundreds of MB is the
     // kernel's work as much as the formatting is ours. Every failure is reported, in the
     // options' order (one full disk fails them all).
@@ -785,7 +798,9 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
         Offscreen::FORMAT,
         gpu.msaa_samples(Offscreen::FORMAT),
     );
-    let run = |file: &Path, _| render_file(file, args, &gpu, &renderer).map(|()| String::new());
+    let several = files.len() > 1;
+    let run =
+        |file: &Path, _| render_file(file, args, several, &gpu, &renderer).map(|()| String::new());
     // One GPU draws the files one after another.
     let batch = Batch {
         what: "drawn",
@@ -795,17 +810,19 @@ fn render(args: &meshseg::cli::RenderArgs) -> Result<(), Failure> {
     each_file(&files, batch, run, |_, _| None)
 }
 
-/// Analyses `file` and draws it into the PNG `args.out` names for it.
+/// Analyses `file` and draws it into the PNG `args.out` names for it; `batch`: it is one of
+/// several.
 #[cfg(feature = "render")]
 fn render_file(
     file: &Path,
     args: &meshseg::cli::RenderArgs,
+    batch: bool,
     gpu: &meshseg::render::Gpu,
     renderer: &meshseg::render::Renderer,
 ) -> Result<(), Failure> {
     use meshseg::render::{self, DrawSettings, EdgeColouring, Offscreen, Shot};
 
-    let doc = open(file, &args.analysis, false)?;
+    let doc = open(file, &args.analysis, false, batch)?;
     let fail = |e: render::RenderError| Failure(format!("{}: {e}", file.display()));
     // A picture of the background alone, written as if it showed the mesh, would mislead.
     let edges = args.wireframe || args.edge_signs;

@@ -3798,6 +3798,52 @@ fn a_shrinking_input_is_reported() {
     std::fs::remove_file(&torus).expect("remove");
 }
 
+/// In a batch, files are read rather than mapped: one that another program truncates while
+/// it is read fails alone, named, and the next is still analysed (a mapped one faulted, which
+/// ended the run). Tried until the truncation comes after the file is opened and before it is
+/// read whole.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_shrinking_input_in_a_batch_fails_alone() {
+    use std::process::Stdio;
+    let small = generate("sphere", 200, "batch-small.obj");
+    let alone = (0..5).any(|_| {
+        let big = generate("torus", 1_000_000, "batch-shrinking.obj");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_meshseg"))
+            .args(["analyze", "--json", s(&big), s(&small)])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("the binary runs");
+        let fds = format!("/proc/{}/fd", child.id());
+        let open = || {
+            std::fs::read_dir(&fds).is_ok_and(|d| {
+                d.flatten()
+                    .any(|e| std::fs::read_link(e.path()).is_ok_and(|l| l == big))
+            })
+        };
+        while !open() {
+            if child.try_wait().expect("waits").is_some() {
+                return false;
+            }
+        }
+        let file = std::fs::OpenOptions::new().write(true).open(&big);
+        file.and_then(|f| f.set_len(1000)).expect("truncated");
+        let out = child.wait_with_output().expect("it ends");
+        let said = format!(
+            "error: {}: shrank while it was read (another program wrote it meanwhile; ",
+            big.display()
+        );
+        let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
+        out.status.code() == Some(1)
+            && text(&out.stderr).starts_with(&said)
+            && lines.len() == 2
+            && lines[0].contains("shrank while it was read")
+            && lines[1].contains("\"faces\":200")
+    });
+    assert!(alone, "no truncation failed alone");
+}
+
 /// The camera's options on the generated plane (z = 0, 2 across), which has known pictures:
 /// seen from the side (azimuth 90°) or from above (elevation 90°) it is edge on and covers no
 /// pixel, which render says, writing no picture; turned by −30° it is the mirror of +30°, pixel for pixel inside the silhouette, since

@@ -220,8 +220,13 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
             return load_bytes_with(&map, format, path, options);
         }
     }
-    // Reserved as the file's size, if the process can have it: an allocation that fails
-    // would abort.
+    let bytes = read_copy(&file, len, path)?;
+    load_bytes_with(&bytes, format, path, options)
+}
+
+/// Reads a file of `len` bytes (as its metadata said on opening) into memory, reserved as that
+/// size if the process can have it (an allocation that fails would abort).
+fn read_copy(file: impl std::io::Read, len: u64, path: &Path) -> Result<Vec<u8>, LoadError> {
     let mut bytes = Vec::new();
     let size = usize::try_from(len).unwrap_or(usize::MAX);
     if bytes.try_reserve_exact(size).is_err() {
@@ -231,8 +236,21 @@ pub fn load_with(path: &Path, options: LoadOptions) -> Result<Loaded, LoadError>
             format!("cannot read: {len} bytes are more memory than this process can have"),
         ));
     }
-    let bytes = read_within(&file, bytes, path)?;
-    load_bytes_with(&bytes, format, path, options)
+    let bytes = read_within(file, bytes, path)?;
+    // Cut short by another program meanwhile: what was read would fail where it ends, as if
+    // the file were damaged there.
+    if (bytes.len() as u64) < len {
+        return Err(error(
+            path,
+            None,
+            format!(
+                "shrank while it was read (another program wrote it meanwhile; {} of its {len} \
+                 bytes read); run again once it is written",
+                bytes.len()
+            ),
+        ));
+    }
+    Ok(bytes)
 }
 
 /// Reads `from` to its end into `bytes`, no further than the memory this process can have
@@ -554,4 +572,24 @@ pub(crate) fn mesh_error(
 /// A mesh of a format without welding, and how many faces were left out.
 fn unwelded((mesh, dropped): (Mesh, usize)) -> (Mesh, Welded) {
     (mesh, Welded { merged: 0, dropped })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file that ends before the length it had on opening (another program truncating it
+    /// while it is read) is named so, not parsed as far as it got; one that grew is read whole.
+    #[test]
+    fn a_copy_read_short_is_named() {
+        let path = Path::new("cut.obj");
+        let e = read_copy(&b"v 0 0 0\nv 1"[..], 100, path).expect_err("short");
+        assert_eq!(
+            e.to_string(),
+            "cut.obj: shrank while it was read (another program wrote it meanwhile; 11 of its \
+             100 bytes read); run again once it is written"
+        );
+        let grown = read_copy(&b"v 0 0 0\nv 1 0 0\n"[..], 8, path).expect("grown");
+        assert_eq!(grown.len(), 16);
+    }
 }
