@@ -2231,6 +2231,7 @@ fn a_watched_file_is_read_once_written() {
         look(&mut h);
     }
     wait_for(&mut h, |a| a.job.is_none());
+    assert!(looks.load(Ordering::SeqCst) >= 3, "the watch looked");
     assert_eq!(h.state().error, None);
     assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(4));
     std::fs::write(&path, THREE).expect("write");

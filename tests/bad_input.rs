@@ -910,6 +910,16 @@ fn values_after_the_counted_records_are_named() {
         let loaded = load_bytes(text.as_bytes(), Format::Off, name.as_ref()).expect(name);
         assert_eq!(loaded.mesh.face_count(), 6, "{name}");
     }
+    // DOS's mark right after the last value, on the value-by-value reader too.
+    let plain = off("8 6 0", vertices);
+    for text in [
+        plain.clone(),
+        plain.replacen("4 0 3 2 1\n", "4 0 3\n2 1\n", 1),
+    ] {
+        let glued = format!("{}\x1a", text.trim_end());
+        let loaded = load_bytes(glued.as_bytes(), Format::Off, "glued.off".as_ref());
+        assert_eq!(loaded.expect("glued").mesh.face_count(), 6);
+    }
     // A first face over two lines, with a colour after it or not, is no miscount, though its
     // first line looks like a vertex's.
     let coloured = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2\n1 255 0 0\n3 0 1 3 0 255 0\n\
@@ -942,7 +952,15 @@ fn values_after_the_counted_records_are_named() {
     );
     let trailing = ply(8, 6, vertices) + "\n \n\0\n\x1a\x1a";
     let wrapped = trailing.replacen("4 0 3 2 1\n", "4 0 3\n2 1\n", 1);
-    for (name, text) in [("t.ply", &trailing), ("wrapped.ply", &wrapped)] {
+    let glued = format!(
+        "{}\x1a",
+        wrapped.trim_end_matches(['\n', ' ', '\0', '\x1a'])
+    );
+    for (name, text) in [
+        ("t.ply", &trailing),
+        ("wrapped.ply", &wrapped),
+        ("glued.ply", &glued),
+    ] {
         let loaded = load_bytes(text.as_bytes(), Format::Ply, name.as_ref()).expect(name);
         assert_eq!(loaded.mesh.face_count(), 6, "{name}");
     }
@@ -980,29 +998,38 @@ fn whole_faces_after_a_binary_plys_count_are_named() {
             let count = format!("element face {n}\n");
             let fewer = format!("element face {}\n", n - short);
             let text = String::from_utf8_lossy(&bytes[..body]).replace(&count, &fewer);
-            let shift = body - text.len();
-            let mut file = text.into_bytes();
-            file.extend_from_slice(&bytes[body..]);
-            // Vertex records of 17 bytes; faces of 6 bytes around their indices.
-            let offset = body - shift
-                + 17 * 8
-                + faces[..n - short]
-                    .iter()
-                    .map(|f| 6 + 4 * f.len())
-                    .sum::<usize>();
-            let follow = match short {
-                1 => "1 whole face follows".to_string(),
-                k => format!("{k} whole faces follow"),
-            };
-            assert_eq!(
-                err("short.ply", &file),
-                format!(
-                    "byte {offset}: {follow} the {} faces the header counts: a count in the \
-                     header may be short",
-                    n - short
-                ),
-                "big endian {big}"
+            // An empty element after the faces, and padding after the whole faces, are named
+            // so too.
+            let with_empty = text.replace(
+                "end_header\n",
+                "element edge 0\nproperty int v1\nend_header\n",
             );
+            for (header, tail) in [(&text, &b""[..]), (&with_empty, b"\n\0")] {
+                let shift = body as isize - header.len() as isize;
+                let mut file = header.clone().into_bytes();
+                file.extend_from_slice(&bytes[body..]);
+                file.extend_from_slice(tail);
+                // Vertex records of 17 bytes; faces of 6 bytes around their indices.
+                let offset = (body as isize - shift) as usize
+                    + 17 * 8
+                    + faces[..n - short]
+                        .iter()
+                        .map(|f| 6 + 4 * f.len())
+                        .sum::<usize>();
+                let follow = match short {
+                    1 => "1 whole face follows".to_string(),
+                    k => format!("{k} whole faces follow"),
+                };
+                assert_eq!(
+                    err("short.ply", &file),
+                    format!(
+                        "byte {offset}: {follow} the {} faces the header counts: a count in \
+                         the header may be short",
+                        n - short
+                    ),
+                    "big endian {big}, tail {tail:?}"
+                );
+            }
             for tail in [&b"\n"[..], b"\0\0\0\0\0\0\0"] {
                 let padded = [&bytes[..], tail].concat();
                 let loaded = load_bytes(&padded, Format::Ply, "padded.ply".as_ref());
@@ -1010,6 +1037,38 @@ fn whole_faces_after_a_binary_plys_count_are_named() {
             }
         }
     }
+    // Faces of two elements are counted together.
+    let header = "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n\
+        property float y\nproperty float z\nelement face 1\nproperty list uchar int \
+        vertex_indices\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    let mut two = header.as_bytes().to_vec();
+    for p in &cube[..4] {
+        p.iter()
+            .for_each(|x| two.extend_from_slice(&x.to_le_bytes()));
+    }
+    for face in [[0i32, 1, 3], [0, 3, 2], [1, 3, 2]] {
+        two.push(3);
+        face.iter()
+            .for_each(|i| two.extend_from_slice(&i.to_le_bytes()));
+    }
+    let offset = header.len() + 48 + 2 * 13;
+    assert_eq!(
+        err("two.ply", &two),
+        format!(
+            "byte {offset}: 1 whole face follows the 2 faces the header counts: a count in the \
+             header may be short"
+        )
+    );
+    // Indices of one byte are any text's bytes too: text after such faces is left.
+    let header = "ply\nformat binary_little_endian 1.0\nelement vertex 64\nproperty uchar x\n\
+        property uchar y\nproperty uchar z\nelement face 1\nproperty list uchar uchar \
+        vertex_indices\nend_header\n";
+    let mut bytes = header.as_bytes().to_vec();
+    (0..64u8).for_each(|i| bytes.extend_from_slice(&[i % 4, i / 4 % 4, i / 16]));
+    bytes.extend_from_slice(&[3, 0, 1, 4]);
+    bytes.extend_from_slice(b"\n0123456789");
+    let loaded = load_bytes(&bytes, Format::Ply, "text-after.ply".as_ref()).expect("loads");
+    assert_eq!(loaded.mesh.face_count(), 1);
 }
 
 /// OFF and ASCII PLY read their records value by value, so a line with a value too few (or,

@@ -3826,6 +3826,7 @@ fn a_shrinking_input_in_a_batch_fails_alone() {
             if child.try_wait().expect("waits").is_some() {
                 return false;
             }
+            std::thread::sleep(std::time::Duration::from_millis(1));
         }
         let file = std::fs::OpenOptions::new().write(true).open(&big);
         file.and_then(|f| f.set_len(1000)).expect("truncated");

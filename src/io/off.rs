@@ -35,7 +35,10 @@ impl Variant {
 /// The mesh, and how many faces were left out for having fewer than 3 distinct vertices
 /// (only where `drop`: otherwise each is an error).
 pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usize), LoadError> {
-    let mut t = Tokens::new(bytes, true);
+    // Text ends at DOS's end-of-file mark; a binary body is read from `bytes`, whose prefix
+    // this is.
+    let text = before_end_mark(bytes);
+    let mut t = Tokens::new(text, true);
     let at = |line: usize| Some(Location::Line(line));
     let Some(keyword) = t.next_token() else {
         return Err(error(
@@ -118,7 +121,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     // A vertex or face per line, as nearly every file has them, is read in parallel; the
     // reader below takes anything else, and finds what is wrong where the fast path gives up.
     let layout = Layout::off();
-    let rest = before_end_mark(bytes.get(t.pos()..).unwrap_or_default());
+    let rest = text.get(t.pos()..).unwrap_or_default();
     let fast = (n_faces > 0)
         .then(|| lines::parse(rest, n_vertices, n_faces, &layout))
         .flatten()

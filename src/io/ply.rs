@@ -248,7 +248,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     if n_faces == 0 {
         return Err(point_cloud(path, None, n_vertices));
     }
-    // Only a text body is read by its lines.
+    // Only a text body is read by its lines, so the end mark is cut from a binary one in vain.
     let body_bytes = before_end_mark(bytes.get(header.body_start..).unwrap_or_default());
     let layout = match header.encoding {
         Encoding::Ascii => line_layout(&header.elements, xyz),
@@ -289,7 +289,7 @@ fn read_values(
     } = *header;
     let body_bytes = bytes.get(body_start..).unwrap_or_default();
     let mut body = match encoding {
-        Encoding::Ascii => Body::Ascii(Tokens::new(body_bytes, false)),
+        Encoding::Ascii => Body::Ascii(Tokens::new(before_end_mark(body_bytes), false)),
         Encoding::Little => Body::Binary(Binary::new(bytes, body_start, false)),
         Encoding::Big => Body::Binary(Binary::new(bytes, body_start, true)),
     };
@@ -336,28 +336,41 @@ fn read_values(
     if let Body::Binary(b) = &body
         && let Some(more) = faces_after(b, elements, mesh.0.vertex_count())
     {
+        let faces = elements
+            .iter()
+            .filter(|e| e.name == b"face")
+            .fold(0usize, |n, e| n.saturating_add(e.count));
         let reason = format!(
             "{} the {} the header counts: a count in the header may be short",
             counted(more, "whole face follows", "whole faces follow"),
-            counted(elements.last().map_or(0, |e| e.count), "face", "faces")
+            counted(faces, "face", "faces")
         );
         return Err(error(path, Some(Location::Byte(b.pos() as u64)), reason));
     }
     Ok(mesh)
 }
 
-/// How many records of the last element, a face element, the bytes after `b`'s position hold
-/// exactly, each a list of 3 to 255 indices of the `n_vertices` vertices; `None` where they
-/// do not.
+/// How many records of the last element with records, a face element, the bytes after `b`'s
+/// position hold, each a list of 3 to 255 indices of the `n_vertices` vertices, with nothing
+/// but padding (white space, NULs) after them; `None` where they do not. A guess, so taken
+/// only where it is a safe one: indices of one byte are any text's bytes too.
 fn faces_after(b: &Binary, elements: &[Element], n_vertices: usize) -> Option<usize> {
-    let last = elements.last().filter(|e| e.name == b"face")?;
+    let last = elements
+        .iter()
+        .rfind(|e| e.count > 0 && !e.properties.is_empty())
+        .filter(|e| e.name == b"face")?;
     let list = last.indices()?;
     let data = b.data();
+    let padding = |from: usize| {
+        data.get(from..)
+            .is_none_or(|rest| rest.iter().all(|&c| c == 0 || c.is_ascii_whitespace()))
+    };
     let mut body = Body::Binary(Binary::new(data, b.pos(), b.big_endian()));
     let mut records = 0;
-    while body.location() != Some(Location::Byte(data.len() as u64)) {
+    while !matches!(body.location(), Some(Location::Byte(at)) if padding(at as usize)) {
         for (i, p) in last.properties.iter().enumerate() {
             match p.kind {
+                Kind::List { item, .. } if i == list && item.size() == 1 => return None,
                 Kind::List { count, item } if i == list => {
                     let n = body.value(count).ok()??;
                     if !(3.0..=255.0).contains(&n) {
