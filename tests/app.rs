@@ -1397,6 +1397,16 @@ fn files_opened_together_are_stepped_through() {
         .map(|(_, e)| e.is_some())
         .collect();
     assert_eq!(marked, [false, false, true]);
+    // A step back to the file shown closes the failed one's error, as a step on does, and
+    // reads nothing.
+    h.key_press(egui::Key::ArrowLeft);
+    h.step();
+    assert!(h.state().error.is_none());
+    assert_eq!(h.state().files().current_index(), 1);
+    assert!(h.state().job.is_none());
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
     // A click on the row shown leaves the place in the list there: → steps from b.off again.
     h.get_by_label("OK").click();
     h.step();
@@ -2441,6 +2451,22 @@ fn a_step_back_to_the_file_shown_keeps_it() {
     h.state_mut().open(a.clone(), Some(ctx));
     assert!(h.state().job.is_none());
     feed(&b, THREE);
+}
+
+/// File > Default mesh is an open like any other: an error about a file opened before goes,
+/// where it stayed on screen over the default mesh.
+#[test]
+fn the_default_mesh_closes_an_earlier_error() {
+    let mut h = harness(vec![temp("tetra-first.obj", TETRA)]);
+    loaded(&mut h);
+    let ctx = h.ctx.clone();
+    let bad = temp("default-after-bad.obj", "v 0 0 0\nf 1 2 3\n");
+    h.state_mut().open(bad, Some(ctx.clone()));
+    wait_for(&mut h, |a| a.error.is_some() && a.job.is_none());
+    h.state_mut().open_default(Some(ctx));
+    loaded(&mut h);
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert_eq!(h.state().doc.as_ref().map(|d| d.report.faces), Some(20000));
 }
 
 /// The mesh shown, opened again from outside the list being stepped through (its Recent entry,

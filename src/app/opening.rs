@@ -302,11 +302,13 @@ impl MeshsegApp {
         // back to it) leaves it as it is, turned, framed and loaded as it was (reading it
         // again is Reload's), and stops another mesh on its way in its place.
         if self.files.shown() == Some(i) {
-            // The arrow keys step from it, not from a file that failed since.
+            // The arrow keys step from it, not from a file that failed since, whose error
+            // goes as it does on any step.
             self.files.go_to(i);
             if on_its_way.is_some_and(|p| p.is_none() || p != shown) {
                 self.cancel();
             }
+            self.clear_open_errors();
             return;
         }
         let Some(path) = self.files.go_to(i) else {
@@ -523,6 +525,8 @@ impl MeshsegApp {
     /// Starts loading the default mesh; the open mesh stays until it has loaded.
     pub fn open_default(&mut self, ctx: Option<egui::Context>) {
         self.listing = None;
+        // An error about a file opened before is not this open's.
+        self.clear_open_errors();
         let request = Request {
             source: Source::Default,
             flipped: false,
