@@ -991,6 +991,16 @@ fn hiding_the_wireframe_ends_the_edge_signs() {
     h.key_press(egui::Key::W);
     h.step();
     assert_eq!(drawn(&h), (true, EdgeColouring::Plain, false));
+    // W only alone: Ctrl+W, Alt+W, Shift+W leave it.
+    for m in [
+        egui::Modifiers::COMMAND,
+        egui::Modifiers::ALT,
+        egui::Modifiers::SHIFT,
+    ] {
+        h.key_press_modifiers(m, egui::Key::W);
+        h.step();
+        assert_eq!(drawn(&h), (true, EdgeColouring::Plain, false), "{m:?}");
+    }
 }
 
 // A colour chosen while no mesh is shown (the first file failed, or is still loading) is the

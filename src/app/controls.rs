@@ -103,18 +103,24 @@ impl MeshsegApp {
         if ctx.text_edit_focused() {
             return;
         }
-        let keys = ctx.input(|i| Keys {
-            shading: [Key::Num1, Key::Num2, Key::Num3].map(|k| i.key_pressed(k)),
-            wireframe: i.key_pressed(Key::W),
-            fit: i.key_pressed(Key::F) && !i.modifiers.shift,
-            frame_selection: i.key_pressed(Key::F) && i.modifiers.shift,
-            open: i.modifiers.command && i.key_pressed(Key::O),
-            reload: i.modifiers.command && i.key_pressed(Key::R),
-            step: [(Key::ArrowLeft, -1), (Key::ArrowRight, 1)]
-                .into_iter()
-                .filter(|(k, _)| i.key_pressed(*k))
-                .map(|(_, by)| by)
-                .sum(),
+        let keys = ctx.input(|i| {
+            // The single keys only alone (Shift aside): Ctrl+W or Alt+← mean something else
+            // to the desktop, and a later shortcut of that name should not fire them too.
+            let m = i.modifiers;
+            let alone = |k| i.key_pressed(k) && !(m.alt || m.ctrl || m.command || m.mac_cmd);
+            Keys {
+                shading: [Key::Num1, Key::Num2, Key::Num3].map(|k| alone(k) && !m.shift),
+                wireframe: alone(Key::W) && !m.shift,
+                fit: alone(Key::F) && !m.shift,
+                frame_selection: alone(Key::F) && m.shift,
+                open: m.command && i.key_pressed(Key::O),
+                reload: m.command && i.key_pressed(Key::R),
+                step: [(Key::ArrowLeft, -1), (Key::ArrowRight, 1)]
+                    .into_iter()
+                    .filter(|&(k, _)| alone(k) && !m.shift)
+                    .map(|(_, by)| by)
+                    .sum(),
+            }
         });
         if keys.reload {
             self.reload(Some(ctx.clone()));
