@@ -1361,6 +1361,40 @@ fn face_near_the_centre(
         .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
 }
 
+/// The Files panel shows its rows a dozen at a time; stepping to a file out of view scrolls
+/// the list to it (it stayed where it was, the file shown out of sight), and round the end
+/// back to the first.
+#[test]
+fn the_files_panel_follows_the_file_stepped_to() {
+    let dir = std::env::temp_dir().join(format!("meshseg-app-many-{}", std::process::id()));
+    fresh_dir(&dir);
+    for i in 1..=20 {
+        std::fs::write(dir.join(format!("f{i:02}.obj")), TETRA).expect("write");
+    }
+    let mut h = harness(vec![dir.clone()]);
+    loaded(&mut h);
+    let in_view = |h: &Harness<'static, MeshsegApp>, i: usize| {
+        h.query_by_label(&format!("{i}. f{i:02}.obj")).is_some()
+    };
+    assert!(in_view(&h, 1) && !in_view(&h, 16));
+    for _ in 1..16 {
+        h.key_press(egui::Key::ArrowRight);
+        h.step();
+        loaded(&mut h);
+    }
+    h.step();
+    assert_eq!(h.state().files().current_index(), 15);
+    assert!(in_view(&h, 16) && !in_view(&h, 1));
+    for _ in 16..=20 {
+        h.key_press(egui::Key::ArrowRight);
+        h.step();
+        loaded(&mut h);
+    }
+    h.step();
+    assert_eq!(h.state().files().current_index(), 0);
+    assert!(in_view(&h, 1));
+}
+
 /// A folder opens as the list of its mesh files: ← and → step through it round its ends, a file
 /// that fails is marked in the Files panel and the mesh before it stays, a click on the panel
 /// opens a file, and a drop of several files replaces the list.

@@ -16,31 +16,42 @@ pub fn ui(ui: &mut egui::Ui, files: &FileList) -> Option<usize> {
     ));
     let row = ui.text_style_height(&egui::TextStyle::Button) + ui.spacing().item_spacing.y;
     let mut open = None;
-    // Only the rows in view are laid out: a folder may hold thousands of files.
-    egui::ScrollArea::vertical()
+    // The list scrolls to the file stepped to where it is out of view (the arrow keys step
+    // past the rows shown): the current file and the rows in view last frame are kept.
+    let (current, id) = (files.current_index(), egui::Id::new("files in view"));
+    let (last, in_view) = ui
+        .data(|d| d.get_temp::<(usize, std::ops::Range<usize>)>(id))
+        .unzip();
+    let mut area = egui::ScrollArea::vertical()
         .id_salt("files")
-        .max_height(row * ROWS as f32)
-        .show_rows(ui, row, files.len(), |ui, rows| {
-            for i in rows {
-                let Some((path, error)) = files.entry(i) else {
-                    continue;
-                };
-                let name = path
-                    .file_name()
-                    .map_or(path.display().to_string(), |n| n.to_string_lossy().into());
-                let mut text = egui::RichText::new(format!("{}. {name}", i + 1));
-                if error.is_some() {
-                    text = text.color(ui.visuals().error_fg_color);
-                }
-                let label = ui.selectable_label(files.shown() == Some(i), text);
-                let label = match error {
-                    Some(e) => label.on_hover_text(e),
-                    None => label.on_hover_text(path.display().to_string()),
-                };
-                if label.clicked() {
-                    open = Some(i);
-                }
+        .max_height(row * ROWS as f32);
+    if last.is_some_and(|l| l != current) && in_view.is_some_and(|r| !r.contains(&current)) {
+        let above = current.saturating_sub(ROWS / 2);
+        area = area.vertical_scroll_offset(row * above as f32);
+    }
+    // Only the rows in view are laid out: a folder may hold thousands of files.
+    area.show_rows(ui, row, files.len(), |ui, rows| {
+        ui.data_mut(|d| d.insert_temp(id, (current, rows.clone())));
+        for i in rows {
+            let Some((path, error)) = files.entry(i) else {
+                continue;
+            };
+            let name = path
+                .file_name()
+                .map_or(path.display().to_string(), |n| n.to_string_lossy().into());
+            let mut text = egui::RichText::new(format!("{}. {name}", i + 1));
+            if error.is_some() {
+                text = text.color(ui.visuals().error_fg_color);
             }
-        });
+            let label = ui.selectable_label(files.shown() == Some(i), text);
+            let label = match error {
+                Some(e) => label.on_hover_text(e),
+                None => label.on_hover_text(path.display().to_string()),
+            };
+            if label.clicked() {
+                open = Some(i);
+            }
+        }
+    });
     open
 }
