@@ -1620,6 +1620,20 @@ fn go_to_a_face_or_a_vertex_by_number() {
     let hovered = h.state().viewport.as_ref().and_then(|v| v.hovered);
     assert_eq!(hovered, Some(FaceId(face)));
 
+    // Enter in the field goes as the button does.
+    let field = egui::accesskit::Role::SpinButton;
+    h.get_by_role_and_label(field, meshseg::app::GOTO_FACE)
+        .click();
+    h.step();
+    h.step();
+    h.get_by_role_and_label(field, meshseg::app::GOTO_FACE)
+        .type_text("7");
+    h.step();
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    assert_eq!(h.state().selected, Some(FaceId(7)));
+
     // A vertex: one of its faces is selected and its entry in the inspector is open.
     let vertex = doc.loaded.mesh.face(FaceId(7))[1];
     h.state_mut().goto_vertex = vertex;

@@ -39,6 +39,10 @@ use viewport::Viewport;
 pub const DEFAULT_MESH: &[u8] = include_bytes!("../../assets/default.obj");
 pub const DEFAULT_NAME: &str = "default.obj";
 
+/// The inspector's "go to" fields' hover texts (and names, to a screen reader).
+pub const GOTO_FACE: &str = "A face by number, 0-based as the CSV tables count them";
+pub const GOTO_VERTEX: &str = "A vertex by number, 0-based as the CSV tables count them";
+
 /// What persists across runs (eframe storage): the view and analysis settings, recent files.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default)]
@@ -991,20 +995,28 @@ impl MeshsegApp {
     }
 
     /// The inspector's "go to" fields: a face or a vertex by number (as the CSV tables count
-    /// them), selected and framed.
+    /// them), selected and framed, by its button or Enter.
     fn go_to(&mut self, ui: &mut egui::Ui) {
         if self.doc.is_none() {
             return;
         }
         let mut result = None;
         // Unbounded: a number past the mesh's is refused with its range, not taken as the last.
+        // Enter in a field goes as its button does.
+        let entered = |ui: &egui::Ui, field: &egui::Response| {
+            field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter))
+        };
         ui.horizontal(|ui| {
-            ui.add(egui::DragValue::new(&mut self.goto_face));
-            if ui.button("go to face").clicked() {
+            let field = ui
+                .add(egui::DragValue::new(&mut self.goto_face))
+                .on_hover_text(GOTO_FACE);
+            if ui.button("go to face").clicked() || entered(ui, &field) {
                 result = Some(self.go_to_face(self.goto_face));
             }
-            ui.add(egui::DragValue::new(&mut self.goto_vertex));
-            if ui.button("go to vertex").clicked() {
+            let field = ui
+                .add(egui::DragValue::new(&mut self.goto_vertex))
+                .on_hover_text(GOTO_VERTEX);
+            if ui.button("go to vertex").clicked() || entered(ui, &field) {
                 result = Some(self.go_to_vertex(self.goto_vertex));
             }
         });

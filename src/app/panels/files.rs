@@ -18,7 +18,10 @@ pub fn ui(ui: &mut egui::Ui, files: &FileList) -> Option<usize> {
     let mut open = None;
     // The list scrolls to the file stepped to where it is out of view (the arrow keys step
     // past the rows shown): the current file and the rows in view last frame are kept.
-    let (current, id) = (files.current_index(), egui::Id::new("files in view"));
+    let (current, id) = (
+        files.current_index(),
+        egui::Id::unique("meshseg: the files in view"),
+    );
     let (last, in_view) = ui
         .data(|d| d.get_temp::<(usize, std::ops::Range<usize>)>(id))
         .unzip();
