@@ -2752,6 +2752,15 @@ fn about_names_the_paper_and_the_class_rules() {
     ] {
         assert!(shows(&h, &text), "{text} not shown");
     }
+    // It opens in the view's corner, clear of the menu and the toolbar.
+    let view = h.state().viewport.as_ref().expect("wgpu").rect;
+    let title = h
+        .get_by_label(concat!("meshseg ", env!("CARGO_PKG_VERSION")))
+        .rect();
+    assert!(
+        view.contains(title.left_top()),
+        "{title:?} outside {view:?}"
+    );
 }
 
 /// The generated unit sphere of about `faces` triangles (closed and outward), written as OBJ.

@@ -400,9 +400,19 @@ impl MeshsegApp {
         }
     }
 
+    /// Where the help windows open: in the view's corner, clear of the menu and toolbar
+    /// (egui's default put them over both).
+    fn help_window(&self, title: &'static str) -> egui::Window<'static> {
+        let window = egui::Window::new(title);
+        match &self.viewport {
+            Some(v) => window.default_pos(v.rect.left_top() + egui::vec2(24.0, 24.0)),
+            None => window,
+        }
+    }
+
     pub(super) fn controls_window(&mut self, ctx: &egui::Context) {
         let mut open = self.show_controls;
-        egui::Window::new("Mouse and keys")
+        self.help_window("Mouse and keys")
             .open(&mut open)
             .show(ctx, |ui| {
                 for (k, what) in CONTROLS {
@@ -418,7 +428,7 @@ impl MeshsegApp {
     /// What the tool is, the paper it implements, and the rule its class colours follow.
     pub(super) fn about_window(&mut self, ctx: &egui::Context) {
         let mut open = self.show_about;
-        egui::Window::new("About meshseg")
+        self.help_window("About meshseg")
             .open(&mut open)
             .default_width(440.0)
             .show(ctx, |ui| {
