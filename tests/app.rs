@@ -1361,36 +1361,51 @@ fn face_near_the_centre(
         .min_by(|a, b| a.1.distance(centre).total_cmp(&b.1.distance(centre)))
 }
 
-/// The Files panel shows its rows a dozen at a time; stepping to a file out of view scrolls
-/// the list to it (it stayed where it was, the file shown out of sight), and round the end
-/// back to the first.
+/// The Files panel shows its rows a dozen at a time; stepping to a file not wholly in view
+/// scrolls the list to it (it stayed where it was, the file shown out of sight), far down a
+/// long list too, from the row below the last one in view, and round the end to the first.
 #[test]
 fn the_files_panel_follows_the_file_stepped_to() {
     let dir = std::env::temp_dir().join(format!("meshseg-app-many-{}", std::process::id()));
     fresh_dir(&dir);
-    for i in 1..=20 {
-        std::fs::write(dir.join(format!("f{i:02}.obj")), TETRA).expect("write");
+    for i in 1..=100 {
+        std::fs::write(dir.join(format!("f{i:03}.obj")), TETRA).expect("write");
     }
     let mut h = harness(vec![dir.clone()]);
     loaded(&mut h);
+    let name = |i: usize| format!("{i}. f{i:03}.obj");
+    // The list's top edge (below its line of text) and the pitch of its rows, from the first
+    // two, all the list shows at first.
+    let header = h.get_by_label_contains("100 files;").rect();
+    let (first, second) = (
+        h.get_by_label(&name(1)).rect(),
+        h.get_by_label(&name(2)).rect(),
+    );
+    let (top, pitch) = (first.top(), second.top() - first.top());
+    assert!(top > header.bottom() && pitch > 0.0);
     let in_view = |h: &Harness<'static, MeshsegApp>, i: usize| {
-        h.query_by_label(&format!("{i}. f{i:02}.obj")).is_some()
+        h.query_by_label(&name(i)).is_some_and(|n| {
+            let r = n.rect();
+            r.top() >= top - 0.5 && r.bottom() <= top + 12.0 * pitch + 0.5
+        })
     };
-    assert!(in_view(&h, 1) && !in_view(&h, 16));
-    for _ in 1..16 {
-        h.key_press(egui::Key::ArrowRight);
+    assert!((1..=12).all(|i| in_view(&h, i)) && !in_view(&h, 13));
+    let step = |h: &mut Harness<'static, MeshsegApp>, by: isize| {
+        let ctx = h.ctx.clone();
+        h.state_mut().step_file(by, Some(ctx));
+        loaded(h);
         h.step();
-        loaded(&mut h);
-    }
-    h.step();
-    assert_eq!(h.state().files().current_index(), 15);
-    assert!(in_view(&h, 16) && !in_view(&h, 1));
-    for _ in 16..=20 {
-        h.key_press(egui::Key::ArrowRight);
         h.step();
-        loaded(&mut h);
-    }
-    h.step();
+    };
+    // From the last row in view to the next, partly laid out below it.
+    step(&mut h, 11);
+    assert!(in_view(&h, 12));
+    step(&mut h, 1);
+    assert!(in_view(&h, 13), "the row below the view");
+    step(&mut h, 76);
+    assert_eq!(h.state().files().current_index(), 88);
+    assert!(in_view(&h, 89), "far down");
+    step(&mut h, 12);
     assert_eq!(h.state().files().current_index(), 0);
     assert!(in_view(&h, 1));
 }

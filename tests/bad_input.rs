@@ -916,9 +916,11 @@ fn values_after_the_counted_records_are_named() {
         plain.clone(),
         plain.replacen("4 0 3 2 1\n", "4 0 3\n2 1\n", 1),
     ] {
-        let glued = format!("{}\x1a", text.trim_end());
-        let loaded = load_bytes(glued.as_bytes(), Format::Off, "glued.off".as_ref());
-        assert_eq!(loaded.expect("glued").mesh.face_count(), 6);
+        for after in ["", "\0\0\n"] {
+            let glued = format!("{}\x1a{after}", text.trim_end());
+            let loaded = load_bytes(glued.as_bytes(), Format::Off, "glued.off".as_ref());
+            assert_eq!(loaded.expect("glued").mesh.face_count(), 6, "{after:?}");
+        }
     }
     // A first face over two lines, with a colour after it or not, is no miscount, though its
     // first line looks like a vertex's.

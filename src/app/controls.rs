@@ -404,7 +404,8 @@ impl MeshsegApp {
     /// (egui's default put them over both).
     fn help_window(&self, title: &'static str) -> egui::Window<'static> {
         let window = egui::Window::new(title);
-        match &self.viewport {
+        // A view not drawn yet (a first mesh that failed) has no rect.
+        match self.viewport.as_ref().filter(|v| v.rect.is_positive()) {
             Some(v) => window.default_pos(v.rect.left_top() + egui::vec2(24.0, 24.0)),
             None => window,
         }

@@ -248,11 +248,13 @@ pub(crate) fn parse(bytes: &[u8], path: &Path, drop: bool) -> Result<(Mesh, usiz
     if n_faces == 0 {
         return Err(point_cloud(path, None, n_vertices));
     }
-    // Only a text body is read by its lines, so the end mark is cut from a binary one in vain.
-    let body_bytes = before_end_mark(bytes.get(header.body_start..).unwrap_or_default());
-    let layout = match header.encoding {
-        Encoding::Ascii => line_layout(&header.elements, xyz),
-        Encoding::Little | Encoding::Big => None,
+    let body_bytes = bytes.get(header.body_start..).unwrap_or_default();
+    let (body_bytes, layout) = match header.encoding {
+        Encoding::Ascii => (
+            before_end_mark(body_bytes),
+            line_layout(&header.elements, xyz),
+        ),
+        Encoding::Little | Encoding::Big => (body_bytes, None),
     };
     if let Some(layout) = &layout
         && let Some((positions, offsets, corners)) =

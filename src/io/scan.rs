@@ -257,11 +257,11 @@ pub(crate) fn parse_i64(token: &[u8]) -> Option<i64> {
 }
 
 /// `text` up to DOS's end-of-file mark (Ctrl-Z), which Windows tools in text mode still
-/// append, where only white space and more marks follow it.
+/// append, where only white space, NULs (a file made its size first) and more marks follow it.
 pub(crate) fn before_end_mark(text: &[u8]) -> &[u8] {
     let tail = text
         .iter()
-        .rposition(|&b| !b.is_ascii_whitespace() && b != 0x1a)
+        .rposition(|&b| !b.is_ascii_whitespace() && b != 0x1a && b != 0)
         .map_or(0, |i| i + 1);
     match memchr::memchr(0x1a, &text[tail..]) {
         Some(k) => &text[..tail + k],

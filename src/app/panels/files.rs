@@ -14,10 +14,16 @@ pub fn ui(ui: &mut egui::Ui, files: &FileList) -> Option<usize> {
         "{} files; the left and right arrow keys step through them",
         files.len()
     ));
-    let row = ui.text_style_height(&egui::TextStyle::Button) + ui.spacing().item_spacing.y;
+    // A row as tall as a selectable label (at least the interact height), and the pitch from
+    // one to the next as `show_rows` lays them out.
+    let row = ui
+        .text_style_height(&egui::TextStyle::Button)
+        .max(ui.spacing().interact_size.y);
+    let pitch = row + ui.spacing().item_spacing.y;
     let mut open = None;
-    // The list scrolls to the file stepped to where it is out of view (the arrow keys step
-    // past the rows shown): the current file and the rows in view last frame are kept.
+    // The list scrolls to the file stepped to where it is not wholly in view (the arrow keys
+    // step past the rows shown): the current file and the rows wholly in view last frame are
+    // kept.
     let (current, id) = (
         files.current_index(),
         egui::Id::unique("meshseg: the files in view"),
@@ -27,14 +33,13 @@ pub fn ui(ui: &mut egui::Ui, files: &FileList) -> Option<usize> {
         .unzip();
     let mut area = egui::ScrollArea::vertical()
         .id_salt("files")
-        .max_height(row * ROWS as f32);
+        .max_height(pitch * ROWS as f32);
     if last.is_some_and(|l| l != current) && in_view.is_some_and(|r| !r.contains(&current)) {
         let above = current.saturating_sub(ROWS / 2);
-        area = area.vertical_scroll_offset(row * above as f32);
+        area = area.vertical_scroll_offset(pitch * above as f32);
     }
     // Only the rows in view are laid out: a folder may hold thousands of files.
-    area.show_rows(ui, row, files.len(), |ui, rows| {
-        ui.data_mut(|d| d.insert_temp(id, (current, rows.clone())));
+    let shown = area.show_rows(ui, row, files.len(), |ui, rows| {
         for i in rows {
             let Some((path, error)) = files.entry(i) else {
                 continue;
@@ -56,5 +61,12 @@ pub fn ui(ui: &mut egui::Ui, files: &FileList) -> Option<usize> {
             }
         }
     });
+    let top = shown.state.clamped_offset().y;
+    let first = (top / pitch).ceil().max(0.0) as usize;
+    let end = ((top + shown.inner_rect.height() - row) / pitch)
+        .floor()
+        .max(-1.0)
+        + 1.0;
+    ui.data_mut(|d| d.insert_temp(id, (current, first..end as usize)));
     open
 }
