@@ -976,17 +976,10 @@ fn whole_faces_after_a_binary_plys_count_are_named() {
     let cube: Vec<[f32; 3]> = (0..8)
         .map(|i| [(i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2) as f32])
         .collect();
-    let quads: Vec<Vec<i32>> = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ]
-    .iter()
-    .map(|q| q.to_vec())
-    .collect();
+    let quads: Vec<Vec<i32>> = common::CUBE_QUADS
+        .iter()
+        .map(|q| q.iter().map(|&v| v as i32).collect())
+        .collect();
     let triangles: Vec<Vec<i32>> = quads
         .iter()
         .flat_map(|q| [vec![q[0], q[1], q[2]], vec![q[0], q[2], q[3]]])

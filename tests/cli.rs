@@ -477,14 +477,7 @@ fn patches_csv_of_two_cubes() {
         }
     }
     for base in [0, 8] {
-        for f in [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ] {
+        for f in common::CUBE_QUADS {
             let f = f.map(|v| (v + base + 1).to_string());
             obj += &format!("f {}\n", f.join(" "));
         }

@@ -141,6 +141,16 @@ pub fn sparse_glb(replaced: u8) -> Vec<u8> {
     glb(&json, &b)
 }
 
+/// The unit cube's six faces as quads, outward, over its corners numbered `x + 2y + 4z`.
+pub const CUBE_QUADS: [[u32; 4]; 6] = [
+    [0, 2, 3, 1],
+    [4, 5, 7, 6],
+    [0, 1, 5, 4],
+    [2, 6, 7, 3],
+    [0, 4, 6, 2],
+    [1, 3, 7, 5],
+];
+
 /// A binary PLY of `positions` and `faces` with properties around the ones read: vertices
 /// `float x y z, uchar red, float nx` (z at `z`), faces `uchar flags, list uchar int
 /// vertex_indices, float quality`. Returns the bytes and where the body starts.

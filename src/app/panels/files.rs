@@ -39,7 +39,7 @@ pub fn ui(ui: &mut egui::Ui, files: &FileList) -> Option<usize> {
         area = area.vertical_scroll_offset(pitch * above as f32);
     }
     // Only the rows in view are laid out: a folder may hold thousands of files.
-    let shown = area.show_rows(ui, row, files.len(), |ui, rows| {
+    let output = area.show_rows(ui, row, files.len(), |ui, rows| {
         for i in rows {
             let Some((path, error)) = files.entry(i) else {
                 continue;
@@ -61,9 +61,9 @@ pub fn ui(ui: &mut egui::Ui, files: &FileList) -> Option<usize> {
             }
         }
     });
-    let top = shown.state.clamped_offset().y;
+    let top = output.state.clamped_offset().y;
     let first = (top / pitch).ceil().max(0.0) as usize;
-    let end = ((top + shown.inner_rect.height() - row) / pitch)
+    let end = ((top + output.inner_rect.height() - row) / pitch)
         .floor()
         .max(-1.0)
         + 1.0;
