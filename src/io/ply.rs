@@ -100,6 +100,11 @@ enum Encoding {
 }
 
 impl Element {
+    /// Whether the element takes any of the body: records of no properties take no bytes.
+    fn holds_records(&self) -> bool {
+        self.count > 0 && !self.properties.is_empty()
+    }
+
     /// Which property is the list of vertex indices of a face or strip element.
     fn indices(&self) -> Option<usize> {
         self.properties.iter().position(Property::is_indices)
@@ -320,9 +325,7 @@ fn read_values(
     // would otherwise drop the last face without a word.
     if let Body::Ascii(t) = &mut body
         && let Some(token) = t.next_past_padding()
-        && let Some(last) = elements
-            .iter()
-            .rfind(|e| e.count > 0 && !e.properties.is_empty())
+        && let Some(last) = elements.iter().rfind(|e| e.holds_records())
     {
         let reason = format!(
             "found '{}' after the last records the header counts ({}, {}): a count in the \
@@ -359,7 +362,7 @@ fn read_values(
 fn faces_after(b: &Binary, elements: &[Element], n_vertices: usize) -> Option<usize> {
     let last = elements
         .iter()
-        .rfind(|e| e.count > 0 && !e.properties.is_empty())
+        .rfind(|e| e.holds_records())
         .filter(|e| e.name == b"face")?;
     let list = last.indices()?;
     let data = b.data();
